@@ -60,8 +60,17 @@ __all__ = [
     "MRCController",
     "ROTOR_SPEED_SPEC",
     "TORQUE_SPEC",
+    "CONTROLLERS",
+    "DEFAULT_CONTROLLER",
+    "TRACKING_ERROR_TORQUE_GAMMA",
+    "check_controller_name",
     "combine",
+    "combined_feedback",
+    "controller",
     "design",
+    "design_specs",
+    "rigid_body_decoupled",
+    "torque_row_design",
     "gamma_study",
     "paper_controller",
     "per_unit_scaling",
@@ -163,6 +172,31 @@ TORQUE_SPEC = DesignSpec(
     tau_omega_r=4.0, tau_T_g=0.3, tau_T_g_act=0.3,
     alpha_min=0.2, alpha_max=2.0, theta=1.51, gamma=1.5,
 )
+
+
+#: The torque design's ``gamma`` in the tracking-error formulation. The paper's 1.5 lies below the
+#: smallest ``gamma`` for which the tracking-error LMIs hold with Table I's D-region (about 1.67,
+#: found by bisection in the chapter *Constraint LMI optimisation*): ``alpha_max = 2`` keeps the
+#: torque feedback slower than the 0.3 s reference, so the one-degree-of-freedom law cannot follow
+#: a torque-reference step closely. 2.0 is the next round value with a margin; the rotor-speed
+#: design keeps the paper's 3.
+TRACKING_ERROR_TORQUE_GAMMA = 2.0
+
+
+def design_specs(formulation: str = "tracking-error") -> tuple[DesignSpec, DesignSpec]:
+    """The two Table I specs used with ``formulation`` (``(rotor_speed, torque)``).
+
+    Table I as printed, except that the tracking-error formulation imposes
+    :data:`TRACKING_ERROR_TORQUE_GAMMA` on the torque design (the paper's 1.5
+    does not hold there, see that constant).
+    """
+    from wtmrc.lmi import FORMULATIONS
+
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
+    if formulation == "tracking-error":
+        return ROTOR_SPEED_SPEC, replace(TORQUE_SPEC, gamma=TRACKING_ERROR_TORQUE_GAMMA)
+    return ROTOR_SPEED_SPEC, TORQUE_SPEC
 
 
 def table_one(specs=(ROTOR_SPEED_SPEC, TORQUE_SPEC)) -> list[dict]:
@@ -332,6 +366,12 @@ def design(
     minimise_gamma: bool = False,
     solver: str = "CLARABEL",
     reference_map=None,
+    formulation: str = "tracking-error",
+    input_ball: float | None = None,
+    input_weights=None,
+    fixed_feedback=None,
+    input_set=None,
+    region: DRegion | None = None,
 ) -> Design:
     """Build the TS model of ``spec``, solve the synthesis LMIs and verify them.
 
@@ -344,8 +384,8 @@ def design(
         Override ``spec.gamma`` (the book uses this to show what else holds).
     minimise_gamma : bool
         Minimise ``gamma`` instead of imposing it.
-    solver, reference_map :
-        See :func:`wtmrc.lmi.synthesize`.
+    solver, reference_map, formulation :
+        See :func:`wtmrc.lmi.synthesize` (default: the tracking-error formulation).
 
     Raises
     ------
@@ -355,12 +395,53 @@ def design(
     t0 = time.perf_counter()
     ts, aug, scaling = _build(spec, turbine, aero)
     g = spec.gamma if gamma is None else gamma
-    gains = synthesize(aug, spec.region, None if minimise_gamma else g, minimise_gamma=minimise_gamma,
-                       margin=spec.margin, scaling=scaling, solver=solver,
-                       reference_map=reference_map, active_pairs=ts.memberships.active_pairs())
+    gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
+                       minimise_gamma=minimise_gamma,
+                       margin=spec.margin, scaling=scaling, solver=solver, formulation=formulation,
+                       input_ball=input_ball, input_weights=input_weights, fixed_feedback=fixed_feedback,
+                       input_set=input_set,
+                       reference_map=reference_map,
+                       active_pairs=ts.memberships.active_pairs())
     ver = verify(aug, gains)
     return Design(spec=spec, ts=ts, aug=aug, scaling=scaling, gains=gains, verification=ver,
                   gamma=gains.gamma, seconds=time.perf_counter() - t0)
+
+
+#: Radius (per unit) of the ball of deviations that the least input bound of the torque-row
+#: design covers (:func:`torque_row_design`, Tanaka and Wang's constraint on the control input).
+INPUT_BALL = 0.1
+
+
+def torque_row_design(rotor: Design, spec: DesignSpec | None = None, **kwargs) -> Design:
+    """The torque design of the tracking-error controller: its torque row, for the loop it will run in.
+
+    The paper solves the torque design with a free pitch row and then replaces
+    that row by the rotor-speed design's. Here the pitch row is fixed to the
+    rotor-speed design's in the synthesis (``M_j[0] = K_omega,j X``, linear), so
+    the torque row is chosen for the combined loop; and among the feasible
+    torque rows the synthesis takes the least input bound
+    (``input_ball = INPUT_BALL``, ``input_weights = (0, 1)``: the torque row
+    only). A fixed ``gamma`` alone would leave the row wherever the solver's
+    interior point lands (the first reproduction's torque loop).
+
+    Parameters
+    ----------
+    rotor : Design
+        The rotor-speed design (tracking-error formulation).
+    spec : DesignSpec, optional
+        Default: the torque spec of :func:`design_specs` ("tracking-error").
+    **kwargs
+        Passed to :func:`design` (``turbine``, ``aero``, ``solver``).
+    """
+    spec = design_specs("tracking-error")[1] if spec is None else spec
+    if rotor.gains.formulation != "tracking-error":
+        raise ValueError(f"rotor must be a tracking-error design, got {rotor.gains.formulation!r}")
+    N = rotor.K.shape[0]
+    pitch_row = np.zeros((N, 6))
+    pitch_row[:, 0] = rotor.K[:, 0, 0]          # e_omega_r
+    pitch_row[:, 4] = rotor.K[:, 0, 2]          # x_I_omega
+    return design(spec, formulation="tracking-error", fixed_feedback={0: pitch_row},
+                  input_ball=INPUT_BALL, input_weights=(0.0, 1.0), **kwargs)
 
 
 def rotor_speed_design(**kwargs) -> Design:
@@ -374,13 +455,14 @@ def torque_design(**kwargs) -> Design:
 
 
 def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1e3, turbine=None,
-                   aero=None, reference_map=None) -> tuple[float, PDCGains]:
+                   aero=None, reference_map=None,
+                   formulation: str = "tracking-error") -> tuple[float, PDCGains]:
     """Smallest ``gamma`` (per unit) for which ``spec``'s LMIs hold and verify (bisection,
     see :func:`wtmrc.lmi.minimal_gamma`)."""
     ts, aug, scaling = _build(spec, turbine, aero)
     return minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
                          scaling=scaling, active_pairs=ts.memberships.active_pairs(),
-                         reference_map=reference_map)
+                         reference_map=reference_map, formulation=formulation)
 
 
 def summary_rows(*designs) -> list[dict]:
@@ -462,6 +544,15 @@ class CombinedDesign:
     eigen_check : Verification
         Eigenvalues of the controllable part of every active pair against
         ``region``, with the analysis LMI rows when feasible.
+    formulation : str
+        The two designs' formulation.
+    K_w : (N, 2, 2) ndarray
+        Model-matching feedforward of the reference signal (tracking-error
+        formulation; zeros otherwise), SI: ``u += sum_j h_j K_w,j w``.
+    K_c : (N, 2, 6) ndarray
+        The feedback part on ``[x, x_I]`` (:func:`combined_feedback`), SI.
+    regulator : wtmrc.mrc.RegulatorSolution or None
+        Regulator equations of the combined plant and reference (tracking-error).
     """
 
     rotor: Design
@@ -472,6 +563,10 @@ class CombinedDesign:
     analysis: AnalysisResult
     eigen_check: Verification
     scaling: Scaling
+    formulation: str = "block-diagonal"
+    K_w: np.ndarray | None = None
+    K_c: np.ndarray | None = None
+    regulator: object = None
 
     @property
     def rules(self) -> np.ndarray:
@@ -528,14 +623,69 @@ class CombinedDesign:
         return lo
 
 
-def combine(rotor: Design, torque: Design, *, turbine=None, aero=None) -> CombinedDesign:
+def combined_feedback(rotor: Design, torque: Design) -> np.ndarray:
+    """The feedback part of ``K_MT`` on ``xi = [x, x_I]`` (paper eq. ``Full_MRC_K``), SI.
+
+    Row 1 (pitch): the rotor-speed design's gains on ``omega_r`` and
+    ``x_I_omega``, zeros elsewhere; row 2 (``T_g_d``): the torque design's
+    second row on ``[omega_r, omega_g, delta_theta, T_g]`` and ``x_I_T``, zero
+    on ``x_I_omega``. Shape ``(N, 2, 6)``. Entries of ``K_bar = [K_x, K_xr, -K_I]``
+    are taken as they are, so the paper's sign convention carries over.
+    """
+    Kw, Kt = rotor.K, torque.K
+    N = Kw.shape[0]
+    K_c = np.zeros((N, 2, 6))
+    K_c[:, 0, 0] = Kw[:, 0, 0]          # k_x,omega on omega_r
+    K_c[:, 0, 4] = Kw[:, 0, 2]          # -k_I,omega on x_I_omega
+    K_c[:, 1, :4] = Kt[:, 1, :4]        # K_x,T_g
+    K_c[:, 1, 5] = Kt[:, 1, 7]          # -k_I,T_g on x_I_T
+    return K_c
+
+
+def rigid_body_decoupled(K_c, params) -> np.ndarray:
+    """``K_c`` with the torque row's response to a rigid-body speed error removed.
+
+    A rigid-body speed change moves ``omega_r`` by ``d`` and ``omega_g`` by
+    ``n_G d``; the torque row's response to it, ``s = k_omega_r + n_G k_omega_g``
+    (N m per rad/s of rotor speed), is taken out in equal per-unit shares of the
+    two speed gains, which leaves the twist-rate part
+    ``k (n_G omega_r - omega_g)`` (the drive-train damper) as it is. Then the
+    generator torque does not move for a slow rotor-speed error: rotor speed
+    is the pitch channel's job, as the paper's decoupling of the channels in
+    eq. ``Full_MRC_K`` intends.
+    """
+    K_c = np.array(K_c, dtype=float)
+    w_r, w_g = params.omega_r_rated, params.omega_g_rated
+    s = K_c[..., 1, 0] * w_r + K_c[..., 1, 1] * w_g      # torque per p.u. of rigid-body speed
+    K_c[..., 1, 0] -= 0.5 * s / w_r
+    K_c[..., 1, 1] -= 0.5 * s / w_g
+    return K_c
+
+
+def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
+            decouple: bool | None = None) -> CombinedDesign:
     """``K_MT`` of eq. ``Full_MRC_K`` from the two designs, and its checks.
 
-    Row 1 (pitch) is ``[k_x,omega, 0 0 0, k_xr,omega, 0, k_I,omega, 0]`` from the
-    rotor-speed design; row 2 (``T_g_d``) is the torque design's second row
-    with zeros on ``omega_r_ref`` and ``x_I_omega`` (entries of
-    ``K_bar = [K_x, K_xr, -K_I]`` taken as they are, so the paper's sign
-    convention carries over).
+    The feedback on ``[x, x_I]`` is :func:`combined_feedback` (the paper's
+    row-and-zero pattern). The reference gains depend on the formulation of
+    the two designs:
+
+    * block-diagonal (and any design without a regulator solution): the
+      paper's eq. literally, ``k_xr,omega`` on ``omega_r_ref`` in row 1 and
+      ``k_xr,T_g`` on ``T_g_ref`` in row 2, zeros on the other channel's
+      reference;
+    * tracking-error: the feedback acts on ``e = x - Pi x_r`` with ``Pi`` and
+      ``Gamma`` from the regulator equations of the *combined* plant and
+      reference model (:func:`wtmrc.mrc.tracking_solution`), so ``K_xr`` and the
+      model-matching feedforward ``K_w`` follow from :func:`wtmrc.mrc.tracking_gains`.
+      (Taking the torque design's ``K_xr`` entries as they are would leave the
+      feedback acting on a rotor-speed error measured against the torque
+      design's own 4 s reference, not the combined 10 s one.)
+
+    ``decouple`` (default: on for the tracking-error formulation) removes the
+    torque row's response to a rigid-body speed error
+    (:func:`rigid_body_decoupled`). The combined controller is certified
+    afterwards in every case (analysis LMI and eigenvalues), as the paper asks.
     """
     if rotor.aug.n_states != 3 or rotor.aug.n_inputs != 1:
         raise ValueError("rotor must be a 1-DOF, pitch-only design (3 augmented states, 1 input)")
@@ -543,20 +693,20 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None) -> Combin
         raise ValueError("torque must be a 3-DOF + actuator design (8 augmented states, 2 inputs)")
     if not np.array_equal(rotor.rules, torque.rules):
         raise ValueError(f"the designs must share their rules, got {rotor.rules} and {torque.rules}")
-    Kw, Kt = rotor.K, torque.K
-    N = Kw.shape[0]
-    K = np.zeros((N, 2, 8))
-    K[:, 0, 0] = Kw[:, 0, 0]            # k_x,omega on omega_r
-    K[:, 0, 4] = Kw[:, 0, 1]            # k_xr,omega on omega_r_ref
-    K[:, 0, 6] = Kw[:, 0, 2]            # -k_I,omega on x_I_omega
-    K[:, 1, :4] = Kt[:, 1, :4]          # K_x,T_g
-    K[:, 1, 5] = Kt[:, 1, 5]            # k_xr,T_g on T_g_ref
-    K[:, 1, 7] = Kt[:, 1, 7]            # -k_I,T_g on x_I_T
-
+    forms = {rotor.gains.formulation, torque.gains.formulation}
+    if len(forms) != 1:
+        raise ValueError(f"both designs must use the same formulation, got {sorted(forms)}")
+    formulation = forms.pop()
     reference = first_order_reference(rotor.spec.tau_omega_r, torque.spec.tau_T_g)
     aug = augment(torque.ts, reference, integrator_names=("x_I_omega", "x_I_T"))
     if aug.state_names != COMBINED_STATE_NAMES:
         raise ValueError(f"unexpected state order {aug.state_names}")
+    K_c = combined_feedback(rotor, torque)
+    if decouple is None:
+        decouple = formulation == "tracking-error"
+    if decouple:
+        K_c = rigid_body_decoupled(K_c, torque.ts.model.params)
+    K, K_w, regulator = _paper_form(aug, K_c, formulation, rotor.K, torque.K)
     scaling = Scaling.per_unit(aug, state=torque.scaling.state[:4], input=torque.scaling.input,
                                output=torque.scaling.error)
     rs, ts_ = rotor.spec, torque.spec
@@ -575,7 +725,33 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None) -> Combin
                              active_pairs=pairs)
         eigen_check = verify(aug, holder, region, families=())
     return CombinedDesign(rotor=rotor, torque=torque, aug=aug, K=K, region=region,
-                          analysis=res, eigen_check=eigen_check, scaling=scaling)
+                          analysis=res, eigen_check=eigen_check, scaling=scaling,
+                          formulation=formulation, K_w=K_w, K_c=K_c, regulator=regulator)
+
+
+def _paper_form(aug: AugmentedTS, K_c, formulation: str, K_rotor=None, K_torque=None):
+    """``(K_bar, K_w, regulator)`` of the combined controller for feedback gains ``K_c`` on ``[x, x_I]``.
+
+    The tracking-error formulation rebuilds the reference gains and the
+    feedforward from the regulator equations of ``aug`` (so this also serves a
+    reference model with other time constants, the FRT scenario); otherwise
+    the reference gains are the two designs' own (``K_rotor``, ``K_torque``).
+    """
+    from wtmrc.mrc import tracking_gains, tracking_solution
+
+    N = K_c.shape[0]
+    if formulation == "tracking-error":
+        regulator = tracking_solution(aug)
+        K, K_w = tracking_gains(aug, regulator, K_c)
+        return K, K_w, regulator
+    if K_rotor is None or K_torque is None:
+        raise ValueError(f"the {formulation} formulation needs both designs' gains")
+    K = np.zeros((N, 2, 8))
+    K[:, :, :4] = K_c[:, :, :4]
+    K[:, :, 6:] = K_c[:, :, 4:]
+    K[:, 0, 4] = K_rotor[:, 0, 1]       # k_xr,omega on omega_r_ref
+    K[:, 1, 5] = K_torque[:, 1, 5]      # k_xr,T_g on T_g_ref
+    return K, np.zeros((N, 2, 2)), None
 
 
 def tracking_eigenvalue_spread(combined: CombinedDesign) -> list[dict]:
@@ -637,9 +813,15 @@ def tracking_eigenvalue_spread(combined: CombinedDesign) -> list[dict]:
 class MRCController:
     """The combined MRC PDC controller for simulation.
 
-    Control law ``u = [beta, T_g_d] = -sum_j h_j(z) K_j x_bar`` with
-    ``x_bar`` in the order :data:`COMBINED_STATE_NAMES` (SI), ``z`` the
-    (filtered) wind speed and ``h_j`` triangular memberships on ``rules``.
+    Control law, with ``x_bar`` in the order :data:`COMBINED_STATE_NAMES` (SI),
+    ``z`` the (filtered) wind speed and ``h_j`` triangular memberships on
+    ``rules``::
+
+        u = [beta, T_g_d] = -sum_j h_j(z) K_j x_bar  +  sum_j h_j(z) K_w,j w
+
+    The first term is the paper's law (eq. ``TS_PDC_MRC_full_K_law``); the
+    second, present when ``two_dof`` is true, is the model-matching
+    feedforward of the reference signal ``w`` (two degrees of freedom).
 
     Attributes
     ----------
@@ -649,6 +831,23 @@ class MRCController:
         ``K_MT,j`` in SI.
     reference : ReferenceModel
         ``diag(tau_omega_r, tau_T_g)`` first-order reference (A_r, E_r, C_r 2x2).
+    K_w : (N, 2, 2) ndarray
+        Feedforward gains of ``w`` (zeros for a one-degree-of-freedom law).
+    formulation : str
+        Synthesis formulation (:data:`wtmrc.lmi.FORMULATIONS`).
+    two_dof : bool
+        Whether the feedforward ``K_w`` is applied.
+    anti_windup : bool
+        The simulation default for this controller (conditional integration
+        while an actuator limit holds the input; on for the 2-DOF law, off for
+        the paper's laws, which have none).
+    name : str
+        The controller's name in :data:`CONTROLLERS`.
+    K_c : (N, 2, 6) ndarray or None
+        Tracking-error formulation: the feedback on ``[e, x_I]``; with
+        ``plant`` it rebuilds ``K`` and ``K_w`` for another reference model.
+    plant : tuple of ndarray or None
+        ``(A, B, C)`` stacks of the design's TS model (SI), for that rebuild.
     state_names : tuple of str
     verified : bool
         Both designs passed :func:`wtmrc.lmi.verify`, the analysis LMI of
@@ -667,6 +866,13 @@ class MRCController:
     gammas: dict = field(default_factory=dict)
     notes: str = ""
     input_names: tuple[str, ...] = ("beta", "T_g_d")
+    K_w: np.ndarray | None = None
+    formulation: str = "block-diagonal"
+    two_dof: bool = False
+    anti_windup: bool = False
+    name: str = ""
+    K_c: np.ndarray | None = None
+    plant: tuple | None = None
 
     def __post_init__(self):
         rules = np.array(self.rules, dtype=float)
@@ -675,10 +881,14 @@ class MRCController:
             raise ValueError(f"K must have shape ({rules.size}, 2, 8), got {K.shape}")
         if not isinstance(self.reference, ReferenceModel) or self.reference.n_states != 2:
             raise ValueError("reference must be a ReferenceModel with 2 states")
-        rules.flags.writeable = False
-        K.flags.writeable = False
+        K_w = np.zeros((rules.size, 2, 2)) if self.K_w is None else np.array(self.K_w, dtype=float)
+        if K_w.shape != (rules.size, 2, 2):
+            raise ValueError(f"K_w must have shape ({rules.size}, 2, 2), got {K_w.shape}")
+        for arr in (rules, K, K_w):
+            arr.flags.writeable = False
         object.__setattr__(self, "rules", rules)
         object.__setattr__(self, "K", K)
+        object.__setattr__(self, "K_w", K_w)
 
     def gain(self, weights) -> np.ndarray:
         """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,)."""
@@ -688,45 +898,109 @@ class MRCController:
         return np.tensordot(h, self.K, axes=1)
 
     @property
+    def feedforward(self) -> np.ndarray:
+        """The ``w`` gains the law applies: ``K_w`` for a 2-DOF law, zeros otherwise."""
+        return self.K_w if self.two_dof else np.zeros_like(self.K_w)
+
+    @property
     def time_constants(self) -> tuple[float, float]:
         """``(tau_omega_r, tau_T_g)`` of the reference model, s."""
         return tuple(float(-1.0 / d) for d in np.diag(self.reference.A_r))
 
     def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "MRCController":
-        """A copy with another reference model and the *same* gains.
+        """A copy with another reference model and the *same feedback* gains.
 
         The paper's fault-ride-through scenario sets ``tau_T_g = 25 ms`` without
-        re-synthesising. The copy's ``verified`` stays that of the design:
-        the reference poles are not part of the controllable part, so the
-        closed-loop stability certificate does not depend on them (the
-        H-infinity bound does).
+        re-synthesising. For the block-diagonal formulation the copy keeps
+        ``K`` as it is (the paper's reading). For the tracking-error
+        formulation the feedback on ``[e, x_I]`` stays, and the parts that
+        come from the reference model, ``Pi`` and ``Gamma`` (so ``K_xr``) and
+        the feedforward ``K_w``, are recomputed from the regulator equations for
+        the new reference: model matching is defined by the reference model.
+        The copy's ``verified`` stays that of the design: the reference poles
+        are not part of the controllable part, so the closed-loop stability
+        certificate does not depend on them (the H-infinity bound does).
         """
         t_w, t_t = self.time_constants
         t_w = t_w if tau_omega_r is None else check_positive("tau_omega_r", tau_omega_r)
         t_t = t_t if tau_T_g is None else check_positive("tau_T_g", tau_T_g)
-        return replace(self, reference=first_order_reference(t_w, t_t))
+        reference = first_order_reference(t_w, t_t)
+        if self.formulation != "tracking-error" or self.K_c is None or self.plant is None:
+            return replace(self, reference=reference)
+        aug = augment(self.plant, reference, rules=self.rules, integrator_names=("x_I_omega", "x_I_T"))
+        K, K_w, _ = _paper_form(aug, np.asarray(self.K_c), "tracking-error")
+        return replace(self, reference=reference, K=K, K_w=K_w)
 
 
-def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL") -> MRCController:
-    """Design, combine and verify the paper's controller (about 1 to 2 s).
+#: The controllers the package builds by name (``wtmrc simulate --controller``), with what they are.
+CONTROLLERS = {
+    "mrc-2dof": "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
+                "model-matching feedforward of w (two degrees of freedom), anti-windup on: the book's default",
+    "mrc-tracking-error": "tracking-error synthesis, the paper's one-degree-of-freedom law "
+                          "u = -sum h_j K_bar_j x_bar, no anti-windup",
+    "mrc-block-diagonal": "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
+                          "no anti-windup",
+}
 
-    Both Table I designs are solved with the paper's parameters (``gamma = 3``
-    and ``gamma = 1.5`` hold in the per-unit formulation of this package, see
-    the design chapter); the combined ``K_MT`` is checked with the analysis
-    LMI and the closed-loop eigenvalues. Nothing is cached between calls.
+#: The book's default controller.
+DEFAULT_CONTROLLER = "mrc-2dof"
+
+_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-tracking-error": "tracking-error",
+                           "mrc-block-diagonal": "block-diagonal"}
+
+
+def check_controller_name(name: str) -> str:
+    """``name`` if it is in :data:`CONTROLLERS`, else a ``ValueError`` listing the known names."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(CONTROLLERS)}")
+    return name
+
+
+def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
+               solver: str = "CLARABEL") -> MRCController:
+    """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
+
+    Both Table I designs are solved in the controller's formulation
+    (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
+    with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
+    between calls.
     """
-    rotor = rotor_speed_design(turbine=turbine, aero=aero, solver=solver)
-    torque = torque_design(turbine=turbine, aero=aero, solver=solver)
+    check_controller_name(name)
+    formulation = _CONTROLLER_FORMULATION[name]
+    spec_w, spec_t = design_specs(formulation)
+    rotor = design(spec_w, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
+    if formulation == "tracking-error":
+        torque = torque_row_design(rotor, spec_t, turbine=turbine, aero=aero, solver=solver)
+    else:
+        torque = design(spec_t, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
     comb = combine(rotor, torque)
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
+    two_dof = name == "mrc-2dof"
+    where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "
+                               "of the tracking-error system",
+             "block-diagonal": "D-region LMIs on plant + integrator, H-infinity LMI on the whole augmented "
+                               "model, block-diagonal X"}[formulation]
     notes = (
-        f"K_MT of eq. Full_MRC_K from the Table I designs with the paper's gamma "
-        f"(rotor speed {rotor.gamma:g}, torque {torque.gamma:g}, per unit); D-region LMIs on "
-        f"plant + integrator, H-infinity LMI on the whole augmented model, block-diagonal X; "
-        f"reference model diag(tau_omega_r = {rotor.spec.tau_omega_r:g} s, "
-        f"tau_T_g = {torque.spec.tau_T_g:g} s)."
+        f"{name}: K_MT of eq. Full_MRC_K from the Table I designs (gamma: rotor speed {rotor.gamma:g}, "
+        f"torque {torque.gamma:g}, per unit); {where}; reference model diag(tau_omega_r = "
+        f"{rotor.spec.tau_omega_r:g} s, tau_T_g = {torque.spec.tau_T_g:g} s)"
+        + ("; plus the model-matching feedforward of w." if two_dof else ".")
     )
+    ts = torque.ts
     return MRCController(
         rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
         verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
+        K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof, name=name,
+        K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
     )
+
+
+def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL",
+                     name: str = "mrc-block-diagonal") -> MRCController:
+    """The first reproduction's controller (``"mrc-block-diagonal"``): Table I as printed.
+
+    Kept under its old name so that earlier scripts reproduce; the book's
+    default is :func:`controller` (``"mrc-2dof"``). ``name`` selects any
+    controller of :data:`CONTROLLERS`.
+    """
+    return controller(name, turbine=turbine, aero=aero, solver=solver)

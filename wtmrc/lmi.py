@@ -315,6 +315,26 @@ class Scaling:
             "F": aug.F_bar * tw[None, None, :] / te[None, :, None],
         }
 
+    def scaled_model(self, aug: AugmentedTS) -> AugmentedTS:
+        """``aug`` in these units: plant, reference model and integrators scaled."""
+        from wtmrc.mrc import ReferenceModel, augment
+
+        n, l = aug.n_plant, aug.n_reference
+        tx, tu, tw, te = self.state, self.input, self.disturbance, self.error
+        tp, tr = tx[:n], tx[n:n + l]
+        ref = aug.reference
+        sref = ReferenceModel(
+            A_r=ref.A_r * tr[None, :] / tr[:, None], E_r=ref.E_r * tw[None, :] / tr[:, None],
+            C_r=ref.C_r * tr[None, :] / te[:, None], F_r=ref.F_r * tw[None, :] / te[:, None],
+            state_names=ref.state_names)
+        A = aug.A * tp[None, None, :] / tp[None, :, None]
+        B = aug.B * tu[None, None, :] / tp[None, :, None]
+        C = aug.C * tp[None, None, :] / te[None, :, None]
+        E = aug.E_bar[:, :n, :] * tw[None, None, :] / tp[None, :, None]
+        F = (ref.F_r[None] - aug.F_bar) * tw[None, None, :] / te[None, :, None]
+        return augment((A, B, C), sref, E=E, F=F, rules=aug.rules,
+                       integrator_names=aug.state_names[n + l:])
+
     def gain_to_si(self, K_scaled) -> np.ndarray:
         """``K = T_u K_s T_x^-1`` (works on stacks)."""
         K_scaled = np.asarray(K_scaled, dtype=float)
@@ -486,6 +506,14 @@ class PDCGains:
         Solver time reported by the solver; cvxpy set-up/compile time (total
         wall time of ``problem.solve`` minus the solver's time).
     rules : (N,) ndarray
+    formulation : str
+        See :func:`synthesize`.
+    K_w : (N, m, p) ndarray
+        Tracking-error formulation: the model-matching feedforward
+        ``u += sum_j h_j K_w,j w`` of the two-degree-of-freedom law
+        (:func:`wtmrc.mrc.tracking_gains`), SI; zeros otherwise.
+    regulator : wtmrc.mrc.RegulatorSolution or None
+        Tracking-error formulation: the regulator equations' solution (SI).
     """
 
     K: np.ndarray
@@ -505,6 +533,9 @@ class PDCGains:
     solve_seconds: float
     compile_seconds: float
     rules: np.ndarray
+    formulation: str = "block-diagonal"
+    K_w: np.ndarray | None = None
+    regulator: object = None
 
     def gain(self, weights) -> np.ndarray:
         """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,)."""
@@ -647,16 +678,17 @@ class _Problem:
     constant ``G`` and ``f`` (and the parameters as scalar factors).
     """
 
-    def __init__(self, aug: AugmentedTS, stacks: dict, pairs, families, margin: float,
-                 minimise_gamma: bool):
+    def __init__(self, stacks: dict, idx_c, idx_r, pairs, families, margin: float,
+                 minimise_gamma: bool, input_ball: float | None = None, input_weights=None,
+                 fixed_rows=None, input_set=None):
         import cvxpy as cp
         import scipy.sparse as sp
 
         self.cp = cp
-        idx_c, idx_r = aug.controllable_index, aug.reference_index
-        nc, nr, m = idx_c.size, idx_r.size, aug.n_inputs
-        p, q = aug.n_disturbances, aug.n_outputs
-        N = aug.n_rules
+        idx_c, idx_r = np.asarray(idx_c, dtype=int), np.asarray(idx_r, dtype=int)
+        N, m = stacks["B"].shape[0], stacks["B"].shape[2]
+        nc, nr = idx_c.size, idx_r.size
+        p, q = stacks["E"].shape[2], stacks["C"].shape[1]
         self.nc, self.nr, self.m = nc, nr, m
         A, B, E, C, F = (stacks[k] for k in "ABECF")
         Ac = A[:, idx_c][:, :, idx_c]
@@ -668,6 +700,8 @@ class _Problem:
 
         self.families = tuple(families)
         hinf = "hinf" in self.families
+        # a separate Lyapunov block X_r on idx_r (block-diagonal formulation) or none
+        hinf_r = hinf and nr > 0
         self.a_min = cp.Parameter(nonneg=True, name="alpha_min")
         self.a_max = cp.Parameter(nonneg=True, name="alpha_max")
         self.sin_t = cp.Parameter(nonneg=True, name="sin_theta")
@@ -679,11 +713,13 @@ class _Problem:
         # one decision vector v = [x_c, m_c,0..N-1, (x_r, m_r,0..N-1, (gamma^2))]
         # (x: upper-triangular entries of X, m: M row by row)
         sizes = {"xc": Dc.shape[1], **{f"mc{j}": m * nc for j in range(N)}}
-        if hinf:
+        if hinf_r:
             sizes["xr"] = Dr.shape[1]
             sizes.update({f"mr{j}": m * nr for j in range(N)})
-            if minimise_gamma:
-                sizes["gsq"] = 1
+        if hinf and minimise_gamma:
+            sizes["gsq"] = 1
+        if input_ball is not None:
+            sizes["mu2"] = 1
         self.slices = {}
         start = 0
         for key, size in sizes.items():
@@ -692,16 +728,17 @@ class _Problem:
         nv = start
         self.v = cp.Variable(nv, name="v")
         self.hinf = hinf
+        self.hinf_r = hinf_r
         self.gsq_var = True if (hinf and minimise_gamma) else None
         self.N = N
 
         # local decision vector of a pair: [x_c, m_c,j, (x_r, m_r,j, (gamma^2))]
         def local_keys(j):
             keys = ["xc", f"mc{j}"]
-            if hinf:
+            if hinf_r:
                 keys += ["xr", f"mr{j}"]
-                if minimise_gamma:
-                    keys.append("gsq")
+            if hinf and minimise_gamma:
+                keys.append("gsq")
             return keys
 
         keys0 = local_keys(0)
@@ -721,10 +758,11 @@ class _Problem:
         Xc = (part(0) @ Dc.T).reshape(-1, nc, nc)
         Mc = part(1).reshape(-1, m, nc)
         g2var = None
-        if hinf:
+        if hinf_r:
             Xr = (part(2) @ Dr.T).reshape(-1, nr, nr)
             Mr = part(3).reshape(-1, m, nr)
-            g2var = part(4)[:, 0] if minimise_gamma else None
+        if hinf and minimise_gamma:
+            g2var = part(4 if hinf_r else 2)[:, 0]
 
         def T(Y):
             return np.swapaxes(Y, 1, 2)
@@ -754,10 +792,31 @@ class _Problem:
         base = []
         eye_c = np.eye(nc)
         Xc_expr = cp.reshape(Dc @ self.v[self.slices["xc"]], (nc, nc), order="C")
+        # rows of the feedback fixed in advance: M_j[k] = K_j[k] X_c (linear in X_c)
+        for k, rows in (fixed_rows or {}).items():
+            for j in range(N):
+                Mj = cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
+                base.append(Mj[k, :] == rows[j] @ Xc_expr)
+        self.mu2 = None
+        self.mu2_cap = cp.Parameter(nonneg=True, name="mu_sq_cap")
+        if input_ball is not None:
+            # Tanaka and Wang's constraint on the control input: on the ellipsoid
+            # {xi' X^-1 xi <= 1}, which contains the ball |xi| <= input_ball, the feedback
+            # satisfies |K_j xi| <= mu; minimising mu**2 picks the feasible gains of least size
+            self.mu2 = self.v[self.slices["mu2"]][0]
+            floor = input_ball**2 * eye_c
+            for d in (input_set or ()):
+                floor = floor + np.outer(d, d)
+            base.append(Xc_expr >> floor)
+            W = np.diag(np.ones(m) if input_weights is None else np.asarray(input_weights, dtype=float))
+            for j in range(N):
+                Mj = W @ cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
+                base.append(cp.bmat([[Xc_expr, Mj.T], [Mj, self.mu2 * np.eye(m)]]) >> 0)
         if hinf:
-            Xr_expr = cp.reshape(Dr @ self.v[self.slices["xr"]], (nr, nr), order="C")
             base.append(Xc_expr >> margin * eye_c)
-            base.append(Xr_expr >> margin * np.eye(nr))
+            if hinf_r:
+                Xr_expr = cp.reshape(Dr @ self.v[self.slices["xr"]], (nr, nr), order="C")
+                base.append(Xr_expr >> margin * np.eye(nr))
         else:
             # the region LMIs are homogeneous in (X, M): normalise X_c >= I
             base.append(Xc_expr >> eye_c)
@@ -785,19 +844,27 @@ class _Problem:
                 e = self.sin_t * affine(Gs, 0 * fs, j) + self.cos_t * affine(Gc, 0 * fs, j)
                 lmis["cone"].append((i, j, lmi(e, 2 * nc), 2 * nc))
             if hinf:
-                # whole augmented system, Lyapunov matrix blkdiag(X_c, X_r),
-                # blocks in the order [x_c | x_r | w | epsilon]
-                Zcr = Acr[i][None] @ Xr - Bc[i][None] @ Mr
-                Zr = Ar[i][None] @ Xr
                 XCt_c = Xc @ Cc[i].T[None]
-                XCt_r = Xr @ Cr[i].T[None]
                 g2_block = (-g2var[:, None, None] * np.eye(p)[None]) if g2var is not None else zeros(p, p)
-                Fh = bmat([
-                    [S, Zcr, const(Ec[i]), XCt_c],
-                    [T(Zcr), Zr + T(Zr), const(Er[i]), XCt_r],
-                    [const(Ec[i].T), const(Er[i].T), g2_block, const(F[i].T)],
-                    [T(XCt_c), T(XCt_r), const(F[i]), const(-np.eye(q))],
-                ])
+                if hinf_r:
+                    # whole augmented system, Lyapunov matrix blkdiag(X_c, X_r),
+                    # blocks in the order [x_c | x_r | w | epsilon]
+                    Zcr = Acr[i][None] @ Xr - Bc[i][None] @ Mr
+                    Zr = Ar[i][None] @ Xr
+                    XCt_r = Xr @ Cr[i].T[None]
+                    Fh = bmat([
+                        [S, Zcr, const(Ec[i]), XCt_c],
+                        [T(Zcr), Zr + T(Zr), const(Er[i]), XCt_r],
+                        [const(Ec[i].T), const(Er[i].T), g2_block, const(F[i].T)],
+                        [T(XCt_c), T(XCt_r), const(F[i]), const(-np.eye(q))],
+                    ])
+                else:
+                    # one Lyapunov matrix X_c on the whole state of the stacks: [x_c | w | epsilon]
+                    Fh = bmat([
+                        [S, const(Ec[i]), XCt_c],
+                        [const(Ec[i].T), g2_block, const(F[i].T)],
+                        [T(XCt_c), const(F[i]), const(-np.eye(q))],
+                    ])
                 k = nc + nr + p + q
                 G0, f0 = split(Fh)
                 e = affine(G0, f0, j)
@@ -822,19 +889,23 @@ class _Problem:
             "Mc": [v[self.slices[f"mc{j}"]].reshape(m, nc) for j in range(self.N)],
             "Xr": None, "Mr": None, "gsq": None,
         }
-        if self.hinf:
+        if self.hinf_r:
             out["Xr"] = _sym((self.Dr @ v[self.slices["xr"]]).reshape(nr, nr))
             out["Mr"] = [v[self.slices[f"mr{j}"]].reshape(m, nr) for j in range(self.N)]
         if self.gsq_var is not None:
             out["gsq"] = float(v[self.slices["gsq"]][0])
         return out
 
-    def make(self, families):
+    def make(self, families, capped: bool = False):
         cons = list(self.base)
         for f in families:
             cons += self.family_constraints[f]
         if self.gsq_var is not None and "hinf" in families:
             return self.cp.Problem(self.cp.Minimize(self.v[self.slices["gsq"]][0]), cons)
+        if self.mu2 is not None and not capped:
+            return self.cp.Problem(self.cp.Minimize(self.mu2), cons)
+        if self.mu2 is not None:
+            cons.append(self.mu2 <= self.mu2_cap)
         return self.cp.Problem(self.cp.Minimize(0), cons)
 
     def set(self, region: DRegion, gamma: float | None):
@@ -905,12 +976,45 @@ def _transform(aug: AugmentedTS, scaled: dict, Pi_s: np.ndarray):
     return out, T, Ti
 
 
+#: With ``input_ball``: the least input bound ``mu**2`` found is relaxed by this factor and the
+#: synthesis re-solved as a feasibility problem strictly inside (see :func:`synthesize`).
+INPUT_BOUND_BACKOFF = 1.2
+
+#: Synthesis formulations (see the module docstring and the chapter *Constraint LMI optimisation*).
+FORMULATIONS = ("tracking-error", "block-diagonal", "as-printed")
+
+
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """Everything a synthesis needs, checked and scaled (built by :func:`_prepare`)."""
+
+    formulation: str
+    gamma: float | None
+    margin: float
+    scaling: Scaling
+    pairs: tuple
+    families: tuple
+    stacks: dict            # scaled (and transformed) A, B, E, C, F of the LMI model
+    idx_c: np.ndarray       # states under X_c in ``stacks``
+    idx_r: np.ndarray       # states under the separate block X_r (block-diagonal only)
+    T: np.ndarray | None    # block-diagonal: [x - Pi x_r, x_r, x_I] = T x_bar (scaled)
+    Ti: np.ndarray | None
+    Pi: np.ndarray          # block-diagonal reference map (SI)
+    regulator: object       # tracking-error: RegulatorSolution in scaled units
+    regulator_si: object    # tracking-error: RegulatorSolution in SI
+    solver: str
+
+
 def _prepare(aug, region, gamma, minimise_gamma, margin, scaling, active_pairs, solver, hinf,
-             reference_map):
+             reference_map, formulation="block-diagonal") -> _Setup:
     if not isinstance(aug, AugmentedTS):
         raise ValueError(f"aug must be an AugmentedTS (see wtmrc.mrc.augment), got {type(aug).__name__}")
     if not isinstance(region, DRegion):
         raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
+    if reference_map is not None and formulation != "block-diagonal":
+        raise ValueError(f"reference_map applies to the block-diagonal formulation only, not {formulation!r}")
     if gamma is not None:
         gamma = check_positive("gamma", gamma)
     margin = check_positive("margin", margin)
@@ -931,22 +1035,91 @@ def _prepare(aug, region, gamma, minimise_gamma, margin, scaling, active_pairs, 
     Pi = _reference_map(aug, reference_map)
     scaled = scaling.scale(aug)
     idx_c = aug.controllable_index
-    check_controllable(scaled["A"][:, idx_c][:, :, idx_c], scaled["B"][:, idx_c, :],
-                       names=[f"rule {r:g}" for r in aug.rules])
-    tx = scaling.state
-    Pi_s = Pi * tx[aug.reference_index][None, :] / tx[aug.plant_index][:, None]
-    stacks, T, Ti = _transform(aug, scaled, Pi_s)
-    return dict(gamma=gamma, margin=margin, scaling=scaling, pairs=pairs, families=tuple(families),
-                stacks=stacks, T=T, Ti=Ti, Pi=Pi, solver=solver.upper())
+    names = [f"rule {r:g}" for r in aug.rules]
+    T = Ti = reg = reg_si = None
+    if formulation != "as-printed":
+        # (as printed, the LMIs act on the reference states too, which u cannot move: the
+        # solver's verdict is the point, so nothing is refused before it)
+        check_controllable(scaled["A"][:, idx_c][:, :, idx_c], scaled["B"][:, idx_c, :], names=names)
+    if formulation == "block-diagonal":
+        tx = scaling.state
+        Pi_s = Pi * tx[aug.reference_index][None, :] / tx[aug.plant_index][:, None]
+        stacks, T, Ti = _transform(aug, scaled, Pi_s)
+        idx_r = aug.reference_index
+    elif formulation == "as-printed":
+        stacks, idx_c, idx_r = scaled, np.arange(aug.n_states), np.arange(0)
+    else:
+        from wtmrc.mrc import error_system, tracking_solution
+
+        reg_si = tracking_solution(aug)
+        saug = scaling.scaled_model(aug)
+        reg = tracking_solution(saug)
+        stacks = error_system(saug, reg)
+        idx_c, idx_r = np.arange(aug.n_plant + aug.n_outputs), np.arange(0)
+    return _Setup(formulation=formulation, gamma=gamma, margin=margin, scaling=scaling, pairs=pairs,
+                  families=tuple(families), stacks=stacks, idx_c=idx_c, idx_r=idx_r, T=T, Ti=Ti, Pi=Pi,
+                  regulator=reg, regulator_si=reg_si, solver=solver.upper())
 
 
-def _gains_from_solution(aug, prob: _Problem, setup: dict):
-    """``(K in SI, X_c, X in scaled original coordinates, M)`` from the solved problem."""
-    idx_c, idx_r = aug.controllable_index, aug.reference_index
-    nb, m, N = aug.n_states, aug.n_inputs, aug.n_rules
-    Xt = np.zeros((nb, nb))
+def _problem(setup: _Setup, families=None, minimise_gamma: bool = False, input_ball=None,
+             input_weights=None, fixed_rows=None, input_set=None) -> "_Problem":
+    fam = setup.families if families is None else families
+    return _Problem(setup.stacks, setup.idx_c, setup.idx_r, setup.pairs, fam, setup.margin, minimise_gamma,
+                    input_ball, input_weights, fixed_rows, input_set)
+
+
+def _input_set(aug: AugmentedTS, setup: _Setup, input_set) -> list | None:
+    """Deviations (SI, on ``[x, x_I]``) the input bound must cover, in scaled coordinates."""
+    if input_set is None:
+        return None
+    nc = aug.n_plant + aug.n_outputs
+    tx = setup.scaling.state[aug.controllable_index]
+    return [as_vector("input_set vector", d, length=nc) / tx for d in input_set]
+
+
+def _fixed_rows(aug: AugmentedTS, setup: _Setup, fixed_feedback) -> dict | None:
+    """Fixed feedback rows (SI, on ``[x, x_I]``) in the scaled coordinates of the LMI model."""
+    if not fixed_feedback:
+        return None
+    if setup.formulation != "tracking-error":
+        raise ValueError("fixed_feedback needs the tracking-error formulation (one X on [e, x_I])")
+    nc = aug.n_plant + aug.n_outputs
+    idx = aug.controllable_index
+    tu, tx = setup.scaling.input, setup.scaling.state[idx]
+    out = {}
+    for k, rows in dict(fixed_feedback).items():
+        if not (isinstance(k, (int, np.integer)) and 0 <= k < aug.n_inputs):
+            raise ValueError(f"fixed_feedback keys must be input indices in [0, {aug.n_inputs}), got {k!r}")
+        rows = np.asarray(rows, dtype=float)
+        if rows.shape != (aug.n_rules, nc) or not np.all(np.isfinite(rows)):
+            raise ValueError(f"fixed_feedback[{k}] must be a finite ({aug.n_rules}, {nc}) array, got shape {rows.shape}")
+        out[int(k)] = rows * tx[None, :] / tu[k]          # K_s = T_u^-1 K T_x
+    return out
+
+
+def _gains_from_solution(aug, prob: _Problem, setup: _Setup):
+    """``(K_bar in SI, K_w in SI, X_c, X, M)`` from the solved problem.
+
+    ``X`` is the certificate of the H-infinity LMI in the scaled coordinates of
+    the formulation's LMI model: the original ``[x, x_r, x_I]`` for the
+    block-diagonal and as-printed formulations, ``[e, x_I]`` (``= X_c``) for the
+    tracking-error formulation.
+    """
     val = prob.values()
     Xc = val["Xc"]
+    N, m = aug.n_rules, aug.n_inputs
+    sc = setup.scaling
+    if setup.formulation == "tracking-error":
+        from wtmrc.mrc import tracking_gains
+
+        M = np.stack(val["Mc"])
+        K_c = np.stack([np.linalg.solve(Xc, val["Mc"][j].T).T for j in range(N)])
+        K_bar_s, K_w_s = tracking_gains(sc.scaled_model(aug), setup.regulator, K_c)
+        K_w = K_w_s * sc.input[:, None] / sc.disturbance[None, :]
+        return sc.gain_to_si(K_bar_s), K_w, Xc, Xc, M
+    idx_c, idx_r = setup.idx_c, setup.idx_r
+    nb = aug.n_states
+    Xt = np.zeros((nb, nb))
     Xt[np.ix_(idx_c, idx_c)] = Xc
     M = np.zeros((N, m, nb))
     Kt = np.zeros((N, m, nb))
@@ -958,10 +1131,15 @@ def _gains_from_solution(aug, prob: _Problem, setup: dict):
         if val["Mr"] is not None:
             M[j][:, idx_r] = val["Mr"][j]
             Kt[j][:, idx_r] = np.linalg.solve(Xr, val["Mr"][j].T).T
-    T, Ti = setup["T"], setup["Ti"]
-    Ks = Kt @ T[None]                     # u = -K~ x~ = -K~ T x
-    X = Ti @ Xt @ Ti.T                    # certificate in the original (scaled) coordinates
-    return setup["scaling"].gain_to_si(Ks), Xc, _sym(X), M
+    if setup.T is not None:
+        Ks = Kt @ setup.T[None]                     # u = -K~ x~ = -K~ T x
+        X = setup.Ti @ Xt @ setup.Ti.T              # certificate in the original (scaled) coordinates
+    else:
+        Ks, X = Kt, Xt
+    if setup.formulation == "as-printed":
+        Xc = Xt[np.ix_(aug.controllable_index, aug.controllable_index)]
+    K_w = np.zeros((N, m, aug.n_disturbances))
+    return sc.gain_to_si(Ks), K_w, Xc, _sym(X), M
 
 
 def _culprit(prob: _Problem, solver: str, options) -> str | None:
@@ -976,7 +1154,9 @@ def _culprit(prob: _Problem, solver: str, options) -> str | None:
     found = []
     for fam in prob.families:
         rest = [f for f in prob.families if f != fam]
-        status, _, _ = prob.solve(prob.make(rest), solver, **options)
+        if prob.mu2 is not None:
+            prob.mu2_cap.value = 1e12          # feasibility only: no bound on the gains
+        status, _, _ = prob.solve(prob.make(rest, capped=prob.mu2 is not None), solver, **options)
         if status == "optimal":
             found.append(fam)
     if not found or len(found) == len(prob.families):
@@ -984,14 +1164,14 @@ def _culprit(prob: _Problem, solver: str, options) -> str | None:
     return ",".join(found)
 
 
-def _make_gains(aug, prob, setup, region, gamma_out, status, solve_s, compile_s):
-    K, Xc, X, M = _gains_from_solution(aug, prob, setup)
+def _make_gains(aug, prob, setup: _Setup, region, gamma_out, status, solve_s, compile_s):
+    K, K_w, Xc, X, M = _gains_from_solution(aug, prob, setup)
     return PDCGains(
-        K=K, X_c=Xc, X=X, M=M, scaling=setup["scaling"], reference_map=setup["Pi"],
+        K=K, X_c=Xc, X=X, M=M, scaling=setup.scaling, reference_map=setup.Pi,
         region=region, gamma=gamma_out, minimised=prob.gsq_var is not None,
-        families=setup["families"], active_pairs=setup["pairs"], margin=setup["margin"],
-        status=status, solver=setup["solver"], solve_seconds=solve_s, compile_seconds=compile_s,
-        rules=np.array(aug.rules),
+        families=setup.families, active_pairs=setup.pairs, margin=setup.margin,
+        status=status, solver=setup.solver, solve_seconds=solve_s, compile_seconds=compile_s,
+        rules=np.array(aug.rules), formulation=setup.formulation, K_w=K_w, regulator=setup.regulator_si,
     )
 
 
@@ -1005,6 +1185,11 @@ def synthesize(
     scaling: Scaling | None = None,
     active_pairs=None,
     reference_map=None,
+    formulation: str = "tracking-error",
+    input_ball: float | None = None,
+    input_weights=None,
+    fixed_feedback=None,
+    input_set=None,
     solver: str = "CLARABEL",
     hinf: bool = True,
     check: bool = True,
@@ -1032,7 +1217,27 @@ def synthesize(
         Units of the synthesis (default SI). Gains are returned in SI.
     active_pairs : sequence of (i, j) or "all", optional
         Default: neighbouring rules (triangular memberships on one premise).
+    formulation : {"tracking-error", "block-diagonal", "as-printed"}
+        Where the Lyapunov matrix lives (see the module docstring):
+        ``"tracking-error"`` (default): one ``X`` on ``[e, x_I]``,
+        ``e = x - Pi x_r`` from the regulator equations
+        (:func:`wtmrc.mrc.tracking_solution`), shared by the D-region and the
+        H-infinity LMI of the tracking-error system
+        (:func:`wtmrc.mrc.error_system`); ``"block-diagonal"``: the first
+        reproduction's ``X = blkdiag(X_c, X_r)`` on ``[x, x_I | x_r]``;
+        ``"as-printed"``: the paper's LMIs literally, one ``X`` on the whole
+        augmented state (infeasible whenever a reference pole lies outside the
+        region, since ``u`` cannot move it: the solver's verdict is reported
+        as a :class:`~wtmrc.exceptions.SynthesisError`).
+    input_ball : float, optional
+        Pick the feasible gains of least size: minimise ``mu`` subject to
+        ``[[X_c, M_j^T], [M_j, mu^2 I]] >= 0`` for every rule and ``X_c >= input_ball^2 I``
+        (the constraint on the control input of Tanaka and Wang, 2001, ch. 3:
+        ``|K_j xi| <= mu`` on the ellipsoid ``xi^T X_c^-1 xi <= 1``, which contains the
+        ball of radius ``input_ball`` in the scaled units). Without it, a fixed
+        ``gamma`` leaves the gains wherever the solver's interior point lands.
     reference_map : None, "output", "steady_state" or (n, l) array
+        Block-diagonal formulation only.
         ``Pi`` of the synthesis coordinates ``[x - Pi x_r, x_r, x_I]`` in
         which the Lyapunov matrix is ``blkdiag(X_c, X_r)``. ``None`` (``Pi = 0``)
         is the plain block-diagonal formulation; it implies
@@ -1069,15 +1274,31 @@ def synthesize(
         verification; ``status`` and ``culprit`` say which.
     """
     setup = _prepare(aug, region, gamma, minimise_gamma, margin, scaling, active_pairs, solver, hinf,
-                     reference_map)
-    families = setup["families"]
+                     reference_map, formulation)
+    families = setup.families
     options = dict(solver_options or {})
-    prob = _Problem(aug, setup["stacks"], setup["pairs"], families, setup["margin"],
-                    minimise_gamma and "hinf" in families)
-    prob.set(region, setup["gamma"])
-    status, solve_s, compile_s = prob.solve(prob.problem, setup["solver"], **options)
+    if input_ball is not None:
+        input_ball = check_positive("input_ball", input_ball)
+        if minimise_gamma:
+            raise ValueError("minimise_gamma and input_ball are two objectives; choose one")
+    if input_weights is not None:
+        input_weights = as_vector("input_weights", input_weights, length=aug.n_inputs)
+        if np.any(input_weights < 0) or not np.any(input_weights > 0):
+            raise ValueError(f"input_weights must be >= 0 and not all 0, got {input_weights}")
+    prob = _problem(setup, families, minimise_gamma and "hinf" in families, input_ball, input_weights,
+                    _fixed_rows(aug, setup, fixed_feedback), _input_set(aug, setup, input_set))
+    prob.set(region, setup.gamma)
+    status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **options)
+    if input_ball is not None and status in ("optimal", "optimal_inaccurate") and prob.mu2.value is not None:
+        # the least input bound lies on the edge of the feasible set, where the solver's
+        # status is often "inaccurate": back off by INPUT_BOUND_BACKOFF and solve the
+        # feasibility problem inside, whose status must be "optimal"
+        prob.mu2_cap.value = float(prob.mu2.value) * INPUT_BOUND_BACKOFF
+        prob.problem = prob.make(families, capped=True)
+        status, s2, c2 = prob.solve(prob.problem, setup.solver, **options)
+        solve_s, compile_s = solve_s + s2, compile_s + c2
     if status != "optimal":
-        culprit = _culprit(prob, setup["solver"], options) if find_culprit else None
+        culprit = _culprit(prob, setup.solver, options) if find_culprit else None
         raise SynthesisError(
             f"LMI synthesis did not succeed: solver status {status!r}"
             + (f"; feasible without: {culprit}" if culprit else ""),
@@ -1085,7 +1306,7 @@ def synthesize(
         )
     prob.check_symmetric()
     if "hinf" in families:
-        gamma_out = math.sqrt(prob.values()["gsq"]) if prob.gsq_var is not None else setup["gamma"]
+        gamma_out = math.sqrt(prob.values()["gsq"]) if prob.gsq_var is not None else setup.gamma
     else:
         gamma_out = None
     gains = _make_gains(aug, prob, setup, region, gamma_out, status, solve_s, compile_s)
@@ -1112,6 +1333,7 @@ def minimal_gamma(
     scaling: Scaling | None = None,
     active_pairs=None,
     reference_map=None,
+    formulation: str = "tracking-error",
     solver: str = "CLARABEL",
 ) -> tuple[float, PDCGains]:
     """Smallest ``gamma`` that holds *and passes verification*, by bisection.
@@ -1125,12 +1347,12 @@ def minimal_gamma(
     rtol = check_in_range("rtol", rtol, 0.0, 1.0, low_open=True, high_open=True)
     gamma_max = check_positive("gamma_max", gamma_max)
     setup = _prepare(aug, region, gamma_max, False, margin, scaling, active_pairs, solver, True,
-                     reference_map)
-    prob = _Problem(aug, setup["stacks"], setup["pairs"], setup["families"], setup["margin"], False)
+                     reference_map, formulation)
+    prob = _problem(setup)
 
     def attempt(g):
         prob.set(region, g)
-        status, s, c = prob.solve(prob.problem, setup["solver"])
+        status, s, c = prob.solve(prob.problem, setup.solver)
         if status != "optimal":
             return None
         gains = _make_gains(aug, prob, setup, region, g, status, s, c)
@@ -1216,9 +1438,16 @@ def verify(
     tol = check_positive("tol", tol, allow_zero=True)
     scaling = gains.scaling if scaling is None else scaling
     scaling.check(aug)
+    formulation = getattr(gains, "formulation", "block-diagonal")
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"gains.formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
     idx_c, idx_r = aug.controllable_index, aug.reference_index
+    if formulation == "as-printed":
+        # the paper's LMIs literally: the region on the whole augmented state, one X
+        idx_c, idx_r = np.arange(aug.n_states), np.arange(0)
     nc = idx_c.size
-    Xc = np.asarray(gains.X_c if X_c is None else X_c, dtype=float)
+    Xc = np.asarray((gains.X if formulation == "as-printed" else gains.X_c) if X_c is None else X_c,
+                    dtype=float)
     if Xc.shape != (nc, nc):
         raise ValueError(f"X_c must have shape {(nc, nc)}, got {Xc.shape}")
     K = np.asarray(gains.K, dtype=float)
@@ -1229,10 +1458,19 @@ def verify(
     families = [f for f in fam_given if f in region.families or f == "hinf"]
     if gamma is None:
         families = [f for f in families if f != "hinf"]
+    hinf_model = None
     if "hinf" in families:
         X = np.asarray(gains.X if X is None else X, dtype=float)
-        if X.shape != (aug.n_states, aug.n_states):
-            raise ValueError(f"X must have shape {(aug.n_states,) * 2}, got {X.shape}")
+        if formulation == "tracking-error":
+            from wtmrc.mrc import error_system, tracking_solution
+
+            saug = scaling.scaled_model(aug)
+            hinf_model = error_system(saug, tracking_solution(saug))
+            want = (nc, nc)
+        else:
+            want = (aug.n_states, aug.n_states)
+        if X.shape != want:
+            raise ValueError(f"X must have shape {want}, got {X.shape}")
 
     sc = scaling.scale(aug)
     Ks = scaling.gain_to_scaled(K)
@@ -1264,12 +1502,18 @@ def verify(
         Acl = sc["A"][i] - sc["B"][i] @ Ks[j]
         Acl_c = Acl[np.ix_(idx_c, idx_c)]
         if "hinf" in families:
-            Z = Acl @ X
-            XCt = X @ sc["C"][i].T
+            if hinf_model is not None:
+                # tracking-error system xi = [e, x_I]: same closed-loop block, its own E and C
+                hm = hinf_model
+                A_h, E_h, C_h, F_h = Acl_c, hm["E"][i], hm["C"][i], hm["F"][i]
+            else:
+                A_h, E_h, C_h, F_h = Acl, sc["E"][i], sc["C"][i], sc["F"][i]
+            Z = A_h @ X
+            XCt = X @ C_h.T
             add("hinf", i, j, np.block([
-                [Z + Z.T, sc["E"][i], XCt],
-                [sc["E"][i].T, -gamma**2 * np.eye(p), sc["F"][i].T],
-                [XCt.T, sc["F"][i], -np.eye(q)],
+                [Z + Z.T, E_h, XCt],
+                [E_h.T, -gamma**2 * np.eye(p), F_h.T],
+                [XCt.T, F_h, -np.eye(q)],
             ]))
         ev = np.linalg.eigvals(Acl_c)
         slack = {k: float(np.min(v)) for k, v in region.slack(ev).items()}

@@ -45,6 +45,11 @@ from wtmrc._validation import as_matrix, as_vector, check_positive
 __all__ = [
     "AugmentedTS",
     "ReferenceModel",
+    "RegulatorSolution",
+    "error_system",
+    "regulator_equations",
+    "tracking_gains",
+    "tracking_solution",
     "augment",
     "first_order_reference",
     "split_gain",
@@ -484,3 +489,231 @@ def split_gain(aug: AugmentedTS, K_bar) -> tuple[np.ndarray, np.ndarray, np.ndar
         K_bar[..., aug.reference_index],
         -K_bar[..., aug.integrator_index],
     )
+
+
+# =============================================================================
+# Regulator (Francis) equations and the tracking-error system
+# =============================================================================
+@dataclass(frozen=True, eq=False)
+class RegulatorSolution:
+    """Solution of the regulator equations of an augmented TS model.
+
+    The exosystem is the reference model driven by a piecewise-constant
+    reference signal: its state is ``[x_r, w]`` with ``dx_r/dt = A_r x_r + E_r w``,
+    ``dw/dt = 0``, and the tracked output is ``y_r = C_r x_r + F_r w``. For
+    every rule ``i`` the regulator equations of Francis (1977)
+
+    .. math::
+
+        A_i \\Pi + B_i \\Gamma_i = \\Pi S, \\qquad C_i \\Pi = [C_r,\\ F_r] - [0,\\ F_i],
+        \\qquad S = \\begin{bmatrix} A_r & E_r \\\\ 0 & 0 \\end{bmatrix}
+
+    give the manifold ``x = Pi_x x_r + Pi_w w`` on which the plant output equals
+    the reference model's output exactly, and the input ``u = Gamma_x,i x_r +
+    Gamma_w,i w`` that keeps the plant on it.
+
+    The map ``Pi`` is **common** to all rules (the synthesis coordinates
+    ``e = x - Pi_x x_r - Pi_w w`` must not depend on the premise, or the error
+    dynamics would gain a term ``dPi/dz z' x_r`` that no LMI sees). It is the
+    exact solution when every rule has the same one (the case of the turbine
+    models here: the premise enters only the rotor-speed row, where the pitch
+    acts), else the mean of the per-rule solutions with ``Gamma_i`` fitted by
+    least squares; ``residual[i] = A_i Pi + B_i Gamma_i - Pi S`` is then the
+    part that acts on the error dynamics as a disturbance, and
+    ``max_residual`` reports its size.
+
+    Attributes
+    ----------
+    Pi_x : (n, l) ndarray
+    Pi_w : (n, p) ndarray
+    Gamma_x : (N, m, l) ndarray
+    Gamma_w : (N, m, p) ndarray
+    residual : (N, n, l + p) ndarray
+    common : bool
+        Whether the per-rule solutions agreed (to ``rtol``): ``Pi`` is then exact.
+    spread : float
+        Largest relative difference between a rule's own ``Pi`` and the common one.
+    """
+
+    Pi_x: np.ndarray
+    Pi_w: np.ndarray
+    Gamma_x: np.ndarray
+    Gamma_w: np.ndarray
+    residual: np.ndarray
+    common: bool
+    spread: float
+
+    @property
+    def max_residual(self) -> float:
+        """Largest entry of ``|A_i Pi + B_i Gamma_i - Pi S|`` over the rules."""
+        return float(np.max(np.abs(self.residual))) if self.residual.size else 0.0
+
+
+def regulator_equations(A, B, C, reference: ReferenceModel, *, E=None, F=None, rule=None):
+    """Solve the regulator equations of one linear plant for a reference model.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        Plant ``(n, n)``, ``(n, m)``, ``(q, n)``, with ``m = q`` (as many inputs
+        as tracked outputs, the square case with a unique solution).
+    reference : ReferenceModel
+    E, F : array_like, optional
+        Direct effect of ``w`` on the plant state and output (zero by default).
+    rule : optional
+        Label used in error messages (e.g. the rule's wind speed).
+
+    Returns
+    -------
+    (Pi, Gamma) : ndarray
+        ``Pi`` ``(n, l + p)`` and ``Gamma`` ``(m, l + p)`` with
+        ``A Pi + B Gamma + [0, E] = Pi S`` and ``C Pi + [0, F] = [C_r, F_r]``.
+
+    Raises
+    ------
+    ValueError
+        If ``m != q``, or if an eigenvalue of the exosystem (an eigenvalue of
+        ``A_r``, or 0 for the constant ``w``) is a transmission zero of
+        ``(A, B, C)``: then no input keeps the output on the reference. The
+        message names the rule and the eigenvalue.
+    """
+    A = as_matrix("A", A)
+    n = A.shape[0]
+    B = as_matrix("B", B, shape=(n, None))
+    C = as_matrix("C", C, shape=(None, n))
+    m, q = B.shape[1], C.shape[0]
+    if m != q:
+        raise ValueError(f"the regulator equations need as many inputs as tracked outputs, got m = {m}, q = {q}")
+    if reference.n_outputs != q:
+        raise ValueError(f"reference has {reference.n_outputs} outputs, the plant {q}")
+    l, p = reference.n_states, reference.n_inputs
+    E = np.zeros((n, p)) if E is None else as_matrix("E", E, shape=(n, p))
+    F = np.zeros((q, p)) if F is None else as_matrix("F", F, shape=(q, p))
+    S = np.zeros((l + p, l + p))
+    S[:l, :l] = reference.A_r
+    S[:l, l:] = reference.E_r
+    label = "" if rule is None else f"rule {rule}: "
+    rosen = np.block([[A, B], [C, np.zeros((q, m))]])
+    scale = max(np.linalg.norm(rosen, 2), 1e-300)
+    for lam in np.unique(np.round(np.concatenate([reference.poles, [0.0]]), 12)):
+        R = rosen - lam * np.block([[np.eye(n), np.zeros((n, m))], [np.zeros((q, n + m))]])
+        smin = np.linalg.svd(R, compute_uv=False)[-1]
+        if smin <= 1e-10 * scale:
+            raise ValueError(
+                f"{label}the regulator equations have no solution: the exosystem eigenvalue {lam:.6g} "
+                f"is a transmission zero of the plant (smallest singular value of the Rosenbrock "
+                f"matrix {smin:.3g}); choose another reference model"
+            )
+    k = l + p
+    # vec (column-major) of A Pi + B Gamma - Pi S = -[0, E] and C Pi = [C_r, F_r] - [0, F]
+    In, Ik = np.eye(n), np.eye(k)
+    top = np.hstack([np.kron(Ik, A) - np.kron(S.T, In), np.kron(Ik, B)])
+    bottom = np.hstack([np.kron(Ik, C), np.zeros((q * k, m * k))])
+    rhs_top = -np.hstack([np.zeros((n, l)), E]).reshape(-1, order="F")
+    Y = np.hstack([reference.C_r, reference.F_r - F])
+    sol = np.linalg.solve(np.vstack([top, bottom]), np.concatenate([rhs_top, Y.reshape(-1, order="F")]))
+    Pi = sol[: n * k].reshape((n, k), order="F")
+    Gamma = sol[n * k:].reshape((m, k), order="F")
+    return Pi, Gamma
+
+
+def tracking_solution(aug: "AugmentedTS", *, rtol: float = 1e-9) -> RegulatorSolution:
+    """Regulator equations for every rule of ``aug`` and the common map ``Pi``.
+
+    See :class:`RegulatorSolution` for what "common" means and how a
+    premise-dependent solution is handled.
+    """
+    if not isinstance(aug, AugmentedTS):
+        raise ValueError(f"aug must be an AugmentedTS, got {type(aug).__name__}")
+    ref = aug.reference
+    l, p = ref.n_states, ref.n_inputs
+    E = aug.E_bar[:, :aug.n_plant, :]
+    F = ref.F_r[None] - aug.F_bar
+    sols = [regulator_equations(aug.A[i], aug.B[i], aug.C[i], ref, E=E[i], F=F[i], rule=f"{aug.rules[i]:g}")
+            for i in range(aug.n_rules)]
+    Pis = np.stack([s[0] for s in sols])
+    Pi = Pis.mean(axis=0)
+    norm = max(np.max(np.abs(Pi)), 1e-300)
+    spread = float(np.max(np.abs(Pis - Pi[None]))) / norm
+    common = spread <= rtol
+    S = np.zeros((l + p, l + p))
+    S[:l, :l] = ref.A_r
+    S[:l, l:] = ref.E_r
+    if common:
+        Gammas = np.stack([s[1] for s in sols])
+    else:
+        # Gamma_i by least squares for the common Pi: B_i Gamma_i ~ Pi S - A_i Pi - [0, E_i]
+        Gammas = np.stack([
+            np.linalg.lstsq(aug.B[i], Pi @ S - aug.A[i] @ Pi - np.hstack([np.zeros((aug.n_plant, l)), E[i]]),
+                            rcond=None)[0]
+            for i in range(aug.n_rules)])
+    E_full = np.concatenate([np.zeros((aug.n_rules, aug.n_plant, l)), E], axis=2)
+    residual = aug.A @ Pi[None] + aug.B @ Gammas + E_full - Pi[None] @ S[None]
+    return RegulatorSolution(
+        Pi_x=_frozen(Pi[:, :l]), Pi_w=_frozen(Pi[:, l:]),
+        Gamma_x=_frozen(Gammas[:, :, :l]), Gamma_w=_frozen(Gammas[:, :, l:]),
+        residual=_frozen(residual), common=bool(common), spread=spread,
+    )
+
+
+def error_system(aug: "AugmentedTS", solution: RegulatorSolution) -> dict[str, np.ndarray]:
+    """The tracking-error system of the one-degree-of-freedom law.
+
+    With ``e = x - Pi_x x_r`` and ``u = Gamma_x,j x_r + nu`` the augmented
+    closed loop is block triangular; its controllable part, state
+    ``xi = [e, x_I]``, is
+
+    .. math::
+
+        \\dot\\xi = A_{c,i} \\xi + B_{c,i} \\nu + E_{\\xi,i} w, \\qquad
+        \\epsilon = C_{\\xi,i} \\xi + F_{\\xi,i} w,
+
+    with ``A_c,i = [[A_i, 0], [-C_i, 0]]``, ``B_c,i = [[B_i], [0]]`` (the same
+    as :meth:`AugmentedTS.controllable_part`), ``E_xi,i = [[E_i - Pi_x E_r],
+    [F_r - F_i]]``, ``C_xi,i = [-C_i, 0]`` and ``F_xi,i = F_r - F_i``
+    (``C_i Pi_x = C_r`` removes ``x_r`` from the error). The reference
+    signal ``w`` drives the tracking error through ``-Pi_x E_r``: the
+    H-infinity bound from ``w`` to ``epsilon`` of this system measures how well
+    the feedback tracks, without the floor of 1 that a block-diagonal Lyapunov
+    matrix puts on it.
+
+    Returns
+    -------
+    dict
+        ``A``, ``B``, ``E``, ``C``, ``F`` stacks, indexed by rule.
+    """
+    A_c, B_c = aug.controllable_part()
+    n, q, N = aug.n_plant, aug.n_outputs, aug.n_rules
+    E_plant = aug.E_bar[:, :n, :] - solution.Pi_x[None] @ aug.reference.E_r[None]
+    E = np.concatenate([E_plant, aug.E_bar[:, n + aug.n_reference:, :]], axis=1)
+    C = np.concatenate([-aug.C, np.zeros((N, q, q))], axis=2)
+    return {"A": A_c, "B": B_c, "E": E, "C": C, "F": np.array(aug.F_bar)}
+
+
+def tracking_gains(aug: "AugmentedTS", solution: RegulatorSolution, K_c) -> tuple[np.ndarray, np.ndarray]:
+    """Paper-form gains from feedback gains on ``xi = [e, x_I]``.
+
+    ``u = Gamma_x,j x_r - K_c,j xi`` with ``e = x - Pi_x x_r`` is the paper's
+    law ``u = -K_bar_j x_bar`` with ``K_bar_j = [K_e,j, -(Gamma_x,j + K_e,j Pi_x),
+    K_xI,j]`` (``K_c,j = [K_e,j, K_xI,j]``). The second degree of freedom, the
+    model-matching feedforward of the reference signal, adds
+    ``K_w,j w`` with ``K_w,j = Gamma_w,j + K_e,j Pi_w`` (so that the
+    feedback acts on ``e = x - Pi_x x_r - Pi_w w``).
+
+    Returns
+    -------
+    (K_bar, K_w) : ndarray
+        ``(N, m, n + l + q)`` and ``(N, m, p)``.
+    """
+    K_c = np.asarray(K_c, dtype=float)
+    n, l = aug.n_plant, aug.n_reference
+    N, m = aug.n_rules, aug.n_inputs
+    if K_c.shape != (N, m, n + aug.n_outputs):
+        raise ValueError(f"K_c must have shape {(N, m, n + aug.n_outputs)}, got {K_c.shape}")
+    K_e = K_c[:, :, :n]
+    K_bar = np.zeros((N, m, aug.n_states))
+    K_bar[:, :, :n] = K_e
+    K_bar[:, :, n:n + l] = -(solution.Gamma_x + K_e @ solution.Pi_x[None])
+    K_bar[:, :, n + l:] = K_c[:, :, n:]
+    K_w = solution.Gamma_w + K_e @ solution.Pi_w[None]
+    return K_bar, K_w

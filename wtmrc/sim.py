@@ -266,7 +266,7 @@ class MRCPDCController:
 
     N_PLANT = 4
 
-    def __init__(self, mrc, *, anti_windup: bool = False, coordinates: str = "deviation", aero=None):
+    def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None):
         from .mrc import ReferenceModel
 
         ref = getattr(mrc, "reference", None)
@@ -287,10 +287,21 @@ class MRCPDCController:
             raise ValueError(f"mrc.K must have shape ({rules.size}, 2, {nb}) for {rules.size} rules, got {K.shape}")
         if not np.all(np.isfinite(K)):
             raise ValueError("mrc.K must contain only finite numbers")
+        K_w = getattr(mrc, "feedforward", None)
+        K_w = np.zeros((rules.size, 2, ref.n_inputs)) if K_w is None else np.asarray(K_w, dtype=float)
+        if K_w.shape != (rules.size, 2, ref.n_inputs):
+            raise ValueError(f"mrc.feedforward must have shape ({rules.size}, 2, {ref.n_inputs}), got {K_w.shape}")
+        if not np.all(np.isfinite(K_w)):
+            raise ValueError("mrc.feedforward must contain only finite numbers")
+        if anti_windup is None:
+            anti_windup = bool(getattr(mrc, "anti_windup", False))
         self.mrc = mrc
         self.reference = ref
         self.rules = rules
         self.K = K
+        self.K_w = K_w
+        self._Kw = K_w.tolist()
+        self._has_ff = bool(np.any(K_w != 0.0))
         self.anti_windup = bool(anti_windup)
         self.n_ref = l
         self.state_names = tuple(ref.state_names) + ("x_I_omega_r", "x_I_T_g")
@@ -304,6 +315,7 @@ class MRCPDCController:
         if coordinates not in ("absolute", "deviation"):
             raise ValueError(f"coordinates must be 'absolute' or 'deviation', got {coordinates!r}")
         self.coordinates = coordinates
+        self._w0 = [0.0, 0.0]
         self._aero = aero
         if coordinates == "deviation":
             from .models import DriveTrainActuatorModel
@@ -313,6 +325,7 @@ class MRCPDCController:
             model = DriveTrainActuatorModel(aero.params, aero)
             self._x0, self._u0 = [], []
             w_ss = np.array([aero.params.omega_r_rated, aero.params.T_g_rated])
+            self._w0 = w_ss.tolist()
             xr_ss = (-np.linalg.solve(ref.A_r, ref.E_r @ w_ss)).tolist()
             for v in rules.tolist():
                 x0, u0, _ = model.equilibrium(steady_state(aero, v))
@@ -363,8 +376,10 @@ class MRCPDCController:
         xb_off, u_off = self._offsets(z0)
         xb_off = np.asarray(xb_off)
         KbI = Kb[:, n + l:]
+        k, a, b = self._weights(z0)
+        u_off = np.asarray(u_off) + np.asarray(self._feedforward(k, a, b, tuple(w0)))
         # u0 = u_off - Kb (x_bar - x_bar_off), solved for the integrator part of x_bar
-        rhs = (np.asarray(u_off) - u0) - Kb[:, :n] @ (x0 - xb_off[:n]) - Kb[:, n:n + l] @ (xr0 - xb_off[n:n + l])
+        rhs = (u_off - u0) - Kb[:, :n] @ (x0 - xb_off[:n]) - Kb[:, n:n + l] @ (xr0 - xb_off[n:n + l])
         if abs(np.linalg.det(KbI)) < 1e-12 * max(1.0, np.abs(KbI).max()) ** 2:
             raise ValueError(
                 f"the integral gain at z0 = {z0:g} m/s is singular, K_I = {(-KbI).tolist()}: "
@@ -372,6 +387,20 @@ class MRCPDCController:
             )
         xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
+
+    def _feedforward(self, k, a, b, refs):
+        """``sum_j h_j K_w,j (w - w_0)`` (zero for a one-degree-of-freedom law)."""
+        if not self._has_ff:
+            return 0.0, 0.0
+        dw0, dw1 = refs[0] - self._w0[0], refs[1] - self._w0[1]
+        Wk = self._Kw[k]
+        f0 = Wk[0][0] * dw0 + Wk[0][1] * dw1
+        f1 = Wk[1][0] * dw0 + Wk[1][1] * dw1
+        if b == 0.0:
+            return f0, f1
+        Wn = self._Kw[k + 1]
+        return (a * f0 + b * (Wn[0][0] * dw0 + Wn[0][1] * dw1),
+                a * f1 + b * (Wn[1][0] * dw0 + Wn[1][1] * dw1))
 
     def command(self, t, xc, x_plant, z, refs):
         k, a, b = self._weights(z)
@@ -381,6 +410,9 @@ class MRCPDCController:
         else:
             xb_off, (off_u0, off_u1) = self._offsets(z)
             xb = [s - o for s, o in zip(xb, xb_off)]
+        if self._has_ff:
+            f0, f1 = self._feedforward(k, a, b, refs)
+            off_u0, off_u1 = off_u0 + f0, off_u1 + f1
         Kk = self._K[k]
         if b == 0.0:
             r0, r1 = Kk
@@ -1046,7 +1078,7 @@ def simulate(
         beta = min(max(b_new, beta_lo), beta_hi)
         # torque demand: rate limit (not in a fault), then saturation
         if in_fault:
-            T_d = min(max(u_cmd[1], -T_max), T_max)
+            T_d = u_cmd[1]
         else:
             T_new = min(max(u_cmd[1], T_d - d_T), T_d + d_T)
             T_d = min(max(T_new, 0.0), T_max)
