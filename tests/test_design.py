@@ -27,8 +27,9 @@ from wtmrc.lmi import DRegion
 
 @pytest.fixture(scope="module")
 def designs():
-    rotor = rotor_speed_design()
-    torque = torque_design()
+    """The first reproduction's designs: Table I as printed, block-diagonal X."""
+    rotor = rotor_speed_design(formulation="block-diagonal")
+    torque = torque_design(formulation="block-diagonal")
     return rotor, torque, combine(rotor, torque)
 
 
@@ -170,7 +171,8 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "all verified: True" in out
     data = json.loads(path.read_text())
-    assert set(data) == {"omega_r", "torque", "combined"}
+    assert set(data) == {"omega_r", "torque", "combined", "controller", "formulation"}
+    assert data["controller"] == "mrc-2dof" and data["formulation"] == "tracking-error"
     keys = {"rules", "submodels", "gains", "reference_poles", "eigenvalues", "d_region", "gamma",
             "verified", "solver_status", "solve_seconds", "state_names"}
     for name, n in (("omega_r", 3), ("torque", 8), ("combined", 8)):
@@ -182,7 +184,8 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
         assert len(rec["state_names"]) == n
         e = rec["eigenvalues"][0]
         assert set(e) == {"i", "j", "values"} and len(e["values"][0]) == 2
-    assert data["omega_r"]["gamma"] == 3.0 and data["torque"]["gamma"] == 1.5
+    assert data["omega_r"]["gamma"] == 3.0 and data["torque"]["gamma"] == 2.0   # 1.5 does not hold here
+    assert all(data[k]["formulation"] == "tracking-error" for k in ("omega_r", "torque", "combined"))
     assert data["combined"]["gamma"] is None
     assert data["torque"]["d_region"] == {"alpha_min": 0.2, "alpha_max": 2.0, "theta": 1.51}
     assert data["combined"]["state_names"] == list(COMBINED_STATE_NAMES)

@@ -24,6 +24,8 @@ from wtmrc.lmi import (
 from wtmrc.mrc import augment, first_order_reference
 from wtmrc.ts import neighbour_pairs
 
+BD = "block-diagonal"
+
 REGION = DRegion(0.2, 5.0, 1.0)
 
 
@@ -44,7 +46,7 @@ def aug():
 
 @pytest.fixture(scope="module")
 def gains(aug):
-    return synthesize(aug, REGION, gamma=2.0)
+    return synthesize(aug, REGION, gamma=2.0, formulation=BD)
 
 
 # ----------------------------------------------------------------- D-region
@@ -151,7 +153,7 @@ def test_x_is_block_diagonal_and_k_is_m_x_inverse(aug, gains):
 
 
 def test_region_only_synthesis_normalises_x_and_leaves_k_xr_zero(aug):
-    g = synthesize(aug, REGION)
+    g = synthesize(aug, REGION, formulation=BD)
     assert g.gamma is None and "hinf" not in g.families
     assert np.linalg.eigvalsh(g.X_c).min() >= 1 - 1e-7       # X_c >= I
     assert np.array_equal(g.K[:, :, aug.reference_index], np.zeros((4, 2, 2)))
@@ -161,14 +163,14 @@ def test_region_only_synthesis_normalises_x_and_leaves_k_xr_zero(aug):
 def test_block_diagonal_x_cannot_beat_the_reference_models_gain(aug):
     """With X = blkdiag(X_c, X_r) the reference block of the H-inf LMI is the
     bounded-real LMI of the reference model alone: gamma > ||G_r||_inf = 1."""
-    g = synthesize(aug, REGION, minimise_gamma=True)
+    g = synthesize(aug, REGION, minimise_gamma=True, formulation=BD)
     assert g.minimised and 1.0 < g.gamma < 1.01
     assert verify(aug, g).passed
     with pytest.raises(SynthesisError) as err:
-        synthesize(aug, REGION, gamma=0.9)
+        synthesize(aug, REGION, gamma=0.9, formulation=BD)
     assert err.value.status == "infeasible" and err.value.culprit == "hinf"
     # in the coordinates x - Pi x_r the bound goes away, and the gains still verify
-    g2 = synthesize(aug, REGION, minimise_gamma=True, reference_map="output")
+    g2 = synthesize(aug, REGION, minimise_gamma=True, reference_map="output", formulation=BD)
     assert g2.gamma < 0.9 and verify(aug, g2).passed
     assert not np.allclose(g2.X[np.ix_(aug.plant_index, aug.reference_index)], 0)
 
@@ -181,7 +183,7 @@ def test_the_lmi_bound_dominates_every_frozen_hinf_norm(aug, gains):
 
 
 def test_bisection_finds_the_smallest_verified_gamma(aug):
-    gamma, g = minimal_gamma(aug, REGION, rtol=1e-2)
+    gamma, g = minimal_gamma(aug, REGION, rtol=1e-2, formulation=BD)
     assert 1.0 < gamma < 1.02
     assert verify(aug, g).passed and g.gamma == gamma
 
@@ -302,9 +304,9 @@ def test_bad_input_is_refused_before_solving(aug):
     with pytest.raises(ValueError, match=r"\(1, 1\) is missing"):
         synthesize(aug, REGION, active_pairs=[(0, 0)])
     with pytest.raises(ValueError, match=r"reference_map must be None, 'output'"):
-        synthesize(aug, REGION, reference_map="nope")
+        synthesize(aug, REGION, reference_map="nope", formulation=BD)
     with pytest.raises(ValueError, match=r"reference_map must have shape \(3, 2\)"):
-        synthesize(aug, REGION, reference_map=np.ones((2, 2)))
+        synthesize(aug, REGION, reference_map=np.ones((2, 2)), formulation=BD)
 
 
 def test_uncontrollable_plant_plus_integrator_is_refused_before_solving():

@@ -16,21 +16,21 @@ SHORT = {"duration": 12.0, "wind_speeds": (14.0, 18.0), "progress": False}
 
 @pytest.fixture(scope="module")
 def one_worker():
-    return monte_carlo(2, controllers=("pi", "mrc"), workers=1, **SHORT)
+    return monte_carlo(2, controllers=("pi", "mrc-block-diagonal"), workers=1, **SHORT)
 
 
 def test_same_seeds_same_table_whatever_the_worker_count(one_worker):
-    two = monte_carlo(2, controllers=("pi", "mrc"), workers=2, **SHORT)
+    two = monte_carlo(2, controllers=("pi", "mrc-block-diagonal"), workers=2, **SHORT)
     assert two.workers == 2 and one_worker.workers == 1
     assert one_worker.summary_csv() == two.summary_csv()
     assert one_worker.runs_csv() == two.runs_csv()
-    again = monte_carlo([1, 2], controllers=("pi", "mrc"), workers=1, **SHORT)
+    again = monte_carlo([1, 2], controllers=("pi", "mrc-block-diagonal"), workers=1, **SHORT)
     assert again.summary_csv() == one_worker.summary_csv()
 
 
 def test_controllers_see_the_same_wind_and_seeds_differ(one_worker):
     r = one_worker
-    assert r.seeds == (1, 2) and r.controllers == ("pi", "mrc") and r.wind_speeds == (14.0, 18.0)
+    assert r.seeds == (1, 2) and r.controllers == ("pi", "mrc-block-diagonal") and r.wind_speeds == (14.0, 18.0)
     assert len(r.runs) == 2 * 2 * 2
     assert [(x.controller, x.wind_speed, x.seed) for x in r.runs][:3] == [("pi", 14.0, 1), ("pi", 14.0, 2), ("pi", 18.0, 1)]
     a, b = r.metrics("pi", 14.0, 1), r.metrics("pi", 14.0, 2)
@@ -53,8 +53,8 @@ def test_interval_definitions(one_worker):
     assert row["mean"] == pytest.approx(v.mean())
     assert row["ci_low"] == pytest.approx(v.mean() - half) and row["ci_high"] == pytest.approx(v.mean() + half)
     assert row["p2_5"] == pytest.approx(np.percentile(v, 2.5)) and row["p97_5"] == pytest.approx(np.percentile(v, 97.5))
-    diff = {(x["wind_speed"], x["metric"]): x for x in one_worker.paired_differences("mrc", "pi")}
-    d = one_worker.values("mrc", 18.0, "shaft_torque_del") - one_worker.values("pi", 18.0, "shaft_torque_del")
+    diff = {(x["wind_speed"], x["metric"]): x for x in one_worker.paired_differences("mrc-block-diagonal", "pi")}
+    d = one_worker.values("mrc-block-diagonal", 18.0, "shaft_torque_del") - one_worker.values("pi", 18.0, "shaft_torque_del")
     assert diff[(18.0, "shaft_torque_del")]["mean"] == pytest.approx(d.mean())
     assert "95 % t-interval of the mean" in one_worker.summary_text()
 
@@ -110,7 +110,7 @@ def test_a_real_divergence_is_reported():
         ({"seeds": [1, 1]}, "must not repeat"),
         ({"seeds": [1.5]}, "non-negative integers"),
         ({"seeds": True}, "count >= 1"),
-        ({"controllers": ("mrc", "lqr")}, "unknown controller 'lqr'"),
+        ({"controllers": ("mrc-2dof", "lqr")}, "unknown controller 'lqr'"),
         ({"controllers": ()}, "at least one controller"),
         ({"controllers": ("pi", "pi")}, "must not repeat"),
         ({"wind_speeds": (-1.0,)}, "wind_speeds"),
@@ -193,10 +193,10 @@ def test_plots_and_paired_runs(one_worker, tmp_path):
 
 
 def test_comparison_rows(one_worker):
-    rows = one_worker.comparison("mrc", "pi")
+    rows = one_worker.comparison("mrc-block-diagonal", "pi")
     assert len(rows) == len(mc.SUMMARY_METRICS) * 2
-    assert {r["better"] for r in rows} <= {"mrc", "pi", "-", "?"}
+    assert {r["better"] for r in rows} <= {"mrc-block-diagonal", "pi", "-", "?"}
     r = next(x for x in rows if x["key"] == "rotor_speed_rms_error" and x["wind_speed"] == 18.0)
     assert r["diff_mean"] == pytest.approx(r["mean_a"] - r["mean_b"])
     with pytest.raises(ValueError, match="not in this result"):
-        one_worker.comparison("mrc", "pi-cp")
+        one_worker.comparison("mrc-block-diagonal", "pi-cp")

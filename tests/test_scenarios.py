@@ -188,7 +188,8 @@ def test_figures_usage_errors(tmp_path, capsys):
 @pytest.mark.skipif(not HAVE_DESIGN, reason="wtmrc.design (the paper's controller) is not installed")
 def test_simulate_reports_a_divergence_with_exit_1(tmp_path, capsys):
     out = tmp_path / "speed.csv"
-    assert main(["simulate", "speed-increase", "--duration", "30", "--out", str(out)]) == 1
+    assert main(["simulate", "speed-increase", "--duration", "30", "--controller", "mrc-block-diagonal",
+                 "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert "diverged" in err and "rotor-performance table" in err and "Traceback" not in err
     with open(out, newline="") as fh:

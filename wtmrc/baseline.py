@@ -94,6 +94,8 @@ __all__ = [
     "mrc_closed_loop_poles",
     "drive_train_damping",
     "SCHEDULE_VARIABLES",
+    "BASELINES",
+    "baseline_controller",
 ]
 
 #: Closed-loop natural frequency of ROSCO's NREL 5 MW pitch loop, rad/s.
@@ -688,3 +690,20 @@ class PIBaseline:
         return (f"PIBaseline(torque_mode={self.torque_mode!r}, schedule_on={self.schedule_on!r}, "
                 f"partial_load={self.partial_load}, "
                 f"omega_n={self.schedule.omega_n:g}, zeta={self.schedule.zeta:g}, points={len(self.schedule)})")
+
+
+#: The PI baselines by name (``wtmrc simulate --controller``, ``wtmrc montecarlo --controllers``).
+BASELINES = {
+    "pi": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback",
+    "pi-cp": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
+    "pi-fl": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
+}
+
+
+def baseline_controller(name: str, params: TurbineParameters, aero: Aerodynamics | None = None) -> PIBaseline:
+    """The PI baseline ``name`` of :data:`BASELINES`, tuned for ``params``."""
+    if name not in BASELINES:
+        raise ValueError(f"unknown baseline {name!r}; known baselines: {', '.join(BASELINES)}")
+    schedule = tune_pitch_pi(params, aero)
+    options = {"pi": {}, "pi-cp": {"torque_mode": "constant_power"}, "pi-fl": {"partial_load": False}}[name]
+    return PIBaseline(schedule, params, **options)

@@ -67,6 +67,7 @@ __all__ = [
     "combine",
     "combined_feedback",
     "controller",
+    "controller_designs",
     "design",
     "design_specs",
     "rigid_body_decoupled",
@@ -275,7 +276,8 @@ class Design:
                             self.gamma, self.verification.passed, self.gains.status,
                             self.gains.solve_seconds,
                             {"label": self.spec.label, "gamma_paper": self.spec.gamma,
-                             "compile_seconds": float(self.gains.compile_seconds)})
+                             "compile_seconds": float(self.gains.compile_seconds),
+                             "formulation": self.gains.formulation})
 
     def frozen_hinf_norms(self) -> np.ndarray:
         """H-infinity norm (p.u.) from ``w`` to ``epsilon`` of every frozen pair ``(i, j)``.
@@ -444,14 +446,19 @@ def torque_row_design(rotor: Design, spec: DesignSpec | None = None, **kwargs) -
                   input_ball=INPUT_BALL, input_weights=(0.0, 1.0), **kwargs)
 
 
-def rotor_speed_design(**kwargs) -> Design:
-    """The paper's rotor-speed design (Table I, column ``K_bar_omega_r``)."""
-    return design(ROTOR_SPEED_SPEC, **kwargs)
+def rotor_speed_design(*, formulation: str = "tracking-error", **kwargs) -> Design:
+    """The paper's rotor-speed design (Table I, column ``K_bar_omega_r``) in ``formulation``."""
+    return design(design_specs(formulation)[0], formulation=formulation, **kwargs)
 
 
-def torque_design(**kwargs) -> Design:
-    """The paper's torque design (Table I, column ``K_bar_T_g``)."""
-    return design(TORQUE_SPEC, **kwargs)
+def torque_design(*, formulation: str = "tracking-error", **kwargs) -> Design:
+    """The paper's torque design (Table I, column ``K_bar_T_g``) in ``formulation``, on its own.
+
+    With the tracking-error formulation ``gamma`` is
+    :data:`TRACKING_ERROR_TORQUE_GAMMA` (:func:`design_specs`). The controller
+    itself uses :func:`torque_row_design`, the same spec solved for the combined loop.
+    """
+    return design(design_specs(formulation)[1], formulation=formulation, **kwargs)
 
 
 def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1e3, turbine=None,
@@ -595,6 +602,9 @@ class CombinedDesign:
             "combined", self.aug, self.K, self.region, self.eigenvalues(), None, self.verified,
             self.analysis.status, self.analysis.solve_seconds,
             {"label": "combined controller K_MT",
+             "formulation": self.formulation,
+             "feedforward": [{"rule": float(r), "K_w": np.asarray(self.K_w)[k].tolist()}
+                             for k, r in enumerate(self.aug.rules)],
              "analysis_lmi": {"feasible": bool(self.analysis.feasible),
                               "families": list(self.analysis.families),
                               "relaxation": self.analysis.relaxation,
@@ -956,14 +966,16 @@ def check_controller_name(name: str) -> str:
     return name
 
 
-def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-               solver: str = "CLARABEL") -> MRCController:
-    """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
+def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
+                       solver: str = "CLARABEL") -> tuple[Design, Design, CombinedDesign]:
+    """The rotor-speed design, the torque design and their combination behind controller ``name``.
 
-    Both Table I designs are solved in the controller's formulation
-    (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
-    with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
-    between calls.
+    Raises
+    ------
+    ValueError
+        For a name not in :data:`CONTROLLERS` (the message lists them).
+    wtmrc.exceptions.SynthesisError
+        If a synthesis is infeasible or not certified.
     """
     check_controller_name(name)
     formulation = _CONTROLLER_FORMULATION[name]
@@ -973,7 +985,20 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
         torque = torque_row_design(rotor, spec_t, turbine=turbine, aero=aero, solver=solver)
     else:
         torque = design(spec_t, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
-    comb = combine(rotor, torque)
+    return rotor, torque, combine(rotor, torque)
+
+
+def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
+               solver: str = "CLARABEL") -> MRCController:
+    """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
+
+    Both Table I designs are solved in the controller's formulation
+    (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
+    with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
+    between calls.
+    """
+    rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver)
+    formulation = comb.formulation
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
     two_dof = name == "mrc-2dof"
     where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "

@@ -798,7 +798,8 @@ class _Problem:
                 Mj = cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
                 base.append(Mj[k, :] == rows[j] @ Xc_expr)
         self.mu2 = None
-        self.mu2_cap = cp.Parameter(nonneg=True, name="mu_sq_cap")
+        self.mu2_cap = cp.Parameter(nonneg=True, name="mu_sq_cap", value=1e6)
+        self.mu2_weight = cp.Parameter(nonneg=True, name="mu_sq_weight", value=1.0)
         if input_ball is not None:
             # Tanaka and Wang's constraint on the control input: on the ellipsoid
             # {xi' X^-1 xi <= 1}, which contains the ball |xi| <= input_ball, the feedback
@@ -896,16 +897,17 @@ class _Problem:
             out["gsq"] = float(v[self.slices["gsq"]][0])
         return out
 
-    def make(self, families, capped: bool = False):
+    def make(self, families):
         cons = list(self.base)
         for f in families:
             cons += self.family_constraints[f]
         if self.gsq_var is not None and "hinf" in families:
             return self.cp.Problem(self.cp.Minimize(self.v[self.slices["gsq"]][0]), cons)
-        if self.mu2 is not None and not capped:
-            return self.cp.Problem(self.cp.Minimize(self.mu2), cons)
         if self.mu2 is not None:
+            # one compiled problem for both stages of the input bound (see synthesize):
+            # weight 1 and a loose cap: least bound; weight 0 and a tight cap: feasibility
             cons.append(self.mu2 <= self.mu2_cap)
+            return self.cp.Problem(self.cp.Minimize(self.mu2_weight * self.mu2), cons)
         return self.cp.Problem(self.cp.Minimize(0), cons)
 
     def set(self, region: DRegion, gamma: float | None):
@@ -979,6 +981,8 @@ def _transform(aug: AugmentedTS, scaled: dict, Pi_s: np.ndarray):
 #: With ``input_ball``: the least input bound ``mu**2`` found is relaxed by this factor and the
 #: synthesis re-solved as a feasibility problem strictly inside (see :func:`synthesize`).
 INPUT_BOUND_BACKOFF = 1.2
+#: Clarabel settings of that first stage (an estimate of the least bound is all it gives).
+INPUT_BOUND_STAGE1_OPTIONS = {"tol_gap_abs": 1e-5, "tol_gap_rel": 1e-5, "tol_feas": 1e-6, "max_iter": 60}
 
 #: Synthesis formulations (see the module docstring and the chapter *Constraint LMI optimisation*).
 FORMULATIONS = ("tracking-error", "block-diagonal", "as-printed")
@@ -1155,8 +1159,8 @@ def _culprit(prob: _Problem, solver: str, options) -> str | None:
     for fam in prob.families:
         rest = [f for f in prob.families if f != fam]
         if prob.mu2 is not None:
-            prob.mu2_cap.value = 1e12          # feasibility only: no bound on the gains
-        status, _, _ = prob.solve(prob.make(rest, capped=prob.mu2 is not None), solver, **options)
+            prob.mu2_cap.value, prob.mu2_weight.value = 1e6, 0.0     # feasibility only
+        status, _, _ = prob.solve(prob.make(rest), solver, **options)
         if status == "optimal":
             found.append(fam)
     if not found or len(found) == len(prob.families):
@@ -1288,15 +1292,21 @@ def synthesize(
     prob = _problem(setup, families, minimise_gamma and "hinf" in families, input_ball, input_weights,
                     _fixed_rows(aug, setup, fixed_feedback), _input_set(aug, setup, input_set))
     prob.set(region, setup.gamma)
-    status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **options)
-    if input_ball is not None and status in ("optimal", "optimal_inaccurate") and prob.mu2.value is not None:
-        # the least input bound lies on the edge of the feasible set, where the solver's
-        # status is often "inaccurate": back off by INPUT_BOUND_BACKOFF and solve the
-        # feasibility problem inside, whose status must be "optimal"
-        prob.mu2_cap.value = float(prob.mu2.value) * INPUT_BOUND_BACKOFF
-        prob.problem = prob.make(families, capped=True)
-        status, s2, c2 = prob.solve(prob.problem, setup.solver, **options)
-        solve_s, compile_s = solve_s + s2, compile_s + c2
+    if input_ball is not None:
+        # stage 1: the least input bound (to a loose tolerance: it lies on the edge of the
+        # feasible set, where the solver's status is often "inaccurate")
+        stage1 = dict(INPUT_BOUND_STAGE1_OPTIONS) if setup.solver == "CLARABEL" else {}
+        stage1.update(options)
+        status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **stage1)
+        if status in ("optimal", "optimal_inaccurate") and prob.mu2.value is not None:
+            # stage 2: back off by INPUT_BOUND_BACKOFF and solve the feasibility problem strictly
+            # inside; only its status counts
+            prob.mu2_cap.value = float(prob.mu2.value) * INPUT_BOUND_BACKOFF
+            prob.mu2_weight.value = 0.0
+            status, s2, c2 = prob.solve(prob.problem, setup.solver, **options)
+            solve_s, compile_s = solve_s + s2, compile_s + c2
+    else:
+        status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **options)
     if status != "optimal":
         culprit = _culprit(prob, setup.solver, options) if find_culprit else None
         raise SynthesisError(

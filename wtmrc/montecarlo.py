@@ -73,15 +73,17 @@ __all__ = [
     "torsion_rate_decay",
 ]
 
-#: Controller names :func:`monte_carlo` knows, with what they are.
-CONTROLLERS = {
-    "mrc": "the paper's MRC PDC controller, wtmrc.design.paper_controller(), as wtmrc.scenarios runs it (no anti-windup, as in the paper)",
-    "mrc-aw": "the paper's MRC PDC controller with conditional-integration anti-windup",
-    "pi": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback",
-    "pi-cp": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
-    "pi-fl": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
-}
-DEFAULT_CONTROLLERS = ("mrc", "pi")
+def _controller_table() -> dict:
+    from .baseline import BASELINES
+    from .design import CONTROLLERS as MRC
+
+    return {**MRC, **BASELINES}
+
+
+#: Controller names :func:`monte_carlo` knows, with what they are: the MRC controllers of
+#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`.
+CONTROLLERS = _controller_table()
+DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
 #: Default number of seeds (seeds 1 .. 20).
 DEFAULT_SEEDS = 20
 
@@ -185,8 +187,8 @@ class _MRCSpec:
     and ``coordinates`` arguments, so those are passed explicitly.
     """
 
-    gains: object  # wtmrc.design.MRCController (picklable), e.g. paper_controller()
-    anti_windup: bool
+    gains: object  # wtmrc.design.MRCController (picklable), e.g. controller()
+    anti_windup: bool | None
     coordinates: str
 
     def build(self):
@@ -202,27 +204,17 @@ class _ObjectSpec:
 
 
 def _specs(names, params) -> dict:
+    from .baseline import BASELINES, baseline_controller
+    from .scenarios import controller_gains
+
     specs = {}
-    if any(n.startswith("mrc") for n in names):
-        from .scenarios import default_controller, paper_gains
-
-        gains = paper_gains()
-        for n in names:
-            if n.startswith("mrc"):
-                # the scenarios' own default settings (coordinates), with or without anti-windup
-                ref = default_controller(anti_windup=(n == "mrc-aw"))
-                specs[n] = _MRCSpec(gains, ref.anti_windup, ref.coordinates)
-    if any(n.startswith("pi") for n in names):
-        from .baseline import PIBaseline, tune_pitch_pi
-
-        schedule = tune_pitch_pi(params)
-        for n in names:
-            if n == "pi":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params))
-            elif n == "pi-cp":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params, torque_mode="constant_power"))
-            elif n == "pi-fl":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params, partial_load=False))
+    for n in names:
+        if n in BASELINES:
+            specs[n] = _ObjectSpec(baseline_controller(n, params))
+        else:
+            # the gains, wrapped by the scenario with the controller's own defaults (anti-windup on for
+            # the 2-DOF law, off for the paper's laws; deviation coordinates)
+            specs[n] = _MRCSpec(controller_gains(n), None, "deviation")
     return specs
 
 
@@ -473,7 +465,7 @@ class MonteCarloResult:
                 f"{r.wind_speed:g} m/s, seed {r.seed}: {r.message}"
             )
 
-    def comparison(self, a: str = "mrc", b: str = "pi") -> list[dict]:
+    def comparison(self, a: str = "mrc-2dof", b: str = "pi") -> list[dict]:
         """Side-by-side rows for a table: one per metric and wind speed, in display units.
 
         Keys: ``metric`` (label), ``unit``, ``wind_speed``, ``a`` and ``b``
@@ -699,7 +691,7 @@ def monte_carlo(
     wind_speeds : sequence of float, optional
         Mean wind speeds in m/s; default the paper's 12, 14, 16, 18.
     controllers : sequence of str
-        Names from :data:`CONTROLLERS`; default ``("mrc", "pi")``.
+        Names from :data:`CONTROLLERS`; default ``("mrc-2dof", "pi")``.
     duration : float
         Simulated time per run, s (default 100, the paper's scenario).
     t_start : float, optional

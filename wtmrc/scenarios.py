@@ -23,17 +23,20 @@ Controllers
 -----------
 ``controller`` may be
 
-* ``None``: the paper's controller, ``wtmrc.design.paper_controller()``, wrapped in
-  :class:`wtmrc.sim.MRCPDCController` with the ``anti_windup`` (default off, as
-  in the paper) and ``coordinates`` (default ``"deviation"``, see
-  :class:`~wtmrc.sim.MRCPDCController` and the Results chapter) options;
+* ``None``: the book's default controller, ``wtmrc.design.controller()`` (``"mrc-2dof"``),
+  wrapped in :class:`wtmrc.sim.MRCPDCController` with the ``anti_windup`` (default: the
+  controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
+  ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.sim.MRCPDCController` and
+  the Results chapter) options;
+* a name of :func:`controller_names`: an MRC controller of :data:`wtmrc.design.CONTROLLERS`
+  (wrapped the same way) or a PI baseline of :data:`wtmrc.baseline.BASELINES`;
 * an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
   wrapped the same way;
 * any :class:`wtmrc.sim.Controller` (e.g. the PI baseline): used as it is.
 
 Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
 ``speed-increase``: ``tau_omega_r = 10 s``) call the controller's
-``with_reference_time_constants`` (the gains stay unchanged, as in the paper); a
+``with_reference_time_constants`` (the feedback gains stay unchanged, as in the paper); a
 controller without a reference model (no such method) runs unchanged.
 """
 
@@ -53,6 +56,9 @@ __all__ = [
     "TURBULENT_SPEEDS",
     "GUST_SPEEDS",
     "DEFAULT_SEED",
+    "check_controller",
+    "controller_gains",
+    "controller_names",
     "default_controller",
     "paper_gains",
     "resolve_controller",
@@ -94,33 +100,70 @@ TURBULENT_TORQUE_STEPS = Steps(1.0, (10.0, 20.0, 30.0, 40.0, 50.0, 60.0), (0.5, 
 # --------------------------------------------------------------------------------------
 
 
-@functools.lru_cache(maxsize=1)
-def paper_gains():
-    """``wtmrc.design.paper_controller()``, solved once per process and then reused.
+@functools.lru_cache(maxsize=None)
+def controller_gains(name: str | None = None):
+    """``wtmrc.design.controller(name)``, solved once per process and then reused.
 
-    The design is deterministic (fixed solver settings), so caching it only saves
-    the 1.5 s of synthesis that every scenario would otherwise repeat.
+    ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
+    default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
+    (fixed solver settings), so caching it only saves the seconds of synthesis that
+    every scenario would otherwise repeat.
     """
-    from .design import paper_controller
+    from .design import DEFAULT_CONTROLLER, controller
 
-    return paper_controller()
-
-
-def default_controller(*, anti_windup: bool = False, coordinates: str = "deviation") -> MRCPDCController:
-    """The paper's controller ``wtmrc.design.paper_controller()`` as a simulation controller."""
-    return MRCPDCController(paper_gains(), anti_windup=anti_windup, coordinates=coordinates)
+    return controller(DEFAULT_CONTROLLER if name is None else name)
 
 
-def resolve_controller(controller=None, *, anti_windup: bool = False, coordinates: str = "deviation", **taus):
+def paper_gains():
+    """The first reproduction's controller, ``controller_gains("mrc-block-diagonal")``."""
+    return controller_gains("mrc-block-diagonal")
+
+
+def default_controller(*, anti_windup: bool | None = None, coordinates: str = "deviation") -> MRCPDCController:
+    """The book's default controller (:data:`wtmrc.design.DEFAULT_CONTROLLER`) as a simulation controller."""
+    return MRCPDCController(controller_gains(), anti_windup=anti_windup, coordinates=coordinates)
+
+
+def controller_names() -> tuple[str, ...]:
+    """Every controller a scenario accepts by name: the MRC controllers of
+    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`."""
+    from .baseline import BASELINES
+    from .design import CONTROLLERS
+
+    return tuple(CONTROLLERS) + tuple(BASELINES)
+
+
+def check_controller(name: str) -> str:
+    """``name`` if :func:`controller_names` has it, else ``ValueError`` listing the known names."""
+    names = controller_names()
+    if not isinstance(name, str) or name not in names:
+        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(names)}")
+    return name
+
+
+def resolve_controller(controller=None, *, anti_windup: bool | None = None, coordinates: str = "deviation",
+                       params=None, **taus):
     """The simulation controller for ``controller`` (see the module docstring).
 
-    ``taus`` (``tau_omega_r``, ``tau_T_g``), if given, replace the reference
-    model's time constants (gains unchanged).
+    ``controller`` may also be a name of :func:`controller_names`. ``taus``
+    (``tau_omega_r``, ``tau_T_g``), if given, replace the reference model's time
+    constants (feedback gains unchanged). ``anti_windup=None`` takes the MRC
+    controller's own default (on for the two-degree-of-freedom law, off for the
+    paper's laws).
     """
     taus = {k: v for k, v in taus.items() if v is not None}
     protocol = ("initial_state", "command", "derivatives", "reference_output")
-    if controller is None:
-        gains = paper_gains()
+    if isinstance(controller, str):
+        from .baseline import BASELINES, baseline_controller
+
+        check_controller(controller)
+        if controller in BASELINES:
+            from .turbine import nrel5mw
+
+            return baseline_controller(controller, nrel5mw() if params is None else params)
+        gains = controller_gains(controller)
+    elif controller is None:
+        gains = controller_gains()
     elif all(callable(getattr(controller, name, None)) for name in protocol):
         # a simulation controller (MRCPDCController, PIBaseline, ...): used as it is, so
         # its own options (anti-windup, coordinates) are kept
@@ -132,7 +175,7 @@ def resolve_controller(controller=None, *, anti_windup: bool = False, coordinate
     else:
         missing = next(name for name in protocol if not callable(getattr(controller, name, None)))
         raise ValueError(
-            "controller must be None, an MRC gain object (rules, K, reference) or a "
+            "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
             f"wtmrc.sim.Controller; {type(controller).__name__} has no method {missing!r}"
         )
     if taus:
@@ -173,7 +216,7 @@ def turbulent(
     wind=None,
     torque_steps: Steps = TURBULENT_TORQUE_STEPS,
     controller=None,
-    anti_windup: bool = False,
+    anti_windup: bool | None = None,
     coordinates: str = "deviation",
     **options,
 ):
@@ -232,7 +275,7 @@ def gust(
     t_start: float = 5.0,
     wind=None,
     controller=None,
-    anti_windup: bool = False,
+    anti_windup: bool | None = None,
     coordinates: str = "deviation",
     **options,
 ):
@@ -280,7 +323,7 @@ def frt(
     fault_mode: str = "lift-limits",
     wind=None,
     controller=None,
-    anti_windup: bool = False,
+    anti_windup: bool | None = None,
     coordinates: str = "deviation",
     **options,
 ):
@@ -337,7 +380,7 @@ def simultaneous(
     t_up: float = 50.0,
     wind=None,
     controller=None,
-    anti_windup: bool = False,
+    anti_windup: bool | None = None,
     coordinates: str = "deviation",
     **options,
 ):
@@ -379,7 +422,7 @@ def speed_increase(
     torque: float = 1.0,
     wind=None,
     controller=None,
-    anti_windup: bool = False,
+    anti_windup: bool | None = None,
     coordinates: str = "deviation",
     **options,
 ):
@@ -722,7 +765,7 @@ def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=No
     from .mrc import augment
     from .ts import TSModel
 
-    gains = paper_gains() if controller is None else controller
+    gains = controller_gains() if controller is None else controller
     p = _params({"params": params})
     rules = np.asarray(gains.rules, dtype=float)
     i = int(np.argmin(np.abs(rules - wind_speed)))

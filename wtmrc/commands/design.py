@@ -13,7 +13,10 @@ for the active pair ``A_bar_i - B_bar_i K_bar_j``; the reference poles are
 listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
 ``theta`` in rad), ``gamma`` (the H-infinity bound that holds, per unit;
 ``null`` for ``combined``), ``verified`` (bool), ``solver_status`` and
-``solve_seconds``. ``combined`` also reports its ``analysis_lmi``.
+``solve_seconds``, and ``formulation``. ``combined`` also reports its ``analysis_lmi`` and its
+``feedforward`` (per rule ``K_w`` for ``u += sum h_j K_w,j w``; zeros except for the
+tracking-error formulation). The top level also has ``controller`` and ``formulation``.
+``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
 """
 
 from __future__ import annotations
@@ -22,7 +25,11 @@ NAME = "design"
 
 
 def add_arguments(parser):
+    from wtmrc.design import CONTROLLERS, DEFAULT_CONTROLLER
+
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
+    parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
+                        help=f"which MRC controller's designs: {', '.join(CONTROLLERS)} (default {DEFAULT_CONTROLLER})")
     parser.add_argument("--solver", default="CLARABEL",
                         help="cvxpy solver (default CLARABEL; SCS is a fallback that must pass the verifier)")
 
@@ -51,17 +58,17 @@ def run(args) -> int:
     import time
     from pathlib import Path
 
-    from wtmrc.design import combine, rotor_speed_design, torque_design
+    from wtmrc.design import check_controller_name, controller_designs
 
+    check_controller_name(args.controller)
     t0 = time.perf_counter()
-    rotor = rotor_speed_design(solver=args.solver)
-    torque = torque_design(solver=args.solver)
-    comb = combine(rotor, torque)
+    rotor, torque, comb = controller_designs(args.controller, solver=args.solver)
     seconds = time.perf_counter() - t0
-    report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json()}
+    report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
+              "controller": args.controller, "formulation": comb.formulation}
     for key in ("omega_r", "torque", "combined"):
         print(_summary(key, report[key]["label"], report[key]))
-    ok = all(report[k]["verified"] for k in report)
+    ok = all(report[k]["verified"] for k in ("omega_r", "torque", "combined"))
     print(f"all verified: {ok} ({seconds:.2f} s)")
     if args.json:
         path = Path(args.json)

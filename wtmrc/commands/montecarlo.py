@@ -7,9 +7,10 @@ stderr, writes the summary table as CSV (``--csv``, default
 mean over the seeds and the 95 % t-based confidence interval of the mean
 (the CSV also has the 2.5 / 97.5 percentiles of the runs). Both controllers
 see the same wind for a given seed. Runs that diverge are counted and left
-out of the statistics (``--strict``: an error instead). Controllers: mrc,
-mrc-aw (with anti-windup), pi (ROSCO-tuned gain-scheduled PI, constant
-torque), pi-cp (constant power), pi-fl (no partial-load torque fallback).
+out of the statistics (``--strict``: an error instead). Controllers: mrc-2dof
+(the book's default), mrc-tracking-error, mrc-block-diagonal (the first
+reproduction), pi (ROSCO-tuned gain-scheduled PI, constant torque), pi-cp
+(constant power), pi-fl (no partial-load torque fallback).
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ def add_arguments(parser):
     parser.add_argument("--seeds", type=int, default=20, metavar="N", help="number of seeds, 1 .. N (default 20)")
     parser.add_argument("--wind", type=float, nargs="+", metavar="V",
                         help="mean wind speeds in m/s (default 12 14 16 18)")
-    parser.add_argument("--controllers", nargs="+", default=["mrc", "pi"], metavar="NAME",
-                        help="controllers to compare (default: mrc pi)")
+    parser.add_argument("--controllers", nargs="+", default=["mrc-2dof", "pi"], metavar="NAME",
+                        help="controllers to compare (default: mrc-2dof pi)")
     parser.add_argument("--duration", type=float, default=100.0, metavar="T", help="seconds per run (default 100)")
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")

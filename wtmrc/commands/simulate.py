@@ -3,8 +3,10 @@
 Scenarios: turbulent (IEC NTM class I B, torque-reference steps), gust (IEC
 extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneous
 (torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s) and
-speed-increase (rotor-speed reference 0.5 -> 1 p.u.). The controller is the paper's
-MRC PDC controller (wtmrc.design.paper_controller).
+speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` chooses the
+controller: mrc-2dof (the book's default), mrc-tracking-error, mrc-block-diagonal (the first
+reproduction), or a PI baseline (pi, pi-cp, pi-fl); an unknown name exits with status 2 and
+lists the known ones.
 
 The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
 in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
@@ -28,8 +30,12 @@ def add_arguments(parser):
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
     parser.add_argument("--dt", type=float, default=0.01, help="integration step in s (default 0.01)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
-    parser.add_argument("--anti-windup", action="store_true",
-                        help="conditional integration while an actuator limit is active (the paper has none)")
+    parser.add_argument("--controller", default=None, metavar="NAME",
+                        help="mrc-2dof (default, the book's), mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
+                             "or pi-fl")
+    parser.add_argument("--anti-windup", action="store_true", default=None,
+                        help="conditional integration while an actuator limit is active (default: on for "
+                             "mrc-2dof, off for the paper's laws)")
     parser.add_argument("--coordinates", default="deviation",
                         help="'deviation' (default: about the blended operating points) or 'absolute' "
                              "(the paper's equation on the absolute states)")
@@ -44,6 +50,9 @@ def run(args) -> int:
 
     if args.scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {args.scenario!r}; choose one of {', '.join(SCENARIOS)}")
+    from wtmrc.scenarios import check_controller
+
+    name = "mrc-2dof" if args.controller is None else check_controller(args.controller)
     if args.coordinates not in ("absolute", "deviation"):
         raise ValueError(f"--coordinates must be 'absolute' or 'deviation', got {args.coordinates!r}")
     wind = None
@@ -55,6 +64,7 @@ def run(args) -> int:
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
         dt=args.dt, output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
+        controller=name,
     )
     try:
         result.to_csv(args.out)
