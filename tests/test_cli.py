@@ -111,3 +111,14 @@ def test_import_wtmrc_is_light():
     code = "import sys, wtmrc, wtmrc.cli; print('cvxpy' in sys.modules, 'matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_unknown_controller_exits_2_and_lists_the_known_ones(tmp_path, capsys):
+    from wtmrc.cli import main
+
+    assert main(["simulate", "frt", "--controller", "lqr", "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown controller 'lqr'" in err and "mrc-2dof" in err and "pi" in err
+    assert main(["design", "--controller", "pi"]) == 2
+    assert "unknown controller 'pi'" in capsys.readouterr().err
+    assert main(["montecarlo", "--seeds", "1", "--controllers", "lqr", "--csv", str(tmp_path / "m.csv")]) == 2

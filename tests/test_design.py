@@ -189,3 +189,62 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
     assert data["combined"]["gamma"] is None
     assert data["torque"]["d_region"] == {"alpha_min": 0.2, "alpha_max": 2.0, "theta": 1.51}
     assert data["combined"]["state_names"] == list(COMBINED_STATE_NAMES)
+
+
+# ----------------------------------------------------------------- the book's default controller
+@pytest.fixture(scope="module")
+def default_designs():
+    from wtmrc.design import controller_designs
+
+    return controller_designs("mrc-2dof")
+
+
+def test_default_controller_is_certified_and_decoupled(default_designs):
+    from wtmrc.design import controller
+    from wtmrc.turbine import nrel5mw
+
+    rotor, torque, comb = default_designs
+    assert rotor.verification.passed and torque.verification.passed
+    assert comb.formulation == "tracking-error"
+    # the certificate the issue asks for: analysis LMI feasible, every pair's eigenvalues in the region
+    assert comb.analysis.feasible and comb.eigen_check.passed and comb.verified
+    assert comb.region.alpha_min == 0.1 and comb.region.alpha_max == 2.0
+    p = nrel5mw()
+    # the torque row does not see a rigid-body speed error (omega_g = n_G omega_r)
+    rigid = comb.K[:, 1, 0] + p.n_G * comb.K[:, 1, 1]
+    assert np.abs(rigid).max() < 1e-9 * np.abs(comb.K[:, 1, 1]).max() * p.n_G
+    # the paper's zeros of eq. Full_MRC_K on the feedback part
+    assert np.all(comb.K_c[:, 0, 1:4] == 0) and np.all(comb.K_c[:, 0, 5] == 0) and np.all(comb.K_c[:, 1, 4] == 0)
+    # the pitch row is the rotor-speed design's, in the torque-row synthesis too
+    assert np.allclose(torque.K[:, 0, 0], rotor.K[:, 0, 0]) and np.allclose(torque.K[:, 0, 6], rotor.K[:, 0, 2])
+    ctrl = controller("mrc-2dof")
+    assert ctrl.verified and ctrl.two_dof and ctrl.anti_windup
+    assert np.array_equal(ctrl.feedforward, ctrl.K_w) and np.any(ctrl.K_w != 0)
+
+
+def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
+    from wtmrc.design import controller
+
+    ctrl = controller("mrc-2dof")
+    frt = ctrl.with_reference_time_constants(tau_T_g=0.025)
+    assert frt.time_constants == pytest.approx((10.0, 0.025))
+    assert np.array_equal(frt.K_c, ctrl.K_c)                     # feedback unchanged
+    # K_w = Gamma_w + K_e Pi_w; the torque row of Gamma_w is T_g,d = x_r,T + tau_act dx_r,T/dt,
+    # i.e. tau_act / tau_T on w_T
+    from wtmrc.mrc import augment, tracking_solution
+
+    for c, tau in ((ctrl, 0.3), (frt, 0.025)):
+        sol = tracking_solution(augment(c.plant, c.reference, rules=c.rules))
+        gamma_w = c.K_w - c.K_c[:, :, :4] @ sol.Pi_w[None]
+        assert np.allclose(gamma_w[:, 1, 1], 0.3 / tau, rtol=1e-6)
+        assert np.allclose(gamma_w, sol.Gamma_w)
+    one_dof = controller("mrc-block-diagonal").with_reference_time_constants(tau_T_g=0.025)
+    assert not one_dof.two_dof and np.all(one_dof.feedforward == 0)
+
+
+def test_unknown_controller_name_lists_the_known_ones():
+    from wtmrc.design import check_controller_name
+
+    with pytest.raises(ValueError, match=r"unknown controller 'lqr'; known controllers: mrc-2dof, "
+                                         r"mrc-tracking-error, mrc-block-diagonal"):
+        check_controller_name("lqr")

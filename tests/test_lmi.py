@@ -323,3 +323,52 @@ def test_uncontrollable_plant_plus_integrator_is_refused_before_solving():
     aug = augment((A, B, C), first_order_reference(1.0))
     with pytest.raises(ValueError, match=r"not controllable, mode 0"):
         synthesize(aug, REGION)
+
+
+# ----------------------------------------------------------------- formulations
+def test_tracking_error_gamma_has_no_floor_of_one(aug):
+    """One X on [e, x_I]: the H-inf LMI sees the tracking error, gamma can go below 1."""
+    gamma, g = minimal_gamma(aug, REGION, rtol=1e-2, formulation="tracking-error")
+    assert gamma < 0.9 and g.formulation == "tracking-error"
+    ver = verify(aug, g)
+    assert ver.passed and ver.worst_margins()["hinf"] > 0
+    assert g.X.shape == g.X_c.shape == (5, 5)            # one Lyapunov matrix for every LMI
+    # the frozen tracking-error systems' true H-inf norms are below the bound
+    from wtmrc.mrc import error_system, tracking_solution
+
+    es = error_system(aug, tracking_solution(aug))
+    for (i, j) in g.active_pairs:
+        Kc = g.K[j][:, aug.controllable_index]
+        assert hinf_norm(es["A"][i] - es["B"][i] @ Kc, es["E"][i], es["C"][i], es["F"][i]) <= gamma
+
+
+def test_as_printed_is_infeasible_when_a_reference_pole_is_outside_the_region(aug):
+    """u cannot move the reference poles (-0.5, -2): with alpha_min = 2.2 the whole-state LMIs fail."""
+    with pytest.raises(SynthesisError, match=r"solver status") as err:
+        synthesize(aug, DRegion(2.2, 5.0, 1.0), gamma=2.0, formulation="as-printed")
+    assert err.value.status in ("infeasible", "infeasible_inaccurate", "solver_error")
+    assert err.value.culprit is not None and "alpha_min" in err.value.culprit
+
+
+def test_unknown_formulation_is_refused(aug):
+    with pytest.raises(ValueError, match=r"formulation must be one of tracking-error, block-diagonal, as-printed"):
+        synthesize(aug, REGION, gamma=2.0, formulation="diagonal")
+    with pytest.raises(ValueError, match=r"reference_map applies to the block-diagonal formulation only"):
+        synthesize(aug, REGION, gamma=2.0, reference_map="output")
+
+
+def test_input_bound_picks_smaller_gains_and_fixed_rows_hold(aug):
+    free = synthesize(aug, REGION, gamma=2.0)
+    least = synthesize(aug, REGION, gamma=2.0, input_ball=0.1)
+    assert verify(aug, least).passed
+    idx = aug.controllable_index
+    assert np.abs(least.K[:, :, idx]).max() < np.abs(free.K[:, :, idx]).max()
+    # fix the first input's feedback to the free design's and synthesise the second row only
+    fixed = {0: free.K[:, 0, :][:, idx]}
+    g = synthesize(aug, REGION, gamma=2.0, fixed_feedback=fixed, input_ball=0.1, input_weights=(0.0, 1.0))
+    assert verify(aug, g).passed
+    assert np.allclose(g.K[:, 0, :][:, idx], fixed[0], rtol=1e-6, atol=1e-8)
+    with pytest.raises(ValueError, match=r"fixed_feedback\[0\] must be a finite \(4, 5\) array"):
+        synthesize(aug, REGION, gamma=2.0, fixed_feedback={0: np.ones((4, 3))})
+    with pytest.raises(ValueError, match=r"input_weights must be >= 0 and not all 0"):
+        synthesize(aug, REGION, gamma=2.0, input_ball=0.1, input_weights=(0.0, 0.0))

@@ -164,3 +164,85 @@ def test_control_law_is_minus_the_blended_gain_times_the_state():
         aug.control(K, [1.0], x)
     with pytest.raises(ValueError, match=r"K must have shape \(3, 2, 7\)"):
         aug.control(K[:, :, :6], h, x)
+
+
+# ----------------------------------------------------------------- regulator equations
+def test_regulator_equations_hold_for_a_random_family():
+    from wtmrc.mrc import regulator_equations, tracking_solution
+
+    A, B, C = random_plant(3, N=3, n=3, m=2, q=2)
+    A = A - 4 * np.eye(3)                      # keep the exosystem's eigenvalues away from the zeros
+    ref = first_order_reference(2.0, 0.5)
+    Pi, Gamma = regulator_equations(A[0], B[0], C[0], ref)
+    S = np.block([[ref.A_r, ref.E_r], [np.zeros((2, 4))]])
+    assert np.allclose(A[0] @ Pi + B[0] @ Gamma, Pi @ S, atol=1e-10)
+    assert np.allclose(C[0] @ Pi, np.hstack([ref.C_r, ref.F_r]), atol=1e-12)
+    # random submodels have different solutions: the common Pi is their mean, Gamma least squares,
+    # and the residual says how far that is from exact
+    sol = tracking_solution(augment((A, B, C), ref))
+    assert not sol.common and sol.spread > 1e-3 and sol.max_residual > 0
+
+
+def test_the_turbine_models_have_one_exact_common_pi():
+    """The premise enters only the rotor-speed row, where the pitch acts: Pi is rule independent."""
+    from wtmrc.design import _build, design_specs
+    from wtmrc.mrc import tracking_solution
+
+    for spec in design_specs():
+        _, aug, _ = _build(spec)
+        sol = tracking_solution(aug)
+        assert sol.common and sol.max_residual < 1e-9 * np.abs(aug.A).max()
+        assert np.allclose(aug.C[0] @ sol.Pi_x, aug.reference.C_r)
+        assert np.allclose(aug.C[0] @ sol.Pi_w, 0.0)
+
+
+def test_torque_feedforward_is_the_actuator_inversion():
+    """With tau_T_g = tau_act the torque row of the w-feedforward passes w_T through:
+    T_g,d = x_r,T + tau_act dx_r,T/dt (the issue's formula), for any reference time constant."""
+    from wtmrc.design import _build, design_specs
+    from wtmrc.mrc import tracking_solution
+
+    _, aug, _ = _build(design_specs()[1])
+    tau_act = 0.3
+    for tau_T in (0.3, 0.025):
+        ref = first_order_reference(10.0, tau_T)
+        sol = tracking_solution(augment((aug.A, aug.B, aug.C), ref, rules=aug.rules))
+        # Gamma x_r + Gamma_w w on the torque row: (1 - tau_act/tau_T) x_r,T + tau_act/tau_T w_T
+        assert np.allclose(sol.Gamma_x[:, 1, 1], 1 - tau_act / tau_T)
+        assert np.allclose(sol.Gamma_w[:, 1, 1], tau_act / tau_T)
+        assert np.allclose(sol.Gamma_x[:, 1, 0], 0) and np.allclose(sol.Gamma_w[:, 1, 0], 0)
+
+
+def test_a_reference_pole_at_a_transmission_zero_is_named():
+    from wtmrc.mrc import regulator_equations
+
+    # y = x1 of x1' = -x1 + u ... with a zero at s = -2: G(s) = (s + 2) / ((s + 1)(s + 3))
+    A = np.array([[-1.0, 0.0], [0.0, -3.0]])
+    B = np.array([[1.0], [1.0]])
+    C = np.array([[0.5, 0.5]])                  # G = 0.5/(s+1) + 0.5/(s+3) = (s + 2)/((s+1)(s+3))
+    ref = ReferenceModel([[-2.0]], [[2.0]], [[1.0]])
+    with pytest.raises(ValueError, match=r"rule 13: the regulator equations have no solution: the exosystem "
+                                         r"eigenvalue -2 is a transmission zero"):
+        regulator_equations(A, B, C, ref, rule=13)
+    with pytest.raises(ValueError, match=r"as many inputs as tracked outputs"):
+        regulator_equations(A, np.ones((2, 2)), C, ref)
+
+
+def test_tracking_gains_are_the_papers_law_in_error_coordinates():
+    from wtmrc.mrc import error_system, tracking_gains, tracking_solution
+
+    A, B, C = random_plant(5, N=2, n=3, m=2, q=2)
+    aug = augment((A - 4 * np.eye(3), B, C), first_order_reference(2.0, 0.5))
+    sol = tracking_solution(aug)
+    rng = np.random.default_rng(1)
+    K_c = rng.normal(size=(2, 2, 5))
+    K_bar, K_w = tracking_gains(aug, sol, K_c)
+    x, xr, xI, w = rng.normal(size=3), rng.normal(size=2), rng.normal(size=2), rng.normal(size=2)
+    xbar = np.concatenate([x, xr, xI])
+    e = x - sol.Pi_x @ xr - sol.Pi_w @ w
+    j = 1
+    u_paper = -K_bar[j] @ xbar + K_w[j] @ w
+    u_error = sol.Gamma_x[j] @ xr + sol.Gamma_w[j] @ w - K_c[j] @ np.concatenate([e, xI])
+    assert np.allclose(u_paper, u_error)
+    es = error_system(aug, sol)
+    assert es["A"].shape == (2, 5, 5) and np.allclose(es["E"][:, :3], -sol.Pi_x @ aug.reference.E_r)
