@@ -1,4 +1,4 @@
-"""Timing of the LMI synthesis: the paper's designs, and both designs for 5 to 40 rules.
+"""Timing of the LMI synthesis: every named controller, and both block-diagonal designs for 5 to 40 rules.
 
 Run: ``python benchmarks/bench_synthesis.py`` (``--rules 5 10`` to choose the
 rule counts, ``--repeat 3`` for the best of several runs).
@@ -31,7 +31,7 @@ def _time_design(spec, rules, repeat):
         ts, aug, scaling = _build(spec)
         t1 = time.perf_counter()
         gains = synthesize(aug, spec.region, spec.gamma, margin=spec.margin, scaling=scaling,
-                           active_pairs=ts.memberships.active_pairs(), check=False)
+                           active_pairs=ts.memberships.active_pairs(), check=False, formulation="block-diagonal")
         t2 = time.perf_counter()
         ver = verify(aug, gains)
         t3 = time.perf_counter()
@@ -59,26 +59,24 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     import cvxpy  # noqa: F401  (import time reported separately)
 
-    from wtmrc.design import ROTOR_SPEED_SPEC, TORQUE_SPEC, combine, paper_controller, rotor_speed_design, torque_design
+    from wtmrc.design import CONTROLLERS, ROTOR_SPEED_SPEC, TORQUE_SPEC, controller, controller_designs
 
     print(f"import cvxpy: {time.perf_counter() - t0:.2f} s")
 
-    # the paper's designs, end to end (what paper_controller() does)
-    times = []
-    for _ in range(args.repeat):
+    # every named controller, end to end (both designs + K_MT + analysis LMI + verification)
+    for name in CONTROLLERS:
+        times = []
+        for _ in range(args.repeat):
+            t = time.perf_counter()
+            ctrl = controller(name)
+            times.append(time.perf_counter() - t)
+        print(f"controller({name!r}): {min(times):.2f} s wall (target < 3 s), verified={ctrl.verified}")
         t = time.perf_counter()
-        ctrl = paper_controller()
-        times.append(time.perf_counter() - t)
-    print(f"paper_controller() (both designs + K_MT + analysis LMI + verification): "
-          f"{min(times):.2f} s wall (target < 3 s), verified={ctrl.verified}")
-    t = time.perf_counter()
-    rotor = rotor_speed_design()
-    torque = torque_design()
-    comb = combine(rotor, torque)
-    print(f"  rotor-speed design {rotor.seconds:.2f} s (compile {rotor.gains.compile_seconds:.2f}, "
-          f"solve {rotor.gains.solve_seconds:.2f}); torque design {torque.seconds:.2f} s "
-          f"(compile {torque.gains.compile_seconds:.2f}, solve {torque.gains.solve_seconds:.2f}); "
-          f"combination + analysis {time.perf_counter() - t - rotor.seconds - torque.seconds:.2f} s")
+        rotor, torque, comb = controller_designs(name)
+        print(f"  rotor-speed design {rotor.seconds:.2f} s (compile {rotor.gains.compile_seconds:.2f}, "
+              f"solve {rotor.gains.solve_seconds:.2f}); torque design {torque.seconds:.2f} s "
+              f"(compile {torque.gains.compile_seconds:.2f}, solve {torque.gains.solve_seconds:.2f}); "
+              f"combination + analysis {time.perf_counter() - t - rotor.seconds - torque.seconds:.2f} s")
 
     header = (f"{'design':<12} {'rules':>5} {'pairs':>5} {'model':>7} {'setup':>7} {'compile':>8} "
               f"{'solve':>7} {'verify':>7} {'total':>7}  verified")

@@ -587,7 +587,8 @@ def gust_summary(runs: dict, params=None) -> list[dict]:
     Keys: ``wind_speed`` (initial, m/s), ``wind_min``, ``wind_max`` (m/s),
     ``t_wind_min`` (time of the first dip), ``t_wind_max`` (time of the peak),
     ``pitch_min_deg``, ``t_fine_pitch`` (first time the pitch sits at its lower
-    bound, s, or None), ``speed_max``, ``speed_min`` (p.u.), ``diverged``.
+    bound, s, or None), ``speed_max``, ``speed_min``, ``torque_min``, ``torque_max``
+    (p.u.), ``diverged``.
     """
     p = _params({"params": params})
     rows = []
@@ -607,6 +608,8 @@ def gust_summary(runs: dict, params=None) -> list[dict]:
             "t_fine_pitch": float(t[at_min[0]]) if at_min.size else None,
             "speed_max": float(pu["rotor_speed"].max()),
             "speed_min": float(pu["rotor_speed"].min()),
+            "torque_min": float(pu["generator_torque"].min()),
+            "torque_max": float(pu["generator_torque"].max()),
             "diverged": bool(r.diverged),
         })
     return rows

@@ -40,10 +40,13 @@ not a torque command the converter ramps. A scenario therefore declares
 :class:`GridFault` intervals, with one of three treatments:
 
 ``"lift-limits"`` (default, the paper's emulation through the reference channel)
-    inside the interval the torque-demand rate limit is lifted and the demand
-    may go below zero (down to ``-T_g_max``: the converter's current loop,
-    which the 0.3 s actuator lag stands for, may be driven hard); the generator
-    torque itself stays within ``[0, T_g_max]`` (no motoring);
+    inside the interval the torque demand's rate limit and range are lifted: the
+    demand may take any value (the 0.3 s actuator lag stands for the converter's
+    current loop, which a grid fault does not hold to the mechanical rate limit; to
+    make that lag follow a 25 ms reference exactly, the model-matching feedforward
+    overdrives it by ``tau_act / tau_T_g = 12`` at the fault's start, and the Results
+    chapter reports the demand); the generator torque itself stays within
+    ``[0, T_g_max]`` (no motoring);
 ``"keep-limits"``
     the turbine's limits apply throughout (to show their effect);
 ``"remove-torque"``
@@ -574,9 +577,9 @@ class GridFault:
     start, end : float
         ``0 <= start < end``.
     mode : {"lift-limits", "keep-limits", "remove-torque"}
-        ``"lift-limits"`` (default): inside the interval the torque-demand
-        rate limit is lifted and the demand may go below 0 (down to
-        ``-T_g_max``); the generator torque stays within ``[0, T_g_max]``.
+        ``"lift-limits"`` (default): inside the interval the torque demand's
+        rate limit and range are lifted (any value); the generator torque stays
+        within ``[0, T_g_max]``.
         ``"keep-limits"``: the turbine's limits apply throughout.
         ``"remove-torque"``: the generator torque is held at 0 inside the
         interval (the grid removes it), the demand's limits lifted as for
@@ -920,7 +923,7 @@ def simulate(
     order: pitch rate limit (``beta_rate_max dt`` per step) then saturation to
     ``[beta_min, beta_max]``; torque-demand rate limit (``T_g_rate_max dt``,
     lifted inside a grid fault) then saturation to ``[0, T_g_max]``
-    (``[-T_g_max, T_g_max]`` inside a grid fault). The generator torque state
+    (none inside a grid fault). The generator torque state
     is kept within ``[0, T_g_max]`` (its derivative is zeroed at a bound when
     it points outwards).
 
