@@ -72,7 +72,7 @@ __all__ = [
     "design_specs",
     "rigid_body_decoupled",
     "torque_row_design",
-    "gamma_study",
+    "formulation_study",
     "paper_controller",
     "per_unit_scaling",
     "rotor_speed_design",
@@ -501,26 +501,39 @@ def summary_rows(*designs) -> list[dict]:
     return rows
 
 
-def gamma_study(specs=None, reference_maps=(None, "steady_state", "output"), *, rtol: float = 5e-3,
-                gamma_max: float = 10.0) -> list[dict]:
-    """Does the paper's ``gamma`` hold, and what is the smallest that does?
+def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", "tracking-error"), *,
+                      rtol: float = 5e-3, gamma_max: float = 10.0) -> list[dict]:
+    """Does each formulation hold with Table I, and what is the smallest ``gamma`` that does?
 
-    For each spec and each synthesis formulation (``reference_map``, see
-    :func:`wtmrc.lmi.synthesize`) the smallest verified ``gamma`` is found by
-    bisection. Rows: ``design``, ``formulation``, ``gamma_paper``,
-    ``paper_holds`` (the paper's value is at least the smallest that holds),
-    ``gamma_min``.
+    For each Table I spec and each formulation: the solver's verdict at the paper's
+    ``gamma`` (``status``; ``culprit``, the constraint family whose removal alone
+    makes the problem solvable) and, where some ``gamma <= gamma_max`` holds, the
+    smallest verified one by bisection (``gamma_min``, else ``None``). Rows:
+    ``design``, ``formulation``, ``gamma_paper``, ``status``, ``culprit``,
+    ``paper_holds``, ``gamma_min``.
     """
+    from wtmrc.exceptions import SynthesisError
+
     specs = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else specs
-    names = {None: "block-diagonal X", "steady_state": "x - Pi x_r, Pi steady state",
-             "output": "x - Pi x_r, C Pi = C_r"}
     rows = []
     for spec in specs:
-        for rm in reference_maps:
-            g, _ = smallest_gamma(spec, rtol=rtol, gamma_max=gamma_max, reference_map=rm)
-            rows.append({"design": spec.label, "formulation": names.get(rm, str(rm)),
-                         "gamma_paper": spec.gamma, "paper_holds": bool(spec.gamma >= g),
-                         "gamma_min": g})
+        ts, aug, scaling = _build(spec)
+        for form in formulations:
+            try:
+                g = synthesize(aug, spec.region, spec.gamma, margin=spec.margin, scaling=scaling,
+                               formulation=form, active_pairs=ts.memberships.active_pairs())
+                status, culprit = g.status, None
+            except SynthesisError as err:
+                status, culprit = err.status, err.culprit
+            try:
+                g_min, _ = minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
+                                         scaling=scaling, active_pairs=ts.memberships.active_pairs(),
+                                         formulation=form)
+            except SynthesisError:
+                g_min = None
+            rows.append({"design": spec.label, "formulation": form, "gamma_paper": spec.gamma,
+                         "status": status, "culprit": culprit, "paper_holds": status == "optimal",
+                         "gamma_min": g_min})
     return rows
 
 
