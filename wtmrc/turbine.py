@@ -44,10 +44,16 @@ __all__ = [
     "report_steady_state",
     "steady_state_comparison",
     "RPM",
+    "BETA_MIN_LIMIT",
 ]
 
 #: One revolution per minute in rad/s.
 RPM = 2.0 * math.pi / 60.0
+
+#: Largest allowed magnitude of ``TurbineParameters.beta_min`` (rad): a fine pitch
+#: within +/-10 deg (pitch-to-feather turbines run near 0 deg; anything beyond is
+#: a unit mistake, e.g. degrees given as rad).
+BETA_MIN_LIMIT = math.radians(10.0)
 
 
 def _param(description: str, symbol: str, unit: str, scale: float = 1.0, *, table: bool = True):
@@ -76,8 +82,10 @@ class TurbineParameters:
     Raises
     ------
     ValueError
-        If a parameter is missing, not finite, or not positive (``beta_min``
-        may be any finite angle).
+        If a parameter is missing, a boolean, not finite, or not positive;
+        if ``beta_min`` lies outside ``[-10, 10]`` deg (:data:`BETA_MIN_LIMIT`);
+        if ``T_g_max < T_g_rated``, ``omega_r_cut_in >= omega_r_rated`` or the
+        wind speeds are not ``v_cut_in < v_rated < v_cut_out``.
     """
 
     P_el_rated: float = field(default=5.0e6, metadata=_param("Electrical power rating", "P_{\\mathrm{el,rated}}", "MW", 1e-6))
@@ -118,8 +126,11 @@ class TurbineParameters:
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
+            if isinstance(value, bool):
+                raise ValueError(f"{f.name} must be a number, got {value!r} (a boolean)")
             if f.name == "beta_min":
-                check_finite(f.name, value)
+                check_in_range(f.name, value, -BETA_MIN_LIMIT, BETA_MIN_LIMIT,
+                               unit="rad (fine pitch within +/-10 deg)")
             else:
                 check_positive(f.name, value)
             object.__setattr__(self, f.name, float(value))
@@ -127,6 +138,15 @@ class TurbineParameters:
             raise ValueError(
                 "wind speeds must satisfy v_cut_in < v_rated < v_cut_out, got "
                 f"{self.v_cut_in:g}, {self.v_rated:g}, {self.v_cut_out:g} m/s"
+            )
+        if not self.omega_r_cut_in < self.omega_r_rated:
+            raise ValueError(
+                f"omega_r_cut_in must be below omega_r_rated = {self.omega_r_rated!r} rad/s, "
+                f"got {self.omega_r_cut_in!r} rad/s"
+            )
+        if self.T_g_max < self.T_g_rated:
+            raise ValueError(
+                f"T_g_max must be at least T_g_rated = {self.T_g_rated!r} N m, got {self.T_g_max!r} N m"
             )
         if self.eta_el > 1:
             raise ValueError(f"eta_el must lie in (0, 1], got {self.eta_el!r}")
@@ -537,6 +557,10 @@ def rated_wind_speed(aero: Aerodynamics) -> float:
         return aero.rotor_torque(v, omega, max(perf.ridge_pitch(tsr), p.beta_min)) - p.rotor_torque_rated
 
     lo = max(p.v_cut_in, omega * p.R / perf.tsr_range[1])
+    # omega R / lo must not exceed the table's largest TSR by rounding (it did for
+    # the IEA 15 MW table: 14.500000000000002 > 14.5 was refused)
+    while omega * p.R / lo > perf.tsr_range[1]:
+        lo = float(np.nextafter(lo, math.inf))
     hi = p.v_cut_out
     if surplus(hi) < 0:
         raise ValueError("the rotor-performance table never delivers rated torque below v_cut_out")
@@ -595,6 +619,10 @@ def operating_point(aero, wind_speed: float, rotor_speed: float | None = None, g
     def residual(beta):
         return aero.rotor_torque(v, omega, beta) - target
 
+    if -1e-9 * target <= residual(beta_ridge) < 0:
+        # at the rated wind speed itself (full_load_range's lower end) the torque
+        # balance holds on the ridge up to the root finder's tolerance
+        return _operating_point(aero, v, omega, beta_ridge, T_g)
     if residual(beta_ridge) < 0:
         raise ValueError(
             f"wind_speed = {v:g} m/s is too low: at rotor speed {omega:.4g} rad/s the rotor delivers at most "
