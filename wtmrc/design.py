@@ -707,16 +707,19 @@ class MRCController:
         return replace(self, reference=first_order_reference(t_w, t_t))
 
 
-def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL") -> MRCController:
+def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL", specs=None) -> MRCController:
     """Design, combine and verify the paper's controller (about 1 to 2 s).
 
     Both Table I designs are solved with the paper's parameters (``gamma = 3``
     and ``gamma = 1.5`` hold in the per-unit formulation of this package, see
     the design chapter); the combined ``K_MT`` is checked with the analysis
     LMI and the closed-loop eigenvalues. Nothing is cached between calls.
+    ``specs = (rotor_speed_spec, torque_spec)`` replaces Table I (another
+    turbine: :meth:`wtmrc.turbines.Turbine.design_specs`).
     """
-    rotor = rotor_speed_design(turbine=turbine, aero=aero, solver=solver)
-    torque = torque_design(turbine=turbine, aero=aero, solver=solver)
+    rotor_spec, torque_spec = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else specs
+    rotor = design(rotor_spec, turbine=turbine, aero=aero, solver=solver)
+    torque = design(torque_spec, turbine=turbine, aero=aero, solver=solver)
     comb = combine(rotor, torque)
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
     notes = (

@@ -56,6 +56,7 @@ __all__ = [
     "default_controller",
     "paper_gains",
     "resolve_controller",
+    "turbine_gains",
     "turbulent",
     "turbulent_family",
     "gust",
@@ -111,16 +112,19 @@ def default_controller(*, anti_windup: bool = False, coordinates: str = "deviati
     return MRCPDCController(paper_gains(), anti_windup=anti_windup, coordinates=coordinates)
 
 
-def resolve_controller(controller=None, *, anti_windup: bool = False, coordinates: str = "deviation", **taus):
+def resolve_controller(controller=None, *, anti_windup: bool = False, coordinates: str = "deviation",
+                       turbine=None, aero=None, **taus):
     """The simulation controller for ``controller`` (see the module docstring).
 
     ``taus`` (``tau_omega_r``, ``tau_T_g``), if given, replace the reference
-    model's time constants (gains unchanged).
+    model's time constants (gains unchanged). With a ``turbine``, ``None``
+    means that turbine's own MRC (:func:`turbine_gains`); ``aero`` is the
+    table of the deviation coordinates' operating points (NREL 5 MW by default).
     """
     taus = {k: v for k, v in taus.items() if v is not None}
     protocol = ("initial_state", "command", "derivatives", "reference_output")
     if controller is None:
-        gains = paper_gains()
+        gains = paper_gains() if turbine is None else turbine_gains(turbine)
     elif all(callable(getattr(controller, name, None)) for name in protocol):
         # a simulation controller (MRCPDCController, PIBaseline, ...): used as it is, so
         # its own options (anti-windup, coordinates) are kept
@@ -137,7 +141,7 @@ def resolve_controller(controller=None, *, anti_windup: bool = False, coordinate
         )
     if taus:
         gains = gains.with_reference_time_constants(**taus)
-    return MRCPDCController(gains, anti_windup=anti_windup, coordinates=coordinates)
+    return MRCPDCController(gains, anti_windup=anti_windup, coordinates=coordinates, aero=aero)
 
 
 def _sim_kwargs(options: dict) -> dict:
@@ -158,6 +162,41 @@ def _params(options):
     from .turbine import nrel5mw
 
     return options.get("params") or nrel5mw()
+
+
+#: Wind-model site of the scenarios without a turbine: the NREL 5 MW's (class I B, 90 m hub, 126 m rotor).
+_NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_diameter": 126.0, "turbine": None}
+
+
+def _with_turbine(options: dict) -> tuple[dict, dict]:
+    """Expand the ``turbine`` option (a :class:`wtmrc.turbines.Turbine`, a shipped name or a file).
+
+    Returns the options with the turbine's ``params``, ``aero``, ``dt`` and
+    ``tau_T_g_act`` filled in (options given explicitly win) and the wind-model
+    site (IEC class, category, hub height, rotor diameter); without a turbine
+    the options unchanged and the NREL 5 MW's site.
+    """
+    turbine = options.pop("turbine", None)
+    if turbine is None:
+        return options, dict(_NREL_SITE)
+    from .turbines import load_turbine
+
+    t = load_turbine(turbine)
+    return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
+
+
+_TURBINE_GAINS: dict = {}
+
+
+def turbine_gains(turbine):
+    """The MRC gains of a turbine's own designs (:meth:`wtmrc.turbines.Turbine.controller`), solved
+    once per process and turbine description and then reused (as :func:`paper_gains`)."""
+    from .turbines import load_turbine, to_toml
+
+    key = to_toml(load_turbine(turbine))
+    if key not in _TURBINE_GAINS:
+        _TURBINE_GAINS[key] = load_turbine(turbine).controller()
+    return _TURBINE_GAINS[key]
 
 
 # --------------------------------------------------------------------------------------
@@ -208,15 +247,17 @@ def turbulent(
     from .wind import WindSeries, turbulent_wind
 
     v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
     duration = check_positive("duration", duration)
     if wind is None:
-        wind = turbulent_wind(v, duration, 0.05, seed=seed, category="B", hub_height=90.0)
+        wind = turbulent_wind(v, duration, 0.05, seed=seed, category=site["category"], hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
     p = _params(options)
     refs = References.per_unit(p, 1.0, torque_steps)
     options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
     return simulate(ctrl, wind, duration=duration, references=refs, initial_wind=v, **options)
 
 
@@ -254,14 +295,17 @@ def gust(
     from .wind import WindSeries, extreme_operating_gust
 
     v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
     duration = check_positive("duration", duration)
     if wind is None:
-        wind = extreme_operating_gust(v, t_start=t_start, duration=duration, dt=0.05)
+        wind = extreme_operating_gust(v, t_start=t_start, duration=duration, dt=0.05,
+                                      **{k: site[k] for k in ("wind_class", "category", "hub_height", "rotor_diameter")})
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
     refs = References.per_unit(_params(options))
     options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
     return simulate(ctrl, wind, duration=duration, references=refs, **options)
 
 
@@ -314,6 +358,7 @@ def frt(
         As for :func:`turbulent`.
     """
     v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
     duration = check_positive("duration", duration)
     t0 = check_positive("fault_start", fault_start, allow_zero=True)
     dt_f = check_positive("fault_duration", fault_duration)
@@ -323,7 +368,8 @@ def frt(
     p = _params(options)
     refs = References.per_unit(p, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
     options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_T_g=tau_T_g)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_T_g=tau_T_g,
+                              turbine=site["turbine"], aero=options.get("aero"))
     return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs,
                     grid_faults=(fault,), **options)
 
@@ -357,6 +403,7 @@ def simultaneous(
         As for :func:`frt`.
     """
     v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
     duration = check_positive("duration", duration)
     step = check_in_range("step", step, -0.5, 0.5)
     if not 0 <= t_down < t_up < duration:
@@ -364,7 +411,8 @@ def simultaneous(
     change = Steps(1.0, (t_down, t_up), (1.0 + step, 1.0))
     refs = References.per_unit(_params(options), change, change)
     options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
     return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
 
 
@@ -408,6 +456,7 @@ def speed_increase(
         As for :func:`frt`.
     """
     v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
     duration = check_positive("duration", duration)
     a = check_in_range("speed_from", speed_from, 0.1, 1.3)
     b = check_in_range("speed_to", speed_to, 0.1, 1.3)
@@ -416,7 +465,8 @@ def speed_increase(
         raise ValueError(f"t_step must lie in [0, duration = {duration:g}) s, got {t_step!r}")
     refs = References.per_unit(_params(options), Steps(a, (t_step,), (b,)), tq)
     options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_omega_r=tau_omega_r)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_omega_r=tau_omega_r,
+                              turbine=site["turbine"], aero=options.get("aero"))
     return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
 
 

@@ -143,6 +143,33 @@ class Turbine:
         torque = replace(TORQUE_SPEC, rules=self.rules, tau_T_g_act=self.tau_T_g_act, **t)
         return rotor, torque
 
+    def simulation_options(self) -> dict:
+        """Keyword arguments of :func:`wtmrc.sim.simulate` for this turbine:
+        ``params``, ``aero``, ``dt``, ``tau_T_g_act``."""
+        return {"params": self.params, "aero": self.aero(), "dt": self.dt, "tau_T_g_act": self.tau_T_g_act}
+
+    def wind_options(self) -> dict:
+        """Keyword arguments of :func:`wtmrc.wind.extreme_operating_gust` for this turbine:
+        ``wind_class``, ``category``, ``hub_height``, ``rotor_diameter``."""
+        return {"wind_class": self.iec_class, "category": self.iec_category, "hub_height": self.hub_height,
+                "rotor_diameter": self.rotor_diameter}
+
+    def controller(self, solver: str = "CLARABEL"):
+        """The MRC controller ``K_MT`` of this turbine's two designs (:func:`wtmrc.design.paper_controller`
+        with :meth:`design_specs`); solved on every call."""
+        from .design import paper_controller
+
+        return paper_controller(turbine=self.params, aero=self.aero(), solver=solver, specs=self.design_specs())
+
+    def baseline_controller(self, **kwargs):
+        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.baseline.tune_pitch_pi`) with this
+        turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.baseline.PIBaseline`."""
+        from .baseline import PIBaseline, tune_pitch_pi
+
+        aero = self.aero()
+        schedule = tune_pitch_pi(self.params, aero, **self.baseline)
+        return PIBaseline(schedule, self.params, aero=aero, **kwargs)
+
     def __eq__(self, other) -> bool:
         if not isinstance(other, Turbine):
             return NotImplemented
