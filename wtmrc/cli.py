@@ -20,7 +20,7 @@ import wtmrc
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
 #: Module names (in :mod:`wtmrc.commands`) of the sub-commands, in help order.
-COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo")
+COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo", "turbine")
 
 
 def _load_commands() -> list[ModuleType]:

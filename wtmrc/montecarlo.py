@@ -201,12 +201,13 @@ class _ObjectSpec:
         return self.controller, {}
 
 
-def _specs(names, params) -> dict:
+def _specs(names, params, turbine=None) -> dict:
     specs = {}
+    aero = None if turbine is None else turbine.aero()
     if any(n.startswith("mrc") for n in names):
-        from .scenarios import default_controller, paper_gains
+        from .scenarios import default_controller, paper_gains, turbine_gains
 
-        gains = paper_gains()
+        gains = paper_gains() if turbine is None else turbine_gains(turbine)
         for n in names:
             if n.startswith("mrc"):
                 # the scenarios' own default settings (coordinates), with or without anti-windup
@@ -215,14 +216,14 @@ def _specs(names, params) -> dict:
     if any(n.startswith("pi") for n in names):
         from .baseline import PIBaseline, tune_pitch_pi
 
-        schedule = tune_pitch_pi(params)
+        schedule = tune_pitch_pi(params) if turbine is None else tune_pitch_pi(params, aero, **turbine.baseline)
         for n in names:
             if n == "pi":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params))
+                specs[n] = _ObjectSpec(PIBaseline(schedule, params, aero=aero))
             elif n == "pi-cp":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params, torque_mode="constant_power"))
+                specs[n] = _ObjectSpec(PIBaseline(schedule, params, torque_mode="constant_power", aero=aero))
             elif n == "pi-fl":
-                specs[n] = _ObjectSpec(PIBaseline(schedule, params, partial_load=False))
+                specs[n] = _ObjectSpec(PIBaseline(schedule, params, partial_load=False, aero=aero))
     return specs
 
 
@@ -688,7 +689,8 @@ def monte_carlo(
     workers: int | None = None,
     progress: bool = True,
     params=None,
-    dt: float = 0.01,
+    dt: float | None = None,
+    turbine=None,
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -713,8 +715,11 @@ def monte_carlo(
         Show a tqdm progress bar on stderr.
     params : TurbineParameters, optional
         NREL 5 MW by default.
-    dt : float
-        Integration step of :func:`wtmrc.sim.simulate`, s.
+    dt : float, optional
+        Integration step of :func:`wtmrc.sim.simulate`, s (the turbine's, else 0.01).
+    turbine : wtmrc.turbines.Turbine, name or path, optional
+        Another turbine: its parameters, table, step, IEC site, its own MRC
+        design and its ROSCO baseline inputs (``params`` must then be ``None``).
 
     Returns
     -------
@@ -747,13 +752,24 @@ def monte_carlo(
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     workers = int(workers)
+    if turbine is not None:
+        from .turbines import load_turbine
+
+        if params is not None:
+            raise ValueError("give params or turbine, not both")
+        turbine = load_turbine(turbine)
+        params = turbine.params
+        dt = turbine.dt if dt is None else dt
+    dt = 0.01 if dt is None else dt
     p = nrel5mw() if params is None else params
 
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     indexed = list(enumerate(tasks))
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt}
+    if turbine is not None:
+        options["turbine"] = turbine
     t0 = time.perf_counter()
-    specs = _specs(names, p)
+    specs = _specs(names, p, turbine)
     results: list = [None] * len(tasks)
     workers = min(workers, len(tasks))
     bar = tqdm(total=len(tasks), file=sys.stderr, disable=not progress, desc="monte carlo", unit="run")

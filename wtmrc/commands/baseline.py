@@ -12,19 +12,23 @@ printed.
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "baseline"
 
 
 def add_arguments(parser):
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    parser.add_argument("--omega-n", type=float, default=0.6, metavar="W",
-                        help="closed-loop natural frequency in rad/s (default 0.6, ROSCO's NREL 5 MW value)")
-    parser.add_argument("--zeta", type=float, default=0.7,
-                        help="closed-loop damping ratio (default 0.7, ROSCO's NREL 5 MW value)")
+    parser.add_argument("--omega-n", type=float, default=None, metavar="W",
+                        help="closed-loop natural frequency in rad/s (default: the turbine's ROSCO value, "
+                             "0.6 for the NREL 5 MW)")
+    parser.add_argument("--zeta", type=float, default=None,
+                        help="closed-loop damping ratio (default: the turbine's ROSCO value, 0.7 for the NREL 5 MW)")
     parser.add_argument("--wind", type=float, nargs="+", metavar="V",
                         help="wind speeds (m/s) of the operating points (default 12 to 25 in 0.5 m/s steps)")
     parser.add_argument("--table", metavar="PATH",
-                        help="a ROSCO-format Cp_Ct_Cq file to use instead of the shipped NREL 5 MW table")
+                        help="a ROSCO-format Cp_Ct_Cq file to use instead of the turbine's table")
+    add_turbine_argument(parser)
 
 
 def run(args) -> int:
@@ -32,12 +36,13 @@ def run(args) -> int:
     import math
 
     from wtmrc.baseline import tune_pitch_pi
-    from wtmrc.turbine import Aerodynamics, RotorPerformance, nrel5mw
+    from wtmrc.commands._turbine_option import aero_of, turbine_of
 
-    params = nrel5mw()
-    performance = RotorPerformance.from_file(args.table) if args.table else None
-    schedule = tune_pitch_pi(params, Aerodynamics(params, performance), wind_speeds=args.wind,
-                             omega_n=args.omega_n, zeta=args.zeta)
+    turbine = turbine_of(args)
+    omega_n = turbine.baseline["omega_n"] if args.omega_n is None else args.omega_n
+    zeta = turbine.baseline["zeta"] if args.zeta is None else args.zeta
+    schedule = tune_pitch_pi(turbine.params, aero_of(args, turbine), wind_speeds=args.wind,
+                             omega_n=omega_n, zeta=zeta)
     if args.json:
         print(json.dumps(schedule.as_json(), indent=2))
         return 0

@@ -18,6 +18,8 @@ listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "design"
 
 
@@ -25,6 +27,7 @@ def add_arguments(parser):
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
     parser.add_argument("--solver", default="CLARABEL",
                         help="cvxpy solver (default CLARABEL; SCS is a fallback that must pass the verifier)")
+    add_turbine_argument(parser)
 
 
 def _summary(name, label, record, seconds=None) -> str:
@@ -51,11 +54,14 @@ def run(args) -> int:
     import time
     from pathlib import Path
 
-    from wtmrc.design import combine, rotor_speed_design, torque_design
+    from wtmrc.commands._turbine_option import turbine_of
+    from wtmrc.design import combine, design
 
+    turbine = turbine_of(args)
     t0 = time.perf_counter()
-    rotor = rotor_speed_design(solver=args.solver)
-    torque = torque_design(solver=args.solver)
+    rotor_spec, torque_spec = turbine.design_specs()
+    rotor = design(rotor_spec, turbine=turbine.params, aero=turbine.aero(), solver=args.solver)
+    torque = design(torque_spec, turbine=turbine.params, aero=turbine.aero(), solver=args.solver)
     comb = combine(rotor, torque)
     seconds = time.perf_counter() - t0
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json()}

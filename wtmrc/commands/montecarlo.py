@@ -14,6 +14,8 @@ torque), pi-cp (constant power), pi-fl (no partial-load torque fallback).
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "montecarlo"
 
 
@@ -31,14 +33,16 @@ def add_arguments(parser):
     parser.add_argument("--runs-csv", default=None, metavar="PATH", help="also write one row per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
+    add_turbine_argument(parser)
 
 
 def run(args) -> int:
+    from wtmrc.commands._turbine_option import turbine_of
     from wtmrc.montecarlo import monte_carlo
 
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
-        t_start=args.t_start, workers=args.workers, progress=not args.no_progress,
+        t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
     )
     text = result.summary_text(strict=args.strict)
     result.summary_csv(args.csv)

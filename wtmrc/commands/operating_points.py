@@ -8,6 +8,8 @@ and ``dTr_dwind`` (N m s/m). Without ``--json`` a table is printed instead.
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "operating-points"
 
 
@@ -19,17 +21,18 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument(
         "--table", metavar="PATH",
-        help="a ROSCO-format Cp_Ct_Cq file to use instead of the shipped NREL 5 MW table",
+        help="a ROSCO-format Cp_Ct_Cq file to use instead of the turbine's table",
     )
+    add_turbine_argument(parser)
 
 
 def run(args) -> int:
     import json
 
-    from wtmrc.turbine import Aerodynamics, RotorPerformance, full_load_operating_points, nrel5mw
+    from wtmrc.commands._turbine_option import aero_of, turbine_of
+    from wtmrc.turbine import full_load_operating_points
 
-    performance = RotorPerformance.from_file(args.table) if args.table else None
-    aero = Aerodynamics(nrel5mw(), performance)
+    aero = aero_of(args, turbine_of(args))
     speeds = args.wind if args.wind else [float(v) for v in range(12, 26)]
     points = full_load_operating_points(aero, speeds)
     if args.json:

@@ -14,6 +14,8 @@ input.
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "simulate"
 
 
@@ -26,7 +28,8 @@ def add_arguments(parser):
     parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
-    parser.add_argument("--dt", type=float, default=0.01, help="integration step in s (default 0.01)")
+    parser.add_argument("--dt", type=float, default=None,
+                        help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--anti-windup", action="store_true",
                         help="conditional integration while an actuator limit is active (the paper has none)")
@@ -34,11 +37,13 @@ def add_arguments(parser):
                         help="'deviation' (default: about the blended operating points) or 'absolute' "
                              "(the paper's equation on the absolute states)")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
+    add_turbine_argument(parser)
 
 
 def run(args) -> int:
     import sys
 
+    from wtmrc.commands._turbine_option import turbine_of
     from wtmrc.scenarios import SCENARIOS, run as run_scenario
     from wtmrc.wind import WindSeries
 
@@ -54,7 +59,8 @@ def run(args) -> int:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
-        dt=args.dt, output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
+        output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
+        turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
     )
     try:
         result.to_csv(args.out)

@@ -1,0 +1,42 @@
+"""The ``--turbine NAME|FILE`` option shared by the sub-commands, and its resolution.
+
+One place for the option's spelling, default and help, and for turning it (and
+an optional ``--table``) into a :class:`wtmrc.turbines.Turbine` and its
+aerodynamics. Light at import time (the CLI imports every command module).
+"""
+
+from __future__ import annotations
+
+DEFAULT = "nrel5mw"
+
+
+def add_turbine_argument(parser) -> None:
+    """Add ``--turbine NAME|FILE`` (default ``nrel5mw``, the paper's turbine)."""
+    parser.add_argument(
+        "--turbine", default=DEFAULT, metavar="NAME|FILE",
+        help="a shipped turbine (see 'wtmrc turbine list') or a turbine file "
+             "(TOML, as printed by 'wtmrc turbine show'); default nrel5mw, the paper's turbine",
+    )
+
+
+def turbine_of(args):
+    """The :class:`wtmrc.turbines.Turbine` named by ``args.turbine``."""
+    from wtmrc.turbines import load_turbine
+
+    try:
+        return load_turbine(getattr(args, "turbine", None) or DEFAULT)
+    except OSError as exc:
+        raise ValueError(f"cannot read the turbine file {args.turbine!r}: {exc.strerror or exc}") from None
+
+
+def aero_of(args, turbine):
+    """The turbine's aerodynamics, with the table of ``args.table`` (if the command has it) instead."""
+    from wtmrc.turbine import Aerodynamics, RotorPerformance
+
+    table = getattr(args, "table", None)
+    if not table:
+        return turbine.aero()
+    try:
+        return Aerodynamics(turbine.params, RotorPerformance.from_file(table))
+    except OSError as exc:
+        raise ValueError(f"cannot read the table {table!r}: {exc.strerror or exc}") from None
