@@ -31,6 +31,15 @@ Controllers
   wrapped the same way;
 * any :class:`wtmrc.sim.Controller` (e.g. the PI baseline): used as it is.
 
+Another turbine
+---------------
+Every scenario takes ``turbine=`` (a :class:`wtmrc.turbines.Turbine`, a shipped
+name such as ``"iea15mw"`` or a turbine file): its parameters, table,
+simulation step and actuator time constant go to the simulation, its IEC class,
+category, hub height and rotor diameter to the wind models, and ``controller=None``
+means that turbine's own MRC (:func:`turbine_gains`). Without it, everything is
+the NREL 5 MW's, as before.
+
 Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
 ``speed-increase``: ``tau_omega_r = 10 s``) call the controller's
 ``with_reference_time_constants`` (the gains stay unchanged, as in the paper); a
