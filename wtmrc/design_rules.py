@@ -57,7 +57,7 @@ import math
 
 import numpy as np
 
-__all__ = ["ROTOR_GAMMA", "TORQUE_GAMMA", "derive_design", "drive_train_mode"]
+__all__ = ["ROTOR_GAMMA", "TORQUE_GAMMA", "derive_design", "drive_train_mode", "rule_inputs", "rules_table"]
 
 #: The H-infinity bounds of Table I (per unit), kept for every turbine.
 ROTOR_GAMMA = 3.0
@@ -101,15 +101,9 @@ def derive_design(turbine) -> dict:
         file's ``[design.*]`` tables (``tau_omega_r``, ``tau_T_g``,
         ``alpha_min``, ``alpha_max``, ``theta``, ``gamma``).
     """
-    from .turbines import load_turbine
-
-    t = load_turbine(turbine)
-    omega_pc = t.baseline["omega_n"]
-    tau_act = t.tau_T_g_act
-    mode = drive_train_mode(t)
-    zeta_dt = -mode.real / abs(mode)
-    reach = abs(mode) * tau_act
-    cos_theta = (1.2 if reach < 10.0 else 0.5) * zeta_dt
+    inputs = rule_inputs(turbine)
+    omega_pc, tau_act, mode = inputs["omega_pc"], inputs["tau_T_g_act"], inputs["drive_train_mode"]
+    cos_theta = (1.2 if inputs["reach"] < 10.0 else 0.5) * inputs["zeta_dt"]
     theta = round(math.acos(cos_theta), 2)
 
     a_max_w = omega_pc / 0.6
@@ -121,3 +115,34 @@ def derive_design(turbine) -> dict:
               "alpha_max": _round(max(0.6 / tau_act, 1.5 * abs(mode.real))), "theta": theta,
               "gamma": TORQUE_GAMMA}
     return {"omega_r": rotor, "torque": torque}
+
+
+def rule_inputs(turbine) -> dict:
+    """What the rules start from: ``omega_pc`` (rad/s), ``tau_T_g_act`` (s), ``drive_train_mode``
+    (complex, rad/s), its damping ratio ``zeta_dt``, its frequency ``f_dt`` (Hz) and ``reach``
+    (``|lambda_dt| tau_T_g_act``: below 10 the torque actuator can act on the mode)."""
+    from .turbines import load_turbine
+
+    t = load_turbine(turbine)
+    mode = drive_train_mode(t)
+    return {"omega_pc": t.baseline["omega_n"], "tau_T_g_act": t.tau_T_g_act, "drive_train_mode": mode,
+            "zeta_dt": -mode.real / abs(mode), "f_dt": mode.imag / (2 * math.pi),
+            "reach": abs(mode) * t.tau_T_g_act}
+
+
+def rules_table(*turbines) -> list[dict]:
+    """Rows ``parameter``, ``unit`` and one column ``"<name> <design>"`` per turbine and design
+    (``omega_r``, ``torque``) of :func:`derive_design`, for the book."""
+    from .turbines import load_turbine
+
+    derived = [(load_turbine(t).name, derive_design(t)) for t in turbines]
+    units = {"alpha_min": "1/s", "alpha_max": "1/s", "theta": "rad", "gamma": "p.u.", "tau_T_g": "s",
+             "tau_omega_r": "s"}
+    rows = []
+    for key, unit in units.items():
+        row = {"parameter": key, "unit": unit}
+        for name, d in derived:
+            for dname in ("omega_r", "torque"):
+                row[f"{name} {dname}"] = d[dname].get(key)
+        rows.append(row)
+    return rows

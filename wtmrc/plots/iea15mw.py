@@ -1,0 +1,76 @@
+"""The IEA 15 MW chapter's computations and figures (``book/iea15mw.md``).
+
+:func:`compute` designs the turbine's controller from its turbine file and runs
+the MRC and the ROSCO-tuned PI baseline on the three scenarios;
+:func:`make_figures` writes the chapter's figures from it (``wtmrc figures
+--only iea15mw``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["FIGURES", "compute", "make_figures"]
+
+#: File names of the chapter's figures.
+FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png", "iea15mw_frt.png")
+
+
+def compute(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1, frt_output_dt: float = 0.002) -> dict:
+    """Designs and scenario runs of the chapter (about 25 s for the IEA 15 MW).
+
+    Returns
+    -------
+    dict
+        ``turbine``; ``rotor``, ``torque`` (:class:`wtmrc.design.Design`),
+        ``combined`` (:class:`wtmrc.design.CombinedDesign`), ``gains``
+        (:class:`wtmrc.design.MRCController` built from them, as
+        :func:`wtmrc.design.paper_controller` does), ``pi``
+        (:class:`wtmrc.baseline.PIBaseline`); ``turbulent``, ``gust``,
+        ``frt``: ``{"mrc": SimulationResult, "pi": SimulationResult}`` at
+        ``wind_speed`` (turbulence seed ``seed``; the FRT recorded every
+        ``frt_output_dt`` s so that the 31 Hz mode shows).
+    """
+    from wtmrc import scenarios
+    from wtmrc.design import combine, design, paper_controller
+    from wtmrc.turbines import load_turbine
+
+    t = load_turbine(turbine)
+    aero = t.aero()
+    rotor_spec, torque_spec = t.design_specs()
+    rotor = design(rotor_spec, turbine=t.params, aero=aero)
+    torque = design(torque_spec, turbine=t.params, aero=aero)
+    combined = combine(rotor, torque)
+    gains = paper_controller(turbine=t.params, aero=aero, specs=(rotor_spec, torque_spec))
+    pi = t.baseline_controller()
+    out = {"turbine": t, "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
+    ctrls = {"mrc": gains, "pi": pi}
+    out["turbulent"] = {k: scenarios.turbulent(wind_speed, seed=seed, turbine=t, controller=c) for k, c in ctrls.items()}
+    out["gust"] = {k: scenarios.gust(wind_speed, turbine=t, controller=c) for k, c in ctrls.items()}
+    out["frt"] = {k: scenarios.frt(wind_speed, turbine=t, controller=c, output_dt=frt_output_dt)
+                  for k, c in ctrls.items()}
+    return out
+
+
+def make_figures(out_dir, data: dict | None = None) -> list[Path]:
+    """Write :data:`FIGURES` into ``out_dir`` (byte-stable PNG); returns the paths."""
+    import matplotlib.pyplot as plt
+
+    from wtmrc.plots._style import save_figure
+    from wtmrc.plots.comparison import plot_frt_pair, plot_paired_runs
+    from wtmrc.plots.design import plot_eigenvalues
+
+    d = compute() if data is None else data
+    p = d["turbine"].params
+    out = Path(out_dir)
+    figs = [
+        plot_eigenvalues(d["rotor"], d["torque"], d["combined"]),
+        plot_paired_runs(d["turbulent"], p, title=f"{d['turbine'].title}: turbulence, 16 m/s mean"),
+        plot_paired_runs(d["gust"], p, title=f"{d['turbine'].title}: extreme operating gust from 16 m/s"),
+        plot_frt_pair(d["frt"], p, window=(1.0, 8.0)),
+    ]
+    written = []
+    for fig, name in zip(figs, FIGURES):
+        written.append(save_figure(fig, out / name))
+        plt.close(fig)
+    return written
