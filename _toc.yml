@@ -31,6 +31,8 @@ parts:
     chapters:
     - file: book/comparison
       title: Comparison with a gain-scheduled PI baseline
+    - file: book/iea15mw
+      title: The same controller on the IEA 15 MW
   - caption: Reference
     chapters:
     - file: book/api

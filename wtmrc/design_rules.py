@@ -43,9 +43,9 @@ NREL 5 MW: 4.2) the cone asks for 20 % more damping than the open-loop mode
 has, ``cos theta = 1.2 zeta_dt`` (NREL 5 MW: 1.51 rad). If it cannot (IEA 15 MW:
 59, the 31 Hz mode lies two decades above the 0.5 Hz actuator bandwidth), the
 cone only keeps the mode where it is, ``cos theta = 0.5 zeta_dt`` (1.54 rad):
-asking for more damping there gave gains on the shaft torsion of the size of
-the shaft stiffness itself and a combined ``K_MT`` whose cone LMI was
-infeasible (measured; see the IEA 15 MW chapter).
+asking for more damping there (``theta`` = 1.49 or 1.51 rad) still solved both
+designs, but the cone LMI of the combined ``K_MT`` was then infeasible
+(measured; see the IEA 15 MW chapter).
 
 Every value is rounded to three significant digits (``theta`` to 0.01 rad), as
 Table I is.
