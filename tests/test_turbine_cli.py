@@ -82,3 +82,12 @@ def test_every_simulation_command_takes_the_turbine_option():
                  ["simulate", "gust", "--out", "x.csv"]):
         args = parser.parse_args(argv + ["--turbine", "iea15mw"])
         assert args.turbine == "iea15mw"
+
+
+def test_simulate_takes_the_iea_turbine(capsys, tmp_path):
+    out = tmp_path / "frt.csv"
+    status, text, _ = _out(capsys, ["simulate", "frt", "--turbine", "iea15mw", "--duration", "3", "--out", str(out)])
+    assert status == 0 and "ok" in text
+    header = out.read_text().splitlines()[0]
+    assert header.startswith("time,")
+    assert len(out.read_text().splitlines()) == 3 / 0.02 + 2     # header + samples at 0.02 s
