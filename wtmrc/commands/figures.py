@@ -8,6 +8,8 @@ installed is skipped with a note. Prints one line per file written.
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "figures"
 
 #: Chapter groups in book order (modules of wtmrc.plots); any other public module of
@@ -28,10 +30,12 @@ def add_arguments(parser):
     parser.add_argument("--out", required=True, metavar="DIR", help="folder to write the figures into")
     parser.add_argument("--only", nargs="+", metavar="GROUP",
                         help=f"only these groups ({', '.join(GROUPS)}, or another module of wtmrc.plots)")
+    add_turbine_argument(parser)   # the turbine group only; the IEA 15 MW chapter's figures are the group iea15mw
 
 
-def _turbine_figures(out):
-    """The turbine chapter's figures, computed as ``book/turbine.md`` does."""
+def _turbine_figures(out, turbine=None):
+    """The turbine chapter's figures, computed as ``book/turbine.md`` does (for ``turbine``, a
+    :class:`wtmrc.turbines.Turbine`, if given: its table, rules and actuator)."""
     import matplotlib.pyplot as plt
 
     from wtmrc.models import DriveTrainActuatorModel
@@ -40,9 +44,11 @@ def _turbine_figures(out):
     from wtmrc.ts import DEFAULT_RULES, TSModel
     from wtmrc.turbine import Aerodynamics, nrel5mw
 
-    turbine = nrel5mw()
-    aero = Aerodynamics(turbine)
-    ts = TSModel.from_model(DriveTrainActuatorModel(turbine, aero, tau_T_g_act=0.3), DEFAULT_RULES)
+    if turbine is None:
+        turbine, aero, rules, tau = nrel5mw(), Aerodynamics(nrel5mw()), DEFAULT_RULES, 0.3
+    else:
+        turbine, aero, rules, tau = turbine.params, turbine.aero(), turbine.rules, turbine.tau_T_g_act
+    ts = TSModel.from_model(DriveTrainActuatorModel(turbine, aero, tau_T_g_act=tau), rules)
     written = []
     for func, name in ((lambda: plot_operating_points(aero, ts), "operating_points.png"),
                        (lambda: plot_pitch_curve(aero, ts), "pitch_curve.png"),
@@ -88,6 +94,14 @@ def run(args) -> int:
         raise ValueError(f"unknown figure group(s) {unknown}; choose from {', '.join(known)}")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out must be a folder, {str(out)!r} is a file")
+    turbine = None
+    if args.turbine != "nrel5mw":
+        from wtmrc.commands._turbine_option import turbine_of
+
+        if tuple(groups) != ("turbine",):
+            raise ValueError("--turbine applies to '--only turbine'; the IEA 15 MW chapter's figures are "
+                             f"the group iea15mw; got the groups {', '.join(groups)}")
+        turbine = turbine_of(args)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -103,7 +117,7 @@ def run(args) -> int:
         if hasattr(module, "make_figures"):
             written = module.make_figures(out)
         elif group in _GLUE:
-            written = _GLUE[group](out)
+            written = _GLUE[group](out, turbine) if turbine is not None else _GLUE[group](out)
         else:
             print(f"{group}: skipped (wtmrc.plots.{group} has no make_figures)")
             continue
