@@ -8,7 +8,6 @@ IEAWindTask37/IEA-15-240-RWT (commit 7d268dc05a9ffa1d4f6820db70abb0cbc6353ed7), 
 
 import math
 
-import numpy as np
 import pytest
 
 from wtmrc.design_rules import derive_design, drive_train_mode

@@ -159,7 +159,7 @@ def _edit(tmp_path, old, new, name="nrel5mw"):
         ("T_g_max = { value = 47402.91", "T_g_max = { value = 4.0",
          r"parameters: T_g_max must be at least T_g_rated"),
         ("beta_min = { value = 0.0", "beta_min = { value = -100.0", r"parameters: beta_min must lie in"),
-        ("hub_height = { value = 90.0", "hub_height = { value = -90.0", r"hub_height\.value: must be > 0, got -90\.0"),
+        ("hub_height = { value = 90.0", "hub_height = { value = -90.0", r"hub_height\.value must be > 0, got -90\.0"),
         ("format = 1", "format = 2", r"format: must be 1 .*got 2"),
         ('category = "B"', 'category = "Q"', r"iec: .*category"),
         ("alpha_max = 1.0", "alpha_max = 0.05", r"design\.omega_r: .*alpha_max"),

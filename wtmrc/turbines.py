@@ -27,12 +27,12 @@ text can be saved anywhere). Shipped: ``nrel5mw`` (the paper's turbine) and
 from __future__ import annotations
 
 import json
-import math
 import tomllib
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
+from ._validation import check_finite, check_positive
 from .turbine import Aerodynamics, RotorPerformance, TurbineParameters
 
 __all__ = [
@@ -244,12 +244,10 @@ def _table(data, key, path) -> dict:
 def _number(value, key, path, *, positive=False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _err(path, key, f"must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise _err(path, key, f"must be a finite number, got {value!r}")
-    if positive and x <= 0:
-        raise _err(path, key, f"must be > 0, got {value!r}")
-    return x
+    try:
+        return check_positive(key, value) if positive else check_finite(key, value)
+    except ValueError as exc:
+        raise TurbineFileError(f"{path}: {exc}") from None
 
 
 def _string(value, key, path) -> str:
