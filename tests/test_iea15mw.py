@@ -11,7 +11,7 @@ import math
 import pytest
 
 from wtmrc.design_rules import derive_design, drive_train_mode
-from wtmrc.turbine import steady_state
+from wtmrc.turbine import pitch_comparison, steady_state
 from wtmrc.turbines import load_turbine
 
 #: wind speed (m/s) -> steady-state pitch (deg), IEA-15-240-RWT OpenFAST steady states (see above).
@@ -28,9 +28,12 @@ def iea():
 
 def test_steady_state_pitch_within_0_6_deg_of_the_documentation(iea):
     aero = iea.aero()
+    rows = pitch_comparison(aero, IEA_DOC_PITCH_DEG)
+    assert [r["wind_speed"] for r in rows] == list(IEA_DOC_PITCH_DEG)
+    assert max(abs(r["pitch_difference_deg"]) for r in rows) < 0.6
     for v, ref in IEA_DOC_PITCH_DEG.items():
         op = steady_state(aero, v)
-        assert abs(op.pitch_deg - ref) < 0.6, (v, op.pitch_deg, ref)
+        assert op.pitch_deg - ref == pytest.approx(rows[list(IEA_DOC_PITCH_DEG).index(v)]["pitch_difference_deg"])
         assert op.rotor_speed * 60 / (2 * math.pi) == pytest.approx(IEA_DOC_RPM, abs=0.01)
 
 

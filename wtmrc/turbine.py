@@ -43,6 +43,7 @@ __all__ = [
     "power_curve",
     "report_steady_state",
     "steady_state_comparison",
+    "pitch_comparison",
     "RPM",
     "BETA_MIN_LIMIT",
 ]
@@ -777,4 +778,28 @@ def steady_state_comparison(aero: Aerodynamics, wind_speeds=None) -> list[dict]:
                 "dP_dpitch_ratio": dP / ref["dP_dpitch"],
             }
         )
+    return rows
+
+
+def pitch_comparison(aero: Aerodynamics, reference_deg) -> list[dict]:
+    """Steady-state pitch from the table against reference values (any turbine).
+
+    Parameters
+    ----------
+    aero : Aerodynamics
+    reference_deg : mapping
+        Wind speed (m/s, inside the full-load region) -> reference pitch (deg).
+
+    Returns
+    -------
+    list of dict
+        ``wind_speed``, ``pitch_deg`` (this model), ``pitch_reference_deg`` and
+        ``pitch_difference_deg`` (model - reference), in the order given.
+    """
+    rows = []
+    for v, ref in dict(reference_deg).items():
+        pitch = steady_state(aero, v).pitch_deg
+        ref = check_finite("reference pitch", ref)
+        rows.append({"wind_speed": float(v), "pitch_deg": pitch, "pitch_reference_deg": ref,
+                     "pitch_difference_deg": pitch - ref})
     return rows

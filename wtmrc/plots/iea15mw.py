@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FIGURES", "compute", "make_figures"]
+__all__ = ["FIGURES", "compute", "make_figures", "scenario_rows", "scenario_summaries"]
 
 #: File names of the chapter's figures.
 FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png", "iea15mw_frt.png")
@@ -22,7 +22,7 @@ def compute(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1, frt_o
     Returns
     -------
     dict
-        ``turbine``; ``rotor``, ``torque`` (:class:`wtmrc.design.Design`),
+        ``turbine``, ``wind_speed``; ``rotor``, ``torque`` (:class:`wtmrc.design.Design`),
         ``combined`` (:class:`wtmrc.design.CombinedDesign`), ``gains``
         (:class:`wtmrc.design.MRCController` built from them, as
         :func:`wtmrc.design.paper_controller` does), ``pi``
@@ -43,13 +43,42 @@ def compute(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1, frt_o
     combined = combine(rotor, torque)
     gains = paper_controller(turbine=t.params, aero=aero, specs=(rotor_spec, torque_spec))
     pi = t.baseline_controller()
-    out = {"turbine": t, "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
+    out = {"turbine": t, "wind_speed": float(wind_speed), "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
     ctrls = {"mrc": gains, "pi": pi}
     out["turbulent"] = {k: scenarios.turbulent(wind_speed, seed=seed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["gust"] = {k: scenarios.gust(wind_speed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["frt"] = {k: scenarios.frt(wind_speed, turbine=t, controller=c, output_dt=frt_output_dt)
                   for k, c in ctrls.items()}
     return out
+
+
+def scenario_summaries(data: dict) -> dict:
+    """``{"turbulent" | "gust" | "frt": {"mrc": row, "pi": row}}`` of :func:`compute`'s runs
+    (:func:`wtmrc.scenarios.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
+    from wtmrc.scenarios import frt_summary, gust_summary, turbulent_summary
+
+    p, v = data["turbine"].params, data["wind_speed"]
+    return {
+        "turbulent": {k: turbulent_summary({v: r}, p)[0] for k, r in data["turbulent"].items()},
+        "gust": {k: gust_summary({v: r}, p)[0] for k, r in data["gust"].items()},
+        "frt": {k: frt_summary(r, p) for k, r in data["frt"].items()},
+    }
+
+
+#: The rows of the chapter's scenario table: (label, scenario, key of the summary row).
+_SCENARIO_ROWS = (
+    ("turbulence: rotor-speed RMS error (p.u.)", "turbulent", "speed_rms_error"),
+    ("turbulence: torque RMS error, settled (p.u.)", "turbulent", "torque_rms_error_settled"),
+    ("gust: max rotor speed (p.u.)", "gust", "speed_max"),
+    ("gust: min pitch (deg)", "gust", "pitch_min_deg"),
+    ("FRT: lowest generator torque (p.u.)", "frt", "torque_min"),
+    ("FRT: max rotor speed (p.u.)", "frt", "speed_max"),
+)
+
+
+def scenario_rows(summaries: dict) -> list[dict]:
+    """Rows ``what``, ``mrc``, ``pi`` of the chapter's table from :func:`scenario_summaries`."""
+    return [{"what": label, **{c: summaries[s][c][key] for c in ("mrc", "pi")}} for label, s, key in _SCENARIO_ROWS]
 
 
 def make_figures(out_dir, data: dict | None = None) -> list[Path]:
