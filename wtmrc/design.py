@@ -184,20 +184,21 @@ TORQUE_SPEC = DesignSpec(
 TRACKING_ERROR_TORQUE_GAMMA = 2.0
 
 
-def design_specs(formulation: str = "tracking-error") -> tuple[DesignSpec, DesignSpec]:
-    """The two Table I specs used with ``formulation`` (``(rotor_speed, torque)``).
+def design_specs(formulation: str = "tracking-error", specs=None) -> tuple[DesignSpec, DesignSpec]:
+    """The two design specs used with ``formulation`` (``(rotor_speed, torque)``).
 
-    Table I as printed, except that the tracking-error formulation imposes
-    :data:`TRACKING_ERROR_TORQUE_GAMMA` on the torque design (the paper's 1.5
-    does not hold there, see that constant).
+    ``specs`` (default: Table I) as given, except that the tracking-error
+    formulation imposes at least :data:`TRACKING_ERROR_TORQUE_GAMMA` on the
+    torque design (the paper's 1.5 does not hold there, see that constant).
     """
     from wtmrc.lmi import FORMULATIONS
 
     if formulation not in FORMULATIONS:
         raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
+    rotor, torque = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else specs
     if formulation == "tracking-error":
-        return ROTOR_SPEED_SPEC, replace(TORQUE_SPEC, gamma=TRACKING_ERROR_TORQUE_GAMMA)
-    return ROTOR_SPEED_SPEC, TORQUE_SPEC
+        return rotor, replace(torque, gamma=max(torque.gamma, TRACKING_ERROR_TORQUE_GAMMA))
+    return rotor, torque
 
 
 def table_one(specs=(ROTOR_SPEED_SPEC, TORQUE_SPEC)) -> list[dict]:
@@ -980,8 +981,12 @@ def check_controller_name(name: str) -> str:
 
 
 def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-                       solver: str = "CLARABEL") -> tuple[Design, Design, CombinedDesign]:
+                       solver: str = "CLARABEL", specs=None) -> tuple[Design, Design, CombinedDesign]:
     """The rotor-speed design, the torque design and their combination behind controller ``name``.
+
+    ``specs = (rotor_speed_spec, torque_spec)`` replaces Table I (another turbine:
+    :meth:`wtmrc.turbines.Turbine.design_specs`); :func:`design_specs` adapts them
+    to the formulation.
 
     Raises
     ------
@@ -992,7 +997,7 @@ def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=Non
     """
     check_controller_name(name)
     formulation = _CONTROLLER_FORMULATION[name]
-    spec_w, spec_t = design_specs(formulation)
+    spec_w, spec_t = design_specs(formulation, specs)
     rotor = design(spec_w, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
     if formulation == "tracking-error":
         torque = torque_row_design(rotor, spec_t, turbine=turbine, aero=aero, solver=solver)
@@ -1002,15 +1007,15 @@ def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=Non
 
 
 def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-               solver: str = "CLARABEL") -> MRCController:
+               solver: str = "CLARABEL", specs=None) -> MRCController:
     """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
 
     Both Table I designs are solved in the controller's formulation
     (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
     with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
-    between calls.
+    between calls. ``specs``: see :func:`controller_designs`.
     """
-    rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver)
+    rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
     formulation = comb.formulation
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
     two_dof = name == "mrc-2dof"
@@ -1033,12 +1038,13 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
     )
 
 
-def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL",
+def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL", specs=None,
                      name: str = "mrc-block-diagonal") -> MRCController:
     """The first reproduction's controller (``"mrc-block-diagonal"``): Table I as printed.
 
     Kept under its old name so that earlier scripts reproduce; the book's
     default is :func:`controller` (``"mrc-2dof"``). ``name`` selects any
-    controller of :data:`CONTROLLERS`.
+    controller of :data:`CONTROLLERS`; ``specs`` replaces Table I (another
+    turbine: :meth:`wtmrc.turbines.Turbine.design_specs`).
     """
-    return controller(name, turbine=turbine, aero=aero, solver=solver)
+    return controller(name, turbine=turbine, aero=aero, solver=solver, specs=specs)

@@ -203,18 +203,22 @@ class _ObjectSpec:
         return self.controller, {}
 
 
-def _specs(names, params) -> dict:
+def _specs(names, params, turbine=None) -> dict:
     from .baseline import BASELINES, baseline_controller
-    from .scenarios import controller_gains
+    from .scenarios import controller_gains, resolve_controller, turbine_gains
 
     specs = {}
     for n in names:
         if n in BASELINES:
-            specs[n] = _ObjectSpec(baseline_controller(n, params))
+            if turbine is None:
+                specs[n] = _ObjectSpec(baseline_controller(n, params))
+            else:
+                specs[n] = _ObjectSpec(resolve_controller(n, turbine=turbine))
         else:
             # the gains, wrapped by the scenario with the controller's own defaults (anti-windup on for
             # the 2-DOF law, off for the paper's laws; deviation coordinates)
-            specs[n] = _MRCSpec(controller_gains(n), None, "deviation")
+            gains = controller_gains(n) if turbine is None else turbine_gains(turbine, n)
+            specs[n] = _MRCSpec(gains, None, "deviation")
     return specs
 
 
@@ -680,7 +684,8 @@ def monte_carlo(
     workers: int | None = None,
     progress: bool = True,
     params=None,
-    dt: float = 0.01,
+    dt: float | None = None,
+    turbine=None,
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -705,8 +710,11 @@ def monte_carlo(
         Show a tqdm progress bar on stderr.
     params : TurbineParameters, optional
         NREL 5 MW by default.
-    dt : float
-        Integration step of :func:`wtmrc.sim.simulate`, s.
+    dt : float, optional
+        Integration step of :func:`wtmrc.sim.simulate`, s (the turbine's, else 0.01).
+    turbine : wtmrc.turbines.Turbine, name or path, optional
+        Another turbine: its parameters, table, step, IEC site, its own MRC
+        design and its ROSCO baseline inputs (``params`` must then be ``None``).
 
     Returns
     -------
@@ -739,13 +747,24 @@ def monte_carlo(
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     workers = int(workers)
+    if turbine is not None:
+        from .turbines import load_turbine
+
+        if params is not None:
+            raise ValueError("give params or turbine, not both")
+        turbine = load_turbine(turbine)
+        params = turbine.params
+        dt = turbine.dt if dt is None else dt
+    dt = 0.01 if dt is None else dt
     p = nrel5mw() if params is None else params
 
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     indexed = list(enumerate(tasks))
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt}
+    if turbine is not None:
+        options["turbine"] = turbine
     t0 = time.perf_counter()
-    specs = _specs(names, p)
+    specs = _specs(names, p, turbine)
     results: list = [None] * len(tasks)
     workers = min(workers, len(tasks))
     bar = tqdm(total=len(tasks), file=sys.stderr, disable=not progress, desc="monte carlo", unit="run")

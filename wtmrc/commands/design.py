@@ -21,6 +21,8 @@ tracking-error formulation). The top level also has ``controller`` and ``formula
 
 from __future__ import annotations
 
+from wtmrc.commands._turbine_option import add_turbine_argument
+
 NAME = "design"
 
 
@@ -32,6 +34,7 @@ def add_arguments(parser):
                         help=f"which MRC controller's designs: {', '.join(CONTROLLERS)} (default {DEFAULT_CONTROLLER})")
     parser.add_argument("--solver", default="CLARABEL",
                         help="cvxpy solver (default CLARABEL; SCS is a fallback that must pass the verifier)")
+    add_turbine_argument(parser)
 
 
 def _summary(name, label, record, seconds=None) -> str:
@@ -58,11 +61,14 @@ def run(args) -> int:
     import time
     from pathlib import Path
 
+    from wtmrc.commands._turbine_option import turbine_of
     from wtmrc.design import check_controller_name, controller_designs
 
     check_controller_name(args.controller)
+    turbine = turbine_of(args)
     t0 = time.perf_counter()
-    rotor, torque, comb = controller_designs(args.controller, solver=args.solver)
+    rotor, torque, comb = controller_designs(args.controller, turbine=turbine.params, aero=turbine.aero(),
+                                             specs=turbine.design_specs(), solver=args.solver)
     seconds = time.perf_counter() - t0
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
               "controller": args.controller, "formulation": comb.formulation}
