@@ -1,0 +1,367 @@
+"""A controller on what the turbine measures: sensors, estimators, then the controller, as one :class:`wtmrc.sim.Controller`.
+
+:class:`EstimatedMeasurements` wraps any simulation controller (the MRC PDC
+controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
+:class:`wtmrc.baseline.PIBaseline`, a user's own). At every sample its
+:meth:`~EstimatedMeasurements.command`
+
+1. turns the true plant state the simulator passes into a noisy, quantised,
+   delayed :class:`wtmrc.sensors.Measurement` (generator speed, rotor speed if
+   fitted, pitch, generator torque; :class:`wtmrc.sensors.Sensors`, seeded
+   from the run's seed in a stream of its own);
+2. runs the wind-speed estimator (:class:`wtmrc.estimation.WindSpeedEKF`,
+   ROSCO's, by default, or :class:`wtmrc.estimation.TSWindObserver`) and, if
+   asked, further "monitor" wind estimators on the same measurements (for
+   comparison; they do not feed the controller);
+3. builds the premise from the wind estimate through the same first-order
+   filter the simulator uses on the true wind (``tau_premise``, 2 s), so the
+   controller's premise is the estimated counterpart of the simulator's;
+4. runs the drive-train observer (:class:`wtmrc.estimation.DriveTrainObserver`)
+   for ``[omega_r, omega_g, delta_theta, T_g]``;
+5. calls the inner controller with the estimated plant state and the
+   estimated premise.
+
+Discrete estimators, integrated controller
+-----------------------------------------
+The estimators are discrete-time filters updated inside :meth:`command` at the
+sensors' sampling rate (100 Hz: every step of the default simulation, as on a
+turbine's controller), not states of the ODE: their state is this object's,
+the wrapper's :attr:`state_names` are the inner controller's, and the
+simulator integrates only those. Between samples the estimates are held, and
+the inner controller's :meth:`derivatives` gets the held estimates (a sampled
+controller). The pitch the sensor reads at a sample is the pitch the
+simulator applied over the previous step (the wrapper learns it from
+``u_applied``); the torque demand the observer's actuator model gets is the
+applied demand, which the controller knows.
+
+:meth:`initial_state` restarts the noise stream and puts every estimator at the
+true initial steady state, so a run is reproducible and starts bumpless.
+
+Losing track
+------------
+An estimator that loses track raises :class:`wtmrc.estimation.EstimatorLostTrack`.
+With ``on_lost_track="diverge"`` (default) the wrapper keeps it in
+:attr:`lost_track` and returns a non-finite command, which today's simulator
+reports as a divergence at that time ("non-finite controller command ... at
+t = ..."); with ``"raise"`` the exception propagates out of
+:func:`wtmrc.sim.simulate` (for a simulator that turns it into its own
+divergence report). A monitor that loses track stops being updated and is
+recorded as NaN; the run goes on.
+
+Certification: see :mod:`wtmrc.estimation` ("What is and is not certified").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._validation import check_positive
+from .estimation import DriveTrainObserver, EstimatorLostTrack, TSWindObserver, WindSpeedEKF
+from .sensors import NREL5MW_SENSORS, SensorSettings, Sensors
+from .speed_filter import LowPassFilter
+
+__all__ = ["WIND_ESTIMATORS", "LOST_TRACK_MODES", "EstimatedMeasurements", "wind_estimate_errors"]
+
+#: Names accepted for ``wind_estimator`` (``"observer"``: the drive-train observer's own wind state) and
+#: ``monitors`` (``"ekf"``, ``"ts"``).
+WIND_ESTIMATORS = ("ekf", "ts", "observer")
+#: What the wrapper does when its wind estimator loses track.
+LOST_TRACK_MODES = ("diverge", "raise")
+
+
+def _make_estimator(spec, params, aero, dt):
+    if isinstance(spec, str):
+        if spec == "ekf":
+            return WindSpeedEKF(params, aero, dt=dt)
+        if spec == "ts":
+            return _ts_observer(params, aero, dt)
+        raise ValueError(f"wind estimator must be one of {WIND_ESTIMATORS} or an estimator object, got {spec!r}")
+    for name in ("reset", "update"):
+        if not callable(getattr(spec, name, None)):
+            raise ValueError(f"a wind estimator must have a method {name!r}; {type(spec).__name__} has not")
+    return spec
+
+
+_TS_DESIGNS: dict = {}
+
+
+def _ts_observer(params, aero, dt):
+    """A :class:`TSWindObserver` with the default design, solved once per turbine and reused."""
+    from .estimation import design_ts_wind_observer, wind_observer_model
+
+    key = (params, id(aero.performance))
+    if key not in _TS_DESIGNS:
+        _TS_DESIGNS[key] = design_ts_wind_observer(wind_observer_model(params, aero))
+    return TSWindObserver(_TS_DESIGNS[key], params, aero, dt=dt)
+
+
+class EstimatedMeasurements:
+    """Sensors + estimators + a controller, as a :class:`wtmrc.sim.Controller` (module docstring).
+
+    Parameters
+    ----------
+    controller : Controller
+        The inner controller, e.g. ``wtmrc.scenarios.default_controller()`` or
+        ``wtmrc.baseline.PIBaseline.tuned()``.
+    sensors : SensorSettings
+        Default :data:`wtmrc.sensors.NREL5MW_SENSORS`.
+    seed : int
+        The run's seed (the noise stream is derived from it).
+    wind_estimator : {"ekf", "ts", "observer"} or estimator
+        Feeds the premise (default ROSCO's EKF). ``"observer"``: the
+        drive-train observer with the wind as its fifth state
+        (:class:`DriveTrainObserver` with ``wind_state=True``).
+    monitors : sequence of {"ekf", "ts"} or dict name -> estimator
+        Further wind estimators run on the same measurements, recorded only.
+    state_observer : bool
+        Estimate the drive-train states with :class:`DriveTrainObserver`
+        (default). ``False``: the controller gets the measured generator speed
+        and torque, the wind estimator's rotor speed and the steady-state
+        torsion ``T_g / (k_S n_G)`` of the measured torque.
+    speed_filter : LowPassFilter or None
+        If given, the generator speed passed to the controller is the measured
+        one through this filter (ROSCO's, for the PI); the other states stay
+        as above.
+    params, aero : optional
+        The turbine (NREL 5 MW and its table by default).
+    tau_premise : float
+        Time constant of the premise filter on the wind estimate, s (2).
+    on_lost_track : {"diverge", "raise"}
+    record : bool
+        Keep the estimates of every sample (:meth:`history`).
+
+    Raises
+    ------
+    ValueError
+        For a controller without the protocol's methods, bad sensor settings,
+        an unknown estimator name or lost-track mode.
+    """
+
+    def __init__(self, controller, sensors: SensorSettings = NREL5MW_SENSORS, *, seed: int,
+                 wind_estimator="ekf", monitors=(), state_observer: bool = True,
+                 speed_filter: LowPassFilter | None = None, params=None, aero=None, tau_premise: float = 2.0,
+                 on_lost_track: str = "diverge", record: bool = True):
+        from .turbine import Aerodynamics, nrel5mw
+
+        for name in ("initial_state", "command", "derivatives", "reference_output"):
+            if not callable(getattr(controller, name, None)):
+                raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+        if not isinstance(sensors, SensorSettings):
+            raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
+        if on_lost_track not in LOST_TRACK_MODES:
+            raise ValueError(f"on_lost_track must be one of {LOST_TRACK_MODES}, got {on_lost_track!r}")
+        if speed_filter is not None and not isinstance(speed_filter, LowPassFilter):
+            raise ValueError(f"speed_filter must be a LowPassFilter or None, got {type(speed_filter).__name__}")
+        self.controller = controller
+        self.sensor_settings = sensors
+        self.params = nrel5mw() if params is None else params
+        self.aero = Aerodynamics(self.params) if aero is None else aero
+        self.sensors = Sensors(sensors, seed=seed)
+        self.seed = self.sensors.seed
+        dt = sensors.sample_period
+        if speed_filter is not None and abs(speed_filter.dt - dt) > 1e-12:
+            raise ValueError(f"speed_filter.dt = {speed_filter.dt:g} s must equal the sample period {dt:g} s")
+        self._spec = dict(wind_estimator=wind_estimator, monitors=monitors, state_observer=state_observer,
+                          speed_filter=speed_filter, tau_premise=tau_premise, on_lost_track=on_lost_track,
+                          record=record)
+        self.joint = isinstance(wind_estimator, str) and wind_estimator == "observer"
+        if self.joint and not state_observer:
+            raise ValueError("wind_estimator='observer' needs state_observer=True (the observer estimates the wind)")
+        self.estimator = None if self.joint else _make_estimator(wind_estimator, self.params, self.aero, dt)
+        items = monitors.items() if isinstance(monitors, dict) else ((m, m) for m in monitors)
+        self.monitors = {}
+        for k, v in items:
+            if v == "observer":
+                raise ValueError("monitors must be 'ekf', 'ts' or estimator objects; 'observer' can only feed the premise")
+            self.monitors[str(k)] = _make_estimator(v, self.params, self.aero, dt)
+        self.observer = (DriveTrainObserver(sensors, self.params, self.aero, wind_state=self.joint)
+                         if state_observer else None)
+        self.speed_filter = speed_filter
+        self.tau_premise = check_positive("tau_premise", tau_premise)
+        self._premise_gain = 1.0 - math.exp(-dt / self.tau_premise)
+        self.on_lost_track = on_lost_track
+        self.record = bool(record)
+        self.period = dt
+        self.state_names = tuple(controller.state_names)
+        self.lost_track: EstimatorLostTrack | None = None
+        self.monitor_lost: dict = {}
+        self._log: list = []
+        self._xhat = [0.0] * 4
+        self._zhat = self._vhat = 0.0
+
+    # ------------------------------------------------------------------ estimates
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def wind_speed_estimate(self) -> float:
+        """The wind estimate feeding the premise, m/s (latest sample)."""
+        return self._vhat
+
+    @property
+    def premise_estimate(self) -> float:
+        """The premise the controller gets: the wind estimate through the premise filter, m/s."""
+        return self._zhat
+
+    @property
+    def rotor_speed_estimate(self) -> float:
+        return self._xhat[0]
+
+    @property
+    def generator_speed_estimate(self) -> float:
+        return self._xhat[1]
+
+    @property
+    def torsion_angle_estimate(self) -> float:
+        return self._xhat[2]
+
+    @property
+    def plant_estimate(self) -> tuple:
+        """``(omega_r, omega_g, delta_theta, T_g)`` as passed to the controller."""
+        return tuple(self._xhat)
+
+    # ------------------------------------------------------------------ protocol
+    def initial_state(self, x_plant0, u0, z0, refs0):
+        x0 = [float(a) for a in x_plant0]
+        z0 = float(z0)
+        self.sensors.reset()
+        if self.estimator is not None:
+            self.estimator.reset(x0[0], z0)
+        for m in self.monitors.values():
+            m.reset(x0[0], z0)
+        if self.observer is not None:
+            self.observer.reset(x0, z0)
+        if self.speed_filter is not None:
+            self.speed_filter.reset(x0[1])
+        self._xhat = list(x0)
+        self._vhat = z0
+        self._zhat = z0
+        self._beta = float(u0[0])
+        self._T_d = float(u0[1])
+        self._inputs = None  # (pitch, torque) measured at the previous sample
+        self._next = 0.0
+        self.lost_track = None
+        self.monitor_lost = {}
+        self._log = []
+        return self.controller.initial_state(x_plant0, u0, z0, refs0)
+
+    def _sample(self, t, x_plant):
+        m = self.sensors.measure(t, x_plant[1], x_plant[0], self._beta, x_plant[3])
+        y = m.rotor_speed if m.rotor_speed is not None else m.generator_speed / self.params.n_G
+        pitch, torque = self._inputs if self._inputs is not None else (m.pitch, m.generator_torque)
+        try:
+            if self.estimator is not None:
+                v = self.estimator.update(t, y, pitch, torque)
+                if self.observer is not None:
+                    xh = list(self.observer.update(t, m, pitch, self._T_d, v))
+            else:
+                xh = list(self.observer.update(t, m, pitch, self._T_d))
+                v = xh.pop()
+        except EstimatorLostTrack as exc:
+            self.lost_track = exc
+            if self.on_lost_track == "raise":
+                raise
+            return
+        mon = []
+        for name, est in self.monitors.items():
+            if name in self.monitor_lost:
+                mon.append(math.nan)
+                continue
+            try:
+                mon.append(est.update(t, y, pitch, torque))
+            except EstimatorLostTrack as exc:
+                self.monitor_lost[name] = exc
+                mon.append(math.nan)
+        self._vhat = v
+        self._zhat += self._premise_gain * (v - self._zhat)
+        if self.observer is None:
+            p = self.params
+            xh = [self.estimator.rotor_speed, m.generator_speed, m.generator_torque / (p.k_S * p.n_G), m.generator_torque]
+        if self.speed_filter is not None:
+            xh[1] = self.speed_filter(m.generator_speed)
+        self._xhat = xh
+        self._inputs = (m.pitch, m.generator_torque)
+        if self.record:
+            self._log.append((t, v, self._zhat, xh[0], xh[1], xh[2], xh[3], *mon))
+
+    def command(self, t, xc, x_plant, z, refs):
+        if t >= self._next - 1e-9 * self.period:
+            self._next += self.period
+            if self.lost_track is None:
+                self._sample(t, x_plant)
+        if self.lost_track is not None:
+            return (math.nan, math.nan)
+        return self.controller.command(t, xc, self._xhat, self._zhat, refs)
+
+    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
+        self._beta = u_applied[0]
+        self._T_d = u_applied[1]
+        return self.controller.derivatives(t, xc, self._xhat, self._zhat, refs, u_cmd, u_applied)
+
+    def reference_output(self, t, xc, refs):
+        return self.controller.reference_output(t, xc, refs)
+
+    # ------------------------------------------------------------------ helpers
+    def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "EstimatedMeasurements":
+        """The same wrapper around ``controller.with_reference_time_constants(...)`` (for the scenarios)."""
+        inner = self.controller.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g)
+        return EstimatedMeasurements(inner, self.sensor_settings, seed=self.seed, params=self.params,
+                                     aero=self.aero, **self._spec)
+
+    def history(self) -> dict:
+        """Estimates of every sample since :meth:`initial_state`: a dict of arrays.
+
+        Keys: ``time``, ``wind_speed_estimate``, ``premise_estimate``,
+        ``rotor_speed_estimate``, ``generator_speed_estimate``,
+        ``torsion_angle_estimate``, ``generator_torque_estimate`` and
+        ``wind_speed_estimate_<name>`` per monitor.
+        """
+        keys = ["time", "wind_speed_estimate", "premise_estimate", "rotor_speed_estimate",
+                "generator_speed_estimate", "torsion_angle_estimate", "generator_torque_estimate"]
+        keys += [f"wind_speed_estimate_{name}" for name in self.monitors]
+        if not self._log:
+            return {k: np.zeros(0) for k in keys}
+        cols = np.array(self._log, dtype=float).T
+        return dict(zip(keys, cols))
+
+    def __repr__(self) -> str:
+        return (f"EstimatedMeasurements({type(self.controller).__name__}, estimator={type(self.estimator).__name__}, "
+                f"monitors={list(self.monitors)}, observer={self.observer is not None}, seed={self.seed})")
+
+
+def wind_estimate_errors(result, wrapper: EstimatedMeasurements, *, after: float = 10.0) -> dict:
+    """RMS errors of the wrapper's estimates against the simulation ``result``, from ``after`` s on.
+
+    Each estimate (held between samples) is taken at the result's output times.
+
+    Returns
+    -------
+    dict
+        ``wind_speed`` (the premise estimator against the hub wind, m/s),
+        ``premise`` (estimated against true premise, m/s), ``rotor_speed``
+        (rad/s), ``torsion_angle`` (rad) and ``wind_speed_<name>`` per monitor
+        (NaN if it lost track).
+    """
+    after = check_positive("after", after, allow_zero=True)
+    h = wrapper.history()
+    t = result.time
+    mask = t >= after
+    if not mask.any() or h["time"].size == 0:
+        raise ValueError(f"no samples after {after:g} s to compare (the run has {t.size} samples)")
+    idx = np.clip(np.searchsorted(h["time"], t[mask] + 1e-9, side="right") - 1, 0, h["time"].size - 1)
+
+    def rms(est, true):
+        return float(np.sqrt(np.mean((est[idx] - true[mask]) ** 2)))
+
+    out = {
+        "wind_speed": rms(h["wind_speed_estimate"], result.wind_speed),
+        "premise": rms(h["premise_estimate"], result.premise),
+        "rotor_speed": rms(h["rotor_speed_estimate"], result.rotor_speed),
+        "torsion_angle": rms(h["torsion_angle_estimate"], result.torsion_angle),
+    }
+    for name in wrapper.monitors:
+        out[f"wind_speed_{name}"] = rms(h[f"wind_speed_estimate_{name}"], result.wind_speed)
+    return out
