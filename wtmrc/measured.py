@@ -9,15 +9,22 @@ controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
    delayed :class:`wtmrc.sensors.Measurement` (generator speed, rotor speed if
    fitted, pitch, generator torque; :class:`wtmrc.sensors.Sensors`, seeded
    from the run's seed in a stream of its own);
-2. runs the wind-speed estimator (:class:`wtmrc.estimation.WindSpeedEKF`,
-   ROSCO's, by default, or :class:`wtmrc.estimation.TSWindObserver`) and, if
-   asked, further "monitor" wind estimators on the same measurements (for
-   comparison; they do not feed the controller);
+2. runs the wind-speed estimator and, if asked, further "monitor" wind
+   estimators on the same measurements (for comparison; they do not feed the
+   controller). By default (``wind_estimator="observer"``) the wind is the
+   fifth state of the drive-train Kalman filter
+   (:class:`wtmrc.estimation.DriveTrainObserver` with ``wind_state=True``):
+   measured on turbulent runs it has the smallest error of the three
+   (``tests/test_estimation.py``, the report of issue 12); ROSCO's EKF
+   (``"ekf"``, :class:`wtmrc.estimation.WindSpeedEKF`) and the TS observer of
+   Gauterin et al. (``"ts"``, :class:`wtmrc.estimation.TSWindObserver`) are the
+   alternatives;
 3. builds the premise from the wind estimate through the same first-order
    filter the simulator uses on the true wind (``tau_premise``, 2 s), so the
    controller's premise is the estimated counterpart of the simulator's;
 4. runs the drive-train observer (:class:`wtmrc.estimation.DriveTrainObserver`)
-   for ``[omega_r, omega_g, delta_theta, T_g]``;
+   for ``[omega_r, omega_g, delta_theta, T_g]`` (the same filter as in 2. by
+   default);
 5. calls the inner controller with the estimated plant state and the
    estimated premise.
 
@@ -110,9 +117,10 @@ class EstimatedMeasurements:
     seed : int
         The run's seed (the noise stream is derived from it).
     wind_estimator : {"ekf", "ts", "observer"} or estimator
-        Feeds the premise (default ROSCO's EKF). ``"observer"``: the
-        drive-train observer with the wind as its fifth state
-        (:class:`DriveTrainObserver` with ``wind_state=True``).
+        Feeds the premise. ``"observer"`` (default): the drive-train
+        observer with the wind as its fifth state (:class:`DriveTrainObserver`
+        with ``wind_state=True``); ``"ekf"``: ROSCO's EKF; ``"ts"``: the TS
+        observer with its default design.
     monitors : sequence of {"ekf", "ts"} or dict name -> estimator
         Further wind estimators run on the same measurements, recorded only.
     state_observer : bool
@@ -140,7 +148,7 @@ class EstimatedMeasurements:
     """
 
     def __init__(self, controller, sensors: SensorSettings = NREL5MW_SENSORS, *, seed: int,
-                 wind_estimator="ekf", monitors=(), state_observer: bool = True,
+                 wind_estimator="observer", monitors=(), state_observer: bool = True,
                  speed_filter: LowPassFilter | None = None, params=None, aero=None, tau_premise: float = 2.0,
                  on_lost_track: str = "diverge", record: bool = True):
         from .turbine import Aerodynamics, nrel5mw

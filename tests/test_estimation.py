@@ -1,0 +1,221 @@
+"""Tests of wtmrc.estimation, wtmrc.measured and wtmrc.speed_filter.
+
+Closed-loop runs are 40 s of the turbulent scenario (16 m/s, IEC class I B, seed 1)
+with the current default MRC controller; the RMS bounds below were measured with
+margin (report of issue 12) and fail if an estimator stops tracking.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from wtmrc import scenarios
+from wtmrc.estimation import (
+    DEFAULT_OBSERVER_REGION,
+    DriveTrainObserver,
+    EstimatorLostTrack,
+    TorqueCoefficient,
+    TSWindObserver,
+    WindSpeedEKF,
+    design_ts_wind_observer,
+    verify_ts_wind_observer,
+    wind_observer_model,
+)
+from wtmrc.exceptions import SimulationDiverged
+from wtmrc.lmi import DRegion
+from wtmrc.measured import EstimatedMeasurements, wind_estimate_errors
+from wtmrc.sensors import NREL5MW_SENSORS, SensorSettings
+from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER, LowPassFilter, rosco_pi_baseline
+from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
+
+
+@pytest.fixture(scope="module")
+def design():
+    return design_ts_wind_observer()
+
+
+@pytest.fixture(scope="module")
+def turbulent_run():
+    monitors = {"ekf": "ekf", "ts": "ts", "ts_nonlinear": TSWindObserver(prediction="nonlinear")}
+    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=monitors)
+    r = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w)
+    return r, w
+
+
+def test_torque_coefficient_partials_match_the_table():
+    aero = Aerodynamics(nrel5mw())
+    tc = TorqueCoefficient(aero)
+    for v, w, b in [(16.0, 1.267, 0.2), (12.0, 1.2, 0.05), (22.0, 1.3, 0.35)]:
+        assert tc.torque(v, w, b) == pytest.approx(aero.rotor_torque_partials(v, w, b), rel=1e-9, abs=1e-6)
+
+
+def test_ts_observer_design_is_verified_in_numpy(design):
+    ver = design.verification
+    assert ver.passed
+    region = design.region
+    assert np.all(region.contains(ver.eigenvalues.ravel()))
+    # independent recomputation of the eigenvalues of A_i - L_i C
+    m = design.model
+    for i in range(m.rules.size):
+        ev = np.linalg.eigvals(m.A[i] - design.L[i] @ m.C)
+        assert np.all(-ev.real > region.alpha_min) and np.all(-ev.real < region.alpha_max)
+        assert np.all(np.abs(ev.imag) <= math.tan(region.theta) * -ev.real)
+    assert all(r.extreme < 0 for r in ver.lmi_rows)
+    assert np.linalg.eigvalsh(design.X)[0] >= 1.0 - 1e-6
+
+
+def test_ts_observer_verifier_rejects_bad_gains(design):
+    bad = verify_ts_wind_observer(design.model, 0.0 * design.L, design.X, design.region)
+    assert not bad.passed  # A_i alone has a pole at 0: outside alpha_min
+    assert bad.worst_slack["alpha_min"] < 0
+
+
+def test_ts_observer_region_is_honoured():
+    region = DRegion(alpha_min=2.0, alpha_max=20.0, theta=math.acos(0.8))
+    d = design_ts_wind_observer(region=region)
+    assert d.verification.passed
+    assert np.all(-d.verification.eigenvalues.real > 2.0)
+
+
+def test_estimators_converge_from_a_wrong_wind_at_steady_state():
+    p = nrel5mw()
+    aero = Aerodynamics(p)
+    op = steady_state(aero, 16.0)
+    ekf = WindSpeedEKF(p, aero)
+    ts = TSWindObserver(params=p, aero=aero, prediction="nonlinear")
+    ekf.reset(op.rotor_speed, 18.0)
+    ts.reset(op.rotor_speed, 18.0)
+    for k in range(3000):  # 30 s of exact measurements of the 16 m/s steady state
+        v_ekf = ekf.update(0.01 * k, op.rotor_speed, op.pitch, op.generator_torque)
+        v_ts = ts.update(0.01 * k, op.rotor_speed, op.pitch, op.generator_torque)
+    assert v_ekf == pytest.approx(16.0, abs=0.1)  # ROSCO's R_m = 0.02 makes the EKF slow
+    assert v_ts == pytest.approx(16.0, abs=0.05)
+
+
+def test_closed_loop_estimates_track_the_wind(turbulent_run):
+    r, w = turbulent_run
+    assert not r.diverged, r.message
+    e = wind_estimate_errors(r, w, after=10.0)
+    sigma = float(np.std(r.wind_speed[r.time >= 10.0]))
+    # measured (16 m/s, seed 1, 40 s, sigma 2.56 m/s): observer 0.85, EKF 1.4, TS with the
+    # nonlinear prediction 1.0 m/s; Gauterin's pure TS prediction 3.3 m/s (biased: one premise, the
+    # pitch's deviation from its schedule is extrapolated linearly), which is only asserted to stay on track
+    assert e["wind_speed"] < 0.45 * sigma
+    assert e["wind_speed_ekf"] < 0.7 * sigma
+    assert e["wind_speed_ts_nonlinear"] < 0.6 * sigma
+    assert math.isfinite(e["wind_speed_ts"]) and not w.monitor_lost
+    assert e["premise"] < 0.2  # the premise the controller gets, against the true premise
+    assert e["rotor_speed"] < 0.01 * r.rotor_speed.mean()
+    assert e["torsion_angle"] < 0.1 * np.std(r.torsion_angle) + 1e-4
+    h = w.history()
+    assert h["time"].size == 4001 and np.all(np.isfinite(h["wind_speed_estimate"]))
+    assert w.wind_speed_estimate == h["wind_speed_estimate"][-1]
+
+
+def test_closed_loop_is_deterministic_by_seed(turbulent_run):
+    r, w = turbulent_run
+    monitors = {"ekf": "ekf", "ts": "ts", "ts_nonlinear": TSWindObserver(prediction="nonlinear")}
+    w2 = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=monitors)
+    r2 = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w2)
+    assert np.array_equal(r.generator_torque, r2.generator_torque)
+    assert np.array_equal(w.history()["wind_speed_estimate"], w2.history()["wind_speed_estimate"])
+
+
+def test_ideal_sensors_give_near_exact_states():
+    w = EstimatedMeasurements(scenarios.default_controller(), SensorSettings.ideal(), seed=1)
+    r = scenarios.turbulent(16.0, seed=1, duration=20.0, controller=w)
+    e = wind_estimate_errors(r, w, after=5.0)
+    assert e["rotor_speed"] < 1e-4 and e["torsion_angle"] < 5e-5  # torsion about 4.8e-3 rad
+    assert e["premise"] < 0.05
+
+
+def test_pi_with_rosco_filter_runs_on_measurements():
+    pi = rosco_pi_baseline()
+    w = EstimatedMeasurements(pi, seed=2, wind_estimator="ekf", speed_filter=LowPassFilter(dt=0.01))
+    r = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=w)
+    assert not r.diverged, r.message
+    assert abs(np.mean(r.rotor_speed) / nrel5mw().omega_r_rated - 1.0) < 0.02
+
+
+class _LosesTrackAt:
+    """A wind estimator that raises like a real one once t >= t_lost."""
+
+    def __init__(self, t_lost):
+        self.t_lost = t_lost
+        self.rotor_speed = 1.267
+
+    def reset(self, rotor_speed, wind_speed):
+        self.v = wind_speed
+
+    def update(self, t, rotor_speed, pitch, torque):
+        if t >= self.t_lost:
+            raise EstimatorLostTrack(f"lost at t = {t:.4g} s", time=t, estimator="stub", wind_speed=-1.0,
+                                     rotor_speed=rotor_speed)
+        return self.v
+
+
+def test_lost_track_is_a_divergence_with_its_time():
+    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, wind_estimator=_LosesTrackAt(2.0))
+    r = scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)
+    assert r.diverged and r.diverged_at == pytest.approx(2.0)
+    assert isinstance(w.lost_track, EstimatorLostTrack) and w.lost_track.time == pytest.approx(2.0)
+    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, wind_estimator=_LosesTrackAt(2.0),
+                              on_lost_track="raise")
+    with pytest.raises(SimulationDiverged, match="lost at t = 2 s"):
+        scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)
+
+
+def test_ekf_reports_leaving_the_table():
+    ekf = WindSpeedEKF()
+    ekf.reset(1.267, 3.0)  # tip-speed ratio 26.6: beyond the table's 14.5
+    with pytest.raises(EstimatorLostTrack, match="lost track at t = 4.5 s") as info:
+        ekf.update(4.5, 1.267, 0.1, 4e4)
+    assert info.value.time == 4.5 and info.value.wind_speed == 3.0
+
+
+def test_low_pass_filter():
+    f = LowPassFilter(ROSCO_NREL5MW_CORNER, 0.01)
+    assert f.dc_gain() == pytest.approx(1.0, rel=1e-12)
+    f.reset(0.0)
+    y = [f(1.0) for _ in range(100)]  # 1 s step: 1 - exp(-w t)
+    assert y[-1] == pytest.approx(1.0 - math.exp(-ROSCO_NREL5MW_CORNER * 1.0), abs=2e-3)
+    g = LowPassFilter(2.0, 0.01, order=2, damping=0.7)
+    assert g.dc_gain() == pytest.approx(1.0, rel=1e-12)
+    # magnitude at the corner: first order 1/sqrt(2)
+    w = ROSCO_NREL5MW_CORNER
+    zc = np.exp(1j * w * 0.01)
+    b0, b1, _ = f._b
+    a1, _ = f._a
+    H = (b0 + b1 / zc) / (1 - a1 / zc)
+    assert abs(H) == pytest.approx(1 / math.sqrt(2), rel=1e-3)
+
+
+def test_bad_input():
+    ctrl = scenarios.default_controller()
+    with pytest.raises(ValueError, match="wind estimator must be one of"):
+        EstimatedMeasurements(ctrl, seed=1, wind_estimator="kalman")
+    with pytest.raises(ValueError, match="on_lost_track must be one of"):
+        EstimatedMeasurements(ctrl, seed=1, on_lost_track="ignore")
+    with pytest.raises(ValueError, match="controller must implement the Controller protocol"):
+        EstimatedMeasurements(object(), seed=1)
+    with pytest.raises(ValueError, match="sensors must be a SensorSettings"):
+        EstimatedMeasurements(ctrl, {"pitch_noise": 0.1}, seed=1)
+    with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+        EstimatedMeasurements(ctrl, seed=-3)
+    with pytest.raises(ValueError, match="needs state_observer=True"):
+        EstimatedMeasurements(ctrl, seed=1, state_observer=False)
+    with pytest.raises(ValueError, match="region must be a DRegion"):
+        design_ts_wind_observer(region=(1.0, 10.0))
+    with pytest.raises(ValueError, match="prediction must be 'ts' or 'nonlinear'"):
+        TSWindObserver(prediction="exact")
+    with pytest.raises(ValueError, match="sensors must be a SensorSettings"):
+        DriveTrainObserver(None)
+    with pytest.raises(ValueError, match="r_rotor_speed must be > 0, got -1"):
+        WindSpeedEKF(r_rotor_speed=-1)
+    with pytest.raises(ValueError, match="order must be 1 or 2, got 3"):
+        LowPassFilter(order=3)
+    with pytest.raises(ValueError, match="rules must be strictly increasing"):
+        wind_observer_model(rules=[12.0, 11.0])
+    with pytest.raises(ValueError, match="speed_filter.dt"):
+        EstimatedMeasurements(ctrl, seed=1, speed_filter=LowPassFilter(dt=0.02))

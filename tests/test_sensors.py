@@ -1,0 +1,95 @@
+"""Tests of wtmrc.sensors: noise statistics, quantisation, delay, seeding, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wtmrc.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors
+
+
+def _samples(settings, n=20000, seed=3, true=(122.9, 1.267, 0.1, 43093.55)):
+    s = Sensors(settings, seed=seed)
+    rows = [s.measure(k * 0.01, *true) for k in range(n)]
+    return np.array([[m.generator_speed, m.rotor_speed if m.rotor_speed is not None else np.nan, m.pitch,
+                      m.generator_torque] for m in rows])
+
+
+def test_noise_statistics_match_the_settings():
+    st = SensorSettings(rotor_speed_measured=True, pitch_quantum=0.0, generator_torque_delay=0)
+    true = np.array([122.9, 1.267, 0.1, 43093.55])
+    y = _samples(st, true=tuple(true))
+    sigma = np.array([st.generator_speed_noise, st.rotor_speed_noise, st.pitch_noise, st.generator_torque_noise])
+    n = y.shape[0]
+    # mean within 4 standard errors, standard deviation within 3 % (20 000 samples: se of std 0.5 %)
+    assert np.all(np.abs(y.mean(axis=0) - true) < 4 * sigma / math.sqrt(n))
+    assert np.allclose(y.std(axis=0), sigma, rtol=0.03)
+    # white: lag-1 autocorrelation near 0
+    e = y[:, 0] - true[0]
+    assert abs(np.corrcoef(e[:-1], e[1:])[0, 1]) < 0.03
+
+
+def test_quantisation_and_rotor_speed_absent_by_default():
+    y = _samples(NREL5MW_SENSORS, n=500)
+    q = NREL5MW_SENSORS.pitch_quantum
+    assert np.allclose(y[:, 2] / q, np.round(y[:, 2] / q), atol=1e-9)
+    assert np.all(np.isnan(y[:, 1]))  # no rotor-speed sensor on the NREL 5 MW default
+
+
+def test_delay_of_whole_samples():
+    st = SensorSettings.ideal(generator_torque_delay=2)
+    s = Sensors(st, seed=0)
+    out = [s.measure(0.01 * k, 100.0, 1.0, 0.0, 1000.0 + k).generator_torque for k in range(6)]
+    assert out == [1000.0, 1000.0, 1000.0, 1001.0, 1002.0, 1003.0]
+
+
+def test_determinism_by_seed_and_own_stream():
+    a = _samples(NREL5MW_SENSORS, n=300, seed=7)
+    b = _samples(NREL5MW_SENSORS, n=300, seed=7)
+    c = _samples(NREL5MW_SENSORS, n=300, seed=8)
+    assert np.array_equal(a, b, equal_nan=True)
+    assert not np.allclose(a[:, 0], c[:, 0])
+    # the sensor stream is not the wind's default_rng(seed) stream
+    wind_first = np.random.default_rng(7).standard_normal(4)
+    ours = np.random.default_rng(np.random.SeedSequence(7, spawn_key=(SENSOR_STREAM,))).standard_normal(4)
+    assert not np.allclose(wind_first, ours)
+    first = (a[0, 0] - 122.9) / NREL5MW_SENSORS.generator_speed_noise
+    assert first == pytest.approx(ours[0], rel=1e-9)
+
+
+def test_reset_restarts_the_stream():
+    s = Sensors(NREL5MW_SENSORS, seed=2)
+    first = [s.measure(0.0, 100.0, 1.0, 0.1, 4e4).generator_speed for _ in range(5)]
+    s.reset()
+    again = [s.measure(0.0, 100.0, 1.0, 0.1, 4e4).generator_speed for _ in range(5)]
+    assert first == again
+
+
+def test_scaled_and_ideal():
+    st = NREL5MW_SENSORS.scaled(2.0)
+    assert st.generator_speed_noise == pytest.approx(0.2)
+    y = _samples(SensorSettings.ideal(), n=10)
+    assert np.all(y == np.array([122.9, 1.267, 0.1, 43093.55]))
+
+
+@pytest.mark.parametrize("name, value, match", [
+    ("generator_speed_noise", -0.1, "generator_speed_noise must be >= 0, got -0.1"),
+    ("pitch_noise", float("nan"), "pitch_noise must be a finite number, got nan"),
+    ("generator_torque_noise", float("inf"), "generator_torque_noise must be a finite number, got inf"),
+    ("rotor_speed_quantum", -1.0, "rotor_speed_quantum must be >= 0"),
+    ("sample_rate", 0.0, "sample_rate must be > 0"),
+    ("generator_torque_delay", 0.5, "generator_torque_delay must be a whole number"),
+    ("rotor_speed_measured", "yes", "rotor_speed_measured must be True or False"),
+])
+def test_bad_settings(name, value, match):
+    with pytest.raises(ValueError, match=match):
+        SensorSettings(**{name: value})
+
+
+def test_bad_seed_and_settings_type():
+    with pytest.raises(ValueError, match="seed must be a non-negative integer, got -1"):
+        Sensors(NREL5MW_SENSORS, seed=-1)
+    with pytest.raises(ValueError, match="settings must be a SensorSettings"):
+        Sensors({"generator_speed_noise": 0.1}, seed=1)
+    with pytest.raises(ValueError, match="factor must be >= 0"):
+        NREL5MW_SENSORS.scaled(-1.0)
