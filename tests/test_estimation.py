@@ -37,10 +37,14 @@ def design():
 
 @pytest.fixture(scope="module")
 def turbulent_run():
-    monitors = {"ekf": "ekf", "ts": "ts", "ts_nonlinear": TSWindObserver(prediction="nonlinear")}
-    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=monitors)
+    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=_monitors())
     r = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w)
     return r, w
+
+
+def _monitors():
+    one = design_ts_wind_observer(wind_observer_model(pitch_offsets=(0.0,)))
+    return {"ekf": "ekf", "ts": "ts", "ts_one_premise": TSWindObserver(one)}
 
 
 def test_torque_coefficient_partials_match_the_table():
@@ -73,7 +77,7 @@ def test_ts_observer_verifier_rejects_bad_gains(design):
 
 def test_ts_observer_region_is_honoured():
     region = DRegion(alpha_min=2.0, alpha_max=20.0, theta=math.acos(0.8))
-    d = design_ts_wind_observer(region=region)
+    d = design_ts_wind_observer(wind_observer_model(pitch_offsets=(0.0,)), region=region)
     assert d.verification.passed
     assert np.all(-d.verification.eigenvalues.real > 2.0)
 
@@ -98,13 +102,13 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
     assert not r.diverged, r.message
     e = wind_estimate_errors(r, w, after=10.0)
     sigma = float(np.std(r.wind_speed[r.time >= 10.0]))
-    # measured (16 m/s, seed 1, 40 s, sigma 2.56 m/s): observer 0.85, EKF 1.4, TS with the
-    # nonlinear prediction 1.0 m/s; Gauterin's pure TS prediction 3.3 m/s (biased: one premise, the
-    # pitch's deviation from its schedule is extrapolated linearly), which is only asserted to stay on track
+    # measured (16 m/s, seed 1, 40 s, sigma 2.56 m/s): observer 0.85, EKF 1.4, TS 1.1 m/s; the TS
+    # observer with the wind as its only premise 3.3 m/s (biased: estimation.DEFAULT_PITCH_OFFSETS)
     assert e["wind_speed"] < 0.45 * sigma
     assert e["wind_speed_ekf"] < 0.7 * sigma
-    assert e["wind_speed_ts_nonlinear"] < 0.6 * sigma
-    assert math.isfinite(e["wind_speed_ts"]) and not w.monitor_lost
+    assert e["wind_speed_ts"] < 0.6 * sigma
+    assert e["wind_speed_ts_one_premise"] > 1.5 * e["wind_speed_ts"]
+    assert not w.monitor_lost
     assert e["premise"] < 0.2  # the premise the controller gets, against the true premise
     assert e["rotor_speed"] < 0.01 * r.rotor_speed.mean()
     assert e["torsion_angle"] < 0.1 * np.std(r.torsion_angle) + 1e-4
@@ -115,8 +119,7 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
 
 def test_closed_loop_is_deterministic_by_seed(turbulent_run):
     r, w = turbulent_run
-    monitors = {"ekf": "ekf", "ts": "ts", "ts_nonlinear": TSWindObserver(prediction="nonlinear")}
-    w2 = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=monitors)
+    w2 = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=_monitors())
     r2 = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w2)
     assert np.array_equal(r.generator_torque, r2.generator_torque)
     assert np.array_equal(w.history()["wind_speed_estimate"], w2.history()["wind_speed_estimate"])

@@ -25,12 +25,15 @@ table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
     ("Effective wind speed estimation: comparison between Kalman filter and
     Takagi-Sugeno observer techniques", ISA Transactions 62, 60-72, 2016): the
     1-DOF drive train extended by the wind speed as a constant-disturbance state,
-    ``x = [omega_r, v]``, linearised at a grid of wind speeds into an affine TS
-    model, with one observer gain ``L_i`` per rule from an LMI problem: a common
-    Lyapunov matrix and Chilali and Gahinet's D-region form with
-    :class:`wtmrc.lmi.DRegion` on the observer poles (:func:`design_ts_wind_observer`,
-    verified in numpy by :func:`verify_ts_wind_observer`). The premise is the
-    observer's own wind estimate.
+    ``x = [omega_r, v]``, linearised on a grid of wind speeds and pitch offsets
+    into an affine TS model, with one observer gain ``L_i`` per rule from an LMI
+    problem: a common Lyapunov matrix and Chilali and Gahinet's D-region form
+    with :class:`wtmrc.lmi.DRegion` on the observer poles
+    (:func:`design_ts_wind_observer`, verified in numpy by
+    :func:`verify_ts_wind_observer`). The premises are the observer's own wind
+    estimate and the measured pitch's offset from the pitch schedule at that
+    estimate (:data:`DEFAULT_PITCH_OFFSETS` says why the second premise is
+    there; with ``pitch_offsets=(0.0,)`` the wind estimate is the only one).
 
 :class:`DriveTrainObserver`
     A Kalman filter for the drive-train states that are not measured (the
@@ -78,7 +81,7 @@ report it as a divergence with its time (:class:`wtmrc.measured.EstimatedMeasure
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -94,6 +97,7 @@ __all__ = [
     "WindSpeedEKF",
     "DEFAULT_OBSERVER_RULES",
     "DEFAULT_OBSERVER_REGION",
+    "DEFAULT_PITCH_OFFSETS",
     "WindObserverModel",
     "wind_observer_model",
     "TSWindObserverDesign",
@@ -332,6 +336,13 @@ class WindSpeedEKF:
 #: steady states 12 to 25 m/s, 1 m/s apart.
 DEFAULT_OBSERVER_RULES = tuple(float(v) for v in range(7, 26))
 
+#: Pitch offsets (rad) of the TS observer's second premise ``beta - beta_s(v)``: -5, 0, +5 deg.
+#: With the wind as the only premise (offset 0 alone) the pitch's deviation from its schedule is
+#: extrapolated linearly from ``beta_s(v)`` and the wind estimate is biased (measured on the 16 m/s,
+#: seed 1 turbulence with exact rotor speed: 3.3 m/s RMS, bias -1.3 m/s; with these offsets 1.07 m/s,
+#: bias -0.04 m/s).
+DEFAULT_PITCH_OFFSETS = tuple(math.radians(d) for d in (-5.0, 0.0, 5.0))
+
 #: D-region of the observer poles: decay between 1 and 10 1/s, damping at least 0.7.
 DEFAULT_OBSERVER_REGION = DRegion(alpha_min=1.0, alpha_max=10.0, theta=math.acos(0.7))
 
@@ -340,16 +351,27 @@ DEFAULT_OBSERVER_REGION = DRegion(alpha_min=1.0, alpha_max=10.0, theta=math.acos
 class WindObserverModel:
     """Affine TS model of the 1-DOF drive train with the wind as a state, ``x = [omega_r, v]``.
 
-    ``dx/dt = sum_i h_i(v) (A_i x + B_i u + a_i)``, ``u = [beta, T_g]``,
-    ``y = C x = omega_r``; row 2 of every ``A_i``, ``B_i``, ``a_i`` is zero (the
+    ``dx/dt = sum_k h_k (A_k x + B_k u + a_k)``, ``u = [beta, T_g]``,
+    ``y = C x = omega_r``; row 2 of every ``A_k``, ``B_k``, ``a_k`` is zero (the
     wind as a constant disturbance, Gauterin et al.'s model).
+
+    The rules form a grid: wind speeds ``rules`` (premise ``v``) times pitch
+    offsets ``pitch_offsets`` from the pitch schedule (premise ``beta -
+    beta_s(v)``, ``beta_s`` the pitch of the linearisation points at offset 0,
+    interpolated); rule ``k = i * M + j`` is wind ``i``, offset ``j``. With the
+    single offset 0 (Gauterin's one premise) the memberships depend on ``v``
+    only.
 
     Attributes
     ----------
     rules : ndarray (N,)
         Wind speeds of the linearisation points, m/s.
-    A : ndarray (N, 2, 2); B : ndarray (N, 2, 2); a : ndarray (N, 2); C : ndarray (1, 2)
-    x0, u0 : ndarray (N, 2)
+    pitch_offsets : ndarray (M,)
+        Pitch offsets, rad (strictly increasing).
+    schedule_pitch : ndarray (N,)
+        ``beta_s`` at ``rules``, rad.
+    A : ndarray (N M, 2, 2); B : ndarray (N M, 2, 2); a : ndarray (N M, 2); C : ndarray (1, 2)
+    x0, u0 : ndarray (N M, 2)
         Linearisation points ``[omega_r, v]`` and ``[beta, T_g]``.
     """
 
@@ -360,6 +382,13 @@ class WindObserverModel:
     C: np.ndarray
     x0: np.ndarray
     u0: np.ndarray
+    pitch_offsets: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    schedule_pitch: np.ndarray | None = None
+
+    @property
+    def n_rules(self) -> int:
+        """Number of submodels, ``N M``."""
+        return int(self.A.shape[0])
 
 
 def _linearisation_point(aero: Aerodynamics, v: float):
@@ -374,29 +403,38 @@ def _linearisation_point(aero: Aerodynamics, v: float):
 
 
 def wind_observer_model(params: TurbineParameters | None = None, aero: Aerodynamics | None = None,
-                        rules=DEFAULT_OBSERVER_RULES) -> WindObserverModel:
-    """Linearise the 1-DOF model with the wind as a state at ``rules`` (m/s, strictly increasing).
+                        rules=DEFAULT_OBSERVER_RULES, pitch_offsets=DEFAULT_PITCH_OFFSETS) -> WindObserverModel:
+    """Linearise the 1-DOF model with the wind as a state at ``rules`` (m/s) x ``pitch_offsets`` (rad).
 
-    Every point is an equilibrium (``f(x0, u0) = 0``); below the full-load
-    region the point is rated rotor speed at fine pitch with the torque that
-    balances the rotor (the wind then varies the torque, not the pitch).
+    Every point is an equilibrium (``f(x0, u0) = 0``): at wind ``v`` the rotor
+    speed and pitch ``beta_s(v)`` of the full-load steady state (below the
+    full-load region rated speed and fine pitch), the pitch moved by the offset
+    (held inside the table), and the generator torque that balances the rotor
+    there (torque enters linearly, so the model stays exact in it).
     """
     p = nrel5mw() if params is None else params
     aero = Aerodynamics(p) if aero is None else aero
     centers = check_increasing("rules", rules, min_length=2)
+    offsets = check_increasing("pitch_offsets", pitch_offsets, min_length=1)
+    lo_pitch, hi_pitch = float(aero.performance.pitch[0]), float(aero.performance.pitch[-1])
     J, n = p.J_1DOF, p.n_G
-    A, B, a, x0, u0 = [], [], [], [], []
+    A, B, a, x0, u0, sched = [], [], [], [], [], []
     for v in centers.tolist():
-        w, b, Tg = _linearisation_point(aero, v)
-        Tr, d_v, d_w, d_b = aero.rotor_torque_partials(v, w, b)
-        Ai = np.array([[d_w / J, d_v / J], [0.0, 0.0]])
-        Bi = np.array([[d_b / J, -n / J], [0.0, 0.0]])
-        xi, ui = np.array([w, v]), np.array([b, Tg])
-        f0 = np.array([(Tr - n * Tg) / J, 0.0])
-        A.append(Ai), B.append(Bi), x0.append(xi), u0.append(ui)
-        a.append(f0 - Ai @ xi - Bi @ ui)
+        w, b_s, _ = _linearisation_point(aero, v)
+        sched.append(b_s)
+        for d in offsets.tolist():
+            b = min(max(b_s + d, lo_pitch), hi_pitch)
+            Tg = aero.rotor_torque(v, w, b) / n
+            Tr, d_v, d_w, d_b = aero.rotor_torque_partials(v, w, b)
+            Ai = np.array([[d_w / J, d_v / J], [0.0, 0.0]])
+            Bi = np.array([[d_b / J, -n / J], [0.0, 0.0]])
+            xi, ui = np.array([w, v]), np.array([b, Tg])
+            f0 = np.array([(Tr - n * Tg) / J, 0.0])
+            A.append(Ai), B.append(Bi), x0.append(xi), u0.append(ui)
+            a.append(f0 - Ai @ xi - Bi @ ui)
     return WindObserverModel(rules=centers, A=np.stack(A), B=np.stack(B), a=np.stack(a),
-                             C=np.array([[1.0, 0.0]]), x0=np.stack(x0), u0=np.stack(u0))
+                             C=np.array([[1.0, 0.0]]), x0=np.stack(x0), u0=np.stack(u0),
+                             pitch_offsets=offsets, schedule_pitch=np.array(sched))
 
 
 @dataclass(frozen=True)
@@ -487,9 +525,9 @@ def design_ts_wind_observer(model: WindObserverModel | None = None, region: DReg
     As = np.einsum("ij,njk,kl->nil", Tm, model.A, Ti)
     Cs = S * model.C @ Ti
     X = cp.Variable((2, 2), symmetric=True)
-    W = [cp.Variable((1, 2)) for _ in range(model.rules.size)]
+    W = [cp.Variable((1, 2)) for _ in range(model.n_rules)]
     cons = [X >> np.eye(2)]
-    for i in range(model.rules.size):
+    for i in range(model.n_rules):
         Z = As[i].T @ X - Cs.T @ W[i]
         for F in _region_blocks(region, Z, X, cp.kron).values():
             k = F.shape[0]
@@ -522,7 +560,7 @@ def verify_ts_wind_observer(model: WindObserverModel, L, X, region: DRegion, *, 
     ``< -tol``; an eigenvalue iff every region slack is ``> tol``.
     """
     L = np.asarray(L, dtype=float)
-    n = model.rules.size
+    n = model.n_rules
     if L.shape != (n, 2, 1):
         raise ValueError(f"L must have shape ({n}, 2, 1), got {L.shape}")
     X = np.asarray(X, dtype=float)
@@ -553,9 +591,11 @@ def verify_ts_wind_observer(model: WindObserverModel, L, X, region: DRegion, *, 
 class TSWindObserver:
     """The TS wind observer of Gauterin et al. (2016) running at the sample rate (module docstring).
 
-    ``dx_hat/dt = sum_i h_i(v_hat) (A_i x_hat + B_i u + a_i + L_i (y - omega_hat))``,
+    ``dx_hat/dt = sum_k h_k (A_k x_hat + B_k u + a_k + L_k (y - omega_hat))``,
     ``x_hat = [omega_hat, v_hat]``, integrated with explicit Euler at ``dt``;
-    ``h_i`` triangular on the rules, held at the end rules outside them.
+    ``h_k`` triangular on the rules in ``v_hat`` (and, for a model with pitch
+    offsets, products with triangular functions of ``beta - beta_s(v_hat)``),
+    held at the end rules outside them.
     ``prediction="nonlinear"`` replaces the blended affine model by the table's
     torque (a TS-scheduled nonlinear observer, not Gauterin's) for comparison.
 
@@ -586,10 +626,13 @@ class TSWindObserver:
         self.prediction = prediction
         m = self.design.model
         self._weights = _weights_fn(m.rules.tolist())
+        self._M = int(m.pitch_offsets.size)
+        self._pitch_weights = _weights_fn(m.pitch_offsets.tolist())
+        self._sched = m.schedule_pitch.tolist() if m.schedule_pitch is not None else [0.0] * m.rules.size
         self._coef = [
             (m.A[i, 0, 0], m.A[i, 0, 1], m.B[i, 0, 0], m.B[i, 0, 1], m.a[i, 0], self.design.L[i, 0, 0],
              self.design.L[i, 1, 0])
-            for i in range(m.rules.size)
+            for i in range(m.n_rules)
         ]
         self._cq = TorqueCoefficient(self.aero)
         self._J, self._n = p.J_1DOF, p.n_G
@@ -611,10 +654,26 @@ class TSWindObserver:
         w, v = self._x
         _check_tracking(self.name, t, v, w, self._cq, pitch)
         k, ha, hb = self._weights(v)
-        c = self._coef[k]
-        if hb:
-            d = self._coef[k + 1]
-            c = tuple(ha * x + hb * y for x, y in zip(c, d))
+        M = self._M
+        if M == 1:
+            terms = [(ha, k), (hb, k + 1)] if hb else [(1.0, k)]
+        else:
+            sched = self._sched
+            b_s = ha * sched[k] + (hb * sched[k + 1] if hb else 0.0)
+            j, ga, gb = self._pitch_weights(pitch - b_s)
+            terms = [(ha * ga, k * M + j)]
+            if gb:
+                terms.append((ha * gb, k * M + j + 1))
+            if hb:
+                terms.append((hb * ga, (k + 1) * M + j))
+                if gb:
+                    terms.append((hb * gb, (k + 1) * M + j + 1))
+        c = [0.0] * 7
+        for h, idx in terms:
+            if h:
+                ci = self._coef[idx]
+                for q in range(7):
+                    c[q] += h * ci[q]
         a11, a12, b1, b2, aff, l1, l2 = c
         e = rotor_speed - w
         if self.prediction == "ts":
