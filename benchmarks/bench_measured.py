@@ -2,7 +2,7 @@
 
 Turbulent 12/14/16/18 m/s, seeds 1-5, the default MRC controller
 (``wtmrc.scenarios.default_controller()``). Run with
-``.venv/bin/python benchmarks/bench_measured.py`` (about 2 minutes).
+``.venv/bin/python benchmarks/bench_measured.py`` (about 3 minutes); monitors (EKF, TS) run on the same measurements as the default observer.
 """
 
 import time
@@ -10,9 +10,7 @@ import time
 import numpy as np
 
 from wtmrc import scenarios
-from wtmrc.estimation import TSWindObserver
 from wtmrc.measured import EstimatedMeasurements, wind_estimate_errors
-from wtmrc.wind import rotor_effective_filter, turbulent_wind
 
 
 def main():
@@ -21,7 +19,7 @@ def main():
     rows = []
     for V in (12.0, 14.0, 16.0, 18.0):
         for seed in range(1, 6):
-            monitors = {"ekf": "ekf", "ts": "ts", "ts_nl": TSWindObserver(prediction="nonlinear")}
+            monitors = ("ekf", "ts")
             w = EstimatedMeasurements(inner, seed=seed, monitors=monitors)
             r = scenarios.turbulent(V, seed=seed, controller=w)
             t_ideal, t_est = [], []
@@ -34,23 +32,16 @@ def main():
                 r1 = scenarios.turbulent(V, seed=seed, controller=w1)
                 t_est.append(time.perf_counter() - t0)
             e = wind_estimate_errors(r, w) if not r.diverged or (r.diverged_at or 0) > 10 else {}
-            # against a rotor-effective wind (first-order, gamma R / V) as well
-            wind = turbulent_wind(V, 100.0, 0.05, seed=seed, category="B", hub_height=90.0)
-            eff = rotor_effective_filter(wind, mean_speed=V).at(r.time)
-            h = w.history()
-            idx = np.clip(np.searchsorted(h["time"], r.time + 1e-9, side="right") - 1, 0, h["time"].size - 1)
-            m = r.time >= 10.0
-            rms_eff = float(np.sqrt(np.mean((h["wind_speed_estimate"][idx][m] - eff[m]) ** 2)))
-            rows.append((V, seed, r.diverged, r1.diverged, e.get("wind_speed"), e.get("wind_speed_ekf"),
-                         e.get("wind_speed_ts"), e.get("wind_speed_ts_nl"), e.get("premise"), rms_eff,
-                         min(t_est) / min(t_ideal), str(list(w.monitor_lost))))
-            print("V=%4.1f seed=%d div=%s/%s obs=%.3f ekf=%.3f ts=%.3f ts_nl=%.3f premise=%.3f obs_vs_eff=%.3f "
-                  "cost=%.2fx lost=%s" % rows[-1], flush=True)
-    a = np.array([r[4:11] for r in rows], dtype=float)
-    print("max over runs: obs %.3f ekf %.3f ts %.3f ts_nl %.3f premise %.3f obs_vs_eff %.3f cost %.2fx"
-          % tuple(np.nanmax(a, axis=0)))
-    print("mean over runs: obs %.3f ekf %.3f ts %.3f ts_nl %.3f premise %.3f obs_vs_eff %.3f cost %.2fx"
-          % tuple(np.nanmean(a, axis=0)))
+            nan = float("nan")
+            rows.append((V, seed, r.diverged, r1.diverged, e.get("wind_speed", nan), e.get("wind_speed_ekf", nan),
+                         e.get("wind_speed_ts", nan), e.get("premise", nan), min(t_est) / min(t_ideal),
+                         str(list(w.monitor_lost))))
+            print("V=%4.1f seed=%d diverged(with monitors/default)=%s/%s observer=%.3f ekf=%.3f ts=%.3f "
+                  "premise=%.3f cost=%.2fx monitors_lost=%s" % rows[-1], flush=True)
+    a = np.array([r[4:9] for r in rows], dtype=float)
+    print("max over runs:  observer %.3f ekf %.3f ts %.3f premise %.3f cost %.2fx" % tuple(np.nanmax(a, axis=0)))
+    print("mean over runs: observer %.3f ekf %.3f ts %.3f premise %.3f cost %.2fx" % tuple(np.nanmean(a, axis=0)))
+    print("diverged runs:", [(r[0], r[1]) for r in rows if r[2] or r[3]])
 
 
 if __name__ == "__main__":

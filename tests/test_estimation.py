@@ -169,12 +169,22 @@ def test_lost_track_is_a_divergence_with_its_time():
         scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)
 
 
-def test_ekf_reports_leaving_the_table():
-    ekf = WindSpeedEKF()
+def test_estimators_report_leaving_the_table():
+    ekf = WindSpeedEKF(lost_after=0.0)
     ekf.reset(1.267, 3.0)  # tip-speed ratio 26.6: beyond the table's 14.5
     with pytest.raises(EstimatorLostTrack, match="lost track at t = 4.5 s") as info:
         ekf.update(4.5, 1.267, 0.1, 4e4)
     assert info.value.time == 4.5 and info.value.wind_speed == 3.0
+    # by default an estimate is projected onto the table and reported after 1 s outside it
+    p = nrel5mw()
+    op = steady_state(Aerodynamics(p), 16.0)
+    ts = TSWindObserver(params=p)
+    ts.reset(op.rotor_speed, 16.0)
+    with pytest.raises(EstimatorLostTrack, match=r"TS wind observer lost track .* \(outside since t = 2\.\d+ s\)") as info:
+        for k in range(200, 400):  # the rotor speed read as 8 times too small: the estimate runs away
+            ts.update(0.01 * k, op.rotor_speed / 8, op.pitch, op.generator_torque)
+    since = float(str(info.value).split("outside since t = ")[1].split(" s")[0])
+    assert info.value.time - since == pytest.approx(1.0, abs=0.011)
 
 
 def test_low_pass_filter():

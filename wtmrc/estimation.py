@@ -71,9 +71,10 @@ What is and is not certified
 
 Losing track
 ------------
-An estimator whose wind estimate leaves the range where the table defines it
-(not finite, not positive, or a tip-speed ratio ``omega_r R / v`` outside the
-table) raises :class:`EstimatorLostTrack`, a :class:`wtmrc.exceptions.SimulationDiverged`
+Each estimator keeps its wind estimate inside the range where the table
+defines it (tip-speed ratio ``omega_r R / v`` inside the table) by projecting
+it onto that range; an estimate that stays outside for ``lost_after`` seconds
+(default 1 s), or is not finite, raises :class:`EstimatorLostTrack`, a :class:`wtmrc.exceptions.SimulationDiverged`
 carrying the time, the estimator and the value, so that a simulation can
 report it as a divergence with its time (:class:`wtmrc.measured.EstimatedMeasurements`).
 """
@@ -207,20 +208,48 @@ def _lost(name: str, t: float, v: float, w: float, tsr_range, R: float) -> Estim
     )
 
 
-def _check_tracking(name, t, v, w, cq: TorqueCoefficient, beta):
-    if not (math.isfinite(v) and math.isfinite(w)) or v <= 0.0 or w <= 0.0:
-        raise _lost(name, t, v, w, cq.tsr_range, cq.R)
-    lam = w * cq.R / v
-    lo, hi = cq.tsr_range
-    if not lo <= lam <= hi:
-        raise _lost(name, t, v, w, cq.tsr_range, cq.R)
-    plo, phi = cq.pitch_range
-    if not plo <= beta <= phi:
-        raise EstimatorLostTrack(
-            f"the {name} got a pitch of {math.degrees(beta):.4g} deg at t = {t:.4g} s, outside the table's "
-            f"{math.degrees(plo):g} .. {math.degrees(phi):g} deg",
-            time=t, estimator=name, wind_speed=v, rotor_speed=w,
-        )
+class _TableGuard:
+    """Keeps a wind estimate inside the table; reports a loss of track (module docstring, "Losing track").
+
+    The estimate is projected onto the wind range where the tip-speed ratio
+    ``omega_r R / v`` lies inside the table; if it stays outside for
+    ``lost_after`` seconds (or is not finite, or the rotor speed is not
+    positive, or the pitch is outside the table), :class:`EstimatorLostTrack`
+    is raised.
+    """
+
+    def __init__(self, name: str, cq: TorqueCoefficient, lost_after: float):
+        self.name = name
+        self.cq = cq
+        self.lost_after = check_positive("lost_after", lost_after, allow_zero=True)
+        self.since = None
+
+    def reset(self):
+        self.since = None
+
+    def __call__(self, t: float, v: float, w: float, beta: float) -> float:
+        cq = self.cq
+        if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
+            raise _lost(self.name, t, v, w, cq.tsr_range, cq.R)
+        plo, phi = cq.pitch_range
+        if not plo <= beta <= phi:
+            raise EstimatorLostTrack(
+                f"the {self.name} got a pitch of {math.degrees(beta):.4g} deg at t = {t:.4g} s, outside the "
+                f"table's {math.degrees(plo):g} .. {math.degrees(phi):g} deg",
+                time=t, estimator=self.name, wind_speed=v, rotor_speed=w,
+            )
+        lo, hi = cq.tsr_range
+        v_lo, v_hi = w * cq.R / hi, w * cq.R / lo
+        if v_lo <= v <= v_hi:
+            self.since = None
+            return v
+        if self.since is None:
+            self.since = t
+        if t - self.since >= self.lost_after:
+            exc = _lost(self.name, t, v, w, cq.tsr_range, cq.R)
+            exc.args = (exc.args[0] + f" (outside since t = {self.since:.4g} s)",)
+            raise exc
+        return min(max(v, v_lo), v_hi)
 
 
 # ======================================================================================
@@ -256,13 +285,16 @@ class WindSpeedEKF:
         ``Q_11`` ((rad/s)^2/s, ROSCO 1e-5) and ``Q_33`` ((m/s)^2/s, ROSCO 2^2/600).
     r_rotor_speed : float
         ``R_m`` in (rad/s)^2 (ROSCO 0.02).
+    lost_after : float
+        Seconds outside the table before the loss of track is reported (module docstring).
     """
 
     name = "wind-speed EKF"
 
     def __init__(self, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, *,
                  dt: float = 0.01, turbulence_intensity: float = 0.18, length_scale: float | None = None,
-                 q_rotor_speed: float = 1e-5, q_mean_wind: float = 2.0**2 / 600.0, r_rotor_speed: float = 0.02):
+                 q_rotor_speed: float = 1e-5, q_mean_wind: float = 2.0**2 / 600.0, r_rotor_speed: float = 0.02,
+                 lost_after: float = 1.0):
         p = nrel5mw() if params is None else params
         self.params = p
         self.aero = Aerodynamics(p) if aero is None else aero
@@ -273,6 +305,7 @@ class WindSpeedEKF:
         self.q33 = check_positive("q_mean_wind", q_mean_wind)
         self.r = check_positive("r_rotor_speed", r_rotor_speed)
         self._cq = TorqueCoefficient(self.aero)
+        self._guard = _TableGuard(self.name, self._cq, lost_after)
         self._J = p.J_1DOF
         self._n = p.n_G
         self.reset(p.omega_r_rated, 16.0)
@@ -281,6 +314,7 @@ class WindSpeedEKF:
         """Start at ``(omega_r, v_t = 0, v_m = wind_speed)`` with ROSCO's ``P_0 = diag(0.01, 0.01, 1)``."""
         self._x = [float(rotor_speed), 0.0, float(wind_speed)]
         self._P = [[0.01, 0.0, 0.0], [0.0, 0.01, 0.0], [0.0, 0.0, 1.0]]
+        self._guard.reset()
 
     @property
     def wind_speed(self) -> float:
@@ -299,8 +333,8 @@ class WindSpeedEKF:
             If the estimate leaves the table (module docstring).
         """
         w, vt, vm = self._x
-        v = vt + vm
-        _check_tracking(self.name, t, v, w, self._cq, pitch)
+        v = self._guard(t, vt + vm, w, pitch)
+        vm = v - vt
         dt, J, L = self.dt, self._J, self.L
         T_r, d_v, d_w, _ = self._cq.torque(v, w, pitch)
         a = math.pi * vm / (2.0 * L)
@@ -608,12 +642,15 @@ class TSWindObserver:
     dt : float
         Sample period, s.
     prediction : {"ts", "nonlinear"}
+    lost_after : float
+        Seconds outside the table before the loss of track is reported (module docstring).
     """
 
     name = "TS wind observer"
 
     def __init__(self, design: TSWindObserverDesign | None = None, params: TurbineParameters | None = None,
-                 aero: Aerodynamics | None = None, *, dt: float = 0.01, prediction: str = "ts"):
+                 aero: Aerodynamics | None = None, *, dt: float = 0.01, prediction: str = "ts",
+                 lost_after: float = 1.0):
         if prediction not in ("ts", "nonlinear"):
             raise ValueError(f"prediction must be 'ts' or 'nonlinear', got {prediction!r}")
         p = nrel5mw() if params is None else params
@@ -635,11 +672,13 @@ class TSWindObserver:
             for i in range(m.n_rules)
         ]
         self._cq = TorqueCoefficient(self.aero)
+        self._guard = _TableGuard(self.name, self._cq, lost_after)
         self._J, self._n = p.J_1DOF, p.n_G
         self.reset(p.omega_r_rated, 16.0)
 
     def reset(self, rotor_speed: float, wind_speed: float) -> None:
         self._x = [float(rotor_speed), float(wind_speed)]
+        self._guard.reset()
 
     @property
     def wind_speed(self) -> float:
@@ -652,7 +691,7 @@ class TSWindObserver:
     def update(self, t: float, rotor_speed: float, pitch: float, generator_torque: float) -> float:
         """One Euler step with the measured rotor speed, pitch and torque; returns ``v_hat``."""
         w, v = self._x
-        _check_tracking(self.name, t, v, w, self._cq, pitch)
+        v = self._guard(t, v, w, pitch)
         k, ha, hb = self._weights(v)
         M = self._M
         if M == 1:
@@ -735,6 +774,8 @@ class DriveTrainObserver:
     q_other : float
         Small process noise on the other three states (relative, default 1e-3
         of the rotor-equation level) so that the Riccati equation is regular.
+    lost_after : float
+        Seconds outside the table before the loss of track is reported (module docstring).
 
     Notes
     -----
@@ -747,7 +788,8 @@ class DriveTrainObserver:
 
     def __init__(self, sensors, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, *,
                  rules=DEFAULT_OBSERVER_RULES, wind_state: bool = False, wind_error: float | None = None,
-                 wind_noise: float = 25.0, tau_T_g_act: float = 0.3, q_other: float = 1e-3):
+                 wind_noise: float = 25.0, tau_T_g_act: float = 0.3, q_other: float = 1e-3,
+                 lost_after: float = 1.0):
         from scipy.linalg import solve_discrete_are
 
         from .sensors import SensorSettings
@@ -769,6 +811,7 @@ class DriveTrainObserver:
         centers = check_increasing("rules", rules, min_length=2)
         self.rules = centers
         self._cq = TorqueCoefficient(self.aero)
+        self._guard = _TableGuard(self.name, self._cq, lost_after)
         n = p.n_G
         self._c = (p.d_S * n * n / p.J_r, p.d_S * n / p.J_r, p.k_S * n * n / p.J_r,
                    p.d_S * n / p.J_g, p.d_S / p.J_g, p.k_S * n / p.J_g, 1.0 / p.J_g, 1.0 / p.J_r, 1.0 / n)
@@ -845,6 +888,7 @@ class DriveTrainObserver:
         if len(x) != self.n_states:
             raise ValueError(f"state must have length {self.n_states}, got {len(x)}")
         self._x = x
+        self._guard.reset()
 
     @property
     def state(self) -> list[float]:
@@ -874,8 +918,11 @@ class DriveTrainObserver:
         EstimatorLostTrack
             With ``wind_state``, if the wind estimate leaves the table.
         """
-        v = self._x[4] if self.wind_state else wind_speed
-        _check_tracking(self.name, t, v, self._x[0], self._cq, pitch)
+        if self.wind_state:
+            v = self._x[4] = self._guard(t, self._x[4], self._x[0], pitch)
+        else:
+            v = wind_speed
+            self._guard(t, v, self._x[0], pitch)  # an external estimate: checked, not changed
         x = self._step(self._x, pitch, torque_demand, v)
         y = ([measurement.rotor_speed] if self.measured_rotor else []) + [measurement.generator_speed,
                                                                          measurement.generator_torque]
