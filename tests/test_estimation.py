@@ -117,12 +117,14 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
     assert w.wind_speed_estimate == h["wind_speed_estimate"][-1]
 
 
-def test_closed_loop_is_deterministic_by_seed(turbulent_run):
-    r, w = turbulent_run
-    w2 = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=_monitors())
-    r2 = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w2)
-    assert np.array_equal(r.generator_torque, r2.generator_torque)
-    assert np.array_equal(w.history()["wind_speed_estimate"], w2.history()["wind_speed_estimate"])
+def test_closed_loop_is_deterministic_by_seed():
+    runs = []
+    for seed in (1, 1, 2):
+        w = EstimatedMeasurements(scenarios.default_controller(), seed=seed)
+        r = scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)  # same wind, sensor seed varies
+        runs.append((r.generator_torque, w.history()["wind_speed_estimate"]))
+    assert np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])
+    assert not np.array_equal(runs[0][1], runs[2][1])
 
 
 def test_ideal_sensors_give_near_exact_states():

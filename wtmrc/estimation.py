@@ -768,7 +768,10 @@ class DriveTrainObserver:
         error (default 0.1 m/s).
     wind_noise : float
         With ``wind_state``: intensity of the wind's random walk, (m/s)^2/s
-        (default 25: a 5 m/s standard deviation after 1 s, the bandwidth knob).
+        (default 4: a 2 m/s standard deviation after 1 s; the bandwidth knob.
+        Measured on the turbulent scenario, 12 and 18 m/s, seed 1: RMS error
+        against the hub wind 0.62 / 0.83 m/s at 2, 0.63 / 0.81 at 5, 0.78 /
+        0.89 at 25, 1.2 at 100; lower is noisier, higher lags).
     tau_T_g_act : float
         Actuator time constant of the model, s (0.3, the simulator's).
     q_other : float
@@ -788,7 +791,7 @@ class DriveTrainObserver:
 
     def __init__(self, sensors, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, *,
                  rules=DEFAULT_OBSERVER_RULES, wind_state: bool = False, wind_error: float | None = None,
-                 wind_noise: float = 25.0, tau_T_g_act: float = 0.3, q_other: float = 1e-3,
+                 wind_noise: float = 4.0, tau_T_g_act: float = 0.3, q_other: float = 1e-3,
                  lost_after: float = 1.0):
         from scipy.linalg import solve_discrete_are
 
