@@ -102,7 +102,7 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
     assert not r.diverged, r.message
     e = wind_estimate_errors(r, w, after=10.0)
     sigma = float(np.std(r.wind_speed[r.time >= 10.0]))
-    # measured (16 m/s, seed 1, 40 s, sigma 2.56 m/s): observer 0.85, EKF 1.4, TS 1.1 m/s; the TS
+    # measured (16 m/s, seed 1, 40 s, sigma 2.56 m/s): observer about 0.75, EKF 1.4, TS 1.0 m/s; the TS
     # observer with the wind as its only premise 3.3 m/s (biased: estimation.DEFAULT_PITCH_OFFSETS)
     assert e["wind_speed"] < 0.45 * sigma
     assert e["wind_speed_ekf"] < 0.7 * sigma

@@ -771,7 +771,7 @@ class DriveTrainObserver:
         (default 4: a 2 m/s standard deviation after 1 s; the bandwidth knob.
         Measured on the turbulent scenario, 12 and 18 m/s, seed 1: RMS error
         against the hub wind 0.62 / 0.83 m/s at 2, 0.63 / 0.81 at 5, 0.78 /
-        0.89 at 25, 1.2 at 100; lower is noisier, higher lags).
+        0.89 at 25, 1.2 at 100: a lower intensity lags the wind, a higher one passes more noise).
     tau_T_g_act : float
         Actuator time constant of the model, s (0.3, the simulator's).
     q_other : float
@@ -932,10 +932,21 @@ class DriveTrainObserver:
         e = [y[r] - x[s_] for r, s_ in enumerate(self._rows)]
         k, ha, hb = self._weights(v)
         K = self._K[k]
-        nx, ne = self.n_states, len(e)
-        if hb:
+        if hb:  # blend the innovation's weights instead of the gains: K(v) e = ha K_k e + hb K_k+1 e
             K2 = self._K[k + 1]
-            self._x = [x[i] + sum((ha * K[i][r] + hb * K2[i][r]) * e[r] for r in range(ne)) for i in range(nx)]
+            out = []
+            for xi, Ki, K2i in zip(x, K, K2):
+                g1 = g2 = 0.0
+                for a1, a2, er in zip(Ki, K2i, e):
+                    g1 += a1 * er
+                    g2 += a2 * er
+                out.append(xi + ha * g1 + hb * g2)
         else:
-            self._x = [x[i] + sum(K[i][r] * e[r] for r in range(ne)) for i in range(nx)]
-        return self._x
+            out = []
+            for xi, Ki in zip(x, K):
+                g = 0.0
+                for a1, er in zip(Ki, e):
+                    g += a1 * er
+                out.append(xi + g)
+        self._x = out
+        return out
