@@ -136,11 +136,21 @@ def test_ideal_sensors_give_near_exact_states():
 
 
 def test_pi_with_rosco_filter_runs_on_measurements():
-    pi = rosco_pi_baseline()
-    w = EstimatedMeasurements(pi, seed=2, wind_estimator="ekf", speed_filter=LowPassFilter(dt=0.01))
+    from wtmrc.baseline import PIBaseline
+
+    p = nrel5mw()
+    ideal = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=rosco_pi_baseline())
+    w = EstimatedMeasurements(PIBaseline.tuned(), seed=2, wind_estimator="ekf", speed_filter=LowPassFilter(dt=0.01))
     r = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=w)
     assert not r.diverged, r.message
-    assert abs(np.mean(r.rotor_speed) / nrel5mw().omega_r_rated - 1.0) < 0.02
+
+    def speed_rms(res):
+        return float(np.sqrt(np.mean((res.rotor_speed / p.omega_r_rated - 1.0) ** 2)))
+
+    # ROSCO's filter on the noisy sampled speed regulates as its continuous twin on the exact one
+    assert speed_rms(r) == pytest.approx(speed_rms(ideal), rel=0.05)
+    with pytest.raises(ValueError, match="filters the generator speed itself"):
+        EstimatedMeasurements(rosco_pi_baseline(), seed=2, speed_filter=LowPassFilter(dt=0.01))
 
 
 class _LosesTrackAt:

@@ -130,8 +130,12 @@ class EstimatedMeasurements:
         torsion ``T_g / (k_S n_G)`` of the measured torque.
     speed_filter : LowPassFilter or None
         If given, the generator speed passed to the controller is the measured
-        one through this filter (ROSCO's, for the PI); the other states stay
-        as above.
+        one through this filter (ROSCO's, for the PI: ``PIBaseline.tuned()``
+        with ``speed_filter=LowPassFilter()``); the other states stay as above.
+        Refused for a controller that filters the speed itself (a PI with
+        ``speed_filter_tau``, e.g. :func:`wtmrc.speed_filter.rosco_pi_baseline`):
+        filtering twice adds lag (measured: 6.4 % against 4.3 % rotor-speed RMS
+        at 16 m/s).
     params, aero : optional
         The turbine (NREL 5 MW and its table by default).
     tau_premise : float
@@ -162,6 +166,11 @@ class EstimatedMeasurements:
             raise ValueError(f"on_lost_track must be one of {LOST_TRACK_MODES}, got {on_lost_track!r}")
         if speed_filter is not None and not isinstance(speed_filter, LowPassFilter):
             raise ValueError(f"speed_filter must be a LowPassFilter or None, got {type(speed_filter).__name__}")
+        if speed_filter is not None and getattr(controller, "speed_filter_tau", None) is not None:
+            raise ValueError(
+                "the controller filters the generator speed itself (speed_filter_tau = "
+                f"{controller.speed_filter_tau:g} s); pass speed_filter=None or a controller without its own filter"
+            )
         self.controller = controller
         self.sensor_settings = sensors
         self.params = nrel5mw() if params is None else params
