@@ -1,6 +1,6 @@
 """Tests of wtmrc.estimation, wtmrc.measured and wtmrc.speed_filter.
 
-Closed-loop runs are 40 s of the turbulent scenario (16 m/s, IEC class I B, seed 1)
+Closed-loop runs are 10 to 40 s of the turbulent scenario (16 m/s, IEC class I B, seed 1)
 with the current default MRC controller; the RMS bounds below were measured with
 margin (report of issue 12) and fail if an estimator stops tracking.
 """
@@ -18,6 +18,7 @@ from wtmrc.estimation import (
     TorqueCoefficient,
     TSWindObserver,
     WindSpeedEKF,
+    default_wind_observer_design,
     design_ts_wind_observer,
     verify_ts_wind_observer,
     wind_observer_model,
@@ -32,7 +33,7 @@ from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
 
 @pytest.fixture(scope="module")
 def design():
-    return design_ts_wind_observer()
+    return default_wind_observer_design()
 
 
 @pytest.fixture(scope="module")

@@ -104,6 +104,7 @@ __all__ = [
     "TSWindObserverDesign",
     "ObserverVerification",
     "design_ts_wind_observer",
+    "default_wind_observer_design",
     "verify_ts_wind_observer",
     "TSWindObserver",
     "DriveTrainObserver",
@@ -586,6 +587,25 @@ def design_ts_wind_observer(model: WindObserverModel | None = None, region: DReg
                                 verification=ver)
 
 
+_DEFAULT_DESIGNS: dict = {}
+
+
+def default_wind_observer_design(params: TurbineParameters | None = None,
+                                 aero: Aerodynamics | None = None) -> TSWindObserverDesign:
+    """:func:`design_ts_wind_observer` on :func:`wind_observer_model` with the defaults, solved once per turbine.
+
+    The design is deterministic (fixed solver and settings), so reusing it only
+    saves the 1 to 3 s of the LMI solve; the cache key is the turbine
+    parameters and the rotor-performance table object.
+    """
+    p = nrel5mw() if params is None else params
+    aero = Aerodynamics(p) if aero is None else aero
+    key = (p, id(aero.performance))
+    if key not in _DEFAULT_DESIGNS:
+        _DEFAULT_DESIGNS[key] = (design_ts_wind_observer(wind_observer_model(p, aero)), aero.performance)
+    return _DEFAULT_DESIGNS[key][0]
+
+
 def verify_ts_wind_observer(model: WindObserverModel, L, X, region: DRegion, *, tol: float = 0.0) -> ObserverVerification:
     """Recompute, in numpy, ``X > 0``, every region LMI and every eigenvalue of ``A_i - L_i C``.
 
@@ -636,7 +656,7 @@ class TSWindObserver:
     Parameters
     ----------
     design : TSWindObserverDesign, optional
-        Default :func:`design_ts_wind_observer` () (solved once, about 0.1 s).
+        Default :func:`default_wind_observer_design` (solved once per turbine).
     params, aero : optional
         The turbine (for ``prediction="nonlinear"`` and the lost-track check).
     dt : float
@@ -656,7 +676,7 @@ class TSWindObserver:
         p = nrel5mw() if params is None else params
         self.params = p
         self.aero = Aerodynamics(p) if aero is None else aero
-        self.design = design_ts_wind_observer(wind_observer_model(p, self.aero)) if design is None else design
+        self.design = default_wind_observer_design(p, self.aero) if design is None else design
         if not isinstance(self.design, TSWindObserverDesign):
             raise ValueError(f"design must be a TSWindObserverDesign, got {type(self.design).__name__}")
         self.dt = check_positive("dt", dt)

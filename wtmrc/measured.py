@@ -83,25 +83,12 @@ def _make_estimator(spec, params, aero, dt):
         if spec == "ekf":
             return WindSpeedEKF(params, aero, dt=dt)
         if spec == "ts":
-            return _ts_observer(params, aero, dt)
+            return TSWindObserver(None, params, aero, dt=dt)
         raise ValueError(f"wind estimator must be one of {WIND_ESTIMATORS} or an estimator object, got {spec!r}")
     for name in ("reset", "update"):
         if not callable(getattr(spec, name, None)):
             raise ValueError(f"a wind estimator must have a method {name!r}; {type(spec).__name__} has not")
     return spec
-
-
-_TS_DESIGNS: dict = {}
-
-
-def _ts_observer(params, aero, dt):
-    """A :class:`TSWindObserver` with the default design, solved once per turbine and reused."""
-    from .estimation import design_ts_wind_observer, wind_observer_model
-
-    key = (params, id(aero.performance))
-    if key not in _TS_DESIGNS:
-        _TS_DESIGNS[key] = design_ts_wind_observer(wind_observer_model(params, aero))
-    return TSWindObserver(_TS_DESIGNS[key], params, aero, dt=dt)
 
 
 class EstimatedMeasurements:
