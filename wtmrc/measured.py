@@ -29,7 +29,7 @@ controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
    estimated premise.
 
 Discrete estimators, integrated controller
------------------------------------------
+------------------------------------------
 The estimators are discrete-time filters updated inside :meth:`command` at the
 sensors' sampling rate (100 Hz: every step of the default simulation, as on a
 turbine's controller), not states of the ODE: their state is this object's,

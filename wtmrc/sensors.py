@@ -23,25 +23,21 @@ The NREL 5 MW definition (Jonkman, Butterfield, Musial and Scott, NREL/TP-500-38
 measurement-noise *weight* ``R_m = 0.02 (rad/s)^2`` on the rotor speed, a tuning
 value, not a sensor specification. No published noise level for the NREL 5 MW
 class was found, so **the default levels below are assumptions**, each with the
-reason it is plausible; every one is a parameter, and the chapter sweeps them.
+reason it is plausible; every one is a parameter, and :meth:`SensorSettings.scaled` scales them all for a sweep.
 
-=====================  ===========================  ==========================================
-signal                 default                      why it is plausible (assumption)
-=====================  ===========================  ==========================================
-generator speed        sigma 0.1 rad/s (0.08 % of   an incremental encoder with period timing
-                       rated 122.9 rad/s, ~1 rpm);  at 100 Hz resolves far below 1 rpm; the
-                       no quantisation, no delay    noise stands for encoder jitter and
-                                                    shaft vibration seen by it
-rotor speed            not measured by default;     a low-speed-shaft proximity sensor with few
-                       sigma 0.01 rad/s (0.8 % of   teeth: a coarser relative resolution than
-                       rated 1.267 rad/s) if fitted the generator encoder, 10 times worse here
-pitch angle            sigma 0.05 deg, quantum      absolute pitch encoders of 14 bit over
-                       0.022 deg (360 deg / 2**14)  360 deg resolve 0.022 deg; 0.05 deg noise
-                                                    stands for the three blades' spread
-generator torque       sigma 0.5 % of rated         the converter reports its torque estimate;
-                       (215 N m), delay 1 sample    half a per cent accuracy and one sample of
-                       (10 ms)                      communication delay
-=====================  ===========================  ==========================================
+* **generator speed**: noise sigma 0.1 rad/s (0.08 % of rated 122.9 rad/s,
+  about 1 rpm); no quantisation, no delay. An incremental encoder with pulse
+  timing at 100 Hz resolves far below 1 rpm; the noise stands for encoder
+  jitter and the shaft vibration it sees.
+* **rotor speed**: not measured by default; if fitted, sigma 0.01 rad/s (0.8 %
+  of rated 1.267 rad/s). A low-speed-shaft sensor with few teeth has a coarser
+  relative resolution than the generator encoder: 10 times worse here.
+* **pitch angle**: sigma 0.05 deg, quantum 0.022 deg (360 deg / 2**14).
+  Absolute pitch encoders of 14 bit over a turn resolve 0.022 deg; the noise
+  stands for the spread of the three blades around the collective value.
+* **generator torque**: sigma 0.5 % of rated (215 N m), delay one sample
+  (10 ms). The converter reports its own torque estimate: half a per cent
+  accuracy and one sample of communication delay.
 
 Random numbers
 --------------
@@ -193,7 +189,7 @@ class Sensors:
     -----
     Call :meth:`measure` once per sample with the true values; it returns the
     noisy, quantised, delayed :class:`Measurement`. The delay lines start
-    filled with the first true values (the turbine has been running), so a
+    filled with the first sample (the turbine has been running), so a
     delayed signal is defined from the first sample on.
     """
 
