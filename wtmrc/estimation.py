@@ -142,7 +142,7 @@ class TorqueCoefficient:
 
     The same bicubic spline as :class:`wtmrc.turbine.RotorPerformance`, evaluated
     cell by cell through the polynomial coefficients of
-    :class:`wtmrc.sim.PiecewiseBicubic` (about 2 us per call).
+    :class:`wtmrc.sim.PiecewiseBicubic` (a few microseconds per call).
 
     Parameters
     ----------
