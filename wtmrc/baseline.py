@@ -96,6 +96,7 @@ __all__ = [
     "SCHEDULE_VARIABLES",
     "BASELINES",
     "baseline_controller",
+    "partial_load_torque",
 ]
 
 #: Closed-loop natural frequency of ROSCO's NREL 5 MW pitch loop, rad/s.
@@ -660,9 +661,7 @@ class PIBaseline:
         else:
             T_d = refs[1]
         if self.partial_load and omega_g < w_ref and beta < self.region3_pitch:
-            r = omega_g / w_ref
-            rs = self.slip_speed_ratio
-            below = refs[1] * max(self.c2 * r * r, (r - rs) / (1.0 - rs))
+            below = partial_load_torque(omega_g, w_ref, refs[1], self.c2, self.slip_speed_ratio)
             if below < T_d:
                 T_d = below
         return beta, T_d
@@ -690,6 +689,19 @@ class PIBaseline:
         return (f"PIBaseline(torque_mode={self.torque_mode!r}, schedule_on={self.schedule_on!r}, "
                 f"partial_load={self.partial_load}, "
                 f"omega_n={self.schedule.omega_n:g}, zeta={self.schedule.zeta:g}, points={len(self.schedule)})")
+
+
+def partial_load_torque(omega_g: float, omega_g_ref: float, T_g_ref: float, c2: float,
+                        slip_speed_ratio: float = 1.0 / 1.1) -> float:
+    """The NREL 5 MW baseline's region-2 / 2.5 torque relative to the references.
+
+    ``T_g,ref * max(c_2 r**2, (r - r_s) / (1 - r_s))`` with ``r = omega_g / omega_g,ref``
+    (Jonkman et al. 2009, NREL/TP-500-38060, section 7.4; see :class:`PIBaseline`).
+    The fallback torque limit of the PI baseline and of the MRC controllers
+    (:class:`wtmrc.sim.MRCPDCController`, ``partial_load``).
+    """
+    r = omega_g / omega_g_ref
+    return T_g_ref * max(c2 * r * r, (r - slip_speed_ratio) / (1.0 - slip_speed_ratio))
 
 
 #: The PI baselines by name (``wtmrc simulate --controller``, ``wtmrc montecarlo --controllers``).

@@ -897,6 +897,7 @@ class MRCController:
     name: str = ""
     K_c: np.ndarray | None = None
     plant: tuple | None = None
+    partial_load: bool = False
 
     def __post_init__(self):
         rules = np.array(self.rules, dtype=float)
@@ -960,6 +961,8 @@ class MRCController:
 CONTROLLERS = {
     "mrc-2dof": "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
                 "model-matching feedforward of w (two degrees of freedom), anti-windup on: the book's default",
+    "mrc-2dof-pl": "mrc-2dof with the PI baseline's partial-load torque fallback (NREL region 2 / 2.5 law at "
+                   "fine pitch and low speed), so that a deep lull does not stall the rotor",
     "mrc-tracking-error": "tracking-error synthesis, the paper's one-degree-of-freedom law "
                           "u = -sum h_j K_bar_j x_bar, no anti-windup",
     "mrc-block-diagonal": "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
@@ -969,8 +972,8 @@ CONTROLLERS = {
 #: The book's default controller.
 DEFAULT_CONTROLLER = "mrc-2dof"
 
-_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-tracking-error": "tracking-error",
-                           "mrc-block-diagonal": "block-diagonal"}
+_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-2dof-pl": "tracking-error",
+                           "mrc-tracking-error": "tracking-error", "mrc-block-diagonal": "block-diagonal"}
 
 
 def check_controller_name(name: str) -> str:
@@ -1018,7 +1021,7 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
     rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
     formulation = comb.formulation
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
-    two_dof = name == "mrc-2dof"
+    two_dof = name in ("mrc-2dof", "mrc-2dof-pl")
     where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "
                                "of the tracking-error system",
              "block-diagonal": "D-region LMIs on plant + integrator, H-infinity LMI on the whole augmented "
@@ -1033,7 +1036,9 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
     return MRCController(
         rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
         verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
-        K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof, name=name,
+        K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof,
+        partial_load=name == "mrc-2dof-pl",
+        name=name,
         K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
     )
 

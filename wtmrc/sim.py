@@ -269,7 +269,8 @@ class MRCPDCController:
 
     N_PLANT = 4
 
-    def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None):
+    def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None,
+                 partial_load: bool | None = None):
         from .mrc import ReferenceModel
 
         ref = getattr(mrc, "reference", None)
@@ -298,6 +299,18 @@ class MRCPDCController:
             raise ValueError("mrc.feedforward must contain only finite numbers")
         if anti_windup is None:
             anti_windup = bool(getattr(mrc, "anti_windup", False))
+        if partial_load is None:
+            partial_load = bool(getattr(mrc, "partial_load", False))
+        self.partial_load = bool(partial_load)
+        if self.partial_load:
+            from .baseline import optimal_mode_constant
+            from .turbine import Aerodynamics, nrel5mw
+
+            aero_pl = aero if aero is not None else Aerodynamics(nrel5mw())
+            p_pl = aero_pl.params
+            self._n_G = p_pl.n_G
+            self._fine_pitch = p_pl.beta_min + math.radians(1.0)
+            self._c2 = optimal_mode_constant(p_pl, aero_pl) * p_pl.omega_g_rated**2 / p_pl.T_g_rated
         self.mrc = mrc
         self.reference = ref
         self.rules = rules
@@ -347,7 +360,8 @@ class MRCPDCController:
         if not hasattr(self.mrc, "with_reference_time_constants"):
             raise ValueError(f"{type(self.mrc).__name__} cannot change its reference time constants")
         mrc = self.mrc.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g)
-        return MRCPDCController(mrc, anti_windup=self.anti_windup, coordinates=self.coordinates, aero=self._aero)
+        return MRCPDCController(mrc, anti_windup=self.anti_windup, coordinates=self.coordinates, aero=self._aero,
+                                partial_load=self.partial_load)
 
     def gain(self, z: float) -> np.ndarray:
         """Blended gain ``sum_i h_i(z) K_bar_i`` (2, 4 + l + 2), memberships saturating."""
@@ -419,11 +433,28 @@ class MRCPDCController:
         Kk = self._K[k]
         if b == 0.0:
             r0, r1 = Kk
-            return (off_u0 - sum(g * s for g, s in zip(r0, xb)), off_u1 - sum(g * s for g, s in zip(r1, xb)))
+            return self._limit(off_u0 - sum(g * s for g, s in zip(r0, xb)),
+                               off_u1 - sum(g * s for g, s in zip(r1, xb)), x_plant, refs)
         Kn = self._K[k + 1]
         u0 = a * sum(g * s for g, s in zip(Kk[0], xb)) + b * sum(g * s for g, s in zip(Kn[0], xb))
         u1 = a * sum(g * s for g, s in zip(Kk[1], xb)) + b * sum(g * s for g, s in zip(Kn[1], xb))
-        return (off_u0 - u0, off_u1 - u1)
+        return self._limit(off_u0 - u0, off_u1 - u1, x_plant, refs)
+
+    def _partial_load_limit(self, beta, x_plant, refs):
+        """The region-2 / 2.5 torque if the partial-load fallback is active, else ``None``."""
+        if not self.partial_load:
+            return None
+        w_ref = self._n_G * refs[0]
+        omega_g = x_plant[1]
+        if omega_g >= w_ref or beta >= self._fine_pitch:
+            return None
+        from .baseline import partial_load_torque
+
+        return partial_load_torque(omega_g, w_ref, refs[1], self._c2)
+
+    def _limit(self, beta, T_d, x_plant, refs):
+        lim = self._partial_load_limit(beta, x_plant, refs)
+        return (beta, T_d) if lim is None or T_d <= lim else (beta, lim)
 
     def _yr(self, xr, refs):
         Cr, Fr = self._Cr, self._Fr
@@ -455,6 +486,10 @@ class MRCPDCController:
             dxr = [sum(a * s for a, s in zip(Ar[i], xr)) + Er[i][0] * w0 + Er[i][1] * w1 for i in range(l)]
             yr = self._yr(xr, refs)
             eps = [yr[0] - x_plant[0], yr[1] - x_plant[3]]
+        if self.partial_load:
+            lim = self._partial_load_limit(u_cmd[0], x_plant, refs)
+            if lim is not None and u_cmd[1] >= lim and eps[1] > 0.0:
+                eps[1] = 0.0           # conditional integration while the fallback limits the torque
         if self.anti_windup:
             k, a, b = self._weights(z)
             n = self.N_PLANT

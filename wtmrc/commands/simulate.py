@@ -34,7 +34,7 @@ def add_arguments(parser):
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--controller", default=None, metavar="NAME",
-                        help="mrc-2dof (default, the book's), mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
+                        help="mrc-2dof (default, the book's), mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
                              "or pi-fl")
     parser.add_argument("--anti-windup", action="store_true", default=None,
                         help="conditional integration while an actuator limit is active (default: on for "
