@@ -286,8 +286,16 @@ class Design:
         The LMI bound ``gamma`` holds for time-varying memberships and must be
         at least as large as each of these.
         """
-        sc = self.scaling.scale(self.aug)
         Ks = self.scaling.gain_to_scaled(self.K)
+        if self.gains.formulation == "tracking-error":
+            # the tracking-error system of the one-degree-of-freedom law (wtmrc.mrc.error_system)
+            from wtmrc.mrc import error_system, tracking_solution
+
+            saug = self.scaling.scaled_model(self.aug)
+            sc = error_system(saug, tracking_solution(saug))
+            Ks = Ks[:, :, self.aug.controllable_index]
+        else:
+            sc = self.scaling.scale(self.aug)
         return np.array([
             hinf_norm(sc["A"][i] - sc["B"][i] @ Ks[j], sc["E"][i], sc["C"][i], sc["F"][i])
             for (i, j) in self.gains.active_pairs
