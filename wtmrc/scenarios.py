@@ -88,6 +88,8 @@ __all__ = [
     "simultaneous_summary",
     "speed_increase_summary",
     "speed_increase_sweep",
+    "MODEL_FOLLOWING_TARGETS",
+    "model_following_summary",
 ]
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
@@ -844,3 +846,47 @@ def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=No
     mode = ev[int(np.argmax(ev.imag))]
     return {"rule": float(rules[i]), "frequency_hz": float(mode.imag / (2 * math.pi)),
             "damping_ratio": float(-mode.real / abs(mode))}
+
+
+#: The model-following targets the book checks (issue 8), as (scenario, quantity, unit, test, text).
+MODEL_FOLLOWING_TARGETS = (
+    ("turbulent", "torque RMS error against the reference model, 3 s after each step left out", "p.u.",
+     lambda v: v <= 0.01, "<= 0.01 at every mean wind speed"),
+    ("gust", "generator torque range (14, 16, 18 m/s)", "p.u.",
+     lambda v: 0.97 <= v[0] and v[1] <= 1.03, "within 0.97 .. 1.03"),
+    ("simultaneous", "torque t90", "s", lambda v: v <= 1.0, "<= 1.0"),
+    ("simultaneous", "power drop", "p.u.", lambda v: abs(v - 0.2) <= 0.02, "0.2 +- 0.02"),
+    ("frt", "generator torque at the end of the 150 ms fault (lift-limits)", "p.u.",
+     lambda v: v <= 0.05, "<= 0.05"),
+)
+
+
+def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: int = DEFAULT_SEED) -> list[dict]:
+    """The paper's scenarios run with ``controller`` and scored against :data:`MODEL_FOLLOWING_TARGETS`.
+
+    Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
+    ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque
+    range), ``target`` (text) and ``met`` (bool). The 12 m/s gust, which dips below
+    rated wind, is reported in the gust section, not scored.
+    """
+    ctrl = resolve_controller(controller)
+    targets = {(s, q): (u, test, text) for s, q, u, test, text in MODEL_FOLLOWING_TARGETS}
+    rows = []
+
+    def add(scenario, quantity, value, label=None):
+        unit, test, text = targets[(scenario, quantity)]
+        rows.append({"scenario": scenario if label is None else f"{scenario} {label}", "quantity": quantity,
+                     "unit": unit, "value": value, "target": text, "met": bool(test(value))})
+
+    turb = turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds})
+    for row in turb:
+        add("turbulent", MODEL_FOLLOWING_TARGETS[0][1], row["torque_rms_error_settled"], f"{row['wind_speed']:g} m/s")
+    gusts = gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)})
+    add("gust", MODEL_FOLLOWING_TARGETS[1][1],
+        (min(r["torque_min"] for r in gusts), max(r["torque_max"] for r in gusts)))
+    sim = simultaneous_summary(simultaneous(controller=ctrl))
+    add("simultaneous", "torque t90", math.inf if sim["t90_torque"] is None else sim["t90_torque"])
+    add("simultaneous", "power drop", sim["power_drop"])
+    f = frt_summary(frt(controller=ctrl, fault_mode="lift-limits"))
+    add("frt", MODEL_FOLLOWING_TARGETS[4][1], f["torque_at_fault_end"])
+    return rows
