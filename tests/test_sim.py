@@ -61,9 +61,9 @@ def test_piecewise_bicubic_equals_the_spline():
 def test_piecewise_bicubic_refuses_points_outside():
     perf = RotorPerformance.nrel5mw()
     fast = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
-    with pytest.raises(ValueError, match="outside the table"):
+    with pytest.raises(ValueError, match=r"tip-speed ratio .*, pitch .* rad lies outside the rotor-performance table"):
         fast(1.9, 0.0)
-    with pytest.raises(ValueError, match="outside the table"):
+    with pytest.raises(ValueError, match=r"tip-speed ratio .*, pitch .* rad lies outside the rotor-performance table"):
         fast(7.0, math.radians(31.0))
 
 

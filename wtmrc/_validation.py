@@ -14,6 +14,11 @@ from typing import Iterable
 import numpy as np
 
 __all__ = [
+    "MAX_SIM_STEPS",
+    "MAX_RUNS",
+    "MAX_WIND_SAMPLES",
+    "check_size",
+    "check_integer",
     "as_matrix",
     "as_vector",
     "check_finite",
@@ -21,6 +26,46 @@ __all__ = [
     "check_increasing",
     "check_positive",
 ]
+
+
+#: Largest number of integration steps of one simulation (``duration / dt``): 1e6 steps
+#: is 10,000 s of simulated time at the default ``dt = 0.01 s``, about 12 minutes of
+#: computing and 0.3 GB of recorded samples at the default ``output_dt``.
+MAX_SIM_STEPS = 1_000_000
+#: Largest number of samples of a generated wind series (``duration / dt``), 80 MB per array.
+MAX_WIND_SAMPLES = 10_000_000
+#: Largest Monte Carlo campaign (seeds x wind speeds x controllers): 100,000 runs of
+#: 100 s are about 6 hours on two cores and 0.1 GB of run records.
+MAX_RUNS = 100_000
+
+
+def check_size(what: str, count: float, limit: int, how: str) -> int:
+    """Refuse a problem size above ``limit`` before anything is allocated.
+
+    Parameters
+    ----------
+    what : str
+        What is counted (``"simulation steps"``).
+    count : float
+        The size asked for (may be huge or non-integer).
+    limit : int
+        The documented limit.
+    how : str
+        How the size came about, for the message (``"duration / dt = 1e9 s / 0.01 s"``).
+    """
+    if not math.isfinite(count) or count > limit:
+        raise ValueError(f"too many {what}: {how} = {count:.6g}, the limit is {limit:,}")
+    return int(count)
+
+
+def check_integer(name: str, value, *, minimum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` (numpy integers accepted), or raise; bools and floats are refused."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {_show(value)}")
+    number = int(value)
+    if minimum is not None and number < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {number}")
+    return number
 
 
 def _fmt(value) -> str:
@@ -43,7 +88,9 @@ def _show(value) -> str:
 
 
 def check_finite(name: str, value) -> float:
-    """Return ``value`` as a float, or raise if it is not a finite number."""
+    """Return ``value`` as a float, or raise if it is not a finite number (a string is not a number)."""
+    if isinstance(value, (str, bytes)):
+        raise ValueError(f"{name} must be a finite number, got the string {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):

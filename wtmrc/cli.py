@@ -2,15 +2,27 @@
 
 Sub-commands are the modules of :mod:`wtmrc.commands` named in
 :data:`COMMAND_MODULES`; see that package's docstring for the contract each
-module fulfils. Exit status: 0 on success, 2 on a usage error or a
-:class:`ValueError` raised by a command (reported as ``wtmrc: error: ...`` on
-stderr, without a traceback).
+module fulfils. Every failure is one line on stderr, never a traceback:
+
+====  ==========================================================================
+exit  meaning
+====  ==========================================================================
+0     success
+1     the work failed: a simulation diverged, a synthesis failed
+      (:class:`~wtmrc.exceptions.SynthesisError`), a file could not be written
+      (disk full, ...), memory ran out, or an unexpected internal error (set
+      ``WTMRC_TRACEBACK=1`` to see its traceback)
+2     bad input: a usage error or a :class:`ValueError` raised by a command
+      (``wtmrc: error: ...``)
+130   interrupted (Ctrl-C); a Monte Carlo keeps its finished runs (``--resume``)
+====  ==========================================================================
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from types import ModuleType
 from typing import Sequence
@@ -64,11 +76,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    prog = parser.prog
+
+    def fail(text: str, status: int) -> int:
+        print(f"{prog}: {' '.join(str(text).split())}", file=sys.stderr)
+        return status
+
     try:
         status = args._run(args)
+    except KeyboardInterrupt as exc:
+        return fail(str(exc) or "interrupted", 130)
     except ValueError as exc:
-        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(f"error: {exc}", 2)
+    except OSError as exc:
+        from wtmrc._io import describe_os_error
+
+        name = f" {exc.filename!r}:" if getattr(exc, "filename", None) else ""
+        return fail(f"error:{name} {describe_os_error(exc)}", 1)
+    except MemoryError:
+        return fail("error: out of memory; ask for a smaller run", 1)
+    except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
+        from wtmrc.exceptions import SimulationDiverged, SynthesisError
+
+        if isinstance(exc, (SynthesisError, SimulationDiverged)):
+            return fail(f"error: {exc}", 1)
+        if os.environ.get("WTMRC_TRACEBACK"):
+            raise
+        return fail(f"internal error: {type(exc).__name__}: {exc} (a bug; WTMRC_TRACEBACK=1 shows the traceback)", 1)
     return 0 if status is None else int(status)
 
 

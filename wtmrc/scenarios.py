@@ -455,9 +455,23 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     Raises
     ------
     ValueError
-        For an unknown name, a seed given to a scenario without turbulence, or
-        bad parameters.
+        For an unknown name, a seed given to a scenario without turbulence or
+        together with ``wind``, a ``wind_speed`` together with ``wind`` (the
+        series decides the wind), a wind speed outside the full-load region of
+        the table or the controller's rules (checked as
+        :func:`wtmrc.turbine.full_load_operating_points` does), a ``wind``
+        series that does not cover ``[0, duration]`` or leaves ``[v_cut_in,
+        v_cut_out]``, too many simulation steps
+        (:data:`wtmrc._validation.MAX_SIM_STEPS`), or bad parameters; all
+        before any wind is generated.
     """
+    import inspect
+
+    from ._validation import MAX_SIM_STEPS, check_size
+    from .ts import DEFAULT_RULES
+    from .turbine import Aerodynamics, full_load_range
+    from .wind import WindSeries
+
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
     func = SCENARIOS[name]
@@ -465,16 +479,66 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     if seed is not None:
         if name != "turbulent":
             raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-        args["seed"] = seed
-    if duration is not None:
-        args["duration"] = duration
+        if wind is not None:
+            raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
+                             "the series replaces it (--seed with --wind-file)")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {seed!r}")
+        args["seed"] = int(seed)
     if wind is not None:
+        if not isinstance(wind, WindSeries):
+            raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        if wind_speed is not None:
+            raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
+                             "(--wind with --wind-file)")
+    if duration is not None:
+        args["duration"] = check_positive("duration", duration)
+    run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
+    dt = check_positive("dt", args.get("dt", inspect.signature(simulate).parameters["dt"].default))
+    check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {run_duration:g} s / {dt:g} s")
+    if wind is None and name in ("turbulent", "gust") and run_duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
+                         f"got {run_duration!r}")
+    output_dt = args.get("output_dt")
+    if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
+        raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
+    params = _params(args)
+    aero = args.get("aero") or Aerodynamics(params)
+    if wind is not None:
+        if wind.t_start > 0.0 or wind.t_end < run_duration:
+            raise ValueError(
+                f"the wind series covers t = {wind.t_start:g} .. {wind.t_end:g} s, the run needs 0 .. "
+                f"{run_duration:g} s: give a longer series or a shorter duration"
+            )
+        used = wind.wind_speed[(wind.time >= 0.0) & (wind.time <= run_duration)]
+        lo_w, hi_w = params.v_cut_in, params.v_cut_out
+        bad = used[(used < lo_w) | (used > hi_w)]
+        if bad.size:
+            raise ValueError(
+                f"the wind series must stay within [{lo_w:g}, {hi_w:g}] m/s (cut-in..cut-out) during the run, "
+                f"got {bad[0]:g} m/s"
+            )
         args["wind"] = wind
     v = _DEFAULT_WIND[name] if wind_speed is None else wind_speed
-    if wind is not None and wind_speed is None and name in ("turbulent",):
+    if isinstance(v, (str, bytes)) or isinstance(v, bool):
+        raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
+    if wind is not None and name in ("turbulent",):
         v = wind.mean()
+    initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
+    controller = args.get("controller")
+    rules = getattr(controller, "rules", None)
+    if rules is None and controller is None:
+        rules = DEFAULT_RULES
+    lo, hi = full_load_range(aero)
+    if rules is not None and len(rules):
+        lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
+        where = "m/s (the full-load region of this table and the controller's rules)"
+    else:
+        where = "m/s (the full-load region of this table)"
+    what = "the wind series' initial wind speed" if wind is not None and name != "turbulent" else (
+        "the wind series' mean wind speed" if wind is not None else "wind_speed")
+    check_in_range(what, initial, lo, hi, unit=where)
     return func(v, **args)
 
 

@@ -63,7 +63,7 @@ from typing import Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from ._validation import as_vector, check_finite, check_positive
+from ._validation import MAX_SIM_STEPS, as_vector, check_finite, check_positive, check_size
 from .turbine import operating_point
 
 __all__ = [
@@ -642,7 +642,8 @@ class PiecewiseBicubic:
         bx, by = self._bx, self._by
         if not (bx[0] <= x <= bx[-1] and by[0] <= y <= by[-1]):
             raise ValueError(
-                f"({x!r}, {y!r}) lies outside the table [{bx[0]:g}, {bx[-1]:g}] x [{by[0]:g}, {by[-1]:g}]"
+                f"tip-speed ratio {x:.6g}, pitch {y:.6g} rad lies outside the rotor-performance table "
+                f"(tip-speed ratio {bx[0]:g} .. {bx[-1]:g}, pitch {by[0]:.6g} .. {by[-1]:.6g} rad)"
             )
         i = bisect.bisect_right(bx, x) - 1
         if i > self._nx1:
@@ -760,10 +761,13 @@ class SimulationResult:
     def to_csv(self, path) -> None:
         """Write the columns of :data:`COLUMNS` as CSV (header row, then one row per sample).
 
-        Numbers use Python's shortest round-trip representation.
+        Numbers use Python's shortest round-trip representation. The file is
+        written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
         """
+        from ._io import atomic_write
+
         cols = [self._data[k].tolist() for k in COLUMNS]
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
             fh.write(",".join(COLUMNS) + "\n")
             fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(cols[0])))
 
@@ -789,6 +793,22 @@ def _wind_function(wind):
         v = check_positive("wind", wind)
         return (lambda t: v), None
     raise ValueError(f"wind must be a WindSeries or a wind speed in m/s (> 0), got {type(wind).__name__}")
+
+
+def _table_exit(lam, beta, tsr_lo, tsr_hi, pit_lo, pit_hi, t) -> str:
+    """The divergence message when ``(lam, beta)`` lies outside the c_Q table, else ``""``.
+
+    Names the quantity that left (tip-speed ratio, pitch or both) with the table's range.
+    """
+    parts = []
+    if not tsr_lo <= lam <= tsr_hi:
+        parts.append(f"tip-speed ratio {lam:.4g} outside the table's {tsr_lo:g} .. {tsr_hi:g}")
+    if not pit_lo <= beta <= pit_hi:
+        parts.append(f"pitch {math.degrees(beta):.4g} deg outside the table's "
+                     f"{math.degrees(pit_lo):g} .. {math.degrees(pit_hi):g} deg")
+    if not parts:
+        return ""
+    return f"the operating point left the rotor-performance table at t = {t:.4g} s: " + " and ".join(parts)
 
 
 def simulate(
@@ -841,7 +861,9 @@ def simulate(
         Generator-torque actuator time constant in s (0.3 s).
     beta_max : float
         Upper pitch limit in rad (90 deg). The table ends at 30 deg: a pitch
-        beyond it is reported as a divergence, not clamped.
+        beyond it is reported as a divergence, not clamped. It must not lie
+        below the pitch of the initial steady state (the run would otherwise
+        start with a pitch jump that ignores the rate limit): that is refused.
     rotor_speed_limit : float
         Divergence threshold on the rotor speed in p.u. of rated (1.3).
     initial_wind : float, optional
@@ -932,12 +954,21 @@ def simulate(
     for f in faults:
         if not isinstance(f, GridFault):
             raise ValueError(f"grid_faults must hold GridFault objects, got {type(f).__name__}")
-    n_steps = int(math.ceil(duration / dt - 1e-9))
+    n_steps = check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+                         f"duration / dt = {duration:g} s / {dt:g} s")
+    if output_dt > duration:
+        raise ValueError(f"output_dt must not exceed duration = {duration:g} s (one sample only), got {output_dt!r}")
 
     # ---------------------------------------------------------------- initial state
     v0 = wind_at(0.0) if initial_wind is None else check_positive("initial_wind", initial_wind)
     w0 = refs.at(0.0)
     op = operating_point(aero, v0, w0[0], w0[1])
+    if op.pitch > beta_hi:
+        raise ValueError(
+            f"beta_max = {beta_hi:.6g} rad ({math.degrees(beta_hi):.4g} deg) lies below the pitch of the initial "
+            f"steady state, {op.pitch:.6g} rad ({math.degrees(op.pitch):.4g} deg) at {v0:g} m/s: the run would "
+            "start with a pitch jump that ignores the rate limit; raise beta_max or lower the initial wind"
+        )
     n, kS, dS, Jr, Jg, R = p.n_G, p.k_S, p.d_S, p.J_r, p.J_g, p.R
     x = [op.rotor_speed, op.rotor_speed * n, op.generator_torque / (kS * n), op.generator_torque]
     z = float(v0)
@@ -1009,7 +1040,8 @@ def simulate(
         rec["rotor_speed_ref_model"].append(yr[0])
         rec["pitch_deg"].append(math.degrees(beta))
         rec["pitch_command_deg"].append(math.degrees(u_cmd[0]))
-        rec["rotor_torque"].append(k_aero * v * v * cq(lam, beta) if tsr_lo <= lam <= tsr_hi else math.nan)
+        inside = tsr_lo <= lam <= tsr_hi and pit_lo <= beta <= pit_hi  # outside: the run diverges here
+        rec["rotor_torque"].append(k_aero * v * v * cq(lam, beta) if inside else math.nan)
         rec["tip_speed_ratio"].append(lam)
         rec["shaft_torque"].append(n * n * (kS * dth + dS * (w_r - w_g * inv_n)))
         rec["electrical_power"].append(p.eta_el * T_g * w_g)
@@ -1055,8 +1087,13 @@ def simulate(
             diverged_at = t
             break
         u_app = (beta, T_d)
-        if k % every == 0:
+        lam_t = s[0] * R / wind_at(t)
+        outside = _table_exit(lam_t, beta, tsr_lo, tsr_hi, pit_lo, pit_hi, t)
+        if k % every == 0 or outside:
             record(t, s, beta, T_d, w, u_cmd)
+        if outside:
+            message, diverged_at = outside, t
+            break
         if k == n_steps:
             break
         try:
@@ -1069,11 +1106,7 @@ def simulate(
             k4 = rhs(t + dt, s4, beta, T_d, w, u_cmd, u_app, hold_T)
         except _OutsideTable as exc:
             lam, b_out, ts = exc.args
-            message = (
-                f"the operating point left the rotor-performance table at t = {ts:.4g} s: tip-speed ratio "
-                f"{lam:.4g} (table {tsr_lo:g} .. {tsr_hi:g}), pitch {math.degrees(b_out):.4g} deg "
-                f"(table {math.degrees(pit_lo):g} .. {math.degrees(pit_hi):g} deg)"
-            )
+            message = _table_exit(lam, b_out, tsr_lo, tsr_hi, pit_lo, pit_hi, ts)
             diverged_at = ts
             break
         s = [s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]) for i in rng]

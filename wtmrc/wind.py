@@ -44,7 +44,9 @@ import numpy as np
 from scipy.signal import lfilter
 
 from wtmrc._validation import (
+    MAX_WIND_SAMPLES,
     as_vector,
+    check_size,
     check_increasing,
     check_positive,
 )
@@ -480,7 +482,9 @@ class WindSeries:
         path : str or os.PathLike
             File to write (overwritten).
         """
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        from wtmrc._io import atomic_write
+
+        with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
             if self.name is not None:
                 fh.write(f"# name: {self.name}\n")
             fh.write("time,wind_speed\n")
@@ -493,7 +497,8 @@ class WindSeries:
         The header must contain the columns ``time`` (s) and ``wind_speed``
         (m/s), in any order; other columns are ignored. Blank lines and lines
         starting with ``#`` are skipped; a comment ``# name: <name>`` before
-        the header sets the name.
+        the header sets the name. The file is read as UTF-8; a byte-order mark
+        (as spreadsheet programs write) is skipped.
 
         Parameters
         ----------
@@ -507,44 +512,72 @@ class WindSeries:
         ValueError
             Naming the file and the missing column, or the file, line number
             and column of a value that is not a number, or the file and the
-            first bad sample (see :class:`WindSeries`).
+            first bad sample (see :class:`WindSeries`), or the file when it is
+            not UTF-8 text (e.g. a binary file).
         """
         fname = os.fspath(path)
+        try:
+            with open(fname, "rb") as fb:
+                raw = fb.read()
+        except IsADirectoryError:
+            raise ValueError(f"{fname}: is a folder, not a wind CSV file") from None
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise ValueError(
+                f"{fname}: not a UTF-8 text file (byte {exc.start} cannot be decoded); a wind CSV file is needed"
+            ) from None
+        if "\0" in text:
+            raise ValueError(f"{fname}: contains NUL characters (a binary file?); a wind CSV file is needed")
+        return cls._parse_csv(text, fname, name)
+
+    @classmethod
+    def _parse_csv(cls, text: str, fname: str, name) -> "WindSeries":
+        import io
+
         file_name = None
         header = None
         times: list[float] = []
         speeds: list[float] = []
-        with open(fname, newline="", encoding="utf-8") as fh:
-            for lineno, row in enumerate(csv.reader(fh), start=1):
-                if not row or all(not cell.strip() for cell in row):
-                    continue
-                first = row[0].strip()
-                if first.startswith("#"):
-                    text = ",".join(row).strip().lstrip("#").strip()
-                    if header is None and text.lower().startswith("name:"):
-                        file_name = text[5:].strip()
-                    continue
-                if header is None:
-                    header = [cell.strip() for cell in row]
-                    missing = [c for c in ("time", "wind_speed") if c not in header]
-                    if missing:
-                        raise ValueError(
-                            f"{fname}: header (line {lineno}) lacks the column "
-                            f"{missing[0]!r}; it needs 'time' and 'wind_speed', got {header}"
-                        )
-                    i_t, i_v = header.index("time"), header.index("wind_speed")
-                    continue
-                values = []
-                for col, idx in (("time", i_t), ("wind_speed", i_v)):
-                    cell = row[idx].strip() if idx < len(row) else ""
-                    try:
-                        values.append(float(cell))
-                    except ValueError:
-                        raise ValueError(
-                            f"{fname}, line {lineno}: column {col!r} must be a number, got {cell!r}"
-                        ) from None
-                times.append(values[0])
-                speeds.append(values[1])
+        rows = csv.reader(io.StringIO(text, newline=""))
+        lineno = 0
+        while True:
+            try:
+                row = next(rows)
+            except StopIteration:
+                break
+            except csv.Error as exc:
+                raise ValueError(f"{fname}, line {lineno + 1}: not valid CSV ({exc})") from None
+            lineno = rows.line_num
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            first = row[0].strip()
+            if first.startswith("#"):
+                comment = ",".join(row).strip().lstrip("#").strip()
+                if header is None and comment.lower().startswith("name:"):
+                    file_name = comment[5:].strip()
+                continue
+            if header is None:
+                header = [cell.strip() for cell in row]
+                missing = [c for c in ("time", "wind_speed") if c not in header]
+                if missing:
+                    raise ValueError(
+                        f"{fname}: header (line {lineno}) lacks the column "
+                        f"{missing[0]!r}; it needs 'time' and 'wind_speed', got {header}"
+                    )
+                i_t, i_v = header.index("time"), header.index("wind_speed")
+                continue
+            values = []
+            for col, idx in (("time", i_t), ("wind_speed", i_v)):
+                cell = row[idx].strip() if idx < len(row) else ""
+                try:
+                    values.append(float(cell))
+                except ValueError:
+                    raise ValueError(
+                        f"{fname}, line {lineno}: column {col!r} must be a number, got {cell!r}"
+                    ) from None
+            times.append(values[0])
+            speeds.append(values[1])
         if header is None:
             raise ValueError(f"{fname}: no header row found; the file needs the columns 'time' and 'wind_speed'")
         try:
@@ -563,7 +596,10 @@ def _grid(duration, dt) -> tuple[float, float, int]:
     duration = check_positive("duration", duration)
     dt = check_positive("dt", dt)
     if dt > duration:
-        raise ValueError(f"dt must not exceed duration ({duration!r} s), got {dt!r} s")
+        raise ValueError(
+            f"dt must not exceed duration ({duration!r} s), got {dt!r} s (dt: the wind series' sample step)"
+        )
+    check_size("wind samples", duration / dt, MAX_WIND_SAMPLES, f"duration / dt = {duration:g} s / {dt:g} s")
     n = math.ceil(duration / dt * (1.0 - _GRID_RTOL))
     return duration, dt, n
 

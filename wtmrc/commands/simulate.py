@@ -9,7 +9,11 @@ MRC PDC controller (wtmrc.design.paper_controller).
 The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
 in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
 holds the run up to the divergence and the reason is printed on stderr), 2 on bad
-input.
+input: checked before the run (the output path, the wind file, contradictory
+options such as --seed or --wind with --wind-file, a wind outside the full-load
+region and the controller's rules, a wind file that does not cover the run,
+--output-dt above the duration, more than wtmrc._validation.MAX_SIM_STEPS
+steps). The CSV is written to a temporary file and renamed into place.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ def add_arguments(parser):
 def run(args) -> int:
     import sys
 
+    from wtmrc._io import check_input_file, check_output_paths
     from wtmrc.scenarios import SCENARIOS, run as run_scenario
     from wtmrc.wind import WindSeries
 
@@ -46,20 +51,24 @@ def run(args) -> int:
         raise ValueError(f"unknown scenario {args.scenario!r}; choose one of {', '.join(SCENARIOS)}")
     if args.coordinates not in ("absolute", "deviation"):
         raise ValueError(f"--coordinates must be 'absolute' or 'deviation', got {args.coordinates!r}")
+    if args.wind_file and args.seed is not None:
+        raise ValueError("--seed and --wind-file exclude each other: the seed draws a turbulent wind, "
+                         "the file replaces it")
+    if args.wind_file and args.wind is not None:
+        raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
+    out = check_output_paths(**{"--out": args.out})["--out"]
     wind = None
     if args.wind_file:
+        path = check_input_file("--wind-file", args.wind_file, what="the wind file")
         try:
-            wind = WindSeries.from_csv(args.wind_file)
+            wind = WindSeries.from_csv(path)
         except OSError as exc:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
         dt=args.dt, output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
     )
-    try:
-        result.to_csv(args.out)
-    except OSError as exc:
-        raise ValueError(f"cannot write {args.out!r}: {exc.strerror or exc}") from None
+    result.to_csv(out)
     if result.diverged:
         print(f"wtmrc simulate {args.scenario}: {result.message}; wrote {len(result)} samples to {args.out}",
               file=sys.stderr)
