@@ -6,7 +6,7 @@ They subclass the built-in exceptions, as python-control's do, so that
 
 from __future__ import annotations
 
-__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged"]
+__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "CampaignInterrupted", "WorkerDied"]
 
 
 class SynthesisError(RuntimeError):
@@ -34,3 +34,22 @@ class VerificationError(RuntimeError):
 
 class SimulationDiverged(RuntimeError):
     """A closed-loop simulation left the physically meaningful range."""
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """A Monte Carlo campaign was interrupted (Ctrl-C); says how many runs were kept and where.
+
+    Attributes
+    ----------
+    finished, total : int
+        Runs finished (and, with a run log, kept) and runs of the campaign.
+    """
+
+    def __init__(self, message: str, *, finished: int = 0, total: int = 0):
+        super().__init__(message)
+        self.finished = finished
+        self.total = total
+
+
+class WorkerDied(RuntimeError):
+    """A worker process of a Monte Carlo campaign died (killed, out of memory, failed to start)."""

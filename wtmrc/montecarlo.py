@@ -34,13 +34,20 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 
 Parallel runs and determinism
 -----------------------------
-The runs are split among ``workers`` processes (``spawn`` start method) by a
-fixed rule: run ``k`` of the task list (ordered by controller, wind speed,
-seed) goes to worker ``k mod workers``. A run is a pure function of its
+The runs are sent to ``workers`` processes (``spawn`` start method) in small
+chunks (:data:`CHUNK` runs) as the workers become free. A run is a pure function of its
 controller, wind speed and seed (the turbulence comes from
 ``numpy.random.default_rng(seed)``, nothing is shared between runs), and each
 result is stored under its task index, so the table does not depend on the
 number of workers or on the order in which they finish (tested).
+
+Interruption and resumption
+---------------------------
+Ctrl-C stops the workers at once (they ignore SIGINT; the parent terminates
+them) and raises :class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
+(``log_path``, :mod:`wtmrc.runlog`) every finished run is on disk, and
+``resume=True`` continues the campaign without redoing them; the result equals
+that of an uninterrupted campaign (tested).
 """
 
 from __future__ import annotations
@@ -51,7 +58,6 @@ import math
 import os
 import sys
 import time
-from queue import Empty
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -279,23 +285,117 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
 
 _WORKER: dict = {}
 
+#: Runs per task sent to a worker process: small, so that an interrupt or a
+#: killed worker loses at most this many runs per worker, and the progress bar moves.
+CHUNK = 2
 
-def _init_worker(specs, options, queue=None):
+
+def _init_worker(specs, options):
+    import signal
+
+    # Ctrl-C in a terminal reaches the whole process group: only the parent handles it
+    # (it stops the workers), so a worker never prints a KeyboardInterrupt traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
     _WORKER["options"] = options
-    _WORKER["queue"] = queue
 
 
 def _run_tasks(tasks):
     out = []
-    ctrls, opts, queue = _WORKER["controllers"], _WORKER["options"], _WORKER.get("queue")
+    ctrls, opts = _WORKER["controllers"], _WORKER["options"]
     for index, (name, v, seed) in tasks:
         controller, controller_options = ctrls[name]
         out.append((index, run_one(controller, name, v, seed, **opts, **controller_options)))
-        if queue is not None:
-            queue.put(1)
     return out
+
+
+def _stop_pool(pool, processes) -> None:
+    """End a process pool now: terminate its workers (SIGTERM, then SIGKILL after 1 s)."""
+    procs = list(processes.values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.join(1.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(1.0)
+
+
+def _execute(pending, specs, options, workers: int, on_result) -> None:
+    """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
+
+    ``workers == 1`` runs in this process. Otherwise a ``spawn`` process pool
+    gets chunks of :data:`CHUNK` runs, at most two chunks per worker in flight.
+    A :class:`KeyboardInterrupt` (or any error) stops the workers at once and
+    propagates; a worker that dies raises :class:`wtmrc.exceptions.WorkerDied`.
+    """
+    if workers == 1:
+        _init_worker_here(specs, options)
+        for item in pending:
+            for i, rec in _run_tasks([item]):
+                on_result(i, rec)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from .exceptions import WorkerDied
+
+    chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
+    ctx = mp.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                               initargs=(specs, options))
+    processes: dict = {}
+    got_any = False
+    try:
+        queue = iter(chunks)
+        running = set()
+
+        def refill():
+            for chunk in queue:
+                running.add(pool.submit(_run_tasks, chunk))
+                processes.update(getattr(pool, "_processes", None) or {})
+                if len(running) >= 2 * workers:
+                    break
+
+        refill()
+        while running:
+            done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+            processes.update(getattr(pool, "_processes", None) or {})
+            for fut in done:
+                running.discard(fut)
+                try:
+                    chunk = fut.result()
+                except BrokenProcessPool:
+                    codes = sorted({p.exitcode for p in processes.values() if p.exitcode is not None})
+                    killed = [c for c in codes if c < 0]
+                    if killed or got_any:
+                        how = (f"was killed by signal {-killed[0]}" if killed
+                               else f"ended with exit status {codes[0] if codes else '?'}")
+                        raise WorkerDied(f"a Monte Carlo worker process {how} (out of memory, or killed "
+                                         "from outside)") from None
+                    raise WorkerDied(
+                        "a Monte Carlo worker process failed while starting. The workers are started with "
+                        "the 'spawn' method, which re-imports the main module: in a script, call "
+                        "monte_carlo() under `if __name__ == \"__main__\":`, or pass workers=1"
+                    ) from None
+                got_any = True
+                for i, rec in chunk:
+                    on_result(i, rec)
+            refill()
+    except BaseException:
+        _stop_pool(pool, processes)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _init_worker_here(specs, options) -> None:
+    """:func:`_init_worker` for ``workers=1``, without touching this process's SIGINT handler."""
+    _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
+    _WORKER["options"] = options
 
 
 # --------------------------------------------------------------------------------------
@@ -689,6 +789,8 @@ def monte_carlo(
     progress: bool = True,
     params=None,
     dt: float = 0.01,
+    log_path=None,
+    resume: bool = False,
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -715,6 +817,12 @@ def monte_carlo(
         NREL 5 MW by default.
     dt : float
         Integration step of :func:`wtmrc.sim.simulate`, s.
+    log_path : str or os.PathLike, optional
+        A :class:`wtmrc.runlog.RunLog`: every run is written to it as it
+        finishes, so that an interrupted campaign keeps what it finished.
+    resume : bool
+        With ``log_path``: reuse the runs already in the log (same settings)
+        and run only the missing ones. Without it an existing log is refused.
 
     Returns
     -------
@@ -723,21 +831,46 @@ def monte_carlo(
     Raises
     ------
     ValueError
-        For fewer than 1 seed, an unknown controller name, bad wind speeds,
-        durations or worker counts; all checked before any run starts.
+        For fewer than 1 seed, more than :data:`wtmrc._validation.MAX_RUNS`
+        runs or :data:`wtmrc._validation.MAX_SIM_STEPS` steps per run, an
+        unknown controller name, wind speeds outside the full-load region (and
+        the MRC rules), bad durations or worker counts, or an unusable log; all
+        checked before any run starts.
+    wtmrc.exceptions.CampaignInterrupted
+        On Ctrl-C (a :class:`KeyboardInterrupt`): the workers are stopped at
+        once; the finished runs are in the log, if there is one.
+    wtmrc.exceptions.WorkerDied
+        If a worker process died (killed, out of memory).
     """
     from tqdm import tqdm
 
-    from .turbine import nrel5mw
+    from ._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_size
+    from .turbine import Aerodynamics, full_load_range, nrel5mw
 
-    seed_tuple = seed_list(seeds)
     names = _check_controllers(controllers)
     if wind_speeds is None:
         from .scenarios import TURBULENT_SPEEDS
 
         wind_speeds = TURBULENT_SPEEDS
     speeds = _check_speeds(wind_speeds)
+    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+        n_seeds = int(seeds)
+    else:
+        try:
+            n_seeds = len(seeds)
+        except TypeError:
+            n_seeds = 0  # seed_list() says what is wrong
+    check_size("Monte Carlo runs", n_seeds * len(speeds) * len(names), MAX_RUNS,
+               f"seeds x wind speeds x controllers = {n_seeds} x {len(speeds)} x {len(names)}")
+    seed_tuple = seed_list(seeds)
     duration = check_positive("duration", duration)
+    dt = check_positive("dt", dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    if duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the turbulent wind), got {duration!r}")
+    check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {duration:g} s / {dt:g} s")
     if t_start is not None:
         t_start = check_positive("t_start", t_start, allow_zero=True)
         if t_start >= duration:
@@ -748,56 +881,62 @@ def monte_carlo(
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     workers = int(workers)
     p = nrel5mw() if params is None else params
+    lo, hi = full_load_range(Aerodynamics(p))
+    where = "m/s (the full-load region of this table)"
+    if any(n.startswith("mrc") for n in names):
+        from .ts import DEFAULT_RULES
+
+        lo, hi = max(lo, min(DEFAULT_RULES)), min(hi, max(DEFAULT_RULES))
+        where = "m/s (the full-load region of this table and the MRC controller's rules)"
+    for v in speeds:
+        check_in_range("wind_speeds", v, lo, hi, unit=where)
 
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
-    indexed = list(enumerate(tasks))
+    results: list = [None] * len(tasks)
+    log = None
+    if log_path is not None:
+        from .runlog import RunLog, campaign_settings
+
+        log = RunLog(log_path, campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p),
+                     resume=resume)
+        for i, task in enumerate(tasks):
+            results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
+    pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt}
     t0 = time.perf_counter()
-    specs = _specs(names, p)
-    results: list = [None] * len(tasks)
-    workers = min(workers, len(tasks))
-    bar = tqdm(total=len(tasks), file=sys.stderr, disable=not progress, desc="monte carlo", unit="run")
-    try:
-        if workers == 1:
-            _init_worker(specs, options)
-            for index, task in indexed:
-                for i, rec in _run_tasks([(index, task)]):
-                    results[i] = rec
-                bar.update(1)
-        else:
-            import multiprocessing as mp
-            from concurrent.futures import ProcessPoolExecutor
-            from concurrent.futures.process import BrokenProcessPool
+    workers = max(1, min(workers, len(pending)))
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, disable=not progress,
+               desc="monte carlo", unit="run")
 
-            ctx = mp.get_context("spawn")
-            queue = ctx.Queue() if progress else None
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                                     initargs=(specs, options, queue)) as pool:
-                # fixed assignment: task k goes to chunk k mod workers (one chunk per worker)
-                futures = [pool.submit(_run_tasks, indexed[w::workers]) for w in range(workers)]
-                done = 0
-                while progress and done < len(tasks):
-                    try:
-                        queue.get(timeout=0.2)
-                    except Empty:
-                        if all(f.done() for f in futures):
-                            break  # a worker failed; its exception is raised below
-                        continue
-                    done += 1
-                    bar.update(1)
-                for fut in futures:
-                    try:
-                        chunk = fut.result()
-                    except BrokenProcessPool as exc:
-                        raise RuntimeError(
-                            "a Monte Carlo worker process died. The workers are started with the 'spawn' "
-                            "method, which re-imports the main module: in a script, call monte_carlo() "
-                            "under `if __name__ == \"__main__\":`, or pass workers=1"
-                        ) from exc
-                    for i, rec in chunk:
-                        results[i] = rec
+    def on_result(i, rec):
+        results[i] = rec
+        if log is not None:
+            log.append(rec)
+        bar.update(1)
+
+    try:
+        if pending:
+            _execute(pending, _specs(names, p), options, workers, on_result)
+    except KeyboardInterrupt:
+        from .exceptions import CampaignInterrupted
+
+        finished = sum(r is not None for r in results)
+        kept = (f"kept in {str(log.path)!r}: rerun with --resume (resume=True) to continue" if log is not None
+                else "not kept (no run log)")
+        raise CampaignInterrupted(f"interrupted: {finished} of {len(tasks)} runs finished, {kept}",
+                                  finished=finished, total=len(tasks)) from None
+    except Exception as exc:
+        from .exceptions import WorkerDied
+
+        if isinstance(exc, WorkerDied) and log is not None:
+            finished = sum(r is not None for r in results)
+            raise WorkerDied(f"{exc}; the {finished} of {len(tasks)} runs finished are kept in "
+                             f"{str(log.path)!r}: rerun with --resume (resume=True)") from None
+        raise
     finally:
         bar.close()
+        if log is not None:
+            log.close()
     return MonteCarloResult(
         runs=tuple(results), controllers=names, wind_speeds=speeds, seeds=seed_tuple, duration=duration,
         t_start=t_start, workers=workers, elapsed=time.perf_counter() - t0,

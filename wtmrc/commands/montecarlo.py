@@ -10,6 +10,14 @@ see the same wind for a given seed. Runs that diverge are counted and left
 out of the statistics (``--strict``: an error instead). Controllers: mrc,
 mrc-aw (with anti-windup), pi (ROSCO-tuned gain-scheduled PI, constant
 torque), pi-cp (constant power), pi-fl (no partial-load torque fallback).
+
+Every output path is checked before the first run (exit 2). Each finished run
+is written at once to a run log next to the output, ``<--runs-csv or
+--csv>.partial``; Ctrl-C stops the campaign within a second or two (exit 130)
+and keeps the log, and ``--resume`` continues it without redoing the finished
+runs. Once the summary (and ``--runs-csv``) are written, each to a temporary
+file renamed into place, the log is removed. At most 100,000 runs
+(wtmrc._validation.MAX_RUNS).
 """
 
 from __future__ import annotations
@@ -31,19 +39,27 @@ def add_arguments(parser):
     parser.add_argument("--runs-csv", default=None, metavar="PATH", help="also write one row per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue an interrupted campaign from its run log (<--runs-csv or --csv>.partial)")
 
 
 def run(args) -> int:
+    from wtmrc._io import check_output_paths, write_text
     from wtmrc.montecarlo import monte_carlo
+    from wtmrc.runlog import log_path_for
 
+    log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None
+    paths = check_output_paths(**{"--csv": args.csv, "--runs-csv": args.runs_csv, "run log": log_path})
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress,
+        log_path=paths["run log"], resume=args.resume,
     )
     text = result.summary_text(strict=args.strict)
-    result.summary_csv(args.csv)
+    write_text(paths["--csv"], result.summary_csv())
     if args.runs_csv:
-        result.runs_csv(args.runs_csv)
+        write_text(paths["--runs-csv"], result.runs_csv())
+    paths["run log"].unlink(missing_ok=True)
     print(text)
     print(f"summary written to {args.csv}" + (f", runs to {args.runs_csv}" if args.runs_csv else "")
           + f"; wall time {result.elapsed:.1f} s with {result.workers} worker(s)")
