@@ -14,10 +14,11 @@ Two rules, used by every sub-command of :mod:`wtmrc.cli`:
   (disk full, interrupted) leaves the previous file untouched and no partial
   file behind. :func:`write_text` is the one-call form.
 
-The folder check uses :func:`os.access`; for the super-user it says "writable"
-for almost everything, so a folder the super-user cannot write (a read-only
-mount) is still caught, later, by :func:`atomic_write` as an :class:`OSError`
-that the command line reports in one line.
+The folder check uses :func:`os.access` and then creates and removes a
+temporary file in the folder: :func:`os.access` says "writable" to the
+super-user for almost everything, the probe file also catches a read-only
+mount or ``/proc``. A write that still fails later (disk full) raises
+:class:`OutputError`, which the command line reports in one line (exit 1).
 """
 
 from __future__ import annotations
@@ -41,17 +42,17 @@ def describe_os_error(exc: OSError) -> str:
     return exc.strerror or str(exc) or type(exc).__name__
 
 
-def _as_path(option: str, path) -> Path:
+def _as_path(option: str, path, kind: str = "file") -> Path:
     if path is None:
-        raise ValueError(f"{option} is missing: a file path is required")
+        raise ValueError(f"{option} is missing: a {kind} path is required")
     try:
         text = os.fspath(path)
     except TypeError:
-        raise ValueError(f"{option} must be a file path, got {path!r}") from None
+        raise ValueError(f"{option} must be a {kind} path, got {path!r}") from None
     if isinstance(text, bytes):
         text = os.fsdecode(text)
     if not text.strip():
-        raise ValueError(f"{option} must not be empty: give a file path")
+        raise ValueError(f"{option} must not be empty: give a {kind} path")
     if "\0" in text:
         raise ValueError(f"{option} must not contain a NUL character, got {text!r}")
     return Path(text)
@@ -65,6 +66,19 @@ def _check_folder(option: str, path: Path, folder: Path) -> None:
         raise ValueError(f"{option}: {str(folder)!r} (the folder of {shown!r}) is not a folder")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"{option}: the folder {str(folder)!r} is not writable")
+    _probe(option, folder)
+
+
+def _probe(option: str, folder: Path) -> None:
+    """Create and remove a temporary file in ``folder``: the one check that also holds for the super-user
+    (``os.access`` says yes to root, a read-only mount or /proc still refuses)."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".wtmrc-probe.", dir=folder)
+    except OSError as exc:
+        raise ValueError(f"{option}: cannot write into the folder {str(folder)!r}: {describe_os_error(exc)}") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
 
 
 def check_output_paths(**paths) -> dict[str, Path]:
@@ -104,7 +118,7 @@ def check_output_paths(**paths) -> dict[str, Path]:
 
 
 def check_output_dir(option: str, path) -> Path:
-    """Check a folder to write into (created later if missing; its parent must then exist).
+    """Check a folder to write into; create it (with its parents) if missing.
 
     Raises
     ------
@@ -112,12 +126,13 @@ def check_output_dir(option: str, path) -> Path:
         For an empty path, a path that is a file, a missing parent folder, or a
         folder that is not writable.
     """
-    folder = _as_path(option, path)
+    folder = _as_path(option, path, "folder")
     if folder.exists():
         if not folder.is_dir():
             raise ValueError(f"{option} must be a folder, {str(folder)!r} is a file")
         if not os.access(folder, os.W_OK | os.X_OK):
             raise ValueError(f"{option}: the folder {str(folder)!r} is not writable")
+        _probe(option, folder)
         return folder
     parent = folder.parent if str(folder.parent) else Path(".")
     # the nearest existing ancestor must be a writable folder (mkdir -p creates the rest)
@@ -127,6 +142,11 @@ def check_output_dir(option: str, path) -> Path:
         raise ValueError(f"{option}: {str(parent)!r} (on the way to {str(folder)!r}) is not a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ValueError(f"{option}: cannot create {str(folder)!r}: the folder {str(parent)!r} is not writable")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{option}: cannot create the folder {str(folder)!r}: {describe_os_error(exc)}") from None
+    _probe(option, folder)
     return folder
 
 

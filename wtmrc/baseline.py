@@ -128,6 +128,14 @@ def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA):
         ``K_P = (2 zeta omega_n + A) / (n_G B_beta)`` in s and
         ``K_I = omega_n**2 / (n_G B_beta)`` (dimensionless), for the error
         ``e = omega_g,ref - omega_g`` (rad/s) and pitch in rad.
+
+    Raises
+    ------
+    ValueError
+        If ``2 zeta omega_n`` does not exceed the aerodynamic damping ``-A`` at
+        every point: ``K_P`` would change sign there (positive: an overspeed
+        pitches towards stall), against the sign convention that both gains
+        are negative.
     """
     omega_n = check_positive("omega_n", omega_n)
     zeta = check_positive("zeta", zeta)
@@ -138,6 +146,15 @@ def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA):
         raise ValueError("A and B_beta must be finite")
     if np.any(B == 0):
         raise ValueError("B_beta must be nonzero: the pitch has no effect on the rotor torque there")
+    damping = -A  # aerodynamic damping of the frozen loop, 1/s
+    if np.any(2.0 * zeta * omega_n <= damping):
+        k = int(np.argmax(damping))
+        raise ValueError(
+            f"zeta = {zeta:g} with omega_n = {omega_n:g} rad/s gives 2 zeta omega_n = {2 * zeta * omega_n:.4g} 1/s, "
+            f"not above the aerodynamic damping -A = {float(np.ravel(damping)[k]):.4g} 1/s: K_P would turn positive "
+            f"(an overspeed would pitch towards stall); the smallest zeta for this omega_n is "
+            f"{float(np.max(damping)) / (2 * omega_n):.4g} (exclusive)"
+        )
     kp = (2.0 * zeta * omega_n + A) / (n_G * B)
     ki = omega_n**2 / (n_G * B)
     if kp.ndim == 0:

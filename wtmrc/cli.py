@@ -88,6 +88,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(str(exc) or "interrupted", 130)
     except ValueError as exc:
         return fail(f"error: {exc}", 2)
+    except BrokenPipeError:  # `wtmrc ... | head`: the reader left; not an error worth a message
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     except OSError as exc:
         from wtmrc._io import describe_os_error
 

@@ -5,7 +5,9 @@ the scheduling pitch in rad, ``kp`` in s and ``ki`` dimensionless, for the
 error ``e = omega_g,ref - omega_g`` (generator speed in rad/s, reference minus
 measurement) and pitch in rad, ``beta = beta_I + kp e``, ``d beta_I / dt = ki e``.
 Both gains are negative (an overspeed pitches to feather), as in ROSCO's
-DISCON.IN. Also ``wind_speed`` (m/s) of each operating point, ``omega_n``,
+DISCON.IN; a ``--zeta`` / ``--omega-n`` so small that ``kp`` would turn
+positive at some operating point (``2 zeta omega_n`` below the aerodynamic
+damping there) is refused with exit status 2. Also ``wind_speed`` (m/s) of each operating point, ``omega_n``,
 ``zeta``. Without ``--json`` a table with the frozen closed-loop poles is
 printed.
 """
@@ -34,8 +36,11 @@ def run(args) -> int:
     from wtmrc.baseline import tune_pitch_pi
     from wtmrc.turbine import Aerodynamics, RotorPerformance, nrel5mw
 
+    from wtmrc._io import check_input_file
+
     params = nrel5mw()
-    performance = RotorPerformance.from_file(args.table) if args.table else None
+    performance = (RotorPerformance.from_file(check_input_file("--table", args.table, what="the table"))
+                   if args.table is not None else None)
     schedule = tune_pitch_pi(params, Aerodynamics(params, performance), wind_speeds=args.wind,
                              omega_n=args.omega_n, zeta=args.zeta)
     if args.json:

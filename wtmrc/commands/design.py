@@ -20,11 +20,16 @@ from __future__ import annotations
 
 NAME = "design"
 
+#: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others; whether
+#: one is installed is checked by wtmrc.lmi). Clarabel is the default, SCS the documented fallback.
+SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
+
 
 def add_arguments(parser):
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
-    parser.add_argument("--solver", default="CLARABEL",
-                        help="cvxpy solver (default CLARABEL; SCS is a fallback that must pass the verifier)")
+    parser.add_argument("--solver", default="CLARABEL", type=str.upper,
+                        help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
+                             "(often it does not: a failed synthesis is exit status 1)")
 
 
 def _summary(name, label, record, seconds=None) -> str:
@@ -48,23 +53,32 @@ def _summary(name, label, record, seconds=None) -> str:
 
 def run(args) -> int:
     import json
+    import sys
     import time
-    from pathlib import Path
 
     from wtmrc.design import combine, rotor_speed_design, torque_design
 
+    from wtmrc._io import check_output_paths, write_text
+    from wtmrc.exceptions import SynthesisError, VerificationError
+
+    if args.solver not in SOLVERS:
+        raise ValueError(f"--solver must be one of {', '.join(SOLVERS)}, got {args.solver!r}")
+    out = check_output_paths(**{"--json": args.json}).get("--json")
     t0 = time.perf_counter()
-    rotor = rotor_speed_design(solver=args.solver)
-    torque = torque_design(solver=args.solver)
-    comb = combine(rotor, torque)
+    try:
+        rotor = rotor_speed_design(solver=args.solver)
+        torque = torque_design(solver=args.solver)
+        comb = combine(rotor, torque)
+    except (SynthesisError, VerificationError) as exc:
+        print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 1
     seconds = time.perf_counter() - t0
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json()}
     for key in ("omega_r", "torque", "combined"):
         print(_summary(key, report[key]["label"], report[key]))
     ok = all(report[k]["verified"] for k in report)
     print(f"all verified: {ok} ({seconds:.2f} s)")
-    if args.json:
-        path = Path(args.json)
-        path.write_text(json.dumps(report, indent=1) + "\n")
-        print(f"wrote {path}")
+    if out is not None:
+        write_text(out, json.dumps(report, indent=1) + "\n")
+        print(f"wrote {out}")
     return 0 if ok else 1

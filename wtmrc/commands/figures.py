@@ -3,7 +3,9 @@
 Runs, for each chapter group, the same computations and plotting functions as
 the chapters and writes the PNG files with the chapters' file names (byte-stable,
 see wtmrc.plots._style.save_figure). A group whose plotting module is not
-installed is skipped with a note. Prints one line per file written.
+installed is skipped with a note. Prints one line per file written. The folder
+is checked first (not empty, not a file, writable; exit 2); each figure is
+written to a temporary file and renamed into place.
 """
 
 from __future__ import annotations
@@ -78,16 +80,15 @@ _GLUE = {"turbine": _turbine_figures, "design": _design_figures}
 
 def run(args) -> int:
     import importlib
-    from pathlib import Path
 
-    out = Path(args.out)
+    from wtmrc._io import check_output_dir
+
+    out = check_output_dir("--out", args.out)
     known = _groups()
     groups = known if not args.only else tuple(args.only)
     unknown = [g for g in groups if g not in known]
     if unknown:
         raise ValueError(f"unknown figure group(s) {unknown}; choose from {', '.join(known)}")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out must be a folder, {str(out)!r} is a file")
     import matplotlib
 
     matplotlib.use("Agg")

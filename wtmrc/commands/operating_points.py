@@ -28,7 +28,10 @@ def run(args) -> int:
 
     from wtmrc.turbine import Aerodynamics, RotorPerformance, full_load_operating_points, nrel5mw
 
-    performance = RotorPerformance.from_file(args.table) if args.table else None
+    from wtmrc._io import check_input_file
+
+    performance = (RotorPerformance.from_file(check_input_file("--table", args.table, what="the table"))
+                   if args.table is not None else None)
     aero = Aerodynamics(nrel5mw(), performance)
     speeds = args.wind if args.wind else [float(v) for v in range(12, 26)]
     points = full_load_operating_points(aero, speeds)

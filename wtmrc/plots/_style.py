@@ -58,7 +58,8 @@ def paper_style() -> Iterator[None]:
 def save_figure(fig, path) -> Path:
     """Write ``fig`` as a byte-stable PNG and return its path.
 
-    Parent folders are created. The PNG has a fixed resolution (:data:`DPI`)
+    Parent folders are created; the PNG goes to a temporary file in the same
+    folder, renamed into place when complete (:func:`wtmrc._io.atomic_write`). The PNG has a fixed resolution (:data:`DPI`)
     and no ``Software`` metadata, so saving the same drawing twice, or drawing
     it again from scratch, gives identical bytes. The figure is not closed: the
     caller decides (a notebook cell usually still wants to show it).
@@ -83,6 +84,9 @@ def save_figure(fig, path) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise ValueError(f"path must end in '.png', got {str(path)!r}")
+    from wtmrc._io import atomic_write
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png", dpi=DPI, metadata={"Software": None}, bbox_inches="tight")
+    with atomic_write(path, "wb") as fh:  # a failed write leaves any previous figure as it was
+        fig.savefig(fh, format="png", dpi=DPI, metadata={"Software": None}, bbox_inches="tight")
     return path
