@@ -253,3 +253,15 @@ def test_tuned_classmethod_and_protocol(params):
     assert isinstance(ctrl, Controller)
     assert ctrl.schedule.omega_n == 0.5 and ctrl.state_names == ("beta_I",)
     np.testing.assert_allclose(np.abs(ctrl.schedule.closed_loop_poles()), 0.5, rtol=1e-12)
+
+
+def test_a_zeta_that_would_flip_the_sign_of_kp_is_refused(capsys):
+    # issue 10, item 9: baseline --zeta 0.01 gave kp > 0 while the help says both gains are negative
+    from wtmrc.cli import main
+
+    with pytest.raises(ValueError, match=r"zeta = 0.01 with omega_n = 0.6 rad/s .* K_P would turn positive"):
+        tune_pitch_pi(nrel5mw(), zeta=0.01)
+    assert main(["baseline", "--zeta", "0.01"]) == 2
+    assert "the smallest zeta for this omega_n is 0.4" in capsys.readouterr().err
+    schedule = tune_pitch_pi(nrel5mw(), zeta=0.45)  # just above the bound: both gains negative
+    assert np.all(schedule.kp < 0) and np.all(schedule.ki < 0)

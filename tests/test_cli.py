@@ -72,13 +72,35 @@ def test_value_error_becomes_message_and_exit_2(fake_command, capsys):
     assert captured.out == ""
 
 
-def test_other_exceptions_propagate(fake_command, monkeypatch):
+def test_other_exceptions_are_one_line_unless_asked(fake_command, monkeypatch, capsys):
     def boom(args):
         raise RuntimeError("a bug")
 
     monkeypatch.setattr(fake_command, "run", boom)
+    monkeypatch.delenv("WTMRC_TRACEBACK", raising=False)
+    assert cli.main(["fake"]) == 1
+    err = capsys.readouterr().err
+    assert err == "wtmrc: internal error: RuntimeError: a bug (a bug; WTMRC_TRACEBACK=1 shows the traceback)\n"
+    monkeypatch.setenv("WTMRC_TRACEBACK", "1")
     with pytest.raises(RuntimeError, match="a bug"):
         cli.main(["fake"])
+
+
+@pytest.mark.parametrize(
+    "exc, status, text",
+    [
+        (KeyboardInterrupt(), 130, "wtmrc: interrupted\n"),
+        (MemoryError(), 1, "wtmrc: error: out of memory; ask for a smaller run\n"),
+        (OSError(28, "No space left on device"), 1, "wtmrc: error: No space left on device\n"),
+    ],
+)
+def test_interrupt_memory_and_os_errors_are_one_line(fake_command, monkeypatch, capsys, exc, status, text):
+    def boom(args):
+        raise exc
+
+    monkeypatch.setattr(fake_command, "run", boom)
+    assert cli.main(["fake"]) == status
+    assert capsys.readouterr().err == text
 
 
 def test_command_help_is_module_docstring(fake_command, capsys):

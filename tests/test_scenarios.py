@@ -117,6 +117,53 @@ def test_user_wind_series(gains, tmp_path):
     np.testing.assert_allclose(r.wind_speed[::25], wind(r.time[::25]))
 
 
+def test_run_accepts_numpy_seeds_and_refuses_string_speeds(gains):
+    # issue 10, item 9: seed=np.int64(3) was refused, wind_speed="16" accepted
+    a = sc.run("turbulent", seed=np.int64(3), controller=gains, duration=2.0)
+    b = sc.run("turbulent", seed=3, controller=gains, duration=2.0)
+    np.testing.assert_array_equal(a.wind_speed, b.wind_speed)
+    with pytest.raises(ValueError, match="wind_speed must be a number in m/s, got '16'"):
+        sc.run("frt", wind_speed="16", controller=gains, duration=2.0)
+    with pytest.raises(ValueError, match="wind_speed must be a finite number, got the string '16'"):
+        sc.frt("16", controller=gains, duration=2.0)
+
+
+@pytest.mark.parametrize("v", [30.0, 11.0, 2.0])
+def test_run_refuses_winds_outside_the_full_load_region_as_operating_points_does(gains, v, capsys):
+    # issue 10, item 6: simulate frt --wind 30 ran, operating-points refuses it
+    with pytest.raises(ValueError, match=r"wind_speed must lie in \[12, 25\] m/s \(the full-load region"):
+        sc.run("frt", wind_speed=v, duration=2.0)
+    assert main(["operating-points", "--wind", str(v)]) == 2
+    assert "wind_speed must lie in [11.4" in capsys.readouterr().err
+
+
+def test_a_wind_series_must_cover_the_run_and_excludes_seed_and_speed(gains):
+    # issue 10, item 7: a 0-10 s series in a 100 s run was padded with its last value
+    short = WindSeries([0.0, 10.0], [16.0, 16.0])
+    with pytest.raises(ValueError, match=r"the wind series covers t = 0 .. 10 s, the run needs 0 .. 100 s"):
+        sc.run("turbulent", wind=short, controller=gains)
+    late = WindSeries([1.0, 20.0], [16.0, 16.0])
+    with pytest.raises(ValueError, match=r"covers t = 1 .. 20 s"):
+        sc.run("frt", wind=late, controller=gains, duration=5.0)
+    with pytest.raises(ValueError, match="seed and a wind series exclude each other"):
+        sc.run("turbulent", wind=short, seed=2, controller=gains, duration=5.0)
+    with pytest.raises(ValueError, match="wind_speed and a wind series exclude each other"):
+        sc.run("frt", wind=short, wind_speed=16.0, controller=gains, duration=5.0)
+    storm = WindSeries([0.0, 5.0, 10.0], [16.0, 30.0, 16.0])
+    with pytest.raises(ValueError, match=r"must stay within \[3, 25\] m/s .* got 30 m/s"):
+        sc.run("frt", wind=storm, controller=gains, duration=10.0)
+
+
+def test_short_durations_name_the_right_dt(gains):
+    # issue 10, item 8: "dt must not exceed duration ... got 0.05 s" named the wind's step, not --dt
+    with pytest.raises(ValueError, match=r"duration must be at least 0.05 s \(the sample step of the generated wind\)"):
+        sc.run("turbulent", duration=0.01, output_dt=0.01, controller=gains)
+    with pytest.raises(ValueError, match=r"output_dt must not exceed duration = 5 s, got 100"):
+        sc.run("frt", duration=5.0, output_dt=100.0, controller=gains)
+    with pytest.raises(ValueError, match=r"too many simulation steps: duration / dt = 1e\+09 s / 0.01 s"):
+        sc.run("turbulent", duration=1e9, controller=gains)
+
+
 # ------------------------------------------------------------------ command line
 def _write(path, text):
     path.write_text(text, encoding="utf-8")
@@ -154,6 +201,38 @@ def test_simulate_bad_wind_file_exit_2(text, match, tmp_path, capsys):
     assert main(["simulate", "turbulent", "--wind-file", path, "--out", str(tmp_path / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert match in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["simulate", "frt", "--wind", "30"], "wind_speed must lie in [12, 25] m/s"),
+        (["simulate", "turbulent", "--seed", "2", "--wind-file", "W"], "--seed and --wind-file exclude each other"),
+        (["simulate", "frt", "--wind", "16", "--wind-file", "W"], "--wind and --wind-file exclude each other"),
+        (["simulate", "turbulent", "--wind-file", "W"], "the wind series covers t = 0 .. 10 s, the run needs 0 .. 100 s"),
+        (["simulate", "frt", "--duration", "5", "--output-dt", "100"], "output_dt must not exceed duration = 5 s"),
+        (["simulate", "turbulent", "--duration", "1e9"], "too many simulation steps"),
+        (["simulate", "frt", "--wind-file", "."], "cannot read the wind file '.': it is a folder"),
+        (["simulate", "frt", "--wind-file", "BIN"], "not a UTF-8 text file"),
+    ],
+)
+def test_simulate_refuses_contradictions_before_running(argv, match, tmp_path, capsys):
+    wind = _write(tmp_path / "w.csv", "time,wind_speed\n0,16\n10,16\n")
+    binary = tmp_path / "w.bin"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
+    argv = [{"W": wind, "BIN": str(binary)}.get(a, a) for a in argv]
+    out = tmp_path / "o.csv"
+    assert main(argv + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("wtmrc: error: ") and match in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_simulate_accepts_a_wind_file_with_a_byte_order_mark(tmp_path, capsys):
+    path = tmp_path / "w.csv"
+    path.write_bytes("\ufefftime,wind_speed\n0,16\n10,16.5\n".encode("utf-8"))
+    assert main(["simulate", "frt", "--wind-file", str(path), "--out", str(tmp_path / "o.csv")]) == 0
+    assert "ok, 501 samples" in capsys.readouterr().out
 
 
 def test_simulate_missing_wind_file_exit_2(tmp_path, capsys):

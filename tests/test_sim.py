@@ -241,6 +241,56 @@ def test_leaving_the_table_is_a_divergence():
     assert r.diverged and "rotor-performance table" in r.message and "pitch 30" in r.message
 
 
+@pytest.mark.parametrize("output_dt", [0.01, 0.02, 0.05])
+def test_pitch_leaving_the_table_at_a_recorded_step_is_a_divergence(output_dt):
+    # issue 10, item 1: record() evaluated c_Q at a pitch beyond the table and raised a raw
+    # ValueError whenever the crossing fell on a recorded step (always, with output_dt = dt)
+    class Feather(_Unstable):
+        def command(self, t, xc, x_plant, z, refs):
+            return (math.radians(60.0), refs[1])
+
+    r = simulate(Feather(), 16.0, duration=20.0, output_dt=output_dt)
+    assert r.diverged and r.diverged_at is not None and 2.0 < r.diverged_at < 3.0
+    assert "pitch 30.0" in r.message and "outside the table's -5 .. 30 deg" in r.message
+    assert "tip-speed ratio" not in r.message  # only the quantity that left is named
+    assert r.final_state["pitch"] > math.radians(30.0)
+    assert r.time[-1] == pytest.approx(r.diverged_at) and math.isnan(r.rotor_torque[-1])
+
+
+def test_tip_speed_ratio_leaving_the_table_names_the_ratio():
+    # a wind step to 2 m/s drives the tip-speed ratio beyond the table's 14.5 at once
+    wind = WindSeries([0.0, 1.0, 1.001, 5.0], [16.0, 16.0, 2.0, 2.0])
+    r = simulate(_Unstable(), wind, duration=5.0, output_dt=0.01)
+    assert r.diverged and "tip-speed ratio" in r.message and "outside the table's 2 .. 14.5" in r.message
+
+
+def test_leaving_the_table_at_the_last_step_is_still_a_divergence():
+    class Feather(_Unstable):
+        def command(self, t, xc, x_plant, z, refs):
+            return (math.radians(60.0), refs[1])
+
+    # the pitch reaches 30 deg at about 2.25 s: end the run just after, on the crossing step
+    r = simulate(Feather(), 16.0, duration=2.26, output_dt=0.02)
+    assert r.diverged and "pitch" in r.message
+
+
+def test_beta_max_below_the_initial_pitch_is_refused():
+    # issue 10, item 9: the pitch jumped from 12 deg to beta_max at t = 0, ignoring the rate limit
+    with pytest.raises(ValueError, match=r"beta_max = 0.1 rad \(5.73 deg\) lies below the pitch of the initial "
+                                         r"steady state, .* \(11.97 deg\) at 16 m/s"):
+        simulate(_Unstable(), 16.0, duration=5.0, beta_max=0.1)
+    r = simulate(_Unstable(), 16.0, duration=1.0, beta_max=math.radians(13.0))  # above it: runs
+    assert not r.diverged and max(r.pitch_deg) <= 13.0
+
+
+def test_sizes_are_checked_before_anything_is_allocated():
+    # issue 10, item 5: simulate --duration 1e9 allocated a 74.5 GiB array
+    with pytest.raises(ValueError, match=r"too many simulation steps: duration / dt = 1e\+09 s / 0.01 s"):
+        simulate(_Unstable(), 16.0, duration=1e9)
+    with pytest.raises(ValueError, match="output_dt must not exceed duration = 5 s"):
+        simulate(_Unstable(), 16.0, duration=5.0, output_dt=100.0)
+
+
 def test_non_finite_command_is_a_divergence():
     class Nan(_Unstable):
         def command(self, t, xc, x_plant, z, refs):

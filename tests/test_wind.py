@@ -189,6 +189,31 @@ def test_csv_errors(tmp_path):
         WindSeries.from_csv(p)
 
 
+def test_csv_with_a_byte_order_mark_is_read(tmp_path):
+    # issue 10, item 8: spreadsheet programs write a UTF-8 byte-order mark before the header
+    p = tmp_path / "bom.csv"
+    p.write_bytes("\ufefftime,wind_speed\n0,16\n1,17\n".encode("utf-8"))
+    s = WindSeries.from_csv(p)
+    np.testing.assert_array_equal(s.wind_speed, [16.0, 17.0])
+
+
+def test_binary_wind_file_names_the_file(tmp_path):
+    # issue 10, item 8: a UTF-8 decode error without the file's name
+    p = tmp_path / "wind.bin"
+    p.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(ValueError, match=r"wind\.bin: not a UTF-8 text file \(byte 128"):
+        WindSeries.from_csv(p)
+    p.write_bytes(b"time,wind_speed\n0,1\x00\n")
+    with pytest.raises(ValueError, match=r"wind\.bin: contains NUL characters"):
+        WindSeries.from_csv(p)
+
+
+def test_generated_series_sizes_are_limited():
+    # issue 10, item 5: a 1e9 s series would allocate 2e10 samples
+    with pytest.raises(ValueError, match=r"too many wind samples: duration / dt = 1e\+09 s / 0.05 s"):
+        w.turbulent_wind(16.0, 1e9, 0.05, seed=1)
+
+
 # ---------------------------------------------------------------------------
 # Deterministic series
 # ---------------------------------------------------------------------------

@@ -14,7 +14,10 @@ Each sub-command is one module in this package, named in
     exit status (0 on success). Output goes to stdout; a :class:`ValueError`
     raised for bad input is reported by :func:`wtmrc.cli.main` as
     ``wtmrc: error: <message>`` on stderr with exit status 2, without a
-    traceback. Any other exception is a bug and propagates.
+    traceback; the other exit statuses are listed in :mod:`wtmrc.cli` (an
+    unexpected exception is a bug: one line, exit 1, ``WTMRC_TRACEBACK=1``
+    re-raises it). Check every input and output path before the expensive
+    work (:mod:`wtmrc._io`) and write files through :func:`wtmrc._io.atomic_write`.
 
 Every command module is imported to build the parser, on every invocation
 (even ``wtmrc --version``): keep module-level imports light and import heavy
