@@ -200,3 +200,149 @@ def test_comparison_rows(one_worker):
     assert r["diff_mean"] == pytest.approx(r["mean_a"] - r["mean_b"])
     with pytest.raises(ValueError, match="not in this result"):
         one_worker.comparison("mrc", "pi-cp")
+
+
+# ------------------------------------------------------------------ issue 10: runs that fail cleanly
+def test_leaving_the_table_at_24_and_25_m_s_is_a_counted_divergence():
+    # item 1: 3 of 12 seeds at 24/25 m/s raised a raw ValueError from record() and ended the campaign
+    r = monte_carlo(6, wind_speeds=(24.0, 25.0), controllers=("mrc",), workers=1, progress=False)
+    bad = r.diverged_runs
+    assert len(bad) >= 2 and len(bad) < len(r.runs)
+    for run in bad:
+        assert "left the rotor-performance table" in run.message and "t = " in run.message
+        assert "pitch" in run.message and "outside the table's -5 .. 30 deg" in run.message
+    rows = {(row["wind_speed"], row["metric"]): row for row in r.summary()}
+    assert rows[(24.0, "pitch_travel_deg")]["n_diverged"] + rows[(25.0, "pitch_travel_deg")]["n_diverged"] == len(bad)
+
+
+def test_cli_campaign_at_24_m_s_writes_its_csv(tmp_path, capsys):
+    from wtmrc.cli import main
+
+    csv_path = tmp_path / "mc.csv"
+    assert main(["montecarlo", "--seeds", "2", "--wind", "24", "--controllers", "mrc", "--no-progress",
+                 "--workers", "1", "--csv", str(csv_path)]) == 0
+    assert csv_path.exists() and not (tmp_path / "mc.csv.partial").exists()
+    assert "diverged runs (left out of the statistics): mrc 24 m/s: 1 of 2 (seeds 1)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(seeds=10**9), r"too many Monte Carlo runs: seeds x wind speeds x controllers = 1000000000 x 4 x 2"),
+        (dict(seeds=2, duration=1e9), r"too many simulation steps"),
+        (dict(seeds=2, wind_speeds=[30.0]), r"wind_speeds must lie in \[12, 25\] m/s"),
+        (dict(seeds=2, wind_speeds=[11.0], controllers=["pi"]), r"wind_speeds must lie in \[11.4"),
+    ],
+)
+def test_sizes_and_speeds_are_checked_before_any_run(kwargs, match):
+    # item 5: --seeds 1000000000 was a MemoryError; item 6: speeds as operating-points checks them
+    with pytest.raises(ValueError, match=match):
+        monte_carlo(progress=False, **kwargs)
+
+
+def _start_campaign(tmp_path, *extra):
+    """``wtmrc montecarlo`` in its own process group, with SIGINT at its default (a terminal's Ctrl-C)."""
+    import signal
+    import subprocess
+    import sys
+
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    csv_path = tmp_path / "mc.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wtmrc", "montecarlo", "--seeds", "10000", "--controllers", "pi", "--wind", "14",
+         "--duration", "30", "--workers", "2", "--no-progress", "--csv", str(csv_path), *extra],
+        preexec_fn=default_sigint, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    log = tmp_path / "mc.csv.partial"
+    import time
+
+    t0 = time.time()
+    while time.time() - t0 < 60:
+        if log.exists() and len(log.read_text().splitlines()) >= 2 + 4:
+            break
+        time.sleep(0.05)
+    else:
+        proc.kill()
+        pytest.fail("the campaign did not log 4 runs within 60 s")
+    return proc, log
+
+
+@pytest.mark.parametrize("target", ["parent", "group"])
+def test_ctrl_c_stops_within_2_s_leaves_no_worker_and_keeps_the_runs(tmp_path, target):
+    # item 2: SIGINT to the parent left the workers at 100 % CPU; to the group it lost every run
+    import os
+    import signal
+    import time
+
+    psutil = pytest.importorskip("psutil")
+    proc, log = _start_campaign(tmp_path)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert len(workers) >= 2
+    t0 = time.perf_counter()
+    if target == "group":
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        os.kill(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    elapsed = time.perf_counter() - t0
+    assert proc.returncode == 130 and elapsed < 2.0
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("wtmrc: interrupted: ") and "runs finished, kept in" in err and "--resume" in err
+    time.sleep(0.2)
+    alive = [p.pid for p in workers if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+    assert alive == []
+    kept = int(err.split("interrupted: ")[1].split(" of ")[0])
+    assert kept >= 4 and len(log.read_text().splitlines()) == 2 + kept
+    assert not (tmp_path / "mc.csv").exists()
+
+
+def test_a_killed_worker_is_named_and_the_runs_are_kept(tmp_path):
+    # item 5: a killed worker gave the misleading "call under __main__" message
+    import os
+    import signal
+
+    psutil = pytest.importorskip("psutil")
+    proc, log = _start_campaign(tmp_path)
+    worker = next(p for p in psutil.Process(proc.pid).children() if "resource_tracker" not in " ".join(p.cmdline()))
+    os.kill(worker.pid, signal.SIGKILL)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 1 and err.count("\n") == 1 and "Traceback" not in err
+    assert "worker process was killed by signal 9" in err and "__main__" not in err
+    assert "kept in" in err and log.exists()
+    proc2_kids = [p for p in psutil.process_iter() if p.pid == worker.pid and p.status() != psutil.STATUS_ZOMBIE]
+    assert proc2_kids == []
+
+
+def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
+    from wtmrc.cli import main
+    from wtmrc.exceptions import CampaignInterrupted
+
+    argv = ["montecarlo", "--seeds", "3", "--controllers", "pi", "--wind", "14", "--duration", "6",
+            "--workers", "1", "--no-progress", "--csv", str(tmp_path / "mc.csv"),
+            "--runs-csv", str(tmp_path / "runs.csv")]
+    assert main(argv) == 0
+    reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
+    for f in ("mc.csv", "runs.csv"):
+        (tmp_path / f).unlink()
+    real, calls = mc.run_one, []
+
+    def interrupting(*args, **kwargs):
+        calls.append(args[3])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mc, "run_one", interrupting)
+    assert main(argv) == 130
+    assert "interrupted: 1 of 3 runs finished, kept in" in capsys.readouterr().err
+    assert (tmp_path / "runs.csv.partial").exists() and not (tmp_path / "mc.csv").exists()
+    assert main(argv) == 2  # the log is not silently overwritten
+    assert "add --resume" in capsys.readouterr().err
+    calls.clear()
+    monkeypatch.setattr(mc, "run_one", lambda *a, **k: (calls.append(a[3]), real(*a, **k))[1])
+    assert main(argv + ["--resume"]) == 0
+    assert calls == [2, 3]
+    assert ((tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()) == reference
+    assert not (tmp_path / "runs.csv.partial").exists()
