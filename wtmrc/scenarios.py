@@ -494,7 +494,9 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     if duration is not None:
         args["duration"] = check_positive("duration", duration)
     run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
-    dt = check_positive("dt", args.get("dt", inspect.signature(simulate).parameters["dt"].default))
+    from . import sim
+
+    dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
     check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
                f"duration / dt = {run_duration:g} s / {dt:g} s")
     if wind is None and name in ("turbulent", "gust") and run_duration < 0.05:
