@@ -34,6 +34,7 @@ def test_output_paths_accepted_and_returned(tmp_path):
         (lambda d: str(d), "--csv must be a file, .* is a folder"),
         (lambda d: str(d / "nodir" / "x.csv"), "--csv: the folder .*nodir' of .* does not exist"),
         (lambda d: str(d / "file.txt" / "x.csv"), "is not a folder"),
+        (lambda d: "/dev/null", "--csv must be a regular file, '/dev/null' is a special file"),
     ],
 )
 def test_bad_output_paths_are_refused(tmp_path, make, match):

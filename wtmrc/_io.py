@@ -94,7 +94,7 @@ def check_output_paths(**paths) -> dict[str, Path]:
     ------
     ValueError
         Naming the option and the path: an empty path, a path that is a
-        folder, a folder that does not exist or is not writable, an existing
+        folder or a special file (``/dev/null``, a pipe), a folder that does not exist or is not writable, an existing
         file that is not writable, or two options naming the same file.
     """
     out: dict[str, Path] = {}
@@ -107,6 +107,9 @@ def check_output_paths(**paths) -> dict[str, Path]:
             raise ValueError(f"{option} must be a file, {str(path)!r} is a folder")
         folder = path.parent if str(path.parent) else Path(".")
         _check_folder(option, path, folder)
+        if path.exists() and not path.is_file():
+            # a device, a pipe, a socket: renaming a new file onto it would replace it
+            raise ValueError(f"{option} must be a regular file, {str(path)!r} is a special file")
         if path.exists() and not os.access(path, os.W_OK):
             raise ValueError(f"{option}: the file {str(path)!r} exists and is not writable")
         key = os.path.normcase(os.path.realpath(path))

@@ -370,8 +370,11 @@ def _execute(pending, specs, options, workers: int, on_result) -> None:
                 try:
                     chunk = fut.result()
                 except BrokenProcessPool:
+                    for proc in processes.values():  # an exit code is known only once the process is joined
+                        proc.join(0.5)
                     codes = sorted({p.exitcode for p in processes.values() if p.exitcode is not None})
-                    killed = [c for c in codes if c < 0]
+                    # the pool terminates (SIGTERM) the others once one died: name the first cause
+                    killed = sorted((c for c in codes if c < 0), key=lambda c: c == -15)
                     if killed or got_any:
                         how = (f"was killed by signal {-killed[0]}" if killed
                                else f"ended with exit status {codes[0] if codes else '?'}")
