@@ -264,7 +264,11 @@ def _start_campaign(tmp_path, *extra):
             break
         time.sleep(0.05)
     else:
-        proc.kill()
+        import os
+        import signal
+
+        os.killpg(proc.pid, signal.SIGKILL)  # the parent and its workers
+        proc.communicate()
         pytest.fail("the campaign did not log 4 runs within 60 s")
     return proc, log
 

@@ -269,9 +269,11 @@ def test_leaving_the_table_at_the_last_step_is_still_a_divergence():
         def command(self, t, xc, x_plant, z, refs):
             return (math.radians(60.0), refs[1])
 
-    # the pitch reaches 30 deg at about 2.25 s: end the run just after, on the crossing step
-    r = simulate(Feather(), 16.0, duration=2.26, output_dt=0.02)
-    assert r.diverged and "pitch" in r.message
+    # the pitch passes 30 deg at the step t = 2.25 s (not a recorded one with output_dt = 0.02):
+    # a run ending there used to stop without evaluating that step
+    r = simulate(Feather(), 16.0, duration=2.25, output_dt=0.02)
+    assert r.diverged and r.diverged_at == pytest.approx(2.25) and "pitch 30.05 deg" in r.message
+    assert r.time[-1] == pytest.approx(2.25)  # the step where it left is recorded
 
 
 def test_beta_max_below_the_initial_pitch_is_refused():
