@@ -822,7 +822,9 @@ def monte_carlo(
         Integration step of :func:`wtmrc.sim.simulate`, s.
     log_path : str or os.PathLike, optional
         A :class:`wtmrc.runlog.RunLog`: every run is written to it as it
-        finishes, so that an interrupted campaign keeps what it finished.
+        finishes, so that an interrupted campaign keeps what it finished. The
+        log stays on disk; remove it once the results are saved (the command
+        line does).
     resume : bool
         With ``log_path``: reuse the runs already in the log (same settings)
         and run only the missing ones. Without it an existing log is refused.

@@ -882,7 +882,10 @@ def simulate(
     ------
     ValueError
         For bad arguments, or if there is no full-load steady state for the
-        initial wind and references (e.g. a wind below rated).
+        initial wind and references (e.g. a wind below rated); also for more
+        than :data:`wtmrc._validation.MAX_SIM_STEPS` steps (``duration / dt``),
+        an ``output_dt`` above ``duration``, or a ``beta_max`` below the
+        initial steady-state pitch; all before anything is allocated.
 
     Notes
     -----
