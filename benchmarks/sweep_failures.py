@@ -159,6 +159,9 @@ def api_probes() -> list[tuple[str, str, bool, str]]:
     expect_error("8", "c_Q outside the table names the quantities",
                  lambda: PiecewiseBicubic([2, 3, 4, 5], [0, 0.1, 0.2, 0.3], np.ones((4, 4)))(2.38, 0.5237),
                  ["tip-speed ratio", "pitch"])
+    from wtmrc.turbine import TurbineParameters
+
+    expect_error("9", "TurbineParameters(J_r=True)", lambda: TurbineParameters(J_r=True), ["J_r", "bool"])
     r = simulate(sc.default_controller(), 16.0, duration=20.0, output_dt=0.01)
     out.append(("1", "simulate at 16 m/s, output_dt = dt", not r.diverged, r.message))
     return out

@@ -18,7 +18,6 @@ __all__ = [
     "MAX_RUNS",
     "MAX_WIND_SAMPLES",
     "check_size",
-    "check_integer",
     "as_matrix",
     "as_vector",
     "check_finite",
@@ -58,16 +57,6 @@ def check_size(what: str, count: float, limit: int, how: str) -> int:
     return int(count)
 
 
-def check_integer(name: str, value, *, minimum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (numpy integers accepted), or raise; bools and floats are refused."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer, got {_show(value)}")
-    number = int(value)
-    if minimum is not None and number < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {number}")
-    return number
-
-
 def _fmt(value) -> str:
     """Short printable form of a value for an error message."""
     try:
@@ -88,9 +77,15 @@ def _show(value) -> str:
 
 
 def check_finite(name: str, value) -> float:
-    """Return ``value`` as a float, or raise if it is not a finite number (a string is not a number)."""
+    """Return ``value`` as a float, or raise if it is not a finite number.
+
+    A string (``"16"``) and a bool (``True``) are not numbers here, though
+    ``float()`` would take them: they are refused.
+    """
     if isinstance(value, (str, bytes)):
         raise ValueError(f"{name} must be a finite number, got the string {value!r}")
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a finite number, got the bool {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
