@@ -160,6 +160,7 @@ def test_cli_strict_divergence_exits_2(tmp_path, capsys):
     assert cli.main(argv + ["--strict"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("wtmrc: error: metrics requested on") and "\n" not in err
+    assert "the 17 runs are kept in" in err and (tmp_path / "x.csv.partial").exists()
 
 
 def test_plots_and_paired_runs(one_worker, tmp_path):

@@ -55,7 +55,11 @@ def run(args) -> int:
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress,
         log_path=paths["run log"], resume=args.resume,
     )
-    text = result.summary_text(strict=args.strict)
+    try:
+        text = result.summary_text(strict=args.strict)
+    except ValueError as exc:  # --strict and a run diverged: the finished runs stay in the log
+        raise ValueError(f"{exc}; the {len(result.runs)} runs are kept in {str(paths['run log'])!r} "
+                         "(--resume without --strict reuses them)") from None
     write_text(paths["--csv"], result.summary_csv())
     if args.runs_csv:
         write_text(paths["--runs-csv"], result.runs_csv())
