@@ -33,10 +33,13 @@ def aero_of(args, turbine):
     """The turbine's aerodynamics, with the table of ``args.table`` (if the command has it) instead."""
     from wtmrc.turbine import Aerodynamics, RotorPerformance
 
+    from wtmrc._io import check_input_file
+
     table = getattr(args, "table", None)
-    if not table:
+    if table is None:
         return turbine.aero()
+    path = check_input_file("--table", table, what="the table")
     try:
-        return Aerodynamics(turbine.params, RotorPerformance.from_file(table))
+        return Aerodynamics(turbine.params, RotorPerformance.from_file(path))
     except OSError as exc:
         raise ValueError(f"cannot read the table {table!r}: {exc.strerror or exc}") from None

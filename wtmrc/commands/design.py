@@ -25,6 +25,10 @@ from wtmrc.commands._turbine_option import add_turbine_argument
 
 NAME = "design"
 
+#: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others; whether
+#: one is installed is checked by wtmrc.lmi). Clarabel is the default, SCS the documented fallback.
+SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
+
 
 def add_arguments(parser):
     from wtmrc.design import CONTROLLERS, DEFAULT_CONTROLLER
@@ -32,8 +36,9 @@ def add_arguments(parser):
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
     parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
                         help=f"which MRC controller's designs: {', '.join(CONTROLLERS)} (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--solver", default="CLARABEL",
-                        help="cvxpy solver (default CLARABEL; SCS is a fallback that must pass the verifier)")
+    parser.add_argument("--solver", default="CLARABEL", type=str.upper,
+                        help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
+                             "(often it does not: a failed synthesis is exit status 1)")
     add_turbine_argument(parser)
 
 
@@ -58,17 +63,27 @@ def _summary(name, label, record, seconds=None) -> str:
 
 def run(args) -> int:
     import json
+    import sys
     import time
-    from pathlib import Path
 
     from wtmrc.commands._turbine_option import turbine_of
     from wtmrc.design import check_controller_name, controller_designs
 
+    from wtmrc._io import check_output_paths, write_text
+    from wtmrc.exceptions import SynthesisError, VerificationError
+
     check_controller_name(args.controller)
+    if args.solver not in SOLVERS:
+        raise ValueError(f"--solver must be one of {', '.join(SOLVERS)}, got {args.solver!r}")
+    out = check_output_paths(**{"--json": args.json}).get("--json")
     turbine = turbine_of(args)
     t0 = time.perf_counter()
-    rotor, torque, comb = controller_designs(args.controller, turbine=turbine.params, aero=turbine.aero(),
-                                             specs=turbine.design_specs(), solver=args.solver)
+    try:
+        rotor, torque, comb = controller_designs(args.controller, turbine=turbine.params, aero=turbine.aero(),
+                                                 specs=turbine.design_specs(), solver=args.solver)
+    except (SynthesisError, VerificationError) as exc:
+        print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 1
     seconds = time.perf_counter() - t0
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
               "controller": args.controller, "formulation": comb.formulation}
@@ -76,8 +91,7 @@ def run(args) -> int:
         print(_summary(key, report[key]["label"], report[key]))
     ok = all(report[k]["verified"] for k in ("omega_r", "torque", "combined"))
     print(f"all verified: {ok} ({seconds:.2f} s)")
-    if args.json:
-        path = Path(args.json)
-        path.write_text(json.dumps(report, indent=1) + "\n")
-        print(f"wrote {path}")
+    if out is not None:
+        write_text(out, json.dumps(report, indent=1) + "\n")
+        print(f"wrote {out}")
     return 0 if ok else 1

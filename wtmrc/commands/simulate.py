@@ -11,7 +11,11 @@ lists the known ones.
 The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
 in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
 holds the run up to the divergence and the reason is printed on stderr), 2 on bad
-input.
+input: checked before the run (the output path, the wind file, contradictory
+options such as --seed or --wind with --wind-file, a wind outside the full-load
+region and the controller's rules, a wind file that does not cover the run,
+--output-dt above the duration, more than wtmrc._validation.MAX_SIM_STEPS
+steps). The CSV is written to a temporary file and renamed into place.
 """
 
 from __future__ import annotations
@@ -50,6 +54,7 @@ def run(args) -> int:
     import sys
 
     from wtmrc.commands._turbine_option import turbine_of
+    from wtmrc._io import check_input_file, check_output_paths
     from wtmrc.scenarios import SCENARIOS, run as run_scenario
     from wtmrc.wind import WindSeries
 
@@ -60,10 +65,17 @@ def run(args) -> int:
     name = "mrc-2dof" if args.controller is None else check_controller(args.controller)
     if args.coordinates not in ("absolute", "deviation"):
         raise ValueError(f"--coordinates must be 'absolute' or 'deviation', got {args.coordinates!r}")
+    if args.wind_file and args.seed is not None:
+        raise ValueError("--seed and --wind-file exclude each other: the seed draws a turbulent wind, "
+                         "the file replaces it")
+    if args.wind_file and args.wind is not None:
+        raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
+    out = check_output_paths(**{"--out": args.out})["--out"]
     wind = None
     if args.wind_file:
+        path = check_input_file("--wind-file", args.wind_file, what="the wind file")
         try:
-            wind = WindSeries.from_csv(args.wind_file)
+            wind = WindSeries.from_csv(path)
         except OSError as exc:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     result = run_scenario(
@@ -71,10 +83,7 @@ def run(args) -> int:
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
         controller=name, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
     )
-    try:
-        result.to_csv(args.out)
-    except OSError as exc:
-        raise ValueError(f"cannot write {args.out!r}: {exc.strerror or exc}") from None
+    result.to_csv(out)
     if result.diverged:
         print(f"wtmrc simulate {args.scenario}: {result.message}; wrote {len(result)} samples to {args.out}",
               file=sys.stderr)
