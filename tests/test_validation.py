@@ -20,7 +20,7 @@ def test_strings_and_bools_are_not_numbers(value, match):
 
 def test_turbine_parameters_refuse_a_bool_inertia():
     # issue 10, item 9: TurbineParameters(J_r=True) was taken as 1 kg m^2
-    with pytest.raises(ValueError, match="J_r must be a finite number, got the bool True"):
+    with pytest.raises(ValueError, match=r"J_r must be a number, got True \(a boolean\)"):
         TurbineParameters(J_r=True)
 
 

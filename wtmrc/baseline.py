@@ -111,7 +111,7 @@ TORQUE_MODES = ("constant_torque", "constant_power")
 DEFAULT_SCHEDULE_WIND_SPEEDS = tuple(12.0 + 0.5 * k for k in range(27))
 
 
-def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA):
+def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA, *, allow_positive_kp: bool = False):
     """ROSCO's pole-placement rule for the frozen 1-DOF loop (see the module docstring).
 
     Parameters
@@ -138,7 +138,10 @@ def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA):
         If ``2 zeta omega_n`` does not exceed the aerodynamic damping ``-A`` at
         every point: ``K_P`` would change sign there (positive: an overspeed
         pitches towards stall), against the sign convention that both gains
-        are negative.
+        are negative. ``allow_positive_kp=True`` returns the gains anyway
+        (ROSCO's rule does: with ROSCO's own IEA 15 MW inputs it gives
+        ``K_P > 0`` on this table from about 22 m/s, and the poles are still
+        placed where asked).
     """
     omega_n = check_positive("omega_n", omega_n)
     zeta = check_positive("zeta", zeta)
@@ -150,7 +153,7 @@ def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA):
     if np.any(B == 0):
         raise ValueError("B_beta must be nonzero: the pitch has no effect on the rotor torque there")
     damping = -A  # aerodynamic damping of the frozen loop, 1/s
-    if np.any(2.0 * zeta * omega_n <= damping):
+    if not allow_positive_kp and np.any(2.0 * zeta * omega_n <= damping):
         k = int(np.argmax(damping))
         raise ValueError(
             f"zeta = {zeta:g} with omega_n = {omega_n:g} rad/s gives 2 zeta omega_n = {2 * zeta * omega_n:.4g} 1/s, "
@@ -292,8 +295,11 @@ def tune_pitch_pi(
     wind_speeds=None,
     omega_n: float = OMEGA_N,
     zeta: float = ZETA,
+    allow_positive_kp: bool = False,
 ) -> PIGainSchedule:
     """Tune the gain-scheduled pitch PI by ROSCO's pole-placement rule.
+
+    ``allow_positive_kp``: see :func:`pi_gains` (a turbine's own ROSCO inputs set it).
 
     At each wind speed the full-load steady state (:func:`wtmrc.turbine.steady_state`:
     rated speed, rated torque, pitch from the table) is linearised with
@@ -344,7 +350,7 @@ def tune_pitch_pi(
     pitch, a, b, tg, wr = (np.array(col) for col in zip(*rows))
     if pitch.size > 1 and np.any(np.diff(pitch) <= 0):
         raise ValueError("the steady-state pitch is not strictly increasing over wind_speeds; cannot schedule on it")
-    kp, ki = pi_gains(a, b, params.n_G, omega_n, zeta)
+    kp, ki = pi_gains(a, b, params.n_G, omega_n, zeta, allow_positive_kp=allow_positive_kp)
     return PIGainSchedule(
         wind_speed=speeds.copy(),
         pitch=pitch,

@@ -616,8 +616,13 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     output_dt = args.get("output_dt")
     if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
         raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
-    params = _params(args)
-    aero = args.get("aero") or Aerodynamics(params)
+    turbine = None
+    if args.get("turbine") is not None:
+        from .turbines import load_turbine
+
+        turbine = load_turbine(args["turbine"])
+    params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
+    aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
     if wind is not None:
         if wind.t_start > 0.0 or wind.t_end < run_duration:
             raise ValueError(
@@ -641,8 +646,8 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
     controller = args.get("controller")
     rules = getattr(controller, "rules", None)
-    if rules is None and controller is None:
-        rules = DEFAULT_RULES
+    if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
+        rules = DEFAULT_RULES if turbine is None else turbine.rules
     lo, hi = full_load_range(aero)
     if rules is not None and len(rules):
         lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))

@@ -169,7 +169,8 @@ class Turbine:
         from .baseline import PIBaseline, tune_pitch_pi
 
         aero = self.aero()
-        schedule = tune_pitch_pi(self.params, aero, **self.baseline)
+        # the turbine's own ROSCO inputs, taken as ROSCO takes them (see wtmrc.baseline.pi_gains)
+        schedule = tune_pitch_pi(self.params, aero, allow_positive_kp=True, **self.baseline)
         return PIBaseline(schedule, self.params, aero=aero, **kwargs)
 
     def __eq__(self, other) -> bool:

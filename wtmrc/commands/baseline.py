@@ -43,8 +43,11 @@ def run(args) -> int:
     turbine = turbine_of(args)
     omega_n = turbine.baseline["omega_n"] if args.omega_n is None else args.omega_n
     zeta = turbine.baseline["zeta"] if args.zeta is None else args.zeta
+    # the turbine file's own ROSCO inputs are taken as ROSCO takes them; a --zeta / --omega-n of the
+    # user's that would turn K_P positive is refused
     schedule = tune_pitch_pi(turbine.params, aero_of(args, turbine), wind_speeds=args.wind,
-                             omega_n=omega_n, zeta=zeta)
+                             omega_n=omega_n, zeta=zeta,
+                             allow_positive_kp=args.zeta is None and args.omega_n is None)
     if args.json:
         print(json.dumps(schedule.as_json(), indent=2))
         return 0
