@@ -5,7 +5,7 @@ author: wtmrc authors
 copyright: "2025"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, tests, wtmrc, figures, benchmarks, .venv, README.md, ARCHITECTURE.md, ".*", "**/.*", "*.egg-info"]
+exclude_patterns: [_build, _ext, tests, wtmrc, figures, benchmarks, .venv, README.md, ARCHITECTURE.md, ".*", "**/.*", "*.egg-info"]
 
 execute:
   # Every build executes every chapter and so regenerates figures/: no cache.
@@ -51,12 +51,32 @@ repository:
   path_to_book: ""
   branch: main
 
+# The bibliography: sphinxcontrib-bibtex (pinned in environment.txt), cited with {cite:p}/{cite:t},
+# listed on book/references.md.
+bibtex_bibfiles:
+  - book/references.bib
+
 sphinx:
-  # The API reference (book/api.md) is generated from the numpydoc docstrings.
+  # Offline MathJax: _ext/offline_mathjax.py serves MathJax 3 from the pinned wheel
+  # django-static-mathjax through _static (sets mathjax_path and html_static_path).
+  local_extensions:
+    offline_mathjax: _ext
+  # The API reference (book/api/*.md) is generated from the numpydoc docstrings.
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
   config:
+    bibtex_reference_style: author_year
+    # Figures and equations numbered per chapter ({numref}, {eq}).
+    numfig: true
+    math_numfig: true
+    math_eqref_format: "({number})"
+    # MathJax: SVG output (no web fonts, so file:// works); only elements Sphinx marks as math.
+    mathjax3_config:
+      svg:
+        fontCache: global
+    # Defaults as written in the source (table_one's default is not a 12-line repr).
+    autodoc_preserve_defaults: true
     autodoc_typehints: none
     autodoc_member_order: bysource
     autodoc_default_options:

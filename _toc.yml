@@ -33,5 +33,24 @@ parts:
       title: Comparison with a gain-scheduled PI baseline
   - caption: Reference
     chapters:
+    - file: book/references
+      title: References
     - file: book/api
       title: API reference
+      sections:
+        - file: book/api/turbine
+        - file: book/api/models
+        - file: book/api/ts
+        - file: book/api/mrc
+        - file: book/api/lmi
+        - file: book/api/design
+        - file: book/api/wind
+        - file: book/api/sim
+        - file: book/api/scenarios
+        - file: book/api/baseline
+        - file: book/api/metrics
+        - file: book/api/montecarlo
+        - file: book/api/tables
+        - file: book/api/exceptions
+        - file: book/api/registry
+        - file: book/api/diagram

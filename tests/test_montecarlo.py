@@ -195,7 +195,7 @@ def test_plots_and_paired_runs(one_worker, tmp_path):
 def test_comparison_rows(one_worker):
     rows = one_worker.comparison("mrc", "pi")
     assert len(rows) == len(mc.SUMMARY_METRICS) * 2
-    assert {r["better"] for r in rows} <= {"mrc", "pi", "-", "?"}
+    assert {r["better"] for r in rows} <= {"mrc", "pi", "-", "—"}
     r = next(x for x in rows if x["key"] == "rotor_speed_rms_error" and x["wind_speed"] == 18.0)
     assert r["diff_mean"] == pytest.approx(r["mean_a"] - r["mean_b"])
     with pytest.raises(ValueError, match="not in this result"):

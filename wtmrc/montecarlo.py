@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._validation import check_positive
+from .tables import NOT_APPLICABLE
 
 __all__ = [
     "CONTROLLERS",
@@ -481,8 +482,8 @@ class MonteCarloResult:
         ``difference`` (the paired ``a - b``, same form) and ``better``:
         ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
         entirely below or above 0 (every metric is lower-is-better), ``"-"``
-        when it contains 0, ``"?"`` when it cannot be computed (fewer than 2
-        paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
+        when it contains 0, :data:`wtmrc.tables.NOT_APPLICABLE` when it cannot be
+        computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
         ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
         ``n_diverged_b``, ``n``.
         """
@@ -494,7 +495,7 @@ class MonteCarloResult:
             for v in self.wind_speeds:
                 ra, rb, d = rows[(a, v, m)], rows[(b, v, m)], diff[(v, m)]
                 if d["n"] < 2 or not math.isfinite(d["ci_low"]):
-                    better = "?"
+                    better = NOT_APPLICABLE
                 elif d["ci_high"] < 0:
                     better = a
                 elif d["ci_low"] > 0:
@@ -561,11 +562,16 @@ class MonteCarloResult:
 
 
 def _interval_text(row: dict, scale: float) -> str:
+    """``mean [ci_low, ci_high]`` in 4 significant digits; rounding noise below 1e-9 prints as 0."""
+    def num(x):
+        x *= scale
+        return f"{0.0 if abs(x) < 1e-9 else x:.4g}"
+
     if row["n"] == 0:
-        return "n/a"
-    text = f"{row['mean'] * scale:.4g}"
+        return NOT_APPLICABLE
+    text = num(row["mean"])
     if math.isfinite(row["ci_low"]):
-        text += f" [{row['ci_low'] * scale:.4g}, {row['ci_high'] * scale:.4g}]"
+        text += f" [{num(row['ci_low'])}, {num(row['ci_high'])}]"
     return text
 
 
