@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Developer entry point of wtmrc: install, build the book, run the tests.
 
-Standard library only; runs with any Python >= 3.11::
+Standard library only; needs Python 3.11.0 or newer (checked first)::
 
     python3 dev.py env            # create .venv, install environment.txt and the package
     python3 dev.py book           # env, then execute every chapter and build the HTML book
     python3 dev.py test [ARGS]    # env, then unit tests + every chapter under nbval;
                                   # ARGS go to pytest (e.g. -k turbine, -x)
+    python3 dev.py chapter NAME   # env, then re-execute book/NAME.md alone and regenerate
+                                  # its figures in figures/ (e.g. NAME = results_frt)
 
 ``env`` creates ``.venv`` in the repository if it is missing, then runs
 ``pip install -r environment.txt`` (fully pinned) and
@@ -27,19 +29,36 @@ notebooks) with jupytext into ``_build/nbval/book/*.ipynb`` (so a chapter's
 figures/), then runs one pytest over ``tests`` and those notebooks with
 ``--nbval-lax --nbval-current-env``. Exits with pytest's status.
 
-Both export MPLBACKEND=Agg, PYTHONHASHSEED=0 and OMP_NUM_THREADS=1 to every
-child process, and put .venv's bin folder first on PATH.
+``chapter NAME`` executes one chapter (jupytext to read it, nbclient to run it,
+in ``book/`` so that its ``../figures`` is the repository's figures/), writes the
+executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
+the registry (``wtmrc.plots.registry``) that the chapter wrote, saying which
+changed. Exits 2 for a name that is not a chapter of _toc.yml.
+
+All export MPLBACKEND=Agg, PYTHONHASHSEED=0 and OMP_NUM_THREADS=1 to every
+child process, and put .venv's bin folder first on PATH. The chapters' figures
+do not depend on the kernel's backend: each is saved to figures/ and shown on
+its page by a ``{figure}`` directive.
 """
 
 from __future__ import annotations
 
-import hashlib
-import os
-import shutil
-import subprocess
 import sys
-import time
-from pathlib import Path
+
+#: Oldest Python the project supports (README, pyproject.toml's requires-python).
+MIN_PYTHON = (3, 11, 0)
+
+if sys.version_info < MIN_PYTHON:
+    sys.exit(f"dev.py: wtmrc needs Python {'.'.join(map(str, MIN_PYTHON))} or newer; this is Python "
+             f"{sys.version.split()[0]} ({sys.executable}). Run dev.py with a newer interpreter, "
+             "e.g. `python3.11 dev.py book`.")
+
+import hashlib  # noqa: E402
+import os  # noqa: E402
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
@@ -86,6 +105,20 @@ for name in names:
     else:
         jupytext.write(jupytext.read(src), dst, fmt="ipynb")
     print(f"  {src.relative_to(root)} -> {dst.relative_to(root)}")
+"""
+
+
+# Runs inside .venv: executes one MyST chapter with nbclient (as the book build does) in the
+# folder given, and writes the executed notebook.
+_EXECUTE = r"""
+import sys
+import jupytext, nbclient, nbformat
+src, out, cwd = sys.argv[1:4]
+nb = jupytext.read(src)
+try:
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": cwd}}).execute()
+finally:
+    nbformat.write(nb, out)
 """
 
 
@@ -177,19 +210,54 @@ def test(pytest_args: list[str]) -> int:
     return status
 
 
+def _toc_chapters() -> list[str]:
+    """Chapter names (``book/NAME.md``) of _toc.yml, read without PyYAML."""
+    import re
+
+    text = (ROOT / "_toc.yml").read_text(encoding="utf-8")
+    return [m.split("/", 1)[1] for m in re.findall(r"(?:file|root):\s*(book/[A-Za-z0-9_]+)\s*$", text, re.M)]
+
+
+def chapter(name: str) -> int:
+    """Re-execute one chapter and regenerate its figures in figures/."""
+    _export_env()
+    src = ROOT / "book" / f"{name}.md"
+    out = ROOT / "_build" / "chapters" / f"{name}.ipynb"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    listing = (f"from wtmrc.plots.registry import FIGURES; "
+               f"print(' '.join(f.file for f in FIGURES if f.chapter == {name!r}))")
+    names = subprocess.run([str(PYTHON), "-c", listing], cwd=ROOT, capture_output=True, text=True).stdout.split()
+    before = {n: (ROOT / "figures" / n).read_bytes() if (ROOT / "figures" / n).exists() else None for n in names}
+    start = time.monotonic()
+    status = _run([PYTHON, "-c", _EXECUTE, src, out, ROOT / "book"])
+    _say(f"chapter {name} took {time.monotonic() - start:.1f} s (exit {status}); executed notebook: "
+         f"{out.relative_to(ROOT)}")
+    for n in names:
+        path = ROOT / "figures" / n
+        state = "missing" if not path.exists() else ("unchanged" if path.read_bytes() == before[n] else "changed")
+        _say(f"  figures/{n}: {state}")
+    return status
+
+
 def main(argv: list[str]) -> int:
-    if sys.version_info < (3, 11):
-        print(f"dev.py: needs Python >= 3.11, this is {sys.version.split()[0]}", file=sys.stderr)
-        return 2
-    if not argv or argv[0] not in ("env", "book", "test") or (argv[0] != "test" and argv[1:]):
+    commands = ("env", "book", "test", "chapter")
+    bad = (not argv or argv[0] not in commands or (argv[0] in ("env", "book") and argv[1:])
+           or (argv[0] == "chapter" and len(argv) != 2))
+    if bad:
         usage = __doc__.split("``env`` creates")[0]
         print(usage.rstrip(), file=sys.stderr)
+        return 2
+    if argv[0] == "chapter" and argv[1] not in _toc_chapters():
+        print(f"dev.py: {argv[1]!r} is not a chapter of _toc.yml; the chapters are "
+              f"{', '.join(_toc_chapters())}", file=sys.stderr)
         return 2
     status = ensure_env()
     if status or argv[0] == "env":
         return status
     if argv[0] == "book":
         return book()
+    if argv[0] == "chapter":
+        return chapter(argv[1])
     return test(argv[1:])
 
 
