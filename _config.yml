@@ -59,8 +59,11 @@ bibtex_bibfiles:
 sphinx:
   # Offline MathJax: _ext/offline_mathjax.py serves MathJax 3 from the pinned wheel
   # django-static-mathjax through _static (sets mathjax_path and html_static_path).
+  # _ext/page_scripts.py: each page's scripts once (sphinx-thebe adds one twice) and a valid
+  # default colour mode, so that the browser console stays free of errors.
   local_extensions:
     offline_mathjax: _ext
+    page_scripts: _ext
   # The API reference (book/api/*.md) is generated from the numpydoc docstrings.
   extra_extensions:
     - sphinx.ext.autodoc

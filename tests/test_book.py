@@ -27,7 +27,7 @@ def _load_extension():
 
 def test_mathjax_is_served_locally():
     sphinx = CONFIG["sphinx"]
-    assert sphinx["local_extensions"] == {"offline_mathjax": "_ext"}
+    assert sphinx["local_extensions"]["offline_mathjax"] == "_ext"
     assert "mathjax_path" not in sphinx.get("config", {}), "mathjax_path is set by _ext/offline_mathjax.py"
     ext = _load_extension()
     assert not ext.MATHJAX_FILE.startswith(("http:", "https:", "//"))
