@@ -35,5 +35,31 @@ parts:
       title: The same controller on the IEA 15 MW
   - caption: Reference
     chapters:
+    - file: book/references
+      title: References
     - file: book/api
       title: API reference
+      sections:
+        - file: book/api/turbine
+        - file: book/api/turbines
+        - file: book/api/models
+        - file: book/api/ts
+        - file: book/api/mrc
+        - file: book/api/lmi
+        - file: book/api/design
+        - file: book/api/design_rules
+        - file: book/api/wind
+        - file: book/api/sim
+        - file: book/api/scenarios
+        - file: book/api/baseline
+        - file: book/api/metrics
+        - file: book/api/montecarlo
+        - file: book/api/runlog
+        - file: book/api/sensors
+        - file: book/api/estimation
+        - file: book/api/measured
+        - file: book/api/speed_filter
+        - file: book/api/tables
+        - file: book/api/exceptions
+        - file: book/api/registry
+        - file: book/api/diagram
