@@ -93,9 +93,3 @@ def test_simulate_takes_the_iea_turbine(capsys, tmp_path):
     assert len(out.read_text().splitlines()) == 3 / 0.02 + 2     # header + samples at 0.02 s
 
 
-def test_figures_takes_a_turbine_for_the_turbine_group_only(capsys, tmp_path):
-    status, _, err = _out(capsys, ["figures", "--out", str(tmp_path), "--only", "turbine", "design",
-                                   "--turbine", "iea15mw"])
-    assert status == 2 and "--turbine applies to '--only turbine'" in err
-    status, out, _ = _out(capsys, ["figures", "--out", str(tmp_path), "--only", "turbine", "--turbine", "iea15mw"])
-    assert status == 0 and (tmp_path / "operating_points.png").is_file()

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FIGURES", "compute", "make_figures", "scenario_rows", "scenario_summaries"]
+__all__ = ["FIGURES", "compute", "make_figures", "plot_figures", "scenario_rows", "scenario_summaries"]
 
 #: File names of the chapter's figures.
 FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png", "iea15mw_frt.png")
@@ -81,25 +81,25 @@ def scenario_rows(summaries: dict) -> list[dict]:
     return [{"what": label, **{c: summaries[s][c][key] for c in ("mrc", "pi")}} for label, s, key in _SCENARIO_ROWS]
 
 
-def make_figures(out_dir, data: dict | None = None) -> list[Path]:
-    """Write :data:`FIGURES` into ``out_dir`` (byte-stable PNG); returns the paths."""
-    import matplotlib.pyplot as plt
-
-    from wtmrc.plots._style import save_figure
+def plot_figures(data: dict) -> dict:
+    """The chapter's four figures (file name -> matplotlib figure) from :func:`compute`'s ``data``."""
     from wtmrc.plots.comparison import plot_frt_pair, plot_paired_runs
     from wtmrc.plots.design import plot_eigenvalues
 
-    d = compute() if data is None else data
+    d = data
     p = d["turbine"].params
-    out = Path(out_dir)
     figs = [
         plot_eigenvalues(d["rotor"], d["torque"], d["combined"]),
         plot_paired_runs(d["turbulent"], p, title=f"{d['turbine'].title}: turbulence, 16 m/s mean"),
         plot_paired_runs(d["gust"], p, title=f"{d['turbine'].title}: extreme operating gust from 16 m/s"),
         plot_frt_pair(d["frt"], p, window=(1.0, 8.0)),
     ]
-    written = []
-    for fig, name in zip(figs, FIGURES):
-        written.append(save_figure(fig, out / name))
-        plt.close(fig)
-    return written
+    return dict(zip(FIGURES, figs))
+
+
+def make_figures(out_dir, data: dict | None = None) -> list[Path]:
+    """Write :data:`FIGURES` into ``out_dir`` through :func:`wtmrc.plots.registry.save`; returns the paths."""
+    from wtmrc.plots.registry import save
+
+    figs = plot_figures(compute() if data is None else data)
+    return [save(fig, name, out_dir) for name, fig in figs.items()]
