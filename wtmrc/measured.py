@@ -44,8 +44,8 @@ applied demand, which the controller knows.
 :meth:`initial_state` restarts the noise stream and puts every estimator at the
 true initial steady state, so a run is reproducible and starts bumpless.
 
-Losing track
-------------
+When an estimator loses track
+-----------------------------
 An estimator that loses track raises :class:`wtmrc.estimation.EstimatorLostTrack`.
 With ``on_lost_track="diverge"`` (default) the wrapper keeps it in
 :attr:`lost_track` and returns a non-finite command, which today's simulator

@@ -24,24 +24,23 @@ def compute(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1, frt_o
     dict
         ``turbine``, ``wind_speed``; ``rotor``, ``torque`` (:class:`wtmrc.design.Design`),
         ``combined`` (:class:`wtmrc.design.CombinedDesign`), ``gains``
-        (:class:`wtmrc.design.MRCController` built from them, as
-        :func:`wtmrc.design.paper_controller` does), ``pi``
+        (:class:`wtmrc.design.MRCController` built from them: ``"mrc-block-diagonal"``, the
+        first reproduction's controller), ``pi``
         (:class:`wtmrc.baseline.PIBaseline`); ``turbulent``, ``gust``,
         ``frt``: ``{"mrc": SimulationResult, "pi": SimulationResult}`` at
         ``wind_speed`` (turbulence seed ``seed``; the FRT recorded every
         ``frt_output_dt`` s so that the 31 Hz mode shows).
     """
     from wtmrc import scenarios
-    from wtmrc.design import combine, design, paper_controller
+    from wtmrc.design import controller, controller_designs
     from wtmrc.turbines import load_turbine
 
     t = load_turbine(turbine)
     aero = t.aero()
-    rotor_spec, torque_spec = t.design_specs()
-    rotor = design(rotor_spec, turbine=t.params, aero=aero)
-    torque = design(torque_spec, turbine=t.params, aero=aero)
-    combined = combine(rotor, torque)
-    gains = paper_controller(turbine=t.params, aero=aero, specs=(rotor_spec, torque_spec))
+    # the first reproduction's controller (Table I's rules of thumb, block-diagonal formulation)
+    name = "mrc-block-diagonal"
+    rotor, torque, combined = controller_designs(name, turbine=t.params, aero=aero, specs=t.design_specs())
+    gains = controller(name, turbine=t.params, aero=aero, specs=t.design_specs())
     pi = t.baseline_controller()
     out = {"turbine": t, "wind_speed": float(wind_speed), "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
     ctrls = {"mrc": gains, "pi": pi}
