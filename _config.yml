@@ -94,6 +94,9 @@ sphinx:
     nitpick_ignore_regex:
       - ["py:class", ".*"]
       - ["py:(obj|attr)", ".*"]
+      # external packages (no intersphinx: the build is offline) and private modules
+      - ["py:(func|meth|data|mod)", "(scipy|numpy|tomllib)(\\..*)?"]
+      - ["py:(func|meth|data|mod)", "wtmrc\\._.*"]
     # A cell that raises makes the build fail (non-zero exit), not just print a warning.
     nb_execution_raise_on_error: true
     # Markdown produced by cells (wtmrc.tables.markdown_table) is parsed as MyST, so its

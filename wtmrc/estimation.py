@@ -17,7 +17,7 @@ table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
     ``Q = diag(1e-5, pi v_m^3 Ti^2 / L, 2^2/600)``, ``R_m = 0.02``). Unlike ROSCO,
     which approximates the Jacobian from ``c_P`` and a table of first-order
     poles, the Jacobian here is the exact one of the same bicubic ``c_Q`` spline
-    (:meth:`Aerodynamics.rotor_torque_partials`). The code is ours; the model and
+    (:meth:`wtmrc.turbine.Aerodynamics.rotor_torque_partials`). The code is ours; the model and
     the noise settings are ROSCO's.
 
 :class:`TSWindObserver`
@@ -186,7 +186,7 @@ class TorqueCoefficient:
         return val, d_lam, d_beta
 
     def torque(self, v: float, omega_r: float, beta: float) -> tuple[float, float, float, float]:
-        """``(T_r, dT_r/dv, dT_r/domega_r, dT_r/dbeta)`` as :meth:`Aerodynamics.rotor_torque_partials`."""
+        """``(T_r, dT_r/dv, dT_r/domega_r, dT_r/dbeta)`` as :meth:`wtmrc.turbine.Aerodynamics.rotor_torque_partials`."""
         R = self.R
         lam = omega_r * R / v
         cq, cl, cb = self(lam, beta)
@@ -533,7 +533,7 @@ def design_ts_wind_observer(model: WindObserverModel | None = None, region: DReg
     Dual of the state-feedback problem: ``eig(A_i - L_i C) = eig(A_i^T - C^T L_i^T)``,
     so with ``Z_i = A_i^T X - C^T W_i`` (``W_i = L_i^T X``) the region LMI
     ``kron(L, X) + kron(M, Z_i) + kron(M^T, Z_i^T) <= -margin I`` is linear in
-    ``(X, W_i)``, for every family of :meth:`DRegion.lmi_matrices` and every rule
+    ``(X, W_i)``, for every family of :meth:`wtmrc.lmi.DRegion.lmi_matrices` and every rule
     (the observer error has one sum: ``C`` is common, so no pairs). ``X >= I``
     normalises the homogeneous problem; the objective minimises ``sum_i ||W_i||_F``
     (small gains, poles near the slow edge ``alpha_min``). Solved in scaled

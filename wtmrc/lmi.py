@@ -68,6 +68,8 @@ from wtmrc.ts import neighbour_pairs
 
 __all__ = [
     "FAMILIES",
+    "FORMULATIONS",
+    "INPUT_BOUND_BACKOFF",
     "AnalysisResult",
     "DRegion",
     "EigenRow",

@@ -30,18 +30,18 @@ controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
 
 Discrete estimators, integrated controller
 ------------------------------------------
-The estimators are discrete-time filters updated inside :meth:`command` at the
+The estimators are discrete-time filters updated inside ``command`` at the
 sensors' sampling rate (100 Hz: every step of the default simulation, as on a
 turbine's controller), not states of the ODE: their state is this object's,
 the wrapper's :attr:`state_names` are the inner controller's, and the
 simulator integrates only those. Between samples the estimates are held, and
-the inner controller's :meth:`derivatives` gets the held estimates (a sampled
+the inner controller's ``derivatives`` gets the held estimates (a sampled
 controller). The pitch the sensor reads at a sample is the pitch the
 simulator applied over the previous step (the wrapper learns it from
 ``u_applied``); the torque demand the observer's actuator model gets is the
 applied demand, which the controller knows.
 
-:meth:`initial_state` restarts the noise stream and puts every estimator at the
+``initial_state`` restarts the noise stream and puts every estimator at the
 true initial steady state, so a run is reproducible and starts bumpless.
 
 When an estimator loses track
@@ -316,7 +316,7 @@ class EstimatedMeasurements:
                                      aero=self.aero, **self._spec)
 
     def history(self) -> dict:
-        """Estimates of every sample since :meth:`initial_state`: a dict of arrays.
+        """Estimates of every sample since ``initial_state``: a dict of arrays.
 
         Keys: ``time``, ``wind_speed_estimate``, ``premise_estimate``,
         ``rotor_speed_estimate``, ``generator_speed_estimate``,

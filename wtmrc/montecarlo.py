@@ -35,7 +35,7 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 Parallel runs and determinism
 -----------------------------
 The runs are sent to ``workers`` processes (``spawn`` start method) in small
-chunks (:data:`CHUNK` runs) as the workers become free. A run is a pure function of its
+chunks (``CHUNK`` runs) as the workers become free. A run is a pure function of its
 controller, wind speed and seed (the turbulence comes from
 ``numpy.random.default_rng(seed)``, nothing is shared between runs), and each
 result is stored under its task index, so the table does not depend on the
@@ -325,7 +325,7 @@ def _execute(pending, specs, options, workers: int, on_result) -> None:
     """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
 
     ``workers == 1`` runs in this process. Otherwise a ``spawn`` process pool
-    gets chunks of :data:`CHUNK` runs, at most two chunks per worker in flight.
+    gets chunks of ``CHUNK`` runs, at most two chunks per worker in flight.
     A :class:`KeyboardInterrupt` (or any error) stops the workers at once and
     propagates; a worker that dies raises :class:`wtmrc.exceptions.WorkerDied`.
     """
