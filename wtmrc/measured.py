@@ -3,7 +3,7 @@
 :class:`EstimatedMeasurements` wraps any simulation controller (the MRC PDC
 controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
 :class:`wtmrc.baseline.PIBaseline`, a user's own). At every sample its
-:meth:`~EstimatedMeasurements.command`
+``command``
 
 1. turns the true plant state the simulator passes into a noisy, quantised,
    delayed :class:`wtmrc.sensors.Measurement` (generator speed, rotor speed if
