@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FIGURES", "compute", "make_figures", "plot_figures", "scenario_rows", "scenario_summaries"]
+__all__ = ["FIGURES", "compute", "controller_runs", "make_figures", "plot_figures", "scenario_rows", "scenario_summaries"]
 
 #: File names of the chapter's figures.
 FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png", "iea15mw_frt.png")
@@ -42,13 +42,31 @@ def compute(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1, frt_o
     rotor, torque, combined = controller_designs(name, turbine=t.params, aero=aero, specs=t.design_specs())
     gains = controller(name, turbine=t.params, aero=aero, specs=t.design_specs())
     pi = t.baseline_controller()
-    out = {"turbine": t, "wind_speed": float(wind_speed), "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
+    out = {"turbine": t, "wind_speed": float(wind_speed), "seed": int(seed), "frt_output_dt": float(frt_output_dt),
+           "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
     ctrls = {"mrc": gains, "pi": pi}
     out["turbulent"] = {k: scenarios.turbulent(wind_speed, seed=seed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["gust"] = {k: scenarios.gust(wind_speed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["frt"] = {k: scenarios.frt(wind_speed, turbine=t, controller=c, output_dt=frt_output_dt)
                   for k, c in ctrls.items()}
     return out
+
+
+def controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
+    """The chapter's three scenarios under the MRC controller ``name`` of :data:`wtmrc.design.CONTROLLERS`,
+    on the same turbine, wind speed, seed and recording step as :func:`compute`'s runs.
+
+    Returns ``{"turbulent" | "gust" | "frt": SimulationResult}``.
+    """
+    from wtmrc import scenarios
+
+    t, v = data["turbine"], data["wind_speed"]
+    gains = scenarios.turbine_gains(t, name)
+    return {
+        "turbulent": scenarios.turbulent(v, seed=data["seed"], turbine=t, controller=gains),
+        "gust": scenarios.gust(v, turbine=t, controller=gains),
+        "frt": scenarios.frt(v, turbine=t, controller=gains, output_dt=data["frt_output_dt"]),
+    }
 
 
 def scenario_summaries(data: dict) -> dict:
