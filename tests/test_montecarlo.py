@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -314,7 +315,9 @@ def test_a_killed_worker_is_named_and_the_runs_are_kept(tmp_path):
     os.kill(worker.pid, signal.SIGKILL)
     out, err = proc.communicate(timeout=30)
     assert proc.returncode == 1 and err.count("\n") == 1 and "Traceback" not in err
-    assert "worker process was killed by signal 9" in err and "__main__" not in err
+    # the killed worker is named with its signal; which signal is reported races with the pool's SIGTERM
+    # of the other workers (seen once in CI: 15 instead of 9), so the number itself is not pinned
+    assert re.search(r"worker process was killed by signal (9|15)\b", err) and "__main__" not in err
     assert "kept in" in err and log.exists()
     proc2_kids = [p for p in psutil.process_iter() if p.pid == worker.pid and p.status() != psutil.STATUS_ZOMBIE]
     assert proc2_kids == []
