@@ -42,9 +42,9 @@ def cli_probes(quick: bool):
     wind10 = "time,wind_speed\n0,16\n10,16\n"
     bom = "\ufefftime,wind_speed\n0,16\n10,16.5\n"
     probes = [
-        ("1", ["montecarlo", "--seeds", "2", "--wind", "24", "--controllers", "mrc", "--no-progress"], {0},
+        ("1", ["montecarlo", "--seeds", "2", "--wind", "24", "--controllers", "mrc-block-diagonal", "--no-progress"], {0},
          ["montecarlo.csv"], {}),
-        ("1", ["montecarlo", "--seeds", "6", "--wind", "24", "25", "--controllers", "mrc", "--no-progress",
+        ("1", ["montecarlo", "--seeds", "6", "--wind", "24", "25", "--controllers", "mrc-block-diagonal", "--no-progress",
                "--runs-csv", "runs.csv"], {0}, ["montecarlo.csv", "runs.csv"], {}),
         ("3", ["montecarlo", "--seeds", "20", "--csv", "nodir/x.csv"], {2}, [], {}),
         ("3", ["montecarlo", "--seeds", "2", "--runs-csv", "nodir/r.csv"], {2}, [], {}),
@@ -79,17 +79,23 @@ def cli_probes(quick: bool):
     return probes
 
 
-def interrupt_probe(target: str, cwd: Path) -> tuple[bool, str]:
-    """Ctrl-C (SIGINT) to the parent or its group: exit 130 within 2 s, no worker left, runs kept."""
-    import psutil
-
+def _start_campaign(cwd: Path, runs_logged: int):
+    """A long ``wtmrc montecarlo`` in its own process group, once ``runs_logged`` runs are in its log."""
     proc = subprocess.Popen(PY + ["montecarlo", "--seeds", "10000", "--no-progress"], cwd=cwd,
                             preexec_fn=_default_sigint, start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     log = cwd / "montecarlo.csv.partial"
     t0 = time.time()
-    while time.time() - t0 < 90 and not (log.exists() and len(log.read_text().splitlines()) >= 6):
+    while time.time() - t0 < 90 and not (log.exists() and len(log.read_text().splitlines()) >= 2 + runs_logged):
         time.sleep(0.05)
+    return proc, log
+
+
+def interrupt_probe(target: str, cwd: Path) -> tuple[bool, str]:
+    """Ctrl-C (SIGINT) to the parent or its group: exit 130 within 2 s, no worker left, runs kept."""
+    import psutil
+
+    proc, log = _start_campaign(cwd, runs_logged=4)
     kids = psutil.Process(proc.pid).children(recursive=True)
     t1 = time.perf_counter()
     (os.killpg if target == "group" else os.kill)(proc.pid, signal.SIGINT)
@@ -114,13 +120,7 @@ def interrupt_probe(target: str, cwd: Path) -> tuple[bool, str]:
 def killed_worker_probe(cwd: Path) -> tuple[bool, str]:
     import psutil
 
-    proc = subprocess.Popen(PY + ["montecarlo", "--seeds", "10000", "--no-progress"], cwd=cwd,
-                            preexec_fn=_default_sigint, start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    log = cwd / "montecarlo.csv.partial"
-    t0 = time.time()
-    while time.time() - t0 < 90 and not (log.exists() and len(log.read_text().splitlines()) >= 4):
-        time.sleep(0.05)
+    proc, log = _start_campaign(cwd, runs_logged=2)
     worker = next(p for p in psutil.Process(proc.pid).children() if "resource_tracker" not in " ".join(p.cmdline()))
     os.kill(worker.pid, signal.SIGKILL)
     _, err = proc.communicate(timeout=60)

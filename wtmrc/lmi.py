@@ -794,11 +794,14 @@ class _Problem:
         base = []
         eye_c = np.eye(nc)
         Xc_expr = cp.reshape(Dc @ self.v[self.slices["xc"]], (nc, nc), order="C")
+        def M_expr(j):
+            """``M_j`` as a cvxpy expression (row by row, as :meth:`values` reads it)."""
+            return cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
+
         # rows of the feedback fixed in advance: M_j[k] = K_j[k] X_c (linear in X_c)
         for k, rows in (fixed_rows or {}).items():
             for j in range(N):
-                Mj = cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
-                base.append(Mj[k, :] == rows[j] @ Xc_expr)
+                base.append(M_expr(j)[k, :] == rows[j] @ Xc_expr)
         self.mu2 = None
         self.mu2_cap = cp.Parameter(nonneg=True, name="mu_sq_cap", value=1e6)
         self.mu2_weight = cp.Parameter(nonneg=True, name="mu_sq_weight", value=1.0)
@@ -813,7 +816,7 @@ class _Problem:
             base.append(Xc_expr >> floor)
             W = np.diag(np.ones(m) if input_weights is None else np.asarray(input_weights, dtype=float))
             for j in range(N):
-                Mj = W @ cp.reshape(self.v[self.slices[f"mc{j}"]], (m, nc), order="C")
+                Mj = W @ M_expr(j)
                 base.append(cp.bmat([[Xc_expr, Mj.T], [Mj, self.mu2 * np.eye(m)]]) >> 0)
         if hinf:
             base.append(Xc_expr >> margin * eye_c)
@@ -1008,6 +1011,7 @@ class _Setup:
     Pi: np.ndarray          # block-diagonal reference map (SI)
     regulator: object       # tracking-error: RegulatorSolution in scaled units
     regulator_si: object    # tracking-error: RegulatorSolution in SI
+    scaled_aug: object      # tracking-error: the AugmentedTS in the scaled units
     solver: str
 
 
@@ -1042,7 +1046,7 @@ def _prepare(aug, region, gamma, minimise_gamma, margin, scaling, active_pairs, 
     scaled = scaling.scale(aug)
     idx_c = aug.controllable_index
     names = [f"rule {r:g}" for r in aug.rules]
-    T = Ti = reg = reg_si = None
+    T = Ti = reg = reg_si = saug = None
     if formulation != "as-printed":
         # (as printed, the LMIs act on the reference states too, which u cannot move: the
         # solver's verdict is the point, so nothing is refused before it)
@@ -1064,7 +1068,7 @@ def _prepare(aug, region, gamma, minimise_gamma, margin, scaling, active_pairs, 
         idx_c, idx_r = np.arange(aug.n_plant + aug.n_outputs), np.arange(0)
     return _Setup(formulation=formulation, gamma=gamma, margin=margin, scaling=scaling, pairs=pairs,
                   families=tuple(families), stacks=stacks, idx_c=idx_c, idx_r=idx_r, T=T, Ti=Ti, Pi=Pi,
-                  regulator=reg, regulator_si=reg_si, solver=solver.upper())
+                  regulator=reg, regulator_si=reg_si, scaled_aug=saug, solver=solver.upper())
 
 
 def _problem(setup: _Setup, families=None, minimise_gamma: bool = False, input_ball=None,
@@ -1120,7 +1124,7 @@ def _gains_from_solution(aug, prob: _Problem, setup: _Setup):
 
         M = np.stack(val["Mc"])
         K_c = np.stack([np.linalg.solve(Xc, val["Mc"][j].T).T for j in range(N)])
-        K_bar_s, K_w_s = tracking_gains(sc.scaled_model(aug), setup.regulator, K_c)
+        K_bar_s, K_w_s = tracking_gains(setup.scaled_aug, setup.regulator, K_c)
         K_w = K_w_s * sc.input[:, None] / sc.disturbance[None, :]
         return sc.gain_to_si(K_bar_s), K_w, Xc, Xc, M
     idx_c, idx_r = setup.idx_c, setup.idx_r

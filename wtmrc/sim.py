@@ -303,8 +303,10 @@ class MRCPDCController:
             partial_load = bool(getattr(mrc, "partial_load", False))
         self.partial_load = bool(partial_load)
         if self.partial_load:
-            from .baseline import optimal_mode_constant
+            from .baseline import optimal_mode_constant, partial_load_torque
             from .turbine import Aerodynamics, nrel5mw
+
+            self._partial_load_torque = partial_load_torque
 
             aero_pl = aero if aero is not None else Aerodynamics(nrel5mw())
             p_pl = aero_pl.params
@@ -448,9 +450,7 @@ class MRCPDCController:
         omega_g = x_plant[1]
         if omega_g >= w_ref or beta >= self._fine_pitch:
             return None
-        from .baseline import partial_load_torque
-
-        return partial_load_torque(omega_g, w_ref, refs[1], self._c2)
+        return self._partial_load_torque(omega_g, w_ref, refs[1], self._c2)
 
     def _limit(self, beta, T_d, x_plant, refs):
         lim = self._partial_load_limit(beta, x_plant, refs)
