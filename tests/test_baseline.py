@@ -265,3 +265,22 @@ def test_a_zeta_that_would_flip_the_sign_of_kp_is_refused(capsys):
     assert "the smallest zeta for this omega_n is 0.4" in capsys.readouterr().err
     schedule = tune_pitch_pi(nrel5mw(), zeta=0.45)  # just above the bound: both gains negative
     assert np.all(schedule.kp < 0) and np.all(schedule.ki < 0)
+
+
+def test_derated_torque_reference_is_the_operators_above_the_band_and_optimal_mode_below(params):
+    from wtmrc.baseline import DERATING_BAND, derated_torque_reference, optimal_mode_constant
+
+    c2 = optimal_mode_constant(params) * params.omega_g_rated**2 / params.T_g_rated
+    w_ref, T_ref = params.omega_g_rated, params.T_g_rated
+    r_lo, r_hi = DERATING_BAND
+    for r in (r_hi, 0.95, 1.0, 1.2):
+        assert derated_torque_reference(r * w_ref, w_ref, T_ref, c2) == T_ref
+    for r in (0.5, 0.8, r_lo):
+        assert derated_torque_reference(r * w_ref, w_ref, T_ref, c2) == pytest.approx(T_ref * c2 * r * r, rel=1e-12)
+    # continuous at both band edges and increasing with the speed through the band
+    r = np.linspace(0.7, 1.0, 3001)
+    T = np.array([derated_torque_reference(x * w_ref, w_ref, T_ref, c2) for x in r])
+    assert np.all(np.diff(T) >= 0.0) and np.max(np.abs(np.diff(T))) < 2e-3 * T_ref  # no jump: 12 T_ref per unit r at most
+    # a lower torque reference derates in proportion
+    assert derated_torque_reference(0.87 * w_ref, w_ref, 0.5 * T_ref, c2) == pytest.approx(
+        0.5 * derated_torque_reference(0.87 * w_ref, w_ref, T_ref, c2))

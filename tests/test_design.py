@@ -245,6 +245,7 @@ def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
 def test_unknown_controller_name_lists_the_known_ones():
     from wtmrc.design import check_controller_name
 
-    with pytest.raises(ValueError, match=r"unknown controller .lqr.; known controllers: mrc-2dof, mrc-2dof-pl, "
+    with pytest.raises(ValueError, match=r"unknown controller .lqr.; known controllers: mrc-2dof, "
+                                         r"mrc-2dof-no-derating, mrc-2dof-pl, "
                                          r"mrc-tracking-error, mrc-block-diagonal"):
         check_controller_name("lqr")

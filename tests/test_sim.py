@@ -24,7 +24,7 @@ from wtmrc.sim import (
     simulate,
 )
 from wtmrc.turbine import Aerodynamics, RotorPerformance, nrel5mw, steady_state
-from wtmrc.wind import WindSeries, extreme_operating_gust, step_wind
+from wtmrc.wind import WindSeries, extreme_operating_gust, step_wind, turbulent_wind
 
 P = nrel5mw()
 AERO = Aerodynamics(P)
@@ -388,3 +388,40 @@ def test_grid_fault_removing_the_torque(gains):
     assert np.ptp(r.torsion_angle[r.time > 1.0]) > 0.5 * P.T_g_rated / (P.k_S * P.n_G)
     with pytest.raises(ValueError, match="mode must be one of"):
         GridFault(1.0, 2.0, mode="ignore")
+
+
+# ------------------------------------------------------------------ partial-load derating
+@pytest.fixture(scope="module")
+def two_dof_gains():
+    from wtmrc.scenarios import controller_gains
+
+    return controller_gains("mrc-2dof-no-derating")
+
+
+def test_derating_keeps_the_rotor_turning_in_a_lull_and_the_torque_on_its_reference_model(two_dof_gains):
+    lull = step_wind([13.0, 8.0], [2.0], 30.0)
+    derated = simulate(MRCPDCController(two_dof_gains, derate=True), lull)
+    assert not derated.diverged and derated.rotor_speed.min() > 0.75 * P.omega_r_rated
+    # the reference model asks for the optimal-mode torque of the slower rotor, and the torque follows it
+    assert derated.generator_torque[-1] < 0.5 * P.T_g_rated
+    assert np.max(np.abs(derated.generator_torque - derated.generator_torque_ref_model)) < 0.02 * P.T_g_rated
+    assert np.all(derated.generator_torque_ref == P.T_g_rated)      # the operator's reference is recorded as given
+    held = simulate(MRCPDCController(two_dof_gains, derate=False), lull)
+    assert held.diverged and "tip-speed ratio" in held.message       # rated torque in a lull: the rotor stalls
+
+
+def test_derating_changes_nothing_in_full_load(two_dof_gains):
+    wind = turbulent_wind(16.0, 30.0, 0.05, seed=3)
+    a = simulate(MRCPDCController(two_dof_gains, derate=True), wind, initial_wind=16.0)
+    b = simulate(MRCPDCController(two_dof_gains, derate=False), wind, initial_wind=16.0)
+    assert a.generator_speed.min() > 0.95 * P.omega_g_rated
+    np.testing.assert_array_equal(a.generator_torque, b.generator_torque)
+
+
+def test_derating_needs_a_reference_model_without_feedthrough(two_dof_gains):
+    from dataclasses import replace
+
+    ref = two_dof_gains.reference
+    bad = replace(two_dof_gains, reference=replace(ref, F_r=np.eye(2)))
+    with pytest.raises(ValueError, match="derate=True needs a reference model without feedthrough"):
+        MRCPDCController(bad, derate=True)

@@ -875,6 +875,11 @@ class MRCController:
         the paper's laws, which have none).
     name : str
         The controller's name in :data:`CONTROLLERS`.
+    partial_load : bool
+        The simulation default of the PI's partial-load torque fallback.
+    derate : bool
+        The simulation default of the partial-load torque-reference derating
+        (:func:`wtmrc.baseline.derated_torque_reference`; on for ``mrc-2dof``).
     K_c : (N, 2, 6) ndarray or None
         Tracking-error formulation: the feedback on ``[e, x_I]``; with
         ``plant`` it rebuilds ``K`` and ``K_w`` for another reference model.
@@ -906,6 +911,7 @@ class MRCController:
     K_c: np.ndarray | None = None
     plant: tuple | None = None
     partial_load: bool = False
+    derate: bool = False
 
     def __post_init__(self):
         rules = np.array(self.rules, dtype=float)
@@ -968,9 +974,13 @@ class MRCController:
 #: The controllers the package builds by name (``wtmrc simulate --controller``), with what they are.
 CONTROLLERS = {
     "mrc-2dof": "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
-                "model-matching feedforward of w (two degrees of freedom), anti-windup on: the book's default",
-    "mrc-2dof-pl": "mrc-2dof with the PI baseline's partial-load torque fallback (NREL region 2 / 2.5 law at "
-                   "fine pitch and low speed), so that a deep lull does not stall the rotor",
+                "model-matching feedforward of w (two degrees of freedom), anti-windup on, and the torque "
+                "reference derated in partial load (optimal-mode torque below 0.90 p.u. generator speed): "
+                "the book's default",
+    "mrc-2dof-no-derating": "mrc-2dof with the operator's torque reference passed to the reference model as it "
+                            "is, also in partial load (a lull below rated wind can stall the rotor)",
+    "mrc-2dof-pl": "mrc-2dof-no-derating with the PI baseline's partial-load torque fallback (NREL region "
+                   "2 / 2.5 law at fine pitch and low speed) limiting the torque demand instead",
     "mrc-tracking-error": "tracking-error synthesis, the paper's one-degree-of-freedom law "
                           "u = -sum h_j K_bar_j x_bar, no anti-windup",
     "mrc-block-diagonal": "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
@@ -980,7 +990,8 @@ CONTROLLERS = {
 #: The book's default controller.
 DEFAULT_CONTROLLER = "mrc-2dof"
 
-_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-2dof-pl": "tracking-error",
+_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-2dof-no-derating": "tracking-error",
+                           "mrc-2dof-pl": "tracking-error",
                            "mrc-tracking-error": "tracking-error", "mrc-block-diagonal": "block-diagonal"}
 
 
@@ -1029,7 +1040,7 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
     rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
     formulation = comb.formulation
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
-    two_dof = name in ("mrc-2dof", "mrc-2dof-pl")
+    two_dof = name in ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl")
     where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "
                                "of the tracking-error system",
              "block-diagonal": "D-region LMIs on plant + integrator, H-infinity LMI on the whole augmented "
@@ -1038,14 +1049,15 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
         f"{name}: K_MT of eq. Full_MRC_K from the Table I designs (gamma: rotor speed {rotor.gamma:g}, "
         f"torque {torque.gamma:g}, per unit); {where}; reference model diag(tau_omega_r = "
         f"{rotor.spec.tau_omega_r:g} s, tau_T_g = {torque.spec.tau_T_g:g} s)"
-        + ("; plus the model-matching feedforward of w." if two_dof else ".")
+        + ("; plus the model-matching feedforward of w" if two_dof else "")
+        + ("; torque reference derated in partial load." if name == "mrc-2dof" else ".")
     )
     ts = torque.ts
     return MRCController(
         rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
         verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
         K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof,
-        partial_load=name == "mrc-2dof-pl",
+        partial_load=name == "mrc-2dof-pl", derate=name == "mrc-2dof",
         name=name,
         K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
     )

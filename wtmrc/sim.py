@@ -259,7 +259,18 @@ class MRCPDCController:
         integrators must work off (the Results chapter shows it).
     aero : Aerodynamics, optional
         For ``coordinates="deviation"``: where the rules' operating points
-        come from (the NREL 5 MW table by default).
+        come from (the NREL 5 MW table by default); also the turbine of the
+        partial-load fallback and of the derating.
+    partial_load : bool, optional
+        Limit the torque demand by the PI baseline's region-2 / 2.5 law at fine
+        pitch and low speed (:func:`wtmrc.baseline.partial_load_torque`);
+        ``None``: ``mrc.partial_load``.
+    derate : bool, optional
+        Derate the torque reference that enters the reference model (and the
+        feedforward) by :func:`wtmrc.baseline.derated_torque_reference` of the
+        measured generator speed, so that in partial load the reference model
+        asks for a torque the rotor can give; ``None``: ``mrc.derate``. Above
+        0.95 p.u. speed it changes nothing.
 
     Raises
     ------
@@ -270,7 +281,7 @@ class MRCPDCController:
     N_PLANT = 4
 
     def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None,
-                 partial_load: bool | None = None):
+                 partial_load: bool | None = None, derate: bool | None = None):
         from .mrc import ReferenceModel
 
         ref = getattr(mrc, "reference", None)
@@ -302,11 +313,18 @@ class MRCPDCController:
         if partial_load is None:
             partial_load = bool(getattr(mrc, "partial_load", False))
         self.partial_load = bool(partial_load)
-        if self.partial_load:
-            from .baseline import optimal_mode_constant, partial_load_torque
+        if derate is None:
+            derate = bool(getattr(mrc, "derate", False))
+        self.derate = bool(derate)
+        if self.derate and np.any(ref.F_r != 0.0):
+            raise ValueError("derate=True needs a reference model without feedthrough (F_r = 0): the recorded "
+                             "reference output could not see the derated reference")
+        if self.partial_load or self.derate:
+            from .baseline import derated_torque_reference, optimal_mode_constant, partial_load_torque
             from .turbine import Aerodynamics, nrel5mw
 
             self._partial_load_torque = partial_load_torque
+            self._derated_torque_reference = derated_torque_reference
 
             aero_pl = aero if aero is not None else Aerodynamics(nrel5mw())
             p_pl = aero_pl.params
@@ -363,7 +381,7 @@ class MRCPDCController:
             raise ValueError(f"{type(self.mrc).__name__} cannot change its reference time constants")
         mrc = self.mrc.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g)
         return MRCPDCController(mrc, anti_windup=self.anti_windup, coordinates=self.coordinates, aero=self._aero,
-                                partial_load=self.partial_load)
+                                partial_load=self.partial_load, derate=self.derate)
 
     def gain(self, z: float) -> np.ndarray:
         """Blended gain ``sum_i h_i(z) K_bar_i`` (2, 4 + l + 2), memberships saturating."""
@@ -386,7 +404,7 @@ class MRCPDCController:
     def initial_state(self, x_plant0, u0, z0, refs0):
         x0 = np.asarray(_as_float_list("x_plant0", x_plant0, 4))
         u0 = np.asarray(_as_float_list("u0", u0, 2))
-        w0 = np.asarray(_as_float_list("refs0", refs0, 2))
+        w0 = np.asarray(self._references(x0, _as_float_list("refs0", refs0, 2)))
         z0 = check_finite("z0", z0)
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)
@@ -421,7 +439,15 @@ class MRCPDCController:
         return (a * f0 + b * (Wn[0][0] * dw0 + Wn[0][1] * dw1),
                 a * f1 + b * (Wn[1][0] * dw0 + Wn[1][1] * dw1))
 
+    def _references(self, x_plant, refs):
+        """``w`` as the reference model sees it: derated in partial load if ``derate``, else ``refs``."""
+        if not self.derate:
+            return refs
+        w_ref = self._n_G * refs[0]
+        return (refs[0], self._derated_torque_reference(x_plant[1], w_ref, refs[1], self._c2))
+
     def command(self, t, xc, x_plant, z, refs):
+        refs = self._references(x_plant, refs)
         k, a, b = self._weights(z)
         xb = list(x_plant) + list(xc)
         if self.coordinates == "absolute":
@@ -467,6 +493,7 @@ class MRCPDCController:
         return (y[0], y[1])
 
     def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
+        refs = self._references(x_plant, refs)
         l = self.n_ref
         w0, w1 = refs[0], refs[1]
         if l == 2:  # the paper's case, unrolled (this runs 4 times per step)

@@ -4,7 +4,7 @@ Scenarios: turbulent (IEC NTM class I B, torque-reference steps), gust (IEC
 extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneous
 (torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s) and
 speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` chooses the
-controller: mrc-2dof (the book's default), mrc-tracking-error, mrc-block-diagonal (the first
+controller: mrc-2dof (the book's default), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal (the first
 reproduction), or a PI baseline (pi, pi-cp, pi-fl); an unknown name exits with status 2 and
 lists the known ones.
 
@@ -38,7 +38,7 @@ def add_arguments(parser):
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--controller", default=None, metavar="NAME",
-                        help="mrc-2dof (default, the book's), mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
+                        help="mrc-2dof (default, the book's), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
                              "or pi-fl")
     parser.add_argument("--anti-windup", action="store_true", default=None,
                         help="conditional integration while an actuator limit is active (default: on for "
