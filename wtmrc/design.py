@@ -51,6 +51,7 @@ from wtmrc.lmi import (
     verify,
 )
 from wtmrc.mrc import AugmentedTS, ReferenceModel, augment, first_order_reference
+from wtmrc.ts import DEFAULT_RULES
 
 __all__ = [
     "COMBINED_STATE_NAMES",
@@ -90,7 +91,7 @@ COMBINED_STATE_NAMES = (
     "x_I_omega", "x_I_T",                            # integrals of the tracking errors
 )
 
-_DEFAULT_RULES = tuple(float(v) for v in range(12, 26))
+_DEFAULT_RULES = DEFAULT_RULES
 
 
 @dataclass(frozen=True)

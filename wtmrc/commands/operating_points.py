@@ -16,7 +16,7 @@ NAME = "operating-points"
 def add_arguments(parser):
     parser.add_argument(
         "--wind", type=float, nargs="+", metavar="V",
-        help="wind speeds in m/s (default: 12 to 25 in 1 m/s steps)",
+        help="wind speeds in m/s (default: the turbine's TS rules; NREL 5 MW: 12 to 25 in 1 m/s steps)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument(
@@ -32,8 +32,9 @@ def run(args) -> int:
     from wtmrc.commands._turbine_option import aero_of, turbine_of
     from wtmrc.turbine import full_load_operating_points
 
-    aero = aero_of(args, turbine_of(args))
-    speeds = args.wind if args.wind else [float(v) for v in range(12, 26)]
+    turbine = turbine_of(args)
+    aero = aero_of(args, turbine)
+    speeds = args.wind if args.wind else list(turbine.rules)
     points = full_load_operating_points(aero, speeds)
     if args.json:
         print(json.dumps([op.as_json() for op in points], indent=2))
