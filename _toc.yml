@@ -46,6 +46,10 @@ parts:
         - file: book/api/ts
         - file: book/api/mrc
         - file: book/api/lmi
+        - file: book/api/region
+        - file: book/api/scaling
+        - file: book/api/synthesis
+        - file: book/api/verification
         - file: book/api/design
         - file: book/api/design_rules
         - file: book/api/wind

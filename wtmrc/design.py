@@ -38,19 +38,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from wtmrc._validation import check_positive
-from wtmrc.lmi import (
-    AnalysisResult,
-    DRegion,
-    PDCGains,
-    Scaling,
-    Verification,
-    analyse,
-    hinf_norm,
-    minimal_gamma,
-    synthesize,
-    verify,
-)
 from wtmrc.mrc import AugmentedTS, ReferenceModel, augment, first_order_reference
+from wtmrc.region import DRegion
+from wtmrc.scaling import Scaling
+from wtmrc.synthesis import PDCGains, minimal_gamma, synthesize
+from wtmrc.verification import AnalysisResult, Verification, analyse, hinf_norm, verify
 
 __all__ = [
     "COMBINED_STATE_NAMES",
@@ -191,7 +183,7 @@ def design_specs(formulation: str = "tracking-error", specs=None) -> tuple[Desig
     formulation imposes at least :data:`TRACKING_ERROR_TORQUE_GAMMA` on the
     torque design (the paper's 1.5 does not hold there, see that constant).
     """
-    from wtmrc.lmi import FORMULATIONS
+    from wtmrc.synthesis import FORMULATIONS
 
     if formulation not in FORMULATIONS:
         raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
@@ -750,7 +742,7 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
     if res.feasible:
         eigen_check = res.verification
     else:
-        from wtmrc.lmi import _FixedGains
+        from wtmrc.verification import _FixedGains
 
         holder = _FixedGains(K=K, X_c=np.eye(aug.controllable_index.size), X=np.eye(8),
                              scaling=scaling, region=region, gamma=None, families=(),

@@ -88,7 +88,8 @@ import numpy as np
 
 from ._validation import as_vector, check_increasing, check_positive
 from .exceptions import SimulationDiverged, SynthesisError, VerificationError
-from .lmi import DRegion, LMIRow
+from .region import DRegion
+from .verification import LMIRow
 from .sim import PiecewiseBicubic, _weights_fn
 from .turbine import Aerodynamics, TurbineParameters, full_load_range, nrel5mw, steady_state
 

@@ -343,7 +343,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
         if "source" in d:
             sources[f"design.{dname}"] = _string(d["source"], f"design.{dname}.source", path)
     try:
-        from .lmi import DRegion
+        from .region import DRegion
 
         for dname, d in design.items():
             DRegion(d["alpha_min"], d["alpha_max"], d["theta"])

@@ -48,7 +48,7 @@ def plot_d_region(regions, *, titles=None, re_range=None, im_range=None, n: int 
     """
     import matplotlib.pyplot as plt
 
-    from wtmrc.lmi import DRegion
+    from wtmrc.region import DRegion
 
     if isinstance(regions, DRegion):
         regions = [regions]
