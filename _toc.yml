@@ -55,6 +55,7 @@ parts:
         - file: book/api/wind
         - file: book/api/sim
         - file: book/api/scenarios
+        - file: book/api/evaluation
         - file: book/api/baseline
         - file: book/api/metrics
         - file: book/api/montecarlo

@@ -19,6 +19,11 @@ Every function returns a :class:`wtmrc.sim.SimulationResult` and never raises on
 divergence unless asked (``raise_on_divergence=True``): a chapter can show a run
 that fails. :func:`run` dispatches by name (the ``wtmrc simulate`` command).
 
+The numbers computed from the runs (summaries, the drive-train mode, the
+model-following scores) are in :mod:`wtmrc.evaluation`; its names stay importable
+from here. :func:`model_following_summary` and :func:`speed_increase_sweep` run the
+scenarios and score them.
+
 Controllers
 -----------
 ``controller`` may be
@@ -53,10 +58,22 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from . import evaluation
 from ._validation import check_in_range, check_positive
+# the summaries live in wtmrc.evaluation; importable from here as before (chapters, plots, tests)
+from .evaluation import (  # noqa: F401
+    MODEL_FOLLOWING_TARGETS,
+    drive_train_oscillation,
+    frt_summary,
+    gust_summary,
+    simultaneous_summary,
+    speed_increase_summary,
+    turbulent_summary,
+)
 from .sim import GridFault, MRCPDCController, References, Steps, simulate
 
 __all__ = [
@@ -80,15 +97,8 @@ __all__ = [
     "simultaneous",
     "speed_increase",
     "run",
-    "turbulent_summary",
-    "gust_summary",
-    "drive_train_oscillation",
-    "linear_drive_train_mode",
-    "frt_summary",
-    "simultaneous_summary",
-    "speed_increase_summary",
     "speed_increase_sweep",
-    "MODEL_FOLLOWING_TARGETS",
+    "linear_drive_train_mode",
     "model_following_summary",
 ]
 
@@ -265,6 +275,38 @@ def turbine_gains(turbine, name: str | None = None):
 # --------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class _Setting:
+    """What every scenario function starts from: its wind speed and duration checked, the
+    ``turbine`` option expanded and the simulation options checked (:meth:`start`)."""
+
+    wind_speed: float   # m/s: the mean, initial or constant wind speed
+    duration: float     # s
+    options: dict       # simulation options for simulate(), checked (turbine's filled in)
+    site: dict          # wind-model site (IEC class, category, hub height, rotor diameter, turbine)
+
+    @classmethod
+    def start(cls, wind_speed, duration, options: dict) -> "_Setting":
+        """Checks in this order, all before any wind is generated or controller built."""
+        v = check_positive("wind_speed", wind_speed)
+        options, site = _with_turbine(options)
+        duration = check_positive("duration", duration)
+        return cls(v, duration, _sim_kwargs(options), site)
+
+    @property
+    def params(self):
+        """The turbine parameters of the run (the NREL 5 MW's without ``params`` or ``turbine``)."""
+        return _params(self.options)
+
+    def simulate(self, controller, wind, references, *, anti_windup, coordinates, taus=None, **run):
+        """Resolve ``controller`` (see the module docstring) on the site's turbine, with the
+        reference time constants ``taus``, and simulate; ``wind=None``: the constant wind speed."""
+        ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                                  turbine=self.site["turbine"], aero=self.options.get("aero"), **(taus or {}))
+        return simulate(ctrl, self.wind_speed if wind is None else wind, duration=self.duration,
+                        references=references, **run, **self.options)
+
+
 def turbulent(
     wind_speed: float = 16.0,
     *,
@@ -307,19 +349,16 @@ def turbulent(
     """
     from .wind import WindSeries, turbulent_wind
 
-    v = check_positive("wind_speed", wind_speed)
-    options, site = _with_turbine(options)
-    duration = check_positive("duration", duration)
+    setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
-        wind = turbulent_wind(v, duration, 0.05, seed=seed, category=site["category"], hub_height=site["hub_height"])
+        site = setting.site
+        wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
+                              hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
-    p = _params(options)
-    refs = References.per_unit(p, 1.0, torque_steps)
-    options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
-                              turbine=site["turbine"], aero=options.get("aero"))
-    return simulate(ctrl, wind, duration=duration, references=refs, initial_wind=v, **options)
+    refs = References.per_unit(setting.params, 1.0, torque_steps)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                            initial_wind=setting.wind_speed)
 
 
 def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
@@ -355,19 +394,15 @@ def gust(
     """
     from .wind import WindSeries, extreme_operating_gust
 
-    v = check_positive("wind_speed", wind_speed)
-    options, site = _with_turbine(options)
-    duration = check_positive("duration", duration)
+    setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
-        wind = extreme_operating_gust(v, t_start=t_start, duration=duration, dt=0.05,
-                                      **{k: site[k] for k in ("wind_class", "category", "hub_height", "rotor_diameter")})
+        wind = extreme_operating_gust(setting.wind_speed, t_start=t_start, duration=setting.duration, dt=0.05,
+                                      **{k: setting.site[k] for k in ("wind_class", "category", "hub_height",
+                                                                      "rotor_diameter")})
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
-    refs = References.per_unit(_params(options))
-    options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
-                              turbine=site["turbine"], aero=options.get("aero"))
-    return simulate(ctrl, wind, duration=duration, references=refs, **options)
+    refs = References.per_unit(setting.params)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates)
 
 
 def gust_family(speeds=GUST_SPEEDS, **kwargs) -> dict:
@@ -418,21 +453,16 @@ def frt(
     controller, anti_windup, coordinates, **options
         As for :func:`turbulent`.
     """
-    v = check_positive("wind_speed", wind_speed)
-    options, site = _with_turbine(options)
-    duration = check_positive("duration", duration)
+    setting = _Setting.start(wind_speed, duration, options)
     t0 = check_positive("fault_start", fault_start, allow_zero=True)
     dt_f = check_positive("fault_duration", fault_duration)
-    if t0 + dt_f >= duration:
-        raise ValueError(f"the fault must end before the run: fault_start + fault_duration < duration = {duration:g} s")
+    if t0 + dt_f >= setting.duration:
+        raise ValueError("the fault must end before the run: fault_start + fault_duration < duration = "
+                         f"{setting.duration:g} s")
     fault = GridFault(t0, t0 + dt_f, mode=fault_mode)
-    p = _params(options)
-    refs = References.per_unit(p, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
-    options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_T_g=tau_T_g,
-                              turbine=site["turbine"], aero=options.get("aero"))
-    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs,
-                    grid_faults=(fault,), **options)
+    refs = References.per_unit(setting.params, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                            taus={"tau_T_g": tau_T_g}, grid_faults=(fault,))
 
 
 def simultaneous(
@@ -463,18 +493,13 @@ def simultaneous(
     wind, controller, anti_windup, coordinates, **options
         As for :func:`frt`.
     """
-    v = check_positive("wind_speed", wind_speed)
-    options, site = _with_turbine(options)
-    duration = check_positive("duration", duration)
+    setting = _Setting.start(wind_speed, duration, options)
     step = check_in_range("step", step, -0.5, 0.5)
-    if not 0 <= t_down < t_up < duration:
-        raise ValueError(f"need 0 <= t_down < t_up < duration, got {t_down!r}, {t_up!r}, {duration!r}")
+    if not 0 <= t_down < t_up < setting.duration:
+        raise ValueError(f"need 0 <= t_down < t_up < duration, got {t_down!r}, {t_up!r}, {setting.duration!r}")
     change = Steps(1.0, (t_down, t_up), (1.0 + step, 1.0))
-    refs = References.per_unit(_params(options), change, change)
-    options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
-                              turbine=site["turbine"], aero=options.get("aero"))
-    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
+    refs = References.per_unit(setting.params, change, change)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates)
 
 
 def speed_increase(
@@ -516,19 +541,15 @@ def speed_increase(
     wind, controller, anti_windup, coordinates, **options
         As for :func:`frt`.
     """
-    v = check_positive("wind_speed", wind_speed)
-    options, site = _with_turbine(options)
-    duration = check_positive("duration", duration)
+    setting = _Setting.start(wind_speed, duration, options)
     a = check_in_range("speed_from", speed_from, 0.1, 1.3)
     b = check_in_range("speed_to", speed_to, 0.1, 1.3)
     tq = check_in_range("torque", torque, 0.0, 1.1)
-    if not 0 <= t_step < duration:
-        raise ValueError(f"t_step must lie in [0, duration = {duration:g}) s, got {t_step!r}")
-    refs = References.per_unit(_params(options), Steps(a, (t_step,), (b,)), tq)
-    options = _sim_kwargs(options)
-    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_omega_r=tau_omega_r,
-                              turbine=site["turbine"], aero=options.get("aero"))
-    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
+    if not 0 <= t_step < setting.duration:
+        raise ValueError(f"t_step must lie in [0, duration = {setting.duration:g}) s, got {t_step!r}")
+    refs = References.per_unit(setting.params, Steps(a, (t_step,), (b,)), tq)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                            taus={"tau_omega_r": tau_omega_r})
 
 
 #: Scenario name (as on the command line) -> function.
@@ -660,228 +681,16 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     return func(v, **args)
 
 
-
 # --------------------------------------------------------------------------------------
-# Evaluation: the numbers the chapters show and check
+# Runs scored: the evaluation of wtmrc.evaluation on the scenarios' runs
 # --------------------------------------------------------------------------------------
-
-
-def _pu(result, params):
-    return result.per_unit(params)
-
-
-def _window_mask(t, skip):
-    """Mask of samples not within ``skip`` seconds after any (t_step, dur) in ``skip``."""
-    mask = np.ones(t.shape, dtype=bool)
-    for t0, length in skip:
-        mask &= ~((t >= t0) & (t < t0 + length))
-    return mask
-
-
-def turbulent_summary(runs: dict, params=None, *, settle: float = 3.0) -> list[dict]:
-    """One row per mean wind speed of :func:`turbulent_family`.
-
-    Keys: ``wind_speed`` (m/s), ``diverged``, ``torque_rms_error`` (p.u., actual
-    against the reference model's output ``y_r``), ``torque_rms_error_settled``
-    (the same without the ``settle`` seconds after each reference step),
-    ``torque_max_error`` (p.u.), ``speed_rms_error`` (p.u., against the
-    reference), ``speed_max`` and ``speed_min`` (p.u.), ``pitch_min_deg``,
-    ``fine_pitch_share`` (fraction of the time at the pitch's lower bound) and
-    ``power_from_speed`` (share of the power's deviation from ``eta T_g,ref
-    omega_g,rated`` that the speed deviation explains, by the variance of the two
-    factors in ``P = eta T_g omega_g``; the rest is the torque deviation).
-    """
-    from .metrics import rms_error
-
-    p = _params({"params": params})
-    rows = []
-    for v, r in runs.items():
-        pu = _pu(r, p)
-        t = r.time
-        steps = [(ts, settle) for ts in sorted(set(np.asarray(r.time)[1:][np.diff(r.generator_torque_ref) != 0]))]
-        keep = _window_mask(t, steps)
-        err = pu["generator_torque"] - pu["generator_torque_ref_model"]
-        torque_ratio = np.log(np.maximum(r.generator_torque, 1.0) / r.generator_torque_ref)
-        speed_ratio = np.log(r.generator_speed / p.omega_g_rated)
-        var_t, var_s = float(np.var(torque_ratio[keep])), float(np.var(speed_ratio[keep]))
-        rows.append({
-            "wind_speed": float(v),
-            "diverged": bool(r.diverged),
-            "torque_rms_error": rms_error(t, pu["generator_torque"], pu["generator_torque_ref_model"]),
-            "torque_rms_error_settled": float(np.sqrt(np.mean(err[keep] ** 2))),
-            "torque_max_error": float(np.max(np.abs(err))),
-            "speed_rms_error": rms_error(t, pu["rotor_speed"], pu["rotor_speed_ref"]),
-            "speed_max": float(pu["rotor_speed"].max()),
-            "speed_min": float(pu["rotor_speed"].min()),
-            "pitch_min_deg": float(r.pitch_deg.min()),
-            "fine_pitch_share": float(np.mean(r.pitch_deg <= math.degrees(p.beta_min) + 1e-9)),
-            "power_from_speed": var_s / (var_s + var_t),
-        })
-    return rows
-
-
-def gust_summary(runs: dict, params=None) -> list[dict]:
-    """One row per gust of :func:`gust_family`.
-
-    Keys: ``wind_speed`` (initial, m/s), ``wind_min``, ``wind_max`` (m/s),
-    ``t_wind_min`` (time of the first dip), ``t_wind_max`` (time of the peak),
-    ``pitch_min_deg``, ``t_fine_pitch`` (first time the pitch sits at its lower
-    bound, s, or None), ``speed_max``, ``speed_min``, ``torque_min``, ``torque_max``
-    (p.u.), ``diverged``.
-    """
-    p = _params({"params": params})
-    rows = []
-    for v, r in runs.items():
-        pu = _pu(r, p)
-        t = r.time
-        k_peak = int(np.argmax(r.wind_speed))
-        k_dip = int(np.argmin(r.wind_speed[: k_peak + 1]))
-        at_min = np.flatnonzero(r.pitch_deg <= math.degrees(p.beta_min) + 1e-9)
-        rows.append({
-            "wind_speed": float(v),
-            "wind_min": float(r.wind_speed.min()),
-            "wind_max": float(r.wind_speed.max()),
-            "t_wind_min": float(t[k_dip]),
-            "t_wind_max": float(t[k_peak]),
-            "pitch_min_deg": float(r.pitch_deg.min()),
-            "t_fine_pitch": float(t[at_min[0]]) if at_min.size else None,
-            "speed_max": float(pu["rotor_speed"].max()),
-            "speed_min": float(pu["rotor_speed"].min()),
-            "torque_min": float(pu["generator_torque"].min()),
-            "torque_max": float(pu["generator_torque"].max()),
-            "diverged": bool(r.diverged),
-        })
-    return rows
-
-
-def drive_train_oscillation(result, t_start: float, t_end: float, params=None) -> dict:
-    """Frequency and damping of the drive-train torsion mode after an event.
-
-    Uses the generator's acceleration torque ``n_G^-1 T_shaft - T_g = J_g
-    domega_g/dt``, which oscillates about 0 with the torsion mode and has no
-    slow trend, and :func:`wtmrc.metrics.oscillation_decay` on up to 5 peaks.
-
-    Returns
-    -------
-    dict
-        ``frequency_hz``, ``damping_ratio``, ``first_peak`` (N m).
-    """
-    from .metrics import oscillation_decay
-
-    p = _params({"params": params})
-    osc = result.shaft_torque / p.n_G - result.generator_torque
-    d = oscillation_decay(result.time, osc, t_start, t_end, y_final=0.0, n_peaks=5)
-    return {
-        "frequency_hz": 1.0 / d.damped_period if d.damped_period > 0 else math.nan,
-        "damping_ratio": d.damping_ratio,
-        "first_peak": abs(d.peak_deviations[0]) if d.peak_deviations else math.nan,
-    }
-
-
-def frt_summary(result, params=None) -> dict:
-    """Numbers of one :func:`frt` run.
-
-    Keys: ``fault_start``, ``fault_end`` (s), ``mode``,
-    ``reference_model_at_fault_end`` (p.u., ``y_r``), ``torque_at_fault_end``,
-    ``torque_min``, ``demand_min`` (p.u.), ``t_torque_zero`` (first time the
-    generator torque is below 0.01 p.u., s after the fault start, or None),
-    ``speed_max`` (p.u.), ``pitch_max_deg`` and the drive-train oscillation
-    (``frequency_hz``, ``damping_ratio``) from the fault's end to 4 s later.
-    """
-    p = _params({"params": params})
-    (t0, t1, mode), = result.info["grid_faults"]
-    pu = _pu(result, p)
-    t = result.time
-    k_end = int(np.searchsorted(t, t1)) - 1
-    low = np.flatnonzero((t >= t0) & (pu["generator_torque"] < 0.01))
-    out = {
-        "fault_start": t0, "fault_end": t1, "mode": mode,
-        "reference_model_at_fault_end": float(pu["generator_torque_ref_model"][k_end]),
-        "torque_at_fault_end": float(pu["generator_torque"][k_end]),
-        "torque_min": float(pu["generator_torque"].min()),
-        "demand_min": float(pu["generator_torque_demand"].min()),
-        "t_torque_zero": float(t[low[0]] - t0) if low.size else None,
-        "speed_max": float(pu["rotor_speed"].max()),
-        "pitch_max_deg": float(result.pitch_deg.max()),
-    }
-    out.update(drive_train_oscillation(result, t1, min(t1 + 4.0, float(t[-1])), p))
-    return out
-
-
-def simultaneous_summary(result, params=None, *, t_down: float = 10.0, t_up: float = 50.0) -> dict:
-    """Numbers of one :func:`simultaneous` run.
-
-    Keys: ``power_before``, ``power_changed`` (p.u., just before ``t_up``),
-    ``power_drop`` (p.u.), ``t90_torque`` and ``t90_speed`` (s after
-    ``t_down`` until the generator torque / generator speed first covers 90 %
-    of its change), ``t90_power``, ``torque_min`` (p.u.), ``pitch_change_deg``.
-    """
-    p = _params({"params": params})
-    pu = _pu(result, p)
-    t = result.time
-    k0 = int(np.searchsorted(t, t_down)) - 1
-    k1 = int(np.searchsorted(t, t_up)) - 1
-    after = (t > t_down) & (t < t_up)
-
-    def t90(x):
-        x0, x1 = x[k0], x[k1]
-        hit = np.flatnonzero(after & ((x - x0) / (x1 - x0) >= 0.9))
-        return float(t[hit[0]] - t_down) if hit.size else None
-
-    return {
-        "power_before": float(pu["electrical_power"][k0]),
-        "power_changed": float(pu["electrical_power"][k1]),
-        "power_drop": float(pu["electrical_power"][k0] - pu["electrical_power"][k1]),
-        "t90_torque": t90(pu["generator_torque"]),
-        "t90_speed": t90(pu["generator_speed"]),
-        "t90_power": t90(pu["electrical_power"]),
-        "torque_min": float(pu["generator_torque"][after].min()),
-        "pitch_change_deg": float(result.pitch_deg[k1] - result.pitch_deg[k0]),
-    }
-
-
-def speed_increase_summary(result, aero=None) -> dict:
-    """Numbers of one :func:`speed_increase` run: where and why it stops.
-
-    Keys: ``diverged``, ``message``, ``end`` (s), ``speed_start``,
-    ``speed_max``, ``speed_end`` (p.u.), ``t_speed_max`` (s),
-    ``rotor_torque_max`` (p.u. of rated aerodynamic torque), ``t_ridge`` (first
-    time the operating point is on the stall side of the c_Q ridge, pitch below
-    the ridge pitch of its TSR, s, or None), ``t_fine_pitch`` (first time at
-    the lower pitch bound, s, or None), ``pitch_command_min_deg``.
-    """
-    from .turbine import Aerodynamics, nrel5mw
-
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
-    p = aero.params
-    pu = result.per_unit(p)
-    t = result.time
-    perf = aero.performance
-    lo, hi = perf.tsr_range
-    ridge = np.array([math.degrees(perf.ridge_pitch(min(max(x, lo), hi))) for x in result.tip_speed_ratio])
-    stall = np.flatnonzero(result.pitch_deg < ridge - 1e-6)
-    fine = np.flatnonzero(result.pitch_deg <= math.degrees(p.beta_min) + 1e-9)
-    k = int(np.argmax(pu["rotor_speed"]))
-    return {
-        "diverged": bool(result.diverged),
-        "message": result.message,
-        "end": float(t[-1]),
-        "speed_start": float(pu["rotor_speed"][0]),
-        "speed_max": float(pu["rotor_speed"][k]),
-        "t_speed_max": float(t[k]),
-        "speed_end": float(pu["rotor_speed"][-1]),
-        "rotor_torque_max": float(np.nanmax(result.rotor_torque) / p.rotor_torque_rated),
-        "t_ridge": float(t[stall[0]]) if stall.size else None,
-        "t_fine_pitch": float(t[fine[0]]) if fine.size else None,
-        "pitch_command_min_deg": float(result.pitch_command_deg.min()),
-    }
 
 
 def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwargs) -> list[dict]:
     """:func:`speed_increase` for each reference time constant and start speed.
 
     Rows with ``tau_omega_r`` (s), ``speed_from`` (p.u.) and the keys of
-    :func:`speed_increase_summary`.
+    :func:`wtmrc.evaluation.speed_increase_summary`.
     """
     rows = []
     for tau in taus:
@@ -892,48 +701,15 @@ def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwar
 
 
 def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
-    """Drive-train mode of the linear closed loop at the rule nearest ``wind_speed``.
-
-    The eigenvalue with the largest imaginary part of ``A_bar_i - B_bar_i K_bar_i``
-    (the augmented TS model of the 3-DOF + actuator plant with the controller's
-    reference model), for comparison with what the nonlinear simulation shows.
-
-    Returns
-    -------
-    dict
-        ``rule`` (m/s), ``frequency_hz`` (damped), ``damping_ratio``.
-    """
-    from .models import DriveTrainActuatorModel
-    from .mrc import augment
-    from .ts import TSModel
-
-    gains = controller_gains() if controller is None else controller
-    p = _params({"params": params})
-    rules = np.asarray(gains.rules, dtype=float)
-    i = int(np.argmin(np.abs(rules - wind_speed)))
-    ts = TSModel.from_model(DriveTrainActuatorModel(p), rules[i:i + 1])
-    aug = augment(ts, gains.reference)
-    ev = np.linalg.eigvals(aug.closed_loop(np.asarray(gains.K)[i:i + 1], 0, 0))
-    mode = ev[int(np.argmax(ev.imag))]
-    return {"rule": float(rules[i]), "frequency_hz": float(mode.imag / (2 * math.pi)),
-            "damping_ratio": float(-mode.real / abs(mode))}
-
-
-#: The model-following targets the book checks (issue 8), as (scenario, quantity, unit, test, text).
-MODEL_FOLLOWING_TARGETS = (
-    ("turbulent", "torque RMS error against the reference model, 3 s after each step left out", "p.u.",
-     lambda v: v <= 0.01, "<= 0.01 at every mean wind speed"),
-    ("gust", "generator torque range (14, 16, 18 m/s)", "p.u.",
-     lambda v: 0.97 <= v[0] and v[1] <= 1.03, "within 0.97 .. 1.03"),
-    ("simultaneous", "torque t90", "s", lambda v: v <= 1.0, "<= 1.0"),
-    ("simultaneous", "power drop", "p.u.", lambda v: abs(v - 0.2) <= 0.02, "0.2 +- 0.02"),
-    ("frt", "generator torque at the end of the 150 ms fault (lift-limits)", "p.u.",
-     lambda v: v <= 0.05, "<= 0.05"),
-)
+    """:func:`wtmrc.evaluation.linear_drive_train_mode` of ``controller`` (an MRC gain object;
+    default: the book's controller, :func:`controller_gains`)."""
+    return evaluation.linear_drive_train_mode(controller_gains() if controller is None else controller,
+                                              wind_speed, params)
 
 
 def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: int = DEFAULT_SEED) -> list[dict]:
-    """The paper's scenarios run with ``controller`` and scored against :data:`MODEL_FOLLOWING_TARGETS`.
+    """The paper's scenarios run with ``controller`` and scored against
+    :data:`wtmrc.evaluation.MODEL_FOLLOWING_TARGETS` (:func:`wtmrc.evaluation.model_following_scores`).
 
     Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
     ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque
@@ -941,23 +717,9 @@ def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: i
     rated wind, is reported in the gust section, not scored.
     """
     ctrl = resolve_controller(controller)
-    targets = {(s, q): (u, test, text) for s, q, u, test, text in MODEL_FOLLOWING_TARGETS}
-    rows = []
-
-    def add(scenario, quantity, value, label=None):
-        unit, test, text = targets[(scenario, quantity)]
-        rows.append({"scenario": scenario if label is None else f"{scenario} {label}", "quantity": quantity,
-                     "unit": unit, "value": value, "target": text, "met": bool(test(value))})
-
-    turb = turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds})
-    for row in turb:
-        add("turbulent", MODEL_FOLLOWING_TARGETS[0][1], row["torque_rms_error_settled"], f"{row['wind_speed']:g} m/s")
-    gusts = gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)})
-    add("gust", MODEL_FOLLOWING_TARGETS[1][1],
-        (min(r["torque_min"] for r in gusts), max(r["torque_max"] for r in gusts)))
-    sim = simultaneous_summary(simultaneous(controller=ctrl))
-    add("simultaneous", "torque t90", math.inf if sim["t90_torque"] is None else sim["t90_torque"])
-    add("simultaneous", "power drop", sim["power_drop"])
-    f = frt_summary(frt(controller=ctrl, fault_mode="lift-limits"))
-    add("frt", MODEL_FOLLOWING_TARGETS[4][1], f["torque_at_fault_end"])
-    return rows
+    return evaluation.model_following_scores(
+        turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds}),
+        gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)}),
+        simultaneous_summary(simultaneous(controller=ctrl)),
+        frt_summary(frt(controller=ctrl, fault_mode="lift-limits")),
+    )

@@ -71,8 +71,8 @@ def controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
 
 def scenario_summaries(data: dict) -> dict:
     """``{"turbulent" | "gust" | "frt": {"mrc": row, "pi": row}}`` of :func:`compute`'s runs
-    (:func:`wtmrc.scenarios.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
-    from wtmrc.scenarios import frt_summary, gust_summary, turbulent_summary
+    (:func:`wtmrc.evaluation.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
+    from wtmrc.evaluation import frt_summary, gust_summary, turbulent_summary
 
     p, v = data["turbine"].params, data["wind_speed"]
     return {
