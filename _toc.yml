@@ -46,11 +46,16 @@ parts:
         - file: book/api/ts
         - file: book/api/mrc
         - file: book/api/lmi
+        - file: book/api/region
+        - file: book/api/scaling
+        - file: book/api/synthesis
+        - file: book/api/verification
         - file: book/api/design
         - file: book/api/design_rules
         - file: book/api/wind
         - file: book/api/sim
         - file: book/api/scenarios
+        - file: book/api/evaluation
         - file: book/api/baseline
         - file: book/api/metrics
         - file: book/api/montecarlo
