@@ -225,11 +225,27 @@ def test_model_following_scores_apply_each_target():
     q_turb = evaluation.MODEL_FOLLOWING_TARGETS[0][1]
     assert got[("turbulent 12 m/s", q_turb)] == (0.005, True)
     assert got[("turbulent 18 m/s", q_turb)] == (0.02, False)
-    assert got[("gust", evaluation.MODEL_FOLLOWING_TARGETS[1][1])] == ((0.98, 1.02), True)
+    assert got[("gust", evaluation.MODEL_FOLLOWING_TARGETS[2][1])] == ((0.98, 1.02), True)
     assert got[("simultaneous", "torque t90")] == (math.inf, False)        # never reached
     assert got[("simultaneous", "power drop")] == (0.21, True)
-    assert got[("frt", evaluation.MODEL_FOLLOWING_TARGETS[4][1])] == (0.04, True)
+    assert got[("frt", evaluation.MODEL_FOLLOWING_TARGETS[5][1])] == (0.04, True)
     assert all(r["unit"] in ("p.u.", "s") and r["target"] for r in rows)
+
+
+def test_model_following_scores_the_speed_against_the_first_reproduction():
+    turb = [{"wind_speed": 12.0, "torque_rms_error_settled": 0.005, "speed_rms_error": 0.05},
+            {"wind_speed": 14.0, "torque_rms_error_settled": 0.005, "speed_rms_error": 0.036}]
+    first = [{"wind_speed": 12.0, "speed_rms_error": 0.085}, {"wind_speed": 14.0, "speed_rms_error": 0.032}]
+    args = ([{"torque_min": 0.98, "torque_max": 1.01}], {"t90_torque": 0.9, "power_drop": 0.2},
+            {"torque_at_fault_end": 0.0})
+    rows = evaluation.model_following_scores(turb, *args, speed_baseline_rows=first)
+    q = evaluation.MODEL_FOLLOWING_TARGETS[1][1]
+    got = {r["scenario"]: (r["value"], r["met"]) for r in rows if r["quantity"] == q}
+    assert got["turbulent 12 m/s"] == (pytest.approx(0.05 / 0.085), True)
+    assert got["turbulent 14 m/s"] == (pytest.approx(0.036 / 0.032), False)      # 12.5 % worse: missed
+    assert len(rows) == 2 * len(turb) + 4
+    with pytest.raises(ValueError, match="speed_baseline_rows has no run at 14 m/s"):
+        evaluation.model_following_scores(turb, *args, speed_baseline_rows=first[:1])
 
 
 def test_scenarios_keeps_the_moved_names():

@@ -297,6 +297,8 @@ def linear_drive_train_mode(gains, wind_speed: float = 16.0, params=None) -> dic
 MODEL_FOLLOWING_TARGETS = (
     ("turbulent", "torque RMS error against the reference model, 3 s after each step left out", "p.u.",
      lambda v: v <= 0.01, "<= 0.01 at every mean wind speed"),
+    ("turbulent", "rotor-speed RMS error against the reference, relative to the first reproduction's", "-",
+     lambda v: v <= 1.1, "<= 1.1 at every mean wind speed"),
     ("gust", "generator torque range (14, 16, 18 m/s)", "p.u.",
      lambda v: 0.97 <= v[0] and v[1] <= 1.03, "within 0.97 .. 1.03"),
     ("simultaneous", "torque t90", "s", lambda v: v <= 1.0, "<= 1.0"),
@@ -306,7 +308,7 @@ MODEL_FOLLOWING_TARGETS = (
 )
 
 
-def model_following_scores(turbulent_rows, gust_rows, simultaneous, frt) -> list[dict]:
+def model_following_scores(turbulent_rows, gust_rows, simultaneous, frt, speed_baseline_rows=None) -> list[dict]:
     """The summaries of the paper's scenarios scored against :data:`MODEL_FOLLOWING_TARGETS`.
 
     Parameters
@@ -319,6 +321,10 @@ def model_following_scores(turbulent_rows, gust_rows, simultaneous, frt) -> list
         :func:`simultaneous_summary` of one run.
     frt : dict
         :func:`frt_summary` of one ``lift-limits`` run.
+    speed_baseline_rows : list of dict, optional
+        :func:`turbulent_summary` rows of the first reproduction (``mrc-block-diagonal``) on the same
+        winds: each turbulent run's rotor-speed RMS error is scored relative to it. Without it the
+        speed rows are left out.
 
     Returns
     -------
@@ -337,9 +343,16 @@ def model_following_scores(turbulent_rows, gust_rows, simultaneous, frt) -> list
 
     for row in turbulent_rows:
         add("turbulent", MODEL_FOLLOWING_TARGETS[0][1], row["torque_rms_error_settled"], f"{row['wind_speed']:g} m/s")
-    add("gust", MODEL_FOLLOWING_TARGETS[1][1],
+    if speed_baseline_rows is not None:
+        base = {r["wind_speed"]: r["speed_rms_error"] for r in speed_baseline_rows}
+        for row in turbulent_rows:
+            v = row["wind_speed"]
+            if v not in base:
+                raise ValueError(f"speed_baseline_rows has no run at {v:g} m/s; it has {sorted(base)}")
+            add("turbulent", MODEL_FOLLOWING_TARGETS[1][1], row["speed_rms_error"] / base[v], f"{v:g} m/s")
+    add("gust", MODEL_FOLLOWING_TARGETS[2][1],
         (min(r["torque_min"] for r in gust_rows), max(r["torque_max"] for r in gust_rows)))
     add("simultaneous", "torque t90", math.inf if simultaneous["t90_torque"] is None else simultaneous["t90_torque"])
     add("simultaneous", "power drop", simultaneous["power_drop"])
-    add("frt", MODEL_FOLLOWING_TARGETS[4][1], frt["torque_at_fault_end"])
+    add("frt", MODEL_FOLLOWING_TARGETS[5][1], frt["torque_at_fault_end"])
     return rows

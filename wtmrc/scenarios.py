@@ -713,8 +713,9 @@ def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: i
 
     Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
     ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque
-    range), ``target`` (text) and ``met`` (bool). The 12 m/s gust, which dips below
-    rated wind, is reported in the gust section, not scored.
+    range), ``target`` (text) and ``met`` (bool). The rotor-speed rows are relative to the
+    first reproduction (``"mrc-block-diagonal"``) on the same turbulent winds. The 12 m/s
+    gust, which dips below rated wind, is reported in the gust section, not scored.
     """
     ctrl = resolve_controller(controller)
     return evaluation.model_following_scores(
@@ -722,4 +723,11 @@ def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: i
         gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)}),
         simultaneous_summary(simultaneous(controller=ctrl)),
         frt_summary(frt(controller=ctrl, fault_mode="lift-limits")),
+        speed_baseline_rows=_first_reproduction_turbulent(tuple(float(v) for v in speeds), int(seed)),
     )
+
+
+@functools.lru_cache(maxsize=8)
+def _first_reproduction_turbulent(speeds: tuple, seed: int) -> list[dict]:
+    """:func:`turbulent_summary` of ``"mrc-block-diagonal"`` (the reference of the speed targets), once per process."""
+    return turbulent_summary({v: turbulent(v, seed=seed, controller="mrc-block-diagonal") for v in speeds})
