@@ -69,19 +69,49 @@ from .estimation import DriveTrainObserver, EstimatorLostTrack, TSWindObserver, 
 from .sensors import NREL5MW_SENSORS, SensorSettings, Sensors
 from .speed_filter import LowPassFilter
 
-__all__ = ["WIND_ESTIMATORS", "LOST_TRACK_MODES", "EstimatedMeasurements", "wind_estimate_errors"]
+__all__ = [
+    "WIND_ESTIMATORS",
+    "LOST_TRACK_MODES",
+    "MEASUREMENTS",
+    "ESTIMATE_COLUMNS",
+    "WIND_ESTIMATE_TARGET",
+    "TORQUE_TARGET",
+    "EstimatedMeasurements",
+    "check_measurements",
+    "sensors_scaled",
+    "with_measurements",
+    "estimate_columns",
+    "write_csv",
+    "divergence_message",
+    "wind_estimate_errors",
+    "turbulent_estimates",
+]
 
 #: Names accepted for ``wind_estimator`` (``"observer"``: the drive-train observer's own wind state) and
-#: ``monitors`` (``"ekf"``, ``"ts"``).
-WIND_ESTIMATORS = ("ekf", "ts", "observer")
+#: ``monitors`` (``"ekf"``: ROSCO's EKF with ROSCO's noise settings; ``"ekf-sensors"``: the same EKF
+#: with its measurement variance from the sensor model, :meth:`wtmrc.estimation.WindSpeedEKF.from_sensors`;
+#: ``"ts"``: the TS observer).
+WIND_ESTIMATORS = ("ekf", "ekf-sensors", "ts", "observer")
+#: What a simulation's controller gets: the exact plant state (``"ideal"``, the paper's assumption and the
+#: default everywhere) or :class:`EstimatedMeasurements` around the controller (``"estimated"``).
+MEASUREMENTS = ("ideal", "estimated")
+#: Columns a CSV of an ``estimated`` run adds to :data:`wtmrc.sim.COLUMNS` (:func:`write_csv`).
+ESTIMATE_COLUMNS = ("wind_speed_estimate", "rotor_speed_estimate", "torsion_angle_estimate")
+#: Targets of issue 12 on the turbulent scenario with estimated measurements: RMS error of the wind
+#: estimate after 10 s (m/s) and the torque's RMS error against the reference model without the 3 s
+#: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.scenarios.turbulent_summary`).
+WIND_ESTIMATE_TARGET = 0.5
+TORQUE_TARGET = 0.015
 #: What the wrapper does when its wind estimator loses track.
 LOST_TRACK_MODES = ("diverge", "raise")
 
 
-def _make_estimator(spec, params, aero, dt):
+def _make_estimator(spec, params, aero, dt, sensors):
     if isinstance(spec, str):
         if spec == "ekf":
             return WindSpeedEKF(params, aero, dt=dt)
+        if spec == "ekf-sensors":
+            return WindSpeedEKF.from_sensors(sensors, params, aero)
         if spec == "ts":
             return TSWindObserver(None, params, aero, dt=dt)
         raise ValueError(f"wind estimator must be one of {WIND_ESTIMATORS} or an estimator object, got {spec!r}")
@@ -103,12 +133,14 @@ class EstimatedMeasurements:
         Default :data:`wtmrc.sensors.NREL5MW_SENSORS`.
     seed : int
         The run's seed (the noise stream is derived from it).
-    wind_estimator : {"ekf", "ts", "observer"} or estimator
+    wind_estimator : {"ekf", "ekf-sensors", "ts", "observer"} or estimator
         Feeds the premise. ``"observer"`` (default): the drive-train
         observer with the wind as its fifth state (:class:`DriveTrainObserver`
-        with ``wind_state=True``); ``"ekf"``: ROSCO's EKF; ``"ts"``: the TS
+        with ``wind_state=True``); ``"ekf"``: ROSCO's EKF with ROSCO's noise
+        settings; ``"ekf-sensors"``: the same EKF with the measurement variance
+        of ``sensors`` (:meth:`WindSpeedEKF.from_sensors`); ``"ts"``: the TS
         observer with its default design.
-    monitors : sequence of {"ekf", "ts"} or dict name -> estimator
+    monitors : sequence of {"ekf", "ekf-sensors", "ts"} or dict name -> estimator
         Further wind estimators run on the same measurements, recorded only.
     state_observer : bool
         Estimate the drive-train states with :class:`DriveTrainObserver`
@@ -173,13 +205,13 @@ class EstimatedMeasurements:
         self.joint = isinstance(wind_estimator, str) and wind_estimator == "observer"
         if self.joint and not state_observer:
             raise ValueError("wind_estimator='observer' needs state_observer=True (the observer estimates the wind)")
-        self.estimator = None if self.joint else _make_estimator(wind_estimator, self.params, self.aero, dt)
+        self.estimator = None if self.joint else _make_estimator(wind_estimator, self.params, self.aero, dt, sensors)
         items = monitors.items() if isinstance(monitors, dict) else ((m, m) for m in monitors)
         self.monitors = {}
         for k, v in items:
             if v == "observer":
                 raise ValueError("monitors must be 'ekf', 'ts' or estimator objects; 'observer' can only feed the premise")
-            self.monitors[str(k)] = _make_estimator(v, self.params, self.aero, dt)
+            self.monitors[str(k)] = _make_estimator(v, self.params, self.aero, dt, sensors)
         self.observer = (DriveTrainObserver(sensors, self.params, self.aero, wind_state=self.joint)
                          if state_observer else None)
         self.speed_filter = speed_filter
@@ -199,6 +231,11 @@ class EstimatedMeasurements:
     @property
     def n_states(self) -> int:
         return len(self.state_names)
+
+    @property
+    def rules(self):
+        """The inner controller's rules (``None`` for a controller without), for :func:`wtmrc.scenarios.run`'s range check."""
+        return getattr(self.controller, "rules", None)
 
     @property
     def wind_speed_estimate(self) -> float:
@@ -355,7 +392,7 @@ def wind_estimate_errors(result, wrapper: EstimatedMeasurements, *, after: float
     mask = t >= after
     if not mask.any() or h["time"].size == 0:
         raise ValueError(f"no samples after {after:g} s to compare (the run has {t.size} samples)")
-    idx = np.clip(np.searchsorted(h["time"], t[mask] + 1e-9, side="right") - 1, 0, h["time"].size - 1)
+    idx = _held(h["time"], t[mask])
 
     def rms(est, true):
         return float(np.sqrt(np.mean((est[idx] - true[mask]) ** 2)))
@@ -369,3 +406,166 @@ def wind_estimate_errors(result, wrapper: EstimatedMeasurements, *, after: float
     for name in wrapper.monitors:
         out[f"wind_speed_{name}"] = rms(h[f"wind_speed_estimate_{name}"], result.wind_speed)
     return out
+
+
+def _held(sample_times, times) -> np.ndarray:
+    """Index of the sample in force at each of ``times`` (estimates are held between samples)."""
+    return np.clip(np.searchsorted(sample_times, np.asarray(times) + 1e-9, side="right") - 1, 0, sample_times.size - 1)
+
+
+def check_measurements(value) -> str:
+    """``value`` if it is one of :data:`MEASUREMENTS`, else ``ValueError`` naming it and the allowed ones."""
+    if not isinstance(value, str) or value not in MEASUREMENTS:
+        raise ValueError(f"measurements must be one of {', '.join(MEASUREMENTS)}, got {value!r}")
+    return value
+
+
+def sensors_scaled(noise_scale: float = 1.0, sensors: SensorSettings = NREL5MW_SENSORS, *,
+                   name: str = "noise_scale") -> SensorSettings:
+    """``sensors`` with every noise level times ``noise_scale`` (finite, >= 0; ``name`` in the error)."""
+    from ._validation import check_finite
+
+    x = check_finite(name, noise_scale)
+    if x < 0:
+        raise ValueError(f"{name} must be >= 0 (a factor on the sensors' noise levels), got {noise_scale!r}")
+    return sensors.scaled(x)
+
+
+def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1, sensors: SensorSettings | None = None,
+                      params=None, aero=None, **options):
+    """``controller`` as it is (``"ideal"``) or wrapped in :class:`EstimatedMeasurements` (``"estimated"``).
+
+    ``controller`` is anything :func:`wtmrc.scenarios.resolve_controller`
+    accepts (a name, gains, a simulation controller; resolved only for
+    ``"estimated"``); ``seed`` the run's seed (the sensors' noise stream);
+    ``options`` go to :class:`EstimatedMeasurements`. The estimators and the
+    default sensor levels are the NREL 5 MW's (``params`` and ``aero`` change
+    the estimators' model, not the sensors).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``measurements``, before anything is built.
+    """
+    from .scenarios import resolve_controller
+
+    check_measurements(measurements)
+    if measurements == "ideal":
+        return controller
+    inner = resolve_controller(controller, params=params)
+    return EstimatedMeasurements(inner, NREL5MW_SENSORS if sensors is None else sensors, seed=seed, params=params,
+                                 aero=aero, **options)
+
+
+def estimate_columns(result, wrapper: EstimatedMeasurements) -> dict:
+    """The estimates at the result's output times: :data:`ESTIMATE_COLUMNS` and ``premise`` (the controller's).
+
+    Each estimate is the one in force (held since its sample); the
+    ``premise`` is the one the controller got, built from the wind estimate.
+    """
+    h = wrapper.history()
+    t = result.time
+    if h["time"].size == 0:
+        nan = np.full(t.shape, math.nan)
+        return {k: nan for k in ESTIMATE_COLUMNS + ("premise",)}
+    idx = _held(h["time"], t)
+    late = t < h["time"][0] - 1e-9
+    out = {}
+    for key in ESTIMATE_COLUMNS + ("premise_estimate",):
+        col = h[key][idx].copy()
+        col[late] = math.nan
+        out["premise" if key == "premise_estimate" else key] = col
+    return out
+
+
+def write_csv(result, wrapper: EstimatedMeasurements, path) -> None:
+    """The result's CSV (:meth:`wtmrc.sim.SimulationResult.to_csv`) for a run on estimated measurements.
+
+    The columns of :data:`wtmrc.sim.COLUMNS` and then :data:`ESTIMATE_COLUMNS`;
+    the ``premise`` column is the premise the controller got (the wind
+    estimate through the premise filter), not the filtered true wind. Written
+    to a temporary file and renamed into place.
+    """
+    from ._io import atomic_write
+    from .sim import COLUMNS
+
+    est = estimate_columns(result, wrapper)
+    names = list(COLUMNS) + list(ESTIMATE_COLUMNS)
+    cols = [(est["premise"] if k == "premise" else result[k]).tolist() for k in COLUMNS]
+    cols += [est[k].tolist() for k in ESTIMATE_COLUMNS]
+    with atomic_write(path) as fh:
+        fh.write(",".join(names) + "\n")
+        fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(result)))
+
+
+def divergence_message(result, wrapper=None) -> str:
+    """Why ``result`` diverged: the estimator's loss of track (with its time) if that was the cause, else the simulator's."""
+    lost = getattr(wrapper, "lost_track", None)
+    if lost is not None:
+        return f"diverged: {lost}"
+    return result.message
+
+
+def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), seeds=(1, 2, 3, 4, 5),
+                        duration: float = 100.0, sensors: SensorSettings = NREL5MW_SENSORS,
+                        wind_estimator="observer", monitors=("ekf", "ts"), rotor_effective: bool = False,
+                        after: float = 10.0, settle: float = 3.0) -> list[dict]:
+    """The turbulent scenario on estimated measurements, one row per wind speed and seed (the targets of issue 12).
+
+    Parameters
+    ----------
+    controller
+        Anything :func:`wtmrc.scenarios.resolve_controller` accepts; default the book's.
+    speeds, seeds
+        Mean wind speeds (m/s) and seeds; the seed draws the turbulence and the sensor noise.
+    duration : float
+        Seconds per run.
+    sensors, wind_estimator, monitors
+        As :class:`EstimatedMeasurements`.
+    rotor_effective : bool
+        Drive the plant with the rotor-effective wind
+        (:func:`wtmrc.wind.rotor_effective_filter` of the same turbulent series,
+        rotor radius of the turbine) instead of the hub-height point series:
+        the wind the rotor sees is then that filtered series, and the errors
+        are against it.
+    after : float
+        Start of the estimate-error window, s.
+    settle : float
+        Seconds left out after each torque-reference step.
+
+    Returns
+    -------
+    list of dict
+        ``wind_speed``, ``seed``, ``diverged``, ``message``,
+        ``torque_rms_error_settled`` (p.u.), ``wind_rms`` (m/s, the premise's
+        estimator against the wind the plant gets), ``premise_rms``,
+        ``rotor_speed_rms``, ``torsion_angle_rms``, ``wind_rms_<monitor>``,
+        ``wind_std`` (standard deviation of that wind after ``after``).
+    """
+    from .scenarios import resolve_controller, turbulent, turbulent_summary
+    from .turbine import nrel5mw
+    from .wind import rotor_effective_filter, turbulent_wind
+
+    inner = resolve_controller(controller)
+    radius = nrel5mw().R
+    rows = []
+    for v in speeds:
+        for seed in seeds:
+            w = EstimatedMeasurements(inner, sensors, seed=seed, wind_estimator=wind_estimator, monitors=monitors)
+            wind = None
+            if rotor_effective:
+                wind = rotor_effective_filter(turbulent_wind(v, duration, 0.05, seed=seed), radius)
+            r = turbulent(v, seed=seed, duration=duration, controller=w, wind=wind)
+            row = {"wind_speed": float(v), "seed": int(seed), "diverged": bool(r.diverged),
+                   "message": divergence_message(r, w) if r.diverged else r.message}
+            if r.diverged:
+                rows.append(row)
+                continue
+            row["torque_rms_error_settled"] = turbulent_summary({v: r}, settle=settle)[0]["torque_rms_error_settled"]
+            e = wind_estimate_errors(r, w, after=after)
+            row.update({"wind_rms": e["wind_speed"], "premise_rms": e["premise"], "rotor_speed_rms": e["rotor_speed"],
+                        "torsion_angle_rms": e["torsion_angle"]})
+            row.update({f"wind_rms_{name}": e[f"wind_speed_{name}"] for name in w.monitors})
+            row["wind_std"] = float(np.std(r.wind_speed[r.time >= after]))
+            rows.append(row)
+    return rows

@@ -251,11 +251,14 @@ class RunRecord:
 
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
-            t_start: float | None = None, params=None, dt: float = 0.01, **controller_options) -> RunRecord:
+            t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
+            **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
-    ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`. A diverged run
+    ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`;
+    ``measurements="estimated"`` runs it on the sensors and estimators of
+    :func:`wtmrc.measured.with_measurements`, the noise seeded from ``seed``. A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
     """
@@ -265,14 +268,21 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
 
     p = nrel5mw() if params is None else params
     t0 = time.perf_counter()
+    if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
+        from .measured import divergence_message, with_measurements
+        from .scenarios import resolve_controller
+
+        inner = resolve_controller(controller, params=p, **controller_options)
+        controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
     result = turbulent(wind_speed, seed=seed, duration=duration, controller=controller, params=p, dt=dt,
                        **controller_options)
+    message = divergence_message(result, controller) if measurements != "ideal" and result.diverged else result.message
     if result.diverged:
         metrics = {k: math.nan for k in SUMMARY_METRICS}
     else:
         metrics = compute_metrics(result, p.omega_r_rated, t_start=t_start).to_dict()
         metrics = {k: float(metrics[k]) for k in SUMMARY_METRICS}
-    return RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), result.message, metrics,
+    return RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), message, metrics,
                      time.perf_counter() - t0)
 
 
@@ -797,6 +807,7 @@ def monte_carlo(
     turbine=None,
     log_path=None,
     resume: bool = False,
+    measurements: str = "ideal",
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -834,6 +845,8 @@ def monte_carlo(
     resume : bool
         With ``log_path``: reuse the runs already in the log (same settings)
         and run only the missing ones. Without it an existing log is refused.
+    measurements : {"ideal", "estimated"}
+        What the controllers get (:data:`wtmrc.measured.MEASUREMENTS`; passed to :func:`run_one`).
 
     Returns
     -------
@@ -858,6 +871,9 @@ def monte_carlo(
     from ._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_size
     from .turbine import Aerodynamics, full_load_range, nrel5mw
 
+    from .measured import check_measurements
+
+    check_measurements(measurements)
     names = _check_controllers(controllers)
     if wind_speeds is None:
         from .scenarios import TURBULENT_SPEEDS
@@ -922,7 +938,7 @@ def monte_carlo(
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
-    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt}
+    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements}
     if turbine is not None:
         options["turbine"] = turbine
     t0 = time.perf_counter()

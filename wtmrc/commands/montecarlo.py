@@ -42,6 +42,9 @@ def add_arguments(parser):
     parser.add_argument("--runs-csv", default=None, metavar="PATH", help="also write one row per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
+    parser.add_argument("--measurements", default="ideal", metavar="KIND",
+                        help="ideal (default: the exact state) or estimated (sensors with noise and estimators, "
+                             "wtmrc.measured; NREL 5 MW only)")
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",
                         help="continue an interrupted campaign from its run log (<--runs-csv or --csv>.partial)")
@@ -49,16 +52,21 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from wtmrc._io import check_output_paths, write_text
-    from wtmrc.commands._turbine_option import turbine_of
+    from wtmrc.commands._turbine_option import DEFAULT, turbine_of
+    from wtmrc.measured import MEASUREMENTS
     from wtmrc.montecarlo import monte_carlo
     from wtmrc.runlog import log_path_for
 
+    if args.measurements not in MEASUREMENTS:
+        raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
+    if args.measurements == "estimated" and args.turbine != DEFAULT:
+        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
     log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None
     paths = check_output_paths(**{"--csv": args.csv, "--runs-csv": args.runs_csv, "run log": log_path})
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
-        log_path=paths["run log"], resume=args.resume,
+        log_path=paths["run log"], resume=args.resume, measurements=args.measurements,
     )
     try:
         text = result.summary_text(strict=args.strict)

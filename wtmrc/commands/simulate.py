@@ -16,6 +16,17 @@ options such as --seed or --wind with --wind-file, a wind outside the full-load
 region and the controller's rules, a wind file that does not cover the run,
 --output-dt above the duration, more than wtmrc._validation.MAX_SIM_STEPS
 steps). The CSV is written to a temporary file and renamed into place.
+
+``--measurements estimated`` runs the controller on what the turbine measures
+(wtmrc.measured.EstimatedMeasurements: NREL 5 MW-class sensors with noise, a
+wind-speed estimate for the premise, a drive-train observer for the torsion
+angle and the rotor speed); the sensor noise is seeded from --seed (default 1)
+in a stream of its own, and --sensor-noise scales every noise level. The CSV
+then adds the columns wind_speed_estimate, rotor_speed_estimate and
+torsion_angle_estimate, and its premise column is the premise the controller
+got, built from the wind estimate. An estimator that loses track (its estimate
+leaves the rotor table's range) ends the run like a divergence, with its time
+(exit 1). The default, ideal, is the paper's assumption: the exact state.
 """
 
 from __future__ import annotations
@@ -46,6 +57,14 @@ def add_arguments(parser):
     parser.add_argument("--coordinates", default="deviation",
                         help="'deviation' (default: about the blended operating points) or 'absolute' "
                              "(the paper's equation on the absolute states)")
+    parser.add_argument("--measurements", default="ideal", metavar="KIND",
+                        help="ideal (default: the exact state, the paper's assumption) or estimated (sensors with "
+                             "noise, estimated wind and drive-train states)")
+    parser.add_argument("--sensor-noise", type=float, default=None, metavar="FACTOR",
+                        help="with --measurements estimated: factor on every sensor noise level (default 1, the "
+                             "NREL 5 MW-class levels of wtmrc.sensors; 0 for noise-free sensors)")
+    parser.add_argument("--wind-estimator", default=None, metavar="NAME",
+                        help="with --measurements estimated: observer (default), ekf, ekf-sensors or ts")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
     add_turbine_argument(parser)
 
@@ -70,6 +89,7 @@ def run(args) -> int:
                          "the file replaces it")
     if args.wind_file and args.wind is not None:
         raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
+    wrap = _measurement_options(args)
     out = check_output_paths(**{"--out": args.out})["--out"]
     wind = None
     if args.wind_file:
@@ -78,16 +98,54 @@ def run(args) -> int:
             wind = WindSeries.from_csv(path)
         except OSError as exc:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
+    controller = name
+    if wrap is not None:
+        from wtmrc.measured import EstimatedMeasurements
+        from wtmrc.scenarios import resolve_controller
+
+        inner = resolve_controller(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
+        controller = EstimatedMeasurements(inner, wrap["sensors"], seed=1 if args.seed is None else args.seed,
+                                           wind_estimator=wrap["wind_estimator"], record=True)
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
-        controller=name, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
+        controller=controller, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
     )
-    result.to_csv(out)
+    if wrap is None:
+        result.to_csv(out)
+        message = result.message
+    else:
+        from wtmrc.measured import divergence_message, write_csv
+
+        write_csv(result, controller, out)
+        message = divergence_message(result, controller)
     if result.diverged:
-        print(f"wtmrc simulate {args.scenario}: {result.message}; wrote {len(result)} samples to {args.out}",
+        print(f"wtmrc simulate {args.scenario}: {message}; wrote {len(result)} samples to {args.out}",
               file=sys.stderr)
         return 1
     print(f"wtmrc simulate {args.scenario}: ok, {len(result)} samples "
           f"(t = 0 .. {result.time[-1]:g} s) written to {args.out}")
     return 0
+
+
+def _measurement_options(args):
+    """``None`` for ideal measurements, else the sensors and the wind estimator; ValueError on bad values."""
+    from wtmrc._validation import check_finite
+    from wtmrc.commands._turbine_option import DEFAULT
+    from wtmrc.measured import MEASUREMENTS, WIND_ESTIMATORS, sensors_scaled
+
+    if args.measurements not in MEASUREMENTS:
+        raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
+    if args.measurements == "ideal":
+        for option, value in (("--sensor-noise", args.sensor_noise), ("--wind-estimator", args.wind_estimator)):
+            if value is not None:
+                raise ValueError(f"{option} applies to --measurements estimated only")
+        return None
+    if args.turbine != DEFAULT:
+        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only (its sensor levels and "
+                         f"estimator models), got --turbine {args.turbine!r}")
+    estimator = "observer" if args.wind_estimator is None else args.wind_estimator
+    if estimator not in WIND_ESTIMATORS:
+        raise ValueError(f"--wind-estimator must be one of {', '.join(WIND_ESTIMATORS)}, got {estimator!r}")
+    scale = 1.0 if args.sensor_noise is None else check_finite("--sensor-noise", args.sensor_noise)
+    return {"sensors": sensors_scaled(scale, name="--sensor-noise"), "wind_estimator": estimator}
