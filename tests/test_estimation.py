@@ -45,7 +45,7 @@ def turbulent_run():
 
 def _monitors():
     one = design_ts_wind_observer(wind_observer_model(pitch_offsets=(0.0,)))
-    return {"ekf": "ekf", "ts": "ts", "ts_one_premise": TSWindObserver(one)}
+    return {"ekf": "ekf", "ekf_sensors": "ekf-sensors", "ts": "ts", "ts_one_premise": TSWindObserver(one)}
 
 
 def test_torque_coefficient_partials_match_the_table():
@@ -109,6 +109,8 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
     assert e["wind_speed_ekf"] < 0.7 * sigma
     assert e["wind_speed_ts"] < 0.6 * sigma
     assert e["wind_speed_ts_one_premise"] > 1.5 * e["wind_speed_ts"]
+    # the EKF with the sensors' variance instead of ROSCO's weight R_m = 0.02 (measured 1.4 -> 1.1 m/s here)
+    assert e["wind_speed_ekf_sensors"] < 0.85 * e["wind_speed_ekf"]
     assert not w.monitor_lost
     assert e["premise"] < 0.2  # the premise the controller gets, against the true premise
     assert e["rotor_speed"] < 0.01 * r.rotor_speed.mean()
@@ -200,6 +202,37 @@ def test_estimators_report_leaving_the_table():
     assert info.value.time - since == pytest.approx(1.0, abs=0.011)
 
 
+def test_ekf_from_sensors_takes_the_sensor_variance():
+    p = nrel5mw()
+    ekf = WindSpeedEKF.from_sensors(NREL5MW_SENSORS, p)
+    assert ekf.r == pytest.approx((0.1 / p.n_G) ** 2, rel=1e-12)  # generator-speed sigma over the gear ratio
+    fitted = SensorSettings(rotor_speed_measured=True, rotor_speed_noise=0.02, rotor_speed_quantum=0.01)
+    assert WindSpeedEKF.from_sensors(fitted, p).r == pytest.approx(0.02**2 + 0.01**2 / 12, rel=1e-12)
+    assert WindSpeedEKF.from_sensors(SensorSettings.ideal(), p).r == pytest.approx((1e-6 * p.omega_r_rated) ** 2)
+    assert WindSpeedEKF.from_sensors(SensorSettings(sample_rate=50.0), p).dt == pytest.approx(0.02)
+    with pytest.raises(ValueError, match="sensors must be a SensorSettings, got dict"):
+        WindSpeedEKF.from_sensors({}, p)
+    with pytest.raises(ValueError, match="from_sensors sets r_rotor_speed and dt"):
+        WindSpeedEKF.from_sensors(NREL5MW_SENSORS, p, r_rotor_speed=0.02)
+
+
+def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
+    from wtmrc.measured import turbulent_estimates
+    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+
+    point, eff = (turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=25.0, monitors=("ts",), rotor_effective=x)[0]
+                  for x in (False, True))
+    for row in (point, eff):
+        assert not row["diverged"] and row["seed"] == 2 and row["wind_speed"] == 14.0
+        assert 0.0 < row["torque_rms_error_settled"] < 0.015
+    # the rotor-effective wind is the filtered series of the same seed; the rotor sees less of the turbulence
+    w = rotor_effective_filter(turbulent_wind(14.0, 25.0, 0.05, seed=2), 63.0)
+    assert eff["wind_std"] == pytest.approx(float(np.std(w.wind_speed[w.time >= 10.0])), rel=0.05)
+    assert eff["wind_std"] < 0.8 * point["wind_std"]
+    # measured (issue 12, 100 s, seeds 1-5): 0.62-0.82 m/s against the point wind, 0.25-0.26 against the rotor-effective
+    assert eff["wind_rms"] < 0.5 < point["wind_rms"]
+
+
 def test_low_pass_filter():
     f = LowPassFilter(ROSCO_NREL5MW_CORNER, 0.01)
     assert f.dc_gain() == pytest.approx(1.0, rel=1e-12)
@@ -243,5 +276,18 @@ def test_bad_input():
         LowPassFilter(order=3)
     with pytest.raises(ValueError, match="rules must be strictly increasing"):
         wind_observer_model(rules=[12.0, 11.0])
+    from wtmrc.measured import check_measurements, sensors_scaled, with_measurements
+
+    with pytest.raises(ValueError, match="measurements must be one of ideal, estimated, got 'exact'"):
+        with_measurements(ctrl, "exact")
+    with pytest.raises(ValueError, match="measurements must be one of ideal, estimated, got None"):
+        check_measurements(None)
+    assert with_measurements(ctrl, "ideal") is ctrl
+    assert isinstance(with_measurements(ctrl, "estimated", seed=4), EstimatedMeasurements)
+    for bad, text in ((-1.0, "noise_scale must be >= 0"), (math.nan, "noise_scale must be a finite number"),
+                      (math.inf, "noise_scale must be a finite number")):
+        with pytest.raises(ValueError, match=text):
+            sensors_scaled(bad)
+    assert sensors_scaled(2.0).pitch_noise == pytest.approx(2 * NREL5MW_SENSORS.pitch_noise)
     with pytest.raises(ValueError, match="speed_filter.dt"):
         EstimatedMeasurements(ctrl, seed=1, speed_filter=LowPassFilter(dt=0.02))

@@ -1,0 +1,125 @@
+"""``--measurements ideal|estimated`` of ``wtmrc simulate`` and ``wtmrc montecarlo`` (issue 12).
+
+Runs are a few seconds of the turbulent scenario (16 m/s) in this process, so the
+controller design is solved once.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from wtmrc.cli import main
+from wtmrc.measured import ESTIMATE_COLUMNS
+from wtmrc.sim import COLUMNS
+
+
+def _read(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    header, body = rows[0], np.array(rows[1:], dtype=float)
+    return header, {k: body[:, i] for i, k in enumerate(header)}
+
+
+def _simulate(tmp_path, *extra, name="turbulent"):
+    out = tmp_path / "run.csv"
+    return main(["simulate", name, "--duration", "5", "--out", str(out), *extra]), out
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--measurements", "noisy"], r"--measurements must be one of ideal, estimated, got 'noisy'"),
+    (["--measurements", "estimated", "--sensor-noise", "-0.5"], r"--sensor-noise must be >= 0 .* got -0\.5"),
+    (["--measurements", "estimated", "--sensor-noise", "nan"], r"--sensor-noise must be a finite number, got nan"),
+    (["--measurements", "estimated", "--sensor-noise", "inf"], r"--sensor-noise must be a finite number, got inf"),
+    (["--sensor-noise", "2"], r"--sensor-noise applies to --measurements estimated only"),
+    (["--wind-estimator", "ekf"], r"--wind-estimator applies to --measurements estimated only"),
+    (["--measurements", "estimated", "--wind-estimator", "kalman"], r"--wind-estimator must be one of .* got 'kalman'"),
+    (["--measurements", "estimated", "--turbine", "iea15mw"], r"NREL 5 MW only.*'iea15mw'"),
+])
+def test_simulate_bad_measurement_options_exit_2_naming_the_value(tmp_path, capsys, extra, match):
+    import re
+
+    status, out = _simulate(tmp_path, *extra)
+    err = capsys.readouterr().err
+    assert status == 2 and re.search(match, err), err
+    assert not out.exists()  # refused before the run
+
+
+def test_simulate_estimated_adds_the_estimates_and_the_premise_is_the_estimate(tmp_path, capsys):
+    status, out = _simulate(tmp_path, "--measurements", "estimated", "--seed", "3")
+    assert status == 0, capsys.readouterr().err
+    header, est = _read(out)
+    assert header == list(COLUMNS) + list(ESTIMATE_COLUMNS)
+    for k in ESTIMATE_COLUMNS:
+        assert np.all(np.isfinite(est[k]))
+    (tmp_path / "ideal").mkdir()
+    status, out_ideal = _simulate(tmp_path / "ideal", "--seed", "3")
+    assert status == 0
+    header_i, ideal = _read(out_ideal)
+    assert header_i == list(COLUMNS)
+    # the premise column is the controller's premise, built from the estimate: close to, not equal to, the true one
+    z_true = ideal["premise"]
+    diff = np.abs(est["premise"] - z_true)
+    assert 0.0 < diff.max() < 1.0
+    assert abs(est["wind_speed_estimate"] - est["wind_speed"]).mean() < 1.5  # it tracks the wind
+    assert np.abs(est["rotor_speed_estimate"] - est["rotor_speed"]).max() < 0.02 * est["rotor_speed"].mean()
+    assert np.array_equal(est["wind_speed"], ideal["wind_speed"])  # the same wind for the same seed
+
+
+def test_simulate_estimated_is_reproducible_and_the_seed_sets_the_noise(tmp_path, capsys):
+    runs = []
+    for i, seed in enumerate(("2", "2", "4")):
+        out = tmp_path / f"{i}.csv"
+        assert main(["simulate", "turbulent", "--duration", "2", "--measurements", "estimated", "--seed", seed,
+                     "--out", str(out)]) == 0
+        runs.append(out.read_bytes())
+    assert runs[0] == runs[1] and runs[0] != runs[2]
+    capsys.readouterr()
+
+
+def test_simulate_estimator_losing_track_is_a_divergence_with_its_time(tmp_path, capsys):
+    # 100 times the sensor noise: the pitch reads 5 deg of noise and leaves the table (-5 .. 30 deg)
+    status, out = _simulate(tmp_path, "--measurements", "estimated", "--sensor-noise", "100")
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "diverged: the drive-train observer got a pitch of" in err and "at t = " in err, err
+    t_lost = float(err.split("at t = ")[1].split(" s")[0])
+    header, body = _read(out)
+    assert 0.0 < t_lost < 5.0 and body["time"][-1] <= t_lost + 1e-9  # the CSV holds the run up to it
+
+
+def test_simulate_gust_with_estimates_runs_to_the_end(tmp_path, capsys):
+    out = tmp_path / "gust.csv"
+    assert main(["simulate", "gust", "--measurements", "estimated", "--out", str(out)]) == 0
+    assert "ok, 1501 samples (t = 0 .. 30 s)" in capsys.readouterr().out
+
+
+def test_montecarlo_measurements(tmp_path, capsys):
+    csv_path = tmp_path / "mc.csv"
+    base = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "3", "--controllers", "mrc-2dof",
+            "--workers", "1", "--no-progress", "--csv", str(csv_path)]
+    assert main(base + ["--measurements", "sampled"]) == 2
+    assert "--measurements must be one of ideal, estimated, got 'sampled'" in capsys.readouterr().err
+    assert main(base + ["--measurements", "estimated", "--turbine", "iea15mw"]) == 2
+    assert "NREL 5 MW only" in capsys.readouterr().err
+    values = {}
+    for kind in ("ideal", "estimated"):
+        runs = tmp_path / f"{kind}.csv"
+        assert main(base + ["--measurements", kind, "--runs-csv", str(runs)]) == 0
+        header, body = _read_runs(runs)
+        values[kind] = body
+    capsys.readouterr()
+    # the sensors change the run: the speed error is not the ideal one, and both are finite
+    a, b = values["ideal"]["rotor_speed_rms_error"], values["estimated"]["rotor_speed_rms_error"]
+    assert math.isfinite(a) and math.isfinite(b) and a != b
+
+
+def _read_runs(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 1
+    row = rows[0]
+    return list(row), {k: (float(v) if k.endswith(("error", "std", "del")) else v) for k, v in row.items()}
