@@ -265,3 +265,76 @@ def test_a_zeta_that_would_flip_the_sign_of_kp_is_refused(capsys):
     assert "the smallest zeta for this omega_n is 0.4" in capsys.readouterr().err
     schedule = tune_pitch_pi(nrel5mw(), zeta=0.45)  # just above the bound: both gains negative
     assert np.all(schedule.kp < 0) and np.all(schedule.ki < 0)
+
+
+# --------------------------------------------------------------------------------------
+# ROSCO's schedule (issue 12): A and B fitted linearly in wind speed, and ROSCO's speed filter
+# --------------------------------------------------------------------------------------
+
+
+def test_linear_fit_schedule_is_roscos_rule_on_fitted_lines():
+    from wtmrc.baseline import pi_gains, tune_pitch_pi
+    from wtmrc.turbine import nrel5mw
+
+    p = nrel5mw()
+    exact = tune_pitch_pi(p)
+    lin = tune_pitch_pi(p, fit="linear")
+    assert exact.fit == "exact" and lin.fit == "linear"
+    # the linearisation itself is the same; only the gains come from straight lines through it
+    assert np.array_equal(exact.A, lin.A) and np.array_equal(exact.B_beta, lin.B_beta)
+    v = exact.wind_speed
+    X = np.column_stack([v, np.ones_like(v)])
+    a_line = X @ np.linalg.lstsq(X, exact.A, rcond=None)[0]
+    b_line = X @ np.linalg.lstsq(X, exact.B_beta, rcond=None)[0]
+    kp, ki = pi_gains(a_line, b_line, p.n_G)
+    assert np.allclose(lin.kp, kp, rtol=1e-9) and np.allclose(lin.ki, ki, rtol=1e-9)
+    # exact schedule: the poles sit where asked at every point; the fit moves them, most near rated
+    target = -0.7 * 0.6 + 1j * 0.6 * np.sqrt(1 - 0.49)
+    assert np.allclose(exact.closed_loop_poles()[:, 1], target, atol=1e-9)
+    err = np.abs(lin.closed_loop_poles()[:, 1] - target)
+    assert err[0] > 0.1 and err[0] == err.max()  # measured: 12 m/s pole -0.31 +/- 0.39j
+    assert np.median(err) < 0.03
+    assert abs(lin.kp[0] / exact.kp[0] - 1.0) > 0.2  # K_P 27 % lower at 12 m/s
+
+
+def test_named_baselines_old_names_unchanged_rosco_names_filtered():
+    from wtmrc.baseline import BASELINES, baseline_controller, tune_pitch_pi
+    from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER
+    from wtmrc.turbine import nrel5mw
+
+    p = nrel5mw()
+    assert {"pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact"} <= set(BASELINES)
+    exact = tune_pitch_pi(p)
+    for name in ("pi", "pi-cp", "pi-fl"):
+        c = baseline_controller(name, p)
+        assert c.speed_filter_tau is None and c.schedule.fit == "exact"
+        assert np.array_equal(c.schedule.kp, exact.kp)
+    r = baseline_controller("pi-rosco", p)
+    assert r.schedule.fit == "linear" and r.speed_filter_tau == pytest.approx(1.0 / ROSCO_NREL5MW_CORNER)
+    e = baseline_controller("pi-rosco-exact", p)
+    assert e.schedule.fit == "exact" and e.speed_filter_tau == r.speed_filter_tau
+    assert r.with_speed_filter_tau(None).state_names == ("beta_I",) and r.state_names == ("beta_I", "omega_g_filtered")
+    with pytest.raises(ValueError, match="fit must be one of .*'exact', 'linear'.* got 'quadratic'"):
+        tune_pitch_pi(p, fit="quadratic")
+    with pytest.raises(ValueError, match="fit='linear' needs at least 2 wind speeds, got 1"):
+        tune_pitch_pi(p, wind_speeds=[16.0], fit="linear")
+
+
+def test_rosco_pi_on_sensors_filters_the_measured_speed_once():
+    from wtmrc.measured import with_measurements
+    from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER
+
+    w = with_measurements("pi-rosco", "estimated", seed=2)
+    assert w.controller.speed_filter_tau is None and w.controller.schedule.fit == "linear"
+    assert w.speed_filter is not None and w.speed_filter.corner == pytest.approx(ROSCO_NREL5MW_CORNER)
+    from wtmrc import scenarios
+
+    r = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=w)
+    ideal = scenarios.turbulent(16.0, seed=2, duration=20.0, controller="pi-rosco")
+    assert not r.diverged and not ideal.diverged
+
+    def speed_rms(res):
+        return float(np.sqrt(np.mean((res.rotor_speed / res.rotor_speed[0] - 1.0) ** 2)))
+
+    # ROSCO's discrete filter on the noisy samples regulates as its continuous twin on the exact speed
+    assert speed_rms(r) == pytest.approx(speed_rms(ideal), rel=0.05)

@@ -94,7 +94,9 @@ __all__ = [
     "mrc_closed_loop_poles",
     "drive_train_damping",
     "SCHEDULE_VARIABLES",
+    "SCHEDULE_FITS",
     "BASELINES",
+    "BASELINE_OPTIONS",
     "baseline_controller",
     "partial_load_torque",
 ]
@@ -105,6 +107,8 @@ OMEGA_N = 0.6
 ZETA = 0.7
 #: Generator-torque laws above rated.
 TORQUE_MODES = ("constant_torque", "constant_power")
+#: How :func:`tune_pitch_pi` computes the gains: exactly at each point, or ROSCO's straight-line fit in wind speed.
+SCHEDULE_FITS = ("exact", "linear")
 #: Wind speeds (m/s) of the operating points the schedule is tuned at:
 #: 12 to 25 m/s in 0.5 m/s steps. ROSCO starts 0.5 m/s above rated; 12 m/s is
 #: 0.55 m/s above this table's rated wind speed (11.45 m/s).
@@ -194,6 +198,11 @@ class PIGainSchedule:
         Steady-state generator torque (N m), for the constant-power poles.
     rotor_speed : ndarray
         Steady-state rotor speed (rad/s).
+    fit : {"exact", "linear"}
+        How the gains were computed from ``A`` and ``B_beta`` (:data:`SCHEDULE_FITS`): at each point
+        (``"exact"``), or from straight lines fitted to them in wind speed (``"linear"``, ROSCO's);
+        ``A`` and ``B_beta`` are the exact linearisation either way, so that :meth:`closed_loop_poles`
+        shows where the fitted gains put the poles.
     """
 
     wind_speed: np.ndarray
@@ -208,6 +217,7 @@ class PIGainSchedule:
     J: float
     generator_torque: np.ndarray
     rotor_speed: np.ndarray
+    fit: str = "exact"
 
     def __len__(self) -> int:
         return int(self.pitch.size)
@@ -243,9 +253,10 @@ class PIGainSchedule:
     def closed_loop_poles(self, torque_mode: str = "constant_torque") -> np.ndarray:
         """Eigenvalues of each frozen closed loop, shape ``(N, 2)`` (complex, rad/s).
 
-        With ``"constant_torque"`` (the tuning plant) they are
-        ``-zeta omega_n +/- j omega_n sqrt(1 - zeta**2)`` at every point, to
-        rounding.
+        With ``"constant_torque"`` (the tuning plant) and ``fit="exact"`` they
+        are ``-zeta omega_n +/- j omega_n sqrt(1 - zeta**2)`` at every point,
+        to rounding; with ROSCO's ``fit="linear"`` only near the points where
+        the fitted lines cross the exact ``A`` and ``B_beta``.
         """
         ev = np.linalg.eigvals(self.closed_loop_matrices(torque_mode))
         order = np.argsort(ev.imag, axis=1)
@@ -296,10 +307,19 @@ def tune_pitch_pi(
     omega_n: float = OMEGA_N,
     zeta: float = ZETA,
     allow_positive_kp: bool = False,
+    fit: str = "exact",
 ) -> PIGainSchedule:
     """Tune the gain-scheduled pitch PI by ROSCO's pole-placement rule.
 
     ``allow_positive_kp``: see :func:`pi_gains` (a turbine's own ROSCO inputs set it).
+
+    ``fit`` (:data:`SCHEDULE_FITS`): ``"exact"`` (default, this package's
+    schedule so far) places the poles exactly at every point; ``"linear"`` is
+    ROSCO's tuning (``ROSCO_toolbox``, ``ControllerTypes.second_order_PI`` with
+    ``linearize=True``): least-squares straight lines ``A(v)`` and
+    ``B_beta(v)`` over the schedule's wind speeds, and the gains from those
+    lines. The fit smooths the schedule; the poles then sit where the lines
+    put them (:meth:`PIGainSchedule.closed_loop_poles`).
 
     At each wind speed the full-load steady state (:func:`wtmrc.turbine.steady_state`:
     rated speed, rated torque, pitch from the table) is linearised with
@@ -334,6 +354,8 @@ def tune_pitch_pi(
         raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")
     omega_n = check_positive("omega_n", omega_n)
     zeta = check_positive("zeta", zeta)
+    if fit not in SCHEDULE_FITS:
+        raise ValueError(f"fit must be one of {SCHEDULE_FITS}, got {fit!r}")
     aero = aero if aero is not None else Aerodynamics(params)
     speeds = check_increasing(
         "wind_speeds", DEFAULT_SCHEDULE_WIND_SPEEDS if wind_speeds is None else wind_speeds, min_length=1
@@ -350,7 +372,15 @@ def tune_pitch_pi(
     pitch, a, b, tg, wr = (np.array(col) for col in zip(*rows))
     if pitch.size > 1 and np.any(np.diff(pitch) <= 0):
         raise ValueError("the steady-state pitch is not strictly increasing over wind_speeds; cannot schedule on it")
-    kp, ki = pi_gains(a, b, params.n_G, omega_n, zeta, allow_positive_kp=allow_positive_kp)
+    if fit not in SCHEDULE_FITS:
+        raise ValueError(f"fit must be one of {SCHEDULE_FITS}, got {fit!r}")
+    a_tune, b_tune = a, b
+    if fit == "linear":
+        if speeds.size < 2:
+            raise ValueError(f"fit='linear' needs at least 2 wind speeds, got {speeds.size}")
+        a_tune = np.polyval(np.polyfit(speeds, a, 1), speeds)
+        b_tune = np.polyval(np.polyfit(speeds, b, 1), speeds)
+    kp, ki = pi_gains(a_tune, b_tune, params.n_G, omega_n, zeta, allow_positive_kp=allow_positive_kp)
     return PIGainSchedule(
         wind_speed=speeds.copy(),
         pitch=pitch,
@@ -364,6 +394,7 @@ def tune_pitch_pi(
         J=params.J_1DOF,
         generator_torque=tg,
         rotor_speed=wr,
+        fit=fit,
     )
 
 
@@ -620,18 +651,27 @@ class PIBaseline:
     def tuned(cls, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, **kwargs) -> "PIBaseline":
         """Tune with :func:`tune_pitch_pi` (ROSCO's 0.6 rad/s, 0.7) and build the controller.
 
-        ``kwargs`` go to the constructor, except ``wind_speeds``, ``omega_n``
-        and ``zeta``, which go to :func:`tune_pitch_pi`.
+        ``kwargs`` go to the constructor, except ``wind_speeds``, ``omega_n``,
+        ``zeta`` and ``fit``, which go to :func:`tune_pitch_pi`.
         """
         from .turbine import nrel5mw
 
         params = nrel5mw() if params is None else params
-        tune_kw = {k: kwargs.pop(k) for k in ("wind_speeds", "omega_n", "zeta") if k in kwargs}
+        tune_kw = {k: kwargs.pop(k) for k in ("wind_speeds", "omega_n", "zeta", "fit") if k in kwargs}
         return cls(tune_pitch_pi(params, aero, **tune_kw), params, **kwargs)
 
     @property
     def n_states(self) -> int:
         return len(self.state_names)
+
+    def with_speed_filter_tau(self, tau: float | None) -> "PIBaseline":
+        """The same controller with the continuous speed filter's time constant ``tau`` (s; None: no filter)."""
+        import copy
+
+        new = copy.copy(self)
+        new.speed_filter_tau = None if tau is None else check_positive("speed_filter_tau", tau)
+        new.state_names = ("beta_I",) if new.speed_filter_tau is None else ("beta_I", "omega_g_filtered")
+        return new
 
     # -- helpers (plain floats: called 50 000 times per 100 s run) ------------------------
     def _gains(self, s: float) -> tuple[float, float]:
@@ -728,17 +768,45 @@ def partial_load_torque(omega_g: float, omega_g_ref: float, T_g_ref: float, c2: 
 
 
 #: The PI baselines by name (``wtmrc simulate --controller``, ``wtmrc montecarlo --controllers``).
+#: ``pi``, ``pi-cp`` and ``pi-fl`` are unchanged since the comparison chapter (per-point schedule, no
+#: speed filter: they act on the exact generator speed like the MRC); ``pi-rosco`` is tuned and filtered
+#: as ROSCO's NREL 5 MW controller (issue 12), ``pi-rosco-exact`` the same with the per-point schedule.
 BASELINES = {
     "pi": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback",
     "pi-cp": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
     "pi-fl": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
+    "pi-rosco": "gain-scheduled PI as ROSCO tunes it (A, B fitted linearly in wind speed), ROSCO's "
+                "generator-speed low-pass filter (0.25 Hz), constant torque, partial-load torque fallback",
+    "pi-rosco-exact": "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit",
+}
+
+#: What each name of :data:`BASELINES` means: keywords of :func:`tune_pitch_pi` and of :class:`PIBaseline`.
+#: ROSCO's filter here is the PI's own continuous first-order filter at ROSCO's NREL 5 MW corner
+#: (:data:`wtmrc.speed_filter.ROSCO_NREL5MW_CORNER`); on sampled sensors
+#: :func:`wtmrc.measured.with_measurements` replaces it by ROSCO's discrete filter.
+BASELINE_OPTIONS = {
+    "pi": ({}, {}),
+    "pi-cp": ({}, {"torque_mode": "constant_power"}),
+    "pi-fl": ({}, {"partial_load": False}),
+    "pi-rosco": ({"fit": "linear"}, {"speed_filter_tau": "rosco"}),
+    "pi-rosco-exact": ({"fit": "exact"}, {"speed_filter_tau": "rosco"}),
 }
 
 
-def baseline_controller(name: str, params: TurbineParameters, aero: Aerodynamics | None = None) -> PIBaseline:
-    """The PI baseline ``name`` of :data:`BASELINES`, tuned for ``params``."""
+def _controller_options(options: dict) -> dict:
+    from .speed_filter import ROSCO_NREL5MW_CORNER
+
+    return {k: (1.0 / ROSCO_NREL5MW_CORNER if v == "rosco" else v) for k, v in options.items()}
+
+
+def baseline_controller(name: str, params: TurbineParameters, aero: Aerodynamics | None = None, *,
+                        turbine=None) -> PIBaseline:
+    """The PI baseline ``name`` of :data:`BASELINES`, tuned for ``params`` (or for ``turbine``'s own ROSCO inputs)."""
     if name not in BASELINES:
         raise ValueError(f"unknown baseline {name!r}; known baselines: {', '.join(BASELINES)}")
-    schedule = tune_pitch_pi(params, aero)
-    options = {"pi": {}, "pi-cp": {"torque_mode": "constant_power"}, "pi-fl": {"partial_load": False}}[name]
-    return PIBaseline(schedule, params, **options)
+    tune, options = BASELINE_OPTIONS[name]
+    options = _controller_options(options)
+    if turbine is not None:
+        return turbine.baseline_controller(fit=tune.get("fit", "exact"), **options)
+    schedule = tune_pitch_pi(params, aero, **tune)
+    return PIBaseline(schedule, params, aero=aero, **options)

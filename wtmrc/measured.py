@@ -440,7 +440,10 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     ``"estimated"``); ``seed`` the run's seed (the sensors' noise stream);
     ``options`` go to :class:`EstimatedMeasurements`. The estimators and the
     default sensor levels are the NREL 5 MW's (``params`` and ``aero`` change
-    the estimators' model, not the sensors).
+    the estimators' model, not the sensors). A PI baseline with its own
+    (continuous) speed filter, e.g. ``"pi-rosco"``, gets ROSCO's discrete
+    filter on the measured generator speed instead (:class:`LowPassFilter`
+    at the same corner, ``speed_filter``), so the speed is filtered once.
 
     Raises
     ------
@@ -453,8 +456,13 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     if measurements == "ideal":
         return controller
     inner = resolve_controller(controller, params=params)
-    return EstimatedMeasurements(inner, NREL5MW_SENSORS if sensors is None else sensors, seed=seed, params=params,
-                                 aero=aero, **options)
+    sensors = NREL5MW_SENSORS if sensors is None else sensors
+    tau = getattr(inner, "speed_filter_tau", None)
+    if tau is not None and options.get("speed_filter") is None and hasattr(inner, "with_speed_filter_tau"):
+        # a PI with ROSCO's filter: on sampled sensors the filter is ROSCO's discrete one, on the measured speed
+        inner = inner.with_speed_filter_tau(None)
+        options["speed_filter"] = LowPassFilter(1.0 / tau, sensors.sample_period)
+    return EstimatedMeasurements(inner, sensors, seed=seed, params=params, aero=aero, **options)
 
 
 def estimate_columns(result, wrapper: EstimatedMeasurements) -> dict:

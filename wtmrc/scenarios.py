@@ -175,8 +175,7 @@ def resolve_controller(controller=None, *, anti_windup: bool | None = None, coor
             if turbine is not None:
                 from .turbines import load_turbine
 
-                options = {"pi": {}, "pi-cp": {"torque_mode": "constant_power"}, "pi-fl": {"partial_load": False}}
-                return load_turbine(turbine).baseline_controller(**options[controller])
+                return baseline_controller(controller, None, turbine=load_turbine(turbine))
             from .turbine import nrel5mw
 
             return baseline_controller(controller, nrel5mw() if params is None else params)

@@ -163,14 +163,14 @@ class Turbine:
         return controller(DEFAULT_CONTROLLER if name is None else name, turbine=self.params, aero=self.aero(),
                           solver=solver, specs=self.design_specs())
 
-    def baseline_controller(self, **kwargs):
-        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.baseline.tune_pitch_pi`) with this
-        turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.baseline.PIBaseline`."""
+    def baseline_controller(self, *, fit: str = "exact", **kwargs):
+        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.baseline.tune_pitch_pi`, ``fit`` its schedule) with
+        this turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.baseline.PIBaseline`."""
         from .baseline import PIBaseline, tune_pitch_pi
 
         aero = self.aero()
         # the turbine's own ROSCO inputs, taken as ROSCO takes them (see wtmrc.baseline.pi_gains)
-        schedule = tune_pitch_pi(self.params, aero, allow_positive_kp=True, **self.baseline)
+        schedule = tune_pitch_pi(self.params, aero, allow_positive_kp=True, fit=fit, **self.baseline)
         return PIBaseline(schedule, self.params, aero=aero, **kwargs)
 
     def __eq__(self, other) -> bool:

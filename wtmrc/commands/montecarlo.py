@@ -10,7 +10,8 @@ see the same wind for a given seed. Runs that diverge are counted and left
 out of the statistics (``--strict``: an error instead). Controllers: mrc-2dof
 (the book's default), mrc-tracking-error, mrc-block-diagonal (the first
 reproduction), pi (ROSCO-tuned gain-scheduled PI, constant torque), pi-cp
-(constant power), pi-fl (no partial-load torque fallback).
+(constant power), pi-fl (no partial-load torque fallback), pi-rosco and pi-rosco-exact
+(ROSCO's generator-speed filter; ROSCO's linear-fit and the exact per-point schedule).
 
 Every output path is checked before the first run (exit 2). Each finished run
 is written at once to a run log next to the output, ``<--runs-csv or

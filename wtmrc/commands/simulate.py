@@ -5,8 +5,9 @@ extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneo
 (torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s) and
 speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` chooses the
 controller: mrc-2dof (the book's default), mrc-tracking-error, mrc-block-diagonal (the first
-reproduction), or a PI baseline (pi, pi-cp, pi-fl); an unknown name exits with status 2 and
-lists the known ones.
+reproduction), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and pi-rosco-exact with ROSCO's
+generator-speed filter, ROSCO's linear-fit and the exact per-point schedule); an unknown name
+exits with status 2 and lists the known ones.
 
 The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
 in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
@@ -49,8 +50,8 @@ def add_arguments(parser):
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--controller", default=None, metavar="NAME",
-                        help="mrc-2dof (default, the book's), mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
-                             "or pi-fl")
+                        help="mrc-2dof (default, the book's), mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp, "
+                             "pi-fl, pi-rosco or pi-rosco-exact")
     parser.add_argument("--anti-windup", action="store_true", default=None,
                         help="conditional integration while an actuator limit is active (default: on for "
                              "mrc-2dof, off for the paper's laws)")
@@ -100,12 +101,12 @@ def run(args) -> int:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     controller = name
     if wrap is not None:
-        from wtmrc.measured import EstimatedMeasurements
+        from wtmrc.measured import with_measurements
         from wtmrc.scenarios import resolve_controller
 
         inner = resolve_controller(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
-        controller = EstimatedMeasurements(inner, wrap["sensors"], seed=1 if args.seed is None else args.seed,
-                                           wind_estimator=wrap["wind_estimator"], record=True)
+        controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
+                                       sensors=wrap["sensors"], wind_estimator=wrap["wind_estimator"])
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
