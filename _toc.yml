@@ -33,6 +33,8 @@ parts:
       title: Comparison with a gain-scheduled PI baseline
     - file: book/iea15mw
       title: The same controller on the IEA 15 MW
+    - file: book/measured
+      title: On measured signals
   - caption: Reference
     chapters:
     - file: book/references

@@ -66,6 +66,11 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("iea15mw_turbulent.png", "iea15mw", "iea15mw"),
     FigureSpec("iea15mw_gust.png", "iea15mw", "iea15mw"),
     FigureSpec("iea15mw_frt.png", "iea15mw", "iea15mw"),
+    FigureSpec("measured_scenarios.png", "measured", "measured"),
+    FigureSpec("measured_estimators.png", "measured", "measured"),
+    FigureSpec("measured_pi.png", "measured", "measured"),
+    FigureSpec("measured_montecarlo.png", "measured", "measured"),
+    FigureSpec("measured_noise_sweep.png", "measured", "measured"),
 )
 
 #: Group names in book order.
@@ -231,8 +236,14 @@ def _iea15mw(out):
     return make_figures(out)
 
 
+def _measured(out):
+    from .measured import make_figures
+
+    return make_figures(out)
+
+
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": _comparison,
-              "iea15mw": _iea15mw}
+              "iea15mw": _iea15mw, "measured": _measured}
 
 
 def make(out_dir, groups=None) -> list[Path]:
