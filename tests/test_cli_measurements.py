@@ -123,3 +123,19 @@ def _read_runs(path):
     assert len(rows) == 1
     row = rows[0]
     return list(row), {k: (float(v) if k.endswith(("error", "std", "del")) else v) for k, v in row.items()}
+
+
+def test_montecarlo_log_of_estimated_runs_is_not_resumed_as_ideal(tmp_path, capsys):
+    csv_path = tmp_path / "mc.csv"
+    base = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "2", "--controllers", "pi",
+            "--workers", "1", "--no-progress", "--csv", str(csv_path)]
+    log = tmp_path / "mc.csv.partial"  # where an interrupted campaign leaves its log: one of estimated runs
+    from wtmrc.runlog import RunLog, campaign_settings
+    from wtmrc.turbine import nrel5mw
+
+    settings = campaign_settings(duration=2.0, t_start=None, dt=0.01, params=nrel5mw())
+    RunLog(log, {**settings, "measurements": "estimated"}, resume=False).close()
+    assert main(base + ["--resume"]) == 2
+    assert "other settings" in capsys.readouterr().err and "measurements" in log.read_text()
+    assert main(base + ["--resume", "--measurements", "estimated"]) == 0
+    capsys.readouterr()

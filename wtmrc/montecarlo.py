@@ -933,8 +933,10 @@ def monte_carlo(
     if log_path is not None:
         from .runlog import RunLog, campaign_settings
 
-        log = RunLog(log_path, campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p),
-                     resume=resume)
+        settings = campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p)
+        if measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
+            settings["measurements"] = measurements
+        log = RunLog(log_path, settings, resume=resume)
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
