@@ -28,6 +28,8 @@ __all__ = [
     "estimator_rows",
     "pi_rows",
     "noise_sweep",
+    "noise_sources",
+    "estimate_lag",
     "monte_carlo",
     "plot_scenarios",
     "plot_estimators",
@@ -182,6 +184,53 @@ def noise_sweep(factors=NOISE_FACTORS, *, wind_speed: float = 16.0, seed: int = 
             row["speed_rms"] = _speed_rms(r)
         rows.append(row)
     return rows
+
+
+def noise_sources(*, wind_speed: float = 16.0, seed: int = 1, duration: float = 20.0, after: float = 5.0) -> dict:
+    """RMS error of the premise's wind estimate (m/s) with only the generator-speed noise, and with every noise but it.
+
+    Quantisation and delays stay as in :data:`wtmrc.sensors.NREL5MW_SENSORS`. Returns
+    ``{"generator speed only": rms, "all but generator speed": rms}``.
+    """
+    from dataclasses import replace
+
+    from .. import scenarios
+    from ..measured import EstimatedMeasurements, wind_estimate_errors
+    from ..sensors import NREL5MW_SENSORS as S
+
+    inner = scenarios.resolve_controller("mrc-2dof")
+    cases = {"generator speed only": replace(S.scaled(0.0), generator_speed_noise=S.generator_speed_noise),
+             "all but generator speed": replace(S, generator_speed_noise=0.0)}
+    out = {}
+    for name, sensors in cases.items():
+        w = EstimatedMeasurements(inner, sensors, seed=seed)
+        r = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w)
+        out[name] = wind_estimate_errors(r, w, after=after)["wind_speed"]
+    return out
+
+
+def estimate_lag(result, wrapper, *, after: float = 10.0, max_lag: float = 1.0) -> dict:
+    """How far the premise's wind estimate lags the wind, and what that lag alone costs.
+
+    Returns ``lag`` (s, the shift of the wind that brings it closest to the estimate, on the result's
+    output grid), ``rms_shifted`` (m/s, the estimate's RMS error against the shifted wind) and
+    ``rms_of_lag`` (m/s, the wind's RMS difference from itself shifted by ``lag``).
+    """
+    from ..measured import estimate_columns
+
+    t, v = result.time, result.wind_speed
+    est = estimate_columns(result, wrapper)["wind_speed_estimate"]
+    step = float(t[1] - t[0])
+    best = None
+    for k in range(int(round(max_lag / step)) + 1):
+        keep = t[k:] >= after
+        e = float(np.sqrt(np.mean((est[k:][keep] - v[:v.size - k][keep]) ** 2)))
+        if best is None or e < best[1]:
+            best = (k, e)
+    k, e = best
+    keep = t[k:] >= after
+    own = float(np.sqrt(np.mean((v[k:][keep] - v[:v.size - k][keep]) ** 2)))
+    return {"lag": k * step, "rms_shifted": e, "rms_of_lag": own}
 
 
 def monte_carlo(seeds=3, *, wind_speeds=(12.0, 18.0), controllers=("mrc-2dof", "pi-rosco"), duration: float = 30.0):
