@@ -138,7 +138,7 @@ class EstimatedMeasurements:
         observer with the wind as its fifth state (:class:`DriveTrainObserver`
         with ``wind_state=True``); ``"ekf"``: ROSCO's EKF with ROSCO's noise
         settings; ``"ekf-sensors"``: the same EKF with the measurement variance
-        of ``sensors`` (:meth:`WindSpeedEKF.from_sensors`); ``"ts"``: the TS
+        of ``sensors`` (:meth:`wtmrc.estimation.WindSpeedEKF.from_sensors`); ``"ts"``: the TS
         observer with its default design.
     monitors : sequence of {"ekf", "ekf-sensors", "ts"} or dict name -> estimator
         Further wind estimators run on the same measurements, recorded only.
