@@ -233,6 +233,37 @@ def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
     assert eff["wind_rms"] < 0.5 < point["wind_rms"]
 
 
+def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
+    from wtmrc.estimation import wind_noise_intensity
+    from wtmrc.wind import sigma_1
+
+    # for T much longer than the integral time scale L / V the increments decorrelate: D -> 2 sigma^2
+    v = 16.0
+    assert wind_noise_intensity(v, 2000.0) * 2000.0 == pytest.approx(2 * float(sigma_1(v, "B")) ** 2, rel=0.02)
+    # the point series at the observer's lag (0.15 s): around DriveTrainObserver's default 4 (m/s)^2/s
+    point = [wind_noise_intensity(s, 0.15) for s in (12.0, 16.0, 18.0)]
+    assert 1.5 < point[0] < point[1] < point[2] < 5.0
+    # the rotor-effective wind is smooth: D ~ T^2 for short T, and far smaller
+    eff = [wind_noise_intensity(16.0, t, rotor_effective=True) for t in (0.5, 1.0)]
+    assert eff[1] / eff[0] == pytest.approx(2.0, rel=0.1) and eff[1] < 0.05 * wind_noise_intensity(16.0, 1.0)
+    with pytest.raises(ValueError, match="time_scale must be > 0, got 0"):
+        wind_noise_intensity(16.0, 0.0)
+    with pytest.raises(ValueError, match="observer_options must be a dict or None, got list"):
+        EstimatedMeasurements(scenarios.default_controller(), seed=1, observer_options=[("wind_noise", 1.0)])
+
+
+def test_observer_told_the_rotor_effective_wind_tracks_it_better():
+    from wtmrc.estimation import wind_noise_intensity
+    from wtmrc.measured import turbulent_estimates
+
+    rows = [turbulent_estimates(speeds=(18.0,), seeds=(3,), duration=30.0, monitors=(), rotor_effective=True,
+                                observer_options=o)[0]
+            for o in (None, lambda v: {"wind_noise": wind_noise_intensity(v, 1.0, rotor_effective=True)})]
+    # measured (100 s, seeds 1-5, 12-18 m/s): 0.25-0.26 m/s with the default 4 (m/s)^2/s, 0.08-0.11 with D(1 s)/1 s
+    assert rows[1]["wind_rms"] < 0.6 * rows[0]["wind_rms"]
+    assert rows[1]["torque_rms_error_settled"] < 0.015
+
+
 def test_low_pass_filter():
     f = LowPassFilter(ROSCO_NREL5MW_CORNER, 0.01)
     assert f.dc_gain() == pytest.approx(1.0, rel=1e-12)

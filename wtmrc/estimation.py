@@ -108,6 +108,7 @@ __all__ = [
     "verify_ts_wind_observer",
     "TSWindObserver",
     "DriveTrainObserver",
+    "wind_noise_intensity",
 ]
 
 
@@ -1000,3 +1001,46 @@ class DriveTrainObserver:
                 out.append(xi + g)
         self._x = out
         return out
+
+
+def wind_noise_intensity(mean_speed: float, time_scale: float, *, category: str = "B", hub_height: float = 90.0,
+                         rotor_effective: bool = False, rotor_radius: float = 63.0, gamma: float = 1.3,
+                         f_max: float = 10.0) -> float:
+    """Random-walk intensity (m/s)^2/s that matches IEC turbulence over ``time_scale``: ``D(T) / T``.
+
+    A random walk of intensity ``q`` has increments of variance ``q T`` over
+    ``T`` seconds; the turbulence has ``D(T) = 2 int S(f) |H(f)|^2 (1 - cos 2
+    pi f T) df`` (its structure function), ``S`` the Kaimal spectrum of
+    :func:`wtmrc.wind.kaimal_spectrum` with ``sigma_1`` of ``category``, and
+    ``|H|^2 = 1 / (1 + (2 pi f tau)^2)``, ``tau = gamma R / V``, for the
+    rotor-effective wind of :func:`wtmrc.wind.rotor_effective_filter`
+    (``rotor_effective=True``), else 1. Integrated up to ``f_max`` (the
+    Nyquist frequency of the generated series' 0.05 s samples).
+
+    This is the physical reading of :class:`DriveTrainObserver`'s
+    ``wind_noise``: for the point (hub-height) series at the scale of the
+    observer's measured lag, 0.15 s, it gives 1.9, 3.4 and 4.3 (m/s)^2/s at 12,
+    16 and 18 m/s, around the default 4; the rotor-effective wind is smooth
+    (``D`` grows like ``T^2``), about 0.03 to 0.1 at ``T = 1`` s, and an
+    observer told so is about twice as accurate on it (measured, 12 and 18
+    m/s, seed 1, 60 s: 0.09 and 0.12 m/s at ``wind_noise = 0.1``, against 0.26
+    at 4).
+    """
+    from scipy.integrate import quad
+
+    from .wind import kaimal_spectrum, sigma_1
+
+    v = check_positive("mean_speed", mean_speed)
+    T = check_positive("time_scale", time_scale)
+    f_max = check_positive("f_max", f_max)
+    sigma = float(sigma_1(v, category))
+    tau = check_positive("gamma", gamma) * check_positive("rotor_radius", rotor_radius) / v
+
+    def spectrum(f):
+        h2 = 1.0 / (1.0 + (2.0 * math.pi * f * tau) ** 2) if rotor_effective else 1.0
+        return kaimal_spectrum(f, v, sigma, hub_height) * h2
+
+    # D = 2 (int S - int S cos(2 pi f T)); the oscillating part with QUADPACK's cosine weight
+    total = quad(spectrum, 0.0, f_max, limit=500)[0]
+    oscillating = quad(spectrum, 0.0, f_max, weight="cos", wvar=2.0 * math.pi * T, limit=500)[0]
+    return 2.0 * (total - oscillating) / T

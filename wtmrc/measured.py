@@ -162,6 +162,10 @@ class EstimatedMeasurements:
     on_lost_track : {"diverge", "raise"}
     record : bool
         Keep the estimates of every sample (:meth:`history`).
+    observer_options : dict, optional
+        Keywords of :class:`DriveTrainObserver` (``wind_noise``, ``wind_error``, ...), e.g.
+        ``{"wind_noise": wtmrc.estimation.wind_noise_intensity(v, 1.0, rotor_effective=True)}``
+        for a plant that sees the rotor-effective wind.
 
     Raises
     ------
@@ -173,7 +177,7 @@ class EstimatedMeasurements:
     def __init__(self, controller, sensors: SensorSettings = NREL5MW_SENSORS, *, seed: int,
                  wind_estimator="observer", monitors=(), state_observer: bool = True,
                  speed_filter: LowPassFilter | None = None, params=None, aero=None, tau_premise: float = 2.0,
-                 on_lost_track: str = "diverge", record: bool = True):
+                 on_lost_track: str = "diverge", record: bool = True, observer_options: dict | None = None):
         from .turbine import Aerodynamics, nrel5mw
 
         for name in ("initial_state", "command", "derivatives", "reference_output"):
@@ -199,9 +203,11 @@ class EstimatedMeasurements:
         dt = sensors.sample_period
         if speed_filter is not None and abs(speed_filter.dt - dt) > 1e-12:
             raise ValueError(f"speed_filter.dt = {speed_filter.dt:g} s must equal the sample period {dt:g} s")
+        if observer_options is not None and not isinstance(observer_options, dict):
+            raise ValueError(f"observer_options must be a dict or None, got {type(observer_options).__name__}")
         self._spec = dict(wind_estimator=wind_estimator, monitors=monitors, state_observer=state_observer,
                           speed_filter=speed_filter, tau_premise=tau_premise, on_lost_track=on_lost_track,
-                          record=record)
+                          record=record, observer_options=observer_options)
         self.joint = isinstance(wind_estimator, str) and wind_estimator == "observer"
         if self.joint and not state_observer:
             raise ValueError("wind_estimator='observer' needs state_observer=True (the observer estimates the wind)")
@@ -212,7 +218,8 @@ class EstimatedMeasurements:
             if v == "observer":
                 raise ValueError("monitors must be 'ekf', 'ts' or estimator objects; 'observer' can only feed the premise")
             self.monitors[str(k)] = _make_estimator(v, self.params, self.aero, dt, sensors)
-        self.observer = (DriveTrainObserver(sensors, self.params, self.aero, wind_state=self.joint)
+        self.observer = (DriveTrainObserver(sensors, self.params, self.aero, wind_state=self.joint,
+                                            **(observer_options or {}))
                          if state_observer else None)
         self.speed_filter = speed_filter
         self.tau_premise = check_positive("tau_premise", tau_premise)
@@ -517,7 +524,7 @@ def divergence_message(result, wrapper=None) -> str:
 def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), seeds=(1, 2, 3, 4, 5),
                         duration: float = 100.0, sensors: SensorSettings = NREL5MW_SENSORS,
                         wind_estimator="observer", monitors=("ekf", "ts"), rotor_effective: bool = False,
-                        after: float = 10.0, settle: float = 3.0) -> list[dict]:
+                        after: float = 10.0, settle: float = 3.0, observer_options=None) -> list[dict]:
     """The turbulent scenario on estimated measurements, one row per wind speed and seed (the targets of issue 12).
 
     Parameters
@@ -540,6 +547,9 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
         Start of the estimate-error window, s.
     settle : float
         Seconds left out after each torque-reference step.
+    observer_options : dict or callable, optional
+        :class:`EstimatedMeasurements`' ``observer_options``, or a function of the mean wind speed
+        returning them (e.g. ``lambda v: {"wind_noise": wind_noise_intensity(v, 1.0, rotor_effective=True)}``).
 
     Returns
     -------
@@ -559,7 +569,9 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     rows = []
     for v in speeds:
         for seed in seeds:
-            w = EstimatedMeasurements(inner, sensors, seed=seed, wind_estimator=wind_estimator, monitors=monitors)
+            opts = observer_options(v) if callable(observer_options) else observer_options
+            w = EstimatedMeasurements(inner, sensors, seed=seed, wind_estimator=wind_estimator, monitors=monitors,
+                                      observer_options=opts)
             wind = None
             if rotor_effective:
                 wind = rotor_effective_filter(turbulent_wind(v, duration, 0.05, seed=seed), radius)
