@@ -72,10 +72,13 @@ def compute(*, wind_speed: float = 16.0, seed: int = 1, duration: float = 40.0, 
         ``errors``: ``{"point" | "rotor-effective": {estimator: RMS error after ``after`` s, m/s}}``,
         the second from the same run with the rotor-effective wind as the plant's input; ``effective``:
         that run and its wrapper; ``pi``: ``{name: {"ideal": result, "estimated": result}}`` for
-        :data:`PI_NAMES` in the same turbulence.
+        :data:`PI_NAMES` in the same turbulence; ``told``: ``wind_noise`` ((m/s)^2/s) and ``wind_rms``
+        (m/s) of the drive-train filter on the rotor-effective wind with its random walk from that wind's
+        spectrum (:func:`wtmrc.estimation.wind_noise_intensity` at 1 s).
     """
     from .. import scenarios
-    from ..measured import EstimatedMeasurements, with_measurements
+    from ..estimation import wind_noise_intensity
+    from ..measured import EstimatedMeasurements, wind_estimate_errors, with_measurements
     from ..turbine import nrel5mw
     from ..wind import rotor_effective_filter, turbulent_wind
 
@@ -95,6 +98,11 @@ def compute(*, wind_speed: float = 16.0, seed: int = 1, duration: float = 40.0, 
     out["effective"] = {"result": r_eff, "wrapper": w_eff}
     out["errors"] = {"point": _errors(mrc["turbulent"]["estimated"], w, after),
                      "rotor-effective": _errors(r_eff, w_eff, after)}
+    # the drive-train filter told the wind it faces: its random walk from the rotor-effective spectrum
+    q = wind_noise_intensity(wind_speed, 1.0, rotor_effective=True)
+    w_told = EstimatedMeasurements(inner, seed=seed, observer_options={"wind_noise": q})
+    r_told = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w_told, wind=wind)
+    out["told"] = {"wind_noise": q, "wind_rms": wind_estimate_errors(r_told, w_told, after=after)["wind_speed"]}
     out["pi"] = {name: {"ideal": scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=name),
                         "estimated": scenarios.turbulent(wind_speed, seed=seed, duration=duration,
                                                          controller=with_measurements(name, "estimated", seed=seed))}
