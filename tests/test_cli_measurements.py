@@ -139,3 +139,17 @@ def test_montecarlo_log_of_estimated_runs_is_not_resumed_as_ideal(tmp_path, caps
     assert "other settings" in capsys.readouterr().err and "measurements" in log.read_text()
     assert main(base + ["--resume", "--measurements", "estimated"]) == 0
     capsys.readouterr()
+
+
+def test_simulate_estimated_seed_seeds_the_sensors_in_any_scenario(tmp_path, capsys):
+    outs = []
+    for seed in ("2", "3"):
+        out = tmp_path / f"frt{seed}.csv"
+        assert main(["simulate", "frt", "--duration", "2.5", "--measurements", "estimated", "--seed", seed,
+                     "--out", str(out)]) == 0
+        outs.append(_read(out)[1])
+    assert not np.array_equal(outs[0]["generator_torque"], outs[1]["generator_torque"])
+    assert np.array_equal(outs[0]["wind_speed"], outs[1]["wind_speed"])
+    # with ideal measurements the seed still belongs to the turbulent scenario only
+    assert main(["simulate", "frt", "--duration", "2.5", "--seed", "2", "--out", str(tmp_path / "i.csv")]) == 2
+    assert "--seed applies to the turbulent scenario only" in capsys.readouterr().err

@@ -22,7 +22,7 @@ steps). The CSV is written to a temporary file and renamed into place.
 (wtmrc.measured.EstimatedMeasurements: NREL 5 MW-class sensors with noise, a
 wind-speed estimate for the premise, a drive-train observer for the torsion
 angle and the rotor speed); the sensor noise is seeded from --seed (default 1)
-in a stream of its own, and --sensor-noise scales every noise level. The CSV
+in a stream of its own (in every scenario), and --sensor-noise scales every noise level. The CSV
 then adds the columns wind_speed_estimate, rotor_speed_estimate and
 torsion_angle_estimate, and its premise column is the premise the controller
 got, built from the wind estimate. An estimator that loses track (its estimate
@@ -42,7 +42,9 @@ def add_arguments(parser):
                         help="turbulent, gust, frt, simultaneous or speed-increase")
     parser.add_argument("--wind", type=float, metavar="V",
                         help="mean (turbulent), initial (gust) or constant wind speed in m/s (default 16)")
-    parser.add_argument("--seed", type=int, metavar="S", help="turbulence seed (turbulent only; default 1)")
+    parser.add_argument("--seed", type=int, metavar="S",
+                        help="turbulence seed (turbulent only; default 1); with --measurements estimated also the "
+                             "seed of the sensor noise, in any scenario")
     parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
@@ -107,8 +109,10 @@ def run(args) -> int:
         inner = resolve_controller(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
                                        sensors=wrap["sensors"], wind_estimator=wrap["wind_estimator"])
+    # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
+    seed = args.seed if wrap is None or args.scenario == "turbulent" else None
     result = run_scenario(
-        args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
+        args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
         controller=controller, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
     )
