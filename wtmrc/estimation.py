@@ -109,6 +109,7 @@ __all__ = [
     "verify_ts_wind_observer",
     "TSWindObserver",
     "DriveTrainObserver",
+    "wind_noise_intensity",
 ]
 
 
@@ -311,6 +312,36 @@ class WindSpeedEKF:
         self._J = p.J_1DOF
         self._n = p.n_G
         self.reset(p.omega_r_rated, 16.0)
+
+    @classmethod
+    def from_sensors(cls, sensors, params: TurbineParameters | None = None, aero: Aerodynamics | None = None,
+                     **kwargs) -> "WindSpeedEKF":
+        """The EKF with its measurement variance ``R_m`` taken from the sensor model instead of ROSCO's 0.02.
+
+        ROSCO's ``R_m = 0.02 (rad/s)^2`` is a tuning weight: on the rotor speed
+        it stands for a standard deviation of 0.14 rad/s, 11 % of rated speed.
+        The sensors of :data:`wtmrc.sensors.NREL5MW_SENSORS` read the
+        generator speed to 0.1 rad/s, i.e. the rotor speed to ``0.1 / n_G =
+        1.0e-3 rad/s``: ``R_m = (sigma^2 + q^2 / 12) / n_G^2`` (noise and
+        quantisation of the generator-speed sensor, or of the rotor-speed
+        sensor where fitted, unscaled). The sample period is the sensors'.
+        Measured on the turbulent scenario (12 and 18 m/s, seed 1, 60 s): RMS
+        error of the wind estimate 0.75 and 1.14 m/s, against 1.39 and 1.61 m/s
+        with ROSCO's weight.
+        """
+        from .sensors import SensorSettings
+
+        if not isinstance(sensors, SensorSettings):
+            raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
+        p = nrel5mw() if params is None else params
+        if sensors.rotor_speed_measured:
+            r = sensors.rotor_speed_noise**2 + sensors.rotor_speed_quantum**2 / 12.0
+        else:
+            r = (sensors.generator_speed_noise**2 + sensors.generator_speed_quantum**2 / 12.0) / p.n_G**2
+        r = max(r, (1e-6 * p.omega_r_rated) ** 2)  # ideal sensors: a tiny floor keeps the update regular
+        if "r_rotor_speed" in kwargs or "dt" in kwargs:
+            raise ValueError("from_sensors sets r_rotor_speed and dt from the sensors; use the constructor instead")
+        return cls(p, aero, dt=sensors.sample_period, r_rotor_speed=r, **kwargs)
 
     def reset(self, rotor_speed: float, wind_speed: float) -> None:
         """Start at ``(omega_r, v_t = 0, v_m = wind_speed)`` with ROSCO's ``P_0 = diag(0.01, 0.01, 1)``."""
@@ -971,3 +1002,46 @@ class DriveTrainObserver:
                 out.append(xi + g)
         self._x = out
         return out
+
+
+def wind_noise_intensity(mean_speed: float, time_scale: float, *, category: str = "B", hub_height: float = 90.0,
+                         rotor_effective: bool = False, rotor_radius: float = 63.0, gamma: float = 1.3,
+                         f_max: float = 10.0) -> float:
+    """Random-walk intensity (m/s)^2/s that matches IEC turbulence over ``time_scale``: ``D(T) / T``.
+
+    A random walk of intensity ``q`` has increments of variance ``q T`` over
+    ``T`` seconds; the turbulence has ``D(T) = 2 int S(f) |H(f)|^2 (1 - cos 2
+    pi f T) df`` (its structure function), ``S`` the Kaimal spectrum of
+    :func:`wtmrc.wind.kaimal_spectrum` with ``sigma_1`` of ``category``, and
+    ``|H|^2 = 1 / (1 + (2 pi f tau)^2)``, ``tau = gamma R / V``, for the
+    rotor-effective wind of :func:`wtmrc.wind.rotor_effective_filter`
+    (``rotor_effective=True``), else 1. Integrated up to ``f_max`` (the
+    Nyquist frequency of the generated series' 0.05 s samples).
+
+    This is the physical reading of :class:`DriveTrainObserver`'s
+    ``wind_noise``: for the point (hub-height) series at the scale of the
+    observer's measured lag, 0.15 s, it gives 1.9, 3.4 and 4.3 (m/s)^2/s at 12,
+    16 and 18 m/s, around the default 4; the rotor-effective wind is smooth
+    (``D`` grows like ``T^2``), about 0.03 to 0.1 at ``T = 1`` s, and an
+    observer told so is about twice as accurate on it (measured, 12 and 18
+    m/s, seed 1, 60 s: 0.09 and 0.12 m/s at ``wind_noise = 0.1``, against 0.26
+    at 4).
+    """
+    from scipy.integrate import quad
+
+    from .wind import kaimal_spectrum, sigma_1
+
+    v = check_positive("mean_speed", mean_speed)
+    T = check_positive("time_scale", time_scale)
+    f_max = check_positive("f_max", f_max)
+    sigma = float(sigma_1(v, category))
+    tau = check_positive("gamma", gamma) * check_positive("rotor_radius", rotor_radius) / v
+
+    def spectrum(f):
+        h2 = 1.0 / (1.0 + (2.0 * math.pi * f * tau) ** 2) if rotor_effective else 1.0
+        return kaimal_spectrum(f, v, sigma, hub_height) * h2
+
+    # D = 2 (int S - int S cos(2 pi f T)); the oscillating part with QUADPACK's cosine weight
+    total = quad(spectrum, 0.0, f_max, limit=500)[0]
+    oscillating = quad(spectrum, 0.0, f_max, weight="cos", wvar=2.0 * math.pi * T, limit=500)[0]
+    return 2.0 * (total - oscillating) / T
