@@ -68,5 +68,5 @@ parts:
         - file: book/api/speed_filter
         - file: book/api/tables
         - file: book/api/exceptions
-        - file: book/api/registry
+        - file: book/api/figures
         - file: book/api/diagram

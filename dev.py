@@ -32,7 +32,7 @@ figures/), then runs one pytest over ``tests`` and those notebooks with
 ``chapter NAME`` executes one chapter (jupytext to read it, nbclient to run it,
 in ``book/`` so that its ``../figures`` is the repository's figures/), writes the
 executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
-the registry (``wtmrc.plots.registry``) that the chapter wrote, saying which
+the registry (``wtmrc.figures``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
 All export MPLBACKEND=Agg, PYTHONHASHSEED=0 and OMP_NUM_THREADS=1 to every
@@ -224,7 +224,7 @@ def chapter(name: str) -> int:
     src = ROOT / "book" / f"{name}.md"
     out = ROOT / "_build" / "chapters" / f"{name}.ipynb"
     out.parent.mkdir(parents=True, exist_ok=True)
-    listing = (f"from wtmrc.plots.registry import FIGURES; "
+    listing = (f"from wtmrc.figures import FIGURES; "
                f"print(' '.join(f.file for f in FIGURES if f.chapter == {name!r}))")
     names = subprocess.run([str(PYTHON), "-c", listing], cwd=ROOT, capture_output=True, text=True).stdout.split()
     before = {n: (ROOT / "figures" / n).read_bytes() if (ROOT / "figures" / n).exists() else None for n in names}

@@ -1,5 +1,5 @@
 """Browser-free checks of the book's sources: what .ci/check_pages.py checks in Chromium, here
-without building the book (figures of the registry shown as {figure}: tests/test_registry.py)."""
+without building the book (figures of the registry shown as {figure}: tests/test_figures.py)."""
 
 from __future__ import annotations
 

@@ -41,7 +41,7 @@ def test_estimate_lag_finds_a_known_delay_and_its_cost():
 
 
 def test_figure_names_are_registered_in_the_measured_group():
-    from wtmrc.plots import registry
+    from wtmrc import figures
 
-    assert set(measured.FIGURES) == set(registry.files("measured"))
-    assert all(registry.spec(name).chapter == "measured" for name in measured.FIGURES)
+    assert set(measured.FIGURES) == set(figures.files("measured"))
+    assert all(figures.spec(name).chapter == "measured" for name in measured.FIGURES)

@@ -1,8 +1,8 @@
 """Regenerate every figure of the book into a folder, without building the book.
 
-The figures are those of :data:`wtmrc.plots.registry.FIGURES`, the list the
+The figures are those of :data:`wtmrc.figures.FIGURES`, the list the
 chapters save through; each group is recomputed as its chapters compute it
-(:func:`wtmrc.plots.registry.make`) and written byte-stably with the chapters'
+(:func:`wtmrc.figures.make`) and written byte-stably with the chapters'
 file names. Prints one line per file written.
 The folder is checked first (not a file, writable; exit 2); each figure is
 written to a temporary file and renamed into place.
@@ -14,7 +14,7 @@ NAME = "figures"
 
 
 def add_arguments(parser):
-    from wtmrc.plots.registry import GROUPS
+    from wtmrc.figures import GROUPS
 
     parser.add_argument("--out", required=True, metavar="DIR", help="folder to write the figures into")
     parser.add_argument("--only", nargs="+", metavar="GROUP",
@@ -22,15 +22,15 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from wtmrc import figures
     from wtmrc._io import check_output_dir
-    from wtmrc.plots import registry
 
-    groups = registry.GROUPS if not args.only else registry.check_groups(args.only)
+    groups = figures.GROUPS if not args.only else figures.check_groups(args.only)
     out = check_output_dir("--out", args.out)
     import matplotlib
 
     matplotlib.use("Agg")
-    written = registry.make(out, groups)
+    written = figures.make(out, groups)
     for path in written:
         print(path)
     print(f"{len(written)} figures written to {out}")

@@ -115,8 +115,8 @@ def plot_figures(data: dict) -> dict:
 
 
 def make_figures(out_dir, data: dict | None = None) -> list[Path]:
-    """Write :data:`FIGURES` into ``out_dir`` through :func:`wtmrc.plots.registry.save`; returns the paths."""
-    from wtmrc.plots.registry import save
+    """Write :data:`FIGURES` into ``out_dir`` through :func:`wtmrc.figures.save`; returns the paths."""
+    from wtmrc.figures import save
 
     figs = plot_figures(compute() if data is None else data)
     return [save(fig, name, out_dir) for name, fig in figs.items()]

@@ -386,7 +386,7 @@ def plot_figures(data: dict, sweep: list[dict], campaign) -> dict:
 
 def make_figures(out_dir) -> list[Path]:
     """Compute as the chapter does and write :data:`FIGURES` into ``out_dir``; returns the paths."""
-    from .registry import save
+    from ..figures import save
 
     figs = plot_figures(compute(), noise_sweep(), monte_carlo())
     return [save(fig, name, out_dir) for name, fig in figs.items()]

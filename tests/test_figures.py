@@ -1,4 +1,4 @@
-"""Tests of wtmrc.plots.registry: one list of figures for the chapters and for `wtmrc figures`."""
+"""Tests of wtmrc.figures: one list of figures for the chapters and for `wtmrc figures`."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
-from wtmrc.plots import registry  # noqa: E402
+from wtmrc import figures  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURE = re.compile(r"^```\{figure\} \.\./figures/([A-Za-z0-9_.-]+)\s*$", re.M)
@@ -36,10 +36,10 @@ def _referenced() -> dict[str, str]:
     return out
 
 
-def test_registry_files_are_exactly_the_figures_the_chapters_show():
+def test_registered_files_are_exactly_the_figures_the_chapters_show():
     shown = _referenced()
-    assert set(registry.files()) == set(shown)
-    assert {f.file: f.chapter for f in registry.FIGURES} == shown
+    assert set(figures.files()) == set(shown)
+    assert {f.file: f.chapter for f in figures.FIGURES} == shown
 
 
 def test_chapters_save_exactly_the_figures_they_show():
@@ -52,39 +52,39 @@ def test_chapters_save_exactly_the_figures_they_show():
 def test_every_figure_is_named_captioned_and_referred_to():
     text = "\n".join(p.read_text(encoding="utf-8") for p in _chapters())
     blocks = re.findall(r"^```\{figure\} [^\n]+\n((?:(?!^```).*\n)*?)^```$", text, re.M)
-    assert len(blocks) == len(registry.FIGURES)
+    assert len(blocks) == len(figures.FIGURES)
     for block in blocks:
         name = re.search(r"^:name: (\S+)$", block, re.M)
         assert name, block
         caption = block.split("\n\n", 1)[1].strip()
         assert caption, f"{name.group(1)} has no caption"
         assert f"{{numref}}`{name.group(1)}`" in text, f"no {{numref}} refers to {name.group(1)}"
-    paper = [f for f in registry.FIGURES if f.paper_figure]
+    paper = [f for f in figures.FIGURES if f.paper_figure]
     for f in paper:
         assert f"Regenerated paper Fig. {f.paper_figure}:" in text, f.file
     assert sorted(f.paper_figure for f in paper) == list(range(1, 10))
 
 
 def test_groups_cover_every_figure_and_unknown_group_is_refused():
-    assert set(registry.GROUPS) == {f.group for f in registry.FIGURES}
-    assert sum(len(registry.files(g)) for g in registry.GROUPS) == len(registry.FIGURES)
-    with pytest.raises(registry.UnknownGroupError, match=r"unknown figure group\(s\) 'baseline'; the groups are turbine"):
-        registry.make("unused", ["baseline"])
+    assert set(figures.GROUPS) == {f.group for f in figures.FIGURES}
+    assert sum(len(figures.files(g)) for g in figures.GROUPS) == len(figures.FIGURES)
+    with pytest.raises(figures.UnknownGroupError, match=r"unknown figure group\(s\) 'baseline'; the groups are turbine"):
+        figures.make("unused", ["baseline"])
 
 
 def test_save_refuses_an_unregistered_name_and_closes_the_figure(tmp_path):
     fig, ax = plt.subplots()
-    with pytest.raises(ValueError, match="'nope.png' is not in wtmrc.plots.registry.FIGURES"):
-        registry.save(fig, "nope.png", tmp_path)
-    path = registry.save(fig, "d_region.png", tmp_path)
+    with pytest.raises(ValueError, match="'nope.png' is not in wtmrc.figures.FIGURES"):
+        figures.save(fig, "nope.png", tmp_path)
+    path = figures.save(fig, "d_region.png", tmp_path)
     assert path == tmp_path / "d_region.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not plt.fignum_exists(fig.number)
 
 
 def test_make_writes_exactly_the_groups_files(tmp_path):
-    written = registry.make(tmp_path, ["mrc"])
-    assert sorted(p.name for p in written) == sorted(registry.files("mrc"))
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(registry.files("mrc"))
+    written = figures.make(tmp_path, ["mrc"])
+    assert sorted(p.name for p in written) == sorted(figures.files("mrc"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(figures.files("mrc"))
     # byte-stable: the committed file is what the package draws
     assert (tmp_path / "mrc_structure.png").read_bytes() == (ROOT / "figures" / "mrc_structure.png").read_bytes()
 

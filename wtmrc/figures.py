@@ -103,7 +103,7 @@ def spec(name: str) -> FigureSpec:
     for f in FIGURES:
         if f.file == name:
             return f
-    raise ValueError(f"figure {name!r} is not in wtmrc.plots.registry.FIGURES; add it there first")
+    raise ValueError(f"figure {name!r} is not in wtmrc.figures.FIGURES; add it there first")
 
 
 def save(fig, name: str, folder="../figures") -> Path:
@@ -125,7 +125,7 @@ def save(fig, name: str, folder="../figures") -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from ._style import save_figure
+    from .plots._style import save_figure
 
     spec(name)
     path = save_figure(fig, Path(folder) / name)
@@ -137,10 +137,10 @@ def save(fig, name: str, folder="../figures") -> Path:
 # Producers: one per group, computing as the chapters do (the chapters call the same functions).
 
 def _turbine(out):
-    from ..models import DriveTrainActuatorModel
-    from ..ts import DEFAULT_RULES, TSModel
-    from ..turbine import Aerodynamics, nrel5mw
-    from .turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
+    from .models import DriveTrainActuatorModel
+    from .ts import DEFAULT_RULES, TSModel
+    from .turbine import Aerodynamics, nrel5mw
+    from .plots.turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
 
     turbine = nrel5mw()
     aero = Aerodynamics(turbine)
@@ -156,10 +156,10 @@ def mrc_diagram_model():
     The 3-DOF drive train with the 0.3 s torque actuator and the reference model
     with time constants 4 s and 0.3 s, as in the MRC chapter.
     """
-    from ..models import DriveTrainActuatorModel
-    from ..mrc import augment, first_order_reference
-    from ..ts import TSModel
-    from ..turbine import Aerodynamics, nrel5mw
+    from .models import DriveTrainActuatorModel
+    from .mrc import augment, first_order_reference
+    from .ts import TSModel
+    from .turbine import Aerodynamics, nrel5mw
 
     turbine = nrel5mw()
     ts4 = TSModel.from_model(DriveTrainActuatorModel(turbine, Aerodynamics(turbine), tau_T_g_act=0.3))
@@ -167,14 +167,14 @@ def mrc_diagram_model():
 
 
 def _mrc(out):
-    from .diagram import plot_mrc_structure
+    from .plots.diagram import plot_mrc_structure
 
     return [save(plot_mrc_structure(mrc_diagram_model(), feedforward=True), "mrc_structure.png", out)]
 
 
 def _design(out):
-    from ..design import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
-    from .design import plot_d_region, plot_eigenvalues
+    from .design import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
+    from .plots.design import plot_d_region, plot_eigenvalues
 
     written = [save(plot_d_region([ROTOR_SPEED_SPEC.region, TORQUE_SPEC.region],
                                   titles=["rotor-speed design", "torque design"]), "d_region.png", out)]
@@ -183,9 +183,9 @@ def _design(out):
 
 
 def _results(out):
-    from .. import scenarios as sc
-    from ..turbine import Aerodynamics, nrel5mw
-    from .results import (FRT_WINDOW, plot_coordinates, plot_frt, plot_frt_limits, plot_gust, plot_simultaneous,
+    from . import scenarios as sc
+    from .turbine import Aerodynamics, nrel5mw
+    from .plots.results import (FRT_WINDOW, plot_coordinates, plot_frt, plot_frt_limits, plot_gust, plot_simultaneous,
                           plot_speed_increase, plot_turbulent, plot_windup)
 
     gains, first = sc.controller_gains("mrc-2dof"), sc.controller_gains("mrc-block-diagonal")
@@ -206,11 +206,11 @@ def _results(out):
 
 
 def _comparison(out):
-    from ..baseline import PIBaseline, tune_pitch_pi
-    from ..montecarlo import monte_carlo
-    from ..scenarios import controller_gains, frt, turbulent
-    from ..turbine import nrel5mw
-    from .comparison import plot_frt_pair, plot_gain_schedule, plot_intervals, plot_paired_runs
+    from .baseline import PIBaseline, tune_pitch_pi
+    from .montecarlo import monte_carlo
+    from .scenarios import controller_gains, frt, turbulent
+    from .turbine import nrel5mw
+    from .plots.comparison import plot_frt_pair, plot_gain_schedule, plot_intervals, plot_paired_runs
 
     turbine = nrel5mw()
     schedule = tune_pitch_pi(turbine)
@@ -231,13 +231,13 @@ def _comparison(out):
 
 
 def _iea15mw(out):
-    from .iea15mw import make_figures
+    from .plots.iea15mw import make_figures
 
     return make_figures(out)
 
 
 def _measured(out):
-    from .measured import make_figures
+    from .plots.measured import make_figures
 
     return make_figures(out)
 
