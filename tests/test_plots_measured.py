@@ -1,47 +1,37 @@
-"""Tests of wtmrc.plots.measured: the measured chapter's helpers on synthetic data (no simulation)."""
+"""Tests of wtmrc.plots.measured and wtmrc.plots.iea15mw: the drawing of the beyond-the-paper chapters
+(their computations: tests/test_studies.py)."""
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
+import math
 
-from wtmrc.plots import measured
+import matplotlib
 
+matplotlib.use("Agg")
 
-class _Result:
-    def __init__(self, t, v):
-        self.time = t
-        self.wind_speed = v
+import matplotlib.pyplot as plt  # noqa: E402
 
-    def __len__(self):
-        return self.time.size
+from wtmrc.plots import iea15mw, measured  # noqa: E402
 
 
-class _Wrapper:
-    """What :func:`wtmrc.measured.estimate_columns` reads: a history of held samples."""
-
-    def __init__(self, t, v_hat):
-        self._h = {"time": t, "wind_speed_estimate": v_hat, "rotor_speed_estimate": 0 * t,
-                   "torsion_angle_estimate": 0 * t, "premise_estimate": v_hat}
-
-    def history(self):
-        return self._h
-
-
-def test_estimate_lag_finds_a_known_delay_and_its_cost():
-    t = np.arange(0.0, 60.0, 0.02)
-    v = 16.0 + np.sin(2 * np.pi * 0.5 * t)
-    delay = 0.16
-    wrapper = _Wrapper(t, 16.0 + np.sin(2 * np.pi * 0.5 * (t - delay)))
-    out = measured.estimate_lag(_Result(t, v), wrapper, after=10.0)
-    assert out["lag"] == pytest.approx(delay, abs=1e-9)
-    assert out["rms_shifted"] < 1e-9
-    # a sine of amplitude 1 against itself delayed: RMS = sqrt(2) |sin(pi f delay)|
-    assert out["rms_of_lag"] == pytest.approx(np.sqrt(2) * abs(np.sin(np.pi * 0.5 * delay)), rel=1e-3)
-
-
-def test_figure_names_are_registered_in_the_measured_group():
+def test_figure_names_are_registered_in_their_groups():
     from wtmrc import figures
 
     assert set(measured.FIGURES) == set(figures.files("measured"))
     assert all(figures.spec(name).chapter == "measured" for name in measured.FIGURES)
+    assert set(iea15mw.FIGURES) == set(figures.files("iea15mw"))
+    assert all(figures.spec(name).chapter == "iea15mw" for name in iea15mw.FIGURES)
+
+
+def test_plot_noise_sweep_marks_the_runs_that_ended_early():
+    rows = [{"factor": 0.0, "diverged": False, "diverged_at": None, "wind_rms": 0.2, "torque_rms_error_settled": 0.01},
+            {"factor": 10.0, "diverged": False, "diverged_at": None, "wind_rms": 0.5, "torque_rms_error_settled": 0.02},
+            {"factor": 100.0, "diverged": True, "diverged_at": 3.5, "wind_rms": math.nan,
+             "torque_rms_error_settled": math.nan}]
+    fig = measured.plot_noise_sweep(rows)
+    try:
+        for ax in fig.axes:
+            assert [t.get_text() for t in ax.texts] == [" lost at 3.5 s"]
+            assert ax.get_xscale() == "log"
+    finally:
+        plt.close(fig)

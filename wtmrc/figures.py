@@ -231,15 +231,18 @@ def _comparison(out):
 
 
 def _iea15mw(out):
-    from .plots.iea15mw import make_figures
+    from .plots.iea15mw import plot_figures
+    from .studies import iea15mw_study
 
-    return make_figures(out)
+    return [save(fig, name, out) for name, fig in plot_figures(iea15mw_study()).items()]
 
 
 def _measured(out):
-    from .plots.measured import make_figures
+    from .plots.measured import plot_figures
+    from .studies import measured_monte_carlo, measured_noise_sweep, measured_study
 
-    return make_figures(out)
+    figs = plot_figures(measured_study(), measured_noise_sweep(), measured_monte_carlo())
+    return [save(fig, name, out) for name, fig in figs.items()]
 
 
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": _comparison,

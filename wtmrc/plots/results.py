@@ -1,9 +1,8 @@
 """Figures of the chapters "Results" and "Discussion" (the paper's figures 6 to 9 and more).
 
 Each ``plot_*`` function takes simulation results (:class:`wtmrc.sim.SimulationResult`)
-and returns a matplotlib figure; nothing is simulated here except in
-:func:`make_figures`, which runs the scenarios exactly as the chapters do and
-writes every figure of these chapters (used by ``wtmrc figures``).
+and returns a matplotlib figure; nothing is simulated here (the chapters and
+:mod:`wtmrc.figures` run the scenarios).
 Signals are shown in per unit of the rated values (rotor speed 12.1 rpm,
 generator speed 1173.7 rpm, generator torque 43 093.55 N m, electrical power
 5 MW), pitch in degrees, wind in m/s.
@@ -11,14 +10,11 @@ generator speed 1173.7 rpm, generator torque 43 093.55 N m, electrical power
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ._style import paper_style, save_figure
+from ._style import paper_style
 
 __all__ = [
-    "FIGURES",
     "plot_turbulent",
     "plot_gust",
     "plot_frt",
@@ -27,7 +23,6 @@ __all__ = [
     "plot_simultaneous",
     "plot_speed_increase",
     "plot_windup",
-    "make_figures",
 ]
 
 #: Time window (s) of the zoomed fault-ride-through figures.
@@ -372,48 +367,3 @@ def plot_windup(plain, with_aw, params=None):
             a.set_xlabel("time (s)")
         fig.tight_layout()
     return fig
-
-
-#: File names (in the figures folder) of the figures :func:`make_figures` writes.
-FIGURES = (
-    "results_coordinates.png",
-    "results_turbulent.png",
-    "results_gust.png",
-    "results_gust_windup.png",
-    "results_frt.png",
-    "results_frt_modes.png",
-    "results_frt_removed.png",
-    "results_simultaneous.png",
-    "discussion_speed_increase.png",
-)
-
-
-def make_figures(out_dir) -> list[Path]:
-    """Run the scenarios as the chapters do and write their figures into ``out_dir``.
-
-    Returns the paths written (:data:`FIGURES`).
-    """
-    import matplotlib.pyplot as plt
-
-    from .. import scenarios as sc
-
-    out = Path(out_dir)
-    written = []
-
-    def save(fig, name):
-        written.append(save_figure(fig, out / name))
-        plt.close(fig)
-
-    save(plot_coordinates({c: sc.turbulent(16.0, coordinates=c) for c in ("deviation", "absolute")}),
-         "results_coordinates.png")
-    save(plot_turbulent(sc.turbulent_family()), "results_turbulent.png")
-    gusts = sc.gust_family()
-    save(plot_gust(gusts), "results_gust.png")
-    save(plot_windup(gusts[12.0], sc.gust(12.0, anti_windup=True)), "results_gust_windup.png")
-    frt = {m: sc.frt(fault_mode=m) for m in ("lift-limits", "keep-limits", "remove-torque")}
-    save(plot_frt(frt["lift-limits"]), "results_frt.png")
-    save(plot_frt_limits(frt, window=FRT_WINDOW), "results_frt_modes.png")
-    save(plot_frt(frt["remove-torque"], window=FRT_WINDOW), "results_frt_removed.png")
-    save(plot_simultaneous(sc.simultaneous()), "results_simultaneous.png")
-    save(plot_speed_increase(sc.speed_increase()), "discussion_speed_increase.png")
-    return written
