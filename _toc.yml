@@ -68,5 +68,6 @@ parts:
         - file: book/api/speed_filter
         - file: book/api/tables
         - file: book/api/exceptions
+        - file: book/api/studies
         - file: book/api/figures
         - file: book/api/diagram
