@@ -100,3 +100,35 @@ def test_bad_input_is_refused():
         MODELS[0].jacobians([1.2], [0.1, 4e4], -3.0)
     with pytest.raises(ValueError, match="params must be a TurbineParameters"):
         OneMassModel({"J_r": 1.0})
+
+
+def test_the_simulator_uses_the_models_plant_away_from_equilibrium():
+    """One plant: the simulator's derivative equals DriveTrainActuatorModel.rhs at random states
+    far from any steady state (speeds 0.7..1.2 p.u., torsion and torque off their balance)."""
+    from wtmrc.sim import plant_derivative
+    from wtmrc.turbine import Aerodynamics, nrel5mw
+
+    p = nrel5mw()
+    aero = Aerodynamics(p)
+    model = DriveTrainActuatorModel(p, aero)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        v = rng.uniform(8.0, 24.0)
+        w_r = rng.uniform(0.7, 1.2) * p.omega_r_rated
+        x = np.array([w_r, p.n_G * w_r * rng.uniform(0.97, 1.03), rng.uniform(0.0, 8e-3),
+                      rng.uniform(0.2, 1.0) * p.T_g_max])
+        u = np.array([np.radians(rng.uniform(0.0, 25.0)), rng.uniform(0.0, 1.0) * p.T_g_max])
+        want = model.rhs(x, u, v)
+        got = plant_derivative(x, u, v, params=p, aero=aero)
+        assert np.all(np.abs(want) > 1e-6)    # away from equilibrium: every derivative is non-zero
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+
+
+def test_actuator_time_constant_is_a_turbine_parameter():
+    from wtmrc.turbine import nrel5mw
+
+    assert nrel5mw().tau_T_g_act == 0.3
+    assert DriveTrainActuatorModel(nrel5mw(tau_T_g_act=0.1)).tau_T_g_act == 0.1
+    assert DriveTrainActuatorModel(nrel5mw(tau_T_g_act=0.1), tau_T_g_act=0.2).tau_T_g_act == 0.2
+    with pytest.raises(ValueError, match="tau_T_g_act"):
+        nrel5mw(tau_T_g_act=0.0)

@@ -38,7 +38,41 @@ import numpy as np
 from ._validation import as_vector, check_positive
 from .turbine import Aerodynamics, OperatingPoint, TurbineParameters
 
-__all__ = ["OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel"]
+__all__ = ["OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel", "plant_coefficients", "plant_rhs"]
+
+
+def plant_coefficients(params: TurbineParameters, tau_T_g_act: float | None = None) -> tuple:
+    """The constants of :func:`plant_rhs` for ``params`` (a tuple of 10 floats).
+
+    ``tau_T_g_act`` defaults to ``params.tau_T_g_act``.
+    """
+    p = params
+    tau = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
+    n, kS, dS = p.n_G, p.k_S, p.d_S
+    return (dS * n * n / p.J_r, dS * n / p.J_r, kS * n * n / p.J_r,
+            dS * n / p.J_g, dS / p.J_g, kS * n / p.J_g, 1.0 / n, p.J_r, p.J_g, float(tau))
+
+
+def plant_rhs(c, w_r, w_g, dth, T_g, T_r, T_g_d):
+    """Right-hand side of the elastic drive train with the torque actuator (the one plant).
+
+    ``c`` from :func:`plant_coefficients`; the states ``omega_r, omega_g,
+    delta_theta, T_g``, the aerodynamic torque ``T_r`` and the torque demand
+    ``T_g_d`` are floats or arrays of one shape (one entry per run: vectorised
+    over runs). Returns ``(domega_r, domega_g, ddelta_theta, dT_g)``; for the
+    3-DOF model without actuator ignore the last entry.
+
+    Plain arithmetic only, so that the same function serves the models of this
+    module (numpy arrays) and the simulator's compiled kernel
+    (:mod:`wtmrc._kernel`, which compiles it with numba).
+    """
+    a11, a12, a13, a21, a22, a23, inv_n, J_r, J_g, tau = c
+    return (
+        T_r / J_r - a11 * w_r + a12 * w_g - a13 * dth,
+        a21 * w_r - a22 * w_g + a23 * dth - T_g / J_g,
+        w_r - w_g * inv_n,
+        (T_g_d - T_g) / tau,
+    )
 
 
 class _DriveTrainBase:
@@ -146,12 +180,7 @@ class DriveTrainModel(_DriveTrainBase):
         return p.n_G**2 * (p.k_S * x[2] + p.d_S * (x[0] - x[1] / p.n_G))
 
     def _mechanics(self, x, T_r, T_g):
-        p = self.params
-        n = p.n_G
-        w_r, w_g, dth = x[0], x[1], x[2]
-        dw_r = (T_r - p.d_S * n**2 * w_r + p.d_S * n * w_g - p.k_S * n**2 * dth) / p.J_r
-        dw_g = (p.d_S * n * w_r - p.d_S * w_g + p.k_S * n * dth - T_g) / p.J_g
-        ddth = w_r - w_g / n
+        dw_r, dw_g, ddth, _ = plant_rhs(plant_coefficients(self.params, 1.0), x[0], x[1], x[2], T_g, T_r, T_g)
         return dw_r, dw_g, ddth
 
     def rhs(self, x, u, v):
@@ -198,26 +227,31 @@ class DriveTrainActuatorModel(DriveTrainModel):
     ----------
     params : TurbineParameters
     aero : Aerodynamics, optional
-    tau_T_g_act : float
-        Actuator time constant in s (the paper's torque design uses 0.3 s).
+    tau_T_g_act : float, optional
+        Actuator time constant in s; by default the turbine's,
+        ``params.tau_T_g_act`` (0.3 s for the NREL 5 MW, the paper's torque design).
     """
 
     state_names = ("omega_r", "omega_g", "delta_theta", "T_g")
     input_names = ("beta", "T_g_d")
     output_names = ("omega_r", "T_g")
 
-    def __init__(self, params: TurbineParameters, aero: Aerodynamics | None = None, *, tau_T_g_act: float = 0.3):
+    def __init__(self, params: TurbineParameters, aero: Aerodynamics | None = None, *,
+                 tau_T_g_act: float | None = None):
         super().__init__(params, aero)
-        self.tau_T_g_act = check_positive("tau_T_g_act", tau_T_g_act)
+        self.tau_T_g_act = params.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
+
+    @property
+    def coefficients(self) -> tuple:
+        """The constants of :func:`plant_rhs` for this model."""
+        return plant_coefficients(self.params, self.tau_T_g_act)
 
     def rhs(self, x, u, v):
         """``dx/dt`` for ``x = [omega_r, omega_g, delta_theta, T_g]``, ``u = [beta, T_g_d]``."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         T_r = self.aero.rotor_torque(v, x[0], u[0])
-        dw_r, dw_g, ddth = self._mechanics(x, T_r, x[3])
-        dT_g = (u[1] - x[3]) / self.tau_T_g_act
-        return np.stack(np.broadcast_arrays(dw_r, dw_g, ddth, dT_g))
+        return np.stack(np.broadcast_arrays(*plant_rhs(self.coefficients, x[0], x[1], x[2], x[3], T_r, u[1])))
 
     def jacobians(self, x0, u0, v0):
         """``(A, B, B_d)`` of eqs. ``TS_3DOF_TgDynamic`` and ``TS_3DOF_TgDynamic_Input`` (corrected)."""

@@ -67,6 +67,7 @@ from typing import Protocol, Sequence, runtime_checkable
 import numpy as np
 
 from ._validation import MAX_SIM_STEPS, as_vector, check_finite, check_positive, check_size
+from .models import plant_coefficients, plant_rhs
 from .turbine import operating_point
 
 __all__ = [
@@ -865,6 +866,27 @@ def _wind_function(wind):
     raise ValueError(f"wind must be a WindSeries or a wind speed in m/s (> 0), got {type(wind).__name__}")
 
 
+def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np.ndarray:
+    """The simulator's plant derivative ``dx/dt`` at one point, through the code :func:`simulate` runs.
+
+    ``x = [omega_r, omega_g, delta_theta, T_g]``, ``u = [beta, T_g_d]`` (rad, N m),
+    wind speed ``v`` (m/s); the actuator limits are not applied (a state inside
+    ``(0, T_g_max)``). For tests against :class:`wtmrc.models.DriveTrainActuatorModel`.
+    """
+    from .turbine import Aerodynamics, nrel5mw
+
+    p = nrel5mw() if params is None else params
+    aero = Aerodynamics(p) if aero is None else aero
+    x = as_vector("x", x, length=4)
+    u = as_vector("u", u, length=2)
+    v = check_positive("v", v)
+    perf = aero.performance
+    cq = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    coef = plant_coefficients(p, tau_T_g_act)
+    T_r = 0.5 * p.rho * math.pi * p.R**3 * v * v * cq(x[0] * p.R / v, u[0])
+    return np.array(plant_rhs(coef, x[0], x[1], x[2], x[3], T_r, u[1]))
+
+
 def _table_exit(lam, beta, tsr_lo, tsr_hi, pit_lo, pit_hi, t) -> str:
     """The divergence message when ``(lam, beta)`` lies outside the c_Q table, else ``""``.
 
@@ -893,7 +915,7 @@ def simulate(
     dt: float = 0.01,
     output_dt: float = 0.02,
     tau_premise: float = 2.0,
-    tau_T_g_act: float = 0.3,
+    tau_T_g_act: float | None = None,
     beta_max: float = math.radians(90.0),
     rotor_speed_limit: float = 1.3,
     initial_wind: float | None = None,
@@ -927,8 +949,9 @@ def simulate(
         samples per period of the 2.2 Hz drive-train mode).
     tau_premise : float
         Time constant of the premise filter in s (the paper: 2 s).
-    tau_T_g_act : float
-        Generator-torque actuator time constant in s (0.3 s).
+    tau_T_g_act : float, optional
+        Generator-torque actuator time constant in s; by default the turbine's,
+        ``params.tau_T_g_act`` (0.3 s); a number overrides it.
     beta_max : float
         Upper pitch limit in rad (90 deg). The table ends at 30 deg: a pitch
         beyond it is reported as a divergence, not clamped. It must not lie
@@ -1015,7 +1038,7 @@ def simulate(
     if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
         raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
     tau_z = check_positive("tau_premise", tau_premise)
-    tau_a = check_positive("tau_T_g_act", tau_T_g_act)
+    tau_a = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
     limit = check_positive("rotor_speed_limit", rotor_speed_limit)
     beta_hi = check_finite("beta_max", beta_max)
     if beta_hi <= p.beta_min:
@@ -1060,9 +1083,8 @@ def simulate(
     tsr_lo, tsr_hi = cq.x_range
     pit_lo, pit_hi = cq.y_range
     k_aero = 0.5 * p.rho * math.pi * R**3
-    a11, a12, a13 = dS * n * n / Jr, dS * n / Jr, kS * n * n / Jr
-    a21, a22, a23 = dS * n / Jg, dS / Jg, kS * n / Jg
-    inv_n = 1.0 / n
+    coef = plant_coefficients(p, tau_a)
+    inv_n = coef[6]
     T_max = p.T_g_max
     beta_lo = p.beta_min
     d_beta = p.beta_rate_max * dt
@@ -1077,16 +1099,10 @@ def simulate(
         if not (tsr_lo <= lam <= tsr_hi and pit_lo <= beta <= pit_hi):
             raise _OutsideTable(lam, beta, ts)
         T_r = k_aero * v * v * cq(lam, beta)
-        dT = (T_d - T_g) / tau_a
+        dw_r, dw_g, ddth, dT = plant_rhs(coef, w_r, w_g, dth, T_g, T_r, T_d)
         if hold_T or (T_g <= 0.0 and dT < 0.0) or (T_g >= T_max and dT > 0.0):
             dT = 0.0
-        out = [
-            T_r / Jr - a11 * w_r + a12 * w_g - a13 * dth,
-            a21 * w_r - a22 * w_g + a23 * dth - T_g / Jg,
-            w_r - w_g * inv_n,
-            dT,
-            (v - zz) / tau_z,
-        ]
+        out = [dw_r, dw_g, ddth, dT, (v - zz) / tau_z]
         out.extend(deriv(ts, s[5:], (w_r, w_g, dth, T_g), zz, w, u_cmd, u_app))
         return out
 

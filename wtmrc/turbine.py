@@ -123,6 +123,10 @@ class TurbineParameters:
     rho: float = field(default=1.225, metadata=_param("Air density", "\\rho", "kg/m^3", table=False))
     #: Lowest blade pitch the actuator goes to (fine pitch), 0 deg as in the paper.
     beta_min: float = field(default=0.0, metadata=_param("Minimum blade pitch", "\\beta_{\\mathrm{min}}", "deg", 180 / math.pi, table=False))
+    #: Time constant of the generator-torque actuator (first-order lag, the converter's closed torque
+    #: loop), the paper's Table I: tau_T_g,act = 0.3 s. Used by the models and the simulator.
+    tau_T_g_act: float = field(default=0.3, metadata=_param("Generator-torque actuator time constant",
+                                                              "\\tau_{T_g,\\mathrm{act}}", "s", table=False))
 
     def __post_init__(self):
         for f in fields(self):

@@ -355,7 +355,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     values = {k: _quantity(par, f"parameters.{k}", unit, path, sources, positive=False)
               for k, unit in PARAMETER_UNITS.items()}
     try:
-        params = TurbineParameters(**values)
+        params = TurbineParameters(**values, tau_T_g_act=scalars["tau_T_g_act"])  # top-level key of the file
     except ValueError as exc:
         raise _err(path, "parameters", str(exc)) from None
     return Turbine(name=name, title=title, description=description, params=params, table=table,
