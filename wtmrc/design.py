@@ -924,11 +924,10 @@ class MRCController:
         object.__setattr__(self, "K_w", K_w)
 
     def gain(self, weights) -> np.ndarray:
-        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,)."""
-        from wtmrc._validation import as_vector
+        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
+        from wtmrc.pdc import PDCLaw
 
-        h = as_vector("weights", weights, length=self.rules.size)
-        return np.tensordot(h, self.K, axes=1)
+        return PDCLaw(self.rules, self.K).gain(weights)
 
     @property
     def feedforward(self) -> np.ndarray:

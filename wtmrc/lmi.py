@@ -540,9 +540,10 @@ class PDCGains:
     regulator: object = None
 
     def gain(self, weights) -> np.ndarray:
-        """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,)."""
-        h = as_vector("weights", weights, length=self.K.shape[0])
-        return np.tensordot(h, self.K, axes=1)
+        """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
+        from .pdc import PDCLaw
+
+        return PDCLaw(self.rules, self.K).gain(weights)
 
 
 @dataclass(frozen=True)

@@ -351,9 +351,10 @@ class AugmentedTS:
         if K.shape != (self.n_rules, self.n_inputs, self.n_states):
             raise ValueError(
                 f"K must have shape {(self.n_rules, self.n_inputs, self.n_states)}, got {K.shape}")
-        h = as_vector("weights", weights, length=self.n_rules)
+        from .pdc import PDCLaw
+
         x_bar = as_vector("x_bar", x_bar, length=self.n_states)
-        return -np.tensordot(h, K, axes=1) @ x_bar
+        return -PDCLaw(self.rules, K).gain(weights) @ x_bar
 
     def closed_loop(self, K, i: int, j: int | None = None) -> np.ndarray:
         """``A_bar_i - B_bar_i K_j`` for a gain stack ``K`` (N, m, nb) or one gain (m, nb)."""

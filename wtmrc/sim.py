@@ -81,6 +81,8 @@ __all__ = [
     "COLUMNS",
     "SimulationResult",
     "simulate",
+    "simulate_batch",
+    "RUN_OPTIONS",
 ]
 
 
@@ -180,24 +182,11 @@ def _as_float_list(name: str, value, length: int) -> list[float]:
 
 
 def _weights_fn(rules: list[float]):
-    """Triangular memberships on ``rules`` that saturate outside: ``z -> (k, 1 - f, f)``.
-
-    Rule ``k`` gets weight ``1 - f`` and rule ``k + 1`` weight ``f``; below the
-    first rule ``(0, 1, 0)``, above the last ``(N - 2, 0, 1)`` (one rule:
-    always ``(0, 1, 0)``).
-    """
-    n = len(rules)
-    if n == 1:
-        return lambda z: (0, 1.0, 0.0)
-    lo, hi = rules[0], rules[-1]
+    """``z -> (k, 1 - f, f)`` of :func:`wtmrc.ts.segment` on ``rules`` (kept for :mod:`wtmrc.estimation`)."""
+    from .ts import segment
 
     def weights(z):
-        if z <= lo:
-            return 0, 1.0, 0.0
-        if z >= hi:
-            return n - 2, 0.0, 1.0
-        k = bisect.bisect_right(rules, z) - 1
-        f = (z - rules[k]) / (rules[k + 1] - rules[k])
+        k, f = segment(rules, z)
         return k, 1.0 - f, f
 
     return weights
@@ -272,7 +261,9 @@ class MRCPDCController:
 
     def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None,
                  partial_load: bool | None = None):
+        from ._validation import check_increasing
         from .mrc import ReferenceModel
+        from .pdc import PDCLaw
 
         ref = getattr(mrc, "reference", None)
         if not isinstance(ref, ReferenceModel):
@@ -282,8 +273,6 @@ class MRCPDCController:
                 f"the reference model must have 2 inputs and 2 outputs (omega_r, T_g), got "
                 f"{ref.n_inputs} inputs and {ref.n_outputs} outputs"
             )
-        from ._validation import check_increasing
-
         rules = check_increasing("mrc.rules", getattr(mrc, "rules", None), min_length=1)
         l = ref.n_states
         nb = self.N_PLANT + l + 2
@@ -298,61 +287,56 @@ class MRCPDCController:
             raise ValueError(f"mrc.feedforward must have shape ({rules.size}, 2, {ref.n_inputs}), got {K_w.shape}")
         if not np.all(np.isfinite(K_w)):
             raise ValueError("mrc.feedforward must contain only finite numbers")
+        if coordinates not in ("absolute", "deviation"):
+            raise ValueError(f"coordinates must be 'absolute' or 'deviation', got {coordinates!r}")
         if anti_windup is None:
             anti_windup = bool(getattr(mrc, "anti_windup", False))
         if partial_load is None:
             partial_load = bool(getattr(mrc, "partial_load", False))
-        self.partial_load = bool(partial_load)
-        if self.partial_load:
-            from .baseline import optimal_mode_constant, partial_load_torque
-            from .turbine import Aerodynamics, nrel5mw
-
-            self._partial_load_torque = partial_load_torque
-
-            aero_pl = aero if aero is not None else Aerodynamics(nrel5mw())
-            p_pl = aero_pl.params
-            self._n_G = p_pl.n_G
-            self._fine_pitch = p_pl.beta_min + math.radians(1.0)
-            self._c2 = optimal_mode_constant(p_pl, aero_pl) * p_pl.omega_g_rated**2 / p_pl.T_g_rated
         self.mrc = mrc
         self.reference = ref
         self.rules = rules
         self.K = K
         self.K_w = K_w
-        self._Kw = K_w.tolist()
-        self._has_ff = bool(np.any(K_w != 0.0))
         self.anti_windup = bool(anti_windup)
+        self.partial_load = bool(partial_load)
+        self.coordinates = coordinates
         self.n_ref = l
         self.state_names = tuple(ref.state_names) + ("x_I_omega_r", "x_I_T_g")
-        self._rules = rules.tolist()
-        self._weights = _weights_fn(self._rules)
-        self._K = K.tolist()
-        self._Ar = ref.A_r.tolist()
-        self._Er = ref.E_r.tolist()
-        self._Cr = ref.C_r.tolist()
-        self._Fr = ref.F_r.tolist()
-        if coordinates not in ("absolute", "deviation"):
-            raise ValueError(f"coordinates must be 'absolute' or 'deviation', got {coordinates!r}")
-        self.coordinates = coordinates
-        self._w0 = [0.0, 0.0]
         self._aero = aero
+        # the turbine of the operating points and of the fallback: the given table, else the
+        # controller's own (``mrc.aero``), else the shipped NREL 5 MW table
+        turbine_aero = aero if aero is not None else getattr(mrc, "aero", None)
+        if turbine_aero is None and (coordinates == "deviation" or self.partial_load):
+            from .turbine import Aerodynamics, nrel5mw
+
+            turbine_aero = Aerodynamics(nrel5mw())
         if coordinates == "deviation":
             from .models import DriveTrainActuatorModel
-            from .turbine import operating_point, Aerodynamics, nrel5mw, steady_state
+            from .turbine import steady_state
 
-            aero = aero if aero is not None else Aerodynamics(nrel5mw())
-            model = DriveTrainActuatorModel(aero.params, aero)
-            self._x0, self._u0 = [], []
-            w_ss = np.array([aero.params.omega_r_rated, aero.params.T_g_rated])
-            self._w0 = w_ss.tolist()
-            xr_ss = (-np.linalg.solve(ref.A_r, ref.E_r @ w_ss)).tolist()
-            for v in rules.tolist():
-                x0, u0, _ = model.equilibrium(steady_state(aero, v))
-                self._x0.append(x0.tolist() + xr_ss + [0.0, 0.0])
-                self._u0.append(u0.tolist())
+            model = DriveTrainActuatorModel(turbine_aero.params, turbine_aero)
+            ops = [model.equilibrium(steady_state(turbine_aero, v))[:2] for v in rules.tolist()]
+            self.law = PDCLaw.deviation(rules, K, ref, ops, turbine_aero.params, K_w=K_w)
+        else:
+            self.law = PDCLaw(rules, K, K_w=K_w)
+        fallback = [0.0, 0.0, 0.0]
+        if self.partial_load:
+            from .baseline import optimal_mode_constant
+
+            p_pl = turbine_aero.params
+            fallback = [p_pl.n_G, p_pl.beta_min + math.radians(1.0),
+                        optimal_mode_constant(p_pl, turbine_aero) * p_pl.omega_g_rated**2 / p_pl.T_g_rated]
         # which integrator drives which input (for the anti-windup option)
         KI = np.abs(K[:, :, self.N_PLANT + l:]).sum(axis=0)
         self._aw_index = [int(np.argmax(KI[k])) for k in range(2)]
+        head = [float(l), float(self.anti_windup), float(self.partial_load), *map(float, self._aw_index), *fallback]
+        self.kernel_parameters = np.concatenate(
+            [head, ref.A_r.ravel(), ref.E_r.ravel(), ref.C_r.ravel(), ref.F_r.ravel(), self.law.flat()])
+        self._cp = self.kernel_parameters.tolist()
+
+    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc._kernel`).
+    kernel_kind = 1
 
     @property
     def n_states(self) -> int:
@@ -368,21 +352,7 @@ class MRCPDCController:
 
     def gain(self, z: float) -> np.ndarray:
         """Blended gain ``sum_i h_i(z) K_bar_i`` (2, 4 + l + 2), memberships saturating."""
-        k, a, b = self._weights(float(z))
-        if b == 0.0:
-            return self.K[k].copy()
-        return a * self.K[k] + b * self.K[k + 1]
-
-    def _offsets(self, z):
-        """``(x_bar_0(z), u_0(z))`` of the chosen coordinates (zeros for ``"absolute"``)."""
-        if self.coordinates == "absolute":
-            return [0.0] * (self.N_PLANT + self.n_ref + 2), (0.0, 0.0)
-        k, a, b = self._weights(z)
-        x0k, u0k = self._x0[k], self._u0[k]
-        if b == 0.0:
-            return list(x0k), tuple(u0k)
-        x0n, u0n = self._x0[k + 1], self._u0[k + 1]
-        return [a * p + b * q for p, q in zip(x0k, x0n)], (a * u0k[0] + b * u0n[0], a * u0k[1] + b * u0n[1])
+        return self.law.gain_at(z)
 
     def initial_state(self, x_plant0, u0, z0, refs0):
         x0 = np.asarray(_as_float_list("x_plant0", x_plant0, 4))
@@ -391,13 +361,13 @@ class MRCPDCController:
         z0 = check_finite("z0", z0)
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)
-        Kb = self.gain(z0)
         n, l = self.N_PLANT, self.n_ref
-        xb_off, u_off = self._offsets(z0)
-        xb_off = np.asarray(xb_off)
+        law = self.law
+        h = law.weights(z0)
+        Kb = law.gain(h)
+        xb_off, u_off = law.offsets(z0)
         KbI = Kb[:, n + l:]
-        k, a, b = self._weights(z0)
-        u_off = np.asarray(u_off) + np.asarray(self._feedforward(k, a, b, tuple(w0)))
+        u_off = u_off + np.tensordot(h, law.K_w, axes=1) @ (w0 - law.w0)
         # u0 = u_off - Kb (x_bar - x_bar_off), solved for the integrator part of x_bar
         rhs = (u_off - u0) - Kb[:, :n] @ (x0 - xb_off[:n]) - Kb[:, n:n + l] @ (xr0 - xb_off[n:n + l])
         if abs(np.linalg.det(KbI)) < 1e-12 * max(1.0, np.abs(KbI).max()) ** 2:
@@ -408,103 +378,30 @@ class MRCPDCController:
         xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
 
-    def _feedforward(self, k, a, b, refs):
-        """``sum_j h_j K_w,j (w - w_0)`` (zero for a one-degree-of-freedom law)."""
-        if not self._has_ff:
-            return 0.0, 0.0
-        dw0, dw1 = refs[0] - self._w0[0], refs[1] - self._w0[1]
-        Wk = self._Kw[k]
-        f0 = Wk[0][0] * dw0 + Wk[0][1] * dw1
-        f1 = Wk[1][0] * dw0 + Wk[1][1] * dw1
-        if b == 0.0:
-            return f0, f1
-        Wn = self._Kw[k + 1]
-        return (a * f0 + b * (Wn[0][0] * dw0 + Wn[0][1] * dw1),
-                a * f1 + b * (Wn[1][0] * dw0 + Wn[1][1] * dw1))
+    # The protocol methods run the kernel's own functions (their Python twins, wtmrc._kernel.PY):
+    # the simulator runs the compiled ones on the same parameters.
+    @staticmethod
+    def _s(xc, x_plant, z):
+        return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
 
     def command(self, t, xc, x_plant, z, refs):
-        k, a, b = self._weights(z)
-        xb = list(x_plant) + list(xc)
-        if self.coordinates == "absolute":
-            off_u0 = off_u1 = 0.0
-        else:
-            xb_off, (off_u0, off_u1) = self._offsets(z)
-            xb = [s - o for s, o in zip(xb, xb_off)]
-        if self._has_ff:
-            f0, f1 = self._feedforward(k, a, b, refs)
-            off_u0, off_u1 = off_u0 + f0, off_u1 + f1
-        Kk = self._K[k]
-        if b == 0.0:
-            r0, r1 = Kk
-            return self._limit(off_u0 - sum(g * s for g, s in zip(r0, xb)),
-                               off_u1 - sum(g * s for g, s in zip(r1, xb)), x_plant, refs)
-        Kn = self._K[k + 1]
-        u0 = a * sum(g * s for g, s in zip(Kk[0], xb)) + b * sum(g * s for g, s in zip(Kn[0], xb))
-        u1 = a * sum(g * s for g, s in zip(Kk[1], xb)) + b * sum(g * s for g, s in zip(Kn[1], xb))
-        return self._limit(off_u0 - u0, off_u1 - u1, x_plant, refs)
+        from ._kernel import PY
 
-    def _partial_load_limit(self, beta, x_plant, refs):
-        """The region-2 / 2.5 torque if the partial-load fallback is active, else ``None``."""
-        if not self.partial_load:
-            return None
-        w_ref = self._n_G * refs[0]
-        omega_g = x_plant[1]
-        if omega_g >= w_ref or beta >= self._fine_pitch:
-            return None
-        return self._partial_load_torque(omega_g, w_ref, refs[1], self._c2)
-
-    def _limit(self, beta, T_d, x_plant, refs):
-        lim = self._partial_load_limit(beta, x_plant, refs)
-        return (beta, T_d) if lim is None or T_d <= lim else (beta, lim)
-
-    def _yr(self, xr, refs):
-        Cr, Fr = self._Cr, self._Fr
-        return [
-            sum(c * s for c, s in zip(Cr[i], xr)) + Fr[i][0] * refs[0] + Fr[i][1] * refs[1] for i in range(2)
-        ]
+        return PY.mrc_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
 
     def reference_output(self, t, xc, refs):
-        y = self._yr(xc[: self.n_ref], refs)
-        return (y[0], y[1])
+        from ._kernel import PY
+
+        return PY.mrc_output(self._cp, [0.0] * 4 + [float(a) for a in xc], refs[0], refs[1])
 
     def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        l = self.n_ref
-        w0, w1 = refs[0], refs[1]
-        if l == 2:  # the paper's case, unrolled (this runs 4 times per step)
-            r0, r1 = xc[0], xc[1]
-            (a00, a01), (a10, a11) = self._Ar
-            (e00, e01), (e10, e11) = self._Er
-            (c00, c01), (c10, c11) = self._Cr
-            (f00, f01), (f10, f11) = self._Fr
-            dxr = [a00 * r0 + a01 * r1 + e00 * w0 + e01 * w1, a10 * r0 + a11 * r1 + e10 * w0 + e11 * w1]
-            eps = [
-                c00 * r0 + c01 * r1 + f00 * w0 + f01 * w1 - x_plant[0],
-                c10 * r0 + c11 * r1 + f10 * w0 + f11 * w1 - x_plant[3],
-            ]
-        else:
-            xr = xc[:l]
-            Ar, Er = self._Ar, self._Er
-            dxr = [sum(a * s for a, s in zip(Ar[i], xr)) + Er[i][0] * w0 + Er[i][1] * w1 for i in range(l)]
-            yr = self._yr(xr, refs)
-            eps = [yr[0] - x_plant[0], yr[1] - x_plant[3]]
-        if self.partial_load:
-            lim = self._partial_load_limit(u_cmd[0], x_plant, refs)
-            if lim is not None and u_cmd[1] >= lim and eps[1] > 0.0:
-                eps[1] = 0.0           # conditional integration while the fallback limits the torque
-        if self.anti_windup:
-            k, a, b = self._weights(z)
-            n = self.N_PLANT
-            for inp in range(2):
-                gap = u_cmd[inp] - u_applied[inp]
-                if gap == 0.0:
-                    continue
-                j = self._aw_index[inp]
-                col = n + l + j
-                kb = a * self._K[k][inp][col] + (b * self._K[k + 1][inp][col] if b else 0.0)
-                du = -kb * eps[j]  # rate of change of u_cmd[inp] caused by x_I[j]
-                if du * gap > 0.0:
-                    eps[j] = 0.0
-        return dxr + eps
+        from ._kernel import PY
+
+        s = self._s(xc, x_plant, z)
+        out = [0.0] * len(s)
+        PY.mrc_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
+                           u_applied[1], out)
+        return out[4:-1]
 
 
 # ======================================================================================
@@ -553,6 +450,11 @@ class Steps:
         return self.initial if k == 0 else self.values[k - 1]
 
     __call__ = at
+
+    def sample(self, t) -> np.ndarray:
+        """Values at the times ``t`` (array), as :meth:`at` (a step at ``t_k`` in force from ``t_k`` on)."""
+        k = np.searchsorted(np.asarray(self.times, dtype=float), np.asarray(t, dtype=float), side="right")
+        return np.concatenate([[self.initial], np.asarray(self.values, dtype=float)])[k]
 
     def scaled(self, factor: float) -> "Steps":
         """The same steps with every value multiplied by ``factor``."""
@@ -708,28 +610,22 @@ class PiecewiseBicubic:
         self._nx1, self._ny1 = nx - 1, ny - 1
         self.x_range = (float(bx[0]), float(bx[-1]))
         self.y_range = (float(by[0]), float(by[-1]))
+        #: ``(x knots, y knots, cells (nx ny 16,))`` and the number of y cells: what the kernel's
+        #: :func:`wtmrc._kernel.bicubic` evaluates (the simulator passes these arrays).
+        self.arrays = (np.ascontiguousarray(bx), np.ascontiguousarray(by), np.ascontiguousarray(C.reshape(-1)))
+        self.ny = int(ny)
+        self._flat = self.arrays[2].tolist()
 
     def __call__(self, x: float, y: float) -> float:
+        from ._kernel import PY
+
         bx, by = self._bx, self._by
         if not (bx[0] <= x <= bx[-1] and by[0] <= y <= by[-1]):
             raise ValueError(
                 f"tip-speed ratio {x:.6g}, pitch {y:.6g} rad lies outside the rotor-performance table "
                 f"(tip-speed ratio {bx[0]:g} .. {bx[-1]:g}, pitch {by[0]:.6g} .. {by[-1]:.6g} rad)"
             )
-        i = bisect.bisect_right(bx, x) - 1
-        if i > self._nx1:
-            i = self._nx1
-        j = bisect.bisect_right(by, y) - 1
-        if j > self._ny1:
-            j = self._ny1
-        c = self._cells[i][j]
-        dx = x - bx[i]
-        dy = y - by[j]
-        r0 = c[0] + dy * (c[1] + dy * (c[2] + dy * c[3]))
-        r1 = c[4] + dy * (c[5] + dy * (c[6] + dy * c[7]))
-        r2 = c[8] + dy * (c[9] + dy * (c[10] + dy * c[11]))
-        r3 = c[12] + dy * (c[13] + dy * (c[14] + dy * c[15]))
-        return r0 + dx * (r1 + dx * (r2 + dx * r3))
+        return PY.bicubic(bx, by, self._flat, self.ny, x, y)
 
 
 # ======================================================================================
@@ -1014,10 +910,52 @@ def simulate(
     ``rotor_speed_limit`` times rated or at or below 0, or a tip-speed ratio
     or pitch outside the rotor-performance table.
     """
-    from .exceptions import SimulationDiverged
+    return simulate_batch(
+        [(controller, wind, dict(
+            duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults,
+            tau_premise=tau_premise, tau_T_g_act=tau_T_g_act, beta_max=beta_max,
+            rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind))],
+        dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence,
+    )[0]
+
+
+#: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
+RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "tau_premise", "tau_T_g_act",
+               "beta_max", "rotor_speed_limit", "initial_wind")
+
+_CQ_CACHE: "weakref.WeakKeyDictionary" = None  # RotorPerformance -> PiecewiseBicubic of its c_Q
+
+
+def _cq_of(aero) -> PiecewiseBicubic:
+    global _CQ_CACHE
+    import weakref
+
+    if _CQ_CACHE is None:
+        _CQ_CACHE = weakref.WeakKeyDictionary()
+    perf = aero.performance
+    try:
+        return _CQ_CACHE[perf]
+    except (KeyError, TypeError):
+        pass
+    cq = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    try:
+        _CQ_CACHE[perf] = cq
+    except TypeError:
+        pass
+    return cq
+
+
+class _Run:
+    """One run of a batch: its checked arguments, initial state and the kernel's input rows."""
+
+
+def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None, params=None, aero=None,
+             grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
+             rotor_speed_limit=1.3, initial_wind=None) -> _Run:
+    """Check one run's arguments (all before any work) and build its initial state and input rows."""
+    from . import _kernel as K
     from .turbine import Aerodynamics, nrel5mw
 
-    # ---------------------------------------------------------------- arguments
     for name in ("initial_state", "command", "derivatives", "reference_output"):
         if not callable(getattr(controller, name, None)):
             raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
@@ -1030,13 +968,6 @@ def simulate(
             raise ValueError("duration is required for a constant wind")
         duration = series.t_end
     duration = check_positive("duration", duration)
-    dt = check_positive("dt", dt)
-    if dt > 0.05:
-        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
-    output_dt = check_positive("output_dt", output_dt)
-    every = round(output_dt / dt)
-    if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
-        raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
     tau_z = check_positive("tau_premise", tau_premise)
     tau_a = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
     limit = check_positive("rotor_speed_limit", rotor_speed_limit)
@@ -1065,172 +996,215 @@ def simulate(
             f"steady state, {op.pitch:.6g} rad ({math.degrees(op.pitch):.4g} deg) at {v0:g} m/s: the run would "
             "start with a pitch jump that ignores the rate limit; raise beta_max or lower the initial wind"
         )
-    n, kS, dS, Jr, Jg, R = p.n_G, p.k_S, p.d_S, p.J_r, p.J_g, p.R
+    n, kS, dS, R = p.n_G, p.k_S, p.d_S, p.R
     x = [op.rotor_speed, op.rotor_speed * n, op.generator_torque / (kS * n), op.generator_torque]
     z = float(v0)
     u0 = (op.pitch, op.generator_torque)
     xc = [float(a) for a in controller.initial_state(tuple(x), u0, z, w0)]
-    nc = len(xc)
-    if nc != len(getattr(controller, "state_names", ())):
+    if len(xc) != len(getattr(controller, "state_names", ())):
         raise ValueError(
-            f"controller.initial_state returned {nc} states but controller.state_names has "
+            f"controller.initial_state returned {len(xc)} states but controller.state_names has "
             f"{len(getattr(controller, 'state_names', ()))}"
         )
 
-    # ---------------------------------------------------------------- constants
-    perf = aero.performance
-    cq = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
-    tsr_lo, tsr_hi = cq.x_range
-    pit_lo, pit_hi = cq.y_range
-    k_aero = 0.5 * p.rho * math.pi * R**3
-    coef = plant_coefficients(p, tau_a)
-    inv_n = coef[6]
-    T_max = p.T_g_max
-    beta_lo = p.beta_min
-    d_beta = p.beta_rate_max * dt
-    d_T = p.T_g_rate_max * dt
-    omega_max = limit * p.omega_r_rated
-    deriv = controller.derivatives
+    # ---------------------------------------------------------------- kernel rows
+    run = _Run()
+    run.controller, run.series, run.params, run.faults, run.op = controller, series, p, faults, op
+    run.n_steps, run.limit, run.tau_z, run.tau_a, run.v0 = n_steps, limit, tau_z, tau_a, v0
+    run.duration = duration
+    run.cq = _cq_of(aero)
+    run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
+    run.u0 = u0
+    compiled = K.HAVE_NUMBA and type(controller) is MRCPDCController
+    run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
+    run.cp = controller.kernel_parameters if compiled else np.zeros(1)
+    row = np.zeros(K.P_SIZE)
+    row[:10] = plant_coefficients(p, tau_a)
+    row[K.P_K_AERO] = 0.5 * p.rho * math.pi * R**3
+    row[K.P_R] = R
+    row[K.P_T_MAX] = p.T_g_max
+    row[K.P_BETA_LO] = p.beta_min
+    row[K.P_BETA_HI] = beta_hi
+    row[K.P_D_BETA] = p.beta_rate_max * dt
+    row[K.P_D_T] = p.T_g_rate_max * dt
+    row[K.P_OMEGA_MAX] = limit * p.omega_r_rated
+    row[K.P_TAU_Z] = tau_z
+    row[K.P_ETA] = p.eta_el
+    row[K.P_N], row[K.P_KS], row[K.P_DS] = n, kS, dS
+    run.plant = row
+    t = np.arange(n_steps + 1) * dt
+    stage_times = np.concatenate([t, t + dt / 2.0, t + dt])
+    run.wind = series.at(stage_times) if series is not None else np.full(stage_times.size, float(wind_at(0.0)))
+    run.refs = np.stack([refs.rotor_speed.sample(t), refs.generator_torque.sample(t)], axis=1).ravel()
+    flags = np.zeros(t.size, dtype=np.int64)
+    for f in faults:
+        if f.mode == "keep-limits":
+            continue
+        inside = (f.start <= t) & (t < f.end)
+        flags[inside] = np.maximum(flags[inside], 2 if f.mode == "remove-torque" else 1)
+    run.fault = flags
+    return run
 
-    def rhs(ts, s, beta, T_d, w, u_cmd, u_app, hold_T):
-        w_r, w_g, dth, T_g, zz = s[0], s[1], s[2], s[3], s[4]
-        v = wind_at(ts)
-        lam = w_r * R / v
-        if not (tsr_lo <= lam <= tsr_hi and pit_lo <= beta <= pit_hi):
-            raise _OutsideTable(lam, beta, ts)
-        T_r = k_aero * v * v * cq(lam, beta)
-        dw_r, dw_g, ddth, dT = plant_rhs(coef, w_r, w_g, dth, T_g, T_r, T_d)
-        if hold_T or (T_g <= 0.0 and dT < 0.0) or (T_g >= T_max and dT > 0.0):
-            dT = 0.0
-        out = [dw_r, dw_g, ddth, dT, (v - zz) / tau_z]
-        out.extend(deriv(ts, s[5:], (w_r, w_g, dth, T_g), zz, w, u_cmd, u_app))
-        return out
 
-    # ---------------------------------------------------------------- recording
-    rec = {k: [] for k in COLUMNS}
-    ref_out = controller.reference_output
+def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
+                   raise_on_divergence: bool = False) -> list[SimulationResult]:
+    """Simulate several runs in lockstep: one time loop, each run with its own divergence flag.
 
-    def record(t, s, beta, T_d, w, u_cmd):
-        w_r, w_g, dth, T_g, zz = s[0], s[1], s[2], s[3], s[4]
-        v = wind_at(t)
-        lam = w_r * R / v
-        yr = ref_out(t, s[5:], w)
-        rec["time"].append(t)
-        rec["wind_speed"].append(v)
-        rec["premise"].append(zz)
-        rec["rotor_speed"].append(w_r)
-        rec["generator_speed"].append(w_g)
-        rec["torsion_angle"].append(dth)
-        rec["generator_torque"].append(T_g)
-        rec["generator_torque_ref"].append(w[1])
-        rec["generator_torque_ref_model"].append(yr[1])
-        rec["generator_torque_demand"].append(T_d)
-        rec["rotor_speed_ref"].append(w[0])
-        rec["rotor_speed_ref_model"].append(yr[0])
-        rec["pitch_deg"].append(math.degrees(beta))
-        rec["pitch_command_deg"].append(math.degrees(u_cmd[0]))
-        inside = tsr_lo <= lam <= tsr_hi and pit_lo <= beta <= pit_hi  # outside: the run diverges here
-        rec["rotor_torque"].append(k_aero * v * v * cq(lam, beta) if inside else math.nan)
-        rec["tip_speed_ratio"].append(lam)
-        rec["shaft_torque"].append(n * n * (kS * dth + dS * (w_r - w_g * inv_n)))
-        rec["electrical_power"].append(p.eta_el * T_g * w_g)
+    Parameters
+    ----------
+    runs : sequence of ``(controller, wind)`` or ``(controller, wind, options)``
+        One entry per run. ``controller`` and ``wind`` as for :func:`simulate`;
+        ``options`` a dict of :func:`simulate` keywords for this run only
+        (:data:`RUN_OPTIONS`: ``duration``, ``references``, ``params``,
+        ``aero``, ``grid_faults``, ``tau_premise``, ``tau_T_g_act``,
+        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``).
+    dt, output_dt : float
+        Integration step and recording interval in s, shared by all runs
+        (as for :func:`simulate`).
+    raise_on_divergence : bool
+        ``True``: after all runs are done, raise
+        :class:`wtmrc.exceptions.SimulationDiverged` for the first diverged run
+        (in the order of ``runs``; its ``result`` attribute holds that run's
+        partial result).
 
-    def state_dict(s, beta, T_d):
-        names = PLANT_STATE_NAMES + tuple(controller.state_names)
-        out = dict(zip(names, (float(a) for a in s)))
-        out["pitch"] = float(beta)
-        out["generator_torque_demand"] = float(T_d)
-        return out
+    Returns
+    -------
+    list of SimulationResult
+        In the order of ``runs``; each equals what :func:`simulate` returns for
+        that run alone (to rounding: ``simulate`` is a batch of one).
 
-    # ---------------------------------------------------------------- main loop
-    s = x + [z] + xc
-    beta, T_d = u0
-    message = "ok"
-    diverged_at = None
-    h2, h6 = dt / 2.0, dt / 6.0
-    nst = len(s)
-    rng = range(nst)
-    fault_times = [(f.start, f.end, f.mode) for f in faults if f.mode != "keep-limits"]
-    for k in range(n_steps + 1):
-        t = k * dt
-        w = refs.at(t)
-        u_cmd = controller.command(t, s[5:], (s[0], s[1], s[2], s[3]), s[4], w)
-        in_fault = hold_T = False
-        for a, b, mode in fault_times:
-            if a <= t < b:
-                in_fault = True
-                if mode == "remove-torque":
-                    hold_T = True
-                    s[3] = 0.0
-        # pitch: rate limit, then saturation
-        b_new = min(max(u_cmd[0], beta - d_beta), beta + d_beta)
-        beta = min(max(b_new, beta_lo), beta_hi)
-        # torque demand: rate limit (not in a fault), then saturation
-        if in_fault:
-            T_d = u_cmd[1]
-        else:
-            T_new = min(max(u_cmd[1], T_d - d_T), T_d + d_T)
-            T_d = min(max(T_new, 0.0), T_max)
-        if not (math.isfinite(beta) and math.isfinite(T_d)):
-            message = f"non-finite controller command {tuple(u_cmd)} at t = {t:.4g} s"
-            diverged_at = t
-            break
-        u_app = (beta, T_d)
-        lam_t = s[0] * R / wind_at(t)
-        outside = _table_exit(lam_t, beta, tsr_lo, tsr_hi, pit_lo, pit_hi, t)
-        if k % every == 0 or outside:
-            record(t, s, beta, T_d, w, u_cmd)
-        if outside:
-            message, diverged_at = outside, t
-            break
-        if k == n_steps:
-            break
+    Raises
+    ------
+    ValueError
+        For a bad argument of any run (the message names the run's index),
+        before any run is integrated.
+
+    Notes
+    -----
+    Runs whose number of steps, controller kind and rotor-performance table
+    agree are integrated by one call of the kernel (:func:`wtmrc._kernel.run_batch`,
+    compiled with numba for :class:`MRCPDCController`; any other controller
+    runs through the same loop as Python and its own methods). Runs that differ
+    there are integrated in separate groups; a run that diverges stops while
+    the others go on.
+    """
+    from . import _kernel as K
+    from .exceptions import SimulationDiverged
+
+    dt = check_positive("dt", dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    output_dt = check_positive("output_dt", output_dt)
+    every = round(output_dt / dt)
+    if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
+        raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
+    runs = list(runs)
+    if not runs:
+        raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
+    prepared = []
+    for i, entry in enumerate(runs):
+        if not isinstance(entry, (tuple, list)) or len(entry) not in (2, 3):
+            raise ValueError(f"runs[{i}] must be (controller, wind) or (controller, wind, options), got {entry!r}")
+        options = dict(entry[2]) if len(entry) == 3 and entry[2] is not None else {}
+        unknown = sorted(set(options) - set(RUN_OPTIONS))
+        if unknown:
+            raise ValueError(f"runs[{i}]: unknown option {unknown[0]!r}; allowed are {', '.join(RUN_OPTIONS)}")
         try:
-            k1 = rhs(t, s, beta, T_d, w, u_cmd, u_app, hold_T)
-            s2 = [s[i] + h2 * k1[i] for i in rng]
-            k2 = rhs(t + h2, s2, beta, T_d, w, u_cmd, u_app, hold_T)
-            s3 = [s[i] + h2 * k2[i] for i in rng]
-            k3 = rhs(t + h2, s3, beta, T_d, w, u_cmd, u_app, hold_T)
-            s4 = [s[i] + dt * k3[i] for i in rng]
-            k4 = rhs(t + dt, s4, beta, T_d, w, u_cmd, u_app, hold_T)
-        except _OutsideTable as exc:
-            lam, b_out, ts = exc.args
-            message = _table_exit(lam, b_out, tsr_lo, tsr_hi, pit_lo, pit_hi, ts)
-            diverged_at = ts
-            break
-        s = [s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]) for i in rng]
-        if s[3] < 0.0:
-            s[3] = 0.0
-        elif s[3] > T_max:
-            s[3] = T_max
-        t1 = t + dt
-        if not all(math.isfinite(a) for a in s):
-            message = f"non-finite state at t = {t1:.4g} s"
-            diverged_at = t1
-            break
-        if s[0] > omega_max or s[0] <= 0.0:
-            message = (
-                f"rotor speed {s[0]:.4g} rad/s ({s[0] / p.omega_r_rated:.3f} p.u.) at t = {t1:.4g} s left the "
-                f"allowed range (0, {limit:g}] p.u."
-            )
-            diverged_at = t1
-            break
-    diverged = diverged_at is not None
-    if diverged:
+            prepared.append(_prepare(entry[0], entry[1], dt, output_dt, **options))
+        except ValueError as exc:
+            if len(runs) == 1:
+                raise
+            raise type(exc)(f"runs[{i}]: {exc}") from None
+
+    groups: dict = {}
+    for i, run in enumerate(prepared):
+        key = (run.n_steps, run.kind, len(run.state0), id(run.cq))
+        groups.setdefault(key, []).append(i)
+    results: list = [None] * len(prepared)
+    for (n_steps, kind, ns, _), members in groups.items():
+        group = [prepared[i] for i in members]
+        outputs = _integrate(K, group, kind, n_steps, ns, dt, every)
+        for i, run, out in zip(members, group, outputs):
+            results[i] = _result(run, out, dt, output_dt)
+    if raise_on_divergence:
+        for r in results:
+            if r.diverged:
+                exc = SimulationDiverged(f"{r.message}; state: {r.final_state}")
+                exc.result = r
+                raise exc
+    return results
+
+
+def _integrate(K, group, kind, n_steps, ns, dt, every):
+    """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u)``."""
+    N = len(group)
+    n1 = n_steps + 1
+    n_rec = n_steps // every + 2
+    ncp = max(r.cp.size for r in group)
+    CP = np.zeros((N, ncp))
+    for i, r in enumerate(group):
+        CP[i, :r.cp.size] = r.cp
+    P = np.stack([r.plant for r in group])
+    WIND = np.stack([r.wind for r in group])
+    REFS = np.stack([r.refs for r in group])
+    FAULT = np.stack([r.fault for r in group])
+    S = np.array([r.state0 for r in group], dtype=float)
+    U = np.array([r.u0 for r in group], dtype=float)
+    REC = np.zeros((N, n_rec * K.N_COLUMNS))
+    NREC = np.zeros(N, dtype=np.int64)
+    STATUS = np.zeros(N, dtype=np.int64)
+    STOP = np.zeros(N)
+    INFO = np.zeros((N, 2))
+    work = np.zeros((5, ns))
+    cq = group[0].cq
+    if kind == K.KIND_PYTHON:
+        args = [[r.controller for r in group], CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
+                WIND.tolist(), REFS.tolist(), FAULT.tolist(), S.tolist(), U.tolist(), REC.tolist(),
+                NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist()]
+        objs, CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
+        K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
+                       RECl, NRl, STl, SPl, INl, wl)
+        S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
+        REC = np.array(RECl)
+    else:
+        K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                    REC, NREC, STATUS, STOP, INFO, work)
+    return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
+             INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
+
+
+def _result(run, out, dt, output_dt) -> SimulationResult:
+    from . import _kernel as K
+
+    rec, status, stop, info, s, u = out
+    p = run.params
+    cq = run.cq
+    message, diverged_at = "ok", None
+    if status == K.BAD_COMMAND:
+        message = f"non-finite controller command {(info[0], info[1])} at t = {stop:.4g} s"
+    elif status == K.OUTSIDE_TABLE:
+        message = _table_exit(info[0], info[1], *cq.x_range, *cq.y_range, stop)
+    elif status == K.BAD_STATE:
+        message = f"non-finite state at t = {stop:.4g} s"
+    elif status == K.BAD_SPEED:
+        message = (
+            f"rotor speed {info[0]:.4g} rad/s ({info[0] / p.omega_r_rated:.3f} p.u.) at t = {stop:.4g} s left the "
+            f"allowed range (0, {run.limit:g}] p.u."
+        )
+    if status != K.OK:
+        diverged_at = stop
         message = "simulation diverged: " + message
-    info = {
-        "dt": dt, "output_dt": output_dt, "duration": duration, "tau_premise": tau_z,
-        "tau_T_g_act": tau_a, "controller": type(controller).__name__,
-        "wind": series.name if series is not None else f"constant {v0:g} m/s",
-        "grid_faults": [(f.start, f.end, f.mode) for f in faults],
-        "initial_operating_point": op,
+    names = PLANT_STATE_NAMES + tuple(run.controller.state_names)
+    final = dict(zip(names, (float(a) for a in s[:4] + s[-1:] + s[4:-1])))
+    final["pitch"] = float(u[0])
+    final["generator_torque_demand"] = float(u[1])
+    info_d = {
+        "dt": dt, "output_dt": output_dt, "duration": run.duration,
+        "tau_premise": run.tau_z, "tau_T_g_act": run.tau_a, "controller": type(run.controller).__name__,
+        "wind": run.series.name if run.series is not None else f"constant {run.v0:g} m/s",
+        "grid_faults": [(f.start, f.end, f.mode) for f in run.faults],
+        "initial_operating_point": run.op,
     }
-    result = SimulationResult(
-        rec, diverged=diverged, diverged_at=diverged_at, message=message,
-        final_state=state_dict(s, beta, T_d), info=info,
-    )
-    if diverged and raise_on_divergence:
-        exc = SimulationDiverged(f"{message}; state: {result.final_state}")
-        exc.result = result
-        raise exc
-    return result
+    data = {name: rec[:, c] for c, name in enumerate(COLUMNS)}
+    return SimulationResult(data, diverged=status != K.OK, diverged_at=diverged_at, message=message,
+                            final_state=final, info=info_d)

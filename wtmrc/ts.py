@@ -21,7 +21,7 @@ import numpy as np
 from ._validation import check_finite, check_increasing
 from .turbine import OperatingPoint, full_load_operating_points, steady_state
 
-__all__ = ["DEFAULT_RULES", "TriangularMemberships", "TSModel", "approximation_error", "neighbour_pairs"]
+__all__ = ["DEFAULT_RULES", "TriangularMemberships", "segment", "TSModel", "approximation_error", "neighbour_pairs"]
 
 #: Default rule set, the premise values (wind speeds, m/s) of the operating points.
 #: 12 to 25 m/s in 1 m/s steps: the full-load region the paper's scenarios use
@@ -41,6 +41,31 @@ def neighbour_pairs(n_rules: int) -> tuple[tuple[int, int], ...]:
     pairs = [(i, i) for i in range(n_rules)]
     pairs += [(i, i + 1) for i in range(n_rules - 1)] + [(i + 1, i) for i in range(n_rules - 1)]
     return tuple(sorted(pairs))
+
+
+def segment(centers, z):
+    """Where ``z`` lies among the rules: ``(k, f)``, rule ``k`` weighted ``1 - f``, rule ``k + 1`` ``f``.
+
+    The one definition of the triangular memberships (``outside="saturate"``):
+    ``(0, 0.0)`` at and below the first centre, ``(N - 2, 1.0)`` at and above the
+    last, ``(0, 0.0)`` for one rule. ``centers`` is any indexable of floats,
+    strictly increasing. Plain arithmetic, so that the simulator's compiled
+    kernel (:mod:`wtmrc._kernel`) compiles this same function.
+    """
+    n = len(centers)
+    if n == 1 or z <= centers[0]:
+        return 0, 0.0
+    if z >= centers[n - 1]:
+        return n - 2, 1.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:  # centers[lo] <= z < centers[hi]
+        mid = (lo + hi) // 2
+        if centers[mid] <= z:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (z - centers[lo]) / (centers[lo + 1] - centers[lo])
 
 
 class TriangularMemberships:
@@ -100,12 +125,11 @@ class TriangularMemberships:
         if c.size == 1:
             w[:] = 1.0
         else:
-            zc = np.clip(z1, lo, hi)
-            k = np.clip(np.searchsorted(c, zc, side="right") - 1, 0, c.size - 2)
-            frac = (zc - c[k]) / (c[k + 1] - c[k])
-            rows = np.arange(z1.size)
-            w[rows, k] = 1.0 - frac
-            w[rows, k + 1] += frac
+            centers = c.tolist()
+            for row, zz in enumerate(z1.tolist()):
+                k, frac = segment(centers, zz)
+                w[row, k] = 1.0 - frac
+                w[row, k + 1] += frac
         return w[0] if scalar else w
 
     def active_pairs(self) -> tuple[tuple[int, int], ...]:
