@@ -388,3 +388,93 @@ def test_grid_fault_removing_the_torque(gains):
     assert np.ptp(r.torsion_angle[r.time > 1.0]) > 0.5 * P.T_g_rated / (P.k_S * P.n_G)
     with pytest.raises(ValueError, match="mode must be one of"):
         GridFault(1.0, 2.0, mode="ignore")
+
+
+# ---------------------------------------------------------------------------------------
+# Batch simulation: one loop for N runs, each with its own result and divergence
+# ---------------------------------------------------------------------------------------
+
+
+def _assert_same(a, b, tol=1e-9):
+    assert len(a) == len(b) and a.message == b.message and a.diverged_at == b.diverged_at
+    for name in COLUMNS:
+        x, y = a[name], b[name]
+        np.testing.assert_array_equal(np.isnan(x), np.isnan(y))
+        scale = max(np.nanmax(np.abs(x)), 1.0)
+        assert np.nanmax(np.abs(x - y)) <= tol * scale, name
+    assert a.final_state.keys() == b.final_state.keys()
+    for k, v in a.final_state.items():
+        assert abs(v - b.final_state[k]) <= tol * max(abs(v), 1.0), k
+
+
+def _turbulence(v, seed, duration=20.0):
+    from wtmrc.wind import turbulent_wind
+
+    return turbulent_wind(v, duration=duration, seed=seed)
+
+
+def test_batch_of_one_is_the_single_run(controller):
+    from wtmrc.sim import simulate_batch
+
+    wind = _turbulence(16.0, 1)
+    single = simulate(controller, wind)
+    (batch,) = simulate_batch([(controller, wind)])
+    _assert_same(single, batch)
+    assert batch.info == single.info
+
+
+def test_batch_of_three_equals_three_single_runs(gains):
+    """Seeds x wind speeds x controllers of one kind, one of them diverging early: each run its own."""
+    from wtmrc.sim import simulate_batch
+
+    runs = [
+        (MRCPDCController(gains), _turbulence(14.0, 2), {}),
+        (MRCPDCController(gains, anti_windup=True, partial_load=True), _turbulence(20.0, 3), {}),
+        (MRCPDCController(gains), 16.0, {"duration": 20.0, "rotor_speed_limit": 1.0000001,
+                                         "references": References.per_unit(P, rotor_speed=Steps(1.0, (1.0,), (1.2,)))}),
+    ]
+    batch = simulate_batch(runs)
+    assert batch[2].diverged and not batch[0].diverged and not batch[1].diverged
+    assert len(batch[2]) < len(batch[0])
+    for (c, w, kw), b in zip(runs, batch):
+        _assert_same(simulate(c, w, **kw), b)
+
+
+def test_compiled_kernel_equals_its_python_twin(gains):
+    """A subclass runs through the Python twin of the same loop and the controller's methods."""
+    from wtmrc.baseline import PIBaseline
+
+    class PythonMRC(MRCPDCController):
+        pass
+
+    class PythonPI(PIBaseline):
+        pass
+
+    wind = _turbulence(13.0, 4)
+    _assert_same(simulate(MRCPDCController(gains, partial_load=True, anti_windup=True), wind),
+                 simulate(PythonMRC(gains, partial_load=True, anti_windup=True), wind))
+    pi = PIBaseline.tuned(P)
+    _assert_same(simulate(pi, wind), simulate(PythonPI(pi.schedule, P), wind))
+
+
+def test_batch_arguments_are_checked_with_the_runs_index(controller):
+    from wtmrc.sim import simulate_batch
+
+    with pytest.raises(ValueError, match=r"runs\[1\]: duration is required"):
+        simulate_batch([(controller, 16.0, {"duration": 5.0}), (controller, 16.0)])
+    with pytest.raises(ValueError, match=r"runs\[0\]: unknown option 'dt'"):
+        simulate_batch([(controller, 16.0, {"dt": 0.02})])
+    with pytest.raises(ValueError, match="at least one"):
+        simulate_batch([])
+
+
+def test_actuator_time_constant_comes_from_the_turbine(controller):
+    slow = simulate(controller, 16.0, duration=5.0, params=nrel5mw(tau_T_g_act=0.6),
+                    references=References.per_unit(P, generator_torque=Steps(1.0, (1.0,), (0.9,))))
+    same = simulate(controller, 16.0, duration=5.0, tau_T_g_act=0.6,
+                    references=References.per_unit(P, generator_torque=Steps(1.0, (1.0,), (0.9,))))
+    fast = simulate(controller, 16.0, duration=5.0,
+                    references=References.per_unit(P, generator_torque=Steps(1.0, (1.0,), (0.9,))))
+    _assert_same(slow, same)
+    assert slow.info["tau_T_g_act"] == 0.6 and fast.info["tau_T_g_act"] == 0.3
+    assert np.abs(slow.generator_torque - fast.generator_torque).max() > 10.0

@@ -9,7 +9,8 @@ that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 The same source runs two ways:
 
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
-  (:data:`KIND_MRC`: :class:`wtmrc.sim.MRCPDCController`); the leaf functions
+  (:data:`KIND_MRC`: :class:`wtmrc.sim.MRCPDCController`, :data:`KIND_PI`:
+  :class:`wtmrc.baseline.PIBaseline`); the leaf functions
   it calls are the package's own (:func:`wtmrc.models.plant_rhs`,
   :func:`wtmrc.ts.segment`, :func:`wtmrc.pdc.law_command`,
   :func:`wtmrc.baseline.partial_load_torque`), compiled here;
@@ -17,7 +18,8 @@ The same source runs two ways:
   from the same code objects, the leaf functions uncompiled), for any other
   :class:`wtmrc.sim.Controller` (:data:`KIND_PYTHON`): the loop then calls the
   controller's methods. The Python protocol methods of
-  :class:`~wtmrc.sim.MRCPDCController` call the same twins.
+  :class:`~wtmrc.sim.MRCPDCController` and :class:`~wtmrc.baseline.PIBaseline`
+  call the same twins.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
 Python path; results are the same to rounding.
@@ -49,8 +51,8 @@ except ImportError:  # pragma: no cover
     def _jit(f):
         return f
 
-#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller.
-KIND_PYTHON, KIND_MRC = 0, 1
+#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline.
+KIND_PYTHON, KIND_MRC, KIND_PI = 0, 1, 2
 
 #: Run status codes (``status`` of :func:`run_batch`).
 RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 4
@@ -190,6 +192,68 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 # --------------------------------------------------------------------------------------
+# The gain-scheduled PI baseline (wtmrc.baseline.PIBaseline; its flat parameters)
+# --------------------------------------------------------------------------------------
+# cp = [n_G, schedule_on_pitch, constant_power, partial_load, region3_pitch, c2, slip_speed_ratio,
+#       beta_min, beta_max, conditional_integration, filtered, speed_filter_tau, T_g_max, n_grid,
+#       grid (n), kp (n), ki (n)]; controller state [beta_I(, omega_g_filtered)]
+PI_HEAD = 14
+
+
+@_jit
+def pi_gains(cp, x):
+    """``(K_P, K_I)`` at the scheduling value ``x``: linear interpolation, end values held."""
+    n = int(cp[13])
+    og = PI_HEAD
+    op = og + n
+    oi = op + n
+    k, f = segment(cp[og:og + n], x)
+    if f == 0.0:
+        return cp[op + k], cp[oi + k]
+    if f == 1.0:
+        return cp[op + k + 1], cp[oi + k + 1]
+    return (cp[op + k] + f * (cp[op + k + 1] - cp[op + k]), cp[oi + k] + f * (cp[oi + k + 1] - cp[oi + k]))
+
+
+@_jit
+def pi_command(cp, s, z, w0, w1):
+    """``(beta_cmd, T_g_d)`` of the PI baseline, state ``s = [x_plant (4), beta_I(, omega_g_f), z]``."""
+    w_ref = cp[0] * w0
+    omega_g = s[5] if cp[10] != 0.0 else s[1]
+    kp, _ = pi_gains(cp, s[4] if cp[1] != 0.0 else z)
+    beta = s[4] + kp * (w_ref - omega_g)
+    if cp[2] != 0.0:
+        T_d = w1 * w_ref / omega_g if omega_g > 0.0 else cp[12]
+    else:
+        T_d = w1
+    if cp[3] != 0.0 and omega_g < w_ref and beta < cp[4]:
+        below = partial_load_torque(omega_g, w_ref, w1, cp[5], cp[6])
+        if below < T_d:
+            T_d = below
+    return beta, T_d
+
+
+@_jit
+def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
+    """``d beta_I / dt`` (ROSCO's anti-windup) and the speed filter into ``out[4:]``."""
+    beta_I = s[4]
+    filtered = cp[10] != 0.0
+    omega_g = s[5] if filtered else s[1]
+    e = cp[0] * w0 - omega_g
+    _, ki = pi_gains(cp, beta_I if cp[1] != 0.0 else z)
+    d = ki * e
+    if (beta_I <= cp[7] and d < 0.0) or (beta_I >= cp[8] and d > 0.0):
+        d = 0.0
+    elif cp[9] != 0.0:
+        gap = uc0 - ua0
+        if gap != 0.0 and d * gap > 0.0:
+            d = 0.0
+    out[4] = d
+    if filtered:
+        out[5] = (s[1] - s[5]) / cp[11]
+
+
+# --------------------------------------------------------------------------------------
 # Any other controller (Python twin only; the compiled versions are never called)
 # --------------------------------------------------------------------------------------
 
@@ -234,6 +298,8 @@ def _py_output(objs, r, t, s, w0, w1):
 def command(kind, cp, objs, r, t, s, w0, w1):
     if kind == KIND_MRC:
         return mrc_command(cp, s, s[len(s) - 1], w0, w1)
+    if kind == KIND_PI:
+        return pi_command(cp, s, s[len(s) - 1], w0, w1)
     return py_command(objs, r, t, s, w0, w1)
 
 
@@ -241,6 +307,8 @@ def command(kind, cp, objs, r, t, s, w0, w1):
 def reference_output(kind, cp, objs, r, t, s, w0, w1):
     if kind == KIND_MRC:
         return mrc_output(cp, s, w0, w1)
+    if kind == KIND_PI:
+        return w0, w1
     return py_output(objs, r, t, s, w0, w1)
 
 
@@ -266,6 +334,8 @@ def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, h
     out[len(s) - 1] = (v - z) / p[P_TAU_Z]
     if kind == KIND_MRC:
         mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, beta, T_d, out)
+    elif kind == KIND_PI:
+        pi_derivatives(cp, s, z, w0, w1, uc0, uc1, beta, T_d, out)
     else:
         py_derivatives(objs, r, ts, s, w0, w1, uc0, uc1, beta, T_d, out)
     return lam, True
@@ -438,7 +508,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # --------------------------------------------------------------------------------------
 
 _KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_command", "mrc_output",
-                     "mrc_derivatives", "command", "reference_output", "stage", "record", "run_batch")
+                     "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "command", "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:

@@ -70,7 +70,6 @@ either mode; so does :func:`tune_pitch_pi`.
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
 
@@ -615,6 +614,17 @@ class PIBaseline:
         self.slip_speed_ratio = 1.0 / 1.1
         self.k_optimal = optimal_mode_constant(params, aero)
         self.c2 = self.k_optimal * params.omega_g_rated**2 / params.T_g_rated
+        # the law's parameters as the simulator's kernel reads them (wtmrc._kernel.pi_command)
+        filt = self.speed_filter_tau
+        self.kernel_parameters = np.array(
+            [self._n, float(schedule_on == "pitch"), float(self._constant_power), float(self.partial_load),
+             self.region3_pitch, self.c2, self.slip_speed_ratio, self.beta_min, self.beta_max,
+             float(self.conditional_integration), float(filt is not None), 1.0 if filt is None else filt,
+             params.T_g_max, float(len(self._grid))] + self._grid + self._kp + self._ki)
+        self._cp = self.kernel_parameters.tolist()
+
+    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc._kernel`).
+    kernel_kind = 2
 
     @classmethod
     def tuned(cls, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, **kwargs) -> "PIBaseline":
@@ -633,17 +643,11 @@ class PIBaseline:
     def n_states(self) -> int:
         return len(self.state_names)
 
-    # -- helpers (plain floats: called 50 000 times per 100 s run) ------------------------
+    # -- helpers ------------------------------------------------------------------------
     def _gains(self, s: float) -> tuple[float, float]:
-        g = self._grid
-        if s <= g[0]:
-            return self._kp[0], self._ki[0]
-        if s >= g[-1]:
-            return self._kp[-1], self._ki[-1]
-        k = bisect.bisect_right(g, s) - 1
-        f = (s - g[k]) / (g[k + 1] - g[k])
-        kp, ki = self._kp, self._ki
-        return kp[k] + f * (kp[k + 1] - kp[k]), ki[k] + f * (ki[k + 1] - ki[k])
+        from ._kernel import PY
+
+        return PY.pi_gains(self._cp, float(s))
 
     def _speed(self, xc, x_plant) -> float:
         return x_plant[1] if self.speed_filter_tau is None else xc[1]
@@ -674,36 +678,23 @@ class PIBaseline:
             )
         return xc
 
+    # The law itself is the simulator kernel's (its Python twin here, compiled in the simulator).
+    def _s(self, xc, x_plant, z):
+        return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
+
     def command(self, t, xc, x_plant, z, refs):
-        w_ref = self._n * refs[0]
-        omega_g = self._speed(xc, x_plant)
-        kp, _ = self.gains_at(xc, z)
-        beta = xc[0] + kp * (w_ref - omega_g)
-        if self._constant_power:
-            T_d = refs[1] * w_ref / omega_g if omega_g > 0.0 else self.params.T_g_max
-        else:
-            T_d = refs[1]
-        if self.partial_load and omega_g < w_ref and beta < self.region3_pitch:
-            below = partial_load_torque(omega_g, w_ref, refs[1], self.c2, self.slip_speed_ratio)
-            if below < T_d:
-                T_d = below
-        return beta, T_d
+        from ._kernel import PY
+
+        return PY.pi_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
 
     def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        beta_I = xc[0]
-        omega_g = self._speed(xc, x_plant)
-        e = self._n * refs[0] - omega_g
-        _, ki = self.gains_at(xc, z)
-        d = ki * e
-        if (beta_I <= self.beta_min and d < 0.0) or (beta_I >= self.beta_max and d > 0.0):
-            d = 0.0
-        elif self.conditional_integration:
-            gap = u_cmd[0] - u_applied[0]
-            if gap != 0.0 and d * gap > 0.0:
-                d = 0.0
-        if self.speed_filter_tau is None:
-            return [d]
-        return [d, (x_plant[1] - xc[1]) / self.speed_filter_tau]
+        from ._kernel import PY
+
+        s = self._s(xc, x_plant, z)
+        out = [0.0] * len(s)
+        PY.pi_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
+                          u_applied[1], out)
+        return out[4:-1]
 
     def reference_output(self, t, xc, refs):
         return (refs[0], refs[1])

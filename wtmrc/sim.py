@@ -1015,7 +1015,10 @@ def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None,
     run.cq = _cq_of(aero)
     run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
     run.u0 = u0
-    compiled = K.HAVE_NUMBA and type(controller) is MRCPDCController
+    from .baseline import PIBaseline
+
+    # the built-in controllers (not subclasses, which may override the law) run compiled
+    compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
     run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
     run.cp = controller.kernel_parameters if compiled else np.zeros(1)
     row = np.zeros(K.P_SIZE)
