@@ -1,11 +1,18 @@
-"""Timings of wtmrc.sim: each scenario's wall time against its simulated time.
+"""Timings of wtmrc.sim: scenarios, one run against real time, and batches of N runs.
 
 Run with ``python benchmarks/bench_sim.py``. The paper's controller is designed
-once (``wtmrc.design.paper_controller``, timed separately) and then every scenario
-of :mod:`wtmrc.scenarios` is run several times; the table gives the median and
-best wall time, the simulated time and the speed-up over real time. The target
-of the project: the 100 s turbulent scenario with the full controller at least
-100 times faster than real time (<= 1 s wall).
+once (``wtmrc.design.paper_controller``, timed separately); then
+
+* every scenario of :mod:`wtmrc.scenarios` several times (median and best wall
+  time, speed-up over real time);
+* one 100 s turbulent run (12 m/s) through :func:`wtmrc.sim.simulate` (target:
+  at least 500x real time, in process);
+* :func:`wtmrc.sim.simulate_batch` with N = 1, 10, 40, 160 runs of 100 s (seeds x
+  wind speeds), wall time per run (target: a batch of 40 well under 40 single
+  runs);
+* the kernel's first call in this process (numba loading its on-disk cache, or
+  compiling on a cold cache: run once with ``NUMBA_CACHE_DIR`` pointing at an
+  empty folder to see the compile cost).
 """
 
 from __future__ import annotations
@@ -13,8 +20,7 @@ from __future__ import annotations
 import statistics
 import time
 
-from wtmrc import scenarios
-from wtmrc.sim import MRCPDCController
+_T0 = time.perf_counter()
 
 
 def _time(fn, repeats: int = 5):
@@ -27,11 +33,21 @@ def _time(fn, repeats: int = 5):
 
 
 def main() -> None:
+    from wtmrc import scenarios
+    from wtmrc.sim import MRCPDCController, simulate, simulate_batch
+    from wtmrc.wind import turbulent_wind
+
+    print(f"import wtmrc.sim, wtmrc.scenarios: {time.perf_counter() - _T0:.2f} s")
     from wtmrc.design import paper_controller
 
     start = time.perf_counter()
     gains = paper_controller()
     print(f"paper_controller() (LMI design, once): {time.perf_counter() - start:.2f} s")
+    ctrl = MRCPDCController(gains, partial_load=True, anti_windup=True)
+    start = time.perf_counter()
+    simulate(ctrl, 16.0, duration=0.1)
+    print(f"first simulate() in this process (kernel load or compile): {time.perf_counter() - start:.2f} s")
+
     cases = [
         ("turbulent 12 m/s", lambda c: scenarios.turbulent(12.0, controller=c)),
         ("turbulent 18 m/s", lambda c: scenarios.turbulent(18.0, controller=c)),
@@ -47,12 +63,19 @@ def main() -> None:
         med, best, r = _time(lambda: run(gains))
         sim_t = float(r.time[-1])
         print(f"{name:28s} {sim_t:8.1f} s {med:7.3f} s {best:7.3f} s {sim_t / med:10.0f} x  {r.message[:48]}")
-    # the adapter alone, without the scenario set-up
-    ctrl = MRCPDCController(gains)
-    from wtmrc.sim import simulate
 
-    med, best, r = _time(lambda: simulate(ctrl, 16.0, duration=100.0))
-    print(f"{'simulate(), 100 s const.':28s} {100.0:8.1f} s {med:7.3f} s {best:7.3f} s {100.0 / med:10.0f} x")
+    wind = turbulent_wind(12.0, duration=100.0, seed=1)
+    med, best, r = _time(lambda: simulate(ctrl, wind, initial_wind=12.0), repeats=7)
+    print(f"{'simulate(), 100 s turb. 12':28s} {100.0:8.1f} s {med:7.3f} s {best:7.3f} s {100.0 / med:10.0f} x"
+          "   (target >= 500 x)")
+
+    winds = [(turbulent_wind(v, duration=100.0, seed=s), v) for s in range(40) for v in (12.0, 14.0, 18.0, 22.0)]
+    print(f"{'batch':10s} {'runs':>5s} {'wall':>9s} {'per run':>9s} {'x real time':>12s}")
+    for n in (1, 10, 40, 160):
+        runs = [(ctrl, w, {"initial_wind": v}) for w, v in winds[:n]]
+        med, best, res = _time(lambda: simulate_batch(runs), repeats=3 if n <= 40 else 1)
+        print(f"{'':10s} {n:5d} {med:7.3f} s {med / n:7.4f} s {100.0 * n / med:10.0f} x"
+              f"   ({sum(r.diverged for r in res)} diverged)")
 
 
 if __name__ == "__main__":

@@ -478,3 +478,15 @@ def test_actuator_time_constant_comes_from_the_turbine(controller):
     _assert_same(slow, same)
     assert slow.info["tau_T_g_act"] == 0.6 and fast.info["tau_T_g_act"] == 0.3
     assert np.abs(slow.generator_torque - fast.generator_torque).max() > 10.0
+
+
+def test_threads_give_the_same_results(gains):
+    from numba import config
+
+    from wtmrc.sim import simulate_batch
+
+    runs = [(MRCPDCController(gains), _turbulence(v, s, duration=5.0)) for v, s in ((14.0, 5), (18.0, 6), (22.0, 7))]
+    for a, b in zip(simulate_batch(runs), simulate_batch(runs, threads=min(2, config.NUMBA_NUM_THREADS))):
+        _assert_same(a, b, tol=0.0)
+    with pytest.raises(ValueError, match=r"threads must be an integer in \[1, "):
+        simulate_batch(runs, threads=0)

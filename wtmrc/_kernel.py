@@ -45,11 +45,16 @@ try:  # pragma: no cover - numba is a dependency; the fallback keeps the package
 
     def _jit(f):
         return _njit(cache=True)(f)
+
+    def _jit_inline(f):  # small leaf functions: inlined where called (no call overhead)
+        return _njit(cache=True, inline="always")(f)
 except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
 
     def _jit(f):
         return f
+
+    _jit_inline = _jit
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline.
 KIND_PYTHON, KIND_MRC, KIND_PI = 0, 1, 2
@@ -64,10 +69,10 @@ RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 
 #: Number of recorded columns (:data:`wtmrc.sim.COLUMNS`, same order).
 N_COLUMNS = 18
 
-segment = _jit(_segment_py)
-plant_rhs = _jit(_plant_rhs_py)
+segment = _jit_inline(_segment_py)
+plant_rhs = _jit_inline(_plant_rhs_py)
 law_command = _jit(_law_command_py)
-partial_load_torque = _jit(_plt_py)
+partial_load_torque = _jit_inline(_plt_py)
 
 
 # --------------------------------------------------------------------------------------
@@ -75,7 +80,7 @@ partial_load_torque = _jit(_plt_py)
 # --------------------------------------------------------------------------------------
 
 
-@_jit
+@_jit_inline
 def bicubic(bx, by, cells, ny, x, y):
     """Value of the piecewise bicubic at ``(x, y)`` inside the grid (cells flat, 16 per cell)."""
     i, _ = segment(bx, x)
@@ -525,3 +530,21 @@ def _python_twin() -> types.SimpleNamespace:
 
 #: The Python twin of the kernel (same source): ``PY.run_batch``, ``PY.mrc_command``, ...
 PY = _python_twin()
+
+
+# --------------------------------------------------------------------------------------
+# Several threads: the same loop, one run per task
+# --------------------------------------------------------------------------------------
+
+if HAVE_NUMBA:
+    from numba import prange as _prange
+
+    @_njit(cache=True, parallel=True)
+    def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                          REC, NREC, STATUS, STOP, INFO, WORK):
+        """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run)."""
+        dummy = CP[0, :1]
+        for r in _prange(len(S)):
+            run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
+                      S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
+                      STOP[r:r + 1], INFO[r:r + 1], WORK[r])

@@ -106,6 +106,13 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
     return number
 
 
+def check_int_in_range(name: str, value, low: int, high: int) -> int:
+    """Return ``value`` as an int, or raise unless it is an integer with ``low <= value <= high``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
+    return int(value)
+
+
 def check_in_range(
     name: str,
     value,

@@ -308,15 +308,11 @@ class MRCPDCController:
         # controller's own (``mrc.aero``), else the shipped NREL 5 MW table
         turbine_aero = aero if aero is not None else getattr(mrc, "aero", None)
         if turbine_aero is None and (coordinates == "deviation" or self.partial_load):
-            from .turbine import Aerodynamics, nrel5mw
+            from .turbine import nrel5mw
 
-            turbine_aero = Aerodynamics(nrel5mw())
+            turbine_aero = _default_aero(nrel5mw())
         if coordinates == "deviation":
-            from .models import DriveTrainActuatorModel
-            from .turbine import steady_state
-
-            model = DriveTrainActuatorModel(turbine_aero.params, turbine_aero)
-            ops = [model.equilibrium(steady_state(turbine_aero, v))[:2] for v in rules.tolist()]
+            ops = _rule_operating_points(turbine_aero, rules.tolist())
             self.law = PDCLaw.deviation(rules, K, ref, ops, turbine_aero.params, K_w=K_w)
         else:
             self.law = PDCLaw(rules, K, K_w=K_w)
@@ -923,26 +919,59 @@ def simulate(
 RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "tau_premise", "tau_T_g_act",
                "beta_max", "rotor_speed_limit", "initial_wind")
 
-_CQ_CACHE: "weakref.WeakKeyDictionary" = None  # RotorPerformance -> PiecewiseBicubic of its c_Q
+_CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)
 
 
 def _cq_of(aero) -> PiecewiseBicubic:
-    global _CQ_CACHE
-    import weakref
+    """The :class:`PiecewiseBicubic` of ``aero``'s c_Q table, built once per table content."""
+    import hashlib
 
-    if _CQ_CACHE is None:
-        _CQ_CACHE = weakref.WeakKeyDictionary()
     perf = aero.performance
-    try:
-        return _CQ_CACHE[perf]
-    except (KeyError, TypeError):
-        pass
-    cq = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
-    try:
-        _CQ_CACHE[perf] = cq
-    except TypeError:
-        pass
+    h = hashlib.sha1()
+    for arr in (perf.tsr, perf.pitch, perf.cq):
+        h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+    key = h.hexdigest()
+    cq = _CQ_CACHE.get(key)
+    if cq is None:
+        if len(_CQ_CACHE) >= 16:
+            _CQ_CACHE.clear()
+        cq = _CQ_CACHE[key] = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
     return cq
+
+
+_AERO_CACHE: dict = {}  # TurbineParameters -> Aerodynamics with the shipped table
+
+
+def _default_aero(params):
+    """``Aerodynamics(params)`` (the shipped table), read once per parameter set."""
+    from .turbine import Aerodynamics
+
+    aero = _AERO_CACHE.get(params)
+    if aero is None:
+        if len(_AERO_CACHE) >= 16:
+            _AERO_CACHE.clear()
+        aero = _AERO_CACHE[params] = Aerodynamics(params)
+    return aero
+
+
+_OFFSET_CACHE: dict = {}  # (id(aero), rules) -> (aero, operating points (x_0, u_0) of the rules)
+
+
+def _rule_operating_points(aero, rules) -> list:
+    """``(x_0,i, u_0,i)`` of :class:`wtmrc.models.DriveTrainActuatorModel` at each rule's steady state."""
+    from .models import DriveTrainActuatorModel
+    from .turbine import steady_state
+
+    key = (id(aero), tuple(rules))
+    hit = _OFFSET_CACHE.get(key)
+    if hit is not None and hit[0] is aero:
+        return hit[1]
+    model = DriveTrainActuatorModel(aero.params, aero)
+    ops = [tuple(a.copy() for a in model.equilibrium(steady_state(aero, v))[:2]) for v in rules]
+    if len(_OFFSET_CACHE) >= 64:
+        _OFFSET_CACHE.clear()
+    _OFFSET_CACHE[key] = (aero, ops)
+    return ops
 
 
 class _Run:
@@ -954,14 +983,14 @@ def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None,
              rotor_speed_limit=1.3, initial_wind=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
     from . import _kernel as K
-    from .turbine import Aerodynamics, nrel5mw
+    from .turbine import nrel5mw
 
     for name in ("initial_state", "command", "derivatives", "reference_output"):
         if not callable(getattr(controller, name, None)):
             raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
     p = nrel5mw() if params is None else params
     if aero is None:
-        aero = Aerodynamics(p)
+        aero = _default_aero(p)
     wind_at, series = _wind_function(wind)
     if duration is None:
         if series is None:
@@ -1050,7 +1079,7 @@ def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None,
 
 
 def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
-                   raise_on_divergence: bool = False) -> list[SimulationResult]:
+                   raise_on_divergence: bool = False, threads: int = 1) -> list[SimulationResult]:
     """Simulate several runs in lockstep: one time loop, each run with its own divergence flag.
 
     Parameters
@@ -1069,6 +1098,11 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         :class:`wtmrc.exceptions.SimulationDiverged` for the first diverged run
         (in the order of ``runs``; its ``result`` attribute holds that run's
         partial result).
+    threads : int
+        Number of threads over which the runs of a compiled group are spread
+        (default 1: one thread, the lockstep loop; a Monte Carlo that already
+        runs one process per core should keep it). At most the number of
+        threads numba has (``numba.config.NUMBA_NUM_THREADS``, the cores).
 
     Returns
     -------
@@ -1101,6 +1135,9 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     every = round(output_dt / dt)
     if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
         raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
+    from ._validation import check_int_in_range
+
+    threads = check_int_in_range("threads", threads, 1, _max_threads())
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
@@ -1126,7 +1163,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     results: list = [None] * len(prepared)
     for (n_steps, kind, ns, _), members in groups.items():
         group = [prepared[i] for i in members]
-        outputs = _integrate(K, group, kind, n_steps, ns, dt, every)
+        outputs = _integrate(K, group, kind, n_steps, ns, dt, every, threads)
         for i, run, out in zip(members, group, outputs):
             results[i] = _result(run, out, dt, output_dt)
     if raise_on_divergence:
@@ -1138,7 +1175,16 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     return results
 
 
-def _integrate(K, group, kind, n_steps, ns, dt, every):
+def _max_threads() -> int:
+    try:
+        from numba import config
+
+        return max(1, int(config.NUMBA_NUM_THREADS))
+    except ImportError:  # pragma: no cover
+        return 1
+
+
+def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u)``."""
     N = len(group)
     n1 = n_steps + 1
@@ -1169,6 +1215,16 @@ def _integrate(K, group, kind, n_steps, ns, dt, every):
                        RECl, NRl, STl, SPl, INl, wl)
         S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
         REC = np.array(RECl)
+    elif threads > 1 and N > 1:
+        import numba
+
+        before = numba.get_num_threads()
+        numba.set_num_threads(min(threads, N))
+        try:
+            K.run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 5, ns)))
+        finally:
+            numba.set_num_threads(before)
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work)
