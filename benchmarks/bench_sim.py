@@ -8,8 +8,8 @@ once (``wtmrc.design.paper_controller``, timed separately); then
 * one 100 s turbulent run (12 m/s) through :func:`wtmrc.sim.simulate` (target:
   at least 500x real time, in process);
 * :func:`wtmrc.sim.simulate_batch` with N = 1, 10, 40, 160 runs of 100 s (seeds x
-  wind speeds), wall time per run (target: a batch of 40 well under 40 single
-  runs);
+  wind speeds), on one thread and on two, wall time per run and the ratio to N
+  single runs (target: a batch of 40 well under 40 single runs);
 * the kernel's first call in this process (numba loading its on-disk cache, or
   compiling on a cold cache: run once with ``NUMBA_CACHE_DIR`` pointing at an
   empty folder to see the compile cost).
@@ -66,16 +66,22 @@ def main() -> None:
 
     wind = turbulent_wind(12.0, duration=100.0, seed=1)
     med, best, r = _time(lambda: simulate(ctrl, wind, initial_wind=12.0), repeats=7)
+    single = med
     print(f"{'simulate(), 100 s turb. 12':28s} {100.0:8.1f} s {med:7.3f} s {best:7.3f} s {100.0 / med:10.0f} x"
           "   (target >= 500 x)")
 
     winds = [(turbulent_wind(v, duration=100.0, seed=s), v) for s in range(40) for v in (12.0, 14.0, 18.0, 22.0)]
-    print(f"{'batch':10s} {'runs':>5s} {'wall':>9s} {'per run':>9s} {'x real time':>12s}")
+    print(f"{'batch':10s} {'runs':>5s} {'threads':>7s} {'wall':>9s} {'per run':>9s} {'x real time':>12s}"
+          f" {'/ N single':>10s}")
     for n in (1, 10, 40, 160):
         runs = [(ctrl, w, {"initial_wind": v}) for w, v in winds[:n]]
-        med, best, res = _time(lambda: simulate_batch(runs), repeats=3 if n <= 40 else 1)
-        print(f"{'':10s} {n:5d} {med:7.3f} s {med / n:7.4f} s {100.0 * n / med:10.0f} x"
-              f"   ({sum(r.diverged for r in res)} diverged)")
+        for threads in (1, 2):
+            if threads > 1 and n == 1:
+                continue
+            simulate_batch(runs[:2], threads=threads)  # load (or compile) the kernel first
+            med, best, res = _time(lambda: simulate_batch(runs, threads=threads), repeats=3 if n <= 40 else 1)
+            print(f"{'':10s} {n:5d} {threads:7d} {med:7.3f} s {med / n:7.4f} s {100.0 * n / med:10.0f} x"
+                  f" {med / (n * single):10.2f}   ({sum(r.diverged for r in res)} diverged)")
 
 
 if __name__ == "__main__":

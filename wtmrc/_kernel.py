@@ -548,3 +548,53 @@ if HAVE_NUMBA:
             run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
                       S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
                       STOP[r:r + 1], INFO[r:r + 1], WORK[r])
+
+
+# --------------------------------------------------------------------------------------
+# Cache housekeeping: numba checks only this file's time stamp, not the leaf functions'
+# --------------------------------------------------------------------------------------
+
+
+def _dependency_stamp() -> str:
+    """A hash of the source of the leaf functions compiled into the kernel (from other modules)."""
+    import hashlib
+    import inspect
+
+    h = hashlib.sha256()
+    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py):
+        h.update(inspect.getsource(f).encode())
+    return h.hexdigest()
+
+
+def _refresh_cache() -> None:
+    """Drop the kernel's cached machine code when a leaf function changed since it was compiled.
+
+    numba invalidates a cached function when its own source file changes; the
+    kernel also inlines :func:`wtmrc.ts.segment`, :func:`wtmrc.models.plant_rhs`,
+    :func:`wtmrc.pdc.law_command` and :func:`wtmrc.baseline.partial_load_torque`
+    from other files, so a stamp of their source is kept next to the cache and
+    the cache is flushed when it differs. Never fails: housekeeping only.
+    """
+    try:
+        cache = run_batch._cache
+        path = os.path.join(cache._cache_path, "wtmrc_kernel.dependencies")
+        stamp = _dependency_stamp()
+        try:
+            with open(path, encoding="ascii") as fh:
+                if fh.read() == stamp:
+                    return
+        except OSError:
+            pass
+        for name in _KERNEL_FUNCTIONS + ("run_batch_threads",):
+            d = globals().get(name)
+            if d is not None and hasattr(d, "_cache"):
+                d._cache.flush()
+        os.makedirs(cache._cache_path, exist_ok=True)
+        with open(path, "w", encoding="ascii") as fh:
+            fh.write(stamp)
+    except Exception:  # pragma: no cover - a read-only or unusual cache location
+        pass
+
+
+if HAVE_NUMBA:
+    _refresh_cache()
