@@ -4,7 +4,9 @@ Plant
 -----
 The elastic drive train with the generator-torque actuator,
 :class:`wtmrc.models.DriveTrainActuatorModel` (state ``[omega_r, omega_g,
-delta_theta, T_g]``, input ``[beta, T_g_d]``, ``tau_T_g_act = 0.3 s``), with
+delta_theta, T_g]``, input ``[beta, T_g_d]``, the turbine's
+``tau_T_g_act``, 0.3 s for the NREL 5 MW), through the same right-hand side,
+:func:`wtmrc.models.plant_rhs`, with
 the aerodynamic torque ``T_r = rho/2 pi R^3 v^2 c_Q(lambda, beta)`` of the
 rotor-performance table. Around it the simulation adds what the paper's
 simulation has and the linear design does not:
@@ -24,6 +26,15 @@ Controller protocol
 Any object that fulfils :class:`Controller` can be simulated: the paper's MRC
 PDC controller through :class:`MRCPDCController`, a gain-scheduled PI baseline,
 or a user's own.
+
+Kernel and batches
+------------------
+:func:`simulate_batch` integrates several runs in lockstep and :func:`simulate`
+is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
+built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.baseline.PIBaseline`)
+are one kernel source, :mod:`wtmrc._kernel`, compiled with numba (cached on disk;
+the first call in a fresh environment compiles for about 10 s). Any other
+controller runs through the Python twin of the same loop, calling its methods.
 
 References
 ----------
@@ -1264,6 +1275,6 @@ def _result(run, out, dt, output_dt) -> SimulationResult:
         "grid_faults": [(f.start, f.end, f.mode) for f in run.faults],
         "initial_operating_point": run.op,
     }
-    data = {name: rec[:, c] for c, name in enumerate(COLUMNS)}
+    data = {name: np.ascontiguousarray(rec[:, c]) for c, name in enumerate(COLUMNS)}
     return SimulationResult(data, diverged=status != K.OK, diverged_at=diverged_at, message=message,
                             final_state=final, info=info_d)
