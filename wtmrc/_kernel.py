@@ -13,7 +13,8 @@ The same source runs two ways:
   :class:`wtmrc.baseline.PIBaseline`); the leaf functions
   it calls are the package's own (:func:`wtmrc.models.plant_rhs`,
   :func:`wtmrc.ts.segment`, :func:`wtmrc.pdc.law_command`,
-  :func:`wtmrc.baseline.partial_load_torque`), compiled here;
+  :func:`wtmrc.baseline.partial_load_torque`,
+  :func:`wtmrc.baseline.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions uncompiled), for any other
   :class:`wtmrc.sim.Controller` (:data:`KIND_PYTHON`): the loop then calls the
@@ -31,6 +32,7 @@ import math
 import os
 import types
 
+from .baseline import derated_torque_reference as _derate_py
 from .baseline import partial_load_torque as _plt_py
 from .models import plant_rhs as _plant_rhs_py
 from .pdc import law_command as _law_command_py
@@ -73,6 +75,7 @@ segment = _jit_inline(_segment_py)
 plant_rhs = _jit_inline(_plant_rhs_py)
 law_command = _jit(_law_command_py)
 partial_load_torque = _jit_inline(_plt_py)
+derated_torque_reference = _jit_inline(_derate_py)
 
 
 # --------------------------------------------------------------------------------------
@@ -98,9 +101,9 @@ def bicubic(bx, by, cells, ny, x, y):
 # --------------------------------------------------------------------------------------
 # The MRC PDC controller (wtmrc.sim.MRCPDCController; its flat parameters: mrc_layout)
 # --------------------------------------------------------------------------------------
-# cp = [l, anti_windup, partial_load, aw_0, aw_1, n_G, fine_pitch, c2,
+# cp = [l, anti_windup, partial_load, aw_0, aw_1, n_G, fine_pitch, c2, derate, band_lo, band_hi,
 #       A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2), PDCLaw.flat()]
-MRC_HEAD = 8
+MRC_HEAD = 11
 
 
 @_jit
@@ -124,8 +127,20 @@ def _partial_load_limit(cp, beta, omega_g, w0, w1):
 
 
 @_jit
+def mrc_torque_reference(cp, omega_g, w0, w1):
+    """The torque reference the reference model sees: derated in partial load if ``derate``, else ``w1``.
+
+    (:func:`wtmrc.baseline.derated_torque_reference` of the measured generator speed.)
+    """
+    if cp[8] == 0.0:
+        return w1
+    return derated_torque_reference(omega_g, cp[5] * w0, w1, cp[7], (cp[9], cp[10]))
+
+
+@_jit
 def mrc_command(cp, s, z, w0, w1):
     """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
+    w1 = mrc_torque_reference(cp, s[1], w0, w1)
     o = mrc_law_offset(cp)
     n = int(cp[o])
     k, f = segment(cp[o + 4:o + 4 + n], z)
@@ -153,6 +168,7 @@ def mrc_output(cp, s, w0, w1):
 @_jit
 def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's stops)."""
+    w1 = mrc_torque_reference(cp, s[1], w0, w1)
     l = int(cp[0])
     oa = MRC_HEAD
     oe = oa + l * l
@@ -512,14 +528,14 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_command", "mrc_output",
+_KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                      "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "command", "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
     ns = dict(globals())
     ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
-              partial_load_torque=_plt_py, py_command=_py_command, py_derivatives=_py_derivatives,
+              partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
@@ -561,7 +577,7 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
-    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py):
+    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py):
         h.update(inspect.getsource(f).encode())
     return h.hexdigest()
 
@@ -571,7 +587,8 @@ def _refresh_cache() -> None:
 
     numba invalidates a cached function when its own source file changes; the
     kernel also inlines :func:`wtmrc.ts.segment`, :func:`wtmrc.models.plant_rhs`,
-    :func:`wtmrc.pdc.law_command` and :func:`wtmrc.baseline.partial_load_torque`
+    :func:`wtmrc.pdc.law_command`, :func:`wtmrc.baseline.partial_load_torque` and
+    :func:`wtmrc.baseline.derated_torque_reference`
     from other files, so a stamp of their source is kept next to the cache and
     the cache is flushed when it differs. Never fails: housekeeping only.
     """

@@ -260,7 +260,18 @@ class MRCPDCController:
         integrators must work off (the Results chapter shows it).
     aero : Aerodynamics, optional
         For ``coordinates="deviation"``: where the rules' operating points
-        come from (the NREL 5 MW table by default).
+        come from (the NREL 5 MW table by default); also the turbine of the
+        partial-load fallback and of the derating.
+    partial_load : bool, optional
+        Limit the torque demand by the PI baseline's region-2 / 2.5 law at fine
+        pitch and low speed (:func:`wtmrc.baseline.partial_load_torque`);
+        ``None``: ``mrc.partial_load``.
+    derate : bool, optional
+        Derate the torque reference that enters the reference model (and the
+        feedforward) by :func:`wtmrc.baseline.derated_torque_reference` of the
+        measured generator speed, so that in partial load the reference model
+        asks for a torque the rotor can give; ``None``: ``mrc.derate``. Above
+        0.95 p.u. speed it changes nothing.
 
     Raises
     ------
@@ -271,7 +282,7 @@ class MRCPDCController:
     N_PLANT = 4
 
     def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None,
-                 partial_load: bool | None = None):
+                 partial_load: bool | None = None, derate: bool | None = None):
         from ._validation import check_increasing
         from .mrc import ReferenceModel
         from .pdc import PDCLaw
@@ -304,6 +315,11 @@ class MRCPDCController:
             anti_windup = bool(getattr(mrc, "anti_windup", False))
         if partial_load is None:
             partial_load = bool(getattr(mrc, "partial_load", False))
+        if derate is None:
+            derate = bool(getattr(mrc, "derate", False))
+        if derate and np.any(ref.F_r != 0.0):
+            raise ValueError("derate=True needs a reference model without feedthrough (F_r = 0): the recorded "
+                             "reference output could not see the derated reference")
         self.mrc = mrc
         self.reference = ref
         self.rules = rules
@@ -311,6 +327,7 @@ class MRCPDCController:
         self.K_w = K_w
         self.anti_windup = bool(anti_windup)
         self.partial_load = bool(partial_load)
+        self.derate = bool(derate)
         self.coordinates = coordinates
         self.n_ref = l
         self.state_names = tuple(ref.state_names) + ("x_I_omega_r", "x_I_T_g")
@@ -318,7 +335,7 @@ class MRCPDCController:
         # the turbine of the operating points and of the fallback: the given table, else the
         # controller's own (``mrc.aero``), else the shipped NREL 5 MW table
         turbine_aero = aero if aero is not None else getattr(mrc, "aero", None)
-        if turbine_aero is None and (coordinates == "deviation" or self.partial_load):
+        if turbine_aero is None and (coordinates == "deviation" or self.partial_load or self.derate):
             from .turbine import nrel5mw
 
             turbine_aero = _default_aero(nrel5mw())
@@ -328,7 +345,7 @@ class MRCPDCController:
         else:
             self.law = PDCLaw(rules, K, K_w=K_w)
         fallback = [0.0, 0.0, 0.0]
-        if self.partial_load:
+        if self.partial_load or self.derate:
             from .baseline import optimal_mode_constant
 
             p_pl = turbine_aero.params
@@ -337,7 +354,10 @@ class MRCPDCController:
         # which integrator drives which input (for the anti-windup option)
         KI = np.abs(K[:, :, self.N_PLANT + l:]).sum(axis=0)
         self._aw_index = [int(np.argmax(KI[k])) for k in range(2)]
-        head = [float(l), float(self.anti_windup), float(self.partial_load), *map(float, self._aw_index), *fallback]
+        from .baseline import DERATING_BAND
+
+        head = [float(l), float(self.anti_windup), float(self.partial_load), *map(float, self._aw_index), *fallback,
+                float(self.derate), *map(float, DERATING_BAND)]
         self.kernel_parameters = np.concatenate(
             [head, ref.A_r.ravel(), ref.E_r.ravel(), ref.C_r.ravel(), ref.F_r.ravel(), self.law.flat()])
         self._cp = self.kernel_parameters.tolist()
@@ -355,7 +375,7 @@ class MRCPDCController:
             raise ValueError(f"{type(self.mrc).__name__} cannot change its reference time constants")
         mrc = self.mrc.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g)
         return MRCPDCController(mrc, anti_windup=self.anti_windup, coordinates=self.coordinates, aero=self._aero,
-                                partial_load=self.partial_load)
+                                partial_load=self.partial_load, derate=self.derate)
 
     def gain(self, z: float) -> np.ndarray:
         """Blended gain ``sum_i h_i(z) K_bar_i`` (2, 4 + l + 2), memberships saturating."""
@@ -364,7 +384,10 @@ class MRCPDCController:
     def initial_state(self, x_plant0, u0, z0, refs0):
         x0 = np.asarray(_as_float_list("x_plant0", x_plant0, 4))
         u0 = np.asarray(_as_float_list("u0", u0, 2))
-        w0 = np.asarray(_as_float_list("refs0", refs0, 2))
+        from ._kernel import PY
+
+        w0 = _as_float_list("refs0", refs0, 2)
+        w0 = np.array([w0[0], PY.mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
         z0 = check_finite("z0", z0)
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)

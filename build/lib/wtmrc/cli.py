@@ -1,0 +1,114 @@
+"""The ``wtmrc`` command line.
+
+Sub-commands are the modules of :mod:`wtmrc.commands` named in
+:data:`COMMAND_MODULES`; see that package's docstring for the contract each
+module fulfils. Every failure is one line on stderr, never a traceback:
+
+====  ==========================================================================
+exit  meaning
+====  ==========================================================================
+0     success
+1     the work failed: a simulation diverged, a synthesis failed
+      (:class:`~wtmrc.exceptions.SynthesisError`), a file could not be written
+      (disk full, ...), memory ran out, or an unexpected internal error (set
+      ``WTMRC_TRACEBACK=1`` to see its traceback)
+2     bad input: a usage error or a :class:`ValueError` raised by a command
+      (``wtmrc: error: ...``)
+130   interrupted (Ctrl-C); a Monte Carlo keeps its finished runs (``--resume``)
+====  ==========================================================================
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from types import ModuleType
+from typing import Sequence
+
+import wtmrc
+
+__all__ = ["COMMAND_MODULES", "build_parser", "main"]
+
+#: Module names (in :mod:`wtmrc.commands`) of the sub-commands, in help order.
+COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo", "turbine")
+
+
+def _load_commands() -> list[ModuleType]:
+    return [importlib.import_module(f"wtmrc.commands.{name}") for name in COMMAND_MODULES]
+
+
+def build_parser(commands: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:
+    """Return the top-level parser with one sub-parser per command module.
+
+    Parameters
+    ----------
+    commands : sequence of modules, optional
+        Command modules to register; by default those named in
+        :data:`COMMAND_MODULES`.
+    """
+    if commands is None:
+        commands = _load_commands()
+    parser = argparse.ArgumentParser(
+        prog="wtmrc",
+        description="Model reference control of wind turbines with Takagi-Sugeno fuzzy systems.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {wtmrc.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in commands:
+        doc = (module.__doc__ or "").strip()
+        summary = doc.splitlines()[0] if doc else None
+        cmd = sub.add_parser(module.NAME, help=summary, description=doc or None,
+                             formatter_class=argparse.RawDescriptionHelpFormatter)
+        module.add_arguments(cmd)
+        cmd.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; by default ``sys.argv[1:]``.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    prog = parser.prog
+
+    def fail(text: str, status: int) -> int:
+        print(f"{prog}: {' '.join(str(text).split())}", file=sys.stderr)
+        return status
+
+    try:
+        status = args._run(args)
+    except KeyboardInterrupt as exc:
+        return fail(str(exc) or "interrupted", 130)
+    except ValueError as exc:
+        return fail(f"error: {exc}", 2)
+    except BrokenPipeError:  # `wtmrc ... | head`: the reader left; not an error worth a message
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except OSError as exc:
+        from wtmrc._io import describe_os_error
+
+        name = f" {exc.filename!r}:" if getattr(exc, "filename", None) else ""
+        return fail(f"error:{name} {describe_os_error(exc)}", 1)
+    except MemoryError:
+        return fail("error: out of memory; ask for a smaller run", 1)
+    except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
+        from wtmrc.exceptions import SimulationDiverged, SynthesisError, WorkerDied
+
+        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied)):
+            return fail(f"error: {exc}", 1)
+        if os.environ.get("WTMRC_TRACEBACK"):
+            raise
+        return fail(f"internal error: {type(exc).__name__}: {exc} (a bug; WTMRC_TRACEBACK=1 shows the traceback)", 1)
+    return 0 if status is None else int(status)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

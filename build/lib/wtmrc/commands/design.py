@@ -1,0 +1,97 @@
+"""Solve the paper's two controller designs, combine them into K_MT and verify all three.
+
+Prints a summary (feasibility, gamma, D-region, closed-loop eigenvalue range,
+verification) to stdout. With ``--json PATH`` also writes one JSON object with
+the keys ``omega_r`` (rotor-speed design), ``torque`` (torque design) and
+``combined`` (K_MT). Each holds ``rules`` (m/s), ``state_names`` (the order of
+the augmented state ``[x, x_r, x_I]`` used by every matrix), ``input_names``,
+``submodels`` (per rule ``A_bar`` and ``B_bar`` as nested lists, SI, pitch in
+rad), ``gains`` (per rule ``K_bar`` for ``u = -sum h_j K_bar_j x_bar``, SI),
+``reference_poles`` (``[re, im]`` pairs), ``eigenvalues`` (a list of
+``{"i", "j", "values"}``: the closed-loop eigenvalues of plant plus integrator
+for the active pair ``A_bar_i - B_bar_i K_bar_j``; the reference poles are
+listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
+``theta`` in rad), ``gamma`` (the H-infinity bound that holds, per unit;
+``null`` for ``combined``), ``verified`` (bool), ``solver_status`` and
+``solve_seconds``, and ``formulation``. ``combined`` also reports its ``analysis_lmi`` and its
+``feedforward`` (per rule ``K_w`` for ``u += sum h_j K_w,j w``; zeros except for the
+tracking-error formulation). The top level also has ``controller`` and ``formulation``.
+``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
+"""
+
+from __future__ import annotations
+
+from wtmrc.commands._turbine_option import add_turbine_argument
+
+NAME = "design"
+
+#: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others; whether
+#: one is installed is checked by wtmrc.lmi). Clarabel is the default, SCS the documented fallback.
+SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
+
+
+def add_arguments(parser):
+    from wtmrc.design import CONTROLLERS, DEFAULT_CONTROLLER
+
+    parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
+    parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
+                        help=f"which MRC controller's designs: {', '.join(CONTROLLERS)} (default {DEFAULT_CONTROLLER})")
+    parser.add_argument("--solver", default="CLARABEL", type=str.upper,
+                        help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
+                             "(often it does not: a failed synthesis is exit status 1)")
+    add_turbine_argument(parser)
+
+
+def _summary(name, label, record, seconds=None) -> str:
+    import numpy as np
+
+    reg = record["d_region"]
+    vals = np.array([complex(*v) for e in record["eigenvalues"] for v in e["values"]])
+    zeta = (-vals.real / np.abs(vals)).min()
+    gamma = "n/a (combination)" if record["gamma"] is None else f"{record['gamma']:g} p.u."
+    return (
+        f"{label} [{name}]: {len(record['rules'])} rules {record['rules'][0]:g}..{record['rules'][-1]:g} m/s, "
+        f"{len(record['eigenvalues'])} active pairs\n"
+        f"  D-region alpha_min={reg['alpha_min']:g} alpha_max={reg['alpha_max']:g} "
+        f"theta={reg['theta']:g} rad (damping >= {np.cos(reg['theta']):.4f}); gamma {gamma}\n"
+        f"  closed-loop eigenvalues (plant + integrator): Re in [{vals.real.min():.4f}, {vals.real.max():.4f}], "
+        f"min damping {zeta:.4f}; reference poles {[complex(*p) for p in record['reference_poles']]}\n"
+        f"  solver status {record['solver_status']}, solve {record['solve_seconds']:.3f} s; "
+        f"verified: {record['verified']}"
+    )
+
+
+def run(args) -> int:
+    import json
+    import sys
+    import time
+
+    from wtmrc.commands._turbine_option import turbine_of
+    from wtmrc.design import check_controller_name, controller_designs
+
+    from wtmrc._io import check_output_paths, write_text
+    from wtmrc.exceptions import SynthesisError, VerificationError
+
+    check_controller_name(args.controller)
+    if args.solver not in SOLVERS:
+        raise ValueError(f"--solver must be one of {', '.join(SOLVERS)}, got {args.solver!r}")
+    out = check_output_paths(**{"--json": args.json}).get("--json")
+    turbine = turbine_of(args)
+    t0 = time.perf_counter()
+    try:
+        rotor, torque, comb = controller_designs(args.controller, turbine=turbine.params, aero=turbine.aero(),
+                                                 specs=turbine.design_specs(), solver=args.solver)
+    except (SynthesisError, VerificationError) as exc:
+        print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 1
+    seconds = time.perf_counter() - t0
+    report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
+              "controller": args.controller, "formulation": comb.formulation}
+    for key in ("omega_r", "torque", "combined"):
+        print(_summary(key, report[key]["label"], report[key]))
+    ok = all(report[k]["verified"] for k in ("omega_r", "torque", "combined"))
+    print(f"all verified: {ok} ({seconds:.2f} s)")
+    if out is not None:
+        write_text(out, json.dumps(report, indent=1) + "\n")
+        print(f"wrote {out}")
+    return 0 if ok else 1

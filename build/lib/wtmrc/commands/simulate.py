@@ -1,0 +1,93 @@
+"""Run one of the paper's scenarios on the nonlinear turbine and write the time series as CSV.
+
+Scenarios: turbulent (IEC NTM class I B, torque-reference steps), gust (IEC
+extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneous
+(torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s) and
+speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` chooses the
+controller: mrc-2dof (the book's default), mrc-tracking-error, mrc-block-diagonal (the first
+reproduction), or a PI baseline (pi, pi-cp, pi-fl); an unknown name exits with status 2 and
+lists the known ones.
+
+The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
+in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
+holds the run up to the divergence and the reason is printed on stderr), 2 on bad
+input: checked before the run (the output path, the wind file, contradictory
+options such as --seed or --wind with --wind-file, a wind outside the full-load
+region and the controller's rules, a wind file that does not cover the run,
+--output-dt above the duration, more than wtmrc._validation.MAX_SIM_STEPS
+steps). The CSV is written to a temporary file and renamed into place.
+"""
+
+from __future__ import annotations
+
+from wtmrc.commands._turbine_option import add_turbine_argument
+
+NAME = "simulate"
+
+
+def add_arguments(parser):
+    parser.add_argument("scenario", metavar="NAME",
+                        help="turbulent, gust, frt, simultaneous or speed-increase")
+    parser.add_argument("--wind", type=float, metavar="V",
+                        help="mean (turbulent), initial (gust) or constant wind speed in m/s (default 16)")
+    parser.add_argument("--seed", type=int, metavar="S", help="turbulence seed (turbulent only; default 1)")
+    parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
+    parser.add_argument("--wind-file", metavar="CSV",
+                        help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
+    parser.add_argument("--dt", type=float, default=None,
+                        help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
+    parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
+    parser.add_argument("--controller", default=None, metavar="NAME",
+                        help="mrc-2dof (default, the book's), mrc-2dof-pl, mrc-tracking-error, mrc-block-diagonal, pi, pi-cp "
+                             "or pi-fl")
+    parser.add_argument("--anti-windup", action="store_true", default=None,
+                        help="conditional integration while an actuator limit is active (default: on for "
+                             "mrc-2dof, off for the paper's laws)")
+    parser.add_argument("--coordinates", default="deviation",
+                        help="'deviation' (default: about the blended operating points) or 'absolute' "
+                             "(the paper's equation on the absolute states)")
+    parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
+    add_turbine_argument(parser)
+
+
+def run(args) -> int:
+    import sys
+
+    from wtmrc.commands._turbine_option import turbine_of
+    from wtmrc._io import check_input_file, check_output_paths
+    from wtmrc.scenarios import SCENARIOS, run as run_scenario
+    from wtmrc.wind import WindSeries
+
+    if args.scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {args.scenario!r}; choose one of {', '.join(SCENARIOS)}")
+    from wtmrc.scenarios import check_controller
+
+    name = "mrc-2dof" if args.controller is None else check_controller(args.controller)
+    if args.coordinates not in ("absolute", "deviation"):
+        raise ValueError(f"--coordinates must be 'absolute' or 'deviation', got {args.coordinates!r}")
+    if args.wind_file and args.seed is not None:
+        raise ValueError("--seed and --wind-file exclude each other: the seed draws a turbulent wind, "
+                         "the file replaces it")
+    if args.wind_file and args.wind is not None:
+        raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
+    out = check_output_paths(**{"--out": args.out})["--out"]
+    wind = None
+    if args.wind_file:
+        path = check_input_file("--wind-file", args.wind_file, what="the wind file")
+        try:
+            wind = WindSeries.from_csv(path)
+        except OSError as exc:
+            raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
+    result = run_scenario(
+        args.scenario, wind_speed=args.wind, seed=args.seed, duration=args.duration, wind=wind,
+        output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
+        controller=name, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
+    )
+    result.to_csv(out)
+    if result.diverged:
+        print(f"wtmrc simulate {args.scenario}: {result.message}; wrote {len(result)} samples to {args.out}",
+              file=sys.stderr)
+        return 1
+    print(f"wtmrc simulate {args.scenario}: ok, {len(result)} samples "
+          f"(t = 0 .. {result.time[-1]:g} s) written to {args.out}")
+    return 0

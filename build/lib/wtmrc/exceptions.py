@@ -1,0 +1,55 @@
+"""Exceptions of ``wtmrc``.
+
+They subclass the built-in exceptions, as python-control's do, so that
+``except ValueError`` or ``except RuntimeError`` still catches them.
+"""
+
+from __future__ import annotations
+
+__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "CampaignInterrupted", "WorkerDied"]
+
+
+class SynthesisError(RuntimeError):
+    """An LMI problem was infeasible, or the solver could not certify it.
+
+    Attributes
+    ----------
+    status : str
+        The solver status reported by cvxpy (for example ``"infeasible"``,
+        ``"optimal_inaccurate"``, ``"solver_error"``).
+    culprit : str or None
+        The constraint family whose removal makes the problem feasible, when
+        that was determined (for example ``"alpha_max"`` or ``"hinf"``).
+    """
+
+    def __init__(self, message: str, *, status: str, culprit: str | None = None):
+        super().__init__(message)
+        self.status = status
+        self.culprit = culprit
+
+
+class VerificationError(RuntimeError):
+    """A solved design failed its independent numerical verification."""
+
+
+class SimulationDiverged(RuntimeError):
+    """A closed-loop simulation left the physically meaningful range."""
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """A Monte Carlo campaign was interrupted (Ctrl-C); says how many runs were kept and where.
+
+    Attributes
+    ----------
+    finished, total : int
+        Runs finished (and, with a run log, kept) and runs of the campaign.
+    """
+
+    def __init__(self, message: str, *, finished: int = 0, total: int = 0):
+        super().__init__(message)
+        self.finished = finished
+        self.total = total
+
+
+class WorkerDied(RuntimeError):
+    """A worker process of a Monte Carlo campaign died (killed, out of memory, failed to start)."""

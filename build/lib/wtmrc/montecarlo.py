@@ -1,0 +1,965 @@
+"""Monte Carlo comparison: seeds x mean wind speeds x controllers on the turbulent scenario.
+
+Every run is the paper's turbulent scenario (:func:`wtmrc.scenarios.turbulent`:
+IEC class I B Kaimal turbulence, torque-reference steps 1.0 -> 0.5 -> 0.6 -> 0.5
+-> 0.4 -> 0.5 -> 1.0 p.u.) for one turbulence seed, one mean wind speed and
+one controller; both controllers see the **same** wind series for a given
+seed and wind speed (a paired comparison). The metrics of each run are those of
+:func:`wtmrc.metrics.compute_metrics` over the whole record (or the window
+``[t_start, duration]``).
+
+Statistics
+----------
+For every controller, mean wind speed and metric, over the seeds:
+
+* ``mean``: the sample mean;
+* ``ci_low``, ``ci_high``: the **95 % confidence interval of the mean**,
+  t-based, ``mean +/- t_{0.975, n-1} s / sqrt(n)`` with ``s`` the sample
+  standard deviation (``ddof=1``); NaN for ``n < 2``;
+* ``p2_5``, ``p97_5``: the 2.5 and 97.5 percentiles of the runs (linear
+  interpolation, ``numpy.percentile``): the spread of single runs, not an
+  uncertainty of the mean;
+* ``n``: the number of finite values (a settling time is NaN when a torque
+  step did not settle before the next one; such runs drop out of that
+  metric's statistics and ``n`` says so);
+* ``n_diverged``: runs of the group that diverged (:func:`wtmrc.sim.simulate`
+  stopped them: overspeed above 1.3 p.u., or the operating point left the
+  table). A diverged run has no metrics; the statistics are over the other
+  runs, and a divergence is itself a result, reported, never hidden. With
+  ``strict=True`` any divergence is an error instead.
+
+:meth:`MonteCarloResult.paired_differences` gives the same statistics for the
+per-seed difference of two controllers (``a - b``); all metrics here are
+"lower is better", so an interval entirely below 0 means ``a`` is better.
+
+Parallel runs and determinism
+-----------------------------
+The runs are sent to ``workers`` processes (``spawn`` start method) in small
+chunks (``CHUNK`` runs) as the workers become free. A run is a pure function of its
+controller, wind speed and seed (the turbulence comes from
+``numpy.random.default_rng(seed)``, nothing is shared between runs), and each
+result is stored under its task index, so the table does not depend on the
+number of workers or on the order in which they finish (tested).
+
+Interruption and resumption
+---------------------------
+Ctrl-C stops the workers at once (they ignore SIGINT; the parent terminates
+them) and raises :class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
+(``log_path``, :mod:`wtmrc.runlog`) every finished run is on disk, and
+``resume=True`` continues the campaign without redoing them; the result equals
+that of an uninterrupted campaign (tested).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validation import check_positive
+from .tables import NOT_APPLICABLE
+
+__all__ = [
+    "CONTROLLERS",
+    "DEFAULT_CONTROLLERS",
+    "DEFAULT_SEEDS",
+    "SUMMARY_METRICS",
+    "METRIC_DISPLAY",
+    "RunRecord",
+    "MonteCarloResult",
+    "seed_list",
+    "monte_carlo",
+    "run_one",
+    "compare_runs",
+    "torsion_rate_decay",
+]
+
+def _controller_table() -> dict:
+    from .baseline import BASELINES
+    from .design import CONTROLLERS as MRC
+
+    return {**MRC, **BASELINES}
+
+
+#: Controller names :func:`monte_carlo` knows, with what they are: the MRC controllers of
+#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`.
+CONTROLLERS = _controller_table()
+DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
+#: Default number of seeds (seeds 1 .. 20).
+DEFAULT_SEEDS = 20
+
+#: Metrics summarised (keys of :meth:`wtmrc.metrics.RunMetrics.to_dict`), in table order.
+SUMMARY_METRICS = (
+    "rotor_speed_rms_error",
+    "max_overspeed",
+    "max_overspeed_relative",
+    "generator_torque_rms_error",
+    "torque_settling_time_mean",
+    "electrical_power_std",
+    "pitch_travel_deg",
+    "peak_pitch_rate_deg_s",
+    "shaft_torque_std",
+    "shaft_torque_del",
+)
+
+#: How the book and the printed tables show each metric, as (label, factor from SI, unit).
+METRIC_DISPLAY = {
+    "rotor_speed_rms_error": ("rotor-speed RMS error", 60.0 / (2.0 * math.pi), "rpm"),
+    "max_overspeed": ("max. overspeed", 60.0 / (2.0 * math.pi), "rpm"),
+    "max_overspeed_relative": ("max. overspeed", 100.0, "%"),
+    "generator_torque_rms_error": ("torque-tracking RMS error", 1e-3, "kN m"),
+    "torque_settling_time_mean": ("torque settling time (2 %)", 1.0, "s"),
+    "electrical_power_std": ("electrical power std", 1e-3, "kW"),
+    "pitch_travel_deg": ("pitch travel", 1.0, "deg"),
+    "peak_pitch_rate_deg_s": ("peak pitch rate", 1.0, "deg/s"),
+    "shaft_torque_std": ("shaft-torque std", 1e-3, "kN m"),
+    "shaft_torque_del": ("shaft-torque DEL (m = 4, 1 Hz)", 1e-3, "kN m"),
+}
+
+#: Columns of :meth:`MonteCarloResult.summary` and of the summary CSV, in order.
+SUMMARY_COLUMNS = (
+    "controller", "wind_speed", "metric", "unit", "n", "n_diverged", "mean", "ci_low", "ci_high", "p2_5", "p97_5",
+)
+
+
+def seed_list(seeds) -> tuple[int, ...]:
+    """Seeds from a count (``N`` -> ``1 .. N``) or an explicit sequence of non-negative integers.
+
+    Raises
+    ------
+    ValueError
+        For a count below 1, a negative or non-integer seed, or repeated seeds.
+    """
+    if isinstance(seeds, bool):
+        raise ValueError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}")
+    if isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ValueError(f"the number of seeds must be at least 1, got {int(seeds)}")
+        return tuple(range(1, int(seeds) + 1))
+    try:
+        out = tuple(seeds)
+    except TypeError:
+        raise ValueError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}") from None
+    if not out:
+        raise ValueError("seeds must not be empty: at least 1 seed is needed")
+    for s in out:
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
+            raise ValueError(f"seeds must be non-negative integers, got {s!r}")
+    if len(set(out)) != len(out):
+        raise ValueError(f"seeds must not repeat, got {list(out)}")
+    return tuple(int(s) for s in out)
+
+
+def _check_controllers(controllers) -> tuple[str, ...]:
+    if isinstance(controllers, str):
+        controllers = (controllers,)
+    names = tuple(controllers)
+    if not names:
+        raise ValueError("controllers must name at least one controller")
+    for name in names:
+        if name not in CONTROLLERS:
+            raise ValueError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"controllers must not repeat, got {list(names)}")
+    return names
+
+
+def _check_speeds(wind_speeds) -> tuple[float, ...]:
+    speeds = tuple(float(check_positive("wind_speeds", v)) for v in np.atleast_1d(wind_speeds))
+    if not speeds:
+        raise ValueError("wind_speeds must not be empty")
+    if len(set(speeds)) != len(speeds):
+        raise ValueError(f"wind_speeds must not repeat, got {list(speeds)}")
+    return speeds
+
+
+# --------------------------------------------------------------------------------------
+# Controller specifications: picklable recipes, built once per worker process
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _MRCSpec:
+    """The MRC gains and the options :func:`wtmrc.scenarios.turbulent` wraps them with.
+
+    The gains go to the scenario, not a built :class:`wtmrc.sim.MRCPDCController`:
+    :func:`wtmrc.scenarios.resolve_controller` re-wraps anything that has
+    ``K``, ``rules`` and ``reference`` with the scenario's own ``anti_windup``
+    and ``coordinates`` arguments, so those are passed explicitly.
+    """
+
+    gains: object  # wtmrc.design.MRCController (picklable), e.g. controller()
+    anti_windup: bool | None
+    coordinates: str
+
+    def build(self):
+        return self.gains, {"anti_windup": self.anti_windup, "coordinates": self.coordinates}
+
+
+@dataclass(frozen=True)
+class _ObjectSpec:
+    controller: object
+
+    def build(self):
+        return self.controller, {}
+
+
+def _specs(names, params, turbine=None) -> dict:
+    from .baseline import BASELINES, baseline_controller
+    from .scenarios import controller_gains, resolve_controller, turbine_gains
+
+    specs = {}
+    for n in names:
+        if n in BASELINES:
+            if turbine is None:
+                specs[n] = _ObjectSpec(baseline_controller(n, params))
+            else:
+                specs[n] = _ObjectSpec(resolve_controller(n, turbine=turbine))
+        else:
+            # the gains, wrapped by the scenario with the controller's own defaults (anti-windup on for
+            # the 2-DOF law, off for the paper's laws; deviation coordinates)
+            gains = controller_gains(n) if turbine is None else turbine_gains(turbine, n)
+            specs[n] = _MRCSpec(gains, None, "deviation")
+    return specs
+
+
+# --------------------------------------------------------------------------------------
+# One run
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run: its task, whether it diverged, and its metrics (NaN when it diverged).
+
+    ``wall_time`` (s) is measured and not part of any table (it varies).
+    """
+
+    controller: str
+    wind_speed: float
+    seed: int
+    diverged: bool
+    message: str
+    metrics: dict = field(default_factory=dict)
+    wall_time: float = math.nan
+
+
+def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
+            t_start: float | None = None, params=None, dt: float = 0.01, **controller_options) -> RunRecord:
+    """Simulate the turbulent scenario once and compute its metrics.
+
+    ``controller`` and ``controller_options`` (``anti_windup``,
+    ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`. A diverged run
+    is returned with ``diverged=True`` and NaN metrics (the metrics of a
+    diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
+    """
+    from .metrics import compute_metrics
+    from .scenarios import turbulent
+    from .turbine import nrel5mw
+
+    p = nrel5mw() if params is None else params
+    t0 = time.perf_counter()
+    result = turbulent(wind_speed, seed=seed, duration=duration, controller=controller, params=p, dt=dt,
+                       **controller_options)
+    if result.diverged:
+        metrics = {k: math.nan for k in SUMMARY_METRICS}
+    else:
+        metrics = compute_metrics(result, p.omega_r_rated, t_start=t_start).to_dict()
+        metrics = {k: float(metrics[k]) for k in SUMMARY_METRICS}
+    return RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), result.message, metrics,
+                     time.perf_counter() - t0)
+
+
+# --------------------------------------------------------------------------------------
+# Workers
+# --------------------------------------------------------------------------------------
+
+_WORKER: dict = {}
+
+#: Runs per task sent to a worker process: small, so that an interrupt or a
+#: killed worker loses at most this many runs per worker, and the progress bar moves.
+CHUNK = 2
+
+
+def _init_worker(specs, options):
+    import signal
+
+    # Ctrl-C in a terminal reaches the whole process group: only the parent handles it
+    # (it stops the workers), so a worker never prints a KeyboardInterrupt traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
+    _WORKER["options"] = options
+
+
+def _run_tasks(tasks):
+    out = []
+    ctrls, opts = _WORKER["controllers"], _WORKER["options"]
+    for index, (name, v, seed) in tasks:
+        controller, controller_options = ctrls[name]
+        out.append((index, run_one(controller, name, v, seed, **opts, **controller_options)))
+    return out
+
+
+def _stop_pool(pool, processes) -> None:
+    """End a process pool now: terminate its workers (SIGTERM, then SIGKILL after 1 s)."""
+    procs = list(processes.values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.join(1.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(1.0)
+
+
+def _execute(pending, specs, options, workers: int, on_result) -> None:
+    """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
+
+    ``workers == 1`` runs in this process. Otherwise a ``spawn`` process pool
+    gets chunks of ``CHUNK`` runs, at most two chunks per worker in flight.
+    A :class:`KeyboardInterrupt` (or any error) stops the workers at once and
+    propagates; a worker that dies raises :class:`wtmrc.exceptions.WorkerDied`.
+    """
+    if workers == 1:
+        _init_worker_here(specs, options)
+        for item in pending:
+            for i, rec in _run_tasks([item]):
+                on_result(i, rec)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from .exceptions import WorkerDied
+
+    chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
+    ctx = mp.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                               initargs=(specs, options))
+    processes: dict = {}
+    got_any = False
+    try:
+        queue = iter(chunks)
+        running = set()
+
+        def refill():
+            for chunk in queue:
+                running.add(pool.submit(_run_tasks, chunk))
+                processes.update(getattr(pool, "_processes", None) or {})
+                if len(running) >= 2 * workers:
+                    break
+
+        refill()
+        while running:
+            done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+            processes.update(getattr(pool, "_processes", None) or {})
+            for fut in done:
+                running.discard(fut)
+                try:
+                    chunk = fut.result()
+                except BrokenProcessPool:
+                    for proc in processes.values():  # an exit code is known only once the process is joined
+                        proc.join(0.5)
+                    codes = sorted({p.exitcode for p in processes.values() if p.exitcode is not None})
+                    # the pool terminates (SIGTERM) the others once one died: name the first cause
+                    killed = sorted((c for c in codes if c < 0), key=lambda c: c == -15)
+                    if killed or got_any:
+                        how = (f"was killed by signal {-killed[0]}" if killed
+                               else f"ended with exit status {codes[0] if codes else '?'}")
+                        raise WorkerDied(f"a Monte Carlo worker process {how} (out of memory, or killed "
+                                         "from outside)") from None
+                    raise WorkerDied(
+                        "a Monte Carlo worker process failed while starting. The workers are started with "
+                        "the 'spawn' method, which re-imports the main module: in a script, call "
+                        "monte_carlo() under `if __name__ == \"__main__\":`, or pass workers=1"
+                    ) from None
+                got_any = True
+                for i, rec in chunk:
+                    on_result(i, rec)
+            refill()
+    except BaseException:
+        _stop_pool(pool, processes)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _init_worker_here(specs, options) -> None:
+    """:func:`_init_worker` for ``workers=1``, without touching this process's SIGINT handler."""
+    _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
+    _WORKER["options"] = options
+
+
+# --------------------------------------------------------------------------------------
+# Result
+# --------------------------------------------------------------------------------------
+
+
+def _stats(values) -> dict:
+    from scipy import stats
+
+    x = np.asarray([v for v in values if math.isfinite(v)], dtype=float)
+    n = int(x.size)
+    if n == 0:
+        return {"n": 0, "mean": math.nan, "ci_low": math.nan, "ci_high": math.nan, "p2_5": math.nan, "p97_5": math.nan}
+    mean = float(np.mean(x))
+    if n >= 2:
+        half = float(stats.t.ppf(0.975, n - 1) * np.std(x, ddof=1) / math.sqrt(n))
+        lo, hi = mean - half, mean + half
+    else:
+        lo = hi = math.nan
+    p_lo, p_hi = (float(a) for a in np.percentile(x, [2.5, 97.5]))
+    return {"n": n, "mean": mean, "ci_low": lo, "ci_high": hi, "p2_5": p_lo, "p97_5": p_hi}
+
+
+def _fmt(x) -> str:
+    if isinstance(x, str):
+        return x
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
+    return repr(float(x))
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """All runs of :func:`monte_carlo` and their statistics.
+
+    Attributes
+    ----------
+    runs : tuple of RunRecord
+        In task order (controller, wind speed, seed).
+    controllers, wind_speeds, seeds : tuple
+        The grid.
+    duration : float
+        Simulated time per run, s.
+    t_start : float or None
+        Start of the evaluation window, s (None: the whole record).
+    workers : int
+        Processes used.
+    elapsed : float
+        Wall time of the whole computation, s (not part of any table).
+    """
+
+    runs: tuple
+    controllers: tuple
+    wind_speeds: tuple
+    seeds: tuple
+    duration: float
+    t_start: float | None
+    workers: int
+    elapsed: float
+
+    # -- access -------------------------------------------------------------------------
+    @property
+    def diverged_runs(self) -> tuple:
+        """The runs that diverged."""
+        return tuple(r for r in self.runs if r.diverged)
+
+    def run(self, controller: str, wind_speed: float, seed: int) -> RunRecord:
+        """The record of one run (``ValueError`` if it is not in the grid)."""
+        for r in self.runs:
+            if r.controller == controller and r.wind_speed == float(wind_speed) and r.seed == seed:
+                return r
+        raise ValueError(f"no run for controller {controller!r}, wind speed {wind_speed!r}, seed {seed!r}")
+
+    def metrics(self, controller: str, wind_speed: float, seed: int) -> dict:
+        """Metrics of one run; ``ValueError`` if that run diverged."""
+        r = self.run(controller, wind_speed, seed)
+        if r.diverged:
+            raise ValueError(
+                f"metrics requested on a run that diverged: controller {controller!r}, "
+                f"{wind_speed:g} m/s, seed {seed}: {r.message}"
+            )
+        return dict(r.metrics)
+
+    def values(self, controller: str, wind_speed: float, metric: str, *, skip_diverged: bool = False) -> np.ndarray:
+        """One metric over the seeds (in seed order), shape ``(len(seeds),)``.
+
+        Raises
+        ------
+        ValueError
+            For an unknown controller, wind speed or metric, or if a run in the
+            group diverged (unless ``skip_diverged``, which leaves it out).
+        """
+        if controller not in self.controllers:
+            raise ValueError(f"controller {controller!r} is not in this result ({', '.join(self.controllers)})")
+        if float(wind_speed) not in self.wind_speeds:
+            raise ValueError(f"wind speed {wind_speed!r} is not in this result {list(self.wind_speeds)}")
+        if metric not in SUMMARY_METRICS:
+            raise ValueError(f"unknown metric {metric!r}; choose from {', '.join(SUMMARY_METRICS)}")
+        group = [r for r in self.runs if r.controller == controller and r.wind_speed == float(wind_speed)]
+        bad = [r for r in group if r.diverged]
+        if bad and not skip_diverged:
+            r = bad[0]
+            raise ValueError(
+                f"metrics requested on {len(bad)} run(s) that diverged, e.g. controller {controller!r}, "
+                f"{r.wind_speed:g} m/s, seed {r.seed}: {r.message}"
+            )
+        return np.array([r.metrics[metric] for r in group if not r.diverged], dtype=float)
+
+    # -- statistics ---------------------------------------------------------------------
+    def summary(self, *, strict: bool = False) -> list[dict]:
+        """One row per controller, wind speed and metric (columns ``SUMMARY_COLUMNS``).
+
+        Statistics are over the runs that did not diverge; ``n_diverged``
+        counts the others.
+
+        Raises
+        ------
+        ValueError
+            With ``strict=True``, if any run diverged (naming the runs).
+        """
+        from .metrics import METRIC_UNITS
+
+        if strict:
+            self._check_diverged()
+        rows = []
+        for c in self.controllers:
+            for v in self.wind_speeds:
+                n_div = sum(1 for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                for m in SUMMARY_METRICS:
+                    row = {"controller": c, "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
+                    row.update(_stats(self.values(c, v, m, skip_diverged=True)))
+                    row["n_diverged"] = n_div
+                    rows.append(row)
+        return rows
+
+    def divergence_counts(self) -> dict:
+        """``{(controller, wind_speed): number of diverged runs}`` over the whole grid."""
+        return {(c, v): sum(1 for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                for c in self.controllers for v in self.wind_speeds}
+
+    def paired_differences(self, a: str, b: str, *, strict: bool = False) -> list[dict]:
+        """Statistics of the per-seed difference ``metric(a) - metric(b)`` (same wind for both).
+
+        Rows have the columns of :meth:`summary` with ``controller = "a-b"``;
+        a seed for which either run diverged (``n_diverged`` counts them) or a
+        metric is NaN drops out of that metric.
+        """
+        from .metrics import METRIC_UNITS
+
+        for name in (a, b):
+            if name not in self.controllers:
+                raise ValueError(f"controller {name!r} is not in this result ({', '.join(self.controllers)})")
+        if strict:
+            self._check_diverged()
+        rows = []
+        for v in self.wind_speeds:
+            ra = {r.seed: r for r in self.runs if r.controller == a and r.wind_speed == v}
+            rb = {r.seed: r for r in self.runs if r.controller == b and r.wind_speed == v}
+            both = [s for s in self.seeds if not (ra[s].diverged or rb[s].diverged)]
+            for m in SUMMARY_METRICS:
+                d = [ra[s].metrics[m] - rb[s].metrics[m] for s in both]
+                row = {"controller": f"{a}-{b}", "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
+                row.update(_stats(d))
+                row["n_diverged"] = len(self.seeds) - len(both)
+                rows.append(row)
+        return rows
+
+    def _check_diverged(self) -> None:
+        bad = self.diverged_runs
+        if bad:
+            r = bad[0]
+            raise ValueError(
+                f"metrics requested on {len(bad)} run(s) that diverged, e.g. controller {r.controller!r}, "
+                f"{r.wind_speed:g} m/s, seed {r.seed}: {r.message}"
+            )
+
+    def comparison(self, a: str = "mrc-2dof", b: str = "pi") -> list[dict]:
+        """Side-by-side rows for a table: one per metric and wind speed, in display units.
+
+        Keys: ``metric`` (label), ``unit``, ``wind_speed``, ``a`` and ``b``
+        (``"mean [ci_low, ci_high]"`` over the runs that did not diverge),
+        ``difference`` (the paired ``a - b``, same form) and ``better``:
+        ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
+        entirely below or above 0 (every metric is lower-is-better), ``"-"``
+        when it contains 0, :data:`wtmrc.tables.NOT_APPLICABLE` when it cannot be
+        computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
+        ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
+        ``n_diverged_b``, ``n``.
+        """
+        rows = {(r["controller"], r["wind_speed"], r["metric"]): r for r in self.summary()}
+        diff = {(r["wind_speed"], r["metric"]): r for r in self.paired_differences(a, b)}
+        out = []
+        for m in SUMMARY_METRICS:
+            label, scale, unit = METRIC_DISPLAY[m]
+            for v in self.wind_speeds:
+                ra, rb, d = rows[(a, v, m)], rows[(b, v, m)], diff[(v, m)]
+                if d["n"] < 2 or not math.isfinite(d["ci_low"]):
+                    better = NOT_APPLICABLE
+                elif d["ci_high"] < 0:
+                    better = a
+                elif d["ci_low"] > 0:
+                    better = b
+                else:
+                    better = "-"
+                out.append({
+                    "metric": label, "key": m, "unit": unit, "wind_speed": v,
+                    "a": _interval_text(ra, scale), "b": _interval_text(rb, scale),
+                    "difference": _interval_text(d, scale), "better": better,
+                    "mean_a": ra["mean"], "mean_b": rb["mean"], "diff_mean": d["mean"],
+                    "diff_low": d["ci_low"], "diff_high": d["ci_high"], "n": d["n"],
+                    "n_diverged_a": ra["n_diverged"], "n_diverged_b": rb["n_diverged"],
+                })
+        return out
+
+    # -- output -------------------------------------------------------------------------
+    def summary_csv(self, path=None, *, strict: bool = False) -> str:
+        """The summary as CSV text (numbers in Python's shortest round-trip form); written to ``path`` if given."""
+        return _csv(self.summary(strict=strict), SUMMARY_COLUMNS, path)
+
+    def runs_csv(self, path=None) -> str:
+        """One row per run (controller, wind speed, seed, diverged, metrics) as CSV text."""
+        cols = ("controller", "wind_speed", "seed", "diverged") + SUMMARY_METRICS
+        rows = [{"controller": r.controller, "wind_speed": r.wind_speed, "seed": r.seed,
+                 "diverged": int(r.diverged), **r.metrics} for r in self.runs]
+        return _csv(rows, cols, path)
+
+    def summary_text(self, metrics=None, *, strict: bool = False) -> str:
+        """A printable table: one line per metric and wind speed, ``mean [ci_low, ci_high]`` per controller."""
+        from .metrics import METRIC_UNITS
+
+        metrics = SUMMARY_METRICS if metrics is None else tuple(metrics)
+        rows = {(r["controller"], r["wind_speed"], r["metric"]): r for r in self.summary(strict=strict)}
+        n_seeds = len(self.seeds)
+        lines = [
+            f"{len(self.runs)} runs: {n_seeds} seeds x {len(self.wind_speeds)} wind speeds x "
+            f"{len(self.controllers)} controllers, {self.duration:g} s each; "
+            "mean [95 % t-interval of the mean]",
+        ]
+        head = f"{'metric':<28} {'unit':>6} {'v':>5}" + "".join(f" {c:>32}" for c in self.controllers)
+        lines.append(head)
+        for m in metrics:
+            scale, unit = _display_scale(m, METRIC_UNITS[m])
+            for v in self.wind_speeds:
+                cells = []
+                for c in self.controllers:
+                    r = rows[(c, v, m)]
+                    cell = f"{r['mean'] * scale:.4g} [{r['ci_low'] * scale:.4g}, {r['ci_high'] * scale:.4g}]"
+                    if r["n"] != n_seeds:
+                        cell += f" n={r['n']}"
+                    cells.append(f" {cell:>32}")
+                lines.append(f"{m:<28} {unit:>6} {v:5.1f}" + "".join(cells))
+        counts = self.divergence_counts()
+        if any(counts.values()):
+            lines.append("diverged runs (left out of the statistics): " + "; ".join(
+                f"{c} {v:g} m/s: {k} of {n_seeds} (seeds "
+                + ", ".join(str(r.seed) for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                + ")"
+                for (c, v), k in counts.items() if k))
+        else:
+            lines.append("no run diverged")
+        return "\n".join(lines)
+
+
+def _interval_text(row: dict, scale: float) -> str:
+    """``mean [ci_low, ci_high]`` in 4 significant digits; rounding noise below 1e-9 prints as 0."""
+    def num(x):
+        x *= scale
+        return f"{0.0 if abs(x) < 1e-9 else x:.4g}"
+
+    if row["n"] == 0:
+        return NOT_APPLICABLE
+    text = num(row["mean"])
+    if math.isfinite(row["ci_low"]):
+        text += f" [{num(row['ci_low'])}, {num(row['ci_high'])}]"
+    return text
+
+
+def _display_scale(metric: str, unit: str) -> tuple[float, str]:
+    """Scale factors for the printed table (the CSV stays SI)."""
+    if unit == "W":
+        return 1e-3, "kW"
+    if unit == "N m" and metric.startswith("shaft"):
+        return 1e-3, "kN m"
+    return 1.0, unit
+
+
+def _csv(rows, cols, path) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(cols)
+    for row in rows:
+        writer.writerow([_fmt(row[c]) for c in cols])
+    text = buf.getvalue()
+    if path is not None:
+        with open(path, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+    return text
+
+
+# --------------------------------------------------------------------------------------
+# Paired single runs (the chapter's one-seed and fault-ride-through comparisons)
+# --------------------------------------------------------------------------------------
+
+
+def torsion_rate_decay(result, t_event: float, *, window: float = 2.0, params=None, n_peaks: int = 5):
+    """Decay of the drive-train oscillation after an event, from the torsion rate.
+
+    :func:`wtmrc.metrics.oscillation_decay` of ``omega_r - omega_g / n_G``
+    (the rate of the torsion angle, rad/s) on ``[t_event, t_event + window]``,
+    first ``n_peaks`` half-wave peaks. The torsion *rate* is used rather than
+    the angle: after a grid fault the torque recovers at the rate limit for
+    seconds, and the angle follows that slow ramp, so half-waves of the angle
+    about its final value are not the 2.2 Hz mode; the rate carries the mode
+    with the ramp reduced to a small offset (removed as ``y_final``, the mean
+    of the last quarter of the window).
+    """
+    from .metrics import oscillation_decay
+    from .turbine import nrel5mw
+
+    p = nrel5mw() if params is None else params
+    rate = np.asarray(result.rotor_speed) - np.asarray(result.generator_speed) / p.n_G
+    t_end = min(float(t_event) + check_positive("window", window), float(result.time[-1]))
+    return oscillation_decay(result.time, rate, t_event, t_end=t_end, n_peaks=n_peaks)
+
+
+def compare_runs(runs: dict, params=None, *, t_start=None, t_event=None, decay_window: float = 2.0) -> list[dict]:
+    """Metrics of the same scenario under several controllers, one row per metric.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{controller name: SimulationResult}``.
+    t_start : float, optional
+        Start of the metrics window (s).
+    t_event : float, optional
+        An event time (s, e.g. the end of a grid fault): adds the rows
+        ``torsion_decay_ratio`` (per period) and ``torsion_damping_ratio`` of
+        :func:`torsion_rate_decay`.
+
+    Returns
+    -------
+    list of dict
+        Keys ``key`` (metric name), ``metric`` (label), ``unit`` (display
+        unit) and, per controller, the value in display units (``None`` for a
+        diverged run, whose metrics do not exist) and ``<name>_si``. A first row
+        ``diverged`` says which runs diverged.
+    """
+    from .metrics import compute_metrics
+    from .turbine import nrel5mw
+
+    p = nrel5mw() if params is None else params
+    values = {}
+    for name, r in runs.items():
+        if r.diverged:
+            values[name] = None
+            continue
+        m = compute_metrics(r, p.omega_r_rated, t_start=t_start).to_dict()
+        vals = {k: float(m[k]) for k in SUMMARY_METRICS}
+        if t_event is not None:
+            d = torsion_rate_decay(r, t_event, window=decay_window, params=p)
+            vals["torsion_decay_ratio"] = float(d.decay_ratio)
+            vals["torsion_damping_ratio"] = float(d.damping_ratio)
+        values[name] = vals
+    keys = list(SUMMARY_METRICS) + (["torsion_decay_ratio", "torsion_damping_ratio"] if t_event is not None else [])
+    display = dict(METRIC_DISPLAY)
+    display["torsion_decay_ratio"] = ("drive-train decay ratio per period", 1.0, "-")
+    display["torsion_damping_ratio"] = ("drive-train damping (log. decrement)", 100.0, "%")
+    rows = [{"key": "diverged", "metric": "diverged", "unit": "",
+             **{n: ("yes, at %.2f s" % r.diverged_at if r.diverged else "no") for n, r in runs.items()},
+             **{f"{n}_si": bool(r.diverged) for n, r in runs.items()}}]
+    for k in keys:
+        label, scale, unit = display[k]
+        row = {"key": k, "metric": label, "unit": unit}
+        for n in runs:
+            v = None if values[n] is None else values[n][k]
+            row[n] = None if v is None else v * scale
+            row[f"{n}_si"] = v
+        rows.append(row)
+    return rows
+
+
+# --------------------------------------------------------------------------------------
+# Driver
+# --------------------------------------------------------------------------------------
+
+
+def monte_carlo(
+    seeds=DEFAULT_SEEDS,
+    *,
+    wind_speeds=None,
+    controllers=DEFAULT_CONTROLLERS,
+    duration: float = 100.0,
+    t_start: float | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    params=None,
+    dt: float | None = None,
+    turbine=None,
+    log_path=None,
+    resume: bool = False,
+) -> MonteCarloResult:
+    """Run the turbulent scenario for every seed, mean wind speed and controller.
+
+    Parameters
+    ----------
+    seeds : int or sequence of int
+        A count ``N >= 1`` (seeds ``1 .. N``; default 20) or explicit seeds.
+    wind_speeds : sequence of float, optional
+        Mean wind speeds in m/s; default the paper's 12, 14, 16, 18.
+    controllers : sequence of str
+        Names from :data:`CONTROLLERS`; default ``("mrc-2dof", "pi")``.
+    duration : float
+        Simulated time per run, s (default 100, the paper's scenario).
+    t_start : float, optional
+        Start of the metrics window, s; default the whole record.
+    workers : int, optional
+        Processes; default ``min(2, os.cpu_count())``. ``1`` runs in this
+        process. The result does not depend on it. The workers are started
+        with the ``spawn`` method (safe in a notebook or a threaded program);
+        in a script, call this function under ``if __name__ == "__main__":``.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    params : TurbineParameters, optional
+        NREL 5 MW by default.
+    dt : float, optional
+        Integration step of :func:`wtmrc.sim.simulate`, s (the turbine's, else 0.01).
+    turbine : wtmrc.turbines.Turbine, name or path, optional
+        Another turbine: its parameters, table, step, IEC site, its own MRC
+        design and its ROSCO baseline inputs (``params`` must then be ``None``).
+    log_path : str or os.PathLike, optional
+        A :class:`wtmrc.runlog.RunLog`: every run is written to it as it
+        finishes, so that an interrupted campaign keeps what it finished. The
+        log stays on disk; remove it once the results are saved (the command
+        line does).
+    resume : bool
+        With ``log_path``: reuse the runs already in the log (same settings)
+        and run only the missing ones. Without it an existing log is refused.
+
+    Returns
+    -------
+    MonteCarloResult
+
+    Raises
+    ------
+    ValueError
+        For fewer than 1 seed, more than :data:`wtmrc._validation.MAX_RUNS`
+        runs or :data:`wtmrc._validation.MAX_SIM_STEPS` steps per run, an
+        unknown controller name, wind speeds outside the full-load region (and
+        the MRC rules), bad durations or worker counts, or an unusable log; all
+        checked before any run starts.
+    wtmrc.exceptions.CampaignInterrupted
+        On Ctrl-C (a :class:`KeyboardInterrupt`): the workers are stopped at
+        once; the finished runs are in the log, if there is one.
+    wtmrc.exceptions.WorkerDied
+        If a worker process died (killed, out of memory).
+    """
+    from tqdm import tqdm
+
+    from ._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_size
+    from .turbine import Aerodynamics, full_load_range, nrel5mw
+
+    names = _check_controllers(controllers)
+    if wind_speeds is None:
+        from .scenarios import TURBULENT_SPEEDS
+
+        wind_speeds = TURBULENT_SPEEDS
+    speeds = _check_speeds(wind_speeds)
+    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+        n_seeds = int(seeds)
+    else:
+        try:
+            n_seeds = len(seeds)
+        except TypeError:
+            n_seeds = 0  # seed_list() says what is wrong
+    check_size("Monte Carlo runs", n_seeds * len(speeds) * len(names), MAX_RUNS,
+               f"seeds x wind speeds x controllers = {n_seeds} x {len(speeds)} x {len(names)}")
+    seed_tuple = seed_list(seeds)
+    duration = check_positive("duration", duration)
+    if turbine is not None:
+        from .turbines import load_turbine
+
+        if params is not None:
+            raise ValueError("give params or turbine, not both")
+        turbine = load_turbine(turbine)
+        params = turbine.params
+        dt = turbine.dt if dt is None else dt
+    dt = check_positive("dt", 0.01 if dt is None else dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    if duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the turbulent wind), got {duration!r}")
+    check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {duration:g} s / {dt:g} s")
+    if t_start is not None:
+        t_start = check_positive("t_start", t_start, allow_zero=True)
+        if t_start >= duration:
+            raise ValueError(f"t_start must be below duration = {duration:g} s, got {t_start!r}")
+    if workers is None:
+        workers = min(2, os.cpu_count() or 1)
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = int(workers)
+    p = nrel5mw() if params is None else params
+    lo, hi = full_load_range(Aerodynamics(p) if turbine is None else turbine.aero())
+    where = "m/s (the full-load region of this table)"
+    if any(n.startswith("mrc") for n in names):
+        from .ts import DEFAULT_RULES
+
+        rules = DEFAULT_RULES if turbine is None else turbine.rules
+        lo, hi = max(lo, min(rules)), min(hi, max(rules))
+        where = "m/s (the full-load region of this table and the MRC controller's rules)"
+    for v in speeds:
+        check_in_range("wind_speeds", v, lo, hi, unit=where)
+
+    tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
+    results: list = [None] * len(tasks)
+    log = None
+    if log_path is not None:
+        from .runlog import RunLog, campaign_settings
+
+        log = RunLog(log_path, campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p),
+                     resume=resume)
+        for i, task in enumerate(tasks):
+            results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
+    pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
+    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt}
+    if turbine is not None:
+        options["turbine"] = turbine
+    t0 = time.perf_counter()
+    workers = max(1, min(workers, len(pending)))
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, disable=not progress,
+               desc="monte carlo", unit="run")
+
+    def on_result(i, rec):
+        results[i] = rec
+        if log is not None:
+            log.append(rec)
+        bar.update(1)
+
+    try:
+        if pending:
+            _execute(pending, _specs(names, p, turbine), options, workers, on_result)
+    except KeyboardInterrupt:
+        from .exceptions import CampaignInterrupted
+
+        finished = sum(r is not None for r in results)
+        kept = (f"kept in {str(log.path)!r}: rerun with --resume (resume=True) to continue" if log is not None
+                else "not kept (no run log)")
+        raise CampaignInterrupted(f"interrupted: {finished} of {len(tasks)} runs finished, {kept}",
+                                  finished=finished, total=len(tasks)) from None
+    except Exception as exc:
+        from .exceptions import WorkerDied
+
+        if isinstance(exc, WorkerDied) and log is not None:
+            finished = sum(r is not None for r in results)
+            raise WorkerDied(f"{exc}; the {finished} of {len(tasks)} runs finished are kept in "
+                             f"{str(log.path)!r}: rerun with --resume (resume=True)") from None
+        raise
+    finally:
+        bar.close()
+        if log is not None:
+            log.close()
+    return MonteCarloResult(
+        runs=tuple(results), controllers=names, wind_speeds=speeds, seeds=seed_tuple, duration=duration,
+        t_start=t_start, workers=workers, elapsed=time.perf_counter() - t0,
+    )

@@ -1,0 +1,963 @@
+"""The paper's simulation scenarios, one function each.
+
+===================  ====================================================================
+name                 what (paper section)
+===================  ====================================================================
+``turbulent``        IEC NTM turbulence (class I B, 90 m hub), torque-reference steps
+                     (Results, "Turbulent Wind Conditions")
+``gust``             IEC extreme operating gust (class I B), constant references
+                     (Results, "Wind Gusts")
+``frt``              16 m/s, torque reference to 0 p.u. for 150 ms, tau_T_g = 25 ms
+                     (Results, "Fault Ride Through Scenario")
+``simultaneous``     16 m/s, torque and rotor-speed references -0.1 p.u. at 10 s, back
+                     at 50 s (Results, "Simultaneous Reference Change")
+``speed-increase``   16 m/s, rotor-speed reference 0.5 -> 1 p.u. with tau_omega_r = 10 s,
+                     constant torque (Discussion)
+===================  ====================================================================
+
+Every function returns a :class:`wtmrc.sim.SimulationResult` and never raises on a
+divergence unless asked (``raise_on_divergence=True``): a chapter can show a run
+that fails. :func:`run` dispatches by name (the ``wtmrc simulate`` command).
+
+Controllers
+-----------
+``controller`` may be
+
+* ``None``: the book's default controller, ``wtmrc.design.controller()`` (``"mrc-2dof"``),
+  wrapped in :class:`wtmrc.sim.MRCPDCController` with the ``anti_windup`` (default: the
+  controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
+  ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.sim.MRCPDCController` and
+  the Results chapter) options;
+* a name of :func:`controller_names`: an MRC controller of :data:`wtmrc.design.CONTROLLERS`
+  (wrapped the same way) or a PI baseline of :data:`wtmrc.baseline.BASELINES`;
+* an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
+  wrapped the same way;
+* any :class:`wtmrc.sim.Controller` (e.g. the PI baseline): used as it is.
+
+Another turbine
+---------------
+Every scenario takes ``turbine=`` (a :class:`wtmrc.turbines.Turbine`, a shipped
+name such as ``"iea15mw"`` or a turbine file): its parameters, table,
+simulation step and actuator time constant go to the simulation, its IEC class,
+category, hub height and rotor diameter to the wind models, and ``controller=None``
+means that turbine's own MRC (:func:`turbine_gains`). Without it, everything is
+the NREL 5 MW's, as before.
+
+Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
+``speed-increase``: ``tau_omega_r = 10 s``) call the controller's
+``with_reference_time_constants`` (the feedback gains stay unchanged, as in the paper); a
+controller without a reference model (no such method) runs unchanged.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ._validation import check_in_range, check_positive
+from .sim import GridFault, MRCPDCController, References, Steps, simulate
+
+__all__ = [
+    "SCENARIOS",
+    "TURBULENT_TORQUE_STEPS",
+    "TURBULENT_SPEEDS",
+    "GUST_SPEEDS",
+    "DEFAULT_SEED",
+    "check_controller",
+    "controller_gains",
+    "controller_names",
+    "default_controller",
+    "paper_gains",
+    "resolve_controller",
+    "turbine_gains",
+    "turbulent",
+    "turbulent_family",
+    "gust",
+    "gust_family",
+    "frt",
+    "simultaneous",
+    "speed_increase",
+    "run",
+    "turbulent_summary",
+    "gust_summary",
+    "drive_train_oscillation",
+    "linear_drive_train_mode",
+    "frt_summary",
+    "simultaneous_summary",
+    "speed_increase_summary",
+    "speed_increase_sweep",
+    "MODEL_FOLLOWING_TARGETS",
+    "model_following_summary",
+]
+
+#: Mean wind speeds of the paper's turbulence and gust figures (m/s).
+TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
+GUST_SPEEDS = (12.0, 14.0, 16.0, 18.0)
+
+#: Seed of the turbulent wind series (one realisation of the Kaimal phases; the same
+#: seed for every mean speed, so the four series differ in mean and level only).
+DEFAULT_SEED = 1
+
+#: Torque reference of the turbulent scenario in p.u. of rated torque. 1.0, at 10 s
+#: 0.5, then +/-0.1 p.u. steps every 10 s (0.6, 0.5, 0.4, 0.5) and at 60 s back to
+#: 1.0. The paper says "varied around the new reference with +/-0.1 p.u. steps every
+#: 10 seconds" without the order; this is our choice (up, back, down, back).
+TURBULENT_TORQUE_STEPS = Steps(1.0, (10.0, 20.0, 30.0, 40.0, 50.0, 60.0), (0.5, 0.6, 0.5, 0.4, 0.5, 1.0))
+
+
+# --------------------------------------------------------------------------------------
+# Controllers
+# --------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def controller_gains(name: str | None = None):
+    """``wtmrc.design.controller(name)``, solved once per process and then reused.
+
+    ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
+    default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
+    (fixed solver settings), so caching it only saves the seconds of synthesis that
+    every scenario would otherwise repeat.
+    """
+    from .design import DEFAULT_CONTROLLER, controller
+
+    return controller(DEFAULT_CONTROLLER if name is None else name)
+
+
+def paper_gains():
+    """The first reproduction's controller, ``controller_gains("mrc-block-diagonal")``."""
+    return controller_gains("mrc-block-diagonal")
+
+
+def default_controller(*, anti_windup: bool | None = None, coordinates: str = "deviation") -> MRCPDCController:
+    """The book's default controller (:data:`wtmrc.design.DEFAULT_CONTROLLER`) as a simulation controller."""
+    return MRCPDCController(controller_gains(), anti_windup=anti_windup, coordinates=coordinates)
+
+
+def controller_names() -> tuple[str, ...]:
+    """Every controller a scenario accepts by name: the MRC controllers of
+    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`."""
+    from .baseline import BASELINES
+    from .design import CONTROLLERS
+
+    return tuple(CONTROLLERS) + tuple(BASELINES)
+
+
+def check_controller(name: str) -> str:
+    """``name`` if :func:`controller_names` has it, else ``ValueError`` listing the known names."""
+    names = controller_names()
+    if not isinstance(name, str) or name not in names:
+        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(names)}")
+    return name
+
+
+def resolve_controller(controller=None, *, anti_windup: bool | None = None, coordinates: str = "deviation",
+                       params=None, turbine=None, aero=None, **taus):
+    """The simulation controller for ``controller`` (see the module docstring).
+
+    ``controller`` may also be a name of :func:`controller_names`. ``taus``
+    (``tau_omega_r``, ``tau_T_g``), if given, replace the reference model's time
+    constants (feedback gains unchanged). ``anti_windup=None`` takes the MRC
+    controller's own default (on for the two-degree-of-freedom law, off for the
+    paper's laws). With a ``turbine``, names and ``None`` mean that turbine's own
+    controllers (:func:`turbine_gains`, :meth:`wtmrc.turbines.Turbine.baseline_controller`);
+    ``aero`` is the table of the deviation coordinates' operating points (NREL 5 MW by default).
+    """
+    taus = {k: v for k, v in taus.items() if v is not None}
+    protocol = ("initial_state", "command", "derivatives", "reference_output")
+    if isinstance(controller, str):
+        from .baseline import BASELINES, baseline_controller
+
+        check_controller(controller)
+        if controller in BASELINES:
+            if turbine is not None:
+                from .turbines import load_turbine
+
+                options = {"pi": {}, "pi-cp": {"torque_mode": "constant_power"}, "pi-fl": {"partial_load": False}}
+                return load_turbine(turbine).baseline_controller(**options[controller])
+            from .turbine import nrel5mw
+
+            return baseline_controller(controller, nrel5mw() if params is None else params)
+        gains = controller_gains(controller) if turbine is None else turbine_gains(turbine, controller)
+    elif controller is None:
+        gains = controller_gains() if turbine is None else turbine_gains(turbine)
+    elif all(callable(getattr(controller, name, None)) for name in protocol):
+        # a simulation controller (MRCPDCController, PIBaseline, ...): used as it is, so
+        # its own options (anti-windup, coordinates) are kept
+        if taus and hasattr(controller, "with_reference_time_constants"):
+            return controller.with_reference_time_constants(**taus)
+        return controller
+    elif hasattr(controller, "K") and hasattr(controller, "rules") and hasattr(controller, "reference"):
+        gains = controller
+    else:
+        missing = next(name for name in protocol if not callable(getattr(controller, name, None)))
+        raise ValueError(
+            "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
+            f"wtmrc.sim.Controller; {type(controller).__name__} has no method {missing!r}"
+        )
+    if taus:
+        gains = gains.with_reference_time_constants(**taus)
+    return MRCPDCController(gains, anti_windup=anti_windup, coordinates=coordinates, aero=aero)
+
+
+def _sim_kwargs(options: dict) -> dict:
+    allowed = {
+        "params", "aero", "dt", "output_dt", "tau_premise", "tau_T_g_act", "beta_max",
+        "rotor_speed_limit", "raise_on_divergence",
+    }
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise ValueError(f"unknown simulation option(s) {unknown}; allowed are {sorted(allowed)}")
+    for name in ("dt", "output_dt"):  # checked again by simulate(); here before the controller is built
+        if name in options:
+            check_positive(name, options[name])
+    return options
+
+
+def _params(options):
+    from .turbine import nrel5mw
+
+    return options.get("params") or nrel5mw()
+
+
+#: Wind-model site of the scenarios without a turbine: the NREL 5 MW's (class I B, 90 m hub, 126 m rotor).
+_NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_diameter": 126.0, "turbine": None}
+
+
+def _with_turbine(options: dict) -> tuple[dict, dict]:
+    """Expand the ``turbine`` option (a :class:`wtmrc.turbines.Turbine`, a shipped name or a file).
+
+    Returns the options with the turbine's ``params``, ``aero``, ``dt`` and
+    ``tau_T_g_act`` filled in (options given explicitly win) and the wind-model
+    site (IEC class, category, hub height, rotor diameter); without a turbine
+    the options unchanged and the NREL 5 MW's site.
+    """
+    turbine = options.pop("turbine", None)
+    if turbine is None:
+        return options, dict(_NREL_SITE)
+    from .turbines import load_turbine
+
+    t = load_turbine(turbine)
+    return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
+
+
+_TURBINE_GAINS: dict = {}
+
+
+def turbine_gains(turbine, name: str | None = None):
+    """The MRC controller ``name`` (default: the book's) of a turbine's own designs
+    (:meth:`wtmrc.turbines.Turbine.controller`), solved once per process, turbine
+    description and name and then reused (as :func:`controller_gains`)."""
+    from .design import DEFAULT_CONTROLLER
+    from .turbines import load_turbine, to_toml
+
+    name = DEFAULT_CONTROLLER if name is None else name
+    key = (to_toml(load_turbine(turbine)), name)
+    if key not in _TURBINE_GAINS:
+        _TURBINE_GAINS[key] = load_turbine(turbine).controller(name=name)
+    return _TURBINE_GAINS[key]
+
+
+# --------------------------------------------------------------------------------------
+# Scenarios
+# --------------------------------------------------------------------------------------
+
+
+def turbulent(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 100.0,
+    wind=None,
+    torque_steps: Steps = TURBULENT_TORQUE_STEPS,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``).
+
+    Parameters
+    ----------
+    wind_speed : float
+        Mean wind speed in m/s (the paper: 12, 14, 16, 18).
+    seed : int
+        Seed of the turbulence (:func:`wtmrc.wind.turbulent_wind`, IEC class I B,
+        hub height 90 m, Kaimal spectrum, 0.05 s samples).
+    duration : float
+        Simulated time in s (100).
+    wind : WindSeries, optional
+        Use this series instead of generating one (e.g. a user's CSV).
+    torque_steps : Steps
+        Torque reference in p.u. (:data:`TURBULENT_TORQUE_STEPS`); the rotor-speed
+        reference stays at 1 p.u.
+    controller, anti_windup, coordinates
+        See the module docstring.
+    **options
+        Passed to :func:`wtmrc.sim.simulate` (``dt``, ``output_dt``,
+        ``raise_on_divergence``, ...).
+
+    Notes
+    -----
+    The plant starts in the steady state of the **mean** wind speed (the series'
+    first sample may lie below rated wind, where there is no full-load steady
+    state), so the first seconds carry a small start-up transient.
+    """
+    from .wind import WindSeries, turbulent_wind
+
+    v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
+    duration = check_positive("duration", duration)
+    if wind is None:
+        wind = turbulent_wind(v, duration, 0.05, seed=seed, category=site["category"], hub_height=site["hub_height"])
+    elif not isinstance(wind, WindSeries):
+        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    p = _params(options)
+    refs = References.per_unit(p, 1.0, torque_steps)
+    options = _sim_kwargs(options)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
+    return simulate(ctrl, wind, duration=duration, references=refs, initial_wind=v, **options)
+
+
+def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
+    """:func:`turbulent` for each mean wind speed: ``{speed: SimulationResult}``."""
+    return {float(v): turbulent(v, **kwargs) for v in speeds}
+
+
+def gust(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 30.0,
+    t_start: float = 5.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """IEC 61400-1 extreme operating gust (class I B, 90 m hub, 126 m rotor) at constant references.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Hub-height wind speed before the gust, m/s (the paper: 12, 14, 16, 18).
+    duration : float
+        Simulated time in s (30).
+    t_start : float
+        Gust onset in s (5); the gust lasts 10.5 s.
+    wind : WindSeries, optional
+        Use this series instead.
+    controller, anti_windup, coordinates, **options
+        As for :func:`turbulent`.
+    """
+    from .wind import WindSeries, extreme_operating_gust
+
+    v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
+    duration = check_positive("duration", duration)
+    if wind is None:
+        wind = extreme_operating_gust(v, t_start=t_start, duration=duration, dt=0.05,
+                                      **{k: site[k] for k in ("wind_class", "category", "hub_height", "rotor_diameter")})
+    elif not isinstance(wind, WindSeries):
+        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    refs = References.per_unit(_params(options))
+    options = _sim_kwargs(options)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
+    return simulate(ctrl, wind, duration=duration, references=refs, **options)
+
+
+def gust_family(speeds=GUST_SPEEDS, **kwargs) -> dict:
+    """:func:`gust` for each initial wind speed: ``{speed: SimulationResult}``."""
+    return {float(v): gust(v, **kwargs) for v in speeds}
+
+
+def frt(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 10.0,
+    fault_start: float = 2.0,
+    fault_duration: float = 0.15,
+    tau_T_g: float = 0.025,
+    fault_mode: str = "lift-limits",
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Fault ride through: the torque reference drops to 0 p.u. for 150 ms.
+
+    The reference model's torque time constant is set to ``tau_T_g`` (25 ms),
+    the gains are unchanged (paper). The fault interval is declared as a
+    :class:`wtmrc.sim.GridFault` with ``fault_mode``: ``"lift-limits"``
+    (default; the paper's emulation: the torque is taken down through the
+    reference channel, and inside the fault the torque-demand rate limit is
+    lifted and the demand may go negative, the generator torque staying in
+    ``[0, T_g_max]``), ``"keep-limits"`` (the turbine's limits throughout) or
+    ``"remove-torque"`` (the grid removes the generator torque for the
+    interval, whatever the controller does).
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (10).
+    fault_start, fault_duration : float
+        Fault interval in s (2 s, 0.15 s).
+    tau_T_g : float
+        Reference-model torque time constant during the scenario, s (0.025).
+    fault_mode : str
+        See above.
+    wind : float or WindSeries, optional
+        Instead of the constant ``wind_speed``.
+    controller, anti_windup, coordinates, **options
+        As for :func:`turbulent`.
+    """
+    v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
+    duration = check_positive("duration", duration)
+    t0 = check_positive("fault_start", fault_start, allow_zero=True)
+    dt_f = check_positive("fault_duration", fault_duration)
+    if t0 + dt_f >= duration:
+        raise ValueError(f"the fault must end before the run: fault_start + fault_duration < duration = {duration:g} s")
+    fault = GridFault(t0, t0 + dt_f, mode=fault_mode)
+    p = _params(options)
+    refs = References.per_unit(p, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
+    options = _sim_kwargs(options)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_T_g=tau_T_g,
+                              turbine=site["turbine"], aero=options.get("aero"))
+    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs,
+                    grid_faults=(fault,), **options)
+
+
+def simultaneous(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 90.0,
+    step: float = -0.1,
+    t_down: float = 10.0,
+    t_up: float = 50.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Simultaneous reference change: torque and rotor speed ``step`` p.u. at ``t_down``, back at ``t_up``.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (90).
+    step : float
+        Change of both references in p.u. (-0.1).
+    t_down, t_up : float
+        Times of the change and of the return, s (10, 50).
+    wind, controller, anti_windup, coordinates, **options
+        As for :func:`frt`.
+    """
+    v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
+    duration = check_positive("duration", duration)
+    step = check_in_range("step", step, -0.5, 0.5)
+    if not 0 <= t_down < t_up < duration:
+        raise ValueError(f"need 0 <= t_down < t_up < duration, got {t_down!r}, {t_up!r}, {duration!r}")
+    change = Steps(1.0, (t_down, t_up), (1.0 + step, 1.0))
+    refs = References.per_unit(_params(options), change, change)
+    options = _sim_kwargs(options)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                              turbine=site["turbine"], aero=options.get("aero"))
+    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
+
+
+def speed_increase(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 60.0,
+    speed_from: float = 0.5,
+    speed_to: float = 1.0,
+    t_step: float = 5.0,
+    tau_omega_r: float = 10.0,
+    torque: float = 1.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Rotor-speed increase from ``speed_from`` to ``speed_to`` p.u. at constant torque (Discussion).
+
+    The plant starts in the steady state at ``speed_from`` p.u. rotor speed and
+    ``torque`` p.u. generator torque (high pitch on the feathering flank of the
+    c_Q ridge at a low tip-speed ratio); at ``t_step`` the rotor-speed reference
+    steps to ``speed_to``, shaped by the reference model with ``tau_omega_r``.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (60).
+    speed_from, speed_to : float
+        Rotor-speed reference before / after the step, p.u. (0.5, 1.0).
+    t_step : float
+        Time of the step, s (5).
+    tau_omega_r : float
+        Reference-model rotor-speed time constant, s (10).
+    torque : float
+        Constant torque reference, p.u. (1.0).
+    wind, controller, anti_windup, coordinates, **options
+        As for :func:`frt`.
+    """
+    v = check_positive("wind_speed", wind_speed)
+    options, site = _with_turbine(options)
+    duration = check_positive("duration", duration)
+    a = check_in_range("speed_from", speed_from, 0.1, 1.3)
+    b = check_in_range("speed_to", speed_to, 0.1, 1.3)
+    tq = check_in_range("torque", torque, 0.0, 1.1)
+    if not 0 <= t_step < duration:
+        raise ValueError(f"t_step must lie in [0, duration = {duration:g}) s, got {t_step!r}")
+    refs = References.per_unit(_params(options), Steps(a, (t_step,), (b,)), tq)
+    options = _sim_kwargs(options)
+    ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates, tau_omega_r=tau_omega_r,
+                              turbine=site["turbine"], aero=options.get("aero"))
+    return simulate(ctrl, v if wind is None else wind, duration=duration, references=refs, **options)
+
+
+#: Scenario name (as on the command line) -> function.
+SCENARIOS = {
+    "turbulent": turbulent,
+    "gust": gust,
+    "frt": frt,
+    "simultaneous": simultaneous,
+    "speed-increase": speed_increase,
+}
+
+#: Default wind speed of each scenario (m/s).
+_DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0}
+
+
+def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, duration: float | None = None,
+        wind=None, **kwargs):
+    """Run the scenario ``name`` (a key of :data:`SCENARIOS`).
+
+    Parameters
+    ----------
+    name : str
+        Scenario name.
+    wind_speed : float, optional
+        Mean (turbulent), initial (gust) or constant wind speed in m/s.
+    seed : int, optional
+        Turbulence seed (``turbulent`` only).
+    duration : float, optional
+        Simulated time in s; the scenario's default otherwise.
+    wind : WindSeries, optional
+        A wind series to use instead of the scenario's own.
+    **kwargs
+        Passed to the scenario function.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, a seed given to a scenario without turbulence or
+        together with ``wind``, a ``wind_speed`` together with ``wind`` (the
+        series decides the wind), a wind speed outside the full-load region of
+        the table or the controller's rules (checked as
+        :func:`wtmrc.turbine.full_load_operating_points` does), a ``wind``
+        series that does not cover ``[0, duration]`` or leaves ``[v_cut_in,
+        v_cut_out]``, too many simulation steps
+        (:data:`wtmrc._validation.MAX_SIM_STEPS`), or bad parameters; all
+        before any wind is generated.
+    """
+    import inspect
+
+    from ._validation import MAX_SIM_STEPS, check_size
+    from .ts import DEFAULT_RULES
+    from .turbine import Aerodynamics, full_load_range
+    from .wind import WindSeries
+
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    func = SCENARIOS[name]
+    args = dict(kwargs)
+    if seed is not None:
+        if name != "turbulent":
+            raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
+        if wind is not None:
+            raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
+                             "the series replaces it (--seed with --wind-file)")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {seed!r}")
+        args["seed"] = int(seed)
+    if wind is not None:
+        if not isinstance(wind, WindSeries):
+            raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        if wind_speed is not None:
+            raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
+                             "(--wind with --wind-file)")
+    if duration is not None:
+        args["duration"] = check_positive("duration", duration)
+    run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
+    from . import sim
+
+    dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
+    check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {run_duration:g} s / {dt:g} s")
+    if wind is None and name in ("turbulent", "gust") and run_duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
+                         f"got {run_duration!r}")
+    output_dt = args.get("output_dt")
+    if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
+        raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
+    turbine = None
+    if args.get("turbine") is not None:
+        from .turbines import load_turbine
+
+        turbine = load_turbine(args["turbine"])
+    params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
+    aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
+    if wind is not None:
+        if wind.t_start > 0.0 or wind.t_end < run_duration:
+            raise ValueError(
+                f"the wind series covers t = {wind.t_start:g} .. {wind.t_end:g} s, the run needs 0 .. "
+                f"{run_duration:g} s: give a longer series or a shorter duration"
+            )
+        used = wind.wind_speed[(wind.time >= 0.0) & (wind.time <= run_duration)]
+        lo_w, hi_w = params.v_cut_in, params.v_cut_out
+        bad = used[(used < lo_w) | (used > hi_w)]
+        if bad.size:
+            raise ValueError(
+                f"the wind series must stay within [{lo_w:g}, {hi_w:g}] m/s (cut-in..cut-out) during the run, "
+                f"got {bad[0]:g} m/s"
+            )
+        args["wind"] = wind
+    v = _DEFAULT_WIND[name] if wind_speed is None else wind_speed
+    if isinstance(v, (str, bytes)) or isinstance(v, bool):
+        raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
+    if wind is not None and name in ("turbulent",):
+        v = wind.mean()
+    initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
+    controller = args.get("controller")
+    rules = getattr(controller, "rules", None)
+    if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
+        rules = DEFAULT_RULES if turbine is None else turbine.rules
+    lo, hi = full_load_range(aero)
+    if rules is not None and len(rules):
+        lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
+        where = "m/s (the full-load region of this table and the controller's rules)"
+    else:
+        where = "m/s (the full-load region of this table)"
+    what = "the wind series' initial wind speed" if wind is not None and name != "turbulent" else (
+        "the wind series' mean wind speed" if wind is not None else "wind_speed")
+    check_in_range(what, initial, lo, hi, unit=where)
+    return func(v, **args)
+
+
+
+# --------------------------------------------------------------------------------------
+# Evaluation: the numbers the chapters show and check
+# --------------------------------------------------------------------------------------
+
+
+def _pu(result, params):
+    return result.per_unit(params)
+
+
+def _window_mask(t, skip):
+    """Mask of samples not within ``skip`` seconds after any (t_step, dur) in ``skip``."""
+    mask = np.ones(t.shape, dtype=bool)
+    for t0, length in skip:
+        mask &= ~((t >= t0) & (t < t0 + length))
+    return mask
+
+
+def turbulent_summary(runs: dict, params=None, *, settle: float = 3.0) -> list[dict]:
+    """One row per mean wind speed of :func:`turbulent_family`.
+
+    Keys: ``wind_speed`` (m/s), ``diverged``, ``torque_rms_error`` (p.u., actual
+    against the reference model's output ``y_r``), ``torque_rms_error_settled``
+    (the same without the ``settle`` seconds after each reference step),
+    ``torque_max_error`` (p.u.), ``speed_rms_error`` (p.u., against the
+    reference), ``speed_max`` and ``speed_min`` (p.u.), ``pitch_min_deg``,
+    ``fine_pitch_share`` (fraction of the time at the pitch's lower bound) and
+    ``power_from_speed`` (share of the power's deviation from ``eta T_g,ref
+    omega_g,rated`` that the speed deviation explains, by the variance of the two
+    factors in ``P = eta T_g omega_g``; the rest is the torque deviation).
+    """
+    from .metrics import rms_error
+
+    p = _params({"params": params})
+    rows = []
+    for v, r in runs.items():
+        pu = _pu(r, p)
+        t = r.time
+        steps = [(ts, settle) for ts in sorted(set(np.asarray(r.time)[1:][np.diff(r.generator_torque_ref) != 0]))]
+        keep = _window_mask(t, steps)
+        err = pu["generator_torque"] - pu["generator_torque_ref_model"]
+        torque_ratio = np.log(np.maximum(r.generator_torque, 1.0) / r.generator_torque_ref)
+        speed_ratio = np.log(r.generator_speed / p.omega_g_rated)
+        var_t, var_s = float(np.var(torque_ratio[keep])), float(np.var(speed_ratio[keep]))
+        rows.append({
+            "wind_speed": float(v),
+            "diverged": bool(r.diverged),
+            "torque_rms_error": rms_error(t, pu["generator_torque"], pu["generator_torque_ref_model"]),
+            "torque_rms_error_settled": float(np.sqrt(np.mean(err[keep] ** 2))),
+            "torque_max_error": float(np.max(np.abs(err))),
+            "speed_rms_error": rms_error(t, pu["rotor_speed"], pu["rotor_speed_ref"]),
+            "speed_max": float(pu["rotor_speed"].max()),
+            "speed_min": float(pu["rotor_speed"].min()),
+            "pitch_min_deg": float(r.pitch_deg.min()),
+            "fine_pitch_share": float(np.mean(r.pitch_deg <= math.degrees(p.beta_min) + 1e-9)),
+            "power_from_speed": var_s / (var_s + var_t),
+        })
+    return rows
+
+
+def gust_summary(runs: dict, params=None) -> list[dict]:
+    """One row per gust of :func:`gust_family`.
+
+    Keys: ``wind_speed`` (initial, m/s), ``wind_min``, ``wind_max`` (m/s),
+    ``t_wind_min`` (time of the first dip), ``t_wind_max`` (time of the peak),
+    ``pitch_min_deg``, ``t_fine_pitch`` (first time the pitch sits at its lower
+    bound, s, or None), ``speed_max``, ``speed_min``, ``torque_min``, ``torque_max``
+    (p.u.), ``diverged``.
+    """
+    p = _params({"params": params})
+    rows = []
+    for v, r in runs.items():
+        pu = _pu(r, p)
+        t = r.time
+        k_peak = int(np.argmax(r.wind_speed))
+        k_dip = int(np.argmin(r.wind_speed[: k_peak + 1]))
+        at_min = np.flatnonzero(r.pitch_deg <= math.degrees(p.beta_min) + 1e-9)
+        rows.append({
+            "wind_speed": float(v),
+            "wind_min": float(r.wind_speed.min()),
+            "wind_max": float(r.wind_speed.max()),
+            "t_wind_min": float(t[k_dip]),
+            "t_wind_max": float(t[k_peak]),
+            "pitch_min_deg": float(r.pitch_deg.min()),
+            "t_fine_pitch": float(t[at_min[0]]) if at_min.size else None,
+            "speed_max": float(pu["rotor_speed"].max()),
+            "speed_min": float(pu["rotor_speed"].min()),
+            "torque_min": float(pu["generator_torque"].min()),
+            "torque_max": float(pu["generator_torque"].max()),
+            "diverged": bool(r.diverged),
+        })
+    return rows
+
+
+def drive_train_oscillation(result, t_start: float, t_end: float, params=None) -> dict:
+    """Frequency and damping of the drive-train torsion mode after an event.
+
+    Uses the generator's acceleration torque ``n_G^-1 T_shaft - T_g = J_g
+    domega_g/dt``, which oscillates about 0 with the torsion mode and has no
+    slow trend, and :func:`wtmrc.metrics.oscillation_decay` on up to 5 peaks.
+
+    Returns
+    -------
+    dict
+        ``frequency_hz``, ``damping_ratio``, ``first_peak`` (N m).
+    """
+    from .metrics import oscillation_decay
+
+    p = _params({"params": params})
+    osc = result.shaft_torque / p.n_G - result.generator_torque
+    d = oscillation_decay(result.time, osc, t_start, t_end, y_final=0.0, n_peaks=5)
+    return {
+        "frequency_hz": 1.0 / d.damped_period if d.damped_period > 0 else math.nan,
+        "damping_ratio": d.damping_ratio,
+        "first_peak": abs(d.peak_deviations[0]) if d.peak_deviations else math.nan,
+    }
+
+
+def frt_summary(result, params=None) -> dict:
+    """Numbers of one :func:`frt` run.
+
+    Keys: ``fault_start``, ``fault_end`` (s), ``mode``,
+    ``reference_model_at_fault_end`` (p.u., ``y_r``), ``torque_at_fault_end``,
+    ``torque_min``, ``demand_min`` (p.u.), ``t_torque_zero`` (first time the
+    generator torque is below 0.01 p.u., s after the fault start, or None),
+    ``speed_max`` (p.u.), ``pitch_max_deg`` and the drive-train oscillation
+    (``frequency_hz``, ``damping_ratio``) from the fault's end to 4 s later.
+    """
+    p = _params({"params": params})
+    (t0, t1, mode), = result.info["grid_faults"]
+    pu = _pu(result, p)
+    t = result.time
+    k_end = int(np.searchsorted(t, t1)) - 1
+    low = np.flatnonzero((t >= t0) & (pu["generator_torque"] < 0.01))
+    out = {
+        "fault_start": t0, "fault_end": t1, "mode": mode,
+        "reference_model_at_fault_end": float(pu["generator_torque_ref_model"][k_end]),
+        "torque_at_fault_end": float(pu["generator_torque"][k_end]),
+        "torque_min": float(pu["generator_torque"].min()),
+        "demand_min": float(pu["generator_torque_demand"].min()),
+        "t_torque_zero": float(t[low[0]] - t0) if low.size else None,
+        "speed_max": float(pu["rotor_speed"].max()),
+        "pitch_max_deg": float(result.pitch_deg.max()),
+    }
+    out.update(drive_train_oscillation(result, t1, min(t1 + 4.0, float(t[-1])), p))
+    return out
+
+
+def simultaneous_summary(result, params=None, *, t_down: float = 10.0, t_up: float = 50.0) -> dict:
+    """Numbers of one :func:`simultaneous` run.
+
+    Keys: ``power_before``, ``power_changed`` (p.u., just before ``t_up``),
+    ``power_drop`` (p.u.), ``t90_torque`` and ``t90_speed`` (s after
+    ``t_down`` until the generator torque / generator speed first covers 90 %
+    of its change), ``t90_power``, ``torque_min`` (p.u.), ``pitch_change_deg``.
+    """
+    p = _params({"params": params})
+    pu = _pu(result, p)
+    t = result.time
+    k0 = int(np.searchsorted(t, t_down)) - 1
+    k1 = int(np.searchsorted(t, t_up)) - 1
+    after = (t > t_down) & (t < t_up)
+
+    def t90(x):
+        x0, x1 = x[k0], x[k1]
+        hit = np.flatnonzero(after & ((x - x0) / (x1 - x0) >= 0.9))
+        return float(t[hit[0]] - t_down) if hit.size else None
+
+    return {
+        "power_before": float(pu["electrical_power"][k0]),
+        "power_changed": float(pu["electrical_power"][k1]),
+        "power_drop": float(pu["electrical_power"][k0] - pu["electrical_power"][k1]),
+        "t90_torque": t90(pu["generator_torque"]),
+        "t90_speed": t90(pu["generator_speed"]),
+        "t90_power": t90(pu["electrical_power"]),
+        "torque_min": float(pu["generator_torque"][after].min()),
+        "pitch_change_deg": float(result.pitch_deg[k1] - result.pitch_deg[k0]),
+    }
+
+
+def speed_increase_summary(result, aero=None) -> dict:
+    """Numbers of one :func:`speed_increase` run: where and why it stops.
+
+    Keys: ``diverged``, ``message``, ``end`` (s), ``speed_start``,
+    ``speed_max``, ``speed_end`` (p.u.), ``t_speed_max`` (s),
+    ``rotor_torque_max`` (p.u. of rated aerodynamic torque), ``t_ridge`` (first
+    time the operating point is on the stall side of the c_Q ridge, pitch below
+    the ridge pitch of its TSR, s, or None), ``t_fine_pitch`` (first time at
+    the lower pitch bound, s, or None), ``pitch_command_min_deg``.
+    """
+    from .turbine import Aerodynamics, nrel5mw
+
+    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    p = aero.params
+    pu = result.per_unit(p)
+    t = result.time
+    perf = aero.performance
+    lo, hi = perf.tsr_range
+    ridge = np.array([math.degrees(perf.ridge_pitch(min(max(x, lo), hi))) for x in result.tip_speed_ratio])
+    stall = np.flatnonzero(result.pitch_deg < ridge - 1e-6)
+    fine = np.flatnonzero(result.pitch_deg <= math.degrees(p.beta_min) + 1e-9)
+    k = int(np.argmax(pu["rotor_speed"]))
+    return {
+        "diverged": bool(result.diverged),
+        "message": result.message,
+        "end": float(t[-1]),
+        "speed_start": float(pu["rotor_speed"][0]),
+        "speed_max": float(pu["rotor_speed"][k]),
+        "t_speed_max": float(t[k]),
+        "speed_end": float(pu["rotor_speed"][-1]),
+        "rotor_torque_max": float(np.nanmax(result.rotor_torque) / p.rotor_torque_rated),
+        "t_ridge": float(t[stall[0]]) if stall.size else None,
+        "t_fine_pitch": float(t[fine[0]]) if fine.size else None,
+        "pitch_command_min_deg": float(result.pitch_command_deg.min()),
+    }
+
+
+def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwargs) -> list[dict]:
+    """:func:`speed_increase` for each reference time constant and start speed.
+
+    Rows with ``tau_omega_r`` (s), ``speed_from`` (p.u.) and the keys of
+    :func:`speed_increase_summary`.
+    """
+    rows = []
+    for tau in taus:
+        for a in starts:
+            r = speed_increase(tau_omega_r=tau, speed_from=a, **kwargs)
+            rows.append({"tau_omega_r": float(tau), "speed_from": float(a), **speed_increase_summary(r, kwargs.get("aero"))})
+    return rows
+
+
+def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
+    """Drive-train mode of the linear closed loop at the rule nearest ``wind_speed``.
+
+    The eigenvalue with the largest imaginary part of ``A_bar_i - B_bar_i K_bar_i``
+    (the augmented TS model of the 3-DOF + actuator plant with the controller's
+    reference model), for comparison with what the nonlinear simulation shows.
+
+    Returns
+    -------
+    dict
+        ``rule`` (m/s), ``frequency_hz`` (damped), ``damping_ratio``.
+    """
+    from .models import DriveTrainActuatorModel
+    from .mrc import augment
+    from .ts import TSModel
+
+    gains = controller_gains() if controller is None else controller
+    p = _params({"params": params})
+    rules = np.asarray(gains.rules, dtype=float)
+    i = int(np.argmin(np.abs(rules - wind_speed)))
+    ts = TSModel.from_model(DriveTrainActuatorModel(p), rules[i:i + 1])
+    aug = augment(ts, gains.reference)
+    ev = np.linalg.eigvals(aug.closed_loop(np.asarray(gains.K)[i:i + 1], 0, 0))
+    mode = ev[int(np.argmax(ev.imag))]
+    return {"rule": float(rules[i]), "frequency_hz": float(mode.imag / (2 * math.pi)),
+            "damping_ratio": float(-mode.real / abs(mode))}
+
+
+#: The model-following targets the book checks (issue 8), as (scenario, quantity, unit, test, text).
+MODEL_FOLLOWING_TARGETS = (
+    ("turbulent", "torque RMS error against the reference model, 3 s after each step left out", "p.u.",
+     lambda v: v <= 0.01, "<= 0.01 at every mean wind speed"),
+    ("gust", "generator torque range (14, 16, 18 m/s)", "p.u.",
+     lambda v: 0.97 <= v[0] and v[1] <= 1.03, "within 0.97 .. 1.03"),
+    ("simultaneous", "torque t90", "s", lambda v: v <= 1.0, "<= 1.0"),
+    ("simultaneous", "power drop", "p.u.", lambda v: abs(v - 0.2) <= 0.02, "0.2 +- 0.02"),
+    ("frt", "generator torque at the end of the 150 ms fault (lift-limits)", "p.u.",
+     lambda v: v <= 0.05, "<= 0.05"),
+)
+
+
+def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: int = DEFAULT_SEED) -> list[dict]:
+    """The paper's scenarios run with ``controller`` and scored against :data:`MODEL_FOLLOWING_TARGETS`.
+
+    Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
+    ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque
+    range), ``target`` (text) and ``met`` (bool). The 12 m/s gust, which dips below
+    rated wind, is reported in the gust section, not scored.
+    """
+    ctrl = resolve_controller(controller)
+    targets = {(s, q): (u, test, text) for s, q, u, test, text in MODEL_FOLLOWING_TARGETS}
+    rows = []
+
+    def add(scenario, quantity, value, label=None):
+        unit, test, text = targets[(scenario, quantity)]
+        rows.append({"scenario": scenario if label is None else f"{scenario} {label}", "quantity": quantity,
+                     "unit": unit, "value": value, "target": text, "met": bool(test(value))})
+
+    turb = turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds})
+    for row in turb:
+        add("turbulent", MODEL_FOLLOWING_TARGETS[0][1], row["torque_rms_error_settled"], f"{row['wind_speed']:g} m/s")
+    gusts = gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)})
+    add("gust", MODEL_FOLLOWING_TARGETS[1][1],
+        (min(r["torque_min"] for r in gusts), max(r["torque_max"] for r in gusts)))
+    sim = simultaneous_summary(simultaneous(controller=ctrl))
+    add("simultaneous", "torque t90", math.inf if sim["t90_torque"] is None else sim["t90_torque"])
+    add("simultaneous", "power drop", sim["power_drop"])
+    f = frt_summary(frt(controller=ctrl, fault_mode="lift-limits"))
+    add("frt", MODEL_FOLLOWING_TARGETS[4][1], f["torque_at_fault_end"])
+    return rows
