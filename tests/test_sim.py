@@ -462,8 +462,19 @@ def test_batch_arguments_are_checked_with_the_runs_index(controller):
 
     with pytest.raises(ValueError, match=r"runs\[1\]: duration is required"):
         simulate_batch([(controller, 16.0, {"duration": 5.0}), (controller, 16.0)])
-    with pytest.raises(ValueError, match=r"runs\[0\]: unknown option 'dt'"):
-        simulate_batch([(controller, 16.0, {"dt": 0.02})])
+    with pytest.raises(ValueError, match=r"runs\[0\]: unknown option 'seed'"):
+        simulate_batch([(controller, 16.0, {"seed": 2})])
+    with pytest.raises(ValueError, match=r"runs\[1\]: output_dt must be a positive multiple"):
+        simulate_batch([(controller, 16.0, {"duration": 1.0}), (controller, 16.0, {"duration": 1.0, "dt": 0.015})])
+
+
+def test_runs_with_their_own_step_are_integrated_apart(controller):
+    from wtmrc.sim import simulate_batch
+
+    a, b = simulate_batch([(controller, 16.0, {"duration": 2.0}),
+                           (controller, 16.0, {"duration": 2.0, "dt": 0.005, "output_dt": 0.01})])
+    assert a.info["dt"] == 0.01 and b.info["dt"] == 0.005 and len(b) == 2 * len(a) - 1
+    _assert_same(b, simulate(controller, 16.0, duration=2.0, dt=0.005, output_dt=0.01))
     with pytest.raises(ValueError, match="at least one"):
         simulate_batch([])
 

@@ -951,7 +951,19 @@ def simulate(
 
 #: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
 RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "tau_premise", "tau_T_g_act",
-               "beta_max", "rotor_speed_limit", "initial_wind")
+               "beta_max", "rotor_speed_limit", "initial_wind", "dt", "output_dt")
+
+
+def _check_steps(dt, output_dt) -> tuple[float, float, int]:
+    """``(dt, output_dt, every)`` checked (``output_dt`` a multiple of ``dt``)."""
+    dt = check_positive("dt", dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    output_dt = check_positive("output_dt", output_dt)
+    every = round(output_dt / dt)
+    if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
+        raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
+    return dt, output_dt, every
 
 _CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)
 
@@ -1012,7 +1024,7 @@ class _Run:
     """One run of a batch: its checked arguments, initial state and the kernel's input rows."""
 
 
-def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None, params=None, aero=None,
+def _prepare(controller, wind, dt, output_dt, every, *, duration=None, references=None, params=None, aero=None,
              grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
              rotor_speed_limit=1.3, initial_wind=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
@@ -1075,6 +1087,7 @@ def _prepare(controller, wind, dt, output_dt, *, duration=None, references=None,
     run.controller, run.series, run.params, run.faults, run.op = controller, series, p, faults, op
     run.n_steps, run.limit, run.tau_z, run.tau_a, run.v0 = n_steps, limit, tau_z, tau_a, v0
     run.duration = duration
+    run.dt, run.output_dt, run.every = dt, output_dt, every
     run.cq = _cq_of(aero)
     run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
     run.u0 = u0
@@ -1123,10 +1136,12 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         ``options`` a dict of :func:`simulate` keywords for this run only
         (:data:`RUN_OPTIONS`: ``duration``, ``references``, ``params``,
         ``aero``, ``grid_faults``, ``tau_premise``, ``tau_T_g_act``,
-        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``).
+        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, and ``dt``,
+        ``output_dt`` to override the batch's), e.g. the ``options`` of
+        :meth:`wtmrc.turbines.Turbine.simulation_options` plus a scenario's.
     dt, output_dt : float
-        Integration step and recording interval in s, shared by all runs
-        (as for :func:`simulate`).
+        Integration step and recording interval in s of every run that does
+        not set its own (as for :func:`simulate`).
     raise_on_divergence : bool
         ``True``: after all runs are done, raise
         :class:`wtmrc.exceptions.SimulationDiverged` for the first diverged run
@@ -1152,8 +1167,9 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
 
     Notes
     -----
-    Runs whose number of steps, controller kind and rotor-performance table
-    agree are integrated by one call of the kernel (:func:`wtmrc._kernel.run_batch`,
+    Runs whose step, recording interval, number of steps, controller kind and
+    rotor-performance table agree are integrated in lockstep by one call of the
+    kernel (:func:`wtmrc._kernel.run_batch`,
     compiled with numba for :class:`MRCPDCController`; any other controller
     runs through the same loop as Python and its own methods). Runs that differ
     there are integrated in separate groups; a run that diverges stops while
@@ -1162,13 +1178,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     from . import _kernel as K
     from .exceptions import SimulationDiverged
 
-    dt = check_positive("dt", dt)
-    if dt > 0.05:
-        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
-    output_dt = check_positive("output_dt", output_dt)
-    every = round(output_dt / dt)
-    if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
-        raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
+    steps = _check_steps(dt, output_dt)
     from ._validation import check_int_in_range
 
     threads = check_int_in_range("threads", threads, 1, _max_threads())
@@ -1184,7 +1194,10 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         if unknown:
             raise ValueError(f"runs[{i}]: unknown option {unknown[0]!r}; allowed are {', '.join(RUN_OPTIONS)}")
         try:
-            prepared.append(_prepare(entry[0], entry[1], dt, output_dt, **options))
+            own = steps
+            if "dt" in options or "output_dt" in options:
+                own = _check_steps(options.pop("dt", steps[0]), options.pop("output_dt", steps[1]))
+            prepared.append(_prepare(entry[0], entry[1], *own, **options))
         except ValueError as exc:
             if len(runs) == 1:
                 raise
@@ -1192,14 +1205,14 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
 
     groups: dict = {}
     for i, run in enumerate(prepared):
-        key = (run.n_steps, run.kind, len(run.state0), id(run.cq))
+        key = (run.n_steps, run.dt, run.every, run.kind, len(run.state0), id(run.cq))
         groups.setdefault(key, []).append(i)
     results: list = [None] * len(prepared)
-    for (n_steps, kind, ns, _), members in groups.items():
+    for (n_steps, dt_g, every_g, kind, ns, _), members in groups.items():
         group = [prepared[i] for i in members]
-        outputs = _integrate(K, group, kind, n_steps, ns, dt, every, threads)
+        outputs = _integrate(K, group, kind, n_steps, ns, dt_g, every_g, threads)
         for i, run, out in zip(members, group, outputs):
-            results[i] = _result(run, out, dt, output_dt)
+            results[i] = _result(run, out)
     if raise_on_divergence:
         for r in results:
             if r.diverged:
@@ -1266,7 +1279,7 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
              INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
 
 
-def _result(run, out, dt, output_dt) -> SimulationResult:
+def _result(run, out) -> SimulationResult:
     from . import _kernel as K
 
     rec, status, stop, info, s, u = out
@@ -1292,7 +1305,7 @@ def _result(run, out, dt, output_dt) -> SimulationResult:
     final["pitch"] = float(u[0])
     final["generator_torque_demand"] = float(u[1])
     info_d = {
-        "dt": dt, "output_dt": output_dt, "duration": run.duration,
+        "dt": run.dt, "output_dt": run.output_dt, "duration": run.duration,
         "tau_premise": run.tau_z, "tau_T_g_act": run.tau_a, "controller": type(run.controller).__name__,
         "wind": run.series.name if run.series is not None else f"constant {run.v0:g} m/s",
         "grid_faults": [(f.start, f.end, f.mode) for f in run.faults],
