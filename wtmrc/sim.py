@@ -1152,6 +1152,8 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         (default 1: one thread, the lockstep loop; a Monte Carlo that already
         runs one process per core should keep it). At most the number of
         threads numba has (``numba.config.NUMBA_NUM_THREADS``, the cores).
+        With numba's default (workqueue) threading layer, do not call with
+        ``threads > 1`` from several Python threads at once.
 
     Returns
     -------
