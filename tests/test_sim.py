@@ -455,6 +455,9 @@ def test_compiled_kernel_equals_its_python_twin(gains):
                  simulate(PythonMRC(gains, partial_load=True, anti_windup=True), wind))
     pi = PIBaseline.tuned(P)
     _assert_same(simulate(pi, wind), simulate(PythonPI(pi.schedule, P), wind))
+    # a copy with another speed filter runs the kernel with the copy's parameters
+    _assert_same(simulate(pi.with_speed_filter_tau(0.6), wind),
+                 simulate(PythonPI(pi.schedule, P, speed_filter_tau=0.6), wind))
 
 
 def test_batch_arguments_are_checked_with_the_runs_index(controller):
