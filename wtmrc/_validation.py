@@ -24,6 +24,7 @@ __all__ = [
     "check_in_range",
     "check_increasing",
     "check_positive",
+    "check_scheduler_address",
 ]
 
 
@@ -195,3 +196,27 @@ def check_increasing(name: str, values: Iterable[float], *, min_length: int = 1)
             f"(entry {k + 1} = {arr[k + 1]:g} does not exceed entry {k} = {arr[k]:g})"
         )
     return arr
+
+
+#: Protocols of a Dask scheduler address that :func:`check_scheduler_address` accepts.
+SCHEDULER_PROTOCOLS = ("tcp", "tls")
+
+
+def check_scheduler_address(name: str, value) -> str:
+    """A Dask scheduler address ``tcp://HOST:PORT`` (or ``tls://``), as printed by ``dask scheduler``.
+
+    Raises
+    ------
+    ValueError
+        For anything else: naming ``name``, the value and the form allowed. Only
+        the form is checked here; whether a scheduler answers is not.
+    """
+    import re
+
+    form = f"an address {' or '.join(p + '://HOST:PORT' for p in SCHEDULER_PROTOCOLS)} (as `dask scheduler` prints it)"
+    if not isinstance(value, str):
+        raise ValueError(f"{name} must be {form}, got {value!r}")
+    m = re.fullmatch(r"([a-z]+)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})", value.strip())
+    if m is None or m.group(1) not in SCHEDULER_PROTOCOLS or not 1 <= int(m.group(3)) <= 65535:
+        raise ValueError(f"{name} must be {form}, got {value!r}")
+    return value.strip()

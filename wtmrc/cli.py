@@ -100,9 +100,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         return fail("error: out of memory; ask for a smaller run", 1)
     except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
-        from wtmrc.exceptions import SimulationDiverged, SynthesisError, WorkerDied
+        from wtmrc.exceptions import ClusterUnavailable, SimulationDiverged, SynthesisError, WorkerDied
 
-        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied)):
+        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable)):
             return fail(f"error: {exc}", 1)
         if os.environ.get("WTMRC_TRACEBACK"):
             raise

@@ -6,7 +6,8 @@ They subclass the built-in exceptions, as python-control's do, so that
 
 from __future__ import annotations
 
-__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "CampaignInterrupted", "WorkerDied"]
+__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "CampaignInterrupted", "WorkerDied",
+           "ClusterUnavailable"]
 
 
 class SynthesisError(RuntimeError):
@@ -53,3 +54,7 @@ class CampaignInterrupted(KeyboardInterrupt):
 
 class WorkerDied(RuntimeError):
     """A worker process of a Monte Carlo campaign died (killed, out of memory, failed to start)."""
+
+
+class ClusterUnavailable(RuntimeError):
+    """The Dask scheduler of a Monte Carlo campaign did not answer, had no worker, or its workers lack wtmrc."""

@@ -34,17 +34,22 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 
 Parallel runs and determinism
 -----------------------------
-The runs are sent to ``workers`` processes (``spawn`` start method) in small
-chunks (``CHUNK`` runs) as the workers become free. A run is a pure function of its
-controller, wind speed and seed (the turbulence comes from
-``numpy.random.default_rng(seed)``, nothing is shared between runs), and each
-result is stored under its task index, so the table does not depend on the
-number of workers or on the order in which they finish (tested).
+The runs go in chunks (:data:`CHUNK` runs, :func:`run_chunk`) to a Dask
+cluster (:mod:`wtmrc.cluster`): by default a local one of ``workers``
+single-threaded processes on this machine, or an existing one
+(``scheduler="tcp://HOST:PORT"``, ``wtmrc montecarlo --scheduler``). A run is
+a pure function of its controller, wind speed and seed (the turbulence comes
+from ``numpy.random.default_rng(seed)``, nothing is shared between runs), and
+each result is stored under its task index, so the table does not depend on
+the number of workers, on the cluster or on the order in which the chunks
+finish (tested: a local run and one on a separately started cluster give
+byte-identical CSV files).
 
 Interruption and resumption
 ---------------------------
-Ctrl-C stops the workers at once (they ignore SIGINT; the parent terminates
-them) and raises :class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
+Ctrl-C stops the workers at once (local workers ignore SIGINT; the parent
+kills them; on an existing cluster the chunks are cancelled) and raises
+:class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
 (``log_path``, :mod:`wtmrc.runlog`) every finished run is on disk, and
 ``resume=True`` continues the campaign without redoing them; the result equals
 that of an uninterrupted campaign (tested).
@@ -277,125 +282,102 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
 
 
 # --------------------------------------------------------------------------------------
-# Workers
+# Chunks of runs and where they run
 # --------------------------------------------------------------------------------------
 
-_WORKER: dict = {}
-
-#: Runs per task sent to a worker process: small, so that an interrupt or a
-#: killed worker loses at most this many runs per worker, and the progress bar moves.
+#: Runs per chunk, the unit of work sent to a worker: small, so that an interrupt or a
+#: dead worker loses at most this many runs per worker, and the progress bar moves.
 CHUNK = 2
 
 
-def _init_worker(specs, options):
-    import signal
+def run_chunk(tasks, specs, options) -> list:
+    """Run a chunk of runs and return their records: the unit of work of a campaign.
 
-    # Ctrl-C in a terminal reaches the whole process group: only the parent handles it
-    # (it stops the workers), so a worker never prints a KeyboardInterrupt traceback.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
-    _WORKER["options"] = options
+    Parameters
+    ----------
+    tasks : list of (int, (str, float, int))
+        ``(index, (controller name, wind speed, seed))`` of each run.
+    specs : dict
+        ``{controller name: spec}`` of :func:`_specs` (picklable recipes).
+    options : dict
+        Keyword arguments of :func:`run_one` (``duration``, ``t_start``,
+        ``params``, ``dt``, and ``turbine`` for another turbine).
 
-
-def _run_tasks(tasks):
+    Returns
+    -------
+    list of (int, RunRecord)
+        In the order of ``tasks``.
+    """
+    controllers = {name: spec.build() for name, spec in specs.items()}
     out = []
-    ctrls, opts = _WORKER["controllers"], _WORKER["options"]
     for index, (name, v, seed) in tasks:
-        controller, controller_options = ctrls[name]
-        out.append((index, run_one(controller, name, v, seed, **opts, **controller_options)))
+        controller, controller_options = controllers[name]
+        out.append((index, run_one(controller, name, v, seed, **options, **controller_options)))
     return out
 
 
-def _stop_pool(pool, processes) -> None:
-    """End a process pool now: terminate its workers (SIGTERM, then SIGKILL after 1 s)."""
-    procs = list(processes.values())
-    for proc in procs:
-        if proc.is_alive():
-            proc.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
-    for proc in procs:
-        proc.join(1.0)
-        if proc.is_alive():
-            proc.kill()
-            proc.join(1.0)
-
-
-def _execute(pending, specs, options, workers: int, on_result) -> None:
+def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None) -> int:
     """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
 
-    ``workers == 1`` runs in this process. Otherwise a ``spawn`` process pool
-    gets chunks of ``CHUNK`` runs, at most two chunks per worker in flight.
-    A :class:`KeyboardInterrupt` (or any error) stops the workers at once and
-    propagates; a worker that dies raises :class:`wtmrc.exceptions.WorkerDied`.
+    ``workers == 1`` without a ``scheduler`` runs in this process. Otherwise
+    the chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go to a Dask
+    cluster (:func:`wtmrc.cluster.open_cluster`: a local one with ``workers``
+    processes, or the one at ``scheduler``). A :class:`KeyboardInterrupt` (or
+    any error) stops the workers at once and propagates; a worker that dies
+    raises :class:`wtmrc.exceptions.WorkerDied`. Returns the number of workers.
     """
-    if workers == 1:
-        _init_worker_here(specs, options)
+    if workers == 1 and scheduler is None:
         for item in pending:
-            for i, rec in _run_tasks([item]):
+            for i, rec in run_chunk([item], specs, options):
                 on_result(i, rec)
-        return
-    import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
+        return 1
+    import itertools
+    import queue
 
+    from .cluster import open_cluster
     from .exceptions import WorkerDied
 
     chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
-    ctx = mp.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                               initargs=(specs, options))
-    processes: dict = {}
-    got_any = False
-    try:
-        queue = iter(chunks)
-        running = set()
+    with open_cluster(workers, scheduler) as cluster:
+        from distributed import KilledWorker
 
-        def refill():
-            for chunk in queue:
-                running.add(pool.submit(_run_tasks, chunk))
-                processes.update(getattr(pool, "_processes", None) or {})
-                if len(running) >= 2 * workers:
-                    break
+        client = cluster.client
+        [shared] = client.scatter([(specs, options)], broadcast=True, hash=False)
+        done: queue.SimpleQueue = queue.SimpleQueue()
+        todo = iter(chunks)
+        in_flight = max(2, 2 * cluster.n_workers)  # a few chunks ahead per worker: cheap to cancel on Ctrl-C
 
-        refill()
-        while running:
-            done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
-            processes.update(getattr(pool, "_processes", None) or {})
-            for fut in done:
-                running.discard(fut)
-                try:
-                    chunk = fut.result()
-                except BrokenProcessPool:
-                    for proc in processes.values():  # an exit code is known only once the process is joined
-                        proc.join(0.5)
-                    codes = sorted({p.exitcode for p in processes.values() if p.exitcode is not None})
-                    # the pool terminates (SIGTERM) the others once one died: name the first cause
-                    killed = sorted((c for c in codes if c < 0), key=lambda c: c == -15)
-                    if killed or got_any:
-                        how = (f"was killed by signal {-killed[0]}" if killed
-                               else f"ended with exit status {codes[0] if codes else '?'}")
-                        raise WorkerDied(f"a Monte Carlo worker process {how} (out of memory, or killed "
-                                         "from outside)") from None
-                    raise WorkerDied(
-                        "a Monte Carlo worker process failed while starting. The workers are started with "
-                        "the 'spawn' method, which re-imports the main module: in a script, call "
-                        "monte_carlo() under `if __name__ == \"__main__\":`, or pass workers=1"
-                    ) from None
-                got_any = True
-                for i, rec in chunk:
-                    on_result(i, rec)
-            refill()
-    except BaseException:
-        _stop_pool(pool, processes)
-        raise
-    pool.shutdown(wait=True)
+        def submit(n):
+            for chunk in itertools.islice(todo, n):
+                client.submit(_run_shared, chunk, shared, pure=False).add_done_callback(done.put)
+
+        submit(in_flight)
+        left = len(chunks)
+        while left:
+            if cluster.deaths:
+                code = cluster.deaths[0]
+                how = f"was killed by signal {-code}" if code < 0 else f"ended with exit status {code}"
+                raise WorkerDied(f"a Monte Carlo worker process {how} (out of memory, or killed from outside)")
+            try:
+                fut = done.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            left -= 1
+            try:
+                chunk = fut.result()
+            except KilledWorker as exc:
+                where = "" if cluster.local else f" of the Dask cluster at {cluster.address}"
+                raise WorkerDied(f"a Monte Carlo worker{where} died ({' '.join(str(exc).split())})") from None
+            submit(1)
+            for i, rec in chunk:
+                on_result(i, rec)
+        return cluster.n_workers
 
 
-def _init_worker_here(specs, options) -> None:
-    """:func:`_init_worker` for ``workers=1``, without touching this process's SIGINT handler."""
-    _WORKER["controllers"] = {name: spec.build() for name, spec in specs.items()}
-    _WORKER["options"] = options
+def _run_shared(tasks, shared):
+    """:func:`run_chunk` with ``(specs, options)`` sent to the workers once (``client.scatter``)."""
+    specs, options = shared
+    return run_chunk(tasks, specs, options)
 
 
 # --------------------------------------------------------------------------------------
@@ -797,6 +779,7 @@ def monte_carlo(
     turbine=None,
     log_path=None,
     resume: bool = False,
+    scheduler: str | None = None,
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -813,10 +796,16 @@ def monte_carlo(
     t_start : float, optional
         Start of the metrics window, s; default the whole record.
     workers : int, optional
-        Processes; default ``min(2, os.cpu_count())``. ``1`` runs in this
-        process. The result does not depend on it. The workers are started
-        with the ``spawn`` method (safe in a notebook or a threaded program);
-        in a script, call this function under ``if __name__ == "__main__":``.
+        Worker processes of the local Dask cluster; default
+        ``min(2, os.cpu_count())``. ``1`` runs in this process (no cluster).
+        The result does not depend on it. The workers are started with the
+        ``spawn`` method (safe in a notebook or a threaded program); in a
+        script, call this function under ``if __name__ == "__main__":``.
+    scheduler : str, optional
+        An existing Dask scheduler, ``tcp://HOST:PORT`` (``dask scheduler``
+        prints it; see :mod:`wtmrc.cluster`): the runs go to its workers
+        instead of a local cluster, ``workers`` is then ignored. The result is
+        the same.
     progress : bool
         Show a tqdm progress bar on stderr.
     params : TurbineParameters, optional
@@ -852,6 +841,9 @@ def monte_carlo(
         once; the finished runs are in the log, if there is one.
     wtmrc.exceptions.WorkerDied
         If a worker process died (killed, out of memory).
+    wtmrc.exceptions.ClusterUnavailable
+        If the ``scheduler`` does not answer within a few seconds
+        (:data:`wtmrc.cluster.CONNECT_TIMEOUT`) or has no worker with this wtmrc.
     """
     from tqdm import tqdm
 
@@ -899,6 +891,10 @@ def monte_carlo(
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     workers = int(workers)
+    if scheduler is not None:
+        from ._validation import check_scheduler_address
+
+        scheduler = check_scheduler_address("scheduler", scheduler)
     p = nrel5mw() if params is None else params
     lo, hi = full_load_range(Aerodynamics(p) if turbine is None else turbine.aero())
     where = "m/s (the full-load region of this table)"
@@ -938,7 +934,7 @@ def monte_carlo(
 
     try:
         if pending:
-            _execute(pending, _specs(names, p, turbine), options, workers, on_result)
+            workers = _execute(pending, _specs(names, p, turbine), options, workers, on_result, scheduler)
     except KeyboardInterrupt:
         from .exceptions import CampaignInterrupted
 

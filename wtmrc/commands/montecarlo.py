@@ -1,7 +1,7 @@
 """Monte Carlo comparison of the controllers on the turbulent scenario (seeds x wind speeds x controllers).
 
 Runs the paper's turbulent scenario (100 s, torque-reference steps) for every
-seed, mean wind speed and controller on both cores, with a progress bar on
+seed, mean wind speed and controller on both cores (a Dask cluster), with a progress bar on
 stderr, writes the summary table as CSV (``--csv``, default
 ``montecarlo.csv``) and prints it: per controller, wind speed and metric the
 mean over the seeds and the 95 % t-based confidence interval of the mean
@@ -16,7 +16,12 @@ Every output path is checked before the first run (exit 2). Each finished run
 is written at once to a run log next to the output, ``<--runs-csv or
 --csv>.partial``; Ctrl-C stops the campaign within a second or two (exit 130)
 and keeps the log, and ``--resume`` continues it without redoing the finished
-runs. Once the summary (and ``--runs-csv``) are written, each to a temporary
+runs. The runs go to a local Dask cluster (``--workers`` processes) or, with
+``--scheduler tcp://HOST:PORT``, to an existing one started with ``dask
+scheduler`` and ``dask worker tcp://HOST:PORT`` (the same wtmrc installed on
+every worker); the files written are the same either way. An address that is
+not of that form exits with status 2, a scheduler that does not answer within
+5 s with status 1. Once the summary (and ``--runs-csv``) are written, each to a temporary
 file renamed into place, the log is removed. At most 100,000 runs
 (wtmrc._validation.MAX_RUNS).
 """
@@ -37,7 +42,11 @@ def add_arguments(parser):
     parser.add_argument("--duration", type=float, default=100.0, metavar="T", help="seconds per run (default 100)")
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")
-    parser.add_argument("--workers", type=int, default=None, metavar="K", help="processes (default: 2 or the CPU count)")
+    parser.add_argument("--workers", type=int, default=None, metavar="K",
+                        help="worker processes of the local Dask cluster (default: 2 or the CPU count; 1: no cluster)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="run on an existing Dask cluster (`dask scheduler`, `dask worker tcp://HOST:PORT`) "
+                             "instead of a local one; same results")
     parser.add_argument("--csv", default="montecarlo.csv", metavar="PATH", help="summary CSV (default montecarlo.csv)")
     parser.add_argument("--runs-csv", default=None, metavar="PATH", help="also write one row per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -53,12 +62,16 @@ def run(args) -> int:
     from wtmrc.montecarlo import monte_carlo
     from wtmrc.runlog import log_path_for
 
+    if args.scheduler is not None:
+        from wtmrc._validation import check_scheduler_address
+
+        check_scheduler_address("--scheduler", args.scheduler)
     log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None
     paths = check_output_paths(**{"--csv": args.csv, "--runs-csv": args.runs_csv, "run log": log_path})
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
-        log_path=paths["run log"], resume=args.resume,
+        log_path=paths["run log"], resume=args.resume, scheduler=args.scheduler,
     )
     try:
         text = result.summary_text(strict=args.strict)
