@@ -354,3 +354,86 @@ def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
     assert calls == [2, 3]
     assert ((tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()) == reference
     assert not (tmp_path / "runs.csv.partial").exists()
+
+
+# ------------------------------------------------------------------ issue 11: the Dask engine
+#: A test cluster without dashboard, its HTTP server on a free loopback port (not 8787, which may be taken).
+_NO_HTTP = {"dashboard_address": None, "scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
+
+
+def test_run_chunk_is_the_unit_of_work():
+    from wtmrc.turbine import nrel5mw
+
+    p = nrel5mw()
+    specs = mc._specs(("pi",), p)
+    options = {"duration": 5.0, "t_start": None, "params": p, "dt": 0.01}
+    out = mc.run_chunk([(7, ("pi", 14.0, 1)), (3, ("pi", 14.0, 2))], specs, options)
+    assert [i for i, _ in out] == [7, 3] and [r.seed for _, r in out] == [1, 2]
+    from wtmrc.baseline import PIBaseline
+
+    assert out[0][1].metrics == mc.run_one(PIBaseline.tuned(), "pi", 14.0, 1, duration=5.0).metrics
+
+
+def test_an_existing_cluster_gives_byte_identical_files(tmp_path, capsys):
+    # a cluster started apart from the campaign (as `dask scheduler` + `dask worker` would), its address passed
+    from distributed import LocalCluster
+
+    from wtmrc.cli import main
+
+    argv = ["montecarlo", "--seeds", "2", "--wind", "14", "18", "--duration", "6", "--controllers", "pi",
+            "mrc-block-diagonal", "--no-progress"]
+    out = {}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, silence_logs=50, **_NO_HTTP) as cluster:
+        for where, extra in (("local", ["--workers", "2"]), ("remote", ["--scheduler", cluster.scheduler_address])):
+            files = tmp_path / f"{where}.csv", tmp_path / f"{where}-runs.csv"
+            assert main(argv + extra + ["--csv", str(files[0]), "--runs-csv", str(files[1])]) == 0
+            out[where] = tuple(f.read_bytes() for f in files)
+            assert "with 2 worker(s)" in capsys.readouterr().out
+    assert out["local"] == out["remote"]
+    assert out["local"][1].count(b"\n") == 1 + 2 * 2 * 2
+
+
+@pytest.mark.parametrize("address", ["127.0.0.1:8786", "http://127.0.0.1:8786", "tcp://127.0.0.1", "tcp://h:70000",
+                                     "tcp://:8786", ""])
+def test_a_malformed_scheduler_address_exits_2(tmp_path, capsys, address):
+    from wtmrc.cli import main
+
+    assert main(["montecarlo", "--seeds", "1", "--scheduler", address, "--csv", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("wtmrc: error: --scheduler must be an address tcp://HOST:PORT") and repr(address) in err
+    assert "\n" not in err and not (tmp_path / "x.csv.partial").exists()
+    with pytest.raises(ValueError, match="scheduler must be an address tcp://HOST:PORT"):
+        monte_carlo(1, controllers=("pi",), scheduler=address, progress=False)
+
+
+def test_an_unreachable_scheduler_exits_1_naming_it(tmp_path, capsys, monkeypatch):
+    import socket
+    import time
+
+    from wtmrc import cluster
+    from wtmrc.cli import main
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 1.0)
+    t0 = time.perf_counter()
+    assert main(["montecarlo", "--seeds", "1", "--wind", "14", "--controllers", "pi", "--no-progress",
+                 "--scheduler", address, "--csv", str(tmp_path / "x.csv")]) == 1
+    assert time.perf_counter() - t0 < 10.0
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"wtmrc: error: no Dask scheduler answered at {address!r} within 1 s")
+    assert "\n" not in err and "Traceback" not in err and not (tmp_path / "x.csv").exists()
+
+
+def test_a_scheduler_without_workers_is_named(monkeypatch):
+    from distributed import LocalCluster
+
+    from wtmrc import cluster
+    from wtmrc.exceptions import ClusterUnavailable
+
+    monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 0.5)
+    with LocalCluster(n_workers=0, processes=False, protocol="tcp://", silence_logs=50, **_NO_HTTP) as empty:
+        with pytest.raises(ClusterUnavailable, match="has no worker"):
+            monte_carlo(1, wind_speeds=(14.0,), controllers=("pi",), duration=2.0, progress=False,
+                        scheduler=empty.scheduler_address)

@@ -124,7 +124,7 @@ def _quiet():
 
 
 @contextlib.contextmanager
-def open_cluster(workers: int, address: str | None = None, *, timeout: float = CONNECT_TIMEOUT):
+def open_cluster(workers: int, address: str | None = None, *, timeout: float | None = None):
     """A :class:`Cluster` for the duration of the ``with`` block.
 
     Parameters
@@ -134,8 +134,9 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float = C
     address : str, optional
         An existing scheduler, ``tcp://HOST:PORT`` (checked by
         :func:`wtmrc._validation.check_scheduler_address` beforehand).
-    timeout : float
-        Seconds to wait for an existing scheduler and one of its workers.
+    timeout : float, optional
+        Seconds to wait for an existing scheduler and one of its workers
+        (default :data:`CONNECT_TIMEOUT`).
 
     Raises
     ------
@@ -147,6 +148,7 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float = C
     """
     from .exceptions import ClusterUnavailable, WorkerDied
 
+    timeout = CONNECT_TIMEOUT if timeout is None else float(timeout)
     with _quiet():
         import dask
         from distributed import Client, LocalCluster
@@ -157,7 +159,11 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float = C
             try:
                 with dask.config.set({"distributed.worker.daemon": True, "distributed.admin.tick.limit": "1h"}):
                     local = LocalCluster(
-                        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                        n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        # no dashboard; the scheduler's small HTTP server (health routes, always there)
+                        # on a free loopback port rather than 8787, which another cluster may hold
+                        dashboard_address=None,
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                         silence_logs=_SILENT, worker_class=_nanny_class(deaths),
                         preload=["wtmrc._dask_preload"],
                     )
