@@ -35,7 +35,8 @@ executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
 the registry (``wtmrc.plots.registry``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
-All export MPLBACKEND=Agg, PYTHONHASHSEED=0 and OMP_NUM_THREADS=1 to every
+All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1 and
+WTMRC_NO_CACHE=1 (no design cache: every controller is synthesised) to every
 child process, and put .venv's bin folder first on PATH. The chapters' figures
 do not depend on the kernel's backend: each is saved to figures/ and shown on
 its page by a ``{figure}`` directive.
@@ -66,7 +67,8 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PYTHON = BIN / ("python.exe" if os.name == "nt" else "python")
 STAMP = VENV / "wtmrc-install.sha256"
 NBVAL_DIR = ROOT / "_build" / "nbval"
-ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1"}
+# WTMRC_NO_CACHE: the book and the tests synthesise every controller afresh (no design cache, wtmrc/cache.py)
+ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": "1"}
 PIP = ["-m", "pip", "--disable-pip-version-check", "--no-input"]
 
 # Runs inside .venv (which has PyYAML and jupytext): lists the files of _toc.yml

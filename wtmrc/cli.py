@@ -83,7 +83,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
-        status = args._run(args)
+        from wtmrc.cache import disabled
+
+        with disabled(getattr(args, "no_cache", False)):  # --no-cache (commands/_cache_option.py)
+            status = args._run(args)
     except KeyboardInterrupt as exc:
         return fail(str(exc) or "interrupted", 130)
     except ValueError as exc:

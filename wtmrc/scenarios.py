@@ -119,11 +119,12 @@ def controller_gains(name: str | None = None):
     ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
     default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
     (fixed solver settings), so caching it only saves the seconds of synthesis that
-    every scenario would otherwise repeat.
+    every scenario would otherwise repeat; across processes :func:`wtmrc.cache.controller`
+    keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
     """
-    from .design import DEFAULT_CONTROLLER, controller
+    from . import cache
 
-    return controller(DEFAULT_CONTROLLER if name is None else name)
+    return cache.controller(name)
 
 
 def paper_gains():
@@ -256,7 +257,9 @@ def turbine_gains(turbine, name: str | None = None):
     name = DEFAULT_CONTROLLER if name is None else name
     key = (to_toml(load_turbine(turbine)), name)
     if key not in _TURBINE_GAINS:
-        _TURBINE_GAINS[key] = load_turbine(turbine).controller(name=name)
+        from . import cache
+
+        _TURBINE_GAINS[key] = cache.controller(name, turbine=load_turbine(turbine))
     return _TURBINE_GAINS[key]
 
 

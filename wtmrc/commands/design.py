@@ -17,10 +17,13 @@ listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
 ``feedforward`` (per rule ``K_w`` for ``u += sum h_j K_w,j w``; zeros except for the
 tracking-error formulation). The top level also has ``controller`` and ``formulation``.
 ``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
+A verified result is kept in the design cache (wtmrc.cache) and loaded from it,
+verified again, by the next call with the same inputs; ``--no-cache`` solves afresh.
 """
 
 from __future__ import annotations
 
+from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
 
 NAME = "design"
@@ -39,6 +42,7 @@ def add_arguments(parser):
     parser.add_argument("--solver", default="CLARABEL", type=str.upper,
                         help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
                              "(often it does not: a failed synthesis is exit status 1)")
+    add_cache_argument(parser)
     add_turbine_argument(parser)
 
 
@@ -67,7 +71,8 @@ def run(args) -> int:
     import time
 
     from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc.design import check_controller_name, controller_designs
+    from wtmrc.cache import controller_designs
+    from wtmrc.design import check_controller_name
 
     from wtmrc._io import check_output_paths, write_text
     from wtmrc.exceptions import SynthesisError, VerificationError
@@ -79,8 +84,7 @@ def run(args) -> int:
     turbine = turbine_of(args)
     t0 = time.perf_counter()
     try:
-        rotor, torque, comb = controller_designs(args.controller, turbine=turbine.params, aero=turbine.aero(),
-                                                 specs=turbine.design_specs(), solver=args.solver)
+        rotor, torque, comb = controller_designs(args.controller, turbine=turbine, solver=args.solver)
     except (SynthesisError, VerificationError) as exc:
         print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1

@@ -28,6 +28,7 @@ file renamed into place, the log is removed. At most 100,000 runs
 
 from __future__ import annotations
 
+from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
 
 NAME = "montecarlo"
@@ -51,6 +52,7 @@ def add_arguments(parser):
     parser.add_argument("--runs-csv", default=None, metavar="PATH", help="also write one row per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
+    add_cache_argument(parser)
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",
                         help="continue an interrupted campaign from its run log (<--runs-csv or --csv>.partial)")

@@ -20,6 +20,7 @@ steps). The CSV is written to a temporary file and renamed into place.
 
 from __future__ import annotations
 
+from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
 
 NAME = "simulate"
@@ -47,6 +48,7 @@ def add_arguments(parser):
                         help="'deviation' (default: about the blended operating points) or 'absolute' "
                              "(the paper's equation on the absolute states)")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
+    add_cache_argument(parser)
     add_turbine_argument(parser)
 
 
