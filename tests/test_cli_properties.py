@@ -65,7 +65,7 @@ TEXT = st.text(alphabet=st.characters(blacklist_categories=("Cs",), blacklist_ch
 VALUE = st.one_of(NUMBERS, TEXT)
 
 SIMULATE_OPTIONS = ["--wind", "--seed", "--duration", "--dt", "--output-dt", "--coordinates", "--wind-file"]
-MC_OPTIONS = ["--seeds", "--wind", "--controllers", "--duration", "--t-start", "--workers"]
+MC_OPTIONS = ["--seeds", "--wind", "--controllers", "--duration", "--t-start", "--workers", "--scheduler"]
 
 
 @pytest.fixture
@@ -76,10 +76,11 @@ def fast_leaves(monkeypatch):
     def short_simulate(controller, wind, *, duration=None, **kwargs):
         return real_simulate(controller, wind, duration=min(duration, 0.2) if duration else 0.2, **kwargs)
 
-    def fake_execute(pending, specs, options, workers, on_result):
+    def fake_execute(pending, specs, options, workers, on_result, scheduler=None):
         for i, (name, v, seed) in pending:
             metrics = {m: float(seed) for m in mc.SUMMARY_METRICS}
             on_result(i, mc.RunRecord(name, v, seed, False, "ok", metrics, 0.0))
+        return workers
 
     monkeypatch.setattr(sc, "simulate", short_simulate)
     monkeypatch.setattr(mc, "_execute", fake_execute)
