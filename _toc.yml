@@ -48,6 +48,7 @@ parts:
         - file: book/api/lmi
         - file: book/api/design
         - file: book/api/design_rules
+        - file: book/api/cache
         - file: book/api/wind
         - file: book/api/sim
         - file: book/api/scenarios
@@ -55,6 +56,7 @@ parts:
         - file: book/api/metrics
         - file: book/api/montecarlo
         - file: book/api/runlog
+        - file: book/api/cluster
         - file: book/api/sensors
         - file: book/api/estimation
         - file: book/api/measured
