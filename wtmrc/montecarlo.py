@@ -347,9 +347,13 @@ def _execute(pending, specs, options, workers: int, on_result, scheduler: str | 
         todo = iter(chunks)
         in_flight = max(2, 2 * cluster.n_workers)  # a few chunks ahead per worker: cheap to cancel on Ctrl-C
 
+        running = set()  # the futures held here: dask forgets a task whose future is dropped
+
         def submit(n):
             for chunk in itertools.islice(todo, n):
-                client.submit(_run_shared, chunk, shared, pure=False).add_done_callback(done.put)
+                fut = client.submit(_run_shared, chunk, shared, pure=False)
+                running.add(fut)
+                fut.add_done_callback(done.put)
 
         submit(in_flight)
         left = len(chunks)
@@ -363,6 +367,7 @@ def _execute(pending, specs, options, workers: int, on_result, scheduler: str | 
             except queue.Empty:
                 continue
             left -= 1
+            running.discard(fut)
             try:
                 chunk = fut.result()
             except KilledWorker as exc:
