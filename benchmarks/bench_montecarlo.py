@@ -64,8 +64,8 @@ def _per_run(seeds: int, workers) -> None:
     for c in r.controllers:
         times = [x.wall_time for x in r.runs if x.controller == c]
         print(f"  {c:<9} per run (in the workers): median {statistics.median(times):.3f} s, sum {sum(times):.1f} s")
-    print(f"  in-process campaign (no process start-up, design cached): {r.elapsed:.1f} s; "
-          f"diverged runs: {len(r.diverged_runs)}")
+    print(f"  monte_carlo() called from this process (local cluster start-up included, no interpreter "
+          f"start-up or imports): {r.elapsed:.1f} s; diverged runs: {len(r.diverged_runs)}")
 
 
 def _remote(folder: Path, env: dict) -> None:
