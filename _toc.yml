@@ -54,6 +54,7 @@ parts:
         - file: book/api/verification
         - file: book/api/design
         - file: book/api/design_rules
+        - file: book/api/cache
         - file: book/api/wind
         - file: book/api/sim
         - file: book/api/scenarios
@@ -62,6 +63,7 @@ parts:
         - file: book/api/metrics
         - file: book/api/montecarlo
         - file: book/api/runlog
+        - file: book/api/cluster
         - file: book/api/sensors
         - file: book/api/estimation
         - file: book/api/measured

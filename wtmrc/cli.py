@@ -83,7 +83,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
-        status = args._run(args)
+        from wtmrc.cache import disabled
+
+        with disabled(getattr(args, "no_cache", False)):  # --no-cache (commands/_cache_option.py)
+            status = args._run(args)
     except KeyboardInterrupt as exc:
         return fail(str(exc) or "interrupted", 130)
     except ValueError as exc:
@@ -100,9 +103,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         return fail("error: out of memory; ask for a smaller run", 1)
     except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
-        from wtmrc.exceptions import SimulationDiverged, SynthesisError, WorkerDied
+        from wtmrc.exceptions import ClusterUnavailable, SimulationDiverged, SynthesisError, WorkerDied
 
-        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied)):
+        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable)):
             return fail(f"error: {exc}", 1)
         if os.environ.get("WTMRC_TRACEBACK"):
             raise

@@ -32,6 +32,7 @@ leaves the rotor table's range) ends the run like a divergence, with its time
 
 from __future__ import annotations
 
+from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
 
 NAME = "simulate"
@@ -69,6 +70,7 @@ def add_arguments(parser):
     parser.add_argument("--wind-estimator", default=None, metavar="NAME",
                         help="with --measurements estimated: observer (default), ekf, ekf-sensors or ts")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
+    add_cache_argument(parser)
     add_turbine_argument(parser)
 
 
