@@ -126,8 +126,15 @@ class Turbine:
         return RotorPerformance.from_file(self.table, outside=outside)
 
     def aero(self) -> Aerodynamics:
-        """:class:`~wtmrc.turbine.Aerodynamics` of this turbine and its table."""
-        return Aerodynamics(self.params, self.performance())
+        """:class:`~wtmrc.turbine.Aerodynamics` of this turbine and its table.
+
+        Built once per :class:`Turbine` object and then returned again (it is immutable), so
+        that what the simulator caches per table (the rules' operating points) is found again.
+        """
+        aero = self.__dict__.get("_aero")
+        if aero is None:
+            aero = self.__dict__["_aero"] = Aerodynamics(self.params, self.performance())
+        return aero
 
     def design_specs(self):
         """``(rotor_speed_spec, torque_spec)``: :class:`wtmrc.design.DesignSpec` from :attr:`design`.
