@@ -110,6 +110,13 @@ def _nanny_class(deaths: list):
     return _RecordingNanny
 
 
+def silence_logs() -> None:
+    """dask's loggers silent for the rest of the process: for the command line, whose stderr is the
+    campaign's (connections that close after the campaign, e.g. on Ctrl-C, would otherwise be logged)."""
+    for name in _LOGGERS:
+        logging.getLogger(name).setLevel(_SILENT)
+
+
 @contextlib.contextmanager
 def _quiet():
     """dask's loggers silent (restored afterwards): the campaign owns stderr."""

@@ -69,6 +69,10 @@ def run(args) -> int:
     from wtmrc.montecarlo import monte_carlo
     from wtmrc.runlog import log_path_for
 
+    if args.workers != 1 or args.scheduler is not None:
+        from wtmrc.cluster import silence_logs
+
+        silence_logs()   # the command's stderr is the progress bar and one line of result
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT:
