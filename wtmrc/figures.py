@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
+__all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
            "mrc_diagram_model"]
 
 
@@ -133,6 +133,10 @@ def save(fig, name: str, folder="../figures") -> Path:
     return path
 
 
+#: Turbulence seeds per mean wind speed of the comparison chapter's Monte Carlo (and of its figure).
+COMPARISON_SEEDS = 50
+
+
 # ---------------------------------------------------------------------------------------------
 # Producers: one per group, computing as the chapters do (the chapters call the same functions).
 
@@ -225,7 +229,8 @@ def _comparison(out):
                         "comparison_turbulent_12_seed6.png", out))
     removed = {"mrc": frt(controller=mrc, fault_mode="remove-torque"), "pi": frt(controller=pi, fault_mode="remove-torque")}
     written.append(save(plot_frt_pair(removed, turbine), "comparison_frt.png", out))
-    written.append(save(plot_intervals(monte_carlo(5, controllers=("mrc-block-diagonal", "pi"), progress=False)),
+    written.append(save(plot_intervals(monte_carlo(COMPARISON_SEEDS, controllers=("mrc-block-diagonal", "pi"),
+                                                        progress=False)),
                         "comparison_montecarlo.png", out))
     return written
 

@@ -577,7 +577,8 @@ class MonteCarloResult:
         (``"mean [ci_low, ci_high]"`` over the runs that did not diverge),
         ``difference`` (the paired ``a - b``, same form) and ``better``:
         ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
-        entirely below or above 0 (every metric is lower-is-better), ``"-"``
+        entirely below or above 0 (every metric is lower-is-better; differences within 1e-9 of
+        the means count as 0), ``"-"``
         when it contains 0, :data:`wtmrc.tables.NOT_APPLICABLE` when it cannot be
         computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
         ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
@@ -590,11 +591,13 @@ class MonteCarloResult:
             label, scale, unit = METRIC_DISPLAY[m]
             for v in self.wind_speeds:
                 ra, rb, d = rows[(a, v, m)], rows[(b, v, m)], diff[(v, m)]
+                # differences below 1e-9 of the means are rounding (e.g. both at the pitch-rate limit)
+                tol = 1e-9 * max(abs(ra["mean"]), abs(rb["mean"])) if d["n"] >= 2 else 0.0
                 if d["n"] < 2 or not math.isfinite(d["ci_low"]):
                     better = NOT_APPLICABLE
-                elif d["ci_high"] < 0:
+                elif d["ci_high"] < -tol:
                     better = a
-                elif d["ci_low"] > 0:
+                elif d["ci_low"] > tol:
                     better = b
                 else:
                     better = "-"
