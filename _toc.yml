@@ -47,6 +47,7 @@ parts:
         - file: book/api/models
         - file: book/api/ts
         - file: book/api/mrc
+        - file: book/api/pdc
         - file: book/api/lmi
         - file: book/api/region
         - file: book/api/scaling

@@ -99,7 +99,7 @@ MEASUREMENTS = ("ideal", "estimated")
 ESTIMATE_COLUMNS = ("wind_speed_estimate", "rotor_speed_estimate", "torsion_angle_estimate")
 #: Targets of issue 12 on the turbulent scenario with estimated measurements: RMS error of the wind
 #: estimate after 10 s (m/s) and the torque's RMS error against the reference model without the 3 s
-#: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.scenarios.turbulent_summary`).
+#: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.evaluation.turbulent_summary`).
 WIND_ESTIMATE_TARGET = 0.5
 TORQUE_TARGET = 0.015
 #: What the wrapper does when its wind estimator loses track.

@@ -34,7 +34,7 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 
 Parallel runs and determinism
 -----------------------------
-The runs go in chunks (:data:`CHUNK` runs, :func:`run_chunk`) to a Dask
+The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to a Dask
 cluster (:mod:`wtmrc.cluster`): by default a local one of ``workers``
 single-threaded processes on this machine, or an existing one
 (``scheduler="tcp://HOST:PORT"``, ``wtmrc montecarlo --scheduler``). A run is

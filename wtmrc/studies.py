@@ -2,7 +2,7 @@
 
 The chapters ``book/iea15mw.md`` and ``book/measured.md`` call these functions,
 and :mod:`wtmrc.figures` calls the same ones to redraw their figures; the
-drawing is in :mod:`wtmrc.plots.iea15mw` and :mod:`wtmrc.plots.measured`, which
+drawing is in ``wtmrc.plots.iea15mw`` and ``wtmrc.plots.measured``, which
 only take what is computed here.
 
 - IEA 15 MW: :func:`iea15mw_study` designs the turbine's controller from its
