@@ -249,3 +249,15 @@ def test_unknown_controller_name_lists_the_known_ones():
                                          r"mrc-2dof-no-derating, mrc-2dof-pl, "
                                          r"mrc-tracking-error, mrc-block-diagonal"):
         check_controller_name("lqr")
+
+
+def test_formulation_study_on_two_workers_gives_the_same_rows():
+    from wtmrc.design import ROTOR_SPEED_SPEC, formulation_study
+
+    kwargs = dict(specs=[ROTOR_SPEED_SPEC], formulations=("block-diagonal", "tracking-error"), rtol=0.1)
+    rows = formulation_study(**kwargs)
+    assert [r["formulation"] for r in rows] == ["block-diagonal", "tracking-error"]
+    assert all(r["paper_holds"] and r["gamma_min"] is not None for r in rows)
+    assert formulation_study(**kwargs, workers=2) == rows
+    with pytest.raises(ValueError, match="workers"):
+        formulation_study(**kwargs, workers=0)
