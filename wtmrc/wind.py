@@ -41,7 +41,6 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-from scipy.signal import lfilter
 
 from wtmrc._validation import (
     MAX_WIND_SAMPLES,
@@ -866,6 +865,8 @@ def rotor_effective_filter(
     beta = 1.0 - tau * (-np.expm1(-h / tau)) / h
     alpha = (1.0 - a) - beta
     if np.allclose(h, h[0], rtol=1e-9, atol=0.0):
+        from scipy.signal import lfilter  # here, not at import: scipy.signal costs 0.3 s to import
+
         a0, b0, b1 = float(a[0]), float(beta[0]), float(alpha[0])
         y, _ = lfilter([b0, b1], [1.0, -a0], u, zi=[(1.0 - b0) * u[0]])
     else:
