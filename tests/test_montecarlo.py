@@ -334,22 +334,22 @@ def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
     reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
     for f in ("mc.csv", "runs.csv"):
         (tmp_path / f).unlink()
-    real, calls = mc.run_one, []
+    real, calls = mc.run_batch, []
 
-    def interrupting(*args, **kwargs):
-        calls.append(args[3])
+    def interrupting(runs, **kwargs):
+        calls.extend(r[3] for r in runs)
         if len(calls) == 2:
             raise KeyboardInterrupt
-        return real(*args, **kwargs)
+        return real(runs, **kwargs)
 
-    monkeypatch.setattr(mc, "run_one", interrupting)
+    monkeypatch.setattr(mc, "run_batch", interrupting)
     assert main(argv) == 130
     assert "interrupted: 1 of 3 runs finished, kept in" in capsys.readouterr().err
     assert (tmp_path / "runs.csv.partial").exists() and not (tmp_path / "mc.csv").exists()
     assert main(argv) == 2  # the log is not silently overwritten
     assert "add --resume" in capsys.readouterr().err
     calls.clear()
-    monkeypatch.setattr(mc, "run_one", lambda *a, **k: (calls.append(a[3]), real(*a, **k))[1])
+    monkeypatch.setattr(mc, "run_batch", lambda runs, **k: (calls.extend(r[3] for r in runs), real(runs, **k))[1])
     assert main(argv + ["--resume"]) == 0
     assert calls == [2, 3]
     assert ((tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()) == reference

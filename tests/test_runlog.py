@@ -1,6 +1,6 @@
 """Tests of wtmrc.runlog and of resuming a Monte Carlo campaign (issue 10, item 2).
 
-The interrupt is emulated in-process: ``run_one`` raises ``KeyboardInterrupt`` at
+The interrupt is emulated in-process: ``run_batch`` raises ``KeyboardInterrupt`` at
 its third call (``workers=1``), as Ctrl-C would between two runs. The real Ctrl-C
 on a process group is tested in ``tests/test_montecarlo.py``.
 """
@@ -72,22 +72,22 @@ def test_log_path_next_to_the_output():
 def test_interrupted_campaign_keeps_its_runs_and_resumes_without_redoing_them(tmp_path, monkeypatch):
     full = monte_carlo(4, **KW)
     path = tmp_path / "mc.csv.partial"
-    real = mc.run_one
+    real = mc.run_batch
     calls = []
 
-    def interrupting(*args, **kwargs):
-        calls.append(args[2:4])
+    def interrupting(runs, **kwargs):
+        calls.extend(r[2:4] for r in runs)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(*args, **kwargs)
+        return real(runs, **kwargs)
 
-    monkeypatch.setattr(mc, "run_one", interrupting)
+    monkeypatch.setattr(mc, "run_batch", interrupting)
     with pytest.raises(CampaignInterrupted, match=r"interrupted: 2 of 4 runs finished, kept in .*mc.csv.partial") as info:
         monte_carlo(4, log_path=path, **KW)
     assert (info.value.finished, info.value.total) == (2, 4)
     assert len(path.read_text().splitlines()) == 2 + 2  # settings, header, two runs
     calls.clear()
-    monkeypatch.setattr(mc, "run_one", lambda *a, **k: (calls.append(a[2:4]), real(*a, **k))[1])
+    monkeypatch.setattr(mc, "run_batch", lambda runs, **k: (calls.extend(r[2:4] for r in runs), real(runs, **k))[1])
     resumed = monte_carlo(4, log_path=path, resume=True, **KW)
     assert calls == [(14.0, 3), (14.0, 4)]  # only the missing runs
     assert resumed.summary_csv() == full.summary_csv()

@@ -113,6 +113,8 @@ def _nanny_class(deaths: list):
 def silence_logs() -> None:
     """dask's loggers silent for the rest of the process: for the command line, whose stderr is the
     campaign's (connections that close after the campaign, e.g. on Ctrl-C, would otherwise be logged)."""
+    import distributed  # noqa: F401  (its import configures its loggers: silence them after it)
+
     for name in _LOGGERS:
         logging.getLogger(name).setLevel(_SILENT)
 

@@ -63,7 +63,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -81,6 +81,7 @@ __all__ = [
     "seed_list",
     "monte_carlo",
     "run_one",
+    "run_batch",
     "compare_runs",
     "torsion_rate_decay",
 ]
@@ -257,7 +258,7 @@ class RunRecord:
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
             t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
-            **controller_options) -> RunRecord:
+            turbine=None, **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
@@ -267,28 +268,54 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
     """
+    return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
+                     t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine)[0]
+
+
+def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
+              measurements: str = "ideal", turbine=None) -> list[RunRecord]:
+    """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
+
+    ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
+    come back in that order, each as :func:`run_one` gives it (``wall_time`` is the batch's
+    share per run). ``turbine``: another turbine's scenario (:func:`wtmrc.scenarios.turbulent`).
+    """
     from .metrics import compute_metrics
-    from .scenarios import turbulent
+    from .scenarios import turbulent_run
+    from .sim import simulate_batch
     from .turbine import nrel5mw
 
     p = nrel5mw() if params is None else params
     t0 = time.perf_counter()
-    if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
-        from .measured import divergence_message, with_measurements
-        from .scenarios import resolve_controller
+    entries, controllers = [], []
+    for controller, name, wind_speed, seed, controller_options in runs:
+        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
+            from .measured import with_measurements
+            from .scenarios import resolve_controller
 
-        inner = resolve_controller(controller, params=p, **controller_options)
-        controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
-    result = turbulent(wind_speed, seed=seed, duration=duration, controller=controller, params=p, dt=dt,
-                       **controller_options)
-    message = divergence_message(result, controller) if measurements != "ideal" and result.diverged else result.message
-    if result.diverged:
-        metrics = {k: math.nan for k in SUMMARY_METRICS}
-    else:
-        metrics = compute_metrics(result, p.omega_r_rated, t_start=t_start).to_dict()
-        metrics = {k: float(metrics[k]) for k in SUMMARY_METRICS}
-    return RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), message, metrics,
-                     time.perf_counter() - t0)
+            inner = resolve_controller(controller, params=p, **controller_options)
+            controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
+        where = {} if turbine is None else {"turbine": turbine}
+        entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
+                                     dt=dt, **where, **controller_options))
+        controllers.append(entries[-1][0])
+    results = simulate_batch(entries)
+    records = []
+    for (_, name, wind_speed, seed, _), controller, result in zip(runs, controllers, results):
+        if measurements != "ideal" and result.diverged:
+            from .measured import divergence_message
+
+            message = divergence_message(result, controller)
+        else:
+            message = result.message
+        if result.diverged:
+            metrics = {k: math.nan for k in SUMMARY_METRICS}
+        else:
+            metrics = compute_metrics(result, p.omega_r_rated, t_start=t_start).to_dict()
+            metrics = {k: float(metrics[k]) for k in SUMMARY_METRICS}
+        records.append(RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), message, metrics))
+    share = (time.perf_counter() - t0) / max(1, len(records))
+    return [replace(r, wall_time=share) for r in records]
 
 
 # --------------------------------------------------------------------------------------
@@ -319,11 +346,9 @@ def run_chunk(tasks, specs, options) -> list:
         In the order of ``tasks``.
     """
     controllers = {name: spec.build() for name, spec in specs.items()}
-    out = []
-    for index, (name, v, seed) in tasks:
-        controller, controller_options = controllers[name]
-        out.append((index, run_one(controller, name, v, seed, **options, **controller_options)))
-    return out
+    runs = [(*controllers[name], name, v, seed) for _, (name, v, seed) in tasks]
+    records = run_batch([(c, name, v, seed, c_options) for c, c_options, name, v, seed in runs], **options)
+    return [(index, rec) for (index, _), rec in zip(tasks, records)]
 
 
 def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None) -> int:

@@ -57,6 +57,7 @@ controller without a reference model (no such method) runs unchanged.
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 from dataclasses import dataclass
 
@@ -90,6 +91,7 @@ __all__ = [
     "resolve_controller",
     "turbine_gains",
     "turbulent",
+    "turbulent_run",
     "turbulent_family",
     "gust",
     "gust_family",
@@ -300,16 +302,23 @@ class _Setting:
         """The turbine parameters of the run (the NREL 5 MW's without ``params`` or ``turbine``)."""
         return _params(self.options)
 
-    def simulate(self, controller, wind, references, *, anti_windup, coordinates, taus=None, **run):
+    def run(self, controller, wind, references, *, anti_windup, coordinates, taus=None, **run) -> tuple:
         """Resolve ``controller`` (see the module docstring) on the site's turbine, with the
-        reference time constants ``taus``, and simulate; ``wind=None``: the constant wind speed."""
+        reference time constants ``taus``: the run as ``(controller, wind, options)``, an entry of
+        :func:`wtmrc.sim.simulate_batch` and the arguments of :func:`wtmrc.sim.simulate`;
+        ``wind=None``: the constant wind speed."""
         ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
                                   turbine=self.site["turbine"], aero=self.options.get("aero"), **(taus or {}))
-        return simulate(ctrl, self.wind_speed if wind is None else wind, duration=self.duration,
-                        references=references, **run, **self.options)
+        return (ctrl, self.wind_speed if wind is None else wind,
+                {"duration": self.duration, "references": references, **run, **self.options})
+
+    def simulate(self, controller, wind, references, **kwargs):
+        """:meth:`run`, simulated."""
+        ctrl, wind, options = self.run(controller, wind, references, **kwargs)
+        return simulate(ctrl, wind, **options)
 
 
-def turbulent(
+def turbulent_run(
     wind_speed: float = 16.0,
     *,
     seed: int = DEFAULT_SEED,
@@ -321,7 +330,10 @@ def turbulent(
     coordinates: str = "deviation",
     **options,
 ):
-    """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``).
+    """The turbulent scenario as a run, ``(controller, wind, options)``: an entry of
+    :func:`wtmrc.sim.simulate_batch` (:func:`turbulent` simulates it; a Monte Carlo batches them).
+
+    Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``).
 
     Parameters
     ----------
@@ -359,8 +371,18 @@ def turbulent(
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
     refs = References.per_unit(setting.params, 1.0, torque_steps)
-    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
-                            initial_wind=setting.wind_speed)
+    return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                       initial_wind=setting.wind_speed)
+
+
+def turbulent(wind_speed: float = 16.0, **kwargs):
+    """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``), simulated:
+    :func:`turbulent_run` (its parameters) through :func:`wtmrc.sim.simulate`."""
+    controller, wind, options = turbulent_run(wind_speed, **kwargs)
+    return simulate(controller, wind, **options)
+
+
+turbulent.__signature__ = inspect.signature(turbulent_run)  # its parameters, for help() and run()
 
 
 def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
