@@ -541,3 +541,17 @@ def test_derating_needs_a_reference_model_without_feedthrough(two_dof_gains):
     bad = replace(two_dof_gains, reference=replace(ref, F_r=np.eye(2)))
     with pytest.raises(ValueError, match="derate=True needs a reference model without feedthrough"):
         MRCPDCController(bad, derate=True)
+
+
+def test_the_law_runs_on_the_turbine_its_design_linearised():
+    # issue 11: MRCPDCController took the rules' operating points from the NREL 5 MW table whatever the
+    # design's turbine; the MRCController now carries its design's Aerodynamics
+    from wtmrc.scenarios import turbine_gains
+    from wtmrc.turbines import load_turbine
+
+    iea = load_turbine("iea15mw")
+    gains = turbine_gains(iea, "mrc-2dof")
+    assert gains.aero.params == iea.params
+    law = MRCPDCController(gains).law
+    np.testing.assert_array_equal(law.u0, MRCPDCController(gains, aero=iea.aero()).law.u0)
+    assert np.all(law.u0[:, 1] > 1e7)            # the IEA 15 MW's rated torque (19.8 MN m), not the NREL's

@@ -890,6 +890,10 @@ class MRCController:
     derate : bool
         The simulation default of the partial-load torque-reference derating
         (:func:`wtmrc.baseline.derated_torque_reference`; on for ``mrc-2dof``).
+    aero : Aerodynamics or None
+        The turbine and table the design linearised (:class:`wtmrc.turbine.Aerodynamics`):
+        :class:`wtmrc.sim.MRCPDCController` takes the rules' operating points and the
+        partial-load laws from it, so that the law runs on the designed turbine.
     K_c : (N, 2, 6) ndarray or None
         Tracking-error formulation: the feedback on ``[e, x_I]``; with
         ``plant`` it rebuilds ``K`` and ``K_w`` for another reference model.
@@ -922,6 +926,7 @@ class MRCController:
     plant: tuple | None = None
     partial_load: bool = False
     derate: bool = False
+    aero: object = None
 
     def __post_init__(self):
         rules = np.array(self.rules, dtype=float)
@@ -1066,7 +1071,7 @@ def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
         rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
         verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
         K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof,
-        partial_load=name == "mrc-2dof-pl", derate=name == "mrc-2dof",
+        partial_load=name == "mrc-2dof-pl", derate=name == "mrc-2dof", aero=ts.model.aero,
         name=name,
         K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
     )
