@@ -403,7 +403,7 @@ SCHEDULE_VARIABLES = ("pitch", "premise")
 
 
 def elastic_closed_loop_poles(schedule: PIGainSchedule, params: TurbineParameters, aero: Aerodynamics | None = None,
-                              *, speed_filter_tau: float | None = None, tau_T_g_act: float = 0.3) -> np.ndarray:
+                              *, speed_filter_tau: float | None = None, tau_T_g_act: float | None = None) -> np.ndarray:
     """Eigenvalues of the PI on the frozen elastic model, one row per schedule point.
 
     The plant is :class:`wtmrc.models.DriveTrainActuatorModel` (3-DOF drive
@@ -448,7 +448,7 @@ def elastic_closed_loop_poles(schedule: PIGainSchedule, params: TurbineParameter
 
 
 def mrc_closed_loop_poles(mrc, params: TurbineParameters, aero: Aerodynamics | None = None,
-                          *, tau_T_g_act: float = 0.3) -> np.ndarray:
+                          *, tau_T_g_act: float | None = None) -> np.ndarray:
     """For comparison: the MRC PDC controller's frozen closed loops on the same elastic model.
 
     For each rule ``i`` of ``mrc`` (``rules``, ``K``, ``reference``, e.g.
@@ -491,7 +491,7 @@ def drive_train_damping(poles, band=(10.0, 20.0)) -> np.ndarray:
 
 
 def open_loop_drive_train_mode(params: TurbineParameters, wind_speed: float, aero: Aerodynamics | None = None,
-                               *, tau_T_g_act: float = 0.3) -> complex:
+                               *, tau_T_g_act: float | None = None) -> complex:
     """The drive-train eigenvalue (positive imaginary part) of the frozen elastic model at fixed pitch and torque demand."""
     from .models import DriveTrainActuatorModel
 

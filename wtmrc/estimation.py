@@ -824,8 +824,9 @@ class DriveTrainObserver:
         Measured on the turbulent scenario, 12 and 18 m/s, seed 1: RMS error
         against the hub wind 0.62 / 0.83 m/s at 2, 0.63 / 0.81 at 5, 0.78 /
         0.89 at 25, 1.2 at 100: a lower intensity lags the wind, a higher one passes more noise).
-    tau_T_g_act : float
-        Actuator time constant of the model, s (0.3, the simulator's).
+    tau_T_g_act : float, optional
+        Actuator time constant of the model, s; default the turbine's ``params.tau_T_g_act``
+        (0.3 s for the NREL 5 MW, the simulator's).
     q_other : float
         Small process noise on the other three states (relative, default 1e-3
         of the rotor-equation level) so that the Riccati equation is regular.
@@ -843,7 +844,7 @@ class DriveTrainObserver:
 
     def __init__(self, sensors, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, *,
                  rules=DEFAULT_OBSERVER_RULES, wind_state: bool = False, wind_error: float | None = None,
-                 wind_noise: float = 4.0, tau_T_g_act: float = 0.3, q_other: float = 1e-3,
+                 wind_noise: float = 4.0, tau_T_g_act: float | None = None, q_other: float = 1e-3,
                  lost_after: float = 1.0):
         from scipy.linalg import solve_discrete_are
 
@@ -856,7 +857,7 @@ class DriveTrainObserver:
         self.aero = Aerodynamics(p) if aero is None else aero
         self.sensors = sensors
         self.dt = sensors.sample_period
-        self.tau = check_positive("tau_T_g_act", tau_T_g_act)
+        self.tau = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
         self.wind_state = bool(wind_state)
         if wind_error is None:
             wind_error = 0.1 if self.wind_state else 1.0

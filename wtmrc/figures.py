@@ -148,7 +148,7 @@ def _turbine(out):
 
     turbine = nrel5mw()
     aero = Aerodynamics(turbine)
-    ts = TSModel.from_model(DriveTrainActuatorModel(turbine, aero, tau_T_g_act=0.3), DEFAULT_RULES)
+    ts = TSModel.from_model(DriveTrainActuatorModel(turbine, aero), DEFAULT_RULES)
     return [save(plot_operating_points(aero, ts), "operating_points.png", out),
             save(plot_pitch_curve(aero, ts), "pitch_curve.png", out),
             save(plot_ts_error(ts), "ts_approximation_error.png", out)]
@@ -166,7 +166,7 @@ def mrc_diagram_model():
     from .turbine import Aerodynamics, nrel5mw
 
     turbine = nrel5mw()
-    ts4 = TSModel.from_model(DriveTrainActuatorModel(turbine, Aerodynamics(turbine), tau_T_g_act=0.3))
+    ts4 = TSModel.from_model(DriveTrainActuatorModel(turbine, Aerodynamics(turbine)))
     return augment(ts4, first_order_reference(4.0, 0.3), integrator_names=("x_I_omega", "x_I_T"))
 
 
