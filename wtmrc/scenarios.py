@@ -57,7 +57,6 @@ controller without a reference model (no such method) runs unchanged.
 from __future__ import annotations
 
 import functools
-import inspect
 import math
 from dataclasses import dataclass
 
@@ -375,14 +374,24 @@ def turbulent_run(
                        initial_wind=setting.wind_speed)
 
 
-def turbulent(wind_speed: float = 16.0, **kwargs):
+def turbulent(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 100.0,
+    wind=None,
+    torque_steps: Steps = TURBULENT_TORQUE_STEPS,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
     """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``), simulated:
-    :func:`turbulent_run` (its parameters) through :func:`wtmrc.sim.simulate`."""
-    controller, wind, options = turbulent_run(wind_speed, **kwargs)
+    :func:`turbulent_run` (the same parameters) through :func:`wtmrc.sim.simulate`."""
+    controller, wind, options = turbulent_run(
+        wind_speed, seed=seed, duration=duration, wind=wind, torque_steps=torque_steps, controller=controller,
+        anti_windup=anti_windup, coordinates=coordinates, **options)
     return simulate(controller, wind, **options)
-
-
-turbulent.__signature__ = inspect.signature(turbulent_run)  # its parameters, for help() and run()
 
 
 def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
