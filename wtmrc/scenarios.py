@@ -133,6 +133,14 @@ def controller_gains(name: str | None = None):
     every scenario would otherwise repeat; across processes :func:`wtmrc.cache.controller`
     keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
     """
+    from .design import DEFAULT_CONTROLLER, check_controller_name
+
+    return _controller_gains(DEFAULT_CONTROLLER if name is None else check_controller_name(name))
+
+
+@functools.lru_cache(maxsize=None)
+def _controller_gains(name: str):
+    """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them)."""
     from . import cache
 
     return cache.controller(name)
