@@ -261,3 +261,16 @@ def test_formulation_study_on_two_workers_gives_the_same_rows():
     assert formulation_study(**kwargs, workers=2) == rows
     with pytest.raises(ValueError, match="workers"):
         formulation_study(**kwargs, workers=0)
+
+
+def test_controllers_of_one_formulation_share_their_designs():
+    from wtmrc.design import controller, controller_designs
+
+    designs = controller_designs("mrc-2dof")
+    for name in ("mrc-2dof-no-derating", "mrc-tracking-error"):
+        shared, own = controller(name, designs=designs), controller(name)
+        np.testing.assert_array_equal(shared.K, own.K)
+        np.testing.assert_array_equal(shared.K_w, own.K_w)
+        assert (shared.derate, shared.two_dof, shared.notes) == (own.derate, own.two_dof, own.notes)
+    with pytest.raises(ValueError, match="designs are of the 'tracking-error' formulation; 'mrc-block-diagonal' needs"):
+        controller("mrc-block-diagonal", designs=designs)

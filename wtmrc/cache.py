@@ -281,7 +281,7 @@ def _check_controller(value, name: str, turbine):
 # Entry points
 # --------------------------------------------------------------------------------------
 
-def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
+def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", designs=None):
     """:func:`wtmrc.design.controller` ``name`` (default the book's), from the cache when it holds it verified.
 
     Parameters
@@ -293,13 +293,16 @@ def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL
         the package's NREL 5 MW and Table I.
     solver : str
         The cvxpy solver.
+    designs : callable, optional
+        Without ``turbine``: returns the ``(rotor, torque, combined)`` of ``name``'s formulation
+        (:func:`wtmrc.design.controller_designs`), called only when the entry must be computed.
     """
     from . import design
 
     name = design.DEFAULT_CONTROLLER if name is None else design.check_controller_name(name)
     if turbine is None:
         def compute():
-            return design.controller(name, solver=solver)
+            return design.controller(name, solver=solver, designs=None if designs is None else designs())
     else:
         def compute():
             return turbine.controller(solver=solver, name=name)

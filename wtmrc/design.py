@@ -1043,15 +1043,24 @@ def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=Non
 
 
 def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-               solver: str = "CLARABEL", specs=None) -> MRCController:
+               solver: str = "CLARABEL", specs=None, designs=None) -> MRCController:
     """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
 
     Both Table I designs are solved in the controller's formulation
     (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
     with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
-    between calls. ``specs``: see :func:`controller_designs`.
+    between calls. ``specs``: see :func:`controller_designs`. ``designs``: the
+    ``(rotor, torque, combined)`` of :func:`controller_designs` for ``name``'s formulation,
+    already solved (the controllers of one formulation share them: they differ only in how
+    the law runs), instead of solving them here.
     """
-    rotor, torque, comb = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
+    if designs is None:
+        designs = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
+    rotor, torque, comb = designs
+    check_controller_name(name)
+    if comb.formulation != _CONTROLLER_FORMULATION[name]:
+        raise ValueError(f"designs are of the {comb.formulation!r} formulation; {name!r} needs "
+                         f"{_CONTROLLER_FORMULATION[name]!r}")
     formulation = comb.formulation
     verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
     two_dof = name in ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl")

@@ -140,10 +140,20 @@ def controller_gains(name: str | None = None):
 
 @functools.lru_cache(maxsize=None)
 def _controller_gains(name: str):
-    """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them)."""
+    """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them);
+    the designs are solved once per formulation and shared by its controllers."""
     from . import cache
+    from .design import _CONTROLLER_FORMULATION
 
-    return cache.controller(name)
+    return cache.controller(name, designs=lambda: _formulation_designs(_CONTROLLER_FORMULATION[name]))
+
+
+@functools.lru_cache(maxsize=None)
+def _formulation_designs(formulation: str):
+    """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
+    from .design import _CONTROLLER_FORMULATION, controller_designs
+
+    return controller_designs(next(n for n, f in _CONTROLLER_FORMULATION.items() if f == formulation))
 
 
 def paper_gains():
