@@ -90,8 +90,9 @@ from ._validation import as_vector, check_increasing, check_positive
 from .exceptions import SimulationDiverged, SynthesisError, VerificationError
 from .region import DRegion
 from .verification import LMIRow
-from .sim import PiecewiseBicubic, _weights_fn
+from .sim import PiecewiseBicubic
 from .turbine import Aerodynamics, TurbineParameters, full_load_range, nrel5mw, steady_state
+from .ts import segment_weights
 
 __all__ = [
     "EstimatorLostTrack",
@@ -714,9 +715,9 @@ class TSWindObserver:
         self.dt = check_positive("dt", dt)
         self.prediction = prediction
         m = self.design.model
-        self._weights = _weights_fn(m.rules.tolist())
+        self._weights = segment_weights(m.rules.tolist())
         self._M = int(m.pitch_offsets.size)
-        self._pitch_weights = _weights_fn(m.pitch_offsets.tolist())
+        self._pitch_weights = segment_weights(m.pitch_offsets.tolist())
         self._sched = m.schedule_pitch.tolist() if m.schedule_pitch is not None else [0.0] * m.rules.size
         self._coef = [
             (m.A[i, 0, 0], m.A[i, 0, 1], m.B[i, 0, 0], m.B[i, 0, 1], m.a[i, 0], self.design.L[i, 0, 0],
@@ -904,7 +905,7 @@ class DriveTrainObserver:
             gains.append(K)
         self.K = np.stack(gains)
         self._K = [K.tolist() for K in gains]
-        self._weights = _weights_fn(centers.tolist())
+        self._weights = segment_weights(centers.tolist())
         x_init = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * n), p.T_g_rated]
         self.reset(x_init + ([16.0] if self.wind_state else []))
 

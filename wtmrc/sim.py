@@ -192,17 +192,6 @@ def _as_float_list(name: str, value, length: int) -> list[float]:
 # ======================================================================================
 
 
-def _weights_fn(rules: list[float]):
-    """``z -> (k, 1 - f, f)`` of :func:`wtmrc.ts.segment` on ``rules`` (kept for :mod:`wtmrc.estimation`)."""
-    from .ts import segment
-
-    def weights(z):
-        k, f = segment(rules, z)
-        return k, 1.0 - f, f
-
-    return weights
-
-
 class MRCPDCController:
     """The paper's MRC PDC controller (its Fig. 1) as a :class:`Controller`.
 

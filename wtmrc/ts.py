@@ -21,7 +21,7 @@ import numpy as np
 from ._validation import check_finite, check_increasing
 from .turbine import OperatingPoint, full_load_operating_points, steady_state
 
-__all__ = ["DEFAULT_RULES", "TriangularMemberships", "segment", "TSModel", "approximation_error", "neighbour_pairs"]
+__all__ = ["DEFAULT_RULES", "TriangularMemberships", "segment", "segment_weights", "TSModel", "approximation_error", "neighbour_pairs"]
 
 #: Default rule set, the premise values (wind speeds, m/s) of the operating points.
 #: 12 to 25 m/s in 1 m/s steps: the full-load region the paper's scenarios use
@@ -66,6 +66,16 @@ def segment(centers, z):
         else:
             hi = mid
     return lo, (z - centers[lo]) / (centers[lo + 1] - centers[lo])
+
+
+def segment_weights(centers):
+    """``z -> (k, 1 - f, f)``: :func:`segment` on fixed ``centers`` (a list), as the estimators call it."""
+
+    def weights(z):
+        k, f = segment(centers, z)
+        return k, 1.0 - f, f
+
+    return weights
 
 
 class TriangularMemberships:
