@@ -153,3 +153,58 @@ def test_simulate_estimated_seed_seeds_the_sensors_in_any_scenario(tmp_path, cap
     # with ideal measurements the seed still belongs to the turbulent scenario only
     assert main(["simulate", "frt", "--duration", "2.5", "--seed", "2", "--out", str(tmp_path / "i.csv")]) == 2
     assert "--seed applies to the turbulent scenario only" in capsys.readouterr().err
+
+
+# --- --wind-field point|rotor-effective: what the simulated rotor sees (issue 12's wind-estimate target) ---
+
+
+@pytest.mark.parametrize("name, value, match", [
+    ("turbulent", "disc", r"--wind-field must be one of point, rotor-effective, got 'disc'"),
+    # the gust is a rotor-wide event: the filter is refused outside the turbulent scenario
+    ("gust", "rotor-effective", r"--wind-field rotor-effective applies to the turbulent scenario only, not to 'gust'"),
+])
+def test_simulate_bad_wind_field_exits_2_naming_the_value(tmp_path, capsys, name, value, match):
+    import re
+
+    status, out = _simulate(tmp_path, "--wind-field", value, name=name)
+    err = capsys.readouterr().err
+    assert status == 2 and re.search(match, err), err
+    assert not out.exists()
+
+
+def test_simulate_rotor_effective_wind_is_the_filtered_series_and_estimates_follow_it(tmp_path, capsys):
+    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+
+    out = tmp_path / "eff.csv"
+    assert main(["simulate", "turbulent", "--duration", "20", "--seed", "2", "--wind", "14", "--wind-field",
+                 "rotor-effective", "--measurements", "estimated", "--out", str(out)]) == 0, capsys.readouterr().err
+    _, eff = _read(out)
+    w = rotor_effective_filter(turbulent_wind(14.0, 20.0, 0.05, seed=2), 63.0)
+    # the CSV's wind is the wind the plant got: the rotor-effective series of the same seed
+    assert np.max(np.abs(eff["wind_speed"] - w(eff["time"]))) < 1e-9
+    point = tmp_path / "point.csv"
+    assert main(["simulate", "turbulent", "--duration", "20", "--seed", "2", "--wind", "14",
+                 "--measurements", "estimated", "--out", str(point)]) == 0
+    _, pt = _read(point)
+    after = eff["time"] >= 10.0
+
+    def rms(d):
+        return float(np.sqrt(np.mean((d["wind_speed_estimate"][after] - d["wind_speed"][after]) ** 2)))
+
+    # issue 12's target (0.5 m/s) is met against the rotor-effective wind, missed against the point series
+    assert rms(eff) < 0.5 < rms(pt)
+
+
+def test_montecarlo_wind_field(tmp_path, capsys):
+    base = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "3", "--controllers", "pi",
+            "--workers", "1", "--no-progress", "--csv", str(tmp_path / "mc.csv")]
+    assert main(base + ["--wind-field", "hub"]) == 2
+    assert "--wind-field must be one of point, rotor-effective, got 'hub'" in capsys.readouterr().err
+    values = {}
+    for field in ("point", "rotor-effective"):
+        runs = tmp_path / f"{field}.csv"
+        assert main(base + ["--wind-field", field, "--runs-csv", str(runs)]) == 0
+        values[field] = _read_runs(runs)[1]["rotor_speed_rms_error"]
+    capsys.readouterr()
+    # the smooth wind moves the rotor less
+    assert 0.0 < values["rotor-effective"] < values["point"]

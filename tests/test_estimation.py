@@ -220,8 +220,8 @@ def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
     from wtmrc.measured import turbulent_estimates
     from wtmrc.wind import rotor_effective_filter, turbulent_wind
 
-    point, eff = (turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=25.0, monitors=("ts",), rotor_effective=x)[0]
-                  for x in (False, True))
+    point, eff = (turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=25.0, monitors=("ts",), wind_field=x)[0]
+                  for x in ("point", "rotor-effective"))
     for row in (point, eff):
         assert not row["diverged"] and row["seed"] == 2 and row["wind_speed"] == 14.0
         assert 0.0 < row["torque_rms_error_settled"] < 0.015
@@ -231,6 +231,8 @@ def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
     assert eff["wind_std"] < 0.8 * point["wind_std"]
     # measured (issue 12, 100 s, seeds 1-5): 0.62-0.82 m/s against the point wind, 0.25-0.26 against the rotor-effective
     assert eff["wind_rms"] < 0.5 < point["wind_rms"]
+    with pytest.raises(ValueError, match="wind_field must be one of point, rotor-effective, got 'disc'"):
+        turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=1.0, wind_field="disc")
 
 
 def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
@@ -256,7 +258,7 @@ def test_observer_told_the_rotor_effective_wind_tracks_it_better():
     from wtmrc.estimation import wind_noise_intensity
     from wtmrc.measured import turbulent_estimates
 
-    rows = [turbulent_estimates(speeds=(18.0,), seeds=(3,), duration=30.0, monitors=(), rotor_effective=True,
+    rows = [turbulent_estimates(speeds=(18.0,), seeds=(3,), duration=30.0, monitors=(), wind_field="rotor-effective",
                                 observer_options=o)[0]
             for o in (None, lambda v: {"wind_noise": wind_noise_intensity(v, 1.0, rotor_effective=True)})]
     # measured (100 s, seeds 1-5, 12-18 m/s): 0.25-0.26 m/s with the default 4 (m/s)^2/s, 0.08-0.11 with D(1 s)/1 s

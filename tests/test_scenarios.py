@@ -45,6 +45,23 @@ def test_turbulent_is_deterministic_per_seed(gains):
     assert not np.array_equal(a.wind_speed, c.wind_speed)
 
 
+def test_turbulent_wind_field_feeds_the_rotor_effective_wind(gains):
+    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+
+    r = sc.turbulent(14.0, controller=gains, duration=20.0, seed=3, wind_field="rotor-effective")
+    w = rotor_effective_filter(turbulent_wind(14.0, 20.0, 0.05, seed=3), P.R)
+    np.testing.assert_allclose(r.wind_speed, w(r.time), rtol=0, atol=1e-12)
+    # a user's series is filtered the same way
+    s = sc.turbulent(14.0, controller=gains, duration=20.0, wind=turbulent_wind(14.0, 20.0, 0.05, seed=3),
+                     wind_field="rotor-effective")
+    np.testing.assert_array_equal(s.rotor_speed, r.rotor_speed)
+    with pytest.raises(ValueError, match="wind_field must be one of point, rotor-effective, got 'mean'"):
+        sc.turbulent(14.0, controller=gains, duration=1.0, wind_field="mean")
+    with pytest.raises(ValueError, match="wind_field 'rotor-effective' applies to the turbulent scenario only"):
+        sc.run("gust", wind_field="rotor-effective", controller=gains)
+    assert not sc.run("frt", wind_field="point", controller=gains, duration=2.5).diverged
+
+
 def test_gust_family(gains):
     runs = sc.gust_family((12.0, 18.0), controller=gains)
     assert set(runs) == {12.0, 18.0}

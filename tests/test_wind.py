@@ -543,3 +543,15 @@ def test_eog_errors(kwargs, match):
     args = dict(v_hub=12.0, t_start=10.0, duration=40.0, dt=0.05) | kwargs
     with pytest.raises(ValueError, match=match):
         w.extreme_operating_gust(**args)
+
+
+def test_plant_wind_is_the_series_or_its_rotor_effective_wind():
+    s = w.turbulent_wind(16.0, 30.0, 0.05, seed=4)
+    assert w.plant_wind(s) is s and w.plant_wind(s, "point", 63.0) is s
+    eff = w.plant_wind(s, "rotor-effective", 63.0)
+    ref = w.rotor_effective_filter(s, 63.0)
+    assert np.array_equal(eff.wind_speed, ref.wind_speed) and np.array_equal(eff.time, s.time)
+    with pytest.raises(ValueError, match=r"wind_field must be one of point, rotor-effective, got 'Point'"):
+        w.plant_wind(s, "Point")
+    with pytest.raises(ValueError, match=r"wind_field must be one of point, rotor-effective, got None"):
+        w.check_wind_field(None)

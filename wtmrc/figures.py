@@ -220,7 +220,8 @@ def _comparison(out):
     schedule = tune_pitch_pi(turbine)
     pi = PIBaseline(schedule, turbine)
     mrc = controller_gains("mrc-block-diagonal")
-    written = [save(plot_gain_schedule(schedule), "comparison_gain_schedule.png", out)]
+    linear = tune_pitch_pi(turbine, fit="linear")
+    written = [save(plot_gain_schedule(schedule, linear), "comparison_gain_schedule.png", out)]
     runs = {"mrc": turbulent(16.0, seed=1, controller=mrc), "pi": turbulent(16.0, seed=1, controller=pi)}
     written.append(save(plot_paired_runs(runs, turbine, title="turbulent scenario, 16 m/s, seed 1"),
                         "comparison_turbulent_16.png", out))

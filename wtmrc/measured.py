@@ -523,7 +523,7 @@ def divergence_message(result, wrapper=None) -> str:
 
 def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), seeds=(1, 2, 3, 4, 5),
                         duration: float = 100.0, sensors: SensorSettings = NREL5MW_SENSORS,
-                        wind_estimator="observer", monitors=("ekf", "ts"), rotor_effective: bool = False,
+                        wind_estimator="observer", monitors=("ekf", "ts"), wind_field: str = "point",
                         after: float = 10.0, settle: float = 3.0, observer_options=None) -> list[dict]:
     """The turbulent scenario on estimated measurements, one row per wind speed and seed (the targets of issue 12).
 
@@ -537,12 +537,10 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
         Seconds per run.
     sensors, wind_estimator, monitors
         As :class:`EstimatedMeasurements`.
-    rotor_effective : bool
-        Drive the plant with the rotor-effective wind
-        (:func:`wtmrc.wind.rotor_effective_filter` of the same turbulent series,
-        rotor radius of the turbine) instead of the hub-height point series:
-        the wind the rotor sees is then that filtered series, and the errors
-        are against it.
+    wind_field : {"point", "rotor-effective"}
+        What the plant's rotor sees (:func:`wtmrc.wind.plant_wind`): the
+        hub-height point series (default) or its rotor-effective wind; the
+        errors are against the wind the plant gets.
     after : float
         Start of the estimate-error window, s.
     settle : float
@@ -561,21 +559,17 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
         ``wind_std`` (standard deviation of that wind after ``after``).
     """
     from .scenarios import resolve_controller, turbulent, turbulent_summary
-    from .turbine import nrel5mw
-    from .wind import rotor_effective_filter, turbulent_wind
+    from .wind import check_wind_field
 
+    check_wind_field(wind_field)
     inner = resolve_controller(controller)
-    radius = nrel5mw().R
     rows = []
     for v in speeds:
         for seed in seeds:
             opts = observer_options(v) if callable(observer_options) else observer_options
             w = EstimatedMeasurements(inner, sensors, seed=seed, wind_estimator=wind_estimator, monitors=monitors,
                                       observer_options=opts)
-            wind = None
-            if rotor_effective:
-                wind = rotor_effective_filter(turbulent_wind(v, duration, 0.05, seed=seed), radius)
-            r = turbulent(v, seed=seed, duration=duration, controller=w, wind=wind)
+            r = turbulent(v, seed=seed, duration=duration, controller=w, wind_field=wind_field)
             row = {"wind_speed": float(v), "seed": int(seed), "diverged": bool(r.diverged),
                    "message": divergence_message(r, w) if r.diverged else r.message}
             if r.diverged:

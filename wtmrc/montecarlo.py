@@ -258,22 +258,24 @@ class RunRecord:
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
             t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
-            turbine=None, **controller_options) -> RunRecord:
+            turbine=None, wind_field: str = "point", **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
     ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`;
     ``measurements="estimated"`` runs it on the sensors and estimators of
-    :func:`wtmrc.measured.with_measurements`, the noise seeded from ``seed``. A diverged run
+    :func:`wtmrc.measured.with_measurements`, the noise seeded from ``seed``; ``wind_field``
+    chooses what the rotor sees (:func:`wtmrc.wind.plant_wind`). A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
     """
     return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
-                     t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine)[0]
+                     t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine,
+                     wind_field=wind_field)[0]
 
 
 def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
-              measurements: str = "ideal", turbine=None) -> list[RunRecord]:
+              measurements: str = "ideal", turbine=None, wind_field: str = "point") -> list[RunRecord]:
     """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
 
     ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
@@ -297,7 +299,7 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
         where = {} if turbine is None else {"turbine": turbine}
         entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
-                                     dt=dt, **where, **controller_options))
+                                     dt=dt, wind_field=wind_field, **where, **controller_options))
         controllers.append(entries[-1][0])
     results = simulate_batch(entries)
     records = []
@@ -824,6 +826,7 @@ def monte_carlo(
     resume: bool = False,
     measurements: str = "ideal",
     scheduler: str | None = None,
+    wind_field: str = "point",
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -869,6 +872,8 @@ def monte_carlo(
         and run only the missing ones. Without it an existing log is refused.
     measurements : {"ideal", "estimated"}
         What the controllers get (:data:`wtmrc.measured.MEASUREMENTS`; passed to :func:`run_one`).
+    wind_field : {"point", "rotor-effective"}
+        What the rotor sees (:func:`wtmrc.wind.plant_wind`; passed to :func:`run_one`).
 
     Returns
     -------
@@ -899,6 +904,9 @@ def monte_carlo(
     from .measured import check_measurements
 
     check_measurements(measurements)
+    from .wind import check_wind_field
+
+    check_wind_field(wind_field)
     names = _check_controllers(controllers)
     if wind_speeds is None:
         from .scenarios import TURBULENT_SPEEDS
@@ -965,11 +973,14 @@ def monte_carlo(
         settings = campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p)
         if measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
             settings["measurements"] = measurements
+        if wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
+            settings["wind_field"] = wind_field
         log = RunLog(log_path, settings, resume=resume)
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
-    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements}
+    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements,
+               "wind_field": wind_field}
     if turbine is not None:
         options["turbine"] = turbine
     t0 = time.perf_counter()

@@ -345,6 +345,7 @@ def turbulent_run(
     controller=None,
     anti_windup: bool | None = None,
     coordinates: str = "deviation",
+    wind_field: str = "point",
     **options,
 ):
     """The turbulent scenario as a run, ``(controller, wind, options)``: an entry of
@@ -368,6 +369,10 @@ def turbulent_run(
         reference stays at 1 p.u.
     controller, anti_windup, coordinates
         See the module docstring.
+    wind_field : {"point", "rotor-effective"}
+        What the rotor sees (:func:`wtmrc.wind.plant_wind`): the hub-height series
+        itself (default, the paper's chapters) or its rotor-effective wind, the
+        generated series or ``wind`` low-passed with ``tau = 1.3 R / V_mean``.
     **options
         Passed to :func:`wtmrc.sim.simulate` (``dt``, ``output_dt``,
         ``raise_on_divergence``, ...).
@@ -378,8 +383,9 @@ def turbulent_run(
     first sample may lie below rated wind, where there is no full-load steady
     state), so the first seconds carry a small start-up transient.
     """
-    from .wind import WindSeries, turbulent_wind
+    from .wind import WindSeries, check_wind_field, plant_wind, turbulent_wind
 
+    check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
         site = setting.site
@@ -387,6 +393,7 @@ def turbulent_run(
                               hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    wind = plant_wind(wind, wind_field, setting.params.R)
     refs = References.per_unit(setting.params, 1.0, torque_steps)
     return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
                        initial_wind=setting.wind_speed)
@@ -402,13 +409,14 @@ def turbulent(
     controller=None,
     anti_windup: bool | None = None,
     coordinates: str = "deviation",
+    wind_field: str = "point",
     **options,
 ):
     """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``), simulated:
     :func:`turbulent_run` (the same parameters) through :func:`wtmrc.sim.simulate`."""
     controller, wind, options = turbulent_run(
         wind_speed, seed=seed, duration=duration, wind=wind, torque_steps=torque_steps, controller=controller,
-        anti_windup=anti_windup, coordinates=coordinates, **options)
+        anti_windup=anti_windup, coordinates=coordinates, wind_field=wind_field, **options)
     return simulate(controller, wind, **options)
 
 
@@ -638,7 +646,8 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     Raises
     ------
     ValueError
-        For an unknown name, a seed given to a scenario without turbulence or
+        For an unknown name, a ``wind_field`` other than ``"point"`` given to a
+        scenario without turbulence, a seed given to a scenario without turbulence or
         together with ``wind``, a ``wind_speed`` together with ``wind`` (the
         series decides the wind), a wind speed outside the full-load region of
         the table or the controller's rules (checked as
@@ -659,6 +668,14 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
         raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
     func = SCENARIOS[name]
     args = dict(kwargs)
+    if "wind_field" in args:
+        from .wind import check_wind_field
+
+        if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
+            raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not to "
+                             f"{name!r} (the gust is a rotor-wide event, the other scenarios have constant wind)")
+        if name != "turbulent":
+            del args["wind_field"]
     if seed is not None:
         if name != "turbulent":
             raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")

@@ -176,7 +176,6 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
     from .estimation import wind_noise_intensity
     from .measured import EstimatedMeasurements, wind_estimate_errors, with_measurements
     from .turbine import nrel5mw
-    from .wind import rotor_effective_filter, turbulent_wind
 
     inner = scenarios.resolve_controller("mrc-2dof")
     out = {"wind_speed": float(wind_speed), "seed": int(seed), "after": float(after), "duration": float(duration)}
@@ -188,16 +187,16 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
         mrc[name] = {"ideal": func(wind_speed, controller=inner),
                      "estimated": func(wind_speed, controller=EstimatedMeasurements(inner, seed=seed))}
     out["mrc"] = mrc
-    wind = rotor_effective_filter(turbulent_wind(wind_speed, duration, 0.05, seed=seed), nrel5mw().R)
+    effective = {"seed": seed, "duration": duration, "wind_field": "rotor-effective"}
     w_eff = EstimatedMeasurements(inner, seed=seed, monitors=_MONITORS)
-    r_eff = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w_eff, wind=wind)
+    r_eff = scenarios.turbulent(wind_speed, controller=w_eff, **effective)
     out["effective"] = {"result": r_eff, "wrapper": w_eff}
     out["errors"] = {"point": _measured_errors(mrc["turbulent"]["estimated"], w, after),
                      "rotor-effective": _measured_errors(r_eff, w_eff, after)}
     # the drive-train filter told the wind it faces: its random walk from the rotor-effective spectrum
     q = wind_noise_intensity(wind_speed, 1.0, rotor_effective=True)
     w_told = EstimatedMeasurements(inner, seed=seed, observer_options={"wind_noise": q})
-    r_told = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w_told, wind=wind)
+    r_told = scenarios.turbulent(wind_speed, controller=w_told, **effective)
     out["told"] = {"wind_noise": q, "wind_rms": wind_estimate_errors(r_told, w_told, after=after)["wind_speed"]}
     out["pi"] = {name: {"ideal": scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=name),
                         "estimated": scenarios.turbulent(wind_speed, seed=seed, duration=duration,

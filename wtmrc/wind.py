@@ -68,6 +68,9 @@ __all__ = [
     "step_wind",
     "turbulence_scale",
     "turbulent_wind",
+    "WIND_FIELDS",
+    "check_wind_field",
+    "plant_wind",
 ]
 
 #: Reference turbulence intensity ``I_ref`` per IEC 61400-1 turbulence
@@ -992,3 +995,41 @@ def extreme_operating_gust(
     speed = np.full(n + 1, v)
     speed[inside] = v - 0.37 * vg * np.sin(3 * np.pi * x) * (1 - np.cos(2 * np.pi * x))
     return WindSeries(t, speed, name=f"EOG {v:g} m/s (V_gust {vg:.3g} m/s)")
+
+
+#: What the rotor of a turbulent run sees (:func:`plant_wind`): the hub-height ``"point"`` series
+#: (the paper's chapters, the default) or its ``"rotor-effective"`` wind (:func:`rotor_effective_filter`).
+WIND_FIELDS = ("point", "rotor-effective")
+
+
+def check_wind_field(value) -> str:
+    """``value`` if it is one of :data:`WIND_FIELDS`, else ``ValueError`` naming it and the allowed ones."""
+    if not isinstance(value, str) or value not in WIND_FIELDS:
+        raise ValueError(f"wind_field must be one of {', '.join(WIND_FIELDS)}, got {value!r}")
+    return value
+
+
+def plant_wind(series: WindSeries, wind_field: str = "point", rotor_radius: float = 63.0) -> WindSeries:
+    """The wind the simulated rotor sees: ``series`` itself (``"point"``) or its rotor-effective wind.
+
+    The simulator's aerodynamics are a single-point model: whatever series
+    drives it acts on the whole rotor at once. Fed the hub-height point
+    series, the rotor feels every eddy up to the series' 10 Hz, which a 126 m
+    rotor averages out; ``"rotor-effective"`` feeds it
+    :func:`rotor_effective_filter` of the series instead (first-order,
+    ``tau = 1.3 R / V_mean``, ``V_mean`` the series' mean), the wind a
+    rotor-average quantity such as a wind-speed estimate can follow.
+
+    Parameters
+    ----------
+    series : WindSeries
+        The point (hub-height) series.
+    wind_field : {"point", "rotor-effective"}
+    rotor_radius : float
+        Rotor radius ``R`` in m (63 m for the NREL 5 MW).
+    """
+    check_wind_field(wind_field)
+    if wind_field == "point":
+        return series
+    return rotor_effective_filter(series, rotor_radius)
+

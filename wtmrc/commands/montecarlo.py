@@ -56,6 +56,9 @@ def add_arguments(parser):
     parser.add_argument("--measurements", default="ideal", metavar="KIND",
                         help="ideal (default: the exact state) or estimated (sensors with noise and estimators, "
                              "wtmrc.measured; NREL 5 MW only)")
+    parser.add_argument("--wind-field", default="point", metavar="FIELD",
+                        help="what the rotor sees: point (default: the hub-height series) or rotor-effective "
+                             "(the series low-passed with 1.3 R / V, wtmrc.wind.plant_wind)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",
@@ -77,6 +80,10 @@ def run(args) -> int:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
+    from wtmrc.wind import WIND_FIELDS
+
+    if args.wind_field not in WIND_FIELDS:
+        raise ValueError(f"--wind-field must be one of {', '.join(WIND_FIELDS)}, got {args.wind_field!r}")
     if args.scheduler is not None:
         from wtmrc._validation import check_scheduler_address
 
@@ -87,7 +94,7 @@ def run(args) -> int:
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
         log_path=paths["run log"], resume=args.resume, measurements=args.measurements,
-        scheduler=args.scheduler,
+        scheduler=args.scheduler, wind_field=args.wind_field,
     )
     try:
         text = result.summary_text(strict=args.strict)

@@ -49,6 +49,10 @@ def add_arguments(parser):
     parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
+    parser.add_argument("--wind-field", default="point", metavar="FIELD",
+                        help="turbulent only: what the rotor sees, point (default: the hub-height series, the "
+                             "paper's) or rotor-effective (the series low-passed with 1.3 R / V, "
+                             "wtmrc.wind.plant_wind); the CSV's wind_speed is then the rotor-effective wind")
     parser.add_argument("--dt", type=float, default=None,
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
@@ -94,6 +98,13 @@ def run(args) -> int:
                          "the file replaces it")
     if args.wind_file and args.wind is not None:
         raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
+    from wtmrc.wind import WIND_FIELDS
+
+    if args.wind_field not in WIND_FIELDS:
+        raise ValueError(f"--wind-field must be one of {', '.join(WIND_FIELDS)}, got {args.wind_field!r}")
+    if args.wind_field != "point" and args.scenario != "turbulent":
+        raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
+                         f"not to {args.scenario!r}")
     wrap = _measurement_options(args)
     out = check_output_paths(**{"--out": args.out})["--out"]
     wind = None
@@ -117,6 +128,7 @@ def run(args) -> int:
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
         controller=controller, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
+        **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
     )
     if wrap is None:
         result.to_csv(out)

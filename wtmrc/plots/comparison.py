@@ -42,22 +42,32 @@ def _style(name, k):
     return CONTROLLER_COLOURS.get(name, f"C{k}"), CONTROLLER_LABELS.get(name, name)
 
 
-def plot_gain_schedule(schedule):
+def plot_gain_schedule(schedule, linear=None):
     """Gains ``K_P`` (s) and ``K_I`` (-) over the scheduling pitch, and the frozen closed-loop poles.
 
     Parameters
     ----------
     schedule : wtmrc.baseline.PIGainSchedule
+        The exact per-point schedule.
+    linear : wtmrc.baseline.PIGainSchedule, optional
+        ROSCO's linear-fit schedule (``tune_pitch_pi(..., fit="linear")``), drawn dashed
+        with its frozen closed-loop poles.
     """
     import matplotlib.pyplot as plt
 
     pitch = np.degrees(schedule.pitch)
     with paper_style():
         fig, axes = plt.subplots(1, 3, figsize=(10.0, 3.4))
-        axes[0].plot(pitch, schedule.kp, "o-", ms=3, color="tab:red")
+        axes[0].plot(pitch, schedule.kp, "o-", ms=3, color="tab:red", label="exact per point")
         axes[0].set_ylabel("$K_P$ (s)")
-        axes[1].plot(pitch, schedule.ki, "o-", ms=3, color="tab:purple")
+        axes[1].plot(pitch, schedule.ki, "o-", ms=3, color="tab:purple", label="exact per point")
         axes[1].set_ylabel("$K_I$ (-)")
+        if linear is not None:
+            lp = np.degrees(linear.pitch)
+            axes[0].plot(lp, linear.kp, "--", color="0.3", label="ROSCO's linear fit")
+            axes[1].plot(lp, linear.ki, "--", color="0.3", label="ROSCO's linear fit")
+            for ax in axes[:2]:
+                ax.legend(fontsize=7)
         for ax in axes[:2]:
             ax.set_xlabel("scheduling pitch $\\beta$ (deg)")
         ax = axes[2]
@@ -65,6 +75,9 @@ def plot_gain_schedule(schedule):
         cp = schedule.closed_loop_poles("constant_power").ravel()
         ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, label="constant torque (tuning plant)")
         ax.plot(cp.real, cp.imag, "+", color="tab:orange", ms=8, label="constant power")
+        if linear is not None:
+            lin = linear.closed_loop_poles().ravel()
+            ax.plot(lin.real, lin.imag, ".", color="0.3", ms=4, label="linear fit, constant torque")
         t = np.linspace(-math.pi / 2, math.pi / 2, 100) + math.pi
         ax.plot(schedule.omega_n * np.cos(t), schedule.omega_n * np.sin(t), color="0.6", lw=0.8,
                 label=f"$|s| = \\omega_n$ = {schedule.omega_n:g} rad/s")
