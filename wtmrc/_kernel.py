@@ -32,6 +32,8 @@ import math
 import os
 import types
 
+import numpy as np
+
 from .baseline import derated_torque_reference as _derate_py
 from .baseline import partial_load_torque as _plt_py
 from .models import plant_rhs as _plant_rhs_py
@@ -58,8 +60,11 @@ except ImportError:  # pragma: no cover
 
     _jit_inline = _jit
 
-#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline.
-KIND_PYTHON, KIND_MRC, KIND_PI = 0, 1, 2
+#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
+#: and those two on estimated measurements (:class:`wtmrc.measured.EstimatedMeasurements` around them).
+KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST = 0, 1, 2, 3, 4
+#: The inner law's kind of an estimated kind (``kind - ESTIMATED``).
+ESTIMATED = 2
 
 #: Run status codes (``status`` of :func:`run_batch`).
 RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 4
@@ -275,6 +280,173 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 # --------------------------------------------------------------------------------------
+# A controller on estimated measurements (wtmrc.measured.EstimatedMeasurements, compiled case:
+# the default drive-train observer with the wind as its fifth state, no monitors)
+# --------------------------------------------------------------------------------------
+# e = EST[r]: parameters, the estimator's state, then per sample the sensor noise (4, drawn beforehand
+# from the sensors' own stream), the raw readings (4, the delay lines) and the history (7: t, wind
+# estimate, premise estimate, omega_r, omega_g, delta_theta, T_g). Written by
+# EstimatedMeasurements.kernel_estimator, read back by EstimatedMeasurements.kernel_finished.
+(E_M, E_NR, E_ACT, E_ZG, E_LOST_AFTER, E_DT) = (0, 1, 2, 3, 4, 5)
+E_C, E_SIG, E_Q, E_DEL, E_ROW = 6, 15, 19, 23, 27          # 9 observer coefficients, 4, 4, 4, 3 rows
+E_X, E_Z, E_SINCE, E_HAVE_IN, E_PIN, E_TIN, E_NS = 30, 35, 36, 37, 38, 39, 40
+E_LOST, E_LOST_T, E_LOST_V, E_LOST_W, E_LOST_B, E_LOST_SINCE = 41, 42, 43, 44, 45, 46
+E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST, E_N1 = 47, 48, 49, 50, 51, 52
+E_XH = 53                                                  # the 4 plant estimates the controller gets
+E_SF, E_SF_B, E_SF_A, E_SF_U, E_SF_Y = 57, 58, 61, 63, 65  # speed filter: on, b (3), a (2), inputs, outputs
+E_HEAD = 67
+#: Loss-of-track codes (``e[E_LOST]``): not finite or non-positive rotor speed, pitch outside the
+#: table, wind outside the table's tip-speed range for ``lost_after`` s.
+LOST_NOT_FINITE, LOST_PITCH, LOST_OUTSIDE = 1, 2, 3
+#: Columns of the estimator's history per sample.
+N_HISTORY = 7
+
+
+@_jit
+def est_sample(e, t, s, u, p, cq, ny):
+    """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
+
+    The compiled :meth:`wtmrc.measured.EstimatedMeasurements._sample` (with
+    :meth:`wtmrc.sensors.Sensors.measure`, :class:`wtmrc.estimation.DriveTrainObserver`'s
+    ``update`` and its table guard). Returns False if the observer lost track (the
+    reason in ``e[E_LOST:]``).
+    """
+    bx, by, cells = cq
+    j = int(e[E_NS])
+    o_n = int(e[E_O_NOISE]) + 4 * j
+    o_r = int(e[E_O_RAW])
+    for i in range(4):
+        if i == 0:
+            tr = s[1]
+        elif i == 1:
+            tr = s[0]
+        elif i == 2:
+            tr = u[0]
+        else:
+            tr = s[3]
+        y = tr + e[E_SIG + i] * e[o_n + i]
+        q = e[E_Q + i]
+        if q > 0.0:
+            y = q * np.rint(y / q)
+        e[o_r + 4 * j + i] = y
+    d0 = int(e[E_DEL])
+    d1 = int(e[E_DEL + 1])
+    d2 = int(e[E_DEL + 2])
+    d3 = int(e[E_DEL + 3])
+    m_gen = e[o_r + 4 * (j - d0 if j >= d0 else 0)]
+    m_rot = e[o_r + 4 * (j - d1 if j >= d1 else 0) + 1]
+    m_pitch = e[o_r + 4 * (j - d2 if j >= d2 else 0) + 2]
+    m_torque = e[o_r + 4 * (j - d3 if j >= d3 else 0) + 3]
+    pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else m_pitch
+    # the table guard on the wind state
+    w = e[E_X]
+    v = e[E_X + 4]
+    R = p[P_R]
+    if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
+        code = LOST_NOT_FINITE
+    elif not (by[0] <= pitch <= by[len(by) - 1]):
+        code = LOST_PITCH
+    else:
+        code = 0
+        v_lo = w * R / bx[len(bx) - 1]
+        v_hi = w * R / bx[0]
+        if v_lo <= v <= v_hi:
+            e[E_SINCE] = math.nan
+        else:
+            if math.isnan(e[E_SINCE]):
+                e[E_SINCE] = t
+            if t - e[E_SINCE] >= e[E_LOST_AFTER]:
+                code = LOST_OUTSIDE
+            v = min(max(v, v_lo), v_hi)
+    if code != 0:
+        e[E_LOST] = code
+        e[E_LOST_T] = t
+        e[E_LOST_V] = v
+        e[E_LOST_W] = w
+        e[E_LOST_B] = pitch
+        e[E_LOST_SINCE] = e[E_SINCE]
+        return False
+    # prediction (semi-implicit Euler, the actuator exactly)
+    dt = e[E_DT]
+    w_g = e[E_X + 1]
+    dth = e[E_X + 2]
+    T_g = e[E_X + 3]
+    T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, w * R / v, pitch)
+    w_r1 = w + dt * (T_r * e[E_C + 7] - e[E_C] * w + e[E_C + 1] * w_g - e[E_C + 2] * dth)
+    w_g1 = w_g + dt * (e[E_C + 3] * w - e[E_C + 4] * w_g + e[E_C + 5] * dth - T_g * e[E_C + 6])
+    dth1 = dth + dt * (w_r1 - w_g1 * e[E_C + 8])
+    T_g1 = T_g + e[E_ACT] * (u[1] - T_g)
+    e[E_X] = w_r1
+    e[E_X + 1] = w_g1
+    e[E_X + 2] = dth1
+    e[E_X + 3] = T_g1
+    e[E_X + 4] = v
+    # correction with the blended steady-state gains
+    m = int(e[E_M])
+    nr = int(e[E_NR])
+    k, f = segment(e[int(e[E_O_CEN]):int(e[E_O_CEN]) + nr], v)
+    ha = 1.0 - f
+    o_k = int(e[E_O_K])
+    inn0 = 0.0
+    inn1 = 0.0
+    inn2 = 0.0
+    for r in range(m):
+        row = int(e[E_ROW + r])
+        y = m_rot if row == 0 else (m_gen if row == 1 else m_torque)
+        if r == 0:
+            inn0 = y - e[E_X + row]
+        elif r == 1:
+            inn1 = y - e[E_X + row]
+        else:
+            inn2 = y - e[E_X + row]
+    for i in range(5):
+        g1 = 0.0
+        for r in range(m):
+            g1 += e[o_k + (k * 5 + i) * m + r] * (inn0 if r == 0 else (inn1 if r == 1 else inn2))
+        if f != 0.0:
+            g2 = 0.0
+            for r in range(m):
+                g2 += e[o_k + ((k + 1) * 5 + i) * m + r] * (inn0 if r == 0 else (inn1 if r == 1 else inn2))
+            e[E_X + i] = e[E_X + i] + ha * g1 + f * g2
+        else:
+            e[E_X + i] = e[E_X + i] + g1
+    v = e[E_X + 4]
+    e[E_Z] = e[E_Z] + e[E_ZG] * (v - e[E_Z])
+    for i in range(4):
+        e[E_XH + i] = e[E_X + i]
+    if e[E_SF] != 0.0:  # the controller's generator speed: the measured one through the speed filter
+        y = (e[E_SF_B] * m_gen + e[E_SF_B + 1] * e[E_SF_U] + e[E_SF_B + 2] * e[E_SF_U + 1]
+             + e[E_SF_A] * e[E_SF_Y] + e[E_SF_A + 1] * e[E_SF_Y + 1])
+        e[E_SF_U + 1] = e[E_SF_U]
+        e[E_SF_U] = m_gen
+        e[E_SF_Y + 1] = e[E_SF_Y]
+        e[E_SF_Y] = y
+        e[E_XH + 1] = y
+    e[E_HAVE_IN] = 1.0
+    e[E_PIN] = m_pitch
+    e[E_TIN] = m_torque
+    o_h = int(e[E_O_HIST]) + N_HISTORY * j
+    e[o_h] = t
+    e[o_h + 1] = v
+    e[o_h + 2] = e[E_Z]
+    for i in range(4):
+        e[o_h + 3 + i] = e[E_XH + i]
+    e[E_NS] = j + 1
+    return True
+
+
+@_jit
+def est_state(e, s, out):
+    """The state the inner controller sees: the held plant estimates, its own states of ``s``, the estimated premise."""
+    n = len(s)
+    for i in range(4):
+        out[i] = e[E_XH + i]
+    for i in range(4, n - 1):
+        out[i] = s[i]
+    out[n - 1] = e[E_Z]
+
+
+# --------------------------------------------------------------------------------------
 # Any other controller (Python twin only; the compiled versions are never called)
 # --------------------------------------------------------------------------------------
 
@@ -326,6 +498,8 @@ def command(kind, cp, objs, r, t, s, w0, w1):
 
 @_jit
 def reference_output(kind, cp, objs, r, t, s, w0, w1):
+    if kind > ESTIMATED:  # the reference model does not see the measurements
+        kind -= ESTIMATED
     if kind == KIND_MRC:
         return mrc_output(cp, s, w0, w1)
     if kind == KIND_PI:
@@ -334,8 +508,10 @@ def reference_output(kind, cp, objs, r, t, s, w0, w1):
 
 
 @_jit
-def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, hold_T, out):
-    """``ds/dt`` into ``out``; returns ``lam`` and whether ``(lam, beta)`` lies inside the table."""
+def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, hold_T, out, e, sh):
+    """``ds/dt`` into ``out``; returns ``lam`` and whether ``(lam, beta)`` lies inside the table.
+
+    For an estimated kind the controller's derivatives see :func:`est_state` (built in ``sh``)."""
     bx, by, cells = cq
     w_r = s[0]
     T_g = s[3]
@@ -357,6 +533,12 @@ def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, h
         mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, beta, T_d, out)
     elif kind == KIND_PI:
         pi_derivatives(cp, s, z, w0, w1, uc0, uc1, beta, T_d, out)
+    elif kind == KIND_MRC_EST:
+        est_state(e, s, sh)
+        mrc_derivatives(cp, sh, sh[len(sh) - 1], w0, w1, uc0, uc1, beta, T_d, out)
+    elif kind == KIND_PI_EST:
+        est_state(e, s, sh)
+        pi_derivatives(cp, sh, sh[len(sh) - 1], w0, w1, uc0, uc1, beta, T_d, out)
     else:
         py_derivatives(objs, r, ts, s, w0, w1, uc0, uc1, beta, T_d, out)
     return lam, True
@@ -398,7 +580,7 @@ def record(kind, cp, objs, r, p, cq, ny, rec, j, t, v, s, beta, T_d, w0, w1, uc0
 
 @_jit
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-              REC, NREC, STATUS, STOP, INFO, work):
+              REC, NREC, STATUS, STOP, INFO, work, EST):
     """Integrate every run of the batch from ``k = 0`` to ``n_steps`` (see :func:`wtmrc.sim.simulate_batch`).
 
     Per run ``r``: ``CP[r]`` controller parameters, ``P[r]`` plant row,
@@ -409,7 +591,8 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     final), ``U[r]`` the applied ``(beta, T_g_d)`` (in: ``u_0``, out: last),
     ``REC[r]`` the records (``N_COLUMNS`` per sample), ``NREC[r]`` their
     number, ``STATUS[r]``, ``STOP[r]`` the time of a stop, ``INFO[r]`` the
-    values a message names. ``work`` holds 5 rows of scratch (state length).
+    values a message names. ``work`` holds 6 rows of scratch (state length).
+    ``EST[r]`` the estimator of an estimated kind (:func:`est_sample`; unused otherwise).
     The state of a run is ``[omega_r, omega_g, delta_theta, T_g, x_c..., z]``
     (``x_c`` the controller's state, ``z`` the premise).
     """
@@ -423,6 +606,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     k3 = work[2]
     k4 = work[3]
     s2 = work[4]
+    sh = work[5]
     for r in range(n_runs):
         STATUS[r] = RUNNING
         NREC[r] = 0
@@ -438,7 +622,15 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             u = U[r]
             w0 = REFS[r][2 * k]
             w1 = REFS[r][2 * k + 1]
-            uc0, uc1 = command(kind, cp, objs, r, t, s, w0, w1)
+            e = EST[r]
+            if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
+                if est_sample(e, t, s, u, p, cq, ny):
+                    est_state(e, s, sh)
+                    uc0, uc1 = command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
+                else:  # lost track: a non-finite command ends the run (the reason is in e)
+                    uc0, uc1 = math.nan, math.nan
+            else:
+                uc0, uc1 = command(kind, cp, objs, r, t, s, w0, w1)
             fault = FAULT[r][k]
             hold_T = fault == 2
             if hold_T:
@@ -480,22 +672,22 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
                 continue
             vm = wr[n1 + k]
             ve = wr[2 * n1 + k]
-            lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1)
+            lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
             ts = t
             if ok:
                 for i in range(ns):
                     s2[i] = s[i] + h2 * k1[i]
                 ts = t + h2
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2)
+                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
             if ok:
                 for i in range(ns):
                     s2[i] = s[i] + h2 * k2[i]
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3)
+                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
             if ok:
                 for i in range(ns):
                     s2[i] = s[i] + dt * k3[i]
                 ts = t + dt
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4)
+                lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
             if not ok:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = ts
@@ -529,7 +721,8 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # --------------------------------------------------------------------------------------
 
 _KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
-                     "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "command", "reference_output", "stage", "record", "run_batch")
+                     "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "est_sample", "est_state", "command",
+                     "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -557,13 +750,13 @@ if HAVE_NUMBA:
 
     @_njit(cache=True, parallel=True)
     def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                          REC, NREC, STATUS, STOP, INFO, WORK):
+                          REC, NREC, STATUS, STOP, INFO, WORK, EST):
         """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run)."""
         dummy = CP[0, :1]
         for r in _prange(len(S)):
             run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
                       S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
-                      STOP[r:r + 1], INFO[r:r + 1], WORK[r])
+                      STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1])
 
 
 # --------------------------------------------------------------------------------------

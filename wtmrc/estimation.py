@@ -234,14 +234,10 @@ class _TableGuard:
     def __call__(self, t: float, v: float, w: float, beta: float) -> float:
         cq = self.cq
         if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
-            raise _lost(self.name, t, v, w, cq.tsr_range, cq.R)
+            raise self.lost("not finite", t, v, w, beta)
         plo, phi = cq.pitch_range
         if not plo <= beta <= phi:
-            raise EstimatorLostTrack(
-                f"the {self.name} got a pitch of {math.degrees(beta):.4g} deg at t = {t:.4g} s, outside the "
-                f"table's {math.degrees(plo):g} .. {math.degrees(phi):g} deg",
-                time=t, estimator=self.name, wind_speed=v, rotor_speed=w,
-            )
+            raise self.lost("pitch", t, v, w, beta)
         lo, hi = cq.tsr_range
         v_lo, v_hi = w * cq.R / hi, w * cq.R / lo
         if v_lo <= v <= v_hi:
@@ -250,10 +246,24 @@ class _TableGuard:
         if self.since is None:
             self.since = t
         if t - self.since >= self.lost_after:
-            exc = _lost(self.name, t, v, w, cq.tsr_range, cq.R)
-            exc.args = (exc.args[0] + f" (outside since t = {self.since:.4g} s)",)
-            raise exc
+            raise self.lost("outside", t, v, w, beta, since=self.since)
         return min(max(v, v_lo), v_hi)
+
+    def lost(self, why: str, t: float, v: float, w: float, beta: float, *, since: float | None = None):
+        """The :class:`EstimatorLostTrack` for ``why`` (``"not finite"``, ``"pitch"`` or ``"outside"``
+        the table's tip-speed range since ``since``); also what the compiled simulator reports."""
+        cq = self.cq
+        if why == "pitch":
+            plo, phi = cq.pitch_range
+            return EstimatorLostTrack(
+                f"the {self.name} got a pitch of {math.degrees(beta):.4g} deg at t = {t:.4g} s, outside the "
+                f"table's {math.degrees(plo):g} .. {math.degrees(phi):g} deg",
+                time=t, estimator=self.name, wind_speed=v, rotor_speed=w,
+            )
+        exc = _lost(self.name, t, v, w, cq.tsr_range, cq.R)
+        if why == "outside":
+            exc.args = (exc.args[0] + f" (outside since t = {since:.4g} s)",)
+        return exc
 
 
 # ======================================================================================

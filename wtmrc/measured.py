@@ -233,6 +233,7 @@ class EstimatedMeasurements:
         self._log: list = []
         self._xhat = [0.0] * 4
         self._zhat = self._vhat = 0.0
+        self._inputs = None
 
     # ------------------------------------------------------------------ estimates
     @property
@@ -352,6 +353,100 @@ class EstimatedMeasurements:
     def reference_output(self, t, xc, refs):
         return self.controller.reference_output(t, xc, refs)
 
+    # ------------------------------------------------------------------ compiled simulation
+    def kernel_estimator(self, params, aero, dt: float, n_steps: int):
+        """The estimator row of the simulator's compiled kernel, or ``None`` where this wrapper runs as Python.
+
+        :func:`wtmrc.sim.simulate` calls it after :meth:`initial_state`. The
+        compiled form covers the default configuration: the drive-train observer
+        feeding the premise (``wind_estimator="observer"``), no monitors, with or without
+        ``speed_filter``, ``on_lost_track="diverge"``, a sample every simulation
+        step, the plant's own turbine and table, and the built-in MRC PDC
+        controller or PI baseline inside (not a subclass). Anything else runs
+        through this object's Python methods; the results are the same to
+        rounding (``tests/test_measured.py``). The noise of the whole
+        run is drawn beforehand from the sensors' stream
+        (:meth:`wtmrc.sensors.Sensors.normals`).
+        """
+        from . import _kernel as K
+        from .baseline import PIBaseline
+        from .sim import MRCPDCController, _cq_of
+
+        obs = self.observer
+        if not (self.joint and obs is not None and not self.monitors and self.on_lost_track == "diverge"
+                and type(self.controller) in (MRCPDCController, PIBaseline)):
+            return None
+        if abs(dt - self.period) > 1e-12 * self.period or _cq_of(aero) is not _cq_of(self.aero):
+            return None
+        try:
+            if params != self.params:
+                return None
+        except (ValueError, TypeError):  # parameters that do not compare: not the same turbine for sure
+            return None
+        m, nr, n1 = len(obs._rows), len(obs.rules), int(n_steps) + 1
+        o_k = K.E_HEAD
+        o_cen = o_k + nr * 5 * m
+        o_noise = o_cen + nr
+        o_raw = o_noise + 4 * n1
+        o_hist = o_raw + 4 * n1
+        e = np.zeros(o_hist + K.N_HISTORY * n1)
+        e[K.E_M], e[K.E_NR], e[K.E_ACT], e[K.E_ZG] = m, nr, obs._act, self._premise_gain
+        e[K.E_LOST_AFTER], e[K.E_DT] = obs._guard.lost_after, obs.dt
+        e[K.E_C:K.E_C + 9] = obs._c
+        sensors = self.sensors
+        e[K.E_SIG:K.E_SIG + 4] = sensors._sigma
+        e[K.E_Q:K.E_Q + 4] = sensors._quantum
+        e[K.E_DEL:K.E_DEL + 4] = sensors._delay
+        e[K.E_ROW:K.E_ROW + m] = obs._rows
+        e[K.E_X:K.E_X + 5] = obs.state
+        e[K.E_Z] = self._zhat
+        e[K.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since
+        if self._inputs is not None:
+            e[K.E_HAVE_IN], e[K.E_PIN], e[K.E_TIN] = 1.0, *self._inputs
+        e[K.E_O_K], e[K.E_O_CEN], e[K.E_O_NOISE], e[K.E_O_RAW], e[K.E_O_HIST], e[K.E_N1] = (
+            o_k, o_cen, o_noise, o_raw, o_hist, n1)
+        e[K.E_XH:K.E_XH + 4] = self._xhat
+        sf = self.speed_filter
+        if sf is not None:
+            e[K.E_SF] = 1.0
+            e[K.E_SF_B:K.E_SF_B + 3] = sf._b
+            e[K.E_SF_A:K.E_SF_A + 2] = sf._a
+            e[K.E_SF_U:K.E_SF_U + 2] = sf._u
+            e[K.E_SF_Y:K.E_SF_Y + 2] = sf._y
+        e[o_k:o_cen] = obs.K.ravel()
+        e[o_cen:o_noise] = obs.rules
+        e[o_noise:o_raw] = sensors.normals(n1).ravel()
+        return e
+
+    def kernel_finished(self, e, final_state) -> None:
+        """Take back the estimates, the history and a loss of track from the compiled run (row ``e``)."""
+        from . import _kernel as K
+
+        obs = self.observer
+        n = int(e[K.E_NS])
+        if self.record:  # the history as the array history() builds from the Python path's tuples
+            o = int(e[K.E_O_HIST])
+            self._log = e[o:o + K.N_HISTORY * n].reshape(n, K.N_HISTORY).copy()
+        x = e[K.E_X:K.E_X + 5].tolist()
+        obs._x = x
+        since = float(e[K.E_SINCE])
+        obs._guard.since = None if math.isnan(since) else since
+        self._xhat = e[K.E_XH:K.E_XH + 4].tolist()
+        self._vhat = x[4]
+        if self.speed_filter is not None:
+            self.speed_filter._u = e[K.E_SF_U:K.E_SF_U + 2].tolist()
+            self.speed_filter._y = e[K.E_SF_Y:K.E_SF_Y + 2].tolist()
+        self._zhat = float(e[K.E_Z])
+        if e[K.E_HAVE_IN] != 0.0:
+            self._inputs = (float(e[K.E_PIN]), float(e[K.E_TIN]))
+        code = int(e[K.E_LOST])
+        if code:
+            why = {K.LOST_NOT_FINITE: "not finite", K.LOST_PITCH: "pitch", K.LOST_OUTSIDE: "outside"}[code]
+            lost_since = float(e[K.E_LOST_SINCE])
+            self.lost_track = obs._guard.lost(why, float(e[K.E_LOST_T]), float(e[K.E_LOST_V]),
+                                              float(e[K.E_LOST_W]), float(e[K.E_LOST_B]),
+                                              since=None if math.isnan(lost_since) else lost_since)
+
     # ------------------------------------------------------------------ helpers
     def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "EstimatedMeasurements":
         """The same wrapper around ``controller.with_reference_time_constants(...)`` (for the scenarios)."""
@@ -370,7 +465,7 @@ class EstimatedMeasurements:
         keys = ["time", "wind_speed_estimate", "premise_estimate", "rotor_speed_estimate",
                 "generator_speed_estimate", "torsion_angle_estimate", "generator_torque_estimate"]
         keys += [f"wind_speed_estimate_{name}" for name in self.monitors]
-        if not self._log:
+        if len(self._log) == 0:
             return {k: np.zeros(0) for k in keys}
         cols = np.array(self._log, dtype=float).T
         return dict(zip(keys, cols))

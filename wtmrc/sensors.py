@@ -222,6 +222,19 @@ class Sensors:
         self._k = k + 4
         return self._block[k:k + 4]
 
+    def normals(self, n_samples: int) -> np.ndarray:
+        """The standard normals of the first ``n_samples`` samples after :meth:`reset`, shape ``(n_samples, 4)``.
+
+        Drawn from a fresh copy of the stream in the blocks :meth:`measure` draws, so that
+        sample ``k`` gets exactly the noise :meth:`measure` would give it (the compiled
+        simulator draws the noise of a run beforehand). The stream of this object is not touched.
+        """
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(SENSOR_STREAM,)))
+        n = int(n_samples)
+        blocks = [rng.standard_normal(4 * _DRAW_BLOCK) for _ in range(-(-n // _DRAW_BLOCK))]
+        flat = np.concatenate(blocks) if blocks else np.zeros(0)
+        return flat[:4 * n].reshape(n, 4)
+
     def measure(self, t: float, generator_speed: float, rotor_speed: float, pitch: float,
                 generator_torque: float) -> Measurement:
         """One sample of every sensor from the true values (rad/s, rad/s, rad, N m) at time ``t`` (s)."""

@@ -1082,10 +1082,18 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
     run.u0 = u0
     from .baseline import PIBaseline
 
-    # the built-in controllers (not subclasses, which may override the law) run compiled
+    # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
+    # they on estimated measurements where the wrapper's estimators have a compiled form
     compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
     run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
     run.cp = controller.kernel_parameters if compiled else np.zeros(1)
+    run.est = np.zeros(1)
+    if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
+        est = controller.kernel_estimator(p, aero, dt, n_steps)
+        if est is not None:
+            run.kind = controller.controller.kernel_kind + K.ESTIMATED
+            run.cp = controller.controller.kernel_parameters
+            run.est = est
     row = np.zeros(K.P_SIZE)
     row[:10] = plant_coefficients(p, tau_a)
     row[K.P_K_AERO] = 0.5 * p.rho * math.pi * R**3
@@ -1242,7 +1250,10 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     STATUS = np.zeros(N, dtype=np.int64)
     STOP = np.zeros(N)
     INFO = np.zeros((N, 2))
-    work = np.zeros((5, ns))
+    work = np.zeros((6, ns))
+    EST = np.zeros((N, max(r.est.size for r in group)))
+    for i, r in enumerate(group):
+        EST[i, :r.est.size] = r.est
     cq = group[0].cq
     if kind == K.KIND_PYTHON:
         args = [[r.controller for r in group], CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
@@ -1250,7 +1261,7 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
                 NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist()]
         objs, CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
         K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
-                       RECl, NRl, STl, SPl, INl, wl)
+                       RECl, NRl, STl, SPl, INl, wl, EST.tolist())
         S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
         REC = np.array(RECl)
     elif threads > 1 and N > 1:
@@ -1260,12 +1271,15 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
         numba.set_num_threads(min(threads, N))
         try:
             K.run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 5, ns)))
+                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST)
         finally:
             numba.set_num_threads(before)
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                    REC, NREC, STATUS, STOP, INFO, work)
+                    REC, NREC, STATUS, STOP, INFO, work, EST)
+    if kind > K.ESTIMATED:  # the estimators' state and history go back to their wrappers
+        for i, r in enumerate(group):
+            r.controller.kernel_finished(EST[i, :r.est.size], S[i].tolist())
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
              INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
 
