@@ -35,3 +35,17 @@ def test_plot_noise_sweep_marks_the_runs_that_ended_early():
             assert ax.get_xscale() == "log"
     finally:
         plt.close(fig)
+
+
+def test_plot_noise_sweep_draws_one_line_per_wind_field():
+    rows = [{"wind_field": field, "factor": f, "diverged": f == 100.0, "diverged_at": 2.0 if f == 100.0 else None,
+             "wind_rms": math.nan if f == 100.0 else 0.1 * (k + 1), "torque_rms_error_settled": 0.01}
+            for k, field in enumerate(("point", "rotor-effective")) for f in (0.0, 1.0, 100.0)]
+    fig = measured.plot_noise_sweep(rows)
+    try:
+        ax = fig.axes[0]
+        labels = [line.get_label() for line in ax.get_lines()]
+        assert "point series" in labels and "rotor-effective wind" in labels
+        assert [t.get_text() for t in ax.texts] == [" lost at 2, 2 s"]
+    finally:
+        plt.close(fig)

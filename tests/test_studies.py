@@ -60,3 +60,17 @@ def test_iea15mw_rows_read_each_scenario_summary():
     assert rows[0]["what"].startswith("turbulence: rotor-speed") and rows[0]["mrc"] == 1 and rows[0]["pi"] == -1
     assert rows[3]["what"] == "gust: min pitch (deg)" and rows[3]["mrc"] == 2
     assert rows[4]["what"].startswith("FRT: lowest generator torque") and rows[4]["pi"] == -1
+
+
+def test_measured_noise_sweep_runs_each_wind_field_and_factor():
+    rows = studies.measured_noise_sweep((0.0, 1.0), wind_speed=14.0, seed=2, duration=8.0)
+    assert [(r["wind_field"], r["factor"]) for r in rows] == [
+        ("point", 0.0), ("point", 1.0), ("rotor-effective", 0.0), ("rotor-effective", 1.0)]
+    assert not any(r["diverged"] for r in rows)
+    by = {(r["wind_field"], r["factor"]): r for r in rows}
+    # noise costs accuracy, and the smooth wind is the easier one to estimate
+    for field in ("point", "rotor-effective"):
+        assert by[(field, 0.0)]["wind_rms"] < by[(field, 1.0)]["wind_rms"]
+    assert by[("rotor-effective", 1.0)]["wind_rms"] < by[("point", 1.0)]["wind_rms"]
+    with pytest.raises(ValueError, match="wind_field must be one of point, rotor-effective, got 'hub'"):
+        studies.measured_noise_sweep((1.0,), wind_fields=("hub",))

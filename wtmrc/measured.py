@@ -357,7 +357,7 @@ class EstimatedMeasurements:
     def kernel_estimator(self, params, aero, dt: float, n_steps: int):
         """The estimator row of the simulator's compiled kernel, or ``None`` where this wrapper runs as Python.
 
-        :func:`wtmrc.sim.simulate` calls it after :meth:`initial_state`. The
+        :func:`wtmrc.sim.simulate` calls it after ``initial_state``. The
         compiled form covers the default configuration: the drive-train observer
         feeding the premise (``wind_estimator="observer"``), no monitors, with or without
         ``speed_filter``, ``on_lost_track="diverge"``, a sample every simulation

@@ -262,25 +262,32 @@ def measured_pi_rows(data: dict) -> list[dict]:
 
 
 def measured_noise_sweep(factors=MEASURED_NOISE_FACTORS, *, wind_speed: float = 16.0, seed: int = 1,
-                         duration: float = 20.0, after: float = 5.0) -> list[dict]:
+                         duration: float = 20.0, after: float = 5.0,
+                         wind_fields=("point", "rotor-effective")) -> list[dict]:
     """The book's controller on estimated measurements with every sensor noise level times each factor.
+
+    One row per wind field (what the rotor sees, :func:`wtmrc.wind.plant_wind`) and factor, in that order.
 
     Returns
     -------
     list of dict
-        ``factor``, ``diverged``, ``diverged_at`` (s or None), ``message`` (the loss of track or the
-        divergence, with its time), ``wind_rms`` (m/s, after ``after`` s), ``torque_rms_error_settled``
-        (p.u.), ``speed_rms`` (p.u.); NaN for the numbers of a run that ended early.
+        ``wind_field``, ``factor``, ``diverged``, ``diverged_at`` (s or None), ``message`` (the loss of
+        track or the divergence, with its time), ``wind_rms`` (m/s, after ``after`` s, against the wind
+        the plant got), ``torque_rms_error_settled`` (p.u.), ``speed_rms`` (p.u.); NaN for the numbers
+        of a run that ended early.
     """
     from . import scenarios
     from .measured import EstimatedMeasurements, divergence_message, sensors_scaled, wind_estimate_errors
+    from .wind import check_wind_field
 
+    fields = [check_wind_field(f) for f in wind_fields]
     inner = scenarios.resolve_controller("mrc-2dof")
     rows = []
-    for f in factors:
+    for field, f in ((field, f) for field in fields for f in factors):
         w = EstimatedMeasurements(inner, sensors_scaled(f), seed=seed)
-        r = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w)
-        row = {"factor": float(f), "diverged": bool(r.diverged), "diverged_at": r.diverged_at if r.diverged else None,
+        r = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w, wind_field=field)
+        row = {"wind_field": field, "factor": float(f), "diverged": bool(r.diverged),
+               "diverged_at": r.diverged_at if r.diverged else None,
                "message": divergence_message(r, w) if r.diverged else r.message,
                "wind_rms": math.nan, "torque_rms_error_settled": math.nan, "speed_rms": math.nan}
         if not r.diverged:

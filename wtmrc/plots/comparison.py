@@ -84,7 +84,7 @@ def plot_gain_schedule(schedule, linear=None):
         ax.set_xlabel("Re (1/s)")
         ax.set_ylabel("Im (1/s)")
         ax.set_aspect("equal")
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=6, loc="center left")  # the left of the half circle is empty
         fig.tight_layout()
     return fig
 

@@ -120,26 +120,36 @@ def plot_pi(data: dict):
     return fig
 
 
+_SWEEP_STYLE = {"point": ("o-", "tab:blue", "point series"), "rotor-effective": ("s--", "tab:green", "rotor-effective wind")}
+
+
 def plot_noise_sweep(rows: list[dict]):
-    """Wind-estimate and torque errors over the factor on the sensor noise; the runs that ended early marked."""
+    """Wind-estimate and torque errors over the factor on the sensor noise, one line per wind field
+    (rows of :func:`wtmrc.studies.measured_noise_sweep`); the runs that ended early marked."""
     import matplotlib.pyplot as plt
 
     from ..measured import TORQUE_TARGET, WIND_ESTIMATE_TARGET
 
-    f = np.array([max(r["factor"], 0.3) for r in rows])  # 0 drawn at 0.3 on the log axis
+    fields = list(dict.fromkeys(r.get("wind_field", "point") for r in rows))
     with paper_style():
         fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
         for a, key, target, label in ((axes[0], "wind_rms", WIND_ESTIMATE_TARGET, "wind-estimate RMS error (m/s)"),
                                       (axes[1], "torque_rms_error_settled", TORQUE_TARGET,
                                        "torque RMS error, settled (p.u.)")):
-            y = np.array([r[key] for r in rows])
-            a.plot(f, y, "o-", ms=4, color="tab:blue")
-            a.axhline(target, color="tab:red", ls="--", lw=0.9, label="target of issue 12")
-            for r, x in zip(rows, f):
+            for field in fields:
+                own = [r for r in rows if r.get("wind_field", "point") == field]
+                f = np.array([max(r["factor"], 0.3) for r in own])  # 0 drawn at 0.3 on the log axis
+                marker, color, name = _SWEEP_STYLE[field]
+                a.plot(f, np.array([r[key] for r in own]), marker, ms=4, color=color, label=name)
+            a.axhline(target, color="tab:red", ls=":", lw=0.9, label="target of issue 12")
+            lost = {}
+            for r in rows:
                 if r["diverged"]:
-                    a.axvline(x, color="0.4", ls=":", lw=1.0)
-                    a.text(x, a.get_ylim()[1], f" lost at {r['diverged_at']:.2g} s", rotation=90, va="top",
-                           fontsize=7, color="0.3")
+                    lost.setdefault(max(r["factor"], 0.3), []).append(r["diverged_at"])
+            for x, times in lost.items():
+                a.axvline(x, color="0.4", ls=":", lw=1.0)
+                a.text(x, a.get_ylim()[1], " lost at " + ", ".join(f"{t:.2g}" for t in times) + " s", rotation=90,
+                       va="top", fontsize=7, color="0.3")
             a.set_xscale("log")
             a.set_xlabel("factor on every sensor noise level (0 drawn at 0.3)")
             a.set_ylabel(label)
