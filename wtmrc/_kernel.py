@@ -294,7 +294,8 @@ E_LOST, E_LOST_T, E_LOST_V, E_LOST_W, E_LOST_B, E_LOST_SINCE = 41, 42, 43, 44, 4
 E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST, E_N1 = 47, 48, 49, 50, 51, 52
 E_XH = 53                                                  # the 4 plant estimates the controller gets
 E_SF, E_SF_B, E_SF_A, E_SF_U, E_SF_Y = 57, 58, 61, 63, 65  # speed filter: on, b (3), a (2), inputs, outputs
-E_HEAD = 67
+E_Y, E_INN, E_YROW = 67, 71, 74  # scratch: the sample's readings (4), innovations (3); reading of each row (3)
+E_HEAD = 77
 #: Loss-of-track codes (``e[E_LOST]``): not finite or non-positive rotor speed, pitch outside the
 #: table, wind outside the table's tip-speed range for ``lost_after`` s.
 LOST_NOT_FINITE, LOST_PITCH, LOST_OUTSIDE = 1, 2, 3
@@ -329,14 +330,10 @@ def est_sample(e, t, s, u, p, cq, ny):
         if q > 0.0:
             y = q * np.rint(y / q)
         e[o_r + 4 * j + i] = y
-    d0 = int(e[E_DEL])
-    d1 = int(e[E_DEL + 1])
-    d2 = int(e[E_DEL + 2])
-    d3 = int(e[E_DEL + 3])
-    m_gen = e[o_r + 4 * (j - d0 if j >= d0 else 0)]
-    m_rot = e[o_r + 4 * (j - d1 if j >= d1 else 0) + 1]
-    m_pitch = e[o_r + 4 * (j - d2 if j >= d2 else 0) + 2]
-    m_torque = e[o_r + 4 * (j - d3 if j >= d3 else 0) + 3]
+    for i in range(4):  # the delay lines: the reading of d samples ago (the first one before that)
+        d = int(e[E_DEL + i])
+        e[E_Y + i] = e[o_r + 4 * (j - d if j >= d else 0) + i]
+    m_pitch = e[E_Y + 2]
     pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else m_pitch
     # the table guard on the wind state
     w = e[E_X]
@@ -387,26 +384,16 @@ def est_sample(e, t, s, u, p, cq, ny):
     k, f = segment(e[int(e[E_O_CEN]):int(e[E_O_CEN]) + nr], v)
     ha = 1.0 - f
     o_k = int(e[E_O_K])
-    inn0 = 0.0
-    inn1 = 0.0
-    inn2 = 0.0
     for r in range(m):
-        row = int(e[E_ROW + r])
-        y = m_rot if row == 0 else (m_gen if row == 1 else m_torque)
-        if r == 0:
-            inn0 = y - e[E_X + row]
-        elif r == 1:
-            inn1 = y - e[E_X + row]
-        else:
-            inn2 = y - e[E_X + row]
+        e[E_INN + r] = e[E_Y + int(e[E_YROW + r])] - e[E_X + int(e[E_ROW + r])]
     for i in range(5):
         g1 = 0.0
         for r in range(m):
-            g1 += e[o_k + (k * 5 + i) * m + r] * (inn0 if r == 0 else (inn1 if r == 1 else inn2))
+            g1 += e[o_k + (k * 5 + i) * m + r] * e[E_INN + r]
         if f != 0.0:
             g2 = 0.0
             for r in range(m):
-                g2 += e[o_k + ((k + 1) * 5 + i) * m + r] * (inn0 if r == 0 else (inn1 if r == 1 else inn2))
+                g2 += e[o_k + ((k + 1) * 5 + i) * m + r] * e[E_INN + r]
             e[E_X + i] = e[E_X + i] + ha * g1 + f * g2
         else:
             e[E_X + i] = e[E_X + i] + g1
@@ -415,6 +402,7 @@ def est_sample(e, t, s, u, p, cq, ny):
     for i in range(4):
         e[E_XH + i] = e[E_X + i]
     if e[E_SF] != 0.0:  # the controller's generator speed: the measured one through the speed filter
+        m_gen = e[E_Y]
         y = (e[E_SF_B] * m_gen + e[E_SF_B + 1] * e[E_SF_U] + e[E_SF_B + 2] * e[E_SF_U + 1]
              + e[E_SF_A] * e[E_SF_Y] + e[E_SF_A + 1] * e[E_SF_Y + 1])
         e[E_SF_U + 1] = e[E_SF_U]
@@ -424,7 +412,7 @@ def est_sample(e, t, s, u, p, cq, ny):
         e[E_XH + 1] = y
     e[E_HAVE_IN] = 1.0
     e[E_PIN] = m_pitch
-    e[E_TIN] = m_torque
+    e[E_TIN] = e[E_Y + 3]
     o_h = int(e[E_O_HIST]) + N_HISTORY * j
     e[o_h] = t
     e[o_h + 1] = v

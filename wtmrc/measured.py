@@ -66,7 +66,7 @@ import numpy as np
 
 from ._validation import check_positive
 from .estimation import DriveTrainObserver, EstimatorLostTrack, TSWindObserver, WindSpeedEKF
-from .sensors import NREL5MW_SENSORS, SensorSettings, Sensors
+from .sensors import NREL5MW_SENSORS, SIGNALS, SensorSettings, Sensors
 from .speed_filter import LowPassFilter
 
 __all__ = [
@@ -398,6 +398,10 @@ class EstimatedMeasurements:
         e[K.E_Q:K.E_Q + 4] = sensors._quantum
         e[K.E_DEL:K.E_DEL + 4] = sensors._delay
         e[K.E_ROW:K.E_ROW + m] = obs._rows
+        # the reading each row is corrected with (its index in the sensors' order, SIGNALS)
+        reading = {0: SIGNALS.index("rotor_speed"), 1: SIGNALS.index("generator_speed"),
+                   3: SIGNALS.index("generator_torque")}
+        e[K.E_YROW:K.E_YROW + m] = [reading[row] for row in obs._rows]
         e[K.E_X:K.E_X + 5] = obs.state
         e[K.E_Z] = self._zhat
         e[K.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since

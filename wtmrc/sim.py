@@ -1230,15 +1230,21 @@ def _max_threads() -> int:
         return 1
 
 
+def _padded(rows) -> np.ndarray:
+    """The 1-D arrays ``rows`` as the rows of one array, zero-padded to the longest."""
+    out = np.zeros((len(rows), max(r.size for r in rows)))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
 def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u)``."""
     N = len(group)
     n1 = n_steps + 1
     n_rec = n_steps // every + 2
-    ncp = max(r.cp.size for r in group)
-    CP = np.zeros((N, ncp))
-    for i, r in enumerate(group):
-        CP[i, :r.cp.size] = r.cp
+    CP = _padded([r.cp for r in group])
+    EST = _padded([r.est for r in group])
     P = np.stack([r.plant for r in group])
     WIND = np.stack([r.wind for r in group])
     REFS = np.stack([r.refs for r in group])
@@ -1251,9 +1257,6 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     STOP = np.zeros(N)
     INFO = np.zeros((N, 2))
     work = np.zeros((6, ns))
-    EST = np.zeros((N, max(r.est.size for r in group)))
-    for i, r in enumerate(group):
-        EST[i, :r.est.size] = r.est
     cq = group[0].cq
     if kind == K.KIND_PYTHON:
         args = [[r.controller for r in group], CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),

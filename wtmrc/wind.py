@@ -1002,10 +1002,10 @@ def extreme_operating_gust(
 WIND_FIELDS = ("point", "rotor-effective")
 
 
-def check_wind_field(value) -> str:
-    """``value`` if it is one of :data:`WIND_FIELDS`, else ``ValueError`` naming it and the allowed ones."""
+def check_wind_field(value, name: str = "wind_field") -> str:
+    """``value`` if it is one of :data:`WIND_FIELDS`, else ``ValueError`` naming ``name``, the value and the allowed ones."""
     if not isinstance(value, str) or value not in WIND_FIELDS:
-        raise ValueError(f"wind_field must be one of {', '.join(WIND_FIELDS)}, got {value!r}")
+        raise ValueError(f"{name} must be one of {', '.join(WIND_FIELDS)}, got {value!r}")
     return value
 
 

@@ -80,10 +80,9 @@ def run(args) -> int:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
-    from wtmrc.wind import WIND_FIELDS
+    from wtmrc.wind import check_wind_field
 
-    if args.wind_field not in WIND_FIELDS:
-        raise ValueError(f"--wind-field must be one of {', '.join(WIND_FIELDS)}, got {args.wind_field!r}")
+    check_wind_field(args.wind_field, "--wind-field")
     if args.scheduler is not None:
         from wtmrc._validation import check_scheduler_address
 

@@ -98,10 +98,9 @@ def run(args) -> int:
                          "the file replaces it")
     if args.wind_file and args.wind is not None:
         raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
-    from wtmrc.wind import WIND_FIELDS
+    from wtmrc.wind import check_wind_field
 
-    if args.wind_field not in WIND_FIELDS:
-        raise ValueError(f"--wind-field must be one of {', '.join(WIND_FIELDS)}, got {args.wind_field!r}")
+    check_wind_field(args.wind_field, "--wind-field")
     if args.wind_field != "point" and args.scenario != "turbulent":
         raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
                          f"not to {args.scenario!r}")
