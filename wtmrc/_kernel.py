@@ -291,7 +291,7 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 E_C, E_SIG, E_Q, E_DEL, E_ROW = 6, 15, 19, 23, 27          # 9 observer coefficients, 4, 4, 4, 3 rows
 E_X, E_Z, E_SINCE, E_HAVE_IN, E_PIN, E_TIN, E_NS = 30, 35, 36, 37, 38, 39, 40
 E_LOST, E_LOST_T, E_LOST_V, E_LOST_W, E_LOST_B, E_LOST_SINCE = 41, 42, 43, 44, 45, 46
-E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST, E_N1 = 47, 48, 49, 50, 51, 52
+E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST = 47, 48, 49, 50, 51  # offsets of the per-sample parts
 E_XH = 53                                                  # the 4 plant estimates the controller gets
 E_SF, E_SF_B, E_SF_A, E_SF_U, E_SF_Y = 57, 58, 61, 63, 65  # speed filter: on, b (3), a (2), inputs, outputs
 E_Y, E_INN, E_YROW = 67, 71, 74  # scratch: the sample's readings (4), innovations (3); reading of each row (3)

@@ -407,8 +407,7 @@ class EstimatedMeasurements:
         e[K.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since
         if self._inputs is not None:
             e[K.E_HAVE_IN], e[K.E_PIN], e[K.E_TIN] = 1.0, *self._inputs
-        e[K.E_O_K], e[K.E_O_CEN], e[K.E_O_NOISE], e[K.E_O_RAW], e[K.E_O_HIST], e[K.E_N1] = (
-            o_k, o_cen, o_noise, o_raw, o_hist, n1)
+        e[K.E_O_K], e[K.E_O_CEN], e[K.E_O_NOISE], e[K.E_O_RAW], e[K.E_O_HIST] = o_k, o_cen, o_noise, o_raw, o_hist
         e[K.E_XH:K.E_XH + 4] = self._xhat
         sf = self.speed_filter
         if sf is not None:
@@ -422,7 +421,7 @@ class EstimatedMeasurements:
         e[o_noise:o_raw] = sensors.normals(n1).ravel()
         return e
 
-    def kernel_finished(self, e, final_state) -> None:
+    def kernel_finished(self, e) -> None:
         """Take back the estimates, the history and a loss of track from the compiled run (row ``e``)."""
         from . import _kernel as K
 

@@ -208,8 +208,7 @@ class Sensors:
 
     def reset(self) -> None:
         """Restart the noise stream from the seed and empty the delay lines."""
-        seq = np.random.SeedSequence(self.seed, spawn_key=(SENSOR_STREAM,))
-        self._rng = np.random.default_rng(seq)
+        self._rng = self._stream()
         self._block: list[float] = []
         self._k = 0
         self._lines: list[list[float]] | None = None
@@ -222,6 +221,10 @@ class Sensors:
         self._k = k + 4
         return self._block[k:k + 4]
 
+    def _stream(self) -> np.random.Generator:
+        """A new generator at the start of this seed's sensor stream (module docstring)."""
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(SENSOR_STREAM,)))
+
     def normals(self, n_samples: int) -> np.ndarray:
         """The standard normals of the first ``n_samples`` samples after :meth:`reset`, shape ``(n_samples, 4)``.
 
@@ -229,7 +232,7 @@ class Sensors:
         sample ``k`` gets exactly the noise :meth:`measure` would give it (the compiled
         simulator draws the noise of a run beforehand). The stream of this object is not touched.
         """
-        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(SENSOR_STREAM,)))
+        rng = self._stream()
         n = int(n_samples)
         blocks = [rng.standard_normal(4 * _DRAW_BLOCK) for _ in range(-(-n // _DRAW_BLOCK))]
         flat = np.concatenate(blocks) if blocks else np.zeros(0)

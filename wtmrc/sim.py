@@ -1282,7 +1282,7 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
                     REC, NREC, STATUS, STOP, INFO, work, EST)
     if kind > K.ESTIMATED:  # the estimators' state and history go back to their wrappers
         for i, r in enumerate(group):
-            r.controller.kernel_finished(EST[i, :r.est.size], S[i].tolist())
+            r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
              INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
 

@@ -21,6 +21,7 @@ Signals are in per unit of the rated values, pitch in degrees.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -283,7 +284,7 @@ def measured_noise_sweep(factors=MEASURED_NOISE_FACTORS, *, wind_speed: float = 
     fields = [check_wind_field(f) for f in wind_fields]
     inner = scenarios.resolve_controller("mrc-2dof")
     rows = []
-    for field, f in ((field, f) for field in fields for f in factors):
+    for field, f in itertools.product(fields, factors):
         w = EstimatedMeasurements(inner, sensors_scaled(f), seed=seed)
         r = scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w, wind_field=field)
         row = {"wind_field": field, "factor": float(f), "diverged": bool(r.diverged),
