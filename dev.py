@@ -226,7 +226,7 @@ def chapter(name: str) -> int:
     src = ROOT / "book" / f"{name}.md"
     out = ROOT / "_build" / "chapters" / f"{name}.ipynb"
     out.parent.mkdir(parents=True, exist_ok=True)
-    listing = (f"from wtmrc.figures import FIGURES; "
+    listing = (f"from wtmrc.report.figures import FIGURES; "
                f"print(' '.join(f.file for f in FIGURES if f.chapter == {name!r}))")
     names = subprocess.run([str(PYTHON), "-c", listing], cwd=ROOT, capture_output=True, text=True).stdout.split()
     before = {n: (ROOT / "figures" / n).read_bytes() if (ROOT / "figures" / n).exists() else None for n in names}

@@ -67,7 +67,7 @@ def _driver(profile: str):
 
 def check(html_dir: Path) -> list[str]:
     sys.path.insert(0, str(ROOT))
-    from wtmrc.figures import files
+    from wtmrc.report.figures import files
 
     pages = sorted(p for p in html_dir.rglob("*.html") if "_static" not in p.parts)
     if not pages:

@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from wtmrc import scenarios
-from wtmrc.measured import EstimatedMeasurements, wind_estimate_errors
+from wtmrc.study import scenarios
+from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
 
 
 def main():

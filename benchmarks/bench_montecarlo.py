@@ -46,7 +46,7 @@ def _campaign(folder: Path, tag: str, env: dict, *args) -> float:
 
 
 def _cluster_startup(workers) -> None:
-    from wtmrc.cluster import open_cluster
+    from wtmrc.study.cluster import open_cluster
 
     t0 = time.perf_counter()
     with open_cluster(workers or min(2, os.cpu_count() or 1)) as c:
@@ -58,7 +58,7 @@ def _cluster_startup(workers) -> None:
 
 
 def _per_run(seeds: int, workers) -> None:
-    from wtmrc.montecarlo import monte_carlo
+    from wtmrc.study.montecarlo import monte_carlo
 
     r = monte_carlo(seeds, workers=workers, progress=False)
     for c in r.controllers:

@@ -33,12 +33,13 @@ def _time(fn, repeats: int = 5):
 
 
 def main() -> None:
-    from wtmrc import scenarios
-    from wtmrc.sim import MRCPDCController, simulate, simulate_batch
-    from wtmrc.wind import turbulent_wind
+    from wtmrc.study import scenarios
+    from wtmrc.control.mrc_controller import MRCPDCController
+    from wtmrc.sim.simulator import simulate, simulate_batch
+    from wtmrc.plant.wind import turbulent_wind
 
     print(f"import wtmrc.sim, wtmrc.scenarios: {time.perf_counter() - _T0:.2f} s")
-    from wtmrc.design import paper_controller
+    from wtmrc.design.designs import paper_controller
 
     start = time.perf_counter()
     gains = paper_controller()

@@ -21,8 +21,8 @@ import numpy as np
 def _time_design(spec, rules, repeat):
     from dataclasses import replace
 
-    from wtmrc.design import _build
-    from wtmrc.lmi import synthesize, verify
+    from wtmrc.design.designs import _build
+    from wtmrc.design import synthesize, verify
 
     spec = replace(spec, rules=tuple(float(r) for r in rules))
     best = None
@@ -59,7 +59,13 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     import cvxpy  # noqa: F401  (import time reported separately)
 
-    from wtmrc.design import CONTROLLERS, ROTOR_SPEED_SPEC, TORQUE_SPEC, controller, controller_designs
+    from wtmrc.design.designs import (
+        CONTROLLERS,
+        ROTOR_SPEED_SPEC,
+        TORQUE_SPEC,
+        controller,
+        controller_designs,
+    )
 
     print(f"import cvxpy: {time.perf_counter() - t0:.2f} s")
 

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from wtmrc import wind
+from wtmrc.plant import wind
 
 
 def _time(fn, repeats: int = 7, number: int = 20) -> tuple[float, float]:

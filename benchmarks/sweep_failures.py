@@ -133,8 +133,9 @@ def killed_worker_probe(cwd: Path) -> tuple[bool, str]:
 def api_probes() -> list[tuple[str, str, bool, str]]:
     import numpy as np
 
-    from wtmrc import scenarios as sc
-    from wtmrc.sim import PiecewiseBicubic, simulate
+    from wtmrc.study import scenarios as sc
+    from wtmrc.plant.cq_table import PiecewiseBicubic
+    from wtmrc.sim.simulator import simulate
 
     out = []
 
@@ -159,7 +160,7 @@ def api_probes() -> list[tuple[str, str, bool, str]]:
     expect_error("8", "c_Q outside the table names the quantities",
                  lambda: PiecewiseBicubic([2, 3, 4, 5], [0, 0.1, 0.2, 0.3], np.ones((4, 4)))(2.38, 0.5237),
                  ["tip-speed ratio", "pitch"])
-    from wtmrc.turbine import TurbineParameters
+    from wtmrc.plant.turbine import TurbineParameters
 
     expect_error("9", "TurbineParameters(J_r=True)", lambda: TurbineParameters(J_r=True), ["J_r", "bool"])
     r = simulate(sc.default_controller(), 16.0, duration=20.0, output_dt=0.01)

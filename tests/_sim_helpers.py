@@ -13,10 +13,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from wtmrc.models import DriveTrainActuatorModel
-from wtmrc.mrc import ReferenceModel, augment, first_order_reference
-from wtmrc.ts import TSModel
-from wtmrc.turbine import nrel5mw
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.design.mrc import ReferenceModel, augment, first_order_reference
+from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbine import nrel5mw
 
 
 @dataclass(frozen=True)

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc import baseline
-from wtmrc.baseline import OMEGA_N, ZETA, pi_gains, tune_pitch_pi
-from wtmrc.models import OneMassModel
-from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
+from wtmrc.control import pi as baseline
+from wtmrc.control.pi_tuning import OMEGA_N, ZETA, pi_gains, tune_pitch_pi
+from wtmrc.plant.models import OneMassModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 
 @pytest.fixture(scope="module")
@@ -150,7 +150,7 @@ def test_cli_json(capsys):
 
 # ----------------------------------------------------------------------------- elastic model
 def test_elastic_model_keeps_the_pitch_pair_and_is_stable(params, schedule):
-    from wtmrc.baseline import elastic_closed_loop_poles, open_loop_drive_train_mode
+    from wtmrc.study.pole_analysis import elastic_closed_loop_poles, open_loop_drive_train_mode
 
     poles = elastic_closed_loop_poles(schedule, params)
     assert poles.shape == (len(schedule), 5)
@@ -170,7 +170,7 @@ def test_elastic_model_keeps_the_pitch_pair_and_is_stable(params, schedule):
 
 # ----------------------------------------------------------------------------- in the loop
 def _sim(controller, wind, **kw):
-    from wtmrc.sim import simulate
+    from wtmrc.sim.simulator import simulate
 
     return simulate(controller, wind, **kw)
 
@@ -182,7 +182,7 @@ def _sim(controller, wind, **kw):
     ids=["default", "premise", "constant-power", "filtered"],
 )
 def test_pi_holds_the_steady_state_at_constant_wind(params, schedule, v, options):
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     ctrl = PIBaseline(schedule, params, **options)
     res = _sim(ctrl, v, duration=10.0)
@@ -194,8 +194,8 @@ def test_pi_holds_the_steady_state_at_constant_wind(params, schedule, v, options
 
 
 def test_pi_rejects_a_wind_step(params, schedule):
-    from wtmrc.baseline import PIBaseline
-    from wtmrc.wind import step_wind
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.plant.wind import step_wind
 
     res = _sim(PIBaseline(schedule, params), step_wind([16.0, 17.0], [2.0], 40.0))
     assert not res.diverged
@@ -205,8 +205,8 @@ def test_pi_rejects_a_wind_step(params, schedule):
 
 
 def test_partial_load_fallback_prevents_the_stall(params, schedule):
-    from wtmrc.baseline import PIBaseline
-    from wtmrc.wind import step_wind
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.plant.wind import step_wind
 
     lull = step_wind([13.0, 8.0], [2.0], 30.0)
     with_fallback = _sim(PIBaseline(schedule, params), lull)
@@ -218,7 +218,7 @@ def test_partial_load_fallback_prevents_the_stall(params, schedule):
 
 
 def test_optimal_mode_constant_matches_the_report(params):
-    from wtmrc.baseline import optimal_mode_constant
+    from wtmrc.control.partial_load import optimal_mode_constant
 
     # NREL report (Jonkman et al. 2009, sec. 7.4): 0.0255764 N m/rpm^2 with c_P = 0.482;
     # the table's c_P,max is 0.466, so K is about 0.466/0.482 of it (and lambda* differs a little).
@@ -227,7 +227,7 @@ def test_optimal_mode_constant_matches_the_report(params):
 
 
 def test_controller_errors(params, schedule):
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     with pytest.raises(ValueError, match="torque_mode"):
         PIBaseline(schedule, params, torque_mode="optimal")
@@ -246,8 +246,8 @@ def test_controller_errors(params, schedule):
 
 
 def test_tuned_classmethod_and_protocol(params):
-    from wtmrc.baseline import PIBaseline
-    from wtmrc.sim import Controller
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.control.protocol import Controller
 
     ctrl = PIBaseline.tuned(params, omega_n=0.5, zeta=0.8)
     assert isinstance(ctrl, Controller)
@@ -268,7 +268,7 @@ def test_a_zeta_that_would_flip_the_sign_of_kp_is_refused(capsys):
 
 
 def test_derated_torque_reference_is_the_operators_above_the_band_and_optimal_mode_below(params):
-    from wtmrc.baseline import DERATING_BAND, derated_torque_reference, optimal_mode_constant
+    from wtmrc.control.partial_load import DERATING_BAND, derated_torque_reference, optimal_mode_constant
 
     c2 = optimal_mode_constant(params) * params.omega_g_rated**2 / params.T_g_rated
     w_ref, T_ref = params.omega_g_rated, params.T_g_rated
@@ -290,8 +290,8 @@ def test_derated_torque_reference_is_the_operators_above_the_band_and_optimal_mo
 
 
 def test_linear_fit_schedule_is_roscos_rule_on_fitted_lines():
-    from wtmrc.baseline import pi_gains, tune_pitch_pi
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.control.pi_tuning import pi_gains, tune_pitch_pi
+    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     exact = tune_pitch_pi(p)
@@ -315,9 +315,10 @@ def test_linear_fit_schedule_is_roscos_rule_on_fitted_lines():
 
 
 def test_named_baselines_old_names_unchanged_rosco_names_filtered():
-    from wtmrc.baseline import BASELINES, baseline_controller, tune_pitch_pi
-    from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.control.pi import BASELINES, baseline_controller
+    from wtmrc.control.pi_tuning import tune_pitch_pi
+    from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
+    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     assert {"pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact"} <= set(BASELINES)
@@ -338,13 +339,13 @@ def test_named_baselines_old_names_unchanged_rosco_names_filtered():
 
 
 def test_rosco_pi_on_sensors_filters_the_measured_speed_once():
-    from wtmrc.measured import with_measurements
-    from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER
+    from wtmrc.study.measured_runs import with_measurements
+    from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
 
     w = with_measurements("pi-rosco", "estimated", seed=2)
     assert w.controller.speed_filter_tau is None and w.controller.schedule.fit == "linear"
     assert w.speed_filter is not None and w.speed_filter.corner == pytest.approx(ROSCO_NREL5MW_CORNER)
-    from wtmrc import scenarios
+    from wtmrc.study import scenarios
 
     r = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=w)
     ideal = scenarios.turbulent(16.0, seed=2, duration=20.0, controller="pi-rosco")

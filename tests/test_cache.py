@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wtmrc import cache, design, scenarios
+from wtmrc.design import cache, designs as design
+from wtmrc.study import scenarios
 
 NAME = "mrc-block-diagonal"  # the quickest synthesis (about 2 s)
 
@@ -68,7 +69,7 @@ def test_a_changed_specification_is_a_miss(counted, monkeypatch):
 
 
 def test_the_turbine_data_are_part_of_the_key(tmp_path):
-    from wtmrc.turbines import load_turbine, to_toml
+    from wtmrc.plant.turbines import load_turbine, to_toml
 
     t = load_turbine("nrel5mw")
     base = cache._key("controller", NAME, t, "CLARABEL")

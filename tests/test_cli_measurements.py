@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from wtmrc.cli import main
-from wtmrc.measured import ESTIMATE_COLUMNS
-from wtmrc.sim import COLUMNS
+from wtmrc.measure.measured import ESTIMATE_COLUMNS
+from wtmrc.sim.simulator import COLUMNS
 
 
 def _read(path):
@@ -130,8 +130,8 @@ def test_montecarlo_log_of_estimated_runs_is_not_resumed_as_ideal(tmp_path, caps
     base = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "2", "--controllers", "pi",
             "--workers", "1", "--no-progress", "--csv", str(csv_path)]
     log = tmp_path / "mc.csv.partial"  # where an interrupted campaign leaves its log: one of estimated runs
-    from wtmrc.runlog import RunLog, campaign_settings
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.study.runlog import RunLog, campaign_settings
+    from wtmrc.plant.turbine import nrel5mw
 
     settings = campaign_settings(duration=2.0, t_start=None, dt=0.01, params=nrel5mw())
     RunLog(log, {**settings, "measurements": "estimated"}, resume=False).close()
@@ -173,7 +173,7 @@ def test_simulate_bad_wind_field_exits_2_naming_the_value(tmp_path, capsys, name
 
 
 def test_simulate_rotor_effective_wind_is_the_filtered_series_and_estimates_follow_it(tmp_path, capsys):
-    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+    from wtmrc.plant.wind import rotor_effective_filter, turbulent_wind
 
     out = tmp_path / "eff.csv"
     assert main(["simulate", "turbulent", "--duration", "20", "--seed", "2", "--wind", "14", "--wind-field",

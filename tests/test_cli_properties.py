@@ -26,10 +26,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from wtmrc import montecarlo as mc
-from wtmrc import scenarios as sc
+from wtmrc.study import montecarlo as mc
+from wtmrc.study import scenarios as sc
 from wtmrc.cli import main
-from wtmrc.wind import WindSeries
+from wtmrc.plant.wind import WindSeries
 
 # the fixture only installs fakes that hold for every example: not resetting it between examples is intended
 SETTINGS = settings(max_examples=60, deadline=None,

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc.design import (
+from wtmrc.design.designs import (
     COMBINED_STATE_NAMES,
     ROTOR_SPEED_SPEC,
     TORQUE_SPEC,
@@ -22,7 +22,7 @@ from wtmrc.design import (
     torque_design,
     tracking_eigenvalue_spread,
 )
-from wtmrc.lmi import DRegion
+from wtmrc.design import DRegion
 
 
 @pytest.fixture(scope="module")
@@ -194,14 +194,14 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
 # ----------------------------------------------------------------- the book's default controller
 @pytest.fixture(scope="module")
 def default_designs():
-    from wtmrc.design import controller_designs
+    from wtmrc.design.designs import controller_designs
 
     return controller_designs("mrc-2dof")
 
 
 def test_default_controller_is_certified_and_decoupled(default_designs):
-    from wtmrc.design import controller
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.design.designs import controller
+    from wtmrc.plant.turbine import nrel5mw
 
     rotor, torque, comb = default_designs
     assert rotor.verification.passed and torque.verification.passed
@@ -223,7 +223,7 @@ def test_default_controller_is_certified_and_decoupled(default_designs):
 
 
 def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
-    from wtmrc.design import controller
+    from wtmrc.design.designs import controller
 
     ctrl = controller("mrc-2dof")
     frt = ctrl.with_reference_time_constants(tau_T_g=0.025)
@@ -231,7 +231,7 @@ def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
     assert np.array_equal(frt.K_c, ctrl.K_c)                     # feedback unchanged
     # K_w = Gamma_w + K_e Pi_w; the torque row of Gamma_w is T_g,d = x_r,T + tau_act dx_r,T/dt,
     # i.e. tau_act / tau_T on w_T
-    from wtmrc.mrc import augment, tracking_solution
+    from wtmrc.design.mrc import augment, tracking_solution
 
     for c, tau in ((ctrl, 0.3), (frt, 0.025)):
         sol = tracking_solution(augment(c.plant, c.reference, rules=c.rules))
@@ -243,7 +243,7 @@ def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
 
 
 def test_unknown_controller_name_lists_the_known_ones():
-    from wtmrc.design import check_controller_name
+    from wtmrc.design.designs import check_controller_name
 
     with pytest.raises(ValueError, match=r"unknown controller .lqr.; known controllers: mrc-2dof, "
                                          r"mrc-2dof-no-derating, mrc-2dof-pl, "
@@ -252,7 +252,7 @@ def test_unknown_controller_name_lists_the_known_ones():
 
 
 def test_formulation_study_on_two_workers_gives_the_same_rows():
-    from wtmrc.design import ROTOR_SPEED_SPEC, formulation_study
+    from wtmrc.design.designs import ROTOR_SPEED_SPEC, formulation_study
 
     kwargs = dict(specs=[ROTOR_SPEED_SPEC], formulations=("block-diagonal", "tracking-error"), rtol=0.1)
     rows = formulation_study(**kwargs)
@@ -264,7 +264,7 @@ def test_formulation_study_on_two_workers_gives_the_same_rows():
 
 
 def test_controllers_of_one_formulation_share_their_designs():
-    from wtmrc.design import controller, controller_designs
+    from wtmrc.design.designs import controller, controller_designs
 
     designs = controller_designs("mrc-2dof")
     for name in ("mrc-2dof-no-derating", "mrc-tracking-error"):

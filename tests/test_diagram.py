@@ -8,8 +8,8 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from wtmrc.plots.diagram import plot_mrc_structure  # noqa: E402
-from wtmrc.figures import mrc_diagram_model  # noqa: E402
+from wtmrc.report.plots.diagram import plot_mrc_structure  # noqa: E402
+from wtmrc.report.figures import mrc_diagram_model  # noqa: E402
 
 
 def _texts(fig):

@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc import scenarios
-from wtmrc.estimation import (
+from wtmrc.study import scenarios
+from wtmrc.measure.estimation import (
     DEFAULT_OBSERVER_REGION,
     DriveTrainObserver,
     EstimatorLostTrack,
@@ -24,11 +24,11 @@ from wtmrc.estimation import (
     wind_observer_model,
 )
 from wtmrc.exceptions import SimulationDiverged
-from wtmrc.lmi import DRegion
-from wtmrc.measured import EstimatedMeasurements, wind_estimate_errors
-from wtmrc.sensors import NREL5MW_SENSORS, SensorSettings
-from wtmrc.speed_filter import ROSCO_NREL5MW_CORNER, LowPassFilter, rosco_pi_baseline
-from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
+from wtmrc.design import DRegion
+from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
+from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings
+from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER, LowPassFilter, rosco_pi_baseline
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 
 @pytest.fixture(scope="module")
@@ -139,7 +139,7 @@ def test_ideal_sensors_give_near_exact_states():
 
 
 def test_pi_with_rosco_filter_runs_on_measurements():
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     p = nrel5mw()
     ideal = scenarios.turbulent(16.0, seed=2, duration=20.0, controller=rosco_pi_baseline())
@@ -217,8 +217,8 @@ def test_ekf_from_sensors_takes_the_sensor_variance():
 
 
 def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
-    from wtmrc.measured import turbulent_estimates
-    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+    from wtmrc.study.measured_runs import turbulent_estimates
+    from wtmrc.plant.wind import rotor_effective_filter, turbulent_wind
 
     point, eff = (turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=25.0, monitors=("ts",), wind_field=x)[0]
                   for x in ("point", "rotor-effective"))
@@ -236,8 +236,8 @@ def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
 
 
 def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
-    from wtmrc.estimation import wind_noise_intensity
-    from wtmrc.wind import sigma_1
+    from wtmrc.measure.estimation import wind_noise_intensity
+    from wtmrc.plant.wind import sigma_1
 
     # for T much longer than the integral time scale L / V the increments decorrelate: D -> 2 sigma^2
     v = 16.0
@@ -255,8 +255,8 @@ def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
 
 
 def test_observer_told_the_rotor_effective_wind_tracks_it_better():
-    from wtmrc.estimation import wind_noise_intensity
-    from wtmrc.measured import turbulent_estimates
+    from wtmrc.measure.estimation import wind_noise_intensity
+    from wtmrc.study.measured_runs import turbulent_estimates
 
     rows = [turbulent_estimates(speeds=(18.0,), seeds=(3,), duration=30.0, monitors=(), wind_field="rotor-effective",
                                 observer_options=o)[0]
@@ -309,7 +309,8 @@ def test_bad_input():
         LowPassFilter(order=3)
     with pytest.raises(ValueError, match="rules must be strictly increasing"):
         wind_observer_model(rules=[12.0, 11.0])
-    from wtmrc.measured import check_measurements, sensors_scaled, with_measurements
+    from wtmrc.measure.measured import check_measurements, sensors_scaled
+    from wtmrc.study.measured_runs import with_measurements
 
     with pytest.raises(ValueError, match="measurements must be one of ideal, estimated, got 'exact'"):
         with_measurements(ctrl, "exact")

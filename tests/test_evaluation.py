@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 from _sim_helpers import lqr_gains
-from wtmrc import evaluation, scenarios
-from wtmrc.mrc import augment
-from wtmrc.models import DriveTrainActuatorModel
-from wtmrc.sim import COLUMNS, SimulationResult
-from wtmrc.ts import TSModel
-from wtmrc.turbine import Aerodynamics, nrel5mw
+from wtmrc.study import evaluation, scenarios
+from wtmrc.design.mrc import augment
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.sim.simulator import COLUMNS, SimulationResult
+from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 P = nrel5mw()
 

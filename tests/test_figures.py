@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
-from wtmrc import figures  # noqa: E402
+from wtmrc.report import figures  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURE = re.compile(r"^```\{figure\} \.\./figures/([A-Za-z0-9_.-]+)\s*$", re.M)

@@ -10,9 +10,9 @@ import math
 
 import pytest
 
-from wtmrc.design_rules import derive_design, drive_train_mode
-from wtmrc.turbine import pitch_comparison, steady_state
-from wtmrc.turbines import load_turbine
+from wtmrc.design.design_rules import derive_design, drive_train_mode
+from wtmrc.plant.turbine import pitch_comparison, steady_state
+from wtmrc.plant.turbines import load_turbine
 
 #: wind speed (m/s) -> steady-state pitch (deg), IEA-15-240-RWT OpenFAST steady states (see above).
 IEA_DOC_PITCH_DEG = {12.0: 6.30, 13.0: 8.38, 14.0: 10.11, 15.0: 11.64, 17.5: 14.95, 20.0: 17.84,
@@ -77,7 +77,7 @@ def test_iea_file_holds_what_the_rules_of_thumb_give(iea):
 
 @pytest.fixture(scope="module")
 def gains(iea):
-    from wtmrc.scenarios import turbine_gains
+    from wtmrc.study.scenarios import turbine_gains
 
     return turbine_gains(iea)
 
@@ -88,7 +88,7 @@ def test_both_designs_and_k_mt_verified(gains):
 
 
 def test_turbulent_gust_and_frt_run_without_divergence(iea, gains):
-    from wtmrc import scenarios
+    from wtmrc.study import scenarios
 
     r = scenarios.turbulent(18.0, seed=2, duration=40.0, turbine=iea)
     assert not r.diverged and r.info["dt"] == iea.dt
@@ -101,7 +101,7 @@ def test_turbulent_gust_and_frt_run_without_divergence(iea, gains):
 
 
 def test_iea_gust_uses_its_own_rotor_and_site(iea):
-    from wtmrc.wind import eog_amplitude
+    from wtmrc.plant.wind import eog_amplitude
 
     g = __import__("wtmrc.scenarios", fromlist=["gust"]).gust(16.0, turbine=iea, duration=20.0,
                                                              controller=iea.baseline_controller())

@@ -16,7 +16,14 @@ from pathlib import Path
 
 import pytest
 
-from wtmrc._io import OutputError, atomic_write, check_input_file, check_output_dir, check_output_paths, write_text
+from wtmrc._io import (
+    OutputError,
+    atomic_write,
+    check_input_file,
+    check_output_dir,
+    check_output_paths,
+    write_text,
+)
 from wtmrc.cli import main
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from wtmrc.exceptions import SynthesisError
-from wtmrc.lmi import (
+from wtmrc.design import (
     DRegion,
     Scaling,
     analyse,
@@ -21,8 +21,8 @@ from wtmrc.lmi import (
     synthesize,
     verify,
 )
-from wtmrc.mrc import augment, first_order_reference
-from wtmrc.ts import neighbour_pairs
+from wtmrc.design.mrc import augment, first_order_reference
+from wtmrc.plant.ts import neighbour_pairs
 
 BD = "block-diagonal"
 
@@ -334,7 +334,7 @@ def test_tracking_error_gamma_has_no_floor_of_one(aug):
     assert ver.passed and ver.worst_margins()["hinf"] > 0
     assert g.X.shape == g.X_c.shape == (5, 5)            # one Lyapunov matrix for every LMI
     # the frozen tracking-error systems' true H-inf norms are below the bound
-    from wtmrc.mrc import error_system, tracking_solution
+    from wtmrc.design.mrc import error_system, tracking_solution
 
     es = error_system(aug, tracking_solution(aug))
     for (i, j) in g.active_pairs:

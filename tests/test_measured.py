@@ -13,12 +13,13 @@ import copy
 import numpy as np
 import pytest
 
-from wtmrc import _kernel as K
-from wtmrc import scenarios
-from wtmrc.baseline import PIBaseline
-from wtmrc.measured import EstimatedMeasurements, divergence_message, with_measurements
-from wtmrc.sensors import NREL5MW_SENSORS
-from wtmrc.sim import MRCPDCController
+from wtmrc.sim import kernel as K
+from wtmrc.study import scenarios
+from wtmrc.control.pi import PIBaseline
+from wtmrc.measure.measured import EstimatedMeasurements, divergence_message
+from wtmrc.study.measured_runs import with_measurements
+from wtmrc.measure.sensors import NREL5MW_SENSORS
+from wtmrc.control.mrc_controller import MRCPDCController
 
 pytestmark = pytest.mark.skipif(not K.HAVE_NUMBA, reason="the compiled path needs numba")
 
@@ -101,7 +102,7 @@ def test_compiled_loss_of_track_is_reported_as_python_reports_it():
 
 
 def test_what_does_not_compile_runs_as_python():
-    from wtmrc.turbine import Aerodynamics, nrel5mw
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     inner = scenarios.default_controller()
     p = nrel5mw()
@@ -116,7 +117,7 @@ def test_what_does_not_compile_runs_as_python():
 
 
 def test_sensor_normals_are_the_noise_measure_draws():
-    from wtmrc.sensors import Sensors
+    from wtmrc.measure.sensors import Sensors
 
     s = Sensors(NREL5MW_SENSORS, seed=7)
     n = 4096 + 5  # across a block boundary

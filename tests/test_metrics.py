@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from wtmrc import metrics as M
+from wtmrc.study import metrics as M
 
 
 # --------------------------------------------------------------------------- rms_error

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from wtmrc.models import DriveTrainActuatorModel, DriveTrainModel, OneMassModel
-from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
+from wtmrc.plant.models import DriveTrainActuatorModel, DriveTrainModel, OneMassModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 PARAMS = nrel5mw()
 AERO = Aerodynamics(PARAMS)
@@ -105,8 +105,8 @@ def test_bad_input_is_refused():
 def test_the_simulator_uses_the_models_plant_away_from_equilibrium():
     """One plant: the simulator's derivative equals DriveTrainActuatorModel.rhs at random states
     far from any steady state (speeds 0.7..1.2 p.u., torsion and torque off their balance)."""
-    from wtmrc.sim import plant_derivative
-    from wtmrc.turbine import Aerodynamics, nrel5mw
+    from wtmrc.sim.simulator import plant_derivative
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     p = nrel5mw()
     aero = Aerodynamics(p)
@@ -125,7 +125,7 @@ def test_the_simulator_uses_the_models_plant_away_from_equilibrium():
 
 
 def test_actuator_time_constant_is_a_turbine_parameter():
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.plant.turbine import nrel5mw
 
     assert nrel5mw().tau_T_g_act == 0.3
     assert DriveTrainActuatorModel(nrel5mw(tau_T_g_act=0.1)).tau_T_g_act == 0.1

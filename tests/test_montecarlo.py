@@ -8,8 +8,9 @@ import re
 import numpy as np
 import pytest
 
-from wtmrc import montecarlo as mc
-from wtmrc.montecarlo import RunRecord, MonteCarloResult, monte_carlo, seed_list
+from wtmrc.study import montecarlo as mc
+from wtmrc.study.runlog import RunRecord
+from wtmrc.study.montecarlo import MonteCarloResult, monte_carlo, seed_list
 
 # Short runs: the torque steps of the turbulent scenario are at 10 .. 60 s, 12 s covers one.
 SHORT = {"duration": 12.0, "wind_speeds": (14.0, 18.0), "progress": False}
@@ -37,7 +38,7 @@ def test_controllers_see_the_same_wind_and_seeds_differ(one_worker):
     a, b = r.metrics("pi", 14.0, 1), r.metrics("pi", 14.0, 2)
     assert a["rotor_speed_rms_error"] != b["rotor_speed_rms_error"]
     # a run on its own gives the same numbers as inside the Monte Carlo
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     alone = mc.run_one(PIBaseline.tuned(), "pi", 14.0, 1, duration=12.0)
     assert alone.metrics == r.metrics("pi", 14.0, 1)
@@ -170,11 +171,17 @@ def test_plots_and_paired_runs(one_worker, tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from wtmrc.baseline import PIBaseline, tune_pitch_pi
-    from wtmrc.plots._style import save_figure
-    from wtmrc.plots.comparison import plot_frt_pair, plot_gain_schedule, plot_intervals, plot_paired_runs
-    from wtmrc.scenarios import frt, turbulent
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.control.pi_tuning import tune_pitch_pi
+    from wtmrc.report.plots._style import save_figure
+    from wtmrc.report.plots.comparison import (
+        plot_frt_pair,
+        plot_gain_schedule,
+        plot_intervals,
+        plot_paired_runs,
+    )
+    from wtmrc.study.scenarios import frt, turbulent
+    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     pi = PIBaseline(tune_pitch_pi(p), p)
@@ -362,14 +369,14 @@ _NO_HTTP = {"dashboard_address": None, "scheduler_kwargs": {"dashboard": False, 
 
 
 def test_run_chunk_is_the_unit_of_work():
-    from wtmrc.turbine import nrel5mw
+    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     specs = mc._specs(("pi",), p)
     options = {"duration": 5.0, "t_start": None, "params": p, "dt": 0.01}
     out = mc.run_chunk([(7, ("pi", 14.0, 1)), (3, ("pi", 14.0, 2))], specs, options)
     assert [i for i, _ in out] == [7, 3] and [r.seed for _, r in out] == [1, 2]
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     assert out[0][1].metrics == mc.run_one(PIBaseline.tuned(), "pi", 14.0, 1, duration=5.0).metrics
 
@@ -410,7 +417,7 @@ def test_an_unreachable_scheduler_exits_1_naming_it(tmp_path, capsys, monkeypatc
     import socket
     import time
 
-    from wtmrc import cluster
+    from wtmrc.study import cluster
     from wtmrc.cli import main
 
     with socket.socket() as s:  # a port nobody listens on
@@ -429,7 +436,7 @@ def test_an_unreachable_scheduler_exits_1_naming_it(tmp_path, capsys, monkeypatc
 def test_a_scheduler_without_workers_is_named(monkeypatch):
     from distributed import LocalCluster
 
-    from wtmrc import cluster
+    from wtmrc.study import cluster
     from wtmrc.exceptions import ClusterUnavailable
 
     monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 0.5)

@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from wtmrc.mrc import AugmentedTS, ReferenceModel, augment, first_order_reference, split_gain, stack_gain
+from wtmrc.design.mrc import (
+    AugmentedTS,
+    ReferenceModel,
+    augment,
+    first_order_reference,
+    split_gain,
+    stack_gain,
+)
 
 
 def random_plant(seed=0, N=3, n=3, m=2, q=2):
@@ -168,7 +175,7 @@ def test_control_law_is_minus_the_blended_gain_times_the_state():
 
 # ----------------------------------------------------------------- regulator equations
 def test_regulator_equations_hold_for_a_random_family():
-    from wtmrc.mrc import regulator_equations, tracking_solution
+    from wtmrc.design.mrc import regulator_equations, tracking_solution
 
     A, B, C = random_plant(3, N=3, n=3, m=2, q=2)
     A = A - 4 * np.eye(3)                      # keep the exosystem's eigenvalues away from the zeros
@@ -185,8 +192,8 @@ def test_regulator_equations_hold_for_a_random_family():
 
 def test_the_turbine_models_have_one_exact_common_pi():
     """The premise enters only the rotor-speed row, where the pitch acts: Pi is rule independent."""
-    from wtmrc.design import _build, design_specs
-    from wtmrc.mrc import tracking_solution
+    from wtmrc.design.designs import _build, design_specs
+    from wtmrc.design.mrc import tracking_solution
 
     for spec in design_specs():
         _, aug, _ = _build(spec)
@@ -199,8 +206,8 @@ def test_the_turbine_models_have_one_exact_common_pi():
 def test_torque_feedforward_is_the_actuator_inversion():
     """With tau_T_g = tau_act the torque row of the w-feedforward passes w_T through:
     T_g,d = x_r,T + tau_act dx_r,T/dt (the issue's formula), for any reference time constant."""
-    from wtmrc.design import _build, design_specs
-    from wtmrc.mrc import tracking_solution
+    from wtmrc.design.designs import _build, design_specs
+    from wtmrc.design.mrc import tracking_solution
 
     _, aug, _ = _build(design_specs()[1])
     tau_act = 0.3
@@ -214,7 +221,7 @@ def test_torque_feedforward_is_the_actuator_inversion():
 
 
 def test_a_reference_pole_at_a_transmission_zero_is_named():
-    from wtmrc.mrc import regulator_equations
+    from wtmrc.design.mrc import regulator_equations
 
     # y = x1 of x1' = -x1 + u ... with a zero at s = -2: G(s) = (s + 2) / ((s + 1)(s + 3))
     A = np.array([[-1.0, 0.0], [0.0, -3.0]])
@@ -229,7 +236,7 @@ def test_a_reference_pole_at_a_transmission_zero_is_named():
 
 
 def test_tracking_gains_are_the_papers_law_in_error_coordinates():
-    from wtmrc.mrc import error_system, tracking_gains, tracking_solution
+    from wtmrc.design.mrc import error_system, tracking_gains, tracking_solution
 
     A, B, C = random_plant(5, N=2, n=3, m=2, q=2)
     aug = augment((A - 4 * np.eye(3), B, C), first_order_reference(2.0, 0.5))

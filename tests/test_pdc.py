@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from wtmrc.models import DriveTrainActuatorModel
-from wtmrc.mrc import first_order_reference
-from wtmrc.pdc import PDCLaw
-from wtmrc.ts import TriangularMemberships, TSModel, segment
-from wtmrc.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.design.mrc import first_order_reference
+from wtmrc.design.pdc import PDCLaw
+from wtmrc.plant.ts import TriangularMemberships, TSModel, segment
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 
 def _law(two_dof=True):

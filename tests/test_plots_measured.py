@@ -11,11 +11,11 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from wtmrc.plots import iea15mw, measured  # noqa: E402
+from wtmrc.report.plots import iea15mw, measured  # noqa: E402
 
 
 def test_figure_names_are_registered_in_their_groups():
-    from wtmrc import figures
+    from wtmrc.report import figures
 
     assert set(measured.FIGURES) == set(figures.files("measured"))
     assert all(figures.spec(name).chapter == "measured" for name in measured.FIGURES)

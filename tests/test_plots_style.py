@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from wtmrc.plots import _style  # noqa: E402
-from wtmrc.plots._style import DPI, PAPER_RC, paper_style, save_figure  # noqa: E402
+from wtmrc.report.plots import _style  # noqa: E402
+from wtmrc.report.plots._style import DPI, PAPER_RC, paper_style, save_figure  # noqa: E402
 
 
 def _draw():

@@ -11,11 +11,12 @@ import math
 
 import pytest
 
-from wtmrc import montecarlo as mc
+from wtmrc.study import montecarlo as mc
 from wtmrc.exceptions import CampaignInterrupted
-from wtmrc.montecarlo import RunRecord, monte_carlo
-from wtmrc.runlog import LOG_COLUMNS, RunLog, campaign_settings, log_path_for
-from wtmrc.turbine import nrel5mw
+from wtmrc.study.runlog import RunRecord
+from wtmrc.study.montecarlo import monte_carlo
+from wtmrc.study.runlog import LOG_COLUMNS, RunLog, campaign_settings, log_path_for
+from wtmrc.plant.turbine import nrel5mw
 
 KW = {"duration": 6.0, "wind_speeds": (14.0,), "controllers": ("pi",), "progress": False, "workers": 1}
 SETTINGS = campaign_settings(duration=6.0, t_start=None, dt=0.01, params=nrel5mw())

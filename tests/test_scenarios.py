@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 from _sim_helpers import lqr_gains
 
-from wtmrc import scenarios as sc
+from wtmrc.study import scenarios as sc
 from wtmrc.cli import main
-from wtmrc.sim import COLUMNS, MRCPDCController
-from wtmrc.turbine import nrel5mw
-from wtmrc.wind import WindSeries
+from wtmrc.sim.simulator import COLUMNS
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.wind import WindSeries
 
 P = nrel5mw()
 HAVE_DESIGN = importlib.util.find_spec("wtmrc.design") is not None
@@ -46,7 +47,7 @@ def test_turbulent_is_deterministic_per_seed(gains):
 
 
 def test_turbulent_wind_field_feeds_the_rotor_effective_wind(gains):
-    from wtmrc.wind import rotor_effective_filter, turbulent_wind
+    from wtmrc.plant.wind import rotor_effective_filter, turbulent_wind
 
     r = sc.turbulent(14.0, controller=gains, duration=20.0, seed=3, wind_field="rotor-effective")
     w = rotor_effective_filter(turbulent_wind(14.0, 20.0, 0.05, seed=3), P.R)

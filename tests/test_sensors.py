@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors
+from wtmrc.measure.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors
 
 
 def _samples(settings, n=20000, seed=3, true=(122.9, 1.267, 0.1, 43093.55)):

@@ -11,20 +11,14 @@ from _sim_helpers import FakeMRC, lqr_gains
 from scipy.interpolate import RectBivariateSpline
 
 from wtmrc.exceptions import SimulationDiverged
-from wtmrc.mrc import first_order_reference
-from wtmrc.sim import (
-    COLUMNS,
-    Controller,
-    GridFault,
-    MRCPDCController,
-    PiecewiseBicubic,
-    References,
-    Steps,
-    operating_point,
-    simulate,
-)
-from wtmrc.turbine import Aerodynamics, RotorPerformance, nrel5mw, steady_state
-from wtmrc.wind import WindSeries, extreme_operating_gust, step_wind, turbulent_wind
+from wtmrc.design.mrc import first_order_reference
+from wtmrc.sim.simulator import COLUMNS, operating_point, simulate
+from wtmrc.control.protocol import Controller
+from wtmrc.sim.inputs import GridFault, References, Steps
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.plant.cq_table import PiecewiseBicubic
+from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, nrel5mw, steady_state
+from wtmrc.plant.wind import WindSeries, extreme_operating_gust, step_wind, turbulent_wind
 
 P = nrel5mw()
 AERO = Aerodynamics(P)
@@ -408,13 +402,13 @@ def _assert_same(a, b, tol=1e-9):
 
 
 def _turbulence(v, seed, duration=20.0):
-    from wtmrc.wind import turbulent_wind
+    from wtmrc.plant.wind import turbulent_wind
 
     return turbulent_wind(v, duration=duration, seed=seed)
 
 
 def test_batch_of_one_is_the_single_run(controller):
-    from wtmrc.sim import simulate_batch
+    from wtmrc.sim.simulator import simulate_batch
 
     wind = _turbulence(16.0, 1)
     single = simulate(controller, wind)
@@ -425,7 +419,7 @@ def test_batch_of_one_is_the_single_run(controller):
 
 def test_batch_of_three_equals_three_single_runs(gains):
     """Seeds x wind speeds x controllers of one kind, one of them diverging early: each run its own."""
-    from wtmrc.sim import simulate_batch
+    from wtmrc.sim.simulator import simulate_batch
 
     runs = [
         (MRCPDCController(gains), _turbulence(14.0, 2), {}),
@@ -442,7 +436,7 @@ def test_batch_of_three_equals_three_single_runs(gains):
 
 def test_compiled_kernel_equals_its_python_twin(gains):
     """A subclass runs through the Python twin of the same loop and the controller's methods."""
-    from wtmrc.baseline import PIBaseline
+    from wtmrc.control.pi import PIBaseline
 
     class PythonMRC(MRCPDCController):
         pass
@@ -461,7 +455,7 @@ def test_compiled_kernel_equals_its_python_twin(gains):
 
 
 def test_batch_arguments_are_checked_with_the_runs_index(controller):
-    from wtmrc.sim import simulate_batch
+    from wtmrc.sim.simulator import simulate_batch
 
     with pytest.raises(ValueError, match=r"runs\[1\]: duration is required"):
         simulate_batch([(controller, 16.0, {"duration": 5.0}), (controller, 16.0)])
@@ -472,7 +466,7 @@ def test_batch_arguments_are_checked_with_the_runs_index(controller):
 
 
 def test_runs_with_their_own_step_are_integrated_apart(controller):
-    from wtmrc.sim import simulate_batch
+    from wtmrc.sim.simulator import simulate_batch
 
     a, b = simulate_batch([(controller, 16.0, {"duration": 2.0}),
                            (controller, 16.0, {"duration": 2.0, "dt": 0.005, "output_dt": 0.01})])
@@ -497,7 +491,7 @@ def test_actuator_time_constant_comes_from_the_turbine(controller):
 def test_threads_give_the_same_results(gains):
     from numba import config
 
-    from wtmrc.sim import simulate_batch
+    from wtmrc.sim.simulator import simulate_batch
 
     runs = [(MRCPDCController(gains), _turbulence(v, s, duration=5.0)) for v, s in ((14.0, 5), (18.0, 6), (22.0, 7))]
     for a, b in zip(simulate_batch(runs), simulate_batch(runs, threads=min(2, config.NUMBA_NUM_THREADS))):
@@ -509,7 +503,7 @@ def test_threads_give_the_same_results(gains):
 # ------------------------------------------------------------------ partial-load derating
 @pytest.fixture(scope="module")
 def two_dof_gains():
-    from wtmrc.scenarios import controller_gains
+    from wtmrc.study.scenarios import controller_gains
 
     return controller_gains("mrc-2dof-no-derating")
 
@@ -546,8 +540,8 @@ def test_derating_needs_a_reference_model_without_feedthrough(two_dof_gains):
 def test_the_law_runs_on_the_turbine_its_design_linearised():
     # issue 11: MRCPDCController took the rules' operating points from the NREL 5 MW table whatever the
     # design's turbine; the MRCController now carries its design's Aerodynamics
-    from wtmrc.scenarios import turbine_gains
-    from wtmrc.turbines import load_turbine
+    from wtmrc.study.scenarios import turbine_gains
+    from wtmrc.plant.turbines import load_turbine
 
     iea = load_turbine("iea15mw")
     gains = turbine_gains(iea, "mrc-2dof")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wtmrc import studies
+from wtmrc.report import studies
 
 
 class _Result:

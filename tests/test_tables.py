@@ -4,7 +4,7 @@ import pytest
 
 import math
 
-from wtmrc.tables import NOT_APPLICABLE, markdown_table, quantity_table
+from wtmrc.report.tables import NOT_APPLICABLE, markdown_table, quantity_table
 
 
 def test_markdown_table_formats_columns_in_order():

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from wtmrc.models import DriveTrainActuatorModel, OneMassModel
-from wtmrc.ts import DEFAULT_RULES, TriangularMemberships, TSModel, approximation_error
-from wtmrc.turbine import Aerodynamics, nrel5mw, steady_state
+from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
+from wtmrc.plant.ts import DEFAULT_RULES, TriangularMemberships, TSModel, approximation_error
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 PARAMS = nrel5mw()
 AERO = Aerodynamics(PARAMS)

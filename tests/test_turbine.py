@@ -7,7 +7,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from wtmrc.turbine import (
+from wtmrc.plant.turbine import (
     RPM,
     Aerodynamics,
     RotorPerformance,

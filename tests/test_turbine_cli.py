@@ -29,7 +29,7 @@ def test_show_prints_a_file_that_turbine_accepts_unchanged(capsys, tmp_path, mon
     _, by_file, _ = _out(capsys, ["operating-points", "--turbine", "t.toml", "--json"])
     _, by_name, _ = _out(capsys, ["operating-points", "--turbine", name, "--json"])
     assert by_file == by_name
-    from wtmrc.turbines import load_turbine
+    from wtmrc.plant.turbines import load_turbine
 
     # by default the turbine's own TS rules (NREL 5 MW: 12 to 25 m/s; IEA 15 MW: from 11 m/s)
     assert [p["wind_speed"] for p in json.loads(by_file)] == list(load_turbine(name).rules)

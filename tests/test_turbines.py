@@ -7,7 +7,7 @@ from importlib import resources
 
 import pytest
 
-from wtmrc.turbine import (
+from wtmrc.plant.turbine import (
     RPM,
     Aerodynamics,
     RotorPerformance,
@@ -16,7 +16,7 @@ from wtmrc.turbine import (
     nrel5mw,
     steady_state,
 )
-from wtmrc.turbines import SHIPPED, TurbineFileError, list_turbines, load_turbine, to_toml
+from wtmrc.plant.turbines import SHIPPED, TurbineFileError, list_turbines, load_turbine, to_toml
 
 #: sha256 of the IEA 15 MW table as shipped by ROSCO (commit fc11f439; shared/data/README.md).
 IEA_SHA256 = "536345ba152428c42aac6bcee87d11f23685a31d2c9c1d264adb8df61fff25e1"
@@ -42,7 +42,7 @@ def test_nrel_file_equals_the_code_defaults_exactly():
 
 
 def test_nrel_file_holds_the_papers_table_one():
-    from wtmrc.design import ROTOR_SPEED_SPEC, TORQUE_SPEC
+    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 
     rotor, torque = load_turbine("nrel5mw").design_specs()
     assert rotor == ROTOR_SPEED_SPEC and torque == TORQUE_SPEC

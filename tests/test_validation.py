@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_finite, check_positive, check_size
-from wtmrc.turbine import TurbineParameters
+from wtmrc.plant.turbine import TurbineParameters
 
 
 @pytest.mark.parametrize("value, match", [("16", "got the string '16'"), (True, "got the bool True"),

@@ -15,8 +15,8 @@ import pytest
 from scipy.optimize import brentq
 from scipy.signal import welch
 
-from wtmrc import wind as w
-from wtmrc.wind import WindSeries
+from wtmrc.plant import wind as w
+from wtmrc.plant.wind import WindSeries
 
 # ---------------------------------------------------------------------------
 # IEC tables and formulas (IEC 61400-1 ed. 3 table 1, eq. 11, eq. 5)

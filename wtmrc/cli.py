@@ -83,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
-        from wtmrc.cache import disabled
+        from wtmrc.design.cache import disabled
 
         with disabled(getattr(args, "no_cache", False)):  # --no-cache (commands/_cache_option.py)
             status = args._run(args)

@@ -21,7 +21,7 @@ def add_turbine_argument(parser) -> None:
 
 def turbine_of(args):
     """The :class:`wtmrc.turbines.Turbine` named by ``args.turbine``."""
-    from wtmrc.turbines import load_turbine
+    from wtmrc.plant.turbines import load_turbine
 
     try:
         return load_turbine(getattr(args, "turbine", None) or DEFAULT)
@@ -31,7 +31,7 @@ def turbine_of(args):
 
 def aero_of(args, turbine):
     """The turbine's aerodynamics, with the table of ``args.table`` (if the command has it) instead."""
-    from wtmrc.turbine import Aerodynamics, RotorPerformance
+    from wtmrc.plant.turbine import Aerodynamics, RotorPerformance
 
     from wtmrc._io import check_input_file
 

@@ -37,7 +37,7 @@ def run(args) -> int:
     import json
     import math
 
-    from wtmrc.baseline import tune_pitch_pi
+    from wtmrc.control.pi_tuning import tune_pitch_pi
     from wtmrc.commands._turbine_option import aero_of, turbine_of
 
     turbine = turbine_of(args)

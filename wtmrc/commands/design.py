@@ -34,7 +34,7 @@ SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
 
 
 def add_arguments(parser):
-    from wtmrc.design import CONTROLLERS, DEFAULT_CONTROLLER
+    from wtmrc.design.designs import CONTROLLERS, DEFAULT_CONTROLLER
 
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
     parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
@@ -71,8 +71,8 @@ def run(args) -> int:
     import time
 
     from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc.cache import controller_designs
-    from wtmrc.design import check_controller_name
+    from wtmrc.design.cache import controller_designs
+    from wtmrc.design.designs import check_controller_name
 
     from wtmrc._io import check_output_paths, write_text
     from wtmrc.exceptions import SynthesisError, VerificationError

@@ -14,7 +14,7 @@ NAME = "figures"
 
 
 def add_arguments(parser):
-    from wtmrc.figures import GROUPS
+    from wtmrc.report.figures import GROUPS
 
     parser.add_argument("--out", required=True, metavar="DIR", help="folder to write the figures into")
     parser.add_argument("--only", nargs="+", metavar="GROUP",
@@ -22,7 +22,7 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from wtmrc import figures
+    from wtmrc.report import figures
     from wtmrc._io import check_output_dir
 
     groups = figures.GROUPS if not args.only else figures.check_groups(args.only)

@@ -68,19 +68,19 @@ def add_arguments(parser):
 def run(args) -> int:
     from wtmrc._io import check_output_paths, write_text
     from wtmrc.commands._turbine_option import DEFAULT, turbine_of
-    from wtmrc.measured import MEASUREMENTS
-    from wtmrc.montecarlo import monte_carlo
-    from wtmrc.runlog import log_path_for
+    from wtmrc.measure.measured import MEASUREMENTS
+    from wtmrc.study.montecarlo import monte_carlo
+    from wtmrc.study.runlog import log_path_for
 
     if args.workers != 1 or args.scheduler is not None:
-        from wtmrc.cluster import silence_logs
+        from wtmrc.study.cluster import silence_logs
 
         silence_logs()   # the command's stderr is the progress bar and one line of result
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
-    from wtmrc.wind import check_wind_field
+    from wtmrc.plant.wind import check_wind_field
 
     check_wind_field(args.wind_field, "--wind-field")
     if args.scheduler is not None:

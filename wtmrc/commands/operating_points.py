@@ -30,7 +30,7 @@ def run(args) -> int:
     import json
 
     from wtmrc.commands._turbine_option import aero_of, turbine_of
-    from wtmrc.turbine import full_load_operating_points
+    from wtmrc.plant.turbine import full_load_operating_points
 
     turbine = turbine_of(args)
     aero = aero_of(args, turbine)

@@ -19,7 +19,7 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc.turbines import list_turbines, to_toml
+    from wtmrc.plant.turbines import list_turbines, to_toml
 
     if args.action == "list":
         if args.name:

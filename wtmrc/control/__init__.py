@@ -1,0 +1,65 @@
+"""The control laws: the Controller protocol, the MRC PDC controller, the PI baseline and its tuning, the partial-load laws, ROSCO's speed filter."""
+
+from __future__ import annotations
+
+from wtmrc.control.protocol import (  # noqa: F401
+    Controller,
+)
+from wtmrc.control.partial_load import (  # noqa: F401
+    optimal_mode_constant,
+    partial_load_torque,
+    DERATING_BAND,
+    derated_torque_reference,
+)
+from wtmrc.control.speed_filter import (  # noqa: F401
+    ROSCO_NREL5MW_CORNER,
+    ROSCO_NREL5MW_FILTER_ORDER,
+    LowPassFilter,
+    rosco_pi_baseline,
+)
+from wtmrc.control.pi_tuning import (  # noqa: F401
+    OMEGA_N,
+    ZETA,
+    SCHEDULE_FITS,
+    DEFAULT_SCHEDULE_WIND_SPEEDS,
+    pi_gains,
+    PIGainSchedule,
+    tune_pitch_pi,
+    SCHEDULE_VARIABLES,
+    TORQUE_MODES,
+)
+from wtmrc.control.pi import (  # noqa: F401
+    PIBaseline,
+    BASELINES,
+    BASELINE_OPTIONS,
+    baseline_controller,
+)
+from wtmrc.control.mrc_controller import (  # noqa: F401
+    MRCPDCController,
+)
+
+__all__ = [
+    "Controller",
+    "optimal_mode_constant",
+    "partial_load_torque",
+    "DERATING_BAND",
+    "derated_torque_reference",
+    "ROSCO_NREL5MW_CORNER",
+    "ROSCO_NREL5MW_FILTER_ORDER",
+    "LowPassFilter",
+    "rosco_pi_baseline",
+    "OMEGA_N",
+    "ZETA",
+    "SCHEDULE_FITS",
+    "DEFAULT_SCHEDULE_WIND_SPEEDS",
+    "pi_gains",
+    "PIGainSchedule",
+    "tune_pitch_pi",
+    "SCHEDULE_VARIABLES",
+    "TORQUE_MODES",
+    "PIBaseline",
+    "BASELINES",
+    "BASELINE_OPTIONS",
+    "baseline_controller",
+    "MRCPDCController",
+]

@@ -1,0 +1,82 @@
+"""Protocol: from the former ``sim`` module."""
+
+from __future__ import annotations
+
+from typing import Protocol, Sequence, runtime_checkable
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What :func:`simulate` needs from a controller.
+
+    The simulation owns the plant, the premise filter and the actuator limits;
+    the controller owns its own states (reference model, integrators, filters)
+    and computes the commanded input. All values are SI (rad, rad/s, N m, s).
+    For speed the simulator passes **plain Python lists / tuples of floats**
+    (never numpy arrays) and accepts any sequence of floats in return; keep
+    per-call work small (a 100 s run calls :meth:`derivatives` 40 000 times).
+
+    Arguments shared by the methods
+    -------------------------------
+    t : float
+        Time in s.
+    xc : sequence of float, length ``n_states``
+        The controller's own state.
+    x_plant : sequence of float, length 4
+        Plant state ``[omega_r, omega_g, delta_theta, T_g]`` (rad/s, rad/s,
+        rad, N m), measured without noise (the paper's ideal measurement). The
+        tracked output is ``y = [omega_r, T_g] = [x_plant[0], x_plant[3]]``.
+    z : float
+        Premise: the filtered wind speed in m/s (the same signal for every
+        controller; a controller scheduled on something else may ignore it).
+    refs : (float, float)
+        Reference signal ``w = (omega_r_ref, T_g_ref)`` at ``t`` (rad/s, N m),
+        piecewise constant.
+
+    Attributes
+    ----------
+    state_names : tuple of str
+        Names of the controller states; ``n_states = len(state_names)`` (may
+        be 0).
+
+    Notes
+    -----
+    Sampling: :meth:`command` is called once per integration step ``dt`` at the step's
+    start, and the limited input is held over the step (a sampled controller,
+    as on a turbine; 100 Hz by default). :meth:`derivatives` is called at every
+    stage of the integrator, with the input held over the step.
+    """
+
+    state_names: tuple[str, ...]
+
+    def initial_state(self, x_plant0, u0, z0, refs0) -> Sequence[float]:
+        """Controller state at ``t = 0`` for a bumpless start.
+
+        The plant starts in the steady state ``x_plant0`` with the input
+        ``u0 = (beta_0, T_g_d0)`` (rad, N m) at the wind speed ``z0``; the
+        returned state must make ``command(0, xc0, x_plant0, z0, refs0)``
+        equal ``u0`` and :meth:`derivatives` zero, so that a constant wind
+        holds the steady state. Raise :class:`ValueError` if that is
+        impossible (for example a singular integral gain).
+        """
+
+    def command(self, t, xc, x_plant, z, refs) -> tuple[float, float]:
+        """Commanded input ``(beta_cmd, T_g_d)`` in (rad, N m), before any limit."""
+
+    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied) -> Sequence[float]:
+        """``dxc/dt``, length ``n_states``.
+
+        ``u_cmd`` is the last :meth:`command` output, ``u_applied`` the input
+        the plant actually receives after saturation and rate limits (both
+        held over the step); a controller with anti-windup compares the two,
+        one without ignores them.
+        """
+
+    def reference_output(self, t, xc, refs) -> tuple[float, float]:
+        """The signal the plant output is made to track, ``(omega_r, T_g)``.
+
+        For a model reference controller this is the reference model's output
+        ``y_r``; a controller without a reference model returns ``refs``.
+        Recorded as ``rotor_speed_ref_model`` / ``generator_torque_ref_model``.
+        """
+

@@ -1,0 +1,1098 @@
+"""The paper's two controller designs, their combination and the shipped controller.
+
+Table I of the paper defines two LMI syntheses:
+
+* the **rotor-speed design** ``K_bar_omega_r``: 1-DOF drive train, pitch input
+  only, reference ``tau_omega_r = 10 s``, D-region ``alpha_min = 0.1``,
+  ``alpha_max = 1``, ``theta = 1.51 rad``, ``gamma = 3``;
+* the **torque design** ``K_bar_T_g``: 3-DOF drive train with the generator
+  torque actuator (``tau_T_g_act = tau_T_g = 0.3 s``), inputs
+  ``[beta, T_g_d]``, reference ``diag(tau_omega_r = 4 s, tau_T_g = 0.3 s)``,
+  ``alpha_min = 0.2``, ``alpha_max = 2``, ``theta = 1.51 rad``, ``gamma = 1.5``.
+
+:func:`combine` builds the paper's ``K_MT`` (eq. ``Full_MRC_K``): the pitch
+row from the rotor-speed design, the torque row from the torque design, with
+zeros where a row would otherwise see the other channel's reference and
+integrator. ``K_MT`` did not come out of one LMI problem, so its closed loop
+is checked again: eigenvalues of every active pair and an analysis LMI with
+the gains fixed (:func:`wtmrc.lmi.analyse`).
+
+Units of the synthesis
+----------------------
+The LMIs are solved in per-unit coordinates (:class:`wtmrc.lmi.Scaling`):
+each plant state divided by its full-load operating value (rated rotor speed
+1.267 rad/s, rated generator speed, rated shaft torsion, rated generator
+torque 43 093.55 N m), the pitch in rad, ``T_g_d`` per rated torque, the
+reference states, the reference signal ``w``, the tracking error and the
+integrator states (per second) per rated rotor speed and rated torque. The
+paper does not say in which units ``gamma`` is meant; here ``gamma`` is the
+L2 gain from ``w`` (p.u.) to ``epsilon`` (p.u.). The returned gains are SI.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from wtmrc._validation import check_positive
+from wtmrc.design.mrc import AugmentedTS, ReferenceModel, augment, first_order_reference
+from wtmrc.design.region import DRegion
+from wtmrc.design.scaling import Scaling
+from wtmrc.design.synthesis import PDCGains, minimal_gamma, synthesize
+from wtmrc.plant.ts import DEFAULT_RULES
+from wtmrc.design.verification import AnalysisResult, Verification, analyse, hinf_norm, verify
+
+__all__ = [
+    "COMBINED_STATE_NAMES",
+    "CombinedDesign",
+    "Design",
+    "DesignSpec",
+    "MRCController",
+    "ROTOR_SPEED_SPEC",
+    "TORQUE_SPEC",
+    "CONTROLLERS",
+    "DEFAULT_CONTROLLER",
+    "TRACKING_ERROR_TORQUE_GAMMA",
+    "check_controller_name",
+    "combine",
+    "combined_feedback",
+    "controller",
+    "controller_designs",
+    "design",
+    "design_specs",
+    "rigid_body_decoupled",
+    "torque_row_design",
+    "formulation_study",
+    "paper_controller",
+    "per_unit_scaling",
+    "rotor_speed_design",
+    "smallest_gamma",
+    "summary_rows",
+    "table_one",
+    "torque_design",
+    "tracking_eigenvalue_spread",
+]
+
+#: State order of the combined controller ``K_MT`` (and of :class:`MRCController`).
+COMBINED_STATE_NAMES = (
+    "omega_r", "omega_g", "delta_theta", "T_g",      # plant
+    "omega_r_ref", "T_g_ref",                        # reference model
+    "x_I_omega", "x_I_T",                            # integrals of the tracking errors
+)
+
+_DEFAULT_RULES = DEFAULT_RULES
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """One column of the paper's Table I, plus what the table leaves implicit.
+
+    Attributes
+    ----------
+    name : str
+        ``"omega_r"`` or ``"torque"`` (also the JSON key of the CLI).
+    label : str
+        Human-readable name.
+    model : str
+        ``"one_mass"`` (1-DOF) or ``"drive_train_actuator"`` (3-DOF + actuator).
+    inputs : tuple of str
+        Inputs of the TS model used (``("beta",)`` for the rotor-speed design).
+    tau_omega_r, tau_T_g : float
+        Reference time constants, s (``tau_T_g`` ``None`` for the 1-DOF design).
+    tau_T_g_act : float or None
+        Generator-torque actuator time constant of the design model, s (the
+        paper: ``tau_T_g_act = tau_T_g``).
+    alpha_min, alpha_max, theta, gamma : float
+        D-region (1/s, 1/s, rad) and H-infinity bound (per unit).
+    rules : tuple of float
+        Wind speeds of the TS rules, m/s (the paper does not state them; the
+        default is :data:`wtmrc.ts.DEFAULT_RULES`, 12 to 25 m/s).
+    margin : float
+        Strictness margin of the LMIs.
+    """
+
+    name: str
+    label: str
+    model: str
+    inputs: tuple[str, ...]
+    tau_omega_r: float
+    tau_T_g: float | None
+    tau_T_g_act: float | None
+    alpha_min: float
+    alpha_max: float
+    theta: float
+    gamma: float
+    rules: tuple[float, ...] = _DEFAULT_RULES
+    margin: float = 1e-6
+
+    def __post_init__(self):
+        if self.model not in ("one_mass", "drive_train_actuator"):
+            raise ValueError(f"model must be 'one_mass' or 'drive_train_actuator', got {self.model!r}")
+        check_positive("tau_omega_r", self.tau_omega_r)
+        if self.tau_T_g is not None:
+            check_positive("tau_T_g", self.tau_T_g)
+        if self.tau_T_g_act is not None:
+            check_positive("tau_T_g_act", self.tau_T_g_act)
+        check_positive("gamma", self.gamma)
+        DRegion(self.alpha_min, self.alpha_max, self.theta)     # validates
+        object.__setattr__(self, "rules", tuple(float(r) for r in self.rules))
+        object.__setattr__(self, "inputs", tuple(self.inputs))
+
+    @property
+    def region(self) -> DRegion:
+        return DRegion(self.alpha_min, self.alpha_max, self.theta)
+
+    def reference(self) -> ReferenceModel:
+        return first_order_reference(self.tau_omega_r, self.tau_T_g)
+
+    @property
+    def integrator_names(self) -> tuple[str, ...]:
+        return ("x_I_omega",) if self.tau_T_g is None else ("x_I_omega", "x_I_T")
+
+
+#: Rotor-speed design of Table I (column ``K_bar_omega_r``).
+ROTOR_SPEED_SPEC = DesignSpec(
+    name="omega_r", label="rotor-speed design", model="one_mass", inputs=("beta",),
+    tau_omega_r=10.0, tau_T_g=None, tau_T_g_act=None,
+    alpha_min=0.1, alpha_max=1.0, theta=1.51, gamma=3.0,
+)
+
+#: Torque design of Table I (column ``K_bar_T_g``).
+TORQUE_SPEC = DesignSpec(
+    name="torque", label="torque design", model="drive_train_actuator", inputs=("beta", "T_g_d"),
+    tau_omega_r=4.0, tau_T_g=0.3, tau_T_g_act=0.3,
+    alpha_min=0.2, alpha_max=2.0, theta=1.51, gamma=1.5,
+)
+
+
+#: The torque design's ``gamma`` in the tracking-error formulation. The paper's 1.5 lies below the
+#: smallest ``gamma`` for which the tracking-error LMIs hold with Table I's D-region (about 1.67,
+#: found by bisection in the chapter *Constraint LMI optimisation*): ``alpha_max = 2`` keeps the
+#: torque feedback slower than the 0.3 s reference, so the one-degree-of-freedom law cannot follow
+#: a torque-reference step closely. 2.0 is the next round value with a margin; the rotor-speed
+#: design keeps the paper's 3.
+TRACKING_ERROR_TORQUE_GAMMA = 2.0
+
+
+def design_specs(formulation: str = "tracking-error", specs=None) -> tuple[DesignSpec, DesignSpec]:
+    """The two design specs used with ``formulation`` (``(rotor_speed, torque)``).
+
+    ``specs`` (default: Table I) as given, except that the tracking-error
+    formulation imposes at least :data:`TRACKING_ERROR_TORQUE_GAMMA` on the
+    torque design (the paper's 1.5 does not hold there, see that constant).
+    """
+    from wtmrc.design.synthesis import FORMULATIONS
+
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
+    rotor, torque = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else specs
+    if formulation == "tracking-error":
+        return rotor, replace(torque, gamma=max(torque.gamma, TRACKING_ERROR_TORQUE_GAMMA))
+    return rotor, torque
+
+
+def table_one(specs=(ROTOR_SPEED_SPEC, TORQUE_SPEC)) -> list[dict]:
+    """The paper's Table I generated from the design specs: one dict per row."""
+    rows = [
+        ("alpha_min", "alpha_min", "1/s"), ("alpha_max", "alpha_max", "1/s"),
+        ("theta", "theta", "rad"), ("gamma", "gamma", "p.u."),
+        ("tau_T_g", "tau_T_g", "s"), ("tau_omega_r", "tau_omega_r", "s"),
+    ]
+    out = []
+    for label, attr, unit in rows:
+        row = {"parameter": label, "unit": unit}
+        for spec in specs:
+            row[spec.name] = getattr(spec, attr)
+        out.append(row)
+    return out
+
+
+# =============================================================================
+# One design
+# =============================================================================
+@dataclass(frozen=True, eq=False)
+class Design:
+    """A solved and verified design.
+
+    Attributes
+    ----------
+    spec : DesignSpec
+    ts : wtmrc.ts.TSModel
+        The TS model (restricted to ``spec.inputs``).
+    aug : AugmentedTS
+    scaling : Scaling
+        Per-unit scaling of the synthesis.
+    gains : PDCGains
+    verification : Verification
+    gamma : float
+        The H-infinity bound the gains satisfy (per unit).
+    seconds : float
+        Wall time of building, solving and verifying.
+    """
+
+    spec: DesignSpec
+    ts: object
+    aug: AugmentedTS
+    scaling: Scaling
+    gains: PDCGains
+    verification: Verification
+    gamma: float
+    seconds: float
+
+    @property
+    def K(self) -> np.ndarray:
+        """Gains ``K_bar_j`` (N, m, nb), SI."""
+        return self.gains.K
+
+    @property
+    def rules(self) -> np.ndarray:
+        return self.aug.rules
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.aug.state_names
+
+    def eigenvalues(self) -> list[tuple[int, int, np.ndarray]]:
+        """``(i, j, eigenvalues of the controllable part)`` for every active pair."""
+        return [(r.i, r.j, r.eigenvalues) for r in self.verification.eigen_rows]
+
+    def closed_loop_eigenvalues(self) -> list[tuple[int, int, np.ndarray]]:
+        """``(i, j, all eigenvalues of A_bar_i - B_bar_i K_bar_j)`` (reference poles included)."""
+        return [(i, j, np.sort_complex(np.linalg.eigvals(self.aug.closed_loop(self.K, i, j))))
+                for (i, j) in self.gains.active_pairs]
+
+    def to_json(self) -> dict:
+        """JSON-ready record (see ``wtmrc design --json``)."""
+        return _design_json(self.spec.name, self.aug, self.K, self.spec.region, self.eigenvalues(),
+                            self.gamma, self.verification.passed, self.gains.status,
+                            self.gains.solve_seconds,
+                            {"label": self.spec.label, "gamma_paper": self.spec.gamma,
+                             "compile_seconds": float(self.gains.compile_seconds),
+                             "formulation": self.gains.formulation})
+
+    def frozen_hinf_norms(self) -> np.ndarray:
+        """H-infinity norm (p.u.) from ``w`` to ``epsilon`` of every frozen pair ``(i, j)``.
+
+        The LMI bound ``gamma`` holds for time-varying memberships and must be
+        at least as large as each of these.
+        """
+        Ks = self.scaling.gain_to_scaled(self.K)
+        if self.gains.formulation == "tracking-error":
+            # the tracking-error system of the one-degree-of-freedom law (wtmrc.mrc.error_system)
+            from wtmrc.design.mrc import error_system, tracking_solution
+
+            saug = self.scaling.scaled_model(self.aug)
+            sc = error_system(saug, tracking_solution(saug))
+            Ks = Ks[:, :, self.aug.controllable_index]
+        else:
+            sc = self.scaling.scale(self.aug)
+        return np.array([
+            hinf_norm(sc["A"][i] - sc["B"][i] @ Ks[j], sc["E"][i], sc["C"][i], sc["F"][i])
+            for (i, j) in self.gains.active_pairs
+        ])
+
+
+def _pairs_json(eigs) -> list[dict]:
+    return [{"i": int(i), "j": int(j), "values": _complex_json(ev)} for (i, j, ev) in eigs]
+
+
+def _complex_json(values) -> list[list[float]]:
+    return [[float(z.real), float(z.imag)] for z in np.asarray(values, dtype=complex)]
+
+
+def _region_json(region: DRegion) -> dict:
+    return {"alpha_min": region.alpha_min,
+            "alpha_max": region.alpha_max if math.isfinite(region.alpha_max) else None,
+            "theta": region.theta}
+
+
+def _design_json(spec_name, aug, K, region, eigs, gamma, verified, status, seconds, extra=None):
+    out = {
+        "name": spec_name,
+        "rules": aug.rules.tolist(),
+        "state_names": list(aug.state_names),
+        "input_names": list(aug.input_names),
+        "submodels": [{"rule": float(r), "A_bar": aug.A_bar[k].tolist(), "B_bar": aug.B_bar[k].tolist()}
+                      for k, r in enumerate(aug.rules)],
+        "gains": [{"rule": float(r), "K_bar": K[k].tolist()} for k, r in enumerate(aug.rules)],
+        "reference_poles": _complex_json(aug.reference.poles),
+        "eigenvalues": _pairs_json(eigs),
+        "d_region": _region_json(region),
+        "gamma": gamma,
+        "verified": bool(verified),
+        "solver_status": status,
+        "solve_seconds": float(seconds),
+    }
+    if extra:
+        out.update(extra)
+    return out
+
+
+def _build(spec: DesignSpec, turbine=None, aero=None):
+    from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
+    from wtmrc.plant.ts import TSModel
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+
+    turbine = nrel5mw() if turbine is None else turbine
+    aero = Aerodynamics(turbine) if aero is None else aero
+    if spec.model == "one_mass":
+        model = OneMassModel(turbine, aero)
+    else:
+        model = DriveTrainActuatorModel(turbine, aero, tau_T_g_act=spec.tau_T_g_act)
+    ts = TSModel.from_model(model, rules=spec.rules)
+    if tuple(ts.input_names) != spec.inputs:
+        ts = ts.with_inputs(list(spec.inputs))
+    aug = augment(ts, spec.reference(), integrator_names=spec.integrator_names)
+    scaling = per_unit_scaling(aug, ts, turbine)
+    return ts, aug, scaling
+
+
+def per_unit_scaling(aug: AugmentedTS, ts, turbine) -> Scaling:
+    """The per-unit scaling of the designs (see the module docstring)."""
+    state = np.abs(np.asarray(ts.x0, dtype=float)).max(axis=0)
+    state = np.where(state > 0, state, 1.0)
+    unit_of = {"beta": 1.0, "T_g": turbine.T_g_rated, "T_g_d": turbine.T_g_rated}
+    inputs = [unit_of[name] for name in aug.input_names]
+    out_of = {"omega_r": turbine.omega_r_rated, "T_g": turbine.T_g_rated}
+    outputs = [out_of[name] for name in aug.output_names]
+    return Scaling.per_unit(aug, state=state, input=inputs, output=outputs)
+
+
+def design(
+    spec: DesignSpec,
+    *,
+    turbine=None,
+    aero=None,
+    gamma: float | None = None,
+    minimise_gamma: bool = False,
+    solver: str = "CLARABEL",
+    reference_map=None,
+    formulation: str = "tracking-error",
+    input_ball: float | None = None,
+    input_weights=None,
+    fixed_feedback=None,
+    input_set=None,
+    region: DRegion | None = None,
+) -> Design:
+    """Build the TS model of ``spec``, solve the synthesis LMIs and verify them.
+
+    Parameters
+    ----------
+    spec : DesignSpec
+    turbine, aero : optional
+        Turbine parameters and aerodynamics (NREL 5 MW by default).
+    gamma : float, optional
+        Override ``spec.gamma`` (the book uses this to show what else holds).
+    minimise_gamma : bool
+        Minimise ``gamma`` instead of imposing it.
+    solver, reference_map, formulation :
+        See :func:`wtmrc.lmi.synthesize` (default: the tracking-error formulation).
+
+    Raises
+    ------
+    wtmrc.exceptions.SynthesisError
+        If the LMIs are infeasible or not certified.
+    """
+    t0 = time.perf_counter()
+    ts, aug, scaling = _build(spec, turbine, aero)
+    g = spec.gamma if gamma is None else gamma
+    gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
+                       minimise_gamma=minimise_gamma,
+                       margin=spec.margin, scaling=scaling, solver=solver, formulation=formulation,
+                       input_ball=input_ball, input_weights=input_weights, fixed_feedback=fixed_feedback,
+                       input_set=input_set,
+                       reference_map=reference_map,
+                       active_pairs=ts.memberships.active_pairs())
+    ver = verify(aug, gains)
+    return Design(spec=spec, ts=ts, aug=aug, scaling=scaling, gains=gains, verification=ver,
+                  gamma=gains.gamma, seconds=time.perf_counter() - t0)
+
+
+#: Radius (per unit) of the ball of deviations that the least input bound of the torque-row
+#: design covers (:func:`torque_row_design`, Tanaka and Wang's constraint on the control input).
+INPUT_BALL = 0.1
+
+
+def torque_row_design(rotor: Design, spec: DesignSpec | None = None, **kwargs) -> Design:
+    """The torque design of the tracking-error controller: its torque row, for the loop it will run in.
+
+    The paper solves the torque design with a free pitch row and then replaces
+    that row by the rotor-speed design's. Here the pitch row is fixed to the
+    rotor-speed design's in the synthesis (``M_j[0] = K_omega,j X``, linear), so
+    the torque row is chosen for the combined loop; and among the feasible
+    torque rows the synthesis takes the least input bound
+    (``input_ball = INPUT_BALL``, ``input_weights = (0, 1)``: the torque row
+    only). A fixed ``gamma`` alone would leave the row wherever the solver's
+    interior point lands (the first reproduction's torque loop).
+
+    Parameters
+    ----------
+    rotor : Design
+        The rotor-speed design (tracking-error formulation).
+    spec : DesignSpec, optional
+        Default: the torque spec of :func:`design_specs` ("tracking-error").
+    **kwargs
+        Passed to :func:`design` (``turbine``, ``aero``, ``solver``).
+    """
+    spec = design_specs("tracking-error")[1] if spec is None else spec
+    if rotor.gains.formulation != "tracking-error":
+        raise ValueError(f"rotor must be a tracking-error design, got {rotor.gains.formulation!r}")
+    N = rotor.K.shape[0]
+    pitch_row = np.zeros((N, 6))
+    pitch_row[:, 0] = rotor.K[:, 0, 0]          # e_omega_r
+    pitch_row[:, 4] = rotor.K[:, 0, 2]          # x_I_omega
+    return design(spec, formulation="tracking-error", fixed_feedback={0: pitch_row},
+                  input_ball=INPUT_BALL, input_weights=(0.0, 1.0), **kwargs)
+
+
+def rotor_speed_design(*, formulation: str = "tracking-error", **kwargs) -> Design:
+    """The paper's rotor-speed design (Table I, column ``K_bar_omega_r``) in ``formulation``."""
+    return design(design_specs(formulation)[0], formulation=formulation, **kwargs)
+
+
+def torque_design(*, formulation: str = "tracking-error", **kwargs) -> Design:
+    """The paper's torque design (Table I, column ``K_bar_T_g``) in ``formulation``, on its own.
+
+    With the tracking-error formulation ``gamma`` is
+    :data:`TRACKING_ERROR_TORQUE_GAMMA` (:func:`design_specs`). The controller
+    itself uses :func:`torque_row_design`, the same spec solved for the combined loop.
+    """
+    return design(design_specs(formulation)[1], formulation=formulation, **kwargs)
+
+
+def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1e3, turbine=None,
+                   aero=None, reference_map=None,
+                   formulation: str = "tracking-error") -> tuple[float, PDCGains]:
+    """Smallest ``gamma`` (per unit) for which ``spec``'s LMIs hold and verify (bisection,
+    see :func:`wtmrc.lmi.minimal_gamma`)."""
+    ts, aug, scaling = _build(spec, turbine, aero)
+    return minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
+                         scaling=scaling, active_pairs=ts.memberships.active_pairs(),
+                         reference_map=reference_map, formulation=formulation)
+
+
+def summary_rows(*designs) -> list[dict]:
+    """One row per design (a :class:`Design` or :class:`CombinedDesign`) for the book's tables.
+
+    Keys: ``design``, ``rules``, ``pairs``, ``gamma`` (the bound that holds,
+    per unit; ``None`` for ``K_MT``), ``frozen_hinf`` (largest H-infinity norm
+    of a frozen pair, per unit), ``re_min``, ``re_max`` (real parts of the
+    plant-plus-integrator eigenvalues over all pairs), ``damping_min``,
+    ``verified``, ``status``, ``solve_seconds``.
+    """
+    rows = []
+    for d in designs:
+        eig = np.concatenate([ev for (_, _, ev) in d.eigenvalues()])
+        combined = isinstance(d, CombinedDesign)
+        rows.append({
+            "design": "combined K_MT" if combined else d.spec.label,
+            "rules": int(d.rules.size),
+            "pairs": len(d.eigenvalues()),
+            "gamma": None if combined else d.gamma,
+            "frozen_hinf": None if combined else float(d.frozen_hinf_norms().max()),
+            "re_min": float(eig.real.min()),
+            "re_max": float(eig.real.max()),
+            "damping_min": float((-eig.real / np.abs(eig)).min()),
+            "verified": bool(d.verified if combined else d.verification.passed),
+            "status": d.analysis.status if combined else d.gains.status,
+            "solve_seconds": float(d.analysis.solve_seconds if combined else d.gains.solve_seconds),
+        })
+    return rows
+
+
+def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", "tracking-error"), *,
+                      rtol: float = 5e-3, gamma_max: float = 10.0, workers: int = 1) -> list[dict]:
+    """Does each formulation hold with Table I, and what is the smallest ``gamma`` that does?
+
+    For each Table I spec and each formulation: the solver's verdict at the paper's
+    ``gamma`` (``status``; ``culprit``, the constraint family whose removal alone
+    makes the problem solvable) and, where some ``gamma <= gamma_max`` holds, the
+    smallest verified one by bisection (``gamma_min``, else ``None``). Rows:
+    ``design``, ``formulation``, ``gamma_paper``, ``status``, ``culprit``,
+    ``paper_holds``, ``gamma_min``.
+
+    ``workers > 1`` solves the (spec, formulation) cells on a local Dask cluster of that
+    many processes (:func:`wtmrc.cluster.open_cluster`); each cell is solved exactly as in
+    this process, so the rows are the same.
+    """
+    from wtmrc._validation import check_int_in_range
+
+    specs = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else tuple(specs)
+    workers = check_int_in_range("workers", workers, 1, 64)
+    cells = [(spec, form, rtol, gamma_max) for spec in specs for form in formulations]
+    if workers == 1:
+        return [_study_cell(*cell) for cell in cells]
+    from wtmrc.study.cluster import open_cluster
+
+    with open_cluster(workers) as cluster:
+        # the slowest cells first (the torque design's), so that the two workers finish together
+        order = sorted(range(len(cells)), key=lambda i: cells[i][0].tau_T_g_act is None)
+        futures = {i: cluster.client.submit(_study_cell, *cells[i], pure=False) for i in order}
+        return [futures[i].result() for i in range(len(cells))]
+
+
+def _study_cell(spec, form, rtol, gamma_max) -> dict:
+    """One row of :func:`formulation_study`."""
+    from wtmrc.exceptions import SynthesisError
+
+    ts, aug, scaling = _build(spec)
+    try:
+        g = synthesize(aug, spec.region, spec.gamma, margin=spec.margin, scaling=scaling,
+                       formulation=form, active_pairs=ts.memberships.active_pairs())
+        status, culprit = g.status, None
+    except SynthesisError as err:
+        status, culprit = err.status, err.culprit
+    try:
+        g_min, _ = minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
+                                 scaling=scaling, active_pairs=ts.memberships.active_pairs(),
+                                 formulation=form)
+    except SynthesisError:
+        g_min = None
+    return {"design": spec.label, "formulation": form, "gamma_paper": spec.gamma,
+            "status": status, "culprit": culprit, "paper_holds": status == "optimal",
+            "gamma_min": g_min}
+
+
+# =============================================================================
+# Combination
+# =============================================================================
+@dataclass(frozen=True, eq=False)
+class CombinedDesign:
+    """The combined controller ``K_MT`` of eq. ``Full_MRC_K`` and its checks.
+
+    Attributes
+    ----------
+    rotor, torque : Design
+    aug : AugmentedTS
+        The 3-DOF + actuator plant augmented with the combined reference
+        ``diag(rotor.spec.tau_omega_r, torque.spec.tau_T_g)``, state order
+        :data:`COMBINED_STATE_NAMES`.
+    K : (N, 2, 8) ndarray
+        ``K_MT,j`` in SI.
+    region : DRegion
+        The region the combined closed loop is checked against: the smaller
+        ``alpha_min``, the larger ``alpha_max``, the cone of both designs.
+    analysis : AnalysisResult
+        One ``X_c`` for the blended closed loop: decay ``region.alpha_min``
+        and the cone, Tanaka and Wang's relaxation (``G_ii`` and
+        ``(G_ij + G_ji)/2``); see :meth:`analysis_per_pair` for the stricter
+        one-LMI-per-pair version.
+    eigen_check : Verification
+        Eigenvalues of the controllable part of every active pair against
+        ``region``, with the analysis LMI rows when feasible.
+    formulation : str
+        The two designs' formulation.
+    K_w : (N, 2, 2) ndarray
+        Model-matching feedforward of the reference signal (tracking-error
+        formulation; zeros otherwise), SI: ``u += sum_j h_j K_w,j w``.
+    K_c : (N, 2, 6) ndarray
+        The feedback part on ``[x, x_I]`` (:func:`combined_feedback`), SI.
+    regulator : wtmrc.mrc.RegulatorSolution or None
+        Regulator equations of the combined plant and reference (tracking-error).
+    """
+
+    rotor: Design
+    torque: Design
+    aug: AugmentedTS
+    K: np.ndarray
+    region: DRegion
+    analysis: AnalysisResult
+    eigen_check: Verification
+    scaling: Scaling
+    formulation: str = "block-diagonal"
+    K_w: np.ndarray | None = None
+    K_c: np.ndarray | None = None
+    regulator: object = None
+
+    @property
+    def rules(self) -> np.ndarray:
+        return self.aug.rules
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.aug.state_names
+
+    @property
+    def active_pairs(self):
+        return tuple((r.i, r.j) for r in self.eigen_check.eigen_rows)
+
+    @property
+    def verified(self) -> bool:
+        """Analysis LMI feasible and every pair's eigenvalues inside ``region``."""
+        return bool(self.analysis.feasible and self.eigen_check.passed)
+
+    def eigenvalues(self) -> list[tuple[int, int, np.ndarray]]:
+        return [(r.i, r.j, r.eigenvalues) for r in self.eigen_check.eigen_rows]
+
+    def to_json(self) -> dict:
+        """JSON-ready record (see ``wtmrc design --json``); ``gamma`` is ``None``:
+        ``K_MT`` is not the solution of an H-infinity problem."""
+        return _design_json(
+            "combined", self.aug, self.K, self.region, self.eigenvalues(), None, self.verified,
+            self.analysis.status, self.analysis.solve_seconds,
+            {"label": "combined controller K_MT",
+             "formulation": self.formulation,
+             "feedforward": [{"rule": float(r), "K_w": np.asarray(self.K_w)[k].tolist()}
+                             for k, r in enumerate(self.aug.rules)],
+             "analysis_lmi": {"feasible": bool(self.analysis.feasible),
+                              "families": list(self.analysis.families),
+                              "relaxation": self.analysis.relaxation,
+                              "decay_rate": self.region.alpha_min, "theta": self.region.theta}})
+
+    def analysis_per_pair(self, region: DRegion | None = None) -> AnalysisResult:
+        """The analysis LMI with one LMI per active pair ``(i, j)`` (more conservative)."""
+        return analyse(self.aug, self.K, self.region if region is None else region,
+                       families=("alpha_min", "cone"), relaxation="pairs",
+                       active_pairs=self.active_pairs, scaling=self.scaling)
+
+    def largest_certified_decay(self, relaxation: str = "pairs", *, rtol: float = 1e-3,
+                                with_cone: bool = False) -> float:
+        """Largest ``alpha`` for which the analysis LMI (decay ``alpha``) is feasible, by bisection."""
+        lo, hi = 0.0, 2.0 * self.region.alpha_max
+        def ok(alpha):
+            reg = DRegion(alpha, math.inf, self.region.theta)
+            fam = ("alpha_min", "cone") if with_cone else ("alpha_min",)
+            return analyse(self.aug, self.K, reg, families=fam, relaxation=relaxation,
+                           active_pairs=self.active_pairs, scaling=self.scaling).feasible
+        if not ok(lo):
+            return math.nan
+        while hi - lo > rtol * max(hi, 1e-9):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+        return lo
+
+
+def combined_feedback(rotor: Design, torque: Design) -> np.ndarray:
+    """The feedback part of ``K_MT`` on ``xi = [x, x_I]`` (paper eq. ``Full_MRC_K``), SI.
+
+    Row 1 (pitch): the rotor-speed design's gains on ``omega_r`` and
+    ``x_I_omega``, zeros elsewhere; row 2 (``T_g_d``): the torque design's
+    second row on ``[omega_r, omega_g, delta_theta, T_g]`` and ``x_I_T``, zero
+    on ``x_I_omega``. Shape ``(N, 2, 6)``. Entries of ``K_bar = [K_x, K_xr, -K_I]``
+    are taken as they are, so the paper's sign convention carries over.
+    """
+    Kw, Kt = rotor.K, torque.K
+    N = Kw.shape[0]
+    K_c = np.zeros((N, 2, 6))
+    K_c[:, 0, 0] = Kw[:, 0, 0]          # k_x,omega on omega_r
+    K_c[:, 0, 4] = Kw[:, 0, 2]          # -k_I,omega on x_I_omega
+    K_c[:, 1, :4] = Kt[:, 1, :4]        # K_x,T_g
+    K_c[:, 1, 5] = Kt[:, 1, 7]          # -k_I,T_g on x_I_T
+    return K_c
+
+
+def rigid_body_decoupled(K_c, params) -> np.ndarray:
+    """``K_c`` with the torque row's response to a rigid-body speed error removed.
+
+    A rigid-body speed change moves ``omega_r`` by ``d`` and ``omega_g`` by
+    ``n_G d``; the torque row's response to it, ``s = k_omega_r + n_G k_omega_g``
+    (N m per rad/s of rotor speed), is taken out in equal per-unit shares of the
+    two speed gains, which leaves the twist-rate part
+    ``k (n_G omega_r - omega_g)`` (the drive-train damper) as it is. Then the
+    generator torque does not move for a slow rotor-speed error: rotor speed
+    is the pitch channel's job, as the paper's decoupling of the channels in
+    eq. ``Full_MRC_K`` intends.
+    """
+    K_c = np.array(K_c, dtype=float)
+    w_r, w_g = params.omega_r_rated, params.omega_g_rated
+    s = K_c[..., 1, 0] * w_r + K_c[..., 1, 1] * w_g      # torque per p.u. of rigid-body speed
+    K_c[..., 1, 0] -= 0.5 * s / w_r
+    K_c[..., 1, 1] -= 0.5 * s / w_g
+    return K_c
+
+
+def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
+            decouple: bool | None = None) -> CombinedDesign:
+    """``K_MT`` of eq. ``Full_MRC_K`` from the two designs, and its checks.
+
+    The feedback on ``[x, x_I]`` is :func:`combined_feedback` (the paper's
+    row-and-zero pattern). The reference gains depend on the formulation of
+    the two designs:
+
+    * block-diagonal (and any design without a regulator solution): the
+      paper's eq. literally, ``k_xr,omega`` on ``omega_r_ref`` in row 1 and
+      ``k_xr,T_g`` on ``T_g_ref`` in row 2, zeros on the other channel's
+      reference;
+    * tracking-error: the feedback acts on ``e = x - Pi x_r`` with ``Pi`` and
+      ``Gamma`` from the regulator equations of the *combined* plant and
+      reference model (:func:`wtmrc.mrc.tracking_solution`), so ``K_xr`` and the
+      model-matching feedforward ``K_w`` follow from :func:`wtmrc.mrc.tracking_gains`.
+      (Taking the torque design's ``K_xr`` entries as they are would leave the
+      feedback acting on a rotor-speed error measured against the torque
+      design's own 4 s reference, not the combined 10 s one.)
+
+    ``decouple`` (default: on for the tracking-error formulation) removes the
+    torque row's response to a rigid-body speed error
+    (:func:`rigid_body_decoupled`). The combined controller is certified
+    afterwards in every case (analysis LMI and eigenvalues), as the paper asks.
+    """
+    if rotor.aug.n_states != 3 or rotor.aug.n_inputs != 1:
+        raise ValueError("rotor must be a 1-DOF, pitch-only design (3 augmented states, 1 input)")
+    if torque.aug.n_states != 8 or torque.aug.n_inputs != 2:
+        raise ValueError("torque must be a 3-DOF + actuator design (8 augmented states, 2 inputs)")
+    if not np.array_equal(rotor.rules, torque.rules):
+        raise ValueError(f"the designs must share their rules, got {rotor.rules} and {torque.rules}")
+    forms = {rotor.gains.formulation, torque.gains.formulation}
+    if len(forms) != 1:
+        raise ValueError(f"both designs must use the same formulation, got {sorted(forms)}")
+    formulation = forms.pop()
+    reference = first_order_reference(rotor.spec.tau_omega_r, torque.spec.tau_T_g)
+    aug = augment(torque.ts, reference, integrator_names=("x_I_omega", "x_I_T"))
+    if aug.state_names != COMBINED_STATE_NAMES:
+        raise ValueError(f"unexpected state order {aug.state_names}")
+    K_c = combined_feedback(rotor, torque)
+    if decouple is None:
+        decouple = formulation == "tracking-error"
+    if decouple:
+        K_c = rigid_body_decoupled(K_c, torque.ts.model.params)
+    K, K_w, regulator = _paper_form(aug, K_c, formulation, rotor.K, torque.K)
+    scaling = Scaling.per_unit(aug, state=torque.scaling.state[:4], input=torque.scaling.input,
+                               output=torque.scaling.error)
+    rs, ts_ = rotor.spec, torque.spec
+    region = DRegion(min(rs.alpha_min, ts_.alpha_min), max(rs.alpha_max, ts_.alpha_max),
+                     max(rs.theta, ts_.theta))
+    pairs = torque.ts.memberships.active_pairs()
+    res = analyse(aug, K, region, families=("alpha_min", "cone"), relaxation="symmetric",
+                  active_pairs=pairs, scaling=scaling)
+    if res.feasible:
+        eigen_check = res.verification
+    else:
+        from wtmrc.design.verification import _FixedGains
+
+        holder = _FixedGains(K=K, X_c=np.eye(aug.controllable_index.size), X=np.eye(8),
+                             scaling=scaling, region=region, gamma=None, families=(),
+                             active_pairs=pairs)
+        eigen_check = verify(aug, holder, region, families=())
+    return CombinedDesign(rotor=rotor, torque=torque, aug=aug, K=K, region=region,
+                          analysis=res, eigen_check=eigen_check, scaling=scaling,
+                          formulation=formulation, K_w=K_w, K_c=K_c, regulator=regulator)
+
+
+def _paper_form(aug: AugmentedTS, K_c, formulation: str, K_rotor=None, K_torque=None):
+    """``(K_bar, K_w, regulator)`` of the combined controller for feedback gains ``K_c`` on ``[x, x_I]``.
+
+    The tracking-error formulation rebuilds the reference gains and the
+    feedforward from the regulator equations of ``aug`` (so this also serves a
+    reference model with other time constants, the FRT scenario); otherwise
+    the reference gains are the two designs' own (``K_rotor``, ``K_torque``).
+    """
+    from wtmrc.design.mrc import tracking_gains, tracking_solution
+
+    N = K_c.shape[0]
+    if formulation == "tracking-error":
+        regulator = tracking_solution(aug)
+        K, K_w = tracking_gains(aug, regulator, K_c)
+        return K, K_w, regulator
+    if K_rotor is None or K_torque is None:
+        raise ValueError(f"the {formulation} formulation needs both designs' gains")
+    K = np.zeros((N, 2, 8))
+    K[:, :, :4] = K_c[:, :, :4]
+    K[:, :, 6:] = K_c[:, :, 4:]
+    K[:, 0, 4] = K_rotor[:, 0, 1]       # k_xr,omega on omega_r_ref
+    K[:, 1, 5] = K_torque[:, 1, 5]      # k_xr,T_g on T_g_ref
+    return K, np.zeros((N, 2, 2)), None
+
+
+def tracking_eigenvalue_spread(combined: CombinedDesign) -> list[dict]:
+    """How much each closed-loop eigenvalue of ``K_MT`` varies over the active pairs.
+
+    The paper remarks that "the eigenvalues of the tracking channels do not
+    vary over the TS submodel combinations". For every active pair the 8
+    eigenvalues of the whole closed loop are matched to those of the first
+    pair (minimum total distance) and, per eigenvalue, the spread
+    ``max |lambda - mean|`` over the pairs is reported, together with the
+    states that dominate its eigenvector in per-unit coordinates (entries at
+    least 0.3 of the largest) and whether it is a reference-model pole.
+
+    Returns
+    -------
+    list of dict
+        Keys ``eigenvalue`` (mean over the pairs), ``spread``, ``min_real``,
+        ``max_real``, ``dominant_states``, ``reference`` (bool), sorted by
+        real part.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    aug, K = combined.aug, combined.K
+    tx = combined.scaling.state
+    pairs = combined.active_pairs
+    A0 = aug.closed_loop(K, *pairs[0])
+    ref_ev, ref_vec = np.linalg.eig(A0 * tx[None, :] / tx[:, None])   # per-unit coordinates
+    order = np.lexsort((ref_ev.imag, ref_ev.real))
+    ref_ev, ref_vec = ref_ev[order], ref_vec[:, order]
+    tracks = [ref_ev]
+    for (i, j) in pairs[1:]:
+        ev = np.linalg.eigvals(aug.closed_loop(K, i, j))
+        _, col = linear_sum_assignment(np.abs(ref_ev[:, None] - ev[None, :]))
+        tracks.append(ev[col])
+    tracks = np.array(tracks)                      # (pairs, 8)
+    ref_poles = aug.reference.poles
+    rows = []
+    for k in range(tracks.shape[1]):
+        vals = tracks[:, k]
+        mean = vals.mean()
+        v = np.abs(ref_vec[:, k])
+        v = v / v.max()
+        dominant = tuple(aug.state_names[s] for s in np.argsort(-v) if v[s] >= 0.3)
+        rows.append({
+            "eigenvalue": complex(mean),
+            "spread": float(np.max(np.abs(vals - mean))),
+            "min_real": float(vals.real.min()),
+            "max_real": float(vals.real.max()),
+            "dominant_states": dominant,
+            "reference": bool(np.min(np.abs(ref_poles - mean)) < 1e-9 and np.max(np.abs(vals - mean)) < 1e-9),
+        })
+    return rows
+
+
+# =============================================================================
+# The shipped controller
+# =============================================================================
+@dataclass(frozen=True, eq=False)
+class MRCController:
+    """The combined MRC PDC controller for simulation.
+
+    Control law, with ``x_bar`` in the order :data:`COMBINED_STATE_NAMES` (SI),
+    ``z`` the (filtered) wind speed and ``h_j`` triangular memberships on
+    ``rules``::
+
+        u = [beta, T_g_d] = -sum_j h_j(z) K_j x_bar  +  sum_j h_j(z) K_w,j w
+
+    The first term is the paper's law (eq. ``TS_PDC_MRC_full_K_law``); the
+    second, present when ``two_dof`` is true, is the model-matching
+    feedforward of the reference signal ``w`` (two degrees of freedom).
+
+    Attributes
+    ----------
+    rules : (N,) ndarray
+        Wind speeds of the rules, m/s.
+    K : (N, 2, 8) ndarray
+        ``K_MT,j`` in SI.
+    reference : ReferenceModel
+        ``diag(tau_omega_r, tau_T_g)`` first-order reference (A_r, E_r, C_r 2x2).
+    K_w : (N, 2, 2) ndarray
+        Feedforward gains of ``w`` (zeros for a one-degree-of-freedom law).
+    formulation : str
+        Synthesis formulation (:data:`wtmrc.lmi.FORMULATIONS`).
+    two_dof : bool
+        Whether the feedforward ``K_w`` is applied.
+    anti_windup : bool
+        The simulation default for this controller (conditional integration
+        while an actuator limit holds the input; on for the 2-DOF law, off for
+        the paper's laws, which have none).
+    name : str
+        The controller's name in :data:`CONTROLLERS`.
+    partial_load : bool
+        The simulation default of the PI's partial-load torque fallback.
+    derate : bool
+        The simulation default of the partial-load torque-reference derating
+        (:func:`wtmrc.baseline.derated_torque_reference`; on for ``mrc-2dof``).
+    aero : Aerodynamics or None
+        The turbine and table the design linearised (:class:`wtmrc.turbine.Aerodynamics`):
+        :class:`wtmrc.sim.MRCPDCController` takes the rules' operating points and the
+        partial-load laws from it, so that the law runs on the designed turbine.
+    K_c : (N, 2, 6) ndarray or None
+        Tracking-error formulation: the feedback on ``[e, x_I]``; with
+        ``plant`` it rebuilds ``K`` and ``K_w`` for another reference model.
+    plant : tuple of ndarray or None
+        ``(A, B, C)`` stacks of the design's TS model (SI), for that rebuild.
+    state_names : tuple of str
+    verified : bool
+        Both designs passed :func:`wtmrc.lmi.verify`, the analysis LMI of
+        ``K_MT`` is feasible and every pair's eigenvalues lie in the region.
+    gammas : dict
+        The H-infinity bounds (per unit) the two designs were solved with.
+    notes : str
+        What was used and why (see the book's design chapter).
+    """
+
+    rules: np.ndarray
+    K: np.ndarray
+    reference: ReferenceModel
+    state_names: tuple[str, ...] = COMBINED_STATE_NAMES
+    verified: bool = False
+    gammas: dict = field(default_factory=dict)
+    notes: str = ""
+    input_names: tuple[str, ...] = ("beta", "T_g_d")
+    K_w: np.ndarray | None = None
+    formulation: str = "block-diagonal"
+    two_dof: bool = False
+    anti_windup: bool = False
+    name: str = ""
+    K_c: np.ndarray | None = None
+    plant: tuple | None = None
+    partial_load: bool = False
+    derate: bool = False
+    aero: object = None
+
+    def __post_init__(self):
+        rules = np.array(self.rules, dtype=float)
+        K = np.array(self.K, dtype=float)
+        if K.shape != (rules.size, 2, 8):
+            raise ValueError(f"K must have shape ({rules.size}, 2, 8), got {K.shape}")
+        if not isinstance(self.reference, ReferenceModel) or self.reference.n_states != 2:
+            raise ValueError("reference must be a ReferenceModel with 2 states")
+        K_w = np.zeros((rules.size, 2, 2)) if self.K_w is None else np.array(self.K_w, dtype=float)
+        if K_w.shape != (rules.size, 2, 2):
+            raise ValueError(f"K_w must have shape ({rules.size}, 2, 2), got {K_w.shape}")
+        for arr in (rules, K, K_w):
+            arr.flags.writeable = False
+        object.__setattr__(self, "rules", rules)
+        object.__setattr__(self, "K", K)
+        object.__setattr__(self, "K_w", K_w)
+
+    def gain(self, weights) -> np.ndarray:
+        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
+        from wtmrc.design.pdc import PDCLaw
+
+        return PDCLaw(self.rules, self.K).gain(weights)
+
+    @property
+    def feedforward(self) -> np.ndarray:
+        """The ``w`` gains the law applies: ``K_w`` for a 2-DOF law, zeros otherwise."""
+        return self.K_w if self.two_dof else np.zeros_like(self.K_w)
+
+    @property
+    def time_constants(self) -> tuple[float, float]:
+        """``(tau_omega_r, tau_T_g)`` of the reference model, s."""
+        return tuple(float(-1.0 / d) for d in np.diag(self.reference.A_r))
+
+    def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "MRCController":
+        """A copy with another reference model and the *same feedback* gains.
+
+        The paper's fault-ride-through scenario sets ``tau_T_g = 25 ms`` without
+        re-synthesising. For the block-diagonal formulation the copy keeps
+        ``K`` as it is (the paper's reading). For the tracking-error
+        formulation the feedback on ``[e, x_I]`` stays, and the parts that
+        come from the reference model, ``Pi`` and ``Gamma`` (so ``K_xr``) and
+        the feedforward ``K_w``, are recomputed from the regulator equations for
+        the new reference: model matching is defined by the reference model.
+        The copy's ``verified`` stays that of the design: the reference poles
+        are not part of the controllable part, so the closed-loop stability
+        certificate does not depend on them (the H-infinity bound does).
+        """
+        t_w, t_t = self.time_constants
+        t_w = t_w if tau_omega_r is None else check_positive("tau_omega_r", tau_omega_r)
+        t_t = t_t if tau_T_g is None else check_positive("tau_T_g", tau_T_g)
+        reference = first_order_reference(t_w, t_t)
+        if self.formulation != "tracking-error" or self.K_c is None or self.plant is None:
+            return replace(self, reference=reference)
+        aug = augment(self.plant, reference, rules=self.rules, integrator_names=("x_I_omega", "x_I_T"))
+        K, K_w, _ = _paper_form(aug, np.asarray(self.K_c), "tracking-error")
+        return replace(self, reference=reference, K=K, K_w=K_w)
+
+
+#: The controllers the package builds by name (``wtmrc simulate --controller``), with what they are.
+CONTROLLERS = {
+    "mrc-2dof": "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
+                "model-matching feedforward of w (two degrees of freedom), anti-windup on, and the torque "
+                "reference derated in partial load (optimal-mode torque below 0.90 p.u. generator speed): "
+                "the book's default",
+    "mrc-2dof-no-derating": "mrc-2dof with the operator's torque reference passed to the reference model as it "
+                            "is, also in partial load (a lull below rated wind can stall the rotor)",
+    "mrc-2dof-pl": "mrc-2dof-no-derating with the PI baseline's partial-load torque fallback (NREL region "
+                   "2 / 2.5 law at fine pitch and low speed) limiting the torque demand instead",
+    "mrc-tracking-error": "tracking-error synthesis, the paper's one-degree-of-freedom law "
+                          "u = -sum h_j K_bar_j x_bar, no anti-windup",
+    "mrc-block-diagonal": "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
+                          "no anti-windup",
+}
+
+#: The book's default controller.
+DEFAULT_CONTROLLER = "mrc-2dof"
+
+_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-2dof-no-derating": "tracking-error",
+                           "mrc-2dof-pl": "tracking-error",
+                           "mrc-tracking-error": "tracking-error", "mrc-block-diagonal": "block-diagonal"}
+
+
+def check_controller_name(name: str) -> str:
+    """``name`` if it is in :data:`CONTROLLERS`, else a ``ValueError`` listing the known names."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(CONTROLLERS)}")
+    return name
+
+
+def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
+                       solver: str = "CLARABEL", specs=None) -> tuple[Design, Design, CombinedDesign]:
+    """The rotor-speed design, the torque design and their combination behind controller ``name``.
+
+    ``specs = (rotor_speed_spec, torque_spec)`` replaces Table I (another turbine:
+    :meth:`wtmrc.turbines.Turbine.design_specs`); :func:`design_specs` adapts them
+    to the formulation.
+
+    Raises
+    ------
+    ValueError
+        For a name not in :data:`CONTROLLERS` (the message lists them).
+    wtmrc.exceptions.SynthesisError
+        If a synthesis is infeasible or not certified.
+    """
+    check_controller_name(name)
+    formulation = _CONTROLLER_FORMULATION[name]
+    spec_w, spec_t = design_specs(formulation, specs)
+    rotor = design(spec_w, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
+    if formulation == "tracking-error":
+        torque = torque_row_design(rotor, spec_t, turbine=turbine, aero=aero, solver=solver)
+    else:
+        torque = design(spec_t, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
+    return rotor, torque, combine(rotor, torque)
+
+
+def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
+               solver: str = "CLARABEL", specs=None, designs=None) -> MRCController:
+    """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
+
+    Both Table I designs are solved in the controller's formulation
+    (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
+    with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
+    between calls. ``specs``: see :func:`controller_designs`. ``designs``: the
+    ``(rotor, torque, combined)`` of :func:`controller_designs` for ``name``'s formulation,
+    already solved (the controllers of one formulation share them: they differ only in how
+    the law runs), instead of solving them here.
+    """
+    if designs is None:
+        designs = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
+    rotor, torque, comb = designs
+    check_controller_name(name)
+    if comb.formulation != _CONTROLLER_FORMULATION[name]:
+        raise ValueError(f"designs are of the {comb.formulation!r} formulation; {name!r} needs "
+                         f"{_CONTROLLER_FORMULATION[name]!r}")
+    formulation = comb.formulation
+    verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
+    two_dof = name in ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl")
+    where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "
+                               "of the tracking-error system",
+             "block-diagonal": "D-region LMIs on plant + integrator, H-infinity LMI on the whole augmented "
+                               "model, block-diagonal X"}[formulation]
+    notes = (
+        f"{name}: K_MT of eq. Full_MRC_K from the Table I designs (gamma: rotor speed {rotor.gamma:g}, "
+        f"torque {torque.gamma:g}, per unit); {where}; reference model diag(tau_omega_r = "
+        f"{rotor.spec.tau_omega_r:g} s, tau_T_g = {torque.spec.tau_T_g:g} s)"
+        + ("; plus the model-matching feedforward of w" if two_dof else "")
+        + ("; torque reference derated in partial load." if name == "mrc-2dof" else ".")
+    )
+    ts = torque.ts
+    return MRCController(
+        rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
+        verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
+        K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof,
+        partial_load=name == "mrc-2dof-pl", derate=name == "mrc-2dof", aero=ts.model.aero,
+        name=name,
+        K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
+    )
+
+
+def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL", specs=None,
+                     name: str = "mrc-block-diagonal") -> MRCController:
+    """The first reproduction's controller (``"mrc-block-diagonal"``): Table I as printed.
+
+    Kept under its old name so that earlier scripts reproduce; the book's
+    default is :func:`controller` (``"mrc-2dof"``). ``name`` selects any
+    controller of :data:`CONTROLLERS`; ``specs`` replaces Table I (another
+    turbine: :meth:`wtmrc.turbines.Turbine.design_specs`).
+    """
+    return controller(name, turbine=turbine, aero=aero, solver=solver, specs=specs)

@@ -1,0 +1,105 @@
+"""Cq table: from the former ``sim`` module."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class _OutsideTable(Exception):
+    """Raised inside the integrator when (tsr, pitch) leaves the rotor-performance table."""
+
+
+class PiecewiseBicubic:
+    """Scalar evaluation of a bicubic interpolating spline, cell by cell.
+
+    A :class:`scipy.interpolate.RectBivariateSpline` of degree 3 in both
+    variables is a polynomial of degree 3 in each variable on every cell
+    between neighbouring knots. This class builds, once, the 16 polynomial
+    coefficients of every cell (from 4 x 4 values of the spline inside the
+    cell, an exact fit) and then evaluates one point with a bisection and a
+    two-dimensional Horner scheme on Python floats: about 1 us per call,
+    against about 10 us for ``RectBivariateSpline.ev`` on a scalar (numpy
+    overhead). ``__call__`` returns the same values as the spline to
+    rounding (tested to 1e-12 relative).
+
+    Parameters
+    ----------
+    x, y : array_like
+        Grid of the table (strictly increasing), e.g. TSR and pitch (rad).
+    values : array_like, shape (len(x), len(y))
+        Table values.
+
+    Notes
+    -----
+    Points outside ``[x[0], x[-1]] x [y[0], y[-1]]`` raise
+    :class:`ValueError` (the simulation turns that into a divergence
+    report); the spline itself is the same as
+    :class:`wtmrc.turbine.RotorPerformance` uses (``kx = ky = 3``, ``s = 0``).
+    """
+
+    def __init__(self, x, y, values):
+        from scipy.interpolate import RectBivariateSpline
+
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        spline = RectBivariateSpline(x, y, np.asarray(values, dtype=float), kx=3, ky=3, s=0)
+        self.spline = spline
+        tx, ty = spline.get_knots()
+        bx, by = np.unique(tx), np.unique(ty)
+        frac = np.array([0.125, 0.375, 0.625, 0.875])
+        nx, ny = bx.size - 1, by.size - 1
+        hx, hy = np.diff(bx), np.diff(by)
+        # sample points inside every cell, offsets from the cell's lower corner
+        ox = hx[:, None] * frac[None, :]  # (nx, 4)
+        oy = hy[:, None] * frac[None, :]  # (ny, 4)
+        px = bx[:-1, None] + ox
+        py = by[:-1, None] + oy
+        F = spline(px.ravel(), py.ravel(), grid=True).reshape(nx, 4, ny, 4)
+        # Vandermonde in local offsets: F[i,a,j,b] = sum_pq C[i,j,p,q] ox[i,a]^p oy[j,b]^q
+        Vx = ox[:, :, None] ** np.arange(4)  # (nx, 4, 4)
+        Vy = oy[:, :, None] ** np.arange(4)
+        iVx = np.linalg.inv(Vx)
+        iVy = np.linalg.inv(Vy)
+        C = np.einsum("ipa,iajb,jqb->ijpq", iVx, F, iVy)
+        self._bx = bx.tolist()
+        self._by = by.tolist()
+        self._cells = [[tuple(C[i, j].ravel().tolist()) for j in range(ny)] for i in range(nx)]
+        self._nx1, self._ny1 = nx - 1, ny - 1
+        self.x_range = (float(bx[0]), float(bx[-1]))
+        self.y_range = (float(by[0]), float(by[-1]))
+        #: ``(x knots, y knots, cells (nx ny 16,))`` and the number of y cells: what the kernel's
+        #: :func:`wtmrc._kernel.bicubic` evaluates (the simulator passes these arrays).
+        self.arrays = (np.ascontiguousarray(bx), np.ascontiguousarray(by), np.ascontiguousarray(C.reshape(-1)))
+        self.ny = int(ny)
+        self._flat = self.arrays[2].tolist()
+
+    def __call__(self, x: float, y: float) -> float:
+        from wtmrc.sim.kernel import PY
+
+        bx, by = self._bx, self._by
+        if not (bx[0] <= x <= bx[-1] and by[0] <= y <= by[-1]):
+            raise ValueError(
+                f"tip-speed ratio {x:.6g}, pitch {y:.6g} rad lies outside the rotor-performance table "
+                f"(tip-speed ratio {bx[0]:g} .. {bx[-1]:g}, pitch {by[0]:.6g} .. {by[-1]:.6g} rad)"
+            )
+        return PY.bicubic(bx, by, self._flat, self.ny, x, y)
+
+
+_CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)
+
+
+def cq_table_of(aero) -> PiecewiseBicubic:
+    """The :class:`PiecewiseBicubic` of ``aero``'s c_Q table, built once per table content."""
+    import hashlib
+
+    perf = aero.performance
+    h = hashlib.sha1()
+    for arr in (perf.tsr, perf.pitch, perf.cq):
+        h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+    key = h.hexdigest()
+    cq = _CQ_CACHE.get(key)
+    if cq is None:
+        if len(_CQ_CACHE) >= 16:
+            _CQ_CACHE.clear()
+        cq = _CQ_CACHE[key] = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    return cq

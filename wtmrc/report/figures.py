@@ -1,0 +1,290 @@
+"""The one list of the book's figures, used by the chapters and by ``wtmrc figures``.
+
+Every figure file of the book is a :class:`FigureSpec` in :data:`FIGURES`: its
+file name, its group (the ``wtmrc figures --only`` name), the chapter that shows
+it and, where it regenerates one, the paper's figure number. The chapters save
+their figures with :func:`save` (which refuses a name that is not registered)
+and show them with a MyST ``{figure}`` directive; :func:`make` recomputes a
+group as the chapters do and writes exactly the group's files. A test checks
+that the registered files are exactly those the chapters show.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
+           "mrc_diagram_model"]
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure of the book.
+
+    Attributes
+    ----------
+    file : str
+        File name in ``figures/`` (PNG).
+    group : str
+        Group name of ``wtmrc figures --only``.
+    chapter : str
+        Chapter (``book/<chapter>.md``) that shows it.
+    paper_figure : int or None
+        Number of the paper's figure it regenerates, ``None`` if it is not in the paper.
+    """
+
+    file: str
+    group: str
+    chapter: str
+    paper_figure: int | None = None
+
+
+#: Every figure of the book, in book order.
+FIGURES: tuple[FigureSpec, ...] = (
+    FigureSpec("operating_points.png", "turbine", "turbine", 2),
+    FigureSpec("pitch_curve.png", "turbine", "turbine", 3),
+    FigureSpec("ts_approximation_error.png", "turbine", "turbine"),
+    FigureSpec("mrc_structure.png", "mrc", "mrc", 1),
+    FigureSpec("d_region.png", "design", "lmi", 4),
+    FigureSpec("closed_loop_eigenvalues.png", "design", "design", 6),
+    FigureSpec("results_coordinates.png", "results", "results"),
+    FigureSpec("results_turbulent.png", "results", "results_turbulent", 5),
+    FigureSpec("results_gust.png", "results", "results_gust", 7),
+    FigureSpec("results_gust_windup.png", "results", "results_gust"),
+    FigureSpec("results_frt.png", "results", "results_frt", 8),
+    FigureSpec("results_frt_modes.png", "results", "results_frt"),
+    FigureSpec("results_frt_removed.png", "results", "results_frt"),
+    FigureSpec("results_simultaneous.png", "results", "results_simultaneous", 9),
+    FigureSpec("discussion_speed_increase.png", "results", "discussion"),
+    FigureSpec("comparison_gain_schedule.png", "comparison", "comparison"),
+    FigureSpec("comparison_turbulent_16.png", "comparison", "comparison"),
+    FigureSpec("comparison_turbulent_12_seed6.png", "comparison", "comparison"),
+    FigureSpec("comparison_frt.png", "comparison", "comparison"),
+    FigureSpec("comparison_montecarlo.png", "comparison", "comparison"),
+    FigureSpec("iea15mw_eigenvalues.png", "iea15mw", "iea15mw"),
+    FigureSpec("iea15mw_turbulent.png", "iea15mw", "iea15mw"),
+    FigureSpec("iea15mw_gust.png", "iea15mw", "iea15mw"),
+    FigureSpec("iea15mw_frt.png", "iea15mw", "iea15mw"),
+    FigureSpec("measured_scenarios.png", "measured", "measured"),
+    FigureSpec("measured_estimators.png", "measured", "measured"),
+    FigureSpec("measured_pi.png", "measured", "measured"),
+    FigureSpec("measured_montecarlo.png", "measured", "measured"),
+    FigureSpec("measured_noise_sweep.png", "measured", "measured"),
+)
+
+#: Group names in book order.
+GROUPS: tuple[str, ...] = tuple(dict.fromkeys(f.group for f in FIGURES))
+
+
+class UnknownGroupError(ValueError):
+    """A figure group that :data:`GROUPS` does not have."""
+
+
+def check_groups(groups) -> tuple[str, ...]:
+    """Return ``groups`` as a tuple; :class:`UnknownGroupError` names any group not in :data:`GROUPS`."""
+    groups = tuple(groups)
+    unknown = [g for g in groups if g not in GROUPS]
+    if unknown:
+        raise UnknownGroupError(f"unknown figure group(s) {', '.join(map(repr, unknown))}; "
+                                f"the groups are {', '.join(GROUPS)}")
+    return groups
+
+
+def files(group: str | None = None) -> tuple[str, ...]:
+    """File names of all figures, or of one group's."""
+    if group is not None:
+        check_groups([group])
+    return tuple(f.file for f in FIGURES if group is None or f.group == group)
+
+
+def spec(name: str) -> FigureSpec:
+    """The :class:`FigureSpec` of the file ``name``; ``ValueError`` if it is not registered."""
+    for f in FIGURES:
+        if f.file == name:
+            return f
+    raise ValueError(f"figure {name!r} is not in wtmrc.figures.FIGURES; add it there first")
+
+
+def save(fig, name: str, folder="../figures") -> Path:
+    """Save a registered figure byte-stably into ``folder`` and close it.
+
+    The chapters run in ``book/``, so the default ``folder`` is the repository's
+    ``figures/``; the page shows the file through a ``{figure}`` directive.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    name : str
+        File name; must be in :data:`FIGURES`.
+    folder : str or os.PathLike, optional
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import matplotlib.pyplot as plt
+
+    from wtmrc.report.plots._style import save_figure
+
+    spec(name)
+    path = save_figure(fig, Path(folder) / name)
+    plt.close(fig)
+    return path
+
+
+#: Turbulence seeds per mean wind speed of the comparison chapter's Monte Carlo (and of its figure).
+COMPARISON_SEEDS = 50
+
+
+# ---------------------------------------------------------------------------------------------
+# Producers: one per group, computing as the chapters do (the chapters call the same functions).
+
+def _turbine(out):
+    from wtmrc.plant.models import DriveTrainActuatorModel
+    from wtmrc.plant.ts import DEFAULT_RULES, TSModel
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+    from wtmrc.report.plots.turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
+
+    turbine = nrel5mw()
+    aero = Aerodynamics(turbine)
+    ts = TSModel.from_model(DriveTrainActuatorModel(turbine, aero), DEFAULT_RULES)
+    return [save(plot_operating_points(aero, ts), "operating_points.png", out),
+            save(plot_pitch_curve(aero, ts), "pitch_curve.png", out),
+            save(plot_ts_error(ts), "ts_approximation_error.png", out)]
+
+
+def mrc_diagram_model():
+    """The augmented TS model that ``book/mrc.md`` draws in Fig. 1: the torque design's.
+
+    The 3-DOF drive train with the 0.3 s torque actuator and the reference model
+    with time constants 4 s and 0.3 s, as in the MRC chapter.
+    """
+    from wtmrc.plant.models import DriveTrainActuatorModel
+    from wtmrc.design.mrc import augment, first_order_reference
+    from wtmrc.plant.ts import TSModel
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+
+    turbine = nrel5mw()
+    ts4 = TSModel.from_model(DriveTrainActuatorModel(turbine, Aerodynamics(turbine)))
+    return augment(ts4, first_order_reference(4.0, 0.3), integrator_names=("x_I_omega", "x_I_T"))
+
+
+def _mrc(out):
+    from wtmrc.report.plots.diagram import plot_mrc_structure
+
+    return [save(plot_mrc_structure(mrc_diagram_model(), feedforward=True), "mrc_structure.png", out)]
+
+
+def _design(out):
+    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
+    from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
+
+    written = [save(plot_d_region([ROTOR_SPEED_SPEC.region, TORQUE_SPEC.region],
+                                  titles=["rotor-speed design", "torque design"]), "d_region.png", out)]
+    written.append(save(plot_eigenvalues(*controller_designs("mrc-2dof")), "closed_loop_eigenvalues.png", out))
+    return written
+
+
+def _results(out):
+    from wtmrc.study import scenarios as sc
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+    from wtmrc.report.plots.results import (
+        FRT_WINDOW,
+        plot_coordinates,
+        plot_frt,
+        plot_frt_limits,
+        plot_gust,
+        plot_simultaneous,
+        plot_speed_increase,
+        plot_turbulent,
+        plot_windup,
+    )
+
+    gains, first = sc.controller_gains("mrc-2dof"), sc.controller_gains("mrc-block-diagonal")
+    coords = {c: sc.turbulent_family(controller=first, coordinates=c) for c in ("deviation", "absolute")}
+    written = [save(plot_coordinates({c: runs[16.0] for c, runs in coords.items()}), "results_coordinates.png", out),
+               save(plot_turbulent(sc.turbulent_family(controller=gains)), "results_turbulent.png", out)]
+    written.append(save(plot_gust(sc.gust_family(controller=gains)), "results_gust.png", out))
+    written.append(save(plot_windup(sc.gust(12.0, controller=first), sc.gust(12.0, controller=first, anti_windup=True)),
+                        "results_gust_windup.png", out))
+    frt = {m: sc.frt(controller=gains, fault_mode=m) for m in ("lift-limits", "keep-limits", "remove-torque")}
+    written.append(save(plot_frt(frt["lift-limits"]), "results_frt.png", out))
+    written.append(save(plot_frt_limits(frt, window=FRT_WINDOW), "results_frt_modes.png", out))
+    written.append(save(plot_frt(frt["remove-torque"], window=FRT_WINDOW), "results_frt_removed.png", out))
+    written.append(save(plot_simultaneous(sc.simultaneous(controller=gains)), "results_simultaneous.png", out))
+    written.append(save(plot_speed_increase(sc.speed_increase(controller=first), Aerodynamics(nrel5mw())),
+                        "discussion_speed_increase.png", out))
+    return written
+
+
+def _comparison(out):
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.control.pi_tuning import tune_pitch_pi
+    from wtmrc.study.montecarlo import monte_carlo
+    from wtmrc.study.scenarios import controller_gains, frt, turbulent
+    from wtmrc.plant.turbine import nrel5mw
+    from wtmrc.report.plots.comparison import (
+        plot_frt_pair,
+        plot_gain_schedule,
+        plot_intervals,
+        plot_paired_runs,
+    )
+
+    turbine = nrel5mw()
+    schedule = tune_pitch_pi(turbine)
+    pi = PIBaseline(schedule, turbine)
+    mrc = controller_gains("mrc-block-diagonal")
+    linear = tune_pitch_pi(turbine, fit="linear")
+    written = [save(plot_gain_schedule(schedule, linear), "comparison_gain_schedule.png", out)]
+    runs = {"mrc": turbulent(16.0, seed=1, controller=mrc), "pi": turbulent(16.0, seed=1, controller=pi)}
+    written.append(save(plot_paired_runs(runs, turbine, title="turbulent scenario, 16 m/s, seed 1"),
+                        "comparison_turbulent_16.png", out))
+    runs = {"mrc": turbulent(12.0, seed=6, controller=mrc), "pi": turbulent(12.0, seed=6, controller=pi)}
+    written.append(save(plot_paired_runs(runs, turbine, title="turbulent scenario, 12 m/s, seed 6"),
+                        "comparison_turbulent_12_seed6.png", out))
+    removed = {"mrc": frt(controller=mrc, fault_mode="remove-torque"), "pi": frt(controller=pi, fault_mode="remove-torque")}
+    written.append(save(plot_frt_pair(removed, turbine), "comparison_frt.png", out))
+    written.append(save(plot_intervals(monte_carlo(COMPARISON_SEEDS, controllers=("mrc-block-diagonal", "pi"),
+                                                        progress=False)),
+                        "comparison_montecarlo.png", out))
+    return written
+
+
+def _iea15mw(out):
+    from wtmrc.report.plots.iea15mw import plot_figures
+    from wtmrc.report.studies import iea15mw_study
+
+    return [save(fig, name, out) for name, fig in plot_figures(iea15mw_study()).items()]
+
+
+def _measured(out):
+    from wtmrc.report.plots.measured import plot_figures
+    from wtmrc.report.studies import measured_monte_carlo, measured_noise_sweep, measured_study
+
+    figs = plot_figures(measured_study(), measured_noise_sweep(), measured_monte_carlo())
+    return [save(fig, name, out) for name, fig in figs.items()]
+
+
+_PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": _comparison,
+              "iea15mw": _iea15mw, "measured": _measured}
+
+
+def make(out_dir, groups=None) -> list[Path]:
+    """Recompute the figures of ``groups`` (default: all) and write them into ``out_dir``.
+
+    Raises
+    ------
+    UnknownGroupError
+        If a group is not in :data:`GROUPS` (before anything is computed).
+    """
+    groups = GROUPS if groups is None else check_groups(groups)
+    out = Path(out_dir)
+    written = []
+    for group in groups:
+        paths = _PRODUCERS[group](out)
+        names = sorted(p.name for p in paths)
+        if names != sorted(files(group)):  # pragma: no cover - a producer out of step with FIGURES
+            raise RuntimeError(f"group {group!r} wrote {names}, the registry lists {sorted(files(group))}")
+        written.extend(paths)
+    return written

@@ -1,0 +1,699 @@
+"""Nonlinear closed-loop simulation: 3-DOF drive train + torque actuator + a controller.
+
+Plant
+-----
+The elastic drive train with the generator-torque actuator,
+:class:`wtmrc.models.DriveTrainActuatorModel` (state ``[omega_r, omega_g,
+delta_theta, T_g]``, input ``[beta, T_g_d]``, the turbine's
+``tau_T_g_act``, 0.3 s for the NREL 5 MW), through the same right-hand side,
+:func:`wtmrc.models.plant_rhs`, with
+the aerodynamic torque ``T_r = rho/2 pi R^3 v^2 c_Q(lambda, beta)`` of the
+rotor-performance table. Around it the simulation adds what the paper's
+simulation has and the linear design does not:
+
+* premise ``z``: the wind speed through a first-order filter,
+  ``dz/dt = (v - z) / tau_z``, ``tau_z = 2 s`` (the paper's emulated wind
+  observer);
+* pitch: the command is saturated to ``[beta_min, beta_max]`` (``beta_min``
+  of :class:`~wtmrc.turbine.TurbineParameters`, 0 deg) and rate limited to
+  ``beta_rate_max`` (8 deg/s);
+* generator torque: the demand is rate limited to ``T_g_rate_max``
+  (15 kN m/s) and saturated to ``[0, T_g_max]`` in normal operation; see
+  "Grid faults" below.
+
+Controller protocol
+-------------------
+Any object that fulfils :class:`Controller` can be simulated: the paper's MRC
+PDC controller through :class:`MRCPDCController`, a gain-scheduled PI baseline,
+or a user's own.
+
+Kernel and batches
+------------------
+:func:`simulate_batch` integrates several runs in lockstep and :func:`simulate`
+is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
+built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.baseline.PIBaseline`)
+are one kernel source, :mod:`wtmrc._kernel`, compiled with numba (cached on disk;
+the first call in a fresh environment compiles for about 10 s). Any other
+controller runs through the Python twin of the same loop, calling its methods.
+
+References
+----------
+The reference signal ``w = [omega_r_ref, T_g_ref]`` (rad/s, N m) is piecewise
+constant, :class:`References`; the MRC controller's reference model turns it
+into the smooth ``y_r`` that the plant output tracks.
+
+Grid faults
+-----------
+The turbine table's torque rate limit (15 kN m/s) forbids reaching 0 p.u.
+within the paper's 150 ms fault (it allows 0.05 p.u. in 150 ms), yet the paper's
+fault ride through does: a grid fault removes the torque electrically, it is
+not a torque command the converter ramps. A scenario therefore declares
+:class:`GridFault` intervals, with one of three treatments:
+
+``"lift-limits"`` (default, the paper's emulation through the reference channel)
+    inside the interval the torque demand's rate limit and range are lifted: the
+    demand may take any value (the 0.3 s actuator lag stands for the converter's
+    current loop, which a grid fault does not hold to the mechanical rate limit; to
+    make that lag follow a 25 ms reference exactly, the model-matching feedforward
+    overdrives it by ``tau_act / tau_T_g = 12`` at the fault's start, and the Results
+    chapter reports the demand); the generator torque itself stays within
+    ``[0, T_g_max]`` (no motoring);
+``"keep-limits"``
+    the turbine's limits apply throughout (to show their effect);
+``"remove-torque"``
+    the grid removes the torque: the generator torque is 0 during the
+    interval whatever the controller demands (limits on the demand lifted as
+    for ``"lift-limits"``); after it the actuator follows the demand from 0.
+
+Outside the intervals the turbine's limits apply.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from wtmrc._validation import (
+    MAX_SIM_STEPS,
+    as_vector,
+    check_finite,
+    check_positive,
+    check_size,
+)
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
+from wtmrc.plant.models import plant_coefficients, plant_rhs
+from wtmrc.plant.turbine import default_aerodynamics, operating_point
+from wtmrc.sim.inputs import GridFault, References
+
+#: Columns of a :class:`SimulationResult` (SI; pitch in degrees), in CSV order.
+COLUMNS = (
+    "time",                       # s
+    "wind_speed",                 # m/s, hub height (the plant's input)
+    "premise",                    # m/s, filtered wind speed z
+    "rotor_speed",                # rad/s
+    "generator_speed",            # rad/s
+    "torsion_angle",              # rad, low-speed shaft
+    "generator_torque",           # N m, actual (actuator output)
+    "generator_torque_ref",       # N m, reference signal w (steps)
+    "generator_torque_ref_model", # N m, reference-model output y_r
+    "generator_torque_demand",    # N m, demand applied to the actuator (after limits)
+    "rotor_speed_ref",            # rad/s, reference signal w
+    "rotor_speed_ref_model",      # rad/s, reference-model output y_r
+    "pitch_deg",                  # deg, applied pitch
+    "pitch_command_deg",          # deg, controller's command before limits
+    "rotor_torque",               # N m, aerodynamic torque
+    "tip_speed_ratio",            # -
+    "shaft_torque",               # N m, low-speed shaft
+    "electrical_power",           # W, eta_el T_g omega_g
+)
+
+
+class SimulationResult:
+    """Time series of one closed-loop run, and how it ended.
+
+    Every name in :data:`COLUMNS` is an attribute (a 1-D numpy array, SI;
+    pitch in degrees) and an item (``result["rotor_speed"]``).
+
+    Attributes
+    ----------
+    diverged : bool
+        The run stopped early (see :func:`simulate`).
+    diverged_at : float or None
+        Time of the stop in s.
+    message : str
+        ``"ok"`` or what went wrong, with the time and the state.
+    final_state : dict
+        Plant, premise and controller state (name -> value) at the end, or at
+        the divergence (the offending values included).
+    info : dict
+        Settings of the run (dt, output_dt, controller, wind name, ...).
+    """
+
+    def __init__(self, data: dict, *, diverged: bool, diverged_at, message: str, final_state: dict, info: dict):
+        self._data = {k: np.asarray(data[k], dtype=float) for k in COLUMNS}
+        self.diverged = bool(diverged)
+        self.diverged_at = None if diverged_at is None else float(diverged_at)
+        self.message = message
+        self.final_state = dict(final_state)
+        self.info = dict(info)
+
+    columns = COLUMNS
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("_data")
+        if data is not None and name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def __getitem__(self, name):
+        try:
+            return self._data[name]
+        except KeyError:
+            raise KeyError(f"no column {name!r}; columns are {', '.join(COLUMNS)}") from None
+
+    def __len__(self) -> int:
+        return int(self._data["time"].size)
+
+    def to_dict(self) -> dict:
+        """Columns as a dict of arrays (copies)."""
+        return {k: v.copy() for k, v in self._data.items()}
+
+    def per_unit(self, params) -> dict:
+        """Rotor speed, torques and power in p.u. of the rated values (dict of arrays)."""
+        d = self._data
+        return {
+            "rotor_speed": d["rotor_speed"] / params.omega_r_rated,
+            "rotor_speed_ref": d["rotor_speed_ref"] / params.omega_r_rated,
+            "rotor_speed_ref_model": d["rotor_speed_ref_model"] / params.omega_r_rated,
+            "generator_speed": d["generator_speed"] / params.omega_g_rated,
+            "generator_torque": d["generator_torque"] / params.T_g_rated,
+            "generator_torque_ref": d["generator_torque_ref"] / params.T_g_rated,
+            "generator_torque_ref_model": d["generator_torque_ref_model"] / params.T_g_rated,
+            "generator_torque_demand": d["generator_torque_demand"] / params.T_g_rated,
+            "electrical_power": d["electrical_power"] / params.P_el_rated,
+        }
+
+    def to_csv(self, path) -> None:
+        """Write the columns of :data:`COLUMNS` as CSV (header row, then one row per sample).
+
+        Numbers use Python's shortest round-trip representation. The file is
+        written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
+        """
+        from wtmrc._io import atomic_write
+
+        cols = [self._data[k].tolist() for k in COLUMNS]
+        with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
+            fh.write(",".join(COLUMNS) + "\n")
+            fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(cols[0])))
+
+    def __repr__(self) -> str:
+        t = self._data["time"]
+        span = f"t = {t[0]:g} .. {t[-1]:g} s" if t.size else "empty"
+        return f"SimulationResult({t.size} samples, {span}, diverged={self.diverged}, message={self.message!r})"
+
+
+PLANT_STATE_NAMES = ("omega_r", "omega_g", "delta_theta", "T_g", "premise")
+
+
+def _wind_function(wind):
+    from wtmrc.plant.wind import WindSeries
+
+    if isinstance(wind, WindSeries):
+        return wind.at, wind
+    if isinstance(wind, (int, float)) and not isinstance(wind, bool):
+        v = check_positive("wind", wind)
+        return (lambda t: v), None
+    raise ValueError(f"wind must be a WindSeries or a wind speed in m/s (> 0), got {type(wind).__name__}")
+
+
+def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np.ndarray:
+    """The simulator's plant derivative ``dx/dt`` at one point, through the code :func:`simulate` runs.
+
+    ``x = [omega_r, omega_g, delta_theta, T_g]``, ``u = [beta, T_g_d]`` (rad, N m),
+    wind speed ``v`` (m/s); the actuator limits are not applied (a state inside
+    ``(0, T_g_max)``). For tests against :class:`wtmrc.models.DriveTrainActuatorModel`.
+    """
+    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+
+    p = nrel5mw() if params is None else params
+    aero = Aerodynamics(p) if aero is None else aero
+    x = as_vector("x", x, length=4)
+    u = as_vector("u", u, length=2)
+    v = check_positive("v", v)
+    perf = aero.performance
+    cq = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    coef = plant_coefficients(p, tau_T_g_act)
+    T_r = 0.5 * p.rho * math.pi * p.R**3 * v * v * cq(x[0] * p.R / v, u[0])
+    return np.array(plant_rhs(coef, x[0], x[1], x[2], x[3], T_r, u[1]))
+
+
+def _table_exit(lam, beta, tsr_lo, tsr_hi, pit_lo, pit_hi, t) -> str:
+    """The divergence message when ``(lam, beta)`` lies outside the c_Q table, else ``""``.
+
+    Names the quantity that left (tip-speed ratio, pitch or both) with the table's range.
+    """
+    parts = []
+    if not tsr_lo <= lam <= tsr_hi:
+        parts.append(f"tip-speed ratio {lam:.4g} outside the table's {tsr_lo:g} .. {tsr_hi:g}")
+    if not pit_lo <= beta <= pit_hi:
+        parts.append(f"pitch {math.degrees(beta):.4g} deg outside the table's "
+                     f"{math.degrees(pit_lo):g} .. {math.degrees(pit_hi):g} deg")
+    if not parts:
+        return ""
+    return f"the operating point left the rotor-performance table at t = {t:.4g} s: " + " and ".join(parts)
+
+
+def simulate(
+    controller,
+    wind,
+    *,
+    duration: float | None = None,
+    references: References | None = None,
+    params=None,
+    aero=None,
+    grid_faults: Sequence[GridFault] = (),
+    dt: float = 0.01,
+    output_dt: float = 0.02,
+    tau_premise: float = 2.0,
+    tau_T_g_act: float | None = None,
+    beta_max: float = math.radians(90.0),
+    rotor_speed_limit: float = 1.3,
+    initial_wind: float | None = None,
+    raise_on_divergence: bool = False,
+) -> SimulationResult:
+    """Simulate the nonlinear turbine under ``controller``.
+
+    Parameters
+    ----------
+    controller : Controller
+        E.g. ``MRCPDCController(wtmrc.design.paper_controller())``.
+    wind : WindSeries or float
+        Hub-height wind speed: a series (constant, steps, gust, turbulence,
+        a user's CSV via :meth:`wtmrc.wind.WindSeries.from_csv`) or a constant
+        in m/s.
+    duration : float, optional
+        Simulated time in s, > 0; by default the end of the wind series
+        (required for a constant wind).
+    references : References, optional
+        ``w(t)``; by default constant rated rotor speed and rated torque.
+    params : TurbineParameters, optional
+        NREL 5 MW by default.
+    aero : Aerodynamics, optional
+        Rotor-performance table; the shipped NREL 5 MW one by default.
+    grid_faults : sequence of GridFault
+        Intervals in which the torque limits are lifted (module docstring).
+    dt : float
+        Integration step in s (default 0.01; see Notes).
+    output_dt : float
+        Recording interval in s, a multiple of ``dt`` (default 0.02 s: 23
+        samples per period of the 2.2 Hz drive-train mode).
+    tau_premise : float
+        Time constant of the premise filter in s (the paper: 2 s).
+    tau_T_g_act : float, optional
+        Generator-torque actuator time constant in s; by default the turbine's,
+        ``params.tau_T_g_act`` (0.3 s); a number overrides it.
+    beta_max : float
+        Upper pitch limit in rad (90 deg). The table ends at 30 deg: a pitch
+        beyond it is reported as a divergence, not clamped. It must not lie
+        below the pitch of the initial steady state (the run would otherwise
+        start with a pitch jump that ignores the rate limit): that is refused.
+    rotor_speed_limit : float
+        Divergence threshold on the rotor speed in p.u. of rated (1.3).
+    initial_wind : float, optional
+        Wind speed of the initial steady state; default ``wind(0)``.
+    raise_on_divergence : bool
+        ``False`` (default): a divergence ends the run and is reported in the
+        result (``diverged``, ``diverged_at``, ``message``, ``final_state``).
+        ``True``: raise :class:`wtmrc.exceptions.SimulationDiverged` (its
+        ``result`` attribute holds the partial result).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        For bad arguments, or if there is no full-load steady state for the
+        initial wind and references (e.g. a wind below rated); also for more
+        than :data:`wtmrc._validation.MAX_SIM_STEPS` steps (``duration / dt``),
+        an ``output_dt`` above ``duration``, or a ``beta_max`` below the
+        initial steady-state pitch; all before anything is allocated.
+
+    Notes
+    -----
+    *Initial state.* The plant starts in the steady state at the initial wind
+    speed with the rotor speed and torque of ``w(0)``
+    (:func:`wtmrc.turbine.operating_point`), the premise at the initial wind speed and the
+    controller in its :meth:`Controller.initial_state`, so that a constant wind
+    holds the steady state (no start-up transient).
+
+    *Integrator.* Classical fourth-order Runge-Kutta with a fixed step ``dt``
+    on the plant, the premise filter and the controller states. The controller
+    command is sampled at the start of each step and the limited input held
+    over it (a 100 Hz digital controller at ``dt = 0.01``; the hold adds a delay
+    of ``dt / 2 = 5 ms``, a 4 deg phase lag at the 2.2 Hz drive-train mode).
+    ``dt = 0.01`` resolves the drive-train mode (13.9 rad/s: ``|lambda| dt =
+    0.14``) and the FRT reference pole (1 / 25 ms = 40 rad/s: 0.4), both well
+    inside RK4's accuracy range. Halving ``dt`` changes the FRT scenario's
+    generator torque by about 0.002 p.u. (0.03 p.u. when the grid removes the
+    torque and the recovery is rate limited) and its rotor speed by less than
+    1e-3 p.u.; the differences halve again with ``dt``: they are those of a
+    faster-sampled controller (hold, discrete limiters), not integration
+    errors (``tests/test_sim.py::test_step_halving_changes_little``).
+
+    *Non-smooth elements*, applied once per step to the held input, in this
+    order: pitch rate limit (``beta_rate_max dt`` per step) then saturation to
+    ``[beta_min, beta_max]``; torque-demand rate limit (``T_g_rate_max dt``,
+    lifted inside a grid fault) then saturation to ``[0, T_g_max]``
+    (none inside a grid fault). The generator torque state
+    is kept within ``[0, T_g_max]`` (its derivative is zeroed at a bound when
+    it points outwards).
+
+    *Divergence* ends the run: a non-finite state, a rotor speed above
+    ``rotor_speed_limit`` times rated or at or below 0, or a tip-speed ratio
+    or pitch outside the rotor-performance table.
+    """
+    return simulate_batch(
+        [(controller, wind, dict(
+            duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults,
+            tau_premise=tau_premise, tau_T_g_act=tau_T_g_act, beta_max=beta_max,
+            rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind))],
+        dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence,
+    )[0]
+
+
+#: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
+RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "tau_premise", "tau_T_g_act",
+               "beta_max", "rotor_speed_limit", "initial_wind", "dt", "output_dt")
+
+
+def _check_steps(dt, output_dt) -> tuple[float, float, int]:
+    """``(dt, output_dt, every)`` checked (``output_dt`` a multiple of ``dt``)."""
+    dt = check_positive("dt", dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    output_dt = check_positive("output_dt", output_dt)
+    every = round(output_dt / dt)
+    if every < 1 or abs(every * dt - output_dt) > 1e-9 * output_dt:
+        raise ValueError(f"output_dt must be a positive multiple of dt = {dt:g} s, got {output_dt!r}")
+    return dt, output_dt, every
+
+
+class _Run:
+    """One run of a batch: its checked arguments, initial state and the kernel's input rows."""
+
+
+def _prepare(controller, wind, dt, output_dt, every, *, duration=None, references=None, params=None, aero=None,
+             grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
+             rotor_speed_limit=1.3, initial_wind=None) -> _Run:
+    """Check one run's arguments (all before any work) and build its initial state and input rows."""
+    from wtmrc.plant.turbine import nrel5mw
+    from wtmrc.sim import kernel as K
+
+    for name in ("initial_state", "command", "derivatives", "reference_output"):
+        if not callable(getattr(controller, name, None)):
+            raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+    p = nrel5mw() if params is None else params
+    if aero is None:
+        aero = default_aerodynamics(p)
+    wind_at, series = _wind_function(wind)
+    if duration is None:
+        if series is None:
+            raise ValueError("duration is required for a constant wind")
+        duration = series.t_end
+    duration = check_positive("duration", duration)
+    tau_z = check_positive("tau_premise", tau_premise)
+    tau_a = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
+    limit = check_positive("rotor_speed_limit", rotor_speed_limit)
+    beta_hi = check_finite("beta_max", beta_max)
+    if beta_hi <= p.beta_min:
+        raise ValueError(f"beta_max must exceed beta_min = {p.beta_min!r} rad, got {beta_max!r}")
+    refs = References.per_unit(p) if references is None else references
+    if not isinstance(refs, References):
+        raise ValueError(f"references must be a References, got {type(refs).__name__}")
+    faults = tuple(grid_faults)
+    for f in faults:
+        if not isinstance(f, GridFault):
+            raise ValueError(f"grid_faults must hold GridFault objects, got {type(f).__name__}")
+    n_steps = check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+                         f"duration / dt = {duration:g} s / {dt:g} s")
+    if output_dt > duration:
+        raise ValueError(f"output_dt must not exceed duration = {duration:g} s (one sample only), got {output_dt!r}")
+
+    # ---------------------------------------------------------------- initial state
+    v0 = wind_at(0.0) if initial_wind is None else check_positive("initial_wind", initial_wind)
+    w0 = refs.at(0.0)
+    op = operating_point(aero, v0, w0[0], w0[1])
+    if op.pitch > beta_hi:
+        raise ValueError(
+            f"beta_max = {beta_hi:.6g} rad ({math.degrees(beta_hi):.4g} deg) lies below the pitch of the initial "
+            f"steady state, {op.pitch:.6g} rad ({math.degrees(op.pitch):.4g} deg) at {v0:g} m/s: the run would "
+            "start with a pitch jump that ignores the rate limit; raise beta_max or lower the initial wind"
+        )
+    n, kS, dS, R = p.n_G, p.k_S, p.d_S, p.R
+    x = [op.rotor_speed, op.rotor_speed * n, op.generator_torque / (kS * n), op.generator_torque]
+    z = float(v0)
+    u0 = (op.pitch, op.generator_torque)
+    xc = [float(a) for a in controller.initial_state(tuple(x), u0, z, w0)]
+    if len(xc) != len(getattr(controller, "state_names", ())):
+        raise ValueError(
+            f"controller.initial_state returned {len(xc)} states but controller.state_names has "
+            f"{len(getattr(controller, 'state_names', ()))}"
+        )
+
+    # ---------------------------------------------------------------- kernel rows
+    run = _Run()
+    run.controller, run.series, run.params, run.faults, run.op = controller, series, p, faults, op
+    run.n_steps, run.limit, run.tau_z, run.tau_a, run.v0 = n_steps, limit, tau_z, tau_a, v0
+    run.duration = duration
+    run.dt, run.output_dt, run.every = dt, output_dt, every
+    run.cq = cq_table_of(aero)
+    run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
+    run.u0 = u0
+    from wtmrc.control.pi import PIBaseline
+
+    # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
+    # they on estimated measurements where the wrapper's estimators have a compiled form
+    compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
+    run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
+    run.cp = controller.kernel_parameters if compiled else np.zeros(1)
+    run.est = np.zeros(1)
+    if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
+        est = controller.kernel_estimator(p, aero, dt, n_steps)
+        if est is not None:
+            run.kind = controller.controller.kernel_kind + K.ESTIMATED
+            run.cp = controller.controller.kernel_parameters
+            run.est = est
+    row = np.zeros(K.P_SIZE)
+    row[:10] = plant_coefficients(p, tau_a)
+    row[K.P_K_AERO] = 0.5 * p.rho * math.pi * R**3
+    row[K.P_R] = R
+    row[K.P_T_MAX] = p.T_g_max
+    row[K.P_BETA_LO] = p.beta_min
+    row[K.P_BETA_HI] = beta_hi
+    row[K.P_D_BETA] = p.beta_rate_max * dt
+    row[K.P_D_T] = p.T_g_rate_max * dt
+    row[K.P_OMEGA_MAX] = limit * p.omega_r_rated
+    row[K.P_TAU_Z] = tau_z
+    row[K.P_ETA] = p.eta_el
+    row[K.P_N], row[K.P_KS], row[K.P_DS] = n, kS, dS
+    run.plant = row
+    t = np.arange(n_steps + 1) * dt
+    stage_times = np.concatenate([t, t + dt / 2.0, t + dt])
+    run.wind = series.at(stage_times) if series is not None else np.full(stage_times.size, float(wind_at(0.0)))
+    run.refs = np.stack([refs.rotor_speed.sample(t), refs.generator_torque.sample(t)], axis=1).ravel()
+    flags = np.zeros(t.size, dtype=np.int64)
+    for f in faults:
+        if f.mode == "keep-limits":
+            continue
+        inside = (f.start <= t) & (t < f.end)
+        flags[inside] = np.maximum(flags[inside], 2 if f.mode == "remove-torque" else 1)
+    run.fault = flags
+    return run
+
+
+def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
+                   raise_on_divergence: bool = False, threads: int = 1) -> list[SimulationResult]:
+    """Simulate several runs in lockstep: one time loop, each run with its own divergence flag.
+
+    Parameters
+    ----------
+    runs : sequence of ``(controller, wind)`` or ``(controller, wind, options)``
+        One entry per run. ``controller`` and ``wind`` as for :func:`simulate`;
+        ``options`` a dict of :func:`simulate` keywords for this run only
+        (:data:`RUN_OPTIONS`: ``duration``, ``references``, ``params``,
+        ``aero``, ``grid_faults``, ``tau_premise``, ``tau_T_g_act``,
+        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, and ``dt``,
+        ``output_dt`` to override the batch's), e.g. the ``options`` of
+        :meth:`wtmrc.turbines.Turbine.simulation_options` plus a scenario's.
+    dt, output_dt : float
+        Integration step and recording interval in s of every run that does
+        not set its own (as for :func:`simulate`).
+    raise_on_divergence : bool
+        ``True``: after all runs are done, raise
+        :class:`wtmrc.exceptions.SimulationDiverged` for the first diverged run
+        (in the order of ``runs``; its ``result`` attribute holds that run's
+        partial result).
+    threads : int
+        Number of threads over which the runs of a compiled group are spread
+        (default 1: one thread, the lockstep loop; a Monte Carlo that already
+        runs one process per core should keep it). At most the number of
+        threads numba has (``numba.config.NUMBA_NUM_THREADS``, the cores).
+        With numba's default (workqueue) threading layer, do not call with
+        ``threads > 1`` from several Python threads at once.
+
+    Returns
+    -------
+    list of SimulationResult
+        In the order of ``runs``; each equals what :func:`simulate` returns for
+        that run alone (to rounding: ``simulate`` is a batch of one).
+
+    Raises
+    ------
+    ValueError
+        For a bad argument of any run (the message names the run's index),
+        before any run is integrated.
+
+    Notes
+    -----
+    Runs whose step, recording interval, number of steps, controller kind and
+    rotor-performance table agree are integrated in lockstep by one call of the
+    kernel (:func:`wtmrc._kernel.run_batch`,
+    compiled with numba for :class:`MRCPDCController`; any other controller
+    runs through the same loop as Python and its own methods). Runs that differ
+    there are integrated in separate groups; a run that diverges stops while
+    the others go on.
+    """
+    from wtmrc.exceptions import SimulationDiverged
+    from wtmrc.sim import kernel as K
+
+    steps = _check_steps(dt, output_dt)
+    from wtmrc._validation import check_int_in_range
+
+    threads = check_int_in_range("threads", threads, 1, _max_threads())
+    runs = list(runs)
+    if not runs:
+        raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
+    prepared = []
+    for i, entry in enumerate(runs):
+        if not isinstance(entry, (tuple, list)) or len(entry) not in (2, 3):
+            raise ValueError(f"runs[{i}] must be (controller, wind) or (controller, wind, options), got {entry!r}")
+        options = dict(entry[2]) if len(entry) == 3 and entry[2] is not None else {}
+        unknown = sorted(set(options) - set(RUN_OPTIONS))
+        if unknown:
+            raise ValueError(f"runs[{i}]: unknown option {unknown[0]!r}; allowed are {', '.join(RUN_OPTIONS)}")
+        try:
+            own = steps
+            if "dt" in options or "output_dt" in options:
+                own = _check_steps(options.pop("dt", steps[0]), options.pop("output_dt", steps[1]))
+            prepared.append(_prepare(entry[0], entry[1], *own, **options))
+        except ValueError as exc:
+            if len(runs) == 1:
+                raise
+            raise type(exc)(f"runs[{i}]: {exc}") from None
+
+    groups: dict = {}
+    for i, run in enumerate(prepared):
+        key = (run.n_steps, run.dt, run.every, run.kind, len(run.state0), id(run.cq))
+        groups.setdefault(key, []).append(i)
+    results: list = [None] * len(prepared)
+    for (n_steps, dt_g, every_g, kind, ns, _), members in groups.items():
+        group = [prepared[i] for i in members]
+        outputs = _integrate(K, group, kind, n_steps, ns, dt_g, every_g, threads)
+        for i, run, out in zip(members, group, outputs):
+            results[i] = _result(run, out)
+    if raise_on_divergence:
+        for r in results:
+            if r.diverged:
+                exc = SimulationDiverged(f"{r.message}; state: {r.final_state}")
+                exc.result = r
+                raise exc
+    return results
+
+
+def _max_threads() -> int:
+    try:
+        from numba import config
+
+        return max(1, int(config.NUMBA_NUM_THREADS))
+    except ImportError:  # pragma: no cover
+        return 1
+
+
+def _padded(rows) -> np.ndarray:
+    """The 1-D arrays ``rows`` as the rows of one array, zero-padded to the longest."""
+    out = np.zeros((len(rows), max(r.size for r in rows)))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
+    """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u)``."""
+    N = len(group)
+    n1 = n_steps + 1
+    n_rec = n_steps // every + 2
+    CP = _padded([r.cp for r in group])
+    EST = _padded([r.est for r in group])
+    P = np.stack([r.plant for r in group])
+    WIND = np.stack([r.wind for r in group])
+    REFS = np.stack([r.refs for r in group])
+    FAULT = np.stack([r.fault for r in group])
+    S = np.array([r.state0 for r in group], dtype=float)
+    U = np.array([r.u0 for r in group], dtype=float)
+    REC = np.zeros((N, n_rec * K.N_COLUMNS))
+    NREC = np.zeros(N, dtype=np.int64)
+    STATUS = np.zeros(N, dtype=np.int64)
+    STOP = np.zeros(N)
+    INFO = np.zeros((N, 2))
+    work = np.zeros((6, ns))
+    cq = group[0].cq
+    if kind == K.KIND_PYTHON:
+        args = [[r.controller for r in group], CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
+                WIND.tolist(), REFS.tolist(), FAULT.tolist(), S.tolist(), U.tolist(), REC.tolist(),
+                NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist()]
+        objs, CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
+        K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
+                       RECl, NRl, STl, SPl, INl, wl, EST.tolist())
+        S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
+        REC = np.array(RECl)
+    elif threads > 1 and N > 1:
+        import numba
+
+        before = numba.get_num_threads()
+        numba.set_num_threads(min(threads, N))
+        try:
+            K.run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST)
+        finally:
+            numba.set_num_threads(before)
+    else:
+        K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                    REC, NREC, STATUS, STOP, INFO, work, EST)
+    if kind > K.ESTIMATED:  # the estimators' state and history go back to their wrappers
+        for i, r in enumerate(group):
+            r.controller.kernel_finished(EST[i, :r.est.size])
+    return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
+             INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
+
+
+def _result(run, out) -> SimulationResult:
+    from wtmrc.sim import kernel as K
+
+    rec, status, stop, info, s, u = out
+    p = run.params
+    cq = run.cq
+    message, diverged_at = "ok", None
+    if status == K.BAD_COMMAND:
+        message = f"non-finite controller command {(info[0], info[1])} at t = {stop:.4g} s"
+    elif status == K.OUTSIDE_TABLE:
+        message = _table_exit(info[0], info[1], *cq.x_range, *cq.y_range, stop)
+    elif status == K.BAD_STATE:
+        message = f"non-finite state at t = {stop:.4g} s"
+    elif status == K.BAD_SPEED:
+        message = (
+            f"rotor speed {info[0]:.4g} rad/s ({info[0] / p.omega_r_rated:.3f} p.u.) at t = {stop:.4g} s left the "
+            f"allowed range (0, {run.limit:g}] p.u."
+        )
+    if status != K.OK:
+        diverged_at = stop
+        message = "simulation diverged: " + message
+    names = PLANT_STATE_NAMES + tuple(run.controller.state_names)
+    final = dict(zip(names, (float(a) for a in s[:4] + s[-1:] + s[4:-1])))
+    final["pitch"] = float(u[0])
+    final["generator_torque_demand"] = float(u[1])
+    info_d = {
+        "dt": run.dt, "output_dt": run.output_dt, "duration": run.duration,
+        "tau_premise": run.tau_z, "tau_T_g_act": run.tau_a, "controller": type(run.controller).__name__,
+        "wind": run.series.name if run.series is not None else f"constant {run.v0:g} m/s",
+        "grid_faults": [(f.start, f.end, f.mode) for f in run.faults],
+        "initial_operating_point": run.op,
+    }
+    data = {name: np.ascontiguousarray(rec[:, c]) for c, name in enumerate(COLUMNS)}
+    return SimulationResult(data, diverged=status != K.OK, diverged_at=diverged_at, message=message,
+                            final_state=final, info=info_d)
+

@@ -1,0 +1,870 @@
+"""Monte Carlo comparison: seeds x mean wind speeds x controllers on the turbulent scenario.
+
+Every run is the paper's turbulent scenario (:func:`wtmrc.scenarios.turbulent`:
+IEC class I B Kaimal turbulence, torque-reference steps 1.0 -> 0.5 -> 0.6 -> 0.5
+-> 0.4 -> 0.5 -> 1.0 p.u.) for one turbulence seed, one mean wind speed and
+one controller; both controllers see the **same** wind series for a given
+seed and wind speed (a paired comparison). The metrics of each run are those of
+:func:`wtmrc.metrics.compute_metrics` over the whole record (or the window
+``[t_start, duration]``).
+
+Statistics
+----------
+For every controller, mean wind speed and metric, over the seeds:
+
+* ``mean``: the sample mean;
+* ``ci_low``, ``ci_high``: the **95 % confidence interval of the mean**,
+  t-based, ``mean +/- t_{0.975, n-1} s / sqrt(n)`` with ``s`` the sample
+  standard deviation (``ddof=1``); NaN for ``n < 2``;
+* ``p2_5``, ``p97_5``: the 2.5 and 97.5 percentiles of the runs (linear
+  interpolation, ``numpy.percentile``): the spread of single runs, not an
+  uncertainty of the mean;
+* ``n``: the number of finite values (a settling time is NaN when a torque
+  step did not settle before the next one; such runs drop out of that
+  metric's statistics and ``n`` says so);
+* ``n_diverged``: runs of the group that diverged (:func:`wtmrc.sim.simulate`
+  stopped them: overspeed above 1.3 p.u., or the operating point left the
+  table). A diverged run has no metrics; the statistics are over the other
+  runs, and a divergence is itself a result, reported, never hidden. With
+  ``strict=True`` any divergence is an error instead.
+
+:meth:`MonteCarloResult.paired_differences` gives the same statistics for the
+per-seed difference of two controllers (``a - b``); all metrics here are
+"lower is better", so an interval entirely below 0 means ``a`` is better.
+
+Parallel runs and determinism
+-----------------------------
+The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to a Dask
+cluster (:mod:`wtmrc.cluster`): by default a local one of ``workers``
+single-threaded processes on this machine, or an existing one
+(``scheduler="tcp://HOST:PORT"``, ``wtmrc montecarlo --scheduler``). A run is
+a pure function of its controller, wind speed and seed (the turbulence comes
+from ``numpy.random.default_rng(seed)``, nothing is shared between runs), and
+each result is stored under its task index, so the table does not depend on
+the number of workers, on the cluster or on the order in which the chunks
+finish (tested: a local run and one on a separately started cluster give
+byte-identical CSV files).
+
+Interruption and resumption
+---------------------------
+Ctrl-C stops the workers at once (local workers ignore SIGINT; the parent
+kills them; on an existing cluster the chunks are cancelled) and raises
+:class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
+(``log_path``, :mod:`wtmrc.runlog`) every finished run is on disk, and
+``resume=True`` continues the campaign without redoing them; the result equals
+that of an uninterrupted campaign (tested).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from wtmrc._validation import check_positive
+from wtmrc.report.tables import NOT_APPLICABLE
+from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS, RunRecord
+
+
+def _controller_table() -> dict:
+    from wtmrc.control.pi import BASELINES
+    from wtmrc.design.designs import CONTROLLERS as MRC
+
+    return {**MRC, **BASELINES}
+
+
+#: Controller names :func:`monte_carlo` knows, with what they are: the MRC controllers of
+#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`.
+CONTROLLERS = _controller_table()
+
+
+DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
+
+
+#: Default number of seeds (seeds 1 .. 20).
+DEFAULT_SEEDS = 20
+
+
+
+
+#: Columns of :meth:`MonteCarloResult.summary` and of the summary CSV, in order.
+SUMMARY_COLUMNS = (
+    "controller", "wind_speed", "metric", "unit", "n", "n_diverged", "mean", "ci_low", "ci_high", "p2_5", "p97_5",
+)
+
+
+def seed_list(seeds) -> tuple[int, ...]:
+    """Seeds from a count (``N`` -> ``1 .. N``) or an explicit sequence of non-negative integers.
+
+    Raises
+    ------
+    ValueError
+        For a count below 1, a negative or non-integer seed, or repeated seeds.
+    """
+    if isinstance(seeds, bool):
+        raise ValueError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}")
+    if isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ValueError(f"the number of seeds must be at least 1, got {int(seeds)}")
+        return tuple(range(1, int(seeds) + 1))
+    try:
+        out = tuple(seeds)
+    except TypeError:
+        raise ValueError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}") from None
+    if not out:
+        raise ValueError("seeds must not be empty: at least 1 seed is needed")
+    for s in out:
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
+            raise ValueError(f"seeds must be non-negative integers, got {s!r}")
+    if len(set(out)) != len(out):
+        raise ValueError(f"seeds must not repeat, got {list(out)}")
+    return tuple(int(s) for s in out)
+
+
+def _check_controllers(controllers) -> tuple[str, ...]:
+    if isinstance(controllers, str):
+        controllers = (controllers,)
+    names = tuple(controllers)
+    if not names:
+        raise ValueError("controllers must name at least one controller")
+    for name in names:
+        if name not in CONTROLLERS:
+            raise ValueError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"controllers must not repeat, got {list(names)}")
+    return names
+
+
+def _check_speeds(wind_speeds) -> tuple[float, ...]:
+    speeds = tuple(float(check_positive("wind_speeds", v)) for v in np.atleast_1d(wind_speeds))
+    if not speeds:
+        raise ValueError("wind_speeds must not be empty")
+    if len(set(speeds)) != len(speeds):
+        raise ValueError(f"wind_speeds must not repeat, got {list(speeds)}")
+    return speeds
+
+
+@dataclass(frozen=True)
+class _MRCSpec:
+    """The MRC gains and the options :func:`wtmrc.scenarios.turbulent` wraps them with.
+
+    The gains go to the scenario, not a built :class:`wtmrc.sim.MRCPDCController`:
+    :func:`wtmrc.scenarios.resolve_controller` re-wraps anything that has
+    ``K``, ``rules`` and ``reference`` with the scenario's own ``anti_windup``
+    and ``coordinates`` arguments, so those are passed explicitly.
+    """
+
+    gains: object  # wtmrc.design.MRCController (picklable), e.g. controller()
+    anti_windup: bool | None
+    coordinates: str
+
+    def build(self):
+        return self.gains, {"anti_windup": self.anti_windup, "coordinates": self.coordinates}
+
+
+@dataclass(frozen=True)
+class _ObjectSpec:
+    controller: object
+
+    def build(self):
+        return self.controller, {}
+
+
+def _specs(names, params, turbine=None) -> dict:
+    from wtmrc.control.pi import BASELINES, baseline_controller
+    from wtmrc.study.scenarios import (
+        controller_gains,
+        resolve_controller,
+        turbine_gains,
+    )
+
+    specs = {}
+    for n in names:
+        if n in BASELINES:
+            if turbine is None:
+                specs[n] = _ObjectSpec(baseline_controller(n, params))
+            else:
+                specs[n] = _ObjectSpec(resolve_controller(n, turbine=turbine))
+        else:
+            # the gains, wrapped by the scenario with the controller's own defaults (anti-windup on for
+            # the 2-DOF law, off for the paper's laws; deviation coordinates)
+            gains = controller_gains(n) if turbine is None else turbine_gains(turbine, n)
+            specs[n] = _MRCSpec(gains, None, "deviation")
+    return specs
+
+
+def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
+            t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
+            turbine=None, wind_field: str = "point", **controller_options) -> RunRecord:
+    """Simulate the turbulent scenario once and compute its metrics.
+
+    ``controller`` and ``controller_options`` (``anti_windup``,
+    ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`;
+    ``measurements="estimated"`` runs it on the sensors and estimators of
+    :func:`wtmrc.measured.with_measurements`, the noise seeded from ``seed``; ``wind_field``
+    chooses what the rotor sees (:func:`wtmrc.wind.plant_wind`). A diverged run
+    is returned with ``diverged=True`` and NaN metrics (the metrics of a
+    diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
+    """
+    return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
+                     t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine,
+                     wind_field=wind_field)[0]
+
+
+def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
+              measurements: str = "ideal", turbine=None, wind_field: str = "point") -> list[RunRecord]:
+    """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
+
+    ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
+    come back in that order, each as :func:`run_one` gives it (``wall_time`` is the batch's
+    share per run). ``turbine``: another turbine's scenario (:func:`wtmrc.scenarios.turbulent`).
+    """
+    from wtmrc.plant.turbine import nrel5mw
+    from wtmrc.sim.simulator import simulate_batch
+    from wtmrc.study.metrics import compute_metrics
+    from wtmrc.study.scenarios import turbulent_run
+
+    p = nrel5mw() if params is None else params
+    t0 = time.perf_counter()
+    entries, controllers = [], []
+    for controller, name, wind_speed, seed, controller_options in runs:
+        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
+            from wtmrc.study.measured_runs import with_measurements
+            from wtmrc.study.scenarios import resolve_controller
+
+            inner = resolve_controller(controller, params=p, **controller_options)
+            controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
+        where = {} if turbine is None else {"turbine": turbine}
+        entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
+                                     dt=dt, wind_field=wind_field, **where, **controller_options))
+        controllers.append(entries[-1][0])
+    results = simulate_batch(entries)
+    records = []
+    for (_, name, wind_speed, seed, _), controller, result in zip(runs, controllers, results):
+        if measurements != "ideal" and result.diverged:
+            from wtmrc.measure.measured import divergence_message
+
+            message = divergence_message(result, controller)
+        else:
+            message = result.message
+        if result.diverged:
+            metrics = {k: math.nan for k in SUMMARY_METRICS}
+        else:
+            metrics = compute_metrics(result, p.omega_r_rated, t_start=t_start).to_dict()
+            metrics = {k: float(metrics[k]) for k in SUMMARY_METRICS}
+        records.append(RunRecord(name, float(wind_speed), int(seed), bool(result.diverged), message, metrics))
+    share = (time.perf_counter() - t0) / max(1, len(records))
+    return [replace(r, wall_time=share) for r in records]
+
+
+#: Runs per chunk, the unit of work sent to a worker: small, so that an interrupt or a
+#: dead worker loses at most this many runs per worker, and the progress bar moves.
+CHUNK = 2
+
+
+def run_chunk(tasks, specs, options) -> list:
+    """Run a chunk of runs and return their records: the unit of work of a campaign.
+
+    Parameters
+    ----------
+    tasks : list of (int, (str, float, int))
+        ``(index, (controller name, wind speed, seed))`` of each run.
+    specs : dict
+        ``{controller name: spec}`` of :func:`_specs` (picklable recipes).
+    options : dict
+        Keyword arguments of :func:`run_one` (``duration``, ``t_start``,
+        ``params``, ``dt``, and ``turbine`` for another turbine).
+
+    Returns
+    -------
+    list of (int, RunRecord)
+        In the order of ``tasks``.
+    """
+    controllers = {name: spec.build() for name, spec in specs.items()}
+    runs = [(*controllers[name], name, v, seed) for _, (name, v, seed) in tasks]
+    records = run_batch([(c, name, v, seed, c_options) for c, c_options, name, v, seed in runs], **options)
+    return [(index, rec) for (index, _), rec in zip(tasks, records)]
+
+
+def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None) -> int:
+    """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
+
+    ``workers == 1`` without a ``scheduler`` runs in this process. Otherwise
+    the chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go to a Dask
+    cluster (:func:`wtmrc.cluster.open_cluster`: a local one with ``workers``
+    processes, or the one at ``scheduler``). A :class:`KeyboardInterrupt` (or
+    any error) stops the workers at once and propagates; a worker that dies
+    raises :class:`wtmrc.exceptions.WorkerDied`. Returns the number of workers.
+    """
+    if workers == 1 and scheduler is None:
+        for item in pending:
+            for i, rec in run_chunk([item], specs, options):
+                on_result(i, rec)
+        return 1
+    import itertools
+    import queue
+
+    from wtmrc.exceptions import WorkerDied
+    from wtmrc.study.cluster import open_cluster
+
+    chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
+    with open_cluster(workers, scheduler) as cluster:
+        from distributed import KilledWorker
+
+        client = cluster.client
+        [shared] = client.scatter([(specs, options)], broadcast=True, hash=False)
+        done: queue.SimpleQueue = queue.SimpleQueue()
+        todo = iter(chunks)
+        in_flight = max(2, 2 * cluster.n_workers)  # a few chunks ahead per worker: cheap to cancel on Ctrl-C
+
+        running = set()  # the futures held here: dask forgets a task whose future is dropped
+
+        def submit(n):
+            for chunk in itertools.islice(todo, n):
+                fut = client.submit(_run_shared, chunk, shared, pure=False)
+                running.add(fut)
+                fut.add_done_callback(done.put)
+
+        submit(in_flight)
+        left = len(chunks)
+        while left:
+            if cluster.deaths:
+                code = cluster.deaths[0]
+                how = f"was killed by signal {-code}" if code < 0 else f"ended with exit status {code}"
+                raise WorkerDied(f"a Monte Carlo worker process {how} (out of memory, or killed from outside)")
+            try:
+                fut = done.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            left -= 1
+            running.discard(fut)
+            try:
+                chunk = fut.result()
+            except KilledWorker as exc:
+                where = "" if cluster.local else f" of the Dask cluster at {cluster.address}"
+                raise WorkerDied(f"a Monte Carlo worker{where} died ({' '.join(str(exc).split())})") from None
+            submit(1)
+            for i, rec in chunk:
+                on_result(i, rec)
+        return cluster.n_workers
+
+
+def _run_shared(tasks, shared):
+    """:func:`run_chunk` with ``(specs, options)`` sent to the workers once (``client.scatter``)."""
+    specs, options = shared
+    return run_chunk(tasks, specs, options)
+
+
+def _stats(values) -> dict:
+    from scipy import stats
+
+    x = np.asarray([v for v in values if math.isfinite(v)], dtype=float)
+    n = int(x.size)
+    if n == 0:
+        return {"n": 0, "mean": math.nan, "ci_low": math.nan, "ci_high": math.nan, "p2_5": math.nan, "p97_5": math.nan}
+    mean = float(np.mean(x))
+    if n >= 2:
+        half = float(stats.t.ppf(0.975, n - 1) * np.std(x, ddof=1) / math.sqrt(n))
+        lo, hi = mean - half, mean + half
+    else:
+        lo = hi = math.nan
+    p_lo, p_hi = (float(a) for a in np.percentile(x, [2.5, 97.5]))
+    return {"n": n, "mean": mean, "ci_low": lo, "ci_high": hi, "p2_5": p_lo, "p97_5": p_hi}
+
+
+def _fmt(x) -> str:
+    if isinstance(x, str):
+        return x
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
+    return repr(float(x))
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """All runs of :func:`monte_carlo` and their statistics.
+
+    Attributes
+    ----------
+    runs : tuple of RunRecord
+        In task order (controller, wind speed, seed).
+    controllers, wind_speeds, seeds : tuple
+        The grid.
+    duration : float
+        Simulated time per run, s.
+    t_start : float or None
+        Start of the evaluation window, s (None: the whole record).
+    workers : int
+        Processes used.
+    elapsed : float
+        Wall time of the whole computation, s (not part of any table).
+    """
+
+    runs: tuple
+    controllers: tuple
+    wind_speeds: tuple
+    seeds: tuple
+    duration: float
+    t_start: float | None
+    workers: int
+    elapsed: float
+
+    # -- access -------------------------------------------------------------------------
+    @property
+    def diverged_runs(self) -> tuple:
+        """The runs that diverged."""
+        return tuple(r for r in self.runs if r.diverged)
+
+    def run(self, controller: str, wind_speed: float, seed: int) -> RunRecord:
+        """The record of one run (``ValueError`` if it is not in the grid)."""
+        for r in self.runs:
+            if r.controller == controller and r.wind_speed == float(wind_speed) and r.seed == seed:
+                return r
+        raise ValueError(f"no run for controller {controller!r}, wind speed {wind_speed!r}, seed {seed!r}")
+
+    def metrics(self, controller: str, wind_speed: float, seed: int) -> dict:
+        """Metrics of one run; ``ValueError`` if that run diverged."""
+        r = self.run(controller, wind_speed, seed)
+        if r.diverged:
+            raise ValueError(
+                f"metrics requested on a run that diverged: controller {controller!r}, "
+                f"{wind_speed:g} m/s, seed {seed}: {r.message}"
+            )
+        return dict(r.metrics)
+
+    def values(self, controller: str, wind_speed: float, metric: str, *, skip_diverged: bool = False) -> np.ndarray:
+        """One metric over the seeds (in seed order), shape ``(len(seeds),)``.
+
+        Raises
+        ------
+        ValueError
+            For an unknown controller, wind speed or metric, or if a run in the
+            group diverged (unless ``skip_diverged``, which leaves it out).
+        """
+        if controller not in self.controllers:
+            raise ValueError(f"controller {controller!r} is not in this result ({', '.join(self.controllers)})")
+        if float(wind_speed) not in self.wind_speeds:
+            raise ValueError(f"wind speed {wind_speed!r} is not in this result {list(self.wind_speeds)}")
+        if metric not in SUMMARY_METRICS:
+            raise ValueError(f"unknown metric {metric!r}; choose from {', '.join(SUMMARY_METRICS)}")
+        group = [r for r in self.runs if r.controller == controller and r.wind_speed == float(wind_speed)]
+        bad = [r for r in group if r.diverged]
+        if bad and not skip_diverged:
+            r = bad[0]
+            raise ValueError(
+                f"metrics requested on {len(bad)} run(s) that diverged, e.g. controller {controller!r}, "
+                f"{r.wind_speed:g} m/s, seed {r.seed}: {r.message}"
+            )
+        return np.array([r.metrics[metric] for r in group if not r.diverged], dtype=float)
+
+    # -- statistics ---------------------------------------------------------------------
+    def summary(self, *, strict: bool = False) -> list[dict]:
+        """One row per controller, wind speed and metric (columns ``SUMMARY_COLUMNS``).
+
+        Statistics are over the runs that did not diverge; ``n_diverged``
+        counts the others.
+
+        Raises
+        ------
+        ValueError
+            With ``strict=True``, if any run diverged (naming the runs).
+        """
+        from wtmrc.study.metrics import METRIC_UNITS
+
+        if strict:
+            self._check_diverged()
+        rows = []
+        for c in self.controllers:
+            for v in self.wind_speeds:
+                n_div = sum(1 for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                for m in SUMMARY_METRICS:
+                    row = {"controller": c, "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
+                    row.update(_stats(self.values(c, v, m, skip_diverged=True)))
+                    row["n_diverged"] = n_div
+                    rows.append(row)
+        return rows
+
+    def divergence_counts(self) -> dict:
+        """``{(controller, wind_speed): number of diverged runs}`` over the whole grid."""
+        return {(c, v): sum(1 for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                for c in self.controllers for v in self.wind_speeds}
+
+    def paired_differences(self, a: str, b: str, *, strict: bool = False) -> list[dict]:
+        """Statistics of the per-seed difference ``metric(a) - metric(b)`` (same wind for both).
+
+        Rows have the columns of :meth:`summary` with ``controller = "a-b"``;
+        a seed for which either run diverged (``n_diverged`` counts them) or a
+        metric is NaN drops out of that metric.
+        """
+        from wtmrc.study.metrics import METRIC_UNITS
+
+        for name in (a, b):
+            if name not in self.controllers:
+                raise ValueError(f"controller {name!r} is not in this result ({', '.join(self.controllers)})")
+        if strict:
+            self._check_diverged()
+        rows = []
+        for v in self.wind_speeds:
+            ra = {r.seed: r for r in self.runs if r.controller == a and r.wind_speed == v}
+            rb = {r.seed: r for r in self.runs if r.controller == b and r.wind_speed == v}
+            both = [s for s in self.seeds if not (ra[s].diverged or rb[s].diverged)]
+            for m in SUMMARY_METRICS:
+                d = [ra[s].metrics[m] - rb[s].metrics[m] for s in both]
+                row = {"controller": f"{a}-{b}", "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
+                row.update(_stats(d))
+                row["n_diverged"] = len(self.seeds) - len(both)
+                rows.append(row)
+        return rows
+
+    def _check_diverged(self) -> None:
+        bad = self.diverged_runs
+        if bad:
+            r = bad[0]
+            raise ValueError(
+                f"metrics requested on {len(bad)} run(s) that diverged, e.g. controller {r.controller!r}, "
+                f"{r.wind_speed:g} m/s, seed {r.seed}: {r.message}"
+            )
+
+    def comparison(self, a: str = "mrc-2dof", b: str = "pi") -> list[dict]:
+        """Side-by-side rows for a table: one per metric and wind speed, in display units.
+
+        Keys: ``metric`` (label), ``unit``, ``wind_speed``, ``a`` and ``b``
+        (``"mean [ci_low, ci_high]"`` over the runs that did not diverge),
+        ``difference`` (the paired ``a - b``, same form) and ``better``:
+        ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
+        entirely below or above 0 (every metric is lower-is-better; differences within 1e-9 of
+        the means count as 0), ``"-"``
+        when it contains 0, :data:`wtmrc.tables.NOT_APPLICABLE` when it cannot be
+        computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
+        ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
+        ``n_diverged_b``, ``n``.
+        """
+        rows = {(r["controller"], r["wind_speed"], r["metric"]): r for r in self.summary()}
+        diff = {(r["wind_speed"], r["metric"]): r for r in self.paired_differences(a, b)}
+        out = []
+        for m in SUMMARY_METRICS:
+            label, scale, unit = METRIC_DISPLAY[m]
+            for v in self.wind_speeds:
+                ra, rb, d = rows[(a, v, m)], rows[(b, v, m)], diff[(v, m)]
+                # differences below 1e-9 of the means are rounding (e.g. both at the pitch-rate limit)
+                tol = 1e-9 * max(abs(ra["mean"]), abs(rb["mean"])) if d["n"] >= 2 else 0.0
+                if d["n"] < 2 or not math.isfinite(d["ci_low"]):
+                    better = NOT_APPLICABLE
+                elif d["ci_high"] < -tol:
+                    better = a
+                elif d["ci_low"] > tol:
+                    better = b
+                else:
+                    better = "-"
+                out.append({
+                    "metric": label, "key": m, "unit": unit, "wind_speed": v,
+                    "a": _interval_text(ra, scale), "b": _interval_text(rb, scale),
+                    "difference": _interval_text(d, scale), "better": better,
+                    "mean_a": ra["mean"], "mean_b": rb["mean"], "diff_mean": d["mean"],
+                    "diff_low": d["ci_low"], "diff_high": d["ci_high"], "n": d["n"],
+                    "n_diverged_a": ra["n_diverged"], "n_diverged_b": rb["n_diverged"],
+                })
+        return out
+
+    # -- output -------------------------------------------------------------------------
+    def summary_csv(self, path=None, *, strict: bool = False) -> str:
+        """The summary as CSV text (numbers in Python's shortest round-trip form); written to ``path`` if given."""
+        return _csv(self.summary(strict=strict), SUMMARY_COLUMNS, path)
+
+    def runs_csv(self, path=None) -> str:
+        """One row per run (controller, wind speed, seed, diverged, metrics) as CSV text."""
+        cols = ("controller", "wind_speed", "seed", "diverged") + SUMMARY_METRICS
+        rows = [{"controller": r.controller, "wind_speed": r.wind_speed, "seed": r.seed,
+                 "diverged": int(r.diverged), **r.metrics} for r in self.runs]
+        return _csv(rows, cols, path)
+
+    def summary_text(self, metrics=None, *, strict: bool = False) -> str:
+        """A printable table: one line per metric and wind speed, ``mean [ci_low, ci_high]`` per controller."""
+        from wtmrc.study.metrics import METRIC_UNITS
+
+        metrics = SUMMARY_METRICS if metrics is None else tuple(metrics)
+        rows = {(r["controller"], r["wind_speed"], r["metric"]): r for r in self.summary(strict=strict)}
+        n_seeds = len(self.seeds)
+        lines = [
+            f"{len(self.runs)} runs: {n_seeds} seeds x {len(self.wind_speeds)} wind speeds x "
+            f"{len(self.controllers)} controllers, {self.duration:g} s each; "
+            "mean [95 % t-interval of the mean]",
+        ]
+        head = f"{'metric':<28} {'unit':>6} {'v':>5}" + "".join(f" {c:>32}" for c in self.controllers)
+        lines.append(head)
+        for m in metrics:
+            scale, unit = _display_scale(m, METRIC_UNITS[m])
+            for v in self.wind_speeds:
+                cells = []
+                for c in self.controllers:
+                    r = rows[(c, v, m)]
+                    cell = f"{r['mean'] * scale:.4g} [{r['ci_low'] * scale:.4g}, {r['ci_high'] * scale:.4g}]"
+                    if r["n"] != n_seeds:
+                        cell += f" n={r['n']}"
+                    cells.append(f" {cell:>32}")
+                lines.append(f"{m:<28} {unit:>6} {v:5.1f}" + "".join(cells))
+        counts = self.divergence_counts()
+        if any(counts.values()):
+            lines.append("diverged runs (left out of the statistics): " + "; ".join(
+                f"{c} {v:g} m/s: {k} of {n_seeds} (seeds "
+                + ", ".join(str(r.seed) for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
+                + ")"
+                for (c, v), k in counts.items() if k))
+        else:
+            lines.append("no run diverged")
+        return "\n".join(lines)
+
+
+def _interval_text(row: dict, scale: float) -> str:
+    """``mean [ci_low, ci_high]`` in 4 significant digits; rounding noise below 1e-9 prints as 0."""
+    def num(x):
+        x *= scale
+        return f"{0.0 if abs(x) < 1e-9 else x:.4g}"
+
+    if row["n"] == 0:
+        return NOT_APPLICABLE
+    text = num(row["mean"])
+    if math.isfinite(row["ci_low"]):
+        text += f" [{num(row['ci_low'])}, {num(row['ci_high'])}]"
+    return text
+
+
+def _display_scale(metric: str, unit: str) -> tuple[float, str]:
+    """Scale factors for the printed table (the CSV stays SI)."""
+    if unit == "W":
+        return 1e-3, "kW"
+    if unit == "N m" and metric.startswith("shaft"):
+        return 1e-3, "kN m"
+    return 1.0, unit
+
+
+def _csv(rows, cols, path) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(cols)
+    for row in rows:
+        writer.writerow([_fmt(row[c]) for c in cols])
+    text = buf.getvalue()
+    if path is not None:
+        with open(path, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+    return text
+
+
+def monte_carlo(
+    seeds=DEFAULT_SEEDS,
+    *,
+    wind_speeds=None,
+    controllers=DEFAULT_CONTROLLERS,
+    duration: float = 100.0,
+    t_start: float | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    params=None,
+    dt: float | None = None,
+    turbine=None,
+    log_path=None,
+    resume: bool = False,
+    measurements: str = "ideal",
+    scheduler: str | None = None,
+    wind_field: str = "point",
+) -> MonteCarloResult:
+    """Run the turbulent scenario for every seed, mean wind speed and controller.
+
+    Parameters
+    ----------
+    seeds : int or sequence of int
+        A count ``N >= 1`` (seeds ``1 .. N``; default 20) or explicit seeds.
+    wind_speeds : sequence of float, optional
+        Mean wind speeds in m/s; default the paper's 12, 14, 16, 18.
+    controllers : sequence of str
+        Names from :data:`CONTROLLERS`; default ``("mrc-2dof", "pi")``.
+    duration : float
+        Simulated time per run, s (default 100, the paper's scenario).
+    t_start : float, optional
+        Start of the metrics window, s; default the whole record.
+    workers : int, optional
+        Worker processes of the local Dask cluster; default
+        ``min(2, os.cpu_count())``. ``1`` runs in this process (no cluster).
+        The result does not depend on it. The workers are started with the
+        ``spawn`` method (safe in a notebook or a threaded program); in a
+        script, call this function under ``if __name__ == "__main__":``.
+    scheduler : str, optional
+        An existing Dask scheduler, ``tcp://HOST:PORT`` (``dask scheduler``
+        prints it; see :mod:`wtmrc.cluster`): the runs go to its workers
+        instead of a local cluster, ``workers`` is then ignored. The result is
+        the same.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    params : TurbineParameters, optional
+        NREL 5 MW by default.
+    dt : float, optional
+        Integration step of :func:`wtmrc.sim.simulate`, s (the turbine's, else 0.01).
+    turbine : wtmrc.turbines.Turbine, name or path, optional
+        Another turbine: its parameters, table, step, IEC site, its own MRC
+        design and its ROSCO baseline inputs (``params`` must then be ``None``).
+    log_path : str or os.PathLike, optional
+        A :class:`wtmrc.runlog.RunLog`: every run is written to it as it
+        finishes, so that an interrupted campaign keeps what it finished. The
+        log stays on disk; remove it once the results are saved (the command
+        line does).
+    resume : bool
+        With ``log_path``: reuse the runs already in the log (same settings)
+        and run only the missing ones. Without it an existing log is refused.
+    measurements : {"ideal", "estimated"}
+        What the controllers get (:data:`wtmrc.measured.MEASUREMENTS`; passed to :func:`run_one`).
+    wind_field : {"point", "rotor-effective"}
+        What the rotor sees (:func:`wtmrc.wind.plant_wind`; passed to :func:`run_one`).
+
+    Returns
+    -------
+    MonteCarloResult
+
+    Raises
+    ------
+    ValueError
+        For fewer than 1 seed, more than :data:`wtmrc._validation.MAX_RUNS`
+        runs or :data:`wtmrc._validation.MAX_SIM_STEPS` steps per run, an
+        unknown controller name, wind speeds outside the full-load region (and
+        the MRC rules), bad durations or worker counts, or an unusable log; all
+        checked before any run starts.
+    wtmrc.exceptions.CampaignInterrupted
+        On Ctrl-C (a :class:`KeyboardInterrupt`): the workers are stopped at
+        once; the finished runs are in the log, if there is one.
+    wtmrc.exceptions.WorkerDied
+        If a worker process died (killed, out of memory).
+    wtmrc.exceptions.ClusterUnavailable
+        If the ``scheduler`` does not answer within a few seconds
+        (:data:`wtmrc.cluster.CONNECT_TIMEOUT`) or has no worker with this wtmrc.
+    """
+    from tqdm import tqdm
+
+    from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_size
+    from wtmrc.measure.measured import check_measurements
+    from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+
+    check_measurements(measurements)
+    from wtmrc.plant.wind import check_wind_field
+
+    check_wind_field(wind_field)
+    names = _check_controllers(controllers)
+    if wind_speeds is None:
+        from wtmrc.study.scenarios import TURBULENT_SPEEDS
+
+        wind_speeds = TURBULENT_SPEEDS
+    speeds = _check_speeds(wind_speeds)
+    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+        n_seeds = int(seeds)
+    else:
+        try:
+            n_seeds = len(seeds)
+        except TypeError:
+            n_seeds = 0  # seed_list() says what is wrong
+    check_size("Monte Carlo runs", n_seeds * len(speeds) * len(names), MAX_RUNS,
+               f"seeds x wind speeds x controllers = {n_seeds} x {len(speeds)} x {len(names)}")
+    seed_tuple = seed_list(seeds)
+    duration = check_positive("duration", duration)
+    if turbine is not None:
+        from wtmrc.plant.turbines import load_turbine
+
+        if params is not None:
+            raise ValueError("give params or turbine, not both")
+        turbine = load_turbine(turbine)
+        params = turbine.params
+        dt = turbine.dt if dt is None else dt
+    dt = check_positive("dt", 0.01 if dt is None else dt)
+    if dt > 0.05:
+        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+    if duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the turbulent wind), got {duration!r}")
+    check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {duration:g} s / {dt:g} s")
+    if t_start is not None:
+        t_start = check_positive("t_start", t_start, allow_zero=True)
+        if t_start >= duration:
+            raise ValueError(f"t_start must be below duration = {duration:g} s, got {t_start!r}")
+    if workers is None:
+        workers = min(2, os.cpu_count() or 1)
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = int(workers)
+    if scheduler is not None:
+        from wtmrc._validation import check_scheduler_address
+
+        scheduler = check_scheduler_address("scheduler", scheduler)
+    p = nrel5mw() if params is None else params
+    lo, hi = full_load_range(Aerodynamics(p) if turbine is None else turbine.aero())
+    where = "m/s (the full-load region of this table)"
+    if any(n.startswith("mrc") for n in names):
+        from wtmrc.plant.ts import DEFAULT_RULES
+
+        rules = DEFAULT_RULES if turbine is None else turbine.rules
+        lo, hi = max(lo, min(rules)), min(hi, max(rules))
+        where = "m/s (the full-load region of this table and the MRC controller's rules)"
+    for v in speeds:
+        check_in_range("wind_speeds", v, lo, hi, unit=where)
+
+    tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
+    results: list = [None] * len(tasks)
+    log = None
+    if log_path is not None:
+        from wtmrc.study.runlog import RunLog, campaign_settings
+
+        settings = campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p)
+        if measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
+            settings["measurements"] = measurements
+        if wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
+            settings["wind_field"] = wind_field
+        log = RunLog(log_path, settings, resume=resume)
+        for i, task in enumerate(tasks):
+            results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
+    pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
+    options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements,
+               "wind_field": wind_field}
+    if turbine is not None:
+        options["turbine"] = turbine
+    t0 = time.perf_counter()
+    workers = max(1, min(workers, len(pending)))
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, disable=not progress,
+               desc="monte carlo", unit="run")
+
+    def on_result(i, rec):
+        results[i] = rec
+        if log is not None:
+            log.append(rec)
+        bar.update(1)
+
+    try:
+        if pending:
+            workers = _execute(pending, _specs(names, p, turbine), options, workers, on_result, scheduler)
+    except KeyboardInterrupt:
+        from wtmrc.exceptions import CampaignInterrupted
+
+        finished = sum(r is not None for r in results)
+        kept = (f"kept in {str(log.path)!r}: rerun with --resume (resume=True) to continue" if log is not None
+                else "not kept (no run log)")
+        raise CampaignInterrupted(f"interrupted: {finished} of {len(tasks)} runs finished, {kept}",
+                                  finished=finished, total=len(tasks)) from None
+    except Exception as exc:
+        from wtmrc.exceptions import WorkerDied
+
+        if isinstance(exc, WorkerDied) and log is not None:
+            finished = sum(r is not None for r in results)
+            raise WorkerDied(f"{exc}; the {finished} of {len(tasks)} runs finished are kept in "
+                             f"{str(log.path)!r}: rerun with --resume (resume=True)") from None
+        raise
+    finally:
+        bar.close()
+        if log is not None:
+            log.close()
+    return MonteCarloResult(
+        runs=tuple(results), controllers=names, wind_speeds=speeds, seeds=seed_tuple, duration=duration,
+        t_start=t_start, workers=workers, elapsed=time.perf_counter() - t0,
+    )
+

@@ -1,0 +1,803 @@
+"""The paper's simulation scenarios, one function each.
+
+===================  ====================================================================
+name                 what (paper section)
+===================  ====================================================================
+``turbulent``        IEC NTM turbulence (class I B, 90 m hub), torque-reference steps
+                     (Results, "Turbulent Wind Conditions")
+``gust``             IEC extreme operating gust (class I B), constant references
+                     (Results, "Wind Gusts")
+``frt``              16 m/s, torque reference to 0 p.u. for 150 ms, tau_T_g = 25 ms
+                     (Results, "Fault Ride Through Scenario")
+``simultaneous``     16 m/s, torque and rotor-speed references -0.1 p.u. at 10 s, back
+                     at 50 s (Results, "Simultaneous Reference Change")
+``speed-increase``   16 m/s, rotor-speed reference 0.5 -> 1 p.u. with tau_omega_r = 10 s,
+                     constant torque (Discussion)
+===================  ====================================================================
+
+Every function returns a :class:`wtmrc.sim.SimulationResult` and never raises on a
+divergence unless asked (``raise_on_divergence=True``): a chapter can show a run
+that fails. :func:`run` dispatches by name (the ``wtmrc simulate`` command).
+
+The numbers computed from the runs (summaries, the drive-train mode, the
+model-following scores) are in :mod:`wtmrc.evaluation`; its names stay importable
+from here. :func:`model_following_summary` and :func:`speed_increase_sweep` run the
+scenarios and score them.
+
+Controllers
+-----------
+``controller`` may be
+
+* ``None``: the book's default controller, ``wtmrc.design.controller()`` (``"mrc-2dof"``),
+  wrapped in :class:`wtmrc.sim.MRCPDCController` with the ``anti_windup`` (default: the
+  controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
+  ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.sim.MRCPDCController` and
+  the Results chapter) options;
+* a name of :func:`controller_names`: an MRC controller of :data:`wtmrc.design.CONTROLLERS`
+  (wrapped the same way) or a PI baseline of :data:`wtmrc.baseline.BASELINES`;
+* an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
+  wrapped the same way;
+* any :class:`wtmrc.sim.Controller` (e.g. the PI baseline): used as it is.
+
+Another turbine
+---------------
+Every scenario takes ``turbine=`` (a :class:`wtmrc.turbines.Turbine`, a shipped
+name such as ``"iea15mw"`` or a turbine file): its parameters, table,
+simulation step and actuator time constant go to the simulation, its IEC class,
+category, hub height and rotor diameter to the wind models, and ``controller=None``
+means that turbine's own MRC (:func:`turbine_gains`). Without it, everything is
+the NREL 5 MW's, as before.
+
+Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
+``speed-increase``: ``tau_omega_r = 10 s``) call the controller's
+``with_reference_time_constants`` (the feedback gains stay unchanged, as in the paper); a
+controller without a reference model (no such method) runs unchanged.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from wtmrc.study import evaluation
+from wtmrc._validation import check_in_range, check_positive
+# the summaries live in wtmrc.evaluation; importable from here as before (chapters, plots, tests)
+from wtmrc.study.evaluation import (
+    MODEL_FOLLOWING_TARGETS,
+    drive_train_oscillation,
+    frt_summary,
+    gust_summary,
+    simultaneous_summary,
+    speed_increase_summary,
+    turbulent_summary,
+)
+from wtmrc.sim.inputs import GridFault, References, Steps
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.sim.simulator import simulate
+
+__all__ = [
+    "SCENARIOS",
+    "TURBULENT_TORQUE_STEPS",
+    "TURBULENT_SPEEDS",
+    "GUST_SPEEDS",
+    "DEFAULT_SEED",
+    "check_controller",
+    "controller_gains",
+    "controller_names",
+    "default_controller",
+    "paper_gains",
+    "resolve_controller",
+    "turbine_gains",
+    "turbulent",
+    "turbulent_run",
+    "turbulent_family",
+    "gust",
+    "gust_family",
+    "frt",
+    "simultaneous",
+    "speed_increase",
+    "run",
+    "speed_increase_sweep",
+    "linear_drive_train_mode",
+    "model_following_summary",
+]
+
+#: Mean wind speeds of the paper's turbulence and gust figures (m/s).
+TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
+GUST_SPEEDS = (12.0, 14.0, 16.0, 18.0)
+
+#: Seed of the turbulent wind series (one realisation of the Kaimal phases; the same
+#: seed for every mean speed, so the four series differ in mean and level only).
+DEFAULT_SEED = 1
+
+#: Torque reference of the turbulent scenario in p.u. of rated torque. 1.0, at 10 s
+#: 0.5, then +/-0.1 p.u. steps every 10 s (0.6, 0.5, 0.4, 0.5) and at 60 s back to
+#: 1.0. The paper says "varied around the new reference with +/-0.1 p.u. steps every
+#: 10 seconds" without the order; this is our choice (up, back, down, back).
+TURBULENT_TORQUE_STEPS = Steps(1.0, (10.0, 20.0, 30.0, 40.0, 50.0, 60.0), (0.5, 0.6, 0.5, 0.4, 0.5, 1.0))
+
+
+# --------------------------------------------------------------------------------------
+# Controllers
+# --------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def controller_gains(name: str | None = None):
+    """``wtmrc.design.controller(name)``, solved once per process and then reused.
+
+    ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
+    default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
+    (fixed solver settings), so caching it only saves the seconds of synthesis that
+    every scenario would otherwise repeat; across processes :func:`wtmrc.cache.controller`
+    keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
+    """
+    from wtmrc.design.designs import DEFAULT_CONTROLLER, check_controller_name
+
+    return _controller_gains(DEFAULT_CONTROLLER if name is None else check_controller_name(name))
+
+
+@functools.lru_cache(maxsize=None)
+def _controller_gains(name: str):
+    """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them);
+    the designs are solved once per formulation and shared by its controllers."""
+    from wtmrc.design import cache
+    from wtmrc.design.designs import _CONTROLLER_FORMULATION
+
+    return cache.controller(name, designs=lambda: _formulation_designs(_CONTROLLER_FORMULATION[name]))
+
+
+@functools.lru_cache(maxsize=None)
+def _formulation_designs(formulation: str):
+    """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
+    from wtmrc.design.designs import _CONTROLLER_FORMULATION, controller_designs
+
+    return controller_designs(next(n for n, f in _CONTROLLER_FORMULATION.items() if f == formulation))
+
+
+def paper_gains():
+    """The first reproduction's controller, ``controller_gains("mrc-block-diagonal")``."""
+    return controller_gains("mrc-block-diagonal")
+
+
+def default_controller(*, anti_windup: bool | None = None, coordinates: str = "deviation") -> MRCPDCController:
+    """The book's default controller (:data:`wtmrc.design.DEFAULT_CONTROLLER`) as a simulation controller."""
+    return MRCPDCController(controller_gains(), anti_windup=anti_windup, coordinates=coordinates)
+
+
+def controller_names() -> tuple[str, ...]:
+    """Every controller a scenario accepts by name: the MRC controllers of
+    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`."""
+    from wtmrc.control.pi import BASELINES
+    from wtmrc.design.designs import CONTROLLERS
+
+    return tuple(CONTROLLERS) + tuple(BASELINES)
+
+
+def check_controller(name: str) -> str:
+    """``name`` if :func:`controller_names` has it, else ``ValueError`` listing the known names."""
+    names = controller_names()
+    if not isinstance(name, str) or name not in names:
+        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(names)}")
+    return name
+
+
+def resolve_controller(controller=None, *, anti_windup: bool | None = None, coordinates: str = "deviation",
+                       params=None, turbine=None, aero=None, **taus):
+    """The simulation controller for ``controller`` (see the module docstring).
+
+    ``controller`` may also be a name of :func:`controller_names`. ``taus``
+    (``tau_omega_r``, ``tau_T_g``), if given, replace the reference model's time
+    constants (feedback gains unchanged). ``anti_windup=None`` takes the MRC
+    controller's own default (on for the two-degree-of-freedom law, off for the
+    paper's laws). With a ``turbine``, names and ``None`` mean that turbine's own
+    controllers (:func:`turbine_gains`, :meth:`wtmrc.turbines.Turbine.baseline_controller`);
+    ``aero`` is the table of the deviation coordinates' operating points (NREL 5 MW by default).
+    """
+    taus = {k: v for k, v in taus.items() if v is not None}
+    protocol = ("initial_state", "command", "derivatives", "reference_output")
+    if isinstance(controller, str):
+        from wtmrc.control.pi import BASELINES, baseline_controller
+
+        check_controller(controller)
+        if controller in BASELINES:
+            if turbine is not None:
+                from wtmrc.plant.turbines import load_turbine
+
+                return baseline_controller(controller, None, turbine=load_turbine(turbine))
+            from wtmrc.plant.turbine import nrel5mw
+
+            return baseline_controller(controller, nrel5mw() if params is None else params)
+        gains = controller_gains(controller) if turbine is None else turbine_gains(turbine, controller)
+    elif controller is None:
+        gains = controller_gains() if turbine is None else turbine_gains(turbine)
+    elif all(callable(getattr(controller, name, None)) for name in protocol):
+        # a simulation controller (MRCPDCController, PIBaseline, ...): used as it is, so
+        # its own options (anti-windup, coordinates) are kept
+        if taus and hasattr(controller, "with_reference_time_constants"):
+            return controller.with_reference_time_constants(**taus)
+        return controller
+    elif hasattr(controller, "K") and hasattr(controller, "rules") and hasattr(controller, "reference"):
+        gains = controller
+    else:
+        missing = next(name for name in protocol if not callable(getattr(controller, name, None)))
+        raise ValueError(
+            "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
+            f"wtmrc.sim.Controller; {type(controller).__name__} has no method {missing!r}"
+        )
+    if taus:
+        gains = gains.with_reference_time_constants(**taus)
+    return MRCPDCController(gains, anti_windup=anti_windup, coordinates=coordinates, aero=aero)
+
+
+def _sim_kwargs(options: dict) -> dict:
+    allowed = {
+        "params", "aero", "dt", "output_dt", "tau_premise", "tau_T_g_act", "beta_max",
+        "rotor_speed_limit", "raise_on_divergence",
+    }
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise ValueError(f"unknown simulation option(s) {unknown}; allowed are {sorted(allowed)}")
+    for name in ("dt", "output_dt"):  # checked again by simulate(); here before the controller is built
+        if name in options:
+            check_positive(name, options[name])
+    return options
+
+
+def _params(options):
+    from wtmrc.plant.turbine import nrel5mw
+
+    return options.get("params") or nrel5mw()
+
+
+#: Wind-model site of the scenarios without a turbine: the NREL 5 MW's (class I B, 90 m hub, 126 m rotor).
+_NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_diameter": 126.0, "turbine": None}
+
+
+def _with_turbine(options: dict) -> tuple[dict, dict]:
+    """Expand the ``turbine`` option (a :class:`wtmrc.turbines.Turbine`, a shipped name or a file).
+
+    Returns the options with the turbine's ``params``, ``aero``, ``dt`` and
+    ``tau_T_g_act`` filled in (options given explicitly win) and the wind-model
+    site (IEC class, category, hub height, rotor diameter); without a turbine
+    the options unchanged and the NREL 5 MW's site.
+    """
+    turbine = options.pop("turbine", None)
+    if turbine is None:
+        return options, dict(_NREL_SITE)
+    from wtmrc.plant.turbines import load_turbine
+
+    t = load_turbine(turbine)
+    return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
+
+
+_TURBINE_GAINS: dict = {}
+
+
+def turbine_gains(turbine, name: str | None = None):
+    """The MRC controller ``name`` (default: the book's) of a turbine's own designs
+    (:meth:`wtmrc.turbines.Turbine.controller`), solved once per process, turbine
+    description and name and then reused (as :func:`controller_gains`)."""
+    from wtmrc.design.designs import DEFAULT_CONTROLLER
+    from wtmrc.plant.turbines import load_turbine, to_toml
+
+    name = DEFAULT_CONTROLLER if name is None else name
+    key = (to_toml(load_turbine(turbine)), name)
+    if key not in _TURBINE_GAINS:
+        from wtmrc.design import cache
+
+        _TURBINE_GAINS[key] = cache.controller(name, turbine=load_turbine(turbine))
+    return _TURBINE_GAINS[key]
+
+
+# --------------------------------------------------------------------------------------
+# Scenarios
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Setting:
+    """What every scenario function starts from: its wind speed and duration checked, the
+    ``turbine`` option expanded and the simulation options checked (:meth:`start`)."""
+
+    wind_speed: float   # m/s: the mean, initial or constant wind speed
+    duration: float     # s
+    options: dict       # simulation options for simulate(), checked (turbine's filled in)
+    site: dict          # wind-model site (IEC class, category, hub height, rotor diameter, turbine)
+
+    @classmethod
+    def start(cls, wind_speed, duration, options: dict) -> "_Setting":
+        """Checks in this order, all before any wind is generated or controller built."""
+        v = check_positive("wind_speed", wind_speed)
+        options, site = _with_turbine(options)
+        duration = check_positive("duration", duration)
+        return cls(v, duration, _sim_kwargs(options), site)
+
+    @property
+    def params(self):
+        """The turbine parameters of the run (the NREL 5 MW's without ``params`` or ``turbine``)."""
+        return _params(self.options)
+
+    def run(self, controller, wind, references, *, anti_windup, coordinates, taus=None, **run) -> tuple:
+        """Resolve ``controller`` (see the module docstring) on the site's turbine, with the
+        reference time constants ``taus``: the run as ``(controller, wind, options)``, an entry of
+        :func:`wtmrc.sim.simulate_batch` and the arguments of :func:`wtmrc.sim.simulate`;
+        ``wind=None``: the constant wind speed."""
+        ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+                                  turbine=self.site["turbine"], aero=self.options.get("aero"), **(taus or {}))
+        return (ctrl, self.wind_speed if wind is None else wind,
+                {"duration": self.duration, "references": references, **run, **self.options})
+
+    def simulate(self, controller, wind, references, **kwargs):
+        """:meth:`run`, simulated."""
+        ctrl, wind, options = self.run(controller, wind, references, **kwargs)
+        return simulate(ctrl, wind, **options)
+
+
+def turbulent_run(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 100.0,
+    wind=None,
+    torque_steps: Steps = TURBULENT_TORQUE_STEPS,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    wind_field: str = "point",
+    **options,
+):
+    """The turbulent scenario as a run, ``(controller, wind, options)``: an entry of
+    :func:`wtmrc.sim.simulate_batch` (:func:`turbulent` simulates it; a Monte Carlo batches them).
+
+    Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``).
+
+    Parameters
+    ----------
+    wind_speed : float
+        Mean wind speed in m/s (the paper: 12, 14, 16, 18).
+    seed : int
+        Seed of the turbulence (:func:`wtmrc.wind.turbulent_wind`, IEC class I B,
+        hub height 90 m, Kaimal spectrum, 0.05 s samples).
+    duration : float
+        Simulated time in s (100).
+    wind : WindSeries, optional
+        Use this series instead of generating one (e.g. a user's CSV).
+    torque_steps : Steps
+        Torque reference in p.u. (:data:`TURBULENT_TORQUE_STEPS`); the rotor-speed
+        reference stays at 1 p.u.
+    controller, anti_windup, coordinates
+        See the module docstring.
+    wind_field : {"point", "rotor-effective"}
+        What the rotor sees (:func:`wtmrc.wind.plant_wind`): the hub-height series
+        itself (default, the paper's chapters) or its rotor-effective wind, the
+        generated series or ``wind`` low-passed with ``tau = 1.3 R / V_mean``.
+    **options
+        Passed to :func:`wtmrc.sim.simulate` (``dt``, ``output_dt``,
+        ``raise_on_divergence``, ...).
+
+    Notes
+    -----
+    The plant starts in the steady state of the **mean** wind speed (the series'
+    first sample may lie below rated wind, where there is no full-load steady
+    state), so the first seconds carry a small start-up transient.
+    """
+    from wtmrc.plant.wind import WindSeries, check_wind_field, plant_wind, turbulent_wind
+
+    check_wind_field(wind_field)
+    setting = _Setting.start(wind_speed, duration, options)
+    if wind is None:
+        site = setting.site
+        wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
+                              hub_height=site["hub_height"])
+    elif not isinstance(wind, WindSeries):
+        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    wind = plant_wind(wind, wind_field, setting.params.R)
+    refs = References.per_unit(setting.params, 1.0, torque_steps)
+    return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                       initial_wind=setting.wind_speed)
+
+
+def turbulent(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 100.0,
+    wind=None,
+    torque_steps: Steps = TURBULENT_TORQUE_STEPS,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    wind_field: str = "point",
+    **options,
+):
+    """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``), simulated:
+    :func:`turbulent_run` (the same parameters) through :func:`wtmrc.sim.simulate`."""
+    controller, wind, options = turbulent_run(
+        wind_speed, seed=seed, duration=duration, wind=wind, torque_steps=torque_steps, controller=controller,
+        anti_windup=anti_windup, coordinates=coordinates, wind_field=wind_field, **options)
+    return simulate(controller, wind, **options)
+
+
+def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
+    """:func:`turbulent` for each mean wind speed: ``{speed: SimulationResult}``."""
+    return {float(v): turbulent(v, **kwargs) for v in speeds}
+
+
+def gust(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 30.0,
+    t_start: float = 5.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """IEC 61400-1 extreme operating gust (class I B, 90 m hub, 126 m rotor) at constant references.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Hub-height wind speed before the gust, m/s (the paper: 12, 14, 16, 18).
+    duration : float
+        Simulated time in s (30).
+    t_start : float
+        Gust onset in s (5); the gust lasts 10.5 s.
+    wind : WindSeries, optional
+        Use this series instead.
+    controller, anti_windup, coordinates, **options
+        As for :func:`turbulent`.
+    """
+    from wtmrc.plant.wind import WindSeries, extreme_operating_gust
+
+    setting = _Setting.start(wind_speed, duration, options)
+    if wind is None:
+        wind = extreme_operating_gust(setting.wind_speed, t_start=t_start, duration=setting.duration, dt=0.05,
+                                      **{k: setting.site[k] for k in ("wind_class", "category", "hub_height",
+                                                                      "rotor_diameter")})
+    elif not isinstance(wind, WindSeries):
+        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    refs = References.per_unit(setting.params)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates)
+
+
+def gust_family(speeds=GUST_SPEEDS, **kwargs) -> dict:
+    """:func:`gust` for each initial wind speed: ``{speed: SimulationResult}``."""
+    return {float(v): gust(v, **kwargs) for v in speeds}
+
+
+def frt(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 10.0,
+    fault_start: float = 2.0,
+    fault_duration: float = 0.15,
+    tau_T_g: float = 0.025,
+    fault_mode: str = "lift-limits",
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Fault ride through: the torque reference drops to 0 p.u. for 150 ms.
+
+    The reference model's torque time constant is set to ``tau_T_g`` (25 ms),
+    the gains are unchanged (paper). The fault interval is declared as a
+    :class:`wtmrc.sim.GridFault` with ``fault_mode``: ``"lift-limits"``
+    (default; the paper's emulation: the torque is taken down through the
+    reference channel, and inside the fault the torque-demand rate limit is
+    lifted and the demand may go negative, the generator torque staying in
+    ``[0, T_g_max]``), ``"keep-limits"`` (the turbine's limits throughout) or
+    ``"remove-torque"`` (the grid removes the generator torque for the
+    interval, whatever the controller does).
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (10).
+    fault_start, fault_duration : float
+        Fault interval in s (2 s, 0.15 s).
+    tau_T_g : float
+        Reference-model torque time constant during the scenario, s (0.025).
+    fault_mode : str
+        See above.
+    wind : float or WindSeries, optional
+        Instead of the constant ``wind_speed``.
+    controller, anti_windup, coordinates, **options
+        As for :func:`turbulent`.
+    """
+    setting = _Setting.start(wind_speed, duration, options)
+    t0 = check_positive("fault_start", fault_start, allow_zero=True)
+    dt_f = check_positive("fault_duration", fault_duration)
+    if t0 + dt_f >= setting.duration:
+        raise ValueError("the fault must end before the run: fault_start + fault_duration < duration = "
+                         f"{setting.duration:g} s")
+    fault = GridFault(t0, t0 + dt_f, mode=fault_mode)
+    refs = References.per_unit(setting.params, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                            taus={"tau_T_g": tau_T_g}, grid_faults=(fault,))
+
+
+def simultaneous(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 90.0,
+    step: float = -0.1,
+    t_down: float = 10.0,
+    t_up: float = 50.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Simultaneous reference change: torque and rotor speed ``step`` p.u. at ``t_down``, back at ``t_up``.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (90).
+    step : float
+        Change of both references in p.u. (-0.1).
+    t_down, t_up : float
+        Times of the change and of the return, s (10, 50).
+    wind, controller, anti_windup, coordinates, **options
+        As for :func:`frt`.
+    """
+    setting = _Setting.start(wind_speed, duration, options)
+    step = check_in_range("step", step, -0.5, 0.5)
+    if not 0 <= t_down < t_up < setting.duration:
+        raise ValueError(f"need 0 <= t_down < t_up < duration, got {t_down!r}, {t_up!r}, {setting.duration!r}")
+    change = Steps(1.0, (t_down, t_up), (1.0 + step, 1.0))
+    refs = References.per_unit(setting.params, change, change)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates)
+
+
+def speed_increase(
+    wind_speed: float = 16.0,
+    *,
+    duration: float = 60.0,
+    speed_from: float = 0.5,
+    speed_to: float = 1.0,
+    t_step: float = 5.0,
+    tau_omega_r: float = 10.0,
+    torque: float = 1.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """Rotor-speed increase from ``speed_from`` to ``speed_to`` p.u. at constant torque (Discussion).
+
+    The plant starts in the steady state at ``speed_from`` p.u. rotor speed and
+    ``torque`` p.u. generator torque (high pitch on the feathering flank of the
+    c_Q ridge at a low tip-speed ratio); at ``t_step`` the rotor-speed reference
+    steps to ``speed_to``, shaped by the reference model with ``tau_omega_r``.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Constant wind in m/s (16).
+    duration : float
+        Simulated time in s (60).
+    speed_from, speed_to : float
+        Rotor-speed reference before / after the step, p.u. (0.5, 1.0).
+    t_step : float
+        Time of the step, s (5).
+    tau_omega_r : float
+        Reference-model rotor-speed time constant, s (10).
+    torque : float
+        Constant torque reference, p.u. (1.0).
+    wind, controller, anti_windup, coordinates, **options
+        As for :func:`frt`.
+    """
+    setting = _Setting.start(wind_speed, duration, options)
+    a = check_in_range("speed_from", speed_from, 0.1, 1.3)
+    b = check_in_range("speed_to", speed_to, 0.1, 1.3)
+    tq = check_in_range("torque", torque, 0.0, 1.1)
+    if not 0 <= t_step < setting.duration:
+        raise ValueError(f"t_step must lie in [0, duration = {setting.duration:g}) s, got {t_step!r}")
+    refs = References.per_unit(setting.params, Steps(a, (t_step,), (b,)), tq)
+    return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                            taus={"tau_omega_r": tau_omega_r})
+
+
+#: Scenario name (as on the command line) -> function.
+SCENARIOS = {
+    "turbulent": turbulent,
+    "gust": gust,
+    "frt": frt,
+    "simultaneous": simultaneous,
+    "speed-increase": speed_increase,
+}
+
+#: Default wind speed of each scenario (m/s).
+_DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0}
+
+
+def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, duration: float | None = None,
+        wind=None, **kwargs):
+    """Run the scenario ``name`` (a key of :data:`SCENARIOS`).
+
+    Parameters
+    ----------
+    name : str
+        Scenario name.
+    wind_speed : float, optional
+        Mean (turbulent), initial (gust) or constant wind speed in m/s.
+    seed : int, optional
+        Turbulence seed (``turbulent`` only).
+    duration : float, optional
+        Simulated time in s; the scenario's default otherwise.
+    wind : WindSeries, optional
+        A wind series to use instead of the scenario's own.
+    **kwargs
+        Passed to the scenario function.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, a ``wind_field`` other than ``"point"`` given to a
+        scenario without turbulence, a seed given to a scenario without turbulence or
+        together with ``wind``, a ``wind_speed`` together with ``wind`` (the
+        series decides the wind), a wind speed outside the full-load region of
+        the table or the controller's rules (checked as
+        :func:`wtmrc.turbine.full_load_operating_points` does), a ``wind``
+        series that does not cover ``[0, duration]`` or leaves ``[v_cut_in,
+        v_cut_out]``, too many simulation steps
+        (:data:`wtmrc._validation.MAX_SIM_STEPS`), or bad parameters; all
+        before any wind is generated.
+    """
+    import inspect
+
+    from wtmrc._validation import MAX_SIM_STEPS, check_size
+    from wtmrc.plant.ts import DEFAULT_RULES
+    from wtmrc.plant.turbine import Aerodynamics, full_load_range
+    from wtmrc.plant.wind import WindSeries
+
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
+    func = SCENARIOS[name]
+    args = dict(kwargs)
+    if "wind_field" in args:
+        from wtmrc.plant.wind import check_wind_field
+
+        if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
+            raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not to "
+                             f"{name!r} (the gust is a rotor-wide event, the other scenarios have constant wind)")
+        if name != "turbulent":
+            del args["wind_field"]
+    if seed is not None:
+        if name != "turbulent":
+            raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
+        if wind is not None:
+            raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
+                             "the series replaces it (--seed with --wind-file)")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {seed!r}")
+        args["seed"] = int(seed)
+    if wind is not None:
+        if not isinstance(wind, WindSeries):
+            raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        if wind_speed is not None:
+            raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
+                             "(--wind with --wind-file)")
+    if duration is not None:
+        args["duration"] = check_positive("duration", duration)
+    run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
+    from wtmrc.sim import simulator as sim
+
+    dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
+    check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {run_duration:g} s / {dt:g} s")
+    if wind is None and name in ("turbulent", "gust") and run_duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
+                         f"got {run_duration!r}")
+    output_dt = args.get("output_dt")
+    if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
+        raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
+    turbine = None
+    if args.get("turbine") is not None:
+        from wtmrc.plant.turbines import load_turbine
+
+        turbine = load_turbine(args["turbine"])
+    params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
+    aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
+    if wind is not None:
+        if wind.t_start > 0.0 or wind.t_end < run_duration:
+            raise ValueError(
+                f"the wind series covers t = {wind.t_start:g} .. {wind.t_end:g} s, the run needs 0 .. "
+                f"{run_duration:g} s: give a longer series or a shorter duration"
+            )
+        used = wind.wind_speed[(wind.time >= 0.0) & (wind.time <= run_duration)]
+        lo_w, hi_w = params.v_cut_in, params.v_cut_out
+        bad = used[(used < lo_w) | (used > hi_w)]
+        if bad.size:
+            raise ValueError(
+                f"the wind series must stay within [{lo_w:g}, {hi_w:g}] m/s (cut-in..cut-out) during the run, "
+                f"got {bad[0]:g} m/s"
+            )
+        args["wind"] = wind
+    v = _DEFAULT_WIND[name] if wind_speed is None else wind_speed
+    if isinstance(v, (str, bytes)) or isinstance(v, bool):
+        raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
+    if wind is not None and name in ("turbulent",):
+        v = wind.mean()
+    initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
+    controller = args.get("controller")
+    rules = getattr(controller, "rules", None)
+    if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
+        rules = DEFAULT_RULES if turbine is None else turbine.rules
+    lo, hi = full_load_range(aero)
+    if rules is not None and len(rules):
+        lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
+        where = "m/s (the full-load region of this table and the controller's rules)"
+    else:
+        where = "m/s (the full-load region of this table)"
+    what = "the wind series' initial wind speed" if wind is not None and name != "turbulent" else (
+        "the wind series' mean wind speed" if wind is not None else "wind_speed")
+    check_in_range(what, initial, lo, hi, unit=where)
+    return func(v, **args)
+
+
+# --------------------------------------------------------------------------------------
+# Runs scored: the evaluation of wtmrc.evaluation on the scenarios' runs
+# --------------------------------------------------------------------------------------
+
+
+def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwargs) -> list[dict]:
+    """:func:`speed_increase` for each reference time constant and start speed.
+
+    Rows with ``tau_omega_r`` (s), ``speed_from`` (p.u.) and the keys of
+    :func:`wtmrc.evaluation.speed_increase_summary`.
+    """
+    rows = []
+    for tau in taus:
+        for a in starts:
+            r = speed_increase(tau_omega_r=tau, speed_from=a, **kwargs)
+            rows.append({"tau_omega_r": float(tau), "speed_from": float(a), **speed_increase_summary(r, kwargs.get("aero"))})
+    return rows
+
+
+def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
+    """:func:`wtmrc.evaluation.linear_drive_train_mode` of ``controller`` (an MRC gain object;
+    default: the book's controller, :func:`controller_gains`)."""
+    return evaluation.linear_drive_train_mode(controller_gains() if controller is None else controller,
+                                              wind_speed, params)
+
+
+def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: int = DEFAULT_SEED) -> list[dict]:
+    """The paper's scenarios run with ``controller`` and scored against
+    :data:`wtmrc.evaluation.MODEL_FOLLOWING_TARGETS` (:func:`wtmrc.evaluation.model_following_scores`).
+
+    Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
+    ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque
+    range), ``target`` (text) and ``met`` (bool). The rotor-speed rows are relative to the
+    first reproduction (``"mrc-block-diagonal"``) on the same turbulent winds. The 12 m/s
+    gust, which dips below rated wind, is reported in the gust section, not scored.
+    """
+    ctrl = resolve_controller(controller)
+    return evaluation.model_following_scores(
+        turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds}),
+        gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)}),
+        simultaneous_summary(simultaneous(controller=ctrl)),
+        frt_summary(frt(controller=ctrl, fault_mode="lift-limits")),
+        speed_baseline_rows=_first_reproduction_turbulent(tuple(float(v) for v in speeds), int(seed)),
+    )
+
+
+@functools.lru_cache(maxsize=8)
+def _first_reproduction_turbulent(speeds: tuple, seed: int) -> list[dict]:
+    """:func:`turbulent_summary` of ``"mrc-block-diagonal"`` (the reference of the speed targets), once per process."""
+    return turbulent_summary({v: turbulent(v, seed=seed, controller="mrc-block-diagonal") for v in speeds})
