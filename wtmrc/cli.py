@@ -28,6 +28,9 @@ from types import ModuleType
 from typing import Sequence
 
 import wtmrc
+from wtmrc._io import describe_os_error
+from wtmrc.design.cache import disabled
+from wtmrc.exceptions import ClusterUnavailable, SimulationDiverged, SynthesisError, WorkerDied
 
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
@@ -83,7 +86,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
-        from wtmrc.design.cache import disabled
 
         with disabled(getattr(args, "no_cache", False)):  # --no-cache (commands/_cache_option.py)
             status = args._run(args)
@@ -96,14 +98,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 1
     except OSError as exc:
-        from wtmrc._io import describe_os_error
 
         name = f" {exc.filename!r}:" if getattr(exc, "filename", None) else ""
         return fail(f"error:{name} {describe_os_error(exc)}", 1)
     except MemoryError:
         return fail("error: out of memory; ask for a smaller run", 1)
     except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
-        from wtmrc.exceptions import ClusterUnavailable, SimulationDiverged, SynthesisError, WorkerDied
 
         if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable)):
             return fail(f"error: {exc}", 1)

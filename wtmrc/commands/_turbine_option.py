@@ -6,6 +6,9 @@ aerodynamics. Light at import time (the CLI imports every command module).
 """
 
 from __future__ import annotations
+from wtmrc._io import check_input_file
+from wtmrc.plant.turbine import Aerodynamics, RotorPerformance
+from wtmrc.plant.turbines import load_turbine
 
 DEFAULT = "nrel5mw"
 
@@ -21,7 +24,6 @@ def add_turbine_argument(parser) -> None:
 
 def turbine_of(args):
     """The :class:`wtmrc.turbines.Turbine` named by ``args.turbine``."""
-    from wtmrc.plant.turbines import load_turbine
 
     try:
         return load_turbine(getattr(args, "turbine", None) or DEFAULT)
@@ -31,9 +33,7 @@ def turbine_of(args):
 
 def aero_of(args, turbine):
     """The turbine's aerodynamics, with the table of ``args.table`` (if the command has it) instead."""
-    from wtmrc.plant.turbine import Aerodynamics, RotorPerformance
 
-    from wtmrc._io import check_input_file
 
     table = getattr(args, "table", None)
     if table is None:

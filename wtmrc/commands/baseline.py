@@ -15,6 +15,8 @@ printed.
 from __future__ import annotations
 
 from wtmrc.commands._turbine_option import add_turbine_argument
+from wtmrc.commands._turbine_option import aero_of, turbine_of
+from wtmrc.control.pi_tuning import tune_pitch_pi
 
 NAME = "baseline"
 
@@ -37,8 +39,6 @@ def run(args) -> int:
     import json
     import math
 
-    from wtmrc.control.pi_tuning import tune_pitch_pi
-    from wtmrc.commands._turbine_option import aero_of, turbine_of
 
     turbine = turbine_of(args)
     omega_n = turbine.baseline["omega_n"] if args.omega_n is None else args.omega_n

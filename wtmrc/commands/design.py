@@ -25,6 +25,11 @@ from __future__ import annotations
 
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
+from wtmrc._io import check_output_paths, write_text
+from wtmrc.commands._turbine_option import turbine_of
+from wtmrc.design.cache import controller_designs
+from wtmrc.design.designs import CONTROLLERS, DEFAULT_CONTROLLER, check_controller_name
+from wtmrc.exceptions import SynthesisError, VerificationError
 
 NAME = "design"
 
@@ -34,7 +39,6 @@ SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
 
 
 def add_arguments(parser):
-    from wtmrc.design.designs import CONTROLLERS, DEFAULT_CONTROLLER
 
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
     parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
@@ -70,12 +74,7 @@ def run(args) -> int:
     import sys
     import time
 
-    from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc.design.cache import controller_designs
-    from wtmrc.design.designs import check_controller_name
 
-    from wtmrc._io import check_output_paths, write_text
-    from wtmrc.exceptions import SynthesisError, VerificationError
 
     check_controller_name(args.controller)
     if args.solver not in SOLVERS:

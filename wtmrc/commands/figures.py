@@ -9,12 +9,14 @@ written to a temporary file and renamed into place.
 """
 
 from __future__ import annotations
+from wtmrc._io import check_output_dir
+from wtmrc.report import figures
+from wtmrc.report.figures import GROUPS
 
 NAME = "figures"
 
 
 def add_arguments(parser):
-    from wtmrc.report.figures import GROUPS
 
     parser.add_argument("--out", required=True, metavar="DIR", help="folder to write the figures into")
     parser.add_argument("--only", nargs="+", metavar="GROUP",
@@ -22,8 +24,6 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from wtmrc.report import figures
-    from wtmrc._io import check_output_dir
 
     groups = figures.GROUPS if not args.only else figures.check_groups(args.only)
     out = check_output_dir("--out", args.out)

@@ -31,6 +31,14 @@ from __future__ import annotations
 
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
+from wtmrc._io import check_output_paths, write_text
+from wtmrc._validation import check_scheduler_address
+from wtmrc.commands._turbine_option import DEFAULT, turbine_of
+from wtmrc.measure.measured import MEASUREMENTS
+from wtmrc.plant.wind import check_wind_field
+from wtmrc.study.cluster import silence_logs
+from wtmrc.study.montecarlo import monte_carlo
+from wtmrc.study.runlog import log_path_for
 
 NAME = "montecarlo"
 
@@ -66,25 +74,17 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from wtmrc._io import check_output_paths, write_text
-    from wtmrc.commands._turbine_option import DEFAULT, turbine_of
-    from wtmrc.measure.measured import MEASUREMENTS
-    from wtmrc.study.montecarlo import monte_carlo
-    from wtmrc.study.runlog import log_path_for
 
     if args.workers != 1 or args.scheduler is not None:
-        from wtmrc.study.cluster import silence_logs
 
         silence_logs()   # the command's stderr is the progress bar and one line of result
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
-    from wtmrc.plant.wind import check_wind_field
 
     check_wind_field(args.wind_field, "--wind-field")
     if args.scheduler is not None:
-        from wtmrc._validation import check_scheduler_address
 
         check_scheduler_address("--scheduler", args.scheduler)
     log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None

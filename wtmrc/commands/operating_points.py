@@ -9,6 +9,8 @@ and ``dTr_dwind`` (N m s/m). Without ``--json`` a table is printed instead.
 from __future__ import annotations
 
 from wtmrc.commands._turbine_option import add_turbine_argument
+from wtmrc.commands._turbine_option import aero_of, turbine_of
+from wtmrc.plant.turbine import full_load_operating_points
 
 NAME = "operating-points"
 
@@ -29,8 +31,6 @@ def add_arguments(parser):
 def run(args) -> int:
     import json
 
-    from wtmrc.commands._turbine_option import aero_of, turbine_of
-    from wtmrc.plant.turbine import full_load_operating_points
 
     turbine = turbine_of(args)
     aero = aero_of(args, turbine)

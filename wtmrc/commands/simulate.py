@@ -34,6 +34,19 @@ from __future__ import annotations
 
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument
+from wtmrc._io import check_input_file, check_output_paths
+from wtmrc._validation import check_finite
+from wtmrc.commands._turbine_option import DEFAULT, turbine_of
+from wtmrc.measure.measured import (
+    MEASUREMENTS,
+    WIND_ESTIMATORS,
+    divergence_message,
+    sensors_scaled,
+    write_csv,
+)
+from wtmrc.plant.wind import WindSeries, check_wind_field
+from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.scenarios import SCENARIOS, check_controller, resolve_controller, run as run_scenario
 
 NAME = "simulate"
 
@@ -81,14 +94,9 @@ def add_arguments(parser):
 def run(args) -> int:
     import sys
 
-    from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc._io import check_input_file, check_output_paths
-    from wtmrc.study.scenarios import SCENARIOS, run as run_scenario
-    from wtmrc.plant.wind import WindSeries
 
     if args.scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {args.scenario!r}; choose one of {', '.join(SCENARIOS)}")
-    from wtmrc.study.scenarios import check_controller
 
     name = "mrc-2dof" if args.controller is None else check_controller(args.controller)
     if args.coordinates not in ("absolute", "deviation"):
@@ -98,7 +106,6 @@ def run(args) -> int:
                          "the file replaces it")
     if args.wind_file and args.wind is not None:
         raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
-    from wtmrc.plant.wind import check_wind_field
 
     check_wind_field(args.wind_field, "--wind-field")
     if args.wind_field != "point" and args.scenario != "turbulent":
@@ -115,8 +122,6 @@ def run(args) -> int:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     controller = name
     if wrap is not None:
-        from wtmrc.study.measured_runs import with_measurements
-        from wtmrc.study.scenarios import resolve_controller
 
         inner = resolve_controller(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
@@ -133,7 +138,6 @@ def run(args) -> int:
         result.to_csv(out)
         message = result.message
     else:
-        from wtmrc.measure.measured import divergence_message, write_csv
 
         write_csv(result, controller, out)
         message = divergence_message(result, controller)
@@ -148,9 +152,6 @@ def run(args) -> int:
 
 def _measurement_options(args):
     """``None`` for ideal measurements, else the sensors and the wind estimator; ValueError on bad values."""
-    from wtmrc._validation import check_finite
-    from wtmrc.commands._turbine_option import DEFAULT
-    from wtmrc.measure.measured import MEASUREMENTS, WIND_ESTIMATORS, sensors_scaled
 
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")

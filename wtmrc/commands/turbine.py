@@ -8,6 +8,8 @@ path) that ``--turbine FILE`` accepts unchanged:
 """
 
 from __future__ import annotations
+from wtmrc.commands._turbine_option import turbine_of
+from wtmrc.plant.turbines import list_turbines, to_toml
 
 NAME = "turbine"
 
@@ -18,8 +20,6 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from wtmrc.commands._turbine_option import turbine_of
-    from wtmrc.plant.turbines import list_turbines, to_toml
 
     if args.action == "list":
         if args.name:

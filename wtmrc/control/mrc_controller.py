@@ -9,6 +9,11 @@ import numpy as np
 from wtmrc._validation import check_finite
 from wtmrc.plant.models import rule_operating_points
 from wtmrc.plant.turbine import default_aerodynamics
+from wtmrc._validation import check_increasing
+from wtmrc.control.partial_load import DERATING_BAND, optimal_mode_constant
+from wtmrc.design.mrc import ReferenceModel
+from wtmrc.design.pdc import PDCLaw
+from wtmrc.plant.turbine import nrel5mw
 
 
 def _as_float_list(name: str, value, length: int) -> list[float]:
@@ -100,9 +105,6 @@ class MRCPDCController:
 
     def __init__(self, mrc, *, anti_windup: bool | None = None, coordinates: str = "deviation", aero=None,
                  partial_load: bool | None = None, derate: bool | None = None):
-        from wtmrc._validation import check_increasing
-        from wtmrc.design.mrc import ReferenceModel
-        from wtmrc.design.pdc import PDCLaw
 
         ref = getattr(mrc, "reference", None)
         if not isinstance(ref, ReferenceModel):
@@ -153,7 +155,6 @@ class MRCPDCController:
         # controller's own (``mrc.aero``), else the shipped NREL 5 MW table
         turbine_aero = aero if aero is not None else getattr(mrc, "aero", None)
         if turbine_aero is None and (coordinates == "deviation" or self.partial_load or self.derate):
-            from wtmrc.plant.turbine import nrel5mw
 
             turbine_aero = default_aerodynamics(nrel5mw())
         if coordinates == "deviation":
@@ -163,7 +164,6 @@ class MRCPDCController:
             self.law = PDCLaw(rules, K, K_w=K_w)
         fallback = [0.0, 0.0, 0.0]
         if self.partial_load or self.derate:
-            from wtmrc.control.partial_load import optimal_mode_constant
 
             p_pl = turbine_aero.params
             fallback = [p_pl.n_G, p_pl.beta_min + math.radians(1.0),
@@ -171,7 +171,6 @@ class MRCPDCController:
         # which integrator drives which input (for the anti-windup option)
         KI = np.abs(K[:, :, self.N_PLANT + l:]).sum(axis=0)
         self._aw_index = [int(np.argmax(KI[k])) for k in range(2)]
-        from wtmrc.control.partial_load import DERATING_BAND
 
         head = [float(l), float(self.anti_windup), float(self.partial_load), *map(float, self._aw_index), *fallback,
                 float(self.derate), *map(float, DERATING_BAND)]

@@ -83,6 +83,8 @@ from wtmrc.control.pi_tuning import (
     tune_pitch_pi,
 )
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters
+from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
+from wtmrc.plant.turbine import nrel5mw
 
 
 class PIBaseline:
@@ -239,7 +241,6 @@ class PIBaseline:
         ``kwargs`` go to the constructor, except ``wind_speeds``, ``omega_n``,
         ``zeta`` and ``fit``, which go to :func:`tune_pitch_pi`.
         """
-        from wtmrc.plant.turbine import nrel5mw
 
         params = nrel5mw() if params is None else params
         tune_kw = {k: kwargs.pop(k) for k in ("wind_speeds", "omega_n", "zeta", "fit") if k in kwargs}
@@ -349,7 +350,6 @@ BASELINE_OPTIONS = {
 
 
 def _controller_options(options: dict) -> dict:
-    from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
 
     return {k: (1.0 / ROSCO_NREL5MW_CORNER if v == "rosco" else v) for k, v in options.items()}
 

@@ -14,6 +14,7 @@ from wtmrc.plant.turbine import (
     full_load_range,
     steady_state,
 )
+from wtmrc.plant.models import OneMassModel
 
 #: Closed-loop natural frequency of ROSCO's NREL 5 MW pitch loop, rad/s.
 OMEGA_N = 0.6
@@ -266,7 +267,6 @@ def tune_pitch_pi(
         For a wind speed outside the full-load region, non-increasing wind
         speeds, or a pitch schedule that is not strictly increasing.
     """
-    from wtmrc.plant.models import OneMassModel
 
     if not isinstance(params, TurbineParameters):
         raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")

@@ -70,6 +70,16 @@ import json
 import os
 import pickle
 from pathlib import Path
+from wtmrc._io import atomic_write
+from wtmrc.design.region import DRegion
+from wtmrc.design.scaling import Scaling
+from wtmrc.design import designs as design
+from wtmrc.design.verification import verify
+from wtmrc.design.designs import CombinedDesign, Design
+from wtmrc.design.mrc import augment
+from wtmrc.plant.ts import neighbour_pairs
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbines import to_toml
 
 __all__ = ["cache_dir", "enabled", "disabled", "controller", "controller_designs", "ENV_DIR", "ENV_OFF"]
 
@@ -125,10 +135,8 @@ def _package_digest() -> str:
 
 def _turbine_key(turbine) -> dict:
     if turbine is None:
-        from wtmrc.plant.turbine import nrel5mw
 
         return {"turbine": "default", "params": repr(nrel5mw())}
-    from wtmrc.plant.turbines import to_toml
 
     return {"turbine": to_toml(turbine), "table_sha256": hashlib.sha256(Path(turbine.table).read_bytes()).hexdigest()}
 
@@ -136,7 +144,6 @@ def _turbine_key(turbine) -> dict:
 def _key(kind: str, name: str, turbine, solver: str) -> dict:
     import wtmrc
 
-    from wtmrc.design import designs as design
 
     formulation = getattr(design, "_CONTROLLER_FORMULATION", {}).get(name)
     specs = None if turbine is None else turbine.design_specs()
@@ -173,7 +180,6 @@ def _read(path: Path, key: dict):
 
 def _write(path: Path, key: dict, value) -> None:
     """Store ``value`` atomically; a cache that cannot be written is simply not used."""
-    from wtmrc._io import atomic_write
 
     try:
         payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
@@ -226,8 +232,6 @@ def _holder(K, X_c, n_states, scaling, region, families, pairs):
 
 def _check_designs(value):
     """``value`` if it is a ``(rotor, torque, combined)`` whose every check passes again in numpy, else ``None``."""
-    from wtmrc.design.designs import CombinedDesign, Design
-    from wtmrc.design import verify
 
     rotor, torque, comb = value
     if not (isinstance(rotor, Design) and isinstance(torque, Design) and isinstance(comb, CombinedDesign)):
@@ -254,10 +258,6 @@ def _check_controller(value, name: str, turbine):
 
     import numpy as np
 
-    from wtmrc.design import designs as design
-    from wtmrc.design import DRegion, Scaling, verify
-    from wtmrc.design.mrc import augment
-    from wtmrc.plant.ts import neighbour_pairs
 
     if not isinstance(value, design.MRCController) or value.name != name or not value.verified:
         return None
@@ -297,7 +297,6 @@ def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL
         Without ``turbine``: returns the ``(rotor, torque, combined)`` of ``name``'s formulation
         (:func:`wtmrc.design.controller_designs`), called only when the entry must be computed.
     """
-    from wtmrc.design import designs as design
 
     name = design.DEFAULT_CONTROLLER if name is None else design.check_controller_name(name)
     if turbine is None:
@@ -316,7 +315,6 @@ def controller_designs(name: str | None = None, *, turbine=None, solver: str = "
     and the specifications, as ``wtmrc design --turbine`` passes them; default
     the package's NREL 5 MW and Table I.
     """
-    from wtmrc.design import designs as design
 
     name = design.DEFAULT_CONTROLLER if name is None else design.check_controller_name(name)
     if turbine is None:

@@ -56,6 +56,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbines import load_turbine
 
 __all__ = ["ROTOR_GAMMA", "TORQUE_GAMMA", "derive_design", "drive_train_mode", "rule_inputs", "rules_table"]
 
@@ -74,9 +77,6 @@ def drive_train_mode(turbine) -> complex:
     Eigenvalue with positive imaginary part of the 3-DOF + actuator TS submodels;
     of all rules, the one with the smallest damping ratio.
     """
-    from wtmrc.plant.models import DriveTrainActuatorModel
-    from wtmrc.plant.ts import TSModel
-    from wtmrc.plant.turbines import load_turbine
 
     t = load_turbine(turbine)
     ts = TSModel.from_model(DriveTrainActuatorModel(t.params, t.aero(), tau_T_g_act=t.tau_T_g_act), t.rules)
@@ -121,7 +121,6 @@ def rule_inputs(turbine) -> dict:
     """What the rules start from: ``omega_pc`` (rad/s), ``tau_T_g_act`` (s), ``drive_train_mode``
     (complex, rad/s), its damping ratio ``zeta_dt``, its frequency ``f_dt`` (Hz) and ``reach``
     (``|lambda_dt| tau_T_g_act``: below 10 the torque actuator can act on the mode)."""
-    from wtmrc.plant.turbines import load_turbine
 
     t = load_turbine(turbine)
     mode = drive_train_mode(t)
@@ -133,7 +132,6 @@ def rule_inputs(turbine) -> dict:
 def rules_table(*turbines) -> list[dict]:
     """Rows ``parameter``, ``unit`` and one column ``"<name> <design>"`` per turbine and design
     (``omega_r``, ``torque``) of :func:`derive_design`, for the book."""
-    from wtmrc.plant.turbines import load_turbine
 
     derived = [(load_turbine(t).name, derive_design(t)) for t in turbines]
     units = {"alpha_min": "1/s", "alpha_max": "1/s", "theta": "rad", "gamma": "p.u.", "tau_T_g": "s",

@@ -44,6 +44,15 @@ from wtmrc.design.scaling import Scaling
 from wtmrc.design.synthesis import PDCGains, minimal_gamma, synthesize
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.design.verification import AnalysisResult, Verification, analyse, hinf_norm, verify
+from wtmrc._validation import check_int_in_range
+from wtmrc.design.mrc import error_system, tracking_gains, tracking_solution
+from wtmrc.design.pdc import PDCLaw
+from wtmrc.design.synthesis import FORMULATIONS
+from wtmrc.design.verification import _FixedGains
+from wtmrc.exceptions import SynthesisError
+from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
+from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
     "COMBINED_STATE_NAMES",
@@ -184,7 +193,6 @@ def design_specs(formulation: str = "tracking-error", specs=None) -> tuple[Desig
     formulation imposes at least :data:`TRACKING_ERROR_TORQUE_GAMMA` on the
     torque design (the paper's 1.5 does not hold there, see that constant).
     """
-    from wtmrc.design.synthesis import FORMULATIONS
 
     if formulation not in FORMULATIONS:
         raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
@@ -282,7 +290,6 @@ class Design:
         Ks = self.scaling.gain_to_scaled(self.K)
         if self.gains.formulation == "tracking-error":
             # the tracking-error system of the one-degree-of-freedom law (wtmrc.mrc.error_system)
-            from wtmrc.design.mrc import error_system, tracking_solution
 
             saug = self.scaling.scaled_model(self.aug)
             sc = error_system(saug, tracking_solution(saug))
@@ -332,9 +339,6 @@ def _design_json(spec_name, aug, K, region, eigs, gamma, verified, status, secon
 
 
 def _build(spec: DesignSpec, turbine=None, aero=None):
-    from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
-    from wtmrc.plant.ts import TSModel
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     turbine = nrel5mw() if turbine is None else turbine
     aero = Aerodynamics(turbine) if aero is None else aero
@@ -518,7 +522,6 @@ def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", 
     many processes (:func:`wtmrc.cluster.open_cluster`); each cell is solved exactly as in
     this process, so the rows are the same.
     """
-    from wtmrc._validation import check_int_in_range
 
     specs = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else tuple(specs)
     workers = check_int_in_range("workers", workers, 1, 64)
@@ -536,7 +539,6 @@ def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", 
 
 def _study_cell(spec, form, rtol, gamma_max) -> dict:
     """One row of :func:`formulation_study`."""
-    from wtmrc.exceptions import SynthesisError
 
     ts, aug, scaling = _build(spec)
     try:
@@ -760,7 +762,6 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
     if res.feasible:
         eigen_check = res.verification
     else:
-        from wtmrc.design.verification import _FixedGains
 
         holder = _FixedGains(K=K, X_c=np.eye(aug.controllable_index.size), X=np.eye(8),
                              scaling=scaling, region=region, gamma=None, families=(),
@@ -779,7 +780,6 @@ def _paper_form(aug: AugmentedTS, K_c, formulation: str, K_rotor=None, K_torque=
     reference model with other time constants, the FRT scenario); otherwise
     the reference gains are the two designs' own (``K_rotor``, ``K_torque``).
     """
-    from wtmrc.design.mrc import tracking_gains, tracking_solution
 
     N = K_c.shape[0]
     if formulation == "tracking-error":
@@ -946,7 +946,6 @@ class MRCController:
 
     def gain(self, weights) -> np.ndarray:
         """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
-        from wtmrc.design.pdc import PDCLaw
 
         return PDCLaw(self.rules, self.K).gain(weights)
 

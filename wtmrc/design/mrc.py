@@ -41,6 +41,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from wtmrc._validation import as_matrix, as_vector, check_positive
+from wtmrc.design.pdc import PDCLaw
 
 __all__ = [
     "AugmentedTS",
@@ -351,7 +352,6 @@ class AugmentedTS:
         if K.shape != (self.n_rules, self.n_inputs, self.n_states):
             raise ValueError(
                 f"K must have shape {(self.n_rules, self.n_inputs, self.n_states)}, got {K.shape}")
-        from wtmrc.design.pdc import PDCLaw
 
         x_bar = as_vector("x_bar", x_bar, length=self.n_states)
         return -PDCLaw(self.rules, K).gain(weights) @ x_bar

@@ -80,6 +80,7 @@ from wtmrc.design.mrc import AugmentedTS, error_system, tracking_gains, tracking
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
 from wtmrc.design.verification import check_controllable, verify
+from wtmrc.design.pdc import PDCLaw
 
 __all__ = ["FAMILIES", "FORMULATIONS", "INPUT_BOUND_BACKOFF", "PDCGains", "minimal_gamma", "synthesize"]
 
@@ -169,7 +170,6 @@ class PDCGains:
 
     def gain(self, weights) -> np.ndarray:
         """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
-        from wtmrc.design.pdc import PDCLaw
 
         return PDCLaw(self.rules, self.K).gain(weights)
 

@@ -93,6 +93,8 @@ from wtmrc.design.verification import LMIRow
 from wtmrc.plant.cq_table import PiecewiseBicubic
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, full_load_range, nrel5mw, steady_state
 from wtmrc.plant.ts import segment_weights
+from wtmrc.measure.sensors import SensorSettings
+from wtmrc.plant.wind import kaimal_spectrum, sigma_1
 
 __all__ = [
     "EstimatorLostTrack",
@@ -340,7 +342,6 @@ class WindSpeedEKF:
         error of the wind estimate 0.75 and 1.14 m/s, against 1.39 and 1.61 m/s
         with ROSCO's weight.
         """
-        from wtmrc.measure.sensors import SensorSettings
 
         if not isinstance(sensors, SensorSettings):
             raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
@@ -859,7 +860,6 @@ class DriveTrainObserver:
                  lost_after: float = 1.0):
         from scipy.linalg import solve_discrete_are
 
-        from wtmrc.measure.sensors import SensorSettings
 
         if not isinstance(sensors, SensorSettings):
             raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
@@ -1041,7 +1041,6 @@ def wind_noise_intensity(mean_speed: float, time_scale: float, *, category: str 
     """
     from scipy.integrate import quad
 
-    from wtmrc.plant.wind import kaimal_spectrum, sigma_1
 
     v = check_positive("mean_speed", mean_speed)
     T = check_positive("time_scale", time_scale)

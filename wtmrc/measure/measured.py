@@ -73,6 +73,12 @@ from wtmrc.measure.estimation import (
     WindSpeedEKF,
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS, Sensors, SensorSettings
+from wtmrc._io import atomic_write
+from wtmrc._validation import check_finite
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import PIBaseline
+from wtmrc.plant.cq_table import cq_table_of
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 #: Names accepted for ``wind_estimator`` (``"observer"``: the drive-train observer's own wind state) and
 #: ``monitors`` (``"ekf"``: ROSCO's EKF with ROSCO's noise settings; ``"ekf-sensors"``: the same EKF
@@ -175,7 +181,6 @@ class EstimatedMeasurements:
                  wind_estimator="observer", monitors=(), state_observer: bool = True,
                  speed_filter: LowPassFilter | None = None, params=None, aero=None, tau_premise: float = 2.0,
                  on_lost_track: str = "diverge", record: bool = True, observer_options: dict | None = None):
-        from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
         for name in ("initial_state", "command", "derivatives", "reference_output"):
             if not callable(getattr(controller, name, None)):
@@ -365,9 +370,6 @@ class EstimatedMeasurements:
         run is drawn beforehand from the sensors' stream
         (:meth:`wtmrc.sensors.Sensors.normals`).
         """
-        from wtmrc.control.mrc_controller import MRCPDCController
-        from wtmrc.control.pi import PIBaseline
-        from wtmrc.plant.cq_table import cq_table_of
         from wtmrc.sim import kernel as K
 
         obs = self.observer
@@ -526,7 +528,6 @@ def check_measurements(value) -> str:
 def sensors_scaled(noise_scale: float = 1.0, sensors: SensorSettings = NREL5MW_SENSORS, *,
                    name: str = "noise_scale") -> SensorSettings:
     """``sensors`` with every noise level times ``noise_scale`` (finite, >= 0; ``name`` in the error)."""
-    from wtmrc._validation import check_finite
 
     x = check_finite(name, noise_scale)
     if x < 0:
@@ -563,7 +564,6 @@ def write_csv(result, wrapper: EstimatedMeasurements, path) -> None:
     estimate through the premise filter), not the filtered true wind. Written
     to a temporary file and renamed into place.
     """
-    from wtmrc._io import atomic_write
     from wtmrc.sim.simulator import COLUMNS
 
     est = estimate_columns(result, wrapper)

@@ -34,6 +34,7 @@ from pathlib import Path
 
 from wtmrc._validation import check_finite, check_positive
 from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, TurbineParameters
+from wtmrc.plant.wind import IECClass
 
 __all__ = [
     "PARAMETER_UNITS",
@@ -326,7 +327,6 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     _check_keys(iec, ("class", "category", "source"), "iec", path, required=("class", "category"))
     iec_class = _string(iec["class"], "iec.class", path)
     iec_category = _string(iec["category"], "iec.category", path)
-    from wtmrc.plant.wind import IECClass  # validates class and category with their allowed values
 
     try:
         IECClass(iec_class, iec_category)

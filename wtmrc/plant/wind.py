@@ -43,6 +43,7 @@ from typing import Mapping
 import numpy as np
 
 from wtmrc._validation import MAX_WIND_SAMPLES, as_vector, check_size, check_increasing, check_positive
+from wtmrc._io import atomic_write
 
 __all__ = [
     "REFERENCE_TURBULENCE_INTENSITY",
@@ -478,7 +479,6 @@ class WindSeries:
         path : str or os.PathLike
             File to write (overwritten).
         """
-        from wtmrc._io import atomic_write
 
         with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
             if self.name is not None:

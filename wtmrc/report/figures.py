@@ -13,6 +13,34 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from wtmrc.control.pi import PIBaseline
+from wtmrc.control.pi_tuning import tune_pitch_pi
+from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
+from wtmrc.design.mrc import augment, first_order_reference
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.ts import DEFAULT_RULES, TSModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.report.plots._style import save_figure
+from wtmrc.report.plots.comparison import plot_frt_pair, plot_gain_schedule, plot_intervals, plot_paired_runs
+from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
+from wtmrc.report.plots.diagram import plot_mrc_structure
+from wtmrc.report.plots.iea15mw import plot_figures
+from wtmrc.report.plots.results import (
+    FRT_WINDOW,
+    plot_coordinates,
+    plot_frt,
+    plot_frt_limits,
+    plot_gust,
+    plot_simultaneous,
+    plot_speed_increase,
+    plot_turbulent,
+    plot_windup,
+)
+from wtmrc.report.plots.turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
+from wtmrc.report.studies import iea15mw_study, measured_monte_carlo, measured_noise_sweep, measured_study
+from wtmrc.study import scenarios as sc
+from wtmrc.study.montecarlo import monte_carlo
+from wtmrc.study.scenarios import controller_gains, frt, turbulent
 
 __all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
            "mrc_diagram_model"]
@@ -125,7 +153,6 @@ def save(fig, name: str, folder="../figures") -> Path:
     """
     import matplotlib.pyplot as plt
 
-    from wtmrc.report.plots._style import save_figure
 
     spec(name)
     path = save_figure(fig, Path(folder) / name)
@@ -141,10 +168,6 @@ COMPARISON_SEEDS = 50
 # Producers: one per group, computing as the chapters do (the chapters call the same functions).
 
 def _turbine(out):
-    from wtmrc.plant.models import DriveTrainActuatorModel
-    from wtmrc.plant.ts import DEFAULT_RULES, TSModel
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
-    from wtmrc.report.plots.turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
 
     turbine = nrel5mw()
     aero = Aerodynamics(turbine)
@@ -160,10 +183,6 @@ def mrc_diagram_model():
     The 3-DOF drive train with the 0.3 s torque actuator and the reference model
     with time constants 4 s and 0.3 s, as in the MRC chapter.
     """
-    from wtmrc.plant.models import DriveTrainActuatorModel
-    from wtmrc.design.mrc import augment, first_order_reference
-    from wtmrc.plant.ts import TSModel
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     turbine = nrel5mw()
     ts4 = TSModel.from_model(DriveTrainActuatorModel(turbine, Aerodynamics(turbine)))
@@ -171,14 +190,11 @@ def mrc_diagram_model():
 
 
 def _mrc(out):
-    from wtmrc.report.plots.diagram import plot_mrc_structure
 
     return [save(plot_mrc_structure(mrc_diagram_model(), feedforward=True), "mrc_structure.png", out)]
 
 
 def _design(out):
-    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
-    from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
 
     written = [save(plot_d_region([ROTOR_SPEED_SPEC.region, TORQUE_SPEC.region],
                                   titles=["rotor-speed design", "torque design"]), "d_region.png", out)]
@@ -187,19 +203,6 @@ def _design(out):
 
 
 def _results(out):
-    from wtmrc.study import scenarios as sc
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
-    from wtmrc.report.plots.results import (
-        FRT_WINDOW,
-        plot_coordinates,
-        plot_frt,
-        plot_frt_limits,
-        plot_gust,
-        plot_simultaneous,
-        plot_speed_increase,
-        plot_turbulent,
-        plot_windup,
-    )
 
     gains, first = sc.controller_gains("mrc-2dof"), sc.controller_gains("mrc-block-diagonal")
     coords = {c: sc.turbulent_family(controller=first, coordinates=c) for c in ("deviation", "absolute")}
@@ -219,17 +222,6 @@ def _results(out):
 
 
 def _comparison(out):
-    from wtmrc.control.pi import PIBaseline
-    from wtmrc.control.pi_tuning import tune_pitch_pi
-    from wtmrc.study.montecarlo import monte_carlo
-    from wtmrc.study.scenarios import controller_gains, frt, turbulent
-    from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.report.plots.comparison import (
-        plot_frt_pair,
-        plot_gain_schedule,
-        plot_intervals,
-        plot_paired_runs,
-    )
 
     turbine = nrel5mw()
     schedule = tune_pitch_pi(turbine)
@@ -252,15 +244,12 @@ def _comparison(out):
 
 
 def _iea15mw(out):
-    from wtmrc.report.plots.iea15mw import plot_figures
-    from wtmrc.report.studies import iea15mw_study
 
     return [save(fig, name, out) for name, fig in plot_figures(iea15mw_study()).items()]
 
 
 def _measured(out):
     from wtmrc.report.plots.measured import plot_figures
-    from wtmrc.report.studies import measured_monte_carlo, measured_noise_sweep, measured_study
 
     figs = plot_figures(measured_study(), measured_noise_sweep(), measured_monte_carlo())
     return [save(fig, name, out) for name, fig in figs.items()]

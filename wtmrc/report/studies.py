@@ -25,6 +25,24 @@ import itertools
 import math
 
 import numpy as np
+from wtmrc.control.pi_tuning import tune_pitch_pi
+from wtmrc.design.designs import controller, controller_designs
+from wtmrc.measure.estimation import wind_noise_intensity
+from wtmrc.measure.measured import (
+    EstimatedMeasurements,
+    divergence_message,
+    estimate_columns,
+    sensors_scaled,
+    wind_estimate_errors,
+)
+from wtmrc.measure.sensors import NREL5MW_SENSORS as S
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbines import load_turbine
+from wtmrc.plant.wind import check_wind_field
+from wtmrc.study import scenarios
+from wtmrc.study.evaluation import frt_summary, gust_summary, turbulent_summary
+from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.montecarlo import monte_carlo as campaign
 
 __all__ = [
     "iea15mw_study",
@@ -65,9 +83,6 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
         ``wind_speed`` (turbulence seed ``seed``; the FRT recorded every
         ``frt_output_dt`` s so that the 31 Hz mode shows).
     """
-    from wtmrc.study import scenarios
-    from wtmrc.design.designs import controller, controller_designs
-    from wtmrc.plant.turbines import load_turbine
 
     t = load_turbine(turbine)
     aero = t.aero()
@@ -92,7 +107,6 @@ def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
 
     Returns ``{"turbulent" | "gust" | "frt": SimulationResult}``.
     """
-    from wtmrc.study import scenarios
 
     t, v = data["turbine"], data["wind_speed"]
     gains = scenarios.turbine_gains(t, name)
@@ -106,7 +120,6 @@ def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
 def iea15mw_summaries(data: dict) -> dict:
     """``{"turbulent" | "gust" | "frt": {"mrc": row, "pi": row}}`` of :func:`iea15mw_study`'s runs
     (:func:`wtmrc.evaluation.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
-    from wtmrc.study.evaluation import frt_summary, gust_summary, turbulent_summary
 
     p, v = data["turbine"].params, data["wind_speed"]
     return {
@@ -148,7 +161,6 @@ _MONITORS = tuple(k for k in MEASURED_ESTIMATORS if k != "observer")
 
 
 def _measured_errors(result, wrapper, after):
-    from wtmrc.measure.measured import wind_estimate_errors
 
     e = wind_estimate_errors(result, wrapper, after=after)
     return {"observer": e["wind_speed"], **{k: e[f"wind_speed_{k}"] for k in _MONITORS}}
@@ -172,12 +184,6 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
         spectrum (:func:`wtmrc.estimation.wind_noise_intensity` at 1 s); ``schedules``: the PI's pitch
         schedules, ``"exact"`` per point and ROSCO's ``"linear"`` fit (:func:`wtmrc.baseline.tune_pitch_pi`).
     """
-    from wtmrc.study import scenarios
-    from wtmrc.control.pi_tuning import tune_pitch_pi
-    from wtmrc.measure.estimation import wind_noise_intensity
-    from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
-    from wtmrc.study.measured_runs import with_measurements
-    from wtmrc.plant.turbine import nrel5mw
 
     inner = scenarios.resolve_controller("mrc-2dof")
     out = {"wind_speed": float(wind_speed), "seed": int(seed), "after": float(after), "duration": float(duration)}
@@ -243,7 +249,6 @@ def measured_estimator_rows(data: dict) -> list[dict]:
 
 
 def _speed_rms(result) -> float:
-    from wtmrc.plant.turbine import nrel5mw
 
     return float(np.sqrt(np.mean((result.rotor_speed / nrel5mw().omega_r_rated - 1.0) ** 2)))
 
@@ -254,7 +259,6 @@ def _pitch_travel(result) -> float:
 
 def measured_pi_rows(data: dict) -> list[dict]:
     """Rows ``controller``, ``measurements``, ``speed_rms`` (p.u.), ``speed_max`` (p.u.), ``pitch_travel`` (deg)."""
-    from wtmrc.plant.turbine import nrel5mw
 
     rated = nrel5mw().omega_r_rated
     runs = {"mrc-2dof": data["mrc"]["turbulent"], **data["pi"]}
@@ -278,14 +282,6 @@ def measured_noise_sweep(factors=MEASURED_NOISE_FACTORS, *, wind_speed: float = 
         the plant got), ``torque_rms_error_settled`` (p.u.), ``speed_rms`` (p.u.); NaN for the numbers
         of a run that ended early.
     """
-    from wtmrc.study import scenarios
-    from wtmrc.measure.measured import (
-        EstimatedMeasurements,
-        divergence_message,
-        sensors_scaled,
-        wind_estimate_errors,
-    )
-    from wtmrc.plant.wind import check_wind_field
 
     fields = [check_wind_field(f) for f in wind_fields]
     inner = scenarios.resolve_controller("mrc-2dof")
@@ -314,9 +310,6 @@ def measured_noise_sources(*, wind_speed: float = 16.0, seed: int = 1, duration:
     """
     from dataclasses import replace
 
-    from wtmrc.study import scenarios
-    from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
-    from wtmrc.measure.sensors import NREL5MW_SENSORS as S
 
     inner = scenarios.resolve_controller("mrc-2dof")
     cases = {"generator speed only": replace(S.scaled(0.0), generator_speed_noise=S.generator_speed_noise),
@@ -336,7 +329,6 @@ def measured_estimate_lag(result, wrapper, *, after: float = 10.0, max_lag: floa
     output grid), ``rms_shifted`` (m/s, the estimate's RMS error against the shifted wind) and
     ``rms_of_lag`` (m/s, the wind's RMS difference from itself shifted by ``lag``).
     """
-    from wtmrc.measure.measured import estimate_columns
 
     t, v = result.time, result.wind_speed
     est = estimate_columns(result, wrapper)["wind_speed_estimate"]
@@ -356,7 +348,6 @@ def measured_estimate_lag(result, wrapper, *, after: float = 10.0, max_lag: floa
 def measured_monte_carlo(seeds=3, *, wind_speeds=(12.0, 18.0), controllers=("mrc-2dof", "pi-rosco"),
                          duration: float = 30.0):
     """:func:`wtmrc.montecarlo.monte_carlo` on estimated measurements, in this process (``workers=1``)."""
-    from wtmrc.study.montecarlo import monte_carlo as campaign
 
     return campaign(seeds, wind_speeds=wind_speeds, controllers=controllers, duration=duration, workers=1,
                     progress=False, measurements="estimated")

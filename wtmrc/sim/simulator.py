@@ -87,6 +87,13 @@ from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
 from wtmrc.plant.models import plant_coefficients, plant_rhs
 from wtmrc.plant.turbine import default_aerodynamics, operating_point
 from wtmrc.sim.inputs import GridFault, References
+from wtmrc._io import atomic_write
+from wtmrc._validation import check_int_in_range
+from wtmrc.control.pi import PIBaseline
+from wtmrc.exceptions import SimulationDiverged
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.wind import WindSeries
+from wtmrc.sim import kernel as K
 
 #: Columns of a :class:`SimulationResult` (SI; pitch in degrees), in CSV order.
 COLUMNS = (
@@ -182,7 +189,6 @@ class SimulationResult:
         Numbers use Python's shortest round-trip representation. The file is
         written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
         """
-        from wtmrc._io import atomic_write
 
         cols = [self._data[k].tolist() for k in COLUMNS]
         with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
@@ -199,7 +205,6 @@ PLANT_STATE_NAMES = ("omega_r", "omega_g", "delta_theta", "T_g", "premise")
 
 
 def _wind_function(wind):
-    from wtmrc.plant.wind import WindSeries
 
     if isinstance(wind, WindSeries):
         return wind.at, wind
@@ -216,7 +221,6 @@ def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np
     wind speed ``v`` (m/s); the actuator limits are not applied (a state inside
     ``(0, T_g_max)``). For tests against :class:`wtmrc.models.DriveTrainActuatorModel`.
     """
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     p = nrel5mw() if params is None else params
     aero = Aerodynamics(p) if aero is None else aero
@@ -391,8 +395,6 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
              grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
              rotor_speed_limit=1.3, initial_wind=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
-    from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.sim import kernel as K
 
     for name in ("initial_state", "command", "derivatives", "reference_output"):
         if not callable(getattr(controller, name, None)):
@@ -454,7 +456,6 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
     run.cq = cq_table_of(aero)
     run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
     run.u0 = u0
-    from wtmrc.control.pi import PIBaseline
 
     # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
     # they on estimated measurements where the wrapper's estimators have a compiled form
@@ -548,11 +549,8 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     there are integrated in separate groups; a run that diverges stops while
     the others go on.
     """
-    from wtmrc.exceptions import SimulationDiverged
-    from wtmrc.sim import kernel as K
 
     steps = _check_steps(dt, output_dt)
-    from wtmrc._validation import check_int_in_range
 
     threads = check_int_in_range("threads", threads, 1, _max_threads())
     runs = list(runs)
@@ -662,7 +660,6 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
 
 
 def _result(run, out) -> SimulationResult:
-    from wtmrc.sim import kernel as K
 
     rec, status, stop, info, s, u = out
     p = run.params

@@ -38,6 +38,7 @@ import contextlib
 import logging
 import os
 from dataclasses import dataclass, field
+from wtmrc.exceptions import ClusterUnavailable, WorkerDied
 
 __all__ = ["Cluster", "open_cluster", "CONNECT_TIMEOUT"]
 
@@ -155,7 +156,6 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float | N
     wtmrc.exceptions.WorkerDied
         If the local cluster's workers failed to start.
     """
-    from wtmrc.exceptions import ClusterUnavailable, WorkerDied
 
     timeout = CONNECT_TIMEOUT if timeout is None else float(timeout)
     with _quiet():

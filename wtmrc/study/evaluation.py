@@ -31,6 +31,11 @@ import numpy as np
 
 from wtmrc._validation import check_positive
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
+from wtmrc.design.mrc import augment
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.study.metrics import compute_metrics, oscillation_decay, rms_error
 
 __all__ = [
     "MODEL_FOLLOWING_TARGETS",
@@ -47,7 +52,6 @@ __all__ = [
 
 def _params(params):
     """``params``, or the NREL 5 MW's parameters."""
-    from wtmrc.plant.turbine import nrel5mw
 
     return nrel5mw() if params is None else params
 
@@ -74,7 +78,6 @@ def turbulent_summary(runs: dict, params=None, *, settle: float = 3.0) -> list[d
     factors in ``P = eta T_g omega_g``; the rest is the torque deviation; NaN when
     neither factor deviates).
     """
-    from wtmrc.study.metrics import rms_error
 
     p = _params(params)
     rows = []
@@ -149,7 +152,6 @@ def drive_train_oscillation(result, t_start: float, t_end: float, params=None) -
     dict
         ``frequency_hz``, ``damping_ratio``, ``first_peak`` (N m).
     """
-    from wtmrc.study.metrics import oscillation_decay
 
     p = _params(params)
     osc = result.shaft_torque / p.n_G - result.generator_torque
@@ -233,7 +235,6 @@ def speed_increase_summary(result, aero=None) -> dict:
     the ridge pitch of its TSR, s, or None), ``t_fine_pitch`` (first time at
     the lower pitch bound, s, or None), ``pitch_command_min_deg``.
     """
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     aero = Aerodynamics(nrel5mw()) if aero is None else aero
     p = aero.params
@@ -281,9 +282,6 @@ def linear_drive_train_mode(gains, wind_speed: float = 16.0, params=None) -> dic
     dict
         ``rule`` (m/s), ``frequency_hz`` (damped), ``damping_ratio``.
     """
-    from wtmrc.design.mrc import augment
-    from wtmrc.plant.models import DriveTrainActuatorModel
-    from wtmrc.plant.ts import TSModel
 
     p = _params(params)
     rules = np.asarray(gains.rules, dtype=float)
@@ -375,8 +373,6 @@ def torsion_rate_decay(result, t_event: float, *, window: float = 2.0, params=No
     with the ramp reduced to a small offset (removed as ``y_final``, the mean
     of the last quarter of the window).
     """
-    from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.study.metrics import oscillation_decay
 
     p = nrel5mw() if params is None else params
     rate = np.asarray(result.rotor_speed) - np.asarray(result.generator_speed) / p.n_G
@@ -406,8 +402,6 @@ def compare_runs(runs: dict, params=None, *, t_start=None, t_event=None, decay_w
         diverged run, whose metrics do not exist) and ``<name>_si``. A first row
         ``diverged`` says which runs diverged.
     """
-    from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.study.metrics import compute_metrics
 
     p = nrel5mw() if params is None else params
     values = {}

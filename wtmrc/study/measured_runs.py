@@ -12,6 +12,8 @@ from wtmrc.measure.measured import (
     wind_estimate_errors,
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings
+from wtmrc.plant.wind import check_wind_field
+from wtmrc.study.scenarios import resolve_controller, turbulent, turbulent_summary
 
 
 def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1, sensors: SensorSettings | None = None,
@@ -33,7 +35,6 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     ValueError
         For an unknown ``measurements``, before anything is built.
     """
-    from wtmrc.study.scenarios import resolve_controller
 
     check_measurements(measurements)
     if measurements == "ideal":
@@ -85,8 +86,6 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
         ``rotor_speed_rms``, ``torsion_angle_rms``, ``wind_rms_<monitor>``,
         ``wind_std`` (standard deviation of that wind after ``after``).
     """
-    from wtmrc.plant.wind import check_wind_field
-    from wtmrc.study.scenarios import resolve_controller, turbulent, turbulent_summary
 
     check_wind_field(wind_field)
     inner = resolve_controller(controller)

@@ -70,11 +70,30 @@ import numpy as np
 from wtmrc._validation import check_positive
 from wtmrc.report.tables import NOT_APPLICABLE
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS, RunRecord
+from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_scheduler_address, check_size
+from wtmrc.control.pi import BASELINES, baseline_controller
+from wtmrc.design.designs import CONTROLLERS as MRC
+from wtmrc.exceptions import CampaignInterrupted, WorkerDied
+from wtmrc.measure.measured import check_measurements, divergence_message
+from wtmrc.plant.ts import DEFAULT_RULES
+from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+from wtmrc.plant.turbines import load_turbine
+from wtmrc.plant.wind import check_wind_field
+from wtmrc.sim.simulator import simulate_batch
+from wtmrc.study.cluster import open_cluster
+from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.metrics import METRIC_UNITS, compute_metrics
+from wtmrc.study.runlog import RunLog, campaign_settings
+from wtmrc.study.scenarios import (
+    TURBULENT_SPEEDS,
+    controller_gains,
+    resolve_controller,
+    turbine_gains,
+    turbulent_run,
+)
 
 
 def _controller_table() -> dict:
-    from wtmrc.control.pi import BASELINES
-    from wtmrc.design.designs import CONTROLLERS as MRC
 
     return {**MRC, **BASELINES}
 
@@ -177,12 +196,6 @@ class _ObjectSpec:
 
 
 def _specs(names, params, turbine=None) -> dict:
-    from wtmrc.control.pi import BASELINES, baseline_controller
-    from wtmrc.study.scenarios import (
-        controller_gains,
-        resolve_controller,
-        turbine_gains,
-    )
 
     specs = {}
     for n in names:
@@ -225,18 +238,12 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     come back in that order, each as :func:`run_one` gives it (``wall_time`` is the batch's
     share per run). ``turbine``: another turbine's scenario (:func:`wtmrc.scenarios.turbulent`).
     """
-    from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.sim.simulator import simulate_batch
-    from wtmrc.study.metrics import compute_metrics
-    from wtmrc.study.scenarios import turbulent_run
 
     p = nrel5mw() if params is None else params
     t0 = time.perf_counter()
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
         if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
-            from wtmrc.study.measured_runs import with_measurements
-            from wtmrc.study.scenarios import resolve_controller
 
             inner = resolve_controller(controller, params=p, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
@@ -248,7 +255,6 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     records = []
     for (_, name, wind_speed, seed, _), controller, result in zip(runs, controllers, results):
         if measurements != "ideal" and result.diverged:
-            from wtmrc.measure.measured import divergence_message
 
             message = divergence_message(result, controller)
         else:
@@ -310,8 +316,6 @@ def _execute(pending, specs, options, workers: int, on_result, scheduler: str | 
     import itertools
     import queue
 
-    from wtmrc.exceptions import WorkerDied
-    from wtmrc.study.cluster import open_cluster
 
     chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
     with open_cluster(workers, scheduler) as cluster:
@@ -475,7 +479,6 @@ class MonteCarloResult:
         ValueError
             With ``strict=True``, if any run diverged (naming the runs).
         """
-        from wtmrc.study.metrics import METRIC_UNITS
 
         if strict:
             self._check_diverged()
@@ -502,7 +505,6 @@ class MonteCarloResult:
         a seed for which either run diverged (``n_diverged`` counts them) or a
         metric is NaN drops out of that metric.
         """
-        from wtmrc.study.metrics import METRIC_UNITS
 
         for name in (a, b):
             if name not in self.controllers:
@@ -586,7 +588,6 @@ class MonteCarloResult:
 
     def summary_text(self, metrics=None, *, strict: bool = False) -> str:
         """A printable table: one line per metric and wind speed, ``mean [ci_low, ci_high]`` per controller."""
-        from wtmrc.study.metrics import METRIC_UNITS
 
         metrics = SUMMARY_METRICS if metrics is None else tuple(metrics)
         rows = {(r["controller"], r["wind_speed"], r["metric"]): r for r in self.summary(strict=strict)}
@@ -745,17 +746,12 @@ def monte_carlo(
     """
     from tqdm import tqdm
 
-    from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_size
-    from wtmrc.measure.measured import check_measurements
-    from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
 
     check_measurements(measurements)
-    from wtmrc.plant.wind import check_wind_field
 
     check_wind_field(wind_field)
     names = _check_controllers(controllers)
     if wind_speeds is None:
-        from wtmrc.study.scenarios import TURBULENT_SPEEDS
 
         wind_speeds = TURBULENT_SPEEDS
     speeds = _check_speeds(wind_speeds)
@@ -771,7 +767,6 @@ def monte_carlo(
     seed_tuple = seed_list(seeds)
     duration = check_positive("duration", duration)
     if turbine is not None:
-        from wtmrc.plant.turbines import load_turbine
 
         if params is not None:
             raise ValueError("give params or turbine, not both")
@@ -795,14 +790,12 @@ def monte_carlo(
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     workers = int(workers)
     if scheduler is not None:
-        from wtmrc._validation import check_scheduler_address
 
         scheduler = check_scheduler_address("scheduler", scheduler)
     p = nrel5mw() if params is None else params
     lo, hi = full_load_range(Aerodynamics(p) if turbine is None else turbine.aero())
     where = "m/s (the full-load region of this table)"
     if any(n.startswith("mrc") for n in names):
-        from wtmrc.plant.ts import DEFAULT_RULES
 
         rules = DEFAULT_RULES if turbine is None else turbine.rules
         lo, hi = max(lo, min(rules)), min(hi, max(rules))
@@ -814,7 +807,6 @@ def monte_carlo(
     results: list = [None] * len(tasks)
     log = None
     if log_path is not None:
-        from wtmrc.study.runlog import RunLog, campaign_settings
 
         settings = campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p)
         if measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
@@ -844,7 +836,6 @@ def monte_carlo(
         if pending:
             workers = _execute(pending, _specs(names, p, turbine), options, workers, on_result, scheduler)
     except KeyboardInterrupt:
-        from wtmrc.exceptions import CampaignInterrupted
 
         finished = sum(r is not None for r in results)
         kept = (f"kept in {str(log.path)!r}: rerun with --resume (resume=True) to continue" if log is not None
@@ -852,7 +843,6 @@ def monte_carlo(
         raise CampaignInterrupted(f"interrupted: {finished} of {len(tasks)} runs finished, {kept}",
                                   finished=finished, total=len(tasks)) from None
     except Exception as exc:
-        from wtmrc.exceptions import WorkerDied
 
         if isinstance(exc, WorkerDied) and log is not None:
             finished = sum(r is not None for r in results)

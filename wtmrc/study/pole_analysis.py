@@ -7,6 +7,9 @@ import numpy as np
 from wtmrc._validation import check_positive
 from wtmrc.control.pi_tuning import PIGainSchedule
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, steady_state
+from wtmrc.design.mrc import augment
+from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.ts import TSModel
 
 
 def elastic_closed_loop_poles(schedule: PIGainSchedule, params: TurbineParameters, aero: Aerodynamics | None = None,
@@ -28,7 +31,6 @@ def elastic_closed_loop_poles(schedule: PIGainSchedule, params: TurbineParameter
     ndarray, shape (N, 5) or (N, 6) with the filter; complex, sorted by
     increasing magnitude.
     """
-    from wtmrc.plant.models import DriveTrainActuatorModel
 
     model = DriveTrainActuatorModel(params, aero, tau_T_g_act=tau_T_g_act)
     tau_f = None if speed_filter_tau is None else check_positive("speed_filter_tau", speed_filter_tau)
@@ -66,9 +68,6 @@ def mrc_closed_loop_poles(mrc, params: TurbineParameters, aero: Aerodynamics | N
     operating point. The reference-model poles are left out (not
     controllable). Rows sorted by increasing magnitude, shape ``(N, 6)``.
     """
-    from wtmrc.design.mrc import augment
-    from wtmrc.plant.models import DriveTrainActuatorModel
-    from wtmrc.plant.ts import TSModel
 
     model = DriveTrainActuatorModel(params, aero, tau_T_g_act=tau_T_g_act)
     rules = np.asarray(mrc.rules, dtype=float)
@@ -100,7 +99,6 @@ def drive_train_damping(poles, band=(10.0, 20.0)) -> np.ndarray:
 def open_loop_drive_train_mode(params: TurbineParameters, wind_speed: float, aero: Aerodynamics | None = None,
                                *, tau_T_g_act: float | None = None) -> complex:
     """The drive-train eigenvalue (positive imaginary part) of the frozen elastic model at fixed pitch and torque demand."""
-    from wtmrc.plant.models import DriveTrainActuatorModel
 
     model = DriveTrainActuatorModel(params, aero, tau_T_g_act=tau_T_g_act)
     A, _, _ = model.jacobians(*model.equilibrium(steady_state(model.aero, wind_speed)))

@@ -41,7 +41,6 @@ _MAGIC = "# wtmrc montecarlo run log "
 
 
 def _metrics():
-    from wtmrc.study.runlog import SUMMARY_METRICS
 
     return SUMMARY_METRICS
 
@@ -115,7 +114,6 @@ class RunLog:
 
     # -- reading ------------------------------------------------------------------------
     def _read(self) -> dict:
-        from wtmrc.study.runlog import RunRecord
 
         text = self.path.read_text(encoding="utf-8", errors="replace")
         lines = text.splitlines(keepends=True)

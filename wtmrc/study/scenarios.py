@@ -77,6 +77,21 @@ from wtmrc.study.evaluation import (
 from wtmrc.sim.inputs import GridFault, References, Steps
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.sim.simulator import simulate
+from wtmrc._validation import MAX_SIM_STEPS, check_size
+from wtmrc.control.pi import BASELINES, baseline_controller
+from wtmrc.design import cache
+from wtmrc.design.designs import (
+    CONTROLLERS,
+    DEFAULT_CONTROLLER,
+    _CONTROLLER_FORMULATION,
+    check_controller_name,
+    controller_designs,
+)
+from wtmrc.plant.ts import DEFAULT_RULES
+from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+from wtmrc.plant.turbines import load_turbine, to_toml
+from wtmrc.plant.wind import WindSeries, check_wind_field, extreme_operating_gust, plant_wind, turbulent_wind
+from wtmrc.sim import simulator as sim
 
 __all__ = [
     "SCENARIOS",
@@ -135,7 +150,6 @@ def controller_gains(name: str | None = None):
     every scenario would otherwise repeat; across processes :func:`wtmrc.cache.controller`
     keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
     """
-    from wtmrc.design.designs import DEFAULT_CONTROLLER, check_controller_name
 
     return _controller_gains(DEFAULT_CONTROLLER if name is None else check_controller_name(name))
 
@@ -144,8 +158,6 @@ def controller_gains(name: str | None = None):
 def _controller_gains(name: str):
     """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them);
     the designs are solved once per formulation and shared by its controllers."""
-    from wtmrc.design import cache
-    from wtmrc.design.designs import _CONTROLLER_FORMULATION
 
     return cache.controller(name, designs=lambda: _formulation_designs(_CONTROLLER_FORMULATION[name]))
 
@@ -153,7 +165,6 @@ def _controller_gains(name: str):
 @functools.lru_cache(maxsize=None)
 def _formulation_designs(formulation: str):
     """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
-    from wtmrc.design.designs import _CONTROLLER_FORMULATION, controller_designs
 
     return controller_designs(next(n for n, f in _CONTROLLER_FORMULATION.items() if f == formulation))
 
@@ -171,8 +182,6 @@ def default_controller(*, anti_windup: bool | None = None, coordinates: str = "d
 def controller_names() -> tuple[str, ...]:
     """Every controller a scenario accepts by name: the MRC controllers of
     :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`."""
-    from wtmrc.control.pi import BASELINES
-    from wtmrc.design.designs import CONTROLLERS
 
     return tuple(CONTROLLERS) + tuple(BASELINES)
 
@@ -200,15 +209,12 @@ def resolve_controller(controller=None, *, anti_windup: bool | None = None, coor
     taus = {k: v for k, v in taus.items() if v is not None}
     protocol = ("initial_state", "command", "derivatives", "reference_output")
     if isinstance(controller, str):
-        from wtmrc.control.pi import BASELINES, baseline_controller
 
         check_controller(controller)
         if controller in BASELINES:
             if turbine is not None:
-                from wtmrc.plant.turbines import load_turbine
 
                 return baseline_controller(controller, None, turbine=load_turbine(turbine))
-            from wtmrc.plant.turbine import nrel5mw
 
             return baseline_controller(controller, nrel5mw() if params is None else params)
         gains = controller_gains(controller) if turbine is None else turbine_gains(turbine, controller)
@@ -248,7 +254,6 @@ def _sim_kwargs(options: dict) -> dict:
 
 
 def _params(options):
-    from wtmrc.plant.turbine import nrel5mw
 
     return options.get("params") or nrel5mw()
 
@@ -268,7 +273,6 @@ def _with_turbine(options: dict) -> tuple[dict, dict]:
     turbine = options.pop("turbine", None)
     if turbine is None:
         return options, dict(_NREL_SITE)
-    from wtmrc.plant.turbines import load_turbine
 
     t = load_turbine(turbine)
     return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
@@ -281,13 +285,10 @@ def turbine_gains(turbine, name: str | None = None):
     """The MRC controller ``name`` (default: the book's) of a turbine's own designs
     (:meth:`wtmrc.turbines.Turbine.controller`), solved once per process, turbine
     description and name and then reused (as :func:`controller_gains`)."""
-    from wtmrc.design.designs import DEFAULT_CONTROLLER
-    from wtmrc.plant.turbines import load_turbine, to_toml
 
     name = DEFAULT_CONTROLLER if name is None else name
     key = (to_toml(load_turbine(turbine)), name)
     if key not in _TURBINE_GAINS:
-        from wtmrc.design import cache
 
         _TURBINE_GAINS[key] = cache.controller(name, turbine=load_turbine(turbine))
     return _TURBINE_GAINS[key]
@@ -385,7 +386,6 @@ def turbulent_run(
     first sample may lie below rated wind, where there is no full-load steady
     state), so the first seconds carry a small start-up transient.
     """
-    from wtmrc.plant.wind import WindSeries, check_wind_field, plant_wind, turbulent_wind
 
     check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
@@ -453,7 +453,6 @@ def gust(
     controller, anti_windup, coordinates, **options
         As for :func:`turbulent`.
     """
-    from wtmrc.plant.wind import WindSeries, extreme_operating_gust
 
     setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
@@ -661,17 +660,12 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     """
     import inspect
 
-    from wtmrc._validation import MAX_SIM_STEPS, check_size
-    from wtmrc.plant.ts import DEFAULT_RULES
-    from wtmrc.plant.turbine import Aerodynamics, full_load_range
-    from wtmrc.plant.wind import WindSeries
 
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
     func = SCENARIOS[name]
     args = dict(kwargs)
     if "wind_field" in args:
-        from wtmrc.plant.wind import check_wind_field
 
         if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
             raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not to "
@@ -696,7 +690,6 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     if duration is not None:
         args["duration"] = check_positive("duration", duration)
     run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
-    from wtmrc.sim import simulator as sim
 
     dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
     check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
@@ -709,7 +702,6 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
         raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
     turbine = None
     if args.get("turbine") is not None:
-        from wtmrc.plant.turbines import load_turbine
 
         turbine = load_turbine(args["turbine"])
     params = turbine.params if turbine is not None and args.get("params") is None else _params(args)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 from pathlib import Path
 from typing import Iterator
+from wtmrc._io import atomic_write
 
 __all__ = ["DPI", "PAPER_RC", "paper_style", "save_figure"]
 
@@ -84,7 +85,6 @@ def save_figure(fig, path) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise ValueError(f"path must end in '.png', got {str(path)!r}")
-    from wtmrc._io import atomic_write
 
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "wb") as fh:  # a failed write leaves any previous figure as it was

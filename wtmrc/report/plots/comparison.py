@@ -15,6 +15,9 @@ import math
 import numpy as np
 
 from wtmrc.report.plots._style import paper_style
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.study.montecarlo import METRIC_DISPLAY
+from wtmrc.study.runlog import SUMMARY_METRICS
 
 __all__ = [
     "CONTROLLER_COLOURS",
@@ -33,7 +36,6 @@ CONTROLLER_LABELS = {"mrc": "MRC PDC", "mrc-aw": "MRC PDC + anti-windup", "pi": 
                      "pi-cp": "PI, constant power", "pi-fl": "PI, no partial-load fallback"}
 
 def _params(params):
-    from wtmrc.plant.turbine import nrel5mw
 
     return nrel5mw() if params is None else params
 
@@ -192,8 +194,6 @@ def plot_intervals(result, metrics=None, *, ncols: int = 3):
     """
     import matplotlib.pyplot as plt
 
-    from wtmrc.study.montecarlo import METRIC_DISPLAY
-    from wtmrc.study.runlog import SUMMARY_METRICS
 
     if metrics is None:
         metrics = [m for m in SUMMARY_METRICS if m != "max_overspeed"]

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from wtmrc.report.plots._style import paper_style
+from wtmrc.design.region import DRegion
 
 __all__ = ["draw_region_lines", "plot_d_region", "plot_eigenvalues"]
 
@@ -48,7 +49,6 @@ def plot_d_region(regions, *, titles=None, re_range=None, im_range=None, n: int 
     """
     import matplotlib.pyplot as plt
 
-    from wtmrc.design.region import DRegion
 
     if isinstance(regions, DRegion):
         regions = [regions]

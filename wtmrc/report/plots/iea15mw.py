@@ -5,6 +5,8 @@
 """
 
 from __future__ import annotations
+from wtmrc.report.plots.comparison import plot_frt_pair, plot_paired_runs
+from wtmrc.report.plots.design import plot_eigenvalues
 
 __all__ = ["FIGURES", "plot_figures"]
 
@@ -15,8 +17,6 @@ FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png
 def plot_figures(data: dict) -> dict:
     """The chapter's four figures (file name -> matplotlib figure) from ``data``, the result of
     :func:`wtmrc.studies.iea15mw_study`."""
-    from wtmrc.report.plots.comparison import plot_frt_pair, plot_paired_runs
-    from wtmrc.report.plots.design import plot_eigenvalues
 
     d = data
     p = d["turbine"].params

@@ -13,6 +13,9 @@ import numpy as np
 
 from wtmrc.report.studies import MEASURED_ESTIMATORS
 from wtmrc.report.plots._style import paper_style
+from wtmrc.measure.measured import TORQUE_TARGET, WIND_ESTIMATE_TARGET
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report.plots.comparison import plot_intervals
 
 __all__ = [
     "FIGURES",
@@ -35,7 +38,6 @@ def plot_scenarios(data: dict):
     rotor speed, generator torque with its reference model, pitch (rows)."""
     import matplotlib.pyplot as plt
 
-    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     titles = {"turbulent": f"turbulence, {data['wind_speed']:g} m/s, seed {data['seed']}",
@@ -96,7 +98,6 @@ def plot_pi(data: dict):
     same turbulence."""
     import matplotlib.pyplot as plt
 
-    from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
     exact, linear = data["schedules"]["exact"], data["schedules"]["linear"]
@@ -128,7 +129,6 @@ def plot_noise_sweep(rows: list[dict]):
     (rows of :func:`wtmrc.studies.measured_noise_sweep`); the runs that ended early marked."""
     import matplotlib.pyplot as plt
 
-    from wtmrc.measure.measured import TORQUE_TARGET, WIND_ESTIMATE_TARGET
 
     fields = list(dict.fromkeys(r.get("wind_field", "point") for r in rows))
     with paper_style():
@@ -160,7 +160,6 @@ def plot_noise_sweep(rows: list[dict]):
 
 def plot_figures(data: dict, sweep: list[dict], campaign) -> dict:
     """The chapter's figures (file name -> matplotlib figure)."""
-    from wtmrc.report.plots.comparison import plot_intervals
 
     figs = [plot_scenarios(data), plot_estimators(data), plot_pi(data),
             plot_intervals(campaign, ["rotor_speed_rms_error", "max_overspeed_relative", "pitch_travel_deg"]),

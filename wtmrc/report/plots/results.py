@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from wtmrc.report.plots._style import paper_style
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
     "plot_turbulent",
@@ -33,7 +34,6 @@ SPEED_COLOURS = {12.0: "tab:blue", 14.0: "tab:orange", 16.0: "tab:green", 18.0: 
 
 
 def _params(params):
-    from wtmrc.plant.turbine import nrel5mw
 
     return nrel5mw() if params is None else params
 
@@ -295,7 +295,6 @@ def plot_speed_increase(result, aero=None):
     """
     import matplotlib.pyplot as plt
 
-    from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
     aero = Aerodynamics(nrel5mw()) if aero is None else aero
     p = aero.params
