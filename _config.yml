@@ -99,7 +99,7 @@ sphinx:
       - ["py:(func|meth|data|mod)", "wtmrc\\._.*"]
     # A cell that raises makes the build fail (non-zero exit), not just print a warning.
     nb_execution_raise_on_error: true
-    # Markdown produced by cells (wtmrc.tables.markdown_table) is parsed as MyST, so its
+    # Markdown produced by cells (wtmrc.report.markdown_table) is parsed as MyST, so its
     # tables render as tables (CommonMark, the default, has no tables).
     nb_render_markdown_format: myst
     nb_execution_show_tb: true

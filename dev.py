@@ -32,7 +32,7 @@ figures/), then runs one pytest over ``tests`` and those notebooks with
 ``chapter NAME`` executes one chapter (jupytext to read it, nbclient to run it,
 in ``book/`` so that its ``../figures`` is the repository's figures/), writes the
 executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
-the registry (``wtmrc.figures``) that the chapter wrote, saying which
+the registry (``wtmrc.report``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
 All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1 and

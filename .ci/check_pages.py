@@ -7,7 +7,7 @@ Fails (exit 1, one line per problem) when, on any page,
   * the rendered text (code blocks excluded) still holds a raw TeX delimiter
     (\\(, \\), \\[, \\] or $$) after MathJax ran;
   * the browser console shows an error (level SEVERE), e.g. a file that failed to load;
-and when a figure of wtmrc.figures.FIGURES is shown on no page.
+and when a figure of wtmrc.report.FIGURES is shown on no page.
 Uses Debian's chromium and chromium-driver and the pinned selenium of
 .ci/browser-requirements.txt; no network is needed (the pages load MathJax
 from _static).

@@ -3,7 +3,7 @@
 Run with ``.venv/bin/python benchmarks/bench_cli.py [--repeat N]``. Each call is a fresh
 process (imports included), with a temporary design cache (``WTMRC_CACHE_DIR``): "cold"
 is the first call (the controller is synthesised and stored), "warm" the calls after it
-(the controller is loaded and verified again, :mod:`wtmrc.cache`), "off" the same with
+(the controller is loaded and verified again, :mod:`wtmrc.design`), "off" the same with
 ``--no-cache``. Also the import time of the command line alone (``wtmrc --version``).
 Best and median of ``--repeat`` calls (the machine is shared). The issue 11 target: warm at
 most 1.5 s wall (3.4 s before the cache: 2.6 s synthesis, 0.5 s imports).

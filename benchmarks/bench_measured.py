@@ -1,11 +1,11 @@
 """Issue 12 measurement: wind-estimate errors and cost of estimated against ideal measurements.
 
 Turbulent 12/14/16/18 m/s, seeds 1-5, the default MRC controller
-(``wtmrc.scenarios.default_controller()``). Run with
+(``wtmrc.study.default_controller()``). Run with
 ``.venv/bin/python benchmarks/bench_measured.py [--wind-field point|rotor-effective]`` (about a minute per
 wind field; both by default); monitors (EKF, TS) run on the same measurements as the default observer.
 The errors are against the wind the plant gets: the hub-height point series, or its rotor-effective
-wind (``wtmrc.wind.plant_wind``).
+wind (``wtmrc.plant.plant_wind``).
 """
 
 import argparse

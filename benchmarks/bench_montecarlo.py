@@ -3,7 +3,7 @@
 Run with ``.venv/bin/python benchmarks/bench_montecarlo.py [--seeds N] [--workers K] [--cluster]``
 (about 2 minutes on the 2-core machine). Prints:
 
-* the start-up and shut-down of the local Dask cluster alone (``wtmrc.cluster.open_cluster``);
+* the start-up and shut-down of the local Dask cluster alone (``wtmrc.study.open_cluster``);
 * the wall time of ``wtmrc montecarlo --seeds N`` (default 20: 20 seeds x 4 wind speeds x
   2 controllers = 160 runs of 100 s), a fresh process each time, including imports, the
   controller design and the cluster start-up, with a temporary design cache: cold (empty

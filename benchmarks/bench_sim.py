@@ -3,7 +3,7 @@
 Run with ``python benchmarks/bench_sim.py``. The paper's controller is designed
 once (``wtmrc.design.paper_controller``, timed separately); then
 
-* every scenario of :mod:`wtmrc.scenarios` several times (median and best wall
+* every scenario of :mod:`wtmrc.study` several times (median and best wall
   time, speed-up over real time);
 * one 100 s turbulent run (12 m/s) through :func:`wtmrc.sim.simulate` (target:
   at least 500x real time, in process);
@@ -38,7 +38,7 @@ def main() -> None:
     from wtmrc.sim.simulator import simulate, simulate_batch
     from wtmrc.plant.wind import turbulent_wind
 
-    print(f"import wtmrc.sim, wtmrc.scenarios: {time.perf_counter() - _T0:.2f} s")
+    print(f"import wtmrc.sim, wtmrc.study: {time.perf_counter() - _T0:.2f} s")
     from wtmrc.design.designs import paper_controller
 
     start = time.perf_counter()

@@ -1,4 +1,4 @@
-"""Timings of wtmrc.wind: turbulence generation and series evaluation.
+"""Timings of wtmrc.plant: turbulence generation and series evaluation.
 
 Run with ``python benchmarks/bench_wind.py``. Prints the median and the best
 of several repeats (wall clock, ``time.perf_counter``).
@@ -27,7 +27,7 @@ def _time(fn, repeats: int = 7, number: int = 20) -> tuple[float, float]:
 
 def main() -> None:
     dt = 0.05
-    print(f"wtmrc.wind benchmarks (numpy {np.__version__})")
+    print(f"wtmrc.plant benchmarks (numpy {np.__version__})")
     for duration in (100.0, 600.0):
         med, best = _time(lambda: wind.turbulent_wind(12.0, duration, dt, seed=1))
         n = round(duration / dt) + 1

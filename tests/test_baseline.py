@@ -1,4 +1,4 @@
-"""Tests of wtmrc.baseline: ROSCO's pole-placement rule, the schedule, the PI in the loop."""
+"""Tests of wtmrc.control: ROSCO's pole-placement rule, the schedule, the PI in the loop."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.cache: hit, miss, corrupt and stale entries recomputed, the verifier on load, off switches."""
+"""Tests of wtmrc.design: hit, miss, corrupt and stale entries recomputed, the verifier on load, off switches."""
 
 from __future__ import annotations
 

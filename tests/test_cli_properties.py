@@ -6,8 +6,8 @@ message), and valid inputs are never refused.
 
 To keep the malformed-input search cheap, the expensive leaves are replaced by
 fakes *after* all checking: a Monte Carlo "run" returns fixed metrics at once
-(``wtmrc.montecarlo._execute``), and a simulation is cut to 0.2 s
-(``wtmrc.scenarios.simulate`` called with a shorter duration). The valid-input
+(``wtmrc.study.montecarlo._execute``), and a simulation is cut to 0.2 s
+(``wtmrc.study.scenarios.simulate`` called with a shorter duration). The valid-input
 properties run the real code on short runs.
 """
 

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.plots.diagram: the MRC block diagram (the paper's Fig. 1)."""
+"""Tests of wtmrc.report.plots.diagram: the MRC block diagram (the paper's Fig. 1)."""
 
 from __future__ import annotations
 

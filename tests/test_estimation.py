@@ -1,4 +1,4 @@
-"""Tests of wtmrc.estimation, wtmrc.measured and wtmrc.speed_filter.
+"""Tests of wtmrc.measure, wtmrc.measure and wtmrc.control.
 
 Closed-loop runs are 10 to 40 s of the turbulent scenario (16 m/s, IEC class I B, seed 1)
 with the current default MRC controller; the RMS bounds below were measured with

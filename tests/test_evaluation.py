@@ -1,4 +1,4 @@
-"""Tests of wtmrc.evaluation: each summary on synthetic runs whose answer is known.
+"""Tests of wtmrc.study: each summary on synthetic runs whose answer is known.
 
 The runs are :class:`wtmrc.sim.SimulationResult` objects built here from chosen
 signals (no simulation): an error of known RMS outside the settle windows, a

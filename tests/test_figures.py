@@ -1,4 +1,4 @@
-"""Tests of wtmrc.figures: one list of figures for the chapters and for `wtmrc figures`."""
+"""Tests of wtmrc.report: one list of figures for the chapters and for `wtmrc figures`."""
 
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def test_groups_cover_every_figure_and_unknown_group_is_refused():
 
 def test_save_refuses_an_unregistered_name_and_closes_the_figure(tmp_path):
     fig, ax = plt.subplots()
-    with pytest.raises(ValueError, match="'nope.png' is not in wtmrc.figures.FIGURES"):
+    with pytest.raises(ValueError, match="'nope.png' is not in wtmrc.report.FIGURES"):
         figures.save(fig, "nope.png", tmp_path)
     path = figures.save(fig, "d_region.png", tmp_path)
     assert path == tmp_path / "d_region.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -103,7 +103,7 @@ def test_turbulent_gust_and_frt_run_without_divergence(iea, gains):
 def test_iea_gust_uses_its_own_rotor_and_site(iea):
     from wtmrc.plant.wind import eog_amplitude
 
-    g = __import__("wtmrc.scenarios", fromlist=["gust"]).gust(16.0, turbine=iea, duration=20.0,
+    g = __import__("wtmrc.study", fromlist=["gust"]).gust(16.0, turbine=iea, duration=20.0,
                                                              controller=iea.baseline_controller())
     amp = eog_amplitude(16.0, "I", "B", 150.0, iea.rotor_diameter)
     assert amp < eog_amplitude(16.0, "I", "B", 90.0, 126.0)       # larger rotor, smaller gust

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.lmi: D-region, synthesis, verification, analysis, error paths.
+"""Tests of wtmrc.design: D-region, synthesis, verification, analysis, error paths.
 
 All problems here are small random TS families (seeded), so the file runs in
 a few seconds; the paper's designs are tested in test_design.py.

@@ -1,7 +1,7 @@
-"""The compiled form of :class:`wtmrc.measured.EstimatedMeasurements` (issue 12's cost target).
+"""The compiled form of :class:`wtmrc.measure.EstimatedMeasurements` (issue 12's cost target).
 
 Every check compares the compiled kernel (sensors, drive-train observer, premise
-filter and the inner law in :mod:`wtmrc._kernel`) with the wrapper's own Python
+filter and the inner law in :mod:`wtmrc.sim.kernel`) with the wrapper's own Python
 methods on the same run: a subclass of the inner controller forces the Python
 path (only the built-in classes compile).
 """

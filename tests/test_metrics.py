@@ -1,4 +1,4 @@
-"""Tests of wtmrc.metrics: every metric on signals with a known exact answer.
+"""Tests of wtmrc.study: every metric on signals with a known exact answer.
 
 Expected values are derived by hand from the definitions in the docstrings
 (trapezoidal time averages, piecewise-linear signals, ASTM E1049-85 rainflow

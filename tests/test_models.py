@@ -1,4 +1,4 @@
-"""Tests of wtmrc.models: right-hand sides, equilibria and Jacobians."""
+"""Tests of wtmrc.plant: right-hand sides, equilibria and Jacobians."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.montecarlo: determinism (seeds, worker count), statistics, error paths, CLI."""
+"""Tests of wtmrc.study: determinism (seeds, worker count), statistics, error paths, CLI."""
 
 from __future__ import annotations
 

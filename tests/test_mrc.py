@@ -1,4 +1,4 @@
-"""Tests of wtmrc.mrc: reference models and the augmented TS model of eq. MRC_TS_full."""
+"""Tests of wtmrc.design: reference models and the augmented TS model of eq. MRC_TS_full."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.pdc: the one PDC law (memberships, gain blend, operating-point offsets)."""
+"""Tests of wtmrc.design: the one PDC law (memberships, gain blend, operating-point offsets)."""
 
 import numpy as np
 import pytest

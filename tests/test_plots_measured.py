@@ -1,4 +1,4 @@
-"""Tests of wtmrc.plots.measured and wtmrc.plots.iea15mw: the drawing of the beyond-the-paper chapters
+"""Tests of wtmrc.report.plots.measured and wtmrc.report.plots.iea15mw: the drawing of the beyond-the-paper chapters
 (their computations: tests/test_studies.py)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.plots._style: byte-stable PNGs and a style without global side effects."""
+"""Tests of wtmrc.report.plots._style: byte-stable PNGs and a style without global side effects."""
 
 from __future__ import annotations
 

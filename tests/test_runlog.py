@@ -1,4 +1,4 @@
-"""Tests of wtmrc.runlog and of resuming a Monte Carlo campaign (issue 10, item 2).
+"""Tests of wtmrc.study and of resuming a Monte Carlo campaign (issue 10, item 2).
 
 The interrupt is emulated in-process: ``run_batch`` raises ``KeyboardInterrupt`` at
 its third call (``workers=1``), as Ctrl-C would between two runs. The real Ctrl-C

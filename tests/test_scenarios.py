@@ -1,4 +1,4 @@
-"""Tests of wtmrc.scenarios and of the ``wtmrc simulate`` / ``wtmrc figures`` commands."""
+"""Tests of wtmrc.study and of the ``wtmrc simulate`` / ``wtmrc figures`` commands."""
 
 from __future__ import annotations
 

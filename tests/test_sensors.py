@@ -1,4 +1,4 @@
-"""Tests of wtmrc.sensors: noise statistics, quantisation, delay, seeding, bad input."""
+"""Tests of wtmrc.measure: noise statistics, quantisation, delay, seeding, bad input."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.studies: the computations behind the IEA 15 MW and measured-signals chapters, on synthetic
+"""Tests of wtmrc.report: the computations behind the IEA 15 MW and measured-signals chapters, on synthetic
 data (no simulation; the chapters run them for real and assert their claims)."""
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ class _Result:
 
 
 class _Wrapper:
-    """What :func:`wtmrc.measured.estimate_columns` reads: a history of held samples."""
+    """What :func:`wtmrc.measure.estimate_columns` reads: a history of held samples."""
 
     def __init__(self, t, v_hat):
         self._h = {"time": t, "wind_speed_estimate": v_hat, "rotor_speed_estimate": 0 * t,

@@ -1,4 +1,4 @@
-"""Tests of wtmrc.tables."""
+"""Tests of wtmrc.report."""
 
 import pytest
 

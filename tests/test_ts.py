@@ -1,4 +1,4 @@
-"""Tests of wtmrc.ts: memberships, submodels, affine terms, approximation error."""
+"""Tests of wtmrc.plant: memberships, submodels, affine terms, approximation error."""
 
 import numpy as np
 import pytest

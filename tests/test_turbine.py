@@ -1,4 +1,4 @@
-"""Tests of wtmrc.turbine: parameters, rotor-performance table, steady state."""
+"""Tests of wtmrc.plant: parameters, rotor-performance table, steady state."""
 
 import hashlib
 import math

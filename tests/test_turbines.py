@@ -1,4 +1,4 @@
-"""Tests of wtmrc.turbines: turbine files, the shipped turbines, validation, round trip."""
+"""Tests of wtmrc.plant: turbine files, the shipped turbines, validation, round trip."""
 
 import hashlib
 import math

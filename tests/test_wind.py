@@ -1,4 +1,4 @@
-"""Tests of wtmrc.wind.
+"""Tests of wtmrc.plant.
 
 External reference values: IEC 61400-1:2005 (ed. 3), section 6.3 (normal
 turbulence model, eq. 11; turbulence scale parameter, eq. 5; extreme operating

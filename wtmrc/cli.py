@@ -30,7 +30,12 @@ from typing import Sequence
 import wtmrc
 from wtmrc._io import describe_os_error
 from wtmrc.design.cache import disabled
-from wtmrc.exceptions import ClusterUnavailable, SimulationDiverged, SynthesisError, WorkerDied
+from wtmrc.exceptions import (
+    ClusterUnavailable,
+    SimulationDiverged,
+    SynthesisError,
+    WorkerDied,
+)
 
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 

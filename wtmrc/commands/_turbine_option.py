@@ -1,11 +1,12 @@
 """The ``--turbine NAME|FILE`` option shared by the sub-commands, and its resolution.
 
 One place for the option's spelling, default and help, and for turning it (and
-an optional ``--table``) into a :class:`wtmrc.turbines.Turbine` and its
+an optional ``--table``) into a :class:`wtmrc.plant.Turbine` and its
 aerodynamics. Light at import time (the CLI imports every command module).
 """
 
 from __future__ import annotations
+
 from wtmrc._io import check_input_file
 from wtmrc.plant.turbine import Aerodynamics, RotorPerformance
 from wtmrc.plant.turbines import load_turbine
@@ -23,7 +24,7 @@ def add_turbine_argument(parser) -> None:
 
 
 def turbine_of(args):
-    """The :class:`wtmrc.turbines.Turbine` named by ``args.turbine``."""
+    """The :class:`wtmrc.plant.Turbine` named by ``args.turbine``."""
 
     try:
         return load_turbine(getattr(args, "turbine", None) or DEFAULT)

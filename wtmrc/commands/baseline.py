@@ -14,8 +14,7 @@ printed.
 
 from __future__ import annotations
 
-from wtmrc.commands._turbine_option import add_turbine_argument
-from wtmrc.commands._turbine_option import aero_of, turbine_of
+from wtmrc.commands._turbine_option import add_turbine_argument, aero_of, turbine_of
 from wtmrc.control.pi_tuning import tune_pitch_pi
 
 NAME = "baseline"

@@ -17,16 +17,15 @@ listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
 ``feedforward`` (per rule ``K_w`` for ``u += sum h_j K_w,j w``; zeros except for the
 tracking-error formulation). The top level also has ``controller`` and ``formulation``.
 ``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
-A verified result is kept in the design cache (wtmrc.cache) and loaded from it,
+A verified result is kept in the design cache (wtmrc.design) and loaded from it,
 verified again, by the next call with the same inputs; ``--no-cache`` solves afresh.
 """
 
 from __future__ import annotations
 
-from wtmrc.commands._cache_option import add_cache_argument
-from wtmrc.commands._turbine_option import add_turbine_argument
 from wtmrc._io import check_output_paths, write_text
-from wtmrc.commands._turbine_option import turbine_of
+from wtmrc.commands._cache_option import add_cache_argument
+from wtmrc.commands._turbine_option import add_turbine_argument, turbine_of
 from wtmrc.design.cache import controller_designs
 from wtmrc.design.designs import CONTROLLERS, DEFAULT_CONTROLLER, check_controller_name
 from wtmrc.exceptions import SynthesisError, VerificationError
@@ -34,7 +33,7 @@ from wtmrc.exceptions import SynthesisError, VerificationError
 NAME = "design"
 
 #: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others; whether
-#: one is installed is checked by wtmrc.lmi). Clarabel is the default, SCS the documented fallback.
+#: one is installed is checked by wtmrc.design). Clarabel is the default, SCS the documented fallback.
 SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
 
 

@@ -1,14 +1,15 @@
 """Regenerate every figure of the book into a folder, without building the book.
 
-The figures are those of :data:`wtmrc.figures.FIGURES`, the list the
+The figures are those of :data:`wtmrc.report.FIGURES`, the list the
 chapters save through; each group is recomputed as its chapters compute it
-(:func:`wtmrc.figures.make`) and written byte-stably with the chapters'
+(:func:`wtmrc.report.make`) and written byte-stably with the chapters'
 file names. Prints one line per file written.
 The folder is checked first (not a file, writable; exit 2); each figure is
 written to a temporary file and renamed into place.
 """
 
 from __future__ import annotations
+
 from wtmrc._io import check_output_dir
 from wtmrc.report import figures
 from wtmrc.report.figures import GROUPS

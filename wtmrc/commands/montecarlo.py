@@ -29,11 +29,10 @@ file renamed into place, the log is removed. At most 100,000 runs
 
 from __future__ import annotations
 
-from wtmrc.commands._cache_option import add_cache_argument
-from wtmrc.commands._turbine_option import add_turbine_argument
 from wtmrc._io import check_output_paths, write_text
 from wtmrc._validation import check_scheduler_address
-from wtmrc.commands._turbine_option import DEFAULT, turbine_of
+from wtmrc.commands._cache_option import add_cache_argument
+from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
@@ -63,10 +62,10 @@ def add_arguments(parser):
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
     parser.add_argument("--measurements", default="ideal", metavar="KIND",
                         help="ideal (default: the exact state) or estimated (sensors with noise and estimators, "
-                             "wtmrc.measured; NREL 5 MW only)")
+                             "wtmrc.measure; NREL 5 MW only)")
     parser.add_argument("--wind-field", default="point", metavar="FIELD",
                         help="what the rotor sees: point (default: the hub-height series) or rotor-effective "
-                             "(the series low-passed with 1.3 R / V, wtmrc.wind.plant_wind)")
+                             "(the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",

@@ -8,8 +8,7 @@ and ``dTr_dwind`` (N m s/m). Without ``--json`` a table is printed instead.
 
 from __future__ import annotations
 
-from wtmrc.commands._turbine_option import add_turbine_argument
-from wtmrc.commands._turbine_option import aero_of, turbine_of
+from wtmrc.commands._turbine_option import add_turbine_argument, aero_of, turbine_of
 from wtmrc.plant.turbine import full_load_operating_points
 
 NAME = "operating-points"

@@ -19,7 +19,7 @@ region and the controller's rules, a wind file that does not cover the run,
 steps). The CSV is written to a temporary file and renamed into place.
 
 ``--measurements estimated`` runs the controller on what the turbine measures
-(wtmrc.measured.EstimatedMeasurements: NREL 5 MW-class sensors with noise, a
+(wtmrc.measure.EstimatedMeasurements: NREL 5 MW-class sensors with noise, a
 wind-speed estimate for the premise, a drive-train observer for the torsion
 angle and the rotor speed); the sensor noise is seeded from --seed (default 1)
 in a stream of its own (in every scenario), and --sensor-noise scales every noise level. The CSV
@@ -32,11 +32,10 @@ leaves the rotor table's range) ends the run like a divergence, with its time
 
 from __future__ import annotations
 
-from wtmrc.commands._cache_option import add_cache_argument
-from wtmrc.commands._turbine_option import add_turbine_argument
 from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
-from wtmrc.commands._turbine_option import DEFAULT, turbine_of
+from wtmrc.commands._cache_option import add_cache_argument
+from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
 from wtmrc.measure.measured import (
     MEASUREMENTS,
     WIND_ESTIMATORS,
@@ -46,7 +45,8 @@ from wtmrc.measure.measured import (
 )
 from wtmrc.plant.wind import WindSeries, check_wind_field
 from wtmrc.study.measured_runs import with_measurements
-from wtmrc.study.scenarios import SCENARIOS, check_controller, resolve_controller, run as run_scenario
+from wtmrc.study.scenarios import SCENARIOS, check_controller, resolve_controller
+from wtmrc.study.scenarios import run as run_scenario
 
 NAME = "simulate"
 
@@ -65,7 +65,7 @@ def add_arguments(parser):
     parser.add_argument("--wind-field", default="point", metavar="FIELD",
                         help="turbulent only: what the rotor sees, point (default: the hub-height series, the "
                              "paper's) or rotor-effective (the series low-passed with 1.3 R / V, "
-                             "wtmrc.wind.plant_wind); the CSV's wind_speed is then the rotor-effective wind")
+                             "wtmrc.plant.plant_wind); the CSV's wind_speed is then the rotor-effective wind")
     parser.add_argument("--dt", type=float, default=None,
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
@@ -83,7 +83,7 @@ def add_arguments(parser):
                              "noise, estimated wind and drive-train states)")
     parser.add_argument("--sensor-noise", type=float, default=None, metavar="FACTOR",
                         help="with --measurements estimated: factor on every sensor noise level (default 1, the "
-                             "NREL 5 MW-class levels of wtmrc.sensors; 0 for noise-free sensors)")
+                             "NREL 5 MW-class levels of wtmrc.measure; 0 for noise-free sensors)")
     parser.add_argument("--wind-estimator", default=None, metavar="NAME",
                         help="with --measurements estimated: observer (default), ekf, ekf-sensors or ts")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")

@@ -8,6 +8,7 @@ path) that ``--turbine FILE`` accepts unchanged:
 """
 
 from __future__ import annotations
+
 from wtmrc.commands._turbine_option import turbine_of
 from wtmrc.plant.turbines import list_turbines, to_toml
 

@@ -2,40 +2,40 @@
 
 from __future__ import annotations
 
-from wtmrc.control.protocol import (  # noqa: F401
-    Controller,
+from wtmrc.control.mrc_controller import (  # noqa: F401
+    MRCPDCController,
 )
 from wtmrc.control.partial_load import (  # noqa: F401
-    optimal_mode_constant,
-    partial_load_torque,
     DERATING_BAND,
     derated_torque_reference,
+    optimal_mode_constant,
+    partial_load_torque,
+)
+from wtmrc.control.pi import (  # noqa: F401
+    BASELINE_OPTIONS,
+    BASELINES,
+    PIBaseline,
+    baseline_controller,
+)
+from wtmrc.control.pi_tuning import (  # noqa: F401
+    DEFAULT_SCHEDULE_WIND_SPEEDS,
+    OMEGA_N,
+    SCHEDULE_FITS,
+    SCHEDULE_VARIABLES,
+    TORQUE_MODES,
+    ZETA,
+    PIGainSchedule,
+    pi_gains,
+    tune_pitch_pi,
+)
+from wtmrc.control.protocol import (  # noqa: F401
+    Controller,
 )
 from wtmrc.control.speed_filter import (  # noqa: F401
     ROSCO_NREL5MW_CORNER,
     ROSCO_NREL5MW_FILTER_ORDER,
     LowPassFilter,
     rosco_pi_baseline,
-)
-from wtmrc.control.pi_tuning import (  # noqa: F401
-    OMEGA_N,
-    ZETA,
-    SCHEDULE_FITS,
-    DEFAULT_SCHEDULE_WIND_SPEEDS,
-    pi_gains,
-    PIGainSchedule,
-    tune_pitch_pi,
-    SCHEDULE_VARIABLES,
-    TORQUE_MODES,
-)
-from wtmrc.control.pi import (  # noqa: F401
-    PIBaseline,
-    BASELINES,
-    BASELINE_OPTIONS,
-    baseline_controller,
-)
-from wtmrc.control.mrc_controller import (  # noqa: F401
-    MRCPDCController,
 )
 
 __all__ = [

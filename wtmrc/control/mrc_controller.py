@@ -6,14 +6,12 @@ import math
 
 import numpy as np
 
-from wtmrc._validation import check_finite
-from wtmrc.plant.models import rule_operating_points
-from wtmrc.plant.turbine import default_aerodynamics
-from wtmrc._validation import check_increasing
+from wtmrc._validation import check_finite, check_increasing
 from wtmrc.control.partial_load import DERATING_BAND, optimal_mode_constant
 from wtmrc.design.mrc import ReferenceModel
 from wtmrc.design.pdc import PDCLaw
-from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.models import rule_operating_points
+from wtmrc.plant.turbine import default_aerodynamics, nrel5mw
 
 
 def _as_float_list(name: str, value, length: int) -> list[float]:
@@ -57,7 +55,7 @@ class MRCPDCController:
     mrc : MRCController-like
         Anything with ``rules`` (N,) premise values in m/s (strictly
         increasing), ``K`` (N, 2, 4 + l + 2) gains in SI for ``x_bar``, and
-        ``reference`` (a :class:`wtmrc.mrc.ReferenceModel` with ``l`` states,
+        ``reference`` (a :class:`wtmrc.design.ReferenceModel` with ``l`` states,
         2 inputs, 2 outputs), e.g. ``wtmrc.design.paper_controller()``.
     anti_windup : bool
         ``False`` (default, as in the paper: it has none): the integrators
@@ -86,11 +84,11 @@ class MRCPDCController:
         partial-load fallback and of the derating.
     partial_load : bool, optional
         Limit the torque demand by the PI baseline's region-2 / 2.5 law at fine
-        pitch and low speed (:func:`wtmrc.baseline.partial_load_torque`);
+        pitch and low speed (:func:`wtmrc.control.partial_load_torque`);
         ``None``: ``mrc.partial_load``.
     derate : bool, optional
         Derate the torque reference that enters the reference model (and the
-        feedforward) by :func:`wtmrc.baseline.derated_torque_reference` of the
+        feedforward) by :func:`wtmrc.control.derated_torque_reference` of the
         measured generator speed, so that in partial load the reference model
         asks for a torque the rotor can give; ``None``: ``mrc.derate``. Above
         0.95 p.u. speed it changes nothing.
@@ -178,7 +176,7 @@ class MRCPDCController:
             [head, ref.A_r.ravel(), ref.E_r.ravel(), ref.C_r.ravel(), ref.F_r.ravel(), self.law.flat()])
         self._cp = self.kernel_parameters.tolist()
 
-    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc._kernel`).
+    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
     kernel_kind = 1
 
     @property
@@ -224,7 +222,7 @@ class MRCPDCController:
         xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
 
-    # The protocol methods run the kernel's own functions (their Python twins, wtmrc._kernel.PY):
+    # The protocol methods run the kernel's own functions (their Python twins, wtmrc.sim.kernel.PY):
     # the simulator runs the compiled ones on the same parameters.
     @staticmethod
     def _s(xc, x_plant, z):

@@ -33,7 +33,7 @@ def partial_load_torque(omega_g: float, omega_g_ref: float, T_g_ref: float, c2: 
     ``T_g,ref * max(c_2 r**2, (r - r_s) / (1 - r_s))`` with ``r = omega_g / omega_g,ref``
     (Jonkman et al. 2009, NREL/TP-500-38060, section 7.4; see :class:`PIBaseline`).
     The fallback torque limit of the PI baseline and of the MRC controllers
-    (:class:`wtmrc.sim.MRCPDCController`, ``partial_load``).
+    (:class:`wtmrc.control.MRCPDCController`, ``partial_load``).
     """
     r = omega_g / omega_g_ref
     return T_g_ref * max(c2 * r * r, (r - slip_speed_ratio) / (1.0 - slip_speed_ratio))
@@ -60,7 +60,7 @@ def derated_torque_reference(omega_g: float, omega_g_ref: float, T_g_ref: float,
     torque at which the rotor neither stalls nor races in partial load; the band is
     the region 2.5 transition, put below the speed dips of full-load operation
     (which stay above 0.95 p.u. at 14-18 m/s) so that it leaves the full-load
-    behaviour alone. Used by :class:`wtmrc.sim.MRCPDCController` with
+    behaviour alone. Used by :class:`wtmrc.control.MRCPDCController` with
     ``derate=True`` (the book's ``mrc-2dof``).
     """
     r_lo, r_hi = band

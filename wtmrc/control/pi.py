@@ -13,7 +13,7 @@ back on the NREL 5 MW baseline's region-2 / 2.5 law (:class:`PIBaseline`,
 
 Derivation (our sign convention)
 --------------------------------
-The stiff drive train (:class:`wtmrc.models.OneMassModel`) with constant
+The stiff drive train (:class:`wtmrc.plant.OneMassModel`) with constant
 generator torque, linearised at a full-load operating point
 ``(v_0, omega_r0, beta_0)`` and frozen there, is
 
@@ -82,13 +82,12 @@ from wtmrc.control.pi_tuning import (
     PIGainSchedule,
     tune_pitch_pi,
 )
-from wtmrc.plant.turbine import Aerodynamics, TurbineParameters
 from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
-from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
 
 
 class PIBaseline:
-    """Gain-scheduled PI pitch controller plus constant torque (or power): a :class:`wtmrc.sim.Controller`.
+    """Gain-scheduled PI pitch controller plus constant torque (or power): a :class:`wtmrc.control.Controller`.
 
     Pitch (module docstring for the derivation and the sign convention)::
 
@@ -219,7 +218,7 @@ class PIBaseline:
         self._sync_kernel_parameters()
 
     def _sync_kernel_parameters(self) -> None:
-        """The law's parameters as the simulator's kernel reads them (:func:`wtmrc._kernel.pi_command`).
+        """The law's parameters as the simulator's kernel reads them (:func:`wtmrc.sim.kernel.pi_command`).
 
         Called again by whatever changes an attribute they hold (:meth:`with_speed_filter_tau`).
         """
@@ -231,7 +230,7 @@ class PIBaseline:
              self.params.T_g_max, float(len(self._grid))] + self._grid + self._kp + self._ki)
         self._cp = self.kernel_parameters.tolist()
 
-    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc._kernel`).
+    #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
     kernel_kind = 2
 
     @classmethod
@@ -338,8 +337,8 @@ BASELINES = {
 
 #: What each name of :data:`BASELINES` means: keywords of :func:`tune_pitch_pi` and of :class:`PIBaseline`.
 #: ROSCO's filter here is the PI's own continuous first-order filter at ROSCO's NREL 5 MW corner
-#: (:data:`wtmrc.speed_filter.ROSCO_NREL5MW_CORNER`); on sampled sensors
-#: :func:`wtmrc.measured.with_measurements` replaces it by ROSCO's discrete filter.
+#: (:data:`wtmrc.control.ROSCO_NREL5MW_CORNER`); on sampled sensors
+#: :func:`wtmrc.study.with_measurements` replaces it by ROSCO's discrete filter.
 BASELINE_OPTIONS = {
     "pi": ({}, {}),
     "pi-cp": ({}, {"torque_mode": "constant_power"}),

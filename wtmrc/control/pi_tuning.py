@@ -8,13 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from wtmrc._validation import check_in_range, check_increasing, check_positive
+from wtmrc.plant.models import OneMassModel
 from wtmrc.plant.turbine import (
     Aerodynamics,
     TurbineParameters,
     full_load_range,
     steady_state,
 )
-from wtmrc.plant.models import OneMassModel
 
 #: Closed-loop natural frequency of ROSCO's NREL 5 MW pitch loop, rad/s.
 OMEGA_N = 0.6
@@ -240,9 +240,9 @@ def tune_pitch_pi(
     lines. The fit smooths the schedule; the poles then sit where the lines
     put them (:meth:`PIGainSchedule.closed_loop_poles`).
 
-    At each wind speed the full-load steady state (:func:`wtmrc.turbine.steady_state`:
+    At each wind speed the full-load steady state (:func:`wtmrc.plant.steady_state`:
     rated speed, rated torque, pitch from the table) is linearised with
-    :meth:`wtmrc.models.OneMassModel.jacobians` (the same spline derivatives the
+    :meth:`wtmrc.plant.OneMassModel.jacobians` (the same spline derivatives the
     TS model uses), and :func:`pi_gains` places the poles of the frozen loop.
 
     Parameters

@@ -12,10 +12,10 @@ The code here is ours; the filter structure and the numbers are ROSCO's.
 
 :class:`LowPassFilter` is the discrete filter; :func:`rosco_pi_baseline` is the
 PI baseline with ROSCO's filter on the measured speed for ideal-measurement
-runs (the continuous first-order filter :class:`wtmrc.baseline.PIBaseline`
+runs (the continuous first-order filter :class:`wtmrc.control.PIBaseline`
 already has, ``speed_filter_tau = 1 / corner``; at ``corner dt = 0.016`` the two
 agree to 1e-4 of the signal); with sensors,
-:class:`wtmrc.measured.EstimatedMeasurements` runs :class:`LowPassFilter` on
+:class:`wtmrc.measure.EstimatedMeasurements` runs :class:`LowPassFilter` on
 the noisy sampled speed.
 """
 
@@ -101,7 +101,7 @@ class LowPassFilter:
 
 
 def rosco_pi_baseline(params=None, aero=None, **kwargs):
-    """:meth:`wtmrc.baseline.PIBaseline.tuned` with ROSCO's NREL 5 MW speed filter (first order, 1.5708 rad/s).
+    """:meth:`wtmrc.control.PIBaseline.tuned` with ROSCO's NREL 5 MW speed filter (first order, 1.5708 rad/s).
 
     For ideal measurements: the PI's own continuous filter with
     ``speed_filter_tau = 1 / ROSCO_NREL5MW_CORNER`` (0.637 s).

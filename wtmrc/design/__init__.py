@@ -2,29 +2,82 @@
 
 from __future__ import annotations
 
+from wtmrc.design.cache import (  # noqa: F401
+    ENV_DIR,
+    ENV_OFF,
+    cache_dir,
+    disabled,
+    enabled,
+)
+from wtmrc.design.design_rules import (  # noqa: F401
+    ROTOR_GAMMA,
+    TORQUE_GAMMA,
+    derive_design,
+    drive_train_mode,
+    rule_inputs,
+    rules_table,
+)
+from wtmrc.design.designs import (  # noqa: F401
+    COMBINED_STATE_NAMES,
+    CONTROLLERS,
+    DEFAULT_CONTROLLER,
+    ROTOR_SPEED_SPEC,
+    TORQUE_SPEC,
+    TRACKING_ERROR_TORQUE_GAMMA,
+    CombinedDesign,
+    Design,
+    DesignSpec,
+    MRCController,
+    check_controller_name,
+    combine,
+    combined_feedback,
+    controller,
+    controller_designs,
+    design,
+    design_specs,
+    formulation_study,
+    paper_controller,
+    per_unit_scaling,
+    rigid_body_decoupled,
+    rotor_speed_design,
+    smallest_gamma,
+    summary_rows,
+    table_one,
+    torque_design,
+    torque_row_design,
+    tracking_eigenvalue_spread,
+)
 from wtmrc.design.mrc import (  # noqa: F401
     AugmentedTS,
     ReferenceModel,
     RegulatorSolution,
-    error_system,
-    regulator_equations,
-    tracking_gains,
-    tracking_solution,
     augment,
+    error_system,
     first_order_reference,
+    regulator_equations,
     split_gain,
     stack_gain,
+    tracking_gains,
+    tracking_solution,
 )
 from wtmrc.design.pdc import (  # noqa: F401
+    FLAT_HEADER,
     PDCLaw,
     law_command,
-    FLAT_HEADER,
 )
 from wtmrc.design.region import (  # noqa: F401
     DRegion,
 )
 from wtmrc.design.scaling import (  # noqa: F401
     Scaling,
+)
+from wtmrc.design.synthesis import (  # noqa: F401
+    FAMILIES,
+    FORMULATIONS,
+    INPUT_BOUND_BACKOFF,
+    PDCGains,
+    minimal_gamma,
+    synthesize,
 )
 from wtmrc.design.verification import (  # noqa: F401
     AnalysisResult,
@@ -35,59 +88,6 @@ from wtmrc.design.verification import (  # noqa: F401
     check_controllable,
     hinf_norm,
     verify,
-)
-from wtmrc.design.synthesis import (  # noqa: F401
-    FAMILIES,
-    FORMULATIONS,
-    INPUT_BOUND_BACKOFF,
-    PDCGains,
-    minimal_gamma,
-    synthesize,
-)
-from wtmrc.design.designs import (  # noqa: F401
-    COMBINED_STATE_NAMES,
-    CombinedDesign,
-    Design,
-    DesignSpec,
-    MRCController,
-    ROTOR_SPEED_SPEC,
-    TORQUE_SPEC,
-    CONTROLLERS,
-    DEFAULT_CONTROLLER,
-    TRACKING_ERROR_TORQUE_GAMMA,
-    check_controller_name,
-    combine,
-    combined_feedback,
-    controller,
-    controller_designs,
-    design,
-    design_specs,
-    rigid_body_decoupled,
-    torque_row_design,
-    formulation_study,
-    paper_controller,
-    per_unit_scaling,
-    rotor_speed_design,
-    smallest_gamma,
-    summary_rows,
-    table_one,
-    torque_design,
-    tracking_eigenvalue_spread,
-)
-from wtmrc.design.design_rules import (  # noqa: F401
-    ROTOR_GAMMA,
-    TORQUE_GAMMA,
-    derive_design,
-    drive_train_mode,
-    rule_inputs,
-    rules_table,
-)
-from wtmrc.design.cache import (  # noqa: F401
-    cache_dir,
-    enabled,
-    disabled,
-    ENV_DIR,
-    ENV_OFF,
 )
 
 __all__ = [

@@ -1,4 +1,4 @@
-"""Pieces the LMI modules share (:mod:`wtmrc.synthesis`, :mod:`wtmrc.verification`).
+"""Pieces the LMI modules share (:mod:`wtmrc.design`, :mod:`wtmrc.design`).
 
 The formulation names, the active pairs of rules, the basis of a symmetric
 matrix variable, and a solve that reports the solver's trouble as a status.
@@ -12,7 +12,7 @@ import numpy as np
 
 from wtmrc.plant.ts import neighbour_pairs
 
-#: Synthesis formulations (see :mod:`wtmrc.synthesis` and the chapter *Constraint LMI optimisation*).
+#: Synthesis formulations (see :mod:`wtmrc.design` and the chapter *Constraint LMI optimisation*).
 FORMULATIONS = ("tracking-error", "block-diagonal", "as-printed")
 
 

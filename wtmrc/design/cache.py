@@ -8,9 +8,9 @@ What is cached
 --------------
 * :func:`controller`: :func:`wtmrc.design.controller` (an
   :class:`~wtmrc.design.MRCController`), for the NREL 5 MW with the package's
-  defaults or for a :class:`wtmrc.turbines.Turbine` with its own designs.
-  :func:`wtmrc.scenarios.controller_gains` and
-  :func:`~wtmrc.scenarios.turbine_gains` (so ``wtmrc simulate`` and ``wtmrc
+  defaults or for a :class:`wtmrc.plant.Turbine` with its own designs.
+  :func:`wtmrc.study.controller_gains` and
+  :func:`~wtmrc.study.turbine_gains` (so ``wtmrc simulate`` and ``wtmrc
   montecarlo``) go through it.
 * :func:`controller_designs`: :func:`wtmrc.design.controller_designs` for a
   turbine (the rotor-speed design, the torque design and their combination):
@@ -24,7 +24,7 @@ An entry's file name is a sha256 of its key, a JSON object with: the kind of
 entry, the controller name, the solver, the formulation and the values of the
 two :class:`~wtmrc.design.DesignSpec` (Table I, or the turbine's), the turbine
 data (the text of its TOML file and the sha256 of its rotor-performance table;
-or the NREL 5 MW parameters of :func:`wtmrc.turbine.nrel5mw`), the package
+or the NREL 5 MW parameters of :func:`wtmrc.plant.nrel5mw`), the package
 version and a sha256 of the package's own files (its ``.py`` sources and
 ``data/``), so that a changed synthesis code never returns an old result, even
 under an unchanged version number. The key is also stored in the entry and
@@ -33,7 +33,7 @@ compared when it is read.
 Verification when loaded
 ------------------------
 An entry is trusted only after it passed again, in numpy
-(:func:`wtmrc.lmi.verify`):
+(:func:`wtmrc.design.verify`):
 
 * a :func:`controller_designs` entry: both designs' LMIs (with their stored
   ``X_c``, ``X`` and ``gamma``) and closed-loop eigenvalues, and the combined
@@ -70,13 +70,14 @@ import json
 import os
 import pickle
 from pathlib import Path
+
 from wtmrc._io import atomic_write
-from wtmrc.design.region import DRegion
-from wtmrc.design.scaling import Scaling
 from wtmrc.design import designs as design
-from wtmrc.design.verification import verify
 from wtmrc.design.designs import CombinedDesign, Design
 from wtmrc.design.mrc import augment
+from wtmrc.design.region import DRegion
+from wtmrc.design.scaling import Scaling
+from wtmrc.design.verification import verify
 from wtmrc.plant.ts import neighbour_pairs
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import to_toml
@@ -220,7 +221,7 @@ def _cached(kind: str, name: str, turbine, solver: str, compute, check):
 # --------------------------------------------------------------------------------------
 
 def _holder(K, X_c, n_states, scaling, region, families, pairs):
-    """The gains-and-certificate object :func:`wtmrc.lmi.verify` reads (gains fixed, no H-infinity)."""
+    """The gains-and-certificate object :func:`wtmrc.design.verify` reads (gains fixed, no H-infinity)."""
     import types
 
     import numpy as np
@@ -288,8 +289,8 @@ def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL
     ----------
     name : str, optional
         A key of :data:`wtmrc.design.CONTROLLERS`.
-    turbine : wtmrc.turbines.Turbine, optional
-        Its own designs (:meth:`wtmrc.turbines.Turbine.controller`); default
+    turbine : wtmrc.plant.Turbine, optional
+        Its own designs (:meth:`wtmrc.plant.Turbine.controller`); default
         the package's NREL 5 MW and Table I.
     solver : str
         The cvxpy solver.
@@ -311,7 +312,7 @@ def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL
 def controller_designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
     """:func:`wtmrc.design.controller_designs` ``(rotor, torque, combined)``, from the cache when it holds them verified.
 
-    ``turbine`` (a :class:`wtmrc.turbines.Turbine`) gives the plant, the table
+    ``turbine`` (a :class:`wtmrc.plant.Turbine`) gives the plant, the table
     and the specifications, as ``wtmrc design --turbine`` passes them; default
     the package's NREL 5 MW and Table I.
     """

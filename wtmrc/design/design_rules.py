@@ -56,6 +56,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbines import load_turbine
@@ -91,7 +92,7 @@ def derive_design(turbine) -> dict:
 
     Parameters
     ----------
-    turbine : wtmrc.turbines.Turbine, name or path
+    turbine : wtmrc.plant.Turbine, name or path
         Uses ``baseline["omega_n"]``, ``tau_T_g_act`` and the drive-train mode.
 
     Returns

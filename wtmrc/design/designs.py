@@ -15,11 +15,11 @@ row from the rotor-speed design, the torque row from the torque design, with
 zeros where a row would otherwise see the other channel's reference and
 integrator. ``K_MT`` did not come out of one LMI problem, so its closed loop
 is checked again: eigenvalues of every active pair and an analysis LMI with
-the gains fixed (:func:`wtmrc.lmi.analyse`).
+the gains fixed (:func:`wtmrc.design.analyse`).
 
 Units of the synthesis
 ----------------------
-The LMIs are solved in per-unit coordinates (:class:`wtmrc.lmi.Scaling`):
+The LMIs are solved in per-unit coordinates (:class:`wtmrc.design.Scaling`):
 each plant state divided by its full-load operating value (rated rotor speed
 1.267 rad/s, rated generator speed, rated shaft torsion, rated generator
 torque 43 093.55 N m), the pitch in rad, ``T_g_d`` per rated torque, the
@@ -37,21 +37,31 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from wtmrc._validation import check_positive
-from wtmrc.design.mrc import AugmentedTS, ReferenceModel, augment, first_order_reference
+from wtmrc._validation import check_int_in_range, check_positive
+from wtmrc.design.mrc import (
+    AugmentedTS,
+    ReferenceModel,
+    augment,
+    error_system,
+    first_order_reference,
+    tracking_gains,
+    tracking_solution,
+)
+from wtmrc.design.pdc import PDCLaw
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
-from wtmrc.design.synthesis import PDCGains, minimal_gamma, synthesize
-from wtmrc.plant.ts import DEFAULT_RULES
-from wtmrc.design.verification import AnalysisResult, Verification, analyse, hinf_norm, verify
-from wtmrc._validation import check_int_in_range
-from wtmrc.design.mrc import error_system, tracking_gains, tracking_solution
-from wtmrc.design.pdc import PDCLaw
-from wtmrc.design.synthesis import FORMULATIONS
-from wtmrc.design.verification import _FixedGains
+from wtmrc.design.synthesis import FORMULATIONS, PDCGains, minimal_gamma, synthesize
+from wtmrc.design.verification import (
+    AnalysisResult,
+    Verification,
+    _FixedGains,
+    analyse,
+    hinf_norm,
+    verify,
+)
 from wtmrc.exceptions import SynthesisError
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
-from wtmrc.plant.ts import TSModel
+from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
@@ -118,7 +128,7 @@ class DesignSpec:
         D-region (1/s, 1/s, rad) and H-infinity bound (per unit).
     rules : tuple of float
         Wind speeds of the TS rules, m/s (the paper does not state them; the
-        default is :data:`wtmrc.ts.DEFAULT_RULES`, 12 to 25 m/s).
+        default is :data:`wtmrc.plant.DEFAULT_RULES`, 12 to 25 m/s).
     margin : float
         Strictness margin of the LMIs.
     """
@@ -228,7 +238,7 @@ class Design:
     Attributes
     ----------
     spec : DesignSpec
-    ts : wtmrc.ts.TSModel
+    ts : wtmrc.plant.TSModel
         The TS model (restricted to ``spec.inputs``).
     aug : AugmentedTS
     scaling : Scaling
@@ -289,7 +299,7 @@ class Design:
         """
         Ks = self.scaling.gain_to_scaled(self.K)
         if self.gains.formulation == "tracking-error":
-            # the tracking-error system of the one-degree-of-freedom law (wtmrc.mrc.error_system)
+            # the tracking-error system of the one-degree-of-freedom law (wtmrc.design.error_system)
 
             saug = self.scaling.scaled_model(self.aug)
             sc = error_system(saug, tracking_solution(saug))
@@ -393,7 +403,7 @@ def design(
     minimise_gamma : bool
         Minimise ``gamma`` instead of imposing it.
     solver, reference_map, formulation :
-        See :func:`wtmrc.lmi.synthesize` (default: the tracking-error formulation).
+        See :func:`wtmrc.design.synthesize` (default: the tracking-error formulation).
 
     Raises
     ------
@@ -471,7 +481,7 @@ def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1
                    aero=None, reference_map=None,
                    formulation: str = "tracking-error") -> tuple[float, PDCGains]:
     """Smallest ``gamma`` (per unit) for which ``spec``'s LMIs hold and verify (bisection,
-    see :func:`wtmrc.lmi.minimal_gamma`)."""
+    see :func:`wtmrc.design.minimal_gamma`)."""
     ts, aug, scaling = _build(spec, turbine, aero)
     return minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
                          scaling=scaling, active_pairs=ts.memberships.active_pairs(),
@@ -519,7 +529,7 @@ def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", 
     ``paper_holds``, ``gamma_min``.
 
     ``workers > 1`` solves the (spec, formulation) cells on a local Dask cluster of that
-    many processes (:func:`wtmrc.cluster.open_cluster`); each cell is solved exactly as in
+    many processes (:func:`wtmrc.study.open_cluster`); each cell is solved exactly as in
     this process, so the rows are the same.
     """
 
@@ -592,7 +602,7 @@ class CombinedDesign:
         formulation; zeros otherwise), SI: ``u += sum_j h_j K_w,j w``.
     K_c : (N, 2, 6) ndarray
         The feedback part on ``[x, x_I]`` (:func:`combined_feedback`), SI.
-    regulator : wtmrc.mrc.RegulatorSolution or None
+    regulator : wtmrc.design.RegulatorSolution or None
         Regulator equations of the combined plant and reference (tracking-error).
     """
 
@@ -720,8 +730,8 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
       reference;
     * tracking-error: the feedback acts on ``e = x - Pi x_r`` with ``Pi`` and
       ``Gamma`` from the regulator equations of the *combined* plant and
-      reference model (:func:`wtmrc.mrc.tracking_solution`), so ``K_xr`` and the
-      model-matching feedforward ``K_w`` follow from :func:`wtmrc.mrc.tracking_gains`.
+      reference model (:func:`wtmrc.design.tracking_solution`), so ``K_xr`` and the
+      model-matching feedforward ``K_w`` follow from :func:`wtmrc.design.tracking_gains`.
       (Taking the torque design's ``K_xr`` entries as they are would leave the
       feedback acting on a rotor-speed error measured against the torque
       design's own 4 s reference, not the combined 10 s one.)
@@ -876,7 +886,7 @@ class MRCController:
     K_w : (N, 2, 2) ndarray
         Feedforward gains of ``w`` (zeros for a one-degree-of-freedom law).
     formulation : str
-        Synthesis formulation (:data:`wtmrc.lmi.FORMULATIONS`).
+        Synthesis formulation (:data:`wtmrc.design.FORMULATIONS`).
     two_dof : bool
         Whether the feedforward ``K_w`` is applied.
     anti_windup : bool
@@ -889,10 +899,10 @@ class MRCController:
         The simulation default of the PI's partial-load torque fallback.
     derate : bool
         The simulation default of the partial-load torque-reference derating
-        (:func:`wtmrc.baseline.derated_torque_reference`; on for ``mrc-2dof``).
+        (:func:`wtmrc.control.derated_torque_reference`; on for ``mrc-2dof``).
     aero : Aerodynamics or None
-        The turbine and table the design linearised (:class:`wtmrc.turbine.Aerodynamics`):
-        :class:`wtmrc.sim.MRCPDCController` takes the rules' operating points and the
+        The turbine and table the design linearised (:class:`wtmrc.plant.Aerodynamics`):
+        :class:`wtmrc.control.MRCPDCController` takes the rules' operating points and the
         partial-load laws from it, so that the law runs on the designed turbine.
     K_c : (N, 2, 6) ndarray or None
         Tracking-error formulation: the feedback on ``[e, x_I]``; with
@@ -901,7 +911,7 @@ class MRCController:
         ``(A, B, C)`` stacks of the design's TS model (SI), for that rebuild.
     state_names : tuple of str
     verified : bool
-        Both designs passed :func:`wtmrc.lmi.verify`, the analysis LMI of
+        Both designs passed :func:`wtmrc.design.verify`, the analysis LMI of
         ``K_MT`` is feasible and every pair's eigenvalues lie in the region.
     gammas : dict
         The H-infinity bounds (per unit) the two designs were solved with.
@@ -945,7 +955,7 @@ class MRCController:
         object.__setattr__(self, "K_w", K_w)
 
     def gain(self, weights) -> np.ndarray:
-        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
+        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.design.PDCLaw.gain`)."""
 
         return PDCLaw(self.rules, self.K).gain(weights)
 
@@ -1020,7 +1030,7 @@ def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=Non
     """The rotor-speed design, the torque design and their combination behind controller ``name``.
 
     ``specs = (rotor_speed_spec, torque_spec)`` replaces Table I (another turbine:
-    :meth:`wtmrc.turbines.Turbine.design_specs`); :func:`design_specs` adapts them
+    :meth:`wtmrc.plant.Turbine.design_specs`); :func:`design_specs` adapts them
     to the formulation.
 
     Raises
@@ -1092,6 +1102,6 @@ def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL", specs
     Kept under its old name so that earlier scripts reproduce; the book's
     default is :func:`controller` (``"mrc-2dof"``). ``name`` selects any
     controller of :data:`CONTROLLERS`; ``specs`` replaces Table I (another
-    turbine: :meth:`wtmrc.turbines.Turbine.design_specs`).
+    turbine: :meth:`wtmrc.plant.Turbine.design_specs`).
     """
     return controller(name, turbine=turbine, aero=aero, solver=solver, specs=specs)

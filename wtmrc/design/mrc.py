@@ -392,7 +392,7 @@ def augment(
     ----------
     plant : TSModel, object, dict or tuple
         Anything with stacked submodel matrices ``A`` (N, n, n), ``B``
-        (N, n, m), ``C`` (N, q, n): a :class:`wtmrc.ts.TSModel`, any object or
+        (N, n, m), ``C`` (N, q, n): a :class:`wtmrc.plant.TSModel`, any object or
         dict with those keys, or a tuple ``(A, B, C)``. Single matrices are
         treated as one submodel. Optional attributes ``E``, ``F``, ``rules``,
         ``state_names``, ``input_names``, ``output_names`` are used when

@@ -8,8 +8,8 @@ for)::
 
     K(z) = sum_i h_i(z) K_i,   x_bar_0(z) = sum_i h_i(z) x_bar_0,i,   ...
 
-with ``h_i`` the triangular memberships of :func:`wtmrc.ts.segment`
-(:class:`wtmrc.ts.TriangularMemberships` with ``outside="saturate"``: the end
+with ``h_i`` the triangular memberships of :func:`wtmrc.plant.segment`
+(:class:`wtmrc.plant.TriangularMemberships` with ``outside="saturate"``: the end
 rule holds outside the rule range, as a controller on a measured premise must).
 The operating-point offsets ``x_bar_0,i = [x_0,i, x_r,ss, 0]`` and ``u_0,i``
 come from the TS model's own turbine (its operating points), never from a
@@ -19,9 +19,9 @@ feedforward of the two-degree-of-freedom law (zero otherwise). With
 ``coordinates="absolute"`` all offsets are zero: the paper's equation taken
 literally.
 
-:class:`PDCLaw` holds the arrays; the synthesis (:meth:`wtmrc.lmi.PDCGains.gain`),
+:class:`PDCLaw` holds the arrays; the synthesis (:meth:`wtmrc.design.PDCGains.gain`),
 the combined controller (:meth:`wtmrc.design.MRCController.gain`) and the
-simulator (:class:`wtmrc.sim.MRCPDCController`, whose compiled kernel runs
+simulator (:class:`wtmrc.control.MRCPDCController`, whose compiled kernel runs
 :func:`law_command` on :meth:`PDCLaw.flat`) all use it.
 """
 
@@ -163,10 +163,10 @@ class PDCLaw:
 def law_command(c, o, k, f, xb, xo, w0, w1):
     """``(u_0, u_1)`` of the PDC law in :meth:`PDCLaw.flat` layout (two inputs, two references).
 
-    ``c[o:]`` is the flat law, ``(k, f)`` from :func:`wtmrc.ts.segment` at the
+    ``c[o:]`` is the flat law, ``(k, f)`` from :func:`wtmrc.plant.segment` at the
     premise, ``xb[xo:xo + nb]`` the augmented state ``x_bar``, ``(w0, w1)`` the
     reference. Plain arithmetic on indexables: the simulator's kernel compiles
-    this same function (:mod:`wtmrc._kernel`).
+    this same function (:mod:`wtmrc.sim.kernel`).
     """
     n = int(c[o])
     nb = int(c[o + 1])

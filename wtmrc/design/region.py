@@ -1,11 +1,11 @@
 """The LMI region of the closed-loop poles: a vertical strip and a cone.
 
-:class:`~wtmrc.lmi.DRegion` is the paper's D-region ``{alpha_min < -Re z < alpha_max} ∩ cone(theta)``
+:class:`~wtmrc.design.DRegion` is the paper's D-region ``{alpha_min < -Re z < alpha_max} ∩ cone(theta)``
 with its Chilali-Gahinet matrices ``(L, M)``, which the synthesis
-(:mod:`wtmrc.synthesis`), the verification (:mod:`wtmrc.verification`), the wind
-observer (:mod:`wtmrc.estimation`) and the figure of the region all use.
+(:mod:`wtmrc.design`), the verification (:mod:`wtmrc.design`), the wind
+observer (:mod:`wtmrc.measure`) and the figure of the region all use.
 
-The class is documented with :mod:`wtmrc.lmi`, which re-exports it.
+The class is documented with :mod:`wtmrc.design`, which re-exports it.
 """
 
 from __future__ import annotations

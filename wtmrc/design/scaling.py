@@ -1,10 +1,10 @@
 """Units of the LMI problems: the diagonal scaling of the augmented model.
 
-:class:`~wtmrc.lmi.Scaling` maps SI to the (per-unit) coordinates the LMIs are solved in
+:class:`~wtmrc.design.Scaling` maps SI to the (per-unit) coordinates the LMIs are solved in
 (``value_SI = unit * value_scaled``): the scaled stacks, the scaled
-:class:`~wtmrc.mrc.AugmentedTS` and the gains in either unit.
+:class:`~wtmrc.design.AugmentedTS` and the gains in either unit.
 
-The class is documented with :mod:`wtmrc.lmi`, which re-exports it.
+The class is documented with :mod:`wtmrc.design`, which re-exports it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Constrained LMI synthesis of the MRC PDC controller: :func:`~wtmrc.lmi.synthesize`, :func:`~wtmrc.lmi.minimal_gamma`.
+"""Constrained LMI synthesis of the MRC PDC controller: :func:`~wtmrc.design.synthesize`, :func:`~wtmrc.design.minimal_gamma`.
 
 Formulation (see the chapter *Constraint LMI optimisation* for the equations)
 ------------------------------------------------------------------------------
@@ -43,12 +43,12 @@ Guarantees
   the D-region. For time-varying memberships they say nothing about poles.
 * The H-infinity LMI with common ``X`` bounds the L2 gain from ``w`` to
   ``epsilon`` by ``gamma`` for time-varying memberships (in the units of the
-  scaling used, see :class:`~wtmrc.lmi.Scaling`).
+  scaling used, see :class:`~wtmrc.design.Scaling`).
 
-:func:`wtmrc.lmi.analyse` checks gains fixed in advance (one LMI per pair, or Tanaka
+:func:`wtmrc.design.analyse` checks gains fixed in advance (one LMI per pair, or Tanaka
 and Wang's relaxation ``G_ii``, ``(G_ij + G_ji)/2``).
 
-Nothing here trusts the solver: every result passes :func:`wtmrc.lmi.verify`,
+Nothing here trusts the solver: every result passes :func:`wtmrc.design.verify`,
 which recomputes every LMI and every closed-loop eigenvalue in numpy from the returned gains.
 
 How the problem is built
@@ -60,7 +60,7 @@ one compiled cvxpy problem (its constructor calls one method per part: parameter
 decision vector, unit points, constraints not tied to a pair, then the LMIs of each pair);
 ``_gains_from_solution`` turns its ``_Solution`` back into SI gains.
 
-The public names are documented with :mod:`wtmrc.lmi`, which re-exports them.
+The public names are documented with :mod:`wtmrc.design`, which re-exports them.
 """
 
 from __future__ import annotations
@@ -73,14 +73,26 @@ from typing import Mapping
 
 import numpy as np
 
-from wtmrc.design._lmi_tools import FORMULATIONS, check_pairs, solve, solver_seconds, svec_basis, sym
 from wtmrc._validation import as_matrix, as_vector, check_in_range, check_positive
-from wtmrc.exceptions import SynthesisError
-from wtmrc.design.mrc import AugmentedTS, error_system, tracking_gains, tracking_solution
+from wtmrc.design._lmi_tools import (
+    FORMULATIONS,
+    check_pairs,
+    solve,
+    solver_seconds,
+    svec_basis,
+    sym,
+)
+from wtmrc.design.mrc import (
+    AugmentedTS,
+    error_system,
+    tracking_gains,
+    tracking_solution,
+)
+from wtmrc.design.pdc import PDCLaw
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
 from wtmrc.design.verification import check_controllable, verify
-from wtmrc.design.pdc import PDCLaw
+from wtmrc.exceptions import SynthesisError
 
 __all__ = ["FAMILIES", "FORMULATIONS", "INPUT_BOUND_BACKOFF", "PDCGains", "minimal_gamma", "synthesize"]
 
@@ -142,8 +154,8 @@ class PDCGains:
     K_w : (N, m, p) ndarray
         Tracking-error formulation: the model-matching feedforward
         ``u += sum_j h_j K_w,j w`` of the two-degree-of-freedom law
-        (:func:`wtmrc.mrc.tracking_gains`), SI; zeros otherwise.
-    regulator : wtmrc.mrc.RegulatorSolution or None
+        (:func:`wtmrc.design.tracking_gains`), SI; zeros otherwise.
+    regulator : wtmrc.design.RegulatorSolution or None
         Tracking-error formulation: the regulator equations' solution (SI).
     """
 
@@ -169,7 +181,7 @@ class PDCGains:
     regulator: object = None
 
     def gain(self, weights) -> np.ndarray:
-        """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,) (:meth:`wtmrc.pdc.PDCLaw.gain`)."""
+        """``sum_j h_j K_bar_j`` for membership weights ``h`` (N,) (:meth:`wtmrc.design.PDCLaw.gain`)."""
 
         return PDCLaw(self.rules, self.K).gain(weights)
 
@@ -198,7 +210,7 @@ class _LMIModel:
     @classmethod
     def from_stacks(cls, stacks: Mapping[str, np.ndarray], idx_c, idx_r) -> "_LMIModel":
         """From the ``{"A", "B", "E", "C", "F"}`` stacks of :meth:`Scaling.scale` or
-        :func:`wtmrc.mrc.error_system`."""
+        :func:`wtmrc.design.error_system`."""
         return cls(*(stacks[k] for k in "ABECF"), idx_c=np.asarray(idx_c, dtype=int),
                    idx_r=np.asarray(idx_r, dtype=int))
 
@@ -657,7 +669,7 @@ def _transform(aug: AugmentedTS, scaled: Mapping[str, np.ndarray], Pi_s: np.ndar
 def _check_inputs(aug, region, formulation, reference_map, gamma, margin, solver, scaling):
     """``(gamma, margin, scaling)`` checked; ``ValueError`` for anything a synthesis cannot take."""
     if not isinstance(aug, AugmentedTS):
-        raise ValueError(f"aug must be an AugmentedTS (see wtmrc.mrc.augment), got {type(aug).__name__}")
+        raise ValueError(f"aug must be an AugmentedTS (see wtmrc.design.augment), got {type(aug).__name__}")
     if not isinstance(region, DRegion):
         raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
     if formulation not in FORMULATIONS:
@@ -918,9 +930,9 @@ def synthesize(
         Where the Lyapunov matrix lives (see the module docstring):
         ``"tracking-error"`` (default): one ``X`` on ``[e, x_I]``,
         ``e = x - Pi x_r`` from the regulator equations
-        (:func:`wtmrc.mrc.tracking_solution`), shared by the D-region and the
+        (:func:`wtmrc.design.tracking_solution`), shared by the D-region and the
         H-infinity LMI of the tracking-error system
-        (:func:`wtmrc.mrc.error_system`); ``"block-diagonal"``: the first
+        (:func:`wtmrc.design.error_system`); ``"block-diagonal"``: the first
         reproduction's ``X = blkdiag(X_c, X_r)`` on ``[x, x_I | x_r]``;
         ``"as-printed"``: the paper's LMIs literally, one ``X`` on the whole
         augmented state (infeasible whenever a reference pole lies outside the

@@ -1,17 +1,17 @@
 """Checks of LMI results in numpy, independent of the solver, and analysis with gains fixed.
 
-* :func:`~wtmrc.lmi.verify` recomputes every LMI of a synthesis (or of any gains with
+* :func:`~wtmrc.design.verify` recomputes every LMI of a synthesis (or of any gains with
   certificates) and every closed-loop eigenvalue of every active pair, with its
-  sign and margin: :class:`~wtmrc.lmi.Verification` (:class:`~wtmrc.lmi.LMIRow`,
-  :class:`~wtmrc.lmi.EigenRow`). Nothing the solver says is trusted.
-* :func:`~wtmrc.lmi.analyse` searches one Lyapunov matrix ``X_c`` for gains fixed in
+  sign and margin: :class:`~wtmrc.design.Verification` (:class:`~wtmrc.design.LMIRow`,
+  :class:`~wtmrc.design.EigenRow`). Nothing the solver says is trusted.
+* :func:`~wtmrc.design.analyse` searches one Lyapunov matrix ``X_c`` for gains fixed in
   advance (one LMI per pair, or Tanaka and Wang's relaxation ``G_ii``,
-  ``(G_ij + G_ji)/2``): :class:`~wtmrc.lmi.AnalysisResult`, the certificate of gains that
+  ``(G_ij + G_ji)/2``): :class:`~wtmrc.design.AnalysisResult`, the certificate of gains that
   did not come out of one LMI problem (the combined controller ``K_MT``).
-* :func:`~wtmrc.lmi.hinf_norm` (Hamiltonian bisection) and :func:`~wtmrc.lmi.check_controllable`
+* :func:`~wtmrc.design.hinf_norm` (Hamiltonian bisection) and :func:`~wtmrc.design.check_controllable`
   (PBH test) are the plain linear-systems checks around them.
 
-The public names are documented with :mod:`wtmrc.lmi`, which re-exports them.
+The public names are documented with :mod:`wtmrc.design`, which re-exports them.
 """
 
 from __future__ import annotations
@@ -23,8 +23,15 @@ from typing import Sequence
 
 import numpy as np
 
-from wtmrc.design._lmi_tools import FORMULATIONS, check_pairs, solve, solver_seconds, svec_basis, sym
 from wtmrc._validation import check_positive
+from wtmrc.design._lmi_tools import (
+    FORMULATIONS,
+    check_pairs,
+    solve,
+    solver_seconds,
+    svec_basis,
+    sym,
+)
 from wtmrc.design.mrc import AugmentedTS, error_system, tracking_solution
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling

@@ -1,8 +1,8 @@
 """Estimators for what a turbine does not measure: the rotor-effective wind speed and the drive-train states.
 
 Three estimators, each a discrete-time filter updated once per sample (100 Hz)
-from the measurements of :mod:`wtmrc.sensors`, all on the same rotor-performance
-table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
+from the measurements of :mod:`wtmrc.measure`, all on the same rotor-performance
+table (:class:`wtmrc.plant.Aerodynamics`) the plant uses:
 
 :class:`WindSpeedEKF`
     ROSCO's wind-speed estimator (Abbas et al., "A reference open-source
@@ -17,7 +17,7 @@ table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
     ``Q = diag(1e-5, pi v_m^3 Ti^2 / L, 2^2/600)``, ``R_m = 0.02``). Unlike ROSCO,
     which approximates the Jacobian from ``c_P`` and a table of first-order
     poles, the Jacobian here is the exact one of the same bicubic ``c_Q`` spline
-    (:meth:`wtmrc.turbine.Aerodynamics.rotor_torque_partials`). The code is ours; the model and
+    (:meth:`wtmrc.plant.Aerodynamics.rotor_torque_partials`). The code is ours; the model and
     the noise settings are ROSCO's.
 
 :class:`TSWindObserver`
@@ -28,7 +28,7 @@ table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
     ``x = [omega_r, v]``, linearised on a grid of wind speeds and pitch offsets
     into an affine TS model, with one observer gain ``L_i`` per rule from an LMI
     problem: a common Lyapunov matrix and Chilali and Gahinet's D-region form
-    with :class:`wtmrc.lmi.DRegion` on the observer poles
+    with :class:`wtmrc.design.DRegion` on the observer poles
     (:func:`design_ts_wind_observer`, verified in numpy by
     :func:`verify_ts_wind_observer`). The premises are the observer's own wind
     estimate and the measured pitch's offset from the pitch schedule at that
@@ -38,7 +38,7 @@ table (:class:`wtmrc.turbine.Aerodynamics`) the plant uses:
 :class:`DriveTrainObserver`
     A Kalman filter for the drive-train states that are not measured (the
     torsion angle, and the rotor speed where there is no rotor-speed sensor) on
-    the 3-DOF + actuator model :class:`wtmrc.models.DriveTrainActuatorModel`:
+    the 3-DOF + actuator model :class:`wtmrc.plant.DriveTrainActuatorModel`:
     nonlinear prediction with the aerodynamic torque at the wind estimate,
     steady-state Kalman gains per operating point (discrete Riccati equation of
     the linearised sampled model) blended with triangular memberships of the
@@ -66,7 +66,7 @@ What is and is not certified
   principle holds for linear time-invariant systems, and it does not carry over
   to a TS controller whose premise is estimated (the controller's memberships
   then depend on the estimation error). The controller's own LMI certificate
-  (:mod:`wtmrc.lmi`) assumes the true state and the true premise. What the
+  (:mod:`wtmrc.design`) assumes the true state and the true premise. What the
   package shows for the loop with estimators is simulation evidence.
 
 Losing track
@@ -76,7 +76,7 @@ defines it (tip-speed ratio ``omega_r R / v`` inside the table) by projecting
 it onto that range; an estimate that stays outside for ``lost_after`` seconds
 (default 1 s), or is not finite, raises :class:`EstimatorLostTrack`, a :class:`wtmrc.exceptions.SimulationDiverged`
 carrying the time, the estimator and the value, so that a simulation can
-report it as a divergence with its time (:class:`wtmrc.measured.EstimatedMeasurements`).
+report it as a divergence with its time (:class:`wtmrc.measure.EstimatedMeasurements`).
 """
 
 from __future__ import annotations
@@ -87,13 +87,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wtmrc._validation import as_vector, check_increasing, check_positive
-from wtmrc.exceptions import SimulationDiverged, SynthesisError, VerificationError
 from wtmrc.design.region import DRegion
 from wtmrc.design.verification import LMIRow
-from wtmrc.plant.cq_table import PiecewiseBicubic
-from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, full_load_range, nrel5mw, steady_state
-from wtmrc.plant.ts import segment_weights
+from wtmrc.exceptions import SimulationDiverged, SynthesisError, VerificationError
 from wtmrc.measure.sensors import SensorSettings
+from wtmrc.plant.cq_table import PiecewiseBicubic
+from wtmrc.plant.ts import segment_weights
+from wtmrc.plant.turbine import (
+    Aerodynamics,
+    TurbineParameters,
+    full_load_range,
+    nrel5mw,
+    steady_state,
+)
 from wtmrc.plant.wind import kaimal_spectrum, sigma_1
 
 __all__ = [
@@ -145,9 +151,9 @@ class EstimatorLostTrack(SimulationDiverged):
 class TorqueCoefficient:
     """``c_Q(lambda, beta)`` and its two partial derivatives at one point, on Python floats.
 
-    The same bicubic spline as :class:`wtmrc.turbine.RotorPerformance`, evaluated
+    The same bicubic spline as :class:`wtmrc.plant.RotorPerformance`, evaluated
     cell by cell through the polynomial coefficients of
-    :class:`wtmrc.sim.PiecewiseBicubic` (a few microseconds per call).
+    :class:`wtmrc.plant.PiecewiseBicubic` (a few microseconds per call).
 
     Parameters
     ----------
@@ -191,7 +197,7 @@ class TorqueCoefficient:
         return val, d_lam, d_beta
 
     def torque(self, v: float, omega_r: float, beta: float) -> tuple[float, float, float, float]:
-        """``(T_r, dT_r/dv, dT_r/domega_r, dT_r/dbeta)`` as :meth:`wtmrc.turbine.Aerodynamics.rotor_torque_partials`."""
+        """``(T_r, dT_r/dv, dT_r/domega_r, dT_r/dbeta)`` as :meth:`wtmrc.plant.Aerodynamics.rotor_torque_partials`."""
         R = self.R
         lam = omega_r * R / v
         cq, cl, cb = self(lam, beta)
@@ -333,7 +339,7 @@ class WindSpeedEKF:
 
         ROSCO's ``R_m = 0.02 (rad/s)^2`` is a tuning weight: on the rotor speed
         it stands for a standard deviation of 0.14 rad/s, 11 % of rated speed.
-        The sensors of :data:`wtmrc.sensors.NREL5MW_SENSORS` read the
+        The sensors of :data:`wtmrc.measure.NREL5MW_SENSORS` read the
         generator speed to 0.1 rad/s, i.e. the rotor speed to ``0.1 / n_G =
         1.0e-3 rad/s``: ``R_m = (sigma^2 + q^2 / 12) / n_G^2`` (noise and
         quantisation of the generator-speed sensor, or of the rotor-speed
@@ -577,7 +583,7 @@ def design_ts_wind_observer(model: WindObserverModel | None = None, region: DReg
     Dual of the state-feedback problem: ``eig(A_i - L_i C) = eig(A_i^T - C^T L_i^T)``,
     so with ``Z_i = A_i^T X - C^T W_i`` (``W_i = L_i^T X``) the region LMI
     ``kron(L, X) + kron(M, Z_i) + kron(M^T, Z_i^T) <= -margin I`` is linear in
-    ``(X, W_i)``, for every family of :meth:`wtmrc.lmi.DRegion.lmi_matrices` and every rule
+    ``(X, W_i)``, for every family of :meth:`wtmrc.design.DRegion.lmi_matrices` and every rule
     (the observer error has one sum: ``C`` is common, so no pairs). ``X >= I``
     normalises the homogeneous problem; the objective minimises ``sum_i ||W_i||_F``
     (small gains, poles near the slow edge ``alpha_min``). Solved in scaled
@@ -975,7 +981,7 @@ class DriveTrainObserver:
     def update(self, t: float, measurement, pitch: float, torque_demand: float, wind_speed: float | None = None):
         """One sample: predict over ``dt`` with the previous inputs, correct with ``measurement``.
 
-        ``measurement`` is a :class:`wtmrc.sensors.Measurement`; ``pitch``
+        ``measurement`` is a :class:`wtmrc.measure.Measurement`; ``pitch``
         (rad) and ``torque_demand`` (N m) are the inputs that acted over the
         last sample; ``wind_speed`` is the external wind estimate (m/s; not
         used with ``wind_state``). Returns the state (list).
@@ -1024,9 +1030,9 @@ def wind_noise_intensity(mean_speed: float, time_scale: float, *, category: str 
     A random walk of intensity ``q`` has increments of variance ``q T`` over
     ``T`` seconds; the turbulence has ``D(T) = 2 int S(f) |H(f)|^2 (1 - cos 2
     pi f T) df`` (its structure function), ``S`` the Kaimal spectrum of
-    :func:`wtmrc.wind.kaimal_spectrum` with ``sigma_1`` of ``category``, and
+    :func:`wtmrc.plant.kaimal_spectrum` with ``sigma_1`` of ``category``, and
     ``|H|^2 = 1 / (1 + (2 pi f tau)^2)``, ``tau = gamma R / V``, for the
-    rotor-effective wind of :func:`wtmrc.wind.rotor_effective_filter`
+    rotor-effective wind of :func:`wtmrc.plant.rotor_effective_filter`
     (``rotor_effective=True``), else 1. Integrated up to ``f_max`` (the
     Nyquist frequency of the generated series' 0.05 s samples).
 

@@ -1,28 +1,28 @@
-"""A controller on what the turbine measures: sensors, estimators, then the controller, as one :class:`wtmrc.sim.Controller`.
+"""A controller on what the turbine measures: sensors, estimators, then the controller, as one :class:`wtmrc.control.Controller`.
 
 :class:`EstimatedMeasurements` wraps any simulation controller (the MRC PDC
-controller :class:`wtmrc.sim.MRCPDCController`, the PI baseline
-:class:`wtmrc.baseline.PIBaseline`, a user's own). At every sample its
+controller :class:`wtmrc.control.MRCPDCController`, the PI baseline
+:class:`wtmrc.control.PIBaseline`, a user's own). At every sample its
 ``command``
 
 1. turns the true plant state the simulator passes into a noisy, quantised,
-   delayed :class:`wtmrc.sensors.Measurement` (generator speed, rotor speed if
-   fitted, pitch, generator torque; :class:`wtmrc.sensors.Sensors`, seeded
+   delayed :class:`wtmrc.measure.Measurement` (generator speed, rotor speed if
+   fitted, pitch, generator torque; :class:`wtmrc.measure.Sensors`, seeded
    from the run's seed in a stream of its own);
 2. runs the wind-speed estimator and, if asked, further "monitor" wind
    estimators on the same measurements (for comparison; they do not feed the
    controller). By default (``wind_estimator="observer"``) the wind is the
    fifth state of the drive-train Kalman filter
-   (:class:`wtmrc.estimation.DriveTrainObserver` with ``wind_state=True``):
+   (:class:`wtmrc.measure.DriveTrainObserver` with ``wind_state=True``):
    measured on turbulent runs it has the smallest error of the three
    (``tests/test_estimation.py``, the report of issue 12); ROSCO's EKF
-   (``"ekf"``, :class:`wtmrc.estimation.WindSpeedEKF`) and the TS observer of
-   Gauterin et al. (``"ts"``, :class:`wtmrc.estimation.TSWindObserver`) are the
+   (``"ekf"``, :class:`wtmrc.measure.WindSpeedEKF`) and the TS observer of
+   Gauterin et al. (``"ts"``, :class:`wtmrc.measure.TSWindObserver`) are the
    alternatives;
 3. builds the premise from the wind estimate through the same first-order
    filter the simulator uses on the true wind (``tau_premise``, 2 s), so the
    controller's premise is the estimated counterpart of the simulator's;
-4. runs the drive-train observer (:class:`wtmrc.estimation.DriveTrainObserver`)
+4. runs the drive-train observer (:class:`wtmrc.measure.DriveTrainObserver`)
    for ``[omega_r, omega_g, delta_theta, T_g]`` (the same filter as in 2. by
    default);
 5. calls the inner controller with the estimated plant state and the
@@ -46,7 +46,7 @@ true initial steady state, so a run is reproducible and starts bumpless.
 
 When an estimator loses track
 -----------------------------
-An estimator that loses track raises :class:`wtmrc.estimation.EstimatorLostTrack`.
+An estimator that loses track raises :class:`wtmrc.measure.EstimatorLostTrack`.
 With ``on_lost_track="diverge"`` (default) the wrapper keeps it in
 :attr:`lost_track` and returns a non-finite command, which today's simulator
 reports as a divergence at that time ("non-finite controller command ... at
@@ -55,7 +55,7 @@ t = ..."); with ``"raise"`` the exception propagates out of
 divergence report). A monitor that loses track stops being updated and is
 recorded as NaN; the run goes on.
 
-Certification: see :mod:`wtmrc.estimation` ("What is and is not certified").
+Certification: see :mod:`wtmrc.measure` ("What is and is not certified").
 """
 
 from __future__ import annotations
@@ -64,7 +64,10 @@ import math
 
 import numpy as np
 
-from wtmrc._validation import check_positive
+from wtmrc._io import atomic_write
+from wtmrc._validation import check_finite, check_positive
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import PIBaseline
 from wtmrc.control.speed_filter import LowPassFilter
 from wtmrc.measure.estimation import (
     DriveTrainObserver,
@@ -73,16 +76,12 @@ from wtmrc.measure.estimation import (
     WindSpeedEKF,
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS, Sensors, SensorSettings
-from wtmrc._io import atomic_write
-from wtmrc._validation import check_finite
-from wtmrc.control.mrc_controller import MRCPDCController
-from wtmrc.control.pi import PIBaseline
 from wtmrc.plant.cq_table import cq_table_of
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 #: Names accepted for ``wind_estimator`` (``"observer"``: the drive-train observer's own wind state) and
 #: ``monitors`` (``"ekf"``: ROSCO's EKF with ROSCO's noise settings; ``"ekf-sensors"``: the same EKF
-#: with its measurement variance from the sensor model, :meth:`wtmrc.estimation.WindSpeedEKF.from_sensors`;
+#: with its measurement variance from the sensor model, :meth:`wtmrc.measure.WindSpeedEKF.from_sensors`;
 #: ``"ts"``: the TS observer).
 WIND_ESTIMATORS = ("ekf", "ekf-sensors", "ts", "observer")
 
@@ -98,7 +97,7 @@ ESTIMATE_COLUMNS = ("wind_speed_estimate", "rotor_speed_estimate", "torsion_angl
 
 #: Targets of issue 12 on the turbulent scenario with estimated measurements: RMS error of the wind
 #: estimate after 10 s (m/s) and the torque's RMS error against the reference model without the 3 s
-#: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.evaluation.turbulent_summary`).
+#: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.study.turbulent_summary`).
 WIND_ESTIMATE_TARGET = 0.5
 
 
@@ -125,15 +124,15 @@ def _make_estimator(spec, params, aero, dt, sensors):
 
 
 class EstimatedMeasurements:
-    """Sensors + estimators + a controller, as a :class:`wtmrc.sim.Controller` (module docstring).
+    """Sensors + estimators + a controller, as a :class:`wtmrc.control.Controller` (module docstring).
 
     Parameters
     ----------
     controller : Controller
-        The inner controller, e.g. ``wtmrc.scenarios.default_controller()`` or
-        ``wtmrc.baseline.PIBaseline.tuned()``.
+        The inner controller, e.g. ``wtmrc.study.default_controller()`` or
+        ``wtmrc.control.PIBaseline.tuned()``.
     sensors : SensorSettings
-        Default :data:`wtmrc.sensors.NREL5MW_SENSORS`.
+        Default :data:`wtmrc.measure.NREL5MW_SENSORS`.
     seed : int
         The run's seed (the noise stream is derived from it).
     wind_estimator : {"ekf", "ekf-sensors", "ts", "observer"} or estimator
@@ -141,7 +140,7 @@ class EstimatedMeasurements:
         observer with the wind as its fifth state (:class:`DriveTrainObserver`
         with ``wind_state=True``); ``"ekf"``: ROSCO's EKF with ROSCO's noise
         settings; ``"ekf-sensors"``: the same EKF with the measurement variance
-        of ``sensors`` (:meth:`wtmrc.estimation.WindSpeedEKF.from_sensors`); ``"ts"``: the TS
+        of ``sensors`` (:meth:`wtmrc.measure.WindSpeedEKF.from_sensors`); ``"ts"``: the TS
         observer with its default design.
     monitors : sequence of {"ekf", "ekf-sensors", "ts"} or dict name -> estimator
         Further wind estimators run on the same measurements, recorded only.
@@ -155,7 +154,7 @@ class EstimatedMeasurements:
         one through this filter (ROSCO's, for the PI: ``PIBaseline.tuned()``
         with ``speed_filter=LowPassFilter()``); the other states stay as above.
         Refused for a controller that filters the speed itself (a PI with
-        ``speed_filter_tau``, e.g. :func:`wtmrc.speed_filter.rosco_pi_baseline`):
+        ``speed_filter_tau``, e.g. :func:`wtmrc.control.rosco_pi_baseline`):
         filtering twice adds lag (measured: 6.4 % against 4.3 % rotor-speed RMS
         at 16 m/s).
     params, aero : optional
@@ -167,7 +166,7 @@ class EstimatedMeasurements:
         Keep the estimates of every sample (:meth:`history`).
     observer_options : dict, optional
         Keywords of :class:`DriveTrainObserver` (``wind_noise``, ``wind_error``, ...), e.g.
-        ``{"wind_noise": wtmrc.estimation.wind_noise_intensity(v, 1.0, rotor_effective=True)}``
+        ``{"wind_noise": wtmrc.measure.wind_noise_intensity(v, 1.0, rotor_effective=True)}``
         for a plant that sees the rotor-effective wind.
 
     Raises
@@ -244,7 +243,7 @@ class EstimatedMeasurements:
 
     @property
     def rules(self):
-        """The inner controller's rules (``None`` for a controller without), for :func:`wtmrc.scenarios.run`'s range check."""
+        """The inner controller's rules (``None`` for a controller without), for :func:`wtmrc.study.run`'s range check."""
         return getattr(self.controller, "rules", None)
 
     @property
@@ -368,7 +367,7 @@ class EstimatedMeasurements:
         through this object's Python methods; the results are the same to
         rounding (``tests/test_measured.py``). The noise of the whole
         run is drawn beforehand from the sensors' stream
-        (:meth:`wtmrc.sensors.Sensors.normals`).
+        (:meth:`wtmrc.measure.Sensors.normals`).
         """
         from wtmrc.sim import kernel as K
 

@@ -45,7 +45,7 @@ Each :class:`Sensors` draws from its own stream:
 ``numpy.random.default_rng(numpy.random.SeedSequence(seed, spawn_key=(SENSOR_STREAM,)))``,
 the child of the run's seed that :meth:`numpy.random.SeedSequence.spawn` would
 create with the fixed key :data:`SENSOR_STREAM`. The turbulence of the same seed
-(``default_rng(seed)``, :func:`wtmrc.wind.turbulent_wind`) is a different stream,
+(``default_rng(seed)``, :func:`wtmrc.plant.turbulent_wind`) is a different stream,
 so sensor noise and wind are independent, and the same seed gives the same noise
 whatever else changes. :meth:`Sensors.reset` restarts the stream.
 """

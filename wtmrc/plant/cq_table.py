@@ -34,7 +34,7 @@ class PiecewiseBicubic:
     Points outside ``[x[0], x[-1]] x [y[0], y[-1]]`` raise
     :class:`ValueError` (the simulation turns that into a divergence
     report); the spline itself is the same as
-    :class:`wtmrc.turbine.RotorPerformance` uses (``kx = ky = 3``, ``s = 0``).
+    :class:`wtmrc.plant.RotorPerformance` uses (``kx = ky = 3``, ``s = 0``).
     """
 
     def __init__(self, x, y, values):
@@ -68,7 +68,7 @@ class PiecewiseBicubic:
         self.x_range = (float(bx[0]), float(bx[-1]))
         self.y_range = (float(by[0]), float(by[-1]))
         #: ``(x knots, y knots, cells (nx ny 16,))`` and the number of y cells: what the kernel's
-        #: :func:`wtmrc._kernel.bicubic` evaluates (the simulator passes these arrays).
+        #: :func:`wtmrc.sim.kernel.bicubic` evaluates (the simulator passes these arrays).
         self.arrays = (np.ascontiguousarray(bx), np.ascontiguousarray(by), np.ascontiguousarray(C.reshape(-1)))
         self.ny = int(ny)
         self._flat = self.arrays[2].tolist()

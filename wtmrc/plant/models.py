@@ -69,7 +69,7 @@ def plant_rhs(c, w_r, w_g, dth, T_g, T_r, T_g_d):
 
     Plain arithmetic only, so that the same function serves the models of this
     module (numpy arrays) and the simulator's compiled kernel
-    (:mod:`wtmrc._kernel`, which compiles it with numba).
+    (:mod:`wtmrc.sim.kernel`, which compiles it with numba).
     """
     a11, a12, a13, a21, a22, a23, inv_n, J_r, J_g, tau = c
     return (

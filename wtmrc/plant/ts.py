@@ -50,7 +50,7 @@ def segment(centers, z):
     ``(0, 0.0)`` at and below the first centre, ``(N - 2, 1.0)`` at and above the
     last, ``(0, 0.0)`` for one rule. ``centers`` is any indexable of floats,
     strictly increasing. Plain arithmetic, so that the simulator's compiled
-    kernel (:mod:`wtmrc._kernel`) compiles this same function.
+    kernel (:mod:`wtmrc.sim.kernel`) compiles this same function.
     """
     n = len(centers)
     if n == 1 or z <= centers[0]:

@@ -25,7 +25,13 @@ import numpy as np
 from scipy.interpolate import RectBivariateSpline
 from scipy.optimize import brentq
 
-from wtmrc._validation import as_matrix, check_finite, check_in_range, check_increasing, check_positive
+from wtmrc._validation import (
+    as_matrix,
+    check_finite,
+    check_in_range,
+    check_increasing,
+    check_positive,
+)
 
 __all__ = [
     "TurbineParameters",
@@ -586,7 +592,7 @@ def operating_point(aero, wind_speed: float, rotor_speed: float | None = None, g
 
     Parameters
     ----------
-    aero : wtmrc.turbine.Aerodynamics
+    aero : wtmrc.plant.Aerodynamics
     wind_speed : float
         m/s, > 0.
     rotor_speed : float, optional
@@ -596,7 +602,7 @@ def operating_point(aero, wind_speed: float, rotor_speed: float | None = None, g
 
     Returns
     -------
-    wtmrc.turbine.OperatingPoint
+    wtmrc.plant.OperatingPoint
 
     Raises
     ------

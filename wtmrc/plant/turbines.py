@@ -3,7 +3,7 @@
 A turbine file holds everything the models, scenarios and designs need for one
 turbine, each quantity with its unit and source:
 
-* ``[parameters]``: the fields of :class:`wtmrc.turbine.TurbineParameters`
+* ``[parameters]``: the fields of :class:`wtmrc.plant.TurbineParameters`
   (SI units, checked against :data:`PARAMETER_UNITS`);
 * ``table``: the path of a ROSCO-format ``Cp_Ct_Cq`` file, relative to the
   turbine file (or absolute);
@@ -127,7 +127,7 @@ class Turbine:
         return RotorPerformance.from_file(self.table, outside=outside)
 
     def aero(self) -> Aerodynamics:
-        """:class:`~wtmrc.turbine.Aerodynamics` of this turbine and its table.
+        """:class:`~wtmrc.plant.Aerodynamics` of this turbine and its table.
 
         Built once per :class:`Turbine` object and then returned again (it is immutable), so
         that what the simulator caches per table (the rules' operating points) is found again.
@@ -143,8 +143,9 @@ class Turbine:
         The rules are :attr:`rules`, the torque design's actuator time constant
         :attr:`tau_T_g_act`.
         """
-        from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
         from dataclasses import replace
+
+        from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 
         w, t = self.design["omega_r"], self.design["torque"]
         rotor = replace(ROTOR_SPEED_SPEC, rules=self.rules, **w)
@@ -157,7 +158,7 @@ class Turbine:
         return {"params": self.params, "aero": self.aero(), "dt": self.dt, "tau_T_g_act": self.tau_T_g_act}
 
     def wind_options(self) -> dict:
-        """Keyword arguments of :func:`wtmrc.wind.extreme_operating_gust` for this turbine:
+        """Keyword arguments of :func:`wtmrc.plant.extreme_operating_gust` for this turbine:
         ``wind_class``, ``category``, ``hub_height``, ``rotor_diameter``."""
         return {"wind_class": self.iec_class, "category": self.iec_category, "hub_height": self.hub_height,
                 "rotor_diameter": self.rotor_diameter}
@@ -172,13 +173,13 @@ class Turbine:
                           solver=solver, specs=self.design_specs())
 
     def baseline_controller(self, *, fit: str = "exact", **kwargs):
-        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.baseline.tune_pitch_pi`, ``fit`` its schedule) with
-        this turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.baseline.PIBaseline`."""
+        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.control.tune_pitch_pi`, ``fit`` its schedule) with
+        this turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.control.PIBaseline`."""
         from wtmrc.control.pi import PIBaseline
         from wtmrc.control.pi_tuning import tune_pitch_pi
 
         aero = self.aero()
-        # the turbine's own ROSCO inputs, taken as ROSCO takes them (see wtmrc.baseline.pi_gains)
+        # the turbine's own ROSCO inputs, taken as ROSCO takes them (see wtmrc.control.pi_gains)
         schedule = tune_pitch_pi(self.params, aero, allow_positive_kp=True, fit=fit, **self.baseline)
         return PIBaseline(schedule, self.params, aero=aero, **kwargs)
 

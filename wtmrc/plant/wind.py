@@ -42,8 +42,14 @@ from typing import Mapping
 
 import numpy as np
 
-from wtmrc._validation import MAX_WIND_SAMPLES, as_vector, check_size, check_increasing, check_positive
 from wtmrc._io import atomic_write
+from wtmrc._validation import (
+    MAX_WIND_SAMPLES,
+    as_vector,
+    check_increasing,
+    check_positive,
+    check_size,
+)
 
 __all__ = [
     "REFERENCE_TURBULENCE_INTENSITY",
@@ -862,7 +868,9 @@ def rotor_effective_filter(
     beta = 1.0 - tau * (-np.expm1(-h / tau)) / h
     alpha = (1.0 - a) - beta
     if np.allclose(h, h[0], rtol=1e-9, atol=0.0):
-        from scipy.signal import lfilter  # here, not at import: scipy.signal costs 0.3 s to import
+        from scipy.signal import (
+            lfilter,  # here, not at import: scipy.signal costs 0.3 s to import
+        )
 
         a0, b0, b1 = float(a[0]), float(beta[0]), float(alpha[0])
         y, _ = lfilter([b0, b1], [1.0, -a0], u, zi=[(1.0 - b0) * u[0]])

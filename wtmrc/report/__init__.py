@@ -2,41 +2,41 @@
 
 from __future__ import annotations
 
+from wtmrc.report.figures import (  # noqa: F401
+    COMPARISON_SEEDS,
+    FIGURES,
+    GROUPS,
+    FigureSpec,
+    UnknownGroupError,
+    check_groups,
+    files,
+    make,
+    mrc_diagram_model,
+    save,
+    spec,
+)
+from wtmrc.report.studies import (  # noqa: F401
+    MEASURED_ESTIMATORS,
+    MEASURED_NOISE_FACTORS,
+    MEASURED_PI_NAMES,
+    iea15mw_controller_runs,
+    iea15mw_rows,
+    iea15mw_study,
+    iea15mw_summaries,
+    measured_estimate_lag,
+    measured_estimator_rows,
+    measured_monte_carlo,
+    measured_noise_sources,
+    measured_noise_sweep,
+    measured_pi_rows,
+    measured_scenario_rows,
+    measured_study,
+)
 from wtmrc.report.tables import (  # noqa: F401
     NOT_APPLICABLE,
     is_missing,
     markdown_table,
     quantity_table,
-)
-from wtmrc.report.figures import (  # noqa: F401
-    COMPARISON_SEEDS,
-    FigureSpec,
-    FIGURES,
-    GROUPS,
-    UnknownGroupError,
-    check_groups,
-    files,
-    spec,
-    save,
-    make,
-    mrc_diagram_model,
-)
-from wtmrc.report.studies import (  # noqa: F401
-    iea15mw_study,
-    iea15mw_controller_runs,
-    iea15mw_summaries,
-    iea15mw_rows,
-    MEASURED_ESTIMATORS,
-    MEASURED_PI_NAMES,
-    MEASURED_NOISE_FACTORS,
-    measured_study,
-    measured_scenario_rows,
-    measured_estimator_rows,
-    measured_pi_rows,
-    measured_noise_sweep,
-    measured_noise_sources,
-    measured_estimate_lag,
-    measured_monte_carlo,
 )
 
 __all__ = [

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+
 from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
 from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
@@ -21,7 +22,12 @@ from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.report.plots._style import save_figure
-from wtmrc.report.plots.comparison import plot_frt_pair, plot_gain_schedule, plot_intervals, plot_paired_runs
+from wtmrc.report.plots.comparison import (
+    plot_frt_pair,
+    plot_gain_schedule,
+    plot_intervals,
+    plot_paired_runs,
+)
 from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
 from wtmrc.report.plots.diagram import plot_mrc_structure
 from wtmrc.report.plots.iea15mw import plot_figures
@@ -36,8 +42,17 @@ from wtmrc.report.plots.results import (
     plot_turbulent,
     plot_windup,
 )
-from wtmrc.report.plots.turbine import plot_operating_points, plot_pitch_curve, plot_ts_error
-from wtmrc.report.studies import iea15mw_study, measured_monte_carlo, measured_noise_sweep, measured_study
+from wtmrc.report.plots.turbine import (
+    plot_operating_points,
+    plot_pitch_curve,
+    plot_ts_error,
+)
+from wtmrc.report.studies import (
+    iea15mw_study,
+    measured_monte_carlo,
+    measured_noise_sweep,
+    measured_study,
+)
 from wtmrc.study import scenarios as sc
 from wtmrc.study.montecarlo import monte_carlo
 from wtmrc.study.scenarios import controller_gains, frt, turbulent
@@ -131,7 +146,7 @@ def spec(name: str) -> FigureSpec:
     for f in FIGURES:
         if f.file == name:
             return f
-    raise ValueError(f"figure {name!r} is not in wtmrc.figures.FIGURES; add it there first")
+    raise ValueError(f"figure {name!r} is not in wtmrc.report.FIGURES; add it there first")
 
 
 def save(fig, name: str, folder="../figures") -> Path:

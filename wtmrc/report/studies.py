@@ -1,8 +1,8 @@
 """The computations behind the book's beyond-the-paper chapters: IEA 15 MW and measured signals.
 
 The chapters ``book/iea15mw.md`` and ``book/measured.md`` call these functions,
-and :mod:`wtmrc.figures` calls the same ones to redraw their figures; the
-drawing is in ``wtmrc.plots.iea15mw`` and ``wtmrc.plots.measured``, which
+and :mod:`wtmrc.report` calls the same ones to redraw their figures; the
+drawing is in ``wtmrc.report.plots.iea15mw`` and ``wtmrc.report.plots.measured``, which
 only take what is computed here.
 
 - IEA 15 MW: :func:`iea15mw_study` designs the turbine's controller from its
@@ -10,7 +10,7 @@ only take what is computed here.
   scenarios; :func:`iea15mw_controller_runs` runs another MRC controller on the
   same scenarios; :func:`iea15mw_summaries` and :func:`iea15mw_rows` score them.
 - Measured signals: :func:`measured_study` runs the book's controller and the
-  ROSCO-tuned PI on ideal and on estimated measurements (:mod:`wtmrc.measured`)
+  ROSCO-tuned PI on ideal and on estimated measurements (:mod:`wtmrc.measure`)
   in the turbulent, gust and FRT scenarios, short runs so that the chapter
   executes in seconds; :func:`measured_noise_sweep` scales the sensor noise;
   :func:`measured_monte_carlo` is a small campaign over seeds on estimated
@@ -25,6 +25,7 @@ import itertools
 import math
 
 import numpy as np
+
 from wtmrc.control.pi_tuning import tune_pitch_pi
 from wtmrc.design.designs import controller, controller_designs
 from wtmrc.measure.estimation import wind_noise_intensity
@@ -78,7 +79,7 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
         ``combined`` (:class:`wtmrc.design.CombinedDesign`), ``gains``
         (:class:`wtmrc.design.MRCController` built from them: ``"mrc-block-diagonal"``, the
         first reproduction's controller), ``pi``
-        (:class:`wtmrc.baseline.PIBaseline`); ``turbulent``, ``gust``,
+        (:class:`wtmrc.control.PIBaseline`); ``turbulent``, ``gust``,
         ``frt``: ``{"mrc": SimulationResult, "pi": SimulationResult}`` at
         ``wind_speed`` (turbulence seed ``seed``; the FRT recorded every
         ``frt_output_dt`` s so that the 31 Hz mode shows).
@@ -119,7 +120,7 @@ def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
 
 def iea15mw_summaries(data: dict) -> dict:
     """``{"turbulent" | "gust" | "frt": {"mrc": row, "pi": row}}`` of :func:`iea15mw_study`'s runs
-    (:func:`wtmrc.evaluation.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
+    (:func:`wtmrc.study.turbulent_summary`, ``gust_summary``, ``frt_summary``)."""
 
     p, v = data["turbine"].params, data["wind_speed"]
     return {
@@ -149,7 +150,7 @@ def iea15mw_rows(summaries: dict) -> list[dict]:
 # The chapter "On measured signals" (book/measured.md)
 # --------------------------------------------------------------------------------------
 
-#: The wind estimators compared (name of :data:`wtmrc.measured.WIND_ESTIMATORS` -> label); the first feeds the premise.
+#: The wind estimators compared (name of :data:`wtmrc.measure.WIND_ESTIMATORS` -> label); the first feeds the premise.
 MEASURED_ESTIMATORS = {"observer": "drive-train Kalman filter (wind as a state)", "ekf": "ROSCO's EKF (ROSCO's R_m)",
               "ekf-sensors": "EKF, R_m from the sensors", "ts": "TS observer (LMI)"}
 #: The PI baselines run on sensors: ROSCO's linear-fit schedule and the exact per-point one, both filtered.
@@ -174,15 +175,15 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
     dict
         ``wind_speed``, ``seed``, ``after``; ``mrc``: ``{"turbulent" | "gust" | "frt": {"ideal": result,
         "estimated": result}}`` of the book's controller (turbulence ``duration`` s; the gust and FRT
-        scenarios at their own lengths); ``wrapper``: the :class:`wtmrc.measured.EstimatedMeasurements`
+        scenarios at their own lengths); ``wrapper``: the :class:`wtmrc.measure.EstimatedMeasurements`
         of the estimated turbulent run (with every estimator of :data:`MEASURED_ESTIMATORS` as a monitor);
         ``errors``: ``{"point" | "rotor-effective": {estimator: RMS error after ``after`` s, m/s}}``,
         the second from the same run with the rotor-effective wind as the plant's input; ``effective``:
         that run and its wrapper; ``pi``: ``{name: {"ideal": result, "estimated": result}}`` for
         :data:`MEASURED_PI_NAMES` in the same turbulence; ``told``: ``wind_noise`` ((m/s)^2/s) and ``wind_rms``
         (m/s) of the drive-train filter on the rotor-effective wind with its random walk from that wind's
-        spectrum (:func:`wtmrc.estimation.wind_noise_intensity` at 1 s); ``schedules``: the PI's pitch
-        schedules, ``"exact"`` per point and ROSCO's ``"linear"`` fit (:func:`wtmrc.baseline.tune_pitch_pi`).
+        spectrum (:func:`wtmrc.measure.wind_noise_intensity` at 1 s); ``schedules``: the PI's pitch
+        schedules, ``"exact"`` per point and ROSCO's ``"linear"`` fit (:func:`wtmrc.control.tune_pitch_pi`).
     """
 
     inner = scenarios.resolve_controller("mrc-2dof")
@@ -272,7 +273,7 @@ def measured_noise_sweep(factors=MEASURED_NOISE_FACTORS, *, wind_speed: float = 
                          wind_fields=("point", "rotor-effective")) -> list[dict]:
     """The book's controller on estimated measurements with every sensor noise level times each factor.
 
-    One row per wind field (what the rotor sees, :func:`wtmrc.wind.plant_wind`) and factor, in that order.
+    One row per wind field (what the rotor sees, :func:`wtmrc.plant.plant_wind`) and factor, in that order.
 
     Returns
     -------
@@ -305,7 +306,7 @@ def measured_noise_sources(*, wind_speed: float = 16.0, seed: int = 1, duration:
                            after: float = 5.0) -> dict:
     """RMS error of the premise's wind estimate (m/s) with only the generator-speed noise, and with every noise but it.
 
-    Quantisation and delays stay as in :data:`wtmrc.sensors.NREL5MW_SENSORS`. Returns
+    Quantisation and delays stay as in :data:`wtmrc.measure.NREL5MW_SENSORS`. Returns
     ``{"generator speed only": rms, "all but generator speed": rms}``.
     """
     from dataclasses import replace
@@ -347,7 +348,7 @@ def measured_estimate_lag(result, wrapper, *, after: float = 10.0, max_lag: floa
 
 def measured_monte_carlo(seeds=3, *, wind_speeds=(12.0, 18.0), controllers=("mrc-2dof", "pi-rosco"),
                          duration: float = 30.0):
-    """:func:`wtmrc.montecarlo.monte_carlo` on estimated measurements, in this process (``workers=1``)."""
+    """:func:`wtmrc.study.monte_carlo` on estimated measurements, in this process (``workers=1``)."""
 
     return campaign(seeds, wind_speeds=wind_speeds, controllers=controllers, duration=duration, workers=1,
                     progress=False, measurements="estimated")

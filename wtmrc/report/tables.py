@@ -11,10 +11,10 @@ from __future__ import annotations
 import math
 from typing import Mapping, Sequence
 
+from wtmrc.study.metrics import NOT_APPLICABLE
+
 __all__ = ["NOT_APPLICABLE", "is_missing", "markdown_table", "quantity_table"]
 
-#: The one mark for "no value here" in every table of the book.
-NOT_APPLICABLE = "—"
 
 
 def is_missing(value) -> bool:

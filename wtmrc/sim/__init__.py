@@ -3,18 +3,18 @@
 from __future__ import annotations
 
 from wtmrc.sim.inputs import (  # noqa: F401
-    Steps,
-    References,
     GRID_FAULT_MODES,
     GridFault,
+    References,
+    Steps,
 )
 from wtmrc.sim.simulator import (  # noqa: F401
     COLUMNS,
-    SimulationResult,
     PLANT_STATE_NAMES,
+    RUN_OPTIONS,
+    SimulationResult,
     plant_derivative,
     simulate,
-    RUN_OPTIONS,
     simulate_batch,
 )
 

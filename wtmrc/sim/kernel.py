@@ -9,17 +9,17 @@ that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 The same source runs two ways:
 
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
-  (:data:`KIND_MRC`: :class:`wtmrc.sim.MRCPDCController`, :data:`KIND_PI`:
-  :class:`wtmrc.baseline.PIBaseline`); the leaf functions
-  it calls are the package's own (:func:`wtmrc.models.plant_rhs`,
-  :func:`wtmrc.ts.segment`, :func:`wtmrc.pdc.law_command`,
-  :func:`wtmrc.baseline.partial_load_torque`,
-  :func:`wtmrc.baseline.derated_torque_reference`), compiled here;
+  (:data:`KIND_MRC`: :class:`wtmrc.control.MRCPDCController`, :data:`KIND_PI`:
+  :class:`wtmrc.control.PIBaseline`); the leaf functions
+  it calls are the package's own (:func:`wtmrc.plant.plant_rhs`,
+  :func:`wtmrc.plant.segment`, :func:`wtmrc.design.law_command`,
+  :func:`wtmrc.control.partial_load_torque`,
+  :func:`wtmrc.control.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions uncompiled), for any other
-  :class:`wtmrc.sim.Controller` (:data:`KIND_PYTHON`): the loop then calls the
+  :class:`wtmrc.control.Controller` (:data:`KIND_PYTHON`): the loop then calls the
   controller's methods. The Python protocol methods of
-  :class:`~wtmrc.sim.MRCPDCController` and :class:`~wtmrc.baseline.PIBaseline`
+  :class:`~wtmrc.control.MRCPDCController` and :class:`~wtmrc.control.PIBaseline`
   call the same twins.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
@@ -36,8 +36,8 @@ import numpy as np
 
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
-from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.design.pdc import law_command as _law_command_py
+from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.plant.ts import segment as _segment_py
 
 try:  # pragma: no cover - numba is a dependency; the fallback keeps the package importable
@@ -61,7 +61,7 @@ except ImportError:  # pragma: no cover
     _jit_inline = _jit
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
-#: and those two on estimated measurements (:class:`wtmrc.measured.EstimatedMeasurements` around them).
+#: and those two on estimated measurements (:class:`wtmrc.measure.EstimatedMeasurements` around them).
 KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST = 0, 1, 2, 3, 4
 #: The inner law's kind of an estimated kind (``kind - ESTIMATED``).
 ESTIMATED = 2
@@ -84,7 +84,7 @@ derated_torque_reference = _jit_inline(_derate_py)
 
 
 # --------------------------------------------------------------------------------------
-# c_Q lookup (wtmrc.sim.PiecewiseBicubic's cells)
+# c_Q lookup (wtmrc.plant.PiecewiseBicubic's cells)
 # --------------------------------------------------------------------------------------
 
 
@@ -104,7 +104,7 @@ def bicubic(bx, by, cells, ny, x, y):
 
 
 # --------------------------------------------------------------------------------------
-# The MRC PDC controller (wtmrc.sim.MRCPDCController; its flat parameters: mrc_layout)
+# The MRC PDC controller (wtmrc.control.MRCPDCController; its flat parameters: mrc_layout)
 # --------------------------------------------------------------------------------------
 # cp = [l, anti_windup, partial_load, aw_0, aw_1, n_G, fine_pitch, c2, derate, band_lo, band_hi,
 #       A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2), PDCLaw.flat()]
@@ -135,7 +135,7 @@ def _partial_load_limit(cp, beta, omega_g, w0, w1):
 def mrc_torque_reference(cp, omega_g, w0, w1):
     """The torque reference the reference model sees: derated in partial load if ``derate``, else ``w1``.
 
-    (:func:`wtmrc.baseline.derated_torque_reference` of the measured generator speed.)
+    (:func:`wtmrc.control.derated_torque_reference` of the measured generator speed.)
     """
     if cp[8] == 0.0:
         return w1
@@ -218,7 +218,7 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 # --------------------------------------------------------------------------------------
-# The gain-scheduled PI baseline (wtmrc.baseline.PIBaseline; its flat parameters)
+# The gain-scheduled PI baseline (wtmrc.control.PIBaseline; its flat parameters)
 # --------------------------------------------------------------------------------------
 # cp = [n_G, schedule_on_pitch, constant_power, partial_load, region3_pitch, c2, slip_speed_ratio,
 #       beta_min, beta_max, conditional_integration, filtered, speed_filter_tau, T_g_max, n_grid,
@@ -280,7 +280,7 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 # --------------------------------------------------------------------------------------
-# A controller on estimated measurements (wtmrc.measured.EstimatedMeasurements, compiled case:
+# A controller on estimated measurements (wtmrc.measure.EstimatedMeasurements, compiled case:
 # the default drive-train observer with the wind as its fifth state, no monitors)
 # --------------------------------------------------------------------------------------
 # e = EST[r]: parameters, the estimator's state, then per sample the sensor noise (4, drawn beforehand
@@ -307,8 +307,8 @@ N_HISTORY = 7
 def est_sample(e, t, s, u, p, cq, ny):
     """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
 
-    The compiled :meth:`wtmrc.measured.EstimatedMeasurements._sample` (with
-    :meth:`wtmrc.sensors.Sensors.measure`, :class:`wtmrc.estimation.DriveTrainObserver`'s
+    The compiled :meth:`wtmrc.measure.EstimatedMeasurements._sample` (with
+    :meth:`wtmrc.measure.Sensors.measure`, :class:`wtmrc.measure.DriveTrainObserver`'s
     ``update`` and its table guard). Returns False if the observer lost track (the
     reason in ``e[E_LOST:]``).
     """
@@ -767,9 +767,9 @@ def _refresh_cache() -> None:
     """Drop the kernel's cached machine code when a leaf function changed since it was compiled.
 
     numba invalidates a cached function when its own source file changes; the
-    kernel also inlines :func:`wtmrc.ts.segment`, :func:`wtmrc.models.plant_rhs`,
-    :func:`wtmrc.pdc.law_command`, :func:`wtmrc.baseline.partial_load_torque` and
-    :func:`wtmrc.baseline.derated_torque_reference`
+    kernel also inlines :func:`wtmrc.plant.segment`, :func:`wtmrc.plant.plant_rhs`,
+    :func:`wtmrc.design.law_command`, :func:`wtmrc.control.partial_load_torque` and
+    :func:`wtmrc.control.derated_torque_reference`
     from other files, so a stamp of their source is kept next to the cache and
     the cache is flushed when it differs. Never fails: housekeeping only.
     """

@@ -3,10 +3,10 @@
 Plant
 -----
 The elastic drive train with the generator-torque actuator,
-:class:`wtmrc.models.DriveTrainActuatorModel` (state ``[omega_r, omega_g,
+:class:`wtmrc.plant.DriveTrainActuatorModel` (state ``[omega_r, omega_g,
 delta_theta, T_g]``, input ``[beta, T_g_d]``, the turbine's
 ``tau_T_g_act``, 0.3 s for the NREL 5 MW), through the same right-hand side,
-:func:`wtmrc.models.plant_rhs`, with
+:func:`wtmrc.plant.plant_rhs`, with
 the aerodynamic torque ``T_r = rho/2 pi R^3 v^2 c_Q(lambda, beta)`` of the
 rotor-performance table. Around it the simulation adds what the paper's
 simulation has and the linear design does not:
@@ -15,7 +15,7 @@ simulation has and the linear design does not:
   ``dz/dt = (v - z) / tau_z``, ``tau_z = 2 s`` (the paper's emulated wind
   observer);
 * pitch: the command is saturated to ``[beta_min, beta_max]`` (``beta_min``
-  of :class:`~wtmrc.turbine.TurbineParameters`, 0 deg) and rate limited to
+  of :class:`~wtmrc.plant.TurbineParameters`, 0 deg) and rate limited to
   ``beta_rate_max`` (8 deg/s);
 * generator torque: the demand is rate limited to ``T_g_rate_max``
   (15 kN m/s) and saturated to ``[0, T_g_max]`` in normal operation; see
@@ -31,8 +31,8 @@ Kernel and batches
 ------------------
 :func:`simulate_batch` integrates several runs in lockstep and :func:`simulate`
 is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
-built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.baseline.PIBaseline`)
-are one kernel source, :mod:`wtmrc._kernel`, compiled with numba (cached on disk;
+built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.control.PIBaseline`)
+are one kernel source, :mod:`wtmrc.sim.kernel`, compiled with numba (cached on disk;
 the first call in a fresh environment compiles for about 10 s). Any other
 controller runs through the Python twin of the same loop, calling its methods.
 
@@ -75,25 +75,29 @@ from typing import Sequence
 
 import numpy as np
 
+from wtmrc._io import atomic_write
 from wtmrc._validation import (
     MAX_SIM_STEPS,
     as_vector,
     check_finite,
+    check_int_in_range,
     check_positive,
     check_size,
 )
 from wtmrc.control.mrc_controller import MRCPDCController
-from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
-from wtmrc.plant.models import plant_coefficients, plant_rhs
-from wtmrc.plant.turbine import default_aerodynamics, operating_point
-from wtmrc.sim.inputs import GridFault, References
-from wtmrc._io import atomic_write
-from wtmrc._validation import check_int_in_range
 from wtmrc.control.pi import PIBaseline
 from wtmrc.exceptions import SimulationDiverged
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
+from wtmrc.plant.models import plant_coefficients, plant_rhs
+from wtmrc.plant.turbine import (
+    Aerodynamics,
+    default_aerodynamics,
+    nrel5mw,
+    operating_point,
+)
 from wtmrc.plant.wind import WindSeries
 from wtmrc.sim import kernel as K
+from wtmrc.sim.inputs import GridFault, References
 
 #: Columns of a :class:`SimulationResult` (SI; pitch in degrees), in CSV order.
 COLUMNS = (
@@ -219,7 +223,7 @@ def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np
 
     ``x = [omega_r, omega_g, delta_theta, T_g]``, ``u = [beta, T_g_d]`` (rad, N m),
     wind speed ``v`` (m/s); the actuator limits are not applied (a state inside
-    ``(0, T_g_max)``). For tests against :class:`wtmrc.models.DriveTrainActuatorModel`.
+    ``(0, T_g_max)``). For tests against :class:`wtmrc.plant.DriveTrainActuatorModel`.
     """
 
     p = nrel5mw() if params is None else params
@@ -276,7 +280,7 @@ def simulate(
         E.g. ``MRCPDCController(wtmrc.design.paper_controller())``.
     wind : WindSeries or float
         Hub-height wind speed: a series (constant, steps, gust, turbulence,
-        a user's CSV via :meth:`wtmrc.wind.WindSeries.from_csv`) or a constant
+        a user's CSV via :meth:`wtmrc.plant.WindSeries.from_csv`) or a constant
         in m/s.
     duration : float, optional
         Simulated time in s, > 0; by default the end of the wind series
@@ -331,7 +335,7 @@ def simulate(
     -----
     *Initial state.* The plant starts in the steady state at the initial wind
     speed with the rotor speed and torque of ``w(0)``
-    (:func:`wtmrc.turbine.operating_point`), the premise at the initial wind speed and the
+    (:func:`wtmrc.plant.operating_point`), the premise at the initial wind speed and the
     controller in its :meth:`Controller.initial_state`, so that a constant wind
     holds the steady state (no start-up transient).
 
@@ -510,7 +514,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         ``aero``, ``grid_faults``, ``tau_premise``, ``tau_T_g_act``,
         ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, and ``dt``,
         ``output_dt`` to override the batch's), e.g. the ``options`` of
-        :meth:`wtmrc.turbines.Turbine.simulation_options` plus a scenario's.
+        :meth:`wtmrc.plant.Turbine.simulation_options` plus a scenario's.
     dt, output_dt : float
         Integration step and recording interval in s of every run that does
         not set its own (as for :func:`simulate`).
@@ -543,7 +547,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     -----
     Runs whose step, recording interval, number of steps, controller kind and
     rotor-performance table agree are integrated in lockstep by one call of the
-    kernel (:func:`wtmrc._kernel.run_batch`,
+    kernel (:func:`wtmrc.sim.kernel.run_batch`,
     compiled with numba for :class:`MRCPDCController`; any other controller
     runs through the same loop as Python and its own methods). Runs that differ
     there are integrated in separate groups; a run that diverges stops while

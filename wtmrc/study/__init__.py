@@ -2,9 +2,29 @@
 
 from __future__ import annotations
 
+from wtmrc.study.cluster import (  # noqa: F401
+    CONNECT_TIMEOUT,
+    Cluster,
+    open_cluster,
+)
+from wtmrc.study.evaluation import (  # noqa: F401
+    MODEL_FOLLOWING_TARGETS,
+    drive_train_oscillation,
+    frt_summary,
+    gust_summary,
+    linear_drive_train_mode,
+    model_following_scores,
+    simultaneous_summary,
+    speed_increase_summary,
+    turbulent_summary,
+)
+from wtmrc.study.measured_runs import (  # noqa: F401
+    turbulent_estimates,
+    with_measurements,
+)
 from wtmrc.study.metrics import (  # noqa: F401
-    DecayEstimate,
     METRIC_UNITS,
+    DecayEstimate,
     Overspeed,
     RunMetrics,
     compute_metrics,
@@ -22,22 +42,24 @@ from wtmrc.study.metrics import (  # noqa: F401
     step_settling_times,
     time_mean,
 )
+from wtmrc.study.montecarlo import (  # noqa: F401
+    CHUNK,
+    CONTROLLERS,
+    DEFAULT_CONTROLLERS,
+    DEFAULT_SEEDS,
+    SUMMARY_COLUMNS,
+    MonteCarloResult,
+    monte_carlo,
+    run_batch,
+    run_chunk,
+    run_one,
+    seed_list,
+)
 from wtmrc.study.pole_analysis import (  # noqa: F401
+    drive_train_damping,
     elastic_closed_loop_poles,
     mrc_closed_loop_poles,
-    drive_train_damping,
     open_loop_drive_train_mode,
-)
-from wtmrc.study.evaluation import (  # noqa: F401
-    MODEL_FOLLOWING_TARGETS,
-    drive_train_oscillation,
-    frt_summary,
-    gust_summary,
-    linear_drive_train_mode,
-    model_following_scores,
-    simultaneous_summary,
-    speed_increase_summary,
-    turbulent_summary,
 )
 from wtmrc.study.runlog import (  # noqa: F401
     LOG_COLUMNS,
@@ -45,52 +67,30 @@ from wtmrc.study.runlog import (  # noqa: F401
     campaign_settings,
     log_path_for,
 )
-from wtmrc.study.cluster import (  # noqa: F401
-    Cluster,
-    open_cluster,
-    CONNECT_TIMEOUT,
-)
 from wtmrc.study.scenarios import (  # noqa: F401
-    SCENARIOS,
-    TURBULENT_TORQUE_STEPS,
-    TURBULENT_SPEEDS,
-    GUST_SPEEDS,
     DEFAULT_SEED,
+    GUST_SPEEDS,
+    SCENARIOS,
+    TURBULENT_SPEEDS,
+    TURBULENT_TORQUE_STEPS,
     check_controller,
     controller_gains,
     controller_names,
     default_controller,
-    paper_gains,
-    resolve_controller,
-    turbine_gains,
-    turbulent,
-    turbulent_run,
-    turbulent_family,
+    frt,
     gust,
     gust_family,
-    frt,
+    model_following_summary,
+    paper_gains,
+    resolve_controller,
+    run,
     simultaneous,
     speed_increase,
-    run,
     speed_increase_sweep,
-    model_following_summary,
-)
-from wtmrc.study.measured_runs import (  # noqa: F401
-    with_measurements,
-    turbulent_estimates,
-)
-from wtmrc.study.montecarlo import (  # noqa: F401
-    CONTROLLERS,
-    DEFAULT_CONTROLLERS,
-    DEFAULT_SEEDS,
-    SUMMARY_COLUMNS,
-    seed_list,
-    run_one,
-    run_batch,
-    CHUNK,
-    run_chunk,
-    MonteCarloResult,
-    monte_carlo,
+    turbine_gains,
+    turbulent,
+    turbulent_family,
+    turbulent_run,
 )
 
 __all__ = [

@@ -1,4 +1,4 @@
-"""Preload of the local Dask workers (:mod:`wtmrc.cluster`): they ignore SIGINT.
+"""Preload of the local Dask workers (:mod:`wtmrc.study`): they ignore SIGINT.
 
 A terminal's Ctrl-C reaches the whole process group; only the campaign's
 parent process handles it (it stops the workers), so that a worker never

@@ -2,7 +2,7 @@
 
 :func:`open_cluster` gives a :class:`Cluster` (a ``distributed.Client`` and
 what the campaign needs to know about its workers) and closes it afterwards.
-This module knows nothing about runs; :mod:`wtmrc.montecarlo` submits its
+This module knows nothing about runs; :mod:`wtmrc.study` submits its
 chunks of runs to :attr:`Cluster.client`.
 
 Local cluster
@@ -38,6 +38,7 @@ import contextlib
 import logging
 import os
 from dataclasses import dataclass, field
+
 from wtmrc.exceptions import ClusterUnavailable, WorkerDied
 
 __all__ = ["Cluster", "open_cluster", "CONNECT_TIMEOUT"]
@@ -174,7 +175,7 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float | N
                         dashboard_address=None,
                         scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                         silence_logs=_SILENT, worker_class=_nanny_class(deaths),
-                        preload=["wtmrc._dask_preload"],
+                        preload=["wtmrc.study._dask_preload"],
                     )
             except Exception as exc:  # noqa: BLE001 - said in one line
                 raise WorkerDied(

@@ -2,7 +2,7 @@
 
 Everything here takes results (:class:`wtmrc.sim.SimulationResult`, or the rows
 of other functions here) and computes; nothing simulates. The scenarios that
-produce the runs are in :mod:`wtmrc.scenarios`, which re-exports these names.
+produce the runs are in :mod:`wtmrc.study`, which re-exports these names.
 
 ==================================  =================================================================
 function                            what
@@ -19,7 +19,7 @@ function                            what
                                     scored from the summaries
 ==================================  =================================================================
 
-The Monte Carlo's paired-run comparison (``wtmrc.montecarlo.compare_runs``) stays
+The Monte Carlo's paired-run comparison (``wtmrc.study.evaluation.compare_runs``) stays
 with the Monte Carlo, whose metric tables it uses.
 """
 
@@ -30,12 +30,12 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_positive
-from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 from wtmrc.design.mrc import augment
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.study.metrics import compute_metrics, oscillation_decay, rms_error
+from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
 __all__ = [
     "MODEL_FOLLOWING_TARGETS",
@@ -65,7 +65,7 @@ def _window_mask(t, skip):
 
 
 def turbulent_summary(runs: dict, params=None, *, settle: float = 3.0) -> list[dict]:
-    """One row per mean wind speed of :func:`wtmrc.scenarios.turbulent_family`.
+    """One row per mean wind speed of :func:`wtmrc.study.turbulent_family`.
 
     Keys: ``wind_speed`` (m/s), ``diverged``, ``torque_rms_error`` (p.u., actual
     against the reference model's output ``y_r``), ``torque_rms_error_settled``
@@ -107,7 +107,7 @@ def turbulent_summary(runs: dict, params=None, *, settle: float = 3.0) -> list[d
 
 
 def gust_summary(runs: dict, params=None) -> list[dict]:
-    """One row per gust of :func:`wtmrc.scenarios.gust_family`.
+    """One row per gust of :func:`wtmrc.study.gust_family`.
 
     Keys: ``wind_speed`` (initial, m/s), ``wind_min``, ``wind_max`` (m/s),
     ``t_wind_min`` (time of the first dip), ``t_wind_max`` (time of the peak),
@@ -145,7 +145,7 @@ def drive_train_oscillation(result, t_start: float, t_end: float, params=None) -
 
     Uses the generator's acceleration torque ``n_G^-1 T_shaft - T_g = J_g
     domega_g/dt``, which oscillates about 0 with the torsion mode and has no
-    slow trend, and :func:`wtmrc.metrics.oscillation_decay` on up to 5 peaks.
+    slow trend, and :func:`wtmrc.study.oscillation_decay` on up to 5 peaks.
 
     Returns
     -------
@@ -164,7 +164,7 @@ def drive_train_oscillation(result, t_start: float, t_end: float, params=None) -
 
 
 def frt_summary(result, params=None) -> dict:
-    """Numbers of one :func:`wtmrc.scenarios.frt` run.
+    """Numbers of one :func:`wtmrc.study.frt` run.
 
     Keys: ``fault_start``, ``fault_end`` (s), ``mode``,
     ``reference_model_at_fault_end`` (p.u., ``y_r``), ``torque_at_fault_end``,
@@ -194,7 +194,7 @@ def frt_summary(result, params=None) -> dict:
 
 
 def simultaneous_summary(result, params=None, *, t_down: float = 10.0, t_up: float = 50.0) -> dict:
-    """Numbers of one :func:`wtmrc.scenarios.simultaneous` run.
+    """Numbers of one :func:`wtmrc.study.simultaneous` run.
 
     Keys: ``power_before``, ``power_changed`` (p.u., just before ``t_up``),
     ``power_drop`` (p.u.), ``t90_torque`` and ``t90_speed`` (s after
@@ -226,7 +226,7 @@ def simultaneous_summary(result, params=None, *, t_down: float = 10.0, t_up: flo
 
 
 def speed_increase_summary(result, aero=None) -> dict:
-    """Numbers of one :func:`wtmrc.scenarios.speed_increase` run: where and why it stops.
+    """Numbers of one :func:`wtmrc.study.speed_increase` run: where and why it stops.
 
     Keys: ``diverged``, ``message``, ``end`` (s), ``speed_start``,
     ``speed_max``, ``speed_end`` (p.u.), ``t_speed_max`` (s),
@@ -364,7 +364,7 @@ def model_following_scores(turbulent_rows, gust_rows, simultaneous, frt, speed_b
 def torsion_rate_decay(result, t_event: float, *, window: float = 2.0, params=None, n_peaks: int = 5):
     """Decay of the drive-train oscillation after an event, from the torsion rate.
 
-    :func:`wtmrc.metrics.oscillation_decay` of ``omega_r - omega_g / n_G``
+    :func:`wtmrc.study.oscillation_decay` of ``omega_r - omega_g / n_G``
     (the rate of the torsion angle, rad/s) on ``[t_event, t_event + window]``,
     first ``n_peaks`` half-wave peaks. The torsion *rate* is used rather than
     the angle: after a grid fault the torque recovers at the rate limit for

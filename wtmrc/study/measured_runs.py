@@ -20,7 +20,7 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
                       params=None, aero=None, **options):
     """``controller`` as it is (``"ideal"``) or wrapped in :class:`EstimatedMeasurements` (``"estimated"``).
 
-    ``controller`` is anything :func:`wtmrc.scenarios.resolve_controller`
+    ``controller`` is anything :func:`wtmrc.study.resolve_controller`
     accepts (a name, gains, a simulation controller; resolved only for
     ``"estimated"``); ``seed`` the run's seed (the sensors' noise stream);
     ``options`` go to :class:`EstimatedMeasurements`. The estimators and the
@@ -58,7 +58,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     Parameters
     ----------
     controller
-        Anything :func:`wtmrc.scenarios.resolve_controller` accepts; default the book's.
+        Anything :func:`wtmrc.study.resolve_controller` accepts; default the book's.
     speeds, seeds
         Mean wind speeds (m/s) and seeds; the seed draws the turbulence and the sensor noise.
     duration : float
@@ -66,7 +66,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     sensors, wind_estimator, monitors
         As :class:`EstimatedMeasurements`.
     wind_field : {"point", "rotor-effective"}
-        What the plant's rotor sees (:func:`wtmrc.wind.plant_wind`): the
+        What the plant's rotor sees (:func:`wtmrc.plant.plant_wind`): the
         hub-height point series (default) or its rotor-effective wind; the
         errors are against the wind the plant gets.
     after : float

@@ -29,7 +29,13 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from wtmrc._validation import as_vector, check_finite, check_in_range, check_increasing, check_positive
+from wtmrc._validation import (
+    as_vector,
+    check_finite,
+    check_in_range,
+    check_increasing,
+    check_positive,
+)
 
 __all__ = [
     "DecayEstimate",
@@ -51,6 +57,10 @@ __all__ = [
     "step_settling_times",
     "time_mean",
 ]
+
+#: The mark shown for a value that does not apply (``None`` or NaN): a metric of no event, an interval
+#: of fewer than two values.
+NOT_APPLICABLE = "—"
 
 
 # --------------------------------------------------------------------------- helpers
@@ -704,7 +714,7 @@ class RunMetrics:
         Meaningful when the angle oscillates about a level; after a grid fault
         with a rate-limited torque recovery the angle follows a slow ramp for
         seconds and these numbers describe the ramp, not the 2.2 Hz mode: use
-        :func:`wtmrc.montecarlo.torsion_rate_decay` (torsion rate) there.
+        :func:`wtmrc.study.evaluation.torsion_rate_decay` (torsion rate) there.
     """
 
     rotor_speed_rms_error: float

@@ -1,11 +1,11 @@
 """Monte Carlo comparison: seeds x mean wind speeds x controllers on the turbulent scenario.
 
-Every run is the paper's turbulent scenario (:func:`wtmrc.scenarios.turbulent`:
+Every run is the paper's turbulent scenario (:func:`wtmrc.study.turbulent`:
 IEC class I B Kaimal turbulence, torque-reference steps 1.0 -> 0.5 -> 0.6 -> 0.5
 -> 0.4 -> 0.5 -> 1.0 p.u.) for one turbulence seed, one mean wind speed and
 one controller; both controllers see the **same** wind series for a given
 seed and wind speed (a paired comparison). The metrics of each run are those of
-:func:`wtmrc.metrics.compute_metrics` over the whole record (or the window
+:func:`wtmrc.study.compute_metrics` over the whole record (or the window
 ``[t_start, duration]``).
 
 Statistics
@@ -35,7 +35,7 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 Parallel runs and determinism
 -----------------------------
 The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to a Dask
-cluster (:mod:`wtmrc.cluster`): by default a local one of ``workers``
+cluster (:mod:`wtmrc.study`): by default a local one of ``workers``
 single-threaded processes on this machine, or an existing one
 (``scheduler="tcp://HOST:PORT"``, ``wtmrc montecarlo --scheduler``). A run is
 a pure function of its controller, wind speed and seed (the turbulence comes
@@ -50,7 +50,7 @@ Interruption and resumption
 Ctrl-C stops the workers at once (local workers ignore SIGINT; the parent
 kills them; on an existing cluster the chunks are cancelled) and raises
 :class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
-(``log_path``, :mod:`wtmrc.runlog`) every finished run is on disk, and
+(``log_path``, :mod:`wtmrc.study`) every finished run is on disk, and
 ``resume=True`` continues the campaign without redoing them; the result equals
 that of an uninterrupted campaign (tested).
 """
@@ -67,10 +67,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from wtmrc._validation import check_positive
-from wtmrc.report.tables import NOT_APPLICABLE
-from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS, RunRecord
-from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_in_range, check_scheduler_address, check_size
+from wtmrc._validation import (
+    MAX_RUNS,
+    MAX_SIM_STEPS,
+    check_in_range,
+    check_positive,
+    check_scheduler_address,
+    check_size,
+)
 from wtmrc.control.pi import BASELINES, baseline_controller
 from wtmrc.design.designs import CONTROLLERS as MRC
 from wtmrc.exceptions import CampaignInterrupted, WorkerDied
@@ -82,8 +86,14 @@ from wtmrc.plant.wind import check_wind_field
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.cluster import open_cluster
 from wtmrc.study.measured_runs import with_measurements
-from wtmrc.study.metrics import METRIC_UNITS, compute_metrics
-from wtmrc.study.runlog import RunLog, campaign_settings
+from wtmrc.study.metrics import METRIC_UNITS, NOT_APPLICABLE, compute_metrics
+from wtmrc.study.runlog import (
+    METRIC_DISPLAY,
+    SUMMARY_METRICS,
+    RunLog,
+    RunRecord,
+    campaign_settings,
+)
 from wtmrc.study.scenarios import (
     TURBULENT_SPEEDS,
     controller_gains,
@@ -99,7 +109,7 @@ def _controller_table() -> dict:
 
 
 #: Controller names :func:`monte_carlo` knows, with what they are: the MRC controllers of
-#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`.
+#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.control.BASELINES`.
 CONTROLLERS = _controller_table()
 
 
@@ -171,10 +181,10 @@ def _check_speeds(wind_speeds) -> tuple[float, ...]:
 
 @dataclass(frozen=True)
 class _MRCSpec:
-    """The MRC gains and the options :func:`wtmrc.scenarios.turbulent` wraps them with.
+    """The MRC gains and the options :func:`wtmrc.study.turbulent` wraps them with.
 
-    The gains go to the scenario, not a built :class:`wtmrc.sim.MRCPDCController`:
-    :func:`wtmrc.scenarios.resolve_controller` re-wraps anything that has
+    The gains go to the scenario, not a built :class:`wtmrc.control.MRCPDCController`:
+    :func:`wtmrc.study.resolve_controller` re-wraps anything that has
     ``K``, ``rules`` and ``reference`` with the scenario's own ``anti_windup``
     and ``coordinates`` arguments, so those are passed explicitly.
     """
@@ -218,12 +228,12 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
-    ``coordinates``) go to :func:`wtmrc.scenarios.turbulent`;
+    ``coordinates``) go to :func:`wtmrc.study.turbulent`;
     ``measurements="estimated"`` runs it on the sensors and estimators of
-    :func:`wtmrc.measured.with_measurements`, the noise seeded from ``seed``; ``wind_field``
-    chooses what the rotor sees (:func:`wtmrc.wind.plant_wind`). A diverged run
+    :func:`wtmrc.study.with_measurements`, the noise seeded from ``seed``; ``wind_field``
+    chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`). A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
-    diverged run are refused by :func:`wtmrc.metrics.compute_metrics`).
+    diverged run are refused by :func:`wtmrc.study.compute_metrics`).
     """
     return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
                      t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine,
@@ -236,14 +246,14 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
 
     ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
     come back in that order, each as :func:`run_one` gives it (``wall_time`` is the batch's
-    share per run). ``turbine``: another turbine's scenario (:func:`wtmrc.scenarios.turbulent`).
+    share per run). ``turbine``: another turbine's scenario (:func:`wtmrc.study.turbulent`).
     """
 
     p = nrel5mw() if params is None else params
     t0 = time.perf_counter()
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
-        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measured)
+        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measure)
 
             inner = resolve_controller(controller, params=p, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
@@ -303,7 +313,7 @@ def _execute(pending, specs, options, workers: int, on_result, scheduler: str | 
 
     ``workers == 1`` without a ``scheduler`` runs in this process. Otherwise
     the chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go to a Dask
-    cluster (:func:`wtmrc.cluster.open_cluster`: a local one with ``workers``
+    cluster (:func:`wtmrc.study.open_cluster`: a local one with ``workers``
     processes, or the one at ``scheduler``). A :class:`KeyboardInterrupt` (or
     any error) stops the workers at once and propagates; a worker that dies
     raises :class:`wtmrc.exceptions.WorkerDied`. Returns the number of workers.
@@ -542,7 +552,7 @@ class MonteCarloResult:
         ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
         entirely below or above 0 (every metric is lower-is-better; differences within 1e-9 of
         the means count as 0), ``"-"``
-        when it contains 0, :data:`wtmrc.tables.NOT_APPLICABLE` when it cannot be
+        when it contains 0, :data:`wtmrc.report.NOT_APPLICABLE` when it cannot be
         computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
         ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
         ``n_diverged_b``, ``n``.
@@ -698,7 +708,7 @@ def monte_carlo(
         script, call this function under ``if __name__ == "__main__":``.
     scheduler : str, optional
         An existing Dask scheduler, ``tcp://HOST:PORT`` (``dask scheduler``
-        prints it; see :mod:`wtmrc.cluster`): the runs go to its workers
+        prints it; see :mod:`wtmrc.study`): the runs go to its workers
         instead of a local cluster, ``workers`` is then ignored. The result is
         the same.
     progress : bool
@@ -707,11 +717,11 @@ def monte_carlo(
         NREL 5 MW by default.
     dt : float, optional
         Integration step of :func:`wtmrc.sim.simulate`, s (the turbine's, else 0.01).
-    turbine : wtmrc.turbines.Turbine, name or path, optional
+    turbine : wtmrc.plant.Turbine, name or path, optional
         Another turbine: its parameters, table, step, IEC site, its own MRC
         design and its ROSCO baseline inputs (``params`` must then be ``None``).
     log_path : str or os.PathLike, optional
-        A :class:`wtmrc.runlog.RunLog`: every run is written to it as it
+        A :class:`wtmrc.study.RunLog`: every run is written to it as it
         finishes, so that an interrupted campaign keeps what it finished. The
         log stays on disk; remove it once the results are saved (the command
         line does).
@@ -719,9 +729,9 @@ def monte_carlo(
         With ``log_path``: reuse the runs already in the log (same settings)
         and run only the missing ones. Without it an existing log is refused.
     measurements : {"ideal", "estimated"}
-        What the controllers get (:data:`wtmrc.measured.MEASUREMENTS`; passed to :func:`run_one`).
+        What the controllers get (:data:`wtmrc.measure.MEASUREMENTS`; passed to :func:`run_one`).
     wind_field : {"point", "rotor-effective"}
-        What the rotor sees (:func:`wtmrc.wind.plant_wind`; passed to :func:`run_one`).
+        What the rotor sees (:func:`wtmrc.plant.plant_wind`; passed to :func:`run_one`).
 
     Returns
     -------
@@ -742,7 +752,7 @@ def monte_carlo(
         If a worker process died (killed, out of memory).
     wtmrc.exceptions.ClusterUnavailable
         If the ``scheduler`` does not answer within a few seconds
-        (:data:`wtmrc.cluster.CONNECT_TIMEOUT`) or has no worker with this wtmrc.
+        (:data:`wtmrc.study.CONNECT_TIMEOUT`) or has no worker with this wtmrc.
     """
     from tqdm import tqdm
 

@@ -6,17 +6,17 @@ import numpy as np
 
 from wtmrc._validation import check_positive
 from wtmrc.control.pi_tuning import PIGainSchedule
-from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, steady_state
 from wtmrc.design.mrc import augment
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
+from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, steady_state
 
 
 def elastic_closed_loop_poles(schedule: PIGainSchedule, params: TurbineParameters, aero: Aerodynamics | None = None,
                               *, speed_filter_tau: float | None = None, tau_T_g_act: float | None = None) -> np.ndarray:
     """Eigenvalues of the PI on the frozen elastic model, one row per schedule point.
 
-    The plant is :class:`wtmrc.models.DriveTrainActuatorModel` (3-DOF drive
+    The plant is :class:`wtmrc.plant.DriveTrainActuatorModel` (3-DOF drive
     train plus torque actuator) linearised at each operating point of the
     schedule, with constant torque demand; the PI acts on the generator speed
     (optionally through a first-order filter of time constant
@@ -63,8 +63,8 @@ def mrc_closed_loop_poles(mrc, params: TurbineParameters, aero: Aerodynamics | N
     For each rule ``i`` of ``mrc`` (``rules``, ``K``, ``reference``, e.g.
     :func:`wtmrc.design.paper_controller`), the eigenvalues of the
     controllable part of ``A_bar_i - B_bar_i K_i`` (plant plus integrators,
-    :meth:`wtmrc.mrc.AugmentedTS.closed_loop_eigenvalues`) of the augmented
-    model built from :class:`wtmrc.models.DriveTrainActuatorModel` at the rule's
+    :meth:`wtmrc.design.AugmentedTS.closed_loop_eigenvalues`) of the augmented
+    model built from :class:`wtmrc.plant.DriveTrainActuatorModel` at the rule's
     operating point. The reference-model poles are left out (not
     controllable). Rows sorted by increasing magnitude, shape ``(N, 6)``.
     """

@@ -1,6 +1,6 @@
 """The run log of a Monte Carlo campaign: finished runs written as they finish, and resumed.
 
-A campaign (:func:`wtmrc.montecarlo.monte_carlo`) appends every finished run
+A campaign (:func:`wtmrc.study.monte_carlo`) appends every finished run
 to a :class:`RunLog`, one CSV line per run, flushed and ``fsync``-ed, so that
 an interrupted campaign (Ctrl-C, a killed worker, a power cut) keeps every
 run it finished. Started again with ``resume=True`` it reads the log back and
@@ -191,7 +191,7 @@ class RunLog:
 
 
 
-#: Metrics summarised (keys of :meth:`wtmrc.metrics.RunMetrics.to_dict`), in table order.
+#: Metrics summarised (keys of :meth:`wtmrc.study.RunMetrics.to_dict`), in table order.
 SUMMARY_METRICS = (
     "rotor_speed_rms_error",
     "max_overspeed",

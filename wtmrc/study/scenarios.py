@@ -20,7 +20,7 @@ divergence unless asked (``raise_on_divergence=True``): a chapter can show a run
 that fails. :func:`run` dispatches by name (the ``wtmrc simulate`` command).
 
 The numbers computed from the runs (summaries, the drive-train mode, the
-model-following scores) are in :mod:`wtmrc.evaluation`; its names stay importable
+model-following scores) are in :mod:`wtmrc.study`; its names stay importable
 from here. :func:`model_following_summary` and :func:`speed_increase_sweep` run the
 scenarios and score them.
 
@@ -29,19 +29,19 @@ Controllers
 ``controller`` may be
 
 * ``None``: the book's default controller, ``wtmrc.design.controller()`` (``"mrc-2dof"``),
-  wrapped in :class:`wtmrc.sim.MRCPDCController` with the ``anti_windup`` (default: the
+  wrapped in :class:`wtmrc.control.MRCPDCController` with the ``anti_windup`` (default: the
   controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
-  ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.sim.MRCPDCController` and
+  ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.control.MRCPDCController` and
   the Results chapter) options;
 * a name of :func:`controller_names`: an MRC controller of :data:`wtmrc.design.CONTROLLERS`
-  (wrapped the same way) or a PI baseline of :data:`wtmrc.baseline.BASELINES`;
+  (wrapped the same way) or a PI baseline of :data:`wtmrc.control.BASELINES`;
 * an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
   wrapped the same way;
-* any :class:`wtmrc.sim.Controller` (e.g. the PI baseline): used as it is.
+* any :class:`wtmrc.control.Controller` (e.g. the PI baseline): used as it is.
 
 Another turbine
 ---------------
-Every scenario takes ``turbine=`` (a :class:`wtmrc.turbines.Turbine`, a shipped
+Every scenario takes ``turbine=`` (a :class:`wtmrc.plant.Turbine`, a shipped
 name such as ``"iea15mw"`` or a turbine file): its parameters, table,
 simulation step and actuator time constant go to the simulation, its IEC class,
 category, hub height and rotor diameter to the wind models, and ``controller=None``
@@ -62,9 +62,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wtmrc._validation import MAX_SIM_STEPS, check_in_range, check_positive, check_size
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import BASELINES, baseline_controller
+from wtmrc.design import cache
+from wtmrc.design.designs import (
+    _CONTROLLER_FORMULATION,
+    CONTROLLERS,
+    DEFAULT_CONTROLLER,
+    check_controller_name,
+    controller_designs,
+)
+from wtmrc.plant.ts import DEFAULT_RULES
+from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+from wtmrc.plant.turbines import load_turbine, to_toml
+from wtmrc.plant.wind import (
+    WindSeries,
+    check_wind_field,
+    extreme_operating_gust,
+    plant_wind,
+    turbulent_wind,
+)
+from wtmrc.sim import simulator as sim
+from wtmrc.sim.inputs import GridFault, References, Steps
+from wtmrc.sim.simulator import simulate
 from wtmrc.study import evaluation
-from wtmrc._validation import check_in_range, check_positive
-# the summaries live in wtmrc.evaluation; importable from here as before (chapters, plots, tests)
+
+# the summaries live in wtmrc.study; importable from here as before (chapters, plots, tests)
 from wtmrc.study.evaluation import (
     MODEL_FOLLOWING_TARGETS,
     drive_train_oscillation,
@@ -74,24 +98,6 @@ from wtmrc.study.evaluation import (
     speed_increase_summary,
     turbulent_summary,
 )
-from wtmrc.sim.inputs import GridFault, References, Steps
-from wtmrc.control.mrc_controller import MRCPDCController
-from wtmrc.sim.simulator import simulate
-from wtmrc._validation import MAX_SIM_STEPS, check_size
-from wtmrc.control.pi import BASELINES, baseline_controller
-from wtmrc.design import cache
-from wtmrc.design.designs import (
-    CONTROLLERS,
-    DEFAULT_CONTROLLER,
-    _CONTROLLER_FORMULATION,
-    check_controller_name,
-    controller_designs,
-)
-from wtmrc.plant.ts import DEFAULT_RULES
-from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
-from wtmrc.plant.turbines import load_turbine, to_toml
-from wtmrc.plant.wind import WindSeries, check_wind_field, extreme_operating_gust, plant_wind, turbulent_wind
-from wtmrc.sim import simulator as sim
 
 __all__ = [
     "SCENARIOS",
@@ -147,7 +153,7 @@ def controller_gains(name: str | None = None):
     ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
     default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
     (fixed solver settings), so caching it only saves the seconds of synthesis that
-    every scenario would otherwise repeat; across processes :func:`wtmrc.cache.controller`
+    every scenario would otherwise repeat; across processes :func:`wtmrc.design.controller`
     keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
     """
 
@@ -181,7 +187,7 @@ def default_controller(*, anti_windup: bool | None = None, coordinates: str = "d
 
 def controller_names() -> tuple[str, ...]:
     """Every controller a scenario accepts by name: the MRC controllers of
-    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.baseline.BASELINES`."""
+    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.control.BASELINES`."""
 
     return tuple(CONTROLLERS) + tuple(BASELINES)
 
@@ -203,7 +209,7 @@ def resolve_controller(controller=None, *, anti_windup: bool | None = None, coor
     constants (feedback gains unchanged). ``anti_windup=None`` takes the MRC
     controller's own default (on for the two-degree-of-freedom law, off for the
     paper's laws). With a ``turbine``, names and ``None`` mean that turbine's own
-    controllers (:func:`turbine_gains`, :meth:`wtmrc.turbines.Turbine.baseline_controller`);
+    controllers (:func:`turbine_gains`, :meth:`wtmrc.plant.Turbine.baseline_controller`);
     ``aero`` is the table of the deviation coordinates' operating points (NREL 5 MW by default).
     """
     taus = {k: v for k, v in taus.items() if v is not None}
@@ -232,7 +238,7 @@ def resolve_controller(controller=None, *, anti_windup: bool | None = None, coor
         missing = next(name for name in protocol if not callable(getattr(controller, name, None)))
         raise ValueError(
             "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
-            f"wtmrc.sim.Controller; {type(controller).__name__} has no method {missing!r}"
+            f"wtmrc.control.Controller; {type(controller).__name__} has no method {missing!r}"
         )
     if taus:
         gains = gains.with_reference_time_constants(**taus)
@@ -263,7 +269,7 @@ _NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_dia
 
 
 def _with_turbine(options: dict) -> tuple[dict, dict]:
-    """Expand the ``turbine`` option (a :class:`wtmrc.turbines.Turbine`, a shipped name or a file).
+    """Expand the ``turbine`` option (a :class:`wtmrc.plant.Turbine`, a shipped name or a file).
 
     Returns the options with the turbine's ``params``, ``aero``, ``dt`` and
     ``tau_T_g_act`` filled in (options given explicitly win) and the wind-model
@@ -283,7 +289,7 @@ _TURBINE_GAINS: dict = {}
 
 def turbine_gains(turbine, name: str | None = None):
     """The MRC controller ``name`` (default: the book's) of a turbine's own designs
-    (:meth:`wtmrc.turbines.Turbine.controller`), solved once per process, turbine
+    (:meth:`wtmrc.plant.Turbine.controller`), solved once per process, turbine
     description and name and then reused (as :func:`controller_gains`)."""
 
     name = DEFAULT_CONTROLLER if name is None else name
@@ -361,7 +367,7 @@ def turbulent_run(
     wind_speed : float
         Mean wind speed in m/s (the paper: 12, 14, 16, 18).
     seed : int
-        Seed of the turbulence (:func:`wtmrc.wind.turbulent_wind`, IEC class I B,
+        Seed of the turbulence (:func:`wtmrc.plant.turbulent_wind`, IEC class I B,
         hub height 90 m, Kaimal spectrum, 0.05 s samples).
     duration : float
         Simulated time in s (100).
@@ -373,7 +379,7 @@ def turbulent_run(
     controller, anti_windup, coordinates
         See the module docstring.
     wind_field : {"point", "rotor-effective"}
-        What the rotor sees (:func:`wtmrc.wind.plant_wind`): the hub-height series
+        What the rotor sees (:func:`wtmrc.plant.plant_wind`): the hub-height series
         itself (default, the paper's chapters) or its rotor-effective wind, the
         generated series or ``wind`` low-passed with ``tau = 1.3 R / V_mean``.
     **options
@@ -652,7 +658,7 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
         together with ``wind``, a ``wind_speed`` together with ``wind`` (the
         series decides the wind), a wind speed outside the full-load region of
         the table or the controller's rules (checked as
-        :func:`wtmrc.turbine.full_load_operating_points` does), a ``wind``
+        :func:`wtmrc.plant.full_load_operating_points` does), a ``wind``
         series that does not cover ``[0, duration]`` or leaves ``[v_cut_in,
         v_cut_out]``, too many simulation steps
         (:data:`wtmrc._validation.MAX_SIM_STEPS`), or bad parameters; all
@@ -744,7 +750,7 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
 
 
 # --------------------------------------------------------------------------------------
-# Runs scored: the evaluation of wtmrc.evaluation on the scenarios' runs
+# Runs scored: the evaluation of wtmrc.study on the scenarios' runs
 # --------------------------------------------------------------------------------------
 
 
@@ -752,7 +758,7 @@ def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwar
     """:func:`speed_increase` for each reference time constant and start speed.
 
     Rows with ``tau_omega_r`` (s), ``speed_from`` (p.u.) and the keys of
-    :func:`wtmrc.evaluation.speed_increase_summary`.
+    :func:`wtmrc.study.speed_increase_summary`.
     """
     rows = []
     for tau in taus:
@@ -763,7 +769,7 @@ def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwar
 
 
 def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
-    """:func:`wtmrc.evaluation.linear_drive_train_mode` of ``controller`` (an MRC gain object;
+    """:func:`wtmrc.study.linear_drive_train_mode` of ``controller`` (an MRC gain object;
     default: the book's controller, :func:`controller_gains`)."""
     return evaluation.linear_drive_train_mode(controller_gains() if controller is None else controller,
                                               wind_speed, params)
@@ -771,7 +777,7 @@ def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=No
 
 def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: int = DEFAULT_SEED) -> list[dict]:
     """The paper's scenarios run with ``controller`` and scored against
-    :data:`wtmrc.evaluation.MODEL_FOLLOWING_TARGETS` (:func:`wtmrc.evaluation.model_following_scores`).
+    :data:`wtmrc.study.MODEL_FOLLOWING_TARGETS` (:func:`wtmrc.study.model_following_scores`).
 
     Returns one row per quantity (turbulent: one per mean wind speed): ``scenario``,
     ``quantity``, ``unit``, ``value`` (a number, or ``(min, max)`` for the gust torque

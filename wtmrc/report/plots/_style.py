@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 from pathlib import Path
 from typing import Iterator
+
 from wtmrc._io import atomic_write
 
 __all__ = ["DPI", "PAPER_RC", "paper_style", "save_figure"]

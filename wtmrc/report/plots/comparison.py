@@ -1,8 +1,8 @@
 """Figures of the chapter "Comparison with a gain-scheduled PI baseline".
 
 Each ``plot_*`` function takes objects the package computed (a
-:class:`wtmrc.baseline.PIGainSchedule`, simulation results, a
-:class:`wtmrc.montecarlo.MonteCarloResult`) and returns a matplotlib figure;
+:class:`wtmrc.control.PIGainSchedule`, simulation results, a
+:class:`wtmrc.study.MonteCarloResult`) and returns a matplotlib figure;
 nothing is simulated here. Signals are in per unit of the rated values (rotor
 speed 12.1 rpm, generator torque 43 093.55 N m, electrical power 5 MW), pitch
 in degrees, shaft torque in MN m.
@@ -14,10 +14,9 @@ import math
 
 import numpy as np
 
-from wtmrc.report.plots._style import paper_style
 from wtmrc.plant.turbine import nrel5mw
-from wtmrc.study.montecarlo import METRIC_DISPLAY
-from wtmrc.study.runlog import SUMMARY_METRICS
+from wtmrc.report.plots._style import paper_style
+from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
 __all__ = [
     "CONTROLLER_COLOURS",
@@ -28,7 +27,7 @@ __all__ = [
     "plot_intervals",
 ]
 
-#: Colour of each controller name (wtmrc.montecarlo.CONTROLLERS) in every figure.
+#: Colour of each controller name (wtmrc.study.montecarlo.CONTROLLERS) in every figure.
 CONTROLLER_COLOURS = {"mrc": "tab:blue", "mrc-aw": "tab:cyan", "pi": "tab:red", "pi-cp": "tab:orange",
                       "pi-fl": "tab:pink"}
 #: Legend label of each controller name.
@@ -49,9 +48,9 @@ def plot_gain_schedule(schedule, linear=None):
 
     Parameters
     ----------
-    schedule : wtmrc.baseline.PIGainSchedule
+    schedule : wtmrc.control.PIGainSchedule
         The exact per-point schedule.
-    linear : wtmrc.baseline.PIGainSchedule, optional
+    linear : wtmrc.control.PIGainSchedule, optional
         ROSCO's linear-fit schedule (``tune_pitch_pi(..., fit="linear")``), drawn dashed
         with its frozen closed-loop poles.
     """
@@ -148,7 +147,7 @@ def plot_frt_pair(runs: dict, params=None, *, window=(1.0, 7.0)):
     Parameters
     ----------
     runs : dict
-        ``{controller name: SimulationResult}`` of :func:`wtmrc.scenarios.frt`.
+        ``{controller name: SimulationResult}`` of :func:`wtmrc.study.frt`.
     window : (float, float)
         Time axis limits in s.
     """
@@ -185,9 +184,9 @@ def plot_intervals(result, metrics=None, *, ncols: int = 3):
 
     Parameters
     ----------
-    result : wtmrc.montecarlo.MonteCarloResult
+    result : wtmrc.study.MonteCarloResult
     metrics : sequence of str, optional
-        Default: every metric of :data:`wtmrc.montecarlo.SUMMARY_METRICS` except
+        Default: every metric of :data:`wtmrc.study.runlog.SUMMARY_METRICS` except
         the absolute overspeed (the relative one is shown).
     ncols : int
         Panels per row.

@@ -2,7 +2,7 @@
 
 * :func:`plot_d_region`: the D-region of the paper's figure, shaded where the
   Chilali-Gahinet characteristic function ``L + z M + conj(z) M^T`` of the
-  *same* :class:`~wtmrc.lmi.DRegion` object the solver uses is negative
+  *same* :class:`~wtmrc.design.DRegion` object the solver uses is negative
   definite, with its boundary lines.
 * :func:`plot_eigenvalues`: the results section's eigenvalue figure: closed-loop
   eigenvalues of every active pair for the rotor-speed design, the torque
@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from wtmrc.report.plots._style import paper_style
 from wtmrc.design.region import DRegion
+from wtmrc.report.plots._style import paper_style
 
 __all__ = ["draw_region_lines", "plot_d_region", "plot_eigenvalues"]
 
@@ -39,7 +39,7 @@ def plot_d_region(regions, *, titles=None, re_range=None, im_range=None, n: int 
     Parameters
     ----------
     regions : DRegion or sequence of DRegion
-        The regions exactly as passed to :func:`wtmrc.lmi.synthesize`; one panel each.
+        The regions exactly as passed to :func:`wtmrc.design.synthesize`; one panel each.
     titles : sequence of str, optional
     re_range, im_range : (float, float), optional
         Axes limits (1/s); by default ``1.6 alpha_max`` to the left and the

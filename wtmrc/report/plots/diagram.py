@@ -1,11 +1,11 @@
 """The paper's Fig. 1: the block diagram of the MRC PDC control structure.
 
 :func:`plot_mrc_structure` draws, with matplotlib, the loop that
-:func:`wtmrc.mrc.augment` and the PDC law implement: the plant, the reference
+:func:`wtmrc.design.augment` and the PDC law implement: the plant, the reference
 model driven by the reference signal ``w``, the sum for the tracking error
 ``epsilon = y_r - y``, its integrator ``x_I``, the stacked state
 ``x_bar = [x, x_r, x_I]`` and the PDC gain block with premise ``z``. Given an
-:class:`~wtmrc.mrc.AugmentedTS`, the signal labels carry its dimensions and the
+:class:`~wtmrc.design.AugmentedTS`, the signal labels carry its dimensions and the
 gain block its number of rules. An optional dashed feed-forward block
 ``Gamma(z)`` from the reference model (``x_r`` and ``w``) to ``u`` shows a
 two-degree-of-freedom law; it is off by default (the paper has none).
@@ -27,7 +27,7 @@ def plot_mrc_structure(aug=None, *, feedforward: bool = False):
 
     Parameters
     ----------
-    aug : wtmrc.mrc.AugmentedTS, optional
+    aug : wtmrc.design.AugmentedTS, optional
         If given, the labels show its dimensions (plant states ``n``, reference
         states ``l``, integrators ``q``, inputs, reference signals) and the
         gain block its number of rules ``N_r``.

@@ -1,10 +1,11 @@
 """Figures of the chapter "The same controller on the IEA 15 MW" (``book/iea15mw.md``).
 
 :func:`plot_figures` draws the chapter's figures from the designs and runs that
-:func:`wtmrc.studies.iea15mw_study` computed; nothing is computed here.
+:func:`wtmrc.report.iea15mw_study` computed; nothing is computed here.
 """
 
 from __future__ import annotations
+
 from wtmrc.report.plots.comparison import plot_frt_pair, plot_paired_runs
 from wtmrc.report.plots.design import plot_eigenvalues
 
@@ -16,7 +17,7 @@ FIGURES = ("iea15mw_eigenvalues.png", "iea15mw_turbulent.png", "iea15mw_gust.png
 
 def plot_figures(data: dict) -> dict:
     """The chapter's four figures (file name -> matplotlib figure) from ``data``, the result of
-    :func:`wtmrc.studies.iea15mw_study`."""
+    :func:`wtmrc.report.iea15mw_study`."""
 
     d = data
     p = d["turbine"].params

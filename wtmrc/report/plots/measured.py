@@ -1,8 +1,8 @@
 """Figures of the chapter "On measured signals" (``book/measured.md``).
 
-The ``plot_*`` functions take what :mod:`wtmrc.studies` computed
-(:func:`wtmrc.studies.measured_study`, :func:`wtmrc.studies.measured_noise_sweep`,
-:func:`wtmrc.studies.measured_monte_carlo`) and return matplotlib figures;
+The ``plot_*`` functions take what :mod:`wtmrc.report` computed
+(:func:`wtmrc.report.measured_study`, :func:`wtmrc.report.measured_noise_sweep`,
+:func:`wtmrc.report.measured_monte_carlo`) and return matplotlib figures;
 nothing is simulated in them. Signals are in per unit of the rated values,
 pitch in degrees.
 """
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from wtmrc.report.studies import MEASURED_ESTIMATORS
-from wtmrc.report.plots._style import paper_style
 from wtmrc.measure.measured import TORQUE_TARGET, WIND_ESTIMATE_TARGET
 from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report.plots._style import paper_style
 from wtmrc.report.plots.comparison import plot_intervals
+from wtmrc.report.studies import MEASURED_ESTIMATORS
 
 __all__ = [
     "FIGURES",
@@ -126,7 +126,7 @@ _SWEEP_STYLE = {"point": ("o-", "tab:blue", "point series"), "rotor-effective": 
 
 def plot_noise_sweep(rows: list[dict]):
     """Wind-estimate and torque errors over the factor on the sensor noise, one line per wind field
-    (rows of :func:`wtmrc.studies.measured_noise_sweep`); the runs that ended early marked."""
+    (rows of :func:`wtmrc.report.measured_noise_sweep`); the runs that ended early marked."""
     import matplotlib.pyplot as plt
 
 

@@ -2,7 +2,7 @@
 
 Each ``plot_*`` function takes simulation results (:class:`wtmrc.sim.SimulationResult`)
 and returns a matplotlib figure; nothing is simulated here (the chapters and
-:mod:`wtmrc.figures` run the scenarios).
+:mod:`wtmrc.report` run the scenarios).
 Signals are shown in per unit of the rated values (rotor speed 12.1 rpm,
 generator speed 1173.7 rpm, generator torque 43 093.55 N m, electrical power
 5 MW), pitch in degrees, wind in m/s.
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from wtmrc.report.plots._style import paper_style
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.report.plots._style import paper_style
 
 __all__ = [
     "plot_turbulent",
@@ -56,7 +56,7 @@ def plot_turbulent(runs: dict, params=None):
     Parameters
     ----------
     runs : dict
-        ``{mean wind speed: SimulationResult}`` (:func:`wtmrc.scenarios.turbulent_family`).
+        ``{mean wind speed: SimulationResult}`` (:func:`wtmrc.study.turbulent_family`).
     params : TurbineParameters, optional
     """
     import matplotlib.pyplot as plt
@@ -99,7 +99,7 @@ def plot_gust(runs: dict, params=None):
     Parameters
     ----------
     runs : dict
-        ``{initial wind speed: SimulationResult}`` (:func:`wtmrc.scenarios.gust_family`).
+        ``{initial wind speed: SimulationResult}`` (:func:`wtmrc.study.gust_family`).
     """
     import matplotlib.pyplot as plt
 
@@ -138,7 +138,7 @@ def plot_frt(result, params=None, *, window=None):
     Parameters
     ----------
     result : SimulationResult
-        :func:`wtmrc.scenarios.frt`.
+        :func:`wtmrc.study.frt`.
     window : (float, float), optional
         Time axis limits in s; the whole run by default.
     """
@@ -192,7 +192,7 @@ def plot_frt_limits(runs: dict, params=None, *, window=None):
     Parameters
     ----------
     runs : dict
-        ``{mode: SimulationResult}`` of :func:`wtmrc.scenarios.frt` with
+        ``{mode: SimulationResult}`` of :func:`wtmrc.study.frt` with
         ``fault_mode=mode``.
     window : (float, float), optional
         Time axis limits in s.

@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from wtmrc.plant.ts import TSModel, approximation_error
-from wtmrc.plant.turbine import Aerodynamics, power_curve, report_steady_state, steady_state
+from wtmrc.plant.turbine import (
+    Aerodynamics,
+    power_curve,
+    report_steady_state,
+    steady_state,
+)
 from wtmrc.report.plots._style import paper_style
 
 __all__ = ["plot_operating_points", "plot_pitch_curve", "plot_ts_error"]
