@@ -124,11 +124,11 @@ def test_an_entry_that_fails_the_verifier_is_not_trusted(counted, real):
 
 
 def test_a_stale_version_is_recomputed(counted, monkeypatch):
-    import wtmrc
+    from wtmrc import _version
 
     cache.controller(NAME)
     [old] = _entries()
-    monkeypatch.setattr(wtmrc, "__version__", "999.0")
+    monkeypatch.setattr(_version, "__version__", "999.0")
     cache.controller(NAME)
     assert counted["controller"] == 2 and len(_entries()) == 2
     # an entry of the old version under the new name (a renamed or copied file): its stored key says stale

@@ -71,6 +71,7 @@ import os
 import pickle
 from pathlib import Path
 
+from wtmrc import _version
 from wtmrc._io import atomic_write
 from wtmrc.design import designs as design
 from wtmrc.design.designs import CombinedDesign, Design
@@ -143,15 +144,12 @@ def _turbine_key(turbine) -> dict:
 
 
 def _key(kind: str, name: str, turbine, solver: str) -> dict:
-    import wtmrc
-
-
     formulation = getattr(design, "_CONTROLLER_FORMULATION", {}).get(name)
     specs = None if turbine is None else turbine.design_specs()
     return {
         "kind": kind, "name": name, "solver": solver, "formulation": formulation,
         "specs": repr(design.design_specs(formulation, specs) if formulation else specs),
-        **_turbine_key(turbine), "version": wtmrc.__version__, "package_sha256": _package_digest(),
+        **_turbine_key(turbine), "version": _version.__version__, "package_sha256": _package_digest(),
     }
 
 

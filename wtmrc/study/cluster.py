@@ -39,6 +39,7 @@ import logging
 import os
 from dataclasses import dataclass, field
 
+from wtmrc import _version
 from wtmrc.exceptions import ClusterUnavailable, WorkerDied
 
 __all__ = ["Cluster", "open_cluster", "CONNECT_TIMEOUT"]
@@ -52,12 +53,8 @@ _LOGGERS = ("distributed", "dask", "tornado")
 _SILENT = logging.CRITICAL + 10
 
 
-def _worker_version() -> str:  # runs on the workers
-    try:
-        import wtmrc
-    except ImportError:
-        return "not installed"
-    return wtmrc.__version__
+def _worker_version() -> str:  # runs on the workers (which import this module to run it)
+    return _version.__version__
 
 
 @dataclass
@@ -202,15 +199,13 @@ def open_cluster(workers: int, address: str | None = None, *, timeout: float | N
                         f"the Dask scheduler at {address!r} has no worker (waited {timeout:g} s); start some "
                         f"with `dask worker {address}`"
                     ) from None
-                import wtmrc
-
                 versions = client.run(_worker_version)
-                bad = {w: v for w, v in versions.items() if v != wtmrc.__version__}
+                bad = {w: v for w, v in versions.items() if v != _version.__version__}
                 if bad:
                     w, v = next(iter(bad.items()))
                     raise ClusterUnavailable(
                         f"{len(bad)} of {len(versions)} workers of the Dask scheduler at {address!r} do not "
-                        f"have wtmrc {wtmrc.__version__} (e.g. {w}: {v}); install the same wtmrc on every worker"
+                        f"have wtmrc {_version.__version__} (e.g. {w}: {v}); install the same wtmrc on every worker"
                     )
             except BaseException:
                 client.close()
