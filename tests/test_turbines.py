@@ -191,3 +191,30 @@ def test_not_toml_missing_table_and_unknown_name(tmp_path):
         load_turbine(path)
     with pytest.raises(ValueError, match=r"turbine 'vestas' is neither a shipped turbine \(nrel5mw, iea15mw\) nor a file"):
         load_turbine("vestas")
+
+
+def test_a_shown_turbine_file_travels(tmp_path):
+    """A shipped turbine's file names its table by package reference, so it loads from any folder."""
+    from wtmrc.plant.turbines import PACKAGE_DATA
+
+    text = to_toml(load_turbine("iea15mw"))
+    [line] = [x for x in text.splitlines() if x.startswith("table =")]
+    assert line == f'table = "{PACKAGE_DATA}Cp_Ct_Cq.IEA15MW.txt"' and "/" not in line
+    (tmp_path / "elsewhere").mkdir()
+    path = tmp_path / "elsewhere" / "t.toml"
+    path.write_text(text, encoding="utf-8")
+    assert load_turbine(path) == load_turbine("iea15mw")
+
+
+def test_a_relative_table_is_read_from_the_turbine_files_folder(tmp_path):
+    shipped = load_turbine("nrel5mw")
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "tables" / "cp.txt").write_bytes(shipped.table.read_bytes())
+    text = to_toml(shipped).replace('table = "wtmrc:Cp_Ct_Cq.NREL5MW.txt"', 'table = "tables/cp.txt"')
+    path = tmp_path / "t.toml"
+    path.write_text(text, encoding="utf-8")
+    assert load_turbine(path).table == (tmp_path / "tables" / "cp.txt").resolve()
+    with pytest.raises(TurbineFileError, match=r"table.*wtmrc:NAME names a table shipped"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(text.replace("tables/cp.txt", "wtmrc:no_such_table.txt"), encoding="utf-8")
+        load_turbine(bad)

@@ -43,12 +43,15 @@ from wtmrc.plant.turbine import (  # noqa: F401
     turbine_table,
 )
 from wtmrc.plant.turbines import (  # noqa: F401
+    PACKAGE_DATA,
     PARAMETER_UNITS,
     SHIPPED,
     Turbine,
     TurbineFileError,
     list_turbines,
     load_turbine,
+    resolve_table,
+    table_reference,
     to_toml,
 )
 from wtmrc.plant.wind import (  # noqa: F401
@@ -127,11 +130,14 @@ __all__ = [
     "WIND_FIELDS",
     "check_wind_field",
     "plant_wind",
+    "PACKAGE_DATA",
     "PARAMETER_UNITS",
     "SHIPPED",
     "Turbine",
     "TurbineFileError",
     "list_turbines",
     "load_turbine",
+    "resolve_table",
+    "table_reference",
     "to_toml",
 ]

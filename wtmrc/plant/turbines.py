@@ -6,7 +6,8 @@ turbine, each quantity with its unit and source:
 * ``[parameters]``: the fields of :class:`wtmrc.plant.TurbineParameters`
   (SI units, checked against :data:`PARAMETER_UNITS`);
 * ``table``: the path of a ROSCO-format ``Cp_Ct_Cq`` file, relative to the
-  turbine file (or absolute);
+  turbine file's folder, or absolute, or ``"wtmrc:NAME"`` for a table shipped with
+  the package (:data:`PACKAGE_DATA`, e.g. ``"wtmrc:Cp_Ct_Cq.NREL5MW.txt"``);
 * ``hub_height`` (m), ``tau_T_g_act`` (the generator-torque actuator time
   constant, s), ``dt`` (the simulation step, s);
 * ``[rules]``: the premise wind speeds of the Takagi-Sugeno rules (m/s);
@@ -19,8 +20,9 @@ turbine, each quantity with its unit and source:
 Files are read with the standard library's :mod:`tomllib`. Every error names
 the file, the key, the value and what is allowed (:class:`TurbineFileError`, a
 :class:`ValueError`). :func:`to_toml` writes a file that :func:`load_turbine`
-reads back to an equal :class:`Turbine` (the table as an absolute path, so the
-text can be saved anywhere). Shipped: ``nrel5mw`` (the paper's turbine) and
+reads back to an equal :class:`Turbine` (a shipped table by its package
+reference, any other table by its absolute path, so the text can be saved anywhere and,
+for the shipped turbines, read on any machine). Shipped: ``nrel5mw`` (the paper's turbine) and
 ``iea15mw`` (IEA-15-240-RWT); see ``wtmrc/data/NOTICE.md`` for provenance.
 """
 
@@ -37,12 +39,15 @@ from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, TurbineParameter
 from wtmrc.plant.wind import IECClass
 
 __all__ = [
+    "PACKAGE_DATA",
     "PARAMETER_UNITS",
     "SHIPPED",
     "Turbine",
     "TurbineFileError",
     "list_turbines",
     "load_turbine",
+    "resolve_table",
+    "table_reference",
     "to_toml",
 ]
 
@@ -199,8 +204,32 @@ class Turbine:
 # --------------------------------------------------------------------------------------
 
 
+#: Prefix of a table shipped with the package, in a turbine file's ``table`` (``"wtmrc:NAME"``).
+PACKAGE_DATA = "wtmrc:"
+
+
+def _data_dir() -> Path:
+    return Path(str(resources.files("wtmrc").joinpath("data")))
+
+
 def _shipped_path(name: str) -> Path:
-    return Path(str(resources.files("wtmrc").joinpath("data", f"{name}.toml")))
+    return _data_dir() / f"{name}.toml"
+
+
+def table_reference(table: Path) -> str:
+    """How a turbine file names ``table``: ``"wtmrc:NAME"`` for a shipped table, else its absolute path."""
+    table = Path(table).resolve()
+    if table.parent == _data_dir().resolve():
+        return PACKAGE_DATA + table.name
+    return str(table)
+
+
+def resolve_table(reference: str, folder: Path) -> Path:
+    """The file a turbine file's ``table`` names: a shipped table, or a path relative to ``folder``."""
+    if reference.startswith(PACKAGE_DATA):
+        return _data_dir() / reference[len(PACKAGE_DATA):]
+    table = Path(reference)
+    return table if table.is_absolute() else (folder / table).resolve()
 
 
 def list_turbines() -> list[dict]:
@@ -304,11 +333,10 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     title = _string(data["title"], "title", path)
     description = _string(data.get("description", ""), "description", path)
     table_source = _string(data.get("table_source", ""), "table_source", path)
-    table = Path(_string(data["table"], "table", path))
-    if not table.is_absolute():
-        table = (path.parent / table).resolve()
+    table = resolve_table(_string(data["table"], "table", path), path.parent)
     if not table.is_file():
-        raise _err(path, "table", f"no file {str(table)!r} (a relative path is relative to the turbine file)")
+        raise _err(path, "table", f"no file {str(table)!r} (a relative path is relative to the turbine file's "
+                                  f"folder; {PACKAGE_DATA}NAME names a table shipped with wtmrc)")
     scalars = {k: _quantity(data, k, unit, path, sources) for k, unit in _QUANTITIES.items()}
     if scalars["dt"] > 0.05:
         raise _err(path, "dt.value", f"must be <= 0.05 s, got {scalars['dt']!r}")
@@ -395,7 +423,8 @@ def _q(value, unit, source) -> str:
 def to_toml(turbine: Turbine) -> str:
     """A turbine file (TOML text) that :func:`load_turbine` reads back to an equal turbine.
 
-    The table is written as an absolute path, so the text may be saved in any folder.
+    A table shipped with the package is written as its package reference (``"wtmrc:NAME"``),
+    any other table as its absolute path, so the text may be saved in any folder.
     """
     t = load_turbine(turbine)
     src = t.sources
@@ -407,7 +436,7 @@ def to_toml(turbine: Turbine) -> str:
     ]
     if t.description:
         out.append(f"description = {_s(t.description)}")
-    out.append(f"table = {_s(str(t.table))}")
+    out.append(f"table = {_s(table_reference(t.table))}")
     if t.table_source:
         out.append(f"table_source = {_s(t.table_source)}")
     for k, unit in _QUANTITIES.items():
