@@ -61,9 +61,11 @@ sphinx:
   # django-static-mathjax through _static (sets mathjax_path and html_static_path).
   # _ext/page_scripts.py: each page's scripts once (sphinx-thebe adds one twice) and a valid
   # default colour mode, so that the browser console stays free of errors.
+  # _ext/api_paths.py: a reference to a name's defining module resolves to the subpackage that exports it.
   local_extensions:
     offline_mathjax: _ext
     page_scripts: _ext
+    api_paths: _ext
   # The API reference (book/api/*.md) is generated from the numpydoc docstrings.
   extra_extensions:
     - sphinx.ext.autodoc

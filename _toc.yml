@@ -42,35 +42,11 @@ parts:
     - file: book/api
       title: API reference
       sections:
-        - file: book/api/turbine
-        - file: book/api/turbines
-        - file: book/api/models
-        - file: book/api/ts
-        - file: book/api/mrc
-        - file: book/api/pdc
-        - file: book/api/lmi
-        - file: book/api/region
-        - file: book/api/scaling
-        - file: book/api/synthesis
-        - file: book/api/verification
+        - file: book/api/plant
         - file: book/api/design
-        - file: book/api/design_rules
-        - file: book/api/cache
-        - file: book/api/wind
+        - file: book/api/control
+        - file: book/api/measure
         - file: book/api/sim
-        - file: book/api/scenarios
-        - file: book/api/evaluation
-        - file: book/api/baseline
-        - file: book/api/metrics
-        - file: book/api/montecarlo
-        - file: book/api/runlog
-        - file: book/api/cluster
-        - file: book/api/sensors
-        - file: book/api/estimation
-        - file: book/api/measured
-        - file: book/api/speed_filter
-        - file: book/api/tables
+        - file: book/api/study
+        - file: book/api/report
         - file: book/api/exceptions
-        - file: book/api/studies
-        - file: book/api/figures
-        - file: book/api/diagram

@@ -9,6 +9,7 @@ from wtmrc.study.cluster import (  # noqa: F401
 )
 from wtmrc.study.evaluation import (  # noqa: F401
     MODEL_FOLLOWING_TARGETS,
+    compare_runs,
     drive_train_oscillation,
     frt_summary,
     gust_summary,
@@ -16,6 +17,7 @@ from wtmrc.study.evaluation import (  # noqa: F401
     model_following_scores,
     simultaneous_summary,
     speed_increase_summary,
+    torsion_rate_decay,
     turbulent_summary,
 )
 from wtmrc.study.measured_runs import (  # noqa: F401
@@ -24,6 +26,7 @@ from wtmrc.study.measured_runs import (  # noqa: F401
 )
 from wtmrc.study.metrics import (  # noqa: F401
     METRIC_UNITS,
+    NOT_APPLICABLE,
     DecayEstimate,
     Overspeed,
     RunMetrics,
@@ -63,7 +66,10 @@ from wtmrc.study.pole_analysis import (  # noqa: F401
 )
 from wtmrc.study.runlog import (  # noqa: F401
     LOG_COLUMNS,
+    METRIC_DISPLAY,
+    SUMMARY_METRICS,
     RunLog,
+    RunRecord,
     campaign_settings,
     log_path_for,
 )
@@ -112,6 +118,7 @@ __all__ = [
     "std",
     "step_settling_times",
     "time_mean",
+    "NOT_APPLICABLE",
     "elastic_closed_loop_poles",
     "mrc_closed_loop_poles",
     "drive_train_damping",
@@ -125,10 +132,15 @@ __all__ = [
     "simultaneous_summary",
     "speed_increase_summary",
     "turbulent_summary",
+    "compare_runs",
+    "torsion_rate_decay",
     "LOG_COLUMNS",
     "RunLog",
     "campaign_settings",
     "log_path_for",
+    "RunRecord",
+    "SUMMARY_METRICS",
+    "METRIC_DISPLAY",
     "Cluster",
     "open_cluster",
     "CONNECT_TIMEOUT",

@@ -47,6 +47,8 @@ __all__ = [
     "simultaneous_summary",
     "speed_increase_summary",
     "turbulent_summary",
+    "compare_runs",
+    "torsion_rate_decay",
 ]
 
 

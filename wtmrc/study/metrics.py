@@ -56,6 +56,7 @@ __all__ = [
     "std",
     "step_settling_times",
     "time_mean",
+    "NOT_APPLICABLE",
 ]
 
 #: The mark shown for a value that does not apply (``None`` or NaN): a metric of no event, an interval

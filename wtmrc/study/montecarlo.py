@@ -552,7 +552,7 @@ class MonteCarloResult:
         ``a`` or ``b`` when the 95 % t-interval of the paired difference lies
         entirely below or above 0 (every metric is lower-is-better; differences within 1e-9 of
         the means count as 0), ``"-"``
-        when it contains 0, :data:`wtmrc.report.NOT_APPLICABLE` when it cannot be
+        when it contains 0, :data:`wtmrc.study.NOT_APPLICABLE` when it cannot be
         computed (fewer than 2 paired values). Also the raw numbers: ``mean_a``, ``mean_b``,
         ``diff_mean``, ``diff_low``, ``diff_high`` (SI) and ``n_diverged_a``,
         ``n_diverged_b``, ``n``.

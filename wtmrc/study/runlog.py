@@ -35,7 +35,15 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["LOG_COLUMNS", "RunLog", "campaign_settings", "log_path_for"]
+__all__ = [
+    "LOG_COLUMNS",
+    "RunLog",
+    "campaign_settings",
+    "log_path_for",
+    "RunRecord",
+    "SUMMARY_METRICS",
+    "METRIC_DISPLAY",
+]
 
 _MAGIC = "# wtmrc montecarlo run log "
 
