@@ -17,10 +17,11 @@ from pathlib import Path
 
 
 @lru_cache(maxsize=None)
-def _defined_in(subpackage: str) -> dict[str, str]:
-    """``{name: module}`` of the top-level names the subpackage's modules define (not import)."""
+def _defined_in(subpackage: str) -> dict[str, list[str]]:
+    """``{name: [module, ...]}``: the subpackage's modules that define a top-level name, then those that import it."""
     package = importlib.import_module(subpackage)
-    out: dict[str, str] = {}
+    defines: dict[str, list[str]] = {}
+    imports: dict[str, list[str]] = {}
     for path in sorted(Path(package.__file__).parent.rglob("*.py")):
         if path.name == "__init__.py":
             continue
@@ -33,9 +34,12 @@ def _defined_in(subpackage: str) -> dict[str, str]:
                 names = [t.id for t in node.targets if isinstance(t, ast.Name)]
             elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
                 names = [node.target.id]
+            elif isinstance(node, ast.ImportFrom):
+                for alias in node.names:
+                    imports.setdefault(alias.asname or alias.name, []).append(module)
             for name in names:
-                out.setdefault(name, module)
-    return out
+                defines.setdefault(name, []).append(module)
+    return {name: defines.get(name, []) + imports.get(name, []) for name in set(defines) | set(imports)}
 
 
 SUBPACKAGES = ("plant", "design", "control", "measure", "sim", "study", "report")
@@ -53,8 +57,7 @@ def _candidates(target: str, here: str):
     else:
         return
     for sub in subs:
-        module = _defined_in(f"wtmrc.{sub}").get(name)
-        if module is not None:
+        for module in _defined_in(f"wtmrc.{sub}").get(name, []):
             yield ".".join([module, name] + rest)
 
 
