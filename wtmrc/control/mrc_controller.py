@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_finite, check_increasing
+from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_torque_reference
 from wtmrc.control.partial_load import DERATING_BAND, optimal_mode_constant
 from wtmrc.design.mrc import ReferenceModel
 from wtmrc.design.pdc import PDCLaw
@@ -177,7 +178,7 @@ class MRCPDCController:
         self._cp = self.kernel_parameters.tolist()
 
     #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
-    kernel_kind = 1
+    kernel_kind = KIND_MRC
 
     @property
     def n_states(self) -> int:
@@ -198,10 +199,8 @@ class MRCPDCController:
     def initial_state(self, x_plant0, u0, z0, refs0):
         x0 = np.asarray(_as_float_list("x_plant0", x_plant0, 4))
         u0 = np.asarray(_as_float_list("u0", u0, 2))
-        from wtmrc.sim.kernel import PY
-
         w0 = _as_float_list("refs0", refs0, 2)
-        w0 = np.array([w0[0], PY.mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
+        w0 = np.array([w0[0], mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
         z0 = check_finite("z0", z0)
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)
@@ -222,28 +221,22 @@ class MRCPDCController:
         xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
 
-    # The protocol methods run the kernel's own functions (their Python twins, wtmrc.sim.kernel.PY):
+    # The protocol methods run the laws of wtmrc.control.laws as Python:
     # the simulator runs the compiled ones on the same parameters.
     @staticmethod
     def _s(xc, x_plant, z):
         return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
 
     def command(self, t, xc, x_plant, z, refs):
-        from wtmrc.sim.kernel import PY
-
-        return PY.mrc_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
+        return mrc_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
 
     def reference_output(self, t, xc, refs):
-        from wtmrc.sim.kernel import PY
-
-        return PY.mrc_output(self._cp, [0.0] * 4 + [float(a) for a in xc], refs[0], refs[1])
+        return mrc_output(self._cp, [0.0] * 4 + [float(a) for a in xc], refs[0], refs[1])
 
     def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        from wtmrc.sim.kernel import PY
-
         s = self._s(xc, x_plant, z)
         out = [0.0] * len(s)
-        PY.mrc_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
-                           u_applied[1], out)
+        mrc_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
+                        u_applied[1], out)
         return out[4:-1]
 

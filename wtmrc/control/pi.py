@@ -75,6 +75,8 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
+from wtmrc.control.laws import KIND_PI, pi_command, pi_derivatives
+from wtmrc.control.laws import pi_gains as _law_gains
 from wtmrc.control.partial_load import optimal_mode_constant
 from wtmrc.control.pi_tuning import (
     SCHEDULE_VARIABLES,
@@ -218,7 +220,7 @@ class PIBaseline:
         self._sync_kernel_parameters()
 
     def _sync_kernel_parameters(self) -> None:
-        """The law's parameters as the simulator's kernel reads them (:func:`wtmrc.sim.kernel.pi_command`).
+        """The law's parameters as the simulator's kernel reads them (:func:`wtmrc.control.laws.pi_command`).
 
         Called again by whatever changes an attribute they hold (:meth:`with_speed_filter_tau`).
         """
@@ -231,7 +233,7 @@ class PIBaseline:
         self._cp = self.kernel_parameters.tolist()
 
     #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
-    kernel_kind = 2
+    kernel_kind = KIND_PI
 
     @classmethod
     def tuned(cls, params: TurbineParameters | None = None, aero: Aerodynamics | None = None, **kwargs) -> "PIBaseline":
@@ -261,9 +263,7 @@ class PIBaseline:
 
     # -- helpers ------------------------------------------------------------------------
     def _gains(self, s: float) -> tuple[float, float]:
-        from wtmrc.sim.kernel import PY
-
-        return PY.pi_gains(self._cp, float(s))
+        return _law_gains(self._cp, float(s))
 
     def _speed(self, xc, x_plant) -> float:
         return x_plant[1] if self.speed_filter_tau is None else xc[1]
@@ -294,22 +294,18 @@ class PIBaseline:
             )
         return xc
 
-    # The law itself is the simulator kernel's (its Python twin here, compiled in the simulator).
+    # The law itself is wtmrc.control.laws' (as Python here; the simulator's kernel compiles the same code).
     def _s(self, xc, x_plant, z):
         return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
 
     def command(self, t, xc, x_plant, z, refs):
-        from wtmrc.sim.kernel import PY
-
-        return PY.pi_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
+        return pi_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
 
     def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        from wtmrc.sim.kernel import PY
-
         s = self._s(xc, x_plant, z)
         out = [0.0] * len(s)
-        PY.pi_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
-                          u_applied[1], out)
+        pi_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
+                       u_applied[1], out)
         return out[4:-1]
 
     def reference_output(self, t, xc, refs):

@@ -9,18 +9,20 @@ that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 The same source runs two ways:
 
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
-  (:data:`KIND_MRC`: :class:`wtmrc.control.MRCPDCController`, :data:`KIND_PI`:
-  :class:`wtmrc.control.PIBaseline`); the leaf functions
-  it calls are the package's own (:func:`wtmrc.plant.plant_rhs`,
-  :func:`wtmrc.plant.segment`, :func:`wtmrc.design.law_command`,
-  :func:`wtmrc.control.partial_load_torque`,
-  :func:`wtmrc.control.derated_torque_reference`), compiled here;
+  (:data:`KIND_MRC`: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
+  :data:`KIND_PI`: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
+  :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
+  from their code objects); the leaf functions they and the loop call are the
+  package's own (:func:`wtmrc.plant.models.plant_rhs`,
+  :func:`wtmrc.plant.ts.segment`, :func:`wtmrc.design.pdc.law_command`,
+  :func:`wtmrc.control.partial_load.partial_load_torque`,
+  :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
-  from the same code objects, the leaf functions uncompiled), for any other
-  :class:`wtmrc.control.Controller` (:data:`KIND_PYTHON`): the loop then calls the
-  controller's methods. The Python protocol methods of
-  :class:`~wtmrc.control.MRCPDCController` and :class:`~wtmrc.control.PIBaseline`
-  call the same twins.
+  from the same code objects, the leaf functions and the laws uncompiled), for
+  any other :class:`wtmrc.control.protocol.Controller` (:data:`KIND_PYTHON`):
+  the loop then calls the controller's methods. The Python protocol methods of
+  :class:`~wtmrc.control.mrc_controller.MRCPDCController` and
+  :class:`~wtmrc.control.pi.PIBaseline` call :mod:`wtmrc.control.laws` directly.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
 Python path; results are the same to rounding.
@@ -34,6 +36,8 @@ import types
 
 import numpy as np
 
+from wtmrc.control import laws as _laws
+from wtmrc.control.laws import ESTIMATED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON  # noqa: F401
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
 from wtmrc.design.pdc import law_command as _law_command_py
@@ -60,12 +64,6 @@ except ImportError:  # pragma: no cover
 
     _jit_inline = _jit
 
-#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
-#: and those two on estimated measurements (:class:`wtmrc.measure.EstimatedMeasurements` around them).
-KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST = 0, 1, 2, 3, 4
-#: The inner law's kind of an estimated kind (``kind - ESTIMATED``).
-ESTIMATED = 2
-
 #: Run status codes (``status`` of :func:`run_batch`).
 RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 4
 
@@ -81,6 +79,33 @@ plant_rhs = _jit_inline(_plant_rhs_py)
 law_command = _jit(_law_command_py)
 partial_load_torque = _jit_inline(_plt_py)
 derated_torque_reference = _jit_inline(_derate_py)
+
+
+def _compiled_copies(module, names, jit, **callees) -> dict:
+    """Compiled copies of ``module``'s functions ``names``, built from their code objects.
+
+    The copies share one namespace: ``module``'s globals with ``callees`` (the
+    compiled leaf functions) and the copies themselves in place of the Python
+    functions, so a compiled law calls compiled code (the reverse of
+    :func:`_python_twin`). numba caches each copy next to ``module``'s source.
+    """
+    ns = dict(vars(module))
+    ns.update(callees)
+    out = {}
+    for name in names:
+        f = getattr(module, name)
+        ns[name] = out[name] = jit(types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__))
+    return out
+
+
+#: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
+COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
+                                 partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
+mrc_command = COMPILED_LAWS["mrc_command"]
+mrc_output = COMPILED_LAWS["mrc_output"]
+mrc_derivatives = COMPILED_LAWS["mrc_derivatives"]
+pi_command = COMPILED_LAWS["pi_command"]
+pi_derivatives = COMPILED_LAWS["pi_derivatives"]
 
 
 # --------------------------------------------------------------------------------------
@@ -101,182 +126,6 @@ def bicubic(bx, by, cells, ny, x, y):
     r2 = cells[o + 8] + dy * (cells[o + 9] + dy * (cells[o + 10] + dy * cells[o + 11]))
     r3 = cells[o + 12] + dy * (cells[o + 13] + dy * (cells[o + 14] + dy * cells[o + 15]))
     return r0 + dx * (r1 + dx * (r2 + dx * r3))
-
-
-# --------------------------------------------------------------------------------------
-# The MRC PDC controller (wtmrc.control.MRCPDCController; its flat parameters: mrc_layout)
-# --------------------------------------------------------------------------------------
-# cp = [l, anti_windup, partial_load, aw_0, aw_1, n_G, fine_pitch, c2, derate, band_lo, band_hi,
-#       A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2), PDCLaw.flat()]
-MRC_HEAD = 11
-
-
-@_jit
-def mrc_law_offset(cp):
-    l = int(cp[0])
-    return MRC_HEAD + l * l + 4 * l + 4
-
-
-@_jit
-def _partial_load_limit(cp, beta, omega_g, w0, w1):
-    """The region-2 / 2.5 torque if the partial-load fallback is active, else ``inf``.
-
-    (The lead's fallback logic of MRCPDCController, one function.)
-    """
-    if cp[2] == 0.0:
-        return math.inf
-    w_ref = cp[5] * w0
-    if omega_g >= w_ref or beta >= cp[6]:
-        return math.inf
-    return partial_load_torque(omega_g, w_ref, w1, cp[7], 1.0 / 1.1)
-
-
-@_jit
-def mrc_torque_reference(cp, omega_g, w0, w1):
-    """The torque reference the reference model sees: derated in partial load if ``derate``, else ``w1``.
-
-    (:func:`wtmrc.control.derated_torque_reference` of the measured generator speed.)
-    """
-    if cp[8] == 0.0:
-        return w1
-    return derated_torque_reference(omega_g, cp[5] * w0, w1, cp[7], (cp[9], cp[10]))
-
-
-@_jit
-def mrc_command(cp, s, z, w0, w1):
-    """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
-    w1 = mrc_torque_reference(cp, s[1], w0, w1)
-    o = mrc_law_offset(cp)
-    n = int(cp[o])
-    k, f = segment(cp[o + 4:o + 4 + n], z)
-    beta, T_d = law_command(cp, o, k, f, s, 0, w0, w1)
-    lim = _partial_load_limit(cp, beta, s[1], w0, w1)
-    if T_d <= lim:
-        return beta, T_d
-    return beta, lim
-
-
-@_jit
-def mrc_output(cp, s, w0, w1):
-    """The reference model's output ``y_r = C_r x_r + F_r w`` (``x_r = s[4:4 + l]``)."""
-    l = int(cp[0])
-    oc = MRC_HEAD + l * l + 2 * l
-    of = oc + 2 * l
-    y0 = 0.0
-    y1 = 0.0
-    for j in range(l):
-        y0 += cp[oc + j] * s[4 + j]
-        y1 += cp[oc + l + j] * s[4 + j]
-    return y0 + cp[of] * w0 + cp[of + 1] * w1, y1 + cp[of + 2] * w0 + cp[of + 3] * w1
-
-
-@_jit
-def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
-    """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's stops)."""
-    w1 = mrc_torque_reference(cp, s[1], w0, w1)
-    l = int(cp[0])
-    oa = MRC_HEAD
-    oe = oa + l * l
-    for i in range(l):
-        acc = 0.0
-        for j in range(l):
-            acc += cp[oa + i * l + j] * s[4 + j]
-        out[4 + i] = acc + cp[oe + 2 * i] * w0 + cp[oe + 2 * i + 1] * w1
-    y0, y1 = mrc_output(cp, s, w0, w1)
-    e0 = y0 - s[0]
-    e1 = y1 - s[3]
-    if cp[2] != 0.0:
-        lim = _partial_load_limit(cp, uc0, s[1], w0, w1)
-        if uc1 >= lim and e1 > 0.0:
-            e1 = 0.0  # conditional integration while the fallback limits the torque
-    if cp[1] != 0.0:
-        o = mrc_law_offset(cp)
-        n = int(cp[o])
-        nb = int(cp[o + 1])
-        k, f = segment(cp[o + 4:o + 4 + n], z)
-        a = 1.0 - f
-        o_k = o + 4 + n
-        for inp in range(2):
-            gap = (uc0 - ua0) if inp == 0 else (uc1 - ua1)
-            if gap == 0.0:
-                continue
-            j = int(cp[3 + inp])
-            col = 4 + l + j
-            kb = a * cp[o_k + (k * 2 + inp) * nb + col]
-            if f != 0.0:
-                kb = kb + f * cp[o_k + ((k + 1) * 2 + inp) * nb + col]
-            else:
-                kb = kb + 0.0
-            du = -kb * (e0 if j == 0 else e1)  # rate of change of u_cmd[inp] caused by x_I[j]
-            if du * gap > 0.0:
-                if j == 0:
-                    e0 = 0.0
-                else:
-                    e1 = 0.0
-    out[4 + l] = e0
-    out[5 + l] = e1
-
-
-# --------------------------------------------------------------------------------------
-# The gain-scheduled PI baseline (wtmrc.control.PIBaseline; its flat parameters)
-# --------------------------------------------------------------------------------------
-# cp = [n_G, schedule_on_pitch, constant_power, partial_load, region3_pitch, c2, slip_speed_ratio,
-#       beta_min, beta_max, conditional_integration, filtered, speed_filter_tau, T_g_max, n_grid,
-#       grid (n), kp (n), ki (n)]; controller state [beta_I(, omega_g_filtered)]
-PI_HEAD = 14
-
-
-@_jit
-def pi_gains(cp, x):
-    """``(K_P, K_I)`` at the scheduling value ``x``: linear interpolation, end values held."""
-    n = int(cp[13])
-    og = PI_HEAD
-    op = og + n
-    oi = op + n
-    k, f = segment(cp[og:og + n], x)
-    if f == 0.0:
-        return cp[op + k], cp[oi + k]
-    if f == 1.0:
-        return cp[op + k + 1], cp[oi + k + 1]
-    return (cp[op + k] + f * (cp[op + k + 1] - cp[op + k]), cp[oi + k] + f * (cp[oi + k + 1] - cp[oi + k]))
-
-
-@_jit
-def pi_command(cp, s, z, w0, w1):
-    """``(beta_cmd, T_g_d)`` of the PI baseline, state ``s = [x_plant (4), beta_I(, omega_g_f), z]``."""
-    w_ref = cp[0] * w0
-    omega_g = s[5] if cp[10] != 0.0 else s[1]
-    kp, _ = pi_gains(cp, s[4] if cp[1] != 0.0 else z)
-    beta = s[4] + kp * (w_ref - omega_g)
-    if cp[2] != 0.0:
-        T_d = w1 * w_ref / omega_g if omega_g > 0.0 else cp[12]
-    else:
-        T_d = w1
-    if cp[3] != 0.0 and omega_g < w_ref and beta < cp[4]:
-        below = partial_load_torque(omega_g, w_ref, w1, cp[5], cp[6])
-        if below < T_d:
-            T_d = below
-    return beta, T_d
-
-
-@_jit
-def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
-    """``d beta_I / dt`` (ROSCO's anti-windup) and the speed filter into ``out[4:]``."""
-    beta_I = s[4]
-    filtered = cp[10] != 0.0
-    omega_g = s[5] if filtered else s[1]
-    e = cp[0] * w0 - omega_g
-    _, ki = pi_gains(cp, beta_I if cp[1] != 0.0 else z)
-    d = ki * e
-    if (beta_I <= cp[7] and d < 0.0) or (beta_I >= cp[8] and d > 0.0):
-        d = 0.0
-    elif cp[9] != 0.0:
-        gap = uc0 - ua0
-        if gap != 0.0 and d * gap > 0.0:
-            d = 0.0
-    out[4] = d
-    if filtered:
-        out[5] = (s[1] - s[5]) / cp[11]
 
 
 # --------------------------------------------------------------------------------------
@@ -708,9 +557,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
-                     "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "est_sample", "est_state", "command",
-                     "reference_output", "stage", "record", "run_batch")
+_KERNEL_FUNCTIONS = ("bicubic", "est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -718,11 +565,12 @@ def _python_twin() -> types.SimpleNamespace:
     ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
               partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
+    ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS})
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
         ns[name] = types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__)
-    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + ("segment",)})
+    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + _laws.LAW_FUNCTIONS + ("segment",)})
 
 
 #: The Python twin of the kernel (same source): ``PY.run_batch``, ``PY.mrc_command``, ...
@@ -758,6 +606,7 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
+    h.update(inspect.getsource(_laws).encode())  # the whole module: the laws read its layout constants
     for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py):
         h.update(inspect.getsource(f).encode())
     return h.hexdigest()
@@ -783,8 +632,8 @@ def _refresh_cache() -> None:
                     return
         except OSError:
             pass
-        for name in _KERNEL_FUNCTIONS + ("run_batch_threads",):
-            d = globals().get(name)
+        compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
+        for d in compiled + list(COMPILED_LAWS.values()):
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)

@@ -1,0 +1,99 @@
+"""The control laws written once (:mod:`wtmrc.control.laws`): Python and compiled copies agree, and the layers hold."""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+
+import numpy as np
+import pytest
+from _sim_helpers import lqr_gains
+
+import wtmrc
+from wtmrc.control import laws
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import PIBaseline
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.sim import kernel as K
+
+PACKAGE = pathlib.Path(wtmrc.__file__).parent
+
+
+@pytest.fixture(scope="module")
+def mrc():
+    return MRCPDCController(lqr_gains(), anti_windup=True, partial_load=True, derate=True)
+
+
+@pytest.fixture(scope="module")
+def pi():
+    return PIBaseline.tuned(nrel5mw(), speed_filter_tau=0.6)
+
+
+def _states(n_controller, rng, z_values):
+    """Sample states around the rated operating point, the premise ``z`` last."""
+    p = nrel5mw()
+    base = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * p.n_G), p.T_g_rated]
+    for z in z_values:
+        x = [b * (1.0 + 0.1 * rng.standard_normal()) for b in base]
+        yield x + [0.1 * rng.standard_normal() for _ in range(n_controller)] + [float(z)]
+
+
+def _same(a, b):
+    assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+
+
+def test_the_compiled_laws_are_the_python_laws(mrc, pi):
+    rng = np.random.default_rng(1)
+    p = nrel5mw()
+    w0, w1 = p.omega_r_rated, p.T_g_rated
+    for ctrl, cmd, der in ((mrc, "mrc_command", "mrc_derivatives"), (pi, "pi_command", "pi_derivatives")):
+        cp = ctrl.kernel_parameters
+        # at rules (f == 0), between them, and beyond both ends of the schedule
+        for s in _states(ctrl.n_states, rng, (5.0, 12.0, 13.3, 16.0, 21.7, 24.0, 30.0)):
+            z = s[-1]
+            _same(getattr(laws, cmd)(cp.tolist(), s, z, w0, w1), K.COMPILED_LAWS[cmd](cp, np.array(s), z, w0, w1))
+            u = getattr(laws, cmd)(cp.tolist(), s, z, w0, w1)
+            ua = (u[0] - 0.01, u[1] + 100.0)  # a saturated actuator: the anti-windup stops are exercised
+            out_py = [0.0] * len(s)
+            out_c = np.zeros(len(s))
+            getattr(laws, der)(cp.tolist(), s, z, w0, w1, u[0], u[1], ua[0], ua[1], out_py)
+            K.COMPILED_LAWS[der](cp, np.array(s), z, w0, w1, u[0], u[1], ua[0], ua[1], out_c)
+            _same(out_py, out_c)
+    s = next(_states(mrc.n_states, rng, (15.0,)))
+    _same(laws.mrc_output(mrc.kernel_parameters.tolist(), s, w0, w1),
+          K.COMPILED_LAWS["mrc_output"](mrc.kernel_parameters, np.array(s), w0, w1))
+
+
+def test_the_classes_run_the_laws(mrc):
+    p = nrel5mw()
+    x = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * p.n_G), p.T_g_rated]
+    xc = [0.0] * mrc.n_states
+    refs = (p.omega_r_rated, p.T_g_rated)
+    assert mrc.command(0.0, xc, x, 15.0, refs) == laws.mrc_command(mrc.kernel_parameters.tolist(), x + xc + [15.0],
+                                                                    15.0, *refs)
+    assert mrc.kernel_kind == laws.KIND_MRC and PIBaseline.kernel_kind == laws.KIND_PI
+
+
+def _imported_modules(path: pathlib.Path):
+    """Every module an ``import`` statement of the file names (at any depth), relative imports resolved."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts[:-1])
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")
+                base = ".".join(parts[:len(parts) - node.level + 1] + ([base] if base else []))
+            yield base
+            yield from (f"{base}.{a.name}" for a in node.names)  # from wtmrc import sim
+
+
+@pytest.mark.parametrize("layer", ["control"])
+def test_lower_layers_import_nothing_from_sim(layer):
+    bad = [(str(path.relative_to(PACKAGE)), name)
+           for path in sorted((PACKAGE / layer).rglob("*.py"))
+           for name in _imported_modules(path)
+           if name == "wtmrc.sim" or name.startswith("wtmrc.sim.")]
+    assert bad == []
