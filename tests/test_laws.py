@@ -90,7 +90,7 @@ def _imported_modules(path: pathlib.Path):
             yield from (f"{base}.{a.name}" for a in node.names)  # from wtmrc import sim
 
 
-@pytest.mark.parametrize("layer", ["control"])
+@pytest.mark.parametrize("layer", ["control", "measure", "plant"])
 def test_lower_layers_import_nothing_from_sim(layer):
     bad = [(str(path.relative_to(PACKAGE)), name)
            for path in sorted((PACKAGE / layer).rglob("*.py"))

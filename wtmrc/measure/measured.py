@@ -69,6 +69,7 @@ from wtmrc._validation import check_finite, check_positive
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.control.speed_filter import LowPassFilter
+from wtmrc.measure import steps as layout
 from wtmrc.measure.estimation import (
     DriveTrainObserver,
     EstimatorLostTrack,
@@ -369,8 +370,6 @@ class EstimatedMeasurements:
         run is drawn beforehand from the sensors' stream
         (:meth:`wtmrc.measure.Sensors.normals`).
         """
-        from wtmrc.sim import kernel as K
-
         obs = self.observer
         if not (self.joint and obs is not None and not self.monitors and self.on_lost_track == "diverge"
                 and type(self.controller) in (MRCPDCController, PIBaseline)):
@@ -383,38 +382,39 @@ class EstimatedMeasurements:
         except (ValueError, TypeError):  # parameters that do not compare: not the same turbine for sure
             return None
         m, nr, n1 = len(obs._rows), len(obs.rules), int(n_steps) + 1
-        o_k = K.E_HEAD
+        o_k = layout.E_HEAD
         o_cen = o_k + nr * 5 * m
         o_noise = o_cen + nr
         o_raw = o_noise + 4 * n1
         o_hist = o_raw + 4 * n1
-        e = np.zeros(o_hist + K.N_HISTORY * n1)
-        e[K.E_M], e[K.E_NR], e[K.E_ACT], e[K.E_ZG] = m, nr, obs._act, self._premise_gain
-        e[K.E_LOST_AFTER], e[K.E_DT] = obs._guard.lost_after, obs.dt
-        e[K.E_C:K.E_C + 9] = obs._c
+        e = np.zeros(o_hist + layout.N_HISTORY * n1)
+        e[layout.E_M], e[layout.E_NR], e[layout.E_ACT], e[layout.E_ZG] = m, nr, obs._act, self._premise_gain
+        e[layout.E_LOST_AFTER], e[layout.E_DT] = obs._guard.lost_after, obs.dt
+        e[layout.E_C:layout.E_C + 9] = obs._c
         sensors = self.sensors
-        e[K.E_SIG:K.E_SIG + 4] = sensors._sigma
-        e[K.E_Q:K.E_Q + 4] = sensors._quantum
-        e[K.E_DEL:K.E_DEL + 4] = sensors._delay
-        e[K.E_ROW:K.E_ROW + m] = obs._rows
+        e[layout.E_SIG:layout.E_SIG + 4] = sensors._sigma
+        e[layout.E_Q:layout.E_Q + 4] = sensors._quantum
+        e[layout.E_DEL:layout.E_DEL + 4] = sensors._delay
+        e[layout.E_ROW:layout.E_ROW + m] = obs._rows
         # the reading each row is corrected with (its index in the sensors' order, SIGNALS)
         reading = {0: SIGNALS.index("rotor_speed"), 1: SIGNALS.index("generator_speed"),
                    3: SIGNALS.index("generator_torque")}
-        e[K.E_YROW:K.E_YROW + m] = [reading[row] for row in obs._rows]
-        e[K.E_X:K.E_X + 5] = obs.state
-        e[K.E_Z] = self._zhat
-        e[K.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since
+        e[layout.E_YROW:layout.E_YROW + m] = [reading[row] for row in obs._rows]
+        e[layout.E_X:layout.E_X + 5] = obs.state
+        e[layout.E_Z] = self._zhat
+        e[layout.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since
         if self._inputs is not None:
-            e[K.E_HAVE_IN], e[K.E_PIN], e[K.E_TIN] = 1.0, *self._inputs
-        e[K.E_O_K], e[K.E_O_CEN], e[K.E_O_NOISE], e[K.E_O_RAW], e[K.E_O_HIST] = o_k, o_cen, o_noise, o_raw, o_hist
-        e[K.E_XH:K.E_XH + 4] = self._xhat
+            e[layout.E_HAVE_IN], e[layout.E_PIN], e[layout.E_TIN] = 1.0, *self._inputs
+        e[layout.E_O_K], e[layout.E_O_CEN], e[layout.E_O_NOISE] = o_k, o_cen, o_noise
+        e[layout.E_O_RAW], e[layout.E_O_HIST] = o_raw, o_hist
+        e[layout.E_XH:layout.E_XH + 4] = self._xhat
         sf = self.speed_filter
         if sf is not None:
-            e[K.E_SF] = 1.0
-            e[K.E_SF_B:K.E_SF_B + 3] = sf._b
-            e[K.E_SF_A:K.E_SF_A + 2] = sf._a
-            e[K.E_SF_U:K.E_SF_U + 2] = sf._u
-            e[K.E_SF_Y:K.E_SF_Y + 2] = sf._y
+            e[layout.E_SF] = 1.0
+            e[layout.E_SF_B:layout.E_SF_B + 3] = sf._b
+            e[layout.E_SF_A:layout.E_SF_A + 2] = sf._a
+            e[layout.E_SF_U:layout.E_SF_U + 2] = sf._u
+            e[layout.E_SF_Y:layout.E_SF_Y + 2] = sf._y
         e[o_k:o_cen] = obs.K.ravel()
         e[o_cen:o_noise] = obs.rules
         e[o_noise:o_raw] = sensors.normals(n1).ravel()
@@ -422,31 +422,29 @@ class EstimatedMeasurements:
 
     def kernel_finished(self, e) -> None:
         """Take back the estimates, the history and a loss of track from the compiled run (row ``e``)."""
-        from wtmrc.sim import kernel as K
-
         obs = self.observer
-        n = int(e[K.E_NS])
+        n = int(e[layout.E_NS])
         if self.record:  # the history as the array history() builds from the Python path's tuples
-            o = int(e[K.E_O_HIST])
-            self._log = e[o:o + K.N_HISTORY * n].reshape(n, K.N_HISTORY).copy()
-        x = e[K.E_X:K.E_X + 5].tolist()
+            o = int(e[layout.E_O_HIST])
+            self._log = e[o:o + layout.N_HISTORY * n].reshape(n, layout.N_HISTORY).copy()
+        x = e[layout.E_X:layout.E_X + 5].tolist()
         obs._x = x
-        since = float(e[K.E_SINCE])
+        since = float(e[layout.E_SINCE])
         obs._guard.since = None if math.isnan(since) else since
-        self._xhat = e[K.E_XH:K.E_XH + 4].tolist()
+        self._xhat = e[layout.E_XH:layout.E_XH + 4].tolist()
         self._vhat = x[4]
         if self.speed_filter is not None:
-            self.speed_filter._u = e[K.E_SF_U:K.E_SF_U + 2].tolist()
-            self.speed_filter._y = e[K.E_SF_Y:K.E_SF_Y + 2].tolist()
-        self._zhat = float(e[K.E_Z])
-        if e[K.E_HAVE_IN] != 0.0:
-            self._inputs = (float(e[K.E_PIN]), float(e[K.E_TIN]))
-        code = int(e[K.E_LOST])
+            self.speed_filter._u = e[layout.E_SF_U:layout.E_SF_U + 2].tolist()
+            self.speed_filter._y = e[layout.E_SF_Y:layout.E_SF_Y + 2].tolist()
+        self._zhat = float(e[layout.E_Z])
+        if e[layout.E_HAVE_IN] != 0.0:
+            self._inputs = (float(e[layout.E_PIN]), float(e[layout.E_TIN]))
+        code = int(e[layout.E_LOST])
         if code:
-            why = {K.LOST_NOT_FINITE: "not finite", K.LOST_PITCH: "pitch", K.LOST_OUTSIDE: "outside"}[code]
-            lost_since = float(e[K.E_LOST_SINCE])
-            self.lost_track = obs._guard.lost(why, float(e[K.E_LOST_T]), float(e[K.E_LOST_V]),
-                                              float(e[K.E_LOST_W]), float(e[K.E_LOST_B]),
+            why = {layout.LOST_NOT_FINITE: "not finite", layout.LOST_PITCH: "pitch", layout.LOST_OUTSIDE: "outside"}[code]
+            lost_since = float(e[layout.E_LOST_SINCE])
+            self.lost_track = obs._guard.lost(why, float(e[layout.E_LOST_T]), float(e[layout.E_LOST_V]),
+                                              float(e[layout.E_LOST_W]), float(e[layout.E_LOST_B]),
                                               since=None if math.isnan(lost_since) else lost_since)
 
     # ------------------------------------------------------------------ helpers
@@ -563,11 +561,10 @@ def write_csv(result, wrapper: EstimatedMeasurements, path) -> None:
     estimate through the premise filter), not the filtered true wind. Written
     to a temporary file and renamed into place.
     """
-    from wtmrc.sim.simulator import COLUMNS
-
     est = estimate_columns(result, wrapper)
-    names = list(COLUMNS) + list(ESTIMATE_COLUMNS)
-    cols = [(est["premise"] if k == "premise" else result[k]).tolist() for k in COLUMNS]
+    columns = result.columns
+    names = list(columns) + list(ESTIMATE_COLUMNS)
+    cols = [(est["premise"] if k == "premise" else result[k]).tolist() for k in columns]
     cols += [est[k].tolist() for k in ESTIMATE_COLUMNS]
     with atomic_write(path) as fh:
         fh.write(",".join(names) + "\n")

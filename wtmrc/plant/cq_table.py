@@ -4,6 +4,28 @@ from __future__ import annotations
 
 import numpy as np
 
+from wtmrc.plant.ts import segment
+
+
+def bicubic(bx, by, cells, ny, x, y):
+    """Value of the piecewise bicubic at ``(x, y)`` inside the grid (cells flat, 16 per cell).
+
+    ``bx``, ``by`` are the knots, ``cells`` the coefficients of
+    :attr:`PiecewiseBicubic.arrays` and ``ny`` the number of y cells. Plain
+    arithmetic on indexables: :meth:`PiecewiseBicubic.__call__` runs it as
+    Python, the simulator's kernel compiles the same function.
+    """
+    i, _ = segment(bx, x)
+    j, _ = segment(by, y)
+    o = (i * ny + j) * 16
+    dx = x - bx[i]
+    dy = y - by[j]
+    r0 = cells[o] + dy * (cells[o + 1] + dy * (cells[o + 2] + dy * cells[o + 3]))
+    r1 = cells[o + 4] + dy * (cells[o + 5] + dy * (cells[o + 6] + dy * cells[o + 7]))
+    r2 = cells[o + 8] + dy * (cells[o + 9] + dy * (cells[o + 10] + dy * cells[o + 11]))
+    r3 = cells[o + 12] + dy * (cells[o + 13] + dy * (cells[o + 14] + dy * cells[o + 15]))
+    return r0 + dx * (r1 + dx * (r2 + dx * r3))
+
 
 class _OutsideTable(Exception):
     """Raised inside the integrator when (tsr, pitch) leaves the rotor-performance table."""
@@ -68,21 +90,19 @@ class PiecewiseBicubic:
         self.x_range = (float(bx[0]), float(bx[-1]))
         self.y_range = (float(by[0]), float(by[-1]))
         #: ``(x knots, y knots, cells (nx ny 16,))`` and the number of y cells: what the kernel's
-        #: :func:`wtmrc.sim.kernel.bicubic` evaluates (the simulator passes these arrays).
+        #: :func:`bicubic` evaluates (the simulator passes these arrays).
         self.arrays = (np.ascontiguousarray(bx), np.ascontiguousarray(by), np.ascontiguousarray(C.reshape(-1)))
         self.ny = int(ny)
         self._flat = self.arrays[2].tolist()
 
     def __call__(self, x: float, y: float) -> float:
-        from wtmrc.sim.kernel import PY
-
         bx, by = self._bx, self._by
         if not (bx[0] <= x <= bx[-1] and by[0] <= y <= by[-1]):
             raise ValueError(
                 f"tip-speed ratio {x:.6g}, pitch {y:.6g} rad lies outside the rotor-performance table "
                 f"(tip-speed ratio {bx[0]:g} .. {bx[-1]:g}, pitch {by[0]:.6g} .. {by[-1]:.6g} rad)"
             )
-        return PY.bicubic(bx, by, self._flat, self.ny, x, y)
+        return bicubic(bx, by, self._flat, self.ny, x, y)
 
 
 _CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)

@@ -41,6 +41,14 @@ from wtmrc.control.laws import ESTIMATED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
 from wtmrc.design.pdc import law_command as _law_command_py
+from wtmrc.measure import steps as _steps
+from wtmrc.measure.steps import (  # noqa: F401
+    E_ACT, E_C, E_DEL, E_DT, E_HAVE_IN, E_HEAD, E_INN, E_LOST, E_LOST_AFTER, E_LOST_B, E_LOST_SINCE, E_LOST_T,
+    E_LOST_V, E_LOST_W, E_M, E_NR, E_NS, E_O_CEN, E_O_HIST, E_O_K, E_O_NOISE, E_O_RAW, E_PIN, E_Q, E_ROW,
+    E_SF, E_SF_A, E_SF_B, E_SF_U, E_SF_Y, E_SIG, E_SINCE, E_TIN, E_X, E_XH, E_Y, E_YROW, E_Z, E_ZG,
+    LOST_NOT_FINITE, LOST_OUTSIDE, LOST_PITCH, N_HISTORY,
+)
+from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.plant.ts import segment as _segment_py
 
@@ -109,47 +117,17 @@ pi_derivatives = COMPILED_LAWS["pi_derivatives"]
 
 
 # --------------------------------------------------------------------------------------
-# c_Q lookup (wtmrc.plant.PiecewiseBicubic's cells)
+# c_Q lookup (wtmrc.plant.cq_table.PiecewiseBicubic's cells)
 # --------------------------------------------------------------------------------------
 
-
-@_jit_inline
-def bicubic(bx, by, cells, ny, x, y):
-    """Value of the piecewise bicubic at ``(x, y)`` inside the grid (cells flat, 16 per cell)."""
-    i, _ = segment(bx, x)
-    j, _ = segment(by, y)
-    o = (i * ny + j) * 16
-    dx = x - bx[i]
-    dy = y - by[j]
-    r0 = cells[o] + dy * (cells[o + 1] + dy * (cells[o + 2] + dy * cells[o + 3]))
-    r1 = cells[o + 4] + dy * (cells[o + 5] + dy * (cells[o + 6] + dy * cells[o + 7]))
-    r2 = cells[o + 8] + dy * (cells[o + 9] + dy * (cells[o + 10] + dy * cells[o + 11]))
-    r3 = cells[o + 12] + dy * (cells[o + 13] + dy * (cells[o + 14] + dy * cells[o + 15]))
-    return r0 + dx * (r1 + dx * (r2 + dx * r3))
+bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment)["bicubic"]
 
 
 # --------------------------------------------------------------------------------------
 # A controller on estimated measurements (wtmrc.measure.EstimatedMeasurements, compiled case:
 # the default drive-train observer with the wind as its fifth state, no monitors)
 # --------------------------------------------------------------------------------------
-# e = EST[r]: parameters, the estimator's state, then per sample the sensor noise (4, drawn beforehand
-# from the sensors' own stream), the raw readings (4, the delay lines) and the history (7: t, wind
-# estimate, premise estimate, omega_r, omega_g, delta_theta, T_g). Written by
-# EstimatedMeasurements.kernel_estimator, read back by EstimatedMeasurements.kernel_finished.
-(E_M, E_NR, E_ACT, E_ZG, E_LOST_AFTER, E_DT) = (0, 1, 2, 3, 4, 5)
-E_C, E_SIG, E_Q, E_DEL, E_ROW = 6, 15, 19, 23, 27          # 9 observer coefficients, 4, 4, 4, 3 rows
-E_X, E_Z, E_SINCE, E_HAVE_IN, E_PIN, E_TIN, E_NS = 30, 35, 36, 37, 38, 39, 40
-E_LOST, E_LOST_T, E_LOST_V, E_LOST_W, E_LOST_B, E_LOST_SINCE = 41, 42, 43, 44, 45, 46
-E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST = 47, 48, 49, 50, 51  # offsets of the per-sample parts
-E_XH = 53                                                  # the 4 plant estimates the controller gets
-E_SF, E_SF_B, E_SF_A, E_SF_U, E_SF_Y = 57, 58, 61, 63, 65  # speed filter: on, b (3), a (2), inputs, outputs
-E_Y, E_INN, E_YROW = 67, 71, 74  # scratch: the sample's readings (4), innovations (3); reading of each row (3)
-E_HEAD = 77
-#: Loss-of-track codes (``e[E_LOST]``): not finite or non-positive rotor speed, pitch outside the
-#: table, wind outside the table's tip-speed range for ``lost_after`` s.
-LOST_NOT_FINITE, LOST_PITCH, LOST_OUTSIDE = 1, 2, 3
-#: Columns of the estimator's history per sample.
-N_HISTORY = 7
+# The row's layout: wtmrc.measure.steps (EstimatedMeasurements.kernel_estimator writes it).
 
 
 @_jit
@@ -557,7 +535,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("bicubic", "est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
+_KERNEL_FUNCTIONS = ("est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -565,12 +543,12 @@ def _python_twin() -> types.SimpleNamespace:
     ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
               partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
-    ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS})
+    ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
         ns[name] = types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__)
-    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + _laws.LAW_FUNCTIONS + ("segment",)})
+    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + _laws.LAW_FUNCTIONS + ("bicubic", "segment")})
 
 
 #: The Python twin of the kernel (same source): ``PY.run_batch``, ``PY.mrc_command``, ...
@@ -606,8 +584,9 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
-    h.update(inspect.getsource(_laws).encode())  # the whole module: the laws read its layout constants
-    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py):
+    for module in (_laws, _steps):  # whole modules: the compiled code reads their layout constants
+        h.update(inspect.getsource(module).encode())
+    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic):
         h.update(inspect.getsource(f).encode())
     return h.hexdigest()
 
@@ -633,7 +612,7 @@ def _refresh_cache() -> None:
         except OSError:
             pass
         compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
-        for d in compiled + list(COMPILED_LAWS.values()):
+        for d in compiled + list(COMPILED_LAWS.values()) + [bicubic]:
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)
