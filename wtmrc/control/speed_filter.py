@@ -23,12 +23,27 @@ from __future__ import annotations
 
 from wtmrc._validation import check_in_range, check_positive
 
-__all__ = ["ROSCO_NREL5MW_CORNER", "ROSCO_NREL5MW_FILTER_ORDER", "LowPassFilter", "rosco_pi_baseline"]
+__all__ = ["ROSCO_NREL5MW_CORNER", "ROSCO_NREL5MW_FILTER_ORDER", "LowPassFilter", "lowpass_step", "rosco_pi_baseline"]
 
 #: ROSCO's NREL 5 MW ``F_LPFCornerFreq`` (rad/s): corner (-3 dB) frequency of the generator-speed filter.
 ROSCO_NREL5MW_CORNER = 1.5708
 #: ROSCO's NREL 5 MW ``F_LPFType``: first order.
 ROSCO_NREL5MW_FILTER_ORDER = 1
+
+
+def lowpass_step(b, a, u_past, y_past, u):
+    """One step of the filter ``y = b0 u + b1 u_1 + b2 u_2 + a1 y_1 + a2 y_2``; shifts the pasts in place.
+
+    ``u_past = [u_1, u_2]``, ``y_past = [y_1, y_2]`` are the last two inputs
+    and outputs. Plain arithmetic on indexables: :meth:`LowPassFilter.__call__`
+    runs it as Python, the simulator's kernel compiles the same function.
+    """
+    y = b[0] * u + b[1] * u_past[0] + b[2] * u_past[1] + a[0] * y_past[0] + a[1] * y_past[1]
+    u_past[1] = u_past[0]
+    u_past[0] = u
+    y_past[1] = y_past[0]
+    y_past[0] = y
+    return y
 
 
 class LowPassFilter:
@@ -85,11 +100,9 @@ class LowPassFilter:
 
     def __call__(self, u: float) -> float:
         """Filter one sample; returns the output."""
-        b0, b1, b2 = self._b
-        a1, a2 = self._a
-        y = b0 * u + b1 * self._u[0] + b2 * self._u[1] + a1 * self._y[0] + a2 * self._y[1]
-        self._u = [u, self._u[0]]
-        self._y = [y, self._y[0]]
+        u_past, y_past = list(self._u), list(self._y)  # new lists: a copy of the filter keeps its own past
+        y = lowpass_step(self._b, self._a, u_past, y_past, u)
+        self._u, self._y = u_past, y_past
         return y
 
     def dc_gain(self) -> float:

@@ -91,7 +91,16 @@ from wtmrc.design.region import DRegion
 from wtmrc.design.verification import LMIRow
 from wtmrc.exceptions import SimulationDiverged, SynthesisError, VerificationError
 from wtmrc.measure.sensors import SensorSettings
+from wtmrc.measure.steps import (
+    LOST_NOT_FINITE,
+    LOST_OUTSIDE,
+    LOST_PITCH,
+    observer_correct,
+    observer_predict,
+    table_guard,
+)
 from wtmrc.plant.cq_table import PiecewiseBicubic
+from wtmrc.plant.models import plant_coefficients
 from wtmrc.plant.ts import segment_weights
 from wtmrc.plant.turbine import (
     Aerodynamics,
@@ -220,6 +229,10 @@ def _lost(name: str, t: float, v: float, w: float, tsr_range, R: float) -> Estim
     )
 
 
+#: The reason :meth:`_TableGuard.lost` names for each loss-of-track code of :func:`wtmrc.measure.steps.table_guard`.
+LOST_REASONS = {LOST_NOT_FINITE: "not finite", LOST_PITCH: "pitch", LOST_OUTSIDE: "outside"}
+
+
 class _TableGuard:
     """Keeps a wind estimate inside the table; reports a loss of track (module docstring, "Losing track").
 
@@ -241,21 +254,13 @@ class _TableGuard:
 
     def __call__(self, t: float, v: float, w: float, beta: float) -> float:
         cq = self.cq
-        if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
-            raise self.lost("not finite", t, v, w, beta)
-        plo, phi = cq.pitch_range
-        if not plo <= beta <= phi:
-            raise self.lost("pitch", t, v, w, beta)
-        lo, hi = cq.tsr_range
-        v_lo, v_hi = w * cq.R / hi, w * cq.R / lo
-        if v_lo <= v <= v_hi:
-            self.since = None
-            return v
-        if self.since is None:
-            self.since = t
-        if t - self.since >= self.lost_after:
-            raise self.lost("outside", t, v, w, beta, since=self.since)
-        return min(max(v, v_lo), v_hi)
+        (lo, hi), (plo, phi) = cq.tsr_range, cq.pitch_range
+        code, v, since = table_guard(t, v, w, beta, lo, hi, plo, phi, cq.R,
+                                     math.nan if self.since is None else self.since, self.lost_after)
+        self.since = None if math.isnan(since) else since
+        if code != 0:
+            raise self.lost(LOST_REASONS[code], t, v, w, beta, since=self.since)
+        return v
 
     def lost(self, why: str, t: float, v: float, w: float, beta: float, *, since: float | None = None):
         """The :class:`EstimatorLostTrack` for ``why`` (``"not finite"``, ``"pitch"`` or ``"outside"``
@@ -886,8 +891,8 @@ class DriveTrainObserver:
         self._cq = TorqueCoefficient(self.aero)
         self._guard = _TableGuard(self.name, self._cq, lost_after)
         n = p.n_G
-        self._c = (p.d_S * n * n / p.J_r, p.d_S * n / p.J_r, p.k_S * n * n / p.J_r,
-                   p.d_S * n / p.J_g, p.d_S / p.J_g, p.k_S * n / p.J_g, 1.0 / p.J_g, 1.0 / p.J_r, 1.0 / n)
+        a11, a12, a13, a21, a22, a23, inv_n, J_r, J_g, _ = plant_coefficients(p)
+        self._c = (a11, a12, a13, a21, a22, a23, 1.0 / J_g, 1.0 / J_r, inv_n)
         self._act = 1.0 - math.exp(-self.dt / self.tau)
         self.measured_rotor = sensors.rotor_speed_measured
         rows = ([0] if self.measured_rotor else []) + [1, 3]
@@ -920,7 +925,7 @@ class DriveTrainObserver:
                 raise VerificationError(f"drive-train observer at {v:g} m/s is not stable: |eig| = {np.abs(err).max():.6f}")
             gains.append(K)
         self.K = np.stack(gains)
-        self._K = [K.tolist() for K in gains]
+        self._K_flat = self.K.ravel().tolist()  # rule, state, reading (observer_correct's layout)
         self._weights = segment_weights(centers.tolist())
         x_init = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * n), p.T_g_rated]
         self.reset(x_init + ([16.0] if self.wind_state else []))
@@ -930,13 +935,8 @@ class DriveTrainObserver:
         w_r, w_g, dth, T_g = x[0], x[1], x[2], x[3]
         if self.wind_state:
             v = x[4]
-        a11, a12, a13, a21, a22, a23, iJg, iJr, inv_n = self._c
-        dt = self.dt
         T_r = self._cq.torque(v, w_r, beta)[0]
-        w_r1 = w_r + dt * (T_r * iJr - a11 * w_r + a12 * w_g - a13 * dth)
-        w_g1 = w_g + dt * (a21 * w_r - a22 * w_g + a23 * dth - T_g * iJg)
-        dth1 = dth + dt * (w_r1 - w_g1 * inv_n)
-        T_g1 = T_g + self._act * (T_d - T_g)
+        w_r1, w_g1, dth1, T_g1 = observer_predict(self._c, self._act, self.dt, T_r, w_r, w_g, dth, T_g, T_d)
         return [w_r1, w_g1, dth1, T_g1, v] if self.wind_state else [w_r1, w_g1, dth1, T_g1]
 
     def _jacobian(self, x0, beta, T_d, v) -> np.ndarray:
@@ -978,6 +978,53 @@ class DriveTrainObserver:
     def rotor_speed(self) -> float:
         return self._x[0]
 
+    # -- the filter as flat numbers (the simulator's compiled estimator row) ----------------
+    @property
+    def coefficients(self) -> tuple:
+        """The prediction's coefficients ``(a11, a12, a13, a21, a22, a23, 1 / J_g, 1 / J_r, 1 / n)``.
+
+        From :func:`wtmrc.plant.models.plant_coefficients`; the ``c`` of
+        :func:`wtmrc.measure.steps.observer_predict`.
+        """
+        return self._c
+
+    @property
+    def actuator_gain(self) -> float:
+        """``1 - exp(-dt / tau)``: the exact step of the torque actuator over one sample."""
+        return self._act
+
+    @property
+    def corrected_states(self) -> list[int]:
+        """The state each measured reading corrects (``[0, 1, 3]`` with the rotor speed measured, else ``[1, 3]``)."""
+        return list(self._rows)
+
+    @property
+    def lost_after(self) -> float:
+        """Seconds the wind estimate may stay outside the table before the loss of track is reported."""
+        return self._guard.lost_after
+
+    @property
+    def outside_since(self) -> float:
+        """When the wind estimate left the table's tip-speed range (s; NaN while inside)."""
+        return math.nan if self._guard.since is None else self._guard.since
+
+    def restore(self, state, outside_since: float) -> None:
+        """Continue from ``state`` (as :attr:`state`) and :attr:`outside_since`, as after the samples that led there."""
+        x = [float(a) for a in state]
+        if len(x) != self.n_states:
+            raise ValueError(f"state must have length {self.n_states}, got {len(x)}")
+        self._x = x
+        self._guard.since = None if math.isnan(outside_since) else float(outside_since)
+
+    def lost_track(self, code: int, t: float, v: float, w: float, beta: float, *,
+                   since: float = math.nan) -> EstimatorLostTrack:
+        """The :class:`EstimatorLostTrack` the observer raises for a loss-of-track ``code`` (:mod:`wtmrc.measure.steps`).
+
+        ``v``, ``w``, ``beta`` are the wind estimate, the rotor speed and the
+        pitch at time ``t``, ``since`` the time the estimate left the table (NaN: never).
+        """
+        return self._guard.lost(LOST_REASONS[code], t, v, w, beta, since=None if math.isnan(since) else since)
+
     def update(self, t: float, measurement, pitch: float, torque_demand: float, wind_speed: float | None = None):
         """One sample: predict over ``dt`` with the previous inputs, correct with ``measurement``.
 
@@ -1001,25 +1048,9 @@ class DriveTrainObserver:
                                                                          measurement.generator_torque]
         e = [y[r] - x[s_] for r, s_ in enumerate(self._rows)]
         k, ha, hb = self._weights(v)
-        K = self._K[k]
-        if hb:  # blend the innovation's weights instead of the gains: K(v) e = ha K_k e + hb K_k+1 e
-            K2 = self._K[k + 1]
-            out = []
-            for xi, Ki, K2i in zip(x, K, K2):
-                g1 = g2 = 0.0
-                for a1, a2, er in zip(Ki, K2i, e):
-                    g1 += a1 * er
-                    g2 += a2 * er
-                out.append(xi + ha * g1 + hb * g2)
-        else:
-            out = []
-            for xi, Ki in zip(x, K):
-                g = 0.0
-                for a1, er in zip(Ki, e):
-                    g += a1 * er
-                out.append(xi + g)
-        self._x = out
-        return out
+        observer_correct(x, 0, self._K_flat, 0, len(x), len(e), k, ha, hb, e, 0)
+        self._x = x
+        return x
 
 
 def wind_noise_intensity(mean_speed: float, time_scale: float, *, category: str = "B", hub_height: float = 90.0,

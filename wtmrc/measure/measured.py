@@ -381,28 +381,29 @@ class EstimatedMeasurements:
                 return None
         except (ValueError, TypeError):  # parameters that do not compare: not the same turbine for sure
             return None
-        m, nr, n1 = len(obs._rows), len(obs.rules), int(n_steps) + 1
+        rows = obs.corrected_states
+        m, nr, n1 = len(rows), len(obs.rules), int(n_steps) + 1
         o_k = layout.E_HEAD
         o_cen = o_k + nr * 5 * m
         o_noise = o_cen + nr
         o_raw = o_noise + 4 * n1
         o_hist = o_raw + 4 * n1
         e = np.zeros(o_hist + layout.N_HISTORY * n1)
-        e[layout.E_M], e[layout.E_NR], e[layout.E_ACT], e[layout.E_ZG] = m, nr, obs._act, self._premise_gain
-        e[layout.E_LOST_AFTER], e[layout.E_DT] = obs._guard.lost_after, obs.dt
-        e[layout.E_C:layout.E_C + 9] = obs._c
+        e[layout.E_M], e[layout.E_NR], e[layout.E_ACT], e[layout.E_ZG] = m, nr, obs.actuator_gain, self._premise_gain
+        e[layout.E_LOST_AFTER], e[layout.E_DT] = obs.lost_after, obs.dt
+        e[layout.E_C:layout.E_C + 9] = obs.coefficients
         sensors = self.sensors
         e[layout.E_SIG:layout.E_SIG + 4] = sensors._sigma
         e[layout.E_Q:layout.E_Q + 4] = sensors._quantum
         e[layout.E_DEL:layout.E_DEL + 4] = sensors._delay
-        e[layout.E_ROW:layout.E_ROW + m] = obs._rows
+        e[layout.E_ROW:layout.E_ROW + m] = rows
         # the reading each row is corrected with (its index in the sensors' order, SIGNALS)
         reading = {0: SIGNALS.index("rotor_speed"), 1: SIGNALS.index("generator_speed"),
                    3: SIGNALS.index("generator_torque")}
-        e[layout.E_YROW:layout.E_YROW + m] = [reading[row] for row in obs._rows]
+        e[layout.E_YROW:layout.E_YROW + m] = [reading[row] for row in rows]
         e[layout.E_X:layout.E_X + 5] = obs.state
         e[layout.E_Z] = self._zhat
-        e[layout.E_SINCE] = math.nan if obs._guard.since is None else obs._guard.since
+        e[layout.E_SINCE] = obs.outside_since
         if self._inputs is not None:
             e[layout.E_HAVE_IN], e[layout.E_PIN], e[layout.E_TIN] = 1.0, *self._inputs
         e[layout.E_O_K], e[layout.E_O_CEN], e[layout.E_O_NOISE] = o_k, o_cen, o_noise
@@ -428,9 +429,7 @@ class EstimatedMeasurements:
             o = int(e[layout.E_O_HIST])
             self._log = e[o:o + layout.N_HISTORY * n].reshape(n, layout.N_HISTORY).copy()
         x = e[layout.E_X:layout.E_X + 5].tolist()
-        obs._x = x
-        since = float(e[layout.E_SINCE])
-        obs._guard.since = None if math.isnan(since) else since
+        obs.restore(x, float(e[layout.E_SINCE]))
         self._xhat = e[layout.E_XH:layout.E_XH + 4].tolist()
         self._vhat = x[4]
         if self.speed_filter is not None:
@@ -441,11 +440,9 @@ class EstimatedMeasurements:
             self._inputs = (float(e[layout.E_PIN]), float(e[layout.E_TIN]))
         code = int(e[layout.E_LOST])
         if code:
-            why = {layout.LOST_NOT_FINITE: "not finite", layout.LOST_PITCH: "pitch", layout.LOST_OUTSIDE: "outside"}[code]
-            lost_since = float(e[layout.E_LOST_SINCE])
-            self.lost_track = obs._guard.lost(why, float(e[layout.E_LOST_T]), float(e[layout.E_LOST_V]),
-                                              float(e[layout.E_LOST_W]), float(e[layout.E_LOST_B]),
-                                              since=None if math.isnan(lost_since) else lost_since)
+            self.lost_track = obs.lost_track(code, float(e[layout.E_LOST_T]), float(e[layout.E_LOST_V]),
+                                             float(e[layout.E_LOST_W]), float(e[layout.E_LOST_B]),
+                                             since=float(e[layout.E_LOST_SINCE]))
 
     # ------------------------------------------------------------------ helpers
     def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "EstimatedMeasurements":

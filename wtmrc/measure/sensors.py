@@ -58,6 +58,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
+from wtmrc.measure.steps import sensor_reading
 
 __all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors"]
 
@@ -245,11 +246,7 @@ class Sensors:
         noise = self._normals()
         out = []
         for i in range(4):
-            y = true[i] + self._sigma[i] * noise[i]
-            q = self._quantum[i]
-            if q > 0.0:
-                y = q * round(y / q)
-            out.append(y)
+            out.append(float(sensor_reading(true[i], self._sigma[i], noise[i], self._quantum[i])))
         if self._lines is None:
             self._lines = [[out[i]] * self._delay[i] for i in range(4)]
         for i in range(4):

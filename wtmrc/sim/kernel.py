@@ -34,9 +34,8 @@ import math
 import os
 import types
 
-import numpy as np
-
 from wtmrc.control import laws as _laws
+from wtmrc.control import speed_filter as _speed_filter
 from wtmrc.control.laws import ESTIMATED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON  # noqa: F401
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
@@ -130,17 +129,17 @@ bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment
 # The row's layout: wtmrc.measure.steps (EstimatedMeasurements.kernel_estimator writes it).
 
 
-@_jit
-def est_sample(e, t, s, u, p, cq, ny):
-    """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
+STEPS = _compiled_copies(_steps, _steps.STEP_FUNCTIONS, _jit_inline, segment=segment)
+sensor_reading = STEPS["sensor_reading"]
+table_guard = STEPS["table_guard"]
+observer_predict = STEPS["observer_predict"]
+observer_correct = STEPS["observer_correct"]
+lowpass_step = _compiled_copies(_speed_filter, ("lowpass_step",), _jit_inline)["lowpass_step"]
 
-    The compiled :meth:`wtmrc.measure.EstimatedMeasurements._sample` (with
-    :meth:`wtmrc.measure.Sensors.measure`, :class:`wtmrc.measure.DriveTrainObserver`'s
-    ``update`` and its table guard). Returns False if the observer lost track (the
-    reason in ``e[E_LOST:]``).
-    """
-    bx, by, cells = cq
-    j = int(e[E_NS])
+
+@_jit_inline
+def _est_read(e, s, u, j):
+    """Sample ``j``'s readings into ``e[E_Y:E_Y + 4]``: the sensors (:func:`~wtmrc.measure.steps.sensor_reading`), then their delay lines."""
     o_n = int(e[E_O_NOISE]) + 4 * j
     o_r = int(e[E_O_RAW])
     for i in range(4):
@@ -152,54 +151,20 @@ def est_sample(e, t, s, u, p, cq, ny):
             tr = u[0]
         else:
             tr = s[3]
-        y = tr + e[E_SIG + i] * e[o_n + i]
-        q = e[E_Q + i]
-        if q > 0.0:
-            y = q * np.rint(y / q)
-        e[o_r + 4 * j + i] = y
+        e[o_r + 4 * j + i] = sensor_reading(tr, e[E_SIG + i], e[o_n + i], e[E_Q + i])
     for i in range(4):  # the delay lines: the reading of d samples ago (the first one before that)
         d = int(e[E_DEL + i])
         e[E_Y + i] = e[o_r + 4 * (j - d if j >= d else 0) + i]
-    m_pitch = e[E_Y + 2]
-    pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else m_pitch
-    # the table guard on the wind state
+
+
+@_jit_inline
+def _est_observe(e, u, p, cq, ny, v, pitch):
+    """The drive-train observer's prediction (wind ``v``, ``pitch``) and correction with the readings in ``e[E_Y:]``."""
+    bx, by, cells = cq
     w = e[E_X]
-    v = e[E_X + 4]
-    R = p[P_R]
-    if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
-        code = LOST_NOT_FINITE
-    elif not (by[0] <= pitch <= by[len(by) - 1]):
-        code = LOST_PITCH
-    else:
-        code = 0
-        v_lo = w * R / bx[len(bx) - 1]
-        v_hi = w * R / bx[0]
-        if v_lo <= v <= v_hi:
-            e[E_SINCE] = math.nan
-        else:
-            if math.isnan(e[E_SINCE]):
-                e[E_SINCE] = t
-            if t - e[E_SINCE] >= e[E_LOST_AFTER]:
-                code = LOST_OUTSIDE
-            v = min(max(v, v_lo), v_hi)
-    if code != 0:
-        e[E_LOST] = code
-        e[E_LOST_T] = t
-        e[E_LOST_V] = v
-        e[E_LOST_W] = w
-        e[E_LOST_B] = pitch
-        e[E_LOST_SINCE] = e[E_SINCE]
-        return False
-    # prediction (semi-implicit Euler, the actuator exactly)
-    dt = e[E_DT]
-    w_g = e[E_X + 1]
-    dth = e[E_X + 2]
-    T_g = e[E_X + 3]
-    T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, w * R / v, pitch)
-    w_r1 = w + dt * (T_r * e[E_C + 7] - e[E_C] * w + e[E_C + 1] * w_g - e[E_C + 2] * dth)
-    w_g1 = w_g + dt * (e[E_C + 3] * w - e[E_C + 4] * w_g + e[E_C + 5] * dth - T_g * e[E_C + 6])
-    dth1 = dth + dt * (w_r1 - w_g1 * e[E_C + 8])
-    T_g1 = T_g + e[E_ACT] * (u[1] - T_g)
+    T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, w * p[P_R] / v, pitch)
+    w_r1, w_g1, dth1, T_g1 = observer_predict(e[E_C:E_C + 9], e[E_ACT], e[E_DT], T_r, w, e[E_X + 1], e[E_X + 2],
+                                              e[E_X + 3], u[1])
     e[E_X] = w_r1
     e[E_X + 1] = w_g1
     e[E_X + 2] = dth1
@@ -209,36 +174,23 @@ def est_sample(e, t, s, u, p, cq, ny):
     m = int(e[E_M])
     nr = int(e[E_NR])
     k, f = segment(e[int(e[E_O_CEN]):int(e[E_O_CEN]) + nr], v)
-    ha = 1.0 - f
-    o_k = int(e[E_O_K])
     for r in range(m):
         e[E_INN + r] = e[E_Y + int(e[E_YROW + r])] - e[E_X + int(e[E_ROW + r])]
-    for i in range(5):
-        g1 = 0.0
-        for r in range(m):
-            g1 += e[o_k + (k * 5 + i) * m + r] * e[E_INN + r]
-        if f != 0.0:
-            g2 = 0.0
-            for r in range(m):
-                g2 += e[o_k + ((k + 1) * 5 + i) * m + r] * e[E_INN + r]
-            e[E_X + i] = e[E_X + i] + ha * g1 + f * g2
-        else:
-            e[E_X + i] = e[E_X + i] + g1
+    observer_correct(e, E_X, e, int(e[E_O_K]), 5, m, k, 1.0 - f, f, e, E_INN)
+
+
+@_jit_inline
+def _est_finish(e, t, j):
+    """After the observer: the premise filter, the controller's estimates (speed filter), the inputs, the history."""
     v = e[E_X + 4]
     e[E_Z] = e[E_Z] + e[E_ZG] * (v - e[E_Z])
     for i in range(4):
         e[E_XH + i] = e[E_X + i]
     if e[E_SF] != 0.0:  # the controller's generator speed: the measured one through the speed filter
-        m_gen = e[E_Y]
-        y = (e[E_SF_B] * m_gen + e[E_SF_B + 1] * e[E_SF_U] + e[E_SF_B + 2] * e[E_SF_U + 1]
-             + e[E_SF_A] * e[E_SF_Y] + e[E_SF_A + 1] * e[E_SF_Y + 1])
-        e[E_SF_U + 1] = e[E_SF_U]
-        e[E_SF_U] = m_gen
-        e[E_SF_Y + 1] = e[E_SF_Y]
-        e[E_SF_Y] = y
-        e[E_XH + 1] = y
+        e[E_XH + 1] = lowpass_step(e[E_SF_B:E_SF_B + 3], e[E_SF_A:E_SF_A + 2], e[E_SF_U:E_SF_U + 2],
+                                   e[E_SF_Y:E_SF_Y + 2], e[E_Y])
     e[E_HAVE_IN] = 1.0
-    e[E_PIN] = m_pitch
+    e[E_PIN] = e[E_Y + 2]
     e[E_TIN] = e[E_Y + 3]
     o_h = int(e[E_O_HIST]) + N_HISTORY * j
     e[o_h] = t
@@ -247,6 +199,36 @@ def est_sample(e, t, s, u, p, cq, ny):
     for i in range(4):
         e[o_h + 3 + i] = e[E_XH + i]
     e[E_NS] = j + 1
+
+
+@_jit
+def est_sample(e, t, s, u, p, cq, ny):
+    """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
+
+    The compiled :meth:`wtmrc.measure.measured.EstimatedMeasurements._sample`:
+    the same steps (:mod:`wtmrc.measure.steps`: the sensor readings, the table
+    guard, the observer's prediction and correction;
+    :func:`wtmrc.control.speed_filter.lowpass_step`) on the row ``e``. Returns
+    False if the observer lost track (the reason in ``e[E_LOST:]``).
+    """
+    bx, by, _ = cq
+    j = int(e[E_NS])
+    _est_read(e, s, u, j)
+    pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else e[E_Y + 2]
+    w = e[E_X]
+    code, v, since = table_guard(t, e[E_X + 4], w, pitch, bx[0], bx[len(bx) - 1], by[0], by[len(by) - 1], p[P_R],
+                                 e[E_SINCE], e[E_LOST_AFTER])
+    e[E_SINCE] = since
+    if code != 0:
+        e[E_LOST] = code
+        e[E_LOST_T] = t
+        e[E_LOST_V] = v
+        e[E_LOST_W] = w
+        e[E_LOST_B] = pitch
+        e[E_LOST_SINCE] = since
+        return False
+    _est_observe(e, u, p, cq, ny, v, pitch)
+    _est_finish(e, t, j)
     return True
 
 
@@ -535,7 +517,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
+_KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -544,6 +526,7 @@ def _python_twin() -> types.SimpleNamespace:
               partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
     ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
+    ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
@@ -586,7 +569,8 @@ def _dependency_stamp() -> str:
     h = hashlib.sha256()
     for module in (_laws, _steps):  # whole modules: the compiled code reads their layout constants
         h.update(inspect.getsource(module).encode())
-    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic):
+    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic,
+              _speed_filter.lowpass_step):
         h.update(inspect.getsource(f).encode())
     return h.hexdigest()
 
@@ -612,7 +596,7 @@ def _refresh_cache() -> None:
         except OSError:
             pass
         compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
-        for d in compiled + list(COMPILED_LAWS.values()) + [bicubic]:
+        for d in compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + [bicubic, lowpass_step]:
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)
