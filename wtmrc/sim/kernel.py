@@ -375,6 +375,93 @@ def record(kind, cp, objs, r, p, cq, ny, rec, j, t, v, s, beta, T_d, w0, w1, uc0
     rec[o + 17] = p[P_ETA] * T_g * w_g
 
 
+@_jit_inline
+def _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh):
+    """The controller's ``(beta_cmd, T_g_d)`` at ``t``; an estimated kind first samples its sensors and estimators."""
+    if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
+        if est_sample(e, t, s, u, p, cq, ny):
+            est_state(e, s, sh)
+            return command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
+        return math.nan, math.nan  # lost track: a non-finite command ends the run (the reason is in e)
+    return command(kind, cp, objs, r, t, s, w0, w1)
+
+
+@_jit_inline
+def _actuate(p, u, uc0, uc1, fault):
+    """The applied ``(beta, T_g_d)`` (also into ``u``) from the command and the last applied ``u``.
+
+    Pitch: rate limit, then saturation; torque demand: rate limit (not in a fault), then saturation.
+    """
+    beta = u[0]
+    T_d = u[1]
+    b_new = min(max(uc0, beta - p[P_D_BETA]), beta + p[P_D_BETA])
+    beta = min(max(b_new, p[P_BETA_LO]), p[P_BETA_HI])
+    if fault != 0:
+        T_d = uc1
+    else:
+        T_new = min(max(uc1, T_d - p[P_D_T]), T_d + p[P_D_T])
+        T_d = min(max(T_new, 0.0), p[P_T_MAX])
+    u[0] = beta
+    u[1] = T_d
+    return beta, T_d
+
+
+@_jit_inline
+def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, uc0, uc1, hold_T, work, e, sh):
+    """One RK4 step of ``s`` from ``t`` (wind ``v``, ``vm``, ``ve`` at ``t``, ``t + dt/2``, ``t + dt``).
+
+    Returns ``(ok, ts, lam)``: ``ok`` False if a stage at ``ts`` left the table
+    (tip-speed ratio ``lam``; ``s`` then unchanged). ``work[:5]`` is scratch.
+    """
+    ns = len(s)
+    h2 = dt / 2.0
+    h6 = dt / 6.0
+    k1 = work[0]
+    k2 = work[1]
+    k3 = work[2]
+    k4 = work[3]
+    s2 = work[4]
+    lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
+    ts = t
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + h2 * k1[i]
+        ts = t + h2
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + h2 * k2[i]
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + dt * k3[i]
+        ts = t + dt
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
+    if not ok:
+        return False, ts, lam
+    for i in range(ns):
+        s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return True, ts, lam
+
+
+@_jit_inline
+def _state_status(s, p):
+    """After a step: the torque held in its range (in ``s``), then :data:`RUNNING`, :data:`BAD_STATE` or :data:`BAD_SPEED`."""
+    if s[3] < 0.0:
+        s[3] = 0.0
+    elif s[3] > p[P_T_MAX]:
+        s[3] = p[P_T_MAX]
+    finite = True
+    for i in range(len(s)):
+        if not math.isfinite(s[i]):
+            finite = False
+    if not finite:
+        return BAD_STATE
+    if s[0] > p[P_OMEGA_MAX] or s[0] <= 0.0:
+        return BAD_SPEED
+    return RUNNING
+
+
 @_jit
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
               REC, NREC, STATUS, STOP, INFO, work, EST):
@@ -394,15 +481,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     (``x_c`` the controller's state, ``z`` the premise).
     """
     n_runs = len(S)
-    ns = len(S[0])
     n1 = n_steps + 1
-    h2 = dt / 2.0
-    h6 = dt / 6.0
-    k1 = work[0]
-    k2 = work[1]
-    k3 = work[2]
-    k4 = work[3]
-    s2 = work[4]
     sh = work[5]
     for r in range(n_runs):
         STATUS[r] = RUNNING
@@ -420,31 +499,12 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             w0 = REFS[r][2 * k]
             w1 = REFS[r][2 * k + 1]
             e = EST[r]
-            if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
-                if est_sample(e, t, s, u, p, cq, ny):
-                    est_state(e, s, sh)
-                    uc0, uc1 = command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
-                else:  # lost track: a non-finite command ends the run (the reason is in e)
-                    uc0, uc1 = math.nan, math.nan
-            else:
-                uc0, uc1 = command(kind, cp, objs, r, t, s, w0, w1)
+            uc0, uc1 = _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh)
             fault = FAULT[r][k]
             hold_T = fault == 2
             if hold_T:
                 s[3] = 0.0
-            beta = u[0]
-            T_d = u[1]
-            # pitch: rate limit, then saturation
-            b_new = min(max(uc0, beta - p[P_D_BETA]), beta + p[P_D_BETA])
-            beta = min(max(b_new, p[P_BETA_LO]), p[P_BETA_HI])
-            # torque demand: rate limit (not in a fault), then saturation
-            if fault != 0:
-                T_d = uc1
-            else:
-                T_new = min(max(uc1, T_d - p[P_D_T]), T_d + p[P_D_T])
-                T_d = min(max(T_new, 0.0), p[P_T_MAX])
-            u[0] = beta
-            u[1] = T_d
+            beta, T_d = _actuate(p, u, uc0, uc1, fault)
             if not (math.isfinite(beta) and math.isfinite(T_d)):
                 STATUS[r] = BAD_COMMAND
                 STOP[r] = t
@@ -467,57 +527,28 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             if k == n_steps:
                 STATUS[r] = OK
                 continue
-            vm = wr[n1 + k]
-            ve = wr[2 * n1 + k]
-            lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
-            ts = t
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + h2 * k1[i]
-                ts = t + h2
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + h2 * k2[i]
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + dt * k3[i]
-                ts = t + dt
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
+            ok, ts, lam = _rk4(kind, cp, objs, r, p, cq, ny, v, wr[n1 + k], wr[2 * n1 + k], t, dt, s, beta, T_d,
+                               w0, w1, uc0, uc1, hold_T, work, e, sh)
             if not ok:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = ts
                 INFO[r][0] = lam
                 INFO[r][1] = beta
                 continue
-            for i in range(ns):
-                s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-            if s[3] < 0.0:
-                s[3] = 0.0
-            elif s[3] > p[P_T_MAX]:
-                s[3] = p[P_T_MAX]
-            finite = True
-            for i in range(ns):
-                if not math.isfinite(s[i]):
-                    finite = False
-            t1 = t + dt
-            if not finite:
-                STATUS[r] = BAD_STATE
-                STOP[r] = t1
-                continue
-            if s[0] > p[P_OMEGA_MAX] or s[0] <= 0.0:
-                STATUS[r] = BAD_SPEED
-                STOP[r] = t1
-                INFO[r][0] = s[0]
-                continue
+            status = _state_status(s, p)
+            if status != RUNNING:
+                STATUS[r] = status
+                STOP[r] = t + dt
+                if status == BAD_SPEED:
+                    INFO[r][0] = s[0]
 
 
 # --------------------------------------------------------------------------------------
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output", "stage", "record", "run_batch")
+_KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
+                     "stage", "record", "_controller_command", "_actuate", "_rk4", "_state_status", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
