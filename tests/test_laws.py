@@ -39,7 +39,7 @@ def _states(n_controller, rng, z_values):
 
 
 def _same(a, b):
-    assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
 
 
 def test_the_compiled_laws_are_the_python_laws(mrc, pi):
@@ -72,6 +72,37 @@ def test_the_classes_run_the_laws(mrc):
     assert mrc.command(0.0, xc, x, 15.0, refs) == laws.mrc_command(mrc.kernel_parameters.tolist(), x + xc + [15.0],
                                                                     15.0, *refs)
     assert mrc.kernel_kind == laws.KIND_MRC and PIBaseline.kernel_kind == laws.KIND_PI
+
+
+def test_the_compiled_estimator_steps_are_the_python_steps():
+    from wtmrc.control.speed_filter import lowpass_step
+    from wtmrc.measure import steps
+
+    for args in ((1.2, 0.01, -0.7, 0.0), (0.1234, 0.0, 0.3, 3.8e-4), (5.0, 2.0, 0.25, 1.0)):
+        _same(steps.sensor_reading(*args), K.sensor_reading(*args))
+    nan = float("nan")
+    table = (2.0, 18.0, -0.1, 1.6, 63.0)  # tip-speed range, pitch range, R
+    for t, v, w, beta, since in ((1.0, 11.0, 1.2, 0.1, nan),     # inside
+                                 (1.0, 2.0, 1.2, 0.1, nan),      # outside: projected, the time noted
+                                 (3.0, 2.0, 1.2, 0.1, 1.5),      # outside for too long: lost
+                                 (1.0, 11.0, 1.2, 2.0, nan),     # pitch outside the table
+                                 (1.0, nan, 1.2, 0.1, nan), (1.0, 11.0, -1.0, 0.1, 0.5)):
+        py = steps.table_guard(t, v, w, beta, *table, since, 1.0)
+        _same(py, K.table_guard(t, v, w, beta, *table, since, 1.0))
+    c = np.linspace(0.5, 4.5, 9)
+    _same(steps.observer_predict(c, 0.03, 0.01, 4e6, 1.2, 1e2, 1e-3, 4e4, 4.1e4),
+          K.observer_predict(c, 0.03, 0.01, 4e6, 1.2, 1e2, 1e-3, 4e4, 4.1e4))
+    rng = np.random.default_rng(2)
+    gains = rng.standard_normal(3 * 5 * 2)
+    for hb in (0.0, 0.37):
+        x_py, x_c = [1.0, 2.0, 3.0, 4.0, 5.0], np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+        steps.observer_correct(x_py, 0, gains.tolist(), 0, 5, 2, 1, 1.0 - hb, hb, [0.3, -0.2], 0)
+        K.observer_correct(x_c, 0, gains, 0, 5, 2, 1, 1.0 - hb, hb, np.array([0.3, -0.2]), 0)
+        _same(x_py, x_c)
+    b, a = [0.1, 0.2, 0.05], [0.5, 0.15]
+    u_py, y_py, u_c, y_c = [1.0, 2.0], [3.0, 4.0], np.array([1.0, 2.0]), np.array([3.0, 4.0])
+    _same(lowpass_step(b, a, u_py, y_py, 1.5), K.lowpass_step(np.array(b), np.array(a), u_c, y_c, 1.5))
+    _same(u_py + y_py, np.concatenate([u_c, y_c]))
 
 
 def _imported_modules(path: pathlib.Path):
