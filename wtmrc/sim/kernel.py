@@ -41,11 +41,10 @@ from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
 from wtmrc.design.pdc import law_command as _law_command_py
 from wtmrc.measure import steps as _steps
-from wtmrc.measure.steps import (  # noqa: F401
-    E_ACT, E_C, E_DEL, E_DT, E_HAVE_IN, E_HEAD, E_INN, E_LOST, E_LOST_AFTER, E_LOST_B, E_LOST_SINCE, E_LOST_T,
-    E_LOST_V, E_LOST_W, E_M, E_NR, E_NS, E_O_CEN, E_O_HIST, E_O_K, E_O_NOISE, E_O_RAW, E_PIN, E_Q, E_ROW,
-    E_SF, E_SF_A, E_SF_B, E_SF_U, E_SF_Y, E_SIG, E_SINCE, E_TIN, E_X, E_XH, E_Y, E_YROW, E_Z, E_ZG,
-    LOST_NOT_FINITE, LOST_OUTSIDE, LOST_PITCH, N_HISTORY,
+from wtmrc.measure.steps import (
+    E_ACT, E_C, E_DEL, E_DT, E_HAVE_IN, E_INN, E_LOST, E_LOST_AFTER, E_LOST_B, E_LOST_SINCE, E_LOST_T, E_LOST_V,
+    E_LOST_W, E_M, E_NR, E_NS, E_O_CEN, E_O_HIST, E_O_K, E_O_NOISE, E_O_RAW, E_PIN, E_Q, E_ROW, E_SF, E_SF_A,
+    E_SF_B, E_SF_U, E_SF_Y, E_SIG, E_SINCE, E_TIN, E_X, E_XH, E_Y, E_YROW, E_Z, E_ZG, N_HISTORY,
 )
 from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
