@@ -9,18 +9,20 @@ that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 The same source runs two ways:
 
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
-  (:data:`KIND_MRC`: :class:`wtmrc.control.MRCPDCController`, :data:`KIND_PI`:
-  :class:`wtmrc.control.PIBaseline`); the leaf functions
-  it calls are the package's own (:func:`wtmrc.plant.plant_rhs`,
-  :func:`wtmrc.plant.segment`, :func:`wtmrc.design.law_command`,
-  :func:`wtmrc.control.partial_load_torque`,
-  :func:`wtmrc.control.derated_torque_reference`), compiled here;
+  (:data:`KIND_MRC`: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
+  :data:`KIND_PI`: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
+  :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
+  from their code objects); the leaf functions they and the loop call are the
+  package's own (:func:`wtmrc.plant.models.plant_rhs`,
+  :func:`wtmrc.plant.ts.segment`, :func:`wtmrc.design.pdc.law_command`,
+  :func:`wtmrc.control.partial_load.partial_load_torque`,
+  :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
-  from the same code objects, the leaf functions uncompiled), for any other
-  :class:`wtmrc.control.Controller` (:data:`KIND_PYTHON`): the loop then calls the
-  controller's methods. The Python protocol methods of
-  :class:`~wtmrc.control.MRCPDCController` and :class:`~wtmrc.control.PIBaseline`
-  call the same twins.
+  from the same code objects, the leaf functions and the laws uncompiled), for
+  any other :class:`wtmrc.control.protocol.Controller` (:data:`KIND_PYTHON`):
+  the loop then calls the controller's methods. The Python protocol methods of
+  :class:`~wtmrc.control.mrc_controller.MRCPDCController` and
+  :class:`~wtmrc.control.pi.PIBaseline` call :mod:`wtmrc.control.laws` directly.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
 Python path; results are the same to rounding.
@@ -32,11 +34,19 @@ import math
 import os
 import types
 
-import numpy as np
-
+from wtmrc.control import laws as _laws
+from wtmrc.control import speed_filter as _speed_filter
+from wtmrc.control.laws import ESTIMATED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON  # noqa: F401
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
 from wtmrc.design.pdc import law_command as _law_command_py
+from wtmrc.measure import steps as _steps
+from wtmrc.measure.steps import (
+    E_ACT, E_C, E_DEL, E_DT, E_HAVE_IN, E_INN, E_LOST, E_LOST_AFTER, E_LOST_B, E_LOST_SINCE, E_LOST_T, E_LOST_V,
+    E_LOST_W, E_M, E_NR, E_NS, E_O_CEN, E_O_HIST, E_O_K, E_O_NOISE, E_O_RAW, E_PIN, E_Q, E_ROW, E_SF, E_SF_A,
+    E_SF_B, E_SF_U, E_SF_Y, E_SIG, E_SINCE, E_TIN, E_X, E_XH, E_Y, E_YROW, E_Z, E_ZG, N_HISTORY,
+)
+from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.plant.ts import segment as _segment_py
 
@@ -60,12 +70,6 @@ except ImportError:  # pragma: no cover
 
     _jit_inline = _jit
 
-#: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
-#: and those two on estimated measurements (:class:`wtmrc.measure.EstimatedMeasurements` around them).
-KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST = 0, 1, 2, 3, 4
-#: The inner law's kind of an estimated kind (``kind - ESTIMATED``).
-ESTIMATED = 2
-
 #: Run status codes (``status`` of :func:`run_batch`).
 RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 4
 
@@ -83,237 +87,58 @@ partial_load_torque = _jit_inline(_plt_py)
 derated_torque_reference = _jit_inline(_derate_py)
 
 
-# --------------------------------------------------------------------------------------
-# c_Q lookup (wtmrc.plant.PiecewiseBicubic's cells)
-# --------------------------------------------------------------------------------------
+def _compiled_copies(module, names, jit, **callees) -> dict:
+    """Compiled copies of ``module``'s functions ``names``, built from their code objects.
 
-
-@_jit_inline
-def bicubic(bx, by, cells, ny, x, y):
-    """Value of the piecewise bicubic at ``(x, y)`` inside the grid (cells flat, 16 per cell)."""
-    i, _ = segment(bx, x)
-    j, _ = segment(by, y)
-    o = (i * ny + j) * 16
-    dx = x - bx[i]
-    dy = y - by[j]
-    r0 = cells[o] + dy * (cells[o + 1] + dy * (cells[o + 2] + dy * cells[o + 3]))
-    r1 = cells[o + 4] + dy * (cells[o + 5] + dy * (cells[o + 6] + dy * cells[o + 7]))
-    r2 = cells[o + 8] + dy * (cells[o + 9] + dy * (cells[o + 10] + dy * cells[o + 11]))
-    r3 = cells[o + 12] + dy * (cells[o + 13] + dy * (cells[o + 14] + dy * cells[o + 15]))
-    return r0 + dx * (r1 + dx * (r2 + dx * r3))
-
-
-# --------------------------------------------------------------------------------------
-# The MRC PDC controller (wtmrc.control.MRCPDCController; its flat parameters: mrc_layout)
-# --------------------------------------------------------------------------------------
-# cp = [l, anti_windup, partial_load, aw_0, aw_1, n_G, fine_pitch, c2, derate, band_lo, band_hi,
-#       A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2), PDCLaw.flat()]
-MRC_HEAD = 11
-
-
-@_jit
-def mrc_law_offset(cp):
-    l = int(cp[0])
-    return MRC_HEAD + l * l + 4 * l + 4
-
-
-@_jit
-def _partial_load_limit(cp, beta, omega_g, w0, w1):
-    """The region-2 / 2.5 torque if the partial-load fallback is active, else ``inf``.
-
-    (The lead's fallback logic of MRCPDCController, one function.)
+    The copies share one namespace: ``module``'s globals with ``callees`` (the
+    compiled leaf functions) and the copies themselves in place of the Python
+    functions, so a compiled law calls compiled code (the reverse of
+    :func:`_python_twin`). numba caches each copy next to ``module``'s source.
     """
-    if cp[2] == 0.0:
-        return math.inf
-    w_ref = cp[5] * w0
-    if omega_g >= w_ref or beta >= cp[6]:
-        return math.inf
-    return partial_load_torque(omega_g, w_ref, w1, cp[7], 1.0 / 1.1)
+    ns = dict(vars(module))
+    ns.update(callees)
+    out = {}
+    for name in names:
+        f = getattr(module, name)
+        ns[name] = out[name] = jit(types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__))
+    return out
 
 
-@_jit
-def mrc_torque_reference(cp, omega_g, w0, w1):
-    """The torque reference the reference model sees: derated in partial load if ``derate``, else ``w1``.
-
-    (:func:`wtmrc.control.derated_torque_reference` of the measured generator speed.)
-    """
-    if cp[8] == 0.0:
-        return w1
-    return derated_torque_reference(omega_g, cp[5] * w0, w1, cp[7], (cp[9], cp[10]))
-
-
-@_jit
-def mrc_command(cp, s, z, w0, w1):
-    """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
-    w1 = mrc_torque_reference(cp, s[1], w0, w1)
-    o = mrc_law_offset(cp)
-    n = int(cp[o])
-    k, f = segment(cp[o + 4:o + 4 + n], z)
-    beta, T_d = law_command(cp, o, k, f, s, 0, w0, w1)
-    lim = _partial_load_limit(cp, beta, s[1], w0, w1)
-    if T_d <= lim:
-        return beta, T_d
-    return beta, lim
-
-
-@_jit
-def mrc_output(cp, s, w0, w1):
-    """The reference model's output ``y_r = C_r x_r + F_r w`` (``x_r = s[4:4 + l]``)."""
-    l = int(cp[0])
-    oc = MRC_HEAD + l * l + 2 * l
-    of = oc + 2 * l
-    y0 = 0.0
-    y1 = 0.0
-    for j in range(l):
-        y0 += cp[oc + j] * s[4 + j]
-        y1 += cp[oc + l + j] * s[4 + j]
-    return y0 + cp[of] * w0 + cp[of + 1] * w1, y1 + cp[of + 2] * w0 + cp[of + 3] * w1
-
-
-@_jit
-def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
-    """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's stops)."""
-    w1 = mrc_torque_reference(cp, s[1], w0, w1)
-    l = int(cp[0])
-    oa = MRC_HEAD
-    oe = oa + l * l
-    for i in range(l):
-        acc = 0.0
-        for j in range(l):
-            acc += cp[oa + i * l + j] * s[4 + j]
-        out[4 + i] = acc + cp[oe + 2 * i] * w0 + cp[oe + 2 * i + 1] * w1
-    y0, y1 = mrc_output(cp, s, w0, w1)
-    e0 = y0 - s[0]
-    e1 = y1 - s[3]
-    if cp[2] != 0.0:
-        lim = _partial_load_limit(cp, uc0, s[1], w0, w1)
-        if uc1 >= lim and e1 > 0.0:
-            e1 = 0.0  # conditional integration while the fallback limits the torque
-    if cp[1] != 0.0:
-        o = mrc_law_offset(cp)
-        n = int(cp[o])
-        nb = int(cp[o + 1])
-        k, f = segment(cp[o + 4:o + 4 + n], z)
-        a = 1.0 - f
-        o_k = o + 4 + n
-        for inp in range(2):
-            gap = (uc0 - ua0) if inp == 0 else (uc1 - ua1)
-            if gap == 0.0:
-                continue
-            j = int(cp[3 + inp])
-            col = 4 + l + j
-            kb = a * cp[o_k + (k * 2 + inp) * nb + col]
-            if f != 0.0:
-                kb = kb + f * cp[o_k + ((k + 1) * 2 + inp) * nb + col]
-            else:
-                kb = kb + 0.0
-            du = -kb * (e0 if j == 0 else e1)  # rate of change of u_cmd[inp] caused by x_I[j]
-            if du * gap > 0.0:
-                if j == 0:
-                    e0 = 0.0
-                else:
-                    e1 = 0.0
-    out[4 + l] = e0
-    out[5 + l] = e1
+#: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
+COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
+                                 partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
+mrc_command = COMPILED_LAWS["mrc_command"]
+mrc_output = COMPILED_LAWS["mrc_output"]
+mrc_derivatives = COMPILED_LAWS["mrc_derivatives"]
+pi_command = COMPILED_LAWS["pi_command"]
+pi_derivatives = COMPILED_LAWS["pi_derivatives"]
 
 
 # --------------------------------------------------------------------------------------
-# The gain-scheduled PI baseline (wtmrc.control.PIBaseline; its flat parameters)
+# c_Q lookup (wtmrc.plant.cq_table.PiecewiseBicubic's cells)
 # --------------------------------------------------------------------------------------
-# cp = [n_G, schedule_on_pitch, constant_power, partial_load, region3_pitch, c2, slip_speed_ratio,
-#       beta_min, beta_max, conditional_integration, filtered, speed_filter_tau, T_g_max, n_grid,
-#       grid (n), kp (n), ki (n)]; controller state [beta_I(, omega_g_filtered)]
-PI_HEAD = 14
 
-
-@_jit
-def pi_gains(cp, x):
-    """``(K_P, K_I)`` at the scheduling value ``x``: linear interpolation, end values held."""
-    n = int(cp[13])
-    og = PI_HEAD
-    op = og + n
-    oi = op + n
-    k, f = segment(cp[og:og + n], x)
-    if f == 0.0:
-        return cp[op + k], cp[oi + k]
-    if f == 1.0:
-        return cp[op + k + 1], cp[oi + k + 1]
-    return (cp[op + k] + f * (cp[op + k + 1] - cp[op + k]), cp[oi + k] + f * (cp[oi + k + 1] - cp[oi + k]))
-
-
-@_jit
-def pi_command(cp, s, z, w0, w1):
-    """``(beta_cmd, T_g_d)`` of the PI baseline, state ``s = [x_plant (4), beta_I(, omega_g_f), z]``."""
-    w_ref = cp[0] * w0
-    omega_g = s[5] if cp[10] != 0.0 else s[1]
-    kp, _ = pi_gains(cp, s[4] if cp[1] != 0.0 else z)
-    beta = s[4] + kp * (w_ref - omega_g)
-    if cp[2] != 0.0:
-        T_d = w1 * w_ref / omega_g if omega_g > 0.0 else cp[12]
-    else:
-        T_d = w1
-    if cp[3] != 0.0 and omega_g < w_ref and beta < cp[4]:
-        below = partial_load_torque(omega_g, w_ref, w1, cp[5], cp[6])
-        if below < T_d:
-            T_d = below
-    return beta, T_d
-
-
-@_jit
-def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
-    """``d beta_I / dt`` (ROSCO's anti-windup) and the speed filter into ``out[4:]``."""
-    beta_I = s[4]
-    filtered = cp[10] != 0.0
-    omega_g = s[5] if filtered else s[1]
-    e = cp[0] * w0 - omega_g
-    _, ki = pi_gains(cp, beta_I if cp[1] != 0.0 else z)
-    d = ki * e
-    if (beta_I <= cp[7] and d < 0.0) or (beta_I >= cp[8] and d > 0.0):
-        d = 0.0
-    elif cp[9] != 0.0:
-        gap = uc0 - ua0
-        if gap != 0.0 and d * gap > 0.0:
-            d = 0.0
-    out[4] = d
-    if filtered:
-        out[5] = (s[1] - s[5]) / cp[11]
+bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment)["bicubic"]
 
 
 # --------------------------------------------------------------------------------------
 # A controller on estimated measurements (wtmrc.measure.EstimatedMeasurements, compiled case:
 # the default drive-train observer with the wind as its fifth state, no monitors)
 # --------------------------------------------------------------------------------------
-# e = EST[r]: parameters, the estimator's state, then per sample the sensor noise (4, drawn beforehand
-# from the sensors' own stream), the raw readings (4, the delay lines) and the history (7: t, wind
-# estimate, premise estimate, omega_r, omega_g, delta_theta, T_g). Written by
-# EstimatedMeasurements.kernel_estimator, read back by EstimatedMeasurements.kernel_finished.
-(E_M, E_NR, E_ACT, E_ZG, E_LOST_AFTER, E_DT) = (0, 1, 2, 3, 4, 5)
-E_C, E_SIG, E_Q, E_DEL, E_ROW = 6, 15, 19, 23, 27          # 9 observer coefficients, 4, 4, 4, 3 rows
-E_X, E_Z, E_SINCE, E_HAVE_IN, E_PIN, E_TIN, E_NS = 30, 35, 36, 37, 38, 39, 40
-E_LOST, E_LOST_T, E_LOST_V, E_LOST_W, E_LOST_B, E_LOST_SINCE = 41, 42, 43, 44, 45, 46
-E_O_K, E_O_CEN, E_O_NOISE, E_O_RAW, E_O_HIST = 47, 48, 49, 50, 51  # offsets of the per-sample parts
-E_XH = 53                                                  # the 4 plant estimates the controller gets
-E_SF, E_SF_B, E_SF_A, E_SF_U, E_SF_Y = 57, 58, 61, 63, 65  # speed filter: on, b (3), a (2), inputs, outputs
-E_Y, E_INN, E_YROW = 67, 71, 74  # scratch: the sample's readings (4), innovations (3); reading of each row (3)
-E_HEAD = 77
-#: Loss-of-track codes (``e[E_LOST]``): not finite or non-positive rotor speed, pitch outside the
-#: table, wind outside the table's tip-speed range for ``lost_after`` s.
-LOST_NOT_FINITE, LOST_PITCH, LOST_OUTSIDE = 1, 2, 3
-#: Columns of the estimator's history per sample.
-N_HISTORY = 7
+# The row's layout: wtmrc.measure.steps (EstimatedMeasurements.kernel_estimator writes it).
 
 
-@_jit
-def est_sample(e, t, s, u, p, cq, ny):
-    """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
+STEPS = _compiled_copies(_steps, _steps.STEP_FUNCTIONS, _jit_inline, segment=segment)
+sensor_reading = STEPS["sensor_reading"]
+table_guard = STEPS["table_guard"]
+observer_predict = STEPS["observer_predict"]
+observer_correct = STEPS["observer_correct"]
+lowpass_step = _compiled_copies(_speed_filter, ("lowpass_step",), _jit_inline)["lowpass_step"]
 
-    The compiled :meth:`wtmrc.measure.EstimatedMeasurements._sample` (with
-    :meth:`wtmrc.measure.Sensors.measure`, :class:`wtmrc.measure.DriveTrainObserver`'s
-    ``update`` and its table guard). Returns False if the observer lost track (the
-    reason in ``e[E_LOST:]``).
-    """
-    bx, by, cells = cq
-    j = int(e[E_NS])
+
+@_jit_inline
+def _est_read(e, s, u, j):
+    """Sample ``j``'s readings into ``e[E_Y:E_Y + 4]``: the sensors (:func:`~wtmrc.measure.steps.sensor_reading`), then their delay lines."""
     o_n = int(e[E_O_NOISE]) + 4 * j
     o_r = int(e[E_O_RAW])
     for i in range(4):
@@ -325,54 +150,20 @@ def est_sample(e, t, s, u, p, cq, ny):
             tr = u[0]
         else:
             tr = s[3]
-        y = tr + e[E_SIG + i] * e[o_n + i]
-        q = e[E_Q + i]
-        if q > 0.0:
-            y = q * np.rint(y / q)
-        e[o_r + 4 * j + i] = y
+        e[o_r + 4 * j + i] = sensor_reading(tr, e[E_SIG + i], e[o_n + i], e[E_Q + i])
     for i in range(4):  # the delay lines: the reading of d samples ago (the first one before that)
         d = int(e[E_DEL + i])
         e[E_Y + i] = e[o_r + 4 * (j - d if j >= d else 0) + i]
-    m_pitch = e[E_Y + 2]
-    pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else m_pitch
-    # the table guard on the wind state
+
+
+@_jit_inline
+def _est_observe(e, u, p, cq, ny, v, pitch):
+    """The drive-train observer's prediction (wind ``v``, ``pitch``) and correction with the readings in ``e[E_Y:]``."""
+    bx, by, cells = cq
     w = e[E_X]
-    v = e[E_X + 4]
-    R = p[P_R]
-    if not (math.isfinite(v) and math.isfinite(w)) or w <= 0.0:
-        code = LOST_NOT_FINITE
-    elif not (by[0] <= pitch <= by[len(by) - 1]):
-        code = LOST_PITCH
-    else:
-        code = 0
-        v_lo = w * R / bx[len(bx) - 1]
-        v_hi = w * R / bx[0]
-        if v_lo <= v <= v_hi:
-            e[E_SINCE] = math.nan
-        else:
-            if math.isnan(e[E_SINCE]):
-                e[E_SINCE] = t
-            if t - e[E_SINCE] >= e[E_LOST_AFTER]:
-                code = LOST_OUTSIDE
-            v = min(max(v, v_lo), v_hi)
-    if code != 0:
-        e[E_LOST] = code
-        e[E_LOST_T] = t
-        e[E_LOST_V] = v
-        e[E_LOST_W] = w
-        e[E_LOST_B] = pitch
-        e[E_LOST_SINCE] = e[E_SINCE]
-        return False
-    # prediction (semi-implicit Euler, the actuator exactly)
-    dt = e[E_DT]
-    w_g = e[E_X + 1]
-    dth = e[E_X + 2]
-    T_g = e[E_X + 3]
-    T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, w * R / v, pitch)
-    w_r1 = w + dt * (T_r * e[E_C + 7] - e[E_C] * w + e[E_C + 1] * w_g - e[E_C + 2] * dth)
-    w_g1 = w_g + dt * (e[E_C + 3] * w - e[E_C + 4] * w_g + e[E_C + 5] * dth - T_g * e[E_C + 6])
-    dth1 = dth + dt * (w_r1 - w_g1 * e[E_C + 8])
-    T_g1 = T_g + e[E_ACT] * (u[1] - T_g)
+    T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, w * p[P_R] / v, pitch)
+    w_r1, w_g1, dth1, T_g1 = observer_predict(e[E_C:E_C + 9], e[E_ACT], e[E_DT], T_r, w, e[E_X + 1], e[E_X + 2],
+                                              e[E_X + 3], u[1])
     e[E_X] = w_r1
     e[E_X + 1] = w_g1
     e[E_X + 2] = dth1
@@ -382,36 +173,23 @@ def est_sample(e, t, s, u, p, cq, ny):
     m = int(e[E_M])
     nr = int(e[E_NR])
     k, f = segment(e[int(e[E_O_CEN]):int(e[E_O_CEN]) + nr], v)
-    ha = 1.0 - f
-    o_k = int(e[E_O_K])
     for r in range(m):
         e[E_INN + r] = e[E_Y + int(e[E_YROW + r])] - e[E_X + int(e[E_ROW + r])]
-    for i in range(5):
-        g1 = 0.0
-        for r in range(m):
-            g1 += e[o_k + (k * 5 + i) * m + r] * e[E_INN + r]
-        if f != 0.0:
-            g2 = 0.0
-            for r in range(m):
-                g2 += e[o_k + ((k + 1) * 5 + i) * m + r] * e[E_INN + r]
-            e[E_X + i] = e[E_X + i] + ha * g1 + f * g2
-        else:
-            e[E_X + i] = e[E_X + i] + g1
+    observer_correct(e, E_X, e, int(e[E_O_K]), 5, m, k, 1.0 - f, f, e, E_INN)
+
+
+@_jit_inline
+def _est_finish(e, t, j):
+    """After the observer: the premise filter, the controller's estimates (speed filter), the inputs, the history."""
     v = e[E_X + 4]
     e[E_Z] = e[E_Z] + e[E_ZG] * (v - e[E_Z])
     for i in range(4):
         e[E_XH + i] = e[E_X + i]
     if e[E_SF] != 0.0:  # the controller's generator speed: the measured one through the speed filter
-        m_gen = e[E_Y]
-        y = (e[E_SF_B] * m_gen + e[E_SF_B + 1] * e[E_SF_U] + e[E_SF_B + 2] * e[E_SF_U + 1]
-             + e[E_SF_A] * e[E_SF_Y] + e[E_SF_A + 1] * e[E_SF_Y + 1])
-        e[E_SF_U + 1] = e[E_SF_U]
-        e[E_SF_U] = m_gen
-        e[E_SF_Y + 1] = e[E_SF_Y]
-        e[E_SF_Y] = y
-        e[E_XH + 1] = y
+        e[E_XH + 1] = lowpass_step(e[E_SF_B:E_SF_B + 3], e[E_SF_A:E_SF_A + 2], e[E_SF_U:E_SF_U + 2],
+                                   e[E_SF_Y:E_SF_Y + 2], e[E_Y])
     e[E_HAVE_IN] = 1.0
-    e[E_PIN] = m_pitch
+    e[E_PIN] = e[E_Y + 2]
     e[E_TIN] = e[E_Y + 3]
     o_h = int(e[E_O_HIST]) + N_HISTORY * j
     e[o_h] = t
@@ -420,6 +198,36 @@ def est_sample(e, t, s, u, p, cq, ny):
     for i in range(4):
         e[o_h + 3 + i] = e[E_XH + i]
     e[E_NS] = j + 1
+
+
+@_jit
+def est_sample(e, t, s, u, p, cq, ny):
+    """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
+
+    The compiled :meth:`wtmrc.measure.measured.EstimatedMeasurements._sample`:
+    the same steps (:mod:`wtmrc.measure.steps`: the sensor readings, the table
+    guard, the observer's prediction and correction;
+    :func:`wtmrc.control.speed_filter.lowpass_step`) on the row ``e``. Returns
+    False if the observer lost track (the reason in ``e[E_LOST:]``).
+    """
+    bx, by, _ = cq
+    j = int(e[E_NS])
+    _est_read(e, s, u, j)
+    pitch = e[E_PIN] if e[E_HAVE_IN] != 0.0 else e[E_Y + 2]
+    w = e[E_X]
+    code, v, since = table_guard(t, e[E_X + 4], w, pitch, bx[0], bx[len(bx) - 1], by[0], by[len(by) - 1], p[P_R],
+                                 e[E_SINCE], e[E_LOST_AFTER])
+    e[E_SINCE] = since
+    if code != 0:
+        e[E_LOST] = code
+        e[E_LOST_T] = t
+        e[E_LOST_V] = v
+        e[E_LOST_W] = w
+        e[E_LOST_B] = pitch
+        e[E_LOST_SINCE] = since
+        return False
+    _est_observe(e, u, p, cq, ny, v, pitch)
+    _est_finish(e, t, j)
     return True
 
 
@@ -566,6 +374,93 @@ def record(kind, cp, objs, r, p, cq, ny, rec, j, t, v, s, beta, T_d, w0, w1, uc0
     rec[o + 17] = p[P_ETA] * T_g * w_g
 
 
+@_jit_inline
+def _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh):
+    """The controller's ``(beta_cmd, T_g_d)`` at ``t``; an estimated kind first samples its sensors and estimators."""
+    if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
+        if est_sample(e, t, s, u, p, cq, ny):
+            est_state(e, s, sh)
+            return command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
+        return math.nan, math.nan  # lost track: a non-finite command ends the run (the reason is in e)
+    return command(kind, cp, objs, r, t, s, w0, w1)
+
+
+@_jit_inline
+def _actuate(p, u, uc0, uc1, fault):
+    """The applied ``(beta, T_g_d)`` (also into ``u``) from the command and the last applied ``u``.
+
+    Pitch: rate limit, then saturation; torque demand: rate limit (not in a fault), then saturation.
+    """
+    beta = u[0]
+    T_d = u[1]
+    b_new = min(max(uc0, beta - p[P_D_BETA]), beta + p[P_D_BETA])
+    beta = min(max(b_new, p[P_BETA_LO]), p[P_BETA_HI])
+    if fault != 0:
+        T_d = uc1
+    else:
+        T_new = min(max(uc1, T_d - p[P_D_T]), T_d + p[P_D_T])
+        T_d = min(max(T_new, 0.0), p[P_T_MAX])
+    u[0] = beta
+    u[1] = T_d
+    return beta, T_d
+
+
+@_jit_inline
+def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, uc0, uc1, hold_T, work, e, sh):
+    """One RK4 step of ``s`` from ``t`` (wind ``v``, ``vm``, ``ve`` at ``t``, ``t + dt/2``, ``t + dt``).
+
+    Returns ``(ok, ts, lam)``: ``ok`` False if a stage at ``ts`` left the table
+    (tip-speed ratio ``lam``; ``s`` then unchanged). ``work[:5]`` is scratch.
+    """
+    ns = len(s)
+    h2 = dt / 2.0
+    h6 = dt / 6.0
+    k1 = work[0]
+    k2 = work[1]
+    k3 = work[2]
+    k4 = work[3]
+    s2 = work[4]
+    lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
+    ts = t
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + h2 * k1[i]
+        ts = t + h2
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + h2 * k2[i]
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
+    if ok:
+        for i in range(ns):
+            s2[i] = s[i] + dt * k3[i]
+        ts = t + dt
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
+    if not ok:
+        return False, ts, lam
+    for i in range(ns):
+        s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return True, ts, lam
+
+
+@_jit_inline
+def _state_status(s, p):
+    """After a step: the torque held in its range (in ``s``), then :data:`RUNNING`, :data:`BAD_STATE` or :data:`BAD_SPEED`."""
+    if s[3] < 0.0:
+        s[3] = 0.0
+    elif s[3] > p[P_T_MAX]:
+        s[3] = p[P_T_MAX]
+    finite = True
+    for i in range(len(s)):
+        if not math.isfinite(s[i]):
+            finite = False
+    if not finite:
+        return BAD_STATE
+    if s[0] > p[P_OMEGA_MAX] or s[0] <= 0.0:
+        return BAD_SPEED
+    return RUNNING
+
+
 @_jit
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
               REC, NREC, STATUS, STOP, INFO, work, EST):
@@ -585,15 +480,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     (``x_c`` the controller's state, ``z`` the premise).
     """
     n_runs = len(S)
-    ns = len(S[0])
     n1 = n_steps + 1
-    h2 = dt / 2.0
-    h6 = dt / 6.0
-    k1 = work[0]
-    k2 = work[1]
-    k3 = work[2]
-    k4 = work[3]
-    s2 = work[4]
     sh = work[5]
     for r in range(n_runs):
         STATUS[r] = RUNNING
@@ -611,31 +498,12 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             w0 = REFS[r][2 * k]
             w1 = REFS[r][2 * k + 1]
             e = EST[r]
-            if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
-                if est_sample(e, t, s, u, p, cq, ny):
-                    est_state(e, s, sh)
-                    uc0, uc1 = command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
-                else:  # lost track: a non-finite command ends the run (the reason is in e)
-                    uc0, uc1 = math.nan, math.nan
-            else:
-                uc0, uc1 = command(kind, cp, objs, r, t, s, w0, w1)
+            uc0, uc1 = _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh)
             fault = FAULT[r][k]
             hold_T = fault == 2
             if hold_T:
                 s[3] = 0.0
-            beta = u[0]
-            T_d = u[1]
-            # pitch: rate limit, then saturation
-            b_new = min(max(uc0, beta - p[P_D_BETA]), beta + p[P_D_BETA])
-            beta = min(max(b_new, p[P_BETA_LO]), p[P_BETA_HI])
-            # torque demand: rate limit (not in a fault), then saturation
-            if fault != 0:
-                T_d = uc1
-            else:
-                T_new = min(max(uc1, T_d - p[P_D_T]), T_d + p[P_D_T])
-                T_d = min(max(T_new, 0.0), p[P_T_MAX])
-            u[0] = beta
-            u[1] = T_d
+            beta, T_d = _actuate(p, u, uc0, uc1, fault)
             if not (math.isfinite(beta) and math.isfinite(T_d)):
                 STATUS[r] = BAD_COMMAND
                 STOP[r] = t
@@ -658,59 +526,28 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             if k == n_steps:
                 STATUS[r] = OK
                 continue
-            vm = wr[n1 + k]
-            ve = wr[2 * n1 + k]
-            lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
-            ts = t
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + h2 * k1[i]
-                ts = t + h2
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + h2 * k2[i]
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
-            if ok:
-                for i in range(ns):
-                    s2[i] = s[i] + dt * k3[i]
-                ts = t + dt
-                lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
+            ok, ts, lam = _rk4(kind, cp, objs, r, p, cq, ny, v, wr[n1 + k], wr[2 * n1 + k], t, dt, s, beta, T_d,
+                               w0, w1, uc0, uc1, hold_T, work, e, sh)
             if not ok:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = ts
                 INFO[r][0] = lam
                 INFO[r][1] = beta
                 continue
-            for i in range(ns):
-                s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-            if s[3] < 0.0:
-                s[3] = 0.0
-            elif s[3] > p[P_T_MAX]:
-                s[3] = p[P_T_MAX]
-            finite = True
-            for i in range(ns):
-                if not math.isfinite(s[i]):
-                    finite = False
-            t1 = t + dt
-            if not finite:
-                STATUS[r] = BAD_STATE
-                STOP[r] = t1
-                continue
-            if s[0] > p[P_OMEGA_MAX] or s[0] <= 0.0:
-                STATUS[r] = BAD_SPEED
-                STOP[r] = t1
-                INFO[r][0] = s[0]
-                continue
+            status = _state_status(s, p)
+            if status != RUNNING:
+                STATUS[r] = status
+                STOP[r] = t + dt
+                if status == BAD_SPEED:
+                    INFO[r][0] = s[0]
 
 
 # --------------------------------------------------------------------------------------
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("bicubic", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
-                     "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives", "est_sample", "est_state", "command",
-                     "reference_output", "stage", "record", "run_batch")
+_KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
+                     "stage", "record", "_controller_command", "_actuate", "_rk4", "_state_status", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -718,11 +555,13 @@ def _python_twin() -> types.SimpleNamespace:
     ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
               partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
+    ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
+    ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
         ns[name] = types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__)
-    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + ("segment",)})
+    return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + _laws.LAW_FUNCTIONS + ("bicubic", "segment")})
 
 
 #: The Python twin of the kernel (same source): ``PY.run_batch``, ``PY.mrc_command``, ...
@@ -758,7 +597,10 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
-    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py):
+    for module in (_laws, _steps):  # whole modules: the compiled code reads their layout constants
+        h.update(inspect.getsource(module).encode())
+    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic,
+              _speed_filter.lowpass_step):
         h.update(inspect.getsource(f).encode())
     return h.hexdigest()
 
@@ -783,8 +625,8 @@ def _refresh_cache() -> None:
                     return
         except OSError:
             pass
-        for name in _KERNEL_FUNCTIONS + ("run_batch_threads",):
-            d = globals().get(name)
+        compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
+        for d in compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + [bicubic, lowpass_step]:
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)
