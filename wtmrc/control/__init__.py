@@ -35,6 +35,7 @@ from wtmrc.control.speed_filter import (  # noqa: F401
     ROSCO_NREL5MW_CORNER,
     ROSCO_NREL5MW_FILTER_ORDER,
     LowPassFilter,
+    lowpass_step,
     rosco_pi_baseline,
 )
 
@@ -47,6 +48,7 @@ __all__ = [
     "ROSCO_NREL5MW_CORNER",
     "ROSCO_NREL5MW_FILTER_ORDER",
     "LowPassFilter",
+    "lowpass_step",
     "rosco_pi_baseline",
     "OMEGA_N",
     "ZETA",

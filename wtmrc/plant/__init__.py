@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from wtmrc.plant.cq_table import (  # noqa: F401
     PiecewiseBicubic,
+    bicubic,
     cq_table_of,
 )
 from wtmrc.plant.models import (  # noqa: F401
@@ -96,6 +97,7 @@ __all__ = [
     "pitch_comparison",
     "RPM",
     "BETA_MIN_LIMIT",
+    "bicubic",
     "PiecewiseBicubic",
     "cq_table_of",
     "OneMassModel",
