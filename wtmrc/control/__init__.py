@@ -12,10 +12,7 @@ from wtmrc.control.partial_load import (  # noqa: F401
     partial_load_torque,
 )
 from wtmrc.control.pi import (  # noqa: F401
-    BASELINE_OPTIONS,
-    BASELINES,
     PIBaseline,
-    baseline_controller,
 )
 from wtmrc.control.pi_tuning import (  # noqa: F401
     DEFAULT_SCHEDULE_WIND_SPEEDS,
@@ -58,8 +55,5 @@ __all__ = [
     "SCHEDULE_VARIABLES",
     "TORQUE_MODES",
     "PIBaseline",
-    "BASELINES",
-    "BASELINE_OPTIONS",
-    "baseline_controller",
     "MRCPDCController",
 ]

@@ -82,7 +82,6 @@ from wtmrc.control.pi_tuning import (
     PIGainSchedule,
     tune_pitch_pi,
 )
-from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
 
 
@@ -319,49 +318,3 @@ class PIBaseline:
         return (f"PIBaseline(torque_mode={self.torque_mode!r}, schedule_on={self.schedule_on!r}, "
                 f"partial_load={self.partial_load}, "
                 f"omega_n={self.schedule.omega_n:g}, zeta={self.schedule.zeta:g}, points={len(self.schedule)})")
-
-
-#: The PI baselines by name (``wtmrc simulate --controller``, ``wtmrc montecarlo --controllers``).
-#: ``pi``, ``pi-cp`` and ``pi-fl`` are unchanged since the comparison chapter (per-point schedule, no
-#: speed filter: they act on the exact generator speed like the MRC); ``pi-rosco`` is tuned and filtered
-#: as ROSCO's NREL 5 MW controller (issue 12), ``pi-rosco-exact`` the same with the per-point schedule.
-BASELINES = {
-    "pi": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback",
-    "pi-cp": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
-    "pi-fl": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
-    "pi-rosco": "gain-scheduled PI as ROSCO tunes it (A, B fitted linearly in wind speed), ROSCO's "
-                "generator-speed low-pass filter (0.25 Hz), constant torque, partial-load torque fallback",
-    "pi-rosco-exact": "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit",
-}
-
-
-#: What each name of :data:`BASELINES` means: keywords of :func:`tune_pitch_pi` and of :class:`PIBaseline`.
-#: ROSCO's filter here is the PI's own continuous first-order filter at ROSCO's NREL 5 MW corner
-#: (:data:`wtmrc.control.ROSCO_NREL5MW_CORNER`); on sampled sensors
-#: :func:`wtmrc.study.with_measurements` replaces it by ROSCO's discrete filter.
-BASELINE_OPTIONS = {
-    "pi": ({}, {}),
-    "pi-cp": ({}, {"torque_mode": "constant_power"}),
-    "pi-fl": ({}, {"partial_load": False}),
-    "pi-rosco": ({"fit": "linear"}, {"speed_filter_tau": "rosco"}),
-    "pi-rosco-exact": ({"fit": "exact"}, {"speed_filter_tau": "rosco"}),
-}
-
-
-def _controller_options(options: dict) -> dict:
-
-    return {k: (1.0 / ROSCO_NREL5MW_CORNER if v == "rosco" else v) for k, v in options.items()}
-
-
-def baseline_controller(name: str, params: TurbineParameters, aero: Aerodynamics | None = None, *,
-                        turbine=None) -> PIBaseline:
-    """The PI baseline ``name`` of :data:`BASELINES`, tuned for ``params`` (or for ``turbine``'s own ROSCO inputs)."""
-    if name not in BASELINES:
-        raise ValueError(f"unknown baseline {name!r}; known baselines: {', '.join(BASELINES)}")
-    tune, options = BASELINE_OPTIONS[name]
-    options = _controller_options(options)
-    if turbine is not None:
-        return turbine.baseline_controller(fit=tune.get("fit", "exact"), **options)
-    schedule = tune_pitch_pi(params, aero, **tune)
-    return PIBaseline(schedule, params, aero=aero, **options)
-

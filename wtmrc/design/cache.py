@@ -6,22 +6,20 @@ module keeps it in the user's cache folder and gives it back, verified.
 
 What is cached
 --------------
-* :func:`controller`: :func:`wtmrc.design.controller` (an
-  :class:`~wtmrc.design.MRCController`), for the NREL 5 MW with the package's
-  defaults or for a :class:`wtmrc.plant.Turbine` with its own designs.
-  :func:`wtmrc.study.controller_gains` and
-  :func:`~wtmrc.study.turbine_gains` (so ``wtmrc simulate`` and ``wtmrc
-  montecarlo``) go through it.
-* :func:`controller_designs`: :func:`wtmrc.design.controller_designs` for a
-  turbine (the rotor-speed design, the torque design and their combination):
-  what ``wtmrc design`` prints and writes.
+* :func:`controller`: a named :class:`~wtmrc.design.MRCController`, for the
+  NREL 5 MW with the package's defaults or for a :class:`wtmrc.plant.Turbine`
+  with its own designs; the registry (:func:`wtmrc.study.registry.mrc`, so
+  ``wtmrc simulate`` and ``wtmrc montecarlo``) goes through it.
+* :func:`controller_designs`: :func:`wtmrc.design.formulation_designs` (the
+  rotor-speed design, the torque design and their combination) of one
+  formulation: what ``wtmrc design`` prints and writes.
 
 Only results that passed their own verification are stored.
 
 The key
 -------
 An entry's file name is a sha256 of its key, a JSON object with: the kind of
-entry, the controller name, the solver, the formulation and the values of the
+entry, the controller name (the formulation for designs), the solver, the formulation and the values of the
 two :class:`~wtmrc.design.DesignSpec` (Table I, or the turbine's), the turbine
 data (the text of its TOML file and the sha256 of its rotor-performance table;
 or the NREL 5 MW parameters of :func:`wtmrc.plant.nrel5mw`), the package
@@ -72,8 +70,8 @@ import pickle
 from pathlib import Path
 
 from wtmrc._io import atomic_write
-from wtmrc.design import designs as design
-from wtmrc.design.designs import CombinedDesign, Design
+from wtmrc.design.assembly import design_specs_for, formulation_designs
+from wtmrc.design.designs import CombinedDesign, Design, MRCController, design_specs
 from wtmrc.design.mrc import augment
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
@@ -142,15 +140,13 @@ def _turbine_key(turbine) -> dict:
     return {"turbine": to_toml(turbine), "table_sha256": hashlib.sha256(Path(turbine.table).read_bytes()).hexdigest()}
 
 
-def _key(kind: str, name: str, turbine, solver: str) -> dict:
+def _key(kind: str, name: str, formulation: str, turbine, solver: str) -> dict:
     import wtmrc
 
-
-    formulation = getattr(design, "_CONTROLLER_FORMULATION", {}).get(name)
-    specs = None if turbine is None else turbine.design_specs()
+    specs = None if turbine is None else design_specs_for(turbine)
     return {
         "kind": kind, "name": name, "solver": solver, "formulation": formulation,
-        "specs": repr(design.design_specs(formulation, specs) if formulation else specs),
+        "specs": repr(design_specs(formulation, specs)),
         **_turbine_key(turbine), "version": wtmrc.__version__, "package_sha256": _package_digest(),
     }
 
@@ -192,11 +188,11 @@ def _write(path: Path, key: dict, value) -> None:
         pass
 
 
-def _cached(kind: str, name: str, turbine, solver: str, compute, check):
+def _cached(kind: str, name: str, formulation: str, turbine, solver: str, compute, check):
     """``compute()``, or the entry of this key if it passes ``check`` (then returned as ``check`` gives it)."""
     if not enabled():
         return compute()
-    key = _key(kind, name, turbine, solver)
+    key = _key(kind, name, formulation, turbine, solver)
     path = _path(key)
     stored = _read(path, key)
     if stored is not None:
@@ -260,13 +256,13 @@ def _check_controller(value, name: str, turbine):
     import numpy as np
 
 
-    if not isinstance(value, design.MRCController) or value.name != name or not value.verified:
+    if not isinstance(value, MRCController) or value.name != name or not value.verified:
         return None
     ctrl = dataclasses.replace(value)
     if not all(np.all(np.isfinite(a)) for a in (ctrl.rules, ctrl.K, ctrl.K_w)) or ctrl.plant is None:
         return None
-    specs = None if turbine is None else turbine.design_specs()
-    rotor_spec, torque_spec = design.design_specs(ctrl.formulation, specs)
+    specs = None if turbine is None else design_specs_for(turbine)
+    rotor_spec, torque_spec = design_specs(ctrl.formulation, specs)
     region = DRegion(min(rotor_spec.alpha_min, torque_spec.alpha_min), max(rotor_spec.alpha_max, torque_spec.alpha_max),
                      max(rotor_spec.theta, torque_spec.theta))
     aug = augment(ctrl.plant, ctrl.reference, rules=ctrl.rules, integrator_names=("x_I_omega", "x_I_T"))
@@ -282,47 +278,32 @@ def _check_controller(value, name: str, turbine):
 # Entry points
 # --------------------------------------------------------------------------------------
 
-def controller(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", designs=None):
-    """:func:`wtmrc.design.controller` ``name`` (default the book's), from the cache when it holds it verified.
+def controller(name: str, formulation: str, compute, *, turbine=None, solver: str = "CLARABEL"):
+    """The :class:`~wtmrc.design.MRCController` ``name``: from the cache when it holds it verified, else ``compute()``.
 
     Parameters
     ----------
-    name : str, optional
-        A key of :data:`wtmrc.design.CONTROLLERS`.
+    name : str
+        The controller's name (part of the key; the stored controller must carry it).
+    formulation : str
+        Its synthesis formulation (part of the key, with the specifications it implies).
+    compute : callable
+        Returns the controller; called only when the entry must be computed.
     turbine : wtmrc.plant.Turbine, optional
-        Its own designs (:meth:`wtmrc.plant.Turbine.controller`); default
-        the package's NREL 5 MW and Table I.
+        Its own designs; default the package's NREL 5 MW and Table I.
     solver : str
         The cvxpy solver.
-    designs : callable, optional
-        Without ``turbine``: returns the ``(rotor, torque, combined)`` of ``name``'s formulation
-        (:func:`wtmrc.design.controller_designs`), called only when the entry must be computed.
     """
-
-    name = design.DEFAULT_CONTROLLER if name is None else design.check_controller_name(name)
-    if turbine is None:
-        def compute():
-            return design.controller(name, solver=solver, designs=None if designs is None else designs())
-    else:
-        def compute():
-            return turbine.controller(solver=solver, name=name)
-    return _cached("controller", name, turbine, solver, compute, lambda v: _check_controller(v, name, turbine))
+    return _cached("controller", name, formulation, turbine, solver, compute,
+                   lambda v: _check_controller(v, name, turbine))
 
 
-def controller_designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
-    """:func:`wtmrc.design.controller_designs` ``(rotor, torque, combined)``, from the cache when it holds them verified.
+def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABEL"):
+    """:func:`wtmrc.design.formulation_designs` ``(rotor, torque, combined)``, from the cache when it holds them verified.
 
     ``turbine`` (a :class:`wtmrc.plant.Turbine`) gives the plant, the table
     and the specifications, as ``wtmrc design --turbine`` passes them; default
     the package's NREL 5 MW and Table I.
     """
-
-    name = design.DEFAULT_CONTROLLER if name is None else design.check_controller_name(name)
-    if turbine is None:
-        def compute():
-            return design.controller_designs(name, solver=solver)
-    else:
-        def compute():
-            return design.controller_designs(name, turbine=turbine.params, aero=turbine.aero(),
-                                             specs=turbine.design_specs(), solver=solver)
-    return _cached("designs", name, turbine, solver, compute, _check_designs)
+    return _cached("designs", formulation, formulation, turbine, solver,
+                   lambda: formulation_designs(formulation, turbine=turbine, solver=solver), _check_designs)

@@ -72,20 +72,14 @@ __all__ = [
     "MRCController",
     "ROTOR_SPEED_SPEC",
     "TORQUE_SPEC",
-    "CONTROLLERS",
-    "DEFAULT_CONTROLLER",
     "TRACKING_ERROR_TORQUE_GAMMA",
-    "check_controller_name",
     "combine",
     "combined_feedback",
-    "controller",
-    "controller_designs",
     "design",
     "design_specs",
     "rigid_body_decoupled",
     "torque_row_design",
     "formulation_study",
-    "paper_controller",
     "per_unit_scaling",
     "rotor_speed_design",
     "smallest_gamma",
@@ -992,116 +986,3 @@ class MRCController:
         aug = augment(self.plant, reference, rules=self.rules, integrator_names=("x_I_omega", "x_I_T"))
         K, K_w, _ = _paper_form(aug, np.asarray(self.K_c), "tracking-error")
         return replace(self, reference=reference, K=K, K_w=K_w)
-
-
-#: The controllers the package builds by name (``wtmrc simulate --controller``), with what they are.
-CONTROLLERS = {
-    "mrc-2dof": "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
-                "model-matching feedforward of w (two degrees of freedom), anti-windup on, and the torque "
-                "reference derated in partial load (optimal-mode torque below 0.90 p.u. generator speed): "
-                "the book's default",
-    "mrc-2dof-no-derating": "mrc-2dof with the operator's torque reference passed to the reference model as it "
-                            "is, also in partial load (a lull below rated wind can stall the rotor)",
-    "mrc-2dof-pl": "mrc-2dof-no-derating with the PI baseline's partial-load torque fallback (NREL region "
-                   "2 / 2.5 law at fine pitch and low speed) limiting the torque demand instead",
-    "mrc-tracking-error": "tracking-error synthesis, the paper's one-degree-of-freedom law "
-                          "u = -sum h_j K_bar_j x_bar, no anti-windup",
-    "mrc-block-diagonal": "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
-                          "no anti-windup",
-}
-
-#: The book's default controller.
-DEFAULT_CONTROLLER = "mrc-2dof"
-
-_CONTROLLER_FORMULATION = {"mrc-2dof": "tracking-error", "mrc-2dof-no-derating": "tracking-error",
-                           "mrc-2dof-pl": "tracking-error",
-                           "mrc-tracking-error": "tracking-error", "mrc-block-diagonal": "block-diagonal"}
-
-
-def check_controller_name(name: str) -> str:
-    """``name`` if it is in :data:`CONTROLLERS`, else a ``ValueError`` listing the known names."""
-    if name not in CONTROLLERS:
-        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(CONTROLLERS)}")
-    return name
-
-
-def controller_designs(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-                       solver: str = "CLARABEL", specs=None) -> tuple[Design, Design, CombinedDesign]:
-    """The rotor-speed design, the torque design and their combination behind controller ``name``.
-
-    ``specs = (rotor_speed_spec, torque_spec)`` replaces Table I (another turbine:
-    :meth:`wtmrc.plant.Turbine.design_specs`); :func:`design_specs` adapts them
-    to the formulation.
-
-    Raises
-    ------
-    ValueError
-        For a name not in :data:`CONTROLLERS` (the message lists them).
-    wtmrc.exceptions.SynthesisError
-        If a synthesis is infeasible or not certified.
-    """
-    check_controller_name(name)
-    formulation = _CONTROLLER_FORMULATION[name]
-    spec_w, spec_t = design_specs(formulation, specs)
-    rotor = design(spec_w, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
-    if formulation == "tracking-error":
-        torque = torque_row_design(rotor, spec_t, turbine=turbine, aero=aero, solver=solver)
-    else:
-        torque = design(spec_t, turbine=turbine, aero=aero, solver=solver, formulation=formulation)
-    return rotor, torque, combine(rotor, torque)
-
-
-def controller(name: str = DEFAULT_CONTROLLER, *, turbine=None, aero=None,
-               solver: str = "CLARABEL", specs=None, designs=None) -> MRCController:
-    """Design, combine and verify the MRC controller ``name`` of :data:`CONTROLLERS` (1 to 3 s).
-
-    Both Table I designs are solved in the controller's formulation
-    (:func:`design_specs`), combined into ``K_MT`` (:func:`combine`) and checked
-    with the analysis LMI and the closed-loop eigenvalues. Nothing is cached
-    between calls. ``specs``: see :func:`controller_designs`. ``designs``: the
-    ``(rotor, torque, combined)`` of :func:`controller_designs` for ``name``'s formulation,
-    already solved (the controllers of one formulation share them: they differ only in how
-    the law runs), instead of solving them here.
-    """
-    if designs is None:
-        designs = controller_designs(name, turbine=turbine, aero=aero, solver=solver, specs=specs)
-    rotor, torque, comb = designs
-    check_controller_name(name)
-    if comb.formulation != _CONTROLLER_FORMULATION[name]:
-        raise ValueError(f"designs are of the {comb.formulation!r} formulation; {name!r} needs "
-                         f"{_CONTROLLER_FORMULATION[name]!r}")
-    formulation = comb.formulation
-    verified = bool(rotor.verification.passed and torque.verification.passed and comb.verified)
-    two_dof = name in ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl")
-    where = {"tracking-error": "one Lyapunov matrix on [e, x_I] for the D-region and the H-infinity LMI "
-                               "of the tracking-error system",
-             "block-diagonal": "D-region LMIs on plant + integrator, H-infinity LMI on the whole augmented "
-                               "model, block-diagonal X"}[formulation]
-    notes = (
-        f"{name}: K_MT of eq. Full_MRC_K from the Table I designs (gamma: rotor speed {rotor.gamma:g}, "
-        f"torque {torque.gamma:g}, per unit); {where}; reference model diag(tau_omega_r = "
-        f"{rotor.spec.tau_omega_r:g} s, tau_T_g = {torque.spec.tau_T_g:g} s)"
-        + ("; plus the model-matching feedforward of w" if two_dof else "")
-        + ("; torque reference derated in partial load." if name == "mrc-2dof" else ".")
-    )
-    ts = torque.ts
-    return MRCController(
-        rules=comb.rules, K=comb.K, reference=comb.aug.reference, state_names=comb.state_names,
-        verified=verified, gammas={"omega_r": rotor.gamma, "torque": torque.gamma}, notes=notes,
-        K_w=comb.K_w, formulation=formulation, two_dof=two_dof, anti_windup=two_dof,
-        partial_load=name == "mrc-2dof-pl", derate=name == "mrc-2dof", aero=ts.model.aero,
-        name=name,
-        K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
-    )
-
-
-def paper_controller(*, turbine=None, aero=None, solver: str = "CLARABEL", specs=None,
-                     name: str = "mrc-block-diagonal") -> MRCController:
-    """The first reproduction's controller (``"mrc-block-diagonal"``): Table I as printed.
-
-    Kept under its old name so that earlier scripts reproduce; the book's
-    default is :func:`controller` (``"mrc-2dof"``). ``name`` selects any
-    controller of :data:`CONTROLLERS`; ``specs`` replaces Table I (another
-    turbine: :meth:`wtmrc.plant.Turbine.design_specs`).
-    """
-    return controller(name, turbine=turbine, aero=aero, solver=solver, specs=specs)

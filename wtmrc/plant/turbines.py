@@ -27,12 +27,13 @@ text can be saved anywhere). Shipped: ``nrel5mw`` (the paper's turbine) and
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
-from wtmrc._validation import check_finite, check_positive
+from wtmrc._validation import check_finite, check_in_range, check_positive
 from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, TurbineParameters
 from wtmrc.plant.wind import IECClass
 
@@ -137,21 +138,6 @@ class Turbine:
             aero = self.__dict__["_aero"] = Aerodynamics(self.params, self.performance())
         return aero
 
-    def design_specs(self):
-        """``(rotor_speed_spec, torque_spec)``: :class:`wtmrc.design.DesignSpec` from :attr:`design`.
-
-        The rules are :attr:`rules`, the torque design's actuator time constant
-        :attr:`tau_T_g_act`.
-        """
-        from dataclasses import replace
-
-        from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
-
-        w, t = self.design["omega_r"], self.design["torque"]
-        rotor = replace(ROTOR_SPEED_SPEC, rules=self.rules, **w)
-        torque = replace(TORQUE_SPEC, rules=self.rules, tau_T_g_act=self.tau_T_g_act, **t)
-        return rotor, torque
-
     def simulation_options(self) -> dict:
         """Keyword arguments of :func:`wtmrc.sim.simulate` for this turbine:
         ``params``, ``aero``, ``dt``, ``tau_T_g_act``."""
@@ -162,26 +148,6 @@ class Turbine:
         ``wind_class``, ``category``, ``hub_height``, ``rotor_diameter``."""
         return {"wind_class": self.iec_class, "category": self.iec_category, "hub_height": self.hub_height,
                 "rotor_diameter": self.rotor_diameter}
-
-    def controller(self, solver: str = "CLARABEL", name: str | None = None):
-        """The MRC controller ``name`` (default: the book's, :data:`wtmrc.design.DEFAULT_CONTROLLER`)
-        of this turbine's two designs (:func:`wtmrc.design.controller` with :meth:`design_specs`);
-        solved on every call."""
-        from wtmrc.design.designs import DEFAULT_CONTROLLER, controller
-
-        return controller(DEFAULT_CONTROLLER if name is None else name, turbine=self.params, aero=self.aero(),
-                          solver=solver, specs=self.design_specs())
-
-    def baseline_controller(self, *, fit: str = "exact", **kwargs):
-        """The PI baseline tuned by ROSCO's rule (:func:`wtmrc.control.tune_pitch_pi`, ``fit`` its schedule) with
-        this turbine's ``baseline`` inputs and table; ``kwargs`` go to :class:`wtmrc.control.PIBaseline`."""
-        from wtmrc.control.pi import PIBaseline
-        from wtmrc.control.pi_tuning import tune_pitch_pi
-
-        aero = self.aero()
-        # the turbine's own ROSCO inputs, taken as ROSCO takes them (see wtmrc.control.pi_gains)
-        schedule = tune_pitch_pi(self.params, aero, allow_positive_kp=True, fit=fit, **self.baseline)
-        return PIBaseline(schedule, self.params, aero=aero, **kwargs)
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, Turbine):
@@ -351,13 +317,14 @@ def _from_dict(data: dict, path: Path) -> Turbine:
         design[dname] = {k: _number(d[k], f"design.{dname}.{k}", path, positive=True) for k in keys}
         if "source" in d:
             sources[f"design.{dname}"] = _string(d["source"], f"design.{dname}.source", path)
-    try:
-        from wtmrc.design.region import DRegion
-
-        for dname, d in design.items():
-            DRegion(d["alpha_min"], d["alpha_max"], d["theta"])
-    except ValueError as exc:
-        raise _err(path, f"design.{dname}", str(exc)) from None
+    for dname, d in design.items():  # the numbers of a D-region (wtmrc.design builds it)
+        if d["alpha_min"] >= d["alpha_max"]:
+            raise _err(path, f"design.{dname}", f"alpha_min must be smaller than alpha_max, got alpha_min = "
+                                                f"{d['alpha_min']:g} >= alpha_max = {d['alpha_max']:g}")
+        try:
+            check_in_range("theta", d["theta"], 0.0, math.pi / 2, low_open=True, unit="rad")
+        except ValueError as exc:
+            raise _err(path, f"design.{dname}", str(exc)) from None
 
     par = _table(data, "parameters", path)
     _check_keys(par, tuple(PARAMETER_UNITS), "parameters", path, required=tuple(PARAMETER_UNITS))

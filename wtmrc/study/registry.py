@@ -1,0 +1,377 @@
+"""The controllers by name: one registry for the command line, the scenarios, the Monte Carlo and the book.
+
+Each entry (:class:`ControllerEntry`) says what a name is and how it is built
+for a turbine:
+
+* an MRC entry (``kind="mrc"``): the synthesis formulation of its two Table I
+  designs (:func:`wtmrc.design.formulation_designs`) and the options of the
+  :class:`~wtmrc.design.MRCController` assembled from them
+  (:func:`wtmrc.design.mrc_controller`: the feedforward, anti-windup,
+  partial-load fallback and derating defaults). The controllers of one
+  formulation share its designs; they differ only in how the law runs;
+* a PI entry (``kind="pi"``): the keywords of :func:`wtmrc.control.tune_pitch_pi`
+  and of :class:`wtmrc.control.PIBaseline`.
+
+Building
+--------
+:func:`mrc` designs (or loads from the disk cache, :mod:`wtmrc.design.cache`)
+one MRC controller; :func:`gains` does the same once per process, turbine and
+name (the designs of a formulation solved at most once per process for the
+NREL 5 MW). :func:`pi` tunes a PI baseline. :func:`build` gives the simulation
+controller of a name (an :class:`~wtmrc.control.MRCPDCController` or a
+:class:`~wtmrc.control.PIBaseline`), :func:`resolve` that of anything a
+scenario accepts (a name, ``None``, MRC gains or a controller object) and
+:func:`campaign_controller` the picklable recipe a Monte Carlo sends its workers.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import PIBaseline
+from wtmrc.control.pi_tuning import tune_pitch_pi
+from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
+from wtmrc.design import cache
+from wtmrc.design.assembly import formulation_designs, mrc_controller
+from wtmrc.design.synthesis import FORMULATIONS
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbines import load_turbine, to_toml
+
+__all__ = [
+    "CONTROLLERS",
+    "DEFAULT_CONTROLLER",
+    "KINDS",
+    "ControllerEntry",
+    "build",
+    "campaign_controller",
+    "check_controller_name",
+    "designs",
+    "gains",
+    "mrc",
+    "names",
+    "pi",
+    "resolve",
+]
+
+#: The kinds of controller: model-reference control, or a PI baseline.
+KINDS = ("mrc", "pi")
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """One controller of :data:`CONTROLLERS`.
+
+    Attributes
+    ----------
+    name : str
+        As on the command line.
+    kind : {"mrc", "pi"}
+    description : str
+        What it is (one sentence, shown by the book and the command line).
+    formulation : str or None
+        MRC: the synthesis formulation of its designs (:data:`wtmrc.design.FORMULATIONS`);
+        None for a PI baseline.
+    options : dict
+        MRC: keywords of :func:`wtmrc.design.mrc_controller` (``two_dof``,
+        ``anti_windup``, ``partial_load``, ``derate``); PI: keywords of
+        :class:`wtmrc.control.PIBaseline`.
+    tuning : dict
+        PI: keywords of :func:`wtmrc.control.tune_pitch_pi` (``fit``); empty for MRC.
+
+    Raises
+    ------
+    ValueError
+        For an unknown kind, an MRC entry without a known formulation or a PI entry with one.
+    """
+
+    name: str
+    kind: str
+    description: str
+    formulation: str | None = None
+    options: dict = field(default_factory=dict)
+    tuning: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        if self.kind == "mrc" and self.formulation not in FORMULATIONS:
+            raise ValueError(f"an MRC entry needs a formulation of {', '.join(FORMULATIONS)}, "
+                             f"got {self.formulation!r}")
+        if self.kind == "pi" and (self.formulation is not None):
+            raise ValueError(f"a PI entry has no formulation, got {self.formulation!r}")
+
+
+_TWO_DOF = {"two_dof": True, "anti_windup": True}
+#: ROSCO's NREL 5 MW generator-speed filter as the PI's own continuous first-order filter. On
+#: sampled sensors :func:`wtmrc.study.with_measurements` replaces it by ROSCO's discrete filter.
+_ROSCO_FILTER = {"speed_filter_tau": 1.0 / ROSCO_NREL5MW_CORNER}
+
+#: Every controller by name, in the order the command line lists them. ``pi``, ``pi-cp`` and ``pi-fl``
+#: are unchanged since the comparison chapter (per-point schedule, no speed filter: they act on the
+#: exact generator speed like the MRC); ``pi-rosco`` is tuned and filtered as ROSCO's NREL 5 MW
+#: controller, ``pi-rosco-exact`` the same with the per-point schedule.
+CONTROLLERS = {e.name: e for e in (
+    ControllerEntry(
+        "mrc-2dof", "mrc",
+        "tracking-error synthesis (one Lyapunov matrix on [e, x_I], e = x - Pi x_r) plus the "
+        "model-matching feedforward of w (two degrees of freedom), anti-windup on, and the torque "
+        "reference derated in partial load (optimal-mode torque below 0.90 p.u. generator speed): "
+        "the book's default",
+        "tracking-error", {**_TWO_DOF, "derate": True}),
+    ControllerEntry(
+        "mrc-2dof-no-derating", "mrc",
+        "mrc-2dof with the operator's torque reference passed to the reference model as it "
+        "is, also in partial load (a lull below rated wind can stall the rotor)",
+        "tracking-error", dict(_TWO_DOF)),
+    ControllerEntry(
+        "mrc-2dof-pl", "mrc",
+        "mrc-2dof-no-derating with the PI baseline's partial-load torque fallback (NREL region "
+        "2 / 2.5 law at fine pitch and low speed) limiting the torque demand instead",
+        "tracking-error", {**_TWO_DOF, "partial_load": True}),
+    ControllerEntry(
+        "mrc-tracking-error", "mrc",
+        "tracking-error synthesis, the paper's one-degree-of-freedom law "
+        "u = -sum h_j K_bar_j x_bar, no anti-windup",
+        "tracking-error"),
+    ControllerEntry(
+        "mrc-block-diagonal", "mrc",
+        "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
+        "no anti-windup",
+        "block-diagonal"),
+    ControllerEntry(
+        "pi", "pi",
+        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback"),
+    ControllerEntry(
+        "pi-cp", "pi",
+        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
+        options={"torque_mode": "constant_power"}),
+    ControllerEntry(
+        "pi-fl", "pi",
+        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
+        options={"partial_load": False}),
+    ControllerEntry(
+        "pi-rosco", "pi",
+        "gain-scheduled PI as ROSCO tunes it (A, B fitted linearly in wind speed), ROSCO's "
+        "generator-speed low-pass filter (0.25 Hz), constant torque, partial-load torque fallback",
+        options=dict(_ROSCO_FILTER), tuning={"fit": "linear"}),
+    ControllerEntry(
+        "pi-rosco-exact", "pi",
+        "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit",
+        options=dict(_ROSCO_FILTER), tuning={"fit": "exact"}),
+)}
+
+#: The book's default controller.
+DEFAULT_CONTROLLER = "mrc-2dof"
+
+
+def names(kind: str | None = None) -> tuple[str, ...]:
+    """The names of :data:`CONTROLLERS` (of one ``kind``, ``"mrc"`` or ``"pi"``, if given), in order."""
+    return tuple(n for n, e in CONTROLLERS.items() if kind is None or e.kind == kind)
+
+
+def check_controller_name(name, kind: str | None = None) -> str:
+    """``name`` if it is in :data:`CONTROLLERS` (and of ``kind``, if given).
+
+    Raises
+    ------
+    ValueError
+        Naming the value and listing the allowed names.
+    """
+    allowed = names(kind)
+    if not isinstance(name, str) or name not in allowed:
+        what = "baseline" if kind == "pi" else "controller"
+        raise ValueError(f"unknown {what} {name!r}; known {what}s: {', '.join(allowed)}")
+    return name
+
+
+# --------------------------------------------------------------------------------------
+# MRC controllers
+# --------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def _formulation_designs(formulation: str):
+    """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
+    return formulation_designs(formulation)
+
+
+def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", designs=None):
+    """The :class:`~wtmrc.design.MRCController` ``name`` (default the book's), through the disk cache.
+
+    Parameters
+    ----------
+    name : str, optional
+        An MRC name of :data:`CONTROLLERS`.
+    turbine : wtmrc.plant.Turbine, name or path, optional
+        Its own designs (:func:`wtmrc.design.design_specs_for`); default the NREL 5 MW and Table I.
+    solver : str
+        The cvxpy solver.
+    designs : callable, optional
+        Returns the ``(rotor, torque, combined)`` of the name's formulation for this turbine,
+        called only when the controller must be computed; default: solved here.
+
+    Raises
+    ------
+    ValueError
+        For a name that is not an MRC controller's.
+    wtmrc.exceptions.SynthesisError
+        If a synthesis is infeasible or not certified.
+    """
+    entry = CONTROLLERS[DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")]
+    t = None if turbine is None else load_turbine(turbine)
+
+    def compute():
+        solved = (formulation_designs(entry.formulation, turbine=t, solver=solver) if designs is None
+                  else designs())
+        return mrc_controller(solved, name=entry.name, **entry.options)
+
+    return cache.controller(entry.name, entry.formulation, compute, turbine=t, solver=solver)
+
+
+def designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
+    """The ``(rotor, torque, combined)`` behind the MRC controller ``name``, through the disk cache.
+
+    What ``wtmrc design`` prints: the designs of the name's formulation
+    (:func:`wtmrc.design.formulation_designs`) for ``turbine`` (default the NREL 5 MW).
+    """
+    entry = CONTROLLERS[DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")]
+    return cache.controller_designs(entry.formulation, turbine=None if turbine is None else load_turbine(turbine),
+                                    solver=solver)
+
+
+@functools.lru_cache(maxsize=None)
+def _nrel_gains(name: str):
+    """:func:`mrc` of a checked name for the NREL 5 MW: once per process, the designs shared per formulation."""
+    return mrc(name, designs=lambda: _formulation_designs(CONTROLLERS[name].formulation))
+
+
+_TURBINE_GAINS: dict = {}
+
+
+def gains(name: str | None = None, turbine=None):
+    """:func:`mrc` ``name`` (default the book's), solved once per process, turbine description and name.
+
+    The design is deterministic (fixed solver settings), so keeping it only saves
+    the seconds of synthesis that every scenario would otherwise repeat; across
+    processes the disk cache keeps it (verified again when loaded; ``WTMRC_NO_CACHE=1``
+    turns that off).
+    """
+    name = DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")
+    if turbine is None:
+        return _nrel_gains(name)
+    t = load_turbine(turbine)
+    key = (to_toml(t), name)
+    if key not in _TURBINE_GAINS:
+        _TURBINE_GAINS[key] = mrc(name, turbine=t)
+    return _TURBINE_GAINS[key]
+
+
+# --------------------------------------------------------------------------------------
+# PI baselines
+# --------------------------------------------------------------------------------------
+
+
+def pi(name: str = "pi", params=None, aero=None, *, turbine=None) -> PIBaseline:
+    """The PI baseline ``name`` tuned for ``params`` (NREL 5 MW by default) and ``aero``, or for
+    ``turbine`` with that turbine's own ROSCO inputs (its ``baseline`` ``omega_n``, ``zeta``, taken
+    as ROSCO takes them, see :func:`wtmrc.control.pi_gains`) and table.
+
+    Raises
+    ------
+    ValueError
+        For a name that is not a PI baseline's.
+    """
+    entry = CONTROLLERS[check_controller_name(name, "pi")]
+    if turbine is not None:
+        t = load_turbine(turbine)
+        aero = t.aero()
+        schedule = tune_pitch_pi(t.params, aero, allow_positive_kp=True, fit=entry.tuning.get("fit", "exact"),
+                                 **t.baseline)
+        return PIBaseline(schedule, t.params, aero=aero, **entry.options)
+    params = nrel5mw() if params is None else params
+    return PIBaseline(tune_pitch_pi(params, aero, **entry.tuning), params, aero=aero, **entry.options)
+
+
+# --------------------------------------------------------------------------------------
+# Simulation controllers
+# --------------------------------------------------------------------------------------
+
+
+def build(name: str | None = None, turbine=None, *, params=None, aero=None, anti_windup: bool | None = None,
+          coordinates: str = "deviation", **taus):
+    """The simulation controller ``name`` (default the book's) for ``turbine`` (default the NREL 5 MW).
+
+    An MRC name gives :func:`gains` wrapped in :class:`wtmrc.control.MRCPDCController`
+    with ``anti_windup`` (None: the controller's own default), ``coordinates`` and
+    ``aero`` (the table of the deviation coordinates' operating points); ``taus``
+    (``tau_omega_r``, ``tau_T_g``), if given, replace the reference model's time
+    constants (feedback gains unchanged). A PI name gives :func:`pi` for ``params``
+    or ``turbine`` (the MRC options do not apply to it).
+
+    Raises
+    ------
+    ValueError
+        For a name not in :data:`CONTROLLERS` (the message lists them).
+    """
+    name = DEFAULT_CONTROLLER if name is None else check_controller_name(name)
+    if CONTROLLERS[name].kind == "pi":
+        return pi(name, params, turbine=turbine)
+    return _wrap(gains(name, turbine), anti_windup, coordinates, aero, taus)
+
+
+def _wrap(mrc_gains, anti_windup, coordinates, aero, taus):
+    taus = {k: v for k, v in taus.items() if v is not None}
+    if taus:
+        mrc_gains = mrc_gains.with_reference_time_constants(**taus)
+    return MRCPDCController(mrc_gains, anti_windup=anti_windup, coordinates=coordinates, aero=aero)
+
+
+_PROTOCOL = ("initial_state", "command", "derivatives", "reference_output")
+
+
+def resolve(controller=None, *, anti_windup: bool | None = None, coordinates: str = "deviation",
+            params=None, turbine=None, aero=None, **taus):
+    """The simulation controller for anything a scenario accepts (see :mod:`wtmrc.study.scenarios`).
+
+    ``controller`` may be ``None`` or a name (:func:`build`), an MRC gain object
+    (``rules``, ``K``, ``reference``: wrapped as :func:`build` wraps its gains) or a
+    :class:`wtmrc.control.Controller`, used as it is (its own options kept; ``taus``
+    applied if it has ``with_reference_time_constants``).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, or an object that is none of these (the message names
+        the first missing method of the controller protocol).
+    """
+    if controller is None or isinstance(controller, str):
+        return build(controller, turbine, params=params, aero=aero, anti_windup=anti_windup,
+                     coordinates=coordinates, **taus)
+    taus = {k: v for k, v in taus.items() if v is not None}
+    if all(callable(getattr(controller, m, None)) for m in _PROTOCOL):
+        if taus and hasattr(controller, "with_reference_time_constants"):
+            return controller.with_reference_time_constants(**taus)
+        return controller
+    if hasattr(controller, "K") and hasattr(controller, "rules") and hasattr(controller, "reference"):
+        return _wrap(controller, anti_windup, coordinates, aero, taus)
+    missing = next(m for m in _PROTOCOL if not callable(getattr(controller, m, None)))
+    raise ValueError(
+        "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
+        f"wtmrc.control.Controller; {type(controller).__name__} has no method {missing!r}"
+    )
+
+
+def campaign_controller(name: str, params=None, turbine=None) -> tuple:
+    """``(controller, options)`` of ``name`` for :func:`wtmrc.study.turbulent_run`: a picklable recipe.
+
+    For an MRC name the gains (:func:`gains`) with the options the scenario wraps them with
+    (``anti_windup=None``: the controller's own default; deviation coordinates), so that the
+    scenario builds the :class:`~wtmrc.control.MRCPDCController` where it runs; for a PI name
+    the tuned :func:`pi` and no options.
+    """
+    name = check_controller_name(name)
+    if CONTROLLERS[name].kind == "pi":
+        return pi(name, params, turbine=turbine), {}
+    return gains(name, turbine), {"anti_windup": None, "coordinates": "deviation"}
