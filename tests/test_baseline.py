@@ -315,21 +315,21 @@ def test_linear_fit_schedule_is_roscos_rule_on_fitted_lines():
 
 
 def test_named_baselines_old_names_unchanged_rosco_names_filtered():
-    from wtmrc.control.pi import BASELINES, baseline_controller
+    from wtmrc.study.registry import names, pi
     from wtmrc.control.pi_tuning import tune_pitch_pi
     from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
     from wtmrc.plant.turbine import nrel5mw
 
     p = nrel5mw()
-    assert {"pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact"} <= set(BASELINES)
+    assert {"pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact"} <= set(names("pi"))
     exact = tune_pitch_pi(p)
     for name in ("pi", "pi-cp", "pi-fl"):
-        c = baseline_controller(name, p)
+        c = pi(name, p)
         assert c.speed_filter_tau is None and c.schedule.fit == "exact"
         assert np.array_equal(c.schedule.kp, exact.kp)
-    r = baseline_controller("pi-rosco", p)
+    r = pi("pi-rosco", p)
     assert r.schedule.fit == "linear" and r.speed_filter_tau == pytest.approx(1.0 / ROSCO_NREL5MW_CORNER)
-    e = baseline_controller("pi-rosco-exact", p)
+    e = pi("pi-rosco-exact", p)
     assert e.schedule.fit == "exact" and e.speed_filter_tau == r.speed_filter_tau
     assert r.with_speed_filter_tau(None).state_names == ("beta_I",) and r.state_names == ("beta_I", "omega_g_filtered")
     with pytest.raises(ValueError, match="fit must be one of .*'exact', 'linear'.* got 'quadratic'"):

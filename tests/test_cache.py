@@ -8,15 +8,17 @@ import numpy as np
 import pytest
 
 from wtmrc.design import cache, designs as design
-from wtmrc.study import scenarios
+from wtmrc.study import registry
 
 NAME = "mrc-block-diagonal"  # the quickest synthesis (about 2 s)
+FORMULATION = registry.CONTROLLERS[NAME].formulation
 
 
 @pytest.fixture(scope="module")
 def real():
     """One real controller and one real design triple (synthesised once for the module)."""
-    return {"controller": design.controller(NAME), "designs": design.controller_designs(NAME)}
+    with cache.disabled():
+        return {"controller": registry.mrc(NAME), "designs": registry.designs(NAME)}
 
 
 @pytest.fixture
@@ -26,16 +28,17 @@ def counted(real, tmp_path, monkeypatch):
     monkeypatch.setenv(cache.ENV_DIR, str(tmp_path / "cache"))
     calls = {"controller": 0, "designs": 0}
 
-    def fake_controller(name, **kwargs):
+    def fake_controller(designs, **kwargs):
         calls["controller"] += 1
         return real["controller"]
 
-    def fake_designs(name, **kwargs):
+    def fake_designs(formulation, **kwargs):
         calls["designs"] += 1
         return real["designs"]
 
-    monkeypatch.setattr(design, "controller", fake_controller)
-    monkeypatch.setattr(design, "controller_designs", fake_designs)
+    monkeypatch.setattr(registry, "mrc_controller", fake_controller)
+    monkeypatch.setattr(registry, "formulation_designs", lambda formulation, **kwargs: real["designs"])
+    monkeypatch.setattr(cache, "formulation_designs", fake_designs)
     return calls
 
 
@@ -44,27 +47,27 @@ def _entries():
 
 
 def test_a_hit_returns_the_stored_controller_without_synthesis(counted, real):
-    first = cache.controller(NAME)
+    first = registry.mrc(NAME)
     assert counted["controller"] == 1 and len(_entries()) == 1
-    again = cache.controller(NAME)
+    again = registry.mrc(NAME)
     assert counted["controller"] == 1  # loaded, not synthesised
     assert again is not real["controller"] and np.array_equal(again.K, real["controller"].K)
     assert np.array_equal(again.K_w, first.K_w) and again.name == NAME and again.verified
     assert not again.K.flags.writeable  # rebuilt through the class, as a new controller is
-    d1 = cache.controller_designs(NAME)
-    d2 = cache.controller_designs(NAME)
+    d1 = registry.designs(NAME)
+    d2 = registry.designs(NAME)
     assert counted["designs"] == 1 and len(_entries()) == 2
     assert np.array_equal(d2[2].K, d1[2].K) and d2[0].gamma == d1[0].gamma
 
 
 def test_a_changed_specification_is_a_miss(counted, monkeypatch):
-    cache.controller(NAME)
-    cache.controller(NAME)
+    registry.mrc(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 1
     monkeypatch.setattr(design, "TORQUE_SPEC", dataclasses.replace(design.TORQUE_SPEC, gamma=1.6))
-    cache.controller(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 2 and len(_entries()) == 2
-    cache.controller(NAME, solver="SCS")  # the solver is part of the key
+    registry.mrc(NAME, solver="SCS")  # the solver is part of the key
     assert counted["controller"] == 3
 
 
@@ -72,19 +75,19 @@ def test_the_turbine_data_are_part_of_the_key(tmp_path):
     from wtmrc.plant.turbines import load_turbine, to_toml
 
     t = load_turbine("nrel5mw")
-    base = cache._key("controller", NAME, t, "CLARABEL")
-    assert base == cache._key("controller", NAME, load_turbine("nrel5mw"), "CLARABEL")
+    base = cache._key("controller", NAME, FORMULATION, t, "CLARABEL")
+    assert base == cache._key("controller", NAME, FORMULATION, load_turbine("nrel5mw"), "CLARABEL")
     other = tmp_path / "t.toml"
     text = to_toml(t)
     assert f'title = "{t.title}"' in text
     other.write_text(text.replace(f'title = "{t.title}"', 'title = "a copy"', 1))
-    assert cache._key("controller", NAME, load_turbine(other), "CLARABEL") != base
-    assert cache._key("controller", NAME, None, "CLARABEL")["turbine"] == "default"
+    assert cache._key("controller", NAME, FORMULATION, load_turbine(other), "CLARABEL") != base
+    assert cache._key("controller", NAME, FORMULATION, None, "CLARABEL")["turbine"] == "default"
 
 
 @pytest.mark.parametrize("damage", ["truncate", "flip", "garbage", "empty", "header"])
 def test_a_corrupted_entry_is_recomputed_and_rewritten(counted, damage):
-    cache.controller(NAME)
+    registry.mrc(NAME)
     [path] = _entries()
     data = path.read_bytes()
     broken = {
@@ -95,58 +98,58 @@ def test_a_corrupted_entry_is_recomputed_and_rewritten(counted, damage):
         "header": data.replace(b'"sha256"', b'"sha257"', 1),
     }[damage]
     path.write_bytes(broken)
-    assert cache.controller(NAME).verified
+    assert registry.mrc(NAME).verified
     assert counted["controller"] == 2  # recomputed
     assert path.read_bytes() == data  # and rewritten
-    cache.controller(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 2
 
 
 def test_an_entry_that_fails_the_verifier_is_not_trusted(counted, real):
     # a well-formed entry (right key, right checksum) whose gains destabilise the loop: only the
     # numpy verifier can tell
-    cache.controller(NAME)
+    registry.mrc(NAME)
     [path] = _entries()
-    key = cache._key("controller", NAME, None, "CLARABEL")
+    key = cache._key("controller", NAME, FORMULATION, None, "CLARABEL")
     bad = dataclasses.replace(real["controller"], K=-np.asarray(real["controller"].K))
     cache._write(path, key, bad)
     assert cache._read(path, key) is not None  # readable ...
-    got = cache.controller(NAME)
+    got = registry.mrc(NAME)
     assert counted["controller"] == 2 and np.array_equal(got.K, real["controller"].K)  # ... but recomputed
     # the same for a design triple whose certificate X_c no longer fits its gains
-    cache.controller_designs(NAME)
+    registry.designs(NAME)
     path = next(p for p in _entries() if p.name.startswith("designs-"))
     rotor, torque, comb = real["designs"]
     wrong = dataclasses.replace(rotor, gains=dataclasses.replace(rotor.gains, X_c=-rotor.gains.X_c))
-    cache._write(path, cache._key("designs", NAME, None, "CLARABEL"), (wrong, torque, comb))
-    cache.controller_designs(NAME)
+    cache._write(path, cache._key("designs", FORMULATION, FORMULATION, None, "CLARABEL"), (wrong, torque, comb))
+    registry.designs(NAME)
     assert counted["designs"] == 2
 
 
 def test_a_stale_version_is_recomputed(counted, monkeypatch):
     import wtmrc
 
-    cache.controller(NAME)
+    registry.mrc(NAME)
     [old] = _entries()
     monkeypatch.setattr(wtmrc, "__version__", "999.0")
-    cache.controller(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 2 and len(_entries()) == 2
     # an entry of the old version under the new name (a renamed or copied file): its stored key says stale
     new = next(p for p in _entries() if p != old)
     new.write_bytes(old.read_bytes())
-    cache.controller(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 3 and new.read_bytes() != old.read_bytes()
     # a changed source file of the package is a new key too, whatever the version
     monkeypatch.setattr(cache, "_package_digest", lambda: "0" * 64)
-    cache.controller(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 4
 
 
 def test_the_environment_variable_turns_it_off(counted, monkeypatch):
     monkeypatch.setenv(cache.ENV_OFF, "1")
     assert not cache.enabled()
-    cache.controller(NAME)
-    cache.controller(NAME)
+    registry.mrc(NAME)
+    registry.mrc(NAME)
     assert counted["controller"] == 2 and _entries() == []
     monkeypatch.setenv(cache.ENV_OFF, "0")
     assert cache.enabled()
@@ -162,12 +165,12 @@ def test_the_flag_turns_it_off(counted, monkeypatch, tmp_path, capsys):
     assert main(["design", "--controller", NAME] + out) == 0
     assert counted["designs"] == 2 and len(_entries()) == 1
     assert "all verified: True" in capsys.readouterr().out
-    # simulate builds its controller through scenarios.turbine_gains (kept per process: cleared here)
-    monkeypatch.setattr(scenarios, "_TURBINE_GAINS", {})
+    # simulate builds its controller through registry.gains (kept per process: cleared here)
+    monkeypatch.setattr(registry, "_TURBINE_GAINS", {})
     sim = ["simulate", "turbulent", "--controller", NAME, "--duration", "1", "--out", str(tmp_path / "s.csv")]
     assert main(sim + ["--no-cache"]) == 0
     assert counted["controller"] == 1 and len(_entries()) == 1
-    monkeypatch.setattr(scenarios, "_TURBINE_GAINS", {})
+    monkeypatch.setattr(registry, "_TURBINE_GAINS", {})
     assert main(sim) == 0
     assert counted["controller"] == 2 and len(_entries()) == 2
     with cache.disabled():
@@ -179,7 +182,7 @@ def test_an_unusable_cache_folder_never_fails(counted, monkeypatch, tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
     monkeypatch.setenv(cache.ENV_DIR, str(blocker / "cache"))
-    assert cache.controller(NAME).verified and cache.controller(NAME).verified
+    assert registry.mrc(NAME).verified and registry.mrc(NAME).verified
     assert counted["controller"] == 2
 
 

@@ -16,13 +16,13 @@ from wtmrc.design.designs import (
     DesignSpec,
     MRCController,
     combine,
-    paper_controller,
     rotor_speed_design,
     table_one,
     torque_design,
     tracking_eigenvalue_spread,
 )
 from wtmrc.design import DRegion
+from wtmrc.study import registry
 
 
 @pytest.fixture(scope="module")
@@ -133,7 +133,7 @@ def test_tracking_eigenvalues_claim_holds_only_for_the_reference_poles(designs):
 
 
 def test_paper_controller_record_and_reference_swap():
-    ctrl = paper_controller()
+    ctrl = registry.mrc("mrc-block-diagonal")
     assert isinstance(ctrl, MRCController)
     assert ctrl.verified
     assert ctrl.K.shape == (14, 2, 8) and ctrl.rules.tolist() == [float(v) for v in range(12, 26)]
@@ -194,13 +194,10 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
 # ----------------------------------------------------------------- the book's default controller
 @pytest.fixture(scope="module")
 def default_designs():
-    from wtmrc.design.designs import controller_designs
-
-    return controller_designs("mrc-2dof")
+    return registry.designs("mrc-2dof")
 
 
 def test_default_controller_is_certified_and_decoupled(default_designs):
-    from wtmrc.design.designs import controller
     from wtmrc.plant.turbine import nrel5mw
 
     rotor, torque, comb = default_designs
@@ -217,15 +214,13 @@ def test_default_controller_is_certified_and_decoupled(default_designs):
     assert np.all(comb.K_c[:, 0, 1:4] == 0) and np.all(comb.K_c[:, 0, 5] == 0) and np.all(comb.K_c[:, 1, 4] == 0)
     # the pitch row is the rotor-speed design's, in the torque-row synthesis too
     assert np.allclose(torque.K[:, 0, 0], rotor.K[:, 0, 0]) and np.allclose(torque.K[:, 0, 6], rotor.K[:, 0, 2])
-    ctrl = controller("mrc-2dof")
+    ctrl = registry.mrc("mrc-2dof")
     assert ctrl.verified and ctrl.two_dof and ctrl.anti_windup
     assert np.array_equal(ctrl.feedforward, ctrl.K_w) and np.any(ctrl.K_w != 0)
 
 
 def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
-    from wtmrc.design.designs import controller
-
-    ctrl = controller("mrc-2dof")
+    ctrl = registry.mrc("mrc-2dof")
     frt = ctrl.with_reference_time_constants(tau_T_g=0.025)
     assert frt.time_constants == pytest.approx((10.0, 0.025))
     assert np.array_equal(frt.K_c, ctrl.K_c)                     # feedback unchanged
@@ -238,17 +233,15 @@ def test_frt_reference_rebuilds_the_feedforward_not_the_feedback():
         gamma_w = c.K_w - c.K_c[:, :, :4] @ sol.Pi_w[None]
         assert np.allclose(gamma_w[:, 1, 1], 0.3 / tau, rtol=1e-6)
         assert np.allclose(gamma_w, sol.Gamma_w)
-    one_dof = controller("mrc-block-diagonal").with_reference_time_constants(tau_T_g=0.025)
+    one_dof = registry.mrc("mrc-block-diagonal").with_reference_time_constants(tau_T_g=0.025)
     assert not one_dof.two_dof and np.all(one_dof.feedforward == 0)
 
 
 def test_unknown_controller_name_lists_the_known_ones():
-    from wtmrc.design.designs import check_controller_name
-
     with pytest.raises(ValueError, match=r"unknown controller .lqr.; known controllers: mrc-2dof, "
                                          r"mrc-2dof-no-derating, mrc-2dof-pl, "
                                          r"mrc-tracking-error, mrc-block-diagonal"):
-        check_controller_name("lqr")
+        registry.check_controller_name("lqr", "mrc")
 
 
 def test_formulation_study_on_two_workers_gives_the_same_rows():
@@ -264,13 +257,11 @@ def test_formulation_study_on_two_workers_gives_the_same_rows():
 
 
 def test_controllers_of_one_formulation_share_their_designs():
-    from wtmrc.design.designs import controller, controller_designs
-
-    designs = controller_designs("mrc-2dof")
+    designs = registry.designs("mrc-2dof")
     for name in ("mrc-2dof-no-derating", "mrc-tracking-error"):
-        shared, own = controller(name, designs=designs), controller(name)
+        shared, own = registry.mrc(name, designs=lambda: designs), registry.mrc(name)
         np.testing.assert_array_equal(shared.K, own.K)
         np.testing.assert_array_equal(shared.K_w, own.K_w)
         assert (shared.derate, shared.two_dof, shared.notes) == (own.derate, own.two_dof, own.notes)
     with pytest.raises(ValueError, match="designs are of the 'tracking-error' formulation; 'mrc-block-diagonal' needs"):
-        controller("mrc-block-diagonal", designs=designs)
+        registry.mrc("mrc-block-diagonal", designs=lambda: designs)

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from wtmrc.study import registry
 from wtmrc.study import scenarios
 from wtmrc.measure.estimation import (
     DEFAULT_OBSERVER_REGION,
@@ -38,7 +39,7 @@ def design():
 
 @pytest.fixture(scope="module")
 def turbulent_run():
-    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, monitors=_monitors())
+    w = EstimatedMeasurements(registry.build(), seed=1, monitors=_monitors())
     r = scenarios.turbulent(16.0, seed=1, duration=40.0, controller=w)
     return r, w
 
@@ -123,7 +124,7 @@ def test_closed_loop_estimates_track_the_wind(turbulent_run):
 def test_closed_loop_is_deterministic_by_seed():
     runs = []
     for seed in (1, 1, 2):
-        w = EstimatedMeasurements(scenarios.default_controller(), seed=seed)
+        w = EstimatedMeasurements(registry.build(), seed=seed)
         r = scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)  # same wind, sensor seed varies
         runs.append((r.generator_torque, w.history()["wind_speed_estimate"]))
     assert np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])
@@ -131,7 +132,7 @@ def test_closed_loop_is_deterministic_by_seed():
 
 
 def test_ideal_sensors_give_near_exact_states():
-    w = EstimatedMeasurements(scenarios.default_controller(), SensorSettings.ideal(), seed=1)
+    w = EstimatedMeasurements(registry.build(), SensorSettings.ideal(), seed=1)
     r = scenarios.turbulent(16.0, seed=1, duration=20.0, controller=w)
     e = wind_estimate_errors(r, w, after=5.0)
     assert e["rotor_speed"] < 1e-4 and e["torsion_angle"] < 5e-5  # torsion about 4.8e-3 rad
@@ -174,11 +175,11 @@ class _LosesTrackAt:
 
 
 def test_lost_track_is_a_divergence_with_its_time():
-    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, wind_estimator=_LosesTrackAt(2.0))
+    w = EstimatedMeasurements(registry.build(), seed=1, wind_estimator=_LosesTrackAt(2.0))
     r = scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)
     assert r.diverged and r.diverged_at == pytest.approx(2.0)
     assert isinstance(w.lost_track, EstimatorLostTrack) and w.lost_track.time == pytest.approx(2.0)
-    w = EstimatedMeasurements(scenarios.default_controller(), seed=1, wind_estimator=_LosesTrackAt(2.0),
+    w = EstimatedMeasurements(registry.build(), seed=1, wind_estimator=_LosesTrackAt(2.0),
                               on_lost_track="raise")
     with pytest.raises(SimulationDiverged, match="lost at t = 2 s"):
         scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)
@@ -251,7 +252,7 @@ def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
     with pytest.raises(ValueError, match="time_scale must be > 0, got 0"):
         wind_noise_intensity(16.0, 0.0)
     with pytest.raises(ValueError, match="observer_options must be a dict or None, got list"):
-        EstimatedMeasurements(scenarios.default_controller(), seed=1, observer_options=[("wind_noise", 1.0)])
+        EstimatedMeasurements(registry.build(), seed=1, observer_options=[("wind_noise", 1.0)])
 
 
 def test_observer_told_the_rotor_effective_wind_tracks_it_better():
@@ -284,7 +285,7 @@ def test_low_pass_filter():
 
 
 def test_bad_input():
-    ctrl = scenarios.default_controller()
+    ctrl = registry.build()
     with pytest.raises(ValueError, match="wind estimator must be one of"):
         EstimatedMeasurements(ctrl, seed=1, wind_estimator="kalman")
     with pytest.raises(ValueError, match="on_lost_track must be one of"):

@@ -10,6 +10,7 @@ import math
 
 import pytest
 
+from wtmrc.study import registry
 from wtmrc.design.design_rules import derive_design, drive_train_mode
 from wtmrc.plant.turbine import pitch_comparison, steady_state
 from wtmrc.plant.turbines import load_turbine
@@ -77,9 +78,9 @@ def test_iea_file_holds_what_the_rules_of_thumb_give(iea):
 
 @pytest.fixture(scope="module")
 def gains(iea):
-    from wtmrc.study.scenarios import turbine_gains
+    from wtmrc.study.registry import gains
 
-    return turbine_gains(iea)
+    return gains(None, iea)
 
 
 def test_both_designs_and_k_mt_verified(gains):
@@ -104,7 +105,7 @@ def test_iea_gust_uses_its_own_rotor_and_site(iea):
     from wtmrc.plant.wind import eog_amplitude
 
     g = __import__("wtmrc.study", fromlist=["gust"]).gust(16.0, turbine=iea, duration=20.0,
-                                                             controller=iea.baseline_controller())
+                                                             controller=registry.pi("pi", turbine=iea))
     amp = eog_amplitude(16.0, "I", "B", 150.0, iea.rotor_diameter)
     assert amp < eog_amplitude(16.0, "I", "B", 90.0, 126.0)       # larger rotor, smaller gust
     assert g.wind_speed.max() == pytest.approx(16.0 + 0.37 * amp * 2.0, rel=5e-3)

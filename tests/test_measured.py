@@ -13,6 +13,7 @@ import copy
 import numpy as np
 import pytest
 
+from wtmrc.study import registry
 from wtmrc.sim import kernel as K
 from wtmrc.study import scenarios
 from wtmrc.control.pi import PIBaseline
@@ -57,7 +58,7 @@ def _assert_same(run, wrappers, columns=("rotor_speed", "generator_speed", "gene
 
 
 def test_the_default_wrapper_compiles_and_equals_its_python_methods():
-    inner = scenarios.default_controller()
+    inner = registry.build()
     compiled, python = _pair(inner, seed=3)
     assert compiled.kernel_estimator is not None
     run = lambda w: scenarios.turbulent(14.0, seed=3, duration=15.0, controller=w)  # noqa: E731
@@ -85,13 +86,13 @@ def test_compiled_pi_with_rosco_filter_and_other_sensors_equal_python():
 
 
 def test_compiled_gust_and_frt_equal_python():
-    inner = scenarios.default_controller()
+    inner = registry.build()
     _assert_same(lambda w: scenarios.gust(16.0, controller=w, duration=16.0), _pair(inner, seed=4))
     _assert_same(lambda w: scenarios.frt(16.0, controller=w, duration=4.0), _pair(inner, seed=4))
 
 
 def test_compiled_loss_of_track_is_reported_as_python_reports_it():
-    inner = scenarios.default_controller()
+    inner = registry.build()
     sensors = NREL5MW_SENSORS.scaled(100.0)  # 5 deg of pitch noise: the reading leaves the table
     run = lambda w: scenarios.turbulent(16.0, seed=1, duration=10.0, controller=w)  # noqa: E731
     rc, rp, wc, wp = _assert_same(run, _pair(inner, sensors))
@@ -104,7 +105,7 @@ def test_compiled_loss_of_track_is_reported_as_python_reports_it():
 def test_what_does_not_compile_runs_as_python():
     from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
-    inner = scenarios.default_controller()
+    inner = registry.build()
     p = nrel5mw()
     aero = Aerodynamics(p)
     for options in ({"monitors": ("ekf",)}, {"wind_estimator": "ekf"}, {"on_lost_track": "raise"}):

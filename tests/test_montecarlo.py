@@ -370,9 +370,10 @@ _NO_HTTP = {"dashboard_address": None, "scheduler_kwargs": {"dashboard": False, 
 
 def test_run_chunk_is_the_unit_of_work():
     from wtmrc.plant.turbine import nrel5mw
+    from wtmrc.study.registry import campaign_controller
 
     p = nrel5mw()
-    specs = mc._specs(("pi",), p)
+    specs = {"pi": campaign_controller("pi", p)}
     options = {"duration": 5.0, "t_start": None, "params": p, "dt": 0.01}
     out = mc.run_chunk([(7, ("pi", 14.0, 1)), (3, ("pi", 14.0, 2))], specs, options)
     assert [i for i, _ in out] == [7, 3] and [r.seed for _, r in out] == [1, 2]

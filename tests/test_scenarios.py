@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from _sim_helpers import lqr_gains
 
+from wtmrc.study import registry
 from wtmrc.study import scenarios as sc
 from wtmrc.cli import main
 from wtmrc.sim.simulator import COLUMNS
@@ -121,11 +122,11 @@ def test_ready_controllers_are_used_as_they_are(gains):
     r = sc.frt(controller=ctrl, duration=3.0)
     assert r.info["controller"] == "MRCPDCController"
     # its own options are kept, not replaced by the scenario's defaults
-    assert sc.resolve_controller(ctrl) is ctrl
-    retimed = sc.resolve_controller(ctrl, tau_T_g=0.025)
+    assert registry.resolve(ctrl) is ctrl
+    retimed = registry.resolve(ctrl, tau_T_g=0.025)
     assert (retimed.coordinates, retimed.anti_windup) == ("absolute", True)
     # an MRCPDCController changes its reference time constants on request
-    assert sc.resolve_controller(ctrl, tau_T_g=0.025).reference.time_constants.min() == pytest.approx(0.025)
+    assert registry.resolve(ctrl, tau_T_g=0.025).reference.time_constants.min() == pytest.approx(0.025)
 
 
 def test_user_wind_series(gains, tmp_path):

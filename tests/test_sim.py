@@ -503,9 +503,9 @@ def test_threads_give_the_same_results(gains):
 # ------------------------------------------------------------------ partial-load derating
 @pytest.fixture(scope="module")
 def two_dof_gains():
-    from wtmrc.study.scenarios import controller_gains
+    from wtmrc.study.registry import gains
 
-    return controller_gains("mrc-2dof-no-derating")
+    return gains("mrc-2dof-no-derating")
 
 
 def test_derating_keeps_the_rotor_turning_in_a_lull_and_the_torque_on_its_reference_model(two_dof_gains):
@@ -540,11 +540,11 @@ def test_derating_needs_a_reference_model_without_feedthrough(two_dof_gains):
 def test_the_law_runs_on_the_turbine_its_design_linearised():
     # issue 11: MRCPDCController took the rules' operating points from the NREL 5 MW table whatever the
     # design's turbine; the MRCController now carries its design's Aerodynamics
-    from wtmrc.study.scenarios import turbine_gains
+    from wtmrc.study.registry import gains as turbine_gains
     from wtmrc.plant.turbines import load_turbine
 
     iea = load_turbine("iea15mw")
-    gains = turbine_gains(iea, "mrc-2dof")
+    gains = turbine_gains("mrc-2dof", iea)
     assert gains.aero.params == iea.params
     law = MRCPDCController(gains).law
     np.testing.assert_array_equal(law.u0, MRCPDCController(gains, aero=iea.aero()).law.u0)

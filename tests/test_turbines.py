@@ -42,9 +42,10 @@ def test_nrel_file_equals_the_code_defaults_exactly():
 
 
 def test_nrel_file_holds_the_papers_table_one():
+    from wtmrc.design.assembly import design_specs_for
     from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 
-    rotor, torque = load_turbine("nrel5mw").design_specs()
+    rotor, torque = design_specs_for(load_turbine("nrel5mw"))
     assert rotor == ROTOR_SPEED_SPEC and torque == TORQUE_SPEC
 
 

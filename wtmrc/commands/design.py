@@ -26,9 +26,8 @@ from __future__ import annotations
 from wtmrc._io import check_output_paths, write_text
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument, turbine_of
-from wtmrc.design.cache import controller_designs
-from wtmrc.design.designs import CONTROLLERS, DEFAULT_CONTROLLER, check_controller_name
 from wtmrc.exceptions import SynthesisError, VerificationError
+from wtmrc.study.registry import DEFAULT_CONTROLLER, check_controller_name, designs, names
 
 NAME = "design"
 
@@ -41,7 +40,7 @@ def add_arguments(parser):
 
     parser.add_argument("--json", metavar="PATH", help="write the designs as one JSON object to PATH")
     parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
-                        help=f"which MRC controller's designs: {', '.join(CONTROLLERS)} (default {DEFAULT_CONTROLLER})")
+                        help=f"which MRC controller's designs: {', '.join(names('mrc'))} (default {DEFAULT_CONTROLLER})")
     parser.add_argument("--solver", default="CLARABEL", type=str.upper,
                         help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
                              "(often it does not: a failed synthesis is exit status 1)")
@@ -75,14 +74,14 @@ def run(args) -> int:
 
 
 
-    check_controller_name(args.controller)
+    check_controller_name(args.controller, "mrc")
     if args.solver not in SOLVERS:
         raise ValueError(f"--solver must be one of {', '.join(SOLVERS)}, got {args.solver!r}")
     out = check_output_paths(**{"--json": args.json}).get("--json")
     turbine = turbine_of(args)
     t0 = time.perf_counter()
     try:
-        rotor, torque, comb = controller_designs(args.controller, turbine=turbine, solver=args.solver)
+        rotor, torque, comb = designs(args.controller, turbine=turbine, solver=args.solver)
     except (SynthesisError, VerificationError) as exc:
         print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1

@@ -37,6 +37,7 @@ from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
 from wtmrc.study.montecarlo import monte_carlo
+from wtmrc.study.registry import names
 from wtmrc.study.runlog import log_path_for
 
 NAME = "montecarlo"
@@ -47,7 +48,7 @@ def add_arguments(parser):
     parser.add_argument("--wind", type=float, nargs="+", metavar="V",
                         help="mean wind speeds in m/s (default 12 14 16 18)")
     parser.add_argument("--controllers", nargs="+", default=["mrc-2dof", "pi"], metavar="NAME",
-                        help="controllers to compare (default: mrc-2dof pi)")
+                        help=f"controllers to compare, of {', '.join(names())} (default: mrc-2dof pi)")
     parser.add_argument("--duration", type=float, default=100.0, metavar="T", help="seconds per run (default 100)")
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")

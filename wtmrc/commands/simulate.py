@@ -45,7 +45,8 @@ from wtmrc.measure.measured import (
 )
 from wtmrc.plant.wind import WindSeries, check_wind_field
 from wtmrc.study.measured_runs import with_measurements
-from wtmrc.study.scenarios import SCENARIOS, check_controller, resolve_controller
+from wtmrc.study.registry import DEFAULT_CONTROLLER, build, check_controller_name, names
+from wtmrc.study.scenarios import SCENARIOS
 from wtmrc.study.scenarios import run as run_scenario
 
 NAME = "simulate"
@@ -70,8 +71,7 @@ def add_arguments(parser):
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--controller", default=None, metavar="NAME",
-                        help="mrc-2dof (default, the book's), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error, "
-                             "mrc-block-diagonal, pi, pi-cp, pi-fl, pi-rosco or pi-rosco-exact")
+                        help=f"one of {', '.join(names())} (default {DEFAULT_CONTROLLER}, the book's)")
     parser.add_argument("--anti-windup", action="store_true", default=None,
                         help="conditional integration while an actuator limit is active (default: on for "
                              "mrc-2dof, off for the paper's laws)")
@@ -98,7 +98,7 @@ def run(args) -> int:
     if args.scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {args.scenario!r}; choose one of {', '.join(SCENARIOS)}")
 
-    name = "mrc-2dof" if args.controller is None else check_controller(args.controller)
+    name = DEFAULT_CONTROLLER if args.controller is None else check_controller_name(args.controller)
     if args.coordinates not in ("absolute", "deviation"):
         raise ValueError(f"--coordinates must be 'absolute' or 'deviation', got {args.coordinates!r}")
     if args.wind_file and args.seed is not None:
@@ -123,7 +123,7 @@ def run(args) -> int:
     controller = name
     if wrap is not None:
 
-        inner = resolve_controller(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
+        inner = build(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
                                        sensors=wrap["sensors"], wind_estimator=wrap["wind_estimator"])
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario

@@ -129,7 +129,7 @@ class EstimatedMeasurements:
     Parameters
     ----------
     controller : Controller
-        The inner controller, e.g. ``wtmrc.study.default_controller()`` or
+        The inner controller, e.g. ``wtmrc.study.registry.build()`` or
         ``wtmrc.control.PIBaseline.tuned()``.
     sensors : SensorSettings
         Default :data:`wtmrc.measure.NREL5MW_SENSORS`.

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
-from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
+from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.design.mrc import augment, first_order_reference
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
@@ -55,7 +55,8 @@ from wtmrc.report.studies import (
 )
 from wtmrc.study import scenarios as sc
 from wtmrc.study.montecarlo import monte_carlo
-from wtmrc.study.scenarios import controller_gains, frt, turbulent
+from wtmrc.study.registry import designs, gains
+from wtmrc.study.scenarios import frt, turbulent
 
 __all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
            "mrc_diagram_model"]
@@ -213,24 +214,24 @@ def _design(out):
 
     written = [save(plot_d_region([ROTOR_SPEED_SPEC.region, TORQUE_SPEC.region],
                                   titles=["rotor-speed design", "torque design"]), "d_region.png", out)]
-    written.append(save(plot_eigenvalues(*controller_designs("mrc-2dof")), "closed_loop_eigenvalues.png", out))
+    written.append(save(plot_eigenvalues(*designs("mrc-2dof")), "closed_loop_eigenvalues.png", out))
     return written
 
 
 def _results(out):
 
-    gains, first = sc.controller_gains("mrc-2dof"), sc.controller_gains("mrc-block-diagonal")
+    default, first = gains("mrc-2dof"), gains("mrc-block-diagonal")
     coords = {c: sc.turbulent_family(controller=first, coordinates=c) for c in ("deviation", "absolute")}
     written = [save(plot_coordinates({c: runs[16.0] for c, runs in coords.items()}), "results_coordinates.png", out),
-               save(plot_turbulent(sc.turbulent_family(controller=gains)), "results_turbulent.png", out)]
-    written.append(save(plot_gust(sc.gust_family(controller=gains)), "results_gust.png", out))
+               save(plot_turbulent(sc.turbulent_family(controller=default)), "results_turbulent.png", out)]
+    written.append(save(plot_gust(sc.gust_family(controller=default)), "results_gust.png", out))
     written.append(save(plot_windup(sc.gust(12.0, controller=first), sc.gust(12.0, controller=first, anti_windup=True)),
                         "results_gust_windup.png", out))
-    frt = {m: sc.frt(controller=gains, fault_mode=m) for m in ("lift-limits", "keep-limits", "remove-torque")}
+    frt = {m: sc.frt(controller=default, fault_mode=m) for m in ("lift-limits", "keep-limits", "remove-torque")}
     written.append(save(plot_frt(frt["lift-limits"]), "results_frt.png", out))
     written.append(save(plot_frt_limits(frt, window=FRT_WINDOW), "results_frt_modes.png", out))
     written.append(save(plot_frt(frt["remove-torque"], window=FRT_WINDOW), "results_frt_removed.png", out))
-    written.append(save(plot_simultaneous(sc.simultaneous(controller=gains)), "results_simultaneous.png", out))
+    written.append(save(plot_simultaneous(sc.simultaneous(controller=default)), "results_simultaneous.png", out))
     written.append(save(plot_speed_increase(sc.speed_increase(controller=first), Aerodynamics(nrel5mw())),
                         "discussion_speed_increase.png", out))
     return written
@@ -241,7 +242,7 @@ def _comparison(out):
     turbine = nrel5mw()
     schedule = tune_pitch_pi(turbine)
     pi = PIBaseline(schedule, turbine)
-    mrc = controller_gains("mrc-block-diagonal")
+    mrc = gains("mrc-block-diagonal")
     linear = tune_pitch_pi(turbine, fit="linear")
     written = [save(plot_gain_schedule(schedule, linear), "comparison_gain_schedule.png", out)]
     runs = {"mrc": turbulent(16.0, seed=1, controller=mrc), "pi": turbulent(16.0, seed=1, controller=pi)}

@@ -27,7 +27,6 @@ import math
 import numpy as np
 
 from wtmrc.control.pi_tuning import tune_pitch_pi
-from wtmrc.design.designs import controller, controller_designs
 from wtmrc.measure.estimation import wind_noise_intensity
 from wtmrc.measure.measured import (
     EstimatedMeasurements,
@@ -44,6 +43,7 @@ from wtmrc.study import scenarios
 from wtmrc.study.evaluation import frt_summary, gust_summary, turbulent_summary
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.montecarlo import monte_carlo as campaign
+from wtmrc.study.registry import build, designs, gains, mrc, pi
 
 __all__ = [
     "iea15mw_study",
@@ -89,12 +89,12 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
     aero = t.aero()
     # the first reproduction's controller (Table I's rules of thumb, block-diagonal formulation)
     name = "mrc-block-diagonal"
-    rotor, torque, combined = controller_designs(name, turbine=t.params, aero=aero, specs=t.design_specs())
-    gains = controller(name, turbine=t.params, aero=aero, specs=t.design_specs())
-    pi = t.baseline_controller()
+    rotor, torque, combined = designs(name, turbine=t)
+    mrc_gains = mrc(name, turbine=t, designs=lambda: (rotor, torque, combined))
+    baseline = pi("pi", turbine=t)
     out = {"turbine": t, "wind_speed": float(wind_speed), "seed": int(seed), "frt_output_dt": float(frt_output_dt),
-           "rotor": rotor, "torque": torque, "combined": combined, "gains": gains, "pi": pi}
-    ctrls = {"mrc": gains, "pi": pi}
+           "rotor": rotor, "torque": torque, "combined": combined, "gains": mrc_gains, "pi": baseline}
+    ctrls = {"mrc": mrc_gains, "pi": baseline}
     out["turbulent"] = {k: scenarios.turbulent(wind_speed, seed=seed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["gust"] = {k: scenarios.gust(wind_speed, turbine=t, controller=c) for k, c in ctrls.items()}
     out["frt"] = {k: scenarios.frt(wind_speed, turbine=t, controller=c, output_dt=frt_output_dt)
@@ -103,18 +103,18 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
 
 
 def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
-    """The chapter's three scenarios under the MRC controller ``name`` of :data:`wtmrc.design.CONTROLLERS`,
+    """The chapter's three scenarios under the MRC controller ``name`` of :data:`wtmrc.study.registry.CONTROLLERS`,
     on the same turbine, wind speed, seed and recording step as :func:`iea15mw_study`'s runs.
 
     Returns ``{"turbulent" | "gust" | "frt": SimulationResult}``.
     """
 
     t, v = data["turbine"], data["wind_speed"]
-    gains = scenarios.turbine_gains(t, name)
+    mrc_gains = gains(name, t)
     return {
-        "turbulent": scenarios.turbulent(v, seed=data["seed"], turbine=t, controller=gains),
-        "gust": scenarios.gust(v, turbine=t, controller=gains),
-        "frt": scenarios.frt(v, turbine=t, controller=gains, output_dt=data["frt_output_dt"]),
+        "turbulent": scenarios.turbulent(v, seed=data["seed"], turbine=t, controller=mrc_gains),
+        "gust": scenarios.gust(v, turbine=t, controller=mrc_gains),
+        "frt": scenarios.frt(v, turbine=t, controller=mrc_gains, output_dt=data["frt_output_dt"]),
     }
 
 
@@ -186,7 +186,7 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
         schedules, ``"exact"`` per point and ROSCO's ``"linear"`` fit (:func:`wtmrc.control.tune_pitch_pi`).
     """
 
-    inner = scenarios.resolve_controller("mrc-2dof")
+    inner = build("mrc-2dof")
     out = {"wind_speed": float(wind_speed), "seed": int(seed), "after": float(after), "duration": float(duration)}
     w = EstimatedMeasurements(inner, seed=seed, monitors=_MONITORS)
     mrc = {"turbulent": {"ideal": scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=inner),
@@ -285,7 +285,7 @@ def measured_noise_sweep(factors=MEASURED_NOISE_FACTORS, *, wind_speed: float = 
     """
 
     fields = [check_wind_field(f) for f in wind_fields]
-    inner = scenarios.resolve_controller("mrc-2dof")
+    inner = build("mrc-2dof")
     rows = []
     for field, f in itertools.product(fields, factors):
         w = EstimatedMeasurements(inner, sensors_scaled(f), seed=seed)
@@ -312,7 +312,7 @@ def measured_noise_sources(*, wind_speed: float = 16.0, seed: int = 1, duration:
     from dataclasses import replace
 
 
-    inner = scenarios.resolve_controller("mrc-2dof")
+    inner = build("mrc-2dof")
     cases = {"generator speed only": replace(S.scaled(0.0), generator_speed_noise=S.generator_speed_noise),
              "all but generator speed": replace(S, generator_speed_noise=0.0)}
     out = {}

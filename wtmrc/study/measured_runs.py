@@ -13,14 +13,15 @@ from wtmrc.measure.measured import (
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings
 from wtmrc.plant.wind import check_wind_field
-from wtmrc.study.scenarios import resolve_controller, turbulent, turbulent_summary
+from wtmrc.study.registry import resolve
+from wtmrc.study.scenarios import turbulent, turbulent_summary
 
 
 def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1, sensors: SensorSettings | None = None,
                       params=None, aero=None, **options):
     """``controller`` as it is (``"ideal"``) or wrapped in :class:`EstimatedMeasurements` (``"estimated"``).
 
-    ``controller`` is anything :func:`wtmrc.study.resolve_controller`
+    ``controller`` is anything :func:`wtmrc.study.registry.resolve`
     accepts (a name, gains, a simulation controller; resolved only for
     ``"estimated"``); ``seed`` the run's seed (the sensors' noise stream);
     ``options`` go to :class:`EstimatedMeasurements`. The estimators and the
@@ -39,7 +40,7 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     check_measurements(measurements)
     if measurements == "ideal":
         return controller
-    inner = resolve_controller(controller, params=params)
+    inner = resolve(controller, params=params)
     sensors = NREL5MW_SENSORS if sensors is None else sensors
     tau = getattr(inner, "speed_filter_tau", None)
     if tau is not None and options.get("speed_filter") is None and hasattr(inner, "with_speed_filter_tau"):
@@ -58,7 +59,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     Parameters
     ----------
     controller
-        Anything :func:`wtmrc.study.resolve_controller` accepts; default the book's.
+        Anything :func:`wtmrc.study.registry.resolve` accepts; default the book's.
     speeds, seeds
         Mean wind speeds (m/s) and seeds; the seed draws the turbulence and the sensor noise.
     duration : float
@@ -88,7 +89,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     """
 
     check_wind_field(wind_field)
-    inner = resolve_controller(controller)
+    inner = resolve(controller)
     rows = []
     for v in speeds:
         for seed in seeds:

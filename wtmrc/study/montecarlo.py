@@ -75,8 +75,6 @@ from wtmrc._validation import (
     check_scheduler_address,
     check_size,
 )
-from wtmrc.control.pi import BASELINES, baseline_controller
-from wtmrc.design.designs import CONTROLLERS as MRC
 from wtmrc.exceptions import CampaignInterrupted, WorkerDied
 from wtmrc.measure.measured import check_measurements, divergence_message
 from wtmrc.plant.ts import DEFAULT_RULES
@@ -94,23 +92,8 @@ from wtmrc.study.runlog import (
     RunRecord,
     campaign_settings,
 )
-from wtmrc.study.scenarios import (
-    TURBULENT_SPEEDS,
-    controller_gains,
-    resolve_controller,
-    turbine_gains,
-    turbulent_run,
-)
-
-
-def _controller_table() -> dict:
-
-    return {**MRC, **BASELINES}
-
-
-#: Controller names :func:`monte_carlo` knows, with what they are: the MRC controllers of
-#: :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.control.BASELINES`.
-CONTROLLERS = _controller_table()
+from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
+from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run
 
 
 DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
@@ -163,8 +146,7 @@ def _check_controllers(controllers) -> tuple[str, ...]:
     if not names:
         raise ValueError("controllers must name at least one controller")
     for name in names:
-        if name not in CONTROLLERS:
-            raise ValueError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")
+        check_controller_name(name)
     if len(set(names)) != len(names):
         raise ValueError(f"controllers must not repeat, got {list(names)}")
     return names
@@ -177,49 +159,6 @@ def _check_speeds(wind_speeds) -> tuple[float, ...]:
     if len(set(speeds)) != len(speeds):
         raise ValueError(f"wind_speeds must not repeat, got {list(speeds)}")
     return speeds
-
-
-@dataclass(frozen=True)
-class _MRCSpec:
-    """The MRC gains and the options :func:`wtmrc.study.turbulent` wraps them with.
-
-    The gains go to the scenario, not a built :class:`wtmrc.control.MRCPDCController`:
-    :func:`wtmrc.study.resolve_controller` re-wraps anything that has
-    ``K``, ``rules`` and ``reference`` with the scenario's own ``anti_windup``
-    and ``coordinates`` arguments, so those are passed explicitly.
-    """
-
-    gains: object  # wtmrc.design.MRCController (picklable), e.g. controller()
-    anti_windup: bool | None
-    coordinates: str
-
-    def build(self):
-        return self.gains, {"anti_windup": self.anti_windup, "coordinates": self.coordinates}
-
-
-@dataclass(frozen=True)
-class _ObjectSpec:
-    controller: object
-
-    def build(self):
-        return self.controller, {}
-
-
-def _specs(names, params, turbine=None) -> dict:
-
-    specs = {}
-    for n in names:
-        if n in BASELINES:
-            if turbine is None:
-                specs[n] = _ObjectSpec(baseline_controller(n, params))
-            else:
-                specs[n] = _ObjectSpec(resolve_controller(n, turbine=turbine))
-        else:
-            # the gains, wrapped by the scenario with the controller's own defaults (anti-windup on for
-            # the 2-DOF law, off for the paper's laws; deviation coordinates)
-            gains = controller_gains(n) if turbine is None else turbine_gains(turbine, n)
-            specs[n] = _MRCSpec(gains, None, "deviation")
-    return specs
 
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
@@ -253,9 +192,9 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     t0 = time.perf_counter()
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
-        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measure)
+        if measurements != "ideal":  # the controller on estimates (wtmrc.measure)
 
-            inner = resolve_controller(controller, params=p, **controller_options)
+            inner = resolve(controller, params=p, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
         where = {} if turbine is None else {"turbine": turbine}
         entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
@@ -292,7 +231,8 @@ def run_chunk(tasks, specs, options) -> list:
     tasks : list of (int, (str, float, int))
         ``(index, (controller name, wind speed, seed))`` of each run.
     specs : dict
-        ``{controller name: spec}`` of :func:`_specs` (picklable recipes).
+        ``{controller name: (controller, options)}`` of
+        :func:`wtmrc.study.registry.campaign_controller` (picklable recipes).
     options : dict
         Keyword arguments of :func:`run_one` (``duration``, ``t_start``,
         ``params``, ``dt``, and ``turbine`` for another turbine).
@@ -302,8 +242,7 @@ def run_chunk(tasks, specs, options) -> list:
     list of (int, RunRecord)
         In the order of ``tasks``.
     """
-    controllers = {name: spec.build() for name, spec in specs.items()}
-    runs = [(*controllers[name], name, v, seed) for _, (name, v, seed) in tasks]
+    runs = [(*specs[name], name, v, seed) for _, (name, v, seed) in tasks]
     records = run_batch([(c, name, v, seed, c_options) for c, c_options, name, v, seed in runs], **options)
     return [(index, rec) for (index, _), rec in zip(tasks, records)]
 
@@ -668,6 +607,101 @@ def _csv(rows, cols, path) -> str:
     return text
 
 
+@dataclass(frozen=True)
+class CampaignOptions:
+    """The grid and the settings of a :func:`monte_carlo` campaign, checked in ``__post_init__``.
+
+    The fields are the parameters of :func:`monte_carlo` of the same names; after the
+    checks they hold the values the campaign uses: ``seeds``, ``wind_speeds`` and
+    ``controllers`` as tuples, ``dt`` and ``params`` the turbine's when a ``turbine`` is given
+    (loaded, a :class:`wtmrc.plant.Turbine`), ``params`` the NREL 5 MW's without either,
+    ``workers`` an int (default ``min(2, os.cpu_count())``).
+
+    Raises
+    ------
+    ValueError
+        For a bad value, naming the parameter, the value and what is allowed; all
+        checked before any run starts (see :func:`monte_carlo`).
+    """
+
+    seeds: object = DEFAULT_SEEDS
+    wind_speeds: object = None
+    controllers: object = DEFAULT_CONTROLLERS
+    duration: float = 100.0
+    t_start: float | None = None
+    workers: int | None = None
+    params: object = None
+    dt: float | None = None
+    turbine: object = None
+    measurements: str = "ideal"
+    scheduler: str | None = None
+    wind_field: str = "point"
+
+    def __post_init__(self):
+        check_measurements(self.measurements)
+        check_wind_field(self.wind_field)
+        names = _check_controllers(self.controllers)
+        speeds = _check_speeds(TURBULENT_SPEEDS if self.wind_speeds is None else self.wind_speeds)
+        seeds = self.seeds
+        if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+            n_seeds = int(seeds)
+        else:
+            try:
+                n_seeds = len(seeds)
+            except TypeError:
+                n_seeds = 0  # seed_list() says what is wrong
+        check_size("Monte Carlo runs", n_seeds * len(speeds) * len(names), MAX_RUNS,
+                   f"seeds x wind speeds x controllers = {n_seeds} x {len(speeds)} x {len(names)}")
+        self._set(controllers=names, wind_speeds=speeds, seeds=seed_list(seeds),
+                  duration=check_positive("duration", self.duration))
+        self._check_turbine_and_times()
+        workers = min(2, os.cpu_count() or 1) if self.workers is None else self.workers
+        if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+        self._set(workers=int(workers))
+        if self.scheduler is not None:
+            self._set(scheduler=check_scheduler_address("scheduler", self.scheduler))
+        self._check_speeds_in_range()
+
+    def _set(self, **values):
+        for k, v in values.items():
+            object.__setattr__(self, k, v)
+
+    def _check_turbine_and_times(self):
+        dt, duration = self.dt, self.duration
+        if self.turbine is not None:
+            if self.params is not None:
+                raise ValueError("give params or turbine, not both")
+            turbine = load_turbine(self.turbine)
+            self._set(turbine=turbine, params=turbine.params)
+            dt = turbine.dt if dt is None else dt
+        dt = check_positive("dt", 0.01 if dt is None else dt)
+        if dt > 0.05:
+            raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
+        if duration < 0.05:
+            raise ValueError(f"duration must be at least 0.05 s (the sample step of the turbulent wind), "
+                             f"got {duration!r}")
+        check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
+                   f"duration / dt = {duration:g} s / {dt:g} s")
+        t_start = self.t_start
+        if t_start is not None:
+            t_start = check_positive("t_start", t_start, allow_zero=True)
+            if t_start >= duration:
+                raise ValueError(f"t_start must be below duration = {duration:g} s, got {t_start!r}")
+        self._set(dt=dt, t_start=t_start, params=nrel5mw() if self.params is None else self.params)
+
+    def _check_speeds_in_range(self):
+        """Every wind speed within the full-load region of the table (and the MRC rules, if an MRC runs)."""
+        lo, hi = full_load_range(Aerodynamics(self.params) if self.turbine is None else self.turbine.aero())
+        where = "m/s (the full-load region of this table)"
+        if any(CONTROLLERS[n].kind == "mrc" for n in self.controllers):
+            rules = DEFAULT_RULES if self.turbine is None else self.turbine.rules
+            lo, hi = max(lo, min(rules)), min(hi, max(rules))
+            where = "m/s (the full-load region of this table and the MRC controller's rules)"
+        for v in self.wind_speeds:
+            check_in_range("wind_speeds", v, lo, hi, unit=where)
+
+
 def monte_carlo(
     seeds=DEFAULT_SEEDS,
     *,
@@ -695,7 +729,7 @@ def monte_carlo(
     wind_speeds : sequence of float, optional
         Mean wind speeds in m/s; default the paper's 12, 14, 16, 18.
     controllers : sequence of str
-        Names from :data:`CONTROLLERS`; default ``("mrc-2dof", "pi")``.
+        Names from :data:`wtmrc.study.registry.CONTROLLERS`; default ``("mrc-2dof", "pi")``.
     duration : float
         Simulated time per run, s (default 100, the paper's scenario).
     t_start : float, optional
@@ -756,63 +790,11 @@ def monte_carlo(
     """
     from tqdm import tqdm
 
-
-    check_measurements(measurements)
-
-    check_wind_field(wind_field)
-    names = _check_controllers(controllers)
-    if wind_speeds is None:
-
-        wind_speeds = TURBULENT_SPEEDS
-    speeds = _check_speeds(wind_speeds)
-    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
-        n_seeds = int(seeds)
-    else:
-        try:
-            n_seeds = len(seeds)
-        except TypeError:
-            n_seeds = 0  # seed_list() says what is wrong
-    check_size("Monte Carlo runs", n_seeds * len(speeds) * len(names), MAX_RUNS,
-               f"seeds x wind speeds x controllers = {n_seeds} x {len(speeds)} x {len(names)}")
-    seed_tuple = seed_list(seeds)
-    duration = check_positive("duration", duration)
-    if turbine is not None:
-
-        if params is not None:
-            raise ValueError("give params or turbine, not both")
-        turbine = load_turbine(turbine)
-        params = turbine.params
-        dt = turbine.dt if dt is None else dt
-    dt = check_positive("dt", 0.01 if dt is None else dt)
-    if dt > 0.05:
-        raise ValueError(f"dt must be <= 0.05 s to resolve the 2.2 Hz drive-train mode, got {dt!r}")
-    if duration < 0.05:
-        raise ValueError(f"duration must be at least 0.05 s (the sample step of the turbulent wind), got {duration!r}")
-    check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
-               f"duration / dt = {duration:g} s / {dt:g} s")
-    if t_start is not None:
-        t_start = check_positive("t_start", t_start, allow_zero=True)
-        if t_start >= duration:
-            raise ValueError(f"t_start must be below duration = {duration:g} s, got {t_start!r}")
-    if workers is None:
-        workers = min(2, os.cpu_count() or 1)
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    workers = int(workers)
-    if scheduler is not None:
-
-        scheduler = check_scheduler_address("scheduler", scheduler)
-    p = nrel5mw() if params is None else params
-    lo, hi = full_load_range(Aerodynamics(p) if turbine is None else turbine.aero())
-    where = "m/s (the full-load region of this table)"
-    if any(n.startswith("mrc") for n in names):
-
-        rules = DEFAULT_RULES if turbine is None else turbine.rules
-        lo, hi = max(lo, min(rules)), min(hi, max(rules))
-        where = "m/s (the full-load region of this table and the MRC controller's rules)"
-    for v in speeds:
-        check_in_range("wind_speeds", v, lo, hi, unit=where)
-
+    c = CampaignOptions(seeds, wind_speeds, controllers, duration, t_start, workers, params, dt, turbine,
+                        measurements, scheduler, wind_field)
+    names, speeds, seed_tuple, duration, t_start, dt = (c.controllers, c.wind_speeds, c.seeds, c.duration,
+                                                        c.t_start, c.dt)
+    measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     results: list = [None] * len(tasks)
     log = None
@@ -832,7 +814,7 @@ def monte_carlo(
     if turbine is not None:
         options["turbine"] = turbine
     t0 = time.perf_counter()
-    workers = max(1, min(workers, len(pending)))
+    workers = max(1, min(c.workers, len(pending)))
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, disable=not progress,
                desc="monte carlo", unit="run")
 
@@ -844,7 +826,8 @@ def monte_carlo(
 
     try:
         if pending:
-            workers = _execute(pending, _specs(names, p, turbine), options, workers, on_result, scheduler)
+            specs = {n: campaign_controller(n, p, turbine) for n in names}
+            workers = _execute(pending, specs, options, workers, on_result, c.scheduler)
     except KeyboardInterrupt:
 
         finished = sum(r is not None for r in results)

@@ -215,7 +215,7 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     Raises
     ------
     ValueError
-        For a name that is not an MRC controller's.
+        For a name that is not an MRC controller's, or ``designs`` of another formulation.
     wtmrc.exceptions.SynthesisError
         If a synthesis is infeasible or not certified.
     """
@@ -225,6 +225,9 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     def compute():
         solved = (formulation_designs(entry.formulation, turbine=t, solver=solver) if designs is None
                   else designs())
+        if solved[2].formulation != entry.formulation:
+            raise ValueError(f"designs are of the {solved[2].formulation!r} formulation; {entry.name!r} needs "
+                             f"{entry.formulation!r}")
         return mrc_controller(solved, name=entry.name, **entry.options)
 
     return cache.controller(entry.name, entry.formulation, compute, turbine=t, solver=solver)

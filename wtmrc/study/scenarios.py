@@ -28,13 +28,13 @@ Controllers
 -----------
 ``controller`` may be
 
-* ``None``: the book's default controller, ``wtmrc.design.controller()`` (``"mrc-2dof"``),
+* ``None``: the book's default controller (``"mrc-2dof"``, :mod:`wtmrc.study.registry`),
   wrapped in :class:`wtmrc.control.MRCPDCController` with the ``anti_windup`` (default: the
   controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
   ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.control.MRCPDCController` and
   the Results chapter) options;
-* a name of :func:`controller_names`: an MRC controller of :data:`wtmrc.design.CONTROLLERS`
-  (wrapped the same way) or a PI baseline of :data:`wtmrc.control.BASELINES`;
+* a name of :data:`wtmrc.study.registry.CONTROLLERS`: an MRC controller (wrapped the
+  same way) or a PI baseline;
 * an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
   wrapped the same way;
 * any :class:`wtmrc.control.Controller` (e.g. the PI baseline): used as it is.
@@ -45,7 +45,7 @@ Every scenario takes ``turbine=`` (a :class:`wtmrc.plant.Turbine`, a shipped
 name such as ``"iea15mw"`` or a turbine file): its parameters, table,
 simulation step and actuator time constant go to the simulation, its IEC class,
 category, hub height and rotor diameter to the wind models, and ``controller=None``
-means that turbine's own MRC (:func:`turbine_gains`). Without it, everything is
+means that turbine's own MRC (:func:`wtmrc.study.registry.gains`). Without it, everything is
 the NREL 5 MW's, as before.
 
 Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
@@ -57,25 +57,16 @@ controller without a reference model (no such method) runs unchanged.
 from __future__ import annotations
 
 import functools
+import inspect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from wtmrc._validation import MAX_SIM_STEPS, check_in_range, check_positive, check_size
-from wtmrc.control.mrc_controller import MRCPDCController
-from wtmrc.control.pi import BASELINES, baseline_controller
-from wtmrc.design import cache
-from wtmrc.design.designs import (
-    _CONTROLLER_FORMULATION,
-    CONTROLLERS,
-    DEFAULT_CONTROLLER,
-    check_controller_name,
-    controller_designs,
-)
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
-from wtmrc.plant.turbines import load_turbine, to_toml
+from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import (
     WindSeries,
     check_wind_field,
@@ -87,6 +78,7 @@ from wtmrc.sim import simulator as sim
 from wtmrc.sim.inputs import GridFault, References, Steps
 from wtmrc.sim.simulator import simulate
 from wtmrc.study import evaluation
+from wtmrc.study.registry import gains, resolve
 
 # the summaries live in wtmrc.study; importable from here as before (chapters, plots, tests)
 from wtmrc.study.evaluation import (
@@ -105,13 +97,6 @@ __all__ = [
     "TURBULENT_SPEEDS",
     "GUST_SPEEDS",
     "DEFAULT_SEED",
-    "check_controller",
-    "controller_gains",
-    "controller_names",
-    "default_controller",
-    "paper_gains",
-    "resolve_controller",
-    "turbine_gains",
     "turbulent",
     "turbulent_run",
     "turbulent_family",
@@ -121,6 +106,7 @@ __all__ = [
     "simultaneous",
     "speed_increase",
     "run",
+    "ScenarioOptions",
     "speed_increase_sweep",
     "linear_drive_train_mode",
     "model_following_summary",
@@ -139,110 +125,6 @@ DEFAULT_SEED = 1
 #: 1.0. The paper says "varied around the new reference with +/-0.1 p.u. steps every
 #: 10 seconds" without the order; this is our choice (up, back, down, back).
 TURBULENT_TORQUE_STEPS = Steps(1.0, (10.0, 20.0, 30.0, 40.0, 50.0, 60.0), (0.5, 0.6, 0.5, 0.4, 0.5, 1.0))
-
-
-# --------------------------------------------------------------------------------------
-# Controllers
-# --------------------------------------------------------------------------------------
-
-
-@functools.lru_cache(maxsize=None)
-def controller_gains(name: str | None = None):
-    """``wtmrc.design.controller(name)``, solved once per process and then reused.
-
-    ``name`` is a key of :data:`wtmrc.design.CONTROLLERS`; ``None`` is the book's
-    default (:data:`wtmrc.design.DEFAULT_CONTROLLER`). The design is deterministic
-    (fixed solver settings), so caching it only saves the seconds of synthesis that
-    every scenario would otherwise repeat; across processes :func:`wtmrc.design.controller`
-    keeps it on disk (verified again when loaded; ``WTMRC_NO_CACHE=1`` turns that off).
-    """
-
-    return _controller_gains(DEFAULT_CONTROLLER if name is None else check_controller_name(name))
-
-
-@functools.lru_cache(maxsize=None)
-def _controller_gains(name: str):
-    """:func:`controller_gains` of a checked name: once per process (the disk cache, when on, across them);
-    the designs are solved once per formulation and shared by its controllers."""
-
-    return cache.controller(name, designs=lambda: _formulation_designs(_CONTROLLER_FORMULATION[name]))
-
-
-@functools.lru_cache(maxsize=None)
-def _formulation_designs(formulation: str):
-    """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
-
-    return controller_designs(next(n for n, f in _CONTROLLER_FORMULATION.items() if f == formulation))
-
-
-def paper_gains():
-    """The first reproduction's controller, ``controller_gains("mrc-block-diagonal")``."""
-    return controller_gains("mrc-block-diagonal")
-
-
-def default_controller(*, anti_windup: bool | None = None, coordinates: str = "deviation") -> MRCPDCController:
-    """The book's default controller (:data:`wtmrc.design.DEFAULT_CONTROLLER`) as a simulation controller."""
-    return MRCPDCController(controller_gains(), anti_windup=anti_windup, coordinates=coordinates)
-
-
-def controller_names() -> tuple[str, ...]:
-    """Every controller a scenario accepts by name: the MRC controllers of
-    :data:`wtmrc.design.CONTROLLERS` and the PI baselines of :data:`wtmrc.control.BASELINES`."""
-
-    return tuple(CONTROLLERS) + tuple(BASELINES)
-
-
-def check_controller(name: str) -> str:
-    """``name`` if :func:`controller_names` has it, else ``ValueError`` listing the known names."""
-    names = controller_names()
-    if not isinstance(name, str) or name not in names:
-        raise ValueError(f"unknown controller {name!r}; known controllers: {', '.join(names)}")
-    return name
-
-
-def resolve_controller(controller=None, *, anti_windup: bool | None = None, coordinates: str = "deviation",
-                       params=None, turbine=None, aero=None, **taus):
-    """The simulation controller for ``controller`` (see the module docstring).
-
-    ``controller`` may also be a name of :func:`controller_names`. ``taus``
-    (``tau_omega_r``, ``tau_T_g``), if given, replace the reference model's time
-    constants (feedback gains unchanged). ``anti_windup=None`` takes the MRC
-    controller's own default (on for the two-degree-of-freedom law, off for the
-    paper's laws). With a ``turbine``, names and ``None`` mean that turbine's own
-    controllers (:func:`turbine_gains`, :meth:`wtmrc.plant.Turbine.baseline_controller`);
-    ``aero`` is the table of the deviation coordinates' operating points (NREL 5 MW by default).
-    """
-    taus = {k: v for k, v in taus.items() if v is not None}
-    protocol = ("initial_state", "command", "derivatives", "reference_output")
-    if isinstance(controller, str):
-
-        check_controller(controller)
-        if controller in BASELINES:
-            if turbine is not None:
-
-                return baseline_controller(controller, None, turbine=load_turbine(turbine))
-
-            return baseline_controller(controller, nrel5mw() if params is None else params)
-        gains = controller_gains(controller) if turbine is None else turbine_gains(turbine, controller)
-    elif controller is None:
-        gains = controller_gains() if turbine is None else turbine_gains(turbine)
-    elif all(callable(getattr(controller, name, None)) for name in protocol):
-        # a simulation controller (MRCPDCController, PIBaseline, ...): used as it is, so
-        # its own options (anti-windup, coordinates) are kept
-        if taus and hasattr(controller, "with_reference_time_constants"):
-            return controller.with_reference_time_constants(**taus)
-        return controller
-    elif hasattr(controller, "K") and hasattr(controller, "rules") and hasattr(controller, "reference"):
-        gains = controller
-    else:
-        missing = next(name for name in protocol if not callable(getattr(controller, name, None)))
-        raise ValueError(
-            "controller must be None, a controller name, an MRC gain object (rules, K, reference) or a "
-            f"wtmrc.control.Controller; {type(controller).__name__} has no method {missing!r}"
-        )
-    if taus:
-        gains = gains.with_reference_time_constants(**taus)
-    return MRCPDCController(gains, anti_windup=anti_windup, coordinates=coordinates, aero=aero)
 
 
 def _sim_kwargs(options: dict) -> dict:
@@ -284,22 +166,6 @@ def _with_turbine(options: dict) -> tuple[dict, dict]:
     return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
 
 
-_TURBINE_GAINS: dict = {}
-
-
-def turbine_gains(turbine, name: str | None = None):
-    """The MRC controller ``name`` (default: the book's) of a turbine's own designs
-    (:meth:`wtmrc.plant.Turbine.controller`), solved once per process, turbine
-    description and name and then reused (as :func:`controller_gains`)."""
-
-    name = DEFAULT_CONTROLLER if name is None else name
-    key = (to_toml(load_turbine(turbine)), name)
-    if key not in _TURBINE_GAINS:
-
-        _TURBINE_GAINS[key] = cache.controller(name, turbine=load_turbine(turbine))
-    return _TURBINE_GAINS[key]
-
-
 # --------------------------------------------------------------------------------------
 # Scenarios
 # --------------------------------------------------------------------------------------
@@ -333,7 +199,7 @@ class _Setting:
         reference time constants ``taus``: the run as ``(controller, wind, options)``, an entry of
         :func:`wtmrc.sim.simulate_batch` and the arguments of :func:`wtmrc.sim.simulate`;
         ``wind=None``: the constant wind speed."""
-        ctrl = resolve_controller(controller, anti_windup=anti_windup, coordinates=coordinates,
+        ctrl = resolve(controller, anti_windup=anti_windup, coordinates=coordinates,
                                   turbine=self.site["turbine"], aero=self.options.get("aero"), **(taus or {}))
         return (ctrl, self.wind_speed if wind is None else wind,
                 {"duration": self.duration, "references": references, **run, **self.options})
@@ -631,6 +497,137 @@ SCENARIOS = {
 _DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0}
 
 
+@dataclass(frozen=True)
+class ScenarioOptions:
+    """What :func:`run` is asked for, checked in ``__post_init__``, all before any wind is generated.
+
+    Attributes
+    ----------
+    name : str
+        A key of :data:`SCENARIOS`.
+    wind_speed, seed, duration, wind
+        As for :func:`run` (None: the scenario's own).
+    options : dict
+        The other keyword arguments of the scenario function.
+    arguments : dict
+        Derived: the keyword arguments the scenario function is called with.
+    speed : float
+        Derived: its first argument (mean, initial or constant wind speed, m/s).
+
+    Raises
+    ------
+    ValueError
+        As listed for :func:`run`; each message names the parameter, the value and what is allowed.
+    """
+
+    name: str
+    wind_speed: float | None = None
+    seed: int | None = None
+    duration: float | None = None
+    wind: WindSeries | None = None
+    options: dict = field(default_factory=dict)
+    arguments: dict = field(init=False, repr=False)
+    speed: float = field(init=False)
+
+    def __post_init__(self):
+        if self.name not in SCENARIOS:
+            raise ValueError(f"unknown scenario {self.name!r}; choose one of {', '.join(SCENARIOS)}")
+        args = self._checked_arguments()
+        func = SCENARIOS[self.name]
+        run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
+        _check_steps(self.name, args, run_duration, self.wind is None)
+        turbine = None if args.get("turbine") is None else load_turbine(args["turbine"])
+        params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
+        aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
+        if self.wind is not None:
+            _check_series(self.wind, run_duration, params)
+            args["wind"] = self.wind
+        object.__setattr__(self, "arguments", args)
+        object.__setattr__(self, "speed", self._checked_speed(args.get("controller"), turbine, aero))
+
+    def _checked_arguments(self) -> dict:
+        """The options with ``wind_field``, ``seed``, ``wind`` and ``duration`` checked and merged."""
+        name, args = self.name, dict(self.options)
+        if "wind_field" in args:
+            if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
+                raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not "
+                                 f"to {name!r} (the gust is a rotor-wide event, the other scenarios have constant "
+                                 "wind)")
+            if name != "turbulent":
+                del args["wind_field"]
+        if self.seed is not None:
+            if name != "turbulent":
+                raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
+            if self.wind is not None:
+                raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
+                                 "the series replaces it (--seed with --wind-file)")
+            if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+                raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {self.seed!r}")
+            args["seed"] = int(self.seed)
+        if self.wind is not None:
+            if not isinstance(self.wind, WindSeries):
+                raise ValueError(f"wind must be a WindSeries, got {type(self.wind).__name__}")
+            if self.wind_speed is not None:
+                raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
+                                 "(--wind with --wind-file)")
+        if self.duration is not None:
+            args["duration"] = check_positive("duration", self.duration)
+        return args
+
+    def _checked_speed(self, controller, turbine, aero) -> float:
+        """The scenario's wind speed, its initial value checked against the table and the controller's rules."""
+        wind, name = self.wind, self.name
+        v = _DEFAULT_WIND[name] if self.wind_speed is None else self.wind_speed
+        if isinstance(v, (str, bytes)) or isinstance(v, bool):
+            raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
+        if wind is not None and name in ("turbulent",):
+            v = wind.mean()
+        initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
+        rules = getattr(controller, "rules", None)
+        if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
+            rules = DEFAULT_RULES if turbine is None else turbine.rules
+        lo, hi = full_load_range(aero)
+        if rules is not None and len(rules):
+            lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
+            where = "m/s (the full-load region of this table and the controller's rules)"
+        else:
+            where = "m/s (the full-load region of this table)"
+        what = "the wind series' initial wind speed" if wind is not None and name != "turbulent" else (
+            "the wind series' mean wind speed" if wind is not None else "wind_speed")
+        check_in_range(what, initial, lo, hi, unit=where)
+        return v
+
+
+def _check_steps(name: str, args: dict, run_duration: float, generated_wind: bool) -> None:
+    """The number of steps, the generated wind's sample step and ``output_dt`` against the duration."""
+    dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
+    check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
+               f"duration / dt = {run_duration:g} s / {dt:g} s")
+    if generated_wind and name in ("turbulent", "gust") and run_duration < 0.05:
+        raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
+                         f"got {run_duration!r}")
+    output_dt = args.get("output_dt")
+    if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
+        raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
+
+
+def _check_series(wind: WindSeries, run_duration: float, params) -> None:
+    """A wind series must cover ``[0, run_duration]`` and stay within cut-in .. cut-out there."""
+    if wind.t_start > 0.0 or wind.t_end < run_duration:
+        raise ValueError(
+            f"the wind series covers t = {wind.t_start:g} .. {wind.t_end:g} s, the run needs 0 .. "
+            f"{run_duration:g} s: give a longer series or a shorter duration"
+        )
+    used = wind.wind_speed[(wind.time >= 0.0) & (wind.time <= run_duration)]
+    lo_w, hi_w = params.v_cut_in, params.v_cut_out
+    bad = used[(used < lo_w) | (used > hi_w)]
+    if bad.size:
+        raise ValueError(
+            f"the wind series must stay within [{lo_w:g}, {hi_w:g}] m/s (cut-in..cut-out) during the run, "
+            f"got {bad[0]:g} m/s"
+        )
+
+
 def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, duration: float | None = None,
         wind=None, **kwargs):
     """Run the scenario ``name`` (a key of :data:`SCENARIOS`).
@@ -664,89 +661,8 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
         (:data:`wtmrc._validation.MAX_SIM_STEPS`), or bad parameters; all
         before any wind is generated.
     """
-    import inspect
-
-
-    if name not in SCENARIOS:
-        raise ValueError(f"unknown scenario {name!r}; choose one of {', '.join(SCENARIOS)}")
-    func = SCENARIOS[name]
-    args = dict(kwargs)
-    if "wind_field" in args:
-
-        if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
-            raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not to "
-                             f"{name!r} (the gust is a rotor-wide event, the other scenarios have constant wind)")
-        if name != "turbulent":
-            del args["wind_field"]
-    if seed is not None:
-        if name != "turbulent":
-            raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
-        if wind is not None:
-            raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
-                             "the series replaces it (--seed with --wind-file)")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {seed!r}")
-        args["seed"] = int(seed)
-    if wind is not None:
-        if not isinstance(wind, WindSeries):
-            raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
-        if wind_speed is not None:
-            raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
-                             "(--wind with --wind-file)")
-    if duration is not None:
-        args["duration"] = check_positive("duration", duration)
-    run_duration = args.get("duration", inspect.signature(func).parameters["duration"].default)
-
-    dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
-    check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
-               f"duration / dt = {run_duration:g} s / {dt:g} s")
-    if wind is None and name in ("turbulent", "gust") and run_duration < 0.05:
-        raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
-                         f"got {run_duration!r}")
-    output_dt = args.get("output_dt")
-    if output_dt is not None and check_positive("output_dt", output_dt) > run_duration:
-        raise ValueError(f"output_dt must not exceed duration = {run_duration:g} s, got {output_dt!r}")
-    turbine = None
-    if args.get("turbine") is not None:
-
-        turbine = load_turbine(args["turbine"])
-    params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
-    aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
-    if wind is not None:
-        if wind.t_start > 0.0 or wind.t_end < run_duration:
-            raise ValueError(
-                f"the wind series covers t = {wind.t_start:g} .. {wind.t_end:g} s, the run needs 0 .. "
-                f"{run_duration:g} s: give a longer series or a shorter duration"
-            )
-        used = wind.wind_speed[(wind.time >= 0.0) & (wind.time <= run_duration)]
-        lo_w, hi_w = params.v_cut_in, params.v_cut_out
-        bad = used[(used < lo_w) | (used > hi_w)]
-        if bad.size:
-            raise ValueError(
-                f"the wind series must stay within [{lo_w:g}, {hi_w:g}] m/s (cut-in..cut-out) during the run, "
-                f"got {bad[0]:g} m/s"
-            )
-        args["wind"] = wind
-    v = _DEFAULT_WIND[name] if wind_speed is None else wind_speed
-    if isinstance(v, (str, bytes)) or isinstance(v, bool):
-        raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
-    if wind is not None and name in ("turbulent",):
-        v = wind.mean()
-    initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
-    controller = args.get("controller")
-    rules = getattr(controller, "rules", None)
-    if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
-        rules = DEFAULT_RULES if turbine is None else turbine.rules
-    lo, hi = full_load_range(aero)
-    if rules is not None and len(rules):
-        lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
-        where = "m/s (the full-load region of this table and the controller's rules)"
-    else:
-        where = "m/s (the full-load region of this table)"
-    what = "the wind series' initial wind speed" if wind is not None and name != "turbulent" else (
-        "the wind series' mean wind speed" if wind is not None else "wind_speed")
-    check_in_range(what, initial, lo, hi, unit=where)
-    return func(v, **args)
+    request = ScenarioOptions(name, wind_speed, seed, duration, wind, kwargs)
+    return SCENARIOS[name](request.speed, **request.arguments)
 
 
 # --------------------------------------------------------------------------------------
@@ -770,8 +686,8 @@ def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwar
 
 def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
     """:func:`wtmrc.study.linear_drive_train_mode` of ``controller`` (an MRC gain object;
-    default: the book's controller, :func:`controller_gains`)."""
-    return evaluation.linear_drive_train_mode(controller_gains() if controller is None else controller,
+    default: the book's controller, :func:`wtmrc.study.registry.gains`)."""
+    return evaluation.linear_drive_train_mode(gains() if controller is None else controller,
                                               wind_speed, params)
 
 
@@ -785,7 +701,7 @@ def model_following_summary(controller=None, *, speeds=TURBULENT_SPEEDS, seed: i
     first reproduction (``"mrc-block-diagonal"``) on the same turbulent winds. The 12 m/s
     gust, which dips below rated wind, is reported in the gust section, not scored.
     """
-    ctrl = resolve_controller(controller)
+    ctrl = resolve(controller)
     return evaluation.model_following_scores(
         turbulent_summary({v: turbulent(v, seed=seed, controller=ctrl) for v in speeds}),
         gust_summary({v: gust(v, controller=ctrl) for v in (14.0, 16.0, 18.0)}),

@@ -1,0 +1,72 @@
+"""Tests of wtmrc.study.registry: every name builds, unknown names are refused, the CLI lists the registry."""
+
+from __future__ import annotations
+
+import pytest
+
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.control.pi import PIBaseline
+from wtmrc.study import registry
+
+
+@pytest.mark.parametrize("name", registry.names())
+def test_every_name_builds(name):
+    entry = registry.CONTROLLERS[name]
+    assert entry.name == name and entry.description
+    ctrl = registry.build(name)
+    if entry.kind == "mrc":
+        assert isinstance(ctrl, MRCPDCController)
+        gains = registry.gains(name)
+        assert gains.name == name and gains.verified and gains.formulation == entry.formulation
+        assert registry.gains(name) is gains  # once per process
+    else:
+        assert isinstance(ctrl, PIBaseline)
+
+
+def test_names_order_and_kinds():
+    assert registry.DEFAULT_CONTROLLER == "mrc-2dof"
+    assert registry.names() == registry.names("mrc") + registry.names("pi")
+    assert registry.names("mrc") == ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl", "mrc-tracking-error",
+                                     "mrc-block-diagonal")
+    assert registry.names("pi") == ("pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact")
+
+
+def test_unknown_names_are_refused():
+    with pytest.raises(ValueError, match=r"unknown controller 'lqr'; known controllers: mrc-2dof, "):
+        registry.check_controller_name("lqr")
+    with pytest.raises(ValueError, match=r"unknown controller 'pi'; known controllers: mrc-2dof, .*mrc-block-diagonal$"):
+        registry.check_controller_name("pi", "mrc")
+    with pytest.raises(ValueError, match=r"unknown baseline 'mrc-2dof'; known baselines: pi, pi-cp"):
+        registry.pi("mrc-2dof")
+    with pytest.raises(ValueError, match="unknown controller 'lqr'"):
+        registry.build("lqr")
+    with pytest.raises(ValueError, match="unknown controller 3"):
+        registry.resolve(3)
+    with pytest.raises(ValueError, match="kind must be one of mrc, pi, got 'lqr'"):
+        registry.ControllerEntry("x", "lqr", "")
+    with pytest.raises(ValueError, match="an MRC entry needs a formulation"):
+        registry.ControllerEntry("x", "mrc", "")
+
+
+def _option_help(command: str, option: str) -> str:
+    import argparse
+    import importlib
+
+    parser = argparse.ArgumentParser()
+    importlib.import_module(f"wtmrc.commands.{command}").add_arguments(parser)
+    [action] = [a for a in parser._actions if option in a.option_strings]
+    return action.help
+
+
+def test_the_cli_lists_the_registrys_names(capsys):
+    from wtmrc.cli import main
+
+    for command, option, listed in (("simulate", "--controller", registry.names()),
+                                    ("montecarlo", "--controllers", registry.names()),
+                                    ("design", "--controller", registry.names("mrc"))):
+        assert ", ".join(listed) in _option_help(command, option)
+    assert main(["simulate", "turbulent", "--controller", "lqr"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown controller 'lqr'; known controllers: " + ", ".join(registry.names()) in err
+    assert main(["design", "--controller", "pi"]) == 2
+    assert "unknown controller 'pi'; known controllers: " + ", ".join(registry.names("mrc")) in capsys.readouterr().err
