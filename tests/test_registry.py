@@ -40,7 +40,7 @@ def test_unknown_names_are_refused():
         registry.pi("mrc-2dof")
     with pytest.raises(ValueError, match="unknown controller 'lqr'"):
         registry.build("lqr")
-    with pytest.raises(ValueError, match="unknown controller 3"):
+    with pytest.raises(ValueError, match="controller must be None, a controller name.*int has no method"):
         registry.resolve(3)
     with pytest.raises(ValueError, match="kind must be one of mrc, pi, got 'lqr'"):
         registry.ControllerEntry("x", "lqr", "")
@@ -58,14 +58,14 @@ def _option_help(command: str, option: str) -> str:
     return action.help
 
 
-def test_the_cli_lists_the_registrys_names(capsys):
+def test_the_cli_lists_the_registrys_names(capsys, tmp_path):
     from wtmrc.cli import main
 
     for command, option, listed in (("simulate", "--controller", registry.names()),
                                     ("montecarlo", "--controllers", registry.names()),
                                     ("design", "--controller", registry.names("mrc"))):
         assert ", ".join(listed) in _option_help(command, option)
-    assert main(["simulate", "turbulent", "--controller", "lqr"]) == 2
+    assert main(["simulate", "turbulent", "--controller", "lqr", "--out", str(tmp_path / "s.csv")]) == 2
     err = capsys.readouterr().err
     assert "unknown controller 'lqr'; known controllers: " + ", ".join(registry.names()) in err
     assert main(["design", "--controller", "pi"]) == 2
