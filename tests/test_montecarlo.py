@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from wtmrc.study import montecarlo as mc
+from wtmrc.study.evaluation import compare_runs
 from wtmrc.study.runlog import RunRecord
 from wtmrc.study.montecarlo import MonteCarloResult, monte_carlo, seed_list
 
@@ -193,10 +194,10 @@ def test_plots_and_paired_runs(one_worker, tmp_path):
         a = save_figure(fig, tmp_path / f"a{k}.png").read_bytes()
         assert save_figure(fig, tmp_path / f"b{k}.png").read_bytes() == a  # byte-stable
         plt.close(fig)
-    rows = mc.compare_runs(runs, p)
+    rows = compare_runs(runs, p)
     assert rows[0]["key"] == "diverged" and rows[0]["pi"] == "no"
     assert {r["key"] for r in rows[1:]} == set(mc.SUMMARY_METRICS)
-    with_decay = mc.compare_runs(faults, p, t_event=2.15)
+    with_decay = compare_runs(faults, p, t_event=2.15)
     decay = {r["key"]: r["pi"] for r in with_decay}
     assert 0.5 < decay["torsion_decay_ratio"] < 0.95 and 1.0 < decay["torsion_damping_ratio"] < 10.0
 
