@@ -70,3 +70,14 @@ def test_the_cli_lists_the_registrys_names(capsys, tmp_path):
     assert "unknown controller 'lqr'; known controllers: " + ", ".join(registry.names()) in err
     assert main(["design", "--controller", "pi"]) == 2
     assert "unknown controller 'pi'; known controllers: " + ", ".join(registry.names("mrc")) in capsys.readouterr().err
+
+
+def test_entries_and_scenario_options_check_their_types():
+    from wtmrc.study.scenarios import ScenarioOptions
+
+    with pytest.raises(TypeError, match="options must be a dict, got tuple"):
+        registry.ControllerEntry("x", "pi", "", options=())
+    with pytest.raises(TypeError, match="options must be a dict of keyword arguments, got list"):
+        ScenarioOptions("frt", options=[])
+    with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of turbulent, gust"):
+        ScenarioOptions("storm")

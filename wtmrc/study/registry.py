@@ -84,6 +84,8 @@ class ControllerEntry:
     ------
     ValueError
         For an unknown kind, an MRC entry without a known formulation or a PI entry with one.
+    TypeError
+        If ``options`` or ``tuning`` is not a dict.
     """
 
     name: str
@@ -94,6 +96,9 @@ class ControllerEntry:
     tuning: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        for key in ("options", "tuning"):
+            if not isinstance(getattr(self, key), dict):
+                raise TypeError(f"{key} must be a dict, got {type(getattr(self, key)).__name__}")
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
         if self.kind == "mrc" and self.formulation not in FORMULATIONS:

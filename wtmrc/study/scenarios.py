@@ -518,6 +518,8 @@ class ScenarioOptions:
     ------
     ValueError
         As listed for :func:`run`; each message names the parameter, the value and what is allowed.
+    TypeError
+        If ``options`` is not a dict.
     """
 
     name: str
@@ -530,6 +532,8 @@ class ScenarioOptions:
     speed: float = field(init=False)
 
     def __post_init__(self):
+        if not isinstance(self.options, dict):
+            raise TypeError(f"options must be a dict of keyword arguments, got {type(self.options).__name__}")
         if self.name not in SCENARIOS:
             raise ValueError(f"unknown scenario {self.name!r}; choose one of {', '.join(SCENARIOS)}")
         args = self._checked_arguments()
