@@ -95,3 +95,20 @@ def test_cli_unknown_group_exits_2_with_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "the groups are turbine, mrc, design, results, comparison" in proc.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_comparison_figure_is_the_same_from_the_chapter_and_from_wtmrc_figures(tmp_path):
+    """The comparison group is set up once (wtmrc.report.comparison_study): the chapter's cells and
+    ``wtmrc figures --only comparison`` write the same bytes (short turbulent runs keep this cheap)."""
+    from wtmrc.report.plots.comparison import plot_figures
+    from wtmrc.report.studies import comparison_study
+
+    name = "comparison_turbulent_12_seed6.png"
+    # the chapter's path: its set-up cell, then save(figs[name], name)
+    data = comparison_study(duration=5.0)
+    chapter = figures.save(plot_figures(data, names=[name])[name], name, tmp_path / "chapter")
+    # the path of `wtmrc figures` (figures.make's producer of the group)
+    (cli,) = figures.comparison_figures(tmp_path / "cli", [name], duration=5.0)
+    assert chapter.name == cli.name == name
+    assert chapter.read_bytes() == cli.read_bytes()
+    assert data["turbulent_12"]["mrc"].time[-1] <= 5.0 + 1e-9

@@ -14,20 +14,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from wtmrc.control.pi import PIBaseline
-from wtmrc.control.pi_tuning import tune_pitch_pi
 from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, controller_designs
 from wtmrc.design.mrc import augment, first_order_reference
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.report.plots._style import save_figure
-from wtmrc.report.plots.comparison import (
-    plot_frt_pair,
-    plot_gain_schedule,
-    plot_intervals,
-    plot_paired_runs,
-)
+from wtmrc.report.plots.comparison import plot_figures as plot_comparison_figures
 from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
 from wtmrc.report.plots.diagram import plot_mrc_structure
 from wtmrc.report.plots.iea15mw import plot_figures
@@ -48,17 +41,18 @@ from wtmrc.report.plots.turbine import (
     plot_ts_error,
 )
 from wtmrc.report.studies import (
+    COMPARISON_SEEDS,
+    comparison_monte_carlo,
+    comparison_study,
     iea15mw_study,
     measured_monte_carlo,
     measured_noise_sweep,
     measured_study,
 )
 from wtmrc.study import scenarios as sc
-from wtmrc.study.montecarlo import monte_carlo
-from wtmrc.study.scenarios import controller_gains, frt, turbulent
 
 __all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
-           "mrc_diagram_model"]
+           "mrc_diagram_model", "comparison_figures"]
 
 
 @dataclass(frozen=True)
@@ -175,10 +169,6 @@ def save(fig, name: str, folder="../figures") -> Path:
     return path
 
 
-#: Turbulence seeds per mean wind speed of the comparison chapter's Monte Carlo (and of its figure).
-COMPARISON_SEEDS = 50
-
-
 # ---------------------------------------------------------------------------------------------
 # Producers: one per group, computing as the chapters do (the chapters call the same functions).
 
@@ -236,26 +226,33 @@ def _results(out):
     return written
 
 
-def _comparison(out):
+def comparison_figures(out, names=None, *, duration: float = 100.0, seeds=COMPARISON_SEEDS) -> list[Path]:
+    """Write the comparison group's figures (default: all of them) into ``out``, as the chapter draws them.
 
-    turbine = nrel5mw()
-    schedule = tune_pitch_pi(turbine)
-    pi = PIBaseline(schedule, turbine)
-    mrc = controller_gains("mrc-block-diagonal")
-    linear = tune_pitch_pi(turbine, fit="linear")
-    written = [save(plot_gain_schedule(schedule, linear), "comparison_gain_schedule.png", out)]
-    runs = {"mrc": turbulent(16.0, seed=1, controller=mrc), "pi": turbulent(16.0, seed=1, controller=pi)}
-    written.append(save(plot_paired_runs(runs, turbine, title="turbulent scenario, 16 m/s, seed 1"),
-                        "comparison_turbulent_16.png", out))
-    runs = {"mrc": turbulent(12.0, seed=6, controller=mrc), "pi": turbulent(12.0, seed=6, controller=pi)}
-    written.append(save(plot_paired_runs(runs, turbine, title="turbulent scenario, 12 m/s, seed 6"),
-                        "comparison_turbulent_12_seed6.png", out))
-    removed = {"mrc": frt(controller=mrc, fault_mode="remove-torque"), "pi": frt(controller=pi, fault_mode="remove-torque")}
-    written.append(save(plot_frt_pair(removed, turbine), "comparison_frt.png", out))
-    written.append(save(plot_intervals(monte_carlo(COMPARISON_SEEDS, controllers=("mrc-block-diagonal", "pi"),
-                                                        progress=False)),
-                        "comparison_montecarlo.png", out))
-    return written
+    Both this and ``book/comparison.md`` compute with :func:`wtmrc.report.comparison_study` and
+    :func:`wtmrc.report.comparison_monte_carlo` and draw with
+    :func:`wtmrc.report.plots.comparison.plot_figures`. The campaign runs only when
+    ``comparison_montecarlo.png`` is asked for.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        Folder.
+    names : sequence of str, optional
+        File names of the group.
+    duration : float, optional
+        Length of the turbulent runs (s); shorter ones only in tests.
+    seeds : int, optional
+        Seeds per wind speed of the campaign.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    names = list(files("comparison") if names is None else names)
+    campaign = comparison_monte_carlo(seeds) if "comparison_montecarlo.png" in names else None
+    figs = plot_comparison_figures(comparison_study(duration=duration), campaign, names)
+    return [save(fig, name, out) for name, fig in figs.items()]
 
 
 def _iea15mw(out):
@@ -270,7 +267,7 @@ def _measured(out):
     return [save(fig, name, out) for name, fig in figs.items()]
 
 
-_PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": _comparison,
+_PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": comparison_figures,
               "iea15mw": _iea15mw, "measured": _measured}
 
 

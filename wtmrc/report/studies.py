@@ -1,20 +1,31 @@
-"""The computations behind the book's beyond-the-paper chapters: IEA 15 MW and measured signals.
+"""The computations behind the book's chapters that a cell would otherwise spell out.
 
-The chapters ``book/iea15mw.md`` and ``book/measured.md`` call these functions,
-and :mod:`wtmrc.report` calls the same ones to redraw their figures; the
-drawing is in ``wtmrc.report.plots.iea15mw`` and ``wtmrc.report.plots.measured``, which
-only take what is computed here.
+The chapters call these functions, and :mod:`wtmrc.report.figures` calls the
+same ones to redraw their figures (``wtmrc figures``); the drawing is in
+``wtmrc.report.plots``, which only takes what is computed here.
 
-- IEA 15 MW: :func:`iea15mw_study` designs the turbine's controller from its
+- Design (``book/design.md``): :func:`design_study` solves the two controllers'
+  designs; :func:`design_summary_rows`, :func:`design_torque_rows`,
+  :func:`design_certificate_rows` and :func:`design_tracking_spread` tabulate them.
+- MRC (``book/mrc.md``): :func:`controllability_rows` checks augmented models.
+- Results (``book/results.md``): :func:`coordinates_rows`.
+- Comparison (``book/comparison.md``): :func:`comparison_study` builds the PI
+  baseline and the paper's controller and runs the paired scenarios of the
+  chapter's figures; :func:`comparison_monte_carlo` is its campaign;
+  :func:`comparison_frt_rows` and :func:`comparison_verdicts` tabulate them.
+- IEA 15 MW (``book/iea15mw.md``): :func:`iea15mw_study` designs the turbine's controller from its
   turbine file and runs the MRC and the ROSCO-tuned PI baseline on the three
   scenarios; :func:`iea15mw_controller_runs` runs another MRC controller on the
-  same scenarios; :func:`iea15mw_summaries` and :func:`iea15mw_rows` score them.
-- Measured signals: :func:`measured_study` runs the book's controller and the
+  same scenarios; :func:`iea15mw_summaries` and :func:`iea15mw_rows` score them,
+  :func:`iea15mw_controller_rows` sets another controller's rows beside them;
+  :func:`iea15mw_parameter_rows` and :func:`iea15mw_rule_inputs` compare the turbines.
+- Measured signals (``book/measured.md``): :func:`measured_study` runs the book's controller and the
   ROSCO-tuned PI on ideal and on estimated measurements (:mod:`wtmrc.measure`)
   in the turbulent, gust and FRT scenarios, short runs so that the chapter
   executes in seconds; :func:`measured_noise_sweep` scales the sensor noise;
   :func:`measured_monte_carlo` is a small campaign over seeds on estimated
-  measurements; the ``measured_*_rows`` functions tabulate them.
+  measurements; :func:`measured_estimate_diagnostics` measures what limits the
+  wind estimate; the ``measured_*_rows`` functions tabulate them.
 
 Signals are in per unit of the rated values, pitch in degrees.
 """
@@ -26,8 +37,11 @@ import math
 
 import numpy as np
 
+from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
-from wtmrc.design.designs import controller, controller_designs
+from wtmrc.design.design_rules import rule_inputs
+from wtmrc.design.designs import controller, controller_designs, summary_rows, tracking_eigenvalue_spread
+from wtmrc.design.verification import check_controllable
 from wtmrc.measure.estimation import wind_noise_intensity
 from wtmrc.measure.measured import (
     EstimatedMeasurements,
@@ -41,11 +55,37 @@ from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study import scenarios
-from wtmrc.study.evaluation import frt_summary, gust_summary, turbulent_summary
+from wtmrc.study.evaluation import compare_runs, frt_summary, gust_summary, turbulent_summary
 from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.metrics import compute_metrics
 from wtmrc.study.montecarlo import monte_carlo as campaign
+from wtmrc.study.scenarios import controller_gains
 
 __all__ = [
+    "DESIGN_CONTROLLERS",
+    "design_study",
+    "design_summary_rows",
+    "torque_row_pu",
+    "design_torque_rows",
+    "design_certificate_rows",
+    "design_tracking_spread",
+    "controllability_rows",
+    "coordinates_rows",
+    "COMPARISON_SEEDS",
+    "COMPARISON_TURBULENT",
+    "COMPARISON_FAULT_END",
+    "COMPARISON_FRT_METRICS",
+    "comparison_study",
+    "comparison_monte_carlo",
+    "comparison_frt_rows",
+    "comparison_verdicts",
+    "IEA15MW_PARAMETERS",
+    "iea15mw_parameter_rows",
+    "iea15mw_rule_inputs",
+    "iea15mw_controller_summaries",
+    "iea15mw_controller_rows",
+    "measured_estimate_diagnostics",
+    "measured_diagnostic_rows",
     "iea15mw_study",
     "iea15mw_controller_runs",
     "iea15mw_summaries",
@@ -352,3 +392,377 @@ def measured_monte_carlo(seeds=3, *, wind_speeds=(12.0, 18.0), controllers=("mrc
 
     return campaign(seeds, wind_speeds=wind_speeds, controllers=controllers, duration=duration, workers=1,
                     progress=False, measurements="estimated")
+
+
+# --------------------------------------------------------------------------------------
+# The design chapter (book/design.md)
+# --------------------------------------------------------------------------------------
+
+#: The controllers whose designs the design chapter compares: the first reproduction and the book's.
+DESIGN_CONTROLLERS = ("mrc-block-diagonal", "mrc-2dof")
+
+
+def design_study(names=DESIGN_CONTROLLERS) -> dict:
+    """The designs of the controllers ``names``, each solved once.
+
+    Parameters
+    ----------
+    names : sequence of str, optional
+        Controller names of :data:`wtmrc.design.CONTROLLERS`.
+
+    Returns
+    -------
+    dict
+        ``{name: (rotor, torque, combined)}`` as :func:`wtmrc.design.controller_designs` returns them.
+    """
+    return {name: controller_designs(name) for name in names}
+
+
+def design_summary_rows(designs: dict) -> list[dict]:
+    """:func:`wtmrc.design.summary_rows` of every design of :func:`design_study`, with a ``controller`` key.
+
+    Parameters
+    ----------
+    designs : dict
+        ``{name: (rotor, torque, combined)}``.
+
+    Returns
+    -------
+    list of dict
+        Three rows per controller (rotor-speed design, torque design, combined ``K_MT``), in order.
+    """
+    return [{"controller": name, **row} for name, ds in designs.items() for row in summary_rows(*ds)]
+
+
+def torque_row_pu(combined, params=None, *, wind_speed: float = 16.0) -> dict:
+    """The torque row of ``K_MT`` on the plant states at the rule ``wind_speed``, in per unit.
+
+    Parameters
+    ----------
+    combined : wtmrc.design.CombinedDesign
+    params : TurbineParams, optional
+        For the rated torque; the NREL 5 MW by default.
+    wind_speed : float, optional
+        The rule (m/s).
+
+    Returns
+    -------
+    dict
+        ``omega_r``, ``omega_g``, ``delta_theta``, ``T_g`` (torque demand per unit of each scaled
+        state) and ``rigid-body speed`` (the sum of the two speed gains: what the row does with a
+        common change of both speeds).
+    """
+    p = nrel5mw() if params is None else params
+    k = combined.K[list(combined.rules).index(wind_speed), 1, :4] * combined.scaling.state[:4] / p.T_g_rated
+    return {"omega_r": float(k[0]), "omega_g": float(k[1]), "delta_theta": float(k[2]), "T_g": float(k[3]),
+            "rigid-body speed": float(k[0] + k[1])}
+
+
+def design_torque_rows(designs: dict, params=None, *, wind_speed: float = 16.0) -> list[dict]:
+    """One :func:`torque_row_pu` per controller of :func:`design_study`, with a ``controller`` key."""
+    return [{"controller": name, **torque_row_pu(ds[2], params, wind_speed=wind_speed)}
+            for name, ds in designs.items()]
+
+
+def design_certificate_rows(designs: dict) -> list[dict]:
+    """What certifies each controller's ``K_MT``: one row per controller of :func:`design_study`.
+
+    Returns
+    -------
+    list of dict
+        ``controller``; ``eigenvalues`` (every active pair's eigenvalues in the D-region),
+        ``tanaka_wang`` and ``per_pair`` (the analysis LMIs, decay 0.1 with the cone, feasible),
+        ``decay_pairs`` and ``decay_sym`` (the largest certified decay rates, 1/s, per pair and
+        Tanaka-Wang with the cone).
+    """
+    rows = []
+    for name, (_, _, comb) in designs.items():
+        rows.append({"controller": name, "eigenvalues": comb.eigen_check.passed,
+                     "tanaka_wang": comb.analysis.feasible, "per_pair": comb.analysis_per_pair().feasible,
+                     "decay_pairs": comb.largest_certified_decay("pairs"),
+                     "decay_sym": comb.largest_certified_decay("symmetric", with_cone=True)})
+    return rows
+
+
+def design_tracking_spread(designs: dict) -> dict:
+    """``{name: wtmrc.design.tracking_eigenvalue_spread(K_MT)}`` for every controller of :func:`design_study`."""
+    return {name: tracking_eigenvalue_spread(ds[2]) for name, ds in designs.items()}
+
+
+# --------------------------------------------------------------------------------------
+# The MRC chapter (book/mrc.md) and the results chapter (book/results.md)
+# --------------------------------------------------------------------------------------
+
+
+def controllability_rows(*augmented) -> list[dict]:
+    """Check that the controllable part of each augmented model is controllable at every rule.
+
+    Parameters
+    ----------
+    *augmented : wtmrc.design.AugmentedTS
+        The models (from :func:`wtmrc.design.augment`).
+
+    Returns
+    -------
+    list of dict
+        One row per model: ``rules``, ``states`` (of the controllable part), ``inputs`` and
+        ``controllable`` (always True: :func:`wtmrc.design.check_controllable` raises
+        ``ValueError``, naming the rule, otherwise).
+    """
+    rows = []
+    for a in augmented:
+        A_c, B_c = a.controllable_part()
+        check_controllable(A_c, B_c, names=[f"{r:g} m/s" for r in a.rules])
+        rows.append({"rules": a.n_rules, "states": A_c.shape[1], "inputs": B_c.shape[2], "controllable": True})
+    return rows
+
+
+def coordinates_rows(families: dict) -> list[dict]:
+    """:func:`wtmrc.study.turbulent_summary` of each family of turbulent runs, with a ``coordinates`` key.
+
+    Parameters
+    ----------
+    families : dict
+        ``{coordinates: {wind speed: SimulationResult}}`` (``"deviation"``, ``"absolute"``).
+
+    Returns
+    -------
+    list of dict
+        The summary rows of every family, in order.
+    """
+    return [{"coordinates": c, **row} for c, runs in families.items() for row in turbulent_summary(runs)]
+
+
+# --------------------------------------------------------------------------------------
+# The comparison chapter (book/comparison.md)
+# --------------------------------------------------------------------------------------
+
+#: Turbulence seeds per mean wind speed of the comparison chapter's Monte Carlo (and of its figure).
+COMPARISON_SEEDS = 50
+#: The comparison chapter's paired turbulent runs: key of :func:`comparison_study` -> (mean wind speed m/s, seed).
+COMPARISON_TURBULENT = {"turbulent_16": (16.0, 1), "turbulent_12": (12.0, 6)}
+#: End of the paper's grid fault (s): the event after which the comparison measures the torsion decay.
+COMPARISON_FAULT_END = 2.15
+#: The metrics of the comparison chapter's FRT table.
+COMPARISON_FRT_METRICS = ("max_overspeed_relative", "shaft_torque_std", "shaft_torque_del", "pitch_travel_deg",
+                          "torsion_decay_ratio", "torsion_damping_ratio")
+
+
+def comparison_study(*, duration: float = 100.0) -> dict:
+    """The PI baseline, the paper's controller as printed, and their paired runs of the comparison chapter.
+
+    ``book/comparison.md`` and ``wtmrc figures --only comparison`` both build on this.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Length of the turbulent runs (s); the chapter's are the paper's 100 s.
+
+    Returns
+    -------
+    dict
+        ``turbine`` (NREL 5 MW parameters); ``schedule`` (the PI's exact per-point gain schedule,
+        :func:`wtmrc.control.tune_pitch_pi`) and ``linear`` (ROSCO's straight-line fit); ``pi``
+        (:class:`wtmrc.control.PIBaseline` on ``schedule``); ``mrc`` (``"mrc-block-diagonal"``);
+        for each key of :data:`COMPARISON_TURBULENT` ``{"mrc": result, "pi": result}`` of the
+        turbulent scenario at that wind speed and seed; ``settling_16``: ``{"mrc" | "pi": [torque
+        settling time after each reference step, s (NaN: never within 2 %)]}`` of the 16 m/s runs;
+        ``frt_removed`` and ``frt_emulated``: the FRT at 16 m/s with the torque removed by the grid
+        and in the paper's emulation (limits lifted); ``frt_emulated_torque_min``: ``{"mrc" | "pi":
+        lowest generator torque of the emulated FRT, p.u.}``.
+    """
+    turbine = nrel5mw()
+    schedule = tune_pitch_pi(turbine)
+    pi = PIBaseline(schedule, turbine)
+    mrc = controller_gains("mrc-block-diagonal")
+    ctrls = {"mrc": mrc, "pi": pi}
+    out = {"turbine": turbine, "schedule": schedule, "linear": tune_pitch_pi(turbine, fit="linear"), "pi": pi,
+           "mrc": mrc, "duration": float(duration)}
+    for key, (v, seed) in COMPARISON_TURBULENT.items():
+        out[key] = {k: scenarios.turbulent(v, seed=seed, duration=duration, controller=c) for k, c in ctrls.items()}
+    out["settling_16"] = {k: [s for _, s in compute_metrics(r, turbine.omega_r_rated).torque_settling_times]
+                          for k, r in out["turbulent_16"].items()}
+    for key, mode in (("frt_removed", "remove-torque"), ("frt_emulated", "lift-limits")):
+        out[key] = {k: scenarios.frt(controller=c, fault_mode=mode) for k, c in ctrls.items()}
+    out["frt_emulated_torque_min"] = {k: float(r.per_unit(turbine)["generator_torque"].min())
+                                      for k, r in out["frt_emulated"].items()}
+    return out
+
+
+def comparison_monte_carlo(seeds=COMPARISON_SEEDS, controllers=("mrc-block-diagonal", "pi"), **options):
+    """The comparison chapter's paired campaign: :func:`wtmrc.study.monte_carlo` without a progress bar.
+
+    Parameters
+    ----------
+    seeds : int or sequence of int, optional
+        :data:`COMPARISON_SEEDS` turbulence seeds per mean wind speed by default.
+    controllers : sequence of str, optional
+        The two controllers compared.
+    **options
+        Passed on (``wind_speeds``, ``duration``, ``workers``, ...).
+
+    Returns
+    -------
+    wtmrc.study.MonteCarloResult
+    """
+    return campaign(seeds, controllers=controllers, progress=False, **options)
+
+
+def comparison_frt_rows(data: dict, metrics=COMPARISON_FRT_METRICS) -> list[dict]:
+    """The FRT metrics of both treatments side by side, one row per metric of ``metrics``.
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`comparison_study`.
+    metrics : sequence of str, optional
+        Keys of :func:`wtmrc.study.compare_runs` rows to keep, in its order.
+
+    Returns
+    -------
+    list of dict
+        ``key``, ``metric``, ``unit``, ``mrc``, ``pi`` (torque removed by the grid) and
+        ``mrc_emulated``, ``pi_emulated`` (the paper's emulation), in display units; the torsion
+        decay is measured after :data:`COMPARISON_FAULT_END`.
+    """
+    p = data["turbine"]
+    removed = compare_runs(data["frt_removed"], p, t_event=COMPARISON_FAULT_END)
+    emulated = {r["key"]: r for r in compare_runs(data["frt_emulated"], p, t_event=COMPARISON_FAULT_END)}
+    return [{**{k: r[k] for k in ("key", "metric", "unit", "mrc", "pi")},
+             "mrc_emulated": emulated[r["key"]]["mrc"], "pi_emulated": emulated[r["key"]]["pi"]}
+            for r in removed if r["key"] in metrics]
+
+
+def comparison_verdicts(rows) -> dict:
+    """``{metric key: [the "better" column per wind speed, in the rows' order]}`` of a campaign's comparison rows.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        :meth:`wtmrc.study.MonteCarloResult.comparison` rows (keys ``key``, ``wind_speed``, ``better``).
+
+    Returns
+    -------
+    dict
+    """
+    out: dict = {}
+    for r in rows:
+        out.setdefault(r["key"], []).append(r["better"])
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# More of the IEA 15 MW chapter
+# --------------------------------------------------------------------------------------
+
+#: The turbine parameters the IEA 15 MW chapter compares (attributes of TurbineParams, SI).
+IEA15MW_PARAMETERS = ("P_el_rated", "omega_r_rated", "T_g_rated", "n_G", "R", "J_r", "J_g", "k_S", "d_S",
+                      "T_g_rate_max", "beta_rate_max")
+
+
+def iea15mw_parameter_rows(reference, turbine, keys=IEA15MW_PARAMETERS) -> list[dict]:
+    """The two turbines' parameters side by side, with the source of the second's.
+
+    Parameters
+    ----------
+    reference, turbine : wtmrc.plant.Turbine
+        Loaded turbine files (:func:`wtmrc.plant.load_turbine`), e.g. the NREL 5 MW and the IEA 15 MW.
+    keys : sequence of str, optional
+        Parameter names.
+
+    Returns
+    -------
+    list of dict
+        ``parameter``, ``reference``, ``turbine`` (SI) and ``source`` (where ``turbine``'s file has it from).
+    """
+    return [{"parameter": k, "reference": getattr(reference.params, k), "turbine": getattr(turbine.params, k),
+             "source": turbine.sources[f"parameters.{k}"]} for k in keys]
+
+
+def iea15mw_rule_inputs(*turbines) -> list[dict]:
+    """:func:`wtmrc.design.rule_inputs` of each loaded turbine, with its name as ``turbine``."""
+    return [{"turbine": t.name, **rule_inputs(t)} for t in turbines]
+
+
+def iea15mw_controller_summaries(data: dict, runs: dict) -> dict:
+    """:func:`iea15mw_summaries` with ``runs`` (from :func:`iea15mw_controller_runs`) as the MRC's runs,
+    the PI's from ``data`` (:func:`iea15mw_study`)."""
+    return iea15mw_summaries({**data, **{s: {"mrc": r, "pi": data[s]["pi"]} for s, r in runs.items()}})
+
+
+def iea15mw_controller_rows(summaries: dict, other: dict, name: str = "mrc-2dof") -> list[dict]:
+    """The chapter's scenario rows with another MRC controller beside the first.
+
+    Parameters
+    ----------
+    summaries : dict
+        :func:`iea15mw_summaries` of the study (its ``mrc`` is the first reproduction's controller).
+    other : dict
+        :func:`iea15mw_controller_summaries` of the controller ``name``.
+    name : str, optional
+
+    Returns
+    -------
+    list of dict
+        ``what``, ``name`` (the other controller), ``mrc-block-diagonal`` and ``pi``.
+    """
+    return [{"what": a["what"], name: b["mrc"], "mrc-block-diagonal": a["mrc"], "pi": a["pi"]}
+            for a, b in zip(iea15mw_rows(summaries), iea15mw_rows(other))]
+
+
+# --------------------------------------------------------------------------------------
+# More of the chapter "On measured signals"
+# --------------------------------------------------------------------------------------
+
+
+def measured_estimate_diagnostics(data: dict, *, duration: float = 20.0) -> dict:
+    """What limits the premise's wind estimate in :func:`measured_study`'s turbulent run (about 5 s).
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`measured_study`.
+    duration : float, optional
+        Length (s) of the runs of :func:`measured_noise_sources` and of the one-factor
+        :func:`measured_noise_sweep` they are held against.
+
+    Returns
+    -------
+    dict
+        ``point_wind_noise`` ((m/s)^2/s, :func:`wtmrc.measure.wind_noise_intensity` of the point
+        series over 0.15 s); ``effective_torque_rms`` (p.u., the settled torque RMS error of the
+        run on the rotor-effective wind); ``premise_rms`` (m/s, the premise the controller gets
+        against the true premise); ``lag`` (:func:`measured_estimate_lag`); ``sources``
+        (:func:`measured_noise_sources`) and ``all_noise_rms`` (m/s, the wind estimate's RMS error with
+        every noise, same runs' length).
+    """
+    v, seed, after = data["wind_speed"], data["seed"], data["after"]
+    estimated, wrapper = data["mrc"]["turbulent"]["estimated"], data["wrapper"]
+    return {
+        "point_wind_noise": wind_noise_intensity(v, 0.15),
+        "effective_torque_rms": turbulent_summary({v: data["effective"]["result"]})[0]["torque_rms_error_settled"],
+        "premise_rms": wind_estimate_errors(estimated, wrapper, after=after)["premise"],
+        "lag": measured_estimate_lag(estimated, wrapper, after=after),
+        "sources": measured_noise_sources(wind_speed=v, seed=seed, duration=duration),
+        "all_noise_rms": measured_noise_sweep((1.0,), wind_speed=v, seed=seed, duration=duration,
+                                              wind_fields=("point",))[0]["wind_rms"],
+    }
+
+
+def measured_diagnostic_rows(diagnostics: dict) -> list[dict]:
+    """Rows ``quantity``, ``value``, ``unit`` of :func:`measured_estimate_diagnostics`, for a table."""
+    d = diagnostics
+    return [
+        {"quantity": "lag of the wind estimate behind the wind", "value": d["lag"]["lag"], "unit": "s"},
+        {"quantity": "wind estimate against the wind delayed by that lag, RMS", "value": d["lag"]["rms_shifted"],
+         "unit": "m/s"},
+        {"quantity": "the wind against itself delayed by that lag, RMS", "value": d["lag"]["rms_of_lag"],
+         "unit": "m/s"},
+        {"quantity": "wind estimate with every sensor noise, RMS (20 s)", "value": d["all_noise_rms"], "unit": "m/s"},
+        {"quantity": "wind estimate with the generator-speed noise only, RMS (20 s)",
+         "value": d["sources"]["generator speed only"], "unit": "m/s"},
+        {"quantity": "wind estimate with every noise but the generator speed's, RMS (20 s)",
+         "value": d["sources"]["all but generator speed"], "unit": "m/s"},
+        {"quantity": "premise the controller gets against the true premise, RMS", "value": d["premise_rms"],
+         "unit": "m/s"},
+    ]

@@ -1,7 +1,11 @@
 """Tables for the book: rows of dicts rendered as Markdown.
 
 The chapters show tables generated from the package's objects; this module
-only formats them, so that a chapter cell stays one line. A value that does
+only formats them, so that a chapter cell stays one line: :func:`markdown_table`
+renders any rows, and the presets below (one per table of the book that has
+more than a couple of columns) fix each table's columns, headers and formats.
+Headers are short so that a table fits the page; what a short header means is
+said in the chapter's text. A value that does
 not apply to a row (``None`` or NaN) is shown as :data:`NOT_APPLICABLE`, and a
 table that has such a cell ends with one line that explains the mark.
 """
@@ -13,8 +17,35 @@ from typing import Mapping, Sequence
 
 from wtmrc.study.metrics import NOT_APPLICABLE
 
-__all__ = ["NOT_APPLICABLE", "is_missing", "markdown_table", "quantity_table"]
-
+__all__ = [
+    "NOT_APPLICABLE",
+    "is_missing",
+    "markdown_table",
+    "quantity_table",
+    "table_one_table",
+    "design_summary_table",
+    "torque_row_table",
+    "certificate_table",
+    "tracking_spread_table",
+    "controllers_table",
+    "controllability_table",
+    "coordinates_table",
+    "model_following_table",
+    "pi_schedule_table",
+    "paired_metrics_table",
+    "comparison_frt_table",
+    "monte_carlo_table",
+    "turbine_parameter_table",
+    "pitch_comparison_table",
+    "rule_inputs_table",
+    "design_rules_table",
+    "scenario_rows_table",
+    "measured_scenario_table",
+    "measured_estimator_table",
+    "measured_diagnostic_table",
+    "measured_pi_table",
+    "noise_sweep_table",
+]
 
 
 def is_missing(value) -> bool:
@@ -46,7 +77,7 @@ def _cell(value, fmt: str | None) -> str:
 
 
 def markdown_table(rows: Sequence[Mapping], columns: Mapping[str, str], formats: Mapping[str, str] | None = None,
-                   *, missing: str = "not applicable"):
+                   *, missing: str = "not applicable", note: str | None = None):
     """Render ``rows`` as a Markdown table (an ``IPython.display.Markdown`` if IPython is there).
 
     Parameters
@@ -63,6 +94,8 @@ def markdown_table(rows: Sequence[Mapping], columns: Mapping[str, str], formats:
     missing : str, optional
         What :data:`NOT_APPLICABLE` means in this table; written under the
         table when a cell is ``None`` or NaN.
+    note : str, optional
+        A line written under the table (what its short headers stand for).
 
     Returns
     -------
@@ -81,6 +114,8 @@ def markdown_table(rows: Sequence[Mapping], columns: Mapping[str, str], formats:
     text = "\n".join(lines)
     if any_missing:
         text += f"\n\n{NOT_APPLICABLE}: {missing}."
+    if note:
+        text += f"\n\n{note}"
     try:
         from IPython.display import Markdown
     except ImportError:  # pragma: no cover - IPython is in the book's environment
@@ -110,3 +145,447 @@ def quantity_table(values: Mapping, quantities: Sequence[tuple], *, missing: str
     rows = [{"quantity": label, "value": _cell(values[key], fmt), "unit": unit}
             for key, label, unit, fmt in quantities]
     return markdown_table(rows, {"quantity": "quantity", "value": "value", "unit": "unit"}, missing=missing)
+
+
+# ---------------------------------------------------------------------------------------------
+# Presets: one per table of the book. Each takes the rows a package function returns.
+
+def _fixed(places: int, *keys) -> dict:
+    return {k: f".{places}f" for k in keys}
+
+
+def table_one_table(rows: Sequence[Mapping]):
+    """The paper's Table I (rows of :func:`wtmrc.design.table_one`): one column per design.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Keys ``parameter``, ``omega_r``, ``torque``, ``unit``.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"parameter": "", "omega_r": "K_bar_j,omega_r", "torque": "K_bar_j,T_g", "unit": "unit"},
+                          {"omega_r": "g", "torque": "g"})
+
+
+def design_summary_table(rows: Sequence[Mapping]):
+    """Designs and their closed loops (rows of :func:`wtmrc.report.design_summary_rows` or of
+    :func:`wtmrc.design.summary_rows`).
+
+    The first column is the controller when the rows have one (several controllers), else the
+    design's numbers of rules and active pairs are shown.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    first = {"controller": "controller", "design": "design"} if rows and "controller" in rows[0] else \
+        {"design": "design", "rules": "rules", "pairs": "pairs"}
+    hinf = {"frozen_hinf": "max frozen H∞ (p.u.)"} if rows and "controller" in rows[0] else {}
+    return markdown_table(rows, {**first, "gamma": "γ (p.u.)", **hinf, "re_min": "min Re", "re_max": "max Re",
+                                 "damping_min": "min damping", "verified": "verified"},
+                          {"gamma": "g", **_fixed(3, "frozen_hinf", "re_min", "re_max", "damping_min")})
+
+
+_TORQUE_ROW = {"omega_r": "ω_r", "omega_g": "ω_g", "delta_theta": "Δθ", "T_g": "T_g", "rigid-body speed": "rigid-body speed"}
+
+
+def torque_row_table(rows: Sequence[Mapping], wind_speed: float = 16.0):
+    """The torque row of ``K_MT`` per controller (rows of :func:`wtmrc.report.design_torque_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    wind_speed : float, optional
+        The rule the rows are at (m/s), for the first header.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"controller": f"torque row of K_MT at {wind_speed:g} m/s (p.u./p.u.)", **_TORQUE_ROW},
+                          _fixed(3, *_TORQUE_ROW))
+
+
+def certificate_table(rows: Sequence[Mapping], *, pairs: int = 40):
+    """What certifies each ``K_MT`` (rows of :func:`wtmrc.report.design_certificate_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    pairs : int, optional
+        Number of active pairs, for the first header.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"controller": "controller", "eigenvalues": f"all {pairs} pairs in the region",
+                                 "tanaka_wang": "LMI, Tanaka-Wang", "per_pair": "LMI, per pair",
+                                 "decay_pairs": "certified decay, per pair (1/s)",
+                                 "decay_sym": "certified decay, Tanaka-Wang (1/s)"},
+                          _fixed(3, "decay_pairs", "decay_sym"),
+                          note="The two analysis LMIs ask for decay rate 0.1 and the cone; the certified decays "
+                               "are the largest rates each proves (Tanaka-Wang: with the cone).")
+
+
+def tracking_spread_table(rows: Sequence[Mapping], controller: str = "mrc-2dof"):
+    """How far each closed-loop eigenvalue of ``K_MT`` moves over the pairs
+    (rows of :func:`wtmrc.design.tracking_eigenvalue_spread`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Keys ``eigenvalue`` (complex), ``spread``, ``min_real``, ``max_real``, ``reference``.
+    controller : str, optional
+        Named in the first header.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    shown = [{**r, "eigenvalue": f"{r['eigenvalue'].real:.3f}{r['eigenvalue'].imag:+.3f}j"} for r in rows]
+    return markdown_table(shown, {"eigenvalue": f"mean eigenvalue ({controller})", "spread": "max deviation over the pairs",
+                                  "min_real": "min Re", "max_real": "max Re", "reference": "reference pole"},
+                          {"spread": ".2e", **_fixed(3, "min_real", "max_real")})
+
+
+def controllers_table(controllers: Mapping[str, str]):
+    """The registry of controllers: name and what it is.
+
+    Parameters
+    ----------
+    controllers : mapping
+        Name -> description (:data:`wtmrc.design.CONTROLLERS`).
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table([{"name": k, "what": v} for k, v in controllers.items()],
+                          {"name": "controller", "what": "what it is"})
+
+
+def controllability_table(rows: Sequence[Mapping], names: Sequence[str]):
+    """Controllability of augmented models (rows of :func:`wtmrc.report.controllability_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    names : sequence of str
+        One label per row (which model).
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table([{"model": n, **r} for n, r in zip(names, rows, strict=True)],
+                          {"model": "augmented model", "rules": "rules", "states": "states of the controllable part",
+                           "inputs": "inputs", "controllable": "controllable at every rule"})
+
+
+def coordinates_table(rows: Sequence[Mapping]):
+    """Turbulent runs under the two control laws (rows of :func:`wtmrc.report.coordinates_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"coordinates": "law", "wind_speed": "mean wind (m/s)",
+                                 "torque_rms_error_settled": "T_g RMS error, settled (p.u.)",
+                                 "speed_max": "max rotor speed (p.u.)", "speed_rms_error": "rotor speed RMS error (p.u.)"},
+                          {"wind_speed": ".0f", **_fixed(3, "torque_rms_error_settled", "speed_max", "speed_rms_error")})
+
+
+def _score(value) -> str:
+    return f"{value[0]:.3f} .. {value[1]:.3f}" if isinstance(value, tuple) else f"{value:.4f}"
+
+
+def model_following_table(scores: Mapping[str, Sequence[Mapping]]):
+    """The model-following targets and each controller's values, a ✗ where one is missed.
+
+    Parameters
+    ----------
+    scores : mapping
+        Controller name -> rows of :func:`wtmrc.study.model_following_summary` (the same
+        quantities in the same order for every controller); the first controller's rows give the
+        scenarios, quantities and targets.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    names = list(scores)
+    first = scores[names[0]]
+    if any(len(scores[n]) != len(first) for n in names):
+        raise ValueError("every controller needs the same rows")
+    rows = [{"scenario": r["scenario"], "quantity": f"{r['quantity']} ({r['unit']})", "target": r["target"],
+             **{n: _score(scores[n][k]["value"]) + ("" if scores[n][k]["met"] else " ✗") for n in names}}
+            for k, r in enumerate(first)]
+    return markdown_table(rows, {"scenario": "scenario", "quantity": "quantity", "target": "target",
+                                 **{n: n for n in names}})
+
+
+#: Wind speeds (m/s) of the PI's gain schedule shown in the comparison chapter.
+PI_SCHEDULE_SPEEDS = (12.0, 13.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0)
+
+
+def pi_schedule_table(schedule, wind_speeds=PI_SCHEDULE_SPEEDS):
+    """The PI's gain schedule at some wind speeds (:meth:`wtmrc.control.PIGainSchedule.table_rows`).
+
+    Parameters
+    ----------
+    schedule : wtmrc.control.PIGainSchedule
+    wind_speeds : sequence of float, optional
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(schedule.table_rows(list(wind_speeds)),
+                          {"wind_speed": "v (m/s)", "pitch_deg": "pitch (deg)", "kp": "K_P (s)", "ki": "K_I (-)",
+                           "A": "A (1/s)", "B_beta": "B_β (1/s²)", "pole": "closed-loop pole (1/s)"},
+                          {"wind_speed": ".1f", "pitch_deg": ".2f", "kp": ".5f", "ki": ".5f", "A": ".4f", "B_beta": ".4f"})
+
+
+def paired_metrics_table(rows: Sequence[Mapping], labels: Mapping[str, str] | None = None, *,
+                         metric: str = "metric", missing: str = "not applicable"):
+    """Metrics of one scenario under two controllers (rows of :func:`wtmrc.study.compare_runs`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    labels : mapping, optional
+        Controller key -> header; ``{"mrc": "MRC PDC", "pi": "PI baseline"}`` by default.
+    metric : str, optional
+        Header of the metric column (it may name the scenario).
+    missing : str, optional
+        As in :func:`markdown_table`.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    labels = dict(labels or {"mrc": "MRC PDC", "pi": "PI baseline"})
+    return markdown_table(rows, {"metric": metric, "unit": "unit", **labels}, {k: ".4g" for k in labels},
+                          missing=missing)
+
+
+def comparison_frt_table(rows: Sequence[Mapping]):
+    """The FRT metrics of both treatments (rows of :func:`wtmrc.report.comparison_frt_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    cols = {"mrc": "MRC, removed", "pi": "PI, removed", "mrc_emulated": "MRC, emulated", "pi_emulated": "PI, emulated"}
+    return markdown_table(rows, {"metric": "metric", "unit": "unit", **cols}, {k: ".4g" for k in cols},
+                          note="removed: the grid removes the torque for 150 ms; emulated: the paper's emulation "
+                               "through the reference channel, torque-demand limits lifted.")
+
+
+def monte_carlo_table(rows: Sequence[Mapping], a: str, b: str, *, missing: str = "not applicable"):
+    """A paired campaign's comparison (rows of :meth:`wtmrc.study.MonteCarloResult.comparison`).
+
+    Metric and unit share one column so that the three intervals fit the page.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    a, b : str
+        Headers of the two controllers (the comparison's ``a`` and ``b``).
+    missing : str, optional
+        As in :func:`markdown_table`.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    shown = [{**r, "metric": f"{r['metric']} ({r['unit']})" if r["unit"] else r["metric"]} for r in rows]
+    return markdown_table(shown, {"metric": "metric", "wind_speed": "v (m/s)", "a": a, "b": b,
+                                  "difference": f"{a} − {b}", "better": "better"},
+                          {"wind_speed": ".0f"}, missing=missing,
+                          note="Each cell: mean [95 % confidence interval]; better: the controller with the lower "
+                               "mean where the interval of the paired difference excludes 0, - where it does not.")
+
+
+def turbine_parameter_table(rows: Sequence[Mapping], reference: str = "NREL 5 MW", turbine: str = "IEA 15 MW"):
+    """Two turbines' parameters and the second's sources (rows of :func:`wtmrc.report.iea15mw_parameter_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    reference, turbine : str, optional
+        Headers of the two turbines.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"parameter": "parameter (SI)", "reference": reference, "turbine": turbine,
+                                 "source": f"source ({turbine})"}, {"reference": ".5g", "turbine": ".5g"})
+
+
+def pitch_comparison_table(rows: Sequence[Mapping]):
+    """Steady-state pitch from the table against a reference (rows of :func:`wtmrc.plant.pitch_comparison`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"wind_speed": "v (m/s)", "pitch_deg": "pitch, table (deg)",
+                                 "pitch_reference_deg": "pitch, OpenFAST (deg)", "pitch_difference_deg": "difference (deg)"},
+                          {"pitch_deg": ".2f", "pitch_reference_deg": ".2f", "pitch_difference_deg": "+.2f"})
+
+
+def rule_inputs_table(rows: Sequence[Mapping]):
+    """What the design rules start from, per turbine (rows of :func:`wtmrc.report.iea15mw_rule_inputs`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"turbine": "turbine", "omega_pc": "omega_pc (rad/s)", "tau_T_g_act": "tau_T_g,act (s)",
+                                 "drive_train_mode": "drive-train mode (1/s)", "f_dt": "f (Hz)", "zeta_dt": "damping",
+                                 "reach": "|lambda| tau_act"},
+                          {"drive_train_mode": ".4g", "f_dt": ".2f", "zeta_dt": ".4f", "reach": ".1f"})
+
+
+def design_rules_table(rows: Sequence[Mapping]):
+    """Table I from the rules for two turbines (rows of :func:`wtmrc.design.rules_table`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    cols = {"nrel5mw omega_r": "NREL K_omega_r", "nrel5mw torque": "NREL K_T_g", "iea15mw omega_r": "IEA K_omega_r",
+            "iea15mw torque": "IEA K_T_g"}
+    return markdown_table(rows, {"parameter": "", "unit": "unit", **cols}, {k: "g" for k in cols})
+
+
+def scenario_rows_table(rows: Sequence[Mapping], columns: Mapping[str, str] | None = None, fmt: str = ".3f"):
+    """Scenario numbers per controller (rows of :func:`wtmrc.report.iea15mw_rows` or
+    :func:`wtmrc.report.iea15mw_controller_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+    columns : mapping, optional
+        Controller key -> header; ``{"mrc": "MRC", "pi": "PI"}`` by default.
+    fmt : str, optional
+        Format of every number.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    columns = dict(columns or {"mrc": "MRC", "pi": "PI"})
+    return markdown_table(rows, {"what": "", **columns}, {k: fmt for k in columns})
+
+
+def measured_scenario_table(rows: Sequence[Mapping]):
+    """The book's controller on ideal and on estimated measurements (rows of :func:`wtmrc.report.measured_scenario_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"what": "quantity", "ideal": "ideal measurements", "estimated": "estimated"},
+                          {"ideal": ".4f", "estimated": ".4f"})
+
+
+def measured_estimator_table(rows: Sequence[Mapping]):
+    """RMS error of each wind estimator on both winds (rows of :func:`wtmrc.report.measured_estimator_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"estimator": "wind estimator", "point": "hub-height point wind (m/s)",
+                                 "rotor-effective": "rotor-effective wind (m/s)"},
+                          {"point": ".3f", "rotor-effective": ".3f"})
+
+
+def measured_diagnostic_table(rows: Sequence[Mapping]):
+    """What limits the wind estimate (rows of :func:`wtmrc.report.measured_diagnostic_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"quantity": "quantity", "value": "value", "unit": "unit"}, {"value": ".3f"})
+
+
+def measured_pi_table(rows: Sequence[Mapping]):
+    """The book's controller and the PI baselines on both measurements (rows of :func:`wtmrc.report.measured_pi_rows`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"controller": "controller", "measurements": "measurements",
+                                 "speed_rms": "rotor-speed RMS error (p.u.)", "speed_max": "max rotor speed (p.u.)",
+                                 "pitch_travel": "pitch travel (deg)"},
+                          {"speed_rms": ".4f", "speed_max": ".3f", "pitch_travel": ".1f"})
+
+
+def noise_sweep_table(rows: Sequence[Mapping]):
+    """The sensor-noise sweep (rows of :func:`wtmrc.report.measured_noise_sweep`).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table(rows, {"wind_field": "rotor's wind", "factor": "noise factor",
+                                 "wind_rms": "wind estimate, RMS (m/s)", "torque_rms_error_settled": "torque, RMS (p.u.)",
+                                 "speed_rms": "rotor speed, RMS (p.u.)", "message": "run"},
+                          {"factor": "g", "wind_rms": ".3f", "torque_rms_error_settled": ".4f", "speed_rms": ".4f"},
+                          missing="the run ended when the estimator lost track",
+                          note="RMS errors: of the wind estimate against the wind the plant got, of the torque "
+                               "against the reference model (settled), of the rotor speed against rated.")

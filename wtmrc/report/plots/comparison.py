@@ -16,6 +16,7 @@ import numpy as np
 
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.report.plots._style import paper_style
+from wtmrc.report.studies import COMPARISON_TURBULENT
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
 __all__ = [
@@ -25,6 +26,8 @@ __all__ = [
     "plot_paired_runs",
     "plot_frt_pair",
     "plot_intervals",
+    "FIGURES",
+    "plot_figures",
 ]
 
 #: Colour of each controller name (wtmrc.study.montecarlo.CONTROLLERS) in every figure.
@@ -229,3 +232,49 @@ def plot_intervals(result, metrics=None, *, ncols: int = 3):
         fig.suptitle(f"mean and 95 % t-interval of the mean over {len(result.seeds)} seeds", fontsize=10)
         fig.tight_layout()
     return fig
+
+
+#: The chapter's figures, in book order, and the key of :func:`wtmrc.report.comparison_study` each draws
+#: (``None``: the Monte Carlo campaign).
+FIGURES = {"comparison_gain_schedule.png": "schedule", "comparison_turbulent_16.png": "turbulent_16",
+           "comparison_turbulent_12_seed6.png": "turbulent_12", "comparison_frt.png": "frt_removed",
+           "comparison_montecarlo.png": None}
+
+
+def plot_figures(data: dict, campaign=None, names=None) -> dict:
+    """The comparison chapter's figures (file name -> matplotlib figure).
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`wtmrc.report.comparison_study`.
+    campaign : wtmrc.study.MonteCarloResult, optional
+        :func:`wtmrc.report.comparison_monte_carlo`; needed for ``comparison_montecarlo.png`` only.
+    names : sequence of str, optional
+        The files to draw (default: every one of :data:`FIGURES` that ``data`` and ``campaign`` allow).
+
+    Returns
+    -------
+    dict
+    """
+    if names is None:
+        names = [n for n, key in FIGURES.items() if key is not None or campaign is not None]
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise ValueError(f"{unknown} are not figures of the comparison chapter ({', '.join(FIGURES)})")
+    p = data["turbine"]
+    out = {}
+    for name in names:
+        key = FIGURES[name]
+        if key == "schedule":
+            out[name] = plot_gain_schedule(data["schedule"], data["linear"])
+        elif key in COMPARISON_TURBULENT:
+            v, seed = COMPARISON_TURBULENT[key]
+            out[name] = plot_paired_runs(data[key], p, title=f"turbulent scenario, {v:g} m/s, seed {seed}")
+        elif key == "frt_removed":
+            out[name] = plot_frt_pair(data[key], p)
+        else:
+            if campaign is None:
+                raise ValueError(f"{name} needs the Monte Carlo campaign")
+            out[name] = plot_intervals(campaign)
+    return out
