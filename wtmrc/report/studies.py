@@ -8,7 +8,7 @@ same ones to redraw their figures (``wtmrc figures``); the drawing is in
   designs; :func:`design_summary_rows`, :func:`design_torque_rows`,
   :func:`design_certificate_rows` and :func:`design_tracking_spread` tabulate them.
 - MRC (``book/mrc.md``): :func:`controllability_rows` checks augmented models.
-- Results (``book/results.md``): :func:`coordinates_rows`.
+- Results (``book/results.md``): :func:`steady_drift`, :func:`coordinates_rows`.
 - Comparison (``book/comparison.md``): :func:`comparison_study` builds the PI
   baseline and the paper's controller and runs the paired scenarios of the
   chapter's figures; :func:`comparison_monte_carlo` is its campaign;
@@ -54,6 +54,7 @@ from wtmrc.measure.sensors import NREL5MW_SENSORS as S
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
+from wtmrc.sim.simulator import operating_point
 from wtmrc.study import scenarios
 from wtmrc.study.evaluation import compare_runs, frt_summary, gust_summary, turbulent_summary
 from wtmrc.study.measured_runs import with_measurements
@@ -71,6 +72,7 @@ __all__ = [
     "design_tracking_spread",
     "controllability_rows",
     "coordinates_rows",
+    "steady_drift",
     "COMPARISON_SEEDS",
     "COMPARISON_TURBULENT",
     "COMPARISON_FAULT_END",
@@ -766,3 +768,27 @@ def measured_diagnostic_rows(diagnostics: dict) -> list[dict]:
         {"quantity": "premise the controller gets against the true premise, RMS", "value": d["premise_rms"],
          "unit": "m/s"},
     ]
+
+
+def steady_drift(result, aero, wind_speed: float) -> dict:
+    """How far a run at constant wind leaves the steady state it started in (the bumpless start).
+
+    Parameters
+    ----------
+    result : wtmrc.sim.SimulationResult
+        A run at the constant wind ``wind_speed``.
+    aero : wtmrc.plant.Aerodynamics
+        For the steady state (:func:`wtmrc.sim.operating_point`).
+    wind_speed : float
+        m/s.
+
+    Returns
+    -------
+    dict
+        ``"rotor speed (rad/s)"``, ``"pitch (deg)"``, ``"generator torque (N m)"``: the largest
+        absolute difference from the steady state over the run.
+    """
+    op = operating_point(aero, wind_speed)
+    return {"rotor speed (rad/s)": float(abs(result.rotor_speed - op.rotor_speed).max()),
+            "pitch (deg)": float(abs(result.pitch_deg - op.pitch_deg).max()),
+            "generator torque (N m)": float(abs(result.generator_torque - op.generator_torque).max())}

@@ -29,6 +29,7 @@ __all__ = [
     "tracking_spread_table",
     "controllers_table",
     "controllability_table",
+    "drift_table",
     "coordinates_table",
     "model_following_table",
     "pi_schedule_table",
@@ -288,6 +289,25 @@ def controllability_table(rows: Sequence[Mapping], names: Sequence[str]):
     return markdown_table([{"model": n, **r} for n, r in zip(names, rows, strict=True)],
                           {"model": "augmented model", "rules": "rules", "states": "states of the controllable part",
                            "inputs": "inputs", "controllable": "controllable at every rule"})
+
+
+def drift_table(drift: Mapping[str, float], *, duration: float, wind_speed: float):
+    """The largest drift from the steady state at constant wind (:func:`wtmrc.report.steady_drift`).
+
+    Parameters
+    ----------
+    drift : mapping
+        Quantity (with its unit) -> drift.
+    duration, wind_speed : float
+        Of the run (s, m/s), for the header.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    return markdown_table([{"quantity": k, "drift": v} for k, v in drift.items()],
+                          {"quantity": f"largest drift over {duration:g} s at {wind_speed:g} m/s", "drift": "value"},
+                          {"drift": ".1e"})
 
 
 def coordinates_table(rows: Sequence[Mapping]):

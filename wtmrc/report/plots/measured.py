@@ -141,7 +141,7 @@ def plot_noise_sweep(rows: list[dict]):
                 f = np.array([max(r["factor"], 0.3) for r in own])  # 0 drawn at 0.3 on the log axis
                 marker, color, name = _SWEEP_STYLE[field]
                 a.plot(f, np.array([r[key] for r in own]), marker, ms=4, color=color, label=name)
-            a.axhline(target, color="tab:red", ls=":", lw=0.9, label="target of issue 12")
+            a.axhline(target, color="tab:red", ls=":", lw=0.9, label="target")
             lost = {}
             for r in rows:
                 if r["diverged"]:
