@@ -324,7 +324,7 @@ class PIBaseline:
 #: The PI baselines by name (``wtmrc simulate --controller``, ``wtmrc montecarlo --controllers``).
 #: ``pi``, ``pi-cp`` and ``pi-fl`` are unchanged since the comparison chapter (per-point schedule, no
 #: speed filter: they act on the exact generator speed like the MRC); ``pi-rosco`` is tuned and filtered
-#: as ROSCO's NREL 5 MW controller (issue 12), ``pi-rosco-exact`` the same with the per-point schedule.
+#: as ROSCO's NREL 5 MW controller (the chapter "On measured signals"), ``pi-rosco-exact`` the same with the per-point schedule.
 BASELINES = {
     "pi": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback",
     "pi-cp": "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",

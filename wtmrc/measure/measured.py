@@ -15,7 +15,7 @@ controller :class:`wtmrc.control.MRCPDCController`, the PI baseline
    fifth state of the drive-train Kalman filter
    (:class:`wtmrc.measure.DriveTrainObserver` with ``wind_state=True``):
    measured on turbulent runs it has the smallest error of the three
-   (``tests/test_estimation.py``, the report of issue 12); ROSCO's EKF
+   (``tests/test_estimation.py``, the chapter "On measured signals"); ROSCO's EKF
    (``"ekf"``, :class:`wtmrc.measure.WindSpeedEKF`) and the TS observer of
    Gauterin et al. (``"ts"``, :class:`wtmrc.measure.TSWindObserver`) are the
    alternatives;
@@ -95,7 +95,7 @@ MEASUREMENTS = ("ideal", "estimated")
 ESTIMATE_COLUMNS = ("wind_speed_estimate", "rotor_speed_estimate", "torsion_angle_estimate")
 
 
-#: Targets of issue 12 on the turbulent scenario with estimated measurements: RMS error of the wind
+#: Targets on the turbulent scenario with estimated measurements (the chapter "On measured signals"): RMS error of the wind
 #: estimate after 10 s (m/s) and the torque's RMS error against the reference model without the 3 s
 #: after each reference step (p.u., ``torque_rms_error_settled`` of :func:`wtmrc.study.turbulent_summary`).
 WIND_ESTIMATE_TARGET = 0.5

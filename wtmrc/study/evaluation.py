@@ -294,7 +294,7 @@ def linear_drive_train_mode(gains, wind_speed: float = 16.0, params=None) -> dic
             "damping_ratio": float(-mode.real / abs(mode))}
 
 
-#: The model-following targets the book checks (issue 8), as (scenario, quantity, unit, test, text).
+#: The model-following targets the book checks (the results chapter), as (scenario, quantity, unit, test, text).
 MODEL_FOLLOWING_TARGETS = (
     ("turbulent", "torque RMS error against the reference model, 3 s after each step left out", "p.u.",
      lambda v: v <= 0.01, "<= 0.01 at every mean wind speed"),

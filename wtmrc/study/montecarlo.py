@@ -253,7 +253,7 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     t0 = time.perf_counter()
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
-        if measurements != "ideal":  # issue 12: the controller on estimates (wtmrc.measure)
+        if measurements != "ideal":  # the controller on estimates (wtmrc.measure)
 
             inner = resolve_controller(controller, params=p, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
