@@ -53,7 +53,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
                         duration: float = 100.0, sensors: SensorSettings = NREL5MW_SENSORS,
                         wind_estimator="observer", monitors=("ekf", "ts"), wind_field: str = "point",
                         after: float = 10.0, settle: float = 3.0, observer_options=None) -> list[dict]:
-    """The turbulent scenario on estimated measurements, one row per wind speed and seed (scored against the targets for estimated measurements).
+    """The turbulent scenario on estimated measurements, one row per wind speed and seed (against its targets).
 
     Parameters
     ----------
