@@ -74,3 +74,158 @@ def test_measured_noise_sweep_runs_each_wind_field_and_factor():
     assert by[("rotor-effective", 1.0)]["wind_rms"] < by[("point", 1.0)]["wind_rms"]
     with pytest.raises(ValueError, match="wind_field must be one of point, rotor-effective, got 'hub'"):
         studies.measured_noise_sweep((1.0,), wind_fields=("hub",))
+
+
+# --- the chapters' row builders (design, MRC, results, comparison, IEA 15 MW, measured) -----------------------
+
+
+class _Check:
+    def __init__(self, ok):
+        self.passed = self.feasible = ok
+
+
+class _Combined:
+    """What the design chapter's row builders read of a CombinedDesign."""
+
+    def __init__(self, k16, scale, ok=True):
+        self.rules = (12.0, 16.0)
+        self.K = np.zeros((2, 2, 8))
+        self.K[1, 1, :4] = k16
+        self.scaling = type("S", (), {"state": np.array([*scale, 1, 1, 1, 1], dtype=float)})()
+        self.eigen_check = self.analysis = _Check(ok)
+        self._ok = ok
+
+    def analysis_per_pair(self):
+        return _Check(not self._ok)
+
+    def largest_certified_decay(self, kind, with_cone=False):
+        return {"pairs": 0.2, "symmetric": 0.3 if with_cone else None}[kind]
+
+
+def test_torque_row_pu_scales_by_the_state_scaling_and_rated_torque():
+    p = type("P", (), {"T_g_rated": 2.0})()
+    row = studies.torque_row_pu(_Combined([1.0, -1.0, 0.5, 2.0], [4.0, 4.0, 2.0, 1.0]), p)
+    assert row == {"omega_r": 2.0, "omega_g": -2.0, "delta_theta": 0.5, "T_g": 1.0, "rigid-body speed": 0.0}
+    rows = studies.design_torque_rows({"a": (None, None, _Combined([1, 1, 0, 0], [1, 1, 1, 1]))}, p)
+    assert rows == [{"controller": "a", "omega_r": 0.5, "omega_g": 0.5, "delta_theta": 0.0, "T_g": 0.0,
+                     "rigid-body speed": 1.0}]
+
+
+def test_design_rows_carry_the_controller_name(monkeypatch):
+    monkeypatch.setattr(studies, "summary_rows", lambda *ds: [{"design": d} for d in ds])
+    monkeypatch.setattr(studies, "tracking_eigenvalue_spread", lambda c: ["spread", c])
+    designs = {"a": ("r", "t", "c"), "b": ("r2", "t2", "c2")}
+    assert studies.design_summary_rows(designs) == [
+        {"controller": "a", "design": "r"}, {"controller": "a", "design": "t"}, {"controller": "a", "design": "c"},
+        {"controller": "b", "design": "r2"}, {"controller": "b", "design": "t2"}, {"controller": "b", "design": "c2"}]
+    assert studies.design_tracking_spread(designs) == {"a": ["spread", "c"], "b": ["spread", "c2"]}
+
+
+def test_design_certificate_rows_read_each_check():
+    rows = studies.design_certificate_rows({"a": (None, None, _Combined([0] * 4, [1] * 4, ok=True))})
+    assert rows == [{"controller": "a", "eigenvalues": True, "tanaka_wang": True, "per_pair": False,
+                     "decay_pairs": 0.2, "decay_sym": 0.3}]
+
+
+class _Augmented:
+    def __init__(self, A, B):
+        self.rules = (12.0, 14.0)
+        self.n_rules = 2
+        self._AB = (np.array([A, A], dtype=float), np.array([B, B], dtype=float))
+
+    def controllable_part(self):
+        return self._AB
+
+
+def test_controllability_rows_count_and_refuse_an_uncontrollable_model():
+    ok = _Augmented([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]])
+    assert studies.controllability_rows(ok, ok) == [{"rules": 2, "states": 2, "inputs": 1, "controllable": True}] * 2
+    with pytest.raises(ValueError):
+        studies.controllability_rows(_Augmented([[-1.0, 0.0], [0.0, -2.0]], [[1.0], [0.0]]))
+
+
+def test_coordinates_rows_tag_each_family(monkeypatch):
+    monkeypatch.setattr(studies, "turbulent_summary", lambda runs: [{"wind_speed": v} for v in runs])
+    rows = studies.coordinates_rows({"deviation": {12.0: 0, 16.0: 0}, "absolute": {12.0: 0}})
+    assert rows == [{"coordinates": "deviation", "wind_speed": 12.0}, {"coordinates": "deviation", "wind_speed": 16.0},
+                    {"coordinates": "absolute", "wind_speed": 12.0}]
+
+
+def test_steady_drift_is_the_largest_departure_from_the_steady_state(monkeypatch):
+    op = type("Op", (), {"rotor_speed": 1.0, "pitch_deg": 10.0, "generator_torque": 100.0})()
+    monkeypatch.setattr(studies, "operating_point", lambda aero, v: op)
+    r = type("R", (), {"rotor_speed": np.array([1.0, 1.5]), "pitch_deg": np.array([9.0, 10.0]),
+                       "generator_torque": np.array([100.0, 100.0])})()
+    assert studies.steady_drift(r, None, 16.0) == {"rotor speed (rad/s)": 0.5, "pitch (deg)": 1.0,
+                                                   "generator torque (N m)": 0.0}
+
+
+def test_comparison_verdicts_keep_the_wind_speed_order():
+    rows = [{"key": "a", "wind_speed": 12.0, "better": "pi"}, {"key": "a", "wind_speed": 14.0, "better": "-"},
+            {"key": "b", "wind_speed": 12.0, "better": "mrc"}]
+    assert studies.comparison_verdicts(rows) == {"a": ["pi", "-"], "b": ["mrc"]}
+
+
+def test_comparison_frt_rows_put_both_treatments_side_by_side(monkeypatch):
+    def fake(runs, params, *, t_event):
+        assert t_event == studies.COMPARISON_FAULT_END
+        return [{"key": k, "metric": k.upper(), "unit": "u", "mrc": runs["mrc"] + n, "pi": runs["pi"] + n, "mrc_si": 0}
+                for n, k in enumerate(("diverged", "max_overspeed_relative", "torsion_decay_ratio"))]
+    monkeypatch.setattr(studies, "compare_runs", fake)
+    rows = studies.comparison_frt_rows({"turbine": None, "frt_removed": {"mrc": 0, "pi": 10},
+                                        "frt_emulated": {"mrc": 100, "pi": 110}})
+    assert rows == [{"key": "max_overspeed_relative", "metric": "MAX_OVERSPEED_RELATIVE", "unit": "u", "mrc": 1,
+                     "pi": 11, "mrc_emulated": 101, "pi_emulated": 111},
+                    {"key": "torsion_decay_ratio", "metric": "TORSION_DECAY_RATIO", "unit": "u", "mrc": 2,
+                     "pi": 12, "mrc_emulated": 102, "pi_emulated": 112}]
+
+
+def test_comparison_monte_carlo_passes_the_chapter_campaign(monkeypatch):
+    seen = {}
+    monkeypatch.setattr(studies, "campaign", lambda seeds, **kw: seen.update(seeds=seeds, **kw) or "mc")
+    assert studies.comparison_monte_carlo(duration=5.0) == "mc"
+    assert seen == {"seeds": studies.COMPARISON_SEEDS, "controllers": ("mrc-block-diagonal", "pi"),
+                    "progress": False, "duration": 5.0}
+
+
+def test_iea15mw_parameter_rows_and_rule_inputs(monkeypatch):
+    class T:
+        def __init__(self, name, x):
+            self.name, self.params, self.sources = name, type("P", (), {"R": x})(), {"parameters.R": f"doc {x}"}
+    rows = studies.iea15mw_parameter_rows(T("a", 1.0), T("b", 2.0), keys=("R",))
+    assert rows == [{"parameter": "R", "reference": 1.0, "turbine": 2.0, "source": "doc 2.0"}]
+    monkeypatch.setattr(studies, "rule_inputs", lambda t: {"f_dt": t.params.R})
+    assert studies.iea15mw_rule_inputs(T("a", 1.0), T("b", 2.0)) == [{"turbine": "a", "f_dt": 1.0},
+                                                                     {"turbine": "b", "f_dt": 2.0}]
+
+
+def test_iea15mw_controller_summaries_and_rows(monkeypatch):
+    monkeypatch.setattr(studies, "iea15mw_summaries", lambda d: {s: d[s] for s in ("turbulent", "gust", "frt")})
+    data = {s: {"mrc": "old", "pi": f"pi-{s}"} for s in ("turbulent", "gust", "frt")}
+    out = studies.iea15mw_controller_summaries(data, {"turbulent": "new", "gust": "new", "frt": "new"})
+    assert out["gust"] == {"mrc": "new", "pi": "pi-gust"}
+    keys = {"turbulent": ("speed_rms_error", "torque_rms_error_settled"), "gust": ("speed_max", "pitch_min_deg"),
+            "frt": ("torque_min", "speed_max")}
+    first = {s: {c: {k: 1.0 if c == "mrc" else 3.0 for k in ks} for c in ("mrc", "pi")} for s, ks in keys.items()}
+    other = {s: {c: {k: 2.0 for k in ks} for c in ("mrc", "pi")} for s, ks in keys.items()}
+    rows = studies.iea15mw_controller_rows(first, other, "two")
+    assert len(rows) == 6 and rows[0] == {"what": rows[0]["what"], "two": 2.0, "mrc-block-diagonal": 1.0, "pi": 3.0}
+
+
+def test_measured_diagnostics_and_their_rows(monkeypatch):
+    monkeypatch.setattr(studies, "wind_noise_intensity", lambda v, tau: 3.4)
+    monkeypatch.setattr(studies, "turbulent_summary", lambda runs: [{"torque_rms_error_settled": 0.004}])
+    monkeypatch.setattr(studies, "wind_estimate_errors", lambda r, w, after: {"premise": 0.05})
+    monkeypatch.setattr(studies, "measured_estimate_lag", lambda r, w, after: {"lag": 0.15, "rms_shifted": 0.35,
+                                                                                "rms_of_lag": 0.9})
+    monkeypatch.setattr(studies, "measured_noise_sources", lambda **kw: {"generator speed only": 0.7,
+                                                                         "all but generator speed": 0.3})
+    monkeypatch.setattr(studies, "measured_noise_sweep", lambda f, **kw: [{"wind_rms": 0.71}])
+    data = {"wind_speed": 16.0, "seed": 1, "after": 10.0, "wrapper": None, "effective": {"result": None},
+            "mrc": {"turbulent": {"estimated": None}}}
+    d = studies.measured_estimate_diagnostics(data)
+    assert d["point_wind_noise"] == 3.4 and d["effective_torque_rms"] == 0.004 and d["premise_rms"] == 0.05
+    assert d["lag"]["lag"] == 0.15 and d["sources"]["all but generator speed"] == 0.3 and d["all_noise_rms"] == 0.71
+    rows = studies.measured_diagnostic_rows(d)
+    assert [r["value"] for r in rows] == [0.15, 0.35, 0.9, 0.71, 0.7, 0.3, 0.05]
+    assert all(r["unit"] in ("s", "m/s") for r in rows)
