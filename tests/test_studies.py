@@ -229,3 +229,20 @@ def test_measured_diagnostics_and_their_rows(monkeypatch):
     rows = studies.measured_diagnostic_rows(d)
     assert [r["value"] for r in rows] == [0.15, 0.35, 0.9, 0.71, 0.7, 0.3, 0.05]
     assert all(r["unit"] in ("s", "m/s") for r in rows)
+
+
+def test_comparison_elastic_poles_and_their_rows(monkeypatch):
+    pi = np.array([[-0.42 + 0.43j, -1 + 14j], [-0.42 + 0.43j, -1 + 15j]])
+    mrc = np.array([[-0.3 + 0.4j, -1.4 + 14j], [-0.4 + 0.3j, -1.4 + 14j]])
+    monkeypatch.setattr(studies, "elastic_closed_loop_poles", lambda schedule, p: pi)
+    monkeypatch.setattr(studies, "mrc_closed_loop_poles", lambda gains, p: mrc)
+    monkeypatch.setattr(studies, "open_loop_drive_train_mode", lambda p, v: complex(-0.3, 4.0))
+    monkeypatch.setattr(studies, "drive_train_damping", lambda poles: -poles[:, 1].real / np.abs(poles[:, 1]))
+    out = studies.comparison_elastic_poles({"turbine": None, "schedule": None, "mrc": None})
+    assert out["open_loop_damping"] == pytest.approx(0.3 / abs(complex(-0.3, 4.0)))
+    assert np.allclose(out["pi_pitch_speed"], abs(-0.42 + 0.43j)) and np.allclose(out["mrc_slow_speed"], 0.5)
+    assert np.allclose(out["mrc_slow_damping"], [0.6, 0.8])
+    rows = studies.comparison_pole_rows(out)
+    assert [r["unit"] for r in rows] == ["%", "%", "%", "rad/s", "rad/s", "-"]
+    assert rows[0]["low"] == rows[0]["high"] and rows[0]["quantity"].endswith("16 m/s")
+    assert (rows[5]["low"], rows[5]["high"]) == pytest.approx((0.6, 0.8))

@@ -83,7 +83,7 @@ def test_presets_fix_headers_and_formats():
          "| v (m/s) | pitch, table (deg) | pitch, OpenFAST (deg) | difference (deg) |", "| 12.0 | 6.30 | 6.25 | +0.05 |"),
         (tables.rule_inputs_table([{"turbine": "a", "omega_pc": 0.6, "tau_T_g_act": 0.3, "drive_train_mode": -1.0,
                                     "f_dt": 2.216, "zeta_dt": 0.05, "reach": 4.17}]),
-         "| turbine | omega_pc (rad/s) | tau_T_g,act (s) | drive-train mode (1/s) | f (Hz) | damping | |lambda| tau_act |",
+         "| turbine | omega_pc (rad/s) | tau_T_g,act (s) | drive-train mode (1/s) | f (Hz) | damping | reach, abs(lambda) tau_act |",
          "| a | 0.6 | 0.3 | -1 | 2.22 | 0.0500 | 4.2 |"),
         (tables.design_rules_table([{"parameter": "gamma", "unit": "p.u.", "nrel5mw omega_r": 3.0, "nrel5mw torque": 1.5,
                                      "iea15mw omega_r": 3.0, "iea15mw torque": 1.5}]),
@@ -166,3 +166,14 @@ def test_noise_sweep_table_and_pi_schedule_table():
     sched = _lines(tables.pi_schedule_table(Schedule(), (12.0,)))
     assert sched[0].startswith("| v (m/s) | pitch (deg) | K_P (s) |") and sched[2] == \
         "| 12.0 | 3.65 | -0.02520 | -0.01151 | -0.0518 | -0.3224 | -0.42 |"
+
+
+def test_elastic_poles_table_shows_ranges_in_their_units():
+    rows = [{"quantity": "open loop", "low": 0.0508, "high": 0.0508, "unit": "%"},
+            {"quantity": "PI", "low": 0.022, "high": 0.0413, "unit": "%"},
+            {"quantity": "modulus", "low": 0.59951, "high": 0.60019, "unit": "rad/s"},
+            {"quantity": "zeta", "low": 0.411, "high": 0.58, "unit": "-"}]
+    out = _lines(tables.elastic_poles_table(rows))
+    assert out[0] == "| frozen closed loop, full-load rules | value | unit |"
+    assert out[2:] == ["| open loop | 5.08 | % |", "| PI | 2.20 to 4.13 | % |", "| modulus | 0.5995 to 0.6002 | rad/s |",
+                       "| zeta | 0.41 to 0.58 | - |"]

@@ -12,7 +12,8 @@ same ones to redraw their figures (``wtmrc figures``); the drawing is in
 - Comparison (``book/comparison.md``): :func:`comparison_study` builds the PI
   baseline and the paper's controller and runs the paired scenarios of the
   chapter's figures; :func:`comparison_monte_carlo` is its campaign;
-  :func:`comparison_frt_rows` and :func:`comparison_verdicts` tabulate them.
+  :func:`comparison_elastic_poles` linearises both on the elastic model;
+  :func:`comparison_pole_rows`, :func:`comparison_frt_rows` and :func:`comparison_verdicts` tabulate them.
 - IEA 15 MW (``book/iea15mw.md``): :func:`iea15mw_study` designs the turbine's controller from its
   turbine file and runs the MRC and the ROSCO-tuned PI baseline on the three
   scenarios; :func:`iea15mw_controller_runs` runs another MRC controller on the
@@ -60,6 +61,12 @@ from wtmrc.study.evaluation import compare_runs, frt_summary, gust_summary, turb
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.metrics import compute_metrics
 from wtmrc.study.montecarlo import monte_carlo as campaign
+from wtmrc.study.pole_analysis import (
+    drive_train_damping,
+    elastic_closed_loop_poles,
+    mrc_closed_loop_poles,
+    open_loop_drive_train_mode,
+)
 from wtmrc.study.scenarios import controller_gains
 
 __all__ = [
@@ -81,6 +88,8 @@ __all__ = [
     "comparison_monte_carlo",
     "comparison_frt_rows",
     "comparison_verdicts",
+    "comparison_elastic_poles",
+    "comparison_pole_rows",
     "IEA15MW_PARAMETERS",
     "iea15mw_parameter_rows",
     "iea15mw_rule_inputs",
@@ -792,3 +801,54 @@ def steady_drift(result, aero, wind_speed: float) -> dict:
     return {"rotor speed (rad/s)": float(abs(result.rotor_speed - op.rotor_speed).max()),
             "pitch (deg)": float(abs(result.pitch_deg - op.pitch_deg).max()),
             "generator torque (N m)": float(abs(result.generator_torque - op.generator_torque).max())}
+
+
+def comparison_elastic_poles(data: dict, *, wind_speed: float = 16.0) -> dict:
+    """Both controllers' frozen closed loops on the elastic model (:mod:`wtmrc.study.pole_analysis`).
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`comparison_study` (its ``schedule``, ``mrc`` and ``turbine``).
+    wind_speed : float, optional
+        Where the open-loop drive-train mode is shown (m/s).
+
+    Returns
+    -------
+    dict
+        ``pi`` and ``mrc``: the closed-loop poles, one row per schedule point or rule (slowest pair
+        first); ``open_loop``: the open-loop drive-train eigenvalue at ``wind_speed`` and
+        ``open_loop_damping`` its damping ratio; ``pi_damping``, ``mrc_damping``: the drive-train
+        damping ratio per row; ``pi_pitch_speed``, ``pi_pitch_damping``: |s| (rad/s) and damping ratio
+        of the PI's pitch-loop pair; ``mrc_slow_speed``, ``mrc_slow_damping``: the same of the MRC's
+        slowest pair; ``wind_speed``.
+    """
+    p = data["turbine"]
+    pi, mrc = elastic_closed_loop_poles(data["schedule"], p), mrc_closed_loop_poles(data["mrc"], p)
+    ol = open_loop_drive_train_mode(p, wind_speed)
+
+    def speed_and_damping(poles):
+        w = np.abs(poles[:, 0])
+        return w, -poles[:, 0].real / w
+
+    (pi_w, pi_z), (mrc_w, mrc_z) = speed_and_damping(pi), speed_and_damping(mrc)
+    return {"pi": pi, "mrc": mrc, "open_loop": ol, "open_loop_damping": float(-ol.real / abs(ol)),
+            "pi_damping": drive_train_damping(pi), "mrc_damping": drive_train_damping(mrc),
+            "pi_pitch_speed": pi_w, "pi_pitch_damping": pi_z, "mrc_slow_speed": mrc_w, "mrc_slow_damping": mrc_z,
+            "wind_speed": float(wind_speed)}
+
+
+def comparison_pole_rows(poles: dict) -> list[dict]:
+    """Rows ``quantity``, ``low``, ``high``, ``unit`` (ranges over the rules) of :func:`comparison_elastic_poles`."""
+    def rng(x):
+        return float(np.min(x)), float(np.max(x))
+
+    ol = poles["open_loop_damping"]
+    rows = [("drive-train damping, open loop (fixed pitch and torque demand), "
+             f"{poles['wind_speed']:g} m/s", (ol, ol), "%"),
+            ("drive-train damping, PI on the elastic model", rng(poles["pi_damping"]), "%"),
+            ("drive-train damping, MRC on the elastic model", rng(poles["mrc_damping"]), "%"),
+            ("PI pitch-loop pair, pole modulus", rng(poles["pi_pitch_speed"]), "rad/s"),
+            ("MRC slowest pair, pole modulus", rng(poles["mrc_slow_speed"]), "rad/s"),
+            ("MRC slowest pair, damping ratio", rng(poles["mrc_slow_damping"]), "-")]
+    return [{"quantity": q, "low": lo, "high": hi, "unit": u} for q, (lo, hi), u in rows]

@@ -34,6 +34,7 @@ __all__ = [
     "model_following_table",
     "pi_schedule_table",
     "paired_metrics_table",
+    "elastic_poles_table",
     "comparison_frt_table",
     "monte_carlo_table",
     "turbine_parameter_table",
@@ -401,6 +402,29 @@ def paired_metrics_table(rows: Sequence[Mapping], labels: Mapping[str, str] | No
                           missing=missing)
 
 
+def elastic_poles_table(rows: Sequence[Mapping]):
+    """Ranges over the full-load rules of the frozen closed loops (rows of :func:`wtmrc.report.comparison_pole_rows`).
+
+    Damping ratios in ``%`` are shown in per cent with two decimals, ``rad/s`` with four, others with two;
+    a range whose ends are equal is shown once.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Keys ``quantity``, ``low``, ``high``, ``unit``.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+    """
+    def shown(r):
+        scale, fmt = {"%": (100.0, ".2f"), "rad/s": (1.0, ".4f")}.get(r["unit"], (1.0, ".2f"))
+        lo, hi = format(scale * r["low"], fmt), format(scale * r["high"], fmt)
+        return lo if lo == hi else f"{lo} to {hi}"
+    return markdown_table([{**r, "range": shown(r)} for r in rows],
+                          {"quantity": "frozen closed loop, full-load rules", "range": "value", "unit": "unit"})
+
+
 def comparison_frt_table(rows: Sequence[Mapping]):
     """The FRT metrics of both treatments (rows of :func:`wtmrc.report.comparison_frt_rows`).
 
@@ -489,7 +513,7 @@ def rule_inputs_table(rows: Sequence[Mapping]):
     """
     return markdown_table(rows, {"turbine": "turbine", "omega_pc": "omega_pc (rad/s)", "tau_T_g_act": "tau_T_g,act (s)",
                                  "drive_train_mode": "drive-train mode (1/s)", "f_dt": "f (Hz)", "zeta_dt": "damping",
-                                 "reach": "|lambda| tau_act"},
+                                 "reach": "reach, abs(lambda) tau_act"},
                           {"drive_train_mode": ".4g", "f_dt": ".2f", "zeta_dt": ".4f", "reach": ".1f"})
 
 
