@@ -231,7 +231,7 @@ def comparison_figures(out, names=None, *, duration: float = 100.0, seeds=COMPAR
 
     Both this and ``book/comparison.md`` compute with :func:`wtmrc.report.comparison_study` and
     :func:`wtmrc.report.comparison_monte_carlo` and draw with
-    :func:`wtmrc.report.plots.comparison.plot_figures`. The campaign runs only when
+    ``wtmrc.report.plots.comparison.plot_figures``. The campaign runs only when
     ``comparison_montecarlo.png`` is asked for.
 
     Parameters

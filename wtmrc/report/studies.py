@@ -1,6 +1,6 @@
 """The computations behind the book's chapters that a cell would otherwise spell out.
 
-The chapters call these functions, and :mod:`wtmrc.report.figures` calls the
+The chapters call these functions, and ``wtmrc.report.figures`` calls the
 same ones to redraw their figures (``wtmrc figures``); the drawing is in
 ``wtmrc.report.plots``, which only takes what is computed here.
 
@@ -627,7 +627,7 @@ def comparison_frt_rows(data: dict, metrics=COMPARISON_FRT_METRICS) -> list[dict
     data : dict
         The result of :func:`comparison_study`.
     metrics : sequence of str, optional
-        Keys of :func:`wtmrc.study.compare_runs` rows to keep, in its order.
+        Keys of ``wtmrc.study.evaluation.compare_runs`` rows to keep, in its order.
 
     Returns
     -------
@@ -787,7 +787,7 @@ def steady_drift(result, aero, wind_speed: float) -> dict:
     result : wtmrc.sim.SimulationResult
         A run at the constant wind ``wind_speed``.
     aero : wtmrc.plant.Aerodynamics
-        For the steady state (:func:`wtmrc.sim.operating_point`).
+        For the steady state (``wtmrc.sim.simulator.operating_point``).
     wind_speed : float
         m/s.
 
@@ -804,7 +804,7 @@ def steady_drift(result, aero, wind_speed: float) -> dict:
 
 
 def comparison_elastic_poles(data: dict, *, wind_speed: float = 16.0) -> dict:
-    """Both controllers' frozen closed loops on the elastic model (:mod:`wtmrc.study.pole_analysis`).
+    """Both controllers' frozen closed loops on the elastic model (``wtmrc.study.pole_analysis``).
 
     Parameters
     ----------

@@ -47,6 +47,7 @@ __all__ = [
     "measured_diagnostic_table",
     "measured_pi_table",
     "noise_sweep_table",
+    "PI_SCHEDULE_SPEEDS",
 ]
 
 
@@ -381,7 +382,7 @@ def pi_schedule_table(schedule, wind_speeds=PI_SCHEDULE_SPEEDS):
 
 def paired_metrics_table(rows: Sequence[Mapping], labels: Mapping[str, str] | None = None, *,
                          metric: str = "metric", missing: str = "not applicable"):
-    """Metrics of one scenario under two controllers (rows of :func:`wtmrc.study.compare_runs`).
+    """Metrics of one scenario under two controllers (rows of ``wtmrc.study.evaluation.compare_runs``).
 
     Parameters
     ----------
