@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from wtmrc.study import scenarios
+from wtmrc.study import registry, scenarios
 from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
 
 
@@ -22,7 +22,7 @@ def main():
     parser.add_argument("--wind-field", choices=("point", "rotor-effective"), action="append",
                         help="what the rotor sees (repeatable; default both)")
     fields = parser.parse_args().wind_field or ["point", "rotor-effective"]
-    inner = scenarios.default_controller()
+    inner = registry.build()
     scenarios.turbulent(16.0, seed=1, duration=1.0)  # warm-up (design cache)
     for field in fields:
         print(f"--- wind field: {field}", flush=True)

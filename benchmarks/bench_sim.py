@@ -1,7 +1,7 @@
 """Timings of wtmrc.sim: scenarios, one run against real time, and batches of N runs.
 
 Run with ``python benchmarks/bench_sim.py``. The paper's controller is designed
-once (``wtmrc.design.paper_controller``, timed separately); then
+once (``wtmrc.study.registry.mrc("mrc-block-diagonal")``, timed separately); then
 
 * every scenario of :mod:`wtmrc.study` several times (median and best wall
   time, speed-up over real time);
@@ -39,11 +39,11 @@ def main() -> None:
     from wtmrc.plant.wind import turbulent_wind
 
     print(f"import wtmrc.sim, wtmrc.study: {time.perf_counter() - _T0:.2f} s")
-    from wtmrc.design.designs import paper_controller
+    from wtmrc.study.registry import mrc
 
     start = time.perf_counter()
-    gains = paper_controller()
-    print(f"paper_controller() (LMI design, once): {time.perf_counter() - start:.2f} s")
+    gains = mrc("mrc-block-diagonal")
+    print(f"mrc('mrc-block-diagonal') (LMI design, once): {time.perf_counter() - start:.2f} s")
     ctrl = MRCPDCController(gains, partial_load=True, anti_windup=True)
     start = time.perf_counter()
     simulate(ctrl, 16.0, duration=0.1)

@@ -13,6 +13,7 @@ verification under 3 s wall; 40 rules under 30 s per design.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -21,14 +22,14 @@ import numpy as np
 def _time_design(spec, rules, repeat):
     from dataclasses import replace
 
-    from wtmrc.design.designs import _build
+    from wtmrc.design.designs import design_problem
     from wtmrc.design import synthesize, verify
 
     spec = replace(spec, rules=tuple(float(r) for r in rules))
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        ts, aug, scaling = _build(spec)
+        ts, aug, scaling = design_problem(spec)
         t1 = time.perf_counter()
         gains = synthesize(aug, spec.region, spec.gamma, margin=spec.margin, scaling=scaling,
                            active_pairs=ts.memberships.active_pairs(), check=False, formulation="block-diagonal")
@@ -59,18 +60,16 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     import cvxpy  # noqa: F401  (import time reported separately)
 
-    from wtmrc.design.designs import (
-        CONTROLLERS,
-        ROTOR_SPEED_SPEC,
-        TORQUE_SPEC,
-        controller,
-        controller_designs,
-    )
+    os.environ["WTMRC_NO_CACHE"] = "1"  # time the syntheses, not the design cache
+    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
+    from wtmrc.study.registry import designs as controller_designs
+    from wtmrc.study.registry import mrc as controller
+    from wtmrc.study.registry import names
 
     print(f"import cvxpy: {time.perf_counter() - t0:.2f} s")
 
     # every named controller, end to end (both designs + K_MT + analysis LMI + verification)
-    for name in CONTROLLERS:
+    for name in names("mrc"):
         times = []
         for _ in range(args.repeat):
             t = time.perf_counter()

@@ -133,6 +133,7 @@ def killed_worker_probe(cwd: Path) -> tuple[bool, str]:
 def api_probes() -> list[tuple[str, str, bool, str]]:
     import numpy as np
 
+    from wtmrc.study import registry
     from wtmrc.study import scenarios as sc
     from wtmrc.plant.cq_table import PiecewiseBicubic
     from wtmrc.sim.simulator import simulate
@@ -156,14 +157,14 @@ def api_probes() -> list[tuple[str, str, bool, str]]:
         out.append(("9", "scenarios.run(seed=np.int64(3))", False, f"{type(exc).__name__}: {exc}"[:100]))
     expect_error("9", 'scenarios.run(wind_speed="16")', lambda: sc.run("frt", wind_speed="16"), ["wind_speed"])
     expect_error("9", "simulate(beta_max=0.1)",
-                 lambda: simulate(sc.default_controller(), 16.0, duration=5.0, beta_max=0.1), ["beta_max", "pitch"])
+                 lambda: simulate(registry.build(), 16.0, duration=5.0, beta_max=0.1), ["beta_max", "pitch"])
     expect_error("8", "c_Q outside the table names the quantities",
                  lambda: PiecewiseBicubic([2, 3, 4, 5], [0, 0.1, 0.2, 0.3], np.ones((4, 4)))(2.38, 0.5237),
                  ["tip-speed ratio", "pitch"])
     from wtmrc.plant.turbine import TurbineParameters
 
     expect_error("9", "TurbineParameters(J_r=True)", lambda: TurbineParameters(J_r=True), ["J_r", "bool"])
-    r = simulate(sc.default_controller(), 16.0, duration=20.0, output_dt=0.01)
+    r = simulate(registry.build(), 16.0, duration=20.0, output_dt=0.01)
     out.append(("1", "simulate at 16 m/s, output_dt = dt", not r.diverged, r.message))
     return out
 

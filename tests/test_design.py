@@ -245,7 +245,8 @@ def test_unknown_controller_name_lists_the_known_ones():
 
 
 def test_formulation_study_on_two_workers_gives_the_same_rows():
-    from wtmrc.design.designs import ROTOR_SPEED_SPEC, formulation_study
+    from wtmrc.design.designs import ROTOR_SPEED_SPEC
+    from wtmrc.study.formulations import formulation_study
 
     kwargs = dict(specs=[ROTOR_SPEED_SPEC], formulations=("block-diagonal", "tracking-error"), rtol=0.1)
     rows = formulation_study(**kwargs)

@@ -192,11 +192,11 @@ def test_regulator_equations_hold_for_a_random_family():
 
 def test_the_turbine_models_have_one_exact_common_pi():
     """The premise enters only the rotor-speed row, where the pitch acts: Pi is rule independent."""
-    from wtmrc.design.designs import _build, design_specs
+    from wtmrc.design.designs import design_problem, design_specs
     from wtmrc.design.mrc import tracking_solution
 
     for spec in design_specs():
-        _, aug, _ = _build(spec)
+        _, aug, _ = design_problem(spec)
         sol = tracking_solution(aug)
         assert sol.common and sol.max_residual < 1e-9 * np.abs(aug.A).max()
         assert np.allclose(aug.C[0] @ sol.Pi_x, aug.reference.C_r)
@@ -206,10 +206,10 @@ def test_the_turbine_models_have_one_exact_common_pi():
 def test_torque_feedforward_is_the_actuator_inversion():
     """With tau_T_g = tau_act the torque row of the w-feedforward passes w_T through:
     T_g,d = x_r,T + tau_act dx_r,T/dt (the issue's formula), for any reference time constant."""
-    from wtmrc.design.designs import _build, design_specs
+    from wtmrc.design.designs import design_problem, design_specs
     from wtmrc.design.mrc import tracking_solution
 
-    _, aug, _ = _build(design_specs()[1])
+    _, aug, _ = design_problem(design_specs()[1])
     tau_act = 0.3
     for tau_T in (0.3, 0.025):
         ref = first_order_reference(10.0, tau_T)

@@ -27,7 +27,7 @@ import sys
 from types import ModuleType
 from typing import Sequence
 
-import wtmrc
+from wtmrc._version import __version__
 from wtmrc._io import describe_os_error
 from wtmrc.design.cache import disabled
 from wtmrc.exceptions import (
@@ -62,7 +62,7 @@ def build_parser(commands: Sequence[ModuleType] | None = None) -> argparse.Argum
         prog="wtmrc",
         description="Model reference control of wind turbines with Takagi-Sugeno fuzzy systems.",
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {wtmrc.__version__}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in commands:
         doc = (module.__doc__ or "").strip()

@@ -119,6 +119,7 @@ def rosco_pi_baseline(params=None, aero=None, **kwargs):
     For ideal measurements: the PI's own continuous filter with
     ``speed_filter_tau = 1 / ROSCO_NREL5MW_CORNER`` (0.637 s).
     """
+    # layers: PIBaseline's module imports this one (the ROSCO corner); the ROSCO-tuned PI is built here by name
     from wtmrc.control.pi import PIBaseline
 
     if "speed_filter_tau" in kwargs:

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from wtmrc._validation import check_int_in_range, check_positive
+from wtmrc._validation import check_positive
 from wtmrc.design.mrc import (
     AugmentedTS,
     ReferenceModel,
@@ -59,12 +59,12 @@ from wtmrc.design.verification import (
     hinf_norm,
     verify,
 )
-from wtmrc.exceptions import SynthesisError
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
+    "design_problem",
     "COMBINED_STATE_NAMES",
     "CombinedDesign",
     "Design",
@@ -79,7 +79,6 @@ __all__ = [
     "design_specs",
     "rigid_body_decoupled",
     "torque_row_design",
-    "formulation_study",
     "per_unit_scaling",
     "rotor_speed_design",
     "smallest_gamma",
@@ -342,8 +341,8 @@ def _design_json(spec_name, aug, K, region, eigs, gamma, verified, status, secon
     return out
 
 
-def _build(spec: DesignSpec, turbine=None, aero=None):
-
+def design_problem(spec: DesignSpec, turbine=None, aero=None):
+    """``(ts, aug, scaling)`` of a design specification: its TS model, augmented system and per-unit scaling."""
     turbine = nrel5mw() if turbine is None else turbine
     aero = Aerodynamics(turbine) if aero is None else aero
     if spec.model == "one_mass":
@@ -405,7 +404,7 @@ def design(
         If the LMIs are infeasible or not certified.
     """
     t0 = time.perf_counter()
-    ts, aug, scaling = _build(spec, turbine, aero)
+    ts, aug, scaling = design_problem(spec, turbine, aero)
     g = spec.gamma if gamma is None else gamma
     gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
                        minimise_gamma=minimise_gamma,
@@ -476,7 +475,7 @@ def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1
                    formulation: str = "tracking-error") -> tuple[float, PDCGains]:
     """Smallest ``gamma`` (per unit) for which ``spec``'s LMIs hold and verify (bisection,
     see :func:`wtmrc.design.minimal_gamma`)."""
-    ts, aug, scaling = _build(spec, turbine, aero)
+    ts, aug, scaling = design_problem(spec, turbine, aero)
     return minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
                          scaling=scaling, active_pairs=ts.memberships.active_pairs(),
                          reference_map=reference_map, formulation=formulation)
@@ -509,57 +508,6 @@ def summary_rows(*designs) -> list[dict]:
             "solve_seconds": float(d.analysis.solve_seconds if combined else d.gains.solve_seconds),
         })
     return rows
-
-
-def formulation_study(specs=None, formulations=("as-printed", "block-diagonal", "tracking-error"), *,
-                      rtol: float = 5e-3, gamma_max: float = 10.0, workers: int = 1) -> list[dict]:
-    """Does each formulation hold with Table I, and what is the smallest ``gamma`` that does?
-
-    For each Table I spec and each formulation: the solver's verdict at the paper's
-    ``gamma`` (``status``; ``culprit``, the constraint family whose removal alone
-    makes the problem solvable) and, where some ``gamma <= gamma_max`` holds, the
-    smallest verified one by bisection (``gamma_min``, else ``None``). Rows:
-    ``design``, ``formulation``, ``gamma_paper``, ``status``, ``culprit``,
-    ``paper_holds``, ``gamma_min``.
-
-    ``workers > 1`` solves the (spec, formulation) cells on a local Dask cluster of that
-    many processes (:func:`wtmrc.study.open_cluster`); each cell is solved exactly as in
-    this process, so the rows are the same.
-    """
-
-    specs = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else tuple(specs)
-    workers = check_int_in_range("workers", workers, 1, 64)
-    cells = [(spec, form, rtol, gamma_max) for spec in specs for form in formulations]
-    if workers == 1:
-        return [_study_cell(*cell) for cell in cells]
-    from wtmrc.study.cluster import open_cluster
-
-    with open_cluster(workers) as cluster:
-        # the slowest cells first (the torque design's), so that the two workers finish together
-        order = sorted(range(len(cells)), key=lambda i: cells[i][0].tau_T_g_act is None)
-        futures = {i: cluster.client.submit(_study_cell, *cells[i], pure=False) for i in order}
-        return [futures[i].result() for i in range(len(cells))]
-
-
-def _study_cell(spec, form, rtol, gamma_max) -> dict:
-    """One row of :func:`formulation_study`."""
-
-    ts, aug, scaling = _build(spec)
-    try:
-        g = synthesize(aug, spec.region, spec.gamma, margin=spec.margin, scaling=scaling,
-                       formulation=form, active_pairs=ts.memberships.active_pairs())
-        status, culprit = g.status, None
-    except SynthesisError as err:
-        status, culprit = err.status, err.culprit
-    try:
-        g_min, _ = minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
-                                 scaling=scaling, active_pairs=ts.memberships.active_pairs(),
-                                 formulation=form)
-    except SynthesisError:
-        g_min = None
-    return {"design": spec.label, "formulation": form, "gamma_paper": spec.gamma,
-            "status": status, "culprit": culprit, "paper_holds": status == "optimal",
-            "gamma_min": g_min}
 
 
 # =============================================================================

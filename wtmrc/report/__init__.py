@@ -60,7 +60,6 @@ from wtmrc.report.studies import (  # noqa: F401
     torque_row_pu,
 )
 from wtmrc.report.tables import (  # noqa: F401
-    NOT_APPLICABLE,
     certificate_table,
     comparison_frt_table,
     controllability_table,
@@ -92,7 +91,6 @@ from wtmrc.report.tables import (  # noqa: F401
 )
 
 __all__ = [
-    "NOT_APPLICABLE",
     "is_missing",
     "markdown_table",
     "quantity_table",

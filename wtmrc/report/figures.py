@@ -262,6 +262,7 @@ def _iea15mw(out):
 
 
 def _measured(out):
+    # layers: each plots module has its own plot_figures; the measured group's is taken here by that name
     from wtmrc.report.plots.measured import plot_figures
 
     figs = plot_figures(measured_study(), measured_noise_sweep(), measured_monte_carlo())

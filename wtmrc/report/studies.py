@@ -274,7 +274,6 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
 
 def measured_scenario_rows(data: dict) -> list[dict]:
     """Rows ``what``, ``ideal``, ``estimated`` comparing the book's controller on the two kinds of measurement."""
-    from wtmrc.study.scenarios import frt_summary, gust_summary, turbulent_summary
 
     v = data["wind_speed"]
     m = data["mrc"]

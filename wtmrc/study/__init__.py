@@ -93,7 +93,10 @@ from wtmrc.study.scenarios import (  # noqa: F401
     turbulent_run,
 )
 
+from wtmrc.study.formulations import formulation_study  # noqa: F401
+
 __all__ = [
+    "formulation_study",
     "DecayEstimate",
     "METRIC_UNITS",
     "Overspeed",
