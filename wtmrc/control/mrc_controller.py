@@ -57,7 +57,7 @@ class MRCPDCController:
         Anything with ``rules`` (N,) premise values in m/s (strictly
         increasing), ``K`` (N, 2, 4 + l + 2) gains in SI for ``x_bar``, and
         ``reference`` (a :class:`wtmrc.design.ReferenceModel` with ``l`` states,
-        2 inputs, 2 outputs), e.g. ``wtmrc.design.paper_controller()``.
+        2 inputs, 2 outputs), e.g. ``wtmrc.study.registry.mrc("mrc-block-diagonal")``.
     anti_windup : bool
         ``False`` (default, as in the paper: it has none): the integrators
         integrate the tracking error whatever the actuators do. ``True``:

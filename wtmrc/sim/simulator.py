@@ -277,7 +277,7 @@ def simulate(
     Parameters
     ----------
     controller : Controller
-        E.g. ``MRCPDCController(wtmrc.design.paper_controller())``.
+        E.g. ``MRCPDCController(wtmrc.study.registry.mrc("mrc-block-diagonal"))``.
     wind : WindSeries or float
         Hub-height wind speed: a series (constant, steps, gust, turbulence,
         a user's CSV via :meth:`wtmrc.plant.WindSeries.from_csv`) or a constant
