@@ -35,7 +35,7 @@ def lowpass_step(b, a, u_past, y_past, u):
     """One step of the filter ``y = b0 u + b1 u_1 + b2 u_2 + a1 y_1 + a2 y_2``; shifts the pasts in place.
 
     ``u_past = [u_1, u_2]``, ``y_past = [y_1, y_2]`` are the last two inputs
-    and outputs. Plain arithmetic on indexables: :meth:`LowPassFilter.__call__`
+    and outputs. Plain arithmetic on indexables: ``LowPassFilter.__call__``
     runs it as Python, the simulator's kernel compiles the same function.
     """
     y = b[0] * u + b[1] * u_past[0] + b[2] * u_past[1] + a[0] * y_past[0] + a[1] * y_past[1]

@@ -2,7 +2,7 @@
 formulation, and the :class:`~wtmrc.design.MRCController` assembled from them.
 
 Nothing here knows controller names: which formulation and which law options a
-named controller has is the registry's (:mod:`wtmrc.study.registry`).
+named controller has is the registry's (``wtmrc.study.registry``).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def formulation_designs(formulation: str, *, turbine=None, solver: str = "CLARAB
     Parameters
     ----------
     formulation : str
-        A synthesis formulation (:data:`wtmrc.design.FORMULATIONS`); both Table I
+        A synthesis formulation (``wtmrc.design.FORMULATIONS``); both Table I
         designs are adapted to it (:func:`wtmrc.design.design_specs`). In the
         tracking-error formulation the torque design is the torque row of the
         rotor-speed one (:func:`wtmrc.design.torque_row_design`).

@@ -828,7 +828,7 @@ class MRCController:
     K_w : (N, 2, 2) ndarray
         Feedforward gains of ``w`` (zeros for a one-degree-of-freedom law).
     formulation : str
-        Synthesis formulation (:data:`wtmrc.design.FORMULATIONS`).
+        Synthesis formulation (``wtmrc.design.FORMULATIONS``).
     two_dof : bool
         Whether the feedforward ``K_w`` is applied.
     anti_windup : bool
@@ -836,7 +836,7 @@ class MRCController:
         while an actuator limit holds the input; on for the 2-DOF law, off for
         the paper's laws, which have none).
     name : str
-        The controller's name in :data:`CONTROLLERS`.
+        The controller's name in ``CONTROLLERS``.
     partial_load : bool
         The simulation default of the PI's partial-load torque fallback.
     derate : bool

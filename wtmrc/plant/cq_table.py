@@ -12,7 +12,7 @@ def bicubic(bx, by, cells, ny, x, y):
 
     ``bx``, ``by`` are the knots, ``cells`` the coefficients of
     :attr:`PiecewiseBicubic.arrays` and ``ny`` the number of y cells. Plain
-    arithmetic on indexables: :meth:`PiecewiseBicubic.__call__` runs it as
+    arithmetic on indexables: ``PiecewiseBicubic.__call__`` runs it as
     Python, the simulator's kernel compiles the same function.
     """
     i, _ = segment(bx, x)

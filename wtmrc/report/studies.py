@@ -159,7 +159,7 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
 
 
 def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
-    """The chapter's three scenarios under the MRC controller ``name`` of :data:`wtmrc.study.registry.CONTROLLERS`,
+    """The chapter's three scenarios under the MRC controller ``name`` of ``wtmrc.study.registry.CONTROLLERS``,
     on the same turbine, wind speed, seed and recording step as :func:`iea15mw_study`'s runs.
 
     Returns ``{"turbulent" | "gust" | "frt": SimulationResult}``.
@@ -423,7 +423,7 @@ def design_study(names=DESIGN_CONTROLLERS) -> dict:
     Parameters
     ----------
     names : sequence of str, optional
-        Controller names of :data:`wtmrc.design.CONTROLLERS`.
+        Controller names of ``wtmrc.design.CONTROLLERS``.
 
     Returns
     -------
@@ -823,7 +823,7 @@ def comparison_elastic_poles(data: dict, *, wind_speed: float = 16.0) -> dict:
         ``pi`` and ``mrc``: the closed-loop poles, one row per schedule point or rule (slowest pair
         first); ``open_loop``: the open-loop drive-train eigenvalue at ``wind_speed`` and
         ``open_loop_damping`` its damping ratio; ``pi_damping``, ``mrc_damping``: the drive-train
-        damping ratio per row; ``pi_pitch_speed``, ``pi_pitch_damping``: |s| (rad/s) and damping ratio
+        damping ratio per row; ``pi_pitch_speed``, ``pi_pitch_damping``: ``abs(s)`` (rad/s) and damping ratio
         of the PI's pitch-loop pair; ``mrc_slow_speed``, ``mrc_slow_damping``: the same of the MRC's
         slowest pair; ``wind_speed``.
     """

@@ -9,9 +9,9 @@ that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 The same source runs two ways:
 
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
-  (:data:`KIND_MRC`: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
-  :data:`KIND_PI`: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
-  :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
+  (``KIND_MRC``: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
+  ``KIND_PI``: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
+  ``wtmrc.control.laws``' (compiled copies of its functions, built here
   from their code objects); the leaf functions they and the loop call are the
   package's own (:func:`wtmrc.plant.models.plant_rhs`,
   :func:`wtmrc.plant.ts.segment`, :func:`wtmrc.design.pdc.law_command`,
@@ -19,10 +19,10 @@ The same source runs two ways:
   :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions and the laws uncompiled), for
-  any other :class:`wtmrc.control.protocol.Controller` (:data:`KIND_PYTHON`):
+  any other :class:`wtmrc.control.protocol.Controller` (``KIND_PYTHON``):
   the loop then calls the controller's methods. The Python protocol methods of
   :class:`~wtmrc.control.mrc_controller.MRCPDCController` and
-  :class:`~wtmrc.control.pi.PIBaseline` call :mod:`wtmrc.control.laws` directly.
+  :class:`~wtmrc.control.pi.PIBaseline` call ``wtmrc.control.laws`` directly.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
 Python path; results are the same to rounding.
@@ -104,7 +104,7 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
     return out
 
 
-#: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
+#: The compiled copies of ``wtmrc.control.laws``' functions, by name.
 COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
                                  partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
 mrc_command = COMPILED_LAWS["mrc_command"]
@@ -204,8 +204,8 @@ def _est_finish(e, t, j):
 def est_sample(e, t, s, u, p, cq, ny):
     """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
 
-    The compiled :meth:`wtmrc.measure.measured.EstimatedMeasurements._sample`:
-    the same steps (:mod:`wtmrc.measure.steps`: the sensor readings, the table
+    The compiled ``wtmrc.measure.measured.EstimatedMeasurements._sample``:
+    the same steps (``wtmrc.measure.steps``: the sensor readings, the table
     guard, the observer's prediction and correction;
     :func:`wtmrc.control.speed_filter.lowpass_step`) on the row ``e``. Returns
     False if the observer lost track (the reason in ``e[E_LOST:]``).
