@@ -144,3 +144,22 @@ def test_unknown_controller_exits_2_and_lists_the_known_ones(tmp_path, capsys):
     assert main(["design", "--controller", "pi"]) == 2
     assert "unknown controller 'pi'" in capsys.readouterr().err
     assert main(["montecarlo", "--seeds", "1", "--controllers", "lqr", "--csv", str(tmp_path / "m.csv")]) == 2
+
+
+def test_help_and_usage_errors_import_no_command_and_no_numerics():
+    """``wtmrc --help`` lists the commands from their source: no command module, no numpy, is imported."""
+    code = ("import sys\nfrom wtmrc.cli import main\n"
+            "for argv in (['--help'], ['no-such-command'], []):\n"
+            "    try:\n        main(argv)\n    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in sys.modules if m.startswith('wtmrc.commands.') or m.split('.')[0] in "
+            "('numpy', 'scipy', 'numba', 'cvxpy', 'matplotlib', 'dask')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+def test_a_command_imports_only_its_own_module(capsys):
+    parser = cli.build_parser(argv=["turbine", "list"])
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(commands.choices) == {"operating-points", "simulate", "figures", "design", "baseline", "montecarlo",
+                                     "turbine"}
+    assert parser.parse_args(["turbine", "list"])._run is importlib.import_module("wtmrc.commands.turbine").run

@@ -2,7 +2,10 @@
 
 Sub-commands are the modules of :mod:`wtmrc.commands` named in
 :data:`COMMAND_MODULES`; see that package's docstring for the contract each
-module fulfils. Every failure is one line on stderr, never a traceback:
+module fulfils. Only the command that runs is imported: the others are listed
+from their source (``NAME`` and the docstring's first line), so ``wtmrc --help``
+and a usage error never import the package's numerical parts. Every failure is
+one line on stderr, never a traceback:
 
 ====  ==========================================================================
 exit  meaning
@@ -21,15 +24,17 @@ exit  meaning
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
 import os
 import sys
 from types import ModuleType
+from pathlib import Path
 from typing import Sequence
 
 from wtmrc._version import __version__
 from wtmrc._io import describe_os_error
-from wtmrc.design.cache import disabled
 from wtmrc.exceptions import (
     ClusterUnavailable,
     SimulationDiverged,
@@ -47,16 +52,39 @@ def _load_commands() -> list[ModuleType]:
     return [importlib.import_module(f"wtmrc.commands.{name}") for name in COMMAND_MODULES]
 
 
-def build_parser(commands: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:
+def _listed(name: str) -> tuple[str, str]:
+    """``(NAME, docstring)`` of the command module ``name``, read from its source without importing it."""
+    full = f"wtmrc.commands.{name}"
+    if full in sys.modules:  # already imported (or registered by a test)
+        module = sys.modules[full]
+        return module.NAME, module.__doc__ or ""
+    tree = ast.parse(Path(importlib.util.find_spec(full).origin).read_text(encoding="utf-8"))
+    command = next(ast.literal_eval(node.value) for node in tree.body if isinstance(node, ast.Assign)
+                   and any(isinstance(t, ast.Name) and t.id == "NAME" for t in node.targets))
+    return command, ast.get_docstring(tree, clean=False) or ""
+
+
+def _add_command(sub, command: str, doc: str):
+    doc = doc.strip()
+    return sub.add_parser(command, help=doc.splitlines()[0] if doc else None, description=doc or None,
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def build_parser(commands: Sequence[ModuleType] | None = None, *,
+                 argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     """Return the top-level parser with one sub-parser per command module.
 
     Parameters
     ----------
     commands : sequence of modules, optional
-        Command modules to register; by default those named in
+        Command modules to register, each with its arguments; by default those named in
         :data:`COMMAND_MODULES`.
+    argv : sequence of str, optional
+        The arguments about to be parsed: then only the command they name (their first
+        argument that is not an option) is imported and given its arguments; the other
+        commands are listed by name and summary only.
     """
-    if commands is None:
+    if commands is None and argv is None:
         commands = _load_commands()
     parser = argparse.ArgumentParser(
         prog="wtmrc",
@@ -64,11 +92,20 @@ def build_parser(commands: Sequence[ModuleType] | None = None) -> argparse.Argum
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for module in commands:
-        doc = (module.__doc__ or "").strip()
-        summary = doc.splitlines()[0] if doc else None
-        cmd = sub.add_parser(module.NAME, help=summary, description=doc or None,
-                             formatter_class=argparse.RawDescriptionHelpFormatter)
+    if commands is not None:
+        for module in commands:
+            cmd = _add_command(sub, module.NAME, module.__doc__ or "")
+            module.add_arguments(cmd)
+            cmd.set_defaults(_run=module.run)
+        return parser
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    for name in COMMAND_MODULES:
+        command, doc = _listed(name)
+        if command != chosen:
+            _add_command(sub, command, doc)
+            continue
+        module = importlib.import_module(f"wtmrc.commands.{name}")
+        cmd = _add_command(sub, module.NAME, module.__doc__ or "")
         module.add_arguments(cmd)
         cmd.set_defaults(_run=module.run)
     return parser
@@ -82,7 +119,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         Arguments without the program name; by default ``sys.argv[1:]``.
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv=argv)
     args = parser.parse_args(argv)
     prog = parser.prog
 
@@ -91,6 +129,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
 
     try:
+        # layers: the design cache (and with it the design subpackage) only once a command runs
+        from wtmrc.design.cache import disabled
 
         with disabled(getattr(args, "no_cache", False)):  # --no-cache (commands/_cache_option.py)
             status = args._run(args)

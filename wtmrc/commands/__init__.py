@@ -19,8 +19,10 @@ Each sub-command is one module in this package, named in
     re-raises it). Check every input and output path before the expensive
     work (:mod:`wtmrc._io`) and write files through :func:`wtmrc._io.atomic_write`.
 
-Every command module is imported to build the parser, on every invocation
-(even ``wtmrc --version``): keep module-level imports light and import heavy
-libraries (cvxpy, matplotlib, scipy) inside ``run``. To add a command, write the
-module and append its module name (not ``NAME``) to ``COMMAND_MODULES``.
+Only the command that runs is imported (:func:`wtmrc.cli.build_parser`); the others
+are listed from their source, so ``NAME`` must be a plain string assignment and the
+docstring's first line is the summary ``wtmrc --help`` shows. A command module
+imports what it needs at its top; heavy libraries (cvxpy, matplotlib) inside
+``run``. To add a command, write the module and append its module name (not
+``NAME``) to ``COMMAND_MODULES``.
 """
