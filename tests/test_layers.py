@@ -84,6 +84,16 @@ def _targets(module: str, node) -> list[str]:
     return [a.name for a in node.names]
 
 
+def _module_level(tree):
+    """``id`` of every node that runs when the module is imported: not inside a function or class body."""
+    stack = list(tree.body)
+    while stack:
+        node = stack.pop()
+        yield id(node)
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+            stack.extend(ast.iter_child_nodes(node))
+
+
 def _imports():
     """``(module, target, line, at_top, why)`` for every import of a wtmrc module by a wtmrc module."""
     rows = []
@@ -91,9 +101,7 @@ def _imports():
         source = path.read_text()
         lines = source.splitlines()
         tree = ast.parse(source)
-        top = set()
-        for node in tree.body:  # module level, including module-level if/try blocks
-            top.update(id(n) for n in ast.walk(node) if not isinstance(node, (ast.FunctionDef, ast.ClassDef)))
+        top = set(_module_level(tree))
         for node in ast.walk(tree):
             if not isinstance(node, (ast.Import, ast.ImportFrom)):
                 continue
