@@ -2,7 +2,7 @@
 formulation, and the :class:`~wtmrc.design.MRCController` assembled from them.
 
 Nothing here knows controller names: which formulation and which law options a
-named controller has is the registry's (``wtmrc.study.registry``).
+named controller has is the registry's (:mod:`wtmrc.study.registry`).
 """
 
 from __future__ import annotations

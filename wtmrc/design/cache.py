@@ -8,9 +8,9 @@ What is cached
 --------------
 * :func:`controller`: a named :class:`~wtmrc.design.MRCController`, for the
   NREL 5 MW with the package's defaults or for a :class:`wtmrc.plant.Turbine`
-  with its own designs; the registry (``wtmrc.study.registry.mrc``, so
+  with its own designs; the registry (:func:`wtmrc.study.registry.mrc`, so
   ``wtmrc simulate`` and ``wtmrc montecarlo``) goes through it.
-* :func:`controller_designs`: ``wtmrc.design.formulation_designs`` (the
+* :func:`controller_designs`: :func:`wtmrc.design.formulation_designs` (the
   rotor-speed design, the torque design and their combination) of one
   formulation: what ``wtmrc design`` prints and writes.
 
@@ -298,7 +298,7 @@ def controller(name: str, formulation: str, compute, *, turbine=None, solver: st
 
 
 def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABEL"):
-    """``wtmrc.design.formulation_designs`` ``(rotor, torque, combined)``, from the cache when it holds them verified.
+    """:func:`wtmrc.design.formulation_designs` ``(rotor, torque, combined)``, from the cache when it holds them verified.
 
     ``turbine`` (a :class:`wtmrc.plant.Turbine`) gives the plant, the table
     and the specifications, as ``wtmrc design --turbine`` passes them; default

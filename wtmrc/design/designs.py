@@ -836,7 +836,7 @@ class MRCController:
         while an actuator limit holds the input; on for the 2-DOF law, off for
         the paper's laws, which have none).
     name : str
-        The controller's name in ``CONTROLLERS``.
+        The controller's name in :data:`CONTROLLERS`.
     partial_load : bool
         The simulation default of the PI's partial-load torque fallback.
     derate : bool

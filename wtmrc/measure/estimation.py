@@ -984,7 +984,7 @@ class DriveTrainObserver:
         """The prediction's coefficients ``(a11, a12, a13, a21, a22, a23, 1 / J_g, 1 / J_r, 1 / n)``.
 
         From :func:`wtmrc.plant.models.plant_coefficients`; the ``c`` of
-        ``wtmrc.measure.steps.observer_predict``.
+        :func:`wtmrc.measure.steps.observer_predict`.
         """
         return self._c
 
@@ -1018,7 +1018,7 @@ class DriveTrainObserver:
 
     def lost_track(self, code: int, t: float, v: float, w: float, beta: float, *,
                    since: float = math.nan) -> EstimatorLostTrack:
-        """The :class:`EstimatorLostTrack` the observer raises for a loss-of-track ``code`` (``wtmrc.measure.steps``).
+        """The :class:`EstimatorLostTrack` the observer raises for a loss-of-track ``code`` (:mod:`wtmrc.measure.steps`).
 
         ``v``, ``w``, ``beta`` are the wind estimate, the rotor speed and the
         pitch at time ``t``, ``since`` the time the estimate left the table (NaN: never).

@@ -103,8 +103,8 @@ class Turbine:
         ``omega_n`` (rad/s) and ``zeta`` of ROSCO's pitch-loop tuning.
     design : dict
         ``{"omega_r": {...}, "torque": {...}}``: the Table I columns as the file gives them
-        (numbers only; ``wtmrc.design.design_specs_for`` makes the design specifications
-        and D-regions of them, ``wtmrc.study.registry`` the controllers).
+        (numbers only; :func:`wtmrc.design.design_specs_for` makes the design specifications
+        and D-regions of them, :mod:`wtmrc.study.registry` the controllers).
     sources : dict
         ``key -> source`` for every quantity (parameters by field name).
     """

@@ -159,7 +159,7 @@ def iea15mw_study(turbine="iea15mw", *, wind_speed: float = 16.0, seed: int = 1,
 
 
 def iea15mw_controller_runs(data: dict, name: str = "mrc-2dof") -> dict:
-    """The chapter's three scenarios under the MRC controller ``name`` of ``wtmrc.study.registry.CONTROLLERS``,
+    """The chapter's three scenarios under the MRC controller ``name`` of :data:`wtmrc.study.CONTROLLERS`,
     on the same turbine, wind speed, seed and recording step as :func:`iea15mw_study`'s runs.
 
     Returns ``{"turbulent" | "gust" | "frt": SimulationResult}``.
@@ -423,7 +423,7 @@ def design_study(names=DESIGN_CONTROLLERS) -> dict:
     Parameters
     ----------
     names : sequence of str, optional
-        Controller names of ``wtmrc.design.CONTROLLERS``.
+        Controller names of :data:`wtmrc.study.CONTROLLERS`.
 
     Returns
     -------

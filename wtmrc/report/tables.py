@@ -265,7 +265,7 @@ def controllers_table(controllers: Mapping, kind: str | None = "mrc"):
     Parameters
     ----------
     controllers : mapping
-        Name -> registry entry (``wtmrc.study.CONTROLLERS``: each with ``kind`` and ``description``).
+        Name -> registry entry (:data:`wtmrc.study.CONTROLLERS`: each with ``kind`` and ``description``).
     kind : str or None
         Only the entries of this kind (``"mrc"``, ``"pi"``); ``None``: all of them.
 

@@ -11,7 +11,7 @@ The same source runs two ways:
 * compiled with numba (``njit(cache=True)``), for the built-in controller kinds
   (``KIND_MRC``: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
   ``KIND_PI``: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
-  ``wtmrc.control.laws``' (compiled copies of its functions, built here
+  :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
   from their code objects); the leaf functions they and the loop call are the
   package's own (:func:`wtmrc.plant.models.plant_rhs`,
   :func:`wtmrc.plant.ts.segment`, :func:`wtmrc.design.pdc.law_command`,
@@ -22,7 +22,7 @@ The same source runs two ways:
   any other :class:`wtmrc.control.protocol.Controller` (``KIND_PYTHON``):
   the loop then calls the controller's methods. The Python protocol methods of
   :class:`~wtmrc.control.mrc_controller.MRCPDCController` and
-  :class:`~wtmrc.control.pi.PIBaseline` call ``wtmrc.control.laws`` directly.
+  :class:`~wtmrc.control.pi.PIBaseline` call :mod:`wtmrc.control.laws` directly.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
 Python path; results are the same to rounding.
@@ -104,7 +104,7 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
     return out
 
 
-#: The compiled copies of ``wtmrc.control.laws``' functions, by name.
+#: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
 COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
                                  partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
 mrc_command = COMPILED_LAWS["mrc_command"]
@@ -205,7 +205,7 @@ def est_sample(e, t, s, u, p, cq, ny):
     """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
 
     The compiled ``wtmrc.measure.measured.EstimatedMeasurements._sample``:
-    the same steps (``wtmrc.measure.steps``: the sensor readings, the table
+    the same steps (:mod:`wtmrc.measure.steps`: the sensor readings, the table
     guard, the observer's prediction and correction;
     :func:`wtmrc.control.speed_filter.lowpass_step`) on the row ``e``. Returns
     False if the observer lost track (the reason in ``e[E_LOST:]``).

@@ -273,7 +273,7 @@ def linear_drive_train_mode(gains, wind_speed: float = 16.0, params=None) -> dic
     Parameters
     ----------
     gains : MRC gain object
-        ``rules``, ``K`` and ``reference`` (e.g. ``wtmrc.study.registry.gains``).
+        ``rules``, ``K`` and ``reference`` (e.g. :func:`wtmrc.study.registry.gains`).
     wind_speed : float
         m/s; the rule nearest to it is used.
     params : TurbineParameters, optional

@@ -21,7 +21,7 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
                       params=None, aero=None, **options):
     """``controller`` as it is (``"ideal"``) or wrapped in :class:`EstimatedMeasurements` (``"estimated"``).
 
-    ``controller`` is anything ``wtmrc.study.registry.resolve``
+    ``controller`` is anything :func:`wtmrc.study.registry.resolve`
     accepts (a name, gains, a simulation controller; resolved only for
     ``"estimated"``); ``seed`` the run's seed (the sensors' noise stream);
     ``options`` go to :class:`EstimatedMeasurements`. The estimators and the
@@ -59,7 +59,7 @@ def turbulent_estimates(controller=None, *, speeds=(12.0, 14.0, 16.0, 18.0), see
     Parameters
     ----------
     controller
-        Anything ``wtmrc.study.registry.resolve`` accepts; default the book's.
+        Anything :func:`wtmrc.study.registry.resolve` accepts; default the book's.
     speeds, seeds
         Mean wind speeds (m/s) and seeds; the seed draws the turbulence and the sensor noise.
     duration : float

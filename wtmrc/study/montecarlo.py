@@ -232,7 +232,7 @@ def run_chunk(tasks, specs, options) -> list:
         ``(index, (controller name, wind speed, seed))`` of each run.
     specs : dict
         ``{controller name: (controller, options)}`` of
-        ``wtmrc.study.registry.campaign_controller`` (picklable recipes).
+        :func:`wtmrc.study.registry.campaign_controller` (picklable recipes).
     options : dict
         Keyword arguments of :func:`run_one` (``duration``, ``t_start``,
         ``params``, ``dt``, and ``turbine`` for another turbine).
@@ -729,7 +729,7 @@ def monte_carlo(
     wind_speeds : sequence of float, optional
         Mean wind speeds in m/s; default the paper's 12, 14, 16, 18.
     controllers : sequence of str
-        Names from ``wtmrc.study.registry.CONTROLLERS``; default ``("mrc-2dof", "pi")``.
+        Names from :data:`wtmrc.study.registry.CONTROLLERS`; default ``("mrc-2dof", "pi")``.
     duration : float
         Simulated time per run, s (default 100, the paper's scenario).
     t_start : float, optional

@@ -61,7 +61,7 @@ def mrc_closed_loop_poles(mrc, params: TurbineParameters, aero: Aerodynamics | N
     """For comparison: the MRC PDC controller's frozen closed loops on the same elastic model.
 
     For each rule ``i`` of ``mrc`` (``rules``, ``K``, ``reference``, e.g.
-    ``wtmrc.study.registry.gains`` of ``"mrc-block-diagonal"``), the eigenvalues of the
+    :func:`wtmrc.study.registry.gains` of ``"mrc-block-diagonal"``), the eigenvalues of the
     controllable part of ``A_bar_i - B_bar_i K_i`` (plant plus integrators,
     :meth:`wtmrc.design.AugmentedTS.closed_loop_eigenvalues`) of the augmented
     model built from :class:`wtmrc.plant.DriveTrainActuatorModel` at the rule's

@@ -4,7 +4,7 @@ Each entry (:class:`ControllerEntry`) says what a name is and how it is built
 for a turbine:
 
 * an MRC entry (``kind="mrc"``): the synthesis formulation of its two Table I
-  designs (``wtmrc.design.formulation_designs``) and the options of the
+  designs (:func:`wtmrc.design.formulation_designs`) and the options of the
   :class:`~wtmrc.design.MRCController` assembled from them
   (:func:`wtmrc.design.mrc_controller`: the feedforward, anti-windup,
   partial-load fallback and derating defaults). The controllers of one
@@ -61,7 +61,7 @@ KINDS = ("mrc", "pi")
 
 @dataclass(frozen=True)
 class ControllerEntry:
-    """One controller of ``CONTROLLERS``.
+    """One controller of :data:`CONTROLLERS`.
 
     Attributes
     ----------
@@ -172,12 +172,12 @@ DEFAULT_CONTROLLER = "mrc-2dof"
 
 
 def names(kind: str | None = None) -> tuple[str, ...]:
-    """The names of ``CONTROLLERS`` (of one ``kind``, ``"mrc"`` or ``"pi"``, if given), in order."""
+    """The names of :data:`CONTROLLERS` (of one ``kind``, ``"mrc"`` or ``"pi"``, if given), in order."""
     return tuple(n for n, e in CONTROLLERS.items() if kind is None or e.kind == kind)
 
 
 def check_controller_name(name, kind: str | None = None) -> str:
-    """``name`` if it is in ``CONTROLLERS`` (and of ``kind``, if given).
+    """``name`` if it is in :data:`CONTROLLERS` (and of ``kind``, if given).
 
     Raises
     ------
@@ -208,9 +208,9 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     Parameters
     ----------
     name : str, optional
-        An MRC name of ``CONTROLLERS``.
+        An MRC name of :data:`CONTROLLERS`.
     turbine : wtmrc.plant.Turbine, name or path, optional
-        Its own designs (``wtmrc.design.design_specs_for``); default the NREL 5 MW and Table I.
+        Its own designs (:func:`wtmrc.design.design_specs_for`); default the NREL 5 MW and Table I.
     solver : str
         The cvxpy solver.
     designs : callable, optional
@@ -242,7 +242,7 @@ def designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
     """The ``(rotor, torque, combined)`` behind the MRC controller ``name``, through the disk cache.
 
     What ``wtmrc design`` prints: the designs of the name's formulation
-    (``wtmrc.design.formulation_designs``) for ``turbine`` (default the NREL 5 MW).
+    (:func:`wtmrc.design.formulation_designs`) for ``turbine`` (default the NREL 5 MW).
     """
     entry = CONTROLLERS[DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")]
     return cache.controller_designs(entry.formulation, turbine=None if turbine is None else load_turbine(turbine),
@@ -321,7 +321,7 @@ def build(name: str | None = None, turbine=None, *, params=None, aero=None, anti
     Raises
     ------
     ValueError
-        For a name not in ``CONTROLLERS`` (the message lists them).
+        For a name not in :data:`CONTROLLERS` (the message lists them).
     """
     name = DEFAULT_CONTROLLER if name is None else check_controller_name(name)
     if CONTROLLERS[name].kind == "pi":

@@ -28,12 +28,12 @@ Controllers
 -----------
 ``controller`` may be
 
-* ``None``: the book's default controller (``"mrc-2dof"``, ``wtmrc.study.registry``),
+* ``None``: the book's default controller (``"mrc-2dof"``, :mod:`wtmrc.study.registry`),
   wrapped in :class:`wtmrc.control.MRCPDCController` with the ``anti_windup`` (default: the
   controller's own, on for the two-degree-of-freedom law, off for the paper's laws) and
   ``coordinates`` (default ``"deviation"``, see :class:`~wtmrc.control.MRCPDCController` and
   the Results chapter) options;
-* a name of ``wtmrc.study.registry.CONTROLLERS``: an MRC controller (wrapped the
+* a name of :data:`wtmrc.study.registry.CONTROLLERS`: an MRC controller (wrapped the
   same way) or a PI baseline;
 * an MRC gain object (``rules``, ``K``, ``reference``, e.g. a design result):
   wrapped the same way;
@@ -45,7 +45,7 @@ Every scenario takes ``turbine=`` (a :class:`wtmrc.plant.Turbine`, a shipped
 name such as ``"iea15mw"`` or a turbine file): its parameters, table,
 simulation step and actuator time constant go to the simulation, its IEC class,
 category, hub height and rotor diameter to the wind models, and ``controller=None``
-means that turbine's own MRC (``wtmrc.study.registry.gains``). Without it, everything is
+means that turbine's own MRC (:func:`wtmrc.study.registry.gains`). Without it, everything is
 the NREL 5 MW's, as before.
 
 Scenarios that change the reference model (``frt``: ``tau_T_g = 25 ms``;
@@ -690,7 +690,7 @@ def speed_increase_sweep(taus=(10.0, 20.0, 40.0), starts=(0.5, 0.7, 0.9), **kwar
 
 def linear_drive_train_mode(controller=None, wind_speed: float = 16.0, params=None) -> dict:
     """:func:`wtmrc.study.linear_drive_train_mode` of ``controller`` (an MRC gain object;
-    default: the book's controller, ``wtmrc.study.registry.gains``)."""
+    default: the book's controller, :func:`wtmrc.study.registry.gains`)."""
     return evaluation.linear_drive_train_mode(gains() if controller is None else controller,
                                               wind_speed, params)
 
