@@ -22,7 +22,7 @@ from wtmrc.design import (
     verify,
 )
 from wtmrc.design.mrc import augment, first_order_reference
-from wtmrc.plant.ts import neighbour_pairs
+from wtmrc.plant.memberships import neighbour_pairs
 
 BD = "block-diagonal"
 

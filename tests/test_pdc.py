@@ -6,7 +6,8 @@ import pytest
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.design.mrc import first_order_reference
 from wtmrc.design.pdc import PDCLaw
-from wtmrc.plant.ts import TriangularMemberships, TSModel, segment
+from wtmrc.plant.memberships import TriangularMemberships, segment
+from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
-from wtmrc.plant.ts import DEFAULT_RULES, TriangularMemberships, TSModel, approximation_error
+from wtmrc.plant.memberships import TriangularMemberships
+from wtmrc.plant.ts import DEFAULT_RULES, TSModel, approximation_error
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 PARAMS = nrel5mw()

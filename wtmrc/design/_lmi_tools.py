@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from wtmrc.plant.ts import neighbour_pairs
+from wtmrc.plant.memberships import neighbour_pairs
 
 #: Synthesis formulations (see :mod:`wtmrc.design` and the chapter *Constraint LMI optimisation*).
 FORMULATIONS = ("tracking-error", "block-diagonal", "as-printed")

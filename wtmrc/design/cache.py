@@ -77,7 +77,7 @@ from wtmrc.design.mrc import augment
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
 from wtmrc.design.verification import verify
-from wtmrc.plant.ts import neighbour_pairs
+from wtmrc.plant.memberships import neighbour_pairs
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import to_toml
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from wtmrc._validation import as_vector, check_finite
-from wtmrc.plant.ts import TriangularMemberships, segment
+from wtmrc.plant.memberships import TriangularMemberships, segment
 
 __all__ = ["PDCLaw", "law_command", "FLAT_HEADER"]
 

@@ -100,8 +100,8 @@ from wtmrc.measure.steps import (
     table_guard,
 )
 from wtmrc.plant.cq_table import PiecewiseBicubic
+from wtmrc.plant.memberships import segment_weights
 from wtmrc.plant.models import plant_coefficients
-from wtmrc.plant.ts import segment_weights
 from wtmrc.plant.turbine import (
     Aerodynamics,
     TurbineParameters,

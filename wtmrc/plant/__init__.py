@@ -14,14 +14,16 @@ from wtmrc.plant.models import (  # noqa: F401
     plant_coefficients,
     plant_rhs,
 )
-from wtmrc.plant.ts import (  # noqa: F401
-    DEFAULT_RULES,
+from wtmrc.plant.memberships import (  # noqa: F401
     TriangularMemberships,
-    TSModel,
-    approximation_error,
     neighbour_pairs,
     segment,
     segment_weights,
+)
+from wtmrc.plant.ts import (  # noqa: F401
+    DEFAULT_RULES,
+    TSModel,
+    approximation_error,
 )
 from wtmrc.plant.turbine import (  # noqa: F401
     BETA_MIN_LIMIT,

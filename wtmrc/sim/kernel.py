@@ -48,7 +48,7 @@ from wtmrc.measure.steps import (
 )
 from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
-from wtmrc.plant.ts import segment as _segment_py
+from wtmrc.plant.memberships import segment as _segment_py
 
 try:  # pragma: no cover - numba is a dependency; the fallback keeps the package importable
     if os.environ.get("WTMRC_NO_JIT", "") not in ("", "0"):
