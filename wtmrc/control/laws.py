@@ -20,7 +20,7 @@ import math
 
 from wtmrc.control.partial_load import derated_torque_reference, partial_load_torque
 from wtmrc.design.pdc import FLAT_HEADER, law_command
-from wtmrc.plant.ts import segment
+from wtmrc.plant.memberships import segment
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
 #: and those two on estimated measurements (:class:`wtmrc.measure.measured.EstimatedMeasurements`

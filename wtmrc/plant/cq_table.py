@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wtmrc.plant.ts import segment
+from wtmrc.plant.memberships import segment
 
 
 def bicubic(bx, by, cells, ny, x, y):

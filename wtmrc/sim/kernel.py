@@ -14,7 +14,7 @@ The same source runs two ways:
   :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
   from their code objects); the leaf functions they and the loop call are the
   package's own (:func:`wtmrc.plant.models.plant_rhs`,
-  :func:`wtmrc.plant.ts.segment`, :func:`wtmrc.design.pdc.law_command`,
+  :func:`wtmrc.plant.memberships.segment`, :func:`wtmrc.design.pdc.law_command`,
   :func:`wtmrc.control.partial_load.partial_load_torque`,
   :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
 * as plain Python (:data:`PY`, a twin of every function of this module built
