@@ -372,3 +372,25 @@ def test_input_bound_picks_smaller_gains_and_fixed_rows_hold(aug):
         synthesize(aug, REGION, gamma=2.0, fixed_feedback={0: np.ones((4, 3))})
     with pytest.raises(ValueError, match=r"input_weights must be >= 0 and not all 0"):
         synthesize(aug, REGION, gamma=2.0, input_ball=0.1, input_weights=(0.0, 0.0))
+
+
+def test_synthesis_options_are_checked_when_made(aug):
+    from wtmrc.design.synthesis import SynthesisOptions
+
+    with pytest.raises(ValueError, match=r"margin must be > 0"):
+        SynthesisOptions(margin=0.0)
+    with pytest.raises(ValueError, match=r"formulation must be one of .*; got 'diagonal'"):
+        SynthesisOptions(formulation="diagonal")
+    with pytest.raises(TypeError, match=r"solver must be a solver name"):
+        SynthesisOptions(solver=3)
+    with pytest.raises(TypeError, match=r"check must be a bool"):
+        SynthesisOptions(check="yes")
+    with pytest.raises(TypeError, match=r"unknown synthesis option\(s\) tolerance"):
+        synthesize(aug, REGION, gamma=2.0, tolerance=1e-3)
+    with pytest.raises(TypeError, match=r"options must be a SynthesisOptions"):
+        synthesize(aug, REGION, gamma=2.0, options={"solver": "SCS"})
+    # an options object and keywords give the same problem as the keywords alone
+    opts = SynthesisOptions(formulation=BD)
+    a = synthesize(aug, REGION, gamma=2.0, options=opts)
+    b = synthesize(aug, REGION, gamma=2.0, formulation=BD)
+    assert np.array_equal(a.K, b.K) and a.formulation == BD

@@ -76,6 +76,7 @@ from wtmrc.design.synthesis import (  # noqa: F401
     FORMULATIONS,
     INPUT_BOUND_BACKOFF,
     PDCGains,
+    SynthesisOptions,
     minimal_gamma,
     synthesize,
 )
@@ -116,6 +117,7 @@ __all__ = [
     "hinf_norm",
     "verify",
     "FAMILIES",
+    "SynthesisOptions",
     "FORMULATIONS",
     "INPUT_BOUND_BACKOFF",
     "PDCGains",

@@ -50,7 +50,7 @@ from wtmrc.design.mrc import (
 from wtmrc.design.pdc import PDCLaw
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
-from wtmrc.design.synthesis import FORMULATIONS, PDCGains, minimal_gamma, synthesize
+from wtmrc.design.synthesis import FORMULATIONS, PDCGains, SynthesisOptions, minimal_gamma, synthesize
 from wtmrc.design.verification import (
     AnalysisResult,
     Verification,
@@ -375,14 +375,9 @@ def design(
     aero=None,
     gamma: float | None = None,
     minimise_gamma: bool = False,
-    solver: str = "CLARABEL",
-    reference_map=None,
-    formulation: str = "tracking-error",
-    input_ball: float | None = None,
-    input_weights=None,
-    fixed_feedback=None,
-    input_set=None,
     region: DRegion | None = None,
+    options: SynthesisOptions | None = None,
+    **settings,
 ) -> Design:
     """Build the TS model of ``spec``, solve the synthesis LMIs and verify them.
 
@@ -395,8 +390,14 @@ def design(
         Override ``spec.gamma`` (the book uses this to show what else holds).
     minimise_gamma : bool
         Minimise ``gamma`` instead of imposing it.
-    solver, reference_map, formulation :
-        See :func:`wtmrc.design.synthesize` (default: the tracking-error formulation).
+    region : DRegion, optional
+        Override ``spec.region``.
+    options : SynthesisOptions, optional
+        Passed to :func:`wtmrc.design.synthesize` (default: the tracking-error
+        formulation); its ``margin`` is replaced by ``spec.margin``.
+    **settings
+        Fields of :class:`~wtmrc.design.SynthesisOptions` as keywords (``solver``,
+        ``formulation``, ``input_ball``, ...), replacing those of ``options``.
 
     Raises
     ------
@@ -404,15 +405,12 @@ def design(
         If the LMIs are infeasible or not certified.
     """
     t0 = time.perf_counter()
+    opts = replace(SynthesisOptions.of(options, settings), margin=spec.margin)
     ts, aug, scaling = design_problem(spec, turbine, aero)
     g = spec.gamma if gamma is None else gamma
     gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
-                       minimise_gamma=minimise_gamma,
-                       margin=spec.margin, scaling=scaling, solver=solver, formulation=formulation,
-                       input_ball=input_ball, input_weights=input_weights, fixed_feedback=fixed_feedback,
-                       input_set=input_set,
-                       reference_map=reference_map,
-                       active_pairs=ts.memberships.active_pairs())
+                       minimise_gamma=minimise_gamma, scaling=scaling,
+                       active_pairs=ts.memberships.active_pairs(), options=opts)
     ver = verify(aug, gains)
     return Design(spec=spec, ts=ts, aug=aug, scaling=scaling, gains=gains, verification=ver,
                   gamma=gains.gamma, seconds=time.perf_counter() - t0)

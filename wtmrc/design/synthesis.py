@@ -67,7 +67,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
 from typing import Mapping
 
@@ -94,7 +94,8 @@ from wtmrc.design.scaling import Scaling
 from wtmrc.design.verification import check_controllable, verify
 from wtmrc.exceptions import SynthesisError
 
-__all__ = ["FAMILIES", "FORMULATIONS", "INPUT_BOUND_BACKOFF", "PDCGains", "minimal_gamma", "synthesize"]
+__all__ = ["FAMILIES", "FORMULATIONS", "INPUT_BOUND_BACKOFF", "PDCGains", "SynthesisOptions", "minimal_gamma",
+           "synthesize"]
 
 #: Constraint families of the synthesis, in the order they are reported.
 FAMILIES = ("alpha_min", "alpha_max", "cone", "hinf")
@@ -624,6 +625,117 @@ class _Problem:
 
 
 # =============================================================================
+# Options of a synthesis
+# =============================================================================
+_REFERENCE_MAPS = ("output", "steady_state")
+
+
+@dataclass(frozen=True, eq=False)
+class SynthesisOptions:
+    """How a synthesis is set up and solved: everything of :func:`synthesize` but the problem.
+
+    The problem is the augmented model, the region, ``gamma`` and the
+    scaling; these options say in which formulation and with which solver it
+    is solved, and which extra constraints and objectives it gets.
+    :func:`synthesize`, :func:`minimal_gamma` and :func:`wtmrc.design.design`
+    take one (``options=``) or its fields as keywords.
+
+    Attributes
+    ----------
+    formulation : {"tracking-error", "block-diagonal", "as-printed"}
+        Where the Lyapunov matrix lives (see :func:`synthesize`).
+    solver : str
+        cvxpy solver name (whether it is installed is checked when solving).
+    margin : float
+        Strictness margin of the LMIs, ``> 0``.
+    reference_map : None, "output", "steady_state" or (n, l) array
+        Block-diagonal formulation only (the array's shape is checked against the model).
+    input_ball : float, optional
+        Radius of the ball the least input bound covers, ``> 0``.
+    input_weights : (m,) array_like, optional
+        Weights of the inputs in the input bound, ``>= 0``, not all zero.
+    fixed_feedback : mapping of int to (N, n + q) array, optional
+        Feedback rows fixed beforehand (tracking-error formulation).
+    input_set : sequence of (n + q,) array_like, optional
+        Deviations the input bound must cover besides the ball.
+    hinf, check, find_culprit : bool
+        Impose the H-infinity LMI; verify the result; name the culprit family on failure.
+    solver_options : mapping, optional
+        Passed to ``problem.solve``.
+
+    Raises
+    ------
+    ValueError
+        For a value outside what is allowed (the message names the field, the value and what is allowed).
+    TypeError
+        For a value of the wrong type.
+    """
+
+    formulation: str = "tracking-error"
+    solver: str = "CLARABEL"
+    margin: float = 1e-6
+    reference_map: object = None
+    input_ball: float | None = None
+    input_weights: object = None
+    fixed_feedback: object = None
+    input_set: object = None
+    hinf: bool = True
+    check: bool = True
+    find_culprit: bool = True
+    solver_options: object = None
+
+    def __post_init__(self):
+        if not isinstance(self.formulation, str):
+            raise TypeError(f"formulation must be a str, got {type(self.formulation).__name__}")
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {self.formulation!r}")
+        if not isinstance(self.solver, str):
+            raise TypeError(f"solver must be a solver name (str), got {self.solver!r}")
+        object.__setattr__(self, "margin", check_positive("margin", self.margin))
+        if self.reference_map is not None:
+            if self.formulation != "block-diagonal":
+                raise ValueError(f"reference_map applies to the block-diagonal formulation only, "
+                                 f"not {self.formulation!r}")
+            if isinstance(self.reference_map, str) and self.reference_map not in _REFERENCE_MAPS:
+                raise ValueError(f"reference_map must be None, 'output', 'steady_state' or an (n, l) array, "
+                                 f"got {self.reference_map!r}")
+        if self.input_ball is not None:
+            object.__setattr__(self, "input_ball", check_positive("input_ball", self.input_ball))
+        if self.input_weights is not None:
+            w = as_vector("input_weights", self.input_weights)
+            if np.any(w < 0) or not np.any(w > 0):
+                raise ValueError(f"input_weights must be >= 0 and not all 0, got {w}")
+        if self.fixed_feedback is not None and not isinstance(self.fixed_feedback, Mapping):
+            raise TypeError(f"fixed_feedback must be a mapping of input index to rows, "
+                            f"got {type(self.fixed_feedback).__name__}")
+        for name in ("hinf", "check", "find_culprit"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        if self.solver_options is not None and not isinstance(self.solver_options, Mapping):
+            raise TypeError(f"solver_options must be a mapping, got {type(self.solver_options).__name__}")
+
+    @classmethod
+    def of(cls, options: "SynthesisOptions | None" = None, settings: Mapping | None = None) -> "SynthesisOptions":
+        """``options`` (default: the defaults) with the fields named in ``settings`` replaced.
+
+        Raises
+        ------
+        TypeError
+            If ``options`` is not a :class:`SynthesisOptions` or ``settings`` names no field of it.
+        """
+        options = cls() if options is None else options
+        if not isinstance(options, cls):
+            raise TypeError(f"options must be a SynthesisOptions, got {type(options).__name__}")
+        if not settings:
+            return options
+        unknown = sorted(set(settings) - {f.name for f in fields(cls)})
+        if unknown:
+            raise TypeError(f"unknown synthesis option(s) {', '.join(unknown)}; "
+                            f"known: {', '.join(f.name for f in fields(cls))}")
+        return replace(options, **settings)
+
+
+# =============================================================================
 # Set-up
 # =============================================================================
 def _reference_map(aug: AugmentedTS, reference_map) -> np.ndarray:
@@ -890,20 +1002,10 @@ def synthesize(
     gamma: float | None = None,
     *,
     minimise_gamma: bool = False,
-    margin: float = 1e-6,
     scaling: Scaling | None = None,
     active_pairs=None,
-    reference_map=None,
-    formulation: str = "tracking-error",
-    input_ball: float | None = None,
-    input_weights=None,
-    fixed_feedback=None,
-    input_set=None,
-    solver: str = "CLARABEL",
-    hinf: bool = True,
-    check: bool = True,
-    find_culprit: bool = True,
-    solver_options: dict | None = None,
+    options: SynthesisOptions | None = None,
+    **settings,
 ) -> PDCGains:
     """Synthesise PDC gains ``K_bar_j`` for the augmented TS model.
 
@@ -919,54 +1021,62 @@ def synthesize(
         reference gains ``K_xr`` are then zero (nothing determines them).
     minimise_gamma : bool
         Minimise ``gamma**2`` instead of imposing ``gamma``.
-    margin : float
-        Strictness margin: every LMI ``F < 0`` is imposed as ``F <= -margin I``
-        (``X > 0`` as ``X >= margin I``; without the H-infinity LMI ``X_c >= I``).
     scaling : Scaling, optional
         Units of the synthesis (default SI). Gains are returned in SI.
     active_pairs : sequence of (i, j) or "all", optional
         Default: neighbouring rules (triangular memberships on one premise).
-    formulation : {"tracking-error", "block-diagonal", "as-printed"}
-        Where the Lyapunov matrix lives (see the module docstring):
-        ``"tracking-error"`` (default): one ``X`` on ``[e, x_I]``,
-        ``e = x - Pi x_r`` from the regulator equations
-        (:func:`wtmrc.design.tracking_solution`), shared by the D-region and the
-        H-infinity LMI of the tracking-error system
-        (:func:`wtmrc.design.error_system`); ``"block-diagonal"``: the first
-        reproduction's ``X = blkdiag(X_c, X_r)`` on ``[x, x_I | x_r]``;
-        ``"as-printed"``: the paper's LMIs literally, one ``X`` on the whole
-        augmented state (infeasible whenever a reference pole lies outside the
-        region, since ``u`` cannot move it: the solver's verdict is reported
-        as a :class:`~wtmrc.exceptions.SynthesisError`).
-    input_ball : float, optional
-        Pick the feasible gains of least size: minimise ``mu`` subject to
-        ``[[X_c, M_j^T], [M_j, mu^2 I]] >= 0`` for every rule and ``X_c >= input_ball^2 I``
-        (the constraint on the control input of Tanaka and Wang, 2001, ch. 3:
-        ``|K_j xi| <= mu`` on the ellipsoid ``xi^T X_c^-1 xi <= 1``, which contains the
-        ball of radius ``input_ball`` in the scaled units). Without it, a fixed
-        ``gamma`` leaves the gains wherever the solver's interior point lands.
-    reference_map : None, "output", "steady_state" or (n, l) array
-        Block-diagonal formulation only.
-        ``Pi`` of the synthesis coordinates ``[x - Pi x_r, x_r, x_I]`` in
-        which the Lyapunov matrix is ``blkdiag(X_c, X_r)``. ``None`` (``Pi = 0``)
-        is the plain block-diagonal formulation; it implies
-        ``gamma > ||C_r (sI - A_r)^-1 E_r||_inf`` (1 for a unit-gain
-        reference). ``"output"`` uses ``C Pi = C_r`` (least norm),
-        ``"steady_state"`` the constant-reference regulator equations of the
-        mean submodel. The D-region LMIs are not affected (the change of
-        coordinates keeps the diagonal blocks of the closed loop).
-    solver : str
-        cvxpy solver name (default Clarabel; SCS is a fallback whose result
-        must pass :func:`verify`).
-    hinf : bool
-        ``False`` drops the H-infinity LMI even if ``gamma`` is given.
-    check : bool
-        Run :func:`verify` on the result and raise if it fails.
-    find_culprit : bool
-        On failure, re-solve without each constraint family to name the
-        culprit (costs one solve per family).
-    solver_options : dict, optional
-        Passed to ``problem.solve``.
+    options : SynthesisOptions, optional
+        Formulation, solver, margin and the extra constraints and objectives
+        (default :class:`SynthesisOptions`); what each field does:
+
+        margin : float
+            Strictness margin: every LMI ``F < 0`` is imposed as ``F <= -margin I``
+            (``X > 0`` as ``X >= margin I``; without the H-infinity LMI ``X_c >= I``).
+        formulation : {"tracking-error", "block-diagonal", "as-printed"}
+            Where the Lyapunov matrix lives (see the module docstring):
+            ``"tracking-error"`` (default): one ``X`` on ``[e, x_I]``,
+            ``e = x - Pi x_r`` from the regulator equations
+            (:func:`wtmrc.design.tracking_solution`), shared by the D-region and the
+            H-infinity LMI of the tracking-error system
+            (:func:`wtmrc.design.error_system`); ``"block-diagonal"``: the first
+            reproduction's ``X = blkdiag(X_c, X_r)`` on ``[x, x_I | x_r]``;
+            ``"as-printed"``: the paper's LMIs literally, one ``X`` on the whole
+            augmented state (infeasible whenever a reference pole lies outside the
+            region, since ``u`` cannot move it: the solver's verdict is reported
+            as a :class:`~wtmrc.exceptions.SynthesisError`).
+        input_ball : float, optional
+            Pick the feasible gains of least size: minimise ``mu`` subject to
+            ``[[X_c, M_j^T], [M_j, mu^2 I]] >= 0`` for every rule and ``X_c >= input_ball^2 I``
+            (the constraint on the control input of Tanaka and Wang, 2001, ch. 3:
+            ``|K_j xi| <= mu`` on the ellipsoid ``xi^T X_c^-1 xi <= 1``, which contains the
+            ball of radius ``input_ball`` in the scaled units). Without it, a fixed
+            ``gamma`` leaves the gains wherever the solver's interior point lands.
+        reference_map : None, "output", "steady_state" or (n, l) array
+            Block-diagonal formulation only.
+            ``Pi`` of the synthesis coordinates ``[x - Pi x_r, x_r, x_I]`` in
+            which the Lyapunov matrix is ``blkdiag(X_c, X_r)``. ``None`` (``Pi = 0``)
+            is the plain block-diagonal formulation; it implies
+            ``gamma > ||C_r (sI - A_r)^-1 E_r||_inf`` (1 for a unit-gain
+            reference). ``"output"`` uses ``C Pi = C_r`` (least norm),
+            ``"steady_state"`` the constant-reference regulator equations of the
+            mean submodel. The D-region LMIs are not affected (the change of
+            coordinates keeps the diagonal blocks of the closed loop).
+        solver : str
+            cvxpy solver name (default Clarabel; SCS is a fallback whose result
+            must pass :func:`verify`).
+        hinf : bool
+            ``False`` drops the H-infinity LMI even if ``gamma`` is given.
+        check : bool
+            Run :func:`verify` on the result and raise if it fails.
+        find_culprit : bool
+            On failure, re-solve without each constraint family to name the
+            culprit (costs one solve per family).
+        solver_options : dict, optional
+            Passed to ``problem.solve``.
+
+    **settings
+        Fields of :class:`SynthesisOptions` given as keywords: they replace
+        those of ``options`` (``synthesize(aug, region, 2.0, formulation="block-diagonal")``).
 
     Returns
     -------
@@ -982,21 +1092,19 @@ def synthesize(
         error: all treated as "no result"), or the solution failed the numpy
         verification; ``status`` and ``culprit`` say which.
     """
-    setup = _prepare(aug, region, gamma=gamma, minimise_gamma=minimise_gamma, margin=margin, scaling=scaling,
-                     active_pairs=active_pairs, solver=solver, hinf=hinf, reference_map=reference_map,
-                     formulation=formulation)
+    opts = SynthesisOptions.of(options, settings)
+    setup = _prepare(aug, region, gamma=gamma, minimise_gamma=minimise_gamma, margin=opts.margin, scaling=scaling,
+                     active_pairs=active_pairs, solver=opts.solver, hinf=opts.hinf,
+                     reference_map=opts.reference_map, formulation=opts.formulation)
     families = setup.families
-    options = dict(solver_options or {})
-    if input_ball is not None:
-        input_ball = check_positive("input_ball", input_ball)
-        if minimise_gamma:
-            raise ValueError("minimise_gamma and input_ball are two objectives; choose one")
+    options = dict(opts.solver_options or {})
+    if opts.input_ball is not None and minimise_gamma:
+        raise ValueError("minimise_gamma and input_ball are two objectives; choose one")
+    input_weights = opts.input_weights
     if input_weights is not None:
         input_weights = as_vector("input_weights", input_weights, length=aug.n_inputs)
-        if np.any(input_weights < 0) or not np.any(input_weights > 0):
-            raise ValueError(f"input_weights must be >= 0 and not all 0, got {input_weights}")
-    fixed_rows = _fixed_rows(aug, setup, fixed_feedback)
-    bound = _input_bound(aug, setup, input_ball, input_weights, input_set)
+    fixed_rows = _fixed_rows(aug, setup, opts.fixed_feedback)
+    bound = _input_bound(aug, setup, opts.input_ball, input_weights, opts.input_set)
     prob = _problem(setup, minimise_gamma=minimise_gamma and "hinf" in families, input_bound=bound,
                     fixed_rows=fixed_rows)
     prob.set(region, setup.gamma)
@@ -1005,7 +1113,7 @@ def synthesize(
     else:
         status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **options)
     if status != "optimal":
-        culprit = _culprit(prob, setup.solver, options) if find_culprit else None
+        culprit = _culprit(prob, setup.solver, options) if opts.find_culprit else None
         raise SynthesisError(
             f"LMI synthesis did not succeed: solver status {status!r}"
             + (f"; feasible without: {culprit}" if culprit else ""),
@@ -1017,7 +1125,7 @@ def synthesize(
     else:
         gamma_out = None
     gains = _make_gains(aug, prob, setup, region, gamma_out, status, solve_s, compile_s)
-    if check:
+    if opts.check:
         _check_verified(aug, gains, status)
     return gains
 
@@ -1028,12 +1136,10 @@ def minimal_gamma(
     *,
     rtol: float = 1e-3,
     gamma_max: float = 1e3,
-    margin: float = 1e-6,
     scaling: Scaling | None = None,
     active_pairs=None,
-    reference_map=None,
-    formulation: str = "tracking-error",
-    solver: str = "CLARABEL",
+    options: SynthesisOptions | None = None,
+    **settings,
 ) -> tuple[float, PDCGains]:
     """Smallest ``gamma`` that holds *and passes verification*, by bisection.
 
@@ -1042,12 +1148,15 @@ def minimal_gamma(
     :func:`verify` passes; anything else (infeasible, inaccurate, solver
     error) counts as "does not hold". Returns ``(gamma, gains at gamma)``
     with ``gamma`` within ``rtol`` (relative) of the smallest that holds.
+    ``options`` and ``**settings`` as for :func:`synthesize`; the bisection
+    uses their formulation, solver, margin and reference map.
     """
+    opts = SynthesisOptions.of(options, settings)
     rtol = check_in_range("rtol", rtol, 0.0, 1.0, low_open=True, high_open=True)
     gamma_max = check_positive("gamma_max", gamma_max)
-    setup = _prepare(aug, region, gamma=gamma_max, minimise_gamma=False, margin=margin, scaling=scaling,
-                     active_pairs=active_pairs, solver=solver, hinf=True, reference_map=reference_map,
-                     formulation=formulation)
+    setup = _prepare(aug, region, gamma=gamma_max, minimise_gamma=False, margin=opts.margin, scaling=scaling,
+                     active_pairs=active_pairs, solver=opts.solver, hinf=True, reference_map=opts.reference_map,
+                     formulation=opts.formulation)
     prob = _problem(setup)
 
     def attempt(g):
