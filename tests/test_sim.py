@@ -305,20 +305,20 @@ def test_wind_series_input(controller):
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "kwargs, error, match",
     [
-        (dict(duration=-1.0), "duration must be > 0"),
-        (dict(duration=5.0, dt=-0.01), "dt must be > 0"),
-        (dict(duration=5.0, dt=0.1), "dt must be <= 0.05"),
-        (dict(duration=5.0, output_dt=0.015), "multiple of dt"),
-        (dict(duration=5.0, tau_premise=0.0), "tau_premise must be > 0"),
-        (dict(duration=5.0, references="rated"), "references must be a References"),
-        (dict(duration=5.0, grid_faults=[(1, 2)]), "GridFault"),
-        (dict(), "duration is required"),
+        (dict(duration=-1.0), ValueError, "duration must be > 0"),
+        (dict(duration=5.0, dt=-0.01), ValueError, "dt must be > 0"),
+        (dict(duration=5.0, dt=0.1), ValueError, "dt must be <= 0.05"),
+        (dict(duration=5.0, output_dt=0.015), ValueError, "multiple of dt"),
+        (dict(duration=5.0, tau_premise=0.0), ValueError, "tau_premise must be > 0"),
+        (dict(duration=5.0, references="rated"), TypeError, "references must be a References"),
+        (dict(duration=5.0, grid_faults=[(1, 2)]), TypeError, "GridFault"),
+        (dict(), ValueError, "duration is required"),
     ],
 )
-def test_bad_arguments(controller, kwargs, match):
-    with pytest.raises(ValueError, match=match):
+def test_bad_arguments(controller, kwargs, error, match):
+    with pytest.raises(error, match=match):
         simulate(controller, 16.0, **kwargs)
 
 

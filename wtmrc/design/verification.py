@@ -228,6 +228,40 @@ class Verification:
 # =============================================================================
 # Verification
 # =============================================================================
+def _region_lmis(add, sc, Ks, Xc, idx_c, region: DRegion, families, blocks) -> None:
+    """``add`` the D-region LMIs of every block of pairs (closed loops of a block averaged)."""
+    s, c = math.sin(region.theta), math.cos(region.theta)
+    for block in blocks:
+        Acl_c = sum((sc["A"][i] - sc["B"][i] @ Ks[j])[np.ix_(idx_c, idx_c)] for (i, j) in block) / len(block)
+        i, j = block[0]
+        Zc = Acl_c @ Xc
+        S = Zc + Zc.T
+        if "alpha_min" in families:
+            add("alpha_min", i, j, S + 2 * region.alpha_min * Xc)
+        if "alpha_max" in families:
+            add("alpha_max", i, j, -S - 2 * region.alpha_max * Xc)
+        if "cone" in families:
+            U = c * (Zc - Zc.T)
+            add("cone", i, j, np.block([[s * S, U], [U.T, s * S]]))
+
+
+def _hinf_lmi(Acl, Acl_c, X, gamma: float, sc, hinf_model, i: int) -> np.ndarray:
+    """The H-infinity LMI of pair ``(i, j)`` with closed loop ``Acl`` (controllable block ``Acl_c``)."""
+    if hinf_model is not None:
+        # tracking-error system xi = [e, x_I]: same closed-loop block, its own E and C
+        A_h, E_h, C_h, F_h = Acl_c, hinf_model["E"][i], hinf_model["C"][i], hinf_model["F"][i]
+    else:
+        A_h, E_h, C_h, F_h = Acl, sc["E"][i], sc["C"][i], sc["F"][i]
+    p, q = E_h.shape[1], C_h.shape[0]
+    Z = A_h @ X
+    XCt = X @ C_h.T
+    return np.block([
+        [Z + Z.T, E_h, XCt],
+        [E_h.T, -gamma**2 * np.eye(p), F_h.T],
+        [XCt.T, F_h, -np.eye(q)],
+    ])
+
+
 def verify(
     aug: AugmentedTS,
     gains,
@@ -275,7 +309,7 @@ def verify(
     t0 = time.perf_counter()
     region = gains.region if region is None else region
     if not isinstance(region, DRegion):
-        raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
+        raise TypeError(f"region must be a DRegion, got {type(region).__name__}")
     fam_given = tuple(gains.families) if families is None else tuple(families)
     if gamma is None and "hinf" in fam_given:
         gamma = gains.gamma
@@ -327,38 +361,13 @@ def verify(
     add("X_c > 0", None, None, -Xc)
     if "hinf" in families:
         add("X > 0", None, None, -X)
-    s, c = math.sin(region.theta), math.cos(region.theta)
+    _region_lmis(add, sc, Ks, Xc, idx_c, region, families, _analysis_blocks(pairs, relaxation))
     eig_rows: list[EigenRow] = []
-    p, q = aug.n_disturbances, aug.n_outputs
-    for block in _analysis_blocks(pairs, relaxation):
-        Acl_c = sum((sc["A"][i] - sc["B"][i] @ Ks[j])[np.ix_(idx_c, idx_c)] for (i, j) in block) / len(block)
-        i, j = block[0]
-        Zc = Acl_c @ Xc
-        S = Zc + Zc.T
-        if "alpha_min" in families:
-            add("alpha_min", i, j, S + 2 * region.alpha_min * Xc)
-        if "alpha_max" in families:
-            add("alpha_max", i, j, -S - 2 * region.alpha_max * Xc)
-        if "cone" in families:
-            U = c * (Zc - Zc.T)
-            add("cone", i, j, np.block([[s * S, U], [U.T, s * S]]))
     for (i, j) in pairs:
         Acl = sc["A"][i] - sc["B"][i] @ Ks[j]
         Acl_c = Acl[np.ix_(idx_c, idx_c)]
         if "hinf" in families:
-            if hinf_model is not None:
-                # tracking-error system xi = [e, x_I]: same closed-loop block, its own E and C
-                hm = hinf_model
-                A_h, E_h, C_h, F_h = Acl_c, hm["E"][i], hm["C"][i], hm["F"][i]
-            else:
-                A_h, E_h, C_h, F_h = Acl, sc["E"][i], sc["C"][i], sc["F"][i]
-            Z = A_h @ X
-            XCt = X @ C_h.T
-            add("hinf", i, j, np.block([
-                [Z + Z.T, E_h, XCt],
-                [E_h.T, -gamma**2 * np.eye(p), F_h.T],
-                [XCt.T, F_h, -np.eye(q)],
-            ]))
+            add("hinf", i, j, _hinf_lmi(Acl, Acl_c, X, gamma, sc, hinf_model, i))
         ev = np.linalg.eigvals(Acl_c)
         slack = {k: float(np.min(v)) for k, v in region.slack(ev).items()}
         eig_rows.append(EigenRow(i, j, np.sort_complex(ev), slack, all(v > tol for v in slack.values())))

@@ -395,14 +395,89 @@ class _Run:
     """One run of a batch: its checked arguments, initial state and the kernel's input rows."""
 
 
+def _check_protocol(controller) -> None:
+    """``ValueError`` unless ``controller`` has the methods of the Controller protocol."""
+    for name in ("initial_state", "command", "derivatives", "reference_output"):
+        if not callable(getattr(controller, name, None)):
+            raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+
+
+def _initial_state(controller, aero, p, v0, w0, beta_hi):
+    """``(op, x, u0, xc)``: the steady state at wind ``v0`` and references ``w0``, and the controller's state."""
+    op = operating_point(aero, v0, w0[0], w0[1])
+    if op.pitch > beta_hi:
+        raise ValueError(
+            f"beta_max = {beta_hi:.6g} rad ({math.degrees(beta_hi):.4g} deg) lies below the pitch of the initial "
+            f"steady state, {op.pitch:.6g} rad ({math.degrees(op.pitch):.4g} deg) at {v0:g} m/s: the run would "
+            "start with a pitch jump that ignores the rate limit; raise beta_max or lower the initial wind"
+        )
+    n, kS = p.n_G, p.k_S
+    x = [op.rotor_speed, op.rotor_speed * n, op.generator_torque / (kS * n), op.generator_torque]
+    u0 = (op.pitch, op.generator_torque)
+    xc = [float(a) for a in controller.initial_state(tuple(x), u0, float(v0), w0)]
+    if len(xc) != len(getattr(controller, "state_names", ())):
+        raise ValueError(
+            f"controller.initial_state returned {len(xc)} states but controller.state_names has "
+            f"{len(getattr(controller, 'state_names', ()))}"
+        )
+    return op, x, u0, xc
+
+
+def _kernel_law(run: _Run, controller, p, aero, dt, n_steps) -> None:
+    """Set ``run.kind``, ``run.cp`` and ``run.est``: which law the kernel runs, with which parameters."""
+    # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
+    # they on estimated measurements where the wrapper's estimators have a compiled form
+    compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
+    run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
+    run.cp = controller.kernel_parameters if compiled else np.zeros(1)
+    run.est = np.zeros(1)
+    if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
+        est = controller.kernel_estimator(p, aero, dt, n_steps)
+        if est is not None:
+            run.kind = controller.controller.kernel_kind + K.ESTIMATED
+            run.cp = controller.controller.kernel_parameters
+            run.est = est
+
+
+def _plant_row(p, tau_a, dt, beta_hi, limit, tau_z) -> np.ndarray:
+    """The kernel's plant row: drive-train coefficients, limits and rates per step."""
+    row = np.zeros(K.P_SIZE)
+    row[:10] = plant_coefficients(p, tau_a)
+    row[K.P_K_AERO] = 0.5 * p.rho * math.pi * p.R**3
+    row[K.P_R] = p.R
+    row[K.P_T_MAX] = p.T_g_max
+    row[K.P_BETA_LO] = p.beta_min
+    row[K.P_BETA_HI] = beta_hi
+    row[K.P_D_BETA] = p.beta_rate_max * dt
+    row[K.P_D_T] = p.T_g_rate_max * dt
+    row[K.P_OMEGA_MAX] = limit * p.omega_r_rated
+    row[K.P_TAU_Z] = tau_z
+    row[K.P_ETA] = p.eta_el
+    row[K.P_N], row[K.P_KS], row[K.P_DS] = p.n_G, p.k_S, p.d_S
+    return row
+
+
+def _input_rows(run: _Run, wind_at, series, refs, faults, n_steps, dt) -> None:
+    """Set the run's wind (at every Runge-Kutta stage), reference and grid-fault rows."""
+    t = np.arange(n_steps + 1) * dt
+    stage_times = np.concatenate([t, t + dt / 2.0, t + dt])
+    run.wind = series.at(stage_times) if series is not None else np.full(stage_times.size, float(wind_at(0.0)))
+    run.refs = np.stack([refs.rotor_speed.sample(t), refs.generator_torque.sample(t)], axis=1).ravel()
+    flags = np.zeros(t.size, dtype=np.int64)
+    for f in faults:
+        if f.mode == "keep-limits":
+            continue
+        inside = (f.start <= t) & (t < f.end)
+        flags[inside] = np.maximum(flags[inside], 2 if f.mode == "remove-torque" else 1)
+    run.fault = flags
+
+
 def _prepare(controller, wind, dt, output_dt, every, *, duration=None, references=None, params=None, aero=None,
              grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
              rotor_speed_limit=1.3, initial_wind=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
 
-    for name in ("initial_state", "command", "derivatives", "reference_output"):
-        if not callable(getattr(controller, name, None)):
-            raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+    _check_protocol(controller)
     p = nrel5mw() if params is None else params
     if aero is None:
         aero = default_aerodynamics(p)
@@ -420,84 +495,29 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
         raise ValueError(f"beta_max must exceed beta_min = {p.beta_min!r} rad, got {beta_max!r}")
     refs = References.per_unit(p) if references is None else references
     if not isinstance(refs, References):
-        raise ValueError(f"references must be a References, got {type(refs).__name__}")
+        raise TypeError(f"references must be a References, got {type(refs).__name__}")
     faults = tuple(grid_faults)
     for f in faults:
         if not isinstance(f, GridFault):
-            raise ValueError(f"grid_faults must hold GridFault objects, got {type(f).__name__}")
+            raise TypeError(f"grid_faults must hold GridFault objects, got {type(f).__name__}")
     n_steps = check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
                          f"duration / dt = {duration:g} s / {dt:g} s")
     if output_dt > duration:
         raise ValueError(f"output_dt must not exceed duration = {duration:g} s (one sample only), got {output_dt!r}")
 
-    # ---------------------------------------------------------------- initial state
     v0 = wind_at(0.0) if initial_wind is None else check_positive("initial_wind", initial_wind)
-    w0 = refs.at(0.0)
-    op = operating_point(aero, v0, w0[0], w0[1])
-    if op.pitch > beta_hi:
-        raise ValueError(
-            f"beta_max = {beta_hi:.6g} rad ({math.degrees(beta_hi):.4g} deg) lies below the pitch of the initial "
-            f"steady state, {op.pitch:.6g} rad ({math.degrees(op.pitch):.4g} deg) at {v0:g} m/s: the run would "
-            "start with a pitch jump that ignores the rate limit; raise beta_max or lower the initial wind"
-        )
-    n, kS, dS, R = p.n_G, p.k_S, p.d_S, p.R
-    x = [op.rotor_speed, op.rotor_speed * n, op.generator_torque / (kS * n), op.generator_torque]
-    z = float(v0)
-    u0 = (op.pitch, op.generator_torque)
-    xc = [float(a) for a in controller.initial_state(tuple(x), u0, z, w0)]
-    if len(xc) != len(getattr(controller, "state_names", ())):
-        raise ValueError(
-            f"controller.initial_state returned {len(xc)} states but controller.state_names has "
-            f"{len(getattr(controller, 'state_names', ()))}"
-        )
-
-    # ---------------------------------------------------------------- kernel rows
+    op, x, u0, xc = _initial_state(controller, aero, p, v0, refs.at(0.0), beta_hi)
     run = _Run()
     run.controller, run.series, run.params, run.faults, run.op = controller, series, p, faults, op
     run.n_steps, run.limit, run.tau_z, run.tau_a, run.v0 = n_steps, limit, tau_z, tau_a, v0
     run.duration = duration
     run.dt, run.output_dt, run.every = dt, output_dt, every
     run.cq = cq_table_of(aero)
-    run.state0 = x + xc + [z]  # the kernel's order: x_bar = [x, x_c] first, the premise last
+    run.state0 = x + xc + [float(v0)]  # the kernel's order: x_bar = [x, x_c] first, the premise last
     run.u0 = u0
-
-    # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
-    # they on estimated measurements where the wrapper's estimators have a compiled form
-    compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
-    run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
-    run.cp = controller.kernel_parameters if compiled else np.zeros(1)
-    run.est = np.zeros(1)
-    if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
-        est = controller.kernel_estimator(p, aero, dt, n_steps)
-        if est is not None:
-            run.kind = controller.controller.kernel_kind + K.ESTIMATED
-            run.cp = controller.controller.kernel_parameters
-            run.est = est
-    row = np.zeros(K.P_SIZE)
-    row[:10] = plant_coefficients(p, tau_a)
-    row[K.P_K_AERO] = 0.5 * p.rho * math.pi * R**3
-    row[K.P_R] = R
-    row[K.P_T_MAX] = p.T_g_max
-    row[K.P_BETA_LO] = p.beta_min
-    row[K.P_BETA_HI] = beta_hi
-    row[K.P_D_BETA] = p.beta_rate_max * dt
-    row[K.P_D_T] = p.T_g_rate_max * dt
-    row[K.P_OMEGA_MAX] = limit * p.omega_r_rated
-    row[K.P_TAU_Z] = tau_z
-    row[K.P_ETA] = p.eta_el
-    row[K.P_N], row[K.P_KS], row[K.P_DS] = n, kS, dS
-    run.plant = row
-    t = np.arange(n_steps + 1) * dt
-    stage_times = np.concatenate([t, t + dt / 2.0, t + dt])
-    run.wind = series.at(stage_times) if series is not None else np.full(stage_times.size, float(wind_at(0.0)))
-    run.refs = np.stack([refs.rotor_speed.sample(t), refs.generator_torque.sample(t)], axis=1).ravel()
-    flags = np.zeros(t.size, dtype=np.int64)
-    for f in faults:
-        if f.mode == "keep-limits":
-            continue
-        inside = (f.start <= t) & (t < f.end)
-        flags[inside] = np.maximum(flags[inside], 2 if f.mode == "remove-torque" else 1)
-    run.fault = flags
+    _kernel_law(run, controller, p, aero, dt, n_steps)
+    run.plant = _plant_row(p, tau_a, dt, beta_hi, limit, tau_z)
+    _input_rows(run, wind_at, series, refs, faults, n_steps, dt)
     return run
 
 
