@@ -12,10 +12,10 @@ import pytest
 
 from wtmrc.study import registry
 from wtmrc.study import scenarios
+from wtmrc.exceptions import EstimatorLostTrack
 from wtmrc.measure.estimation import (
     DEFAULT_OBSERVER_REGION,
     DriveTrainObserver,
-    EstimatorLostTrack,
     TorqueCoefficient,
     TSWindObserver,
     WindSpeedEKF,

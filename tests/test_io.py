@@ -17,13 +17,13 @@ from pathlib import Path
 import pytest
 
 from wtmrc._io import (
-    OutputError,
     atomic_write,
     check_input_file,
     check_output_dir,
     check_output_paths,
     write_text,
 )
+from wtmrc.exceptions import OutputError
 from wtmrc.cli import main
 
 

@@ -293,9 +293,9 @@ def test_bad_input_is_refused_before_solving(aug):
         synthesize(aug, REGION, gamma=-1)
     with pytest.raises(ValueError, match=r"margin must be > 0"):
         synthesize(aug, REGION, margin=0.0)
-    with pytest.raises(ValueError, match=r"region must be a DRegion"):
+    with pytest.raises(TypeError, match=r"region must be a DRegion"):
         synthesize(aug, (0.1, 1.0, 1.0))
-    with pytest.raises(ValueError, match=r"aug must be an AugmentedTS"):
+    with pytest.raises(TypeError, match=r"aug must be an AugmentedTS"):
         synthesize(random_family(), REGION)
     with pytest.raises(ValueError, match=r"solver 'NOSUCH' is not installed"):
         synthesize(aug, REGION, solver="NOSUCH")

@@ -126,7 +126,7 @@ def test_augment_errors():
         augment((A, B[:2], C), first_order_reference(1.0, 2.0))
     with pytest.raises(ValueError, match=r"C must have shape \('N', 'any', 3\)"):
         augment((A, B, C[:, :, :2]), first_order_reference(1.0, 2.0))
-    with pytest.raises(ValueError, match=r"reference must be a ReferenceModel"):
+    with pytest.raises(TypeError, match=r"reference must be a ReferenceModel"):
         augment((A, B, C), "tau")
     with pytest.raises(ValueError, match=r"plant has no 'C' submodel matrices"):
         augment({"A": A, "B": B}, first_order_reference(1.0, 2.0))

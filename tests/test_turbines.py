@@ -16,7 +16,8 @@ from wtmrc.plant.turbine import (
     nrel5mw,
     steady_state,
 )
-from wtmrc.plant.turbines import SHIPPED, TurbineFileError, list_turbines, load_turbine, to_toml
+from wtmrc.exceptions import TurbineFileError
+from wtmrc.plant.turbines import SHIPPED, list_turbines, load_turbine, to_toml
 
 #: sha256 of the IEA 15 MW table as shipped by ROSCO (commit fc11f439; shared/data/README.md).
 IEA_SHA256 = "536345ba152428c42aac6bcee87d11f23685a31d2c9c1d264adb8df61fff25e1"

@@ -29,12 +29,10 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["OutputError", "check_output_paths", "check_output_dir", "check_input_file", "atomic_write",
+from wtmrc.exceptions import OutputError
+
+__all__ = ["check_output_paths", "check_output_dir", "check_input_file", "atomic_write",
            "write_text", "describe_os_error"]
-
-
-class OutputError(OSError):
-    """Writing an output file failed (disk full, folder removed, ...); names the file."""
 
 
 def describe_os_error(exc: OSError) -> str:

@@ -6,8 +6,8 @@ They subclass the built-in exceptions, as python-control's do, so that
 
 from __future__ import annotations
 
-__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "CampaignInterrupted", "WorkerDied",
-           "ClusterUnavailable"]
+__all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
+           "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError"]
 
 
 class SynthesisError(RuntimeError):
@@ -37,6 +37,27 @@ class SimulationDiverged(RuntimeError):
     """A closed-loop simulation left the physically meaningful range."""
 
 
+class EstimatorLostTrack(SimulationDiverged):
+    """An estimator's wind estimate left the range of the rotor-performance table.
+
+    Attributes
+    ----------
+    time : float
+        Time of the sample, s.
+    estimator : str
+        Class name of the estimator.
+    wind_speed, rotor_speed : float
+        The estimates that left the range (m/s, rad/s).
+    """
+
+    def __init__(self, message: str, *, time: float, estimator: str, wind_speed: float, rotor_speed: float):
+        super().__init__(message)
+        self.time = float(time)
+        self.estimator = estimator
+        self.wind_speed = float(wind_speed)
+        self.rotor_speed = float(rotor_speed)
+
+
 class CampaignInterrupted(KeyboardInterrupt):
     """A Monte Carlo campaign was interrupted (Ctrl-C); says how many runs were kept and where.
 
@@ -58,3 +79,15 @@ class WorkerDied(RuntimeError):
 
 class ClusterUnavailable(RuntimeError):
     """The Dask scheduler of a Monte Carlo campaign did not answer, had no worker, or its workers lack wtmrc."""
+
+
+class OutputError(OSError):
+    """Writing an output file failed (disk full, folder removed, ...); names the file."""
+
+
+class TurbineFileError(ValueError):
+    """A turbine file is malformed: the message names the file, the key, the value and what is allowed."""
+
+
+class UnknownGroupError(ValueError):
+    """A figure group that :data:`GROUPS` does not have."""

@@ -413,7 +413,7 @@ def augment(
     AugmentedTS
     """
     if not isinstance(reference, ReferenceModel):
-        raise ValueError(f"reference must be a ReferenceModel, got {type(reference).__name__}")
+        raise TypeError(f"reference must be a ReferenceModel, got {type(reference).__name__}")
     data = _plant_arrays(plant)
     A = _stack("A", data["A"], n_rules=None, shape=(None, None))
     N, n = A.shape[0], A.shape[1]
@@ -625,7 +625,7 @@ def tracking_solution(aug: "AugmentedTS", *, rtol: float = 1e-9) -> RegulatorSol
     premise-dependent solution is handled.
     """
     if not isinstance(aug, AugmentedTS):
-        raise ValueError(f"aug must be an AugmentedTS, got {type(aug).__name__}")
+        raise TypeError(f"aug must be an AugmentedTS, got {type(aug).__name__}")
     ref = aug.reference
     l, p = ref.n_states, ref.n_inputs
     E = aug.E_bar[:, :aug.n_plant, :]

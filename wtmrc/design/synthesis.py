@@ -779,11 +779,12 @@ def _transform(aug: AugmentedTS, scaled: Mapping[str, np.ndarray], Pi_s: np.ndar
 
 
 def _check_inputs(aug, region, formulation, reference_map, gamma, margin, solver, scaling):
-    """``(gamma, margin, scaling)`` checked; ``ValueError`` for anything a synthesis cannot take."""
+    """``(gamma, margin, scaling)`` checked; ``TypeError`` for an argument of the wrong type, ``ValueError`` for
+    a value a synthesis cannot take."""
     if not isinstance(aug, AugmentedTS):
-        raise ValueError(f"aug must be an AugmentedTS (see wtmrc.design.augment), got {type(aug).__name__}")
+        raise TypeError(f"aug must be an AugmentedTS (see wtmrc.design.augment), got {type(aug).__name__}")
     if not isinstance(region, DRegion):
-        raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
+        raise TypeError(f"region must be a DRegion, got {type(region).__name__}")
     if formulation not in FORMULATIONS:
         raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
     if reference_map is not None and formulation != "block-diagonal":
@@ -792,14 +793,14 @@ def _check_inputs(aug, region, formulation, reference_map, gamma, margin, solver
         gamma = check_positive("gamma", gamma)
     margin = check_positive("margin", margin)
     if not isinstance(solver, str):
-        raise ValueError(f"solver must be a solver name, got {solver!r}")
+        raise TypeError(f"solver must be a solver name, got {solver!r}")
     import cvxpy as cp
 
     if solver.upper() not in cp.installed_solvers():
         raise ValueError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
     scaling = Scaling.identity(aug) if scaling is None else scaling
     if not isinstance(scaling, Scaling):
-        raise ValueError(f"scaling must be a Scaling, got {type(scaling).__name__}")
+        raise TypeError(f"scaling must be a Scaling, got {type(scaling).__name__}")
     scaling.check(aug)
     return gamma, margin, scaling
 
@@ -1084,6 +1085,8 @@ def synthesize(
 
     Raises
     ------
+    TypeError
+        An argument of the wrong type (``aug``, ``region``, ``scaling``, ``options``, an unknown setting).
     ValueError
         Bad input, or a submodel of plant plus integrator is not controllable
         (checked before solving).

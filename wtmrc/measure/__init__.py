@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from wtmrc.exceptions import EstimatorLostTrack  # noqa: F401
 from wtmrc.measure.estimation import (  # noqa: F401
     DEFAULT_OBSERVER_REGION,
     DEFAULT_OBSERVER_RULES,
     DEFAULT_PITCH_OFFSETS,
     DriveTrainObserver,
-    EstimatorLostTrack,
     ObserverVerification,
     TorqueCoefficient,
     TSWindObserver,

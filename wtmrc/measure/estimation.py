@@ -89,7 +89,7 @@ import numpy as np
 from wtmrc._validation import as_vector, check_increasing, check_positive
 from wtmrc.design.region import DRegion
 from wtmrc.design.verification import LMIRow
-from wtmrc.exceptions import SimulationDiverged, SynthesisError, VerificationError
+from wtmrc.exceptions import EstimatorLostTrack, SynthesisError, VerificationError
 from wtmrc.measure.sensors import SensorSettings
 from wtmrc.measure.steps import (
     LOST_NOT_FINITE,
@@ -112,7 +112,6 @@ from wtmrc.plant.turbine import (
 from wtmrc.plant.wind import kaimal_spectrum, sigma_1
 
 __all__ = [
-    "EstimatorLostTrack",
     "TorqueCoefficient",
     "WindSpeedEKF",
     "DEFAULT_OBSERVER_RULES",
@@ -129,27 +128,6 @@ __all__ = [
     "DriveTrainObserver",
     "wind_noise_intensity",
 ]
-
-
-class EstimatorLostTrack(SimulationDiverged):
-    """An estimator's wind estimate left the range of the rotor-performance table.
-
-    Attributes
-    ----------
-    time : float
-        Time of the sample, s.
-    estimator : str
-        Class name of the estimator.
-    wind_speed, rotor_speed : float
-        The estimates that left the range (m/s, rad/s).
-    """
-
-    def __init__(self, message: str, *, time: float, estimator: str, wind_speed: float, rotor_speed: float):
-        super().__init__(message)
-        self.time = float(time)
-        self.estimator = estimator
-        self.wind_speed = float(wind_speed)
-        self.rotor_speed = float(rotor_speed)
 
 
 # ======================================================================================

@@ -69,10 +69,10 @@ from wtmrc._validation import check_finite, check_positive
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.control.speed_filter import LowPassFilter
+from wtmrc.exceptions import EstimatorLostTrack
 from wtmrc.measure import steps as layout
 from wtmrc.measure.estimation import (
     DriveTrainObserver,
-    EstimatorLostTrack,
     TSWindObserver,
     WindSpeedEKF,
 )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from wtmrc.exceptions import TurbineFileError  # noqa: F401
 from wtmrc.plant.cq_table import (  # noqa: F401
     PiecewiseBicubic,
     bicubic,
@@ -50,7 +51,6 @@ from wtmrc.plant.turbines import (  # noqa: F401
     PARAMETER_UNITS,
     SHIPPED,
     Turbine,
-    TurbineFileError,
     list_turbines,
     load_turbine,
     resolve_table,

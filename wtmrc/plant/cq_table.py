@@ -27,10 +27,6 @@ def bicubic(bx, by, cells, ny, x, y):
     return r0 + dx * (r1 + dx * (r2 + dx * r3))
 
 
-class _OutsideTable(Exception):
-    """Raised inside the integrator when (tsr, pitch) leaves the rotor-performance table."""
-
-
 class PiecewiseBicubic:
     """Scalar evaluation of a bicubic interpolating spline, cell by cell.
 

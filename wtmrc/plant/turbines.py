@@ -36,6 +36,7 @@ from importlib import resources
 from pathlib import Path
 
 from wtmrc._validation import check_finite, check_in_range, check_positive
+from wtmrc.exceptions import TurbineFileError
 from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, TurbineParameters
 from wtmrc.plant.wind import IECClass
 
@@ -44,7 +45,6 @@ __all__ = [
     "PARAMETER_UNITS",
     "SHIPPED",
     "Turbine",
-    "TurbineFileError",
     "list_turbines",
     "load_turbine",
     "resolve_table",
@@ -76,10 +76,6 @@ _DESIGN_KEYS = {
 
 _TOP_KEYS = ("format", "name", "title", "description", "table", "table_source", "hub_height", "tau_T_g_act",
              "dt", "rules", "iec", "baseline", "design", "parameters")
-
-
-class TurbineFileError(ValueError):
-    """A turbine file is malformed: the message names the file, the key, the value and what is allowed."""
 
 
 @dataclass(frozen=True, eq=False)

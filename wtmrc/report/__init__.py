@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
+from wtmrc.exceptions import UnknownGroupError  # noqa: F401
 from wtmrc.report.figures import (  # noqa: F401
     FIGURES,
     GROUPS,
+    FigureSpec,
     check_groups,
     comparison_figures,
-    FigureSpec,
     files,
     make,
     mrc_diagram_model,
     save,
     spec,
-    UnknownGroupError,
 )
 from wtmrc.report.studies import (  # noqa: F401
     COMPARISON_FAULT_END,

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.design.mrc import augment, first_order_reference
+from wtmrc.exceptions import UnknownGroupError
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
@@ -52,7 +53,7 @@ from wtmrc.report.studies import (
 from wtmrc.study import scenarios as sc
 from wtmrc.study.registry import designs, gains
 
-__all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "UnknownGroupError", "check_groups", "files", "spec", "save", "make",
+__all__ = ["COMPARISON_SEEDS", "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",
            "mrc_diagram_model", "comparison_figures"]
 
 
@@ -113,10 +114,6 @@ FIGURES: tuple[FigureSpec, ...] = (
 
 #: Group names in book order.
 GROUPS: tuple[str, ...] = tuple(dict.fromkeys(f.group for f in FIGURES))
-
-
-class UnknownGroupError(ValueError):
-    """A figure group that :data:`GROUPS` does not have."""
 
 
 def check_groups(groups) -> tuple[str, ...]:
