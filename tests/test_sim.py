@@ -463,6 +463,8 @@ def test_batch_arguments_are_checked_with_the_runs_index(controller):
         simulate_batch([(controller, 16.0, {"seed": 2})])
     with pytest.raises(ValueError, match=r"runs\[1\]: output_dt must be a positive multiple"):
         simulate_batch([(controller, 16.0, {"duration": 1.0}), (controller, 16.0, {"duration": 1.0, "dt": 0.015})])
+    with pytest.raises(TypeError, match=r"runs\[1\]: references must be a References"):
+        simulate_batch([(controller, 16.0, {"duration": 1.0}), (controller, 16.0, {"duration": 1.0, "references": 1})])
 
 
 def test_runs_with_their_own_step_are_integrated_apart(controller):

@@ -593,7 +593,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
             if "dt" in options or "output_dt" in options:
                 own = _check_steps(options.pop("dt", steps[0]), options.pop("output_dt", steps[1]))
             prepared.append(_prepare(entry[0], entry[1], *own, **options))
-        except ValueError as exc:
+        except (TypeError, ValueError) as exc:  # the run's index in front of the message, type kept
             if len(runs) == 1:
                 raise
             raise type(exc)(f"runs[{i}]: {exc}") from None
