@@ -83,6 +83,7 @@ from wtmrc.design.synthesis import (  # noqa: F401
 from wtmrc.design.verification import (  # noqa: F401
     AnalysisResult,
     EigenRow,
+    FixedGains,
     LMIRow,
     Verification,
     analyse,
@@ -110,6 +111,7 @@ __all__ = [
     "Scaling",
     "AnalysisResult",
     "EigenRow",
+    "FixedGains",
     "LMIRow",
     "Verification",
     "analyse",

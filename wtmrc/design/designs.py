@@ -54,7 +54,7 @@ from wtmrc.design.synthesis import FORMULATIONS, PDCGains, SynthesisOptions, min
 from wtmrc.design.verification import (
     AnalysisResult,
     Verification,
-    _FixedGains,
+    FixedGains,
     analyse,
     hinf_norm,
     verify,
@@ -713,7 +713,7 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
         eigen_check = res.verification
     else:
 
-        holder = _FixedGains(K=K, X_c=np.eye(aug.controllable_index.size), X=np.eye(8),
+        holder = FixedGains(K=K, X_c=np.eye(aug.controllable_index.size), X=np.eye(8),
                              scaling=scaling, region=region, gamma=None, families=(),
                              active_pairs=pairs)
         eigen_check = verify(aug, holder, region, families=())

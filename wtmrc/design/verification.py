@@ -39,6 +39,7 @@ from wtmrc.design.scaling import Scaling
 __all__ = [
     "AnalysisResult",
     "EigenRow",
+    "FixedGains",
     "LMIRow",
     "Verification",
     "analyse",
@@ -405,7 +406,15 @@ class AnalysisResult:
 
 
 @dataclass(frozen=True, eq=False)
-class _FixedGains:
+class FixedGains:
+    """Gains fixed before a check, in the form :func:`verify` reads a synthesis result.
+
+    What :func:`analyse` and :func:`wtmrc.design.combine` hand to :func:`verify` for a
+    feedback ``K`` that no synthesis of this package produced (``K_MT``): the gains, the
+    Lyapunov matrices found or assumed, the scaling, the region, the bound and the
+    constraint families to check.
+    """
+
     K: np.ndarray
     X_c: np.ndarray
     X: np.ndarray
@@ -522,7 +531,7 @@ def analyse(
     if status != "optimal":
         return AnalysisResult(False, status, None, families, relaxation, region, None, solve_s)
     Xc_val = sym((D @ x.value).reshape(nc, nc))
-    holder = _FixedGains(K=K, X_c=Xc_val, X=np.eye(aug.n_states), scaling=scaling, region=region,
+    holder = FixedGains(K=K, X_c=Xc_val, X=np.eye(aug.n_states), scaling=scaling, region=region,
                          gamma=None, families=families, active_pairs=pairs)
     ver = verify(aug, holder, region, families=families, relaxation=relaxation)
     lmi_ok = all(r.passed for r in ver.lmi_rows)
