@@ -15,7 +15,9 @@ from _static).
 
 from __future__ import annotations
 
+import json
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -65,10 +67,20 @@ def _driver(profile: str):
     return driver
 
 
-def check(html_dir: Path) -> list[str]:
-    sys.path.insert(0, str(ROOT))
-    from wtmrc.report.figures import files
+def figure_files() -> list[str]:
+    """The book's figures (``wtmrc.report.files()``), asked of the project's environment.
 
+    This script runs in a venv of its own (selenium only); the package and its numerical
+    dependencies live in the project's ``.venv``, which ``dev.py book`` has made.
+    """
+    python = ROOT / ".venv" / "bin" / "python"
+    code = "import json; from wtmrc.report.figures import files; print(json.dumps(files()))"
+    out = subprocess.run([str(python), "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return json.loads(out.stdout)
+
+
+def check(html_dir: Path) -> list[str]:
+    files = figure_files()
     pages = sorted(p for p in html_dir.rglob("*.html") if "_static" not in p.parts)
     if not pages:
         return [f"no HTML pages below {html_dir}"]
@@ -100,7 +112,7 @@ def check(html_dir: Path) -> list[str]:
         driver.quit()
         shutil.rmtree(profile, ignore_errors=True)
     # Sphinx copies each figure to _images/ under its own name
-    for missing in sorted(set(files()) - shown):
+    for missing in sorted(set(files) - shown):
         problems.append(f"registry figure {missing} is shown on no page")
     return problems
 
