@@ -32,7 +32,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "wtmrc"
 
 #: The layers, lowest first: a module may import from its own layer and those before it.
 LAYERS = (
-    ("base", ("wtmrc._version", "wtmrc.exceptions", "wtmrc._validation", "wtmrc._io")),
+    ("base", ("wtmrc._version", "wtmrc.exceptions", "wtmrc._validation", "wtmrc._io", "wtmrc._exports")),
     ("plant", ("wtmrc.plant",)),
     ("design", ("wtmrc.design",)),
     ("control", ("wtmrc.control",)),

@@ -2,60 +2,24 @@
 
 from __future__ import annotations
 
-from wtmrc.control.mrc_controller import (  # noqa: F401
-    MRCPDCController,
-)
-from wtmrc.control.partial_load import (  # noqa: F401
-    DERATING_BAND,
-    derated_torque_reference,
-    optimal_mode_constant,
-    partial_load_torque,
-)
-from wtmrc.control.pi import (  # noqa: F401
-    PIBaseline,
-)
-from wtmrc.control.pi_tuning import (  # noqa: F401
-    DEFAULT_SCHEDULE_WIND_SPEEDS,
-    OMEGA_N,
-    SCHEDULE_FITS,
-    SCHEDULE_VARIABLES,
-    TORQUE_MODES,
-    ZETA,
-    PIGainSchedule,
-    pi_gains,
-    tune_pitch_pi,
-)
-from wtmrc.control.protocol import (  # noqa: F401
-    Controller,
-)
-from wtmrc.control.speed_filter import (  # noqa: F401
-    ROSCO_NREL5MW_CORNER,
-    ROSCO_NREL5MW_FILTER_ORDER,
-    LowPassFilter,
-    lowpass_step,
-    rosco_pi_baseline,
-)
+from wtmrc._exports import public_face
 
-__all__ = [
-    "Controller",
-    "optimal_mode_constant",
-    "partial_load_torque",
-    "DERATING_BAND",
-    "derated_torque_reference",
-    "ROSCO_NREL5MW_CORNER",
-    "ROSCO_NREL5MW_FILTER_ORDER",
-    "LowPassFilter",
-    "lowpass_step",
-    "rosco_pi_baseline",
-    "OMEGA_N",
-    "ZETA",
-    "SCHEDULE_FITS",
-    "DEFAULT_SCHEDULE_WIND_SPEEDS",
-    "pi_gains",
-    "PIGainSchedule",
-    "tune_pitch_pi",
-    "SCHEDULE_VARIABLES",
-    "TORQUE_MODES",
-    "PIBaseline",
-    "MRCPDCController",
-]
+#: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
+_EXPORTS = {
+    "protocol": ("Controller",),
+    "partial_load": (
+        "optimal_mode_constant", "partial_load_torque", "DERATING_BAND", "derated_torque_reference",
+    ),
+    "speed_filter": (
+        "ROSCO_NREL5MW_CORNER", "ROSCO_NREL5MW_FILTER_ORDER", "LowPassFilter", "lowpass_step",
+        "rosco_pi_baseline",
+    ),
+    "pi_tuning": (
+        "OMEGA_N", "ZETA", "SCHEDULE_FITS", "DEFAULT_SCHEDULE_WIND_SPEEDS", "pi_gains", "PIGainSchedule",
+        "tune_pitch_pi", "SCHEDULE_VARIABLES", "TORQUE_MODES",
+    ),
+    "pi": ("PIBaseline",),
+    "mrc_controller": ("MRCPDCController",),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)

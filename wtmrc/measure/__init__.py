@@ -2,82 +2,23 @@
 
 from __future__ import annotations
 
-from wtmrc.exceptions import EstimatorLostTrack  # noqa: F401
-from wtmrc.measure.estimation import (  # noqa: F401
-    DEFAULT_OBSERVER_REGION,
-    DEFAULT_OBSERVER_RULES,
-    DEFAULT_PITCH_OFFSETS,
-    DriveTrainObserver,
-    ObserverVerification,
-    TorqueCoefficient,
-    TSWindObserver,
-    TSWindObserverDesign,
-    WindObserverModel,
-    WindSpeedEKF,
-    default_wind_observer_design,
-    design_ts_wind_observer,
-    verify_ts_wind_observer,
-    wind_noise_intensity,
-    wind_observer_model,
-)
-from wtmrc.measure.measured import (  # noqa: F401
-    ESTIMATE_COLUMNS,
-    LOST_TRACK_MODES,
-    MEASUREMENTS,
-    TORQUE_TARGET,
-    WIND_ESTIMATE_TARGET,
-    WIND_ESTIMATORS,
-    EstimatedMeasurements,
-    check_measurements,
-    divergence_message,
-    estimate_columns,
-    sensors_scaled,
-    wind_estimate_errors,
-    write_csv,
-)
-from wtmrc.measure.sensors import (  # noqa: F401
-    NREL5MW_SENSORS,
-    SENSOR_STREAM,
-    SIGNALS,
-    Measurement,
-    Sensors,
-    SensorSettings,
-)
+from wtmrc._exports import public_face
 
-__all__ = [
-    "SENSOR_STREAM",
-    "SIGNALS",
-    "SensorSettings",
-    "NREL5MW_SENSORS",
-    "Measurement",
-    "Sensors",
-    "EstimatorLostTrack",
-    "TorqueCoefficient",
-    "WindSpeedEKF",
-    "DEFAULT_OBSERVER_RULES",
-    "DEFAULT_OBSERVER_REGION",
-    "DEFAULT_PITCH_OFFSETS",
-    "WindObserverModel",
-    "wind_observer_model",
-    "TSWindObserverDesign",
-    "ObserverVerification",
-    "design_ts_wind_observer",
-    "default_wind_observer_design",
-    "verify_ts_wind_observer",
-    "TSWindObserver",
-    "DriveTrainObserver",
-    "wind_noise_intensity",
-    "WIND_ESTIMATORS",
-    "MEASUREMENTS",
-    "ESTIMATE_COLUMNS",
-    "WIND_ESTIMATE_TARGET",
-    "TORQUE_TARGET",
-    "LOST_TRACK_MODES",
-    "EstimatedMeasurements",
-    "wind_estimate_errors",
-    "check_measurements",
-    "sensors_scaled",
-    "estimate_columns",
-    "write_csv",
-    "divergence_message",
-]
+#: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
+_EXPORTS = {
+    "sensors": ("SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors"),
+    "wtmrc.exceptions": ("EstimatorLostTrack",),
+    "estimation": (
+        "TorqueCoefficient", "WindSpeedEKF", "DEFAULT_OBSERVER_RULES", "DEFAULT_OBSERVER_REGION",
+        "DEFAULT_PITCH_OFFSETS", "WindObserverModel", "wind_observer_model", "TSWindObserverDesign",
+        "ObserverVerification", "design_ts_wind_observer", "default_wind_observer_design",
+        "verify_ts_wind_observer", "TSWindObserver", "DriveTrainObserver", "wind_noise_intensity",
+    ),
+    "measured": (
+        "WIND_ESTIMATORS", "MEASUREMENTS", "ESTIMATE_COLUMNS", "WIND_ESTIMATE_TARGET", "TORQUE_TARGET",
+        "LOST_TRACK_MODES", "EstimatedMeasurements", "wind_estimate_errors", "check_measurements",
+        "sensors_scaled", "estimate_columns", "write_csv", "divergence_message",
+    ),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)

@@ -2,32 +2,15 @@
 
 from __future__ import annotations
 
-from wtmrc.sim.inputs import (  # noqa: F401
-    GRID_FAULT_MODES,
-    GridFault,
-    References,
-    Steps,
-)
-from wtmrc.sim.simulator import (  # noqa: F401
-    COLUMNS,
-    PLANT_STATE_NAMES,
-    RUN_OPTIONS,
-    SimulationResult,
-    plant_derivative,
-    simulate,
-    simulate_batch,
-)
+from wtmrc._exports import public_face
 
-__all__ = [
-    "Steps",
-    "References",
-    "GRID_FAULT_MODES",
-    "GridFault",
-    "COLUMNS",
-    "SimulationResult",
-    "PLANT_STATE_NAMES",
-    "plant_derivative",
-    "simulate",
-    "RUN_OPTIONS",
-    "simulate_batch",
-]
+#: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
+_EXPORTS = {
+    "inputs": ("Steps", "References", "GRID_FAULT_MODES", "GridFault"),
+    "simulator": (
+        "COLUMNS", "SimulationResult", "PLANT_STATE_NAMES", "plant_derivative", "simulate", "RUN_OPTIONS",
+        "simulate_batch",
+    ),
+}
+
+__all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)
