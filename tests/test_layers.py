@@ -43,9 +43,10 @@ LAYERS = (
     ("cli", ("wtmrc.cli", "wtmrc.commands", "wtmrc.__main__")),
 )
 MAX_FUNCTION_LEVEL = 10
-#: The target is 10 modules; the package is not there yet (19 today: the design stack and the
-#: report's plots stand on each other). Until it is, this ceiling only keeps the chain from growing.
-MAX_CHAIN = 19
+#: The target is 10 modules; the package is not there yet (17 today: the design stack, from the
+#: memberships to the cache, stands on itself, and the study modules on each other). Until it is,
+#: this ceiling only keeps the chain from growing.
+MAX_CHAIN = 17
 MAX_CHAIN_TARGET = 10
 
 

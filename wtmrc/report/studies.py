@@ -229,7 +229,8 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
     Returns
     -------
     dict
-        ``wind_speed``, ``seed``, ``after``; ``mrc``: ``{"turbulent" | "gust" | "frt": {"ideal": result,
+        ``wind_speed``, ``seed``, ``after``; ``estimator_labels`` (:data:`MEASURED_ESTIMATORS`, for the
+        plots' legends); ``mrc``: ``{"turbulent" | "gust" | "frt": {"ideal": result,
         "estimated": result}}`` of the book's controller (turbulence ``duration`` s; the gust and FRT
         scenarios at their own lengths); ``wrapper``: the :class:`wtmrc.measure.EstimatedMeasurements`
         of the estimated turbulent run (with every estimator of :data:`MEASURED_ESTIMATORS` as a monitor);
@@ -243,7 +244,8 @@ def measured_study(*, wind_speed: float = 16.0, seed: int = 1, duration: float =
     """
 
     inner = build("mrc-2dof")
-    out = {"wind_speed": float(wind_speed), "seed": int(seed), "after": float(after), "duration": float(duration)}
+    out = {"wind_speed": float(wind_speed), "seed": int(seed), "after": float(after), "duration": float(duration),
+           "estimator_labels": dict(MEASURED_ESTIMATORS)}
     w = EstimatedMeasurements(inner, seed=seed, monitors=_MONITORS)
     mrc = {"turbulent": {"ideal": scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=inner),
                          "estimated": scenarios.turbulent(wind_speed, seed=seed, duration=duration, controller=w)}}
@@ -579,6 +581,7 @@ def comparison_study(*, duration: float = 100.0) -> dict:
         ``turbine`` (NREL 5 MW parameters); ``schedule`` (the PI's exact per-point gain schedule,
         :func:`wtmrc.control.tune_pitch_pi`) and ``linear`` (ROSCO's straight-line fit); ``pi``
         (:class:`wtmrc.control.PIBaseline` on ``schedule``); ``mrc`` (``"mrc-block-diagonal"``);
+        ``turbulent_cases`` (:data:`COMPARISON_TURBULENT`, for the plots' titles);
         for each key of :data:`COMPARISON_TURBULENT` ``{"mrc": result, "pi": result}`` of the
         turbulent scenario at that wind speed and seed; ``settling_16``: ``{"mrc" | "pi": [torque
         settling time after each reference step, s (NaN: never within 2 %)]}`` of the 16 m/s runs;
@@ -592,7 +595,7 @@ def comparison_study(*, duration: float = 100.0) -> dict:
     mrc = gains("mrc-block-diagonal")
     ctrls = {"mrc": mrc, "pi": pi}
     out = {"turbine": turbine, "schedule": schedule, "linear": tune_pitch_pi(turbine, fit="linear"), "pi": pi,
-           "mrc": mrc, "duration": float(duration)}
+           "mrc": mrc, "duration": float(duration), "turbulent_cases": dict(COMPARISON_TURBULENT)}
     for key, (v, seed) in COMPARISON_TURBULENT.items():
         out[key] = {k: scenarios.turbulent(v, seed=seed, duration=duration, controller=c) for k, c in ctrls.items()}
     out["settling_16"] = {k: [s for _, s in compute_metrics(r, turbine.omega_r_rated).torque_settling_times]

@@ -16,7 +16,6 @@ import numpy as np
 
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.report.plots._style import paper_style
-from wtmrc.report.studies import COMPARISON_TURBULENT
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
 __all__ = [
@@ -268,8 +267,8 @@ def plot_figures(data: dict, campaign=None, names=None) -> dict:
         key = FIGURES[name]
         if key == "schedule":
             out[name] = plot_gain_schedule(data["schedule"], data["linear"])
-        elif key in COMPARISON_TURBULENT:
-            v, seed = COMPARISON_TURBULENT[key]
+        elif key in data["turbulent_cases"]:
+            v, seed = data["turbulent_cases"][key]
             out[name] = plot_paired_runs(data[key], p, title=f"turbulent scenario, {v:g} m/s, seed {seed}")
         elif key == "frt_removed":
             out[name] = plot_frt_pair(data[key], p)

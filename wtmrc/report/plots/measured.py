@@ -15,7 +15,6 @@ from wtmrc.measure.measured import TORQUE_TARGET, WIND_ESTIMATE_TARGET
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.report.plots._style import paper_style
 from wtmrc.report.plots.comparison import plot_intervals
-from wtmrc.report.studies import MEASURED_ESTIMATORS
 
 __all__ = [
     "FIGURES",
@@ -81,7 +80,7 @@ def plot_estimators(data: dict, window=(20.0, 35.0)):
             keep = (r.time >= window[0]) & (r.time <= window[1])
             a.plot(r.time[keep], r.wind_speed[keep], color="k", lw=1.6, label="wind the rotor sees")
             hk = (h["time"] >= window[0]) & (h["time"] <= window[1])
-            for k, label in MEASURED_ESTIMATORS.items():
+            for k, label in data["estimator_labels"].items():
                 key = "wind_speed_estimate" if k == "observer" else f"wind_speed_estimate_{k}"
                 a.plot(h["time"][hk], h[key][hk], color=colours[k], lw=0.9, label=label)
             a.set_ylabel("wind speed (m/s)")
