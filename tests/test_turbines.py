@@ -74,6 +74,7 @@ def test_iea_parameters_are_those_of_the_sources():
     assert p.eta_el * p.T_g_rated * p.omega_g_rated == pytest.approx(15e6, rel=1e-5)
     assert t.hub_height == 150.0 and (t.iec_class, t.iec_category) == ("I", "B")
     assert t.baseline == {"omega_n": 0.2, "zeta": 1.0}
+    assert t.constant_power is False  # IEA15MW.yaml leaves VS_ConstPower at ROSCO's default 0
     assert t.rotor_diameter == pytest.approx(241.94)
 
 
@@ -86,6 +87,9 @@ def test_round_trip_through_toml(name, tmp_path):
     back = load_turbine(path)
     assert back == t
     assert to_toml(back) == to_toml(t)
+    # ROSCO's NREL5MW.yaml sets VS_ConstPower 1; the turbine file says so and keeps saying it
+    assert back.constant_power is (name == "nrel5mw")
+    assert ("constant_power = true" in to_toml(t)) is (name == "nrel5mw")
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -169,6 +173,8 @@ def _edit(tmp_path, old, new, name="nrel5mw"):
         ("[rules]\n", "[rules]\ncolour = 1\n", r"rules\.colour: unknown key; allowed are wind_speeds, source"),
         ("wind_speeds = [12.0, 13.0", "wind_speeds = [13.0, 12.0", r"rules\.wind_speeds: must be strictly increasing"),
         ("dt = { value = 0.01", "dt = { value = 0.5", r"dt\.value: must be <= 0\.05 s, got 0\.5"),
+        ("constant_power = true", "constant_power = 1",
+         r"baseline\.constant_power: must be true or false, got 1"),
     ],
 )
 def test_malformed_files_name_key_value_and_what_is_allowed(tmp_path, old, new, match):

@@ -7,7 +7,8 @@ They subclass the built-in exceptions, as python-control's do, so that
 from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
-           "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError"]
+           "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError",
+           "DisconFileError"]
 
 
 class SynthesisError(RuntimeError):
@@ -87,6 +88,10 @@ class OutputError(OSError):
 
 class TurbineFileError(ValueError):
     """A turbine file is malformed: the message names the file, the key, the value and what is allowed."""
+
+
+class DisconFileError(ValueError):
+    """A ROSCO ``DISCON.IN`` file lacks what is read from it: the message names the file and the entry."""
 
 
 class UnknownGroupError(ValueError):

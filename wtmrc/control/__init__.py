@@ -1,7 +1,14 @@
-"""The control laws: the Controller protocol, the MRC PDC controller, the PI baseline and its tuning, the partial-load laws, ROSCO's speed filter."""
+"""The control laws: the Controller protocol, the MRC PDC controller, the PI baseline and its tuning, the partial-load laws, ROSCO's speed filter, a DISCON.IN's gain schedule."""
 
 from __future__ import annotations
 
+from wtmrc.control.discon_schedule import (  # noqa: F401
+    SHIPPED_DISCON,
+    DisconGainSchedule,
+    read_discon_gain_schedule,
+    schedule_agreement,
+    shipped_discon,
+)
 from wtmrc.control.mrc_controller import (  # noqa: F401
     MRCPDCController,
 )
@@ -18,11 +25,16 @@ from wtmrc.control.pi_tuning import (  # noqa: F401
     DEFAULT_SCHEDULE_WIND_SPEEDS,
     OMEGA_N,
     SCHEDULE_FITS,
+    ROSCO_GAIN_SCHEDULE_POINTS,
     SCHEDULE_VARIABLES,
+    SCHEDULES,
     TORQUE_MODES,
     ZETA,
     PIGainSchedule,
     pi_gains,
+    rosco_constant_power_term,
+    rosco_operating_torque,
+    rosco_schedule_wind_speeds,
     tune_pitch_pi,
 )
 from wtmrc.control.protocol import (  # noqa: F401
@@ -35,6 +47,7 @@ from wtmrc.control.speed_filter import (  # noqa: F401
     lowpass_step,
     rosco_pi_baseline,
 )
+from wtmrc.exceptions import DisconFileError  # noqa: F401
 
 __all__ = [
     "Controller",
@@ -54,6 +67,17 @@ __all__ = [
     "pi_gains",
     "PIGainSchedule",
     "tune_pitch_pi",
+    "SCHEDULES",
+    "ROSCO_GAIN_SCHEDULE_POINTS",
+    "rosco_schedule_wind_speeds",
+    "rosco_operating_torque",
+    "rosco_constant_power_term",
+    "DisconFileError",
+    "SHIPPED_DISCON",
+    "DisconGainSchedule",
+    "read_discon_gain_schedule",
+    "schedule_agreement",
+    "shipped_discon",
     "SCHEDULE_VARIABLES",
     "TORQUE_MODES",
     "PIBaseline",

@@ -3,7 +3,7 @@
 A collective-pitch PI controller on the generator-speed error, scheduled on
 the blade pitch, with constant generator torque (or, as an option, constant
 power) above rated. It is tuned by pole placement on our own linearisation of
-the same rotor-performance table the MRC design uses, with the rule of NREL's
+the same rotor-performance table the MRC design uses, with the pole-placement rule of NREL's
 ROSCO toolbox (Abbas et al., "A reference open-source controller for fixed and
 floating offshore wind turbines", Wind Energ. Sci. 7, 53-73, 2022; ROSCO's
 NREL 5 MW tuning uses ``omega_pc = 0.6 rad/s``, ``zeta_pc = 0.7``). The code
@@ -63,8 +63,13 @@ outside the grid the end values are held (as ROSCO does).
 Constant power: with ``T_g = P / omega_g`` the torque falls when the speed
 rises, ``d T_g / d omega_r = -n_G T_g0 / omega_g0``, which adds
 ``+ n_G**2 T_g0 / (J omega_g0) = n_G T_g0 / (J omega_r0)`` (about
-+0.075 1/s at rated) to ``A``. ROSCO tunes on the constant-torque plant in
-either mode; so does :func:`tune_pitch_pi`.
++0.075 1/s at rated) to ``A``. ROSCO's tuning adds its own version of this term,
+``P_rated / (J omega_r,rated**2)`` with the electrical rated power (0.071 1/s),
+when the turbine's ROSCO controller runs constant power (``VS_ConstPower = 1``,
+as ROSCO's NREL 5 MW does), so its shipped NREL 5 MW gains are tuned on the
+constant-power plant. :func:`tune_pitch_pi`'s default ``"exact"`` schedule is
+tuned on the constant-torque plant in either torque mode (``pi-cp`` too);
+``schedule="rosco", constant_power=True`` follows ROSCO.
 :meth:`PIGainSchedule.closed_loop_poles` reports where the poles then are.
 """
 
@@ -239,11 +244,11 @@ class PIBaseline:
         """Tune with :func:`tune_pitch_pi` (ROSCO's 0.6 rad/s, 0.7) and build the controller.
 
         ``kwargs`` go to the constructor, except ``wind_speeds``, ``omega_n``,
-        ``zeta`` and ``fit``, which go to :func:`tune_pitch_pi`.
+        ``zeta``, ``fit``, ``schedule`` and ``constant_power``, which go to :func:`tune_pitch_pi`.
         """
-
         params = nrel5mw() if params is None else params
-        tune_kw = {k: kwargs.pop(k) for k in ("wind_speeds", "omega_n", "zeta", "fit") if k in kwargs}
+        tune_keys = ("wind_speeds", "omega_n", "zeta", "fit", "schedule", "constant_power")
+        tune_kw = {k: kwargs.pop(k) for k in tune_keys if k in kwargs}
         return cls(tune_pitch_pi(params, aero, **tune_kw), params, **kwargs)
 
     @property

@@ -1,4 +1,25 @@
-"""Pi tuning: from the former ``baseline`` module."""
+"""The PI baseline's gain schedule: ROSCO's pole-placement rule on this package's linearisation.
+
+:func:`pi_gains` is the rule (derived in :mod:`wtmrc.control.pi`); :func:`tune_pitch_pi`
+applies it along the full-load region and returns a :class:`PIGainSchedule`. Two schedules
+(:data:`SCHEDULES`):
+
+* ``"exact"`` (default): this package's schedule. The full-load steady states (rated speed,
+  rated torque) at :data:`DEFAULT_SCHEDULE_WIND_SPEEDS`, the constant-torque plant in either
+  torque mode, the poles placed exactly at every point (``fit="exact"``) or from ROSCO's
+  straight lines in wind speed (``fit="linear"``).
+* ``"rosco"``: the schedule ROSCO's tuning (``rosco.toolbox.controller``, version 2.10.6)
+  gives for the turbine: its operating points (:func:`rosco_schedule_wind_speeds`,
+  :func:`rosco_operating_torque`), its straight-line fit of ``A`` and ``B_beta`` in wind
+  speed, and, when the turbine's ROSCO controller runs constant power above rated
+  (``VS_ConstPower = 1``, as for ROSCO's NREL 5 MW), ROSCO's constant-power term
+  ``P_rated / (J omega_r,rated**2)`` added to ``A`` (:func:`rosco_constant_power_term`).
+
+The linearisation is this package's either way (:meth:`wtmrc.plant.OneMassModel.jacobians`
+on the shipped table's splines); ROSCO differentiates the c_P table by central differences.
+How close the ``"rosco"`` schedule comes to the gains ROSCO ships in its ``DISCON.IN``
+files: :mod:`wtmrc.control.discon_schedule`.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +34,7 @@ from wtmrc.plant.turbine import (
     Aerodynamics,
     TurbineParameters,
     full_load_range,
+    operating_point,
     steady_state,
 )
 
@@ -26,6 +48,15 @@ ZETA = 0.7
 
 #: How :func:`tune_pitch_pi` computes the gains: exactly at each point, or ROSCO's straight-line fit in wind speed.
 SCHEDULE_FITS = ("exact", "linear")
+
+
+#: The gain schedules :func:`tune_pitch_pi` computes (module docstring).
+SCHEDULES = ("exact", "rosco")
+
+
+#: ROSCO's number of pitch gain-schedule points (``PC_GS_n``, the toolbox's default, which
+#: neither ROSCO's NREL 5 MW nor its IEA 15 MW tuning file changes).
+ROSCO_GAIN_SCHEDULE_POINTS = 30
 
 
 #: Wind speeds (m/s) of the operating points the schedule is tuned at:
@@ -122,6 +153,11 @@ class PIGainSchedule:
         (``"exact"``), or from straight lines fitted to them in wind speed (``"linear"``, ROSCO's);
         ``A`` and ``B_beta`` are the exact linearisation either way, so that :meth:`closed_loop_poles`
         shows where the fitted gains put the poles.
+    schedule : {"exact", "rosco"}
+        Which rule made the schedule (:data:`SCHEDULES`).
+    constant_power_term : float
+        What the tuning added to ``A`` (1/s): ``0`` (the constant-torque plant), or ROSCO's
+        constant-power term (:func:`rosco_constant_power_term`). ``A`` itself never includes it.
     """
 
     wind_speed: np.ndarray
@@ -137,6 +173,8 @@ class PIGainSchedule:
     generator_torque: np.ndarray
     rotor_speed: np.ndarray
     fit: str = "exact"
+    schedule: str = "exact"
+    constant_power_term: float = 0.0
 
     def __len__(self) -> int:
         return int(self.pitch.size)
@@ -204,9 +242,11 @@ class PIGainSchedule:
     def as_json(self) -> dict:
         """The keys of ``wtmrc baseline --json``: ``pitch_rad``, ``kp`` (s), ``ki`` (-), and the rest.
 
-        Gains are for the error ``e = omega_g,ref - omega_g`` in rad/s and pitch in rad.
+        Gains are for the error ``e = omega_g,ref - omega_g`` in rad/s and pitch in rad. A
+        ``"rosco"`` schedule adds ``schedule``, ``fit`` and ``constant_power_term`` (1/s, what
+        the tuning added to ``A``); an ``"exact"`` one has the keys it always had.
         """
-        return {
+        out = {
             "pitch_rad": [float(x) for x in self.pitch],
             "kp": [float(x) for x in self.kp],
             "ki": [float(x) for x in self.ki],
@@ -216,6 +256,74 @@ class PIGainSchedule:
             "error": "omega_g_ref - omega_g (rad/s, generator speed)",
             "units": {"pitch_rad": "rad", "kp": "s", "ki": "-", "wind_speed": "m/s"},
         }
+        if self.schedule != "exact":
+            out.update(schedule=self.schedule, fit=self.fit, constant_power_term=self.constant_power_term)
+            out["units"]["constant_power_term"] = "1/s"
+        return out
+
+
+def rosco_schedule_wind_speeds(params: TurbineParameters, points: int = ROSCO_GAIN_SCHEDULE_POINTS) -> np.ndarray:
+    """ROSCO's pitch-schedule wind speeds (m/s): ``points`` steps from ``v_rated`` to ``v_cut_out``, rated left out.
+
+    ROSCO's toolbox spaces ``PC_GS_n + 1`` speeds evenly from its tuning file's ``v_rated`` to
+    ``v_max`` and tunes the pitch loop at all but the first (``v_above_rated[1:]``). Here
+    ``v_rated`` and ``v_cut_out`` are the turbine's, which for the shipped turbines are ROSCO's
+    (11.4 and 25 m/s for the NREL 5 MW, 10.74 and 25 m/s for the IEA 15 MW).
+    """
+    if isinstance(points, bool) or not isinstance(points, int) or points < 2:
+        raise ValueError(f"points must be an integer of at least 2, got {points!r}")
+    return np.linspace(params.v_rated, params.v_cut_out, points + 1)[1:]
+
+
+def rosco_operating_torque(aero: Aerodynamics) -> float:
+    """Generator torque (N m) of ROSCO's above-rated operating points.
+
+    ROSCO's toolbox holds the rotor at rated speed above rated and keeps the aerodynamic power
+    it has at ``v_rated`` on fine pitch, ``P = rho pi R**2 c_P(lambda_rated, beta_min)
+    v_rated**3 / 2`` with ``lambda_rated = omega_r,rated R / v_rated`` (its ``Cp_op =
+    Cp_rated (TSR / TSR_rated)**3``); the pitch of each point delivers that power. This is the
+    generator torque ``P / (n_G omega_r,rated)`` of that rotor torque. It is not the rated
+    torque: 1.2 % less for the NREL 5 MW (ROSCO's ``v_rated`` of 11.4 m/s lies below the
+    table's 11.45 m/s), 4.6 % more for the IEA 15 MW. ROSCO's ``min_pitch`` defaults to the
+    table's c_P-maximising pitch; here it is ``beta_min`` (both 0 for the shipped turbines).
+    """
+    p = aero.params
+    tsr_rated = p.omega_r_rated * p.R / p.v_rated
+    c_p = float(aero.performance.power_coefficient(tsr_rated, p.beta_min))
+    power = 0.5 * p.rho * math.pi * p.R**2 * c_p * p.v_rated**3
+    return power / (p.n_G * p.omega_r_rated)
+
+
+def rosco_constant_power_term(params: TurbineParameters) -> float:
+    """ROSCO's constant-power term (1/s): what its tuning adds to ``A`` when ``VS_ConstPower`` is on.
+
+    ``n_G**2 / J * P_rated / (n_G**2 omega_r,rated**2) = P_rated / (J omega_r,rated**2)``
+    (``rosco.toolbox.controller``, 2.10.6), with ROSCO's ``rated_power``, the electrical rated
+    power ``P_el_rated``: 0.0713 1/s for the NREL 5 MW. A constant-power torque law
+    ``T_g = P / omega_g`` adds ``n_G T_g0 / (J omega_r0)`` to the plant's ``A``, the
+    mechanical power over ``J omega_r0**2`` (:meth:`PIGainSchedule.closed_loop_matrices`),
+    6 % more for the NREL 5 MW; ROSCO's term takes the electrical power.
+    """
+    return params.P_el_rated / (params.J_1DOF * params.omega_r_rated**2)
+
+
+def _check_rule(schedule, fit, constant_power) -> str:
+    """The fit a schedule uses; ValueError for a combination that is not one."""
+    if schedule not in SCHEDULES:
+        raise ValueError(f"schedule must be one of {SCHEDULES}, got {schedule!r}")
+    if fit is not None and fit not in SCHEDULE_FITS:
+        raise ValueError(f"fit must be one of {SCHEDULE_FITS}, got {fit!r}")
+    if not isinstance(constant_power, bool):
+        raise TypeError(f"constant_power must be True or False, got {constant_power!r}")
+    if schedule == "rosco":
+        if fit == "exact":
+            raise ValueError("schedule='rosco' fits A and B_beta linearly in wind speed (ROSCO's rule); "
+                             "fit='exact' does not apply to it (use schedule='exact')")
+        return "linear"
+    if constant_power:
+        raise ValueError("constant_power=True applies to schedule='rosco' only; the 'exact' schedule is "
+                         "tuned on the constant-torque plant in either torque mode")
+    return fit or "exact"
 
 
 def tune_pitch_pi(
@@ -226,24 +334,15 @@ def tune_pitch_pi(
     omega_n: float = OMEGA_N,
     zeta: float = ZETA,
     allow_positive_kp: bool = False,
-    fit: str = "exact",
+    fit: str | None = None,
+    schedule: str = "exact",
+    constant_power: bool = False,
 ) -> PIGainSchedule:
     """Tune the gain-scheduled pitch PI by ROSCO's pole-placement rule.
 
-    ``allow_positive_kp``: see :func:`pi_gains` (a turbine's own ROSCO inputs set it).
-
-    ``fit`` (:data:`SCHEDULE_FITS`): ``"exact"`` (default, this package's
-    schedule so far) places the poles exactly at every point; ``"linear"`` is
-    ROSCO's tuning (``ROSCO_toolbox``, ``ControllerTypes.second_order_PI`` with
-    ``linearize=True``): least-squares straight lines ``A(v)`` and
-    ``B_beta(v)`` over the schedule's wind speeds, and the gains from those
-    lines. The fit smooths the schedule; the poles then sit where the lines
-    put them (:meth:`PIGainSchedule.closed_loop_poles`).
-
-    At each wind speed the full-load steady state (:func:`wtmrc.plant.steady_state`:
-    rated speed, rated torque, pitch from the table) is linearised with
-    :meth:`wtmrc.plant.OneMassModel.jacobians` (the same spline derivatives the
-    TS model uses), and :func:`pi_gains` places the poles of the frozen loop.
+    At each wind speed a full-load steady state is linearised with
+    :meth:`wtmrc.plant.OneMassModel.jacobians` (the same spline derivatives the TS model
+    uses), and :func:`pi_gains` places the poles of the frozen loop.
 
     Parameters
     ----------
@@ -251,11 +350,30 @@ def tune_pitch_pi(
     aero : Aerodynamics, optional
         Default ``Aerodynamics(params)`` (the shipped NREL 5 MW table).
     wind_speeds : array_like, optional
-        Operating points, m/s, strictly increasing, inside the full-load
-        region; default :data:`DEFAULT_SCHEDULE_WIND_SPEEDS`.
+        Operating points, m/s, strictly increasing; default :data:`DEFAULT_SCHEDULE_WIND_SPEEDS`
+        (``"exact"``: inside the table's full-load region) or
+        :func:`rosco_schedule_wind_speeds` (``"rosco"``: from ``v_rated`` to ``v_cut_out``).
     omega_n, zeta : float
-        Closed-loop natural frequency (rad/s) and damping; default ROSCO's
-        NREL 5 MW values 0.6 rad/s and 0.7.
+        Closed-loop natural frequency (rad/s) and damping; default ROSCO's NREL 5 MW values
+        0.6 rad/s and 0.7.
+    allow_positive_kp : bool
+        See :func:`pi_gains` (a turbine's own ROSCO inputs set it).
+    fit : {"exact", "linear"}, optional
+        ``"exact"`` (the default of the ``"exact"`` schedule) places the poles exactly at every
+        point; ``"linear"`` is ROSCO's fit (``ControllerTypes.second_order_PI`` with
+        ``linearize=True``): least-squares straight lines ``A(v)`` and ``B_beta(v)`` over the
+        schedule's wind speeds, and the gains from those lines. The fit smooths the schedule;
+        the poles then sit where the lines put them (:meth:`PIGainSchedule.closed_loop_poles`).
+        The ``"rosco"`` schedule always fits.
+    schedule : {"exact", "rosco"}
+        :data:`SCHEDULES` (module docstring). ``"exact"``: steady states at rated torque, the
+        constant-torque plant. ``"rosco"``: ROSCO's rule, at ROSCO's operating points
+        (:func:`rosco_operating_torque`), fitted linearly, with ROSCO's constant-power term
+        when ``constant_power`` is set.
+    constant_power : bool
+        ``"rosco"`` only: the turbine's ROSCO controller runs constant power above rated
+        (ROSCO's ``VS_ConstPower``; :attr:`wtmrc.plant.Turbine.constant_power`, ``True`` for
+        the NREL 5 MW), so ROSCO's tuning adds :func:`rosco_constant_power_term` to ``A``.
 
     Returns
     -------
@@ -264,55 +382,45 @@ def tune_pitch_pi(
     Raises
     ------
     ValueError
-        For a wind speed outside the full-load region, non-increasing wind
-        speeds, or a pitch schedule that is not strictly increasing.
+        For an unknown ``schedule`` or ``fit``, ``fit="exact"`` with ``schedule="rosco"``,
+        ``constant_power`` with ``schedule="exact"``, a wind speed outside the schedule's
+        region, non-increasing wind speeds, or a pitch schedule that is not strictly increasing.
     """
-
     if not isinstance(params, TurbineParameters):
         raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")
     omega_n = check_positive("omega_n", omega_n)
     zeta = check_positive("zeta", zeta)
-    if fit not in SCHEDULE_FITS:
-        raise ValueError(f"fit must be one of {SCHEDULE_FITS}, got {fit!r}")
+    fit = _check_rule(schedule, fit, constant_power)
     aero = aero if aero is not None else Aerodynamics(params)
-    speeds = check_increasing(
-        "wind_speeds", DEFAULT_SCHEDULE_WIND_SPEEDS if wind_speeds is None else wind_speeds, min_length=1
-    )
-    lo, hi = full_load_range(aero)
+    rosco = schedule == "rosco"
+    default = rosco_schedule_wind_speeds(params) if rosco else DEFAULT_SCHEDULE_WIND_SPEEDS
+    speeds = check_increasing("wind_speeds", default if wind_speeds is None else wind_speeds, min_length=1)
+    lo, hi = (params.v_rated, params.v_cut_out) if rosco else full_load_range(aero)
+    region = "ROSCO's above-rated region, v_rated to v_cut_out" if rosco else "the full-load region of this table"
     for v in speeds:
-        check_in_range("wind_speeds", v, lo, hi, unit="m/s (the full-load region of this table)")
+        check_in_range("wind_speeds", v, lo, hi, low_open=rosco, unit=f"m/s ({region})")
+    if fit == "linear" and speeds.size < 2:
+        raise ValueError(f"fit='linear' needs at least 2 wind speeds, got {speeds.size}")
     model = OneMassModel(params, aero)
+    torque = rosco_operating_torque(aero) if rosco else None
     rows = []
     for v in speeds:
-        op = steady_state(aero, float(v))
+        op = operating_point(aero, float(v), None, torque) if rosco else steady_state(aero, float(v))
         A, B, _ = model.jacobians(*model.equilibrium(op))
         rows.append((op.pitch, A[0, 0], B[0, 0], op.generator_torque, op.rotor_speed))
     pitch, a, b, tg, wr = (np.array(col) for col in zip(*rows))
     if pitch.size > 1 and np.any(np.diff(pitch) <= 0):
         raise ValueError("the steady-state pitch is not strictly increasing over wind_speeds; cannot schedule on it")
-    if fit not in SCHEDULE_FITS:
-        raise ValueError(f"fit must be one of {SCHEDULE_FITS}, got {fit!r}")
-    a_tune, b_tune = a, b
+    term = rosco_constant_power_term(params) if constant_power else 0.0
+    a_tune, b_tune = a + term, b
     if fit == "linear":
-        if speeds.size < 2:
-            raise ValueError(f"fit='linear' needs at least 2 wind speeds, got {speeds.size}")
-        a_tune = np.polyval(np.polyfit(speeds, a, 1), speeds)
+        a_tune = np.polyval(np.polyfit(speeds, a_tune, 1), speeds)
         b_tune = np.polyval(np.polyfit(speeds, b, 1), speeds)
     kp, ki = pi_gains(a_tune, b_tune, params.n_G, omega_n, zeta, allow_positive_kp=allow_positive_kp)
     return PIGainSchedule(
-        wind_speed=speeds.copy(),
-        pitch=pitch,
-        kp=np.atleast_1d(kp),
-        ki=np.atleast_1d(ki),
-        A=a,
-        B_beta=b,
-        omega_n=omega_n,
-        zeta=zeta,
-        n_G=params.n_G,
-        J=params.J_1DOF,
-        generator_torque=tg,
-        rotor_speed=wr,
-        fit=fit,
+        wind_speed=speeds.copy(), pitch=pitch, kp=np.atleast_1d(kp), ki=np.atleast_1d(ki), A=a, B_beta=b,
+        omega_n=omega_n, zeta=zeta, n_G=params.n_G, J=params.J_1DOF, generator_torque=tg, rotor_speed=wr,
+        fit=fit, schedule=schedule, constant_power_term=term,
     )
 
 

@@ -12,7 +12,10 @@ The code here is ours; the filter structure and the numbers are ROSCO's.
 
 :class:`LowPassFilter` is the discrete filter; :func:`rosco_pi_baseline` is the
 PI baseline with ROSCO's filter on the measured speed for ideal-measurement
-runs (the continuous first-order filter :class:`wtmrc.control.PIBaseline`
+runs (ROSCO's filter and pitch-loop rule on this package's constant-torque PI,
+not ROSCO's controller: that one runs constant power above rated for the NREL
+5 MW, with set-point smoothing, peak shaving and a torque law on the estimated
+wind below rated) (the continuous first-order filter :class:`wtmrc.control.PIBaseline`
 already has, ``speed_filter_tau = 1 / corner``; at ``corner dt = 0.016`` the two
 agree to 1e-4 of the signal); with sensors,
 :class:`wtmrc.measure.EstimatedMeasurements` runs :class:`LowPassFilter` on
@@ -116,7 +119,9 @@ class LowPassFilter:
 def rosco_pi_baseline(params=None, aero=None, **kwargs):
     """:meth:`wtmrc.control.PIBaseline.tuned` with ROSCO's NREL 5 MW speed filter (first order, 1.5708 rad/s).
 
-    For ideal measurements: the PI's own continuous filter with
+    The schedule is :meth:`~wtmrc.control.PIBaseline.tuned`'s (constant-torque plant unless
+    ``kwargs`` say otherwise); this is not ROSCO's controller (module docstring). For ideal
+    measurements: the PI's own continuous filter with
     ``speed_filter_tau = 1 / ROSCO_NREL5MW_CORNER`` (0.637 s).
     """
     # layers: PIBaseline's module imports this one (the ROSCO corner); the ROSCO-tuned PI is built here by name

@@ -12,7 +12,11 @@ turbine, each quantity with its unit and source:
   constant, s), ``dt`` (the simulation step, s);
 * ``[rules]``: the premise wind speeds of the Takagi-Sugeno rules (m/s);
 * ``[iec]``: the IEC 61400-1 class and turbulence category of the scenarios;
-* ``[baseline]``: ROSCO's pitch-loop tuning inputs ``omega_n`` (rad/s), ``zeta``;
+* ``[baseline]``: ROSCO's pitch-loop tuning inputs ``omega_n`` (rad/s), ``zeta``, and
+  ``constant_power`` (optional, default ``false``): ROSCO's ``VS_ConstPower`` for this
+  turbine, whether its ROSCO controller holds the power constant above rated (ROSCO's
+  tuning then adds the torque law's term to the plant, see
+  :func:`wtmrc.control.tune_pitch_pi` with ``schedule="rosco"``);
 * ``[design.omega_r]`` and ``[design.torque]``: the two columns of the paper's
   Table I (``tau_omega_r``, ``tau_T_g``, ``alpha_min``, ``alpha_max``,
   ``theta``, ``gamma``).
@@ -97,6 +101,9 @@ class Turbine:
     iec_class, iec_category : str
     baseline : dict
         ``omega_n`` (rad/s) and ``zeta`` of ROSCO's pitch-loop tuning.
+    constant_power : bool
+        ROSCO's ``VS_ConstPower`` for this turbine (``[baseline] constant_power``): ``True`` when
+        its ROSCO controller runs constant power above rated, as ROSCO's NREL 5 MW one does.
     design : dict
         ``{"omega_r": {...}, "torque": {...}}``: the Table I columns as the file gives them
         (numbers only; :func:`wtmrc.design.design_specs_for` makes the design specifications
@@ -120,6 +127,7 @@ class Turbine:
     description: str = ""
     table_source: str = ""
     sources: dict = field(default_factory=dict)
+    constant_power: bool = False
 
     @property
     def rotor_diameter(self) -> float:
@@ -329,8 +337,12 @@ def _from_dict(data: dict, path: Path) -> Turbine:
         sources["iec"] = _string(iec["source"], "iec.source", path)
 
     base = _table(data, "baseline", path)
-    _check_keys(base, ("omega_n", "zeta", "source"), "baseline", path, required=("omega_n", "zeta"))
+    _check_keys(base, ("omega_n", "zeta", "constant_power", "source"), "baseline", path,
+                required=("omega_n", "zeta"))
     baseline = {k: _number(base[k], f"baseline.{k}", path, positive=True) for k in ("omega_n", "zeta")}
+    constant_power = base.get("constant_power", False)
+    if not isinstance(constant_power, bool):
+        raise _err(path, "baseline.constant_power", f"must be true or false, got {constant_power!r}")
     if "source" in base:
         sources["baseline"] = _string(base["source"], "baseline.source", path)
 
@@ -362,7 +374,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
         raise _err(path, "parameters", str(exc)) from None
     return Turbine(name=name, title=title, description=description, params=params, table=table,
                    table_source=table_source, rules=rules, iec_class=iec_class, iec_category=iec_category,
-                   baseline=baseline, design=design, sources=sources, **scalars)
+                   baseline=baseline, constant_power=constant_power, design=design, sources=sources, **scalars)
 
 
 # --------------------------------------------------------------------------------------
@@ -413,6 +425,8 @@ def to_toml(turbine: Turbine) -> str:
     if "iec" in src:
         out.append(f"source = {_s(src['iec'])}")
     out += ["", "[baseline]"] + [f"{k} = {_f(v)}" for k, v in t.baseline.items()]
+    if t.constant_power:  # written only when set, so that the text of a turbine without it stays as it was
+        out.append("constant_power = true")
     if "baseline" in src:
         out.append(f"source = {_s(src['baseline'])}")
     for dname, keys in _DESIGN_KEYS.items():

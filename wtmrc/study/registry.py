@@ -115,8 +115,12 @@ _ROSCO_FILTER = {"speed_filter_tau": 1.0 / ROSCO_NREL5MW_CORNER}
 
 #: Every controller by name, in the order the command line lists them. ``pi``, ``pi-cp`` and ``pi-fl``
 #: are unchanged since the comparison chapter (per-point schedule, no speed filter: they act on the
-#: exact generator speed like the MRC); ``pi-rosco`` is tuned and filtered as ROSCO's NREL 5 MW
-#: controller, ``pi-rosco-exact`` the same with the per-point schedule.
+#: exact generator speed like the MRC); ``pi-rosco`` has ROSCO's pitch-loop tuning (the linear fit)
+#: and ROSCO's NREL 5 MW speed filter on this package's constant-torque PI: it is not ROSCO's
+#: controller (which runs constant power above rated, set-point smoothing, peak shaving and a torque
+#: law on the estimated wind below rated), nor ROSCO's shipped gains (tuned on the constant-power
+#: plant: ``tune_pitch_pi(..., schedule="rosco", constant_power=True)``). ``pi-rosco-exact`` is
+#: ``pi-rosco`` with the per-point schedule.
 CONTROLLERS = {e.name: e for e in (
     ControllerEntry(
         "mrc-2dof", "mrc",
@@ -147,23 +151,27 @@ CONTROLLERS = {e.name: e for e in (
         "block-diagonal"),
     ControllerEntry(
         "pi", "pi",
-        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, partial-load torque fallback"),
+        "gain-scheduled PI (ROSCO's pole placement per point on the constant-torque plant, 0.6 rad/s, "
+        "0.7), constant torque, partial-load torque fallback"),
     ControllerEntry(
         "pi-cp", "pi",
-        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant power, partial-load torque fallback",
+        "gain-scheduled PI (ROSCO's pole placement per point on the constant-torque plant, 0.6 rad/s, "
+        "0.7), constant power, partial-load torque fallback",
         options={"torque_mode": "constant_power"}),
     ControllerEntry(
         "pi-fl", "pi",
-        "gain-scheduled PI (ROSCO tuning, 0.6 rad/s, 0.7), constant torque, no partial-load fallback",
+        "gain-scheduled PI (ROSCO's pole placement per point on the constant-torque plant, 0.6 rad/s, "
+        "0.7), constant torque, no partial-load fallback",
         options={"partial_load": False}),
     ControllerEntry(
         "pi-rosco", "pi",
-        "gain-scheduled PI as ROSCO tunes it (A, B fitted linearly in wind speed), ROSCO's "
-        "generator-speed low-pass filter (0.25 Hz), constant torque, partial-load torque fallback",
+        "gain-scheduled PI with ROSCO's pitch-loop tuning for a constant-torque turbine (A, B fitted "
+        "linearly in wind speed) and ROSCO's generator-speed low-pass filter (0.25 Hz), constant torque, "
+        "partial-load torque fallback; not ROSCO's controller",
         options=dict(_ROSCO_FILTER), tuning={"fit": "linear"}),
     ControllerEntry(
         "pi-rosco-exact", "pi",
-        "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit",
+        "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit (not ROSCO's controller)",
         options=dict(_ROSCO_FILTER), tuning={"fit": "exact"}),
 )}
 
