@@ -96,8 +96,9 @@ def test_schedule_interpolates_and_holds_end_values(schedule):
 
 def test_magnitude_close_to_rosco_nrel5mw(schedule):
     # ROSCO's NREL 5 MW DISCON.IN lists PC_GS_KP of about -0.02 s near fine pitch and -0.002 s
-    # near 23 deg; ours comes from the static table (pitch sensitivity 20-60 % smaller than
-    # the NREL report's), so only the order of magnitude is compared.
+    # near 23 deg. The exact schedule is not ROSCO's rule in full (no constant-power term, other
+    # operating points, no fit: up to 21 % apart), so only the order of magnitude is compared here;
+    # tests/test_pi_tuning.py compares schedule="rosco" with the DISCON.IN itself.
     assert -0.04 < schedule.kp[0] < -0.01
     assert -0.004 < schedule.kp[-1] < -0.001
 
@@ -285,7 +286,7 @@ def test_derated_torque_reference_is_the_operators_above_the_band_and_optimal_mo
     assert derated_torque_reference(0.87 * w_ref, w_ref, 0.5 * T_ref, c2) == pytest.approx(
         0.5 * derated_torque_reference(0.87 * w_ref, w_ref, T_ref, c2))
 # --------------------------------------------------------------------------------------
-# ROSCO's schedule (issue 12): A and B fitted linearly in wind speed, and ROSCO's speed filter
+# ROSCO's linear fit (issue 12): A and B fitted linearly in wind speed, and ROSCO's speed filter
 # --------------------------------------------------------------------------------------
 
 

@@ -142,7 +142,7 @@ def schedule_agreement(schedule, reference: DisconGainSchedule, *, floor: float 
 
     * ``kp_max_rel``, ``ki_max_rel``: the largest ``|gain / reference - 1|`` over the points
       whose reference ``|K_P|`` (for ``K_P``) is at least ``floor`` times its largest (a
-      schedule whose ``K_P`` changes sign, as ROSCO's IEA 15 MW does near 24 m/s, has a
+      schedule whose ``K_P`` changes sign, as ROSCO's IEA 15 MW does near 22 m/s, has a
       relative difference without meaning at the crossing); ``K_I`` over all points;
     * ``kp_max_of_peak``: the largest ``|K_P - K_P,ref|`` over all points, divided by the
       largest ``|K_P,ref|``;
