@@ -160,7 +160,8 @@ def _discon(tmp_path, drop=(), replace=None):
 
 def test_discon_without_the_gain_schedule_is_refused(tmp_path):
     path = _discon(tmp_path, drop=("PC_GS_KP", "PC_GS_KI"))
-    with pytest.raises(DisconFileError, match=r"DISCON.IN: no PC_GS_KP, PC_GS_KI entry: not a DISCON.IN with a pitch gain"):
+    with pytest.raises(DisconFileError,
+                       match=r"DISCON.IN: no PC_GS_KP, PC_GS_KI entry: not a DISCON.IN with a pitch gain"):
         read_discon_gain_schedule(path)
     with pytest.raises(DisconFileError, match="PC_GS_n: must be one positive integer, got '30.5'"):
         read_discon_gain_schedule(_discon(tmp_path, replace=("30                  ! PC_GS_n", "30.5 ! PC_GS_n")))

@@ -210,7 +210,7 @@ class PIGainSchedule:
     def closed_loop_poles(self, torque_mode: str = "constant_torque") -> np.ndarray:
         """Eigenvalues of each frozen closed loop, shape ``(N, 2)`` (complex, rad/s).
 
-        With ``"constant_torque"`` (the tuning plant) and ``fit="exact"`` they
+        With ``"constant_torque"`` (the tuning plant of the ``"exact"`` schedule) and ``fit="exact"`` they
         are ``-zeta omega_n +/- j omega_n sqrt(1 - zeta**2)`` at every point,
         to rounding; with ROSCO's ``fit="linear"`` only near the points where
         the fitted lines cross the exact ``A`` and ``B_beta``.
@@ -299,7 +299,7 @@ def rosco_constant_power_term(params: TurbineParameters) -> float:
 
     ``n_G**2 / J * P_rated / (n_G**2 omega_r,rated**2) = P_rated / (J omega_r,rated**2)``
     (``rosco.toolbox.controller``, 2.10.6), with ROSCO's ``rated_power``, the electrical rated
-    power ``P_el_rated``: 0.0713 1/s for the NREL 5 MW. A constant-power torque law
+    power ``P_el_rated``: 0.0711 1/s for the NREL 5 MW. A constant-power torque law
     ``T_g = P / omega_g`` adds ``n_G T_g0 / (J omega_r0)`` to the plant's ``A``, the
     mechanical power over ``J omega_r0**2`` (:meth:`PIGainSchedule.closed_loop_matrices`),
     6 % more for the NREL 5 MW; ROSCO's term takes the electrical power.
