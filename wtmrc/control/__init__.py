@@ -1,4 +1,4 @@
-"""The control laws: the Controller protocol, the MRC PDC controller, the PI baseline and its tuning, the partial-load laws, ROSCO's speed filter."""
+"""The control laws: the Controller protocol, the MRC PDC controller, the PI baseline and its tuning, the partial-load laws, ROSCO's speed filter, a DISCON.IN's gain schedule."""
 
 from __future__ import annotations
 
@@ -16,7 +16,13 @@ _EXPORTS = {
     ),
     "pi_tuning": (
         "OMEGA_N", "ZETA", "SCHEDULE_FITS", "DEFAULT_SCHEDULE_WIND_SPEEDS", "pi_gains", "PIGainSchedule",
-        "tune_pitch_pi", "SCHEDULE_VARIABLES", "TORQUE_MODES",
+        "tune_pitch_pi", "SCHEDULES", "ROSCO_GAIN_SCHEDULE_POINTS", "rosco_schedule_wind_speeds",
+        "rosco_operating_torque", "rosco_constant_power_term", "SCHEDULE_VARIABLES", "TORQUE_MODES",
+    ),
+    "wtmrc.exceptions": ("DisconFileError",),
+    "discon_schedule": (
+        "SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "schedule_agreement",
+        "shipped_discon",
     ),
     "pi": ("PIBaseline",),
     "mrc_controller": ("MRCPDCController",),
