@@ -37,6 +37,7 @@ LAYERS = (
     ("design", ("wtmrc.design",)),
     ("control", ("wtmrc.control",)),
     ("measure", ("wtmrc.measure",)),
+    ("export", ("wtmrc.export",)),
     ("sim", ("wtmrc.sim",)),
     ("study", ("wtmrc.study",)),
     ("report", ("wtmrc.report",)),
@@ -194,7 +195,7 @@ def test_longest_chain_of_imports():
     assert len(chain) <= MAX_CHAIN, f"{len(chain)} modules: " + " <- ".join(chain)
 
 
-@pytest.mark.parametrize("sub", ["plant", "design", "control", "measure", "sim", "study", "report"])
+@pytest.mark.parametrize("sub", ["plant", "design", "control", "measure", "export", "sim", "study", "report"])
 def test_subpackage_exports_its_public_names(sub):
     import importlib
 

@@ -14,6 +14,7 @@ the stages before it:
               the designed controllers and their cache
 ``control``   the Controller protocol, the control laws, the MRC and PI controllers
 ``measure``   sensors, estimators, a controller on estimated measurements
+``export``    the MRC controller and its estimators as a DISCON shared library (C)
 ``sim``       the simulator (compiled kernel, ``simulate``, ``simulate_batch``, inputs)
 ``study``     scenarios, the controller registry, metrics, evaluation, Monte Carlo
 ``report``    tables, the book's figures, the chapters' studies, plots
@@ -31,7 +32,7 @@ import importlib
 from wtmrc._version import __version__  # noqa: F401
 
 #: The subpackages, in pipeline order (each imports only from those before it).
-SUBPACKAGES = ("plant", "design", "control", "measure", "sim", "study", "report")
+SUBPACKAGES = ("plant", "design", "control", "measure", "export", "sim", "study", "report")
 
 
 def _public_names() -> list[str]:

@@ -45,7 +45,8 @@ from wtmrc.exceptions import (
 __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
 #: Module names (in :mod:`wtmrc.commands`) of the sub-commands, in help order.
-COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo", "turbine")
+COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo", "turbine",
+                                    "export_discon")
 
 
 def _load_commands() -> list[ModuleType]:

@@ -91,3 +91,9 @@ class TurbineFileError(ValueError):
 
 class UnknownGroupError(ValueError):
     """A figure group that :data:`GROUPS` does not have."""
+
+
+class ExportError(ValueError):
+    """Exporting a controller as a DISCON library failed: no C compiler, a failed compile, a controller the
+    C port does not support, or a parameter file that does not read back; the message says which and what
+    to do."""
