@@ -46,6 +46,7 @@ parts:
         - file: book/api/design
         - file: book/api/control
         - file: book/api/measure
+        - file: book/api/export
         - file: book/api/sim
         - file: book/api/study
         - file: book/api/report

@@ -6,7 +6,7 @@ import fails here on the next run, before anyone has to find it in a traceback.
 The rules:
 
 * the layers, lowest first: the base modules (``_version``, ``exceptions``, ``_validation``, ``_io``),
-  then ``plant``, ``design``, ``control``, ``measure``, ``sim``, ``study``, ``report`` and the
+  then ``plant``, ``design``, ``control``, ``measure``, ``export``, ``sim``, ``study``, ``report`` and the
   command line (``cli``, ``commands``, ``__main__``). A module imports wtmrc modules of its own
   layer or of lower ones only;
 * inside a layer the modules form no circle;

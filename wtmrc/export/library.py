@@ -55,11 +55,12 @@ from wtmrc.control.avrswap import RECORDS
 from wtmrc.exceptions import ExportError
 from wtmrc.export.parameters import PARAMETER_FORMAT_VERSION, write_parameters
 
-__all__ = ["DISCON_SOURCE", "DISCON_HEADER", "DISCON_LIBRARY", "DISCON_PARAMETERS", "DISCON_COMPILE_FLAGS", "header_text", "compiler",
-           "compile_library", "export_discon"]
+__all__ = ["DISCON_SOURCE", "DISCON_HEADER", "DISCON_LIBRARY", "DISCON_PARAMETERS", "DISCON_COMPILE_FLAGS",
+           "header_text", "compiler", "compile_library", "export_discon"]
 
 #: File names in the export folder.
-DISCON_SOURCE, DISCON_HEADER, DISCON_LIBRARY, DISCON_PARAMETERS = "wtmrc_discon.c", "wtmrc_discon.h", "libwtmrc_discon.so", "wtmrc_discon.in"
+DISCON_SOURCE, DISCON_HEADER = "wtmrc_discon.c", "wtmrc_discon.h"
+DISCON_LIBRARY, DISCON_PARAMETERS = "libwtmrc_discon.so", "wtmrc_discon.in"
 #: Flags of the compile (``-ffp-contract=off``: no fused multiply-add, the arithmetic as written).
 DISCON_COMPILE_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-shared", "-fPIC")
 #: What to install when there is no C compiler.
@@ -153,7 +154,8 @@ def export_discon(controller, folder, *, references=None, beta_max: float | None
         write_text(tmp / DISCON_HEADER, header_text())
         compile_library(tmp / DISCON_SOURCE, tmp / DISCON_LIBRARY, cc=cc)
         out = {}
-        for key, name in (("source", DISCON_SOURCE), ("header", DISCON_HEADER), ("parameters", DISCON_PARAMETERS), ("library", DISCON_LIBRARY)):
+        for key, name in (("source", DISCON_SOURCE), ("header", DISCON_HEADER), ("parameters", DISCON_PARAMETERS),
+                          ("library", DISCON_LIBRARY)):
             os.replace(tmp / name, folder / name)
             out[key] = folder / name
         return out

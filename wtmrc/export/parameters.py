@@ -294,6 +294,9 @@ def read_parameters(source) -> dict:
         values = tokens[k + 2:k + 2 + n]
         if len(values) != n or any(v.startswith("[") for v in values):
             raise ExportError(f"entry {tok!r} has count {n} but {len(values)} values follow")
-        section[tok] = np.array([float(v) for v in values])
+        try:
+            section[tok] = np.array([float(v) for v in values])
+        except ValueError:
+            raise ExportError(f"entry {tok!r} holds a value that is not a number: {values}") from None
         k += 2 + n
     return out

@@ -1,0 +1,252 @@
+"""The exported DISCON library (wtmrc.export): the C port against the Python controller, the parameter
+file, the command.
+
+The C compiler is part of the test environment (the image has gcc): without it these tests fail with the
+install hint, they do not skip.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from wtmrc import cli
+from wtmrc.control import avrswap
+from wtmrc.exceptions import ExportError
+from wtmrc.export.library import DISCON_LIBRARY, DISCON_PARAMETERS, compiler, export_discon, header_text
+from wtmrc.export.parameters import (
+    PARAMETER_FORMAT_VERSION,
+    exported_controller,
+    parameter_text,
+    read_parameters,
+)
+from wtmrc.export.replay import DisconLibrary, replay, replay_differences
+from wtmrc.measure.measured import EstimatedMeasurements
+from wtmrc.plant.cq_table import cq_table_of
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.sim.inputs import References
+from wtmrc.study.registry import build
+from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent
+
+#: Tolerances of the replay (the task's): pitch in deg, torque in p.u. of rated torque.
+PITCH_TOLERANCE_DEG = 0.01
+TORQUE_TOLERANCE_PU = 1e-3
+SEED = 3
+
+
+@pytest.fixture(scope="module")
+def params():
+    return nrel5mw()
+
+
+@pytest.fixture(scope="module")
+def mrc():
+    return build("mrc-2dof")
+
+
+@pytest.fixture(scope="module")
+def turbulent_refs(params):
+    return References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory, mrc, turbulent_refs):
+    """mrc-2dof (default estimators) exported with the turbulent scenario's torque steps."""
+    compiler()  # fails with the install hint where there is no C compiler
+    folder = tmp_path_factory.mktemp("export")
+    return export_discon(mrc, folder, references=turbulent_refs, title="test")
+
+
+def _private_copy(files, tmp_path, name="lib.so"):
+    """A copy of the library under its own name: a DISCON keeps its state per loaded file."""
+    path = tmp_path / name
+    shutil.copyfile(files["library"], path)
+    return DisconLibrary(path, files["parameters"])
+
+
+def _steady_records(params, op, wind):
+    return dict(TIME=0.0, COMMUNICATION_INTERVAL=0.01, GENERATOR_SPEED=op[0] * params.n_G, ROTOR_SPEED=op[0],
+                BLADE1_PITCH=op[1], GENERATOR_TORQUE=op[2], HUB_WIND_SPEED=wind)
+
+
+# --------------------------------------------------------------------------------------
+# The C port against the Python controller, sample by sample
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("wind_speed, duration", [(16.0, 100.0), (12.0, 40.0)])
+def test_replay_matches_the_python_controller(exported, mrc, params, tmp_path, wind_speed, duration):
+    wrapper = EstimatedMeasurements(mrc, seed=SEED)
+    result = turbulent(wind_speed, seed=SEED, duration=duration, controller=wrapper, output_dt=0.01)
+    assert not result.diverged, result.message
+    lib = _private_copy(exported, tmp_path)
+    demands = replay(lib, result, wrapper, params)
+    diff = replay_differences(result, demands, params)
+    print(f"\nreplay {wind_speed:g} m/s, {duration:g} s, seed {SEED}: max |d pitch| = {diff['pitch_deg']:.3g} deg, "
+          f"max |d torque| = {diff['torque_pu']:.3g} p.u.")
+    assert diff["pitch_deg"] < PITCH_TOLERANCE_DEG
+    assert diff["torque_pu"] < TORQUE_TOLERANCE_PU
+    if wind_speed == 12.0:  # the run visits what only this wind speed exercises
+        speed_pu = result.generator_speed / params.omega_g_rated
+        assert speed_pu.min() < 0.90, "the derating band was not reached"
+        assert np.any(result.pitch_deg <= math.degrees(params.beta_min) + 1e-9), "the pitch never saturated"
+        assert np.any(result.pitch_command_deg < math.degrees(params.beta_min) - 0.1), "no anti-windup episode"
+
+
+def test_status_zero_demands_the_steady_state_and_nothing_is_written_to_the_cwd(exported, params, tmp_path,
+                                                                                  monkeypatch):
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    lib = _private_copy(exported, tmp_path)
+    fail, msg = lib.call(0, **_steady_records(params, (1.2, 0.2, 40000.0), 16.0))
+    assert (fail, msg) == (0, "")
+    assert lib[avrswap.DEMANDED_PITCH] == pytest.approx(0.2, abs=1e-7)
+    assert lib[avrswap.DEMANDED_BLADE3_PITCH] == lib[avrswap.DEMANDED_PITCH]
+    assert lib[avrswap.DEMANDED_GENERATOR_TORQUE] == pytest.approx(40000.0)
+    assert (lib[avrswap.GENERATOR_CONTACTOR], lib[avrswap.PITCH_OVERRIDE], lib[avrswap.TORQUE_OVERRIDE]) == (1, 0, 0)
+    assert lib.call(-1) == (0, "")
+    assert list(cwd.iterdir()) == []
+
+
+def test_status_one_before_the_first_call_fails(exported, tmp_path):
+    lib = _private_copy(exported, tmp_path)
+    fail, msg = lib.call(1, TIME=0.0)
+    assert fail < 0 and "before the first call" in msg
+
+
+def test_a_communication_interval_other_than_the_sample_period_fails(exported, params, tmp_path):
+    lib = _private_copy(exported, tmp_path)
+    records = {**_steady_records(params, (1.2, 0.2, 40000.0), 16.0), "COMMUNICATION_INTERVAL": 0.02}
+    fail, msg = lib.call(0, **records)
+    assert fail < 0 and "communication interval" in msg and "sample_period" in msg
+
+
+# --------------------------------------------------------------------------------------
+# The parameter file
+# --------------------------------------------------------------------------------------
+
+
+def test_parameter_file_round_trip(mrc, turbulent_refs, params):
+    wrapper = exported_controller(mrc)
+    data = read_parameters(parameter_text(wrapper, references=turbulent_refs))
+    cp = np.asarray(mrc.kernel_parameters)
+    law = mrc.law
+    np.testing.assert_array_equal(data["pdc_law"]["K"], law.K.ravel())
+    np.testing.assert_array_equal(data["pdc_law"]["rules"], law.rules)
+    np.testing.assert_array_equal(data["pdc_law"]["x_bar0"], law.x_bar0.ravel())
+    np.testing.assert_array_equal(data["pdc_law"]["K_w"], law.K_w.ravel())
+    np.testing.assert_array_equal(data["mrc"]["A_r"], mrc.reference.A_r.ravel())
+    assert data["mrc"]["derate"][0] == 1.0 and data["mrc"]["optimal_mode_c2"][0] == cp[7]
+    np.testing.assert_array_equal(data["observer"]["gains"], wrapper.observer.K.ravel())
+    np.testing.assert_array_equal(data["observer"]["rules"], wrapper.observer.rules)
+    np.testing.assert_array_equal(data["cq_table"]["cells"], cq_table_of(wrapper.aero).arrays[2])
+    schedule = data["references"]["schedule"].reshape(-1, 3)
+    assert schedule[0].tolist() == [0.0, params.omega_r_rated, params.T_g_rated]
+    assert schedule[1:, 0].tolist() == list(TURBULENT_TORQUE_STEPS.times)
+    np.testing.assert_allclose(schedule[1:, 2], np.array(TURBULENT_TORQUE_STEPS.values) * params.T_g_rated)
+
+
+def _broken(exported, tmp_path, change):
+    text = change(exported["parameters"].read_text())
+    path = tmp_path / "broken.in"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("change, expected", [
+    (lambda s: s.replace(f"wtmrc-discon-parameters {PARAMETER_FORMAT_VERSION}", "wtmrc-discon-parameters 99", 1),
+     "is version 99; this library reads version 1"),
+    (lambda s: s[: len(s) // 2], "ends inside the values of cells"),
+    (lambda s: s[: s.index("[references]")], "ends early: missing [references]"),
+    (lambda s: s.replace("gear_ratio 1 ", "gear_ratio 2 1.0 ", 1), "gear_ratio has count 2, expected 1"),
+    (lambda s: s.replace("[observer]", "1.5\n[observer]", 1), "'[observer]' expected, found '1.5'"),
+    (lambda s: s + "extra 1 2.0\n", "has data after the last entry"),
+    (lambda s: s.replace("readings_used 1 2", "readings_used 1 3", 1), "corrected_states has count 2, expected 3"),
+])
+def test_a_wrong_parameter_file_fails_with_a_message(exported, params, tmp_path, change, expected):
+    path = _broken(exported, tmp_path, change)
+    shutil.copyfile(exported["library"], tmp_path / "lib.so")
+    lib = DisconLibrary(tmp_path / "lib.so", path)
+    fail, msg = lib.call(0, **_steady_records(params, (1.2, 0.2, 40000.0), 16.0))
+    assert fail < 0
+    assert expected in msg, msg
+
+
+def test_a_missing_parameter_file_fails(exported, params, tmp_path):
+    shutil.copyfile(exported["library"], tmp_path / "lib.so")
+    lib = DisconLibrary(tmp_path / "lib.so", tmp_path / "missing.in")
+    fail, msg = lib.call(0, **_steady_records(params, (1.2, 0.2, 40000.0), 16.0))
+    assert fail < 0 and "cannot be opened" in msg
+
+
+def test_read_parameters_refuses_another_version(exported):
+    text = exported["parameters"].read_text().replace("wtmrc-discon-parameters 1", "wtmrc-discon-parameters 2", 1)
+    with pytest.raises(ExportError, match="version 2; this wtmrc reads version 1"):
+        read_parameters(text)
+
+
+def test_the_header_names_every_record():
+    text = header_text()
+    for record in avrswap.RECORDS:
+        assert f"#define WTMRC_R_{record.name} {record.number} " in text
+    assert f"#define WTMRC_FORMAT_VERSION {PARAMETER_FORMAT_VERSION}" in text
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"wind_estimator": "ekf"}, "drive-train observer with its own wind state"),
+    ({"monitors": ("ekf",)}, "no monitor"),
+])
+def test_unsupported_estimator_options_are_refused(mrc, options, match):
+    with pytest.raises(ExportError, match=match):
+        exported_controller(EstimatedMeasurements(mrc, seed=1, **options))
+
+
+def test_a_pi_baseline_is_refused():
+    with pytest.raises(ExportError, match="MRC PDC controller"):
+        exported_controller(build("pi"))
+
+
+# --------------------------------------------------------------------------------------
+# The command
+# --------------------------------------------------------------------------------------
+
+
+def test_command_writes_the_four_files(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["export-discon", "--controller", "mrc-2dof", "--scenario", "turbulent", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["wtmrc_discon.c", "wtmrc_discon.h", DISCON_LIBRARY, DISCON_PARAMETERS])
+    assert "libwtmrc_discon.so" in capsys.readouterr().out
+
+
+def _fails_with_one_line(argv, capsys, *needles):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    for needle in needles:
+        assert needle in err
+
+
+def test_command_refuses_a_pi_controller(tmp_path, capsys):
+    out = tmp_path / "out"
+    _fails_with_one_line(["export-discon", "--controller", "pi", "--out", str(out)], capsys, "PI baseline")
+    assert not out.exists()
+
+
+def test_command_without_a_compiler(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("CC", "/nonexistent")
+    out = tmp_path / "out"
+    _fails_with_one_line(["export-discon", "--out", str(out)], capsys, "/nonexistent", "apt-get install gcc")
+    assert not out.exists()
+
+
+def test_command_with_a_failing_compiler_leaves_nothing(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("CC", "false")
+    out = tmp_path / "out"
+    out.mkdir()
+    _fails_with_one_line(["export-discon", "--out", str(out)], capsys, "failed")
+    assert list(out.iterdir()) == []
