@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from wtmrc.export.parameters import (
 )
 from wtmrc.export.replay import DisconLibrary, replay, replay_differences
 from wtmrc.measure.measured import EstimatedMeasurements
+from wtmrc.measure.sensors import SensorSettings
 from wtmrc.plant.cq_table import cq_table_of
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.sim.inputs import References
@@ -94,6 +96,25 @@ def test_replay_matches_the_python_controller(exported, mrc, params, tmp_path, w
         assert speed_pu.min() < 0.90, "the derating band was not reached"
         assert np.any(result.pitch_deg <= math.degrees(params.beta_min) + 1e-9), "the pitch never saturated"
         assert np.any(result.pitch_command_deg < math.degrees(params.beta_min) - 0.1), "no anti-windup episode"
+
+
+def test_replay_with_a_rotor_speed_sensor(mrc, params, turbulent_refs, tmp_path):
+    """An observer that also corrects with the rotor-speed reading (record 21): three readings."""
+    wrapper = EstimatedMeasurements(mrc, SensorSettings(rotor_speed_measured=True), seed=SEED)
+    assert wrapper.observer.corrected_states == [0, 1, 3]
+    result = turbulent(14.0, seed=SEED, duration=30.0, controller=wrapper, output_dt=0.01)
+    files = export_discon(wrapper, tmp_path, references=turbulent_refs)
+    diff = replay_differences(result, replay(DisconLibrary(files["library"], files["parameters"]), result,
+                                             wrapper, params), params)
+    assert diff["pitch_deg"] < PITCH_TOLERANCE_DEG and diff["torque_pu"] < TORQUE_TOLERANCE_PU, diff
+
+
+def test_the_library_exports_one_symbol(exported):
+    nm = shutil.which("nm")
+    assert nm is not None, "nm (binutils, installed with gcc) is needed to list the library's symbols"
+    out = subprocess.run([nm, "-D", "--defined-only", str(exported["library"])], capture_output=True, text=True,
+                         check=True).stdout
+    assert [line.split()[-1] for line in out.splitlines() if line.strip()] == ["DISCON"]
 
 
 def test_status_zero_demands_the_steady_state_and_nothing_is_written_to_the_cwd(exported, params, tmp_path,

@@ -39,6 +39,18 @@ records 45 and 42-44 (rad), generator torque in 47 (N m), 35 = 1, 36 = 0,
 ``STATUS`` -1 frees the state. Record 3 (the communication interval) must equal
 the parameter file's sample period. A failure (a file that does not read, an
 observer that lost track) is ``aviFAIL = -1`` with the reason in ``avcMSG``.
+
+A sampled controller
+--------------------
+One call is one sample: one command and one Runge-Kutta step of the
+controller's states over the sample period, the command held in between. This
+is what :func:`wtmrc.sim.simulate` does with estimated measurements where its
+step equals the sensors' period (the NREL 5 MW's 0.01 s, and the replay of
+``tests/test_export_discon.py`` agrees with it to float32 rounding); with a
+shorter simulator step (the IEA 15 MW turbine file's 0.002 s) the Python
+wrapper holds the estimates but evaluates the law at every step, so the two
+then differ by that sampling. Grid faults (lifted torque limits) are not seen
+by the library: it always applies the turbine's limits.
 """
 
 from __future__ import annotations
