@@ -234,7 +234,8 @@ def parameter_text(controller, *, references=None, beta_max: float = DEFAULT_BET
     rows = schedule_rows(references, p)
     if not (math.isfinite(beta_max) and beta_max > p.beta_min):
         raise ValueError(f"beta_max must be finite and above beta_min = {p.beta_min!r} rad, got {beta_max!r}")
-    lines = [f"{PARAMETER_MAGIC} {PARAMETER_FORMAT_VERSION}", f"# written by wtmrc {__version__}" + (f": {title}" if title else ""),
+    lines = [f"{PARAMETER_MAGIC} {PARAMETER_FORMAT_VERSION}",
+             f"# written by wtmrc {__version__}" + (f": {title}" if title else ""),
              "# every number in SI (rad, rad/s, N m, m/s, s); the format: wtmrc.export.parameters", "",
              "[interface]"]
     lines += _entry("sample_period", [w.period], note="s, the communication interval")
@@ -278,7 +279,8 @@ def read_parameters(source) -> dict:
     if len(tokens) < 2 or tokens[0] != PARAMETER_MAGIC:
         raise ExportError(f"not a wtmrc DISCON parameter file: it does not start with {PARAMETER_MAGIC!r}")
     if tokens[1] != str(PARAMETER_FORMAT_VERSION):
-        raise ExportError(f"the parameter file is version {tokens[1]}; this wtmrc reads version {PARAMETER_FORMAT_VERSION}")
+        raise ExportError(f"the parameter file is version {tokens[1]}; this wtmrc reads version "
+                          f"{PARAMETER_FORMAT_VERSION}")
     out: dict = {}
     section = None
     k = 2
