@@ -6,7 +6,7 @@ import fails here on the next run, before anyone has to find it in a traceback.
 The rules:
 
 * the layers, lowest first: the base modules (``_version``, ``exceptions``, ``_validation``, ``_io``),
-  then ``plant``, ``design``, ``control``, ``measure``, ``sim``, ``study``, ``report`` and the
+  then ``plant``, ``design``, ``control``, ``measure``, ``export``, ``sim``, ``study``, ``report`` and the
   command line (``cli``, ``commands``, ``__main__``). A module imports wtmrc modules of its own
   layer or of lower ones only;
 * inside a layer the modules form no circle;
@@ -37,6 +37,7 @@ LAYERS = (
     ("design", ("wtmrc.design",)),
     ("control", ("wtmrc.control",)),
     ("measure", ("wtmrc.measure",)),
+    ("export", ("wtmrc.export",)),
     ("sim", ("wtmrc.sim",)),
     ("study", ("wtmrc.study",)),
     ("report", ("wtmrc.report",)),
@@ -195,7 +196,7 @@ def test_longest_chain_of_imports():
     assert len(chain) <= MAX_CHAIN, f"{len(chain)} modules: " + " <- ".join(chain)
 
 
-@pytest.mark.parametrize("sub", ["plant", "design", "control", "measure", "sim", "study", "report"])
+@pytest.mark.parametrize("sub", ["plant", "design", "control", "measure", "export", "sim", "study", "report"])
 def test_subpackage_exports_its_public_names(sub):
     import importlib
 
