@@ -1,10 +1,10 @@
 """The MRC controller as a DISCON shared library: C source, parameter file, compile step.
 
-:func:`export_discon` writes the generic C library (wtmrc's MRC PDC law and its
+:func:`~wtmrc.export.library.export_discon` writes the generic C library (wtmrc's MRC PDC law and its
 estimators, ported to C99), its avrSWAP header, the compiled
 ``libwtmrc_discon.so`` and the design's parameter file, which OpenFAST's
 ServoDyn, Bladed or QBlade load as any Bladed-style controller;
-:func:`replay` checks a library against a Python run, call by call.
+:func:`~wtmrc.export.replay.replay` checks a library against a Python run, call by call.
 """
 
 from __future__ import annotations

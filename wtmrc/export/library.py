@@ -96,7 +96,7 @@ def compiler(cc: str | None = None) -> list[str]:
 
     Raises
     ------
-    ExportError
+    wtmrc.exceptions.ExportError
         If the program is not found, naming it and what to install.
     """
     spec = cc if cc is not None else (os.environ.get("CC") or "cc")
@@ -111,7 +111,7 @@ def compile_library(source: Path, output: Path, *, cc: str | None = None) -> Pat
 
     Raises
     ------
-    ExportError
+    wtmrc.exceptions.ExportError
         No compiler, or the compile failed (its first error line in the message).
     """
     cmd = compiler(cc) + list(DISCON_COMPILE_FLAGS) + ["-o", str(output), str(source), "-lm"]
@@ -150,7 +150,7 @@ def export_discon(controller, folder, *, references=None, beta_max: float | None
 
     Raises
     ------
-    ExportError
+    wtmrc.exceptions.ExportError
         An unsupported controller, no C compiler or a failed compile; nothing is
         then left in ``folder``.
     """

@@ -8,7 +8,7 @@ controller :class:`wtmrc.control.mrc_controller.MRCPDCController`) and reads it
 back (:func:`read_parameters`).
 
 Format (version :data:`PARAMETER_FORMAT_VERSION`)
----------------------------------------
+-------------------------------------------------
 Plain text, whitespace separated; ``#`` starts a comment to the end of the line.
 The first line is ``wtmrc-discon-parameters VERSION``. Then sections in a fixed
 order, each a ``[name]`` line, each holding entries in a fixed order, each entry
@@ -95,7 +95,7 @@ def exported_controller(controller, *, sensors=None, params=None, aero=None) -> 
 
     Raises
     ------
-    ExportError
+    wtmrc.exceptions.ExportError
         For anything the C port does not run: another controller (a PI
         baseline, a subclass that may change the law), another wind estimator
         than the drive-train observer's own wind state, monitors, or a speed filter.
@@ -271,7 +271,7 @@ def read_parameters(source) -> dict:
 
     Raises
     ------
-    ExportError
+    wtmrc.exceptions.ExportError
         Naming what is wrong.
     """
     text = source if isinstance(source, str) and "\n" in source else Path(source).read_text(encoding="utf-8")
