@@ -12,7 +12,8 @@ exit  meaning
 ====  ==========================================================================
 0     success
 1     the work failed: a simulation diverged, a synthesis failed
-      (:class:`~wtmrc.exceptions.SynthesisError`), a file could not be written
+      (:class:`~wtmrc.exceptions.SynthesisError`), a DISCON library failed
+      during a run (:class:`~wtmrc.exceptions.DisconFailed`), a file could not be written
       (disk full, ...), memory ran out, or an unexpected internal error (set
       ``WTMRC_TRACEBACK=1`` to see its traceback)
 2     bad input: a usage error or a :class:`ValueError` raised by a command
@@ -37,6 +38,7 @@ from wtmrc._version import __version__
 from wtmrc._io import describe_os_error
 from wtmrc.exceptions import (
     ClusterUnavailable,
+    DisconFailed,
     SimulationDiverged,
     SynthesisError,
     WorkerDied,
@@ -150,7 +152,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail("error: out of memory; ask for a smaller run", 1)
     except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
 
-        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable)):
+        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable, DisconFailed)):
             return fail(f"error: {exc}", 1)
         if os.environ.get("WTMRC_TRACEBACK"):
             raise

@@ -7,7 +7,7 @@ They subclass the built-in exceptions, as python-control's do, so that
 from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
-           "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError"]
+           "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError", "DisconInputError", "DisconFailed"]
 
 
 class SynthesisError(RuntimeError):
@@ -91,3 +91,23 @@ class TurbineFileError(ValueError):
 
 class UnknownGroupError(ValueError):
     """A figure group that :data:`GROUPS` does not have."""
+
+
+class DisconInputError(ValueError):
+    """A DISCON controller library or its parameter file cannot be used: a missing file, a file that is
+    not a shared library, a library without a ``DISCON`` entry point, or a parameter file the library
+    rejects at its first call (the message is then the library's own)."""
+
+
+class DisconFailed(RuntimeError):
+    """A DISCON controller library stopped a run: it returned ``aviFAIL < 0`` after its first call.
+
+    Attributes
+    ----------
+    time : float
+        Simulation time of the failing call, s.
+    """
+
+    def __init__(self, message: str, *, time: float):
+        super().__init__(message)
+        self.time = float(time)

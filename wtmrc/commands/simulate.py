@@ -7,7 +7,13 @@ speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` choo
 controller: mrc-2dof (the book's default), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error,
 mrc-block-diagonal (the first reproduction), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and
 pi-rosco-exact with ROSCO's generator-speed filter, ROSCO's linear-fit and the exact per-point
-schedule); an unknown name exits with status 2 and lists the known ones.
+schedule), rosco (NREL's compiled ROSCO 2.10.6 with the turbine's DISCON.IN, from the PyPI
+wheel rosco: `pip install --no-deps rosco==2.10.6`; it has no torque-reference input and
+ignores the scenarios' torque-reference steps) or discon:LIB[:INFILE], any Bladed-style DISCON
+library LIB with its parameter file INFILE (paths relative to the working directory); an
+unknown name exits with status 2 and lists the known ones. A DISCON library that cannot be
+loaded, has no DISCON symbol or rejects its parameter file at the first call exits with
+status 2; one that fails later in the run (aviFAIL < 0) with status 1 and its own message.
 
 The CSV has a header row with the columns of wtmrc.sim.COLUMNS (SI units, pitch
 in degrees). Exit status 0 on success, 1 if the simulation diverged (the CSV then
@@ -27,7 +33,10 @@ then adds the columns wind_speed_estimate, rotor_speed_estimate and
 torsion_angle_estimate, and its premise column is the premise the controller
 got, built from the wind estimate. An estimator that loses track (its estimate
 leaves the rotor table's range) ends the run like a divergence, with its time
-(exit 1). The default, ideal, is the paper's assumption: the exact state.
+(exit 1). The default, ideal, is the paper's assumption: the exact state. A DISCON
+controller (rosco, discon:...) runs its own estimators: it gets the sensor readings
+(wtmrc.measure.discon_sensors.MeasuredDiscon, the same noise for the same seed) and its CSV
+has the columns of wtmrc.sim.COLUMNS only.
 """
 
 from __future__ import annotations
@@ -36,6 +45,7 @@ from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
+from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.measured import (
     MEASUREMENTS,
     WIND_ESTIMATORS,
@@ -71,7 +81,9 @@ def add_arguments(parser):
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
     parser.add_argument("--controller", default=None, metavar="NAME",
-                        help=f"one of {', '.join(names())} (default {DEFAULT_CONTROLLER}, the book's)")
+                        help=f"one of {', '.join(names())} (default {DEFAULT_CONTROLLER}, the book's), or "
+                             "discon:LIB[:INFILE], a DISCON library and its parameter file; rosco (NREL's "
+                             "compiled ROSCO) has no torque-reference input and ignores the torque-reference steps")
     parser.add_argument("--anti-windup", action="store_true", default=None,
                         help="conditional integration while an actuator limit is active (default: on for "
                              "mrc-2dof, off for the paper's laws)")
@@ -134,7 +146,7 @@ def run(args) -> int:
         controller=controller, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
         **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
     )
-    if wrap is None:
+    if wrap is None or isinstance(controller, MeasuredDiscon):
         result.to_csv(out)
         message = result.message
     else:

@@ -8,6 +8,9 @@ turbine, each quantity with its unit and source:
 * ``table``: the path of a ROSCO-format ``Cp_Ct_Cq`` file, relative to the
   turbine file's folder, or absolute, or ``"wtmrc:NAME"`` for a table shipped with
   the package (:data:`PACKAGE_DATA`, e.g. ``"wtmrc:Cp_Ct_Cq.NREL5MW.txt"``);
+* ``discon`` (optional): the turbine's DISCON parameter file (ROSCO's ``DISCON.IN``), named as
+  ``table`` is (``"wtmrc:rosco/NREL5MW_DISCON.IN"`` for a shipped one); the ``rosco`` controller of
+  :mod:`wtmrc.study.registry` runs NREL's ROSCO library with it;
 * ``hub_height`` (m), ``tau_T_g_act`` (the generator-torque actuator time
   constant, s), ``dt`` (the simulation step, s);
 * ``[rules]``: the premise wind speeds of the Takagi-Sugeno rules (m/s);
@@ -74,8 +77,8 @@ _DESIGN_KEYS = {
     "torque": ("tau_omega_r", "tau_T_g", "alpha_min", "alpha_max", "theta", "gamma"),
 }
 
-_TOP_KEYS = ("format", "name", "title", "description", "table", "table_source", "hub_height", "tau_T_g_act",
-             "dt", "rules", "iec", "baseline", "design", "parameters")
+_TOP_KEYS = ("format", "name", "title", "description", "table", "table_source", "discon", "hub_height",
+             "tau_T_g_act", "dt", "rules", "iec", "baseline", "design", "parameters")
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +106,8 @@ class Turbine:
         and D-regions of them, :mod:`wtmrc.study.registry` the controllers).
     sources : dict
         ``key -> source`` for every quantity (parameters by field name).
+    discon : pathlib.Path or None
+        Absolute path of the turbine's DISCON parameter file (ROSCO's ``DISCON.IN``), if it names one.
     """
 
     name: str
@@ -120,6 +125,7 @@ class Turbine:
     description: str = ""
     table_source: str = ""
     sources: dict = field(default_factory=dict)
+    discon: Path | None = None
 
     @property
     def rotor_diameter(self) -> float:
@@ -181,11 +187,13 @@ def _shipped_path(name: str) -> Path:
 
 
 def table_reference(table: Path) -> str:
-    """How a turbine file names ``table``: ``"wtmrc:NAME"`` for a shipped table, else its absolute path."""
+    """How a turbine file names ``table`` (or its ``discon`` file): ``"wtmrc:NAME"`` for a file shipped
+    in the package's data (``"wtmrc:rosco/NAME"`` in a subfolder), else its absolute path."""
     table = Path(table).resolve()
-    if table.parent == _data_dir().resolve():
-        return PACKAGE_DATA + table.name
-    return str(table)
+    try:
+        return PACKAGE_DATA + table.relative_to(_data_dir().resolve()).as_posix()
+    except ValueError:
+        return str(table)
 
 
 def resolve_table(reference: str, folder: Path) -> Path:
@@ -301,6 +309,12 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     if not table.is_file():
         raise _err(path, "table", f"no file {str(table)!r} (a relative path is relative to the turbine file's "
                                   f"folder; {PACKAGE_DATA}NAME names a table shipped with wtmrc)")
+    discon = None
+    if "discon" in data:
+        discon = resolve_table(_string(data["discon"], "discon", path), path.parent)
+        if not discon.is_file():
+            raise _err(path, "discon", f"no file {str(discon)!r} (a relative path is relative to the turbine "
+                                       f"file's folder; {PACKAGE_DATA}rosco/NAME names a file shipped with wtmrc)")
     scalars = {k: _quantity(data, k, unit, path, sources) for k, unit in _QUANTITIES.items()}
     if scalars["dt"] > 0.05:
         raise _err(path, "dt.value", f"must be <= 0.05 s, got {scalars['dt']!r}")
@@ -362,7 +376,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
         raise _err(path, "parameters", str(exc)) from None
     return Turbine(name=name, title=title, description=description, params=params, table=table,
                    table_source=table_source, rules=rules, iec_class=iec_class, iec_category=iec_category,
-                   baseline=baseline, design=design, sources=sources, **scalars)
+                   baseline=baseline, design=design, sources=sources, discon=discon, **scalars)
 
 
 # --------------------------------------------------------------------------------------
@@ -404,6 +418,8 @@ def to_toml(turbine: Turbine) -> str:
     out.append(f"table = {_s(table_reference(t.table))}")
     if t.table_source:
         out.append(f"table_source = {_s(t.table_source)}")
+    if t.discon is not None:
+        out.append(f"discon = {_s(table_reference(t.discon))}")
     for k, unit in _QUANTITIES.items():
         out.append(f"{k} = {_q(getattr(t, k), unit, src.get(k))}")
     out += ["", "[rules]", "wind_speeds = [" + ", ".join(_f(v) for v in t.rules) + "]"]

@@ -655,12 +655,18 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     work = np.zeros((6, ns))
     cq = group[0].cq
     if kind == K.KIND_PYTHON:
-        args = [[r.controller for r in group], CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
+        args = [CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
                 WIND.tolist(), REFS.tolist(), FAULT.tolist(), S.tolist(), U.tolist(), REC.tolist(),
                 NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist()]
-        objs, CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
-        K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
-                       RECl, NRl, STl, SPl, INl, wl, EST.tolist())
+        CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
+        objs = [_python_controller(r.controller, Ul[i], Wl[i], dt) for i, r in enumerate(group)]
+        try:
+            K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
+                           RECl, NRl, STl, SPl, INl, wl, EST.tolist())
+        except BaseException:
+            _close_controllers(group)
+            raise
+        _finish_controllers(group, STl, SPl, n_steps * dt)
         S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
         REC = np.array(RECl)
     elif threads > 1 and N > 1:
@@ -681,6 +687,53 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
             r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
              INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
+
+
+class _FedController:
+    """A controller with the optional ``plant_inputs`` method, as the Python loop calls it.
+
+    Before each :meth:`command` the controller's ``plant_inputs(t, u_applied, wind_speed)`` gets
+    the input applied over the previous step (``u0`` at ``t = 0``: the loop's row ``u``, which the
+    loop updates in place) and the hub wind speed at ``t`` (the first block of the loop's wind row).
+    The other methods are the controller's own.
+    """
+
+    def __init__(self, controller, u, wind, dt):
+        self.controller = controller
+        self.state_names = controller.state_names
+        self.derivatives = controller.derivatives
+        self.reference_output = controller.reference_output
+        self._plant_inputs = controller.plant_inputs
+        self._command = controller.command
+        self._u, self._wind, self._dt = u, wind, dt
+
+    def command(self, t, xc, x_plant, z, refs):
+        u = self._u
+        self._plant_inputs(t, (u[0], u[1]), self._wind[round(t / self._dt)])
+        return self._command(t, xc, x_plant, z, refs)
+
+
+def _python_controller(controller, u, wind, dt):
+    """What the Python loop calls: ``controller``, fed first (:class:`_FedController`) if it has ``plant_inputs``."""
+    if callable(getattr(controller, "plant_inputs", None)):
+        return _FedController(controller, u, wind, dt)
+    return controller
+
+
+def _finish_controllers(group, status, stop, t_end) -> None:
+    """Call the optional ``finish(t)`` of each run's controller with the run's last time (its stop, or the end)."""
+    for i, r in enumerate(group):
+        finish = getattr(r.controller, "finish", None)
+        if callable(finish):
+            finish(t_end if status[i] in (K.OK, K.RUNNING) else stop[i])
+
+
+def _close_controllers(group) -> None:
+    """After a run raised: the optional ``close()`` of each run's controller (a library's files are removed)."""
+    for r in group:
+        close = getattr(r.controller, "close", None)
+        if callable(close):
+            close()
 
 
 def _result(run, out) -> SimulationResult:

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from wtmrc.control.discon import DisconController
 from wtmrc.control.speed_filter import LowPassFilter
+from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.measured import (
     EstimatedMeasurements,
     check_measurements,
@@ -29,7 +31,11 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     the estimators' model, not the sensors). A PI baseline with its own
     (continuous) speed filter, e.g. ``"pi-rosco"``, gets ROSCO's discrete
     filter on the measured generator speed instead (:class:`LowPassFilter`
-    at the same corner, ``speed_filter``), so the speed is filtered once.
+    at the same corner, ``speed_filter``), so the speed is filtered once. A
+    DISCON library (:class:`wtmrc.control.discon.DisconController`, e.g.
+    ``"rosco"``) runs its own estimators: it gets the sensor readings,
+    :class:`wtmrc.measure.discon_sensors.MeasuredDiscon` (same sensors, same
+    seed, same noise stream; ``options`` do not apply).
 
     Raises
     ------
@@ -42,6 +48,8 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
         return controller
     inner = resolve(controller, params=params)
     sensors = NREL5MW_SENSORS if sensors is None else sensors
+    if isinstance(inner, DisconController):
+        return MeasuredDiscon(inner, sensors, seed=seed, params=params)
     tau = getattr(inner, "speed_filter_tau", None)
     if tau is not None and options.get("speed_filter") is None and hasattr(inner, "with_speed_filter_tau"):
         # a PI with ROSCO's filter: on sampled sensors the filter is ROSCO's discrete one, on the measured speed

@@ -694,7 +694,7 @@ class CampaignOptions:
         """Every wind speed within the full-load region of the table (and the MRC rules, if an MRC runs)."""
         lo, hi = full_load_range(Aerodynamics(self.params) if self.turbine is None else self.turbine.aero())
         where = "m/s (the full-load region of this table)"
-        if any(CONTROLLERS[n].kind == "mrc" for n in self.controllers):
+        if any(n in CONTROLLERS and CONTROLLERS[n].kind == "mrc" for n in self.controllers):
             rules = DEFAULT_RULES if self.turbine is None else self.turbine.rules
             lo, hi = max(lo, min(rules)), min(hi, max(rules))
             where = "m/s (the full-load region of this table and the MRC controller's rules)"

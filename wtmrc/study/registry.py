@@ -10,7 +10,19 @@ for a turbine:
   partial-load fallback and derating defaults). The controllers of one
   formulation share its designs; they differ only in how the law runs;
 * a PI entry (``kind="pi"``): the keywords of :func:`wtmrc.control.tune_pitch_pi`
-  and of :class:`wtmrc.control.PIBaseline`.
+  and of :class:`wtmrc.control.PIBaseline`;
+* a DISCON entry (``kind="discon"``): a compiled Bladed-style controller library
+  run by :class:`wtmrc.control.discon.DisconController`. ``rosco`` is NREL's
+  ROSCO (the PyPI wheel ``rosco``, :func:`wtmrc.control.discon.rosco_library`)
+  with the turbine's ``DISCON.IN`` (its turbine file's ``discon`` key) and the
+  turbine's own Cp/Ct/Cq table. Besides the names, a spec
+  ``discon:LIB[:INFILE]`` runs any user library ``LIB`` with the parameter
+  file ``INFILE`` (paths relative to the working directory; ``LIB`` without
+  ``:``), wherever a controller name is accepted.
+
+ROSCO as shipped has no torque-reference input: it runs its own torque law
+(constant power above rated for the NREL 5 MW) and ignores the scenarios'
+torque-reference steps.
 
 Building
 --------
@@ -28,7 +40,9 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from pathlib import Path
 
+from wtmrc.control.discon import DEFAULT_INTERVAL, DisconController, rosco_library
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
@@ -47,6 +61,8 @@ __all__ = [
     "build",
     "campaign_controller",
     "check_controller_name",
+    "discon",
+    "DISCON_SPEC",
     "designs",
     "gains",
     "mrc",
@@ -55,8 +71,11 @@ __all__ = [
     "resolve",
 ]
 
-#: The kinds of controller: model-reference control, or a PI baseline.
-KINDS = ("mrc", "pi")
+#: The kinds of controller: model-reference control, a PI baseline, or a DISCON library.
+KINDS = ("mrc", "pi", "discon")
+
+#: Prefix of a user's DISCON library spec, ``discon:LIB[:INFILE]``.
+DISCON_SPEC = "discon:"
 
 
 @dataclass(frozen=True)
@@ -67,7 +86,7 @@ class ControllerEntry:
     ----------
     name : str
         As on the command line.
-    kind : {"mrc", "pi"}
+    kind : {"mrc", "pi", "discon"}
     description : str
         What it is (one sentence, shown by the book and the command line).
     formulation : str or None
@@ -76,7 +95,8 @@ class ControllerEntry:
     options : dict
         MRC: keywords of :func:`wtmrc.design.mrc_controller` (``two_dof``,
         ``anti_windup``, ``partial_load``, ``derate``); PI: keywords of
-        :class:`wtmrc.control.PIBaseline`.
+        :class:`wtmrc.control.PIBaseline`; DISCON: keywords of
+        :class:`wtmrc.control.discon.DisconController` (``settings``).
     tuning : dict
         PI: keywords of :func:`wtmrc.control.tune_pitch_pi` (``fit``); empty for MRC.
 
@@ -104,8 +124,8 @@ class ControllerEntry:
         if self.kind == "mrc" and self.formulation not in FORMULATIONS:
             raise ValueError(f"an MRC entry needs a formulation of {', '.join(FORMULATIONS)}, "
                              f"got {self.formulation!r}")
-        if self.kind == "pi" and (self.formulation is not None):
-            raise ValueError(f"a PI entry has no formulation, got {self.formulation!r}")
+        if self.kind in ("pi", "discon") and (self.formulation is not None):
+            raise ValueError(f"a {self.kind} entry has no formulation, got {self.formulation!r}")
 
 
 _TWO_DOF = {"two_dof": True, "anti_windup": True}
@@ -165,6 +185,12 @@ CONTROLLERS = {e.name: e for e in (
         "pi-rosco-exact", "pi",
         "pi-rosco with the exact per-point schedule instead of ROSCO's linear fit",
         options=dict(_ROSCO_FILTER), tuning={"fit": "exact"}),
+    ControllerEntry(
+        "rosco", "discon",
+        "NREL's compiled ROSCO 2.10.6 (libdiscon.so of the PyPI wheel rosco) with the turbine's DISCON.IN "
+        "and Cp/Ct/Cq table, called every 10 ms; it has no torque-reference input and ignores the "
+        "scenarios' torque-reference steps",
+        options={"settings": {"LoggingLevel": 0}}),
 )}
 
 #: The book's default controller.
@@ -172,23 +198,45 @@ DEFAULT_CONTROLLER = "mrc-2dof"
 
 
 def names(kind: str | None = None) -> tuple[str, ...]:
-    """The names of :data:`CONTROLLERS` (of one ``kind``, ``"mrc"`` or ``"pi"``, if given), in order."""
+    """The names of :data:`CONTROLLERS` (of one ``kind`` of :data:`KINDS`, if given), in order."""
     return tuple(n for n, e in CONTROLLERS.items() if kind is None or e.kind == kind)
 
 
 def check_controller_name(name, kind: str | None = None) -> str:
-    """``name`` if it is in :data:`CONTROLLERS` (and of ``kind``, if given).
+    """``name`` if it is in :data:`CONTROLLERS` (and of ``kind``, if given), or a DISCON spec
+    ``discon:LIB[:INFILE]`` whose files exist (where ``kind`` is None or ``"discon"``).
 
     Raises
     ------
     ValueError
-        Naming the value and listing the allowed names.
+        Naming the value and listing the allowed names; for a spec, naming the missing file.
     """
+    if isinstance(name, str) and name.startswith(DISCON_SPEC) and kind in (None, "discon"):
+        _discon_files(name)
+        return name
     allowed = names(kind)
     if not isinstance(name, str) or name not in allowed:
         what = "baseline" if kind == "pi" else "controller"
-        raise ValueError(f"unknown {what} {name!r}; known {what}s: {', '.join(allowed)}")
+        spec = f", or {DISCON_SPEC}LIB[:INFILE]" if kind in (None, "discon") else ""
+        raise ValueError(f"unknown {what} {name!r}; known {what}s: {', '.join(allowed)}{spec}")
     return name
+
+
+def _discon_files(spec: str) -> tuple:
+    """``(library, infile or None)`` of a spec ``discon:LIB[:INFILE]``, as absolute paths of existing files."""
+    library, _, infile = spec[len(DISCON_SPEC):].partition(":")
+    if not library:
+        raise ValueError(f"controller {spec!r}: a DISCON spec is {DISCON_SPEC}LIB[:INFILE], LIB the library's path")
+    paths = []
+    for what, text in (("library", library), ("parameter file", infile)):
+        if what == "parameter file" and not text:
+            paths.append(None)
+            continue
+        path = Path(text).expanduser().resolve()
+        if not path.is_file():
+            raise ValueError(f"controller {spec!r}: the DISCON {what} {text!r} is not a file")
+        paths.append(path)
+    return tuple(paths)
 
 
 # --------------------------------------------------------------------------------------
@@ -281,6 +329,44 @@ def gains(name: str | None = None, turbine=None):
 # --------------------------------------------------------------------------------------
 
 
+def discon(name: str, *, turbine=None, params=None) -> DisconController:
+    """The DISCON controller ``name`` (``"rosco"``, or a spec ``discon:LIB[:INFILE]``) for ``turbine``.
+
+    ``rosco``: :func:`wtmrc.control.discon.rosco_library` with the turbine's ``discon`` file
+    (default the NREL 5 MW's), the turbine's own Cp/Ct/Cq table as ROSCO's performance file and ROSCO's
+    debug file off (``LoggingLevel 0``: it would be written into the scratch directory and removed,
+    and it costs 20 us a call). A spec: the user's library and parameter file as they are. Both get
+    the turbine's parameters (``params`` without a turbine) and a 10 ms interval (the turbine's step
+    where 10 ms is no multiple of it).
+
+    Raises
+    ------
+    ValueError
+        For another name, a turbine without a ``discon`` file (rosco), a missing file, or a library
+        that cannot be loaded (:class:`wtmrc.exceptions.DisconInputError`, with the install command
+        if the rosco wheel is missing).
+    """
+    t = None if turbine is None else load_turbine(turbine)
+    p = t.params if t is not None else (nrel5mw() if params is None else params)
+    step = t.dt if t is not None else DEFAULT_INTERVAL
+    k = round(DEFAULT_INTERVAL / step)
+    interval = DEFAULT_INTERVAL if k >= 1 and abs(k * step - DEFAULT_INTERVAL) < 1e-9 else step
+    if name.startswith(DISCON_SPEC):
+        library, infile = _discon_files(name)
+        return DisconController(library, infile, params=p, interval=interval, name=name)
+    entry = CONTROLLERS[check_controller_name(name, "discon")]
+    t = load_turbine("nrel5mw") if t is None else t
+    if t.discon is None:
+        raise ValueError(f"turbine {t.name!r} names no DISCON parameter file (its turbine file's key 'discon'), "
+                         f"which {name!r} needs")
+    return DisconController(rosco_library(), t.discon, params=p, interval=interval, performance_table=t.table,
+                            name=name, **entry.options)
+
+
+def _is_discon(name: str) -> bool:
+    return name.startswith(DISCON_SPEC) or CONTROLLERS[name].kind == "discon"
+
+
 def pi(name: str = "pi", params=None, aero=None, *, turbine=None) -> PIBaseline:
     """The PI baseline ``name`` tuned for ``params`` (NREL 5 MW by default) and ``aero``, or for
     ``turbine`` with that turbine's own ROSCO inputs (its ``baseline`` ``omega_n``, ``zeta``, taken
@@ -324,6 +410,8 @@ def build(name: str | None = None, turbine=None, *, params=None, aero=None, anti
         For a name not in :data:`CONTROLLERS` (the message lists them).
     """
     name = DEFAULT_CONTROLLER if name is None else check_controller_name(name)
+    if _is_discon(name):
+        return discon(name, turbine=turbine, params=params)
     if CONTROLLERS[name].kind == "pi":
         return pi(name, params, turbine=turbine)
     return _wrap(gains(name, turbine), anti_windup, coordinates, aero, taus)
@@ -377,9 +465,16 @@ def campaign_controller(name: str, params=None, turbine=None) -> tuple:
     For an MRC name the gains (:func:`gains`) with the options the scenario wraps them with
     (``anti_windup=None``: the controller's own default; deviation coordinates), so that the
     scenario builds the :class:`~wtmrc.control.MRCPDCController` where it runs; for a PI name
-    the tuned :func:`pi` and no options.
+    the tuned :func:`pi` and no options; for a DISCON name or spec the name itself (a spec with
+    absolute paths), which each worker builds into its own :func:`discon` instance (a loaded library
+    does not pickle, and every run needs its own copy).
     """
     name = check_controller_name(name)
+    if _is_discon(name):
+        if name.startswith(DISCON_SPEC):
+            library, infile = _discon_files(name)
+            return DISCON_SPEC + str(library) + ("" if infile is None else f":{infile}"), {}
+        return name, {}
     if CONTROLLERS[name].kind == "pi":
         return pi(name, params, turbine=turbine), {}
     return gains(name, turbine), {"anti_windup": None, "coordinates": "deviation"}

@@ -1,0 +1,531 @@
+"""Any Bladed-style DISCON controller library as a :class:`wtmrc.control.protocol.Controller`.
+
+A DISCON library (NREL's ROSCO, a Bladed or QBlade controller, one exported
+from wtmrc) is a shared object with one C entry point,
+``void DISCON(float *avrSWAP, int *aviFAIL, char *accINFILE, char *avcOUTNAME,
+char *avcMSG)``. :class:`DisconController` loads one with :mod:`ctypes`, fills
+the records of :data:`wtmrc.control.avrswap.RECORDS` before each call and
+takes the pitch and torque demands back; the simulator's Python loop runs it
+(it is no built-in law of the compiled kernel).
+
+Each instance is its own library: a library keeps its state in static (Fortran
+``SAVE``) variables, and ROSCO refuses a second initialisation, so every run
+(every :meth:`DisconController.initial_state`) loads its own copy of the
+library file from a scratch directory of its own (:func:`tempfile.mkdtemp`),
+with its own copy of the parameter file and of the files that file names
+(ROSCO keeps one of them open, and every loaded copy shares one Fortran
+runtime, which refuses a file open twice). Whatever the library writes goes
+there too (``avcOUTNAME`` names a file inside it); the directory is removed at
+the end of the run (:meth:`~DisconController.finish`), by
+:meth:`~DisconController.close` or when the object is garbage collected, so
+nothing is left in the working directory. The library's standard output (ROSCO
+prints a banner, its warnings and a status line every 10 s) goes to a file
+there too: file descriptor 1 is redirected around each call (1 us a call; a
+thread of the same process printing during a call writes into that file).
+
+NREL's ROSCO: :func:`rosco_library` finds ``libdiscon.so`` of the PyPI wheel
+``rosco`` (:data:`ROSCO_INSTALL`); :mod:`wtmrc.study.registry` runs it as the
+``rosco`` controller with the turbine's ``DISCON.IN``.
+"""
+
+from __future__ import annotations
+
+import _ctypes
+import ctypes
+import importlib.util
+import math
+import os
+import re
+import shutil
+import tempfile
+import warnings
+import weakref
+from pathlib import Path
+
+from wtmrc._validation import check_positive
+from wtmrc.control import avrswap as R
+from wtmrc.exceptions import DisconFailed, DisconInputError
+from wtmrc.plant.turbine import nrel5mw
+
+__all__ = ["DEFAULT_INTERVAL", "FILE_KEYS", "ROSCO_INSTALL", "DisconController", "check_library", "rosco_library"]
+
+#: Default communication interval, s: 100 Hz, the NREL 5 MW's simulation step.
+DEFAULT_INTERVAL = 0.01
+
+#: Keys of a ROSCO-format parameter file whose value is a file name (relative to that file): the copy
+#: of the parameter file in the scratch directory names a copy of each file there instead.
+FILE_KEYS = ("PerfFileName", "OL_Filename")
+
+# zero-based indices of the records written on every call
+_STATUS, _TIME = R.STATUS - 1, R.TIME - 1
+_PITCH = (R.BLADE1_PITCH - 1, R.BLADE2_PITCH - 1, R.BLADE3_PITCH - 1)
+_PITCH_NOW, _P_SHAFT, _P_EL = R.DEMANDED_PITCH_CURRENT - 1, R.SHAFT_POWER - 1, R.ELECTRICAL_POWER - 1
+_W_G, _W_R, _T_G, _V = R.GENERATOR_SPEED - 1, R.ROTOR_SPEED - 1, R.GENERATOR_TORQUE - 1, R.HUB_WIND_SPEED - 1
+_AZIMUTH = R.AZIMUTH - 1
+_OUT_PITCH, _OUT_TORQUE = R.DEMANDED_PITCH - 1, R.DEMANDED_GENERATOR_TORQUE - 1
+
+_FILE_LINE = re.compile(r'^(\s*)"([^"]*)"(\s*!\s*(\w+).*)$')
+_VALUE_LINE = re.compile(r'^(\s*)(\S+)(\s+!\s*(\w+).*)$')
+
+
+def _checked_file(what: str, path) -> Path:
+    """``path`` as an absolute :class:`Path` of an existing file, else :class:`DisconInputError`."""
+    p = Path(os.fsdecode(path)).expanduser()
+    if not p.is_file():
+        raise DisconInputError(f"{what} {str(path)!r} is not a file")
+    return p.resolve()
+
+
+def check_library(library) -> Path:
+    """The absolute path of ``library`` if it is a shared library with a ``DISCON`` symbol.
+
+    Loading it runs no controller code (a DISCON library initialises at its
+    first call); it also loads the libraries it depends on, found through its
+    own run path, so that a copy of it elsewhere finds them loaded.
+
+    Raises
+    ------
+    DisconInputError
+        For a missing file, a file the dynamic loader refuses (not a shared
+        library, or one for another machine) or one without ``DISCON``.
+    """
+    path = _checked_file("DISCON library", library)
+    _load(path)
+    return path
+
+
+def _load(path: Path) -> ctypes.CDLL:
+    try:
+        lib = ctypes.CDLL(str(path), mode=os.RTLD_LOCAL | os.RTLD_NOW)
+    except OSError as exc:
+        reason = str(exc).split(": ", 1)[-1] if str(exc).startswith(str(path)) else str(exc)
+        raise DisconInputError(f"DISCON library {str(path)!r} cannot be loaded as a shared library: {reason}") from None
+    if not hasattr(lib, "DISCON"):
+        raise DisconInputError(f"DISCON library {str(path)!r} has no DISCON symbol (the Bladed-style entry point "
+                               "void DISCON(float *avrSWAP, int *aviFAIL, char *accINFILE, char *avcOUTNAME, "
+                               "char *avcMSG))")
+    return lib
+
+
+def _text(buffer) -> str:
+    """A C string buffer as one line of text."""
+    return " ".join(buffer.value.decode("utf-8", "replace").split())
+
+
+class _Instance:
+    """One run's copy of the library: its scratch directory, handle, swap array and string buffers."""
+
+    def __init__(self, library: Path, infile: Path | None, performance_table: Path | None, settings: dict):
+        self.directory = Path(tempfile.mkdtemp(prefix="wtmrc-discon-"))
+        self.handle = None
+        self.stdout = self.saved = None
+        try:
+            copy = self.directory / library.name
+            shutil.copyfile(library, copy)
+            lib = _load(copy)
+            self.handle = lib._handle
+            self.fn = lib.DISCON
+            self.fn.restype = None
+            self.flushes = _flushes(lib)
+            name = _copy_infile(infile, self.directory, performance_table, settings) if infile is not None else ""
+            self.stdout = os.open(self.directory / "stdout.txt", os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
+            self.saved = os.dup(1)
+        except BaseException:
+            self.close()
+            raise
+        self.swap = (ctypes.c_float * R.SWAP_SIZE)()
+        self.fail = ctypes.c_int(0)
+        self.infile = ctypes.create_string_buffer(os.fsencode(name))
+        self.outname = ctypes.create_string_buffer(os.fsencode(str(self.directory / "discon")))
+        self.message = ctypes.create_string_buffer(R.MESSAGE_SIZE)
+        self.args = (self.swap, ctypes.byref(self.fail), self.infile, self.outname, self.message)
+
+    def call(self) -> int:
+        """One call of ``DISCON``, the library's standard output into the scratch directory; ``aviFAIL``."""
+        self.fail.value = 0
+        os.dup2(self.stdout, 1)
+        try:
+            self.fn(*self.args)
+            for flush in self.flushes:  # buffered output written now, into the file, not at exit
+                flush(None)
+        finally:
+            os.dup2(self.saved, 1)
+        return self.fail.value
+
+    def close(self) -> None:
+        handle, self.handle = self.handle, None
+        if handle is not None:
+            _dlclose(handle)
+        for fd in (self.stdout, self.saved):
+            if fd is not None:
+                os.close(fd)
+        self.stdout = self.saved = None
+        if self.directory is not None:
+            shutil.rmtree(self.directory, ignore_errors=True)
+            self.directory = None
+
+
+def _flushes(lib) -> tuple:
+    """The flush functions of the runtimes ``lib`` may print through: C's ``fflush`` and, for a
+    Fortran library, gfortran's ``FLUSH`` (both flush every stream or unit when given NULL)."""
+    out = [ctypes.CDLL(None).fflush]
+    for name in ("_gfortran_flush_i4",):
+        if hasattr(lib, name):
+            out.append(getattr(lib, name))
+    for f in out:
+        f.restype = None
+    return tuple(out)
+
+
+def _dlclose(handle) -> None:
+    try:
+        _ctypes.dlclose(handle)
+    except (AttributeError, OSError):  # pragma: no cover - platforms without dlclose
+        pass
+
+
+def _setting_lines(lines: list, settings: dict) -> dict:
+    """``{key: line index}`` of the ROSCO-format lines ``VALUE ! KEY`` of ``settings``' keys."""
+    found = {}
+    for i, line in enumerate(lines):
+        m = _VALUE_LINE.match(line.rstrip("\r\n"))
+        if m is not None and m.group(4) in settings and m.group(4) not in found:
+            found[m.group(4)] = i
+    return found
+
+
+def _check_settings(infile: Path | None, settings: dict) -> dict:
+    """``settings`` as ``{str: str}`` if ``infile`` has a line for each key, else :class:`DisconInputError`."""
+    settings = {str(k): str(v) for k, v in settings.items()}
+    if settings and infile is None:
+        raise DisconInputError("settings need a DISCON parameter file (infile) to change")
+    if settings:
+        found = _setting_lines(infile.read_bytes().decode("latin-1").splitlines(), settings)
+        missing = sorted(set(settings) - set(found))
+        if missing:
+            raise DisconInputError(f"DISCON parameter file {str(infile)!r} has no line 'VALUE ! {missing[0]}' "
+                                   "(settings change lines of ROSCO's format)")
+    return settings
+
+
+def _copy_infile(infile: Path, directory: Path, performance_table: Path | None, settings: dict) -> str:
+    """Copy ``infile`` into ``directory`` with its :data:`FILE_KEYS` files copied beside it; the copy's path.
+
+    Lines of ROSCO's form ``"NAME"  ! KEY - ...`` with ``KEY`` in :data:`FILE_KEYS` and an existing
+    ``NAME`` (relative to ``infile``'s folder) name the copy instead; ``performance_table``, if given,
+    replaces the ``PerfFileName`` file; lines ``VALUE ! KEY`` of a key of ``settings`` get its value.
+    Any other text is copied unchanged.
+    """
+    lines = infile.read_bytes().decode("latin-1").splitlines(keepends=True)
+    for key, i in _setting_lines(lines, settings).items():
+        m = _VALUE_LINE.match(lines[i].rstrip("\r\n"))
+        lines[i] = f"{m.group(1)}{settings[key]}{m.group(3)}{lines[i][len(lines[i].rstrip(chr(13) + chr(10))):]}"
+    for i, line in enumerate(lines):
+        m = _FILE_LINE.match(line.rstrip("\r\n"))
+        if m is None or m.group(4) not in FILE_KEYS:
+            continue
+        source = performance_table if (m.group(4) == "PerfFileName" and performance_table is not None) else None
+        if source is None:
+            named = Path(m.group(2))
+            source = named if named.is_absolute() else infile.parent / named
+            if not source.is_file():
+                continue  # "unused", or a file the library will report missing itself
+        target = directory / f"{m.group(4)}_{source.name}"
+        shutil.copyfile(source, target)
+        ending = line[len(line.rstrip("\r\n")):]
+        lines[i] = f'{m.group(1)}"{target}"{m.group(3)}{ending}'
+    copy = directory / infile.name
+    copy.write_bytes("".join(lines).encode("latin-1"))
+    return str(copy)
+
+
+def _close_all(instances: list) -> None:
+    while instances:
+        instances.pop().close()
+
+
+class DisconController:
+    """A DISCON library as a controller of the simulator (module docstring).
+
+    Parameters
+    ----------
+    library : path
+        The shared library (``.so``) with the ``DISCON`` entry point.
+    infile : path, optional
+        Its parameter file, passed as ``accINFILE`` (a copy in the scratch
+        directory: see :data:`FILE_KEYS`); none by default (``accINFILE`` empty).
+    params : TurbineParameters, optional
+        The simulated turbine (NREL 5 MW by default): gear ratio, pitch limits
+        and rates, drive-train stiffness and damping, generator efficiency.
+    interval : float
+        Communication interval in s (> 0; default :data:`DEFAULT_INTERVAL`): the
+        library is called every ``interval / dt`` simulator steps, which must be
+        a whole number (checked at the run's second step, where ``dt`` is seen:
+        :class:`DisconInputError` otherwise, before any output), and its demands
+        are held in between.
+    performance_table : path, optional
+        A Cp/Ct/Cq table that replaces the file the parameter file names as
+        ``PerfFileName`` (the registry gives ROSCO the simulated turbine's own).
+    settings : dict, optional
+        ``{KEY: value}``: values that replace those of the parameter file's lines ``VALUE ! KEY``
+        (ROSCO's format) in the run's copy, e.g. ``{"LoggingLevel": 0}``; the file itself is not
+        changed. A key without such a line is refused.
+    name : str, optional
+        How messages name it (default the library's file name).
+
+    Raises
+    ------
+    DisconInputError
+        For a missing library or parameter file, a library the loader refuses
+        or one without ``DISCON`` (all at construction); a parameter file the
+        library rejects at its first call (in :meth:`initial_state`).
+
+    Notes
+    -----
+    **Records** (Bladed's numbers, :data:`wtmrc.control.avrswap.RECORDS`; float32 as the interface
+    defines). Written once per run: ``COMMUNICATION_INTERVAL`` (3), ``MIN_PITCH`` (6,
+    ``params.beta_min``), ``MAX_PITCH`` (7, 90 deg, the simulator's default), ``MIN_PITCH_RATE`` and
+    ``MAX_PITCH_RATE`` (8, 9, ``-/+ params.beta_rate_max``), ``PITCH_ACTUATOR_TYPE`` (10, 0),
+    ``YAW_ERROR`` (24, 0), ``PITCH_CONTROL_TYPE`` (28, 0: collective), ``MESSAGE_LENGTH``,
+    ``INFILE_LENGTH``, ``OUTNAME_LENGTH`` (49-51), ``NUMBER_OF_BLADES`` (61, 3); every other record
+    not listed here is 0. Written before every call:
+
+    ========================  ====  ==============================================================
+    record                    no.   value
+    ========================  ====  ==============================================================
+    STATUS                    1     0 at the first call, 1 while running, -1 at the last
+    TIME                      2     the simulation time ``t`` of the call, s
+    BLADE1/2/3_PITCH          4,    the pitch reading (all three the collective pitch), rad
+                              33,
+                              34
+    DEMANDED_PITCH_CURRENT    11    the pitch the plant applies (true value), rad
+    SHAFT_POWER               14    low-speed shaft torque times rotor speed (true values), W
+    ELECTRICAL_POWER          15    ``params.eta_el`` times the torque and speed readings, W
+    GENERATOR_SPEED           20    the generator-speed reading, rad/s
+    ROTOR_SPEED               21    the rotor-speed reading, rad/s
+    GENERATOR_TORQUE          23    the generator-torque reading, N m
+    HUB_WIND_SPEED            27    the true hub-height wind speed at ``t`` (as OpenFAST gives
+                                    it; also with estimated measurements), m/s
+    AZIMUTH                   60    the rotor azimuth, the true rotor speed integrated, rad
+    ========================  ====  ==============================================================
+
+    Read after every call: ``DEMANDED_PITCH`` (45, the collective pitch demand, rad) and
+    ``DEMANDED_GENERATOR_TORQUE`` (47, N m): the command ``(beta_cmd, T_g_d)``, held until the next
+    call; the simulator then applies its rate limits and saturations. The other outputs of the
+    table (35, 36, 42-44, 46, 48, 55, 56, 65) have no counterpart in the 3-DOF plant (collective
+    position-controlled pitch, no brake, no yaw) and are not used.
+
+    **Readings.** Run alone (ideal measurements), the readings are the true values: the plant's
+    ``omega_g``, ``omega_r``, ``T_g`` (the actuator's output) and the pitch applied over the
+    previous step (:meth:`plant_inputs`). With ``--measurements estimated``
+    :class:`wtmrc.measure.discon_sensors.MeasuredDiscon` passes the sensor readings instead (its
+    docstring gives the sampling contract).
+
+    **Call sequence and start.** :meth:`initial_state` loads a fresh copy and makes the first
+    call (``STATUS = 0``, ``t = 0``) with the initial steady state: ``x_plant0``'s speeds and
+    torque, ``u0``'s pitch and the initial wind ``z0`` as hub wind speed; it returns ``()`` (the
+    library's state is its own: :attr:`state_names` is empty). The demands of that call are the
+    command at ``t = 0`` (ROSCO's NREL 5 MW controller answers the steady state with ``u0`` to
+    float32 rounding: a bumpless start). Then the library is called at ``t = k interval``
+    (``STATUS = 1``) and, from :meth:`finish`, once more at the run's last time (``STATUS = -1``),
+    which the simulator calls after the run. ``aviFAIL < 0`` stops the run with
+    :class:`wtmrc.exceptions.DisconFailed` (a :class:`RuntimeError`) carrying the library's
+    ``avcMSG``; ``aviFAIL > 0`` is a :class:`RuntimeWarning` with it, shown once per run.
+    """
+
+    state_names: tuple[str, ...] = ()
+
+    def __init__(self, library, infile=None, *, params=None, interval: float = DEFAULT_INTERVAL,
+                 performance_table=None, settings: dict | None = None, name: str | None = None):
+        self.library = check_library(library)
+        self.infile = None if infile is None else _checked_file("DISCON parameter file", infile)
+        self.performance_table = (None if performance_table is None
+                                  else _checked_file("performance table", performance_table))
+        self.settings = _check_settings(self.infile, settings or {})
+        self.params = nrel5mw() if params is None else params
+        self.interval = check_positive("interval", interval)
+        self.name = self.library.name if name is None else str(name)
+        self._origin = _load(self.library)  # keeps the library's own dependencies loaded for the copies
+        self._instances: list = []
+        self._finalizer = weakref.finalize(self, _close_all, self._instances)
+        self._run = None
+
+    # ------------------------------------------------------------------ resources
+    @property
+    def scratch_directory(self) -> Path | None:
+        """The scratch directory of the current run (``None`` between runs)."""
+        return None if self._run is None else self._run.directory
+
+    def close(self) -> None:
+        """Unload the current run's library copy and remove its scratch directory (idempotent)."""
+        _close_all(self._instances)
+        self._run = None
+
+    def __enter__(self) -> "DisconController":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ calls
+    def _start(self) -> _Instance:
+        self.close()
+        run = _Instance(self.library, self.infile, self.performance_table, self.settings)
+        self._instances.append(run)
+        self._run = run
+        s = run.swap
+        p = self.params
+        s[R.COMMUNICATION_INTERVAL - 1] = self.interval
+        s[R.MIN_PITCH - 1] = p.beta_min
+        s[R.MAX_PITCH - 1] = math.pi / 2
+        s[R.MIN_PITCH_RATE - 1] = -p.beta_rate_max
+        s[R.MAX_PITCH_RATE - 1] = p.beta_rate_max
+        s[R.NUMBER_OF_BLADES - 1] = 3
+        s[R.MESSAGE_LENGTH - 1] = R.MESSAGE_SIZE
+        s[R.INFILE_LENGTH - 1] = len(run.infile.value) + 1
+        s[R.OUTNAME_LENGTH - 1] = len(run.outname.value) + 1
+        n = p.n_G
+        self._shaft = (n * n * p.k_S, n * n * p.d_S, 1.0 / n)
+        self._eta = p.eta_el
+        self._azimuth = 0.0
+        self._warned = False
+        self._step = 0
+        self._every = 0  # interval / dt, known from the second step on
+        self._t = 0.0
+        self._v = math.nan
+        self._beta = math.nan
+        return run
+
+    def _call(self, status: int, t: float, x, readings) -> tuple:
+        """Fill the per-call records, call the library, check ``aviFAIL``; the demands ``(pitch, torque)``."""
+        run = self._run
+        s = run.swap
+        w_g, w_r, beta, T_g = readings
+        s[_STATUS] = status
+        s[_TIME] = t
+        s[_PITCH[0]] = beta
+        s[_PITCH[1]] = beta
+        s[_PITCH[2]] = beta
+        s[_PITCH_NOW] = self._beta
+        k_s, d_s, inv_n = self._shaft
+        s[_P_SHAFT] = (k_s * x[2] + d_s * (x[0] - x[1] * inv_n)) * x[0]
+        s[_P_EL] = self._eta * T_g * w_g
+        s[_W_G] = w_g
+        s[_W_R] = w_r
+        s[_T_G] = T_g
+        s[_V] = self._v
+        s[_AZIMUTH] = self._azimuth
+        fail = run.call()
+        if fail:
+            self._failed(fail, status, t)
+        self._t = t
+        self._azimuth = (self._azimuth + x[0] * self.interval) % (2.0 * math.pi)
+        return (s[_OUT_PITCH], s[_OUT_TORQUE])
+
+    def _failed(self, fail: int, status: int, t: float) -> None:
+        text = _text(self._run.message) or f"aviFAIL = {fail} without a message"
+        if fail > 0:
+            if not self._warned:
+                self._warned = True
+                warnings.warn(f"DISCON library {self.name} at t = {t:.6g} s: {text}", RuntimeWarning, stacklevel=4)
+            return
+        self.close()
+        if status == 0:
+            raise DisconInputError(f"DISCON library {self.name} rejected its first call"
+                                   f"{'' if self.infile is None else f' with {str(self.infile)!r}'}: {text}")
+        raise DisconFailed(f"DISCON library {self.name} failed at t = {t:.6g} s: {text}", time=t)
+
+    # ------------------------------------------------------------------ protocol
+    def initial_state(self, x_plant0, u0, z0, refs0, *, readings=None):
+        """Load a fresh copy and make the first call (``STATUS = 0``) on the steady state; returns ``()``.
+
+        ``readings`` (``(omega_g, omega_r, beta, T_g)``), if given, replace the true values of
+        ``x_plant0`` and ``u0`` in the records (the sensor wrapper's first sample).
+        """
+        x = tuple(float(a) for a in x_plant0)
+        self._start()
+        self._beta = float(u0[0])
+        self._v = float(z0)
+        first = (x[1], x[0], self._beta, x[3]) if readings is None else tuple(readings)
+        self._u = self._call(0, 0.0, x, first)
+        return ()
+
+    def plant_inputs(self, t, u_applied, wind_speed) -> None:
+        """What the simulator's loop passes before each :meth:`command`: the pitch and torque demand
+        applied over the previous step (``u0`` at ``t = 0``) and the hub wind speed at ``t``."""
+        self._beta = u_applied[0]
+        self._v = wind_speed
+
+    def command(self, t, xc, x_plant, z, refs, *, readings=None):
+        """The held demands; every ``interval`` the library's new ones (``readings`` as for :meth:`initial_state`)."""
+        step = self._step
+        self._step = step + 1
+        if step == 0:
+            return self._u
+        if self._every == 0:
+            self._every = self._steps_per_call(t)
+        if step % self._every:
+            return self._u
+        if readings is None:
+            readings = (x_plant[1], x_plant[0], self._beta, x_plant[3])
+        self._u = self._call(1, t, x_plant, readings)
+        return self._u
+
+    def _steps_per_call(self, dt: float) -> int:
+        k = round(self.interval / dt)
+        if k < 1 or abs(k * dt - self.interval) > 1e-9 * self.interval:
+            self.close()
+            raise DisconInputError(f"the communication interval {self.interval:g} s of DISCON library {self.name} "
+                                   f"must be a whole multiple of the simulation step dt = {dt:g} s")
+        return k
+
+    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
+        return ()
+
+    def reference_output(self, t, xc, refs):
+        """``refs``: a DISCON has no reference model (ROSCO ignores the torque reference)."""
+        return refs
+
+    def finish(self, t) -> None:
+        """The last call (``STATUS = -1``) at time ``t`` with the last records, then :meth:`close`.
+
+        The simulator calls it after the run (also after a divergence). Does nothing if no run is open.
+        """
+        if self._run is None:
+            return
+        try:
+            s = self._run.swap
+            s[_STATUS] = -1
+            s[_TIME] = t
+            fail = self._run.call()
+            if fail:
+                self._failed(fail, -1, float(t))
+        finally:
+            self.close()
+
+    def __repr__(self) -> str:
+        infile = "" if self.infile is None else f", infile={str(self.infile)!r}"
+        return f"DisconController({str(self.library)!r}{infile}, interval={self.interval:g})"
+
+
+#: How to install NREL's compiled ROSCO (its declared dependencies are not needed to load the library).
+ROSCO_INSTALL = "pip install --no-deps rosco==2.10.6"
+
+
+def rosco_library() -> Path:
+    """The path of NREL's compiled ROSCO, ``rosco/lib/libdiscon.so`` of the PyPI wheel ``rosco``.
+
+    Raises
+    ------
+    DisconInputError
+        If the ``rosco`` package is not installed (the message names :data:`ROSCO_INSTALL`) or has no
+        compiled library.
+    """
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or not spec.submodule_search_locations:
+        raise DisconInputError(f"NREL's ROSCO library is not installed; install it with `{ROSCO_INSTALL}`")
+    for folder in spec.submodule_search_locations:
+        path = Path(folder) / "lib" / "libdiscon.so"
+        if path.is_file():
+            return path
+    raise DisconInputError(f"the installed rosco package has no lib/libdiscon.so; reinstall it with `{ROSCO_INSTALL}`")
