@@ -11,7 +11,9 @@ Standard library only; needs Python 3.11.0 or newer (checked first)::
                                   # its figures in figures/ (e.g. NAME = results_frt)
 
 ``env`` creates ``.venv`` in the repository if it is missing, then runs
-``pip install -r environment.txt`` (fully pinned) and
+``pip install --no-deps -r environment.txt`` (fully pinned: every package is
+listed, so pip resolves nothing; ``--no-deps`` keeps the declared dependencies
+of ``rosco``, about 1.4 GB that loading its library does not need, out) and
 ``pip install --no-deps -e .``. It skips both when the stamp file
 ``.venv/wtmrc-install.sha256`` holds the sha256 of environment.txt and
 pyproject.toml as last installed; a changed environment.txt recreates .venv,
@@ -159,10 +161,10 @@ def ensure_env() -> int:
         status = _run([sys.executable, "-m", "venv", "--clear", VENV])
         if status:
             return status
-        _say("pip install -r environment.txt (quiet; errors are shown)")
-        status = _run([PYTHON, *PIP, "install", "-q", "-r", "environment.txt"])
+        _say("pip install --no-deps -r environment.txt (quiet; errors are shown)")
+        status = _run([PYTHON, *PIP, "install", "-q", "--no-deps", "-r", "environment.txt"])
         if status:
-            _say(f"pip install -r environment.txt failed (exit {status})")
+            _say(f"pip install --no-deps -r environment.txt failed (exit {status})")
             return status
     _say("pip install --no-deps -e .")
     status = _run([PYTHON, *PIP, "install", "-q", "--no-deps", "-e", "."])

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from wtmrc.control.discon import DisconController
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
+from wtmrc.plant.turbines import load_turbine
 from wtmrc.study import registry
 
 
@@ -19,13 +21,16 @@ def test_every_name_builds(name):
         gains = registry.gains(name)
         assert gains.name == name and gains.verified and gains.formulation == entry.formulation
         assert registry.gains(name) is gains  # once per process
+    elif entry.kind == "discon":
+        assert isinstance(ctrl, DisconController) and ctrl.infile == load_turbine("nrel5mw").discon
     else:
         assert isinstance(ctrl, PIBaseline)
 
 
 def test_names_order_and_kinds():
     assert registry.DEFAULT_CONTROLLER == "mrc-2dof"
-    assert registry.names() == registry.names("mrc") + registry.names("pi")
+    assert registry.names() == registry.names("mrc") + registry.names("pi") + registry.names("discon")
+    assert registry.names("discon") == ("rosco",)
     assert registry.names("mrc") == ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl", "mrc-tracking-error",
                                      "mrc-block-diagonal")
     assert registry.names("pi") == ("pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact")
@@ -42,7 +47,7 @@ def test_unknown_names_are_refused():
         registry.build("lqr")
     with pytest.raises(ValueError, match="controller must be None, a controller name.*int has no method"):
         registry.resolve(3)
-    with pytest.raises(ValueError, match="kind must be one of mrc, pi, got 'lqr'"):
+    with pytest.raises(ValueError, match="kind must be one of mrc, pi, discon, got 'lqr'"):
         registry.ControllerEntry("x", "lqr", "")
     with pytest.raises(ValueError, match="an MRC entry needs a formulation"):
         registry.ControllerEntry("x", "mrc", "")

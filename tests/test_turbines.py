@@ -220,3 +220,21 @@ def test_a_relative_table_is_read_from_the_turbine_files_folder(tmp_path):
         bad = tmp_path / "bad.toml"
         bad.write_text(text.replace("tables/cp.txt", "wtmrc:no_such_table.txt"), encoding="utf-8")
         load_turbine(bad)
+
+
+def test_shipped_turbines_name_their_discon_file_and_it_round_trips(tmp_path):
+    # the DISCON.IN files are byte-identical copies of ROSCO 2.10.6's (sha256 of the wheel's files)
+    want = {"nrel5mw": "5930369e0d8a35d5f2d1f26356a14243c9b5b9c40495255ca2580bb2d712cb17",
+            "iea15mw": "575a7128ad30be02e78622c660eba6e01099ece91da6cd96459e23277ea895c0"}
+    for name, digest in want.items():
+        t = load_turbine(name)
+        assert hashlib.sha256(t.discon.read_bytes()).hexdigest() == digest
+        text = to_toml(t)
+        assert f'discon = "wtmrc:rosco/{t.discon.name}"' in text
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        assert load_turbine(path) == t
+    bad = tmp_path / "bad.toml"
+    bad.write_text(to_toml(load_turbine("nrel5mw")).replace("wtmrc:rosco/NREL5MW_DISCON.IN", "nothing.IN"))
+    with pytest.raises(TurbineFileError, match="discon: no file"):
+        load_turbine(bad)

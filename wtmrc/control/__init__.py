@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from wtmrc.control.discon import (  # noqa: F401
+    ROSCO_INSTALL,
+    DisconController,
+    rosco_library,
+)
 from wtmrc.control.mrc_controller import (  # noqa: F401
     MRCPDCController,
 )
@@ -58,4 +63,7 @@ __all__ = [
     "TORQUE_MODES",
     "PIBaseline",
     "MRCPDCController",
+    "DisconController",
+    "ROSCO_INSTALL",
+    "rosco_library",
 ]

@@ -45,6 +45,19 @@ class Controller(Protocol):
     start, and the limited input is held over the step (a sampled controller,
     as on a turbine; 100 Hz by default). :meth:`derivatives` is called at every
     stage of the integrator, with the input held over the step.
+
+    Optional methods (not part of the protocol check; the simulator's Python loop
+    calls them where a controller has them, e.g.
+    :class:`wtmrc.control.discon.DisconController`):
+
+    ``plant_inputs(t, u_applied, wind_speed)``
+        Called just before each :meth:`command` with the input ``(beta, T_g_d)``
+        applied over the previous step (``u0`` at ``t = 0``) and the hub-height wind
+        speed at ``t`` (m/s), which :meth:`command` does not receive.
+    ``finish(t)``
+        Called once after the run with its last time (the end, or the time of a
+        divergence), e.g. to tell a library the run is over and free its resources.
+        If the run raised instead, ``close()`` is called where it exists.
     """
 
     state_names: tuple[str, ...]

@@ -20,6 +20,9 @@ from wtmrc.measure.estimation import (  # noqa: F401
     wind_noise_intensity,
     wind_observer_model,
 )
+from wtmrc.measure.discon_sensors import (  # noqa: F401
+    MeasuredDiscon,
+)
 from wtmrc.measure.measured import (  # noqa: F401
     ESTIMATE_COLUMNS,
     LOST_TRACK_MODES,
@@ -74,6 +77,7 @@ __all__ = [
     "TORQUE_TARGET",
     "LOST_TRACK_MODES",
     "EstimatedMeasurements",
+    "MeasuredDiscon",
     "wind_estimate_errors",
     "check_measurements",
     "sensors_scaled",
