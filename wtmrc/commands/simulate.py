@@ -45,6 +45,7 @@ from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
+from wtmrc.control.discon import DisconController
 from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.measured import (
     MEASUREMENTS,
@@ -136,6 +137,9 @@ def run(args) -> int:
     if wrap is not None:
 
         inner = build(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
+        if isinstance(inner, DisconController) and args.wind_estimator is not None:
+            raise ValueError(f"--wind-estimator does not apply to {name!r}: a DISCON library runs its own estimators "
+                             "on the sensor readings")
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
                                        sensors=wrap["sensors"], wind_estimator=wrap["wind_estimator"])
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
