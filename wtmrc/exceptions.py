@@ -8,7 +8,7 @@ from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
            "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError",
-           "DisconFileError"]
+           "DisconFileError", "DisconInputError", "DisconFailed"]
 
 
 class SynthesisError(RuntimeError):
@@ -102,3 +102,23 @@ class ExportError(ValueError):
     """Exporting a controller as a DISCON library failed: no C compiler, a failed compile, a controller the
     C port does not support, or a parameter file that does not read back; the message says which and what
     to do."""
+
+
+class DisconInputError(ValueError):
+    """A DISCON controller library or its parameter file cannot be used: a missing file, a file that is
+    not a shared library, a library without a ``DISCON`` entry point, or a parameter file the library
+    rejects at its first call (the message is then the library's own)."""
+
+
+class DisconFailed(RuntimeError):
+    """A DISCON controller library stopped a run: it returned ``aviFAIL < 0`` after its first call.
+
+    Attributes
+    ----------
+    time : float
+        Simulation time of the failing call, s.
+    """
+
+    def __init__(self, message: str, *, time: float):
+        super().__init__(message)
+        self.time = float(time)

@@ -6,6 +6,7 @@ from wtmrc._exports import public_face
 
 #: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
 _EXPORTS = {
+    "discon": ("DisconController", "ROSCO_INSTALL", "rosco_library"),
     "protocol": ("Controller",),
     "partial_load": (
         "optimal_mode_constant", "partial_load_torque", "DERATING_BAND", "derated_torque_reference",

@@ -30,8 +30,12 @@ from wtmrc.exceptions import DisconFileError
 
 __all__ = ["SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "schedule_agreement", "shipped_discon"]
 
-#: The shipped ``DISCON.IN`` files by turbine name (in ``wtmrc/data/rosco/``).
-SHIPPED_DISCON = {"nrel5mw": "NREL5MW_DISCON.IN", "iea15mw": "IEA15MW_DISCON.IN"}
+#: The shipped ``DISCON.IN`` files that ROSCO's own tuning cases write (``Examples/Tune_Cases/NREL5MW.yaml``
+#: and ``IEA15MW.yaml`` of the wheel), by turbine name (in ``wtmrc/data/rosco/``): the reference of
+#: ``tune_pitch_pi(..., schedule="rosco")``. For the IEA 15 MW that is the floating UMaineSemi file; the
+#: file a simulation runs is the turbine file's ``discon`` (the monopile one, no platform feedback), whose
+#: gains differ from it by about 1 %.
+SHIPPED_DISCON = {"nrel5mw": "NREL5MW_DISCON.IN", "iea15mw": "IEA15MW_UMaineSemi_DISCON.IN"}
 
 #: The entries :func:`read_discon_gain_schedule` needs.
 _SCHEDULE_KEYS = ("PC_GS_n", "PC_GS_angles", "PC_GS_KP", "PC_GS_KI")

@@ -6,6 +6,7 @@ from wtmrc._exports import public_face
 
 #: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
 _EXPORTS = {
+    "discon_sensors": ("MeasuredDiscon",),
     "sensors": ("SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors"),
     "wtmrc.exceptions": ("EstimatorLostTrack",),
     "estimation": (
