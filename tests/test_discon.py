@@ -225,9 +225,14 @@ def test_measured_discon_gets_the_sensor_readings(clib, tmp_path):
     w = with_measurements(c, "estimated", seed=7)
     assert isinstance(w, MeasuredDiscon)
     r = simulate(w, 16.0, duration=0.2, output_dt=0.01)
-    rows = _log(log)[:-1]  # without the end call
+    first, rows = _log(log)[0], _log(log)[1:-1]  # the first call, then the samples (without the end call)
+    op = _op(16.0)
+    # the first call (STATUS 0) gets the true steady state, where wtmrc's own estimators start
+    np.testing.assert_allclose(first[3:8], np.array([r.generator_speed[0], r.rotor_speed[0], op.pitch,
+                                                     r.generator_torque[0], r.wind_speed[0]], dtype=np.float32),
+                               rtol=1e-6)
     sensors = Sensors(NREL5MW_SENSORS, seed=7)
-    beta = _op(16.0).pitch  # the hold library's pitch: the first reading
+    beta = op.pitch  # the pitch applied before the first step
     want = []
     for k in range(len(rows)):
         m = sensors.measure(r.time[k], r.generator_speed[k], r.rotor_speed[k],

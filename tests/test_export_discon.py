@@ -16,6 +16,7 @@ import pytest
 
 from wtmrc import cli
 from wtmrc.control import avrswap
+from wtmrc.control.discon import DisconController
 from wtmrc.exceptions import ExportError
 from wtmrc.export.library import DISCON_LIBRARY, DISCON_PARAMETERS, compiler, export_discon, header_text
 from wtmrc.export.parameters import (
@@ -30,6 +31,8 @@ from wtmrc.measure.sensors import SensorSettings
 from wtmrc.plant.cq_table import cq_table_of
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.sim.inputs import References
+from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.metrics import compute_metrics
 from wtmrc.study.registry import build
 from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent
 
@@ -271,3 +274,33 @@ def test_command_with_a_failing_compiler_leaves_nothing(tmp_path, capsys, monkey
     out.mkdir()
     _fails_with_one_line(["export-discon", "--out", str(out)], capsys, "failed")
     assert list(out.iterdir()) == []
+
+
+# --------------------------------------------------------------------------------------
+# closed loop: the exported library in the simulator, through the DISCON controller
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("wind_speed", [12.0, 16.0])
+def test_closed_loop_through_the_discon_controller_reproduces_the_python_controller(exported, params, wind_speed):
+    """What one would load in OpenFAST is what the book measured: the library, run by the simulator's
+    DISCON controller on the simulator's sensor readings (its estimators inside), against mrc-2dof on
+    the same sensors, wind and seed, over the paper's 100 s (12 m/s: derating and the fine-pitch limit)."""
+    python = turbulent(wind_speed, seed=SEED, controller=with_measurements("mrc-2dof", "estimated", seed=SEED))
+    library = DisconController(exported["library"], exported["parameters"])
+    c = turbulent(wind_speed, seed=SEED, controller=with_measurements(library, "estimated", seed=SEED))
+    assert not python.diverged and not c.diverged and len(c.time) == len(python.time)
+    torque = np.max(np.abs(c.generator_torque - python.generator_torque)) / params.T_g_rated
+    pitch = np.max(np.abs(c.pitch_deg - python.pitch_deg))
+    assert torque < TORQUE_TOLERANCE_PU and pitch < PITCH_TOLERANCE_DEG, (torque, pitch)
+    a = compute_metrics(python, params.omega_r_rated)
+    b = compute_metrics(c, params.omega_r_rated)
+    for key in ("rotor_speed_rms_error", "max_overspeed_relative", "generator_torque_rms_error",
+                "electrical_power_std", "pitch_travel_deg", "shaft_torque_std"):
+        assert f"{getattr(a, key):.3g}" == f"{getattr(b, key):.3g}", key
+
+
+def test_command_accepts_a_relative_output_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["export-discon", "--controller", "mrc-2dof", "--out", "out"]) == 0
+    assert (tmp_path / "out" / DISCON_LIBRARY).is_file()

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc.measure.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors
+from wtmrc.measure.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors, sample_due
 
 
 def _samples(settings, n=20000, seed=3, true=(122.9, 1.267, 0.1, 43093.55)):
@@ -93,3 +93,14 @@ def test_bad_seed_and_settings_type():
         Sensors({"generator_speed_noise": 0.1}, seed=1)
     with pytest.raises(ValueError, match="factor must be >= 0"):
         NREL5MW_SENSORS.scaled(-1.0)
+
+
+def test_samples_are_counted_not_summed():
+    # 100 s at 100 Hz: every one of the 10,001 steps (t = k dt) is a sample; a next-sample time built by
+    # adding 10 ms periods drifts past 91.72 s by more than the tolerance and skips that sample
+    count = 0
+    for k in range(10001):
+        if sample_due(k * 0.01, count, 0.01):
+            count += 1
+    assert count == 10001
+    assert not sample_due(0.0149, 2, 0.01) and sample_due(0.02, 2, 0.01)

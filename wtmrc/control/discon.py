@@ -390,6 +390,7 @@ class DisconController:
         self._azimuth = 0.0
         self._warned = False
         self._step = 0
+        self._sample_at_start = False
         self._every = 0  # interval / dt, known from the second step on
         self._t = 0.0
         self._v = math.nan
@@ -436,18 +437,19 @@ class DisconController:
         raise DisconFailed(f"DISCON library {self.name} failed at t = {t:.6g} s: {text}", time=t)
 
     # ------------------------------------------------------------------ protocol
-    def initial_state(self, x_plant0, u0, z0, refs0, *, readings=None):
+    def initial_state(self, x_plant0, u0, z0, refs0, *, sample_at_start: bool = False):
         """Load a fresh copy and make the first call (``STATUS = 0``) on the steady state; returns ``()``.
 
-        ``readings`` (``(omega_g, omega_r, beta, T_g)``), if given, replace the true values of
-        ``x_plant0`` and ``u0`` in the records (the sensor wrapper's first sample).
+        ``sample_at_start``: the first :meth:`command` (``t = 0``) calls the library again
+        (``STATUS = 1``) with its readings, instead of holding the first call's demands: the sensor
+        wrapper's sample 0, taken where wtmrc's own estimators take theirs.
         """
         x = tuple(float(a) for a in x_plant0)
         self._start()
         self._beta = float(u0[0])
         self._v = float(z0)
-        first = (x[1], x[0], self._beta, x[3]) if readings is None else tuple(readings)
-        self._u = self._call(0, 0.0, x, first)
+        self._u = self._call(0, 0.0, x, (x[1], x[0], self._beta, x[3]))
+        self._sample_at_start = bool(sample_at_start)
         return ()
 
     def plant_inputs(self, t, u_applied, wind_speed) -> None:
@@ -457,10 +459,16 @@ class DisconController:
         self._v = wind_speed
 
     def command(self, t, xc, x_plant, z, refs, *, readings=None):
-        """The held demands; every ``interval`` the library's new ones (``readings`` as for :meth:`initial_state`)."""
+        """The held demands; every ``interval`` the library's new ones.
+
+        ``readings`` (``(omega_g, omega_r, beta, T_g)``), if given, replace the true values of
+        ``x_plant`` and the applied pitch in the records (the sensor wrapper's latest sample).
+        """
         step = self._step
         self._step = step + 1
         if step == 0:
+            if self._sample_at_start:
+                self._u = self._call(1, t, x_plant, readings)
             return self._u
         if self._every == 0:
             self._every = self._steps_per_call(t)

@@ -114,6 +114,7 @@ def compile_library(source: Path, output: Path, *, cc: str | None = None) -> Pat
     wtmrc.exceptions.ExportError
         No compiler, or the compile failed (its first error line in the message).
     """
+    source, output = Path(source).resolve(), Path(output).resolve()  # the compiler runs in the source's folder
     cmd = compiler(cc) + list(DISCON_COMPILE_FLAGS) + ["-o", str(output), str(source), "-lm"]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=str(Path(source).parent))

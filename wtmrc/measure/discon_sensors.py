@@ -13,7 +13,7 @@ the same noise.
 from __future__ import annotations
 
 from wtmrc.control.discon import DisconController
-from wtmrc.measure.sensors import NREL5MW_SENSORS, Sensors, SensorSettings
+from wtmrc.measure.sensors import NREL5MW_SENSORS, Sensors, SensorSettings, sample_due
 from wtmrc.plant.turbine import nrel5mw
 
 __all__ = ["MeasuredDiscon"]
@@ -46,8 +46,8 @@ class MeasuredDiscon:
     ``dt = 0.01`` s), one call ``Sensors.measure(t, omega_g, omega_r, beta, T_g)`` per sample, in
     that order, with the true generator speed, rotor speed, the pitch the simulator applied over the
     previous step (``u0``'s pitch at ``t = 0``) and the true generator torque (the actuator's
-    output). Sample 0 is taken in :meth:`initial_state` at ``t = 0`` (where ``EstimatedMeasurements``
-    takes it in its first ``command``: the same values, the same stream position). The records of a
+    output). Sample 0 is taken in the first :meth:`command`, at ``t = 0``, as
+    ``EstimatedMeasurements`` takes it (the same values, the same stream position). The records of a
     DISCON call get the latest sample:
 
     * 20 ``GENERATOR_SPEED``: the measured generator speed;
@@ -64,8 +64,12 @@ class MeasuredDiscon:
     pitch and torque (sample 0's own at ``j = 0``) and the drive-train observer the torque demand the
     simulator applied over the previous step (after its rate limit and saturation): a library must
     keep its previous readings and its own last torque demand to do the same (its demand differs from
-    the applied one only while a limit acts). The first DISCON call (``STATUS = 0``) is at ``t = 0``
-    with sample 0; later calls every ``discon.interval``.
+    the applied one only while a limit acts).
+
+    **The calls.** The first DISCON call (``STATUS = 0``, ``t = 0``, in :meth:`initial_state`) gets
+    the true steady state the run starts in, where ``EstimatedMeasurements`` starts its own
+    estimators; every sample is then a ``STATUS = 1`` call, sample 0 at ``t = 0`` included (two
+    calls at ``t = 0``), later ones every ``discon.interval``.
     """
 
     def __init__(self, discon: DisconController, sensors: SensorSettings = NREL5MW_SENSORS, *, seed: int,
@@ -83,7 +87,7 @@ class MeasuredDiscon:
         self.state_names = ()
         self.lost_track = None  # no wtmrc estimator runs here (divergence_message asks)
         self._beta = 0.0
-        self._next = 0.0
+        self._samples = 0
         self._readings = None
 
     def _sample(self, t, x_plant) -> tuple:
@@ -94,17 +98,17 @@ class MeasuredDiscon:
     def initial_state(self, x_plant0, u0, z0, refs0):
         self.sensors.reset()
         self._beta = float(u0[0])
-        self._readings = self._sample(0.0, x_plant0)
-        self._next = self.period
-        return self.discon.initial_state(x_plant0, u0, z0, refs0, readings=self._readings)
+        self._readings = None
+        self._samples = 0
+        return self.discon.initial_state(x_plant0, u0, z0, refs0, sample_at_start=True)
 
     def plant_inputs(self, t, u_applied, wind_speed) -> None:
         self._beta = u_applied[0]
         self.discon.plant_inputs(t, u_applied, wind_speed)
 
     def command(self, t, xc, x_plant, z, refs):
-        if t >= self._next - 1e-9 * self.period:
-            self._next += self.period
+        if sample_due(t, self._samples, self.period):
+            self._samples += 1
             self._readings = self._sample(t, x_plant)
         return self.discon.command(t, xc, x_plant, z, refs, readings=self._readings)
 

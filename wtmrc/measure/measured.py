@@ -76,7 +76,7 @@ from wtmrc.measure.estimation import (
     TSWindObserver,
     WindSpeedEKF,
 )
-from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS, Sensors, SensorSettings
+from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS, Sensors, SensorSettings, sample_due
 from wtmrc.plant.cq_table import cq_table_of
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
@@ -293,7 +293,7 @@ class EstimatedMeasurements:
         self._beta = float(u0[0])
         self._T_d = float(u0[1])
         self._inputs = None  # (pitch, torque) measured at the previous sample
-        self._next = 0.0
+        self._samples = 0
         self.lost_track = None
         self.monitor_lost = {}
         self._log = []
@@ -339,8 +339,8 @@ class EstimatedMeasurements:
             self._log.append((t, v, self._zhat, xh[0], xh[1], xh[2], xh[3], *mon))
 
     def command(self, t, xc, x_plant, z, refs):
-        if t >= self._next - 1e-9 * self.period:
-            self._next += self.period
+        if sample_due(t, self._samples, self.period):
+            self._samples += 1
             if self.lost_track is None:
                 self._sample(t, x_plant)
         if self.lost_track is not None:

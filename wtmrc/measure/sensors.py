@@ -60,7 +60,7 @@ import numpy as np
 from wtmrc._validation import check_finite, check_positive
 from wtmrc.measure.steps import sensor_reading
 
-__all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors"]
+__all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due"]
 
 #: Spawn key of the sensor-noise stream (ASCII "SENS"): fixed, so that a seed's noise never changes.
 SENSOR_STREAM = 0x53454E53
@@ -174,6 +174,16 @@ class Measurement:
     rotor_speed: float | None
     pitch: float
     generator_torque: float
+
+
+def sample_due(t: float, count: int, period: float) -> bool:
+    """Whether sample number ``count`` (from 0, taken at ``count * period``) is due at the step starting at ``t``.
+
+    Counting samples, not adding ``period`` to a next-sample time, keeps the times exact: a sum of
+    9,172 periods of 10 ms misses 91.72 s by more than the tolerance (1e-9 of a period), and a
+    sample would be skipped.
+    """
+    return t >= (count - 1e-9) * period
 
 
 class Sensors:
