@@ -446,3 +446,14 @@ def test_a_scheduler_without_workers_is_named(monkeypatch):
         with pytest.raises(ClusterUnavailable, match="has no worker"):
             monte_carlo(1, wind_speeds=(14.0,), controllers=("pi",), duration=2.0, progress=False,
                         scheduler=empty.scheduler_address)
+
+
+def test_torque_reference_rated_holds_rated_torque_and_is_checked():
+    from wtmrc.control.pi import PIBaseline
+
+    steps = mc.run_one(PIBaseline.tuned(), "pi", 16.0, 1, duration=12.0)
+    rated = mc.run_one(PIBaseline.tuned(), "pi", 16.0, 1, duration=12.0, torque_reference="rated")
+    # the paper's first step (to 0.5 p.u. at 10 s) changes the torque the PI tracks; at rated it does not
+    assert steps.metrics["generator_torque_rms_error"] != rated.metrics["generator_torque_rms_error"]
+    with pytest.raises(ValueError, match="torque_reference must be one of steps, rated, got 'ramp'"):
+        monte_carlo(1, controllers=("pi",), torque_reference="ramp", progress=False)

@@ -39,6 +39,7 @@ from wtmrc.study.cluster import silence_logs
 from wtmrc.study.montecarlo import monte_carlo
 from wtmrc.study.registry import names
 from wtmrc.study.runlog import log_path_for
+from wtmrc.study.scenarios import TORQUE_REFERENCES
 
 NAME = "montecarlo"
 
@@ -67,6 +68,9 @@ def add_arguments(parser):
     parser.add_argument("--wind-field", default="point", metavar="FIELD",
                         help="what the rotor sees: point (default: the hub-height series) or rotor-effective "
                              "(the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind)")
+    parser.add_argument("--torque-reference", default="steps", metavar="KIND",
+                        help="steps (default: the paper's torque-reference steps) or rated (rated torque "
+                             "throughout, for a controller without a torque-reference input such as rosco)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",
@@ -84,6 +88,9 @@ def run(args) -> int:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
 
     check_wind_field(args.wind_field, "--wind-field")
+    if args.torque_reference not in TORQUE_REFERENCES:
+        raise ValueError(f"--torque-reference must be one of {', '.join(TORQUE_REFERENCES)}, "
+                         f"got {args.torque_reference!r}")
     if args.scheduler is not None:
 
         check_scheduler_address("--scheduler", args.scheduler)
@@ -93,7 +100,7 @@ def run(args) -> int:
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
         log_path=paths["run log"], resume=args.resume, measurements=args.measurements,
-        scheduler=args.scheduler, wind_field=args.wind_field,
+        scheduler=args.scheduler, wind_field=args.wind_field, torque_reference=args.torque_reference,
     )
     try:
         text = result.summary_text(strict=args.strict)

@@ -28,7 +28,7 @@ _EXPORTS = {
     ),
     "cluster": ("Cluster", "open_cluster", "CONNECT_TIMEOUT"),
     "scenarios": (
-        "SCENARIOS", "TURBULENT_TORQUE_STEPS", "TURBULENT_SPEEDS", "GUST_SPEEDS", "DEFAULT_SEED", "turbulent",
+        "SCENARIOS", "TURBULENT_TORQUE_STEPS", "TORQUE_REFERENCES", "turbulent_torque_steps", "TURBULENT_SPEEDS", "GUST_SPEEDS", "DEFAULT_SEED", "turbulent",
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
         "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary",
     ),

@@ -93,7 +93,7 @@ from wtmrc.study.runlog import (
     campaign_settings,
 )
 from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
-from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run
+from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run, turbulent_torque_steps
 
 
 DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
@@ -163,24 +163,27 @@ def _check_speeds(wind_speeds) -> tuple[float, ...]:
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
             t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
-            turbine=None, wind_field: str = "point", **controller_options) -> RunRecord:
+            turbine=None, wind_field: str = "point", torque_reference: str = "steps",
+            **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
     ``coordinates``) go to :func:`wtmrc.study.turbulent`;
     ``measurements="estimated"`` runs it on the sensors and estimators of
     :func:`wtmrc.study.with_measurements`, the noise seeded from ``seed``; ``wind_field``
-    chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`). A diverged run
+    chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`), ``torque_reference`` the torque
+    reference (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`: the paper's steps or rated). A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.study.compute_metrics`).
     """
     return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
                      t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine,
-                     wind_field=wind_field)[0]
+                     wind_field=wind_field, torque_reference=torque_reference)[0]
 
 
 def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
-              measurements: str = "ideal", turbine=None, wind_field: str = "point") -> list[RunRecord]:
+              measurements: str = "ideal", turbine=None, wind_field: str = "point",
+              torque_reference: str = "steps") -> list[RunRecord]:
     """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
 
     ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
@@ -189,6 +192,7 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     """
 
     p = nrel5mw() if params is None else params
+    torque_steps = turbulent_torque_steps(torque_reference)
     t0 = time.perf_counter()
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
@@ -198,7 +202,8 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
         where = {} if turbine is None else {"turbine": turbine}
         entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
-                                     dt=dt, wind_field=wind_field, **where, **controller_options))
+                                     dt=dt, wind_field=wind_field, torque_steps=torque_steps, **where,
+                                     **controller_options))
         controllers.append(entries[-1][0])
     results = simulate_batch(entries)
     records = []
@@ -636,10 +641,12 @@ class CampaignOptions:
     measurements: str = "ideal"
     scheduler: str | None = None
     wind_field: str = "point"
+    torque_reference: str = "steps"
 
     def __post_init__(self):
         check_measurements(self.measurements)
         check_wind_field(self.wind_field)
+        turbulent_torque_steps(self.torque_reference)
         names = _check_controllers(self.controllers)
         speeds = _check_speeds(TURBULENT_SPEEDS if self.wind_speeds is None else self.wind_speeds)
         seeds = self.seeds
@@ -719,6 +726,7 @@ def monte_carlo(
     measurements: str = "ideal",
     scheduler: str | None = None,
     wind_field: str = "point",
+    torque_reference: str = "steps",
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -766,6 +774,10 @@ def monte_carlo(
         What the controllers get (:data:`wtmrc.measure.MEASUREMENTS`; passed to :func:`run_one`).
     wind_field : {"point", "rotor-effective"}
         What the rotor sees (:func:`wtmrc.plant.plant_wind`; passed to :func:`run_one`).
+    torque_reference : {"steps", "rated"}
+        The torque reference of every run: the paper's steps (default) or rated torque throughout
+        (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`), for comparing with a controller that has no
+        torque-reference input (``rosco``).
 
     Returns
     -------
@@ -791,7 +803,7 @@ def monte_carlo(
     from tqdm import tqdm
 
     c = CampaignOptions(seeds, wind_speeds, controllers, duration, t_start, workers, params, dt, turbine,
-                        measurements, scheduler, wind_field)
+                        measurements, scheduler, wind_field, torque_reference)
     names, speeds, seed_tuple, duration, t_start, dt = (c.controllers, c.wind_speeds, c.seeds, c.duration,
                                                         c.t_start, c.dt)
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
@@ -805,12 +817,14 @@ def monte_carlo(
             settings["measurements"] = measurements
         if wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
             settings["wind_field"] = wind_field
+        if c.torque_reference != "steps":  # nor one at rated torque as one with the paper's steps
+            settings["torque_reference"] = c.torque_reference
         log = RunLog(log_path, settings, resume=resume)
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements,
-               "wind_field": wind_field}
+               "wind_field": wind_field, "torque_reference": c.torque_reference}
     if turbine is not None:
         options["turbine"] = turbine
     t0 = time.perf_counter()

@@ -94,6 +94,8 @@ from wtmrc.study.evaluation import (
 __all__ = [
     "SCENARIOS",
     "TURBULENT_TORQUE_STEPS",
+    "TORQUE_REFERENCES",
+    "turbulent_torque_steps",
     "TURBULENT_SPEEDS",
     "GUST_SPEEDS",
     "DEFAULT_SEED",
@@ -125,6 +127,17 @@ DEFAULT_SEED = 1
 #: 1.0. The paper says "varied around the new reference with +/-0.1 p.u. steps every
 #: 10 seconds" without the order; this is our choice (up, back, down, back).
 TURBULENT_TORQUE_STEPS = Steps(1.0, (10.0, 20.0, 30.0, 40.0, 50.0, 60.0), (0.5, 0.6, 0.5, 0.4, 0.5, 1.0))
+
+#: The torque references of a turbulent campaign: the paper's steps (:data:`TURBULENT_TORQUE_STEPS`), or
+#: rated torque throughout (for a controller without a torque-reference input, such as ROSCO).
+TORQUE_REFERENCES = {"steps": TURBULENT_TORQUE_STEPS, "rated": Steps(1.0)}
+
+
+def turbulent_torque_steps(torque_reference: str) -> Steps:
+    """The torque reference (p.u.) of :data:`TORQUE_REFERENCES` called ``torque_reference``."""
+    if torque_reference not in TORQUE_REFERENCES:
+        raise ValueError(f"torque_reference must be one of {', '.join(TORQUE_REFERENCES)}, got {torque_reference!r}")
+    return TORQUE_REFERENCES[torque_reference]
 
 
 def _sim_kwargs(options: dict) -> dict:
