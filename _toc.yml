@@ -35,6 +35,8 @@ parts:
       title: The same controller on the IEA 15 MW
     - file: book/measured
       title: On measured signals
+    - file: book/rosco
+      title: Against NREL's ROSCO
   - caption: Reference
     chapters:
     - file: book/references

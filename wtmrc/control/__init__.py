@@ -22,8 +22,8 @@ _EXPORTS = {
     ),
     "wtmrc.exceptions": ("DisconFileError",),
     "discon_schedule": (
-        "SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "schedule_agreement",
-        "shipped_discon",
+        "SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "read_discon_settings",
+        "schedule_agreement", "shipped_discon",
     ),
     "pi": ("PIBaseline",),
     "mrc_controller": ("MRCPDCController",),

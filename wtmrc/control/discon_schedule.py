@@ -28,7 +28,8 @@ import numpy as np
 from wtmrc._io import check_input_file
 from wtmrc.exceptions import DisconFileError
 
-__all__ = ["SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "schedule_agreement", "shipped_discon"]
+__all__ = ["SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "read_discon_settings",
+           "schedule_agreement", "shipped_discon"]
 
 #: The shipped ``DISCON.IN`` files that ROSCO's own tuning cases write (``Examples/Tune_Cases/NREL5MW.yaml``
 #: and ``IEA15MW.yaml`` of the wheel), by turbine name (in ``wtmrc/data/rosco/``): the reference of
@@ -85,6 +86,40 @@ def _entries(text: str) -> dict[str, list[str]]:
         if bang and words and values.strip():
             entries.setdefault(words[0], values.split())
     return entries
+
+
+def read_discon_settings(path, names) -> list[dict]:
+    """The entries ``names`` of a ``DISCON.IN`` file with what the file says they mean.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    names : sequence of str
+        Entry names (``"SS_Mode"``, ``"VS_ConstPower"``, ...).
+
+    Returns
+    -------
+    list of dict
+        Per name, in order: ``name``, ``value`` (the entry's text) and ``meaning`` (the file's own
+        comment after the name, without its leading dash).
+
+    Raises
+    ------
+    DisconFileError
+        For a file without one of ``names``.
+    """
+    source = check_input_file("path", path, what="the DISCON.IN file")
+    rows = {}
+    for line in source.read_text(encoding="utf-8", errors="replace").splitlines():
+        values, bang, comment = line.partition("!")
+        words = comment.split(None, 1)
+        if bang and words and values.strip() and words[0] not in rows:
+            rows[words[0]] = {"name": words[0], "value": " ".join(values.split()),
+                              "meaning": words[1].strip().lstrip("-").strip() if len(words) > 1 else ""}
+    missing = [n for n in names if n not in rows]
+    if missing:
+        raise DisconFileError(f"{source}: no entry {', '.join(missing)}")
+    return [rows[n] for n in names]
 
 
 def _numbers(entries, key, source) -> np.ndarray:

@@ -13,7 +13,13 @@ _EXPORTS = {
         "pi_schedule_table", "paired_metrics_table", "elastic_poles_table", "comparison_frt_table",
         "monte_carlo_table", "turbine_parameter_table", "pitch_comparison_table", "rule_inputs_table",
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
-        "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table",
+        "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
+        "rosco_steady_table", "schedule_agreement_table", "exported_check_table",
+    ),
+    "rosco_comparison": (
+        "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "EXPORT_SEEDS", "NO_SETTLING",
+        "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
+        "exported_library_check",
     ),
     "figures": (
         "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",

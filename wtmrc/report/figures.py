@@ -22,6 +22,7 @@ from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.report.plots._style import save_figure
 from wtmrc.report.plots.comparison import plot_figures as plot_comparison_figures
+from wtmrc.report.plots.comparison import plot_rosco_figures
 from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
 from wtmrc.report.plots.diagram import plot_mrc_structure
 from wtmrc.report.plots.iea15mw import plot_figures
@@ -41,6 +42,7 @@ from wtmrc.report.plots.turbine import (
     plot_pitch_curve,
     plot_ts_error,
 )
+from wtmrc.report.rosco_comparison import ROSCO_CONTROLLERS, rosco_monte_carlo, rosco_paired_runs
 from wtmrc.report.studies import (
     COMPARISON_SEEDS,
     comparison_monte_carlo,
@@ -110,6 +112,9 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("measured_pi.png", "measured", "measured"),
     FigureSpec("measured_montecarlo.png", "measured", "measured"),
     FigureSpec("measured_noise_sweep.png", "measured", "measured"),
+    FigureSpec("rosco_turbulent_16.png", "rosco", "rosco"),
+    FigureSpec("rosco_montecarlo.png", "rosco", "rosco"),
+    FigureSpec("rosco_montecarlo_estimated.png", "rosco", "rosco"),
 )
 
 #: Group names in book order.
@@ -266,8 +271,15 @@ def _measured(out):
     return [save(fig, name, out) for name, fig in figs.items()]
 
 
+def _rosco(out):
+
+    figs = plot_rosco_figures(rosco_paired_runs(), rosco_monte_carlo(),
+                              rosco_monte_carlo(controllers=ROSCO_CONTROLLERS[:2], measurements="estimated"))
+    return [save(fig, name, out) for name, fig in figs.items()]
+
+
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": comparison_figures,
-              "iea15mw": _iea15mw, "measured": _measured}
+              "iea15mw": _iea15mw, "measured": _measured, "rosco": _rosco}
 
 
 def make(out_dir, groups=None) -> list[Path]:

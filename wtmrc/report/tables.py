@@ -16,6 +16,7 @@ import math
 from typing import Mapping, Sequence
 
 from wtmrc.study.metrics import NOT_APPLICABLE
+from wtmrc.study.runlog import METRIC_DISPLAY
 
 __all__ = [
     "NOT_APPLICABLE",
@@ -47,6 +48,10 @@ __all__ = [
     "measured_diagnostic_table",
     "measured_pi_table",
     "noise_sweep_table",
+    "rosco_settings_table",
+    "rosco_steady_table",
+    "schedule_agreement_table",
+    "exported_check_table",
     "PI_SCHEDULE_SPEEDS",
 ]
 
@@ -637,3 +642,36 @@ def noise_sweep_table(rows: Sequence[Mapping]):
                           missing="the run ended when the estimator lost track",
                           note="RMS errors: of the wind estimate against the wind the plant got, of the torque "
                                "against the reference model (settled), of the rotor speed against rated.")
+
+
+def rosco_settings_table(rows: Sequence[Mapping]):
+    """A ``DISCON.IN``'s switches (:func:`wtmrc.report.rosco_comparison.rosco_settings_rows`)."""
+    return markdown_table(rows, {"name": "entry", "value": "value", "meaning": "what the file says it means"})
+
+
+def rosco_steady_table(rows: Sequence[Mapping]):
+    """ROSCO in constant wind against the operating points (:func:`~wtmrc.report.rosco_comparison.rosco_steady_rows`)."""
+    return markdown_table(rows, {"wind_speed": "v (m/s)", "generator_speed_rpm": "ω_g (rpm)",
+                                 "generator_torque_knm": "T_g (kN m)", "power_mw": "P_el (MW)",
+                                 "pitch_deg": "β ROSCO (deg)", "pitch_op_deg": "β steady state (deg)",
+                                 "pitch_error_deg": "difference (deg)"},
+                          {"wind_speed": ".0f", "generator_speed_rpm": ".2f", "generator_torque_knm": ".3f",
+                           "power_mw": ".4f", "pitch_deg": ".4f", "pitch_op_deg": ".4f", "pitch_error_deg": ".1e"})
+
+
+def schedule_agreement_table(rows: Sequence[Mapping]):
+    """Gain schedules against a shipped one (:func:`~wtmrc.report.rosco_comparison.rosco_schedule_rows`)."""
+    shown = [{**r, "kp": 100 * r["kp_max_rel"], "ki": 100 * r["ki_max_rel"]} for r in rows]
+    return markdown_table(shown, {"schedule": "schedule", "kp": "largest K_P difference (%)",
+                                  "ki": "largest K_I difference (%)", "pitch_max_abs": "largest pitch difference (rad)"},
+                          {"kp": ".2f", "ki": ".2f", "pitch_max_abs": ".4f"},
+                          missing="the two schedules are tabulated on different pitch angles (interpolated on the "
+                                  "shipped ones)")
+
+
+def exported_check_table(check: Mapping):
+    """The exported library against its Python controller (:func:`~wtmrc.report.rosco_comparison.exported_library_check`)."""
+    rows = [{"metric": METRIC_DISPLAY.get(m, (m,))[0], "difference": d}
+            for m, d in check["max_relative_difference"].items()]
+    return markdown_table(rows, {"metric": "metric", "difference": "largest relative difference over the runs"},
+                          {"difference": ".1e"}, missing="no run defines it (the torque never settles within 2 %)")

@@ -27,14 +27,17 @@ __all__ = [
     "plot_intervals",
     "FIGURES",
     "plot_figures",
+    "ROSCO_FIGURES",
+    "plot_rosco_figures",
 ]
 
 #: Colour of each controller name (wtmrc.study.montecarlo.CONTROLLERS) in every figure.
 CONTROLLER_COLOURS = {"mrc": "tab:blue", "mrc-aw": "tab:cyan", "pi": "tab:red", "pi-cp": "tab:orange",
-                      "pi-fl": "tab:pink"}
+                      "pi-fl": "tab:pink", "rosco": "tab:purple"}
 #: Legend label of each controller name.
 CONTROLLER_LABELS = {"mrc": "MRC PDC", "mrc-aw": "MRC PDC + anti-windup", "pi": "PI baseline",
-                     "pi-cp": "PI, constant power", "pi-fl": "PI, no partial-load fallback"}
+                     "pi-cp": "PI, constant power", "pi-fl": "PI, no partial-load fallback",
+                     "rosco": "NREL ROSCO 2.10.6"}
 
 def _params(params):
 
@@ -277,3 +280,28 @@ def plot_figures(data: dict, campaign=None, names=None) -> dict:
                 raise ValueError(f"{name} needs the Monte Carlo campaign")
             out[name] = plot_intervals(campaign)
     return out
+
+
+#: File names of the figures of the chapter "Against NREL's ROSCO", in the order :func:`plot_rosco_figures` draws them.
+ROSCO_FIGURES = ("rosco_turbulent_16.png", "rosco_montecarlo.png", "rosco_montecarlo_estimated.png")
+
+
+def plot_rosco_figures(runs: dict, campaign, campaign_estimated, *, wind_speed: float = 16.0, seed: int = 1) -> dict:
+    """``{file name: figure}`` of :data:`ROSCO_FIGURES`.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{controller name: SimulationResult}`` of one turbulent wind
+        (:func:`wtmrc.report.rosco_comparison.rosco_paired_runs`).
+    campaign, campaign_estimated : wtmrc.study.MonteCarloResult
+        The chapter's campaigns on ideal and on estimated measurements.
+    wind_speed, seed
+        Of ``runs``, for the title.
+    """
+    title = f"turbulent scenario at rated torque, {wind_speed:g} m/s, seed {seed}"
+    # at rated torque there is no reference step, so no torque settles: no settling-time panel
+    metrics = [m for m in SUMMARY_METRICS if m not in ("max_overspeed", "torque_settling_time_mean")]
+    figs = (plot_paired_runs(runs, title=title), plot_intervals(campaign, metrics),
+            plot_intervals(campaign_estimated, metrics))
+    return dict(zip(ROSCO_FIGURES, figs))
