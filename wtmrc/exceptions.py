@@ -8,7 +8,7 @@ from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
            "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError",
-           "DisconFileError", "DisconInputError", "DisconFailed"]
+           "DisconFileError", "DisconInputError", "DisconFailed", "ExportError"]
 
 
 class SynthesisError(RuntimeError):

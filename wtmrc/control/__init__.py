@@ -20,7 +20,7 @@ _EXPORTS = {
         "tune_pitch_pi", "SCHEDULES", "ROSCO_GAIN_SCHEDULE_POINTS", "rosco_schedule_wind_speeds",
         "rosco_operating_torque", "rosco_constant_power_term", "SCHEDULE_VARIABLES", "TORQUE_MODES",
     ),
-    "wtmrc.exceptions": ("DisconFileError",),
+    "wtmrc.exceptions": ("DisconFileError", "DisconInputError", "DisconFailed"),
     "discon_schedule": (
         "SHIPPED_DISCON", "DisconGainSchedule", "read_discon_gain_schedule", "read_discon_settings",
         "schedule_agreement", "shipped_discon",

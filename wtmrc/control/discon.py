@@ -3,7 +3,7 @@
 A DISCON library (NREL's ROSCO, a Bladed or QBlade controller, one exported
 from wtmrc) is a shared object with one C entry point,
 ``void DISCON(float *avrSWAP, int *aviFAIL, char *accINFILE, char *avcOUTNAME,
-char *avcMSG)``. :class:`DisconController` loads one with :mod:`ctypes`, fills
+char *avcMSG)``. :class:`DisconController` loads one with ``ctypes``, fills
 the records of :data:`wtmrc.control.avrswap.RECORDS` before each call and
 takes the pitch and torque demands back; the simulator's Python loop runs it
 (it is no built-in law of the compiled kernel).
@@ -11,7 +11,7 @@ takes the pitch and torque demands back; the simulator's Python loop runs it
 Each instance is its own library: a library keeps its state in static (Fortran
 ``SAVE``) variables, and ROSCO refuses a second initialisation, so every run
 (every :meth:`DisconController.initial_state`) loads its own copy of the
-library file from a scratch directory of its own (:func:`tempfile.mkdtemp`),
+library file from a scratch directory of its own (``tempfile.mkdtemp``),
 with its own copy of the parameter file and of the files that file names
 (ROSCO keeps one of them open, and every loaded copy shares one Fortran
 runtime, which refuses a file open twice). Whatever the library writes goes

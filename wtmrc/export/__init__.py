@@ -13,6 +13,7 @@ from wtmrc._exports import public_face
 
 #: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
 _EXPORTS = {
+    "wtmrc.exceptions": ("ExportError",),
     "library": (
         "DISCON_COMPILE_FLAGS", "DISCON_HEADER", "DISCON_LIBRARY", "DISCON_PARAMETERS", "DISCON_SOURCE",
         "compile_library", "compiler", "export_discon", "header_text",

@@ -46,7 +46,7 @@ class MeasuredDiscon:
     ``dt = 0.01`` s), one call ``Sensors.measure(t, omega_g, omega_r, beta, T_g)`` per sample, in
     that order, with the true generator speed, rotor speed, the pitch the simulator applied over the
     previous step (``u0``'s pitch at ``t = 0``) and the true generator torque (the actuator's
-    output). Sample 0 is taken in the first :meth:`command`, at ``t = 0``, as
+    output). Sample 0 is taken in the first ``command``, at ``t = 0``, as
     ``EstimatedMeasurements`` takes it (the same values, the same stream position). The records of a
     DISCON call get the latest sample:
 
@@ -66,7 +66,7 @@ class MeasuredDiscon:
     keep its previous readings and its own last torque demand to do the same (its demand differs from
     the applied one only while a limit acts).
 
-    **The calls.** The first DISCON call (``STATUS = 0``, ``t = 0``, in :meth:`initial_state`) gets
+    **The calls.** The first DISCON call (``STATUS = 0``, ``t = 0``, in ``initial_state``) gets
     the true steady state the run starts in, where ``EstimatedMeasurements`` starts its own
     estimators; every sample is then a ``STATUS = 1`` call, sample 0 at ``t = 0`` included (two
     calls at ``t = 0``), later ones every ``discon.interval``.

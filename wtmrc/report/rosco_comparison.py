@@ -84,7 +84,7 @@ def rosco_steady_rows(turbine="nrel5mw", wind_speeds=ROSCO_STEADY_SPEEDS, *, dur
     list of dict
         Per wind speed (m/s): ``generator_speed_rpm``, ``generator_torque_knm``, ``power_mw``
         (electrical) and ``pitch_deg`` at the end of ``duration`` s; ``pitch_op_deg``, the pitch of
-        the turbine's steady state at rated speed and torque (:func:`wtmrc.sim.operating_point`),
+        the turbine's steady state at rated speed and torque (:func:`wtmrc.plant.turbine.operating_point`),
         ``pitch_error_deg`` the difference; ``pitch_range_deg`` the pitch's peak-to-peak over the
         run (0: a bumpless start and no drift).
     """
