@@ -208,3 +208,18 @@ def test_montecarlo_wind_field(tmp_path, capsys):
     capsys.readouterr()
     # the smooth wind moves the rotor less
     assert 0.0 < values["rotor-effective"] < values["point"]
+
+
+def test_a_discon_controller_runs_on_another_turbines_sensors(tmp_path, capsys):
+    # ROSCO runs its own estimators, so it needs only the sensors: on the IEA 15 MW the NREL 5 MW-class
+    # levels scaled to its ratings (wtmrc.measure.turbine_sensors); the wtmrc estimators stay NREL 5 MW only
+    out = tmp_path / "r.csv"
+    base = ["simulate", "turbulent", "--wind", "16", "--duration", "20", "--turbine", "iea15mw",
+            "--measurements", "estimated", "--out", str(out)]
+    assert main(base + ["--controller", "rosco"]) == 0
+    assert main(base + ["--controller", "mrc-2dof"]) == 2
+    assert "NREL 5 MW only" in capsys.readouterr().err
+    mc = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "10", "--turbine", "iea15mw", "--workers", "1",
+          "--no-progress", "--measurements", "estimated", "--csv", str(tmp_path / "mc.csv")]
+    assert main(mc + ["--controllers", "rosco"]) == 0
+    assert "no run diverged" in capsys.readouterr().out

@@ -5,7 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from wtmrc.measure.sensors import NREL5MW_SENSORS, SENSOR_STREAM, SensorSettings, Sensors, sample_due
+from wtmrc.measure.sensors import (
+    NREL5MW_SENSORS,
+    SENSOR_STREAM,
+    Sensors,
+    SensorSettings,
+    sample_due,
+    turbine_sensors,
+)
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbines import load_turbine
 
 
 def _samples(settings, n=20000, seed=3, true=(122.9, 1.267, 0.1, 43093.55)):
@@ -104,3 +113,14 @@ def test_samples_are_counted_not_summed():
             count += 1
     assert count == 10001
     assert not sample_due(0.0149, 2, 0.01) and sample_due(0.02, 2, 0.01)
+
+
+def test_turbine_sensors_keep_the_relative_accuracy():
+    assert turbine_sensors(nrel5mw()) is NREL5MW_SENSORS
+    p = load_turbine("iea15mw").params
+    s = turbine_sensors(p)
+    ref = nrel5mw()
+    assert s.generator_speed_noise / p.omega_g_rated == pytest.approx(0.1 / ref.omega_g_rated)
+    assert s.generator_torque_noise / p.T_g_rated == pytest.approx(0.005)
+    assert (s.pitch_noise, s.pitch_quantum, s.generator_torque_delay) == (
+        NREL5MW_SENSORS.pitch_noise, NREL5MW_SENSORS.pitch_quantum, NREL5MW_SENSORS.generator_torque_delay)

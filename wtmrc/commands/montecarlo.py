@@ -37,7 +37,7 @@ from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
 from wtmrc.study.montecarlo import monte_carlo
-from wtmrc.study.registry import names
+from wtmrc.study.registry import is_discon, names
 from wtmrc.study.runlog import log_path_for
 from wtmrc.study.scenarios import TORQUE_REFERENCES
 
@@ -84,8 +84,9 @@ def run(args) -> int:
         silence_logs()   # the command's stderr is the progress bar and one line of result
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
-    if args.measurements == "estimated" and args.turbine != DEFAULT:
-        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r}")
+    if args.measurements == "estimated" and args.turbine != DEFAULT and not all(map(is_discon, args.controllers)):
+        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r} "
+                         "(a DISCON controller, rosco or discon:LIB, runs on any turbine's sensors)")
 
     check_wind_field(args.wind_field, "--wind-field")
     if args.torque_reference not in TORQUE_REFERENCES:

@@ -54,9 +54,10 @@ from wtmrc.measure.measured import (
     sensors_scaled,
     write_csv,
 )
+from wtmrc.measure.sensors import turbine_sensors
 from wtmrc.plant.wind import WindSeries, check_wind_field
 from wtmrc.study.measured_runs import with_measurements
-from wtmrc.study.registry import DEFAULT_CONTROLLER, build, check_controller_name, names
+from wtmrc.study.registry import DEFAULT_CONTROLLER, build, check_controller_name, is_discon, names
 from wtmrc.study.scenarios import SCENARIOS
 from wtmrc.study.scenarios import run as run_scenario
 
@@ -134,20 +135,23 @@ def run(args) -> int:
         except OSError as exc:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
     controller = name
+    turbine = turbine_of(args)
     if wrap is not None:
 
-        inner = build(name, anti_windup=args.anti_windup, coordinates=args.coordinates)
+        inner = build(name, turbine, anti_windup=args.anti_windup, coordinates=args.coordinates)
         if isinstance(inner, DisconController) and args.wind_estimator is not None:
             raise ValueError(f"--wind-estimator does not apply to {name!r}: a DISCON library runs its own estimators "
                              "on the sensor readings")
+        # the NREL 5 MW's sensors, scaled to the turbine's ratings (the same for the NREL 5 MW itself)
+        sensors = sensors_scaled(wrap["noise_scale"], turbine_sensors(turbine.params), name="--sensor-noise")
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
-                                       sensors=wrap["sensors"], wind_estimator=wrap["wind_estimator"])
+                                       sensors=sensors, wind_estimator=wrap["wind_estimator"], params=turbine.params)
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
     seed = args.seed if wrap is None or args.scenario == "turbulent" else None
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
-        controller=controller, turbine=turbine_of(args), **({} if args.dt is None else {"dt": args.dt}),
+        controller=controller, turbine=turbine, **({} if args.dt is None else {"dt": args.dt}),
         **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
     )
     if wrap is None or isinstance(controller, MeasuredDiscon):
@@ -176,11 +180,13 @@ def _measurement_options(args):
             if value is not None:
                 raise ValueError(f"{option} applies to --measurements estimated only")
         return None
-    if args.turbine != DEFAULT:
+    if args.turbine != DEFAULT and not is_discon(args.controller or DEFAULT_CONTROLLER):
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only (its sensor levels and "
-                         f"estimator models), got --turbine {args.turbine!r}")
+                         f"estimator models), got --turbine {args.turbine!r}; a DISCON controller (rosco, "
+                         "discon:LIB) runs on any turbine's sensors (wtmrc.measure.turbine_sensors)")
     estimator = "observer" if args.wind_estimator is None else args.wind_estimator
     if estimator not in WIND_ESTIMATORS:
         raise ValueError(f"--wind-estimator must be one of {', '.join(WIND_ESTIMATORS)}, got {estimator!r}")
     scale = 1.0 if args.sensor_noise is None else check_finite("--sensor-noise", args.sensor_noise)
-    return {"sensors": sensors_scaled(scale, name="--sensor-noise"), "wind_estimator": estimator}
+    sensors_scaled(scale, name="--sensor-noise")  # a bad factor is refused before any work
+    return {"noise_scale": scale, "wind_estimator": estimator}

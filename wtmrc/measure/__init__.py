@@ -7,7 +7,10 @@ from wtmrc._exports import public_face
 #: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
 _EXPORTS = {
     "discon_sensors": ("MeasuredDiscon",),
-    "sensors": ("SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due"),
+    "sensors": (
+        "SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due",
+        "turbine_sensors",
+    ),
     "wtmrc.exceptions": ("EstimatorLostTrack",),
     "estimation": (
         "TorqueCoefficient", "WindSpeedEKF", "DEFAULT_OBSERVER_RULES", "DEFAULT_OBSERVER_REGION",

@@ -58,9 +58,11 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
+from wtmrc.plant.turbine import nrel5mw
 from wtmrc.measure.steps import sensor_reading
 
-__all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due"]
+__all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due",
+           "turbine_sensors"]
 
 #: Spawn key of the sensor-noise stream (ASCII "SENS"): fixed, so that a seed's noise never changes.
 SENSOR_STREAM = 0x53454E53
@@ -163,6 +165,34 @@ def _check_signal(signal: str) -> str:
 
 #: The assumed NREL 5 MW-class sensors of the module docstring.
 NREL5MW_SENSORS = SensorSettings()
+
+
+def turbine_sensors(params, sensors: SensorSettings = NREL5MW_SENSORS) -> SensorSettings:
+    """``sensors`` with the same *relative* accuracy on another turbine: an assumption, not a specification.
+
+    The speed noise and resolution scale with the rated generator (rotor) speed and the torque's
+    with the rated generator torque, each against the NREL 5 MW's; the pitch encoder, the delays
+    and the sampling rate stay. For the NREL 5 MW itself this returns ``sensors`` unchanged (the
+    factors are 1). No published sensor levels were found for any turbine here (module docstring).
+
+    Parameters
+    ----------
+    params : wtmrc.plant.TurbineParameters
+    sensors : SensorSettings, optional
+        The NREL 5 MW-class levels (:data:`NREL5MW_SENSORS`) by default.
+    """
+    ref = nrel5mw()
+    if params == ref:
+        return sensors
+    speed = params.omega_g_rated / ref.omega_g_rated
+    rotor = params.omega_r_rated / ref.omega_r_rated
+    torque = params.T_g_rated / ref.T_g_rated
+    return replace(sensors, generator_speed_noise=speed * sensors.generator_speed_noise,
+                   generator_speed_quantum=speed * sensors.generator_speed_quantum,
+                   rotor_speed_noise=rotor * sensors.rotor_speed_noise,
+                   rotor_speed_quantum=rotor * sensors.rotor_speed_quantum,
+                   generator_torque_noise=torque * sensors.generator_torque_noise,
+                   generator_torque_quantum=torque * sensors.generator_torque_quantum)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ from wtmrc.measure.measured import (
     divergence_message,
     wind_estimate_errors,
 )
-from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings
+from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings, turbine_sensors
+from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.registry import resolve
 from wtmrc.study.scenarios import turbulent, turbulent_summary
@@ -47,9 +48,10 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
     if measurements == "ideal":
         return controller
     inner = resolve(controller, params=params)
-    sensors = NREL5MW_SENSORS if sensors is None else sensors
-    if isinstance(inner, DisconController):
+    if isinstance(inner, DisconController):  # the sensors only: on another turbine, scaled to its ratings
+        sensors = turbine_sensors(params or nrel5mw()) if sensors is None else sensors
         return MeasuredDiscon(inner, sensors, seed=seed, params=params)
+    sensors = NREL5MW_SENSORS if sensors is None else sensors
     tau = getattr(inner, "speed_filter_tau", None)
     if tau is not None and options.get("speed_filter") is None and hasattr(inner, "with_speed_filter_tau"):
         # a PI with ROSCO's filter: on sampled sensors the filter is ROSCO's discrete one, on the measured speed

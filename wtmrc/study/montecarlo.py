@@ -198,7 +198,7 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     for controller, name, wind_speed, seed, controller_options in runs:
         if measurements != "ideal":  # the controller on estimates (wtmrc.measure)
 
-            inner = resolve(controller, params=p, **controller_options)
+            inner = resolve(controller, params=p, turbine=turbine, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
         where = {} if turbine is None else {"turbine": turbine}
         entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,

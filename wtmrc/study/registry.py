@@ -65,6 +65,7 @@ __all__ = [
     "DISCON_SPEC",
     "designs",
     "gains",
+    "is_discon",
     "mrc",
     "names",
     "pi",
@@ -371,7 +372,9 @@ def discon(name: str, *, turbine=None, params=None) -> DisconController:
                             name=name, **entry.options)
 
 
-def _is_discon(name: str) -> bool:
+def is_discon(name: str) -> bool:
+    """Whether the controller name ``name`` (checked, :func:`check_controller_name`) runs a DISCON library."""
+    name = check_controller_name(name)
     return name.startswith(DISCON_SPEC) or CONTROLLERS[name].kind == "discon"
 
 
@@ -418,7 +421,7 @@ def build(name: str | None = None, turbine=None, *, params=None, aero=None, anti
         For a name not in :data:`CONTROLLERS` (the message lists them).
     """
     name = DEFAULT_CONTROLLER if name is None else check_controller_name(name)
-    if _is_discon(name):
+    if is_discon(name):
         return discon(name, turbine=turbine, params=params)
     if CONTROLLERS[name].kind == "pi":
         return pi(name, params, turbine=turbine)
@@ -478,7 +481,7 @@ def campaign_controller(name: str, params=None, turbine=None) -> tuple:
     does not pickle, and every run needs its own copy).
     """
     name = check_controller_name(name)
-    if _is_discon(name):
+    if is_discon(name):
         if name.startswith(DISCON_SPEC):
             library, infile = _discon_files(name)
             return DISCON_SPEC + str(library) + ("" if infile is None else f":{infile}"), {}
