@@ -61,7 +61,7 @@ def main(argv=None) -> int:
     import cvxpy  # noqa: F401  (import time reported separately)
 
     os.environ["WTMRC_NO_CACHE"] = "1"  # time the syntheses, not the design cache
-    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
+    from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
     from wtmrc.study.registry import designs as controller_designs
     from wtmrc.study.registry import mrc as controller
     from wtmrc.study.registry import names

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
-from wtmrc.design import cache, designs as design
+from wtmrc.design import assembly, cache, designs, specs
 from wtmrc.study import registry
 
 NAME = "mrc-block-diagonal"  # the quickest synthesis (about 2 s)
@@ -37,8 +40,8 @@ def counted(real, tmp_path, monkeypatch):
         return real["designs"]
 
     monkeypatch.setattr(registry, "mrc_controller", fake_controller)
-    monkeypatch.setattr(registry, "formulation_designs", lambda formulation, **kwargs: real["designs"])
-    monkeypatch.setattr(cache, "formulation_designs", fake_designs)
+    monkeypatch.setattr(registry, "_solve", lambda formulation, *args: real["designs"])
+    monkeypatch.setattr(assembly, "formulation_designs", fake_designs)  # what the cache solves on a miss
     return calls
 
 
@@ -64,7 +67,7 @@ def test_a_changed_specification_is_a_miss(counted, monkeypatch):
     registry.mrc(NAME)
     registry.mrc(NAME)
     assert counted["controller"] == 1
-    monkeypatch.setattr(design, "TORQUE_SPEC", dataclasses.replace(design.TORQUE_SPEC, gamma=1.6))
+    monkeypatch.setattr(specs, "TORQUE_SPEC", dataclasses.replace(specs.TORQUE_SPEC, gamma=1.6))
     registry.mrc(NAME)
     assert counted["controller"] == 2 and len(_entries()) == 2
     registry.mrc(NAME, solver="SCS")  # the solver is part of the key
@@ -196,5 +199,19 @@ def test_the_default_folder_is_the_users_cache_folder(monkeypatch):
 def test_a_real_entry_passes_the_verifier(real):
     # the checks on load accept what the synthesis produced (else the cache would never hit)
     assert cache._check_controller(real["controller"], NAME, None) is not None
-    assert cache._check_designs(real["designs"]) is real["designs"]
+    assert cache._check_designs(real["designs"], designs) is real["designs"]
     assert cache._check_controller(real["controller"], "mrc-2dof", None) is None  # another name
+
+
+def test_a_controller_read_from_the_cache_imports_no_synthesis(real, tmp_path, monkeypatch):
+    # start-up: a stored controller is verified again in numpy; neither the synthesis nor cvxpy is imported
+    monkeypatch.delenv(cache.ENV_OFF, raising=False)
+    monkeypatch.setenv(cache.ENV_DIR, str(tmp_path / "cache"))
+    registry.mrc(NAME)  # stores it (computed in this process by the fixture's designs, or solved)
+    code = ("import sys; from wtmrc.study import registry; registry.mrc(%r); "
+            "print(sorted(m for m in ('cvxpy', 'wtmrc.design.synthesis', 'wtmrc.design.designs', "
+            "'wtmrc.design.assembly') if m in sys.modules))" % NAME)
+    env = {**os.environ, cache.ENV_DIR: str(tmp_path / "cache")}
+    env.pop(cache.ENV_OFF, None)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout
+    assert out.strip() == "[]"

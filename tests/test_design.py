@@ -9,18 +9,14 @@ import math
 import numpy as np
 import pytest
 
+from wtmrc.design.controller import COMBINED_STATE_NAMES, MRCController
 from wtmrc.design.designs import (
-    COMBINED_STATE_NAMES,
-    ROTOR_SPEED_SPEC,
-    TORQUE_SPEC,
-    DesignSpec,
-    MRCController,
     combine,
     rotor_speed_design,
-    table_one,
     torque_design,
     tracking_eigenvalue_spread,
 )
+from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC, DesignSpec, table_one
 from wtmrc.design import DRegion
 from wtmrc.study import registry
 
@@ -245,7 +241,6 @@ def test_unknown_controller_name_lists_the_known_ones():
 
 
 def test_formulation_study_on_two_workers_gives_the_same_rows():
-    from wtmrc.design.designs import ROTOR_SPEED_SPEC
     from wtmrc.study.formulations import formulation_study
 
     kwargs = dict(specs=[ROTOR_SPEED_SPEC], formulations=("block-diagonal", "tracking-error"), rtol=0.1)

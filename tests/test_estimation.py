@@ -218,7 +218,7 @@ def test_ekf_from_sensors_takes_the_sensor_variance():
 
 
 def test_turbulent_estimates_rows_and_the_rotor_effective_wind():
-    from wtmrc.study.measured_runs import turbulent_estimates
+    from wtmrc.study.estimates import turbulent_estimates
     from wtmrc.plant.wind import rotor_effective_filter, turbulent_wind
 
     point, eff = (turbulent_estimates(speeds=(14.0,), seeds=(2,), duration=25.0, monitors=("ts",), wind_field=x)[0]
@@ -257,7 +257,7 @@ def test_wind_noise_intensity_is_the_structure_function_of_iec_turbulence():
 
 def test_observer_told_the_rotor_effective_wind_tracks_it_better():
     from wtmrc.measure.estimation import wind_noise_intensity
-    from wtmrc.study.measured_runs import turbulent_estimates
+    from wtmrc.study.estimates import turbulent_estimates
 
     rows = [turbulent_estimates(speeds=(18.0,), seeds=(3,), duration=30.0, monitors=(), wind_field="rotor-effective",
                                 observer_options=o)[0]

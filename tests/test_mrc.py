@@ -192,7 +192,8 @@ def test_regulator_equations_hold_for_a_random_family():
 
 def test_the_turbine_models_have_one_exact_common_pi():
     """The premise enters only the rotor-speed row, where the pitch acts: Pi is rule independent."""
-    from wtmrc.design.designs import design_problem, design_specs
+    from wtmrc.design.designs import design_problem
+    from wtmrc.design.specs import design_specs
     from wtmrc.design.mrc import tracking_solution
 
     for spec in design_specs():
@@ -206,7 +207,8 @@ def test_the_turbine_models_have_one_exact_common_pi():
 def test_torque_feedforward_is_the_actuator_inversion():
     """With tau_T_g = tau_act the torque row of the w-feedforward passes w_T through:
     T_g,d = x_r,T + tau_act dx_r,T/dt (the issue's formula), for any reference time constant."""
-    from wtmrc.design.designs import design_problem, design_specs
+    from wtmrc.design.designs import design_problem
+    from wtmrc.design.specs import design_specs
     from wtmrc.design.mrc import tracking_solution
 
     _, aug, _ = design_problem(design_specs()[1])

@@ -43,8 +43,7 @@ def test_nrel_file_equals_the_code_defaults_exactly():
 
 
 def test_nrel_file_holds_the_papers_table_one():
-    from wtmrc.design.assembly import design_specs_for
-    from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
+    from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC, design_specs_for
 
     rotor, torque = design_specs_for(load_turbine("nrel5mw"))
     assert rotor == ROTOR_SPEED_SPEC and torque == TORQUE_SPEC

@@ -21,14 +21,17 @@ _EXPORTS = {
         "FAMILIES", "SynthesisOptions", "FORMULATIONS", "INPUT_BOUND_BACKOFF", "PDCGains", "minimal_gamma",
         "synthesize",
     ),
-    "designs": (
-        "COMBINED_STATE_NAMES", "CombinedDesign", "Design", "DesignSpec", "MRCController", "ROTOR_SPEED_SPEC",
-        "TORQUE_SPEC", "TRACKING_ERROR_TORQUE_GAMMA", "combine", "combined_feedback", "design",
-        "design_specs", "rigid_body_decoupled", "torque_row_design", "design_problem", "per_unit_scaling",
-        "rotor_speed_design", "smallest_gamma", "summary_rows", "table_one", "torque_design",
-        "tracking_eigenvalue_spread",
+    "specs": (
+        "DesignSpec", "ROTOR_SPEED_SPEC", "TORQUE_SPEC", "TRACKING_ERROR_TORQUE_GAMMA", "design_specs", "table_one",
+        "design_specs_for", "design_regions_for",
     ),
-    "assembly": ("design_regions_for", "design_specs_for", "formulation_designs", "mrc_controller"),
+    "designs": (
+        "CombinedDesign", "Design", "combine", "combined_feedback", "design", "rigid_body_decoupled",
+        "torque_row_design", "design_problem", "per_unit_scaling", "rotor_speed_design", "smallest_gamma",
+        "summary_rows", "torque_design", "tracking_eigenvalue_spread",
+    ),
+    "controller": ("COMBINED_STATE_NAMES", "MRCController", "mrc_controller", "paper_form"),
+    "assembly": ("formulation_designs",),
     "design_rules": (
         "ROTOR_GAMMA", "TORQUE_GAMMA", "derive_design", "drive_train_mode", "rule_inputs", "rules_table",
     ),

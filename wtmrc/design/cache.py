@@ -71,11 +71,11 @@ from pathlib import Path
 
 from wtmrc import _version
 from wtmrc._io import atomic_write
-from wtmrc.design.assembly import design_specs_for, formulation_designs
-from wtmrc.design.designs import CombinedDesign, Design, MRCController, design_specs
+from wtmrc.design.controller import MRCController
 from wtmrc.design.mrc import augment
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
+from wtmrc.design.specs import design_specs, design_specs_for
 from wtmrc.design.verification import verify
 from wtmrc.plant.memberships import neighbour_pairs
 from wtmrc.plant.turbine import nrel5mw
@@ -226,11 +226,15 @@ def _holder(K, X_c, n_states, scaling, region, families, pairs):
                                  formulation="block-diagonal")
 
 
-def _check_designs(value):
-    """``value`` if it is a ``(rotor, torque, combined)`` whose every check passes again in numpy, else ``None``."""
+def _check_designs(value, types):
+    """``value`` if it is a ``(rotor, torque, combined)`` whose every check passes again in numpy, else ``None``.
+
+    ``types``: the module of the design classes (:mod:`wtmrc.design.designs`).
+    """
 
     rotor, torque, comb = value
-    if not (isinstance(rotor, Design) and isinstance(torque, Design) and isinstance(comb, CombinedDesign)):
+    if not (isinstance(rotor, types.Design) and isinstance(torque, types.Design)
+            and isinstance(comb, types.CombinedDesign)):
         return None
     for d in (rotor, torque):
         if not (d.verification.passed and verify(d.aug, d.gains).passed):
@@ -304,5 +308,9 @@ def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABE
     and the specifications, as ``wtmrc design --turbine`` passes them; default
     the package's NREL 5 MW and Table I.
     """
+    # layers: the synthesis only for designs; a controller read from the cache needs none of it (start-up)
+    from wtmrc.design import assembly, designs
+
     return _cached("designs", formulation, formulation, turbine, solver,
-                   lambda: formulation_designs(formulation, turbine=turbine, solver=solver), _check_designs)
+                   lambda: assembly.formulation_designs(formulation, turbine=turbine, solver=solver),
+                   lambda v: _check_designs(v, designs))

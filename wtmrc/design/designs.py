@@ -33,24 +33,22 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from wtmrc._validation import check_positive
+from wtmrc.design.controller import COMBINED_STATE_NAMES, paper_form
 from wtmrc.design.mrc import (
     AugmentedTS,
-    ReferenceModel,
     augment,
     error_system,
     first_order_reference,
-    tracking_gains,
     tracking_solution,
 )
-from wtmrc.design.pdc import PDCLaw
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
-from wtmrc.design.synthesis import FORMULATIONS, PDCGains, SynthesisOptions, minimal_gamma, synthesize
+from wtmrc.design.specs import DesignSpec, design_specs
+from wtmrc.design.synthesis import PDCGains, SynthesisOptions, minimal_gamma, synthesize
 from wtmrc.design.verification import (
     AnalysisResult,
     Verification,
@@ -60,165 +58,25 @@ from wtmrc.design.verification import (
     verify,
 )
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
-from wtmrc.plant.ts import DEFAULT_RULES, TSModel
+from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
     "design_problem",
-    "COMBINED_STATE_NAMES",
     "CombinedDesign",
     "Design",
-    "DesignSpec",
-    "MRCController",
-    "ROTOR_SPEED_SPEC",
-    "TORQUE_SPEC",
-    "TRACKING_ERROR_TORQUE_GAMMA",
     "combine",
     "combined_feedback",
     "design",
-    "design_specs",
     "rigid_body_decoupled",
     "torque_row_design",
     "per_unit_scaling",
     "rotor_speed_design",
     "smallest_gamma",
     "summary_rows",
-    "table_one",
     "torque_design",
     "tracking_eigenvalue_spread",
 ]
-
-#: State order of the combined controller ``K_MT`` (and of :class:`MRCController`).
-COMBINED_STATE_NAMES = (
-    "omega_r", "omega_g", "delta_theta", "T_g",      # plant
-    "omega_r_ref", "T_g_ref",                        # reference model
-    "x_I_omega", "x_I_T",                            # integrals of the tracking errors
-)
-
-_DEFAULT_RULES = DEFAULT_RULES
-
-
-@dataclass(frozen=True)
-class DesignSpec:
-    """One column of the paper's Table I, plus what the table leaves implicit.
-
-    Attributes
-    ----------
-    name : str
-        ``"omega_r"`` or ``"torque"`` (also the JSON key of the CLI).
-    label : str
-        Human-readable name.
-    model : str
-        ``"one_mass"`` (1-DOF) or ``"drive_train_actuator"`` (3-DOF + actuator).
-    inputs : tuple of str
-        Inputs of the TS model used (``("beta",)`` for the rotor-speed design).
-    tau_omega_r, tau_T_g : float
-        Reference time constants, s (``tau_T_g`` ``None`` for the 1-DOF design).
-    tau_T_g_act : float or None
-        Generator-torque actuator time constant of the design model, s (the
-        paper: ``tau_T_g_act = tau_T_g``).
-    alpha_min, alpha_max, theta, gamma : float
-        D-region (1/s, 1/s, rad) and H-infinity bound (per unit).
-    rules : tuple of float
-        Wind speeds of the TS rules, m/s (the paper does not state them; the
-        default is :data:`wtmrc.plant.DEFAULT_RULES`, 12 to 25 m/s).
-    margin : float
-        Strictness margin of the LMIs.
-    """
-
-    name: str
-    label: str
-    model: str
-    inputs: tuple[str, ...]
-    tau_omega_r: float
-    tau_T_g: float | None
-    tau_T_g_act: float | None
-    alpha_min: float
-    alpha_max: float
-    theta: float
-    gamma: float
-    rules: tuple[float, ...] = _DEFAULT_RULES
-    margin: float = 1e-6
-
-    def __post_init__(self):
-        if self.model not in ("one_mass", "drive_train_actuator"):
-            raise ValueError(f"model must be 'one_mass' or 'drive_train_actuator', got {self.model!r}")
-        check_positive("tau_omega_r", self.tau_omega_r)
-        if self.tau_T_g is not None:
-            check_positive("tau_T_g", self.tau_T_g)
-        if self.tau_T_g_act is not None:
-            check_positive("tau_T_g_act", self.tau_T_g_act)
-        check_positive("gamma", self.gamma)
-        DRegion(self.alpha_min, self.alpha_max, self.theta)     # validates
-        object.__setattr__(self, "rules", tuple(float(r) for r in self.rules))
-        object.__setattr__(self, "inputs", tuple(self.inputs))
-
-    @property
-    def region(self) -> DRegion:
-        return DRegion(self.alpha_min, self.alpha_max, self.theta)
-
-    def reference(self) -> ReferenceModel:
-        return first_order_reference(self.tau_omega_r, self.tau_T_g)
-
-    @property
-    def integrator_names(self) -> tuple[str, ...]:
-        return ("x_I_omega",) if self.tau_T_g is None else ("x_I_omega", "x_I_T")
-
-
-#: Rotor-speed design of Table I (column ``K_bar_omega_r``).
-ROTOR_SPEED_SPEC = DesignSpec(
-    name="omega_r", label="rotor-speed design", model="one_mass", inputs=("beta",),
-    tau_omega_r=10.0, tau_T_g=None, tau_T_g_act=None,
-    alpha_min=0.1, alpha_max=1.0, theta=1.51, gamma=3.0,
-)
-
-#: Torque design of Table I (column ``K_bar_T_g``).
-TORQUE_SPEC = DesignSpec(
-    name="torque", label="torque design", model="drive_train_actuator", inputs=("beta", "T_g_d"),
-    tau_omega_r=4.0, tau_T_g=0.3, tau_T_g_act=0.3,
-    alpha_min=0.2, alpha_max=2.0, theta=1.51, gamma=1.5,
-)
-
-
-#: The torque design's ``gamma`` in the tracking-error formulation. The paper's 1.5 lies below the
-#: smallest ``gamma`` for which the tracking-error LMIs hold with Table I's D-region (about 1.67,
-#: found by bisection in the chapter *Constraint LMI optimisation*): ``alpha_max = 2`` keeps the
-#: torque feedback slower than the 0.3 s reference, so the one-degree-of-freedom law cannot follow
-#: a torque-reference step closely. 2.0 is the next round value with a margin; the rotor-speed
-#: design keeps the paper's 3.
-TRACKING_ERROR_TORQUE_GAMMA = 2.0
-
-
-def design_specs(formulation: str = "tracking-error", specs=None) -> tuple[DesignSpec, DesignSpec]:
-    """The two design specs used with ``formulation`` (``(rotor_speed, torque)``).
-
-    ``specs`` (default: Table I) as given, except that the tracking-error
-    formulation imposes at least :data:`TRACKING_ERROR_TORQUE_GAMMA` on the
-    torque design (the paper's 1.5 does not hold there, see that constant).
-    """
-
-    if formulation not in FORMULATIONS:
-        raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
-    rotor, torque = (ROTOR_SPEED_SPEC, TORQUE_SPEC) if specs is None else specs
-    if formulation == "tracking-error":
-        return rotor, replace(torque, gamma=max(torque.gamma, TRACKING_ERROR_TORQUE_GAMMA))
-    return rotor, torque
-
-
-def table_one(specs=(ROTOR_SPEED_SPEC, TORQUE_SPEC)) -> list[dict]:
-    """The paper's Table I generated from the design specs: one dict per row."""
-    rows = [
-        ("alpha_min", "alpha_min", "1/s"), ("alpha_max", "alpha_max", "1/s"),
-        ("theta", "theta", "rad"), ("gamma", "gamma", "p.u."),
-        ("tau_T_g", "tau_T_g", "s"), ("tau_omega_r", "tau_omega_r", "s"),
-    ]
-    out = []
-    for label, attr, unit in rows:
-        row = {"parameter": label, "unit": unit}
-        for spec in specs:
-            row[spec.name] = getattr(spec, attr)
-        out.append(row)
-    return out
 
 
 # =============================================================================
@@ -700,7 +558,7 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
         decouple = formulation == "tracking-error"
     if decouple:
         K_c = rigid_body_decoupled(K_c, torque.ts.model.params)
-    K, K_w, regulator = _paper_form(aug, K_c, formulation, rotor.K, torque.K)
+    K, K_w, regulator = paper_form(aug, K_c, formulation, rotor.K, torque.K)
     scaling = Scaling.per_unit(aug, state=torque.scaling.state[:4], input=torque.scaling.input,
                                output=torque.scaling.error)
     rs, ts_ = rotor.spec, torque.spec
@@ -720,30 +578,6 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
     return CombinedDesign(rotor=rotor, torque=torque, aug=aug, K=K, region=region,
                           analysis=res, eigen_check=eigen_check, scaling=scaling,
                           formulation=formulation, K_w=K_w, K_c=K_c, regulator=regulator)
-
-
-def _paper_form(aug: AugmentedTS, K_c, formulation: str, K_rotor=None, K_torque=None):
-    """``(K_bar, K_w, regulator)`` of the combined controller for feedback gains ``K_c`` on ``[x, x_I]``.
-
-    The tracking-error formulation rebuilds the reference gains and the
-    feedforward from the regulator equations of ``aug`` (so this also serves a
-    reference model with other time constants, the FRT scenario); otherwise
-    the reference gains are the two designs' own (``K_rotor``, ``K_torque``).
-    """
-
-    N = K_c.shape[0]
-    if formulation == "tracking-error":
-        regulator = tracking_solution(aug)
-        K, K_w = tracking_gains(aug, regulator, K_c)
-        return K, K_w, regulator
-    if K_rotor is None or K_torque is None:
-        raise ValueError(f"the {formulation} formulation needs both designs' gains")
-    K = np.zeros((N, 2, 8))
-    K[:, :, :4] = K_c[:, :, :4]
-    K[:, :, 6:] = K_c[:, :, 4:]
-    K[:, 0, 4] = K_rotor[:, 0, 1]       # k_xr,omega on omega_r_ref
-    K[:, 1, 5] = K_torque[:, 1, 5]      # k_xr,T_g on T_g_ref
-    return K, np.zeros((N, 2, 2)), None
 
 
 def tracking_eigenvalue_spread(combined: CombinedDesign) -> list[dict]:
@@ -796,139 +630,3 @@ def tracking_eigenvalue_spread(combined: CombinedDesign) -> list[dict]:
             "reference": bool(np.min(np.abs(ref_poles - mean)) < 1e-9 and np.max(np.abs(vals - mean)) < 1e-9),
         })
     return rows
-
-
-# =============================================================================
-# The shipped controller
-# =============================================================================
-@dataclass(frozen=True, eq=False)
-class MRCController:
-    """The combined MRC PDC controller for simulation.
-
-    Control law, with ``x_bar`` in the order :data:`COMBINED_STATE_NAMES` (SI),
-    ``z`` the (filtered) wind speed and ``h_j`` triangular memberships on
-    ``rules``::
-
-        u = [beta, T_g_d] = -sum_j h_j(z) K_j x_bar  +  sum_j h_j(z) K_w,j w
-
-    The first term is the paper's law (eq. ``TS_PDC_MRC_full_K_law``); the
-    second, present when ``two_dof`` is true, is the model-matching
-    feedforward of the reference signal ``w`` (two degrees of freedom).
-
-    Attributes
-    ----------
-    rules : (N,) ndarray
-        Wind speeds of the rules, m/s.
-    K : (N, 2, 8) ndarray
-        ``K_MT,j`` in SI.
-    reference : ReferenceModel
-        ``diag(tau_omega_r, tau_T_g)`` first-order reference (A_r, E_r, C_r 2x2).
-    K_w : (N, 2, 2) ndarray
-        Feedforward gains of ``w`` (zeros for a one-degree-of-freedom law).
-    formulation : str
-        Synthesis formulation (``wtmrc.design.FORMULATIONS``).
-    two_dof : bool
-        Whether the feedforward ``K_w`` is applied.
-    anti_windup : bool
-        The simulation default for this controller (conditional integration
-        while an actuator limit holds the input; on for the 2-DOF law, off for
-        the paper's laws, which have none).
-    name : str
-        The controller's name in :data:`CONTROLLERS`.
-    partial_load : bool
-        The simulation default of the PI's partial-load torque fallback.
-    derate : bool
-        The simulation default of the partial-load torque-reference derating
-        (:func:`wtmrc.control.derated_torque_reference`; on for ``mrc-2dof``).
-    aero : Aerodynamics or None
-        The turbine and table the design linearised (:class:`wtmrc.plant.Aerodynamics`):
-        :class:`wtmrc.control.MRCPDCController` takes the rules' operating points and the
-        partial-load laws from it, so that the law runs on the designed turbine.
-    K_c : (N, 2, 6) ndarray or None
-        Tracking-error formulation: the feedback on ``[e, x_I]``; with
-        ``plant`` it rebuilds ``K`` and ``K_w`` for another reference model.
-    plant : tuple of ndarray or None
-        ``(A, B, C)`` stacks of the design's TS model (SI), for that rebuild.
-    state_names : tuple of str
-    verified : bool
-        Both designs passed :func:`wtmrc.design.verify`, the analysis LMI of
-        ``K_MT`` is feasible and every pair's eigenvalues lie in the region.
-    gammas : dict
-        The H-infinity bounds (per unit) the two designs were solved with.
-    notes : str
-        What was used and why (see the book's design chapter).
-    """
-
-    rules: np.ndarray
-    K: np.ndarray
-    reference: ReferenceModel
-    state_names: tuple[str, ...] = COMBINED_STATE_NAMES
-    verified: bool = False
-    gammas: dict = field(default_factory=dict)
-    notes: str = ""
-    input_names: tuple[str, ...] = ("beta", "T_g_d")
-    K_w: np.ndarray | None = None
-    formulation: str = "block-diagonal"
-    two_dof: bool = False
-    anti_windup: bool = False
-    name: str = ""
-    K_c: np.ndarray | None = None
-    plant: tuple | None = None
-    partial_load: bool = False
-    derate: bool = False
-    aero: object = None
-
-    def __post_init__(self):
-        rules = np.array(self.rules, dtype=float)
-        K = np.array(self.K, dtype=float)
-        if K.shape != (rules.size, 2, 8):
-            raise ValueError(f"K must have shape ({rules.size}, 2, 8), got {K.shape}")
-        if not isinstance(self.reference, ReferenceModel) or self.reference.n_states != 2:
-            raise ValueError("reference must be a ReferenceModel with 2 states")
-        K_w = np.zeros((rules.size, 2, 2)) if self.K_w is None else np.array(self.K_w, dtype=float)
-        if K_w.shape != (rules.size, 2, 2):
-            raise ValueError(f"K_w must have shape ({rules.size}, 2, 2), got {K_w.shape}")
-        for arr in (rules, K, K_w):
-            arr.flags.writeable = False
-        object.__setattr__(self, "rules", rules)
-        object.__setattr__(self, "K", K)
-        object.__setattr__(self, "K_w", K_w)
-
-    def gain(self, weights) -> np.ndarray:
-        """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.design.PDCLaw.gain`)."""
-
-        return PDCLaw(self.rules, self.K).gain(weights)
-
-    @property
-    def feedforward(self) -> np.ndarray:
-        """The ``w`` gains the law applies: ``K_w`` for a 2-DOF law, zeros otherwise."""
-        return self.K_w if self.two_dof else np.zeros_like(self.K_w)
-
-    @property
-    def time_constants(self) -> tuple[float, float]:
-        """``(tau_omega_r, tau_T_g)`` of the reference model, s."""
-        return tuple(float(-1.0 / d) for d in np.diag(self.reference.A_r))
-
-    def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "MRCController":
-        """A copy with another reference model and the *same feedback* gains.
-
-        The paper's fault-ride-through scenario sets ``tau_T_g = 25 ms`` without
-        re-synthesising. For the block-diagonal formulation the copy keeps
-        ``K`` as it is (the paper's reading). For the tracking-error
-        formulation the feedback on ``[e, x_I]`` stays, and the parts that
-        come from the reference model, ``Pi`` and ``Gamma`` (so ``K_xr``) and
-        the feedforward ``K_w``, are recomputed from the regulator equations for
-        the new reference: model matching is defined by the reference model.
-        The copy's ``verified`` stays that of the design: the reference poles
-        are not part of the controllable part, so the closed-loop stability
-        certificate does not depend on them (the H-infinity bound does).
-        """
-        t_w, t_t = self.time_constants
-        t_w = t_w if tau_omega_r is None else check_positive("tau_omega_r", tau_omega_r)
-        t_t = t_t if tau_T_g is None else check_positive("tau_T_g", tau_T_g)
-        reference = first_order_reference(t_w, t_t)
-        if self.formulation != "tracking-error" or self.K_c is None or self.plant is None:
-            return replace(self, reference=reference)
-        aug = augment(self.plant, reference, rules=self.rules, integrator_names=("x_I_omega", "x_I_T"))
-        K, K_w, _ = _paper_form(aug, np.asarray(self.K_c), "tracking-error")
-        return replace(self, reference=reference, K=K, K_w=K_w)

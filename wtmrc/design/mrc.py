@@ -41,7 +41,6 @@ from typing import Any, Sequence
 import numpy as np
 
 from wtmrc._validation import as_matrix, as_vector, check_positive
-from wtmrc.design.pdc import PDCLaw
 
 __all__ = [
     "AugmentedTS",
@@ -354,7 +353,8 @@ class AugmentedTS:
                 f"K must have shape {(self.n_rules, self.n_inputs, self.n_states)}, got {K.shape}")
 
         x_bar = as_vector("x_bar", x_bar, length=self.n_states)
-        return -PDCLaw(self.rules, K).gain(weights) @ x_bar
+        h = as_vector("weights", weights, length=self.n_rules)
+        return -np.tensordot(h, K, axes=1) @ x_bar
 
     def closed_loop(self, K, i: int, j: int | None = None) -> np.ndarray:
         """``A_bar_i - B_bar_i K_j`` for a gain stack ``K`` (N, m, nb) or one gain (m, nb)."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC
+from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.design.mrc import augment, first_order_reference
 from wtmrc.exceptions import UnknownGroupError
 from wtmrc.plant.models import DriveTrainActuatorModel

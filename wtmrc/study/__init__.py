@@ -32,7 +32,8 @@ _EXPORTS = {
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
         "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary",
     ),
-    "measured_runs": ("with_measurements", "turbulent_estimates"),
+    "measured_runs": ("with_measurements",),
+    "estimates": ("turbulent_estimates",),
     "montecarlo": (
         "CampaignOptions", "DEFAULT_CONTROLLERS", "DEFAULT_SEEDS", "SUMMARY_COLUMNS", "seed_list", "run_one",
         "run_batch", "CHUNK", "run_chunk", "MonteCarloResult", "monte_carlo",

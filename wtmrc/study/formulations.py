@@ -4,7 +4,8 @@ synthesis formulation, its least certified gamma, optionally on a local Dask clu
 from __future__ import annotations
 
 from wtmrc._validation import check_int_in_range
-from wtmrc.design.designs import ROTOR_SPEED_SPEC, TORQUE_SPEC, design_problem
+from wtmrc.design.designs import design_problem
+from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.design.synthesis import minimal_gamma, synthesize
 from wtmrc.exceptions import SynthesisError
 from wtmrc.study.cluster import open_cluster

@@ -48,8 +48,8 @@ from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
 from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
 from wtmrc.design import cache
-from wtmrc.design.assembly import formulation_designs, mrc_controller
-from wtmrc.design.synthesis import FORMULATIONS
+from wtmrc.design.controller import mrc_controller
+from wtmrc.design.specs import FORMULATIONS
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine, to_toml
 
@@ -253,10 +253,18 @@ def _discon_files(spec: str) -> tuple:
 # --------------------------------------------------------------------------------------
 
 
+def _solve(formulation: str, turbine=None, solver: str = "CLARABEL"):
+    """``(rotor, torque, combined)`` of ``formulation``, solved (:func:`wtmrc.design.formulation_designs`)."""
+    # layers: the synthesis only when a design must be solved; a controller the cache holds needs none (start-up)
+    from wtmrc.design.assembly import formulation_designs
+
+    return formulation_designs(formulation, turbine=turbine, solver=solver)
+
+
 @functools.lru_cache(maxsize=None)
 def _formulation_designs(formulation: str):
     """``(rotor, torque, combined)`` of the NREL 5 MW controllers of ``formulation``, once per process."""
-    return formulation_designs(formulation)
+    return _solve(formulation)
 
 
 def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", designs=None):
@@ -285,8 +293,7 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     t = None if turbine is None else load_turbine(turbine)
 
     def compute():
-        solved = (formulation_designs(entry.formulation, turbine=t, solver=solver) if designs is None
-                  else designs())
+        solved = _solve(entry.formulation, t, solver) if designs is None else designs()
         if solved[2].formulation != entry.formulation:
             raise ValueError(f"designs are of the {solved[2].formulation!r} formulation; {entry.name!r} needs "
                              f"{entry.formulation!r}")
