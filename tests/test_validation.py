@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, check_finite, check_positive, check_size
+from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, as_vector, check_finite, check_positive, check_size
+from wtmrc.exceptions import WrongTypeError
 from wtmrc.plant.turbine import TurbineParameters
 
 
@@ -30,3 +31,13 @@ def test_check_size_names_the_limit():
         check_size("runs", 1e11, MAX_RUNS, "a x b")
     with pytest.raises(ValueError, match="too many steps"):
         check_size("steps", float("inf"), MAX_SIM_STEPS, "duration / dt")
+
+
+@pytest.mark.parametrize("value, what", [("16", "the string '16'"), (True, "the bool True"), (object, "<class")])
+def test_a_wrong_type_is_a_type_error_that_input_handlers_still_catch(value, what):
+    # TypeError by Python's convention, and a ValueError for the CLI's exit 2 and the turbine file's reader
+    with pytest.raises(TypeError, match=f"x must be a finite number, got {what}") as info:
+        check_finite("x", value)
+    assert isinstance(info.value, ValueError) and isinstance(info.value, WrongTypeError)
+    with pytest.raises(TypeError, match="v must be a vector of numbers"):
+        as_vector("v", ["a", "b"])

@@ -13,6 +13,8 @@ from typing import Iterable
 
 import numpy as np
 
+from wtmrc.exceptions import WrongTypeError
+
 __all__ = [
     "MAX_SIM_STEPS",
     "MAX_RUNS",
@@ -84,13 +86,13 @@ def check_finite(name: str, value) -> float:
     ``float()`` would take them: they are refused.
     """
     if isinstance(value, (str, bytes)):
-        raise ValueError(f"{name} must be a finite number, got the string {value!r}")
+        raise WrongTypeError(f"{name} must be a finite number, got the string {value!r}")
     if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a finite number, got the bool {value!r}")
+        raise WrongTypeError(f"{name} must be a finite number, got the bool {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number, got {_show(value)}") from None
+        raise WrongTypeError(f"{name} must be a finite number, got {_show(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite number, got {_show(value)}")
     return number
@@ -109,7 +111,9 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
 
 def check_int_in_range(name: str, value, low: int, high: int) -> int:
     """Return ``value`` as an int, or raise unless it is an integer with ``low <= value <= high``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise WrongTypeError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
+    if not low <= value <= high:
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
     return int(value)
 
@@ -146,7 +150,7 @@ def as_vector(name: str, value, *, length: int | None = None) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a vector of numbers, got {_fmt(value)}") from None
+        raise WrongTypeError(f"{name} must be a vector of numbers, got {_fmt(value)}") from None
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
@@ -168,7 +172,7 @@ def as_matrix(name: str, value, *, shape: tuple[int | None, int | None] | None =
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a matrix of numbers, got {_fmt(value)}") from None
+        raise WrongTypeError(f"{name} must be a matrix of numbers, got {_fmt(value)}") from None
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     elif arr.ndim == 1:

@@ -29,7 +29,7 @@ _EXPORTS = {
         "PACKAGE_DATA", "PARAMETER_UNITS", "SHIPPED", "Turbine", "list_turbines", "load_turbine",
         "resolve_table", "table_reference", "to_toml",
     ),
-    "wtmrc.exceptions": ("TurbineFileError",),
+    "wtmrc.exceptions": ("TurbineFileError", "WrongTypeError"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)
