@@ -1,4 +1,4 @@
-"""The plant: turbine data and aerodynamics, turbine files, the nonlinear models, the TS model, the wind."""
+"""The plant: turbine data and aerodynamics, turbine files, the nonlinear models, the TS model, the wind, the converter."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ _EXPORTS = {
     "models": (
         "OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel", "plant_coefficients", "plant_rhs",
     ),
+    "converter": ("ConverterParameters", "MAX_SUBSTEP", "OUTPUT_NAMES", "simulate_converter"),
     "ts": ("DEFAULT_RULES", "TSModel", "approximation_error"),
     "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs"),
     "wind": (

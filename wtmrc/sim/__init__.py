@@ -1,4 +1,4 @@
-"""The simulator: the compiled kernel, simulate and simulate_batch, the reference and grid-fault inputs."""
+"""The simulator: the compiled kernel, simulate and simulate_batch, the reference, grid-fault and grid-voltage inputs."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ from wtmrc._exports import public_face
 
 #: Module -> the public names it gives this subpackage (and ``wtmrc``), in ``__all__``'s order.
 _EXPORTS = {
-    "inputs": ("Steps", "References", "GRID_FAULT_MODES", "GridFault"),
+    "inputs": ("Steps", "References", "GRID_FAULT_MODES", "GridFault", "VoltageProfile", "ElectricalGrid"),
     "simulator": (
-        "COLUMNS", "SimulationResult", "PLANT_STATE_NAMES", "plant_derivative", "simulate", "RUN_OPTIONS",
+        "COLUMNS", "ELECTRICAL_COLUMNS", "SimulationResult", "PLANT_STATE_NAMES", "plant_derivative", "simulate", "RUN_OPTIONS",
         "simulate_batch",
     ),
 }

@@ -1,4 +1,4 @@
-"""Inputs: from the former ``sim`` module."""
+"""The simulator's inputs: piecewise-constant references, grid-fault intervals, the grid voltage."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
+from wtmrc.plant.converter import ConverterParameters
 
 
 @dataclass(frozen=True)
@@ -144,3 +145,115 @@ class GridFault:
         """Whether ``t`` lies inside the interval."""
         return self.start <= t < self.end
 
+
+
+@dataclass(frozen=True)
+class VoltageProfile:
+    """The grid voltage in p.u., piecewise linear through ``(times[k], values[k])``.
+
+    Before the first time it is ``values[0]``, after the last ``values[-1]``. A time
+    given twice is a jump: the second value is in force from that time on.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Non-decreasing times in s, ``>= 0``; no time more than twice.
+    values : sequence of float
+        Voltages in p.u., ``>= 0``; same length as ``times``.
+    """
+
+    times: tuple = (0.0,)
+    values: tuple = (1.0,)
+
+    def __post_init__(self):
+        times = tuple(float(t) for t in self.times)
+        values = tuple(float(v) for v in self.values)
+        if not times or len(times) != len(values):
+            raise ValueError(f"times and values must be non-empty and of the same length, got {len(times)} "
+                             f"and {len(values)}")
+        for k, t in enumerate(times):
+            if not math.isfinite(t) or t < 0:
+                raise ValueError(f"voltage times must be finite and >= 0 s, got {t!r} at index {k}")
+            if k and t < times[k - 1]:
+                raise ValueError(f"voltage times must not decrease, got {times}")
+            if k > 1 and t == times[k - 2]:
+                raise ValueError(f"a voltage time may appear at most twice (a jump), got {t!r} three times")
+        for k, v in enumerate(values):
+            if not math.isfinite(v) or v < 0:
+                raise ValueError(f"voltages must be finite and >= 0 p.u., got {v!r} at index {k}")
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "values", values)
+
+    @classmethod
+    def dip(cls, start: float, duration: float, *, residual: float = 0.0, recovery: float = 0.0,
+            recovered: float = 1.0, nominal: float = 1.0) -> "VoltageProfile":
+        """A voltage dip: ``nominal`` until ``start``, ``residual`` for ``duration``, then a ramp.
+
+        The voltage jumps to ``residual`` at ``start``, jumps back at ``start + duration``
+        to ``residual`` if ``recovery > 0`` (else to ``nominal``), then rises linearly to
+        ``recovered`` over ``recovery`` s and on to ``nominal`` at once.
+
+        Examples: the paper's fault, ``dip(2.0, 0.15)`` (0 p.u. for 150 ms); a grid-code
+        profile, ``dip(2.0, 0.15, residual=0.2, recovery=1.35, recovered=0.9)`` (0.2 p.u.
+        for 150 ms, then a ramp to 0.9 p.u. at 1.5 s after the fault's start).
+        """
+        t0 = check_positive("start", start, allow_zero=True)
+        d = check_positive("duration", duration)
+        r = check_positive("recovery", recovery, allow_zero=True)
+        if t0 == 0.0:
+            raise ValueError("a dip must start after 0 s (the run starts in steady state at nominal voltage)")
+        t1 = t0 + d
+        if r == 0.0:
+            return cls((t0, t0, t1, t1), (nominal, residual, residual, nominal))
+        return cls((t0, t0, t1, t1 + r, t1 + r), (nominal, residual, residual, recovered, nominal))
+
+    def sample(self, t) -> np.ndarray:
+        """Voltages at the times ``t`` (array)."""
+        tt = np.asarray(self.times)
+        vv = np.asarray(self.values)
+        t = np.asarray(t, dtype=float)
+        k = np.searchsorted(tt, t, side="right") - 1
+        inside = (k >= 0) & (k < tt.size - 1)
+        kk = np.clip(k, 0, max(tt.size - 2, 0))
+        out = np.where(k < 0, vv[0], vv[-1]).astype(float)
+        if tt.size > 1:
+            t0, t1, v0, v1 = tt[kk], tt[kk + 1], vv[kk], vv[kk + 1]
+            span = np.where(t1 > t0, t1 - t0, 1.0)
+            out = np.where(inside, v0 + (v1 - v0) * (t - t0) / span, out)
+        return out
+
+    def at(self, t: float) -> float:
+        """The voltage at ``t`` (p.u.)."""
+        return float(self.sample(np.array([t]))[0])
+
+
+@dataclass(frozen=True)
+class ElectricalGrid:
+    """The grid as a voltage source behind the turbine's full converter (the electrical grid treatment).
+
+    With it, :func:`wtmrc.sim.simulator.simulate` runs the converter model of
+    :mod:`wtmrc.plant.converter` for the whole run: the controller's torque demand is the
+    set point of the generator-side converter, and the generator torque is what that
+    converter delivers given the DC link, the chopper and what the grid takes.
+
+    Parameters
+    ----------
+    voltage : VoltageProfile
+        The grid voltage (default: 1 p.u. throughout).
+    converter : ConverterParameters, optional
+        By default :meth:`~wtmrc.plant.converter.ConverterParameters.for_turbine` of the
+        simulated turbine.
+    """
+
+    voltage: VoltageProfile = VoltageProfile()
+    converter: ConverterParameters | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.voltage, VoltageProfile):
+            raise TypeError(f"voltage must be a VoltageProfile, got {type(self.voltage).__name__}")
+        if self.converter is not None and not isinstance(self.converter, ConverterParameters):
+            raise TypeError(f"converter must be a ConverterParameters, got {type(self.converter).__name__}")
+
+    def converter_for(self, params) -> ConverterParameters:
+        """The converter of a run on the turbine ``params``."""
+        return ConverterParameters.for_turbine(params) if self.converter is None else self.converter

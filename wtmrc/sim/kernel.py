@@ -46,6 +46,7 @@ from wtmrc.measure.steps import (
     E_LOST_W, E_M, E_NR, E_NS, E_O_CEN, E_O_HIST, E_O_K, E_O_NOISE, E_O_RAW, E_PIN, E_Q, E_ROW, E_SF, E_SF_A,
     E_SF_B, E_SF_U, E_SF_Y, E_SIG, E_SINCE, E_TIN, E_X, E_XH, E_Y, E_YROW, E_Z, E_ZG, N_HISTORY,
 )
+from wtmrc.plant import converter as _converter
 from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.plant.memberships import segment as _segment_py
@@ -119,6 +120,19 @@ pi_derivatives = COMPILED_LAWS["pi_derivatives"]
 # --------------------------------------------------------------------------------------
 
 bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment)["bicubic"]
+
+
+# --------------------------------------------------------------------------------------
+# The electrical grid treatment: the converter model of wtmrc.plant.converter, run per step
+# --------------------------------------------------------------------------------------
+
+#: Number of recorded converter values per sample (:data:`wtmrc.plant.converter.OUTPUT_NAMES`, then
+#: the grid voltage, the torque set point and the energies ``e_gen``, ``e_ch``, ``e_grid``).
+N_EL_COLUMNS = 11
+
+CONVERTER = _compiled_copies(_converter, _converter.CONVERTER_FUNCTIONS, _jit_inline)
+converter_step = CONVERTER["converter_step"]
+converter_outputs = CONVERTER["converter_outputs"]
 
 
 # --------------------------------------------------------------------------------------
@@ -304,10 +318,12 @@ def reference_output(kind, cp, objs, r, t, s, w0, w1):
 
 
 @_jit
-def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, hold_T, out, e, sh):
+def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, hold_T, out, e, sh, el, T_e):
     """``ds/dt`` into ``out``; returns ``lam`` and whether ``(lam, beta)`` lies inside the table.
 
-    For an estimated kind the controller's derivatives see :func:`est_state` (built in ``sh``)."""
+    For an estimated kind the controller's derivatives see :func:`est_state` (built in ``sh``).
+    ``el``: the electrical grid treatment, the drive train feels the converter's torque ``T_e``
+    (held over the step) and ``s[3]`` is the torque set point."""
     bx, by, cells = cq
     w_r = s[0]
     T_g = s[3]
@@ -316,7 +332,10 @@ def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, h
         return lam, False
     T_r = p[P_K_AERO] * v * v * bicubic(bx, by, cells, ny, lam, beta)
     dw_r, dw_g, ddth, dT = plant_rhs(
-        (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9]), w_r, s[1], s[2], T_g, T_r, T_d)
+        (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9]), w_r, s[1], s[2], T_e if el else T_g, T_r,
+        T_d)
+    if el:
+        dT = (T_d - T_g) / p[P_COEF + 9]
     if hold_T or (T_g <= 0.0 and dT < 0.0) or (T_g >= p[P_T_MAX] and dT > 0.0):
         dT = 0.0
     out[0] = dw_r
@@ -406,7 +425,8 @@ def _actuate(p, u, uc0, uc1, fault):
 
 
 @_jit_inline
-def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, uc0, uc1, hold_T, work, e, sh):
+def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, uc0, uc1, hold_T, work, e, sh,
+         el, T_e):
     """One RK4 step of ``s`` from ``t`` (wind ``v``, ``vm``, ``ve`` at ``t``, ``t + dt/2``, ``t + dt``).
 
     Returns ``(ok, ts, lam)``: ``ok`` False if a stage at ``ts`` left the table
@@ -420,27 +440,41 @@ def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, u
     k3 = work[2]
     k4 = work[3]
     s2 = work[4]
-    lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh)
+    lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh, el, T_e)
     ts = t
     if ok:
         for i in range(ns):
             s2[i] = s[i] + h2 * k1[i]
         ts = t + h2
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh)
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh, el, T_e)
     if ok:
         for i in range(ns):
             s2[i] = s[i] + h2 * k2[i]
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh)
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh, el, T_e)
     if ok:
         for i in range(ns):
             s2[i] = s[i] + dt * k3[i]
         ts = t + dt
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh)
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh, el, T_e)
     if not ok:
         return False, ts, lam
     for i in range(ns):
         s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
     return True, ts, lam
+
+
+@_jit_inline
+def _record_converter(ce, xe, V, s, rec, j):
+    """One sample of the converter: its outputs, the grid voltage ``V``, the torque set point ``s[3]``, its energies."""
+    o = j * N_EL_COLUMNS
+    out = converter_outputs(ce, xe, V, s[1])
+    for i in range(6):
+        rec[o + i] = out[i]
+    rec[o + 6] = V
+    rec[o + 7] = s[3]
+    rec[o + 8] = xe[_converter.X_E_GEN]
+    rec[o + 9] = xe[_converter.X_E_CH]
+    rec[o + 10] = xe[_converter.X_E_GRID]
 
 
 @_jit_inline
@@ -463,7 +497,7 @@ def _state_status(s, p):
 
 @_jit
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-              REC, NREC, STATUS, STOP, INFO, work, EST):
+              REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL):
     """Integrate every run of the batch from ``k = 0`` to ``n_steps`` (see :func:`wtmrc.sim.simulate_batch`).
 
     Per run ``r``: ``CP[r]`` controller parameters, ``P[r]`` plant row,
@@ -476,6 +510,9 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     number, ``STATUS[r]``, ``STOP[r]`` the time of a stop, ``INFO[r]`` the
     values a message names. ``work`` holds 6 rows of scratch (state length).
     ``EST[r]`` the estimator of an estimated kind (:func:`est_sample`; unused otherwise).
+    ``CE[r]`` the converter row of the electrical grid treatment (``CE[r][0] = 0``: none),
+    ``XE[r]`` its state, ``VOLT[r]`` the grid voltage at the converter's sub-steps,
+    ``REC_EL[r]`` its records (:data:`N_EL_COLUMNS` per sample, with ``REC[r]``'s).
     The state of a run is ``[omega_r, omega_g, delta_theta, T_g, x_c..., z]``
     (``x_c`` the controller's state, ``z`` the premise).
     """
@@ -514,8 +551,12 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             v = wr[k]
             lam_t = s[0] * p[P_R] / v
             outside = not (bx[0] <= lam_t <= bx[len(bx) - 1] and by[0] <= beta <= by[len(by) - 1])
+            ce = CE[r]
+            el = ce[0] != 0.0
             if k % every == 0 or outside:
                 record(kind, cp, objs, r, p, cq, ny, REC[r], NREC[r], t, v, s, beta, T_d, w0, w1, uc0)
+                if el:
+                    _record_converter(ce, XE[r], VOLT[r][k * int(ce[_converter.C_N_SUB])], s, REC_EL[r], NREC[r])
                 NREC[r] += 1
             if outside:
                 STATUS[r] = OUTSIDE_TABLE
@@ -526,8 +567,11 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             if k == n_steps:
                 STATUS[r] = OK
                 continue
+            T_e = s[3]
+            if el:
+                T_e = converter_step(ce, XE[r], VOLT[r], k * int(ce[_converter.C_N_SUB]), s[1], s[3])
             ok, ts, lam = _rk4(kind, cp, objs, r, p, cq, ny, v, wr[n1 + k], wr[2 * n1 + k], t, dt, s, beta, T_d,
-                               w0, w1, uc0, uc1, hold_T, work, e, sh)
+                               w0, w1, uc0, uc1, hold_T, work, e, sh, el, T_e)
             if not ok:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = ts
@@ -547,7 +591,8 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # --------------------------------------------------------------------------------------
 
 _KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
-                     "stage", "record", "_controller_command", "_actuate", "_rk4", "_state_status", "run_batch")
+                     "stage", "record", "_controller_command", "_actuate", "_rk4", "_record_converter", "_state_status",
+                     "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
@@ -557,6 +602,7 @@ def _python_twin() -> types.SimpleNamespace:
               py_output=_py_output)
     ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
     ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)
+    ns.update({name: getattr(_converter, name) for name in _converter.CONVERTER_FUNCTIONS})
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
@@ -577,13 +623,14 @@ if HAVE_NUMBA:
 
     @_njit(cache=True, parallel=True)
     def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                          REC, NREC, STATUS, STOP, INFO, WORK, EST):
+                          REC, NREC, STATUS, STOP, INFO, WORK, EST, CE, XE, VOLT, REC_EL):
         """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run)."""
         dummy = CP[0, :1]
         for r in _prange(len(S)):
             run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
                       S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
-                      STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1])
+                      STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1], CE[r:r + 1], XE[r:r + 1],
+                      VOLT[r:r + 1], REC_EL[r:r + 1])
 
 
 # --------------------------------------------------------------------------------------
@@ -597,7 +644,7 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
-    for module in (_laws, _steps):  # whole modules: the compiled code reads their layout constants
+    for module in (_laws, _steps, _converter):  # whole modules: the compiled code reads their layout constants
         h.update(inspect.getsource(module).encode())
     for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic,
               _speed_filter.lowpass_step):
@@ -626,7 +673,8 @@ def _refresh_cache() -> None:
         except OSError:
             pass
         compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
-        for d in compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + [bicubic, lowpass_step]:
+        for d in (compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + list(CONVERTER.values())
+                  + [bicubic, lowpass_step]):
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)

@@ -66,6 +66,24 @@ not a torque command the converter ramps. A scenario therefore declares
     for ``"lift-limits"``); after it the actuator follows the demand from 0.
 
 Outside the intervals the turbine's limits apply.
+
+The electrical grid
+-------------------
+``grid=ElectricalGrid(voltage, converter)`` (:class:`wtmrc.sim.inputs.ElectricalGrid`)
+replaces the emulation by the converter model of :mod:`wtmrc.plant.converter` for
+the whole run: the grid is a voltage source with a profile
+(:class:`~wtmrc.sim.inputs.VoltageProfile`), the torque state ``T_g`` becomes the
+generator-side converter's torque set point (the controller's demand through the
+turbine's rate limit, range and actuator lag, as in normal operation; the
+controller sees it), and the drive train feels the torque that converter delivers,
+limited by its current loop and by the DC link when the grid cannot take the power
+and the chopper cannot burn it. The converter runs its own sub-steps (at most
+2 ms) inside each step with the generator speed and set point held; the drive train
+gets the step's mean converter torque. It is a treatment of its own, not a
+:class:`GridFault` mode, because it acts through the whole run (its states, losses
+and DC link), not only inside an interval; the two exclude each other. The result
+then has the columns :data:`ELECTRICAL_COLUMNS` besides :data:`COLUMNS`, and its
+``generator_torque`` and ``electrical_power`` are the converter's.
 """
 
 from __future__ import annotations
@@ -87,6 +105,7 @@ from wtmrc._validation import (
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.exceptions import SimulationDiverged
+from wtmrc.plant.converter import C_H, C_N_SUB, X_SIZE, check_initial_power, converter_initial_state
 from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
 from wtmrc.plant.models import plant_coefficients, plant_rhs
 from wtmrc.plant.turbine import (
@@ -97,7 +116,7 @@ from wtmrc.plant.turbine import (
 )
 from wtmrc.plant.wind import WindSeries
 from wtmrc.sim import kernel as K
-from wtmrc.sim.inputs import GridFault, References
+from wtmrc.sim.inputs import ElectricalGrid, GridFault, References
 
 #: Columns of a :class:`SimulationResult` (SI; pitch in degrees), in CSV order.
 COLUMNS = (
@@ -119,6 +138,19 @@ COLUMNS = (
     "tip_speed_ratio",            # -
     "shaft_torque",               # N m, low-speed shaft
     "electrical_power",           # W, eta_el T_g omega_g
+)
+
+#: Further columns of a run on the electrical grid (``grid=ElectricalGrid(...)``), in CSV order.
+ELECTRICAL_COLUMNS = (
+    "grid_voltage",               # p.u.
+    "dc_link_voltage",            # V
+    "chopper_power",              # W
+    "grid_active_power",          # W
+    "grid_reactive_current",      # p.u. of rated current
+    "generator_torque_setpoint",  # N m, the generator-side converter's set point (the actuator state)
+    "generator_energy",           # J from t = 0: what the generator delivered into the DC link
+    "chopper_energy",             # J from t = 0
+    "grid_energy",                # J from t = 0: active energy into the grid
 )
 
 
@@ -144,7 +176,9 @@ class SimulationResult:
     """
 
     def __init__(self, data: dict, *, diverged: bool, diverged_at, message: str, final_state: dict, info: dict):
-        self._data = {k: np.asarray(data[k], dtype=float) for k in COLUMNS}
+        if all(k in data for k in ELECTRICAL_COLUMNS):
+            self.columns = COLUMNS + ELECTRICAL_COLUMNS
+        self._data = {k: np.asarray(data[k], dtype=float) for k in self.columns}
         self.diverged = bool(diverged)
         self.diverged_at = None if diverged_at is None else float(diverged_at)
         self.message = message
@@ -163,7 +197,7 @@ class SimulationResult:
         try:
             return self._data[name]
         except KeyError:
-            raise KeyError(f"no column {name!r}; columns are {', '.join(COLUMNS)}") from None
+            raise KeyError(f"no column {name!r}; columns are {', '.join(self.columns)}") from None
 
     def __len__(self) -> int:
         return int(self._data["time"].size)
@@ -188,15 +222,15 @@ class SimulationResult:
         }
 
     def to_csv(self, path) -> None:
-        """Write the columns of :data:`COLUMNS` as CSV (header row, then one row per sample).
+        """Write the columns (:data:`COLUMNS`, then any :data:`ELECTRICAL_COLUMNS`) as CSV (a header row, then one row per sample).
 
         Numbers use Python's shortest round-trip representation. The file is
         written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
         """
 
-        cols = [self._data[k].tolist() for k in COLUMNS]
+        cols = [self._data[k].tolist() for k in self.columns]
         with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
-            fh.write(",".join(COLUMNS) + "\n")
+            fh.write(",".join(self.columns) + "\n")
             fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(cols[0])))
 
     def __repr__(self) -> str:
@@ -263,6 +297,7 @@ def simulate(
     params=None,
     aero=None,
     grid_faults: Sequence[GridFault] = (),
+    grid: ElectricalGrid | None = None,
     dt: float = 0.01,
     output_dt: float = 0.02,
     tau_premise: float = 2.0,
@@ -293,6 +328,9 @@ def simulate(
         Rotor-performance table; the shipped NREL 5 MW one by default.
     grid_faults : sequence of GridFault
         Intervals in which the torque limits are lifted (module docstring).
+    grid : ElectricalGrid, optional
+        The electrical grid treatment (module docstring, "The electrical grid"):
+        the converter model and the grid's voltage profile; excludes ``grid_faults``.
     dt : float
         Integration step in s (default 0.01; see Notes).
     output_dt : float
@@ -367,7 +405,7 @@ def simulate(
     """
     return simulate_batch(
         [(controller, wind, dict(
-            duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults,
+            duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults, grid=grid,
             tau_premise=tau_premise, tau_T_g_act=tau_T_g_act, beta_max=beta_max,
             rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind))],
         dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence,
@@ -375,7 +413,7 @@ def simulate(
 
 
 #: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
-RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "tau_premise", "tau_T_g_act",
+RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "grid", "tau_premise", "tau_T_g_act",
                "beta_max", "rotor_speed_limit", "initial_wind", "dt", "output_dt")
 
 
@@ -473,7 +511,7 @@ def _input_rows(run: _Run, wind_at, series, refs, faults, n_steps, dt) -> None:
 
 
 def _prepare(controller, wind, dt, output_dt, every, *, duration=None, references=None, params=None, aero=None,
-             grid_faults=(), tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
+             grid_faults=(), grid=None, tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
              rotor_speed_limit=1.3, initial_wind=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
 
@@ -500,6 +538,12 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
     for f in faults:
         if not isinstance(f, GridFault):
             raise TypeError(f"grid_faults must hold GridFault objects, got {type(f).__name__}")
+    if grid is not None:
+        if not isinstance(grid, ElectricalGrid):
+            raise TypeError(f"grid must be an ElectricalGrid or None, got {type(grid).__name__}")
+        if faults:
+            raise ValueError("grid_faults and an electrical grid exclude each other: the electrical grid models "
+                             "the fault through its voltage profile")
     n_steps = check_size("simulation steps", math.ceil(duration / dt - 1e-9), MAX_SIM_STEPS,
                          f"duration / dt = {duration:g} s / {dt:g} s")
     if output_dt > duration:
@@ -518,7 +562,22 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
     _kernel_law(run, controller, p, aero, dt, n_steps)
     run.plant = _plant_row(p, tau_a, dt, beta_hi, limit, tau_z)
     _input_rows(run, wind_at, series, refs, faults, n_steps, dt)
+    _converter_rows(run, grid, p, x, dt, n_steps)
     return run
+
+
+def _converter_rows(run: _Run, grid, p, x, dt, n_steps) -> None:
+    """The run's converter row, state and sub-step voltages (one zero each without an electrical grid)."""
+    run.grid = grid
+    if grid is None:
+        run.ce, run.xe, run.volt = np.zeros(1), np.zeros(1), np.zeros(1)
+        return
+    conv = grid.converter_for(p)
+    run.ce = conv.row(p.eta_el, dt)
+    run.volt = grid.voltage.sample(np.arange(n_steps * int(run.ce[C_N_SUB]) + 1) * run.ce[C_H])
+    check_initial_power(conv, x[3], x[1], p.eta_el, float(run.volt[0]))
+    run.xe = np.zeros(X_SIZE)
+    converter_initial_state(run.ce, run.xe, x[3], x[1], run.volt[0])
 
 
 def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
@@ -635,7 +694,8 @@ def _padded(rows) -> np.ndarray:
 
 
 def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
-    """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u)``."""
+    """Run one group through the kernel; per run ``(records (n, 18), status, stop, info, state, u, converter
+    records (n, 11) or None)``."""
     N = len(group)
     n1 = n_steps + 1
     n_rec = n_steps // every + 2
@@ -653,22 +713,28 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     STOP = np.zeros(N)
     INFO = np.zeros((N, 2))
     work = np.zeros((6, ns))
+    CE = _padded([r.ce for r in group])
+    XE = _padded([r.xe for r in group])
+    VOLT = _padded([r.volt for r in group])
+    REC_EL = np.zeros((N, n_rec * K.N_EL_COLUMNS if any(r.grid is not None for r in group) else 1))
     cq = group[0].cq
     if kind == K.KIND_PYTHON:
         args = [CP.tolist(), P.tolist(), tuple(a.tolist() for a in cq.arrays),
                 WIND.tolist(), REFS.tolist(), FAULT.tolist(), S.tolist(), U.tolist(), REC.tolist(),
-                NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist()]
-        CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl = args
+                NREC.tolist(), STATUS.tolist(), STOP.tolist(), INFO.tolist(), work.tolist(), XE.tolist(),
+                REC_EL.tolist()]
+        CPl, Pl, cql, Wl, Rl, Fl, Sl, Ul, RECl, NRl, STl, SPl, INl, wl, XEl, RELl = args
         objs = [_python_controller(r.controller, Ul[i], Wl[i], dt) for i, r in enumerate(group)]
         try:
             K.PY.run_batch(kind, CPl, objs, Pl, cql, cq.ny, Wl, Rl, Fl, Sl, Ul, n_steps, dt, every,
-                           RECl, NRl, STl, SPl, INl, wl, EST.tolist())
+                           RECl, NRl, STl, SPl, INl, wl, EST.tolist(), CE.tolist(), XEl, VOLT.tolist(), RELl)
         except BaseException:
             _close_controllers(group)
             raise
         _finish_controllers(group, STl, SPl, n_steps * dt)
         S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
         REC = np.array(RECl)
+        REC_EL = np.array(RELl)
     elif threads > 1 and N > 1:
         import numba
 
@@ -676,17 +742,19 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
         numba.set_num_threads(min(threads, N))
         try:
             K.run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST)
+                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST, CE, XE, VOLT, REC_EL)
         finally:
             numba.set_num_threads(before)
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                    REC, NREC, STATUS, STOP, INFO, work, EST)
+                    REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
     if kind > K.ESTIMATED:  # the estimators' state and history go back to their wrappers
         for i, r in enumerate(group):
             r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
-             INFO[i].tolist(), S[i].tolist(), U[i].tolist()) for i in range(N)]
+             INFO[i].tolist(), S[i].tolist(), U[i].tolist(),
+             REC_EL[i, :NREC[i] * K.N_EL_COLUMNS].reshape(-1, K.N_EL_COLUMNS) if r.grid is not None else None)
+            for i, r in enumerate(group)]
 
 
 class _FedController:
@@ -738,7 +806,7 @@ def _close_controllers(group) -> None:
 
 def _result(run, out) -> SimulationResult:
 
-    rec, status, stop, info, s, u = out
+    rec, status, stop, info, s, u, rec_el = out
     p = run.params
     cq = run.cq
     message, diverged_at = "ok", None
@@ -768,6 +836,21 @@ def _result(run, out) -> SimulationResult:
         "initial_operating_point": run.op,
     }
     data = {name: np.ascontiguousarray(rec[:, c]) for c, name in enumerate(COLUMNS)}
+    if rec_el is not None:
+        data.update(_electrical_columns(rec_el))
+        info_d["grid"] = "electrical"
     return SimulationResult(data, diverged=status != K.OK, diverged_at=diverged_at, message=message,
                             final_state=final, info=info_d)
 
+
+
+def _electrical_columns(rec_el) -> dict:
+    """The columns of a run on the electrical grid from the kernel's converter records.
+
+    ``generator_torque`` and ``electrical_power`` become the converter's (what the drive
+    train feels, what the generator delivers); the set point gets a column of its own.
+    """
+    order = ("generator_torque", "dc_link_voltage", "chopper_power", "grid_active_power", "grid_reactive_current",
+             "electrical_power", "grid_voltage", "generator_torque_setpoint", "generator_energy", "chopper_energy",
+             "grid_energy")
+    return {name: np.ascontiguousarray(rec_el[:, c]) for c, name in enumerate(order)}
