@@ -184,3 +184,42 @@ def test_electrical_grid_is_checked(controller):
     with pytest.raises(TypeError, match="ElectricalGrid"):
         simulate(controller, 16.0, duration=1.0, grid="electrical")
     assert math.isfinite(CONV.E_ref)
+
+
+# ------------------------------------------------------------------ the frt scenario and the command line
+def test_frt_on_the_electrical_grid_and_its_checks():
+    from wtmrc.study import scenarios
+
+    r = scenarios.frt(controller="pi", grid="electrical", duration=4.0,
+                      converter=ConverterParameters.for_turbine(P, P_ch_max=0.0))
+    assert not r.diverged and r.columns == COLUMNS + ELECTRICAL_COLUMNS
+    assert np.all(r.generator_torque_ref == P.T_g_rated)  # the reference channel is not used
+    inside = (r.time >= 2.04) & (r.time < 2.15)
+    assert np.all(r.grid_voltage[inside] == 0.0) and r.generator_torque[inside].max() < 0.01 * P.T_g_rated
+    with pytest.raises(ValueError, match="grid must be one of"):
+        scenarios.frt(grid="ac")
+    with pytest.raises(ValueError, match="apply to grid='electrical' only"):
+        scenarios.frt(converter=CONV)
+    with pytest.raises(ValueError, match="fault_mode applies to grid='emulation' only"):
+        scenarios.frt(grid="electrical", fault_mode="remove-torque")
+
+
+def test_simulate_frt_electrical_writes_the_converter_columns(tmp_path, capsys):
+    import csv
+
+    from wtmrc.cli import main
+
+    out = tmp_path / "frt.csv"
+    assert main(["simulate", "frt", "--grid", "electrical", "--wind", "12", "--controller", "pi",
+                 "--duration", "3", "--out", str(out)]) == 0
+    with open(out, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == list(COLUMNS + ELECTRICAL_COLUMNS)
+    V = np.array([float(r["grid_voltage"]) for r in rows])
+    assert V.min() == 0.0 and V[0] == 1.0
+    assert float(rows[0]["dc_link_voltage"]) == pytest.approx(CONV.v_dc_ref)
+    assert max(float(r["chopper_power"]) for r in rows) > 0.9 * P.P_el_rated  # the default full-power chopper
+    assert max(float(r["grid_reactive_current"]) for r in rows) == pytest.approx(CONV.I_q_max, abs=0.01)
+    assert main(["simulate", "gust", "--grid", "electrical", "--out", str(tmp_path / "g.csv")]) == 2
+    assert "applies to the frt scenario only" in capsys.readouterr().err
+    assert main(["simulate", "frt", "--grid", "dc", "--out", str(tmp_path / "g.csv")]) == 2

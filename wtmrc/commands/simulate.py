@@ -24,6 +24,15 @@ region and the controller's rules, a wind file that does not cover the run,
 --output-dt above the duration, more than wtmrc._validation.MAX_SIM_STEPS
 steps). The CSV is written to a temporary file and renamed into place.
 
+``--grid electrical`` (frt only) replaces the paper's emulation of the fault (the torque
+reference to 0 p.u. for 150 ms, the default ``--grid emulation``) by a grid voltage dip to
+0 p.u. for 150 ms at 2 s and the full-converter model (wtmrc.plant.converter: the
+generator-side torque loop, the DC link with its chopper, the grid side with the K-factor
+reactive current): the references stay at 1 p.u. and the generator torque is what the
+converter delivers. The CSV then adds the columns grid_voltage (p.u.), dc_link_voltage (V),
+chopper_power (W), grid_active_power (W), grid_reactive_current (p.u.),
+generator_torque_setpoint (N m) and generator_energy, chopper_energy, grid_energy (J from 0).
+
 ``--measurements estimated`` runs the controller on what the turbine measures
 (wtmrc.measure.EstimatedMeasurements: NREL 5 MW-class sensors with noise, a
 wind-speed estimate for the premise, a drive-train observer for the torsion
@@ -58,7 +67,7 @@ from wtmrc.measure.sensors import turbine_sensors
 from wtmrc.plant.wind import WindSeries, check_wind_field
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.registry import DEFAULT_CONTROLLER, build, check_controller_name, is_discon, names
-from wtmrc.study.scenarios import SCENARIOS
+from wtmrc.study.scenarios import FRT_GRIDS, SCENARIOS
 from wtmrc.study.scenarios import run as run_scenario
 
 NAME = "simulate"
@@ -100,6 +109,10 @@ def add_arguments(parser):
                              "NREL 5 MW-class levels of wtmrc.measure; 0 for noise-free sensors)")
     parser.add_argument("--wind-estimator", default=None, metavar="NAME",
                         help="with --measurements estimated: observer (default), ekf, ekf-sensors or ts")
+    parser.add_argument("--grid", default="emulation", metavar="KIND",
+                        help="frt only: emulation (default: the paper's, the torque reference to 0 p.u.) or "
+                             "electrical (a grid voltage dip through the converter model; CSV with the converter's "
+                             "columns)")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the time series")
     add_cache_argument(parser)
     add_turbine_argument(parser)
@@ -125,6 +138,10 @@ def run(args) -> int:
     if args.wind_field != "point" and args.scenario != "turbulent":
         raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
                          f"not to {args.scenario!r}")
+    if args.grid not in FRT_GRIDS:
+        raise ValueError(f"--grid must be one of {', '.join(FRT_GRIDS)}, got {args.grid!r}")
+    if args.grid != "emulation" and args.scenario != "frt":
+        raise ValueError(f"--grid {args.grid} applies to the frt scenario only, not to {args.scenario!r}")
     wrap = _measurement_options(args)
     out = check_output_paths(**{"--out": args.out})["--out"]
     wind = None
@@ -153,6 +170,7 @@ def run(args) -> int:
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
         controller=controller, turbine=turbine, **({} if args.dt is None else {"dt": args.dt}),
         **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
+        **({} if args.grid == "emulation" else {"grid": args.grid}),
     )
     if wrap is None or isinstance(controller, MeasuredDiscon):
         result.to_csv(out)

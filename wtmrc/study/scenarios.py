@@ -75,7 +75,8 @@ from wtmrc.plant.wind import (
     turbulent_wind,
 )
 from wtmrc.sim import simulator as sim
-from wtmrc.sim.inputs import GridFault, References, Steps
+from wtmrc.plant.converter import ConverterParameters
+from wtmrc.sim.inputs import ElectricalGrid, GridFault, References, Steps, VoltageProfile
 from wtmrc.sim.simulator import simulate
 from wtmrc.study import evaluation
 from wtmrc.study.registry import gains, resolve
@@ -105,6 +106,7 @@ __all__ = [
     "gust",
     "gust_family",
     "frt",
+    "FRT_GRIDS",
     "simultaneous",
     "speed_increase",
     "run",
@@ -113,6 +115,9 @@ __all__ = [
     "linear_drive_train_mode",
     "model_following_summary",
 ]
+
+#: The fault ride through's grid treatments (:func:`frt`): the paper's emulation, the converter model.
+FRT_GRIDS = ("emulation", "electrical")
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
 TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -367,9 +372,12 @@ def frt(
     controller=None,
     anti_windup: bool | None = None,
     coordinates: str = "deviation",
+    grid: str = "emulation",
+    voltage: VoltageProfile | None = None,
+    converter: ConverterParameters | None = None,
     **options,
 ):
-    """Fault ride through: the torque reference drops to 0 p.u. for 150 ms.
+    """Fault ride through: the torque reference drops to 0 p.u. for 150 ms (or the grid voltage does).
 
     The reference model's torque time constant is set to ``tau_T_g`` (25 ms),
     the gains are unchanged (paper). The fault interval is declared as a
@@ -380,6 +388,12 @@ def frt(
     ``[0, T_g_max]``), ``"keep-limits"`` (the turbine's limits throughout) or
     ``"remove-torque"`` (the grid removes the generator torque for the
     interval, whatever the controller does).
+
+    With ``grid="electrical"`` the fault is the grid's instead: the grid voltage
+    drops to 0 p.u. for the fault interval (or follows ``voltage``) and the
+    converter model (:class:`wtmrc.sim.inputs.ElectricalGrid`) sets what torque the
+    generator can deliver; the references stay at 1 p.u., the reference model is not
+    changed and the controller is not told of the fault.
 
     Parameters
     ----------
@@ -397,13 +411,33 @@ def frt(
         Instead of the constant ``wind_speed``.
     controller, anti_windup, coordinates, **options
         As for :func:`turbulent`.
+    grid : {"emulation", "electrical"}
+        The paper's emulation through the reference channel (default) or the
+        converter model on a grid voltage dip.
+    voltage : VoltageProfile, optional
+        With ``grid="electrical"``: the grid voltage (default
+        ``VoltageProfile.dip(fault_start, fault_duration)``, 0 p.u.).
+    converter : ConverterParameters, optional
+        With ``grid="electrical"``: the converter (default: the turbine's,
+        :meth:`~wtmrc.plant.converter.ConverterParameters.for_turbine`).
     """
+    if grid not in FRT_GRIDS:
+        raise ValueError(f"grid must be one of {', '.join(FRT_GRIDS)}, got {grid!r}")
+    if grid == "emulation" and (voltage is not None or converter is not None):
+        raise ValueError("voltage and converter apply to grid='electrical' only")
+    if grid == "electrical" and fault_mode != "lift-limits":
+        raise ValueError(f"fault_mode applies to grid='emulation' only (the electrical grid has no torque-limit "
+                         f"treatment), got fault_mode={fault_mode!r}")
     setting = _Setting.start(wind_speed, duration, options)
     t0 = check_positive("fault_start", fault_start, allow_zero=True)
     dt_f = check_positive("fault_duration", fault_duration)
     if t0 + dt_f >= setting.duration:
         raise ValueError("the fault must end before the run: fault_start + fault_duration < duration = "
                          f"{setting.duration:g} s")
+    if grid == "electrical":
+        profile = VoltageProfile.dip(t0, dt_f) if voltage is None else voltage
+        return setting.simulate(controller, wind, References.per_unit(setting.params), anti_windup=anti_windup,
+                                coordinates=coordinates, grid=ElectricalGrid(profile, converter))
     fault = GridFault(t0, t0 + dt_f, mode=fault_mode)
     refs = References.per_unit(setting.params, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
     return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
