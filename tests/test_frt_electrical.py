@@ -1,0 +1,63 @@
+"""Tests of wtmrc.report.frt_electrical: the fault ride through on the converter model against the emulation."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from wtmrc.plant.converter import ConverterParameters
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report.frt_electrical import electrical_frt_summary, frt_electrical_study
+from wtmrc.study import scenarios
+
+P = nrel5mw()
+
+
+@pytest.fixture(scope="module")
+def rows():
+    return frt_electrical_study(controllers=("mrc-2dof", "pi"), winds=(16.0,), profiles=("zero",))
+
+
+def _row(rows, controller, grid, chopper):
+    (r,) = [r for r in rows if r["controller"] == controller and r["grid"] == grid and r["chopper"] == chopper]
+    return r
+
+
+def test_targets_of_the_electrical_fault_ride_through(rows):
+    """mrc-2dof at 16 m/s on a 0 p.u. dip of 150 ms: the run ends, the DC link stays within its limits, the
+    power is back to 90 % within 1 s, and without a chopper the torsion decays at least as fast as the PI's."""
+    for chopper in ("full", "none"):
+        r = _row(rows, "mrc-2dof", "zero", chopper)
+        assert not r["diverged"] and r["v_dc_within"]
+        assert r["power_recovery"] <= 1.0
+    mrc, pi = _row(rows, "mrc-2dof", "zero", "none"), _row(rows, "pi", "zero", "none")
+    assert mrc["damping_ratio"] >= pi["damping_ratio"]
+
+
+def test_the_chopper_decides_what_the_drive_train_sees(rows):
+    full, none = _row(rows, "mrc-2dof", "zero", "full"), _row(rows, "mrc-2dof", "zero", "none")
+    emu = _row(rows, "mrc-2dof", "emulation", None)
+    assert full["torque_min"] > 0.99 and math.isnan(full["damping_ratio"]) and full["chopper_energy"] > 0.0
+    assert none["torque_min"] < 0.01 and none["chopper_energy"] == 0.0
+    # the converter removes the torque faster than the emulation's 25 ms reference model does, and excites the
+    # torsion more; it gives it back sooner, so the speed peak is lower
+    assert none["torque_fall_time"] < emu["torque_fall_time"]
+    assert none["first_peak"] > emu["first_peak"]
+    assert none["speed_max"] < emu["speed_max"]
+
+
+def test_grid_code_profile_keeps_what_the_residual_voltage_allows():
+    conv = ConverterParameters.for_turbine(P, P_ch_max=0.0)
+    from wtmrc.report.frt_electrical import VOLTAGE_PROFILES
+
+    r = scenarios.frt(controller="pi", grid="electrical", voltage=VOLTAGE_PROFILES["grid-code"], converter=conv,
+                      duration=6.0)
+    s = electrical_frt_summary(r, conv, P)
+    # 0.2 p.u. voltage, reactive current 1.0 p.u. first: 0.2 sqrt(1.1^2 - 1) p.u. of active power, no more
+    # (no chopper: the generator delivers what the grid takes)
+    late = (r.time >= 2.1) & (r.time < 2.15)
+    allowed = 0.2 * math.sqrt(conv.I_max ** 2 - conv.I_q_max ** 2) * conv.S_b
+    assert r.electrical_power[late] == pytest.approx(allowed, rel=0.02)
+    assert 0.05 < s["torque_min"] < 0.1
+    assert s["v_dc_within"] and s["iq_max"] == pytest.approx(conv.I_q_max, abs=1e-3)
