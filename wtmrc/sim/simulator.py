@@ -590,7 +590,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         One entry per run. ``controller`` and ``wind`` as for :func:`simulate`;
         ``options`` a dict of :func:`simulate` keywords for this run only
         (:data:`RUN_OPTIONS`: ``duration``, ``references``, ``params``,
-        ``aero``, ``grid_faults``, ``tau_premise``, ``tau_T_g_act``,
+        ``aero``, ``grid_faults``, ``grid``, ``tau_premise``, ``tau_T_g_act``,
         ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, and ``dt``,
         ``output_dt`` to override the batch's), e.g. the ``options`` of
         :meth:`wtmrc.plant.Turbine.simulation_options` plus a scenario's.
