@@ -29,6 +29,8 @@ parts:
       title: Conclusion
   - caption: Beyond the paper
     chapters:
+    - file: book/frt_electrical
+      title: The fault ride through with an electrical model
     - file: book/comparison
       title: Comparison with a gain-scheduled PI baseline
     - file: book/iea15mw

@@ -8,6 +8,7 @@ import pytest
 
 from wtmrc.plant.converter import ConverterParameters
 from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report import frt_electrical as fe
 from wtmrc.report.frt_electrical import electrical_frt_summary, frt_electrical_study
 from wtmrc.study import scenarios
 
@@ -61,3 +62,24 @@ def test_grid_code_profile_keeps_what_the_residual_voltage_allows():
     assert r.electrical_power[late] == pytest.approx(allowed, rel=0.02)
     assert 0.05 < s["torque_min"] < 0.1
     assert s["v_dc_within"] and s["iq_max"] == pytest.approx(conv.I_q_max, abs=1e-3)
+
+
+def test_case_and_damping_rows_select_and_scale():
+    rows = [
+        {"controller": "mrc-2dof", "wind": 16.0, "grid": "emulation", "chopper": None, "first_peak": 43093.55,
+         "torque_fall_time": 0.04, "damping_ratio": 0.04},
+        {"controller": "mrc-2dof", "wind": 16.0, "grid": "zero", "chopper": "none", "first_peak": 2 * 43093.55,
+         "torque_fall_time": 0.02, "chopper_energy": 0.0, "damping_ratio": 0.039},
+        {"controller": "mrc-2dof", "wind": 16.0, "grid": "grid-code", "chopper": "none", "first_peak": 0.0,
+         "torque_fall_time": 0.06, "chopper_energy": 0.0, "damping_ratio": 0.068},
+        {"controller": "pi", "wind": 16.0, "grid": "zero", "chopper": "none", "first_peak": 1.0,
+         "torque_fall_time": 0.02, "chopper_energy": 0.0, "damping_ratio": 0.032},
+        {"controller": "pi", "wind": 16.0, "grid": "grid-code", "chopper": "none", "first_peak": 1.0,
+         "torque_fall_time": 0.06, "chopper_energy": 0.0, "damping_ratio": 0.03},
+    ]
+    case = fe.case_rows(rows, "mrc-2dof", 16.0)
+    assert [r["case"] for r in case] == ["emulation", "zero, none chopper", "grid-code, none chopper"]
+    assert case[0]["first_peak_pu"] == pytest.approx(1.0) and case[1]["torque_fall_ms"] == pytest.approx(20.0)
+    assert case[0]["chopper_energy_mj"] is None
+    assert fe.damping_rows(rows) == [{"controller": "mrc-2dof", "wind": 16.0, "zero": 0.039, "grid-code": 0.068},
+                                     {"controller": "pi", "wind": 16.0, "zero": 0.032, "grid-code": 0.03}]

@@ -3,7 +3,7 @@
 :class:`DesignSpec` holds one column of Table I (the D-region, ``gamma``, the
 reference time constants, the plant of the design); :data:`ROTOR_SPEED_SPEC`
 and :data:`TORQUE_SPEC` are the paper's two; :func:`design_specs` adapts them to
-a synthesis formulation (:data:`FORMULATIONS`) and :func:`design_specs_for` to a
+a synthesis formulation (``wtmrc.design.FORMULATIONS``) and :func:`design_specs_for` to a
 turbine file's ``[design]`` tables. Data only: nothing here solves an LMI.
 """
 

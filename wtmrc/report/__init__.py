@@ -14,12 +14,17 @@ _EXPORTS = {
         "monte_carlo_table", "turbine_parameter_table", "pitch_comparison_table", "rule_inputs_table",
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
         "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
-        "rosco_steady_table", "schedule_agreement_table", "exported_check_table",
+        "rosco_steady_table", "schedule_agreement_table", "exported_check_table", "frt_mechanical_table",
+        "frt_electrical_table", "frt_damping_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "EXPORT_SEEDS", "NO_SETTLING",
         "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
         "exported_library_check",
+    ),
+    "frt_electrical": (
+        "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",
+        "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows",
     ),
     "figures": (
         "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",

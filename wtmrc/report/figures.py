@@ -14,17 +14,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.design.mrc import augment, first_order_reference
+from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.exceptions import UnknownGroupError
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.report.frt_electrical import frt_electrical_runs
 from wtmrc.report.plots._style import save_figure
 from wtmrc.report.plots.comparison import plot_figures as plot_comparison_figures
 from wtmrc.report.plots.comparison import plot_rosco_figures
 from wtmrc.report.plots.design import plot_d_region, plot_eigenvalues
 from wtmrc.report.plots.diagram import plot_mrc_structure
+from wtmrc.report.plots.frt_electrical import ELECTRICAL_FRT_TITLES, plot_electrical_frt
 from wtmrc.report.plots.iea15mw import plot_figures
 from wtmrc.report.plots.results import (
     FRT_WINDOW,
@@ -112,6 +114,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("measured_pi.png", "measured", "measured"),
     FigureSpec("measured_montecarlo.png", "measured", "measured"),
     FigureSpec("measured_noise_sweep.png", "measured", "measured"),
+    FigureSpec("frt_electrical_zero.png", "frt_electrical", "frt_electrical"),
+    FigureSpec("frt_electrical_grid_code.png", "frt_electrical", "frt_electrical"),
     FigureSpec("rosco_turbulent_16.png", "rosco", "rosco"),
     FigureSpec("rosco_montecarlo.png", "rosco", "rosco"),
     FigureSpec("rosco_montecarlo_estimated.png", "rosco", "rosco"),
@@ -271,6 +275,12 @@ def _measured(out):
     return [save(fig, name, out) for name, fig in figs.items()]
 
 
+def _frt_electrical(out):
+
+    return [save(plot_electrical_frt(frt_electrical_runs(profile=k), title=ELECTRICAL_FRT_TITLES[k]), name, out)
+            for k, name in (("zero", "frt_electrical_zero.png"), ("grid-code", "frt_electrical_grid_code.png"))]
+
+
 def _rosco(out):
 
     figs = plot_rosco_figures(rosco_paired_runs(), rosco_monte_carlo(),
@@ -279,7 +289,7 @@ def _rosco(out):
 
 
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": comparison_figures,
-              "iea15mw": _iea15mw, "measured": _measured, "rosco": _rosco}
+              "iea15mw": _iea15mw, "measured": _measured, "frt_electrical": _frt_electrical, "rosco": _rosco}
 
 
 def make(out_dir, groups=None) -> list[Path]:

@@ -18,7 +18,7 @@ from wtmrc.study import scenarios
 from wtmrc.study.evaluation import drive_train_oscillation
 
 __all__ = ["FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary",
-           "emulation_summary", "frt_electrical_study"]
+           "emulation_summary", "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows"]
 
 #: The fault's start and length in s (the paper's case).
 FRT_START, FRT_DURATION = 2.0, 0.15
@@ -127,3 +127,54 @@ def frt_electrical_study(controllers=("mrc-2dof", "mrc-block-diagonal", "pi"), w
                     rows.append({"controller": ctrl, "wind": v, "grid": prof, "chopper": ch, "diverged": r.diverged,
                                  **electrical_frt_summary(r, conv, p)})
     return rows
+
+
+def frt_electrical_runs(controller: str = "mrc-2dof", wind: float = 16.0, profile: str = "zero", *,
+                        duration: float = 10.0, params=None) -> dict:
+    """One case three ways, for the figures: ``{"emulation" | "no chopper" | "chopper": SimulationResult}``.
+
+    ``"emulation"`` is the paper's (``frt()``, the torque reference to 0 for 150 ms); the two others run
+    the voltage profile ``profile`` of :data:`VOLTAGE_PROFILES` on the converter model without a chopper
+    and with the full one (:data:`CHOPPERS`).
+    """
+    p = nrel5mw() if params is None else params
+    runs = {"emulation": scenarios.frt(wind, controller=controller, duration=duration)}
+    for label, ch in (("no chopper", "none"), ("chopper", "full")):
+        conv = ConverterParameters.for_turbine(p, P_ch_max=CHOPPERS[ch] * p.P_el_rated)
+        runs[label] = scenarios.frt(wind, controller=controller, duration=duration, grid="electrical",
+                                    voltage=VOLTAGE_PROFILES[profile], converter=conv)
+    return runs
+
+
+def case_rows(rows, controller: str = "mrc-2dof", wind: float = 16.0, params=None) -> list[dict]:
+    """The rows of one controller and wind speed of :func:`frt_electrical_study`, for the chapter's tables.
+
+    Each row gains ``case`` (``"emulation"`` or ``"PROFILE, CHOPPER chopper"``), ``first_peak_pu`` (the
+    first peak of the generator's acceleration torque per rated torque), ``torque_fall_ms`` and
+    ``chopper_energy_mj``; the electrical keys are ``None`` for the emulation.
+    """
+    p = nrel5mw() if params is None else params
+    out = []
+    for r in rows:
+        if r["controller"] != controller or r["wind"] != wind:
+            continue
+        case = "emulation" if r["grid"] == "emulation" else f"{r['grid']}, {r['chopper']} chopper"
+        energy = r.get("chopper_energy")
+        out.append({**r, "case": case, "first_peak_pu": r["first_peak"] / p.T_g_rated,
+                    "torque_fall_ms": 1e3 * r["torque_fall_time"],
+                    "chopper_energy_mj": None if energy is None else energy / 1e6})
+    return out
+
+
+def damping_by_controller(rows, grid: str = "zero", chopper: str = "none") -> dict:
+    """``{(controller, wind): damping ratio}`` of the drive-train oscillation after the fault of one case."""
+    return {(r["controller"], r["wind"]): r["damping_ratio"] for r in rows
+            if r["grid"] == grid and r["chopper"] == chopper}
+
+
+def damping_rows(rows, chopper: str = "none") -> list[dict]:
+    """``controller``, ``wind`` and the damping ratio after each voltage profile (keys of
+    :data:`VOLTAGE_PROFILES`) for ``chopper``, one row per controller and wind speed."""
+    by = {g: damping_by_controller(rows, grid=g, chopper=chopper) for g in VOLTAGE_PROFILES}
+    first = by[next(iter(VOLTAGE_PROFILES))]
+    return [{"controller": c, "wind": v, **{g: by[g][(c, v)] for g in VOLTAGE_PROFILES}} for (c, v) in first]

@@ -52,6 +52,9 @@ __all__ = [
     "rosco_steady_table",
     "schedule_agreement_table",
     "exported_check_table",
+    "frt_mechanical_table",
+    "frt_electrical_table",
+    "frt_damping_table",
     "PI_SCHEDULE_SPEEDS",
 ]
 
@@ -675,3 +678,34 @@ def exported_check_table(check: Mapping):
             for m, d in check["max_relative_difference"].items()]
     return markdown_table(rows, {"metric": "metric", "difference": "largest relative difference over the runs"},
                           {"difference": ".1e"}, missing="no run defines it (the torque never settles within 2 %)")
+
+
+def frt_mechanical_table(rows: Sequence[Mapping]):
+    """The drive train's side of the fault cases (:func:`wtmrc.report.frt_electrical.case_rows`)."""
+    return markdown_table(rows, {"case": "case", "torque_min": "lowest T_g (p.u.)", "torque_fall_ms": "T_g to 0.1 p.u. (ms)",
+                                 "first_peak_pu": "first torsion peak (p.u.)", "damping_ratio": "damping ratio",
+                                 "speed_max": "max ω_r (p.u.)", "pitch_max_deg": "max β (deg)"},
+                          {"torque_min": ".3f", "torque_fall_ms": ".0f", "first_peak_pu": ".3f", "damping_ratio": ".3f",
+                           "speed_max": ".3f", "pitch_max_deg": ".2f"},
+                          missing="the torque does not fall to 0.1 p.u., or there is no oscillation to measure",
+                          note="First torsion peak: the generator's acceleration torque n_G⁻¹ T_shaft − T_g after the "
+                               "voltage's return (the fault's end for the emulation), per rated torque.")
+
+
+def frt_electrical_table(rows: Sequence[Mapping]):
+    """The converter's side of the fault cases (:func:`wtmrc.report.frt_electrical.case_rows`, electrical rows)."""
+    shown = [r for r in rows if r["grid"] != "emulation"]
+    return markdown_table(shown, {"case": "case", "v_dc_min": "min V_dc (V)", "v_dc_max": "max V_dc (V)",
+                                  "v_dc_within": "within limits", "chopper_energy_mj": "chopper energy (MJ)",
+                                  "iq_max": "max reactive current (p.u.)", "power_recovery": "power back to 90 % (s)"},
+                          {"v_dc_min": ".0f", "v_dc_max": ".0f", "chopper_energy_mj": ".2f", "iq_max": ".3f",
+                           "power_recovery": ".2f"},
+                          note="Power back to 90 %: from the voltage's return above 0.9 p.u. to the grid power's "
+                               "return above 90 % of its pre-fault value.")
+
+
+def frt_damping_table(rows: Sequence[Mapping]):
+    """Damping ratios of the torsion after the fault (:func:`wtmrc.report.frt_electrical.damping_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind": "v (m/s)", "zero": "0 p.u. dip",
+                                 "grid-code": "grid-code profile"},
+                          {"wind": ".0f", "zero": ".3f", "grid-code": ".3f"})
