@@ -18,7 +18,8 @@ _EXPORTS = {
         "frt_electrical_table", "frt_damping_table",
     ),
     "rosco_comparison": (
-        "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "EXPORT_SEEDS", "NO_SETTLING",
+        "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
+        "EXPORT_SEEDS", "NO_SETTLING",
         "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
         "exported_library_check",
     ),

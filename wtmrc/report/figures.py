@@ -44,7 +44,7 @@ from wtmrc.report.plots.turbine import (
     plot_pitch_curve,
     plot_ts_error,
 )
-from wtmrc.report.rosco_comparison import ROSCO_CONTROLLERS, rosco_monte_carlo, rosco_paired_runs
+from wtmrc.report.rosco_comparison import ESTIMATED_CONTROLLERS, rosco_monte_carlo, rosco_paired_runs
 from wtmrc.report.studies import (
     COMPARISON_SEEDS,
     comparison_monte_carlo,
@@ -284,7 +284,7 @@ def _frt_electrical(out):
 def _rosco(out):
 
     figs = plot_rosco_figures(rosco_paired_runs(), rosco_monte_carlo(),
-                              rosco_monte_carlo(controllers=ROSCO_CONTROLLERS[:2], measurements="estimated"))
+                              rosco_monte_carlo(controllers=ESTIMATED_CONTROLLERS, measurements="estimated"))
     return [save(fig, name, out) for name, fig in figs.items()]
 
 

@@ -45,6 +45,7 @@ __all__ = [
     "ROSCO_STEADY_SPEEDS",
     "ROSCO_SEEDS",
     "ROSCO_CONTROLLERS",
+    "ESTIMATED_CONTROLLERS",
     "EXPORT_SEEDS",
     "NO_SETTLING",
     "rosco_settings_rows",
@@ -64,6 +65,8 @@ ROSCO_STEADY_SPEEDS = (13.0, 16.0, 20.0)
 ROSCO_SEEDS = 50
 #: The controllers of the chapter's campaign: the book's MRC, ROSCO, and the re-implemented PI.
 ROSCO_CONTROLLERS = ("mrc-2dof", "rosco", "pi-rosco")
+#: The controllers of the campaign on estimated measurements: the book's MRC and ROSCO.
+ESTIMATED_CONTROLLERS = ROSCO_CONTROLLERS[:2]
 #: Seeds per mean wind speed of the exported library's check.
 EXPORT_SEEDS = 10
 #: What an empty torque-settling cell of the chapter's campaigns means.
