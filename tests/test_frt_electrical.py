@@ -78,7 +78,7 @@ def test_case_and_damping_rows_select_and_scale():
          "torque_fall_time": 0.06, "chopper_energy": 0.0, "damping_ratio": 0.03},
     ]
     case = fe.case_rows(rows, "mrc-2dof", 16.0)
-    assert [r["case"] for r in case] == ["emulation", "zero, none chopper", "grid-code, none chopper"]
+    assert [r["case"] for r in case] == ["emulation", "0 p.u. dip, no chopper", "grid-code profile, no chopper"]
     assert case[0]["first_peak_pu"] == pytest.approx(1.0) and case[1]["torque_fall_ms"] == pytest.approx(20.0)
     assert case[0]["chopper_energy_mj"] is None
     assert fe.damping_rows(rows) == [{"controller": "mrc-2dof", "wind": 16.0, "zero": 0.039, "grid-code": 0.068},

@@ -25,6 +25,7 @@ _EXPORTS = {
     ),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",
+        "PROFILE_LABELS", "CHOPPER_LABELS",
         "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows",
     ),
     "figures": (

@@ -18,7 +18,7 @@ from wtmrc.study import scenarios
 from wtmrc.study.evaluation import drive_train_oscillation
 
 __all__ = ["FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary",
-           "emulation_summary", "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows"]
+           "emulation_summary", "PROFILE_LABELS", "CHOPPER_LABELS", "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows"]
 
 #: The fault's start and length in s (the paper's case).
 FRT_START, FRT_DURATION = 2.0, 0.15
@@ -33,6 +33,9 @@ VOLTAGE_PROFILES = {
 #: The chopper's rating in p.u. of rated power: full (the default converter) and none (the generator
 #: power follows the grid power, the case the paper's emulation stands for).
 CHOPPERS = {"full": 1.1, "none": 0.0}
+#: How the chapter's tables name the voltage profiles and the choppers.
+PROFILE_LABELS = {"zero": "0 p.u. dip", "grid-code": "grid-code profile"}
+CHOPPER_LABELS = {"full": "full chopper", "none": "no chopper"}
 
 
 def _voltage_return(result) -> float:
@@ -149,7 +152,8 @@ def frt_electrical_runs(controller: str = "mrc-2dof", wind: float = 16.0, profil
 def case_rows(rows, controller: str = "mrc-2dof", wind: float = 16.0, params=None) -> list[dict]:
     """The rows of one controller and wind speed of :func:`frt_electrical_study`, for the chapter's tables.
 
-    Each row gains ``case`` (``"emulation"`` or ``"PROFILE, CHOPPER chopper"``), ``first_peak_pu`` (the
+    Each row gains ``case`` (``"emulation"``, or the profile's and the chopper's labels,
+    :data:`PROFILE_LABELS`, :data:`CHOPPER_LABELS`, e.g. ``"0 p.u. dip, no chopper"``), ``first_peak_pu`` (the
     first peak of the generator's acceleration torque per rated torque), ``torque_fall_ms`` and
     ``chopper_energy_mj``; the electrical keys are ``None`` for the emulation.
     """
@@ -158,7 +162,7 @@ def case_rows(rows, controller: str = "mrc-2dof", wind: float = 16.0, params=Non
     for r in rows:
         if r["controller"] != controller or r["wind"] != wind:
             continue
-        case = "emulation" if r["grid"] == "emulation" else f"{r['grid']}, {r['chopper']} chopper"
+        case = "emulation" if r["grid"] == "emulation" else f"{PROFILE_LABELS[r['grid']]}, {CHOPPER_LABELS[r['chopper']]}"
         energy = r.get("chopper_energy")
         out.append({**r, "case": case, "first_peak_pu": r["first_peak"] / p.T_g_rated,
                     "torque_fall_ms": 1e3 * r["torque_fall_time"],
