@@ -15,7 +15,9 @@ _EXPORTS = {
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
         "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
         "rosco_steady_table", "schedule_agreement_table", "exported_check_table", "frt_mechanical_table",
-        "frt_electrical_table", "frt_damping_table",
+        "frt_electrical_table", "frt_damping_table", "turbine_parameters_table",
+        "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
+        "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",

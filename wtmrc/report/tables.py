@@ -55,6 +55,14 @@ __all__ = [
     "frt_mechanical_table",
     "frt_electrical_table",
     "frt_damping_table",
+    "turbine_parameters_table",
+    "steady_state_comparison_table",
+    "formulation_table",
+    "verification_table",
+    "speed_increase_sweep_table",
+    "speed_increase_controllers_table",
+    "speed_increase_quantities_table",
+    "SPEED_INCREASE_QUANTITIES",
     "PI_SCHEDULE_SPEEDS",
 ]
 
@@ -709,3 +717,74 @@ def frt_damping_table(rows: Sequence[Mapping]):
     return markdown_table(rows, {"controller": "controller", "wind": "v (m/s)", "zero": "0 p.u. dip",
                                  "grid-code": "grid-code profile"},
                           {"wind": ".0f", "zero": ".3f", "grid-code": ".3f"})
+
+
+def turbine_parameters_table(rows: Sequence[Mapping]):
+    """The paper's turbine table (:func:`wtmrc.plant.turbine_table`)."""
+    return markdown_table(rows, {"description": "Description", "symbol": "Symbol", "value": "Value", "unit": "Unit"},
+                          {"value": ".8g", "symbol": "math"})
+
+
+def steady_state_comparison_table(rows: Sequence[Mapping]):
+    """The table's steady state against the NREL report's (:func:`wtmrc.plant.steady_state_comparison`)."""
+    return markdown_table(rows, {"wind_speed": "v (m/s)", "pitch_report_deg": "pitch, report (deg)",
+                                 "pitch_deg": "pitch, table (deg)", "pitch_difference_deg": "difference (deg)",
+                                 "dP_dpitch_ratio": "dP/dbeta table / report"},
+                          {"wind_speed": ".1f", "pitch_report_deg": ".2f", "pitch_deg": ".2f",
+                           "pitch_difference_deg": "+.2f", "dP_dpitch_ratio": ".2f"})
+
+
+def formulation_table(rows: Sequence[Mapping]):
+    """Feasibility at the paper's gamma and the smallest gamma, per design and formulation
+    (:func:`wtmrc.study.formulation_study`)."""
+    return markdown_table(rows, {"design": "design", "formulation": "formulation", "gamma_paper": "paper's γ",
+                                 "status": "status at the paper's γ", "culprit": "feasible without",
+                                 "gamma_min": "smallest γ (p.u.)"}, {"gamma_min": ".3f"})
+
+
+_F_LARGEST = "largest eigenvalue of F (F<0 required)"
+
+
+def verification_table(rows: Sequence[Mapping]):
+    """The numpy verification of a design, one row per kind of check (:meth:`wtmrc.design.Verification.table`)."""
+    return markdown_table(rows, {"check": "check", "count": "count", _F_LARGEST: "largest eigenvalue of F",
+                                 "margin": "margin", "passed": "passed"}, {_F_LARGEST: ".3e", "margin": ".3e"})
+
+
+def speed_increase_sweep_table(rows: Sequence[Mapping]):
+    """The speed-increase scenario over reference time constants and start speeds
+    (:func:`wtmrc.study.speed_increase_sweep`)."""
+    return markdown_table(rows, {"tau_omega_r": "τ_ωr (s)", "speed_from": "from (p.u.)", "diverged": "diverged",
+                                 "speed_max": "max ω_r (p.u.)", "rotor_torque_max": "max T_r (p.u.)",
+                                 "t_ridge": "crosses the ridge at (s)"},
+                          {"tau_omega_r": ".0f", "speed_from": ".1f", "speed_max": ".3f", "rotor_torque_max": ".2f",
+                           "t_ridge": ".1f"})
+
+
+def speed_increase_controllers_table(summaries: Mapping[str, Mapping]):
+    """The speed-increase scenario per controller: ``{name: wtmrc.study.speed_increase_summary(...)}``."""
+    rows = [{"controller": n, **s} for n, s in summaries.items()]
+    return markdown_table(rows, {"controller": "controller", "diverged": "diverged", "speed_max": "max ω_r (p.u.)",
+                                 "speed_end": "ω_r at the end (p.u.)", "rotor_torque_max": "max T_r (p.u.)",
+                                 "t_ridge": "crosses the ridge at (s)",
+                                 "pitch_command_min_deg": "lowest pitch command (deg)"},
+                          {"speed_max": ".3f", "speed_end": ".3f", "rotor_torque_max": ".2f", "t_ridge": ".1f",
+                           "pitch_command_min_deg": ".0f"})
+
+
+#: The quantities of the speed-increase run's summary the discussion shows, as :func:`quantity_table` takes them.
+SPEED_INCREASE_QUANTITIES = (
+    ("speed_start", "rotor speed at the start", "p.u.", ".3f"),
+    ("speed_max", "highest rotor speed", "p.u.", ".3f"),
+    ("t_speed_max", "... reached at", "s", ".2f"),
+    ("speed_end", "rotor speed when the run stops", "p.u.", ".3f"),
+    ("rotor_torque_max", "highest aerodynamic torque", "p.u.", ".2f"),
+    ("t_ridge", "path crosses the $c_Q$ ridge at", "s", ".2f"),
+    ("t_fine_pitch", "pitch reaches 0 deg at", "s", ".2f"),
+    ("pitch_command_min_deg", "lowest pitch command", "deg", ".0f"),
+)
+
+
+def speed_increase_quantities_table(summary: Mapping):
+    """The speed-increase run's numbers (:func:`wtmrc.study.speed_increase_summary`), one row each."""
+    return quantity_table(summary, SPEED_INCREASE_QUANTITIES)
