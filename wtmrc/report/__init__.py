@@ -18,6 +18,7 @@ _EXPORTS = {
         "frt_electrical_table", "frt_damping_table", "turbine_parameters_table",
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
+        "drive_train_mode_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",

@@ -81,6 +81,7 @@ __all__ = [
     "torque_row_pu",
     "design_torque_rows",
     "design_certificate_rows",
+    "drive_train_mode_rows",
     "design_tracking_spread",
     "controllability_rows",
     "coordinates_rows",
@@ -479,6 +480,34 @@ def design_torque_rows(designs: dict, params=None, *, wind_speed: float = 16.0) 
     """One :func:`torque_row_pu` per controller of :func:`design_study`, with a ``controller`` key."""
     return [{"controller": name, **torque_row_pu(ds[2], params, wind_speed=wind_speed)}
             for name, ds in designs.items()]
+
+
+def drive_train_mode_rows(torque_design) -> list[dict]:
+    """The drive-train mode of the torque design, open and closed loop, over its rules.
+
+    Parameters
+    ----------
+    torque_design : wtmrc.design.Design
+        A torque design (3-DOF drive train with the actuator).
+
+    Returns
+    -------
+    list of dict
+        ``loop`` (``"open"``, ``"closed"``), the drive-train mode's real parts ``re_min``,
+        ``re_max`` and frequencies ``im_min``, ``im_max`` (rad/s) over the rules (the upper pole of
+        each), its damping ratios ``zeta_min``, ``zeta_max``, and ``fastest`` (the most negative real
+        part of all poles: the actuator pole open loop, every closed-loop eigenvalue of the active pairs).
+    """
+    ol = torque_design.ts.open_loop_poles()
+    cl = np.concatenate([ev for (_, _, ev) in torque_design.eigenvalues()])
+    rows = []
+    for loop, poles, everything in (("open", ol[ol.imag > 5], ol[:, 0]), ("closed", cl[cl.imag > 5], cl)):
+        zeta = -poles.real / np.abs(poles)
+        rows.append({"loop": loop, "re_min": float(poles.real.min()), "re_max": float(poles.real.max()),
+                     "im_min": float(poles.imag.min()), "im_max": float(poles.imag.max()),
+                     "zeta_min": float(zeta.min()), "zeta_max": float(zeta.max()),
+                     "fastest": float(everything.real.min())})
+    return rows
 
 
 def design_certificate_rows(designs: dict) -> list[dict]:

@@ -62,6 +62,7 @@ __all__ = [
     "speed_increase_sweep_table",
     "speed_increase_controllers_table",
     "speed_increase_quantities_table",
+    "drive_train_mode_table",
     "SPEED_INCREASE_QUANTITIES",
     "PI_SCHEDULE_SPEEDS",
 ]
@@ -788,3 +789,14 @@ SPEED_INCREASE_QUANTITIES = (
 def speed_increase_quantities_table(summary: Mapping):
     """The speed-increase run's numbers (:func:`wtmrc.study.speed_increase_summary`), one row each."""
     return quantity_table(summary, SPEED_INCREASE_QUANTITIES)
+
+
+def drive_train_mode_table(rows: Sequence[Mapping]):
+    """The torque design's drive-train mode open and closed loop (:func:`wtmrc.report.studies.drive_train_mode_rows`)."""
+    return markdown_table(rows, {"loop": "loop", "re_min": "Re min (1/s)", "re_max": "Re max (1/s)",
+                                 "im_min": "Im min (rad/s)", "im_max": "Im max (rad/s)", "zeta_min": "ζ min",
+                                 "zeta_max": "ζ max", "fastest": "fastest pole, Re (1/s)"},
+                          {"re_min": ".3f", "re_max": ".3f", "im_min": ".2f", "im_max": ".2f", "zeta_min": ".4f",
+                           "zeta_max": ".4f", "fastest": ".3f"},
+                          note="Over the rules, the upper pole of the drive-train mode; fastest pole: the actuator's "
+                               "open loop, every closed-loop eigenvalue of the active pairs closed loop.")
