@@ -18,7 +18,7 @@ _EXPORTS = {
         "frt_electrical_table", "frt_damping_table", "turbine_parameters_table",
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
-        "drive_train_mode_table",
+        "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
@@ -38,7 +38,8 @@ _EXPORTS = {
     "wtmrc.exceptions": ("UnknownGroupError",),
     "studies": (
         "DESIGN_CONTROLLERS", "design_study", "design_summary_rows", "torque_row_pu", "design_torque_rows",
-        "design_certificate_rows", "design_tracking_spread", "controllability_rows", "coordinates_rows",
+        "design_certificate_rows", "drive_train_mode_rows", "frt_summary_rows", "design_tracking_spread",
+        "controllability_rows", "coordinates_rows",
         "steady_drift", "COMPARISON_SEEDS", "COMPARISON_TURBULENT", "COMPARISON_FAULT_END",
         "COMPARISON_FRT_METRICS", "comparison_study", "comparison_monte_carlo", "comparison_frt_rows",
         "comparison_verdicts", "comparison_elastic_poles", "comparison_pole_rows", "IEA15MW_PARAMETERS",

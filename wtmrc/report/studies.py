@@ -82,6 +82,7 @@ __all__ = [
     "design_torque_rows",
     "design_certificate_rows",
     "drive_train_mode_rows",
+    "frt_summary_rows",
     "design_tracking_spread",
     "controllability_rows",
     "coordinates_rows",
@@ -480,6 +481,14 @@ def design_torque_rows(designs: dict, params=None, *, wind_speed: float = 16.0) 
     """One :func:`torque_row_pu` per controller of :func:`design_study`, with a ``controller`` key."""
     return [{"controller": name, **torque_row_pu(ds[2], params, wind_speed=wind_speed)}
             for name, ds in designs.items()]
+
+
+def frt_summary_rows(runs_by_controller: dict) -> list[dict]:
+    """:func:`wtmrc.study.frt_summary` of every run, with its ``controller``.
+
+    ``runs_by_controller``: ``{controller name: {fault treatment: SimulationResult}}``.
+    """
+    return [{"controller": name, **frt_summary(r)} for name, runs in runs_by_controller.items() for r in runs.values()]
 
 
 def drive_train_mode_rows(torque_design) -> list[dict]:

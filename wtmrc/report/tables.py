@@ -63,6 +63,11 @@ __all__ = [
     "speed_increase_controllers_table",
     "speed_increase_quantities_table",
     "drive_train_mode_table",
+    "results_turbulent_table",
+    "results_gust_table",
+    "results_simultaneous_table",
+    "results_frt_table",
+    "torsion_damping_table",
     "SPEED_INCREASE_QUANTITIES",
     "PI_SCHEDULE_SPEEDS",
 ]
@@ -800,3 +805,78 @@ def drive_train_mode_table(rows: Sequence[Mapping]):
                            "zeta_max": ".4f", "fastest": ".3f"},
                           note="Over the rules, the upper pole of the drive-train mode; fastest pole: the actuator's "
                                "open loop, every closed-loop eigenvalue of the active pairs closed loop.")
+
+
+def _by_controller(summaries: Mapping) -> list[dict]:
+    """``{controller: row or rows}`` as one list of rows, each with its ``controller``."""
+    rows = []
+    for name, value in summaries.items():
+        for row in ([value] if isinstance(value, Mapping) else value):
+            rows.append({"controller": name, **row})
+    return rows
+
+
+def results_turbulent_table(rows: Sequence[Mapping]):
+    """The turbulent scenario per controller and wind speed: ``{name: wtmrc.study.turbulent_summary(...)}``."""
+    return markdown_table(_by_controller(rows), {"controller": "controller", "wind_speed": "mean wind (m/s)",
+                                                 "torque_rms_error": "T_g RMS error (p.u.)",
+                                                 "torque_rms_error_settled": "... without 3 s after steps",
+                                                 "torque_max_error": "T_g max error (p.u.)",
+                                                 "speed_rms_error": "ω_r RMS error (p.u.)",
+                                                 "speed_min": "min ω_r (p.u.)", "speed_max": "max ω_r (p.u.)",
+                                                 "fine_pitch_share": "time at 0 deg",
+                                                 "power_from_speed": "power variance from speed"},
+                                                {"wind_speed": ".0f", "torque_rms_error": ".3f",
+                                                 "torque_rms_error_settled": ".4f", "torque_max_error": ".2f",
+                                                 "speed_rms_error": ".3f", "speed_min": ".3f",
+                                                 "speed_max": ".3f", "fine_pitch_share": ".0%",
+                                                 "power_from_speed": ".0%"})
+
+
+def results_gust_table(rows: Sequence[Mapping]):
+    """The gust scenario per controller and wind speed: ``{name: wtmrc.study.gust_summary(...)}``."""
+    return markdown_table(_by_controller(rows), {"controller": "controller", "wind_speed": "v_g (m/s)",
+                                                 "wind_min": "min wind (m/s)", "wind_max": "max wind (m/s)",
+                                                 "pitch_min_deg": "min pitch (deg)",
+                                                 "t_fine_pitch": "pitch at 0 deg from (s)",
+                                                 "speed_min": "min ω_r (p.u.)", "speed_max": "max ω_r (p.u.)",
+                                                 "torque_min": "min T_g (p.u.)", "torque_max": "max T_g (p.u.)"},
+                                                {"wind_speed": ".0f", "wind_min": ".2f", "wind_max": ".2f",
+                                                 "pitch_min_deg": ".2f", "t_fine_pitch": ".2f",
+                                                 "speed_min": ".3f", "speed_max": ".3f", "torque_min": ".3f",
+                                                 "torque_max": ".3f"})
+
+
+def results_simultaneous_table(rows: Sequence[Mapping]):
+    """The simultaneous reference change per controller: ``{name: wtmrc.study.simultaneous_summary(...)}``."""
+    return markdown_table(_by_controller(rows), {"controller": "controller", "power_drop": "power drop (p.u.)",
+                                                 "t90_torque": "torque t90 (s)",
+                                                 "t90_speed": "generator-speed t90 (s)",
+                                                 "t90_power": "power t90 (s)", "torque_min": "min T_g (p.u.)",
+                                                 "pitch_change_deg": "pitch change (deg)"},
+                                                {"power_drop": ".3f", "t90_torque": ".2f", "t90_speed": ".1f",
+                                                 "t90_power": ".1f", "torque_min": ".3f",
+                                                 "pitch_change_deg": ".2f"})
+
+
+def results_frt_table(rows: Sequence[Mapping]):
+    """The fault ride through per controller and fault treatment (:func:`wtmrc.report.studies.frt_summary_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "mode": "fault treatment",
+                                                 "reference_model_at_fault_end": "y_r at 150 ms (p.u.)",
+                                                 "torque_at_fault_end": "T_g at 150 ms (p.u.)",
+                                                 "torque_min": "min T_g (p.u.)",
+                                                 "demand_min": "min T_g,d (p.u.)",
+                                                 "speed_max": "max ω_r (p.u.)",
+                                                 "frequency_hz": "torsion mode (Hz)",
+                                                 "damping_ratio": "damping after the fault"},
+                                                {"reference_model_at_fault_end": ".3f",
+                                                 "torque_at_fault_end": ".3f", "torque_min": ".3f",
+                                                 "demand_min": ".2f", "speed_max": ".4f", "frequency_hz": ".2f",
+                                                 "damping_ratio": ".3f"})
+
+
+def torsion_damping_table(rows: Sequence[Mapping]):
+    """The torsion mode after the fault, one row per case (``case``, ``frequency_hz``, ``damping_ratio``)."""
+    return markdown_table(rows, {"case": "", "frequency_hz": "torsion mode (Hz)",
+                                 "damping_ratio": "damping ratio"},
+                                {"frequency_hz": ".2f", "damping_ratio": ".3f"})
