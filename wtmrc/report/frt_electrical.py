@@ -33,8 +33,9 @@ VOLTAGE_PROFILES = {
 #: The chopper's rating in p.u. of rated power: full (the default converter) and none (the generator
 #: power follows the grid power, the case the paper's emulation stands for).
 CHOPPERS = {"full": 1.1, "none": 0.0}
-#: How the chapter's tables name the voltage profiles and the choppers.
+#: How the chapter's tables name the voltage profiles.
 PROFILE_LABELS = {"zero": "0 p.u. dip", "grid-code": "grid-code profile"}
+#: How the chapter's tables name the choppers.
 CHOPPER_LABELS = {"full": "full chopper", "none": "no chopper"}
 
 
