@@ -11,7 +11,7 @@ wheel). Prints, best of five (a shared machine):
   loop alone, which the DISCON run cannot go below.
 """
 
-import time
+from _timing import timed
 
 from wtmrc.plant.turbine import default_aerodynamics, nrel5mw, operating_point
 from wtmrc.study import registry, scenarios
@@ -36,15 +36,6 @@ class _Hold:
         return refs
 
 
-def best(f, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def call_cost(n=20000):
     c = registry.build("rosco")
     p = nrel5mw()
@@ -66,20 +57,20 @@ def call_cost(n=20000):
         for _ in range(n):
             fn(*args)
 
-    per_call, per_raw = best(calls, 3) / n, best(raw, 3) / n
+    per_call, per_raw = timed(calls, 3)[0] / n, timed(raw, 3)[0] / n
     c.close()
     return per_call, per_raw
 
 
 def main():
     per_call, per_raw = call_cost()
-    print(f"one DISCON call from the simulator: {per_call * 1e6:.1f} us (bare library call {per_raw * 1e6:.1f} us; "
+    print(f"one DISCON call from the simulator: median {per_call * 1e6:.1f} us (bare library call {per_raw * 1e6:.1f} us; "
           f"target <= 20 us)")
     scenarios.turbulent(16.0, seed=1, duration=1.0, controller="rosco")  # warm-up
-    rosco = best(lambda: scenarios.turbulent(16.0, seed=1, duration=100.0, controller="rosco"))
-    hold = best(lambda: scenarios.turbulent(16.0, seed=1, duration=40.0, controller=_Hold())) * 2.5
-    print(f"100 s turbulent run with rosco: {rosco:.3f} s (target <= 0.3 s); the simulator's Python loop "
-          f"alone (held demands, 40 s scaled to 100 s): {hold:.3f} s")
+    rosco, rosco_best, _ = timed(lambda: scenarios.turbulent(16.0, seed=1, duration=100.0, controller="rosco"))
+    hold = timed(lambda: scenarios.turbulent(16.0, seed=1, duration=40.0, controller=_Hold()))[0] * 2.5
+    print(f"100 s turbulent run with rosco: median {rosco:.3f} s, best {rosco_best:.3f} s (target <= 0.3 s); the "
+          f"simulator's Python loop alone (held demands, 40 s scaled to 100 s): median {hold:.3f} s")
 
 
 if __name__ == "__main__":

@@ -10,17 +10,7 @@ grid costs at most 2x the default run, compiled.
 
 from __future__ import annotations
 
-import statistics
-import time
-
-
-def _time(fn, repeats: int = 5):
-    runs, result = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = fn()
-        runs.append(time.perf_counter() - start)
-    return statistics.median(runs), min(runs), result
+from _timing import timed
 
 
 def main() -> None:
@@ -38,8 +28,8 @@ def main() -> None:
     for name, ctrl in controllers.items():
         simulate(ctrl, wind, duration=1.0)  # kernel load or compile, both paths
         simulate(ctrl, wind, duration=1.0, grid=grid)
-        base = _time(lambda: simulate(ctrl, wind, initial_wind=16.0))
-        el = _time(lambda: simulate(ctrl, wind, initial_wind=16.0, grid=grid))
+        base = timed(lambda: simulate(ctrl, wind, initial_wind=16.0))
+        el = timed(lambda: simulate(ctrl, wind, initial_wind=16.0, grid=grid))
         print(f"{name:9s} compiled, 100 s: default {base[0] * 1e3:7.1f} ms (best {base[1] * 1e3:.1f}), "
               f"electrical {el[0] * 1e3:7.1f} ms (best {el[1] * 1e3:.1f}): ratio {el[0] / base[0]:.2f} "
               f"(target <= 2)")
@@ -49,8 +39,8 @@ def main() -> None:
         pass
 
     twin = PythonPI(pi.schedule, p)
-    base = _time(lambda: simulate(twin, wind, initial_wind=16.0), repeats=1)
-    el = _time(lambda: simulate(twin, wind, initial_wind=16.0, grid=grid), repeats=1)
+    base = timed(lambda: simulate(twin, wind, initial_wind=16.0), repeats=1)
+    el = timed(lambda: simulate(twin, wind, initial_wind=16.0, grid=grid), repeats=1)
     print(f"pi        Python twin, 100 s: default {base[0]:.2f} s, electrical {el[0]:.2f} s: "
           f"ratio {el[0] / base[0]:.2f}")
 

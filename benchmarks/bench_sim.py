@@ -17,19 +17,11 @@ once (``wtmrc.study.registry.mrc("mrc-block-diagonal")``, timed separately); the
 
 from __future__ import annotations
 
-import statistics
 import time
 
+from _timing import timed
+
 _T0 = time.perf_counter()
-
-
-def _time(fn, repeats: int = 5):
-    runs, result = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = fn()
-        runs.append(time.perf_counter() - start)
-    return statistics.median(runs), min(runs), result
 
 
 def main() -> None:
@@ -61,12 +53,12 @@ def main() -> None:
     ]
     print(f"{'scenario':28s} {'simulated':>10s} {'median':>9s} {'best':>9s} {'x real time':>12s}  end")
     for name, run in cases:
-        med, best, r = _time(lambda: run(gains))
+        med, best, r = timed(lambda: run(gains))
         sim_t = float(r.time[-1])
         print(f"{name:28s} {sim_t:8.1f} s {med:7.3f} s {best:7.3f} s {sim_t / med:10.0f} x  {r.message[:48]}")
 
     wind = turbulent_wind(12.0, duration=100.0, seed=1)
-    med, best, r = _time(lambda: simulate(ctrl, wind, initial_wind=12.0), repeats=7)
+    med, best, r = timed(lambda: simulate(ctrl, wind, initial_wind=12.0), repeats=7)
     single = med
     print(f"{'simulate(), 100 s turb. 12':28s} {100.0:8.1f} s {med:7.3f} s {best:7.3f} s {100.0 / med:10.0f} x"
           "   (target >= 500 x)")
@@ -80,7 +72,7 @@ def main() -> None:
             if threads > 1 and n == 1:
                 continue
             simulate_batch(runs[:2], threads=threads)  # load (or compile) the kernel first
-            med, best, res = _time(lambda: simulate_batch(runs, threads=threads), repeats=3 if n <= 40 else 1)
+            med, best, res = timed(lambda: simulate_batch(runs, threads=threads), repeats=3 if n <= 40 else 1)
             print(f"{'':10s} {n:5d} {threads:7d} {med:7.3f} s {med / n:7.4f} s {100.0 * n / med:10.0f} x"
                   f" {med / (n * single):10.2f}   ({sum(r.diverged for r in res)} diverged)")
 
