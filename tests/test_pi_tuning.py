@@ -22,6 +22,7 @@ from wtmrc.control.pi_tuning import (
     rosco_constant_power_term,
     rosco_operating_torque,
     rosco_schedule_wind_speeds,
+    rosco_turbine_schedule,
     tune_pitch_pi,
 )
 from wtmrc.exceptions import DisconFileError
@@ -37,10 +38,8 @@ AGREEMENT = {
 }
 
 
-def _rosco(name, **kw):
-    t = load_turbine(name)
-    return tune_pitch_pi(t.params, t.aero(), schedule="rosco", constant_power=t.constant_power,
-                         allow_positive_kp=True, **t.baseline, **kw)
+def _rosco(name):
+    return rosco_turbine_schedule(load_turbine(name))
 
 
 @pytest.mark.parametrize("name", ["nrel5mw", "iea15mw"])

@@ -18,7 +18,7 @@ _EXPORTS = {
     "pi_tuning": (
         "OMEGA_N", "ZETA", "SCHEDULE_FITS", "DEFAULT_SCHEDULE_WIND_SPEEDS", "pi_gains", "PIGainSchedule",
         "tune_pitch_pi", "SCHEDULES", "ROSCO_GAIN_SCHEDULE_POINTS", "rosco_schedule_wind_speeds",
-        "rosco_operating_torque", "rosco_constant_power_term", "SCHEDULE_VARIABLES", "TORQUE_MODES",
+        "rosco_operating_torque", "rosco_constant_power_term", "rosco_turbine_schedule", "SCHEDULE_VARIABLES", "TORQUE_MODES",
     ),
     "wtmrc.exceptions": ("DisconFileError", "DisconInputError", "DisconFailed"),
     "discon_schedule": (

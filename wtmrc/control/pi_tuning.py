@@ -429,3 +429,14 @@ SCHEDULE_VARIABLES = ("pitch", "premise")
 
 #: Generator-torque laws above rated.
 TORQUE_MODES = ("constant_torque", "constant_power")
+
+
+def rosco_turbine_schedule(turbine) -> PIGainSchedule:
+    """The gain schedule ROSCO's own tuning rule gives for a :class:`wtmrc.plant.Turbine`.
+
+    :func:`tune_pitch_pi` with ``schedule="rosco"`` on the turbine's parameters and table, its
+    ROSCO settings (``[baseline]``: ``omega_n``, ``zeta``, ``constant_power``) and, as ROSCO does,
+    a positive ``K_P`` allowed where the rule gives one (the IEA 15 MW's near 22 m/s).
+    """
+    return tune_pitch_pi(turbine.params, turbine.aero(), schedule="rosco", constant_power=turbine.constant_power,
+                         allow_positive_kp=True, **turbine.baseline)

@@ -30,7 +30,7 @@ from wtmrc.control.discon_schedule import (
     schedule_agreement,
     shipped_discon,
 )
-from wtmrc.control.pi_tuning import tune_pitch_pi
+from wtmrc.control.pi_tuning import rosco_turbine_schedule, tune_pitch_pi
 from wtmrc.export.library import export_discon
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.sim.simulator import operating_point, simulate
@@ -115,8 +115,7 @@ def rosco_schedule_rows(turbine="nrel5mw") -> list[dict]:
     t = load_turbine(turbine)
     reference = read_discon_gain_schedule(shipped_discon(turbine))
     schedules = {
-        "ROSCO's rule": tune_pitch_pi(t.params, t.aero(), schedule="rosco", constant_power=t.constant_power,
-                                      allow_positive_kp=True, **t.baseline),
+        "ROSCO's rule": rosco_turbine_schedule(t),
         "pi-rosco": tune_pitch_pi(t.params, t.aero(), fit="linear", allow_positive_kp=True, **t.baseline),
     }
     return [{"schedule": name, **schedule_agreement(s, reference)} for name, s in schedules.items()]
