@@ -20,16 +20,28 @@ pyproject.toml as last installed; a changed environment.txt recreates .venv,
 a changed pyproject.toml only reinstalls the package.
 
 ``book`` runs ``jupyter-book build . --all -W -n --keep-going``: every chapter
-is executed on every build (``execute_notebooks: force`` in _config.yml, and
-``--all`` so that Sphinx does not skip chapters whose source did not change),
-figures/ is regenerated, and a cell that raises fails the build. Prints the
-path of the HTML on success; exits with the build's status.
+is executed (``execute_notebooks: force`` in _config.yml, and ``--all`` so that
+Sphinx does not skip chapters whose source did not change), figures/ is
+regenerated, and a cell that raises fails the build. One exception saves the
+second execution of a chapter: when ``test`` has just executed the chapters on
+the very same sources (the digest of :data:`SOURCES` it recorded in
+``_build/nbval/sources.sha256`` equals the digest now), ``book`` builds from
+those executions instead: each chapter that passed under nbval goes into a
+jupyter-cache (``_build/jupyter_cache``), its figures are copied from
+``_build/nbval/figures`` into figures/, and the build runs with
+``execute_notebooks: cache`` (a derived ``_build/_config.cached.yml``), which
+executes only the chapters not in the cache. Prints the path of the HTML on
+success; exits with the build's status.
 
 ``test`` converts every chapter named in _toc.yml (``book/*.md``, MyST
 notebooks) with jupytext into ``_build/nbval/book/*.ipynb`` (so a chapter's
 ``../figures`` lands in ``_build/nbval/figures``, not in the committed
 figures/), then runs one pytest over ``tests`` and those notebooks with
-``--nbval-lax --nbval-current-env``. Exits with pytest's status.
+``--nbval-lax --nbval-current-env``, in parallel (pytest-xdist, one worker
+per core up to :data:`MAX_TEST_WORKERS`, ``--dist loadfile`` so that a
+chapter's cells run in order in one kernel; ``ARGS`` such as ``-n 0`` come
+last and override). The plugin ``tests/chapter_record.py`` keeps each chapter
+that passed as executed, for ``book``. Exits with pytest's status.
 
 ``chapter NAME`` executes one chapter (jupytext to read it, nbclient to run it,
 in ``book/`` so that its ``../figures`` is the repository's figures/), writes the
@@ -72,6 +84,16 @@ NBVAL_DIR = ROOT / "_build" / "nbval"
 # WTMRC_NO_CACHE: the book and the tests synthesise every controller afresh (no design cache, wtmrc/cache.py)
 ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": "1"}
 PIP = ["-m", "pip", "--disable-pip-version-check", "--no-input"]
+#: What an execution of the chapters depends on (files and folders of the repository; caches
+#: such as __pycache__ left out): the chapters that ``test`` executed serve ``book`` only when the
+#: digest of these is unchanged.
+SOURCES = ("wtmrc", "book", "_ext", "_config.yml", "_toc.yml", "environment.txt", "pyproject.toml", "dev.py")
+EXECUTED_DIR = NBVAL_DIR / "executed"
+DIGEST_FILE = NBVAL_DIR / "sources.sha256"
+CACHE_DIR = ROOT / "_build" / "jupyter_cache"
+CACHED_CONFIG = ROOT / "_build" / "_config.cached.yml"
+#: Most pytest-xdist workers ``test`` starts (one per core up to this).
+MAX_TEST_WORKERS = 4
 
 # Runs inside .venv (which has PyYAML and jupytext): lists the files of _toc.yml
 # and converts each chapter to an .ipynb below _build/nbval, mirroring its path.
@@ -126,6 +148,44 @@ finally:
 """
 
 
+# Runs inside .venv: puts the chapters that nbval executed (and recorded) into a fresh
+# jupyter-cache, copies their figures into figures/ and writes the config that builds from it.
+_SEED = r"""
+import shutil, sys
+from pathlib import Path
+import nbformat, yaml
+from jupyter_cache import get_cache
+from jupyter_cache.base import CacheBundleIn
+from wtmrc.report.figures import FIGURES
+
+root, executed, cache_dir, figures_src, config_out = map(Path, sys.argv[1:6])
+shutil.rmtree(cache_dir, ignore_errors=True)
+cache = get_cache(str(cache_dir))
+seeded, missing = [], []
+for path in sorted((executed / "book").glob("*.ipynb")):
+    name = path.stem
+    files = [f.file for f in FIGURES if f.chapter == name]
+    if not (root / "book" / f"{name}.md").is_file() or any(not (figures_src / f).is_file() for f in files):
+        missing.append(name)
+        continue
+    nb = nbformat.read(path, as_version=4)
+    cache.cache_notebook_bundle(CacheBundleIn(nb, str(root / "book" / f"{name}.md")),
+                                check_validity=False, overwrite=True)
+    for f in files:
+        src, dst = figures_src / f, root / "figures" / f
+        if not dst.is_file() or dst.read_bytes() != src.read_bytes():
+            shutil.copyfile(src, dst)
+    seeded.append(name)
+config = yaml.safe_load((root / "_config.yml").read_text(encoding="utf-8"))
+config["execute"]["execute_notebooks"] = "cache"
+config["execute"]["cache"] = str(cache_dir)
+config_out.write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+print(f"dev.py: {len(seeded)} chapters from the test run: {' '.join(seeded)}")
+if missing:
+    print(f"dev.py: executed again (a figure missing from the test run): {' '.join(missing)}")
+"""
+
+
 def _say(message: str) -> None:
     print(f"dev.py: {message}", flush=True)
 
@@ -176,6 +236,21 @@ def ensure_env() -> int:
     return 0
 
 
+def source_digest() -> str:
+    """sha256 over the paths and bytes of the files of :data:`SOURCES` (sorted; caches left out)."""
+    digest = hashlib.sha256()
+    for name in SOURCES:
+        path = ROOT / name
+        files = [path] if path.is_file() else sorted(
+            p for p in path.rglob("*")
+            if p.is_file() and "__pycache__" not in p.parts and not p.name.endswith((".pyc", ".nbi", ".nbc"))
+        )
+        for file in files:
+            digest.update(file.relative_to(ROOT).as_posix().encode() + b"\0")
+            digest.update(file.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
 def _export_env() -> None:
     os.environ.update(ENV_VARS)
     os.environ["VIRTUAL_ENV"] = str(VENV)
@@ -183,10 +258,19 @@ def _export_env() -> None:
 
 
 def book() -> int:
-    """Execute every chapter and build the HTML book."""
+    """Build the HTML book, executing every chapter that the last test run did not execute on these sources."""
     _export_env()
     start = time.monotonic()
-    status = _run([BIN / "jupyter-book", "build", ".", "--all", "-W", "-n", "--keep-going"])
+    config = []
+    recorded = DIGEST_FILE.is_file() and DIGEST_FILE.read_text().strip() == source_digest()
+    if recorded and any((EXECUTED_DIR / "book").glob("*.ipynb")):
+        status = _run([PYTHON, "-c", _SEED, ROOT, EXECUTED_DIR, CACHE_DIR, NBVAL_DIR / "figures", CACHED_CONFIG])
+        if status:
+            return status
+        config = ["--config", CACHED_CONFIG]
+    else:
+        _say("executing every chapter (no test run on these sources to build from)")
+    status = _run([BIN / "jupyter-book", "build", ".", "--all", "-W", "-n", "--keep-going", *config])
     index = ROOT / "_build" / "html" / "index.html"
     _say(f"book build took {time.monotonic() - start:.1f} s (exit {status})")
     if status == 0:
@@ -205,11 +289,18 @@ def test(pytest_args: list[str]) -> int:
     status = _run([PYTHON, "-c", _CONVERT, ROOT, NBVAL_DIR])
     if status:
         return status
+    digest = source_digest()
+    workers = min(os.cpu_count() or 1, MAX_TEST_WORKERS)
     status = _run([
-        PYTHON, "-m", "pytest", "tests", NBVAL_DIR / "book",
+        PYTHON, "-m", "pytest", NBVAL_DIR / "book", "tests",
         "--nbval-lax", "--nbval-current-env", "--nbval-cell-timeout=600",
-        "-p", "no:cacheprovider", *pytest_args,
+        "-p", "no:cacheprovider", "-p", "tests.chapter_record", "-n", str(workers), "--dist", "loadfile",
+        *pytest_args,
     ])
+    if source_digest() == digest:
+        DIGEST_FILE.write_text(digest + "\n")
+    else:
+        _say("the sources changed during the test run: its chapters will not serve the book")
     _say(f"tests took {time.monotonic() - start:.1f} s (exit {status})")
     return status
 

@@ -1,0 +1,83 @@
+"""pytest plugin: keep each chapter as nbval executed it, so that the book need not run it again.
+
+``python3 dev.py test`` loads this plugin (``-p tests.chapter_record``) for its one pytest run
+over ``tests`` and the chapters converted into ``_build/nbval/book``. nbval runs every code
+cell of a chapter in one kernel and keeps what the cell printed and displayed
+(``IPyNbCell.test_outputs``). When the last cell of a chapter has run, and every one of its
+cells ran and passed, this plugin writes the chapter with those outputs, as the book's own
+execution would have left it, to ``_build/nbval/executed/book/NAME.ipynb``. A chapter with a
+failed, skipped or deselected cell is not written.
+
+``python3 dev.py book`` then takes these notebooks instead of executing the chapters again,
+but only when they belong to the sources being built: ``dev.py`` writes the digest of the
+sources into ``_build/nbval/sources.sha256`` before the test run and checks it again after
+the run and before the build (see ``dev.py``'s ``source_digest``). With ``pytest-xdist``
+every chapter runs in one worker (``--dist loadfile``), and the worker that ran it writes it.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+#: Where the executed chapters go, below the folder of the converted chapters (``_build/nbval``).
+EXECUTED = "executed"
+
+
+def _is_cell(item) -> bool:
+    return type(item).__name__ == "IPyNbCell" and hasattr(item, "test_outputs")
+
+
+def _chapter_state(item) -> dict:
+    file = item.parent
+    state = getattr(file, "_chapter_record", None)
+    if state is None:
+        state = {"outputs": {}, "failed": False}
+        file._chapter_record = state
+    return state
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    if not _is_cell(item):
+        return
+    report = outcome.get_result()
+    state = _chapter_state(item)
+    if report.failed or report.skipped:
+        state["failed"] = True
+    elif call.when == "call" and report.passed:
+        state["outputs"][item.cell_num] = list(item.test_outputs or [])
+
+
+def pytest_runtest_teardown(item, nextitem):
+    if not _is_cell(item) or (nextitem is not None and nextitem.parent is item.parent):
+        return
+    state = _chapter_state(item)
+    _write(item.parent, state)
+
+
+def _write(file, state) -> None:
+    nb = copy.deepcopy(file.nb)
+    code = [cell for cell in nb.cells if cell.cell_type == "code"]  # nbval's cell_num counts these
+    if state["failed"] or set(state["outputs"]) != set(range(len(code))):
+        return
+    for count, cell in enumerate(code, start=1):
+        cell.execution_count = count
+        cell.outputs = copy.deepcopy(state["outputs"][count - 1])
+        for out in cell.outputs:
+            if out.get("output_type") == "execute_result":
+                out["execution_count"] = count
+    converted = Path(file.path)
+    root = converted.parent
+    while root.name != "book" and root != root.parent:
+        root = root.parent
+    target = root.parent / EXECUTED / converted.relative_to(root.parent)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    import nbformat
+
+    partial = target.with_suffix(".ipynb.partial")
+    nbformat.write(nb, partial)
+    partial.replace(target)
