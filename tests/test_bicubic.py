@@ -8,6 +8,7 @@ import pytest
 from scipy.interpolate import RectBivariateSpline
 
 from wtmrc.plant.bicubic import BicubicSpline, not_a_knot_knots
+from wtmrc.plant.cq_table import PiecewiseBicubic
 from wtmrc.plant.turbine import RotorPerformance
 
 TABLES = ("Cp_Ct_Cq.NREL5MW.txt", "Cp_Ct_Cq.IEA15MW.txt")
@@ -142,6 +143,15 @@ def test_one_point_on_floats_gives_the_numbers_of_the_arrays():
     assert isinstance(one, np.float64)
     assert isinstance(s(np.float32(7.0), 0.05), np.float64)  # a 0-d array goes the array way, same type
     assert s(np.array([[7.0, 8.0]]), 0.05).shape == (1, 2)  # broadcast against a scalar
+
+
+def test_the_kernels_cells_give_the_splines_values_exactly():
+    perf = _table(TABLES[0])
+    pb = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    x, y = _points(perf, 500)
+    ours = np.array([pb(a, b) for a, b in zip(x.tolist(), y.tolist())])
+    np.testing.assert_array_equal(ours, pb.spline(x, y))
+    np.testing.assert_array_equal(ours, perf.torque_coefficient(x, y))
 
 
 def test_nan_gives_nan():

@@ -139,6 +139,33 @@ def test_spline_derivatives_match_finite_differences():
     assert perf.torque_coefficient(lam, beta, dpitch=1) == pytest.approx(d_beta, rel=1e-6)
 
 
+def test_derivative_orders_are_checked_by_name():
+    perf = RotorPerformance.nrel5mw()
+    with pytest.raises(ValueError, match=r"dtsr must be an integer in \[0, 3\], got 4"):
+        perf.torque_coefficient(7.0, 0.0, dtsr=4)
+    with pytest.raises(ValueError, match=r"dpitch must be an integer in \[0, 3\], got -1"):
+        perf.power_coefficient(np.array([7.0]), np.array([0.0]), dpitch=-1)
+
+
+def test_a_pickle_holds_the_tables_not_the_splines():
+    import pickle
+
+    perf = RotorPerformance.nrel5mw(outside="clamp")
+    data = pickle.dumps(perf)
+    assert b"BicubicSpline" not in data
+    back = pickle.loads(data)
+    assert back.outside == "clamp" and back.source == perf.source
+    lam, beta = np.array([3.3, 7.1, 12.9]), np.array([0.0, 0.1, 0.4])
+    for name in ("power_coefficient", "thrust_coefficient", "torque_coefficient"):
+        ours, theirs = getattr(back, name), getattr(perf, name)
+        np.testing.assert_array_equal(ours(lam, beta, dpitch=1), theirs(lam, beta, dpitch=1))
+    # a pickle of an earlier version carried its splines: they are rebuilt from the tables
+    state = dict(perf.__getstate__(), _splines={"cq": "a spline of another implementation"})
+    old = RotorPerformance.__new__(RotorPerformance)
+    old.__setstate__(state)
+    assert old.torque_coefficient(7.1, 0.1) == perf.torque_coefficient(7.1, 0.1)
+
+
 def test_outside_table_is_refused_by_default():
     perf = RotorPerformance.nrel5mw()
     with pytest.raises(ValueError, match=r"tsr = 15 lies outside the rotor-performance table \[2, 14.5\]"):

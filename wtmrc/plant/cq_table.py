@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wtmrc.plant.bicubic import BicubicSpline
 from wtmrc.plant.memberships import segment
 
 
@@ -30,20 +31,22 @@ def bicubic(bx, by, cells, ny, x, y):
 class PiecewiseBicubic:
     """Scalar evaluation of a bicubic interpolating spline, cell by cell.
 
-    A :class:`scipy.interpolate.RectBivariateSpline` of degree 3 in both
-    variables is a polynomial of degree 3 in each variable on every cell
-    between neighbouring knots. This class builds, once, the 16 polynomial
-    coefficients of every cell (from 4 x 4 values of the spline inside the
-    cell, an exact fit) and then evaluates one point with a bisection and a
-    two-dimensional Horner scheme on Python floats: about 1 us per call,
-    against about 10 us for ``RectBivariateSpline.ev`` on a scalar (numpy
-    overhead). ``__call__`` returns the same values as the spline to
-    rounding (tested to 1e-12 relative).
+    The interpolating bicubic spline of the table
+    (:class:`wtmrc.plant.bicubic.BicubicSpline`, the one
+    :class:`wtmrc.plant.RotorPerformance` uses) is a polynomial of degree 3
+    in each variable on every cell between neighbouring knots. This class
+    takes, once, the 16 polynomial coefficients of every cell
+    (:meth:`BicubicSpline.pieces <wtmrc.plant.bicubic.BicubicSpline.pieces>`)
+    and then evaluates one point with a bisection and a two-dimensional
+    Horner scheme on Python floats, about 1 us per call: :func:`bicubic`, the
+    function the simulator's kernel compiles. It gives the spline's values
+    exactly (the same arithmetic, in the same order, as the spline's own
+    evaluation).
 
     Parameters
     ----------
     x, y : array_like
-        Grid of the table (strictly increasing), e.g. TSR and pitch (rad).
+        Grid of the table (strictly increasing, at least 4 values each), e.g. TSR and pitch (rad).
     values : array_like, shape (len(x), len(y))
         Table values.
 
@@ -51,34 +54,14 @@ class PiecewiseBicubic:
     -----
     Points outside ``[x[0], x[-1]] x [y[0], y[-1]]`` raise
     :class:`ValueError` (the simulation turns that into a divergence
-    report); the spline itself is the same as
-    :class:`wtmrc.plant.RotorPerformance` uses (``kx = ky = 3``, ``s = 0``).
+    report).
     """
 
     def __init__(self, x, y, values):
-        from scipy.interpolate import RectBivariateSpline
-
-        x = np.asarray(x, dtype=float)
-        y = np.asarray(y, dtype=float)
-        spline = RectBivariateSpline(x, y, np.asarray(values, dtype=float), kx=3, ky=3, s=0)
+        spline = BicubicSpline(x, y, values)
         self.spline = spline
-        tx, ty = spline.get_knots()
-        bx, by = np.unique(tx), np.unique(ty)
-        frac = np.array([0.125, 0.375, 0.625, 0.875])
+        bx, by, C = spline.pieces()
         nx, ny = bx.size - 1, by.size - 1
-        hx, hy = np.diff(bx), np.diff(by)
-        # sample points inside every cell, offsets from the cell's lower corner
-        ox = hx[:, None] * frac[None, :]  # (nx, 4)
-        oy = hy[:, None] * frac[None, :]  # (ny, 4)
-        px = bx[:-1, None] + ox
-        py = by[:-1, None] + oy
-        F = spline(px.ravel(), py.ravel(), grid=True).reshape(nx, 4, ny, 4)
-        # Vandermonde in local offsets: F[i,a,j,b] = sum_pq C[i,j,p,q] ox[i,a]^p oy[j,b]^q
-        Vx = ox[:, :, None] ** np.arange(4)  # (nx, 4, 4)
-        Vy = oy[:, :, None] ** np.arange(4)
-        iVx = np.linalg.inv(Vx)
-        iVy = np.linalg.inv(Vy)
-        C = np.einsum("ipa,iajb,jqb->ijpq", iVx, F, iVy)
         self._bx = bx.tolist()
         self._by = by.tolist()
         self._cells = [[tuple(C[i, j].ravel().tolist()) for j in range(ny)] for i in range(nx)]

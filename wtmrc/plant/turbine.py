@@ -22,16 +22,16 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import RectBivariateSpline
-from scipy.optimize import brentq
 
 from wtmrc._validation import (
     as_matrix,
     check_finite,
     check_in_range,
     check_increasing,
+    check_int_in_range,
     check_positive,
 )
+from wtmrc.plant.roots import brent
 
 __all__ = [
     "TurbineParameters",
@@ -250,9 +250,10 @@ class RotorPerformance:
     Notes
     -----
     The coefficients are interpolated by bicubic interpolating splines
-    (:class:`scipy.interpolate.RectBivariateSpline`, ``s=0``) in
+    (:class:`wtmrc.plant.bicubic.BicubicSpline`: not-a-knot, the spline of
+    :class:`scipy.interpolate.RectBivariateSpline` with ``s=0``) in
     ``(tsr, pitch)``, so values at the grid points are the table's, and first
-    derivatives are continuous.
+    and second derivatives are continuous.
     """
 
     def __init__(self, pitch, tsr, cp, ct, cq, *, outside: str = "refuse", source: str = "<arrays>"):
@@ -266,10 +267,25 @@ class RotorPerformance:
             raise ValueError(f"outside must be one of {_OUTSIDE_POLICIES}, got {outside!r}")
         self.outside = outside
         self.source = str(source)
-        self._splines = {
-            name: RectBivariateSpline(self.tsr, self.pitch, table, kx=3, ky=3, s=0)
-            for name, table in (("cp", self.cp), ("ct", self.ct), ("cq", self.cq))
-        }
+        self._splines = self._build_splines()
+
+    def _build_splines(self) -> dict:
+        # layers: the spline here, so that its import of the validation adds no floor under this module
+        from wtmrc.plant.bicubic import BicubicSpline
+
+        return {name: BicubicSpline(self.tsr, self.pitch, getattr(self, name)) for name in ("cp", "ct", "cq")}
+
+    def __getstate__(self) -> dict:
+        """What a pickle holds: the tables and the policy, not the splines (rebuilt from the tables)."""
+        state = self.__dict__.copy()
+        state.pop("_splines", None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        state = dict(state)
+        state.pop("_splines", None)  # pickles of earlier versions held splines of another implementation
+        self.__dict__.update(state)
+        self._splines = self._build_splines()
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -388,9 +404,12 @@ class RotorPerformance:
         return np.clip(tsr, lo_t, hi_t), np.clip(pitch, lo_p, hi_p)
 
     def _eval(self, name, tsr, pitch, dtsr, dpitch):
+        check_int_in_range("dtsr", dtsr, 0, 3)
+        check_int_in_range("dpitch", dpitch, 0, 3)
         tsr_c, pitch_c = self._prepare(tsr, pitch)
-        out = self._splines[name].ev(tsr_c, pitch_c, dx=dtsr, dy=dpitch)
-        return out if out.ndim else float(out)
+        if not (tsr_c.ndim or pitch_c.ndim):  # one point: the spline's fast path on floats
+            return float(self._splines[name](float(tsr_c), float(pitch_c), dx=dtsr, dy=dpitch))
+        return self._splines[name](tsr_c, pitch_c, dx=dtsr, dy=dpitch)
 
     def power_coefficient(self, tsr, pitch, *, dtsr: int = 0, dpitch: int = 0):
         """c_P (or its partial derivative of the given orders) at ``tsr``, ``pitch`` (rad)."""
@@ -419,7 +438,7 @@ class RotorPerformance:
             return float(grid[k])
         dq = lambda b: self.torque_coefficient(tsr, b, dpitch=1)  # noqa: E731
         if dq(lo) * dq(hi) < 0:
-            return float(brentq(dq, lo, hi, xtol=1e-12))
+            return brent(dq, lo, hi, xtol=1e-12)
         return float(grid[k])
 
 
@@ -575,7 +594,7 @@ def rated_wind_speed(aero: Aerodynamics) -> float:
     hi = p.v_cut_out
     if surplus(hi) < 0:
         raise ValueError("the rotor-performance table never delivers rated torque below v_cut_out")
-    return float(brentq(surplus, lo, hi, xtol=1e-10))
+    return brent(surplus, lo, hi, xtol=1e-10)
 
 
 def full_load_range(aero: Aerodynamics) -> tuple[float, float]:
@@ -645,7 +664,7 @@ def operating_point(aero, wind_speed: float, rotor_speed: float | None = None, g
             f"wind_speed = {v:g} m/s: the torque needs a pitch above the table's largest "
             f"{math.degrees(beta_hi):g} deg"
         )
-    beta = float(brentq(residual, beta_ridge, beta_hi, xtol=1e-14, rtol=1e-14))
+    beta = brent(residual, beta_ridge, beta_hi, xtol=1e-14, rtol=1e-14)
     return _operating_point(aero, v, omega, beta, T_g)
 
 
