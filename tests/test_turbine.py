@@ -151,6 +151,7 @@ def test_a_pickle_holds_the_tables_not_the_splines():
     import pickle
 
     perf = RotorPerformance.nrel5mw(outside="clamp")
+    perf.power_coefficient(7.0, 0.0), perf.torque_coefficient(7.0, 0.0)  # the splines are built on first use
     data = pickle.dumps(perf)
     assert b"BicubicSpline" not in data
     back = pickle.loads(data)

@@ -166,7 +166,8 @@ class BicubicSpline:
         # the same on Python floats, for one point at a time
         self._bx_list, self._by_list = bx.tolist(), by.tolist()
         self._inner_x_list, self._inner_y_list = self._bx_list[1:-1], self._by_list[1:-1]
-        self._cells_list = cells.tolist()
+        self._ny = by.size - 1
+        self._cells_flat = cells.ravel().tolist()  # cell (i, j), power (p, q) at ((i ny + j) 4 + p) 4 + q
 
     @staticmethod
     def _collocation(knots: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -238,15 +239,15 @@ class BicubicSpline:
             raise ValueError(f"y = {y!r} lies outside the spline's table [{y_lo!r}, {y_hi!r}]")
         i = bisect.bisect_right(self._inner_x_list, x)
         j = bisect.bisect_right(self._inner_y_list, y)
-        cell = self._cells_list[i][j]
+        c = self._cells_flat
+        o = (i * self._ny + j) * _ORDER * _ORDER
         hx, hy = x - self._bx_list[i], y - self._by_list[j]
         fx, fy = _FALLING_LIST[dx], _FALLING_LIST[dy]
         rows = []
-        for p in range(_ORDER):
-            c = cell[p]
-            r = c[DEGREE] * fy[DEGREE]
+        for p in range(o, o + _ORDER * _ORDER, _ORDER):
+            r = c[p + DEGREE] * fy[DEGREE]
             for q in range(DEGREE - 1, dy - 1, -1):
-                r = r * hy + c[q] * fy[q]
+                r = r * hy + c[p + q] * fy[q]
             rows.append(r)
         out = rows[DEGREE] * fx[DEGREE]
         for p in range(DEGREE - 1, dx - 1, -1):
@@ -280,4 +281,4 @@ class BicubicSpline:
         # c[i, a, j, b]: the coefficient of B_{ix-3+a}(x) B_{iy-3+b}(y) on cell (i, j)
         offsets = np.arange(_ORDER) - DEGREE
         c = self.coefficients[(ix[:, None] + offsets)[:, :, None, None], (iy[:, None] + offsets)[None, None, :, :]]
-        return bx, by, np.einsum("ipa,iajb,jqb->ijpq", dbx, c, dby)
+        return bx, by, np.einsum("ipa,iajq->ijpq", dbx, np.einsum("iajb,jqb->iajq", c, dby))

@@ -253,7 +253,8 @@ class RotorPerformance:
     (:class:`wtmrc.plant.bicubic.BicubicSpline`: not-a-knot, the spline of
     :class:`scipy.interpolate.RectBivariateSpline` with ``s=0``) in
     ``(tsr, pitch)``, so values at the grid points are the table's, and first
-    and second derivatives are continuous.
+    and second derivatives are continuous. Each spline is built when its
+    coefficient is first evaluated; a pickle holds the tables only.
     """
 
     def __init__(self, pitch, tsr, cp, ct, cq, *, outside: str = "refuse", source: str = "<arrays>"):
@@ -267,13 +268,16 @@ class RotorPerformance:
             raise ValueError(f"outside must be one of {_OUTSIDE_POLICIES}, got {outside!r}")
         self.outside = outside
         self.source = str(source)
-        self._splines = self._build_splines()
+        self._splines: dict = {}  # "cp", "ct", "cq" -> its spline, built when first evaluated
 
-    def _build_splines(self) -> dict:
-        # layers: the spline here, so that its import of the validation adds no floor under this module
-        from wtmrc.plant.bicubic import BicubicSpline
+    def _spline(self, name: str):
+        spline = self._splines.get(name)
+        if spline is None:
+            # layers: the spline here, so that its import of the validation adds no floor under this module
+            from wtmrc.plant.bicubic import BicubicSpline
 
-        return {name: BicubicSpline(self.tsr, self.pitch, getattr(self, name)) for name in ("cp", "ct", "cq")}
+            spline = self._splines[name] = BicubicSpline(self.tsr, self.pitch, getattr(self, name))
+        return spline
 
     def __getstate__(self) -> dict:
         """What a pickle holds: the tables and the policy, not the splines (rebuilt from the tables)."""
@@ -285,7 +289,7 @@ class RotorPerformance:
         state = dict(state)
         state.pop("_splines", None)  # pickles of earlier versions held splines of another implementation
         self.__dict__.update(state)
-        self._splines = self._build_splines()
+        self._splines = {}
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -408,8 +412,8 @@ class RotorPerformance:
         check_int_in_range("dpitch", dpitch, 0, 3)
         tsr_c, pitch_c = self._prepare(tsr, pitch)
         if not (tsr_c.ndim or pitch_c.ndim):  # one point: the spline's fast path on floats
-            return float(self._splines[name](float(tsr_c), float(pitch_c), dx=dtsr, dy=dpitch))
-        return self._splines[name](tsr_c, pitch_c, dx=dtsr, dy=dpitch)
+            return float(self._spline(name)(float(tsr_c), float(pitch_c), dx=dtsr, dy=dpitch))
+        return self._spline(name)(tsr_c, pitch_c, dx=dtsr, dy=dpitch)
 
     def power_coefficient(self, tsr, pitch, *, dtsr: int = 0, dpitch: int = 0):
         """c_P (or its partial derivative of the given orders) at ``tsr``, ``pitch`` (rad)."""
