@@ -92,6 +92,9 @@ EXECUTED_DIR = NBVAL_DIR / "executed"
 DIGEST_FILE = NBVAL_DIR / "sources.sha256"
 CACHE_DIR = ROOT / "_build" / "jupyter_cache"
 CACHED_CONFIG = ROOT / "_build" / "_config.cached.yml"
+#: Seconds a chapter's cell may run under nbval before it counts as hung: the book's 600 s
+#: (_config.yml) doubled, since the chapters share the cores with the other tests there.
+CELL_TIMEOUT = 1200
 #: Most pytest-xdist workers ``test`` starts (one per core up to this).
 MAX_TEST_WORKERS = 4
 
@@ -293,7 +296,7 @@ def test(pytest_args: list[str]) -> int:
     workers = min(os.cpu_count() or 1, MAX_TEST_WORKERS)
     status = _run([
         PYTHON, "-m", "pytest", NBVAL_DIR / "book", "tests",
-        "--nbval-lax", "--nbval-current-env", "--nbval-cell-timeout=600",
+        "--nbval-lax", "--nbval-current-env", f"--nbval-cell-timeout={CELL_TIMEOUT}",
         "-p", "no:cacheprovider", "-p", "tests.chapter_record", "-n", str(workers), "--dist", "loadfile",
         *pytest_args,
     ])

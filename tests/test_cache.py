@@ -215,3 +215,13 @@ def test_a_controller_read_from_the_cache_imports_no_synthesis(real, tmp_path, m
     env.pop(cache.ENV_OFF, None)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_the_key_covers_every_subpackage_and_the_data():
+    # A change to the plant (or to any other stage) changes a design as much as one to the
+    # synthesis does: the digest is over all of wtmrc, not only over wtmrc/design.
+    root, files = cache._package_files()
+    names = {p.relative_to(root).as_posix() for p in files}
+    assert root.name == "wtmrc"
+    assert {"plant/turbine.py", "design/synthesis.py", "sim/kernel.py", "data/Cp_Ct_Cq.NREL5MW.txt"} <= names
+    assert not any("__pycache__" in n for n in names)

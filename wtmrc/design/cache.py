@@ -121,12 +121,18 @@ def disabled(off: bool = True):
 # The key
 # --------------------------------------------------------------------------------------
 
-def _package_digest() -> str:
-    """sha256 of the package's own files (``*.py`` and ``data/``), in path order."""
-    root = Path(__file__).resolve().parent
-    h = hashlib.sha256()
+def _package_files() -> tuple[Path, list[Path]]:
+    """The package's folder and its own files (``*.py`` of every subpackage and ``data/``), in path order."""
+    root = Path(__file__).resolve().parents[1]
     files = sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts
                    and (p.suffix == ".py" or "data" in p.relative_to(root).parts))
+    return root, files
+
+
+def _package_digest() -> str:
+    """sha256 of the package's own files (:func:`_package_files`): a change anywhere in wtmrc is a new key."""
+    root, files = _package_files()
+    h = hashlib.sha256()
     for p in files:
         h.update(str(p.relative_to(root)).encode("utf-8") + b"\0")
         h.update(hashlib.sha256(p.read_bytes()).digest())
