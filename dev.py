@@ -40,7 +40,7 @@ figures/), then runs one pytest over ``tests`` and those notebooks with
 ``--nbval-lax --nbval-current-env``, in parallel (pytest-xdist, one worker
 per core up to :data:`MAX_TEST_WORKERS`, ``--dist loadfile`` so that a
 chapter's cells run in order in one kernel; ``ARGS`` such as ``-n 0`` come
-last and override). The plugin ``tests/chapter_record.py`` keeps each chapter
+last and override; the 25 slowest are listed at the end). The plugin ``tests/chapter_record.py`` keeps each chapter
 that passed as executed, for ``book``. Exits with pytest's status.
 
 ``chapter NAME`` executes one chapter (jupytext to read it, nbclient to run it,
@@ -298,6 +298,7 @@ def test(pytest_args: list[str]) -> int:
         PYTHON, "-m", "pytest", NBVAL_DIR / "book", "tests",
         "--nbval-lax", "--nbval-current-env", f"--nbval-cell-timeout={CELL_TIMEOUT}",
         "-p", "no:cacheprovider", "-p", "tests.chapter_record", "-n", str(workers), "--dist", "loadfile",
+        "--durations=25",
         *pytest_args,
     ])
     if source_digest() == digest:
