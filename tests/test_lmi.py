@@ -297,8 +297,10 @@ def test_bad_input_is_refused_before_solving(aug):
         synthesize(aug, (0.1, 1.0, 1.0))
     with pytest.raises(TypeError, match=r"aug must be an AugmentedTS"):
         synthesize(random_family(), REGION)
-    with pytest.raises(ValueError, match=r"solver 'NOSUCH' is not installed"):
+    with pytest.raises(ValueError, match=r"solver must be one of CLARABEL, SCS, .* got 'NOSUCH'"):
         synthesize(aug, REGION, solver="NOSUCH")
+    with pytest.raises(ValueError, match=r"solver must be one of .*\(solvers of LMI problems\), got 'SCIPY'"):
+        synthesize(aug, REGION, solver="SCIPY")           # installed, but no semidefinite cone
     with pytest.raises(ValueError, match=r"active pair \(0, 9\) is out of range for 4 rules"):
         synthesize(aug, REGION, active_pairs=[(0, 0), (0, 9)])
     with pytest.raises(ValueError, match=r"\(1, 1\) is missing"):

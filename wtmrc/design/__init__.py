@@ -1,4 +1,4 @@
-"""The design: model-reference augmentation, PDC laws, LMI regions, scaling, synthesis, verification, the designed controllers and their cache."""
+"""The design: model-reference augmentation, PDC laws, LMI regions, scaling, solver limits, synthesis, verification, the designed controllers and their cache."""
 
 from __future__ import annotations
 
@@ -13,6 +13,10 @@ _EXPORTS = {
     "pdc": ("PDCLaw", "law_command", "FLAT_HEADER"),
     "region": ("DRegion",),
     "scaling": ("Scaling",),
+    "limits": (
+        "DEFAULT_TIME_LIMIT", "LMI_SOLVERS", "SOLVER_SETTINGS", "SolveBudget", "SolveOutcome", "TIME_LIMIT",
+        "TIME_OPTIONS", "check_lmi_solver",
+    ),
     "verification": (
         "AnalysisResult", "EigenRow", "FixedGains", "LMIRow", "Verification", "analyse", "check_controllable",
         "hinf_norm", "verify",

@@ -1,15 +1,26 @@
 """Pieces the LMI modules share (:mod:`wtmrc.design`, :mod:`wtmrc.design`).
 
 The formulation names, the active pairs of rules, the basis of a symmetric
-matrix variable, and a solve that reports the solver's trouble as a status.
+matrix variable, and a bounded solve that reports the solver's trouble (and the
+limit it stopped at) as a :class:`~wtmrc.design.SolveOutcome`.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
+from wtmrc.design.limits import (
+    ITERATION_OPTIONS,
+    MIN_SOLVE_SECONDS,
+    TIME_OPTIONS,
+    SolveBudget,
+    SolveOutcome,
+    not_started,
+    outcome,
+)
 from wtmrc.plant.memberships import neighbour_pairs
 
 #: Synthesis formulations (see :mod:`wtmrc.design` and the chapter *Constraint LMI optimisation*).
@@ -41,24 +52,39 @@ def check_pairs(active_pairs, n_rules: int) -> tuple[tuple[int, int], ...]:
     return tuple(sorted(set(pairs)))
 
 
-def solve(problem, solver: str, **options) -> str:
-    """Solve a cvxpy problem and return its status (never raises on solver trouble).
+def solve(problem, solver: str, budget: SolveBudget | None = None, stage: str = "LMI problem",
+          **options) -> SolveOutcome:
+    """Solve a cvxpy problem within ``budget`` and say how it ended (never raises on solver trouble).
 
-    cvxpy's "Solution may be inaccurate" warning is silenced here because the
-    status it warns about (``*_inaccurate``) is returned and treated as "no
-    result" by every caller.
+    The solver gets its fixed settings and a time limit (:meth:`wtmrc.design.SolveBudget.settings`;
+    ``options`` replace the fixed settings); with a deadline and too little time left, nothing is
+    solved and the status is :data:`wtmrc.design.TIME_LIMIT`. ``stage`` names the solve in the
+    budget's progress line. cvxpy's "Solution may be inaccurate" warning is silenced here because
+    the status it warns about (``*_inaccurate``) is returned and treated as "no result" by every caller.
     """
     import warnings
 
     import cvxpy as cp
 
+    budget = SolveBudget() if budget is None else budget
+    if budget.remaining() < MIN_SOLVE_SECONDS:
+        budget.note(f"{stage}: not started, the time allowed is used up")
+        return not_started(solver)
+    settings, limit, by_deadline = budget.settings(solver, options)
+    where = settings.get("mosek_params", {}) if solver == "MOSEK" else settings
+    iters = where.get(ITERATION_OPTIONS.get(solver))
+    bounds = [solver] + ([f"at most {iters} iterations"] if iters is not None else []) \
+        + ([f"time limit {limit:.0f} s"] if solver in TIME_OPTIONS else [])
+    budget.note(f"{stage} ({', '.join(bounds)})")
+    t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Solution may be inaccurate", category=UserWarning)
         try:
-            problem.solve(solver=solver, **options)
+            problem.solve(solver=solver, **settings)
         except cp.error.SolverError:
-            return "solver_error"
-    return str(problem.status)
+            # cvxpy keeps the statistics of the last solve that returned: nothing to read here
+            return SolveOutcome("solver_error", solver, seconds=time.perf_counter() - t0)
+    return outcome(problem, solver, str(problem.status), settings, limit, by_deadline, time.perf_counter() - t0)
 
 
 def solver_seconds(problem) -> float:

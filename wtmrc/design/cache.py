@@ -301,16 +301,19 @@ def controller(name: str, formulation: str, compute, *, turbine=None, solver: st
                    lambda v: _check_controller(v, name, turbine))
 
 
-def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABEL"):
+def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABEL", budget=None):
     """:func:`wtmrc.design.formulation_designs` ``(rotor, torque, combined)``, from the cache when it holds them verified.
 
     ``turbine`` (a :class:`wtmrc.plant.Turbine`) gives the plant, the table
     and the specifications, as ``wtmrc design --turbine`` passes them; default
-    the package's NREL 5 MW and Table I.
+    the package's NREL 5 MW and Table I. ``budget`` (a :class:`wtmrc.design.SolveBudget`)
+    bounds the solves when they must be computed; it is not part of the key: a
+    design either succeeds within its limits, with the result it has without them, or
+    is not stored.
     """
     # layers: the synthesis only for designs; a controller read from the cache needs none of it (start-up)
     from wtmrc.design import assembly, designs
 
     return _cached("designs", formulation, formulation, turbine, solver,
-                   lambda: assembly.formulation_designs(formulation, turbine=turbine, solver=solver),
+                   lambda: assembly.formulation_designs(formulation, turbine=turbine, solver=solver, budget=budget),
                    lambda v: _check_designs(v, designs))

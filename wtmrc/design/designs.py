@@ -38,6 +38,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from wtmrc.design.controller import COMBINED_STATE_NAMES, paper_form
+from wtmrc.design.limits import TIME_LIMIT, SolveBudget
 from wtmrc.design.mrc import (
     AugmentedTS,
     augment,
@@ -57,6 +58,7 @@ from wtmrc.design.verification import (
     hinf_norm,
     verify,
 )
+from wtmrc.exceptions import SynthesisError
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
@@ -255,20 +257,27 @@ def design(
         formulation); its ``margin`` is replaced by ``spec.margin``.
     **settings
         Fields of :class:`~wtmrc.design.SynthesisOptions` as keywords (``solver``,
-        ``formulation``, ``input_ball``, ...), replacing those of ``options``.
+        ``formulation``, ``input_ball``, ``budget``, ...), replacing those of ``options``.
+        The budget's progress lines name the design (``spec.label``).
 
     Raises
     ------
     wtmrc.exceptions.SynthesisError
-        If the LMIs are infeasible or not certified.
+        If the LMIs are infeasible or not certified, or a solve stopped at a limit
+        (:mod:`wtmrc.design.limits`); the message starts with ``spec.label``.
     """
     t0 = time.perf_counter()
-    opts = replace(SynthesisOptions.of(options, settings), margin=spec.margin)
+    opts = SynthesisOptions.of(options, settings)
+    budget = (opts.budget if opts.budget is not None else SolveBudget()).labelled(spec.label)
+    opts = replace(opts, margin=spec.margin, budget=budget)
     ts, aug, scaling = design_problem(spec, turbine, aero)
     g = spec.gamma if gamma is None else gamma
-    gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
-                       minimise_gamma=minimise_gamma, scaling=scaling,
-                       active_pairs=ts.memberships.active_pairs(), options=opts)
+    try:
+        gains = synthesize(aug, spec.region if region is None else region, None if minimise_gamma else g,
+                           minimise_gamma=minimise_gamma, scaling=scaling,
+                           active_pairs=ts.memberships.active_pairs(), options=opts)
+    except SynthesisError as exc:
+        raise SynthesisError(f"{spec.label}: {exc}", status=exc.status, culprit=exc.culprit) from exc
     ver = verify(aug, gains)
     return Design(spec=spec, ts=ts, aug=aug, scaling=scaling, gains=gains, verification=ver,
                   gamma=gains.gamma, seconds=time.perf_counter() - t0)
@@ -327,14 +336,15 @@ def torque_design(*, formulation: str = "tracking-error", **kwargs) -> Design:
 
 
 def smallest_gamma(spec: DesignSpec, *, rtol: float = 1e-3, gamma_max: float = 1e3, turbine=None,
-                   aero=None, reference_map=None,
-                   formulation: str = "tracking-error") -> tuple[float, PDCGains]:
+                   aero=None, reference_map=None, formulation: str = "tracking-error",
+                   budget: SolveBudget | None = None) -> tuple[float, PDCGains]:
     """Smallest ``gamma`` (per unit) for which ``spec``'s LMIs hold and verify (bisection,
-    see :func:`wtmrc.design.minimal_gamma`)."""
+    see :func:`wtmrc.design.minimal_gamma`; ``budget`` bounds its solves)."""
     ts, aug, scaling = design_problem(spec, turbine, aero)
+    budget = (budget if budget is not None else SolveBudget()).labelled(f"{spec.label}, smallest gamma")
     return minimal_gamma(aug, spec.region, rtol=rtol, gamma_max=gamma_max, margin=spec.margin,
                          scaling=scaling, active_pairs=ts.memberships.active_pairs(),
-                         reference_map=reference_map, formulation=formulation)
+                         reference_map=reference_map, formulation=formulation, budget=budget)
 
 
 def summary_rows(*designs) -> list[dict]:
@@ -465,8 +475,12 @@ class CombinedDesign:
         def ok(alpha):
             reg = DRegion(alpha, math.inf, self.region.theta)
             fam = ("alpha_min", "cone") if with_cone else ("alpha_min",)
-            return analyse(self.aug, self.K, reg, families=fam, relaxation=relaxation,
-                           active_pairs=self.active_pairs, scaling=self.scaling).feasible
+            res = analyse(self.aug, self.K, reg, families=fam, relaxation=relaxation,
+                          active_pairs=self.active_pairs, scaling=self.scaling)
+            if res.status == TIME_LIMIT:
+                raise SynthesisError(f"the decay bisection was cut short at alpha = {alpha:g}: solver status "
+                                     f"{res.status!r}", status=res.status)
+            return res.feasible
         if not ok(lo):
             return math.nan
         while hi - lo > rtol * max(hi, 1e-9):
@@ -515,7 +529,7 @@ def rigid_body_decoupled(K_c, params) -> np.ndarray:
 
 
 def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
-            decouple: bool | None = None) -> CombinedDesign:
+            decouple: bool | None = None, budget: SolveBudget | None = None) -> CombinedDesign:
     """``K_MT`` of eq. ``Full_MRC_K`` from the two designs, and its checks.
 
     The feedback on ``[x, x_I]`` is :func:`combined_feedback` (the paper's
@@ -538,6 +552,15 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
     torque row's response to a rigid-body speed error
     (:func:`rigid_body_decoupled`). The combined controller is certified
     afterwards in every case (analysis LMI and eigenvalues), as the paper asks.
+    ``budget`` bounds the analysis LMI's solve (:func:`wtmrc.design.analyse`).
+
+    Raises
+    ------
+    ValueError
+        For designs that do not fit together.
+    wtmrc.exceptions.SynthesisError
+        If the analysis LMI's solve was stopped by a time limit (status
+        :data:`wtmrc.design.TIME_LIMIT`): it has then certified nothing either way.
     """
     if rotor.aug.n_states != 3 or rotor.aug.n_inputs != 1:
         raise ValueError("rotor must be a 1-DOF, pitch-only design (3 augmented states, 1 input)")
@@ -565,8 +588,12 @@ def combine(rotor: Design, torque: Design, *, turbine=None, aero=None,
     region = DRegion(min(rs.alpha_min, ts_.alpha_min), max(rs.alpha_max, ts_.alpha_max),
                      max(rs.theta, ts_.theta))
     pairs = torque.ts.memberships.active_pairs()
+    budget = (budget if budget is not None else SolveBudget()).labelled("combined controller K_MT")
     res = analyse(aug, K, region, families=("alpha_min", "cone"), relaxation="symmetric",
-                  active_pairs=pairs, scaling=scaling)
+                  active_pairs=pairs, scaling=scaling, budget=budget)
+    if res.status == TIME_LIMIT:
+        raise SynthesisError(f"combined controller K_MT: the analysis LMI was stopped: solver status {res.status!r}",
+                             status=res.status)
     if res.feasible:
         eigen_check = res.verification
     else:

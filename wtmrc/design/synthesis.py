@@ -82,6 +82,7 @@ from wtmrc.design._lmi_tools import (
     svec_basis,
     sym,
 )
+from wtmrc.design.limits import TIME_LIMIT, SolveBudget, check_lmi_solver
 from wtmrc.design.mrc import (
     AugmentedTS,
     error_system,
@@ -604,13 +605,14 @@ class _Problem:
         self.cos_t.value = math.cos(region.theta)
         self.gsq.value = 1.0 if gamma is None else gamma**2
 
-    def solve(self, problem, solver: str, **options):
+    def solve(self, problem, solver: str, budget: SolveBudget | None, stage: str, **options):
+        """``(outcome, solve_s, compile_s)`` of one bounded solve (:func:`wtmrc.design._lmi_tools.solve`)."""
         t0 = time.perf_counter()
-        status = solve(problem, solver, **options)
+        out = solve(problem, solver, budget, stage, **options)
         wall = time.perf_counter() - t0
-        solve_s = solver_seconds(problem)
+        solve_s = solver_seconds(problem) if out.seconds > 0 else 0.0
         compile_s = wall - solve_s if math.isfinite(solve_s) else wall
-        return status, solve_s, compile_s
+        return out, solve_s, compile_s
 
     def check_symmetric(self):
         """Self-check: every LMI expression evaluates to a symmetric matrix."""
@@ -645,7 +647,8 @@ class SynthesisOptions:
     formulation : {"tracking-error", "block-diagonal", "as-printed"}
         Where the Lyapunov matrix lives (see :func:`synthesize`).
     solver : str
-        cvxpy solver name (whether it is installed is checked when solving).
+        cvxpy solver name, one of :data:`wtmrc.design.LMI_SOLVERS` (that it is one and is installed is
+        checked before the problem is built).
     margin : float
         Strictness margin of the LMIs, ``> 0``.
     reference_map : None, "output", "steady_state" or (n, l) array
@@ -661,7 +664,11 @@ class SynthesisOptions:
     hinf, check, find_culprit : bool
         Impose the H-infinity LMI; verify the result; name the culprit family on failure.
     solver_options : mapping, optional
-        Passed to ``problem.solve``.
+        Passed to ``problem.solve``, over the solver's fixed settings
+        (:data:`wtmrc.design.SOLVER_SETTINGS`).
+    budget : SolveBudget, optional
+        Time limit per solve, deadline and progress lines of every solve
+        (default ``SolveBudget()``: :data:`wtmrc.design.DEFAULT_TIME_LIMIT` per solve, no deadline).
 
     Raises
     ------
@@ -683,6 +690,7 @@ class SynthesisOptions:
     check: bool = True
     find_culprit: bool = True
     solver_options: object = None
+    budget: SolveBudget | None = None
 
     def __post_init__(self):
         if not isinstance(self.formulation, str):
@@ -713,6 +721,8 @@ class SynthesisOptions:
                 raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
         if self.solver_options is not None and not isinstance(self.solver_options, Mapping):
             raise TypeError(f"solver_options must be a mapping, got {type(self.solver_options).__name__}")
+        if self.budget is not None and not isinstance(self.budget, SolveBudget):
+            raise TypeError(f"budget must be a SolveBudget, got {type(self.budget).__name__}")
 
     @classmethod
     def of(cls, options: "SynthesisOptions | None" = None, settings: Mapping | None = None) -> "SynthesisOptions":
@@ -792,12 +802,7 @@ def _check_inputs(aug, region, formulation, reference_map, gamma, margin, solver
     if gamma is not None:
         gamma = check_positive("gamma", gamma)
     margin = check_positive("margin", margin)
-    if not isinstance(solver, str):
-        raise TypeError(f"solver must be a solver name, got {solver!r}")
-    import cvxpy as cp
-
-    if solver.upper() not in cp.installed_solvers():
-        raise ValueError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
+    check_lmi_solver(solver)
     scaling = Scaling.identity(aug) if scaling is None else scaling
     if not isinstance(scaling, Scaling):
         raise TypeError(f"scaling must be a Scaling, got {type(scaling).__name__}")
@@ -943,45 +948,73 @@ def _make_gains(aug, prob: _Problem, setup: _Setup, region, gamma_out, status, s
 # =============================================================================
 # Solving
 # =============================================================================
-def _culprit(prob: _Problem, solver: str, options) -> str | None:
-    """Constraint families whose removal alone makes the problem solvable (``optimal``).
+def _culprit(prob: _Problem, solver: str, budget: SolveBudget, options) -> tuple[str | None, bool]:
+    """``(families, cut short)``: the constraint families whose removal alone makes the problem
+    solvable (``optimal``), and whether a time limit stopped the search.
 
-    Returns them comma-separated, or ``None`` if no single family is to blame
+    The families come comma-separated, or ``None`` if no single family is to blame
     (none of the re-solves succeeds, or every one does, as happens when a
-    minimisation ends "inaccurate" at the edge of feasibility).
+    minimisation ends "inaccurate" at the edge of feasibility), or if a re-solve was
+    stopped by its time limit or the deadline (the search ends there).
     """
     if len(prob.families) < 2:
-        return prob.families[0] if prob.families else None
+        return (prob.families[0] if prob.families else None), False
     found = []
     for fam in prob.families:
         rest = [f for f in prob.families if f != fam]
         if prob.mu2 is not None:
             prob.mu2_cap.value, prob.mu2_weight.value = 1e6, 0.0     # feasibility only
-        status, _, _ = prob.solve(prob.make(rest), solver, **options)
-        if status == "optimal":
+        out, _, _ = prob.solve(prob.make(rest), solver, budget, f"culprit search, without {fam}", **options)
+        if out.status == TIME_LIMIT:
+            return None, True
+        if out.status == "optimal":
             found.append(fam)
     if not found or len(found) == len(prob.families):
-        return None
-    return ",".join(found)
+        return None, False
+    return ",".join(found), False
 
 
-def _solve_input_bound(prob: _Problem, setup: _Setup, options: dict):
-    """The two stages of ``input_ball``: ``(status, solve_s, compile_s)`` of the second.
+def _solve_input_bound(prob: _Problem, setup: _Setup, budget: SolveBudget, options: dict):
+    """The two stages of ``input_ball``: ``(outcome, solve_s, compile_s)`` of the second.
 
     Stage 1: the least input bound (to a loose tolerance: it lies on the edge of the
     feasible set, where the solver's status is often "inaccurate"). Stage 2: back off by
     :data:`INPUT_BOUND_BACKOFF` and solve the feasibility problem strictly inside; only
-    its status counts. The times are those of both stages.
+    its status counts. A first stage stopped by a time limit is no estimate (where it
+    stopped depends on the machine): it ends the synthesis with its outcome. The times
+    are those of both stages.
     """
     stage1 = dict(INPUT_BOUND_STAGE1_OPTIONS) if setup.solver == "CLARABEL" else {}
     stage1.update(options)
-    status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **stage1)
-    if status in ("optimal", "optimal_inaccurate") and prob.mu2.value is not None:
+    out, solve_s, compile_s = prob.solve(prob.problem, setup.solver, budget,
+                                         "stage 1 of 2, the least input bound", **stage1)
+    if out.status in ("optimal", "optimal_inaccurate") and prob.mu2.value is not None:
         prob.mu2_cap.value = float(prob.mu2.value) * INPUT_BOUND_BACKOFF
         prob.mu2_weight.value = 0.0
-        status, s2, c2 = prob.solve(prob.problem, setup.solver, **options)
+        out, s2, c2 = prob.solve(prob.problem, setup.solver, budget,
+                                 "stage 2 of 2, feasibility inside the input bound", **options)
         solve_s, compile_s = solve_s + s2, compile_s + c2
-    return status, solve_s, compile_s
+    return out, solve_s, compile_s
+
+
+def _failure(prob: _Problem, setup: _Setup, budget: SolveBudget, options, out, find_culprit: bool) -> SynthesisError:
+    """The :class:`SynthesisError` of a synthesis whose solve ended with ``out`` (not ``optimal``).
+
+    The culprit search runs only after a verdict: a solver stopped at a limit
+    has not said that the problem is infeasible, and re-solving without each
+    family would cost as much again.
+    """
+    culprit, note = None, ""
+    if find_culprit and out.stopped_at is None:
+        culprit, cut = _culprit(prob, setup.solver, budget, options)
+        note = "; culprit search stopped at the time limit" if cut else ""
+    elif find_culprit:
+        note = "; no culprit search (the solver stopped at a limit, not at a verdict)"
+    return SynthesisError(
+        f"LMI synthesis did not succeed: {out.explain()}" + (f"; feasible without: {culprit}" if culprit else "")
+        + note,
+        status=out.status, culprit=culprit,
+    )
 
 
 def _check_verified(aug, gains: PDCGains, status: str) -> None:
@@ -1063,8 +1096,9 @@ def synthesize(
             mean submodel. The D-region LMIs are not affected (the change of
             coordinates keeps the diagonal blocks of the closed loop).
         solver : str
-            cvxpy solver name (default Clarabel; SCS is a fallback whose result
-            must pass :func:`verify`).
+            cvxpy solver name, one of :data:`wtmrc.design.LMI_SOLVERS` (default Clarabel;
+            SCS is a fallback whose result must pass :func:`verify`); each is called with
+            fixed settings and limits (:mod:`wtmrc.design.limits`).
         hinf : bool
             ``False`` drops the H-infinity LMI even if ``gamma`` is given.
         check : bool
@@ -1073,7 +1107,11 @@ def synthesize(
             On failure, re-solve without each constraint family to name the
             culprit (costs one solve per family).
         solver_options : dict, optional
-            Passed to ``problem.solve``.
+            Passed to ``problem.solve``, over the solver's fixed settings.
+        budget : SolveBudget, optional
+            How long each solve may take and by when all must end (a deadline); what
+            is solved is told to its ``progress``. A solve stopped by a time limit is
+            the status :data:`wtmrc.design.TIME_LIMIT`.
 
     **settings
         Fields of :class:`SynthesisOptions` given as keywords: they replace
@@ -1092,8 +1130,11 @@ def synthesize(
         (checked before solving).
     SynthesisError
         The solver did not return ``optimal`` (infeasible, inaccurate, solver
-        error: all treated as "no result"), or the solution failed the numpy
-        verification; ``status`` and ``culprit`` say which.
+        error, stopped at its iteration or time limit: all treated as "no result";
+        the message says which limit), or the solution failed the numpy
+        verification; ``status`` and ``culprit`` say which. The culprit search
+        (``find_culprit``) runs only when the solver reached a verdict, not when it
+        stopped at a limit.
     """
     opts = SynthesisOptions.of(options, settings)
     setup = _prepare(aug, region, gamma=gamma, minimise_gamma=minimise_gamma, margin=opts.margin, scaling=scaling,
@@ -1111,17 +1152,14 @@ def synthesize(
     prob = _problem(setup, minimise_gamma=minimise_gamma and "hinf" in families, input_bound=bound,
                     fixed_rows=fixed_rows)
     prob.set(region, setup.gamma)
+    budget = opts.budget if opts.budget is not None else SolveBudget()
     if bound is not None:
-        status, solve_s, compile_s = _solve_input_bound(prob, setup, options)
+        out, solve_s, compile_s = _solve_input_bound(prob, setup, budget, options)
     else:
-        status, solve_s, compile_s = prob.solve(prob.problem, setup.solver, **options)
+        out, solve_s, compile_s = prob.solve(prob.problem, setup.solver, budget, "LMI synthesis", **options)
+    status = out.status
     if status != "optimal":
-        culprit = _culprit(prob, setup.solver, options) if opts.find_culprit else None
-        raise SynthesisError(
-            f"LMI synthesis did not succeed: solver status {status!r}"
-            + (f"; feasible without: {culprit}" if culprit else ""),
-            status=status, culprit=culprit,
-        )
+        raise _failure(prob, setup, budget, options, out, opts.find_culprit)
     prob.check_symmetric()
     if "hinf" in families:
         gamma_out = math.sqrt(prob.solution().gsq) if prob.gsq_var is not None else setup.gamma
@@ -1152,7 +1190,11 @@ def minimal_gamma(
     error) counts as "does not hold". Returns ``(gamma, gains at gamma)``
     with ``gamma`` within ``rtol`` (relative) of the smallest that holds.
     ``options`` and ``**settings`` as for :func:`synthesize`; the bisection
-    uses their formulation, solver, margin and reference map.
+    uses their formulation, solver, margin, reference map, solver options and
+    budget. A step stopped by a time limit (or the budget's deadline) ends the
+    bisection with a :class:`~wtmrc.exceptions.SynthesisError` (status
+    :data:`wtmrc.design.TIME_LIMIT`): counting it as "does not hold" would make
+    the result depend on the machine's speed.
     """
     opts = SynthesisOptions.of(options, settings)
     rtol = check_in_range("rtol", rtol, 0.0, 1.0, low_open=True, high_open=True)
@@ -1161,13 +1203,19 @@ def minimal_gamma(
                      active_pairs=active_pairs, solver=opts.solver, hinf=True, reference_map=opts.reference_map,
                      formulation=opts.formulation)
     prob = _problem(setup)
+    budget = opts.budget if opts.budget is not None else SolveBudget()
+    options = dict(opts.solver_options or {})
 
     def attempt(g):
         prob.set(region, g)
-        status, s, c = prob.solve(prob.problem, setup.solver)
-        if status != "optimal":
+        out, s, c = prob.solve(prob.problem, setup.solver, budget, f"gamma bisection, gamma = {g:.6g}", **options)
+        if out.status == TIME_LIMIT:
+            # "does not hold" would be a guess: where a time limit stops depends on the machine
+            raise SynthesisError(f"the gamma bisection was cut short at gamma = {g:g}: {out.explain()}",
+                                 status=out.status, culprit=None)
+        if out.status != "optimal":
             return None
-        gains = _make_gains(aug, prob, setup, region, g, status, s, c)
+        gains = _make_gains(aug, prob, setup, region, g, out.status, s, c)
         return gains if verify(aug, gains).passed else None
 
     best = attempt(gamma_max)

@@ -32,6 +32,7 @@ from wtmrc.design._lmi_tools import (
     svec_basis,
     sym,
 )
+from wtmrc.design.limits import SolveBudget
 from wtmrc.design.mrc import AugmentedTS, error_system, tracking_solution
 from wtmrc.design.region import DRegion
 from wtmrc.design.scaling import Scaling
@@ -457,6 +458,7 @@ def analyse(
     scaling: Scaling | None = None,
     margin: float = 1e-6,
     solver: str = "CLARABEL",
+    budget: SolveBudget | None = None,
 ) -> AnalysisResult:
     """Analysis LMI with the gains fixed: find one ``X_c >= I`` such that the
     chosen region LMIs hold for the controllable part of the closed loop.
@@ -477,7 +479,10 @@ def analyse(
     With ``"alpha_min"`` the result proves the decay rate ``alpha_min`` of the
     controllable part for time-varying memberships; with ``"cone"`` that every
     frozen blended closed loop has damping ``>= cos(theta)``. An infeasible
-    (or inaccurate) result is reported, not raised.
+    (or inaccurate) result is reported, not raised; so is a solve stopped by
+    ``budget``'s time limit or deadline (status :data:`wtmrc.design.TIME_LIMIT`),
+    which says nothing about feasibility. ``budget`` (default ``SolveBudget()``)
+    bounds the solve as for :func:`wtmrc.design.synthesize`.
     """
     if not isinstance(region, DRegion):
         raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
@@ -526,8 +531,9 @@ def analyse(
                                 np.concatenate([np.swapaxes(W, 1, 2), s * S], axis=2)], axis=1)
             cons.append(lmi(F, 2 * nc))
     prob = cp.Problem(cp.Minimize(0), cons)
-    status = solve(prob, solver)
-    solve_s = solver_seconds(prob)
+    out = solve(prob, solver, budget, "analysis LMI")
+    status = out.status
+    solve_s = solver_seconds(prob) if out.seconds > 0 else 0.0
     if status != "optimal":
         return AnalysisResult(False, status, None, families, relaxation, region, None, solve_s)
     Xc_val = sym((D @ x.value).reshape(nc, nc))

@@ -302,15 +302,16 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     return cache.controller(entry.name, entry.formulation, compute, turbine=t, solver=solver)
 
 
-def designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL"):
+def designs(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", budget=None):
     """The ``(rotor, torque, combined)`` behind the MRC controller ``name``, through the disk cache.
 
     What ``wtmrc design`` prints: the designs of the name's formulation
     (:func:`wtmrc.design.formulation_designs`) for ``turbine`` (default the NREL 5 MW).
+    ``budget`` (a :class:`wtmrc.design.SolveBudget`) bounds their solves, if they must be solved.
     """
     entry = CONTROLLERS[DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")]
     return cache.controller_designs(entry.formulation, turbine=None if turbine is None else load_turbine(turbine),
-                                    solver=solver)
+                                    solver=solver, budget=budget)
 
 
 @functools.lru_cache(maxsize=None)
