@@ -3,8 +3,14 @@
 The two designs are solved once per module (fixture ``designs``, about 1.5 s).
 """
 
+import importlib.util
 import json
 import math
+import os
+import re
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -164,8 +170,14 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
 
     path = tmp_path / "design.json"
     assert cli.main(["design", "--json", str(path)]) == 0
-    out = capsys.readouterr().out
-    assert "all verified: True" in out
+    out, err = capsys.readouterr()
+    assert "all verified: True" in out and "wtmrc design [" not in out
+    # stderr: one line as each solve starts (the suite runs with the cache off: every design is solved)
+    stages = [line.split("]: ", 1)[1] for line in err.splitlines()]
+    assert [s.split(" (")[0] for s in stages] == [
+        "rotor-speed design: LMI synthesis", "torque design: stage 1 of 2, the least input bound",
+        "torque design: stage 2 of 2, feasibility inside the input bound", "combined controller K_MT: analysis LMI"]
+    assert all("CLARABEL, at most " in s for s in stages)
     data = json.loads(path.read_text())
     assert set(data) == {"omega_r", "torque", "combined", "controller", "formulation"}
     assert data["controller"] == "mrc-2dof" and data["formulation"] == "tracking-error"
@@ -185,6 +197,64 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
     assert data["combined"]["gamma"] is None
     assert data["torque"]["d_region"] == {"alpha_min": 0.2, "alpha_max": 2.0, "theta": 1.51}
     assert data["combined"]["state_names"] == list(COMBINED_STATE_NAMES)
+
+
+def test_cli_design_with_scs_ends_within_its_time_limit(tmp_path):
+    """SCS on the tracking-error designs: the command ends by its deadline, with the status, or verified."""
+    limit = 15.0
+    path = tmp_path / "d.json"
+    argv = [sys.executable, "-m", "wtmrc", "design", "--solver", "SCS", "--no-cache", "--time-limit", str(limit),
+            "--json", str(path)]
+    # the bound: the deadline, plus the interpreter's start-up and the compilation of the last solve
+    run = subprocess.run(argv, capture_output=True, text=True, env=dict(os.environ), timeout=limit + 45.0)
+    lines = run.stderr.splitlines()
+    starts = [float(m.group(1)) for m in (re.match(r"wtmrc design \[\s*([0-9.]+) s\]: ", x) for x in lines) if m]
+    assert starts and max(starts) < limit             # no solve starts after the deadline
+    assert any("rotor-speed design: LMI synthesis (SCS, at most 5000 iterations" in x for x in lines)
+    if run.returncode == 0:                           # SCS did succeed: then the verifier passed
+        assert "all verified: True" in run.stdout
+        assert all(json.loads(path.read_text())[k]["verified"] for k in ("omega_r", "torque", "combined"))
+    else:
+        assert run.returncode == 1, run.stderr
+        assert run.stdout == "" and not path.exists()  # no gains
+        assert re.fullmatch(r"wtmrc design: synthesis with SCS failed: (rotor-speed|torque) design: LMI synthesis "
+                            r"did not succeed: solver status '\w+' \(.*(limit|deadline|used up).*", lines[-1])
+
+
+def test_cli_refuses_a_solver_or_time_limit_before_any_work(capsys, monkeypatch):
+    from wtmrc import cli
+    from wtmrc.commands import design as command
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("designs solved")
+
+    monkeypatch.setattr(command, "designs", no_work)
+    for argv, match in ((["--solver", "osqp"], r"--solver must be one of CLARABEL, SCS, MOSEK, CVXOPT, COPT, SDPA "
+                                                r"\(solvers of LMI problems\), got 'OSQP'"),
+                        (["--time-limit", "0"], r"--time-limit must be > 0, got 0"),
+                        (["--time-limit", "inf"], r"--time-limit must be a finite number, got inf")):
+        assert cli.main(["design", "--no-cache"] + argv) == 2
+        err = capsys.readouterr().err
+        assert re.search(match, err), err
+        assert "wtmrc design [" not in err
+    missing = [s for s, mod in (("MOSEK", "mosek"), ("COPT", "coptpy"), ("SDPA", "sdpap"), ("CVXOPT", "cvxopt"))
+               if importlib.util.find_spec(mod) is None]
+    if missing:
+        assert cli.main(["design", "--solver", missing[0].lower()]) == 2
+        assert re.search(rf"--solver {missing[0]} is not installed .*; installed LMI solvers: CLARABEL",
+                         capsys.readouterr().err)
+
+
+def test_combine_stopped_by_the_deadline_is_a_synthesis_error(designs):
+    from wtmrc.design import TIME_LIMIT, SolveBudget
+    from wtmrc.exceptions import SynthesisError
+
+    rotor, torque, _ = designs
+    late = SolveBudget(deadline=time.monotonic() - 1.0)
+    with pytest.raises(SynthesisError, match=r"combined controller K_MT: the analysis LMI was stopped: solver status "
+                                             r"'time_limit'") as err:
+        combine(rotor, torque, budget=late)
+    assert err.value.status == TIME_LIMIT
 
 
 # ----------------------------------------------------------------- the book's default controller

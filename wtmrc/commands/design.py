@@ -19,21 +19,43 @@ tracking-error formulation). The top level also has ``controller`` and ``formula
 ``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
 A verified result is kept in the design cache (wtmrc.design) and loaded from it,
 verified again, by the next call with the same inputs; ``--no-cache`` solves afresh.
+
+The command always ends: each solve runs with its solver's fixed iteration
+limit (``wtmrc.design.SOLVER_SETTINGS``: Clarabel 200, SCS 5000, ...) and a
+time limit, and all the solves of the command (the designs, the two stages of
+the torque row's input bound, a culprit search, the analysis LMI of K_MT) share
+one deadline, ``--time-limit`` seconds (default 50) from the command's start:
+each solve gets what is left, and none starts without time left. A design
+stopped at a limit is a failure: exit status 1, no gains, one line on stderr
+with the design, the solver's status and the limit it stopped at. As each solve
+starts, a line on stderr names the design and the stage (stdout is the summary
+alone). A solver that is not one of ``--solver``'s or not installed is refused
+before any work (exit status 2).
 """
 
 from __future__ import annotations
 
+import json
+import sys
+import time
+
 from wtmrc._io import check_output_paths, write_text
+from wtmrc._validation import check_positive
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument, turbine_of
+from wtmrc.design.limits import LMI_SOLVERS, SolveBudget, check_lmi_solver
 from wtmrc.exceptions import SynthesisError, VerificationError
 from wtmrc.study.registry import DEFAULT_CONTROLLER, check_controller_name, designs, names
 
 NAME = "design"
 
-#: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others; whether
-#: one is installed is checked by wtmrc.design). Clarabel is the default, SCS the documented fallback.
-SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
+#: cvxpy solvers that handle the semidefinite LMI problems (the design refuses others, and one
+#: that is not installed, before any work). Clarabel is the default, SCS the documented fallback.
+SOLVERS = LMI_SOLVERS
+
+#: Default of ``--time-limit``: seconds all the solves of the command may take, from its start
+#: (with Python's start-up and the last solve's compilation the command ends within about a minute).
+TIME_LIMIT_DEFAULT = 50.0
 
 
 def add_arguments(parser):
@@ -42,8 +64,13 @@ def add_arguments(parser):
     parser.add_argument("--controller", default=DEFAULT_CONTROLLER, metavar="NAME",
                         help=f"which MRC controller's designs: {', '.join(names('mrc'))} (default {DEFAULT_CONTROLLER})")
     parser.add_argument("--solver", default="CLARABEL", type=str.upper,
-                        help="cvxpy solver: CLARABEL (default) or SCS, a fallback that must pass the verifier "
-                             "(often it does not: a failed synthesis is exit status 1)")
+                        help=f"cvxpy solver, one of {', '.join(SOLVERS)} that is installed: CLARABEL (default) or "
+                             "SCS, a fallback that must pass the verifier (often it does not: a failed synthesis "
+                             "is exit status 1)")
+    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT_DEFAULT, metavar="SECONDS",
+                        help="seconds all the solves may take, from the command's start (default "
+                             f"{TIME_LIMIT_DEFAULT:g}); each solve also stops at its solver's fixed iteration "
+                             "limit. A design stopped at a limit fails (exit status 1, its status on stderr)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
 
@@ -68,20 +95,20 @@ def _summary(name, label, record, seconds=None) -> str:
 
 
 def run(args) -> int:
-    import json
-    import sys
-    import time
-
-
-
+    start = time.monotonic()
     check_controller_name(args.controller, "mrc")
-    if args.solver not in SOLVERS:
-        raise ValueError(f"--solver must be one of {', '.join(SOLVERS)}, got {args.solver!r}")
+    solver = check_lmi_solver(args.solver, "--solver")
+    limit = check_positive("--time-limit", args.time_limit)
     out = check_output_paths(**{"--json": args.json}).get("--json")
     turbine = turbine_of(args)
+
+    def progress(text):
+        print(f"wtmrc design [{time.monotonic() - start:5.1f} s]: {text}", file=sys.stderr, flush=True)
+
+    budget = SolveBudget.within(limit, progress=progress, start=start)
     t0 = time.perf_counter()
     try:
-        rotor, torque, comb = designs(args.controller, turbine=turbine, solver=args.solver)
+        rotor, torque, comb = designs(args.controller, turbine=turbine, solver=solver, budget=budget)
     except (SynthesisError, VerificationError) as exc:
         print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1
