@@ -24,7 +24,7 @@ The command always ends: each solve runs with its solver's fixed iteration
 limit (``wtmrc.design.SOLVER_SETTINGS``: Clarabel 200, SCS 5000, ...) and a
 time limit, and all the solves of the command (the designs, the two stages of
 the torque row's input bound, a culprit search, the analysis LMI of K_MT) share
-one deadline, ``--time-limit`` seconds (default 50) from the command's start:
+one deadline, ``--time-limit`` seconds (default 45) from the command's start:
 each solve gets what is left, and none starts without time left. A design
 stopped at a limit is a failure: exit status 1, no gains, one line on stderr
 with the design, the solver's status and the limit it stopped at. As each solve
@@ -53,9 +53,10 @@ NAME = "design"
 #: that is not installed, before any work). Clarabel is the default, SCS the documented fallback.
 SOLVERS = LMI_SOLVERS
 
-#: Default of ``--time-limit``: seconds all the solves of the command may take, from its start
-#: (with Python's start-up and the last solve's compilation the command ends within about a minute).
-TIME_LIMIT_DEFAULT = 50.0
+#: Default of ``--time-limit``: seconds all the solves of the command may take, from its start. Python's
+#: start-up (before it) and the compilation of the last solve (before its solver's clock starts) add a few
+#: seconds: measured on two loaded cores, ``--time-limit 15`` ended after 19 s, so 45 ends within a minute.
+TIME_LIMIT_DEFAULT = 45.0
 
 
 def add_arguments(parser):
