@@ -1,7 +1,7 @@
 """Sweep of issue 10's probes: every one ends without a traceback and without lost results.
 
 Run with ``python benchmarks/sweep_failures.py`` (about 1.5 minutes on two cores;
-``--quick`` leaves out the 15 s SCS synthesis). Each probe runs ``python -m wtmrc``
+``--quick`` leaves out the SCS synthesis, up to its 45 s ``--time-limit``). Each probe runs ``python -m wtmrc``
 in a fresh temporary folder (or calls the API) and checks the exit status, that
 stderr holds at most one message line and no traceback, and what must be on disk
 afterwards (the results that must not be lost). Prints one line per probe and a
@@ -34,7 +34,7 @@ def _run(argv, cwd, timeout=300):
 
 def _message_lines(err: str) -> list[str]:
     return [line for line in err.splitlines()
-            if line.strip() and not line.startswith(("usage:", " ", "monte carlo:"))]
+            if line.strip() and not line.startswith(("usage:", " ", "monte carlo:", "wtmrc design ["))]
 
 
 def cli_probes(quick: bool):
@@ -171,7 +171,7 @@ def api_probes() -> list[tuple[str, str, bool, str]]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="leave out the SCS synthesis (15 s)")
+    parser.add_argument("--quick", action="store_true", help="leave out the SCS synthesis (up to 45 s)")
     args = parser.parse_args()
     tracebacks = lost = failed = total = 0
     for item, argv, allowed, must_exist, setup in cli_probes(args.quick):

@@ -178,6 +178,9 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
         "rotor-speed design: LMI synthesis", "torque design: stage 1 of 2, the least input bound",
         "torque design: stage 2 of 2, feasibility inside the input bound", "combined controller K_MT: analysis LMI"]
     assert all("CLARABEL, at most " in s for s in stages)
+    assert cli.main(["design", "--no-progress"]) == 0
+    out2, err2 = capsys.readouterr()
+    assert err2 == "" and "all verified: True" in out2
     data = json.loads(path.read_text())
     assert set(data) == {"omega_r", "torque", "combined", "controller", "formulation"}
     assert data["controller"] == "mrc-2dof" and data["formulation"] == "tracking-error"

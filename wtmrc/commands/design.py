@@ -28,8 +28,8 @@ one deadline, ``--time-limit`` seconds (default 45) from the command's start:
 each solve gets what is left, and none starts without time left. A design
 stopped at a limit is a failure: exit status 1, no gains, one line on stderr
 with the design, the solver's status and the limit it stopped at. As each solve
-starts, a line on stderr names the design and the stage (stdout is the summary
-alone). A solver that is not one of ``--solver``'s or not installed is refused
+starts, a line on stderr names the design and the stage (``--no-progress``: none;
+stdout is the summary alone). A solver that is not one of ``--solver``'s or not installed is refused
 before any work (exit status 2).
 """
 
@@ -72,6 +72,8 @@ def add_arguments(parser):
                         help="seconds all the solves may take, from the command's start (default "
                              f"{TIME_LIMIT_DEFAULT:g}); each solve also stops at its solver's fixed iteration "
                              "limit. A design stopped at a limit fails (exit status 1, its status on stderr)")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no line on stderr as each solve starts (which design, which stage, which limits)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
 
@@ -106,7 +108,7 @@ def run(args) -> int:
     def progress(text):
         print(f"wtmrc design [{time.monotonic() - start:5.1f} s]: {text}", file=sys.stderr, flush=True)
 
-    budget = SolveBudget.within(limit, progress=progress, start=start)
+    budget = SolveBudget.within(limit, progress=None if args.no_progress else progress, start=start)
     t0 = time.perf_counter()
     try:
         rotor, torque, comb = designs(args.controller, turbine=turbine, solver=solver, budget=budget)
