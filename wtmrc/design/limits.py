@@ -4,7 +4,7 @@ Each solver the designs accept (:data:`LMI_SOLVERS`) is called with fixed
 settings (:data:`SOLVER_SETTINGS`): an iteration limit, and one thread where
 the solver would otherwise choose its number from the machine. The iteration
 limit is the deterministic bound: a solve that reaches it ends the same way on
-every machine. A time limit is passed as well, where the solver takes one
+every run, however loaded the machine. A time limit is passed as well, where the solver takes one
 (:data:`TIME_OPTIONS`): the per-solve limit of a :class:`SolveBudget`, or what
 is left of its deadline, whichever is smaller. It is the safety net of a slow
 or loaded machine; a solve it stops gets the status :data:`TIME_LIMIT` and
@@ -26,9 +26,9 @@ The statuses are cvxpy's (``"optimal"``, ``"optimal_inaccurate"``,
 Clarabel's settings are its own defaults written out (200 iterations), so its
 results do not change. SCS's iteration limit is 5 000 instead of its default
 100 000: the block-diagonal designs need 2 025 and 575 iterations (and pass the
-verifier), while on the tracking-error torque design one SCS iteration takes 6
-to 12 ms and 13 000 iterations still end inaccurate, so that 100 000 would run
-for a quarter of an hour per solve.
+verifier), while on the tracking-error torque design one SCS iteration takes 4
+to 12 ms (two cores, idle to loaded) and 13 000 iterations still end inaccurate,
+so that 100 000 would run for ten minutes or more per solve.
 """
 
 from __future__ import annotations
