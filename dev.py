@@ -81,8 +81,13 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PYTHON = BIN / ("python.exe" if os.name == "nt" else "python")
 STAMP = VENV / "wtmrc-install.sha256"
 NBVAL_DIR = ROOT / "_build" / "nbval"
-# WTMRC_NO_CACHE: the book and the tests synthesise every controller afresh (no design cache, wtmrc/cache.py)
-ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": "1"}
+# WTMRC_NO_CACHE: the book and the tests synthesise every controller afresh (no design cache, wtmrc/cache.py).
+# OPENBLAS_*, NPY_ENABLE_CPU_FEATURES, GLIBC_TUNABLES: the same floating-point code on every x86-64 machine,
+# so figures/ has the same bytes wherever the book is built (wtmrc/_reproducible.py says why; a test keeps
+# the two lists equal).
+ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": "1",
+            "OPENBLAS_CORETYPE": "Nehalem", "OPENBLAS_NUM_THREADS": "1", "NPY_ENABLE_CPU_FEATURES": "X86_V2",
+            "GLIBC_TUNABLES": "glibc.cpu.hwcaps=-FMA,-FMA4"}
 PIP = ["-m", "pip", "--disable-pip-version-check", "--no-input"]
 #: What an execution of the chapters depends on (files and folders of the repository; caches
 #: such as __pycache__ left out): the chapters that ``test`` executed serve ``book`` only when the

@@ -5,7 +5,8 @@ import fails here on the next run, before anyone has to find it in a traceback.
 
 The rules:
 
-* the layers, lowest first: the base modules (``_version``, ``exceptions``, ``_validation``, ``_io``),
+* the layers, lowest first: the base modules (``_version``, ``exceptions``, ``_validation``, ``_io``,
+  ``_exports``, ``_reproducible``),
   then ``plant``, ``design``, ``control``, ``measure``, ``export``, ``sim``, ``study``, ``report`` and the
   command line (``cli``, ``commands``, ``__main__``). A module imports wtmrc modules of its own
   layer or of lower ones only;
@@ -32,7 +33,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "wtmrc"
 
 #: The layers, lowest first: a module may import from its own layer and those before it.
 LAYERS = (
-    ("base", ("wtmrc._version", "wtmrc.exceptions", "wtmrc._validation", "wtmrc._io", "wtmrc._exports")),
+    ("base", ("wtmrc._version", "wtmrc.exceptions", "wtmrc._validation", "wtmrc._io", "wtmrc._exports",
+              "wtmrc._reproducible")),
     ("plant", ("wtmrc.plant",)),
     ("design", ("wtmrc.design",)),
     ("control", ("wtmrc.control",)),

@@ -4,8 +4,11 @@ Sub-commands are the modules of :mod:`wtmrc.commands` named in
 :data:`COMMAND_MODULES`; see that package's docstring for the contract each
 module fulfils. Only the command that runs is imported: the others are listed
 from their source (``NAME`` and the docstring's first line), so ``wtmrc --help``
-and a usage error never import the package's numerical parts. Every failure is
-one line on stderr, never a traceback:
+and a usage error never import the package's numerical parts. Before anything
+imports numpy, :func:`main` sets the variables of :mod:`wtmrc._reproducible`
+that the environment lacks (OpenBLAS's kernels and threads, numpy's SIMD
+loops), so that a result has the same bits on every x86-64 machine. Every
+failure is one line on stderr, never a traceback:
 
 ====  ==========================================================================
 exit  meaning
@@ -36,6 +39,7 @@ from typing import Sequence
 
 from wtmrc._version import __version__
 from wtmrc._io import describe_os_error
+from wtmrc._reproducible import apply as apply_reproducible_settings
 from wtmrc.exceptions import (
     ClusterUnavailable,
     DisconFailed,
@@ -122,6 +126,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         Arguments without the program name; by default ``sys.argv[1:]``.
     """
+    apply_reproducible_settings()  # before a command imports numpy; does nothing once numpy is imported
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv=argv)
     args = parser.parse_args(argv)
