@@ -54,7 +54,8 @@ for line in open("/proc/self/maps"):
         lib = ctypes.CDLL(path)
         for prefix, suffix in (("scipy_openblas", "64_"), ("scipy_openblas", ""), ("openblas", "")):
             try:
-                name, threads = getattr(lib, prefix + "_get_corename" + suffix), getattr(lib, prefix + "_get_num_threads" + suffix)
+                name = getattr(lib, prefix + "_get_corename" + suffix)
+                threads = getattr(lib, prefix + "_get_num_threads" + suffix)
             except AttributeError:
                 continue
             name.restype = ctypes.c_char_p

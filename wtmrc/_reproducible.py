@@ -10,9 +10,9 @@ compared bit for bit, machines emulated with the libraries' own switches):
 =====================  ==============================================  ============================================
 library                what it chooses by the processor                what changes without the setting
 =====================  ==============================================  ============================================
-OpenBLAS (numpy's and  its kernels: Prescott, Nehalem, Sandybridge,    every LMI synthesis (Clarabel calls scipy's
-scipy's copies)        Haswell, SkylakeX, ...                          LAPACK) and the c_Q table's coefficients, so
-                                                                       every controller's gains and every run
+OpenBLAS (numpy's,     its kernels: Prescott, Nehalem, Sandybridge,    every LMI synthesis (Clarabel calls scipy's
+scipy's and SCS's      Haswell, SkylakeX, ...                          LAPACK) and the c_Q table's coefficients, so
+copies)                                                                every controller's gains and every run
 numpy (2.4)            float64 ``exp``, ``log``, ``power``, ``tan``,    wind fields and scenario inputs, so the runs;
                        ``arctan``, ... take SVML code on AVX-512       the gains do not change
                        (``X86_V4``); ``tanh`` and the FFT differ
@@ -23,8 +23,8 @@ glibc's libm           FMA variants of ``sin``, ``cos``, ``exp``,      turbulent
 =====================  ==============================================  ============================================
 
 Two other suspects change nothing. The simulation kernel (:mod:`wtmrc.sim.kernel`)
-gives the same bits compiled by numba for an AVX-512 host, for ``haswell`` and
-for ``generic`` x86-64: it is compiled without ``fastmath``, so LLVM neither
+gives the same bits compiled by numba for an AVX-512 host (LLVM's ``znver4``),
+for ``haswell`` and for ``generic`` x86-64: it is compiled without ``fastmath``, so LLVM neither
 reorders its arithmetic nor fuses it into FMA on any target (``NUMBA_CPU_NAME``
 needs no setting). OpenBLAS gives the same bits on one thread as on two for the
 problem sizes here; it runs on one all the same.
@@ -50,7 +50,7 @@ and one that only the dynamic loader reads, when a process starts
 (:data:`START_ENVIRONMENT`):
 
 ``GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-FMA4``
-    libm's SSE2 code on every machine, as a processor without FMA runs it.
+    libm's code without FMA on every machine, as a processor without FMA runs it.
 
 The command line (:func:`wtmrc.cli.main`) applies :data:`ENVIRONMENT` with
 :func:`apply` before anything imports numpy; the processes it starts (the
@@ -64,8 +64,9 @@ build and the tests. A script of your own gets the book's bits when run as::
     GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-FMA4 python script.py
 
 The bits still depend on the versions of the packages (``environment.txt``
-pins them), on the C library (libm's results differ between glibc releases, and
-other systems have other libms) and, for the feature names above, on numpy 2.4.
+pins them), on the C library (another glibc release may round a libm function
+differently; other systems have other libms) and, for the feature names above,
+on numpy 2.4.
 """
 
 from __future__ import annotations
