@@ -49,8 +49,11 @@ executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
 the registry (``wtmrc.report``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
-All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1 and
-WTMRC_NO_CACHE=1 (no design cache: every controller is synthesised) to every
+All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1,
+WTMRC_NO_CACHE=1 (no design cache: every controller is synthesised) and the
+settings that make the floating point the same on every x86-64 processor
+(OPENBLAS_CORETYPE=Nehalem, OPENBLAS_NUM_THREADS=1, NPY_ENABLE_CPU_FEATURES=X86_V2,
+GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-FMA4; why: wtmrc/_reproducible.py) to every
 child process, and put .venv's bin folder first on PATH. The chapters' figures
 do not depend on the kernel's backend: each is saved to figures/ and shown on
 its page by a ``{figure}`` directive.
