@@ -207,3 +207,14 @@ def test_scs_iteration_limit_leaves_room_for_the_block_diagonal_design():
 
     d = rotor_speed_design(formulation="block-diagonal", solver="SCS", budget=SolveBudget(time_limit=120.0))
     assert d.gains.status == "optimal" and d.verification.passed and verify(d.aug, d.gains).passed
+
+
+def test_an_infeasible_inaccurate_verdict_at_the_iteration_limit_still_names_the_culprit():
+    # The paper's LMIs as printed, on its rotor-speed design: Clarabel ends them "infeasible_inaccurate"
+    # at its 200 iterations, every run; that is a refusal, and the re-solves name the decay bound.
+    from wtmrc.design.specs import ROTOR_SPEED_SPEC
+    from wtmrc.study.formulations import formulation_study
+
+    [row] = formulation_study(specs=[ROTOR_SPEED_SPEC], formulations=("as-printed",), rtol=2e-2)
+    assert row["status"] in ("infeasible", "infeasible_inaccurate") and not row["paper_holds"]
+    assert row["culprit"] is not None and "alpha_min" in row["culprit"]

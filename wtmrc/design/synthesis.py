@@ -1000,12 +1000,17 @@ def _solve_input_bound(prob: _Problem, setup: _Setup, budget: SolveBudget, optio
 def _failure(prob: _Problem, setup: _Setup, budget: SolveBudget, options, out, find_culprit: bool) -> SynthesisError:
     """The :class:`SynthesisError` of a synthesis whose solve ended with ``out`` (not ``optimal``).
 
-    The culprit search runs only after a verdict: a solver stopped at a limit
-    has not said that the problem is infeasible, and re-solving without each
-    family would cost as much again.
+    The culprit search runs after a verdict, and after a verdict of infeasibility
+    to lower accuracy (``infeasible_inaccurate``, even at the iteration limit:
+    Clarabel ends the paper's as-printed LMIs so, the same on every run, and the
+    re-solves without each family, each within its own limits, still name the
+    family to blame). It does not run when the solver stopped at a limit on its
+    way to a solution (``optimal_inaccurate``) or at a time limit: it has not
+    said that the problem is infeasible, and the re-solves would cost as much again.
     """
     culprit, note = None, ""
-    if find_culprit and out.stopped_at is None:
+    refused = out.stopped_at is None or (out.status == "infeasible_inaccurate" and out.stopped_at == "iterations")
+    if find_culprit and refused:
         culprit, cut = _culprit(prob, setup.solver, budget, options)
         note = "; culprit search stopped at the time limit" if cut else ""
     elif find_culprit:
@@ -1133,8 +1138,9 @@ def synthesize(
         error, stopped at its iteration or time limit: all treated as "no result";
         the message says which limit), or the solution failed the numpy
         verification; ``status`` and ``culprit`` say which. The culprit search
-        (``find_culprit``) runs only when the solver reached a verdict, not when it
-        stopped at a limit.
+        (``find_culprit``) runs when the solver reached a verdict (``infeasible``,
+        or ``infeasible_inaccurate`` at its iteration limit), not when it stopped
+        at a limit on its way to a solution or at a time limit.
     """
     opts = SynthesisOptions.of(options, settings)
     setup = _prepare(aug, region, gamma=gamma, minimise_gamma=minimise_gamma, margin=opts.margin, scaling=scaling,
