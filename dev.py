@@ -190,6 +190,9 @@ for path in sorted((executed / "book").glob("*.ipynb")):
 config = yaml.safe_load((root / "_config.yml").read_text(encoding="utf-8"))
 config["execute"]["execute_notebooks"] = "cache"
 config["execute"]["cache"] = str(cache_dir)
+local = config.get("sphinx", {}).get("local_extensions") or {}
+for ext, path in local.items():  # jupyter-book resolves these against the config file's folder
+    local[ext] = str((root / path).resolve())
 config_out.write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
 print(f"dev.py: {len(seeded)} chapters from the test run: {' '.join(seeded)}")
 if missing:

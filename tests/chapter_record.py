@@ -70,6 +70,11 @@ def _write(file, state) -> None:
         for out in cell.outputs:
             if out.get("output_type") == "execute_result":
                 out["execution_count"] = count
+    # what the kernel reports when the book executes a chapter (nbval runs the same interpreter,
+    # --nbval-current-env): myst-nb takes the code cells' lexer from it
+    from ipykernel.ipkernel import IPythonKernel
+
+    nb.metadata["language_info"] = copy.deepcopy(IPythonKernel.language_info)
     converted = Path(file.path)
     root = converted.parent
     while root.name != "book" and root != root.parent:

@@ -84,7 +84,7 @@ SOLVER_MODULES = {"CLARABEL": "clarabel", "SCS": "scs", "MOSEK": "mosek", "CVXOP
 
 
 def check_lmi_solver(solver, name: str = "solver") -> str:
-    """``solver`` upper-cased, if it is one of :data:`LMI_SOLVERS` and installed (:data:`SOLVER_MODULES`).
+    """``solver`` upper-cased, if it is one of :data:`LMI_SOLVERS` and installed (``SOLVER_MODULES``).
 
     Raises
     ------
@@ -115,8 +115,8 @@ class SolveBudget:
     time_limit : float
         Per-solve time limit, s, passed to the solver (:data:`TIME_OPTIONS`).
     deadline : float, optional
-        A :func:`time.monotonic` instant by which every solve must have ended: each solve gets at most
-        what is left, and none is started with less than :data:`MIN_SOLVE_SECONDS` left (its status
+        A ``time.monotonic()`` instant by which every solve must have ended: each solve gets at most
+        what is left, and none is started with less than ``MIN_SOLVE_SECONDS`` left (its status
         is then :data:`TIME_LIMIT`). ``None``: no deadline.
     progress : callable, optional
         Called with one line of text as each solve starts (what is solved, with which solver and
@@ -146,7 +146,7 @@ class SolveBudget:
 
     @classmethod
     def within(cls, seconds: float, *, progress=None, start: float | None = None) -> "SolveBudget":
-        """A budget whose solves all end within ``seconds`` of ``start`` (default now, :func:`time.monotonic`).
+        """A budget whose solves all end within ``seconds`` of ``start`` (default now, ``time.monotonic()``).
 
         Raises
         ------
