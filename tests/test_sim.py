@@ -502,6 +502,24 @@ def test_threads_give_the_same_results(gains):
         simulate_batch(runs, threads=0)
 
 
+def test_python_threads_integrate_at_once_with_the_same_results(gains):
+    # the compiled kernel releases the GIL (a Monte Carlo runs its chunks on threads): concurrent calls of
+    # simulate_batch give each run the numbers it has alone
+    from concurrent.futures import ThreadPoolExecutor
+
+    from wtmrc.sim import kernel as K
+    from wtmrc.sim.simulator import simulate_batch
+
+    if K.HAVE_NUMBA:
+        assert K.run_batch.targetoptions["nogil"] is True
+    runs = [(MRCPDCController(gains), _turbulence(v, s, duration=5.0)) for v, s in ((14.0, 5), (18.0, 6), (22.0, 7))]
+    alone = [simulate_batch([run])[0] for run in runs]
+    with ThreadPoolExecutor(3) as pool:
+        together = list(pool.map(lambda run: simulate_batch([run])[0], runs * 2))
+    for a, b in zip(alone * 2, together):
+        _assert_same(a, b, tol=0.0)
+
+
 # ------------------------------------------------------------------ partial-load derating
 @pytest.fixture(scope="module")
 def two_dof_gains():

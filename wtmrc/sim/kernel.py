@@ -495,7 +495,20 @@ def _state_status(s, p):
     return RUNNING
 
 
-@_jit
+def _jit_released(f):
+    """``_jit(f)``, and the compiled function releases the GIL while it runs.
+
+    Python threads that each call it then integrate at once (a Monte Carlo on
+    threads, :mod:`wtmrc.study`); numba code holds no Python object, so this
+    changes no number. The compile options are ``_jit``'s, with ``nogil`` added.
+    """
+    if not HAVE_NUMBA:
+        return _jit(f)
+    options = {k: v for k, v in getattr(_jit(f), "targetoptions", {}).items() if k != "nopython"}
+    return _njit(cache=True, **{**options, "nogil": True})(f)
+
+
+@_jit_released
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
               REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL):
     """Integrate every run of the batch from ``k = 0`` to ``n_steps`` (see :func:`wtmrc.sim.simulate_batch`).
@@ -515,6 +528,10 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
     ``REC_EL[r]`` its records (:data:`N_EL_COLUMNS` per sample, with ``REC[r]``'s).
     The state of a run is ``[omega_r, omega_g, delta_theta, T_g, x_c..., z]``
     (``x_c`` the controller's state, ``z`` the premise).
+
+    The runs share nothing but the read-only table ``cq`` and the scratch rows ``work``, which
+    every step writes before it reads them: a run's numbers do not depend on the other runs of
+    the batch, nor on their order. Compiled, it releases the GIL while it runs.
     """
     n_runs = len(S)
     n1 = n_steps + 1
@@ -624,7 +641,10 @@ if HAVE_NUMBA:
     @_njit(cache=True, parallel=True)
     def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                           REC, NREC, STATUS, STOP, INFO, WORK, EST, CE, XE, VOLT, REC_EL):
-        """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run)."""
+        """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run).
+
+        Nothing is reduced across runs: each run's numbers are those of a batch of one, whatever
+        the number of threads and the order in which they take the runs."""
         dummy = CP[0, :1]
         for r in _prange(len(S)):
             run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],

@@ -605,10 +605,13 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     threads : int
         Number of threads over which the runs of a compiled group are spread
         (default 1: one thread, the lockstep loop; a Monte Carlo that already
-        runs one process per core should keep it). At most the number of
+        runs one thread or process per core keeps it). At most the number of
         threads numba has (``numba.config.NUMBA_NUM_THREADS``, the cores).
         With numba's default (workqueue) threading layer, do not call with
-        ``threads > 1`` from several Python threads at once.
+        ``threads > 1`` from several Python threads at once; with ``threads=1``
+        several Python threads may call at once and integrate in parallel (the
+        compiled kernel releases the GIL), as a Monte Carlo on threads does. The
+        results do not depend on ``threads``.
 
     Returns
     -------
