@@ -3,10 +3,11 @@
 Run with ``.venv/bin/python benchmarks/bench_montecarlo.py [--seeds N] [--workers K] [--cluster]``
 (about 2 minutes on the 2-core machine). Prints:
 
-* the start-up and shut-down of the local Dask cluster alone (``wtmrc.study.open_cluster``);
+* the start-up and shut-down of the local Dask cluster alone (``wtmrc.study.open_cluster``: the
+  processes a campaign with a DISCON controller runs on; the built-in controllers run on threads);
 * the wall time of ``wtmrc montecarlo --seeds N`` (default 20: 20 seeds x 4 wind speeds x
-  2 controllers = 160 runs of 100 s), a fresh process each time, including imports, the
-  controller design and the cluster start-up, with a temporary design cache: cold (empty
+  2 controllers = 160 runs of 100 s, on ``--workers`` threads), a fresh process each time,
+  including imports and the controller design, with a temporary design cache: cold (empty
   cache: the design is solved) and warm (loaded from the cache, verified);
 * the per-run wall times measured inside the workers (median, sum);
 * with ``--cluster``: the same campaign with ``--seeds 4`` against a ``dask scheduler`` and
@@ -64,8 +65,8 @@ def _per_run(seeds: int, workers) -> None:
     for c in r.controllers:
         times = [x.wall_time for x in r.runs if x.controller == c]
         print(f"  {c:<9} per run (in the workers): median {statistics.median(times):.3f} s, sum {sum(times):.1f} s")
-    print(f"  monte_carlo() called from this process (local cluster start-up included, no interpreter "
-          f"start-up or imports): {r.elapsed:.1f} s; diverged runs: {len(r.diverged_runs)}")
+    print(f"  monte_carlo() called from this process (no interpreter start-up or imports): {r.elapsed:.1f} s "
+          f"with {r.workers} worker(s); diverged runs: {len(r.diverged_runs)}")
 
 
 def _remote(folder: Path, env: dict) -> None:

@@ -24,9 +24,10 @@ def one_worker():
 
 def test_same_seeds_same_table_whatever_the_worker_count(one_worker):
     two = monte_carlo(2, controllers=("pi", "mrc-block-diagonal"), workers=2, **SHORT)
-    assert two.workers == 2 and one_worker.workers == 1
-    assert one_worker.summary_csv() == two.summary_csv()
-    assert one_worker.runs_csv() == two.runs_csv()
+    three = monte_carlo(2, controllers=("pi", "mrc-block-diagonal"), workers=3, **SHORT)  # threads
+    assert two.workers == 2 and three.workers == 3 and one_worker.workers == 1
+    assert one_worker.summary_csv() == two.summary_csv() == three.summary_csv()
+    assert one_worker.runs_csv() == two.runs_csv() == three.runs_csv()
     again = monte_carlo([1, 2], controllers=("pi", "mrc-block-diagonal"), workers=1, **SHORT)
     assert again.summary_csv() == one_worker.summary_csv()
 
@@ -126,6 +127,34 @@ def test_error_paths(kwargs, match):
     kwargs = {"progress": False, **kwargs}
     with pytest.raises(ValueError, match=match):
         monte_carlo(**kwargs)
+
+
+def test_campaign_executor_threads_for_compiled_controllers_processes_for_discon():
+    from wtmrc.sim.kernel import HAVE_NUMBA
+
+    assert mc.campaign_executor(("mrc-2dof", "pi"), 2) == ("threads" if HAVE_NUMBA else "processes")
+    assert mc.campaign_executor(("pi", "rosco"), 2) == "processes"
+    assert mc.campaign_executor("rosco", None) == "processes"
+    assert mc.campaign_executor(("pi", "rosco"), 1) == "serial"
+    assert mc.campaign_executor(("pi",), 1, "tcp://127.0.0.1:8786") == "cluster"
+    assert set(mc.EXECUTORS) == {"serial", "threads", "processes", "cluster"}
+    with pytest.raises(ValueError, match="unknown controller 'lqr'"):
+        mc.campaign_executor(("lqr",), 2)
+
+
+def test_an_error_in_a_thread_stops_the_campaign(monkeypatch):
+    real, calls = mc.run_chunk, []
+
+    def failing(tasks, specs, options):
+        calls.append(tasks[0][1][2])
+        if tasks[0][1][2] == 3:
+            raise RuntimeError("run 3 failed")
+        return real(tasks, specs, options)
+
+    monkeypatch.setattr(mc, "run_chunk", failing)
+    with pytest.raises(RuntimeError, match="run 3 failed"):
+        monte_carlo(40, wind_speeds=(14.0,), controllers=("pi",), duration=2.0, workers=2, progress=False)
+    assert 3 in calls and len(calls) < 20  # the chunks not yet started were dropped
 
 
 def test_seed_list():
@@ -250,7 +279,12 @@ def test_sizes_and_speeds_are_checked_before_any_run(kwargs, match):
         monte_carlo(progress=False, **kwargs)
 
 
-def _start_campaign(tmp_path, *extra):
+#: ``wtmrc montecarlo`` options of a campaign on threads (a compiled controller) and one on processes (DISCON).
+_ON = {"threads": ("--controllers", "pi"),
+       "processes": ("--controllers", "rosco", "--torque-reference", "rated")}
+
+
+def _start_campaign(tmp_path, *extra, on="threads"):
     """``wtmrc montecarlo`` in its own process group, with SIGINT at its default (a terminal's Ctrl-C)."""
     import signal
     import subprocess
@@ -261,7 +295,7 @@ def _start_campaign(tmp_path, *extra):
 
     csv_path = tmp_path / "mc.csv"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wtmrc", "montecarlo", "--seeds", "10000", "--controllers", "pi", "--wind", "14",
+        [sys.executable, "-m", "wtmrc", "montecarlo", "--seeds", "10000", *_ON[on], "--wind", "14",
          "--duration", "30", "--workers", "2", "--no-progress", "--csv", str(csv_path), *extra],
         preexec_fn=default_sigint, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -283,17 +317,21 @@ def _start_campaign(tmp_path, *extra):
     return proc, log
 
 
+@pytest.mark.parametrize("on", ["threads", "processes"])
 @pytest.mark.parametrize("target", ["parent", "group"])
-def test_ctrl_c_stops_within_2_s_leaves_no_worker_and_keeps_the_runs(tmp_path, target):
+def test_ctrl_c_stops_within_2_s_leaves_no_worker_and_keeps_the_runs(tmp_path, target, on):
     # item 2: SIGINT to the parent left the workers at 100 % CPU; to the group it lost every run
     import os
     import signal
     import time
 
     psutil = pytest.importorskip("psutil")
-    proc, log = _start_campaign(tmp_path)
+    proc, log = _start_campaign(tmp_path, on=on)
     workers = psutil.Process(proc.pid).children(recursive=True)
-    assert len(workers) >= 2
+    if on == "threads":
+        assert workers == []  # the runs are threads of the campaign's process
+    else:
+        assert len(workers) >= 2  # the local Dask cluster's worker processes
     t0 = time.perf_counter()
     if target == "group":
         os.killpg(proc.pid, signal.SIGINT)
@@ -318,7 +356,7 @@ def test_a_killed_worker_is_named_and_the_runs_are_kept(tmp_path):
     import signal
 
     psutil = pytest.importorskip("psutil")
-    proc, log = _start_campaign(tmp_path)
+    proc, log = _start_campaign(tmp_path, on="processes")
     worker = next(p for p in psutil.Process(proc.pid).children() if "resource_tracker" not in " ".join(p.cmdline()))
     os.kill(worker.pid, signal.SIGKILL)
     out, err = proc.communicate(timeout=30)
@@ -362,6 +400,35 @@ def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
     assert calls == [2, 3]
     assert ((tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()) == reference
     assert not (tmp_path / "runs.csv.partial").exists()
+
+
+def test_ctrl_c_on_threads_keeps_the_finished_runs_and_resume_completes(tmp_path, monkeypatch, capsys):
+    from wtmrc.cli import main
+
+    argv = ["montecarlo", "--seeds", "8", "--controllers", "pi", "--wind", "14", "--duration", "4",
+            "--workers", "2", "--no-progress", "--csv", str(tmp_path / "mc.csv"),
+            "--runs-csv", str(tmp_path / "runs.csv")]
+    assert main(argv) == 0
+    reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
+    for f in ("mc.csv", "runs.csv"):
+        (tmp_path / f).unlink()
+    real, calls = mc.run_batch, []
+
+    def interrupting(runs, **kwargs):  # in a worker thread: the chunk of seeds 5, 6 is the Ctrl-C
+        if 5 in [r[3] for r in runs]:
+            raise KeyboardInterrupt
+        return real(runs, **kwargs)
+
+    monkeypatch.setattr(mc, "run_batch", interrupting)
+    assert main(argv) == 130
+    err = capsys.readouterr().err
+    assert "interrupted: " in err and "runs finished, kept in" in err
+    logged = {int(line.split(",")[2]) for line in (tmp_path / "runs.csv.partial").read_text().splitlines()[2:]}
+    assert 5 not in logged and 6 not in logged and not (tmp_path / "mc.csv").exists()
+    monkeypatch.setattr(mc, "run_batch", lambda runs, **k: (calls.extend(r[3] for r in runs), real(runs, **k))[1])
+    assert main(argv + ["--resume"]) == 0
+    assert sorted(calls) == sorted(set(range(1, 9)) - logged)  # nothing run twice
+    assert ((tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()) == reference
 
 
 # ------------------------------------------------------------------ issue 11: the Dask engine

@@ -1,7 +1,7 @@
 """Monte Carlo comparison of the controllers on the turbulent scenario (seeds x wind speeds x controllers).
 
 Runs the paper's turbulent scenario (100 s, torque-reference steps) for every
-seed, mean wind speed and controller on both cores (a Dask cluster), with a progress bar on
+seed, mean wind speed and controller on both cores, with a progress bar on
 stderr, writes the summary table as CSV (``--csv``, default
 ``montecarlo.csv``) and prints it: per controller, wind speed and metric the
 mean over the seeds and the 95 % t-based confidence interval of the mean
@@ -17,10 +17,13 @@ Every output path is checked before the first run (exit 2). Each finished run
 is written at once to a run log next to the output, ``<--runs-csv or
 --csv>.partial``; Ctrl-C stops the campaign within a second or two (exit 130)
 and keeps the log, and ``--resume`` continues it without redoing the finished
-runs. The runs go to a local Dask cluster (``--workers`` processes) or, with
-``--scheduler tcp://HOST:PORT``, to an existing one started with ``dask
+runs. The runs go to ``--workers`` threads of this process (the built-in MRC and PI
+controllers run in the compiled kernel, which releases the GIL), to a local Dask
+cluster of ``--workers`` processes for a DISCON controller (rosco, discon:LIB), or, with
+``--scheduler tcp://HOST:PORT``, to an existing cluster started with ``dask
 scheduler`` and ``dask worker tcp://HOST:PORT`` (the same wtmrc installed on
-every worker); the files written are the same either way. An address that is
+every worker); the files written are the same either way
+(wtmrc.study.montecarlo.campaign_executor). An address that is
 not of that form exits with status 2, a scheduler that does not answer within
 5 s with status 1. Once the summary (and ``--runs-csv``) are written, each to a temporary
 file renamed into place, the log is removed. At most 100,000 runs
@@ -36,7 +39,7 @@ from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbin
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
-from wtmrc.study.montecarlo import monte_carlo
+from wtmrc.study.montecarlo import campaign_executor, monte_carlo
 from wtmrc.study.registry import is_discon, names
 from wtmrc.study.runlog import log_path_for
 from wtmrc.study.scenarios import TORQUE_REFERENCES
@@ -54,7 +57,8 @@ def add_arguments(parser):
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")
     parser.add_argument("--workers", type=int, default=None, metavar="K",
-                        help="worker processes of the local Dask cluster (default: 2 or the CPU count; 1: no cluster)")
+                        help="threads (a DISCON controller: worker processes of a local Dask cluster; "
+                             "default: 2 or the CPU count; 1: this thread alone)")
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                         help="run on an existing Dask cluster (`dask scheduler`, `dask worker tcp://HOST:PORT`) "
                              "instead of a local one; same results")
@@ -78,10 +82,6 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-
-    if args.workers != 1 or args.scheduler is not None:
-
-        silence_logs()   # the command's stderr is the progress bar and one line of result
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
     if args.measurements == "estimated" and args.turbine != DEFAULT and not all(map(is_discon, args.controllers)):
@@ -97,6 +97,8 @@ def run(args) -> int:
         check_scheduler_address("--scheduler", args.scheduler)
     log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None
     paths = check_output_paths(**{"--csv": args.csv, "--runs-csv": args.runs_csv, "run log": log_path})
+    if campaign_executor(args.controllers, args.workers, args.scheduler) in ("processes", "cluster"):
+        silence_logs()  # dask's: the command's stderr is the progress bar and one line of result
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),

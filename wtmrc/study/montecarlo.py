@@ -34,22 +34,36 @@ per-seed difference of two controllers (``a - b``); all metrics here are
 
 Parallel runs and determinism
 -----------------------------
-The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to a Dask
-cluster (:mod:`wtmrc.study`): by default a local one of ``workers``
-single-threaded processes on this machine, or an existing one
-(``scheduler="tcp://HOST:PORT"``, ``wtmrc montecarlo --scheduler``). A run is
-a pure function of its controller, wind speed and seed (the turbulence comes
-from ``numpy.random.default_rng(seed)``, nothing is shared between runs), and
-each result is stored under its task index, so the table does not depend on
-the number of workers, on the cluster or on the order in which the chunks
-finish (tested: a local run and one on a separately started cluster give
-byte-identical CSV files).
+The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to ``workers`` workers
+(:func:`campaign_executor` says which):
+
+* ``"threads"``: threads of this process, when every controller runs in the
+  compiled kernel (the built-in MRC and PI controllers, :mod:`wtmrc.sim`), which
+  releases the GIL while it integrates: no process to start, nothing to import
+  again, so the campaign costs about its runs;
+* ``"processes"``: a local Dask cluster of single-threaded processes, when a
+  controller is a DISCON library (``rosco``, ``discon:LIB``): the simulator runs it
+  in its Python loop, which holds the GIL, and redirects the standard output of
+  the whole process around each call of the library, so its runs need processes
+  of their own;
+* ``"cluster"``: an existing Dask cluster (``scheduler="tcp://HOST:PORT"``,
+  ``wtmrc montecarlo --scheduler``), whatever the controllers;
+* ``"serial"``: this thread alone (``workers=1``).
+
+A run is a pure function of its controller, wind speed and seed (the turbulence
+comes from ``numpy.random.default_rng(seed)``, nothing is shared between runs;
+the kernel computes each run of a chunk by itself), and each result is stored
+under its task index, so the table does not depend on the executor, the number
+of workers or the order in which the chunks finish (tested: threads, one thread
+and a separately started cluster give byte-identical CSV files).
 
 Interruption and resumption
 ---------------------------
-Ctrl-C stops the workers at once (local workers ignore SIGINT; the parent
-kills them; on an existing cluster the chunks are cancelled) and raises
-:class:`wtmrc.exceptions.CampaignInterrupted`. With a run log
+Ctrl-C stops the campaign within a second or two and raises
+:class:`wtmrc.exceptions.CampaignInterrupted`: threads take no new chunk, and
+the chunks they are running (at most ``workers`` chunks of :data:`CHUNK` runs)
+finish unlogged; local worker processes ignore SIGINT and the parent kills them; on an
+existing cluster the chunks are cancelled. With a run log
 (``log_path``, :mod:`wtmrc.study`) every finished run is on disk, and
 ``resume=True`` continues the campaign without redoing them; the result equals
 that of an uninterrupted campaign (tested).
@@ -59,10 +73,13 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 import os
+import queue
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -81,6 +98,7 @@ from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
+from wtmrc.sim.kernel import HAVE_NUMBA
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.cluster import open_cluster
 from wtmrc.study.measured_runs import with_measurements
@@ -92,7 +110,7 @@ from wtmrc.study.runlog import (
     RunRecord,
     campaign_settings,
 )
-from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
+from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, is_discon, resolve
 from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run, turbulent_torque_steps
 
 
@@ -252,26 +270,82 @@ def run_chunk(tasks, specs, options) -> list:
     return [(index, rec) for (index, _), rec in zip(tasks, records)]
 
 
+#: The executors of :func:`campaign_executor`.
+EXECUTORS = ("serial", "threads", "processes", "cluster")
+
+
+def campaign_executor(controllers, workers: int | None = None, scheduler: str | None = None) -> str:
+    """Where :func:`monte_carlo` runs a campaign of ``controllers`` (names), one of :data:`EXECUTORS`.
+
+    ``"cluster"`` with a ``scheduler``; else ``"serial"`` (this thread) for ``workers=1``;
+    else ``"threads"`` (``workers`` threads of this process) when every controller runs in the
+    compiled kernel, which releases the GIL (numba installed, no DISCON library); else
+    ``"processes"`` (a local Dask cluster of ``workers`` processes). The results are the same.
+    A DISCON library runs in the simulator's Python loop, which holds the GIL (threads would take
+    as long as one; processes divide the time by their number), and its standard output is
+    redirected for the whole process around each call, which concurrent runs in threads would mix up.
+    """
+    if scheduler is not None:
+        return "cluster"
+    if workers == 1:
+        return "serial"
+    if isinstance(controllers, str):
+        controllers = (controllers,)
+    if HAVE_NUMBA and not any(is_discon(name) for name in controllers):
+        return "threads"
+    return "processes"
+
+
 def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None) -> int:
     """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
 
-    ``workers == 1`` without a ``scheduler`` runs in this process. Otherwise
-    the chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go to a Dask
-    cluster (:func:`wtmrc.study.open_cluster`: a local one with ``workers``
-    processes, or the one at ``scheduler``). A :class:`KeyboardInterrupt` (or
-    any error) stops the workers at once and propagates; a worker that dies
-    raises :class:`wtmrc.exceptions.WorkerDied`. Returns the number of workers.
+    The chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go where
+    :func:`campaign_executor` says: this thread, ``workers`` threads, or a Dask cluster
+    (:func:`wtmrc.study.open_cluster`: a local one with ``workers`` processes, or the
+    one at ``scheduler``). ``on_result`` is called in this thread. A
+    :class:`KeyboardInterrupt` (or any error) stops the workers and propagates; a
+    worker process that dies raises :class:`wtmrc.exceptions.WorkerDied`. Returns
+    the number of workers.
     """
-    if workers == 1 and scheduler is None:
+    executor = campaign_executor(list(specs), workers, scheduler)
+    if executor == "serial":
         for item in pending:
             for i, rec in run_chunk([item], specs, options):
                 on_result(i, rec)
         return 1
-    import itertools
-    import queue
-
-
     chunks = [pending[k:k + CHUNK] for k in range(0, len(pending), CHUNK)]
+    if executor == "threads":
+        return _run_on_threads(chunks, specs, options, workers, on_result)
+    return _run_on_cluster(chunks, specs, options, workers, on_result, scheduler)
+
+
+def _run_on_threads(chunks, specs, options, threads: int, on_result) -> int:
+    """The chunks on ``threads`` threads of this process; ``on_result`` in this thread.
+
+    On an error or a :class:`KeyboardInterrupt` the chunks not started are dropped and the
+    running ones finish (their records are dropped too), then it propagates.
+    """
+    pool = ThreadPoolExecutor(threads, thread_name_prefix="wtmrc-montecarlo")
+    todo = iter(chunks)
+    running: list = []  # submitted, in the order of the chunks: a few ahead per thread, so none waits
+    try:
+        while True:
+            running += [pool.submit(run_chunk, chunk, specs, options)
+                        for chunk in itertools.islice(todo, 2 * threads - len(running))]
+            if not running:
+                return threads
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in running:
+                if fut in done:
+                    for i, rec in fut.result():
+                        on_result(i, rec)
+            running = [fut for fut in running if fut not in done]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_on_cluster(chunks, specs, options, workers: int, on_result, scheduler: str | None) -> int:
+    """The chunks on a Dask cluster (:func:`wtmrc.study.open_cluster`); ``on_result`` in this thread."""
     with open_cluster(workers, scheduler) as cluster:
         from distributed import KilledWorker
 
@@ -320,7 +394,7 @@ def _run_shared(tasks, shared):
 
 
 def _stats(values) -> dict:
-    from scipy import stats
+    from scipy.special import stdtrit  # the t quantile scipy.stats.t.ppf computes, without importing scipy.stats
 
     x = np.asarray([v for v in values if math.isfinite(v)], dtype=float)
     n = int(x.size)
@@ -328,7 +402,7 @@ def _stats(values) -> dict:
         return {"n": 0, "mean": math.nan, "ci_low": math.nan, "ci_high": math.nan, "p2_5": math.nan, "p97_5": math.nan}
     mean = float(np.mean(x))
     if n >= 2:
-        half = float(stats.t.ppf(0.975, n - 1) * np.std(x, ddof=1) / math.sqrt(n))
+        half = float(stdtrit(n - 1, 0.975) * np.std(x, ddof=1) / math.sqrt(n))
         lo, hi = mean - half, mean + half
     else:
         lo = hi = math.nan
@@ -359,7 +433,7 @@ class MonteCarloResult:
     t_start : float or None
         Start of the evaluation window, s (None: the whole record).
     workers : int
-        Processes used.
+        Threads or processes used (1: this thread; see :func:`campaign_executor`).
     elapsed : float
         Wall time of the whole computation, s (not part of any table).
     """
@@ -743,11 +817,12 @@ def monte_carlo(
     t_start : float, optional
         Start of the metrics window, s; default the whole record.
     workers : int, optional
-        Worker processes of the local Dask cluster; default
-        ``min(2, os.cpu_count())``. ``1`` runs in this process (no cluster).
-        The result does not depend on it. The workers are started with the
-        ``spawn`` method (safe in a notebook or a threaded program); in a
-        script, call this function under ``if __name__ == "__main__":``.
+        Threads of this process, or, for a DISCON controller, worker processes
+        of a local Dask cluster (:func:`campaign_executor`); default
+        ``min(2, os.cpu_count())``. ``1`` runs in this thread. The result does
+        not depend on it. Worker processes are started with the ``spawn`` method
+        (safe in a notebook or a threaded program); in a script, call this
+        function under ``if __name__ == "__main__":``.
     scheduler : str, optional
         An existing Dask scheduler, ``tcp://HOST:PORT`` (``dask scheduler``
         prints it; see :mod:`wtmrc.study`): the runs go to its workers
