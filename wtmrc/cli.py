@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import argparse
 import ast
+import atexit
+import gc
 import importlib
 import importlib.util
 import os
@@ -120,8 +122,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     Parameters
     ----------
     argv : sequence of str, optional
-        Arguments without the program name; by default ``sys.argv[1:]``.
+        Arguments without the program name; by default ``sys.argv[1:]``: then the process ends
+        with this call (the console script, ``python -m wtmrc``), and its last garbage collection
+        skips the objects it made (numba's compiler leaves a large graph of them, whose collection
+        at exit took 0.3 to 0.6 s; the exit handlers still run first).
     """
+    if argv is None:
+        atexit.register(gc.freeze)
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv=argv)
     args = parser.parse_args(argv)
