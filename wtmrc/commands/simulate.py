@@ -53,6 +53,7 @@ from __future__ import annotations
 from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
 from wtmrc.commands._cache_option import add_cache_argument
+from wtmrc.commands._cold_start import announce_cold_start
 from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
 from wtmrc.control.discon import DisconController
 from wtmrc.measure.discon_sensors import MeasuredDiscon
@@ -151,6 +152,26 @@ def run(args) -> int:
             wind = WindSeries.from_csv(path)
         except OSError as exc:
             raise ValueError(f"cannot read the wind file {args.wind_file!r}: {exc.strerror or exc}") from None
+    with announce_cold_start(f"wtmrc simulate {args.scenario}"):  # a first run compiles, a cold cache designs
+        result, controller = _simulate(args, name, wrap, wind)
+    if wrap is None or isinstance(controller, MeasuredDiscon):
+        result.to_csv(out)
+        message = result.message
+    else:
+
+        write_csv(result, controller, out)
+        message = divergence_message(result, controller)
+    if result.diverged:
+        print(f"wtmrc simulate {args.scenario}: {message}; wrote {len(result)} samples to {args.out}",
+              file=sys.stderr)
+        return 1
+    print(f"wtmrc simulate {args.scenario}: ok, {len(result)} samples "
+          f"(t = 0 .. {result.time[-1]:g} s) written to {args.out}")
+    return 0
+
+
+def _simulate(args, name, wrap, wind):
+    """``(result, controller)``: the scenario's run with the controller ``name`` (estimated measurements with ``wrap``)."""
     controller = name
     turbine = turbine_of(args)
     if wrap is not None:
@@ -172,20 +193,7 @@ def run(args) -> int:
         **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
         **({} if args.grid == "emulation" else {"grid": args.grid}),
     )
-    if wrap is None or isinstance(controller, MeasuredDiscon):
-        result.to_csv(out)
-        message = result.message
-    else:
-
-        write_csv(result, controller, out)
-        message = divergence_message(result, controller)
-    if result.diverged:
-        print(f"wtmrc simulate {args.scenario}: {message}; wrote {len(result)} samples to {args.out}",
-              file=sys.stderr)
-        return 1
-    print(f"wtmrc simulate {args.scenario}: ok, {len(result)} samples "
-          f"(t = 0 .. {result.time[-1]:g} s) written to {args.out}")
-    return 0
+    return result, controller
 
 
 def _measurement_options(args):

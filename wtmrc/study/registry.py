@@ -39,6 +39,7 @@ scenario accepts (a name, ``None``, MRC gains or a controller object) and
 from __future__ import annotations
 
 import functools
+import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,6 +72,9 @@ __all__ = [
     "pi",
     "resolve",
 ]
+
+#: Says when a controller is being designed (INFO; the command line shows it on stderr).
+_LOG = logging.getLogger(__name__)
 
 #: The kinds of controller: model-reference control, a PI baseline, or a DISCON library.
 KINDS = ("mrc", "pi", "discon")
@@ -293,6 +297,9 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     t = None if turbine is None else load_turbine(turbine)
 
     def compute():
+        where = f"cached afterwards in {cache.cache_dir()}" if cache.enabled() else "the design cache is off"
+        _LOG.info("designing the controller %s%s (LMI synthesis, a few seconds; %s)", entry.name,
+                  "" if t is None else f" for {t.name}", where)
         solved = _solve(entry.formulation, t, solver) if designs is None else designs()
         if solved[2].formulation != entry.formulation:
             raise ValueError(f"designs are of the {solved[2].formulation!r} formulation; {entry.name!r} needs "
