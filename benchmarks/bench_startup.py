@@ -62,6 +62,11 @@ def _command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "wtmrc"]
 
 
+def _seconds(t: float) -> str:
+    """``t`` in s, 8 characters: 3 decimals below 1 s, else 2."""
+    return f"{t:7.3f}s" if t < 1.0 else f"{t:7.2f}s"
+
+
 def _run(args, env) -> None:
     subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -107,7 +112,7 @@ def main(argv=None) -> None:
         target = TARGETS[label]
         goal = f"{target:7.1f}s" if target is not None else f"{'':8}"
         met = ("yes" if median <= target else "no") if target is not None else ""
-        print(f"  {label:<34} {median:7.2f}s {best:7.2f}s {goal} {met:>4} {median / run:10.1f}")
+        print(f"  {label:<34} {_seconds(median)} {_seconds(best)} {goal} {met:>4} {median / run:10.1f}")
     print(f"  (the in-process row: {args.repeat} runs in one process after a first one; the Monte Carlo's "
           f"160 runs are {160 * run:.1f} s of such runs on one core)")
 
