@@ -57,8 +57,8 @@ def add_arguments(parser):
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")
     parser.add_argument("--workers", type=int, default=None, metavar="K",
-                        help="threads (a DISCON controller: worker processes of a local Dask cluster; "
-                             "default: 2 or the CPU count; 1: this thread alone)")
+                        help="threads, or for a DISCON controller worker processes of a local Dask cluster "
+                             "(default: 2 or the CPU count; 1: this thread alone)")
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                         help="run on an existing Dask cluster (`dask scheduler`, `dask worker tcp://HOST:PORT`) "
                              "instead of a local one; same results")
