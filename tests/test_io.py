@@ -121,7 +121,12 @@ def test_cli_disk_full_is_one_line_and_keeps_the_old_csv(tmp_path, monkeypatch, 
     status = main(["simulate", "frt", "--duration", "3", "--out", str(out)])
     monkeypatch.setattr(os, "fsync", real)
     err = capsys.readouterr().err
-    assert status == 1 and err.count("\n") == 1 and "No space left on device" in err and "o.csv" in err
+    # besides the error, stderr may hold the cold-start lines the command documents (designing the
+    # controller when this process has not yet; compiling the kernel on a fresh install)
+    progress = ("designing the controller", "compiling the simulation kernel")
+    errors = [line for line in err.splitlines() if not any(p in line for p in progress)]
+    assert status == 1 and len(errors) == 1 and "No space left on device" in errors[0] and "o.csv" in errors[0]
+    assert err.endswith("\n") and err.count("\n") == len(err.splitlines())
     assert out.read_text() == "previous run\n"
 
 
