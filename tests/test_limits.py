@@ -27,20 +27,14 @@ from wtmrc.design._lmi_tools import solve
 from wtmrc.design.mrc import augment, first_order_reference
 from wtmrc.exceptions import SynthesisError
 
+from _lmi_helpers import random_family
+
 REGION = DRegion(0.2, 5.0, 1.0)
-
-
-def _family(seed=0, N=4, n=3, m=2, q=2, spread=0.05):
-    rng = np.random.default_rng(seed)
-    A0, B0 = rng.normal(size=(n, n)), rng.normal(size=(n, m))
-    A = np.array([A0 + spread * rng.normal(size=(n, n)) for _ in range(N)])
-    B = np.array([B0 + spread * rng.normal(size=(n, m)) for _ in range(N)])
-    return A, B, np.tile(np.eye(q, n), (N, 1, 1))
 
 
 @pytest.fixture(scope="module")
 def aug():
-    return augment(_family(), first_order_reference(2.0, 0.5))
+    return augment(random_family(), first_order_reference(2.0, 0.5))
 
 
 def _sdp(n=40, seed=1):

@@ -24,19 +24,12 @@ from wtmrc.design import (
 from wtmrc.design.mrc import augment, first_order_reference
 from wtmrc.plant.memberships import neighbour_pairs
 
+from _lmi_helpers import random_family
+
 BD = "block-diagonal"
 
 REGION = DRegion(0.2, 5.0, 1.0)
 
-
-def random_family(seed=0, N=4, n=3, m=2, q=2, spread=0.05):
-    """A TS family whose submodels differ by ``spread`` (relative) from a common one."""
-    rng = np.random.default_rng(seed)
-    A0, B0 = rng.normal(size=(n, n)), rng.normal(size=(n, m))
-    A = np.array([A0 + spread * rng.normal(size=(n, n)) for _ in range(N)])
-    B = np.array([B0 + spread * rng.normal(size=(n, m)) for _ in range(N)])
-    C = np.tile(np.eye(q, n), (N, 1, 1))
-    return A, B, C
 
 
 @pytest.fixture(scope="module")

@@ -369,6 +369,15 @@ def test_a_killed_worker_is_named_and_the_runs_are_kept(tmp_path):
     assert proc2_kids == []
 
 
+def _reference_files(main, argv, tmp_path):
+    """Run the campaign ``argv`` to the end once: its summary and runs CSV, then removed for the run under test."""
+    assert main(argv) == 0
+    reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
+    for f in ("mc.csv", "runs.csv"):
+        (tmp_path / f).unlink()
+    return reference
+
+
 def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
     from wtmrc.cli import main
     from wtmrc.exceptions import CampaignInterrupted
@@ -376,10 +385,7 @@ def test_cli_resume_continues_without_redoing(tmp_path, monkeypatch, capsys):
     argv = ["montecarlo", "--seeds", "3", "--controllers", "pi", "--wind", "14", "--duration", "6",
             "--workers", "1", "--no-progress", "--csv", str(tmp_path / "mc.csv"),
             "--runs-csv", str(tmp_path / "runs.csv")]
-    assert main(argv) == 0
-    reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
-    for f in ("mc.csv", "runs.csv"):
-        (tmp_path / f).unlink()
+    reference = _reference_files(main, argv, tmp_path)
     real, calls = mc.run_batch, []
 
     def interrupting(runs, **kwargs):
@@ -408,10 +414,7 @@ def test_ctrl_c_on_threads_keeps_the_finished_runs_and_resume_completes(tmp_path
     argv = ["montecarlo", "--seeds", "8", "--controllers", "pi", "--wind", "14", "--duration", "4",
             "--workers", "2", "--no-progress", "--csv", str(tmp_path / "mc.csv"),
             "--runs-csv", str(tmp_path / "runs.csv")]
-    assert main(argv) == 0
-    reference = (tmp_path / "mc.csv").read_text(), (tmp_path / "runs.csv").read_text()
-    for f in ("mc.csv", "runs.csv"):
-        (tmp_path / f).unlink()
+    reference = _reference_files(main, argv, tmp_path)
     real, calls = mc.run_batch, []
 
     def interrupting(runs, **kwargs):  # in a worker thread: the chunk of seeds 5, 6 is the Ctrl-C
