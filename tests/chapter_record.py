@@ -20,7 +20,9 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+import nbformat
 import pytest
+from ipykernel.ipkernel import IPythonKernel
 
 #: Where the executed chapters go, below the folder of the converted chapters (``_build/nbval``).
 EXECUTED = "executed"
@@ -72,8 +74,6 @@ def _write(file, state) -> None:
                 out["execution_count"] = count
     # what the kernel reports when the book executes a chapter (nbval runs the same interpreter,
     # --nbval-current-env): myst-nb takes the code cells' lexer from it
-    from ipykernel.ipkernel import IPythonKernel
-
     nb.metadata["language_info"] = copy.deepcopy(IPythonKernel.language_info)
     converted = Path(file.path)
     root = converted.parent
@@ -81,8 +81,6 @@ def _write(file, state) -> None:
         root = root.parent
     target = root.parent / EXECUTED / converted.relative_to(root.parent)
     target.parent.mkdir(parents=True, exist_ok=True)
-    import nbformat
-
     partial = target.with_suffix(".ipynb.partial")
     nbformat.write(nb, partial)
     partial.replace(target)
