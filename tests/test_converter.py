@@ -92,13 +92,36 @@ def test_reactive_current_follows_the_k_factor_rule(K, residual):
     assert np.all(np.hypot(i_p, i_q) <= conv.I_max + 1e-9)
 
 
-def test_active_current_recovers_at_its_ramp_rate():
-    out = _run(dt=0.002)
-    after = (out["time"] >= 0.65) & (out["time"] < 0.72)
-    i_p = out["grid_active_power"][after] / CONV.S_b
+@pytest.mark.parametrize("rr_ip", [1.0, 10.0])
+def test_active_current_recovers_at_its_ramp_rate(rr_ip):
+    """The rate limit acts on the active current itself (REGC_A's rrpwr, IEC's dipmax), and it binds."""
+    conv = ConverterParameters.for_turbine(P, rr_ip=rr_ip)
+    out = _run(conv, duration=2.5, dt=0.002)
+    after = (out["time"] >= 0.65) & (out["time"] < 2.0)
+    i_p = out["grid_active_power"][after] / conv.S_b
     slope = np.diff(i_p) / 0.002
-    assert slope.max() <= CONV.rr_ip * 1.05  # within the first-order lag behind the ramped command
-    assert out["grid_active_power"][out["time"] >= 0.9].min() > 0.9 * P.P_el_rated
+    assert slope.max() <= rr_ip * (1.0 + 1e-9)
+    assert slope.max() >= 0.99 * rr_ip  # the lag alone would rise faster: the limit is what holds it back
+    # during the dip at 0 p.u. the active current sits at what the reactive current leaves, sqrt(I_max^2 -
+    # I_q_max^2) (no power flows at 0 p.u.); from there it ramps to 90 % of rated power at rr_ip
+    ip_dip = math.sqrt(conv.I_max ** 2 - conv.I_q_max ** 2)
+    assert out["grid_reactive_current"][(out["time"] > 0.6) & (out["time"] < 0.65)] == pytest.approx(conv.I_q_max,
+                                                                                                   abs=0.01)
+    back = out["time"][(out["time"] > 0.65) & (out["grid_active_power"] >= 0.9 * P.P_el_rated)][0] - 0.65
+    ramp = (0.9 - ip_dip) / rr_ip
+    assert ramp <= back < ramp + 0.05
+
+
+@pytest.mark.parametrize("residual", [0.0, 0.5, 0.75, 0.85])
+def test_dead_band_offset_is_reec_a_continuous_rule(residual):
+    """With ``dead_band_offset`` the injection starts from 0 at the band's edge: K (dV - dead band)."""
+    conv = ConverterParameters.for_turbine(P, dead_band_offset=True)
+    out = _run(conv, VoltageProfile.dip(0.5, 0.5, residual=residual), duration=1.2)
+    dv = 1.0 - residual
+    expected = 0.0 if dv <= conv.dead_band else min(conv.K * (dv - conv.dead_band), conv.I_q_max)
+    assert out["grid_reactive_current"][99] == pytest.approx(expected, abs=1e-6)
+    with pytest.raises(TypeError, match="dead_band_offset must be a bool"):
+        ConverterParameters(dead_band_offset=1)
 
 
 def test_parameters_are_checked():

@@ -2,19 +2,14 @@
 
 Structure
 ---------
-The model follows the block structure of the generic full-converter (Type 4)
-models for power-system stability studies, IEC 61400-27-1 (its Type 4 model:
-a generator/converter current source behind a current limiter, the grid-side
-active and reactive current commands, reactive-current injection and current
-priority during a voltage dip) and the WECC second-generation models (REGC_A,
-the converter interface: current commands through a first-order lag, the active
-current's recovery rate limit; REEC_A, the electrical control: the reactive
-current injection ``K (V_0 - V)`` outside a dead band and the current limit
-logic with reactive-current priority). The generic models leave out the DC link
-(their Type 4A assumes a chopper that decouples the generator; their Type 4B
-makes the generator power follow the grid power, which is the paper's emulation
-of a fault); here the DC link and its chopper are modelled, so both cases are
-parameter settings of one model (``P_ch_max`` large or 0).
+The grid side follows the block structure of the generic full-converter (Type 4)
+models for power-system stability studies: the WECC second-generation models
+(REGC_A, the converter interface; REEC_A, the electrical control) and IEC 61400-27-1
+(its Type 4 generator set, Q control and current limitation). The generic models
+have no DC link; here the generator-side converter, the DC link and its chopper are
+modelled, so that a turbine whose chopper takes the full power and one whose
+generator power follows the grid power (``P_ch_max = 0``) are parameter settings of
+one model.
 
 Per unit: grid voltage ``V`` in p.u. of nominal, grid currents ``i_p``, ``i_q``
 in p.u. of the rated current at nominal voltage, base power ``S_b``; everything
@@ -25,14 +20,13 @@ Equations (``x = [T_c, E, i_p, i_q, e_gen, e_ch, e_grid]``, state of :func:`conv
 1. Generator-side converter, the torque (current) loop: the converter's torque
    ``T_c`` follows the set point ``T_set`` (the turbine's torque actuator output)
    with the current loop's time constant ``tau_gen``, within its current limit
-   ``T_gen_max`` (REGC_A's current-command lag; the limit as REEC_A's ``Imax``)::
+   ``T_gen_max``::
 
        dT_c/dt = (min(max(T_set, 0), T_gen_max) - T_c) / tau_gen
 
    The torque it delivers is further limited when the DC-link voltage climbs into
    the band ``[v_red_start, v_red_end]`` (the generator-side converter's DC
-   overvoltage power reduction; an assumption of this model, the generic models
-   have no DC link)::
+   overvoltage power reduction)::
 
        T_e = min(T_c, T_gen_max * clip((v_red_end - v) / (v_red_end - v_red_start), 0, 1))
 
@@ -52,35 +46,100 @@ Equations (``x = [T_c, E, i_p, i_q, e_gen, e_ch, e_grid]``, state of :func:`conv
 
        P_grid_cmd = P_gen + (E - E_ref) / tau_dc
 
-5. Grid-side converter (REGC_A's current lag ``T_conv``; REEC_A's reactive
-   current injection and the current limits with reactive-current priority)::
+5. Grid-side converter: reactive current injection, current limits with
+   reactive-current priority, current lags, the active current's rate limit::
 
-       i_q_cmd = min(K * (V_0 - V), I_q_max) if V_0 - V > dead_band else 0
+       dV = V_0 - V
+       i_q_cmd = min(K * (dV - o * dead_band), I_q_max) if dV > dead_band else 0
+                 (o = 1 with dead_band_offset, else 0)
        i_p_max = sqrt(I_max^2 - i_q_cmd^2)
-       i_p_cmd = clip(P_grid_cmd / (S_b max(V, V_floor)), 0, i_p_max),
-                 rising at most rr_ip per second (REGC_A's active-current ramp)
-       di_p/dt = (i_p_cmd - i_p) / T_conv,  di_q/dt = (i_q_cmd - i_q) / T_conv
+       i_p_cmd = clip(P_grid_cmd / (S_b max(V, V_floor)), 0, i_p_max)
+       di_p/dt = min((i_p_cmd - i_p) / T_conv, rr_ip),  di_q/dt = (i_q_cmd - i_q) / T_conv
        P_grid = S_b V i_p,  Q = V i_q (p.u.)
 
 6. Bookkeeping: ``e_gen``, ``e_ch``, ``e_grid`` integrate ``P_gen``, ``P_ch``,
    ``P_grid`` (J), so the energy balance of any interval is
    ``Delta e_gen = Delta e_ch + Delta e_grid + Delta E``.
 
+What was checked against which source
+-------------------------------------
+Neither the WECC model specifications nor the text of IEC 61400-27-1 were at hand;
+the grid side was checked against public implementations and data models of them:
+
+* [ANDES] the open-source ANDES power-system simulator (CURENT), its ``REGCA1`` and
+  ``REECA1`` models (stated there to implement PSS/E's REGCA1/REECA1, PSLF's
+  REGC_A/REEC_A), and its ``DeadBand1`` block;
+* [PSD] the PowerSimulationsDynamics.jl documentation (NREL-Sienna), "Generic
+  Renewable Converter Type A" (REGC_A's equations) and PowerSystems.jl's REGCA1 fields;
+* [CIM] the CGMES/CIM data-model classes of IEC 61400-27-1 (``WindGenType4IEC``,
+  ``WindContCurrLimIEC``, ``WindContQIEC``, ``WindContPType4bIEC``), as published
+  in cimpy and the Smart Data Models: the parameters' names and meanings;
+* [Dynawo] RTE's Dynawo Modelica library (``Dynawo.Electrical.Controls.IEC``) and its
+  IEC Type 4B example with an infinite bus (``WT4BCurrentSource2015``): the blocks and
+  one published parameter set.
+
+Block by block:
+
+* Grid-side current lags (eq. 5): REGC_A puts first-order lags of one time constant
+  ``Tg`` on both current commands [ANDES, PSD]; IEC's Type 4 generator set has the
+  same ``Tg`` [CIM, Dynawo]. Matches. Value: ``T_conv`` 20 ms is an assumption;
+  ANDES's default ``Tg`` is 0.1 s, the Dynawo IEC example's 0.01 s.
+* Active current rate limit (eq. 5): REGC_A limits the rise of the ``Ip`` lag's
+  state by ``Rrpwr`` with no limit on its fall [ANDES]; IEC has ``dipmax`` [CIM]. The
+  first version of this model limited the command before the lag instead; it now
+  limits the state, as both do. Value: ``rr_ip`` 10 p.u./s is ANDES's default
+  ``Rrpwr``; the Dynawo IEC example uses ``dipmax`` 1 p.u./s, which makes the power
+  recovery about ten times slower (see the chapter's sensitivity study). Whether
+  REGC_A applies the limit only after a voltage recovery (as its parameter's name
+  suggests) or always (as ANDES does, and this model) was not checked.
+* Reactive current injection (eq. 5): REEC_A injects ``Kqv`` times the dead-banded
+  voltage error ``Vref0 - V_filt`` while the voltage is below ``Vdip`` (or above
+  ``Vup``), limited to ``[Iql1, Iqh1]`` [ANDES]; the sign (capacitive current for an
+  undervoltage, generator convention) matches. REEC_A's dead band is continuous
+  (``DeadBand1``: 0 at the band's edge, slope ``Kqv`` beyond it), which
+  ``dead_band_offset=True`` reproduces; the default here, ``K dV`` outside the band
+  with a jump at its edge, is how this model reads the German grid code's rule (``K``
+  at least 2 outside a 0.1 p.u. band), not checked against the grid code's text. At
+  the deep dips of the chapter (0 and 0.2 p.u.) both forms reach ``I_q_max``, so
+  the choice does not show there. IEC's Q control has ``Kqv`` and the dip threshold
+  ``uqdip`` [CIM]; the Dynawo example uses ``Kqv`` = 2 and ``uqdip`` = 0.9, as this
+  model's defaults (``K`` = 2, ``dead_band`` = 0.1). IEC's exact UVRT injection law
+  (its modes and post-fault current) was not checked.
+* Current limits with reactive-current priority (eq. 5): REEC_A with ``PQFLAG = 0``
+  sets ``Ipmax = sqrt(Imax^2 - Iqcmd^2)``, ``Ipmin = 0``, ``Iqmax = Imax`` [ANDES]; IEC
+  has the priority switch ``Mqpri`` and ``imax``, ``imaxdip`` [CIM, Dynawo]. Matches.
+  Values: ``I_max`` 1.1 and ``I_q_max`` 1.0 are assumptions; the Dynawo example
+  uses ``imax = imaxdip`` = 1.3 and ``iqh1`` = 1.05.
+* Power to current (eq. 5): REEC_A divides the power order by the voltage held at
+  or above 0.01 p.u. [ANDES]; ``V_floor`` = 0.01 matches.
+* Generator side, DC link, chopper, DC-voltage loop (eqs. 1-4): no counterpart in
+  either generic model (neither has a DC-link state [ANDES, Dynawo]); every value
+  is this model's assumption (:class:`ConverterParameters`). IEC's Type 4B carries a
+  two-mass drive train and an aerodynamic-power lag, its Type 4A none [CIM, Dynawo];
+  that Type 4A stands for a generator decoupled by its chopper and Type 4B for one
+  whose power follows the grid's is this model's reading, not the standard's words.
+
 Simplifications
 ---------------
-* No converter switching, no phase-locked loop, no grid impedance: the grid is an
-  ideal voltage source ``V(t)`` (positive sequence, balanced); the converter's
-  currents are injected into it as commanded.
-* Unity power factor before the dip (``i_q = 0`` outside the dead band); the
-  reactive-current priority acts throughout (it binds only during a dip).
+* Not modelled from REGC_A: the low-voltage active current management (the active
+  current scaled down below ``Lvpnt1`` and to 0 below ``Lvpnt0``, 0.8 and 0.4 p.u. by
+  ANDES's defaults: there REGC_A would deliver no active power at 0.2 p.u., this
+  model does), the low-voltage power logic (``LVPL``) and the high-voltage reactive
+  current management. From REEC_A: the voltage filter ``Trv`` (the injection here
+  acts on the unfiltered voltage), the injection at overvoltage, the Q and V PI
+  loops (unity power factor outside a dip), the voltage-dependent current limits
+  (``VDL1``, ``VDL2``), the power-order freeze during a dip and the post-dip holds.
+  From IEC: the phase-locked loop, ``imaxdip`` apart from ``imax``, the UVRT modes
+  and post-fault reactive current, the protection.
+* No converter switching, no grid impedance: the grid is an ideal voltage source
+  ``V(t)`` (positive sequence, balanced); the converter's currents are injected into
+  it as commanded.
 * The commands (items 4 and 5) are computed once per sub-step (``h`` of at most
   :data:`MAX_SUBSTEP`, a 500 Hz digital converter control) and held over it;
   the states are integrated with RK4 on those sub-steps.
 * The chopper has no thermal (energy) limit; its energy is reported.
 * No DC-link trip: its voltage limits ``[v_dc_min, v_dc_max]`` are reported
   against, not enforced.
-* ``T_gen_max``: the turbine's maximum generator torque (the generator-side
-  converter's current limit in torque terms).
 
 Parameters without a published NREL 5 MW value are assumptions (stated in
 :class:`ConverterParameters`): a 690 V low-voltage converter's DC link.
@@ -106,10 +165,10 @@ MAX_SUBSTEP = 0.002
 #: Layout of the converter row (:meth:`ConverterParameters.row`).
 (C_ON, C_S_B, C_ETA, C_TAU_GEN, C_T_GEN_MAX, C_C_DC, C_E_REF, C_TAU_DC, C_V_CH_ON, C_V_CH_FULL, C_P_CH_MAX,
  C_V_RED_START, C_V_RED_END, C_T_CONV, C_K, C_V0, C_DEAD_BAND, C_I_MAX, C_I_Q_MAX, C_RR_IP, C_V_FLOOR,
- C_N_SUB, C_H, C_SIZE) = range(24)
+ C_DB_OFFSET, C_N_SUB, C_H, C_SIZE) = range(25)
 
 #: Converter state: the generator-side torque, the DC-link energy, the grid currents, three energies,
-#: then the held active-current command (for its rate limit).
+#: then the held active-current command (recorded; the rate limit acts on ``i_p`` itself).
 (X_T_C, X_E, X_I_P, X_I_Q, X_E_GEN, X_E_CH, X_E_GRID, X_IP_CMD, X_SIZE) = range(9)
 
 #: What :func:`converter_outputs` returns, in order.
@@ -155,23 +214,29 @@ class ConverterParameters:
         The band in V in which the generator-side converter reduces its torque to 0
         (1.20 to 1.30 times the set point; assumption).
     T_conv : float
-        Grid-side current lag in s (20 ms: REGC_A's ``Tg``, typical value).
+        Grid-side current lag in s (20 ms, assumption; the role of REGC_A's and IEC's
+        ``Tg``).
     K : float
         Reactive-current gain (grid code's K factor, p.u. current per p.u. voltage
-        drop; 2, the least the German grid codes allow).
+        drop; 2: the least the German grid codes ask for as this model reads them, and
+        the Dynawo IEC example's ``Kqv``).
     V_0 : float
         Pre-fault voltage in p.u. (1).
     dead_band : float
-        Voltage dead band in p.u. (0.1: the German grid codes').
+        Voltage dead band in p.u. (0.1: the injection starts below 0.9 p.u., IEC's
+        ``uqdip`` in the Dynawo example).
     I_max : float
         Grid-side current limit in p.u. (1.1; assumption).
     I_q_max : float
         Reactive-current limit in p.u. (1.0; assumption).
     rr_ip : float
-        Rate of rise of the active current in p.u./s (10: REGC_A's ``rrpwr``,
-        typical value).
+        Largest rate of rise of the active current in p.u./s (10: ANDES's default
+        REGC_A ``Rrpwr``; IEC's ``dipmax``).
     V_floor : float
-        Smallest voltage used to turn power into current, p.u. (0.01).
+        Smallest voltage used to turn power into current, p.u. (0.01, REEC_A's).
+    dead_band_offset : bool
+        False (default): ``K dV`` outside the dead band; True: REEC_A's continuous
+        dead band, ``K (dV - dead_band)``.
     """
 
     S_b: float = 5.0e6
@@ -195,6 +260,7 @@ class ConverterParameters:
     I_q_max: float = 1.0
     rr_ip: float = 10.0
     V_floor: float = 0.01
+    dead_band_offset: bool = False
 
     def __post_init__(self):
         for name in ("S_b", "tau_gen", "T_gen_max", "C_dc", "v_dc_ref", "v_dc_min", "v_dc_max", "tau_dc",
@@ -212,6 +278,8 @@ class ConverterParameters:
         if not self.v_ch_on <= self.v_red_start < self.v_red_end:
             raise ValueError(f"v_red_start must lie in [v_ch_on, v_red_end) = [{self.v_ch_on:g}, "
                              f"{self.v_red_end:g}) V, got {self.v_red_start:g} V")
+        if not isinstance(self.dead_band_offset, bool):
+            raise TypeError(f"dead_band_offset must be a bool, got {type(self.dead_band_offset).__name__}")
         if self.I_q_max > self.I_max:
             raise ValueError(f"I_q_max must not exceed I_max = {self.I_max:g} p.u., got {self.I_q_max:g}")
 
@@ -240,6 +308,7 @@ class ConverterParameters:
         r[C_V_RED_START], r[C_V_RED_END], r[C_T_CONV] = self.v_red_start, self.v_red_end, self.T_conv
         r[C_K], r[C_V0], r[C_DEAD_BAND] = self.K, self.V_0, self.dead_band
         r[C_I_MAX], r[C_I_Q_MAX], r[C_RR_IP], r[C_V_FLOOR] = self.I_max, self.I_q_max, self.rr_ip, self.V_floor
+        r[C_DB_OFFSET] = 1.0 if self.dead_band_offset else 0.0
         r[C_N_SUB], r[C_H] = n_sub, dt / n_sub
         return r
 
@@ -254,11 +323,15 @@ def _clip01(a):
 
 
 def reactive_current_command(c, V):
-    """Eq. 5: the reactive current in p.u. the grid code asks for at voltage ``V`` (K-factor rule, limited)."""
+    """Eq. 5: the reactive current in p.u. the grid code asks for at voltage ``V`` (K-factor rule, limited).
+
+    Outside the dead band ``K (V_0 - V)``, or with ``dead_band_offset`` REEC_A's continuous form
+    ``K (V_0 - V - dead_band)``; 0 inside it and for an overvoltage.
+    """
     dv = c[C_V0] - V
     if dv <= c[C_DEAD_BAND]:
         return 0.0
-    return min(c[C_K] * dv, c[C_I_Q_MAX])
+    return min(c[C_K] * (dv - c[C_DB_OFFSET] * c[C_DEAD_BAND]), c[C_I_Q_MAX])
 
 
 def delivered_torque(c, T_c, v):
@@ -278,13 +351,18 @@ def dc_voltage(c, E):
 
 
 def converter_rhs(c, T_c, E, i_p, i_q, V, omega_g, T_set, ip_cmd, iq_cmd):
-    """Eqs. 1-3, 5, 6: the derivatives of ``[T_c, E, i_p, i_q, e_gen, e_ch, e_grid]`` (a tuple of 7)."""
+    """Eqs. 1-3, 5, 6: the derivatives of ``[T_c, E, i_p, i_q, e_gen, e_ch, e_grid]`` (a tuple of 7).
+
+    The active current's lag rises at most ``rr_ip`` per second (the rate limit acts on the lag's
+    state, as REGC_A's ``rrpwr`` and IEC 61400-27-1's ``dipmax`` do).
+    """
     v = dc_voltage(c, E)
     P_gen = c[C_ETA] * delivered_torque(c, T_c, v) * omega_g
     P_ch = chopper_power(c, v)
     P_grid = c[C_S_B] * V * i_p
     target = min(max(T_set, 0.0), c[C_T_GEN_MAX])
-    return ((target - T_c) / c[C_TAU_GEN], P_gen - P_grid - P_ch, (ip_cmd - i_p) / c[C_T_CONV],
+    dip = min((ip_cmd - i_p) / c[C_T_CONV], c[C_RR_IP])
+    return ((target - T_c) / c[C_TAU_GEN], P_gen - P_grid - P_ch, dip,
             (iq_cmd - i_q) / c[C_T_CONV], P_gen, P_ch, P_grid)
 
 
@@ -296,7 +374,6 @@ def converter_commands(c, x, V, omega_g):
     iq_cmd = reactive_current_command(c, V)
     ip_max = math.sqrt(max(c[C_I_MAX] * c[C_I_MAX] - iq_cmd * iq_cmd, 0.0))
     ip_cmd = min(max(P_cmd / (c[C_S_B] * max(V, c[C_V_FLOOR])), 0.0), ip_max)
-    ip_cmd = min(ip_cmd, x[X_IP_CMD] + c[C_RR_IP] * c[C_H])
     x[X_IP_CMD] = ip_cmd
     return ip_cmd, iq_cmd
 
