@@ -17,7 +17,7 @@ P = nrel5mw()
 
 @pytest.fixture(scope="module")
 def rows():
-    return frt_electrical_study(controllers=("mrc-2dof", "pi"), winds=(16.0,), profiles=("zero",))
+    return frt_electrical_study(controllers=("mrc-2dof", "pi", "pi-rosco"), winds=(16.0,), profiles=("zero",))
 
 
 def _row(rows, controller, grid, chopper):
@@ -27,13 +27,15 @@ def _row(rows, controller, grid, chopper):
 
 def test_targets_of_the_electrical_fault_ride_through(rows):
     """mrc-2dof at 16 m/s on a 0 p.u. dip of 150 ms: the run ends, the DC link stays within its limits, the
-    power is back to 90 % within 1 s, and without a chopper the torsion decays at least as fast as the PI's."""
+    power is back to 90 % within 1 s, and without a chopper the torsion decays at least as fast as both PI
+    baselines'."""
     for chopper in ("full", "none"):
         r = _row(rows, "mrc-2dof", "zero", chopper)
         assert not r["diverged"] and r["v_dc_within"]
         assert r["power_recovery"] <= 1.0
-    mrc, pi = _row(rows, "mrc-2dof", "zero", "none"), _row(rows, "pi", "zero", "none")
-    assert mrc["damping_ratio"] >= pi["damping_ratio"]
+    mrc = _row(rows, "mrc-2dof", "zero", "none")
+    for pi in ("pi", "pi-rosco"):
+        assert mrc["damping_ratio"] >= _row(rows, pi, "zero", "none")["damping_ratio"], pi
 
 
 def test_the_chopper_decides_what_the_drive_train_sees(rows):
@@ -83,3 +85,26 @@ def test_case_and_damping_rows_select_and_scale():
     assert case[0]["chopper_energy_mj"] is None
     assert fe.damping_rows(rows) == [{"controller": "mrc-2dof", "wind": 16.0, "zero": 0.039, "grid-code": 0.068},
                                      {"controller": "pi", "wind": 16.0, "zero": 0.032, "grid-code": 0.03}]
+
+
+def test_sensitivity_study_varies_one_value_at_a_time():
+    """The default row first; the IEC example's active-current ramp (1 p.u./s) slows the power's return to what
+    the ramp from sqrt(I_max^2 - I_q_max^2) allows; the generator-side current loop changes nothing."""
+    from wtmrc.report import tables
+
+    rows = fe.frt_sensitivity_study(choppers=("none",), sweep={"rr_ip": (1.0,), "tau_gen": (0.02,)})
+    assert [(r["parameter"], r["value"]) for r in rows] == [("default", None), ("rr_ip", 1.0), ("tau_gen", 0.02)]
+    by = fe.sensitivity_by(rows)
+    base, slow, loop = by[("default", None)], by[("rr_ip", 1.0)], by[("tau_gen", 0.02)]
+    assert not any(r["diverged"] for r in rows) and all(r["v_dc_within"] for r in rows)
+    conv = ConverterParameters.for_turbine(P)
+    ramp = (0.9 - math.sqrt(conv.I_max ** 2 - conv.I_q_max ** 2)) / 1.0
+    assert ramp <= slow["power_recovery"] < ramp + 0.05 and base["power_recovery"] < 0.1
+    assert loop["first_peak_pu"] == pytest.approx(base["first_peak_pu"], abs=1e-3)
+    assert base["torque_fall_ms"] == pytest.approx(1e3 * base["torque_fall_time"])
+    text = getattr(tables.frt_sensitivity_table(rows), "data", None) or str(tables.frt_sensitivity_table(rows))
+    assert "(default)" in text and "rr_ip" in text
+    with pytest.raises(ValueError, match="profile must be one of"):
+        fe.frt_sensitivity_study(profile="deep")
+    with pytest.raises(ValueError, match="choppers must be keys of"):
+        fe.frt_sensitivity_study(choppers=("half",))

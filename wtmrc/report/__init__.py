@@ -15,7 +15,7 @@ _EXPORTS = {
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
         "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
         "rosco_steady_table", "schedule_agreement_table", "exported_check_table", "frt_mechanical_table",
-        "frt_electrical_table", "frt_damping_table", "turbine_parameters_table",
+        "frt_electrical_table", "frt_damping_table", "frt_sensitivity_table", "turbine_parameters_table",
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
@@ -28,8 +28,9 @@ _EXPORTS = {
     ),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",
-        "PROFILE_LABELS", "CHOPPER_LABELS",
+        "PROFILE_LABELS", "CHOPPER_LABELS", "CONTROLLERS",
         "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows",
+        "SENSITIVITY", "SENSITIVITY_DURATION", "frt_sensitivity_study", "sensitivity_by",
     ),
     "figures": (
         "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",

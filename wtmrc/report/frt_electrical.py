@@ -18,7 +18,9 @@ from wtmrc.study import scenarios
 from wtmrc.study.evaluation import drive_train_oscillation
 
 __all__ = ["FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary",
-           "emulation_summary", "PROFILE_LABELS", "CHOPPER_LABELS", "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows"]
+           "emulation_summary", "PROFILE_LABELS", "CHOPPER_LABELS", "CONTROLLERS", "frt_electrical_study",
+           "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows", "SENSITIVITY",
+           "SENSITIVITY_DURATION", "frt_sensitivity_study", "sensitivity_by"]
 
 #: The fault's start and length in s (the paper's case).
 FRT_START, FRT_DURATION = 2.0, 0.15
@@ -37,6 +39,26 @@ CHOPPERS = {"full": 1.1, "none": 0.0}
 PROFILE_LABELS = {"zero": "0 p.u. dip", "grid-code": "grid-code profile"}
 #: How the chapter's tables name the choppers.
 CHOPPER_LABELS = {"full": "full chopper", "none": "no chopper"}
+
+
+#: The controllers of the chapter: the MRC laws (the two-degree-of-freedom one and the paper's law as first
+#: reproduced) and both PI baselines (the package's tuning and ROSCO's pitch-loop tuning).
+CONTROLLERS = ("mrc-2dof", "mrc-block-diagonal", "pi", "pi-rosco")
+
+#: The converter values the sensitivity study varies, each with the values it runs besides the default
+#: (:class:`~wtmrc.plant.converter.ConverterParameters`): the assumptions without an NREL 5 MW source that
+#: reach the drive train or the DC link: DC-link capacitance (F), generator-side current loop (s), grid-side
+#: current limit (p.u.), K factor, the active current's rate of rise (p.u./s).
+SENSITIVITY = {
+    "C_dc": (0.05, 0.2),
+    "tau_gen": (0.005, 0.02),
+    "I_max": (1.0, 1.3),
+    "K": (1.0, 4.0),
+    "rr_ip": (1.0, 100.0),
+}
+
+#: Length in s of a sensitivity run: the fault at 2 s and the 4 s of oscillation the damping is measured on.
+SENSITIVITY_DURATION = 6.5
 
 
 def _voltage_return(result) -> float:
@@ -111,7 +133,7 @@ def emulation_summary(result, params=None) -> dict:
     return out
 
 
-def frt_electrical_study(controllers=("mrc-2dof", "mrc-block-diagonal", "pi"), winds=(16.0, 12.0),
+def frt_electrical_study(controllers=CONTROLLERS, winds=(16.0, 12.0),
                          profiles=tuple(VOLTAGE_PROFILES), choppers=tuple(CHOPPERS), *, duration: float = 10.0,
                          params=None) -> list[dict]:
     """Rows of every case: ``controller``, ``wind``, ``grid`` (``"emulation"`` or the profile's name),
@@ -183,3 +205,53 @@ def damping_rows(rows, chopper: str = "none") -> list[dict]:
     by = {g: damping_by_controller(rows, grid=g, chopper=chopper) for g in VOLTAGE_PROFILES}
     first = by[next(iter(VOLTAGE_PROFILES))]
     return [{"controller": c, "wind": v, **{g: by[g][(c, v)] for g in VOLTAGE_PROFILES}} for (c, v) in first]
+
+
+def frt_sensitivity_study(controller: str = "mrc-2dof", wind: float = 16.0, profile: str = "zero",
+                          choppers=tuple(CHOPPERS), sweep=None, *, duration: float = SENSITIVITY_DURATION,
+                          params=None) -> list[dict]:
+    """The fault on the converter model with one assumed converter value changed at a time.
+
+    Parameters
+    ----------
+    controller, wind, profile : str, float, str
+        The case (a registry name, m/s, a key of :data:`VOLTAGE_PROFILES`); by default the
+        paper's 0 p.u. dip of 150 ms at 16 m/s under ``mrc-2dof``.
+    choppers : tuple of str
+        Keys of :data:`CHOPPERS`, each run in full.
+    sweep : dict, optional
+        ``{ConverterParameters field: values}``; :data:`SENSITIVITY` by default.
+    duration : float
+        Length of each run in s.
+
+    Returns
+    -------
+    list of dict
+        One row per chopper and value, the default converter first (``parameter`` =
+        ``"default"``): ``chopper``, ``parameter``, ``value`` (``None`` for the default),
+        ``diverged``, the numbers of :func:`electrical_frt_summary`, and
+        ``first_peak_pu``, ``torque_fall_ms``.
+    """
+    p = nrel5mw() if params is None else params
+    sweep = SENSITIVITY if sweep is None else sweep
+    if profile not in VOLTAGE_PROFILES:
+        raise ValueError(f"profile must be one of {sorted(VOLTAGE_PROFILES)}, got {profile!r}")
+    cases = [("default", None)] + [(name, v) for name, values in sweep.items() for v in values]
+    rows = []
+    for ch in choppers:
+        if ch not in CHOPPERS:
+            raise ValueError(f"choppers must be keys of {sorted(CHOPPERS)}, got {ch!r}")
+        for name, value in cases:
+            changes = {} if value is None else {name: value}
+            conv = ConverterParameters.for_turbine(p, P_ch_max=CHOPPERS[ch] * p.P_el_rated, **changes)
+            r = scenarios.frt(wind, controller=controller, duration=duration, grid="electrical",
+                              voltage=VOLTAGE_PROFILES[profile], converter=conv)
+            s = electrical_frt_summary(r, conv, p)
+            rows.append({"chopper": ch, "parameter": name, "value": value, "diverged": r.diverged, **s,
+                         "first_peak_pu": s["first_peak"] / p.T_g_rated, "torque_fall_ms": 1e3 * s["torque_fall_time"]})
+    return rows
+
+
+def sensitivity_by(rows, chopper: str = "none") -> dict:
+    """``{(parameter, value): row}`` of :func:`frt_sensitivity_study` for one chopper (the default: ``("default", None)``)."""
+    return {(r["parameter"], r["value"]): r for r in rows if r["chopper"] == chopper}

@@ -55,6 +55,7 @@ __all__ = [
     "frt_mechanical_table",
     "frt_electrical_table",
     "frt_damping_table",
+    "frt_sensitivity_table",
     "turbine_parameters_table",
     "steady_state_comparison_table",
     "formulation_table",
@@ -723,6 +724,20 @@ def frt_damping_table(rows: Sequence[Mapping]):
     return markdown_table(rows, {"controller": "controller", "wind": "v (m/s)", "zero": "0 p.u. dip",
                                  "grid-code": "grid-code profile"},
                           {"wind": ".0f", "zero": ".3f", "grid-code": ".3f"})
+
+
+def frt_sensitivity_table(rows: Sequence[Mapping]):
+    """The fault with one converter value changed at a time (:func:`wtmrc.report.frt_electrical.frt_sensitivity_study`)."""
+    shown = [{**r, "value": "(default)" if r["value"] is None else f"{r['value']:g}",
+              "parameter": "all at default" if r["parameter"] == "default" else r["parameter"]} for r in rows]
+    return markdown_table(shown, {"chopper": "chopper", "parameter": "changed", "value": "to", "v_dc_max": "max V_dc (V)",
+                                  "torque_fall_ms": "T_g to 0.1 p.u. (ms)", "first_peak_pu": "first torsion peak (p.u.)",
+                                  "speed_max": "max ω_r (p.u.)", "power_recovery": "power back to 90 % (s)",
+                                  "damping_ratio": "damping ratio"},
+                          {"v_dc_max": ".0f", "torque_fall_ms": ".0f", "first_peak_pu": ".3f", "speed_max": ".4f",
+                           "power_recovery": ".2f", "damping_ratio": ".3f"},
+                          missing="the torque does not fall to 0.1 p.u., or there is no oscillation to measure",
+                          note="Defaults: C_dc 0.1 F, tau_gen 10 ms, I_max 1.1 p.u., K 2, rr_ip 10 p.u./s.")
 
 
 def turbine_parameters_table(rows: Sequence[Mapping]):
