@@ -154,6 +154,17 @@ def test_the_kernels_cells_give_the_splines_values_exactly():
     np.testing.assert_array_equal(ours, perf.torque_coefficient(x, y))
 
 
+def test_partials_are_the_splines_value_and_first_derivatives():
+    perf = _table(TABLES[0])
+    pb = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+    x, y = _points(perf, 300)
+    got = np.array([pb.partials(a, b) for a, b in zip(x.tolist(), y.tolist())])
+    for k, (dx, dy) in enumerate([(0, 0), (1, 0), (0, 1)]):
+        np.testing.assert_allclose(got[:, k], pb.spline(x, y, dx=dx, dy=dy), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="lies outside the table"):
+        pb.partials(float(perf.tsr[-1]) + 0.1, 0.0)
+
+
 def test_nan_gives_nan():
     perf = _table(TABLES[0])
     s = BicubicSpline(perf.tsr, perf.pitch, perf.cq)

@@ -153,6 +153,13 @@ def test_paper_controller_record_and_reference_swap():
         ctrl.with_reference_time_constants(tau_T_g=0.0)
     with pytest.raises(ValueError, match=r"weights must have length 14"):
         ctrl.gain([1.0])
+    row = ctrl.rule_row(16.0)
+    assert list(row) == list(COMBINED_STATE_NAMES) and list(row.values()) == ctrl.K[4, 1].tolist()
+    assert list(ctrl.rule_row(25.0, "beta").values()) == ctrl.K[13, 0].tolist()
+    with pytest.raises(ValueError, match=r"wind_speed = 16.5 is not a rule; the rules are 12, 13, .* 25 m/s"):
+        ctrl.rule_row(16.5)
+    with pytest.raises(ValueError, match=r"input_name = 'T_g' is not an input .* allowed: beta, T_g_d"):
+        ctrl.rule_row(16.0, "T_g")
     with pytest.raises(ValueError):
         ctrl.K[0, 0, 0] = 1.0
 

@@ -278,10 +278,22 @@ def test_low_pass_filter():
     # magnitude at the corner: first order 1/sqrt(2)
     w = ROSCO_NREL5MW_CORNER
     zc = np.exp(1j * w * 0.01)
-    b0, b1, _ = f._b
-    a1, _ = f._a
+    b0, b1, _, a1, _ = f.flat_parameters()[:5]
     H = (b0 + b1 / zc) / (1 - a1 / zc)
     assert abs(H) == pytest.approx(1 / math.sqrt(2), rel=1e-3)
+
+
+def test_low_pass_filter_flat_parameters_and_restore():
+    f = LowPassFilter(2.0, 0.01, order=2, damping=0.7)
+    f.reset(1.0)
+    f(2.0)
+    flat = f.flat_parameters()
+    assert len(flat) == 9 and flat[5:] == [2.0, 1.0, f.value, 1.0]
+    g = LowPassFilter(2.0, 0.01, order=2, damping=0.7)
+    g.restore(flat[5:7], flat[7:9])
+    assert g.flat_parameters() == flat and g(3.0) == f(3.0)
+    with pytest.raises(ValueError, match="inputs and outputs must hold 2 values each, got 1 and 2"):
+        g.restore([1.0], [1.0, 2.0])
 
 
 def test_bad_input():

@@ -117,6 +117,15 @@ def test_what_does_not_compile_runs_as_python():
     assert EstimatedMeasurements(_python_twin(inner), seed=1).kernel_estimator(p, aero, 0.01, 100) is None
 
 
+def test_the_estimator_row_keeps_the_sensor_and_filter_blocks_contiguous():
+    from wtmrc.measure import steps as layout
+
+    # kernel_estimator writes Sensors.flat_parameters and LowPassFilter.flat_parameters as one block each
+    assert (layout.E_Q, layout.E_DEL, layout.E_ROW) == (layout.E_SIG + 4, layout.E_SIG + 8, layout.E_SIG + 12)
+    assert (layout.E_SF_A, layout.E_SF_U, layout.E_SF_Y, layout.E_Y) == (
+        layout.E_SF_B + 3, layout.E_SF_B + 5, layout.E_SF_B + 7, layout.E_SF_B + 9)
+
+
 def test_sensor_normals_are_the_noise_measure_draws():
     from wtmrc.measure.sensors import Sensors
 

@@ -6,7 +6,7 @@ import pytest
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.design.mrc import first_order_reference
 from wtmrc.design.pdc import PDCLaw
-from wtmrc.plant.memberships import TriangularMemberships, segment
+from wtmrc.plant.memberships import TriangularMemberships, rule_index, segment
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
@@ -31,6 +31,12 @@ def test_segment_is_the_saturating_triangular_membership():
         np.testing.assert_array_equal(mf(z), h)
     assert segment(c, 5.0) == (0, 0.0) and segment(c, 40.0) == (2, 1.0)
     assert segment([16.0], 3.0) == (0, 0.0)
+
+
+def test_rule_index_finds_a_rule_and_names_the_rules_otherwise():
+    assert rule_index(np.array([12.0, 13.0, 14.0]), 13) == 1 and rule_index((16.0,), 16.0) == 0
+    with pytest.raises(ValueError, match=r"wind_speed = 12.5 is not a rule; the rules are 12, 13 m/s"):
+        rule_index([12.0, 13.0], 12.5)
 
 
 def test_gain_blends_two_neighbours_and_holds_the_end_rules():

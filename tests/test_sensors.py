@@ -38,6 +38,14 @@ def test_noise_statistics_match_the_settings():
     assert abs(np.corrcoef(e[:-1], e[1:])[0, 1]) < 0.03
 
 
+def test_flat_parameters_are_noise_quantum_delay_in_signal_order():
+    s = SensorSettings(generator_speed_noise=1.0, rotor_speed_noise=2.0, pitch_noise=3.0, generator_torque_noise=4.0,
+                       generator_speed_quantum=0.5, rotor_speed_quantum=0.0, pitch_quantum=0.25,
+                       generator_torque_quantum=0.125, generator_speed_delay=1, rotor_speed_delay=0, pitch_delay=2,
+                       generator_torque_delay=3)
+    assert Sensors(s, seed=1).flat_parameters() == [1.0, 2.0, 3.0, 4.0, 0.5, 0.0, 0.25, 0.125, 1.0, 0.0, 2.0, 3.0]
+
+
 def test_quantisation_and_rotor_speed_absent_by_default():
     y = _samples(NREL5MW_SENSORS, n=500)
     q = NREL5MW_SENSORS.pitch_quantum

@@ -111,6 +111,32 @@ def test_torque_row_pu_scales_by_the_state_scaling_and_rated_torque():
                      "rigid-body speed": 1.0}]
 
 
+def test_regulator_input_map_and_torsion_gains_read_the_rule():
+    sol = type("Sol", (), {"Gamma_x": np.arange(8.0).reshape(2, 2, 2), "Gamma_w": -np.arange(8.0).reshape(2, 2, 2)})()
+    assert studies.regulator_input_map(sol, (12.0, 16.0)).tolist() == [[4.0, 5.0, -4.0, -5.0], [6.0, 7.0, -6.0, -7.0]]
+    with pytest.raises(ValueError, match="wind_speed = 14.0 is not a rule"):
+        studies.regulator_input_map(sol, (12.0, 16.0), wind_speed=14.0)
+    combined = _Combined([0.0, 0.0, 3.0, 0.0], [1.0] * 4)
+    combined.state_names = ("omega_r", "omega_g", "delta_theta", "T_g", "a", "b", "c", "d")
+    combined.K[0, 1, 2] = -1.0
+    p = type("P", (), {"k_S": 2.0, "n_G": 0.5})()
+    assert studies.torsion_gain_range(combined, p) == (-3.0, 1.0)
+
+
+def test_step_halving_difference_runs_the_step_and_its_half(monkeypatch):
+    calls = []
+
+    def turbulent(v, *, dt, **kw):
+        calls.append((v, dt, kw["seed"], kw["duration"], kw["output_dt"]))
+        return type("R", (), {"shaft_torque": np.array([1.0, 2.0]) * (1 + dt)})()
+
+    monkeypatch.setattr(studies.scenarios, "turbulent", turbulent)
+    t = type("T", (), {"params": type("P", (), {"T_g_rated": 0.5})()})()
+    diff = studies.step_halving_difference(t, "ctrl", dt=0.002, wind_speed=12.0, seed=3, duration=5.0)
+    assert calls == [(12.0, 0.002, 3, 5.0, 0.01), (12.0, 0.001, 3, 5.0, 0.01)]
+    assert diff == pytest.approx(2.0 * 0.001 / 0.5)
+
+
 def test_design_rows_carry_the_controller_name(monkeypatch):
     monkeypatch.setattr(studies, "summary_rows", lambda *ds: [{"design": d} for d in ds])
     monkeypatch.setattr(studies, "tracking_eigenvalue_spread", lambda c: ["spread", c])

@@ -5,7 +5,7 @@ import pytest
 
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
 from wtmrc.plant.memberships import TriangularMemberships
-from wtmrc.plant.ts import DEFAULT_RULES, TSModel, approximation_error
+from wtmrc.plant.ts import DEFAULT_RULES, TSModel, approximation_error, approximation_error_peaks
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
 
 PARAMS = nrel5mw()
@@ -68,6 +68,15 @@ def test_submodels_are_the_jacobians_at_the_operating_points(ts4):
         assert np.array_equal(ts4.x0[i], x0)
 
 
+def test_open_loop_poles_sorted_per_rule_and_at_one_rule(ts4):
+    poles = ts4.open_loop_poles()
+    assert poles.shape == (ts4.n_rules, 4) and np.all(np.diff(poles.real, axis=1) >= 0)
+    assert np.array_equal(ts4.open_loop_poles(wind_speed=16.0), poles[4])
+    assert np.sort_complex(poles[4]) == pytest.approx(np.sort_complex(np.linalg.eigvals(ts4.A[4])))
+    with pytest.raises(ValueError, match="wind_speed = 16.5 is not a rule"):
+        ts4.open_loop_poles(wind_speed=16.5)
+
+
 def test_ts_model_equals_nonlinear_model_at_operating_points(ts4):
     model = ts4.model
     rng = np.random.default_rng(0)
@@ -96,3 +105,10 @@ def test_approximation_error_vanishes_at_rules_and_is_small_between(ts4):
     assert np.all(np.abs(err["torque_error_rel"][on_rule]) < 1e-9)
     assert np.max(np.abs(err["torque_error_rel"])) < 0.02  # below 2 % of rated torque everywhere
     assert np.max(np.abs(err["pitch_gain_error_rel"])) < 0.03
+
+
+def test_approximation_error_peaks_are_the_largest_magnitudes_in_per_cent():
+    error = {"torque_error_rel": np.array([0.001, -0.014, 0.0]), "pitch_gain_error_rel": np.array([0.02, -0.01])}
+    assert approximation_error_peaks(error) == pytest.approx({"torque_error_pct": 1.4, "pitch_gain_error_pct": 2.0})
+    no_pitch = approximation_error_peaks({"torque_error_rel": np.zeros(2), "pitch_gain_error_rel": np.full(2, np.nan)})
+    assert no_pitch["torque_error_pct"] == 0.0 and np.isnan(no_pitch["pitch_gain_error_pct"])

@@ -101,6 +101,23 @@ class LowPassFilter:
     def value(self) -> float:
         return self._y[0]
 
+    def flat_parameters(self) -> list[float]:
+        """The filter as nine numbers: ``b`` (3), ``a`` (2), the last two inputs, the last two outputs.
+
+        ``y_k = b_0 u_k + b_1 u_k-1 + b_2 u_k-2 + a_0 y_k-1 + a_1 y_k-2`` (:func:`lowpass_step`), newest
+        first in the histories; :meth:`restore` puts histories back. What the simulator's compiled
+        kernel runs (:mod:`wtmrc.measure.steps`, ``E_SF_B`` to ``E_SF_Y + 2``).
+        """
+        return [float(v) for v in (*self._b, *self._a, *self._u, *self._y)]
+
+    def restore(self, inputs, outputs) -> None:
+        """Set the filter's past: the last two ``inputs`` and ``outputs``, newest first (:meth:`flat_parameters`)."""
+        u = [float(v) for v in inputs]
+        y = [float(v) for v in outputs]
+        if len(u) != 2 or len(y) != 2:
+            raise ValueError(f"inputs and outputs must hold 2 values each, got {len(u)} and {len(y)}")
+        self._u, self._y = u, y
+
     def __call__(self, u: float) -> float:
         """Filter one sample; returns the output."""
         u_past, y_past = list(self._u), list(self._y)  # new lists: a copy of the filter keeps its own past

@@ -24,6 +24,7 @@ from wtmrc.design.mrc import (
     tracking_solution,
 )
 from wtmrc.design.pdc import PDCLaw
+from wtmrc.plant.memberships import rule_index
 
 __all__ = ["COMBINED_STATE_NAMES", "MRCController", "mrc_controller", "paper_form"]
 
@@ -156,6 +157,27 @@ class MRCController:
         """``sum_j h_j K_j`` (2, 8) for membership weights ``h`` (N,) (:meth:`wtmrc.design.PDCLaw.gain`)."""
 
         return PDCLaw(self.rules, self.K).gain(weights)
+
+    def rule_row(self, wind_speed: float, input_name: str = "T_g_d") -> dict[str, float]:
+        """The row ``input_name`` of ``K_MT`` at the rule ``wind_speed``, by state name (SI).
+
+        Parameters
+        ----------
+        wind_speed : float
+            One of :attr:`rules`, m/s.
+        input_name : str, optional
+            One of :attr:`input_names` (default the torque demand).
+
+        Returns
+        -------
+        dict
+            ``{state name: gain}`` in the order of :attr:`state_names` (``u = -K x``).
+        """
+        if input_name not in self.input_names:
+            raise ValueError(f"input_name = {input_name!r} is not an input of the controller; "
+                             f"allowed: {', '.join(self.input_names)}")
+        row = self.K[rule_index(self.rules, wind_speed), self.input_names.index(input_name)]
+        return {name: float(k) for name, k in zip(self.state_names, row)}
 
     @property
     def feedforward(self) -> np.ndarray:

@@ -163,25 +163,7 @@ class TorqueCoefficient:
 
     def __call__(self, lam: float, beta: float) -> tuple[float, float, float]:
         """``(c_Q, dc_Q/dlambda, dc_Q/dbeta)``; raises ValueError outside the table."""
-        pb = self._pb
-        bx, by = pb._bx, pb._by
-        if not (bx[0] <= lam <= bx[-1] and by[0] <= beta <= by[-1]):
-            raise ValueError(f"({lam!r}, {beta!r}) lies outside the table [{bx[0]:g}, {bx[-1]:g}] x [{by[0]:g}, {by[-1]:g}]")
-        i = min(_bisect(bx, lam), pb._nx1)
-        j = min(_bisect(by, beta), pb._ny1)
-        c = pb._cells[i][j]
-        dx = lam - bx[i]
-        dy = beta - by[j]
-        r = []
-        dr = []
-        for p in range(4):
-            c0, c1, c2, c3 = c[4 * p], c[4 * p + 1], c[4 * p + 2], c[4 * p + 3]
-            r.append(c0 + dy * (c1 + dy * (c2 + dy * c3)))
-            dr.append(c1 + dy * (2.0 * c2 + 3.0 * dy * c3))
-        val = r[0] + dx * (r[1] + dx * (r[2] + dx * r[3]))
-        d_lam = r[1] + dx * (2.0 * r[2] + 3.0 * dx * r[3])
-        d_beta = dr[0] + dx * (dr[1] + dx * (dr[2] + dx * dr[3]))
-        return val, d_lam, d_beta
+        return self._pb.partials(lam, beta)
 
     def torque(self, v: float, omega_r: float, beta: float) -> tuple[float, float, float, float]:
         """``(T_r, dT_r/dv, dT_r/domega_r, dT_r/dbeta)`` as :meth:`wtmrc.plant.Aerodynamics.rotor_torque_partials`."""
@@ -190,12 +172,6 @@ class TorqueCoefficient:
         cq, cl, cb = self(lam, beta)
         k = self.k_aero
         return k * v * v * cq, k * (2.0 * v * cq - omega_r * R * cl), k * v * R * cl, k * v * v * cb
-
-
-def _bisect(grid: list, x: float) -> int:
-    import bisect
-
-    return bisect.bisect_right(grid, x) - 1
 
 
 def _lost(name: str, t: float, v: float, w: float, tsr_range, R: float) -> EstimatorLostTrack:

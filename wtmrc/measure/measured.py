@@ -393,9 +393,7 @@ class EstimatedMeasurements:
         e[layout.E_LOST_AFTER], e[layout.E_DT] = obs.lost_after, obs.dt
         e[layout.E_C:layout.E_C + 9] = obs.coefficients
         sensors = self.sensors
-        e[layout.E_SIG:layout.E_SIG + 4] = sensors._sigma
-        e[layout.E_Q:layout.E_Q + 4] = sensors._quantum
-        e[layout.E_DEL:layout.E_DEL + 4] = sensors._delay
+        e[layout.E_SIG:layout.E_DEL + 4] = sensors.flat_parameters()  # E_SIG, E_Q, E_DEL: 4 each, in a row
         e[layout.E_ROW:layout.E_ROW + m] = rows
         # the reading each row is corrected with (its index in the sensors' order, SIGNALS)
         reading = {0: SIGNALS.index("rotor_speed"), 1: SIGNALS.index("generator_speed"),
@@ -412,10 +410,7 @@ class EstimatedMeasurements:
         sf = self.speed_filter
         if sf is not None:
             e[layout.E_SF] = 1.0
-            e[layout.E_SF_B:layout.E_SF_B + 3] = sf._b
-            e[layout.E_SF_A:layout.E_SF_A + 2] = sf._a
-            e[layout.E_SF_U:layout.E_SF_U + 2] = sf._u
-            e[layout.E_SF_Y:layout.E_SF_Y + 2] = sf._y
+            e[layout.E_SF_B:layout.E_SF_Y + 2] = sf.flat_parameters()  # E_SF_B, _A, _U, _Y: 3, 2, 2, 2 in a row
         e[o_k:o_cen] = obs.K.ravel()
         e[o_cen:o_noise] = obs.rules
         e[o_noise:o_raw] = sensors.normals(n1).ravel()
@@ -433,8 +428,7 @@ class EstimatedMeasurements:
         self._xhat = e[layout.E_XH:layout.E_XH + 4].tolist()
         self._vhat = x[4]
         if self.speed_filter is not None:
-            self.speed_filter._u = e[layout.E_SF_U:layout.E_SF_U + 2].tolist()
-            self.speed_filter._y = e[layout.E_SF_Y:layout.E_SF_Y + 2].tolist()
+            self.speed_filter.restore(e[layout.E_SF_U:layout.E_SF_U + 2], e[layout.E_SF_Y:layout.E_SF_Y + 2])
         self._zhat = float(e[layout.E_Z])
         if e[layout.E_HAVE_IN] != 0.0:
             self._inputs = (float(e[layout.E_PIN]), float(e[layout.E_TIN]))

@@ -279,6 +279,15 @@ class Sensors:
         flat = np.concatenate(blocks) if blocks else np.zeros(0)
         return flat[:4 * n].reshape(n, 4)
 
+    def flat_parameters(self) -> list[float]:
+        """The twelve numbers that make the readings: noise standard deviations, quantisation steps, delays.
+
+        Four of each, in the order of :data:`SIGNALS`: the noise in the signal's unit, the
+        quantum likewise (0: none), the delay in samples (as a float). What the simulator's
+        compiled kernel reads (:mod:`wtmrc.measure.steps`, ``E_SIG`` to ``E_DEL + 4``).
+        """
+        return [*map(float, self._sigma), *map(float, self._quantum), *map(float, self._delay)]
+
     def measure(self, t: float, generator_speed: float, rotor_speed: float, pitch: float,
                 generator_torque: float) -> Measurement:
         """One sample of every sensor from the true values (rad/s, rad/s, rad, N m) at time ``t`` (s)."""

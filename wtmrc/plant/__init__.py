@@ -17,8 +17,8 @@ _EXPORTS = {
         "OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel", "plant_coefficients", "plant_rhs",
     ),
     "converter": ("ConverterParameters", "MAX_SUBSTEP", "OUTPUT_NAMES", "simulate_converter"),
-    "ts": ("DEFAULT_RULES", "TSModel", "approximation_error"),
-    "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs"),
+    "ts": ("DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"),
+    "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs", "rule_index"),
     "wind": (
         "REFERENCE_TURBULENCE_INTENSITY", "REFERENCE_WIND_SPEED", "EOG_SHAPE_MAX", "EOG_SHAPE_MIN",
         "IECClass", "WindSeries", "constant_wind", "eog_amplitude", "extreme_operating_gust",

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import bisect
+import hashlib
+
 import numpy as np
 
 from wtmrc.plant.bicubic import BicubicSpline
@@ -83,14 +86,42 @@ class PiecewiseBicubic:
             )
         return bicubic(bx, by, self._flat, self.ny, x, y)
 
+    def partials(self, x: float, y: float) -> tuple[float, float, float]:
+        """``(value, d/dx, d/dy)`` of the spline at ``(x, y)``, on Python floats.
+
+        The cell's polynomial and its two first derivatives by a Horner scheme (a few
+        microseconds per call); the value is the spline's to rounding.
+
+        Raises
+        ------
+        ValueError
+            When ``(x, y)`` lies outside the grid.
+        """
+        bx, by = self._bx, self._by
+        if not (bx[0] <= x <= bx[-1] and by[0] <= y <= by[-1]):
+            raise ValueError(f"({x!r}, {y!r}) lies outside the table [{bx[0]:g}, {bx[-1]:g}] x [{by[0]:g}, {by[-1]:g}]")
+        i = min(bisect.bisect_right(bx, x) - 1, self._nx1)
+        j = min(bisect.bisect_right(by, y) - 1, self._ny1)
+        c = self._cells[i][j]
+        dx = x - bx[i]
+        dy = y - by[j]
+        r = []
+        dr = []
+        for p in range(4):
+            c0, c1, c2, c3 = c[4 * p], c[4 * p + 1], c[4 * p + 2], c[4 * p + 3]
+            r.append(c0 + dy * (c1 + dy * (c2 + dy * c3)))
+            dr.append(c1 + dy * (2.0 * c2 + 3.0 * dy * c3))
+        val = r[0] + dx * (r[1] + dx * (r[2] + dx * r[3]))
+        d_x = r[1] + dx * (2.0 * r[2] + 3.0 * dx * r[3])
+        d_y = dr[0] + dx * (dr[1] + dx * (dr[2] + dx * dr[3]))
+        return val, d_x, d_y
+
 
 _CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)
 
 
 def cq_table_of(aero) -> PiecewiseBicubic:
     """The :class:`PiecewiseBicubic` of ``aero``'s c_Q table, built once per table content."""
-    import hashlib
-
     perf = aero.performance
     h = hashlib.sha1()
     for arr in (perf.tsr, perf.pitch, perf.cq):

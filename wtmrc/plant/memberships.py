@@ -14,7 +14,7 @@ import numpy as np
 
 from wtmrc._validation import check_increasing
 
-__all__ = ["TriangularMemberships", "neighbour_pairs", "segment", "segment_weights"]
+__all__ = ["TriangularMemberships", "neighbour_pairs", "rule_index", "segment", "segment_weights"]
 
 _OUTSIDE = ("refuse", "saturate")
 
@@ -27,6 +27,22 @@ def neighbour_pairs(n_rules: int) -> tuple[tuple[int, int], ...]:
     pairs = [(i, i) for i in range(n_rules)]
     pairs += [(i, i + 1) for i in range(n_rules - 1)] + [(i + 1, i) for i in range(n_rules - 1)]
     return tuple(sorted(pairs))
+
+
+def rule_index(rules, wind_speed: float) -> int:
+    """The position of the rule ``wind_speed`` among ``rules`` (premise values, m/s).
+
+    Raises
+    ------
+    ValueError
+        When ``wind_speed`` is not one of ``rules`` (the message lists them).
+    """
+    centers = [float(r) for r in np.asarray(rules, dtype=float).ravel()]
+    try:
+        return centers.index(float(wind_speed))
+    except ValueError:
+        raise ValueError(f"wind_speed = {wind_speed!r} is not a rule; the rules are "
+                         f"{', '.join(f'{r:g}' for r in centers)} m/s") from None
 
 
 def segment(centers, z):

@@ -19,10 +19,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from wtmrc._validation import check_finite, check_increasing
-from wtmrc.plant.memberships import TriangularMemberships
+from wtmrc.plant.memberships import TriangularMemberships, rule_index
 from wtmrc.plant.turbine import OperatingPoint, full_load_operating_points, steady_state
 
-__all__ = ["DEFAULT_RULES", "TSModel", "approximation_error"]
+__all__ = ["DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"]
 
 #: Default rule set, the premise values (wind speeds, m/s) of the operating points.
 #: 12 to 25 m/s in 1 m/s steps: the full-load region the paper's scenarios use
@@ -117,11 +117,15 @@ class TSModel:
     def n_inputs(self) -> int:
         return int(self.B.shape[2])
 
-    def open_loop_poles(self) -> np.ndarray:
-        """Eigenvalues of every submodel ``A_i``, shape ``(N, n)``, sorted by real part."""
+    def open_loop_poles(self, wind_speed: float | None = None) -> np.ndarray:
+        """Eigenvalues of every submodel ``A_i``, shape ``(N, n)``, sorted by real part.
+
+        With ``wind_speed`` (one of :attr:`rules`, m/s), that rule's only, shape ``(n,)``.
+        """
         poles = np.linalg.eigvals(self.A)
         order = np.argsort(poles.real, axis=1, kind="stable")
-        return np.take_along_axis(poles, order, axis=1)
+        poles = np.take_along_axis(poles, order, axis=1)
+        return poles if wind_speed is None else poles[rule_index(self.rules, wind_speed)]
 
     def with_inputs(self, names) -> "TSModel":
         """The same TS model keeping only the inputs ``names`` (others held at ``u_0,i``).
@@ -206,3 +210,22 @@ def approximation_error(ts: TSModel, wind_speeds) -> dict:
         b_ts = float(h @ ts.B[:, 0, beta_col])
         out["pitch_gain_error_rel"].append((b_ts - B_true[0, 0]) / B_true[0, 0])
     return {k: np.asarray(val) for k, val in out.items()}
+
+
+def approximation_error_peaks(error: dict) -> dict[str, float]:
+    """The largest magnitudes of an :func:`approximation_error` result, in per cent.
+
+    Parameters
+    ----------
+    error : dict
+        What :func:`approximation_error` returns.
+
+    Returns
+    -------
+    dict
+        ``torque_error_pct``: the largest ``|torque_error_rel|`` (per cent of rated aerodynamic
+        torque); ``pitch_gain_error_pct``: the largest ``|pitch_gain_error_rel|`` (per cent; NaN
+        when the TS model has no pitch input).
+    """
+    return {"torque_error_pct": 100 * float(np.max(np.abs(error["torque_error_rel"]))),
+            "pitch_gain_error_pct": 100 * float(np.max(np.abs(error["pitch_gain_error_rel"])))}

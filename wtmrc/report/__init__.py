@@ -38,6 +38,7 @@ _EXPORTS = {
     "wtmrc.exceptions": ("UnknownGroupError",),
     "studies": (
         "DESIGN_CONTROLLERS", "design_study", "design_summary_rows", "torque_row_pu", "design_torque_rows",
+        "regulator_input_map", "torsion_gain_range", "step_halving_difference",
         "design_certificate_rows", "drive_train_mode_rows", "frt_summary_rows", "design_tracking_spread",
         "controllability_rows", "coordinates_rows",
         "steady_drift", "COMPARISON_SEEDS", "COMPARISON_TURBULENT", "COMPARISON_FAULT_END",

@@ -52,6 +52,7 @@ from wtmrc.measure.measured import (
     wind_estimate_errors,
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS as S
+from wtmrc.plant.memberships import rule_index
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
@@ -80,6 +81,9 @@ __all__ = [
     "design_summary_rows",
     "torque_row_pu",
     "design_torque_rows",
+    "regulator_input_map",
+    "torsion_gain_range",
+    "step_halving_difference",
     "design_certificate_rows",
     "drive_train_mode_rows",
     "frt_summary_rows",
@@ -472,7 +476,7 @@ def torque_row_pu(combined, params=None, *, wind_speed: float = 16.0) -> dict:
         common change of both speeds).
     """
     p = nrel5mw() if params is None else params
-    k = combined.K[list(combined.rules).index(wind_speed), 1, :4] * combined.scaling.state[:4] / p.T_g_rated
+    k = combined.K[rule_index(combined.rules, wind_speed), 1, :4] * combined.scaling.state[:4] / p.T_g_rated
     return {"omega_r": float(k[0]), "omega_g": float(k[1]), "delta_theta": float(k[2]), "T_g": float(k[3]),
             "rigid-body speed": float(k[0] + k[1])}
 
@@ -481,6 +485,75 @@ def design_torque_rows(designs: dict, params=None, *, wind_speed: float = 16.0) 
     """One :func:`torque_row_pu` per controller of :func:`design_study`, with a ``controller`` key."""
     return [{"controller": name, **torque_row_pu(ds[2], params, wind_speed=wind_speed)}
             for name, ds in designs.items()]
+
+
+def regulator_input_map(solution, rules, *, wind_speed: float = 16.0) -> np.ndarray:
+    """``[Gamma_x, Gamma_w]`` of the regulator equations at the rule ``wind_speed``.
+
+    Parameters
+    ----------
+    solution : wtmrc.design.RegulatorSolution
+        What :func:`wtmrc.design.tracking_solution` returns.
+    rules : array_like
+        The rules the solution was computed on (m/s).
+    wind_speed : float, optional
+        The rule (m/s).
+
+    Returns
+    -------
+    (m, l + p) ndarray
+        Rows: the inputs; columns: the reference states, then the reference signals.
+    """
+    k = rule_index(rules, wind_speed)
+    return np.hstack([solution.Gamma_x[k], solution.Gamma_w[k]])
+
+
+def torsion_gain_range(combined, params) -> tuple[float, float]:
+    """The torque demand per torsion angle of ``K_MT`` over the rules, in units of ``k_S n_G``.
+
+    Parameters
+    ----------
+    combined : wtmrc.design.CombinedDesign
+    params : TurbineParameters
+        The turbine the design is for (its shaft stiffness ``k_S`` and gear ratio ``n_G``).
+
+    Returns
+    -------
+    tuple of float
+        The smallest and the largest over the rules of ``-K[:, T_g_d, delta_theta] / (k_S n_G)``
+        (``u = -K x``: a positive value asks for more torque as the shaft twists).
+    """
+    column = combined.state_names.index("delta_theta")
+    k = -combined.K[:, 1, column] / (params.k_S * params.n_G)
+    return float(k.min()), float(k.max())
+
+
+def step_halving_difference(turbine, controller, *, dt: float, wind_speed: float = 16.0, seed: int = 1,
+                            duration: float = 30.0, output_dt: float = 0.01) -> float:
+    """How much halving the simulation step changes a turbulent run's shaft torque.
+
+    Runs :func:`wtmrc.study.turbulent` at ``dt`` and at ``dt / 2`` on the same wind, both
+    recorded every ``output_dt``.
+
+    Parameters
+    ----------
+    turbine : wtmrc.plant.Turbine
+    controller : object
+        A controller the scenario accepts (e.g. an :class:`wtmrc.design.MRCController`).
+    dt : float
+        The step to check, s.
+    wind_speed, seed, duration, output_dt : optional
+        The turbulent run (m/s, seed, s, s).
+
+    Returns
+    -------
+    float
+        The largest ``|shaft torque(dt) - shaft torque(dt / 2)|`` over the run, per unit of the
+        rated generator torque.
+    """
+    runs = [scenarios.turbulent(wind_speed, seed=seed, duration=duration, turbine=turbine, controller=controller,
+                                dt=step, output_dt=output_dt) for step in (dt, dt / 2)]
+    return float(np.abs(runs[0].shaft_torque - runs[1].shaft_torque).max() / turbine.params.T_g_rated)
 
 
 def frt_summary_rows(runs_by_controller: dict) -> list[dict]:
