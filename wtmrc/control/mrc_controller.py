@@ -9,6 +9,7 @@ import numpy as np
 from wtmrc._validation import check_finite, check_increasing
 from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_torque_reference
 from wtmrc.control.partial_load import DERATING_BAND, optimal_mode_constant
+from wtmrc.control.protocol import FlatLawController
 from wtmrc.design.mrc import ReferenceModel
 from wtmrc.design.pdc import PDCLaw
 from wtmrc.plant.models import rule_operating_points
@@ -24,7 +25,7 @@ def _as_float_list(name: str, value, length: int) -> list[float]:
     return out
 
 
-class MRCPDCController:
+class MRCPDCController(FlatLawController):
     """The paper's MRC PDC controller (its Fig. 1) as a :class:`Controller`.
 
     Control law (paper eq. ``TS_PDC_MRC_full_K_law``)::
@@ -221,22 +222,11 @@ class MRCPDCController:
         xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
 
-    # The protocol methods run the laws of wtmrc.control.laws as Python:
+    # command and derivatives (FlatLawController) run the laws of wtmrc.control.laws as Python:
     # the simulator runs the compiled ones on the same parameters.
-    @staticmethod
-    def _s(xc, x_plant, z):
-        return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
-
-    def command(self, t, xc, x_plant, z, refs):
-        return mrc_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
+    law_command = staticmethod(mrc_command)
+    law_derivatives = staticmethod(mrc_derivatives)
 
     def reference_output(self, t, xc, refs):
         return mrc_output(self._cp, [0.0] * 4 + [float(a) for a in xc], refs[0], refs[1])
-
-    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        s = self._s(xc, x_plant, z)
-        out = [0.0] * len(s)
-        mrc_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
-                        u_applied[1], out)
-        return out[4:-1]
 

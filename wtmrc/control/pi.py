@@ -83,6 +83,7 @@ from wtmrc._validation import check_finite, check_positive
 from wtmrc.control.laws import KIND_PI, pi_command, pi_derivatives
 from wtmrc.control.laws import pi_gains as _law_gains
 from wtmrc.control.partial_load import optimal_mode_constant
+from wtmrc.control.protocol import FlatLawController
 from wtmrc.control.pi_tuning import (
     SCHEDULE_VARIABLES,
     TORQUE_MODES,
@@ -92,7 +93,7 @@ from wtmrc.control.pi_tuning import (
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
 
 
-class PIBaseline:
+class PIBaseline(FlatLawController):
     """Gain-scheduled PI pitch controller plus constant torque (or power): a :class:`wtmrc.control.Controller`.
 
     Pitch (module docstring for the derivation and the sign convention)::
@@ -298,19 +299,10 @@ class PIBaseline:
             )
         return xc
 
-    # The law itself is wtmrc.control.laws' (as Python here; the simulator's kernel compiles the same code).
-    def _s(self, xc, x_plant, z):
-        return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
-
-    def command(self, t, xc, x_plant, z, refs):
-        return pi_command(self._cp, self._s(xc, x_plant, z), float(z), refs[0], refs[1])
-
-    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        s = self._s(xc, x_plant, z)
-        out = [0.0] * len(s)
-        pi_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
-                       u_applied[1], out)
-        return out[4:-1]
+    # command and derivatives (FlatLawController) run the law of wtmrc.control.laws as Python;
+    # the simulator's kernel compiles the same code.
+    law_command = staticmethod(pi_command)
+    law_derivatives = staticmethod(pi_derivatives)
 
     def reference_output(self, t, xc, refs):
         return (refs[0], refs[1])

@@ -93,3 +93,33 @@ class Controller(Protocol):
         Recorded as ``rotor_speed_ref_model`` / ``generator_torque_ref_model``.
         """
 
+
+class FlatLawController:
+    """:meth:`Controller.command` and :meth:`Controller.derivatives` of a law on flat rows, written once.
+
+    The built-in laws (:mod:`wtmrc.control.laws`) read the controller's parameter row and the
+    simulator's state row ``s = [omega_r, omega_g, delta_theta, T_g, x_c..., z]``; this base class
+    builds that row from the protocol's arguments, calls the law and returns ``dx_c/dt``, the part
+    of the law's output that belongs to the controller's states. A subclass sets
+    :attr:`law_command` and :attr:`law_derivatives` (the law's functions, as ``staticmethod``) and
+    keeps its parameter row, a list of floats, in ``_cp``; it adds ``initial_state``,
+    ``reference_output`` and ``state_names``.
+    """
+
+    law_command = None
+    law_derivatives = None
+
+    @staticmethod
+    def state_row(xc, x_plant, z) -> list[float]:
+        """The law's state row ``[x_plant (4), xc..., z]`` as Python floats."""
+        return [float(a) for a in x_plant] + [float(a) for a in xc] + [float(z)]
+
+    def command(self, t, xc, x_plant, z, refs):
+        return self.law_command(self._cp, self.state_row(xc, x_plant, z), float(z), refs[0], refs[1])
+
+    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
+        s = self.state_row(xc, x_plant, z)
+        out = [0.0] * len(s)
+        self.law_derivatives(self._cp, s, float(z), refs[0], refs[1], u_cmd[0], u_cmd[1], u_applied[0],
+                             u_applied[1], out)
+        return out[4:-1]
