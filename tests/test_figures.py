@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
+from wtmrc.commands import figures as command  # noqa: E402
 from wtmrc.report import figures  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -69,7 +70,7 @@ def test_groups_cover_every_figure_and_unknown_group_is_refused():
     assert set(figures.GROUPS) == {f.group for f in figures.FIGURES}
     assert sum(len(figures.files(g)) for g in figures.GROUPS) == len(figures.FIGURES)
     with pytest.raises(figures.UnknownGroupError, match=r"unknown figure group\(s\) 'baseline'; the groups are turbine"):
-        figures.make("unused", ["baseline"])
+        command.make("unused", ["baseline"])
 
 
 def test_save_refuses_an_unregistered_name_and_closes_the_figure(tmp_path):
@@ -82,7 +83,7 @@ def test_save_refuses_an_unregistered_name_and_closes_the_figure(tmp_path):
 
 
 def test_make_writes_exactly_the_groups_files(tmp_path):
-    written = figures.make(tmp_path, ["mrc"])
+    written = command.make(tmp_path, ["mrc"])
     assert sorted(p.name for p in written) == sorted(figures.files("mrc"))
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(figures.files("mrc"))
     # byte-stable: the committed file is what the package draws
@@ -107,8 +108,8 @@ def test_comparison_figure_is_the_same_from_the_chapter_and_from_wtmrc_figures(t
     # the chapter's path: its set-up cell, then save(figs[name], name)
     data = comparison_study(duration=5.0)
     chapter = figures.save(plot_figures(data, names=[name])[name], name, tmp_path / "chapter")
-    # the path of `wtmrc figures` (figures.make's producer of the group)
-    (cli,) = figures.comparison_figures(tmp_path / "cli", [name], duration=5.0)
+    # the path of `wtmrc figures` (the producer of the group that its make calls)
+    (cli,) = command.comparison_figures(tmp_path / "cli", [name], duration=5.0)
     assert chapter.name == cli.name == name
     assert chapter.read_bytes() == cli.read_bytes()
     assert data["turbulent_12"]["mrc"].time[-1] <= 5.0 + 1e-9

@@ -46,11 +46,13 @@ LAYERS = (
     ("cli", ("wtmrc.cli", "wtmrc.commands", "wtmrc.__main__")),
 )
 MAX_FUNCTION_LEVEL = 10
-#: The target is 10 modules; the package is two above it (12 today: the figure command on the
-#: figure list, the chapters' studies, the Monte Carlo, the scenarios, the simulator, its kernel,
-#: the control laws, the PDC law, the memberships, the validation and the exceptions it raises).
+#: The target is 10 modules; the package is one above it (11 today: the figure command, the
+#: chapters' studies or the ROSCO study, the Monte Carlo, the scenarios or the measured runs, the
+#: controller registry, a controller class (PI or MRC) or the design cache, the PI tuning or the
+#: control laws or the verification, the models or the PDC law or the LMI tools, the turbine or the
+#: memberships or the solver limits, the validation and the exceptions it raises).
 #: Until it is, this ceiling only keeps the chain from growing.
-MAX_CHAIN = 12
+MAX_CHAIN = 11
 MAX_CHAIN_TARGET = 10
 
 

@@ -302,6 +302,28 @@ def _quantity(table, key, unit, path, sources, *, positive=True) -> float:
     return _number(q["value"], f"{key}.value", path, positive=positive)
 
 
+def _design_table(data: dict, path: Path, sources: dict) -> dict:
+    """The file's ``[design]`` tables, checked: ``{design name: {key: number}}``; their sources go into ``sources``."""
+    des = _table(data, "design", path)
+    _check_keys(des, tuple(_DESIGN_KEYS), "design", path, required=tuple(_DESIGN_KEYS))
+    design = {}
+    for dname, keys in _DESIGN_KEYS.items():
+        d = _table(des, dname, path)
+        _check_keys(d, keys + ("source",), f"design.{dname}", path, required=keys)
+        design[dname] = {k: _number(d[k], f"design.{dname}.{k}", path, positive=True) for k in keys}
+        if "source" in d:
+            sources[f"design.{dname}"] = _string(d["source"], f"design.{dname}.source", path)
+    for dname, d in design.items():  # the numbers of a D-region (wtmrc.design builds it)
+        if d["alpha_min"] >= d["alpha_max"]:
+            raise _err(path, f"design.{dname}", f"alpha_min must be smaller than alpha_max, got alpha_min = "
+                                                f"{d['alpha_min']:g} >= alpha_max = {d['alpha_max']:g}")
+        try:
+            check_in_range("theta", d["theta"], 0.0, math.pi / 2, low_open=True, unit="rad")
+        except ValueError as exc:
+            raise _err(path, f"design.{dname}", str(exc)) from None
+    return design
+
+
 def _from_dict(data: dict, path: Path) -> Turbine:
     required = ("format", "name", "title", "table", "hub_height", "tau_T_g_act", "dt", "rules", "iec",
                 "baseline", "design", "parameters")
@@ -360,23 +382,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     if "source" in base:
         sources["baseline"] = _string(base["source"], "baseline.source", path)
 
-    des = _table(data, "design", path)
-    _check_keys(des, tuple(_DESIGN_KEYS), "design", path, required=tuple(_DESIGN_KEYS))
-    design = {}
-    for dname, keys in _DESIGN_KEYS.items():
-        d = _table(des, dname, path)
-        _check_keys(d, keys + ("source",), f"design.{dname}", path, required=keys)
-        design[dname] = {k: _number(d[k], f"design.{dname}.{k}", path, positive=True) for k in keys}
-        if "source" in d:
-            sources[f"design.{dname}"] = _string(d["source"], f"design.{dname}.source", path)
-    for dname, d in design.items():  # the numbers of a D-region (wtmrc.design builds it)
-        if d["alpha_min"] >= d["alpha_max"]:
-            raise _err(path, f"design.{dname}", f"alpha_min must be smaller than alpha_max, got alpha_min = "
-                                                f"{d['alpha_min']:g} >= alpha_max = {d['alpha_max']:g}")
-        try:
-            check_in_range("theta", d["theta"], 0.0, math.pi / 2, low_open=True, unit="rad")
-        except ValueError as exc:
-            raise _err(path, f"design.{dname}", str(exc)) from None
+    design = _design_table(data, path, sources)
 
     par = _table(data, "parameters", path)
     _check_keys(par, tuple(PARAMETER_UNITS), "parameters", path, required=tuple(PARAMETER_UNITS))

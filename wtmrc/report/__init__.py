@@ -32,8 +32,7 @@ _EXPORTS = {
         "frt_electrical_study", "frt_electrical_runs", "case_rows", "damping_by_controller", "damping_rows",
     ),
     "figures": (
-        "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",
-        "mrc_diagram_model", "comparison_figures",
+        "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "mrc_diagram_model",
     ),
     "wtmrc.exceptions": ("UnknownGroupError",),
     "studies": (

@@ -1,7 +1,7 @@
 """The computations behind the book's chapters that a cell would otherwise spell out.
 
-The chapters call these functions, and ``wtmrc.report.figures`` calls the
-same ones to redraw their figures (``wtmrc figures``); the drawing is in
+The chapters call these functions, and the command ``wtmrc figures`` calls
+the same ones to redraw their figures; the drawing is in
 ``wtmrc.report.plots``, which only takes what is computed here.
 
 - Design (``book/design.md``): :func:`design_study` solves the two controllers'
