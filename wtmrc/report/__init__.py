@@ -33,12 +33,12 @@ _EXPORTS = {
         "SENSITIVITY", "SENSITIVITY_DURATION", "frt_sensitivity_study", "sensitivity_by",
     ),
     "figures": (
-        "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "make",
-        "mrc_diagram_model", "comparison_figures",
+        "FigureSpec", "FIGURES", "GROUPS", "check_groups", "files", "spec", "save", "mrc_diagram_model",
     ),
     "wtmrc.exceptions": ("UnknownGroupError",),
     "studies": (
         "DESIGN_CONTROLLERS", "design_study", "design_summary_rows", "torque_row_pu", "design_torque_rows",
+        "regulator_input_map", "torsion_gain_range", "step_halving_difference",
         "design_certificate_rows", "drive_train_mode_rows", "frt_summary_rows", "design_tracking_spread",
         "controllability_rows", "coordinates_rows",
         "steady_drift", "COMPARISON_SEEDS", "COMPARISON_TURBULENT", "COMPARISON_FAULT_END",
