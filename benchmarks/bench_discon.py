@@ -1,39 +1,32 @@
 """Cost of NREL's ROSCO through the DISCON interface: one call, and a 100 s turbulent run.
 
 Run with ``.venv/bin/python benchmarks/bench_discon.py`` (about half a minute; needs the ``rosco``
-wheel). Prints, best of five (a shared machine):
+wheel). Prints medians of repeated runs (and the best; a shared machine):
 
-* one DISCON call from the simulator (:meth:`wtmrc.control.discon.DisconController.command` at a
-  call step: the records written, the library called with its standard output redirected, the
-  demands read), and the bare library call for comparison (target: at most 20 us a call);
-* a 100 s turbulent run at 16 m/s with ``rosco`` (10,001 calls; target: at most 0.3 s), and the
-  same run with a controller that only returns held demands: the cost of the simulator's Python
-  loop alone, which the DISCON run cannot go below.
+* one DISCON call from the simulator's compiled kernel, which calls the library itself (the
+  records written, the library called, the demands read): the 100 s run with ROSCO called every
+  10 ms less the same run with ROSCO called every 10 s, per call saved; the Python loop's call
+  (:meth:`wtmrc.control.discon.DisconController.command`, for a subclass or without numba); and
+  the bare library call (target: at most 20 us a call);
+* a 100 s turbulent run at 16 m/s with ``rosco`` (10,001 calls; target: at most 0.3 s) in the
+  compiled kernel, and the same run through the Python loop.
 """
 
 from _timing import timed
 
+from wtmrc.control.discon import DisconController
 from wtmrc.plant.turbine import default_aerodynamics, nrel5mw, operating_point
 from wtmrc.study import registry, scenarios
 
 
-class _Hold:
-    """The cheapest Python controller: the initial demands, held (the Python loop's floor)."""
+class _PythonLoop(DisconController):
+    """ROSCO through the simulator's Python loop (a subclass is not compiled)."""
 
-    state_names = ()
 
-    def initial_state(self, x_plant0, u0, z0, refs0):
-        self.u = tuple(u0)
-        return ()
-
-    def command(self, t, xc, x_plant, z, refs):
-        return self.u
-
-    def derivatives(self, t, xc, x_plant, z, refs, u_cmd, u_applied):
-        return ()
-
-    def reference_output(self, t, xc, refs):
-        return refs
+def _rosco(cls=DisconController, interval=None):
+    c = registry.build("rosco")
+    return cls(c.library, c.infile, params=c.params, interval=c.interval if interval is None else interval,
+               performance_table=c.performance_table, settings=c.settings)
 
 
 def call_cost(n=20000):
@@ -62,15 +55,22 @@ def call_cost(n=20000):
     return per_call, per_raw
 
 
+def _run(controller, duration=100.0):
+    return lambda: scenarios.turbulent(16.0, seed=1, duration=duration, controller=controller())
+
+
 def main():
     per_call, per_raw = call_cost()
-    print(f"one DISCON call from the simulator: median {per_call * 1e6:.1f} us (bare library call {per_raw * 1e6:.1f} us; "
-          f"target <= 20 us)")
-    scenarios.turbulent(16.0, seed=1, duration=1.0, controller="rosco")  # warm-up
-    rosco, rosco_best, _ = timed(lambda: scenarios.turbulent(16.0, seed=1, duration=100.0, controller="rosco"))
-    hold = timed(lambda: scenarios.turbulent(16.0, seed=1, duration=40.0, controller=_Hold()))[0] * 2.5
-    print(f"100 s turbulent run with rosco: median {rosco:.3f} s, best {rosco_best:.3f} s (target <= 0.3 s); the "
-          f"simulator's Python loop alone (held demands, 40 s scaled to 100 s): median {hold:.3f} s")
+    _run(_rosco, 1.0)()  # warm-up (compiles the kernel if its cache is cold)
+    rosco, rosco_best, _ = timed(_run(_rosco))
+    sparse = timed(_run(lambda: _rosco(interval=10.0)))[0]
+    python, python_best, _ = timed(_run(lambda: _rosco(_PythonLoop)), 3)
+    kernel_call = (rosco - sparse) / (10001 - 11)
+    print(f"one DISCON call from the compiled kernel: {kernel_call * 1e6:.1f} us (the run calling every 10 ms less "
+          f"the run calling every 10 s, per call); from the Python loop: median {per_call * 1e6:.1f} us; the bare "
+          f"library call {per_raw * 1e6:.1f} us (target <= 20 us)")
+    print(f"100 s turbulent run with rosco: median {rosco:.3f} s, best {rosco_best:.3f} s in the compiled kernel "
+          f"(target <= 0.3 s); through the Python loop: median {python:.3f} s, best {python_best:.3f} s")
 
 
 if __name__ == "__main__":

@@ -68,6 +68,16 @@ def clib(tmp_path_factory):
     return d
 
 
+class PythonLoopDiscon(DisconController):
+    """The same controller run by the simulator's Python loop (a subclass is not compiled)."""
+
+
+@pytest.fixture(params=["compiled", "python"])
+def discon_class(request):
+    """The DISCON controller as the compiled kernel runs it (it calls the library itself) and as the Python loop does."""
+    return DisconController if request.param == "compiled" else PythonLoopDiscon
+
+
 def _infile(tmp_path, mode, log=None):
     path = tmp_path / f"{mode}.in"
     path.write_text(f"{mode} {'' if log is None else log}\n")
@@ -87,9 +97,9 @@ def _op(v):
 # --------------------------------------------------------------------------------------
 
 
-def test_call_sequence_interval_and_end(clib, tmp_path):
+def test_call_sequence_interval_and_end(clib, tmp_path, discon_class):
     log = tmp_path / "calls.log"
-    c = DisconController(clib / "libhold.so", _infile(tmp_path, "hold", log), interval=0.03)
+    c = discon_class(clib / "libhold.so", _infile(tmp_path, "hold", log), interval=0.03)
     r = simulate(c, 16.0, duration=0.3)
     rows = _log(log)
     status, t = rows[:, 0], rows[:, 1]
@@ -139,9 +149,10 @@ def _infile_named(tmp_path, name, log):
     return path
 
 
-def test_library_stdout_goes_to_the_scratch_directory(clib, tmp_path):
-    code = ("import sys; from wtmrc.control.discon import DisconController; from wtmrc.sim.simulator import simulate; "
-            f"c = DisconController({str(clib / 'libhold.so')!r}, {str(_infile(tmp_path, 'print'))!r}); "
+@pytest.mark.parametrize("subclass", ["", "class C(DisconController): pass\nDisconController = C\n"])
+def test_library_stdout_goes_to_the_scratch_directory(clib, tmp_path, subclass):
+    code = ("import sys; from wtmrc.control.discon import DisconController; from wtmrc.sim.simulator import simulate\n"
+            f"{subclass}c = DisconController({str(clib / 'libhold.so')!r}, {str(_infile(tmp_path, 'print'))!r}); "
             "r = simulate(c, 16.0, duration=0.05); print('done')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout == "done\n"
@@ -168,13 +179,14 @@ def test_bad_libraries_are_refused(clib, tmp_path):
         simulate(c, 16.0, duration=0.1)
 
 
-def test_failure_during_the_run_and_warning(clib, tmp_path):
-    c = DisconController(clib / "libhold.so", _infile(tmp_path, "fail"))
+def test_failure_during_the_run_and_warning(clib, tmp_path, discon_class):
+    c = discon_class(clib / "libhold.so", _infile(tmp_path, "fail"))
     with pytest.raises(DisconFailed, match=r"failed at t = 0.5 s: stopped at half a second") as info:
         simulate(c, 16.0, duration=1.0)
     assert info.value.time == pytest.approx(0.5)
     assert isinstance(info.value, RuntimeError)
-    c = DisconController(clib / "libhold.so", _infile(tmp_path, "warn"))
+    assert c.scratch_directory is None
+    c = discon_class(clib / "libhold.so", _infile(tmp_path, "warn"))
     with pytest.warns(RuntimeWarning, match="just a warning") as record:
         simulate(c, 16.0, duration=0.2)
     assert len(record) == 1
@@ -219,9 +231,9 @@ def test_specs_are_checked_and_picklable(clib, tmp_path, monkeypatch):
 # --------------------------------------------------------------------------------------
 
 
-def test_measured_discon_gets_the_sensor_readings(clib, tmp_path):
+def test_measured_discon_gets_the_sensor_readings(clib, tmp_path, discon_class):
     log = tmp_path / "m.log"
-    c = DisconController(clib / "libhold.so", _infile(tmp_path, "hold", log))
+    c = discon_class(clib / "libhold.so", _infile(tmp_path, "hold", log))
     w = with_measurements(c, "estimated", seed=7)
     assert isinstance(w, MeasuredDiscon)
     r = simulate(w, 16.0, duration=0.2, output_dt=0.01)
@@ -290,3 +302,18 @@ def test_rosco_montecarlo_on_two_workers(rosco, tmp_path):
     assert len(result.runs) == 2
     assert not any(r.diverged for r in result.runs)
     assert result.workers == 2
+
+
+@pytest.mark.parametrize("measurements", ["ideal", "estimated"])
+def test_rosco_compiled_equals_the_python_loop(rosco, measurements):
+    """The kernel's own DISCON call gives the Python loop's run bit for bit: same records, same call times."""
+    results = []
+    for cls in (DisconController, PythonLoopDiscon):
+        c, wind, options = turbulent_run(14.0, seed=3, duration=30.0, controller="rosco")
+        own = cls(c.library, c.infile, params=c.params, interval=c.interval,
+                  performance_table=c.performance_table, settings=c.settings)
+        results.append(simulate(with_measurements(own, measurements, seed=3), wind, **options))
+    compiled, python = results
+    assert not compiled.diverged and compiled.message == python.message
+    for name in ("pitch_deg", "generator_torque", "rotor_speed", "torsion_angle"):
+        np.testing.assert_array_equal(compiled[name], python[name], err_msg=name)

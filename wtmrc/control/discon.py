@@ -31,6 +31,7 @@ NREL's ROSCO: :func:`rosco_library` finds ``libdiscon.so`` of the PyPI wheel
 from __future__ import annotations
 
 import _ctypes
+import contextlib
 import ctypes
 import importlib.util
 import math
@@ -42,8 +43,11 @@ import warnings
 import weakref
 from pathlib import Path
 
+import numpy as np
+
 from wtmrc._validation import check_positive
 from wtmrc.control import avrswap as R
+from wtmrc.control import discon_step as D
 from wtmrc.exceptions import DisconFailed, DisconInputError
 from wtmrc.plant.turbine import nrel5mw
 
@@ -55,14 +59,6 @@ DEFAULT_INTERVAL = 0.01
 #: Keys of a ROSCO-format parameter file whose value is a file name (relative to that file): the copy
 #: of the parameter file in the scratch directory names a copy of each file there instead.
 FILE_KEYS = ("PerfFileName", "OL_Filename")
-
-# zero-based indices of the records written on every call
-_STATUS, _TIME = R.STATUS - 1, R.TIME - 1
-_PITCH = (R.BLADE1_PITCH - 1, R.BLADE2_PITCH - 1, R.BLADE3_PITCH - 1)
-_PITCH_NOW, _P_SHAFT, _P_EL = R.DEMANDED_PITCH_CURRENT - 1, R.SHAFT_POWER - 1, R.ELECTRICAL_POWER - 1
-_W_G, _W_R, _T_G, _V = R.GENERATOR_SPEED - 1, R.ROTOR_SPEED - 1, R.GENERATOR_TORQUE - 1, R.HUB_WIND_SPEED - 1
-_AZIMUTH = R.AZIMUTH - 1
-_OUT_PITCH, _OUT_TORQUE = R.DEMANDED_PITCH - 1, R.DEMANDED_GENERATOR_TORQUE - 1
 
 _FILE_LINE = re.compile(r'^(\s*)"([^"]*)"(\s*!\s*(\w+).*)$')
 _VALUE_LINE = re.compile(r'^(\s*)(\S+)(\s+!\s*(\w+).*)$')
@@ -134,23 +130,39 @@ class _Instance:
             self.close()
             raise
         self.swap = (ctypes.c_float * R.SWAP_SIZE)()
-        self.fail = ctypes.c_int(0)
+        self.fail = (ctypes.c_int32 * 1)()
         self.infile = ctypes.create_string_buffer(os.fsencode(name))
         self.outname = ctypes.create_string_buffer(os.fsencode(str(self.directory / "discon")))
         self.message = ctypes.create_string_buffer(R.MESSAGE_SIZE)
-        self.args = (self.swap, ctypes.byref(self.fail), self.infile, self.outname, self.message)
+        self.warning = ctypes.create_string_buffer(R.MESSAGE_SIZE)
+        self.args = (self.swap, self.fail, self.infile, self.outname, self.message)
+        # what the flat functions of wtmrc.control.discon_step index (the ctypes arrays themselves: faster
+        # to index one element than numpy views)
+        self.views = (self.swap, self.fail, self.message, self.warning)
 
-    def call(self) -> int:
-        """One call of ``DISCON``, the library's standard output into the scratch directory; ``aviFAIL``."""
-        self.fail.value = 0
+    def addresses(self) -> tuple:
+        """The addresses of ``DISCON`` and of its buffers, in the row's order (``D_FN`` to ``D_WARNING``)."""
+        named = (("DISCON", ctypes.cast(self.fn, ctypes.c_void_p).value), ("avrSWAP", ctypes.addressof(self.swap)),
+                 ("aviFAIL", ctypes.addressof(self.fail)), ("accINFILE", ctypes.addressof(self.infile)),
+                 ("avcOUTNAME", ctypes.addressof(self.outname)), ("avcMSG", ctypes.addressof(self.message)),
+                 ("the warning's copy", ctypes.addressof(self.warning)))
+        return tuple(D.check_address(name, a) for name, a in named)
+
+    @contextlib.contextmanager
+    def output_redirected(self):
+        """File descriptor 1 into the scratch directory's ``stdout.txt`` while the block runs, flushed after."""
         os.dup2(self.stdout, 1)
         try:
-            self.fn(*self.args)
+            yield
+        finally:
             for flush in self.flushes:  # buffered output written now, into the file, not at exit
                 flush(None)
-        finally:
             os.dup2(self.saved, 1)
-        return self.fail.value
+
+    def call(self) -> None:
+        """One call of ``DISCON``, the library's standard output into the scratch directory."""
+        with self.output_redirected():
+            self.fn(*self.args)
 
     def close(self) -> None:
         handle, self.handle = self.handle, None
@@ -385,53 +397,39 @@ class DisconController:
         s[R.INFILE_LENGTH - 1] = len(run.infile.value) + 1
         s[R.OUTNAME_LENGTH - 1] = len(run.outname.value) + 1
         n = p.n_G
-        self._shaft = (n * n * p.k_S, n * n * p.d_S, 1.0 / n)
-        self._eta = p.eta_el
-        self._azimuth = 0.0
-        self._warned = False
-        self._step = 0
-        self._sample_at_start = False
-        self._every = 0  # interval / dt, known from the second step on
-        self._t = 0.0
-        self._v = math.nan
-        self._beta = math.nan
+        row = self._row = [0.0] * D.D_SIZE  # a list: the Python loop indexes it faster than an array
+        row[D.D_FN:D.D_WARNING + 1] = run.addresses()
+        row[D.D_INTERVAL] = self.interval
+        row[D.D_SHAFT_K], row[D.D_SHAFT_D], row[D.D_INV_N] = n * n * p.k_S, n * n * p.d_S, 1.0 / n
+        row[D.D_ETA] = p.eta_el
+        row[D.D_BETA] = row[D.D_V] = math.nan
         return run
 
     def _call(self, status: int, t: float, x, readings) -> tuple:
         """Fill the per-call records, call the library, check ``aviFAIL``; the demands ``(pitch, torque)``."""
         run = self._run
-        s = run.swap
-        w_g, w_r, beta, T_g = readings
-        s[_STATUS] = status
-        s[_TIME] = t
-        s[_PITCH[0]] = beta
-        s[_PITCH[1]] = beta
-        s[_PITCH[2]] = beta
-        s[_PITCH_NOW] = self._beta
-        k_s, d_s, inv_n = self._shaft
-        s[_P_SHAFT] = (k_s * x[2] + d_s * (x[0] - x[1] * inv_n)) * x[0]
-        s[_P_EL] = self._eta * T_g * w_g
-        s[_W_G] = w_g
-        s[_W_R] = w_r
-        s[_T_G] = T_g
-        s[_V] = self._v
-        s[_AZIMUTH] = self._azimuth
-        fail = run.call()
-        if fail:
-            self._failed(fail, status, t)
-        self._t = t
-        self._azimuth = (self._azimuth + x[0] * self.interval) % (2.0 * math.pi)
-        return (s[_OUT_PITCH], s[_OUT_TORQUE])
+        row = self._row
+        sw, fail, message, warning = run.views
+        D.discon_records(row, sw, fail, status, t, x[0], x[1], x[2], *readings)
+        run.call()
+        D.discon_answer(row, sw, fail, message, warning, status, t, x[0])
+        self._report()
+        return (row[D.D_PITCH_DEMAND], row[D.D_TORQUE_DEMAND])
 
-    def _failed(self, fail: int, status: int, t: float) -> None:
-        text = _text(self._run.message) or f"aviFAIL = {fail} without a message"
-        if fail > 0:
-            if not self._warned:
-                self._warned = True
-                warnings.warn(f"DISCON library {self.name} at t = {t:.6g} s: {text}", RuntimeWarning, stacklevel=4)
+    def _report(self) -> None:
+        """Warn once for the first warning the row holds; raise for a failure it holds."""
+        row = self._row
+        if row[D.D_WARNED] == 1.0:
+            row[D.D_WARNED] = 2.0  # shown
+            text = _text(self._run.warning) or "aviFAIL > 0 without a message"
+            warnings.warn(f"DISCON library {self.name} at t = {row[D.D_WARN_T]:.6g} s: {text}", RuntimeWarning,
+                          stacklevel=5)
+        if row[D.D_FAIL] == 0.0:
             return
+        status, t = row[D.D_FAIL_STATUS], float(row[D.D_FAIL_T])
+        text = _text(self._run.message) or f"aviFAIL = {int(row[D.D_FAIL])} without a message"
         self.close()
-        if status == 0:
+        if status == 0.0:
             raise DisconInputError(f"DISCON library {self.name} rejected its first call"
                                    f"{'' if self.infile is None else f' with {str(self.infile)!r}'}: {text}")
         raise DisconFailed(f"DISCON library {self.name} failed at t = {t:.6g} s: {text}", time=t)
@@ -446,17 +444,18 @@ class DisconController:
         """
         x = tuple(float(a) for a in x_plant0)
         self._start()
-        self._beta = float(u0[0])
-        self._v = float(z0)
-        self._u = self._call(0, 0.0, x, (x[1], x[0], self._beta, x[3]))
-        self._sample_at_start = bool(sample_at_start)
+        row = self._row
+        row[D.D_BETA] = float(u0[0])
+        row[D.D_V] = float(z0)
+        self._call(0, 0.0, x, (x[1], x[0], row[D.D_BETA], x[3]))
+        row[D.D_SAMPLE_AT_START] = 1.0 if sample_at_start else 0.0
         return ()
 
     def plant_inputs(self, t, u_applied, wind_speed) -> None:
         """What the simulator's loop passes before each :meth:`command`: the pitch and torque demand
         applied over the previous step (``u0`` at ``t = 0``) and the hub wind speed at ``t``."""
-        self._beta = u_applied[0]
-        self._v = wind_speed
+        self._row[D.D_BETA] = u_applied[0]
+        self._row[D.D_V] = wind_speed
 
     def command(self, t, xc, x_plant, z, refs, *, readings=None):
         """The held demands; every ``interval`` the library's new ones.
@@ -464,20 +463,14 @@ class DisconController:
         ``readings`` (``(omega_g, omega_r, beta, T_g)``), if given, replace the true values of
         ``x_plant`` and the applied pitch in the records (the sensor wrapper's latest sample).
         """
-        step = self._step
-        self._step = step + 1
-        if step == 0:
-            if self._sample_at_start:
-                self._u = self._call(1, t, x_plant, readings)
-            return self._u
-        if self._every == 0:
-            self._every = self._steps_per_call(t)
-        if step % self._every:
-            return self._u
-        if readings is None:
-            readings = (x_plant[1], x_plant[0], self._beta, x_plant[3])
-        self._u = self._call(1, t, x_plant, readings)
-        return self._u
+        row = self._row
+        if row[D.D_EVERY] == 0.0 and row[D.D_STEP] == 1.0:
+            row[D.D_EVERY] = self._steps_per_call(t)
+        if D.discon_due(row):
+            if readings is None:
+                readings = (x_plant[1], x_plant[0], row[D.D_BETA], x_plant[3])
+            return self._call(1, t, x_plant, readings)
+        return (row[D.D_PITCH_DEMAND], row[D.D_TORQUE_DEMAND])
 
     def _steps_per_call(self, dt: float) -> int:
         k = round(self.interval / dt)
@@ -494,6 +487,25 @@ class DisconController:
         """``refs``: a DISCON has no reference model (ROSCO ignores the torque reference)."""
         return refs
 
+    # ------------------------------------------------------------------ the compiled kernel
+    def kernel_row(self, dt: float) -> np.ndarray:
+        """The run's row (:mod:`wtmrc.control.discon_step`) for the compiled kernel, which calls the library
+        itself: after :meth:`initial_state`, with the communication interval in steps of ``dt``.
+
+        Raises :class:`DisconInputError` (before the run) if the interval is no whole multiple of ``dt``.
+        """
+        self._row[D.D_EVERY] = self._steps_per_call(dt)
+        return np.array(self._row)
+
+    def kernel_output(self):
+        """A context manager: the library's standard output into its scratch directory while the kernel runs."""
+        return self._run.output_redirected()
+
+    def kernel_finished(self, row) -> None:
+        """The kernel's row back: warn for a warning, raise :class:`DisconFailed` for a failure (module docstring)."""
+        self._row = [float(a) for a in row[:D.D_SIZE]]
+        self._report()
+
     def finish(self, t) -> None:
         """The last call (``STATUS = -1``) at time ``t`` with the last records, then :meth:`close`.
 
@@ -502,12 +514,14 @@ class DisconController:
         if self._run is None:
             return
         try:
-            s = self._run.swap
-            s[_STATUS] = -1
-            s[_TIME] = t
-            fail = self._run.call()
-            if fail:
-                self._failed(fail, -1, float(t))
+            run = self._run
+            sw, fail, message, warning = run.views
+            sw[D.I_STATUS] = -1
+            sw[D.I_TIME] = t
+            fail[0] = 0
+            run.call()
+            D.discon_answer(self._row, sw, fail, message, warning, -1, float(t), 0.0)
+            self._report()
         finally:
             self.close()
 

@@ -23,11 +23,18 @@ from wtmrc.design.pdc import FLAT_HEADER, law_command
 from wtmrc.plant.memberships import segment
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
-#: and those two on estimated measurements (:class:`wtmrc.measure.measured.EstimatedMeasurements`
-#: around them).
-KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST = 0, 1, 2, 3, 4
+#: those two on estimated measurements (:class:`wtmrc.measure.measured.EstimatedMeasurements`
+#: around them), and a DISCON library (:class:`wtmrc.control.discon.DisconController`, whose entry
+#: point the compiled kernel calls: :mod:`wtmrc.control.discon_step`) on ideal and on measured signals
+#: (:class:`wtmrc.measure.discon_sensors.MeasuredDiscon` around it).
+KIND_PYTHON, KIND_MRC, KIND_PI, KIND_MRC_EST, KIND_PI_EST, KIND_DISCON, KIND_DISCON_MEASURED = 0, 1, 2, 3, 4, 5, 6
 #: The inner law's kind of an estimated kind (``kind - ESTIMATED``).
 ESTIMATED = 2
+
+
+def is_estimated(kind) -> bool:
+    """Whether ``kind`` is a built-in law on estimated measurements (``KIND_MRC_EST``, ``KIND_PI_EST``)."""
+    return kind == KIND_MRC_EST or kind == KIND_PI_EST
 
 # --------------------------------------------------------------------------------------
 # The MRC PDC controller's row: a head, the reference model, then PDCLaw.flat()
@@ -220,5 +227,5 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 #: The laws the kernel compiles (in this order; each may call the ones before it).
-LAW_FUNCTIONS = ("mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
+LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                  "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives")

@@ -12,7 +12,11 @@ the same noise.
 
 from __future__ import annotations
 
+import numpy as np
+
+from wtmrc.control import discon_step as D
 from wtmrc.control.discon import DisconController
+from wtmrc.measure import steps as layout
 from wtmrc.measure.sensors import NREL5MW_SENSORS, Sensors, SensorSettings, sample_due
 from wtmrc.plant.turbine import nrel5mw
 
@@ -117,6 +121,30 @@ class MeasuredDiscon:
 
     def reference_output(self, t, xc, refs):
         return refs
+
+    def kernel_rows(self, dt: float, n_steps: int):
+        """``(DISCON row, sensor row)`` for the simulator's compiled kernel, or ``None`` where this wrapper
+        runs as Python (a sample period other than ``dt``, or a subclass of DisconController inside).
+
+        After :meth:`initial_state`. The sensor row is :mod:`wtmrc.measure.steps`' layout with the
+        sensors' part only (:meth:`wtmrc.measure.sensors.Sensors.write_kernel_row`): the kernel takes
+        sample ``j`` at step ``j`` with the same readings (``_est_read``) as ``Sensors.measure``.
+        """
+        if type(self.discon) is not DisconController or abs(dt - self.period) > 1e-12 * self.period:
+            return None
+        row = self.discon.kernel_row(dt)
+        row[D.D_ROTOR_MEASURED] = 1.0 if self.sensor_settings.rotor_speed_measured else 0.0
+        row[D.D_N_G] = self.params.n_G
+        n1 = int(n_steps) + 1
+        e = np.zeros(layout.E_HEAD + 8 * n1)  # the head, then the noise and the raw readings of n1 samples
+        self.sensors.write_kernel_row(e, layout.E_HEAD, n1)
+        return row, e
+
+    def kernel_output(self):
+        return self.discon.kernel_output()
+
+    def kernel_finished(self, row) -> None:
+        self.discon.kernel_finished(row)
 
     def finish(self, t) -> None:
         self.discon.finish(t)

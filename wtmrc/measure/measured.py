@@ -392,8 +392,6 @@ class EstimatedMeasurements:
         e[layout.E_M], e[layout.E_NR], e[layout.E_ACT], e[layout.E_ZG] = m, nr, obs.actuator_gain, self._premise_gain
         e[layout.E_LOST_AFTER], e[layout.E_DT] = obs.lost_after, obs.dt
         e[layout.E_C:layout.E_C + 9] = obs.coefficients
-        sensors = self.sensors
-        e[layout.E_SIG:layout.E_DEL + 4] = sensors.flat_parameters()  # E_SIG, E_Q, E_DEL: 4 each, in a row
         e[layout.E_ROW:layout.E_ROW + m] = rows
         # the reading each row is corrected with (its index in the sensors' order, SIGNALS)
         reading = {0: SIGNALS.index("rotor_speed"), 1: SIGNALS.index("generator_speed"),
@@ -404,8 +402,8 @@ class EstimatedMeasurements:
         e[layout.E_SINCE] = obs.outside_since
         if self._inputs is not None:
             e[layout.E_HAVE_IN], e[layout.E_PIN], e[layout.E_TIN] = 1.0, *self._inputs
-        e[layout.E_O_K], e[layout.E_O_CEN], e[layout.E_O_NOISE] = o_k, o_cen, o_noise
-        e[layout.E_O_RAW], e[layout.E_O_HIST] = o_raw, o_hist
+        e[layout.E_O_K], e[layout.E_O_CEN], e[layout.E_O_HIST] = o_k, o_cen, o_hist
+        self.sensors.write_kernel_row(e, o_noise, n1)
         e[layout.E_XH:layout.E_XH + 4] = self._xhat
         sf = self.speed_filter
         if sf is not None:
@@ -413,7 +411,6 @@ class EstimatedMeasurements:
             e[layout.E_SF_B:layout.E_SF_Y + 2] = sf.flat_parameters()  # E_SF_B, _A, _U, _Y: 3, 2, 2, 2 in a row
         e[o_k:o_cen] = obs.K.ravel()
         e[o_cen:o_noise] = obs.rules
-        e[o_noise:o_raw] = sensors.normals(n1).ravel()
         return e
 
     def kernel_finished(self, e) -> None:

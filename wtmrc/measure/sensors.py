@@ -59,6 +59,7 @@ import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
 from wtmrc.plant.turbine import nrel5mw
+from wtmrc.measure import steps as layout
 from wtmrc.measure.steps import sensor_reading
 
 __all__ = ["SENSOR_STREAM", "SIGNALS", "SensorSettings", "NREL5MW_SENSORS", "Measurement", "Sensors", "sample_due",
@@ -261,6 +262,20 @@ class Sensors:
             k = 0
         self._k = k + 4
         return self._block[k:k + 4]
+
+    def write_kernel_row(self, e, o_noise: int, n_samples: int) -> int:
+        """The sensors' part of a compiled kernel row ``e`` (:mod:`wtmrc.measure.steps`' layout); the offset after it.
+
+        Writes the noise levels, quanta and delays (``E_SIG``, ``E_Q``, ``E_DEL``), the
+        :meth:`normals` of ``n_samples`` samples from offset ``o_noise`` and, after them, room for as
+        many raw readings (the delay lines), with both offsets (``E_O_NOISE``, ``E_O_RAW``).
+        """
+        n = int(n_samples)
+        o_raw = o_noise + 4 * n
+        e[layout.E_SIG:layout.E_DEL + 4] = self.flat_parameters()  # E_SIG, E_Q, E_DEL: 4 each, in a row
+        e[layout.E_O_NOISE], e[layout.E_O_RAW] = o_noise, o_raw
+        e[o_noise:o_raw] = self.normals(n).ravel()
+        return o_raw + 4 * n
 
     def _stream(self) -> np.random.Generator:
         """A new generator at the start of this seed's sensor stream (module docstring)."""

@@ -30,13 +30,24 @@ Python path; results are the same to rounding.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import os
 import types
 
+import numpy as np
+
+from wtmrc.control import avrswap as _avrswap
+from wtmrc.control import discon_step as _discon_step
 from wtmrc.control import laws as _laws
 from wtmrc.control import speed_filter as _speed_filter
-from wtmrc.control.laws import ESTIMATED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON  # noqa: F401
+from wtmrc.control.discon_step import (
+    D_BETA, D_FAIL_BUF, D_FN, D_INFILE, D_MESSAGE, D_N_G, D_OUTNAME, D_PITCH_DEMAND, D_ROTOR_MEASURED, D_SWAP,
+    D_TORQUE_DEMAND, D_V, D_WARNING,
+)
+from wtmrc.control.laws import (  # noqa: F401
+    ESTIMATED, KIND_DISCON, KIND_DISCON_MEASURED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON,
+)
 from wtmrc.control.partial_load import derated_torque_reference as _derate_py
 from wtmrc.control.partial_load import partial_load_torque as _plt_py
 from wtmrc.design.pdc import law_command as _law_command_py
@@ -54,7 +65,12 @@ from wtmrc.plant.memberships import segment as _segment_py
 try:  # pragma: no cover - numba is a dependency; the fallback keeps the package importable
     if os.environ.get("WTMRC_NO_JIT", "") not in ("", "0"):
         raise ImportError("WTMRC_NO_JIT is set")
+    from llvmlite import ir as _ir
+    from numba import carray as _carray
     from numba import njit as _njit
+    from numba import types as _nbtypes
+    from numba.core import cgutils as _cgutils
+    from numba.extending import intrinsic as _intrinsic
 
     HAVE_NUMBA = True
 
@@ -108,6 +124,7 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
 #: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
 COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
                                  partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
+is_estimated = COMPILED_LAWS["is_estimated"]
 mrc_command = COMPILED_LAWS["mrc_command"]
 mrc_output = COMPILED_LAWS["mrc_output"]
 mrc_derivatives = COMPILED_LAWS["mrc_derivatives"]
@@ -257,6 +274,113 @@ def est_state(e, s, out):
 
 
 # --------------------------------------------------------------------------------------
+# A DISCON library (wtmrc.control.discon.DisconController): the kernel calls its entry point
+# ------------------------------------------------------------------------------------------
+# The run's row holds the addresses of DISCON and of its buffers (wtmrc.control.discon_step).
+# Compiled, two intrinsics turn an address into a pointer and call the entry point through it
+# (the C signature void(float*, int*, char*, char*, char*)); the Python twin does the same with ctypes.
+
+DISCON_STEPS = _compiled_copies(_discon_step, _discon_step.DISCON_FUNCTIONS, _jit_inline)
+discon_due = DISCON_STEPS["discon_due"]
+discon_records = DISCON_STEPS["discon_records"]
+discon_answer = DISCON_STEPS["discon_answer"]
+SWAP_SIZE = _avrswap.SWAP_SIZE
+MESSAGE_SIZE = _avrswap.MESSAGE_SIZE
+_DISCON_PY_SIGNATURE = ctypes.CFUNCTYPE(None, *(ctypes.c_void_p,) * 5)
+
+
+def _discon_call_py(fn, sw, fail, infile, outname, message):
+    _DISCON_PY_SIGNATURE(fn)(sw, fail, infile, outname, message)
+
+
+def _view_py(address, n, ctype):
+    return np.ctypeslib.as_array((ctype * n).from_address(address))
+
+
+def _f32_view_py(address, n):
+    return _view_py(address, n, ctypes.c_float)
+
+
+def _i32_view_py(address, n):
+    return _view_py(address, n, ctypes.c_int32)
+
+
+def _u8_view_py(address, n):
+    return _view_py(address, n, ctypes.c_uint8)
+
+
+if HAVE_NUMBA:
+    @_intrinsic
+    def _voidptr(typingctx, address):
+        """The address (an int64) as a ``void *``."""
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], _cgutils.voidptr_t)
+        return _nbtypes.voidptr(_nbtypes.int64), codegen
+
+    @_intrinsic
+    def _discon_call(typingctx, fn, sw, fail, infile, outname, message):
+        """``DISCON(avrSWAP, aviFAIL, accINFILE, avcOUTNAME, avcMSG)``, every argument an address (int64)."""
+        def codegen(context, builder, signature, args):
+            pointer = _cgutils.voidptr_t
+            entry = builder.inttoptr(args[0], _ir.FunctionType(_ir.VoidType(), [pointer] * 5).as_pointer())
+            builder.call(entry, [builder.inttoptr(a, pointer) for a in args[1:]])
+            return context.get_dummy_value()
+        return _nbtypes.void(*(_nbtypes.int64,) * 6), codegen
+
+    @_jit_inline
+    def _f32_view(address, n):
+        return _carray(_voidptr(address), (n,), np.float32)
+
+    @_jit_inline
+    def _i32_view(address, n):
+        return _carray(_voidptr(address), (n,), np.int32)
+
+    @_jit_inline
+    def _u8_view(address, n):
+        return _carray(_voidptr(address), (n,), np.uint8)
+else:  # pragma: no cover
+    _discon_call, _f32_view, _i32_view, _u8_view = _discon_call_py, _f32_view_py, _i32_view_py, _u8_view_py
+
+
+@_jit_inline
+def discon_command(cp, t, s, u, v, measured, e):
+    """A DISCON library's ``(beta_cmd, T_g_d)`` at ``t``: the held demands, or a call's new ones.
+
+    :meth:`wtmrc.control.discon.DisconController.command` compiled: the plant's inputs into the row
+    (the pitch applied over the previous step, the hub wind ``v``), the records
+    (:func:`~wtmrc.control.discon_step.discon_records`), the call, the answer
+    (:func:`~wtmrc.control.discon_step.discon_answer`). A failure of the library gives a non-finite
+    command (the run stops; its reason stays in the row). ``measured``: first the sensors' sample of
+    this step into ``e`` (:class:`wtmrc.measure.discon_sensors.MeasuredDiscon`: one sample a step),
+    whose readings the records get instead of the true values.
+    """
+    cp[D_BETA] = u[0]
+    cp[D_V] = v
+    if measured:
+        j = int(e[E_NS])
+        _est_read(e, s, u, j)
+        e[E_NS] = j + 1
+    if not discon_due(cp):
+        return cp[D_PITCH_DEMAND], cp[D_TORQUE_DEMAND]
+    a_sw = int(cp[D_SWAP])
+    a_fail = int(cp[D_FAIL_BUF])
+    a_message = int(cp[D_MESSAGE])
+    sw = _f32_view(a_sw, SWAP_SIZE)
+    fail = _i32_view(a_fail, 1)
+    if measured:
+        w_g = e[E_Y]
+        w_r = e[E_Y + 1] if cp[D_ROTOR_MEASURED] != 0.0 else w_g / cp[D_N_G]
+        discon_records(cp, sw, fail, 1, t, s[0], s[1], s[2], w_g, w_r, e[E_Y + 2], e[E_Y + 3])
+    else:
+        discon_records(cp, sw, fail, 1, t, s[0], s[1], s[2], s[1], s[0], u[0], s[3])
+    _discon_call(int(cp[D_FN]), a_sw, a_fail, int(cp[D_INFILE]), int(cp[D_OUTNAME]), a_message)
+    if not discon_answer(cp, sw, fail, _u8_view(a_message, MESSAGE_SIZE), _u8_view(int(cp[D_WARNING]), MESSAGE_SIZE),
+                         1, t, s[0]):
+        return math.nan, math.nan
+    return cp[D_PITCH_DEMAND], cp[D_TORQUE_DEMAND]
+
+
+# --------------------------------------------------------------------------------------
 # Any other controller (Python twin only; the compiled versions are never called)
 # --------------------------------------------------------------------------------------
 
@@ -308,7 +432,7 @@ def command(kind, cp, objs, r, t, s, w0, w1):
 
 @_jit
 def reference_output(kind, cp, objs, r, t, s, w0, w1):
-    if kind > ESTIMATED:  # the reference model does not see the measurements
+    if is_estimated(kind):  # the reference model does not see the measurements
         kind -= ESTIMATED
     if kind == KIND_MRC:
         return mrc_output(cp, s, w0, w1)
@@ -394,9 +518,12 @@ def record(kind, cp, objs, r, p, cq, ny, rec, j, t, v, s, beta, T_d, w0, w1, uc0
 
 
 @_jit_inline
-def _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh):
-    """The controller's ``(beta_cmd, T_g_d)`` at ``t``; an estimated kind first samples its sensors and estimators."""
-    if kind > ESTIMATED:  # sample the sensors, update the estimates, command on them
+def _controller_command(kind, cp, objs, r, t, s, u, v, p, cq, ny, w0, w1, e, sh):
+    """The controller's ``(beta_cmd, T_g_d)`` at ``t`` (hub wind ``v``); an estimated kind first samples its
+    sensors and estimators."""
+    if kind == KIND_DISCON or kind == KIND_DISCON_MEASURED:
+        return discon_command(cp, t, s, u, v, kind == KIND_DISCON_MEASURED, e)
+    if is_estimated(kind):  # sample the sensors, update the estimates, command on them
         if est_sample(e, t, s, u, p, cq, ny):
             est_state(e, s, sh)
             return command(kind - ESTIMATED, cp, objs, r, t, sh, w0, w1)
@@ -552,7 +679,8 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             w0 = REFS[r][2 * k]
             w1 = REFS[r][2 * k + 1]
             e = EST[r]
-            uc0, uc1 = _controller_command(kind, cp, objs, r, t, s, u, p, cq, ny, w0, w1, e, sh)
+            v = wr[k]
+            uc0, uc1 = _controller_command(kind, cp, objs, r, t, s, u, v, p, cq, ny, w0, w1, e, sh)
             fault = FAULT[r][k]
             hold_T = fault == 2
             if hold_T:
@@ -565,7 +693,6 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
                 INFO[r][1] = uc1
                 continue
             bx, by, _ = cq
-            v = wr[k]
             lam_t = s[0] * p[P_R] / v
             outside = not (bx[0] <= lam_t <= bx[len(bx) - 1] and by[0] <= beta <= by[len(by) - 1])
             ce = CE[r]
@@ -607,7 +734,7 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
+_KERNEL_FUNCTIONS = ("discon_command", "_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
                      "stage", "record", "_controller_command", "_actuate", "_rk4", "_record_converter", "_state_status",
                      "run_batch")
 
@@ -620,6 +747,8 @@ def _python_twin() -> types.SimpleNamespace:
     ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
     ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)
     ns.update({name: getattr(_converter, name) for name in _converter.CONVERTER_FUNCTIONS})
+    ns.update({name: getattr(_discon_step, name) for name in _discon_step.DISCON_FUNCTIONS})
+    ns.update(_discon_call=_discon_call_py, _f32_view=_f32_view_py, _i32_view=_i32_view_py, _u8_view=_u8_view_py)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
         f = getattr(f, "py_func", f)
@@ -664,7 +793,7 @@ def _dependency_stamp() -> str:
     import inspect
 
     h = hashlib.sha256()
-    for module in (_laws, _steps, _converter):  # whole modules: the compiled code reads their layout constants
+    for module in (_laws, _steps, _converter, _discon_step, _avrswap):  # whole modules: the compiled code reads their layout constants
         h.update(inspect.getsource(module).encode())
     for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic,
               _speed_filter.lowpass_step):
@@ -694,7 +823,7 @@ def _refresh_cache() -> None:
             pass
         compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
         for d in (compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + list(CONVERTER.values())
-                  + [bicubic, lowpass_step]):
+                  + list(DISCON_STEPS.values()) + [bicubic, lowpass_step]):
             if d is not None and hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)

@@ -102,9 +102,11 @@ from wtmrc._validation import (
     check_positive,
     check_size,
 )
+from wtmrc.control.discon import DisconController
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.exceptions import SimulationDiverged
+from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.plant.converter import C_H, C_N_SUB, X_SIZE, check_initial_power, converter_initial_state
 from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
 from wtmrc.plant.models import plant_coefficients, plant_rhs
@@ -469,6 +471,16 @@ def _kernel_law(run: _Run, controller, p, aero, dt, n_steps) -> None:
     run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
     run.cp = controller.kernel_parameters if compiled else np.zeros(1)
     run.est = np.zeros(1)
+    if K.HAVE_NUMBA and type(controller) is DisconController:  # the kernel calls the library itself
+        run.kind = K.KIND_DISCON
+        run.cp = controller.kernel_row(dt)
+        return
+    if K.HAVE_NUMBA and type(controller) is MeasuredDiscon:
+        rows = controller.kernel_rows(dt, n_steps)
+        if rows is not None:
+            run.kind = K.KIND_DISCON_MEASURED
+            run.cp, run.est = rows
+        return
     if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
         est = controller.kernel_estimator(p, aero, dt, n_steps)
         if est is not None:
@@ -738,6 +750,10 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
         S, U, NREC, STATUS, STOP, INFO = (np.array(a) for a in (Sl, Ul, NRl, STl, SPl, INl))
         REC = np.array(RECl)
         REC_EL = np.array(RELl)
+    elif kind in (K.KIND_DISCON, K.KIND_DISCON_MEASURED):
+        args = (CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every, REC, NREC, STATUS,
+                STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
+        _integrate_discon(K, group, args, CP, STATUS, STOP, n_steps * dt)
     elif threads > 1 and N > 1:
         import numba
 
@@ -751,13 +767,28 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
-    if kind > K.ESTIMATED:  # the estimators' state and history go back to their wrappers
+    if K.is_estimated(kind):  # the estimators' state and history go back to their wrappers
         for i, r in enumerate(group):
             r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
              INFO[i].tolist(), S[i].tolist(), U[i].tolist(),
              REC_EL[i, :NREC[i] * K.N_EL_COLUMNS].reshape(-1, K.N_EL_COLUMNS) if r.grid is not None else None)
             for i, r in enumerate(group)]
+
+
+def _integrate_discon(K, group, args, CP, STATUS, STOP, t_end) -> None:
+    """One group of DISCON runs through the compiled kernel (``args``: :func:`~wtmrc.sim.kernel.run_batch`'s
+    after ``kind``), on one thread, the libraries' standard output into the first run's scratch directory;
+    then each run's answer (a warning, a failure) and its last call."""
+    try:
+        with group[0].controller.kernel_output():
+            K.run_batch(group[0].kind, *args)
+        for i, r in enumerate(group):
+            r.controller.kernel_finished(CP[i])
+    except BaseException:
+        _close_controllers(group)
+        raise
+    _finish_controllers(group, STATUS, STOP, t_end)
 
 
 class _FedController:
