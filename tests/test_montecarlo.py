@@ -121,6 +121,7 @@ def test_a_real_divergence_is_reported():
         ({"duration": 0.0}, "duration"),
         ({"t_start": 50.0, "duration": 20.0}, "t_start"),
         ({"workers": 0}, "workers"),
+        ({"executor": "cluster"}, r"executor must be one of threads, processes .* got 'cluster'"),
     ],
 )
 def test_error_paths(kwargs, match):
@@ -129,12 +130,15 @@ def test_error_paths(kwargs, match):
         monte_carlo(**kwargs)
 
 
-def test_campaign_executor_threads_for_compiled_controllers_processes_for_discon():
+def test_campaign_executor_threads_with_numba_processes_when_asked():
     from wtmrc.sim.kernel import HAVE_NUMBA
 
-    assert mc.campaign_executor(("mrc-2dof", "pi"), 2) == ("threads" if HAVE_NUMBA else "processes")
-    assert mc.campaign_executor(("pi", "rosco"), 2) == "processes"
-    assert mc.campaign_executor("rosco", None) == "processes"
+    compiled = "threads" if HAVE_NUMBA else "processes"
+    assert mc.campaign_executor(("mrc-2dof", "pi"), 2) == compiled
+    assert mc.campaign_executor(("pi", "rosco"), 2) == compiled  # DISCON libraries run in the kernel too
+    assert mc.campaign_executor("rosco", None) == compiled
+    assert mc.campaign_executor("rosco", 2, executor="processes") == "processes"
+    assert mc.campaign_executor(("pi", "rosco"), 1, executor="processes") == "serial"
     assert mc.campaign_executor(("pi", "rosco"), 1) == "serial"
     assert mc.campaign_executor(("pi",), 1, "tcp://127.0.0.1:8786") == "cluster"
     assert set(mc.EXECUTORS) == {"serial", "threads", "processes", "cluster"}
@@ -279,9 +283,9 @@ def test_sizes_and_speeds_are_checked_before_any_run(kwargs, match):
         monte_carlo(progress=False, **kwargs)
 
 
-#: ``wtmrc montecarlo`` options of a campaign on threads (a compiled controller) and one on processes (DISCON).
+#: ``wtmrc montecarlo`` options of a campaign on threads (the default) and one on processes (a DISCON library).
 _ON = {"threads": ("--controllers", "pi"),
-       "processes": ("--controllers", "rosco", "--torque-reference", "rated")}
+       "processes": ("--controllers", "rosco", "--torque-reference", "rated", "--executor", "processes")}
 
 
 def _start_campaign(tmp_path, *extra, on="threads"):

@@ -17,9 +17,9 @@ Every output path is checked before the first run (exit 2). Each finished run
 is written at once to a run log next to the output, ``<--runs-csv or
 --csv>.partial``; Ctrl-C stops the campaign within a second or two (exit 130)
 and keeps the log, and ``--resume`` continues it without redoing the finished
-runs. The runs go to ``--workers`` threads of this process (the built-in MRC and PI
-controllers run in the compiled kernel, which releases the GIL), to a local Dask
-cluster of ``--workers`` processes for a DISCON controller (rosco, discon:LIB), or, with
+runs. The runs go to ``--workers`` threads of this process (the built-in controllers and
+DISCON libraries run in the compiled kernel, which releases the GIL), to a local Dask
+cluster of ``--workers`` processes with ``--executor processes``, or, with
 ``--scheduler tcp://HOST:PORT``, to an existing cluster started with ``dask
 scheduler`` and ``dask worker tcp://HOST:PORT`` (the same wtmrc installed on
 every worker); the files written are the same either way
@@ -39,7 +39,7 @@ from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbin
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
-from wtmrc.study.montecarlo import campaign_executor, monte_carlo
+from wtmrc.study.montecarlo import LOCAL_EXECUTORS, campaign_executor, monte_carlo
 from wtmrc.study.registry import is_discon, names
 from wtmrc.study.runlog import log_path_for
 from wtmrc.study.scenarios import TORQUE_REFERENCES
@@ -57,8 +57,11 @@ def add_arguments(parser):
     parser.add_argument("--t-start", type=float, default=None, metavar="T",
                         help="start of the metrics window in s (default: the whole run)")
     parser.add_argument("--workers", type=int, default=None, metavar="K",
-                        help="threads, or for a DISCON controller worker processes of a local Dask cluster "
+                        help="threads, or with --executor processes worker processes of a local Dask cluster "
                              "(default: 2 or the CPU count; 1: this thread alone)")
+    parser.add_argument("--executor", choices=LOCAL_EXECUTORS, default=None,
+                        help="threads (the default with numba) or processes (a local Dask cluster: for a DISCON "
+                             "library that is not safe on threads); same results")
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                         help="run on an existing Dask cluster (`dask scheduler`, `dask worker tcp://HOST:PORT`) "
                              "instead of a local one; same results")
@@ -97,13 +100,14 @@ def run(args) -> int:
         check_scheduler_address("--scheduler", args.scheduler)
     log_path = log_path_for(args.csv, args.runs_csv) if (args.csv or "").strip() else None
     paths = check_output_paths(**{"--csv": args.csv, "--runs-csv": args.runs_csv, "run log": log_path})
-    if campaign_executor(args.controllers, args.workers, args.scheduler) in ("processes", "cluster"):
+    if campaign_executor(args.controllers, args.workers, args.scheduler, args.executor) in ("processes", "cluster"):
         silence_logs()  # dask's: the command's stderr is the progress bar and one line of result
     result = monte_carlo(
         args.seeds, wind_speeds=args.wind, controllers=args.controllers, duration=args.duration,
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
         log_path=paths["run log"], resume=args.resume, measurements=args.measurements,
-        scheduler=args.scheduler, wind_field=args.wind_field, torque_reference=args.torque_reference,
+        scheduler=args.scheduler, executor=args.executor, wind_field=args.wind_field,
+        torque_reference=args.torque_reference,
     )
     try:
         text = result.summary_text(strict=args.strict)

@@ -5,8 +5,13 @@ from wtmrc) is a shared object with one C entry point,
 ``void DISCON(float *avrSWAP, int *aviFAIL, char *accINFILE, char *avcOUTNAME,
 char *avcMSG)``. :class:`DisconController` loads one with ``ctypes``, fills
 the records of :data:`wtmrc.control.avrswap.RECORDS` before each call and
-takes the pitch and torque demands back; the simulator's Python loop runs it
-(it is no built-in law of the compiled kernel).
+takes the pitch and torque demands back. The simulator's compiled kernel calls
+the library's entry point itself (:meth:`DisconController.kernel_row` gives it
+the addresses; :mod:`wtmrc.control.discon_step` holds the steps of a call, which
+the kernel and this class's own :meth:`~DisconController.command` both run), so
+a run with a DISCON library costs about what the library's calls cost; a
+subclass, or a simulator without numba, runs it through the Python loop, with
+the same results to the bit (tested).
 
 Each instance is its own library: a library keeps its state in static (Fortran
 ``SAVE``) variables, and ROSCO refuses a second initialisation, so every run
@@ -20,8 +25,10 @@ the end of the run (:meth:`~DisconController.finish`), by
 :meth:`~DisconController.close` or when the object is garbage collected, so
 nothing is left in the working directory. The library's standard output (ROSCO
 prints a banner, its warnings and a status line every 10 s) goes to a file
-there too: file descriptor 1 is redirected around each call (1 us a call; a
-thread of the same process printing during a call writes into that file).
+there too: file descriptor 1 is redirected while a library runs (around each
+call in the Python loop, around the whole run in the kernel; runs on several
+threads share one redirection, :data:`STANDARD_OUTPUT`, and a thread of the same
+process printing meanwhile writes into that file).
 
 NREL's ROSCO: :func:`rosco_library` finds ``libdiscon.so`` of the PyPI wheel
 ``rosco`` (:data:`ROSCO_INSTALL`); :mod:`wtmrc.study.registry` runs it as the
@@ -39,6 +46,7 @@ import os
 import re
 import shutil
 import tempfile
+import threading
 import warnings
 import weakref
 from pathlib import Path
@@ -108,13 +116,55 @@ def _text(buffer) -> str:
     return " ".join(buffer.value.decode("utf-8", "replace").split())
 
 
+class SharedRedirect:
+    """File descriptor 1 of the process, redirected while any DISCON library runs, restored when none does.
+
+    A library prints through file descriptor 1 (C's ``stdout``, Fortran's unit 6), which the whole
+    process shares, so runs on several threads (a Monte Carlo on threads) share one redirection:
+    the first of them to enter points descriptor 1 at its file, the others write there too, and
+    the last to leave restores it. A Python thread that prints meanwhile writes into that file.
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._count = 0
+        self._saved = None
+
+    @contextlib.contextmanager
+    def redirected(self, fd: int, flushes=()):
+        with self._lock:
+            if self._count == 0:
+                self._saved = os.dup(1)
+                os.dup2(fd, 1)
+            self._count += 1
+        try:
+            yield
+        finally:
+            for flush in flushes:  # buffered output written now, into the file, not at exit
+                flush(None)
+            with self._lock:
+                self._count -= 1
+                if self._count == 0:
+                    os.dup2(self._saved, 1)
+                    os.close(self._saved)
+                    self._saved = None
+
+
+#: The process's one redirection of file descriptor 1 (a resource of the process, so one object).
+STANDARD_OUTPUT = SharedRedirect()
+#: Held around a library's first and last calls: there a library reads and closes its files, and
+#: every loaded copy of a Fortran library shares one runtime, whose unit numbers two copies
+#: initialising at once on two threads could both take.
+LIFECYCLE_LOCK = threading.Lock()
+
+
 class _Instance:
     """One run's copy of the library: its scratch directory, handle, swap array and string buffers."""
 
     def __init__(self, library: Path, infile: Path | None, performance_table: Path | None, settings: dict):
         self.directory = Path(tempfile.mkdtemp(prefix="wtmrc-discon-"))
         self.handle = None
-        self.stdout = self.saved = None
+        self.stdout = None
         try:
             copy = self.directory / library.name
             shutil.copyfile(library, copy)
@@ -125,7 +175,6 @@ class _Instance:
             self.flushes = _flushes(lib)
             name = _copy_infile(infile, self.directory, performance_table, settings) if infile is not None else ""
             self.stdout = os.open(self.directory / "stdout.txt", os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
-            self.saved = os.dup(1)
         except BaseException:
             self.close()
             raise
@@ -148,16 +197,10 @@ class _Instance:
                  ("the warning's copy", ctypes.addressof(self.warning)))
         return tuple(D.check_address(name, a) for name, a in named)
 
-    @contextlib.contextmanager
     def output_redirected(self):
-        """File descriptor 1 into the scratch directory's ``stdout.txt`` while the block runs, flushed after."""
-        os.dup2(self.stdout, 1)
-        try:
-            yield
-        finally:
-            for flush in self.flushes:  # buffered output written now, into the file, not at exit
-                flush(None)
-            os.dup2(self.saved, 1)
+        """A context manager: file descriptor 1 into the scratch directory's ``stdout.txt`` while it runs
+        (:data:`STANDARD_OUTPUT`), the libraries' buffered output flushed at its end."""
+        return STANDARD_OUTPUT.redirected(self.stdout, self.flushes)
 
     def call(self) -> None:
         """One call of ``DISCON``, the library's standard output into the scratch directory."""
@@ -168,10 +211,9 @@ class _Instance:
         handle, self.handle = self.handle, None
         if handle is not None:
             _dlclose(handle)
-        for fd in (self.stdout, self.saved):
-            if fd is not None:
-                os.close(fd)
-        self.stdout = self.saved = None
+        if self.stdout is not None:
+            os.close(self.stdout)
+        self.stdout = None
         if self.directory is not None:
             shutil.rmtree(self.directory, ignore_errors=True)
             self.directory = None
@@ -447,7 +489,8 @@ class DisconController:
         row = self._row
         row[D.D_BETA] = float(u0[0])
         row[D.D_V] = float(z0)
-        self._call(0, 0.0, x, (x[1], x[0], row[D.D_BETA], x[3]))
+        with LIFECYCLE_LOCK:
+            self._call(0, 0.0, x, (x[1], x[0], row[D.D_BETA], x[3]))
         row[D.D_SAMPLE_AT_START] = 1.0 if sample_at_start else 0.0
         return ()
 
@@ -519,7 +562,8 @@ class DisconController:
             sw[D.I_STATUS] = -1
             sw[D.I_TIME] = t
             fail[0] = 0
-            run.call()
+            with LIFECYCLE_LOCK:
+                run.call()
             D.discon_answer(self._row, sw, fail, message, warning, -1, float(t), 0.0)
             self._report()
         finally:

@@ -474,6 +474,7 @@ class Aerodynamics:
         self.params = params
         self.performance = performance if performance is not None else RotorPerformance.nrel5mw()
         self._k = 0.5 * params.rho * math.pi * params.R**3
+        self._rated = None  # (params, performance, rated wind speed): rated_wind_speed's result, kept
 
     def tip_speed_ratio(self, v, omega_r):
         """``lambda = omega_r R / v``."""
@@ -581,9 +582,22 @@ def rated_wind_speed(aero: Aerodynamics) -> float:
     rotor-performance table, not from ``params.v_rated``: for the shipped NREL
     5 MW table it is about 11.45 m/s (the report's 11.4 m/s assumes c_P,max =
     0.482; the table's c_P,max is 0.466).
+
+    The root is solved once per ``aero`` (for its ``params`` and ``performance``) and kept: a
+    campaign asks for it thousands of times (every steady state, every estimator built).
     """
     p = aero.params
     perf = aero.performance
+    kept = getattr(aero, "_rated", None)
+    if kept is not None and kept[0] is p and kept[1] is perf:
+        return kept[2]
+    v = _rated_wind_speed(aero, p, perf)
+    if isinstance(aero, Aerodynamics):
+        aero._rated = (p, perf, v)
+    return v
+
+
+def _rated_wind_speed(aero, p, perf) -> float:
     omega = p.omega_r_rated
 
     def surplus(v):

@@ -17,6 +17,11 @@ The same source runs two ways:
   :func:`wtmrc.plant.memberships.segment`, :func:`wtmrc.design.pdc.law_command`,
   :func:`wtmrc.control.partial_load.partial_load_torque`,
   :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
+  A DISCON library (``KIND_DISCON``: :class:`wtmrc.control.discon.DisconController`,
+  ``KIND_DISCON_MEASURED``: :class:`wtmrc.measure.discon_sensors.MeasuredDiscon` around it)
+  runs compiled too: its row holds the addresses of the library's entry point and buffers,
+  and the kernel fills the records, calls the entry point through its address and reads
+  the demands (:func:`discon_command`, with :mod:`wtmrc.control.discon_step`'s steps);
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions and the laws uncompiled), for
   any other :class:`wtmrc.control.protocol.Controller` (``KIND_PYTHON``):

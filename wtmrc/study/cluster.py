@@ -1,8 +1,8 @@
 """The Dask cluster a Monte Carlo campaign runs on: a local one on this machine's cores, or an existing one.
 
-A campaign of the built-in controllers runs on threads and needs no cluster
-(:func:`wtmrc.study.montecarlo.campaign_executor`); one with a DISCON controller
-gets a local cluster, any campaign with ``--scheduler`` an existing one.
+A campaign runs on threads and needs no cluster when numba is installed
+(:func:`wtmrc.study.montecarlo.campaign_executor`); without numba, or with
+``--executor processes``, it gets a local cluster, and with ``--scheduler`` an existing one.
 :func:`open_cluster` gives a :class:`Cluster` (a ``distributed.Client`` and
 what the campaign needs to know about its workers) and closes it afterwards.
 This module knows nothing about runs; :mod:`wtmrc.study` submits its

@@ -37,15 +37,12 @@ Parallel runs and determinism
 The runs go in chunks (``CHUNK`` runs, ``run_chunk``) to ``workers`` workers
 (:func:`campaign_executor` says which):
 
-* ``"threads"``: threads of this process, when every controller runs in the
-  compiled kernel (the built-in MRC and PI controllers, :mod:`wtmrc.sim`), which
-  releases the GIL while it integrates: no process to start, nothing to import
-  again, so the campaign costs about its runs;
-* ``"processes"``: a local Dask cluster of single-threaded processes, when a
-  controller is a DISCON library (``rosco``, ``discon:LIB``): the simulator runs it
-  in its Python loop, which holds the GIL, and redirects the standard output of
-  the whole process around each call of the library, so its runs need processes
-  of their own;
+* ``"threads"``: threads of this process, when numba is installed: every built-in
+  controller and every DISCON library (``rosco``, ``discon:LIB``) runs in the compiled
+  kernel (:mod:`wtmrc.sim`), which releases the GIL while it integrates: no process to
+  start, nothing to import again, so the campaign costs about its runs;
+* ``"processes"``: a local Dask cluster of single-threaded processes, without numba or when
+  asked for (``executor="processes"``: a DISCON library that is not safe on threads);
 * ``"cluster"``: an existing Dask cluster (``scheduler="tcp://HOST:PORT"``,
   ``wtmrc montecarlo --scheduler``), whatever the controllers;
 * ``"serial"``: this thread alone (``workers=1``).
@@ -110,7 +107,7 @@ from wtmrc.study.runlog import (
     RunRecord,
     campaign_settings,
 )
-from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, is_discon, resolve
+from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
 from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run, turbulent_torque_steps
 
 
@@ -270,33 +267,52 @@ def run_chunk(tasks, specs, options) -> list:
     return [(index, rec) for (index, _), rec in zip(tasks, records)]
 
 
+#: The executors a campaign on this machine may be asked for (``monte_carlo(executor=...)``).
+LOCAL_EXECUTORS = ("threads", "processes")
 #: The executors of :func:`campaign_executor`.
 EXECUTORS = ("serial", "threads", "processes", "cluster")
 
 
-def campaign_executor(controllers, workers: int | None = None, scheduler: str | None = None) -> str:
+def campaign_executor(controllers, workers: int | None = None, scheduler: str | None = None,
+                      executor: str | None = None) -> str:
     """Where :func:`monte_carlo` runs a campaign of ``controllers`` (names), one of :data:`EXECUTORS`.
 
     ``"cluster"`` with a ``scheduler``; else ``"serial"`` (this thread) for ``workers=1``;
-    else ``"threads"`` (``workers`` threads of this process) when every controller runs in the
-    compiled kernel, which releases the GIL (numba installed, no DISCON library); else
-    ``"processes"`` (a local Dask cluster of ``workers`` processes). The results are the same.
-    A DISCON library runs in the simulator's Python loop, which holds the GIL (threads would take
-    as long as one; processes divide the time by their number), and its standard output is
-    redirected for the whole process around each call, which concurrent runs in threads would mix up.
+    else ``executor`` if given (``"threads"`` or ``"processes"``: :data:`LOCAL_EXECUTORS`); else
+    ``"threads"`` (``workers`` threads of this process) when numba is installed: every
+    built-in controller and every DISCON library then runs in the compiled kernel, which releases
+    the GIL (a DISCON library on measured signals whose sample period is not the step runs in the
+    Python loop, correct on threads but holding the GIL); else ``"processes"`` (a local Dask
+    cluster of ``workers`` processes). The results are the same.
+
+    On threads, each run of a DISCON library has its own loaded copy of it (its own static state),
+    the libraries' standard output shares one redirection of the process
+    (:data:`wtmrc.control.discon.STANDARD_OUTPUT`), and their first and last calls, where a
+    library opens and closes its files, take turns (:data:`wtmrc.control.discon.LIFECYCLE_LOCK`).
+    A library that keeps state outside its own copy (a file of a fixed name, a global of another
+    library it loads) needs ``executor="processes"`` (``--executor processes``).
     """
+    for name in (controllers,) if isinstance(controllers, str) else controllers:
+        check_controller_name(name)  # a campaign of unknown names goes nowhere
     if scheduler is not None:
         return "cluster"
     if workers == 1:
         return "serial"
-    if isinstance(controllers, str):
-        controllers = (controllers,)
-    if HAVE_NUMBA and not any(is_discon(name) for name in controllers):
-        return "threads"
-    return "processes"
+    if executor is not None:
+        return check_executor(executor)
+    return "threads" if HAVE_NUMBA else "processes"
 
 
-def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None) -> int:
+def check_executor(executor) -> str:
+    """``executor`` if it is one of :data:`LOCAL_EXECUTORS`, else ``ValueError`` naming them."""
+    if executor not in LOCAL_EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(LOCAL_EXECUTORS)} (or None: chosen by the controllers), "
+                         f"got {executor!r}")
+    return executor
+
+
+def _execute(pending, specs, options, workers: int, on_result, scheduler: str | None = None,
+             executor: str | None = None) -> int:
     """Run ``pending`` (a list of ``(index, task)``), calling ``on_result(index, record)`` as runs finish.
 
     The chunks (:data:`CHUNK` runs each, :func:`run_chunk`) go where
@@ -307,7 +323,7 @@ def _execute(pending, specs, options, workers: int, on_result, scheduler: str | 
     worker process that dies raises :class:`wtmrc.exceptions.WorkerDied`. Returns
     the number of workers.
     """
-    executor = campaign_executor(list(specs), workers, scheduler)
+    executor = campaign_executor(list(specs), workers, scheduler, executor)
     if executor == "serial":
         for item in pending:
             for i, rec in run_chunk([item], specs, options):
@@ -716,6 +732,7 @@ class CampaignOptions:
     scheduler: str | None = None
     wind_field: str = "point"
     torque_reference: str = "steps"
+    executor: str | None = None
 
     def __post_init__(self):
         check_measurements(self.measurements)
@@ -742,6 +759,8 @@ class CampaignOptions:
         self._set(workers=int(workers))
         if self.scheduler is not None:
             self._set(scheduler=check_scheduler_address("scheduler", self.scheduler))
+        if self.executor is not None:
+            check_executor(self.executor)
         self._check_speeds_in_range()
 
     def _set(self, **values):
@@ -801,6 +820,7 @@ def monte_carlo(
     scheduler: str | None = None,
     wind_field: str = "point",
     torque_reference: str = "steps",
+    executor: str | None = None,
 ) -> MonteCarloResult:
     """Run the turbulent scenario for every seed, mean wind speed and controller.
 
@@ -817,9 +837,8 @@ def monte_carlo(
     t_start : float, optional
         Start of the metrics window, s; default the whole record.
     workers : int, optional
-        Threads of this process, or, for a DISCON controller, worker processes
-        of a local Dask cluster (:func:`campaign_executor`); default
-        ``min(2, os.cpu_count())``. ``1`` runs in this thread. The result does
+        Threads of this process, or worker processes of a local Dask cluster
+        (:func:`campaign_executor`); default ``min(2, os.cpu_count())``. ``1`` runs in this thread. The result does
         not depend on it. Worker processes are started with the ``spawn`` method
         (safe in a notebook or a threaded program); in a script, call this
         function under ``if __name__ == "__main__":``.
@@ -828,6 +847,11 @@ def monte_carlo(
         prints it; see :mod:`wtmrc.study`): the runs go to its workers
         instead of a local cluster, ``workers`` is then ignored. The result is
         the same.
+    executor : {None, "threads", "processes"}
+        Where the runs go on this machine: ``None`` (default) lets
+        :func:`campaign_executor` choose (threads when numba is installed);
+        ``"processes"`` for a DISCON library that is not safe on threads. The
+        result is the same.
     progress : bool
         Show a tqdm progress bar on stderr.
     params : TurbineParameters, optional
@@ -878,7 +902,7 @@ def monte_carlo(
     from tqdm import tqdm
 
     c = CampaignOptions(seeds, wind_speeds, controllers, duration, t_start, workers, params, dt, turbine,
-                        measurements, scheduler, wind_field, torque_reference)
+                        measurements, scheduler, wind_field, torque_reference, executor)
     names, speeds, seed_tuple, duration, t_start, dt = (c.controllers, c.wind_speeds, c.seeds, c.duration,
                                                         c.t_start, c.dt)
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
@@ -916,7 +940,7 @@ def monte_carlo(
     try:
         if pending:
             specs = {n: campaign_controller(n, p, turbine) for n in names}
-            workers = _execute(pending, specs, options, workers, on_result, c.scheduler)
+            workers = _execute(pending, specs, options, workers, on_result, c.scheduler, c.executor)
     except KeyboardInterrupt:
 
         finished = sum(r is not None for r in results)
