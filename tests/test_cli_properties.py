@@ -76,7 +76,7 @@ def fast_leaves(monkeypatch):
     def short_simulate(controller, wind, *, duration=None, **kwargs):
         return real_simulate(controller, wind, duration=min(duration, 0.2) if duration else 0.2, **kwargs)
 
-    def fake_execute(pending, specs, options, workers, on_result, scheduler=None):
+    def fake_execute(pending, specs, options, workers, on_result, scheduler=None, executor=None):
         for i, (name, v, seed) in pending:
             metrics = {m: float(seed) for m in mc.SUMMARY_METRICS}
             on_result(i, mc.RunRecord(name, v, seed, False, "ok", metrics, 0.0))
