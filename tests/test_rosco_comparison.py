@@ -42,3 +42,16 @@ def test_exported_library_runs_beside_its_python_controller():
     assert math.isnan(worst["torque_settling_time_mean"])
     assert max(d for d in worst.values() if d == d) < 1e-5
     assert "largest relative difference" in str(tables.exported_check_table(check).data)
+
+
+def test_wind_field_rows_count_the_runs_that_end_early_and_why():
+    rows = rc.rosco_wind_field_rows(seeds=[4, 5], wind_speeds=[12.0])  # seed 4 leaves the IEA table on the point wind
+    assert [(r["wind_field"], r["wind_speed"], r["runs"]) for r in rows] == [("point", 12.0, 2),
+                                                                              ("rotor-effective", 12.0, 2)]
+    for r in rows:
+        assert r["ended_early"] == r["left_table"] + r["overspeed"] + r["other"] == len(r["seeds_ended"])
+    assert rows[0]["seeds_ended"] == [4] and rows[0]["left_table"] == 1
+    assert rows[1]["ended_early"] == 0
+    out = tables.rosco_wind_field_table(rows)
+    text = getattr(out, "data", out)
+    assert "rotor-effective" in text and "none" in text

@@ -14,7 +14,8 @@ _EXPORTS = {
         "monte_carlo_table", "turbine_parameter_table", "pitch_comparison_table", "rule_inputs_table",
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
         "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
-        "rosco_steady_table", "schedule_agreement_table", "exported_check_table", "frt_mechanical_table",
+        "rosco_steady_table", "rosco_wind_field_table", "schedule_agreement_table", "exported_check_table",
+        "frt_mechanical_table",
         "frt_electrical_table", "frt_damping_table", "frt_sensitivity_table", "turbine_parameters_table",
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
@@ -22,9 +23,9 @@ _EXPORTS = {
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
-        "EXPORT_SEEDS", "NO_SETTLING",
+        "EXPORT_SEEDS", "NO_SETTLING", "WIND_FIELD_SEEDS",
         "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
-        "exported_library_check",
+        "rosco_wind_field_rows", "exported_library_check",
     ),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",

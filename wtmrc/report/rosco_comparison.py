@@ -13,6 +13,8 @@ limits and wind as every other controller:
 - :func:`rosco_paired_runs` runs one turbulent wind under each controller;
 - :func:`rosco_monte_carlo` is the chapter's paired campaign, at rated torque
   (ROSCO has no torque-reference input);
+- :func:`rosco_wind_field_rows` runs ROSCO on the IEA 15 MW with the hub-height point wind and
+  with the rotor-effective wind, and counts the runs that end early;
 - :func:`exported_library_check` exports ``mrc-2dof`` as a DISCON library
   (:mod:`wtmrc.export`) and runs it in the same campaign harness beside the
   Python controller it came from.
@@ -33,6 +35,7 @@ from wtmrc.control.discon_schedule import (
 from wtmrc.control.pi_tuning import rosco_turbine_schedule, tune_pitch_pi
 from wtmrc.export.library import export_discon
 from wtmrc.plant.turbines import load_turbine
+from wtmrc.plant.wind import WIND_FIELDS
 from wtmrc.sim.simulator import operating_point, simulate
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.montecarlo import monte_carlo
@@ -53,6 +56,8 @@ __all__ = [
     "rosco_schedule_rows",
     "rosco_paired_runs",
     "rosco_monte_carlo",
+    "WIND_FIELD_SEEDS",
+    "rosco_wind_field_rows",
     "exported_library_check",
 ]
 
@@ -67,6 +72,8 @@ ROSCO_SEEDS = 50
 ROSCO_CONTROLLERS = ("mrc-2dof", "rosco", "pi-rosco")
 #: The controllers of the campaign on estimated measurements: the book's MRC and ROSCO.
 ESTIMATED_CONTROLLERS = ROSCO_CONTROLLERS[:2]
+#: Seeds per mean wind speed of the IEA 15 MW wind-field check.
+WIND_FIELD_SEEDS = 20
 #: Seeds per mean wind speed of the exported library's check.
 EXPORT_SEEDS = 10
 #: What an empty torque-settling cell of the chapter's campaigns means.
@@ -134,6 +141,29 @@ def rosco_monte_carlo(seeds=ROSCO_SEEDS, *, controllers=ROSCO_CONTROLLERS, measu
     """The chapter's paired campaign at rated torque (:func:`wtmrc.study.monte_carlo`, no progress bar)."""
     return monte_carlo(seeds, controllers=controllers, measurements=measurements, torque_reference="rated",
                        progress=False, **options)
+
+
+def rosco_wind_field_rows(turbine="iea15mw", seeds=WIND_FIELD_SEEDS, *, wind_fields=WIND_FIELDS, **options):
+    """ROSCO on ``turbine`` with each wind field: how many turbulent runs end early, and why.
+
+    One campaign per field (:func:`rosco_monte_carlo`'s settings, ``rosco`` only, seeds 1 to
+    ``seeds`` at each of the campaign's wind speeds). Returns one row per field and mean wind
+    speed: ``wind_field``, ``wind_speed`` (m/s), ``runs``, ``ended_early``, and the reasons:
+    ``left_table`` (the operating point left the rotor-performance table), ``overspeed`` (the
+    rotor speed passed the simulator's limit), ``other``; ``seeds_ended`` the seeds that did.
+    """
+    rows = []
+    for field in wind_fields:
+        mc = rosco_monte_carlo(seeds, controllers=("rosco",), turbine=turbine, wind_field=field, **options)
+        for v in mc.wind_speeds:
+            runs = [r for r in mc.runs if r.wind_speed == v]
+            ended = [r for r in runs if r.diverged]
+            table = sum("rotor-performance table" in r.message for r in ended)
+            speed = sum("rotor speed" in r.message for r in ended)
+            rows.append({"wind_field": field, "wind_speed": float(v), "runs": len(runs), "ended_early": len(ended),
+                         "left_table": table, "overspeed": speed, "other": len(ended) - table - speed,
+                         "seeds_ended": [r.seed for r in ended]})
+    return rows
 
 
 def exported_library_check(seeds=EXPORT_SEEDS, *, controller: str = "mrc-2dof", **options) -> dict:

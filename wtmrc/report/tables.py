@@ -50,6 +50,7 @@ __all__ = [
     "noise_sweep_table",
     "rosco_settings_table",
     "rosco_steady_table",
+    "rosco_wind_field_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -675,6 +676,15 @@ def rosco_steady_table(rows: Sequence[Mapping]):
                                  "pitch_error_deg": "difference (deg)"},
                           {"wind_speed": ".0f", "generator_speed_rpm": ".2f", "generator_torque_knm": ".3f",
                            "power_mw": ".4f", "pitch_deg": ".4f", "pitch_op_deg": ".4f", "pitch_error_deg": ".1e"})
+
+
+def rosco_wind_field_table(rows: Sequence[Mapping]):
+    """ROSCO's runs that end early, by wind field (:func:`~wtmrc.report.rosco_comparison.rosco_wind_field_rows`)."""
+    shown = [{**r, "seeds": ", ".join(str(s) for s in r["seeds_ended"]) or "none"} for r in rows]
+    return markdown_table(shown, {"wind_field": "wind field", "wind_speed": "v (m/s)", "runs": "runs",
+                                  "ended_early": "ended early", "left_table": "left the table",
+                                  "overspeed": "rotor speed > 1.3 p.u.", "seeds": "seeds"},
+                          {"wind_speed": ".0f"})
 
 
 def schedule_agreement_table(rows: Sequence[Mapping]):
