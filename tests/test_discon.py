@@ -11,6 +11,7 @@ import pytest
 
 from wtmrc.cli import main
 from wtmrc.control.discon import ROSCO_INSTALL, DisconController, rosco_library
+from wtmrc.control.discon_step import D_SAMPLE_EVERY
 from wtmrc.exceptions import DisconFailed, DisconInputError
 from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.sensors import NREL5MW_SENSORS, Sensors
@@ -316,4 +317,28 @@ def test_rosco_compiled_equals_the_python_loop(rosco, measurements):
     compiled, python = results
     assert not compiled.diverged and compiled.message == python.message
     for name in ("pitch_deg", "generator_torque", "rotor_speed", "torsion_angle"):
+        np.testing.assert_array_equal(compiled[name], python[name], err_msg=name)
+
+
+def test_rosco_iea15mw_on_sensors_compiled_equals_the_python_loop(rosco, monkeypatch):
+    """The IEA 15 MW's 2 ms step and the sensors' 10 ms period: the kernel samples every 5th step, as the loop does."""
+    from wtmrc.measure.sensors import turbine_sensors
+    from wtmrc.study.scenarios import run
+
+    t = load_turbine("iea15mw")
+
+    def one():
+        inner = build("rosco", t)
+        controller = with_measurements(inner, "estimated", seed=2, sensors=turbine_sensors(t.params), params=t.params)
+        return run("turbulent", wind_speed=14.0, seed=2, duration=10.0, controller=controller, turbine=t)
+
+    rows = []
+    original = MeasuredDiscon.kernel_rows
+    monkeypatch.setattr(MeasuredDiscon, "kernel_rows", lambda self, dt, n: rows.append(original(self, dt, n)) or rows[-1])
+    compiled = one()
+    assert rows and rows[0] is not None and rows[0][0][D_SAMPLE_EVERY] == 5  # it did run compiled
+    monkeypatch.setattr(MeasuredDiscon, "kernel_rows", lambda self, dt, n_steps: None)  # the Python loop
+    python = one()
+    assert not compiled.diverged
+    for name in ("pitch_deg", "generator_torque", "rotor_speed"):
         np.testing.assert_array_equal(compiled[name], python[name], err_msg=name)

@@ -34,12 +34,12 @@ __all__ = ["D_SIZE", "DISCON_FUNCTIONS", "check_address", "discon_answer", "disc
 #: ``1 / n_G`` and ``eta_el``; a failure's ``aviFAIL``, time and STATUS (0: none); warned (0: no, 1:
 #: not yet shown, 2: shown) and the time of the first warning; on measured signals (the sensor
 #: wrapper's compiled form): whether a rotor-speed sensor exists (else the rotor speed reads as the
-#: measured generator speed over ``n_G``) and ``n_G``.
+#: measured generator speed over ``n_G``), ``n_G``, and the sensors' sample period in steps.
 (D_FN, D_SWAP, D_FAIL_BUF, D_INFILE, D_OUTNAME, D_MESSAGE, D_WARNING, D_STEP, D_EVERY, D_SAMPLE_AT_START,
  D_AZIMUTH, D_INTERVAL, D_BETA, D_V, D_PITCH_DEMAND, D_TORQUE_DEMAND, D_SHAFT_K, D_SHAFT_D, D_INV_N, D_ETA,
- D_FAIL, D_FAIL_T, D_FAIL_STATUS, D_WARNED, D_WARN_T, D_ROTOR_MEASURED, D_N_G) = range(27)
+ D_FAIL, D_FAIL_T, D_FAIL_STATUS, D_WARNED, D_WARN_T, D_ROTOR_MEASURED, D_N_G, D_SAMPLE_EVERY) = range(28)
 #: Length of a DISCON run's row.
-D_SIZE = 27
+D_SIZE = 28
 #: The largest address a row holds exactly (a float64's integers).
 MAX_ADDRESS = 2**53
 

@@ -124,20 +124,24 @@ class MeasuredDiscon:
 
     def kernel_rows(self, dt: float, n_steps: int):
         """``(DISCON row, sensor row)`` for the simulator's compiled kernel, or ``None`` where this wrapper
-        runs as Python (a sample period other than ``dt``, or a subclass of DisconController inside).
+        runs as Python (a sample period that is no whole multiple of ``dt``, or a subclass of
+        DisconController inside).
 
         After :meth:`initial_state`. The sensor row is :mod:`wtmrc.measure.steps`' layout with the
         sensors' part only (:meth:`wtmrc.measure.sensors.Sensors.write_kernel_row`): the kernel takes
-        sample ``j`` at step ``j`` with the same readings (``_est_read``) as ``Sensors.measure``.
+        sample ``j`` at step ``j k`` (``k`` = period / ``dt``), the steps :func:`sample_due` gives, with
+        the same readings (``_est_read``) as ``Sensors.measure``.
         """
-        if type(self.discon) is not DisconController or abs(dt - self.period) > 1e-12 * self.period:
+        k = round(self.period / dt)
+        if type(self.discon) is not DisconController or k < 1 or abs(k * dt - self.period) > 1e-9 * self.period:
             return None
         row = self.discon.kernel_row(dt)
         row[D.D_ROTOR_MEASURED] = 1.0 if self.sensor_settings.rotor_speed_measured else 0.0
         row[D.D_N_G] = self.params.n_G
-        n1 = int(n_steps) + 1
-        e = np.zeros(layout.E_HEAD + 8 * n1)  # the head, then the noise and the raw readings of n1 samples
-        self.sensors.write_kernel_row(e, layout.E_HEAD, n1)
+        row[D.D_SAMPLE_EVERY] = k
+        n = int(n_steps) // k + 1
+        e = np.zeros(layout.E_HEAD + 8 * n)  # the head, then the noise and the raw readings of n samples
+        self.sensors.write_kernel_row(e, layout.E_HEAD, n)
         return row, e
 
     def kernel_output(self):

@@ -47,8 +47,8 @@ from wtmrc.control import discon_step as _discon_step
 from wtmrc.control import laws as _laws
 from wtmrc.control import speed_filter as _speed_filter
 from wtmrc.control.discon_step import (
-    D_BETA, D_FAIL_BUF, D_FN, D_INFILE, D_MESSAGE, D_N_G, D_OUTNAME, D_PITCH_DEMAND, D_ROTOR_MEASURED, D_SWAP,
-    D_TORQUE_DEMAND, D_V, D_WARNING,
+    D_BETA, D_FAIL_BUF, D_FN, D_INFILE, D_MESSAGE, D_N_G, D_OUTNAME, D_PITCH_DEMAND, D_ROTOR_MEASURED, D_SAMPLE_EVERY,
+    D_STEP, D_SWAP, D_TORQUE_DEMAND, D_V, D_WARNING,
 )
 from wtmrc.control.laws import (  # noqa: F401
     ESTIMATED, KIND_DISCON, KIND_DISCON_MEASURED, KIND_MRC, KIND_MRC_EST, KIND_PI, KIND_PI_EST, KIND_PYTHON,
@@ -356,12 +356,13 @@ def discon_command(cp, t, s, u, v, measured, e):
     (:func:`~wtmrc.control.discon_step.discon_records`), the call, the answer
     (:func:`~wtmrc.control.discon_step.discon_answer`). A failure of the library gives a non-finite
     command (the run stops; its reason stays in the row). ``measured``: first the sensors' sample of
-    this step into ``e`` (:class:`wtmrc.measure.discon_sensors.MeasuredDiscon`: one sample a step),
-    whose readings the records get instead of the true values.
+    this step into ``e`` (:class:`wtmrc.measure.discon_sensors.MeasuredDiscon`),
+    whose readings the records get instead of the true values (a sample every ``D_SAMPLE_EVERY`` steps,
+    held in between).
     """
     cp[D_BETA] = u[0]
     cp[D_V] = v
-    if measured:
+    if measured and cp[D_STEP] % cp[D_SAMPLE_EVERY] == 0.0:  # the sensors' sample of this step
         j = int(e[E_NS])
         _est_read(e, s, u, j)
         e[E_NS] = j + 1
