@@ -219,7 +219,7 @@ def test_partial_load_fallback_prevents_the_stall(params, schedule):
 
 
 def test_optimal_mode_constant_matches_the_report(params):
-    from wtmrc.control.partial_load import optimal_mode_constant
+    from wtmrc.plant.operating_strategy import optimal_mode_constant
 
     # NREL report (Jonkman et al. 2009, sec. 7.4): 0.0255764 N m/rpm^2 with c_P = 0.482;
     # the table's c_P,max is 0.466, so K is about 0.466/0.482 of it (and lambda* differs a little).
@@ -269,7 +269,8 @@ def test_a_zeta_that_would_flip_the_sign_of_kp_is_refused(capsys):
 
 
 def test_derated_torque_reference_is_the_operators_above_the_band_and_optimal_mode_below(params):
-    from wtmrc.control.partial_load import DERATING_BAND, derated_torque_reference, optimal_mode_constant
+    from wtmrc.control.partial_load import DERATING_BAND, derated_torque_reference
+    from wtmrc.plant.operating_strategy import optimal_mode_constant
 
     c2 = optimal_mode_constant(params) * params.omega_g_rated**2 / params.T_g_rated
     w_ref, T_ref = params.omega_g_rated, params.T_g_rated

@@ -9,7 +9,7 @@ _EXPORTS = {
     "discon": ("DisconController", "ROSCO_INSTALL", "rosco_library"),
     "protocol": ("Controller",),
     "partial_load": (
-        "optimal_mode_constant", "partial_load_torque", "DERATING_BAND", "derated_torque_reference",
+        "partial_load_torque", "DERATING_BAND", "derated_torque_reference",
     ),
     "speed_filter": (
         "ROSCO_NREL5MW_CORNER", "ROSCO_NREL5MW_FILTER_ORDER", "LowPassFilter", "lowpass_step",

@@ -21,6 +21,7 @@ import math
 from wtmrc.control.partial_load import derated_torque_reference, partial_load_torque
 from wtmrc.design.pdc import FLAT_HEADER, law_command
 from wtmrc.plant.memberships import segment
+from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
 #: those two on estimated measurements (:class:`wtmrc.measure.measured.EstimatedMeasurements`
@@ -50,7 +51,7 @@ MRC_HEAD = 11
 #: length of ``x_bar``; the rules start at ``FLAT_HEADER``.
 LAW_N, LAW_NB = 0, 1
 #: The slip-speed ratio of the MRC controller's partial-load fallback.
-MRC_SLIP = 1.0 / 1.1
+MRC_SLIP = SLIP_SPEED_RATIO
 
 # --------------------------------------------------------------------------------------
 # The gain-scheduled PI baseline's row: a head, then the schedule

@@ -8,11 +8,12 @@ import numpy as np
 
 from wtmrc._validation import check_finite, check_increasing
 from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_torque_reference
-from wtmrc.control.partial_load import DERATING_BAND, optimal_mode_constant
+from wtmrc.control.partial_load import DERATING_BAND
 from wtmrc.control.protocol import FlatLawController
 from wtmrc.design.mrc import ReferenceModel
 from wtmrc.design.pdc import PDCLaw
 from wtmrc.plant.models import rule_operating_points
+from wtmrc.plant.operating_strategy import optimal_mode_constant
 from wtmrc.plant.turbine import default_aerodynamics, nrel5mw
 
 

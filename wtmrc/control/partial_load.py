@@ -2,35 +2,13 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
-from wtmrc.plant.turbine import Aerodynamics, TurbineParameters
-
-
-def optimal_mode_constant(params: TurbineParameters, aero: Aerodynamics | None = None) -> float:
-    """``K = rho pi R**5 c_P,max / (2 lambda*^3 n_G**3)`` in N m / (rad/s)^2 (generator side).
-
-    The optimal-mode torque law ``T_g = K omega_g**2`` of the NREL 5 MW baseline
-    (Jonkman et al. 2009, section 7.4), with ``c_P,max`` and ``lambda*`` the
-    peak of the table along fine pitch (refined on a 2001-point TSR grid): 2.31
-    N m s^2 for the shipped table (the report: 0.0255764 N m/rpm^2 = 2.332 N m s^2
-    with its c_P,max = 0.482).
-    """
-    aero = aero if aero is not None else Aerodynamics(params)
-    perf = aero.performance
-    grid = np.linspace(*perf.tsr_range, 2001)
-    cp = perf.power_coefficient(grid, np.full_like(grid, params.beta_min))
-    k = int(np.argmax(cp))
-    return float(params.rho * math.pi * params.R**5 * cp[k] / (2.0 * grid[k] ** 3 * params.n_G**3))
-
 
 def partial_load_torque(omega_g: float, omega_g_ref: float, T_g_ref: float, c2: float,
-                        slip_speed_ratio: float = 1.0 / 1.1) -> float:
+                        slip_speed_ratio: float) -> float:
     """The NREL 5 MW baseline's region-2 / 2.5 torque relative to the references.
 
-    ``T_g,ref * max(c_2 r**2, (r - r_s) / (1 - r_s))`` with ``r = omega_g / omega_g,ref``
+    ``T_g,ref * max(c_2 r**2, (r - r_s) / (1 - r_s))`` with ``r = omega_g / omega_g,ref`` and
+    ``r_s = slip_speed_ratio`` (the report's value: :data:`wtmrc.plant.operating_strategy.SLIP_SPEED_RATIO`)
     (Jonkman et al. 2009, NREL/TP-500-38060, section 7.4; see :class:`PIBaseline`).
     The fallback torque limit of the PI baseline and of the MRC controllers
     (:class:`wtmrc.control.MRCPDCController`, ``partial_load``).
@@ -56,7 +34,7 @@ def derated_torque_reference(omega_g: float, omega_g_ref: float, T_g_ref: float,
         T_g,ref * c_2 r**2                          for r <= r_lo
 
     ``c_2 r**2`` is the optimal-mode law of the NREL 5 MW baseline in p.u. of the
-    reference (:func:`optimal_mode_constant`, Jonkman et al. 2009, section 7.4), the
+    reference (:func:`wtmrc.plant.operating_strategy.optimal_mode_constant`, Jonkman et al. 2009, section 7.4), the
     torque at which the rotor neither stalls nor races in partial load; the band is
     the region 2.5 transition, put below the speed dips of full-load operation
     (which stay above 0.95 p.u. at 14-18 m/s) so that it leaves the full-load

@@ -82,7 +82,6 @@ import numpy as np
 from wtmrc._validation import check_finite, check_positive
 from wtmrc.control.laws import KIND_PI, pi_command, pi_derivatives
 from wtmrc.control.laws import pi_gains as _law_gains
-from wtmrc.control.partial_load import optimal_mode_constant
 from wtmrc.control.protocol import FlatLawController
 from wtmrc.control.pi_tuning import (
     SCHEDULE_VARIABLES,
@@ -90,6 +89,7 @@ from wtmrc.control.pi_tuning import (
     PIGainSchedule,
     tune_pitch_pi,
 )
+from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO, optimal_mode_constant
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
 
 
@@ -137,7 +137,7 @@ class PIBaseline(FlatLawController):
 
     with ``c_2 = K omega_g,rated**2 / T_g,rated``, ``K = rho pi R**5 c_P,max /
     (2 lambda*^3 n_G**3)`` the optimal-mode constant from the table's peak
-    power coefficient at fine pitch (0.81 for this table), and ``r_s = 1/1.1``
+    power coefficient at fine pitch (0.77 for this table), and ``r_s = 1/1.1``
     (the line of region 2.5 reaches zero torque at the synchronous speed of a
     10 % slip, as in Jonkman's baseline). With rated references this is
     Jonkman's law; above rated it is inactive. Without it
@@ -219,7 +219,7 @@ class PIBaseline(FlatLawController):
         self._constant_power = torque_mode == "constant_power"
         self.partial_load = bool(partial_load)
         self.region3_pitch = self.beta_min + math.radians(1.0)
-        self.slip_speed_ratio = 1.0 / 1.1
+        self.slip_speed_ratio = SLIP_SPEED_RATIO
         self.k_optimal = optimal_mode_constant(params, aero)
         self.c2 = self.k_optimal * params.omega_g_rated**2 / params.T_g_rated
         self._sync_kernel_parameters()

@@ -9,7 +9,7 @@ _EXPORTS = {
     "turbine": (
         "TurbineParameters", "nrel5mw", "turbine_table", "RotorPerformance", "Aerodynamics", "OperatingPoint",
         "steady_state", "operating_point", "full_load_operating_points", "full_load_range",
-        "rated_wind_speed", "PowerCurve", "power_curve", "report_steady_state", "steady_state_comparison",
+        "rated_wind_speed", "fine_pitch_peak", "PowerCurve", "power_curve", "report_steady_state", "steady_state_comparison",
         "pitch_comparison", "RPM", "BETA_MIN_LIMIT",
     ),
     "cq_table": ("bicubic", "PiecewiseBicubic", "cq_table_of"),
@@ -17,6 +17,12 @@ _EXPORTS = {
         "OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel", "plant_coefficients", "plant_rhs",
     ),
     "converter": ("ConverterParameters", "MAX_SUBSTEP", "OUTPUT_NAMES", "simulate_converter"),
+    "operating_strategy": (
+        "SLIP_SPEED_RATIO", "REPORT_CUT_IN_GENERATOR_SPEED", "REPORT_REGION2_GENERATOR_SPEED",
+        "REPORT_OPTIMAL_MODE_CONSTANT", "REGIONS", "optimal_mode_constant", "OperatingStrategy",
+        "operating_strategy", "strategy_range", "region_boundaries", "strategy_operating_point",
+        "strategy_operating_points", "strategy_curve",
+    ),
     "ts": ("DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"),
     "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs", "rule_index"),
     "wind": (

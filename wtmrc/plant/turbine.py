@@ -45,6 +45,7 @@ __all__ = [
     "full_load_operating_points",
     "full_load_range",
     "rated_wind_speed",
+    "fine_pitch_peak",
     "PowerCurve",
     "power_curve",
     "report_steady_state",
@@ -542,6 +543,33 @@ class OperatingPoint:
     def pitch_deg(self) -> float:
         return math.degrees(self.pitch)
 
+    @classmethod
+    def at(cls, aero: Aerodynamics, wind_speed: float, rotor_speed: float, pitch: float,
+           generator_torque: float) -> "OperatingPoint":
+        """The operating point of given wind, rotor speed, pitch (rad) and generator torque.
+
+        The aerodynamic torque and its partial derivatives come from ``aero``; whether the
+        point is a steady state (``rotor_torque = n_G generator_torque``) is the caller's
+        business (:func:`operating_point` and
+        :func:`wtmrc.plant.operating_strategy.strategy_operating_point` solve for one).
+        """
+        p = aero.params
+        v, omega_r, beta, T_g = wind_speed, rotor_speed, pitch, generator_torque
+        T_r, d_v, d_w, d_b = aero.rotor_torque_partials(v, omega_r, beta)
+        return cls(
+            wind_speed=float(v),
+            rotor_speed=float(omega_r),
+            pitch=float(beta),
+            generator_torque=float(T_g),
+            rotor_torque=float(T_r),
+            generator_speed=float(omega_r * p.n_G),
+            tsr=float(omega_r * p.R / v),
+            dTr_dwind=float(d_v),
+            dTr_drotor_speed=float(d_w),
+            dTr_dpitch=float(d_b),
+            electrical_power=float(p.eta_el * T_g * omega_r * p.n_G),
+        )
+
     def as_json(self) -> dict:
         """The keys of ``wtmrc operating-points --json``."""
         return {
@@ -556,21 +584,7 @@ class OperatingPoint:
 
 
 def _operating_point(aero: Aerodynamics, v: float, omega_r: float, beta: float, T_g: float) -> OperatingPoint:
-    p = aero.params
-    T_r, d_v, d_w, d_b = aero.rotor_torque_partials(v, omega_r, beta)
-    return OperatingPoint(
-        wind_speed=float(v),
-        rotor_speed=float(omega_r),
-        pitch=float(beta),
-        generator_torque=float(T_g),
-        rotor_torque=float(T_r),
-        generator_speed=float(omega_r * p.n_G),
-        tsr=float(omega_r * p.R / v),
-        dTr_dwind=float(d_v),
-        dTr_drotor_speed=float(d_w),
-        dTr_dpitch=float(d_b),
-        electrical_power=float(p.eta_el * T_g * omega_r * p.n_G),
-    )
+    return OperatingPoint.at(aero, v, omega_r, beta, T_g)
 
 
 def rated_wind_speed(aero: Aerodynamics) -> float:
@@ -749,7 +763,7 @@ def power_curve(aero: Aerodynamics, wind_speeds=None) -> PowerCurve:
         check_in_range("wind_speed", v, p.v_cut_in, p.v_cut_out, unit="m/s (cut-in..cut-out)")
     v_full = rated_wind_speed(aero)
     partial = Aerodynamics(p, aero.performance.with_outside("clamp"))
-    _, tsr_opt, _ = _peak_at_beta_min(aero.performance, p.beta_min)
+    _, tsr_opt, _ = fine_pitch_peak(aero.performance, p.beta_min)
     out = {k: np.empty(speeds.size) for k in ("omega", "beta", "tg", "pel", "tsr", "region")}
     for n, v in enumerate(speeds):
         if v >= v_full:
@@ -767,8 +781,13 @@ def power_curve(aero: Aerodynamics, wind_speeds=None) -> PowerCurve:
     return PowerCurve(speeds, out["omega"], out["beta"], out["tg"], out["pel"], out["tsr"], out["region"].astype(int))
 
 
-def _peak_at_beta_min(perf: RotorPerformance, beta_min: float) -> tuple[float, float, float]:
-    """Largest c_P along ``pitch = beta_min`` (refined between grid points)."""
+def fine_pitch_peak(perf: RotorPerformance, beta_min: float) -> tuple[float, float, float]:
+    """Largest c_P along ``pitch = beta_min``: ``(c_P,max, lambda*, beta_min)``.
+
+    Searched on 2001 tip-speed ratios spanning the table (finer than its 0.5 grid). The
+    partial-load laws (:func:`power_curve`, the optimal-mode constant of
+    :func:`wtmrc.plant.operating_strategy.optimal_mode_constant`) run at this peak.
+    """
     grid = np.linspace(*perf.tsr_range, 2001)
     cp = perf.power_coefficient(grid, np.full_like(grid, beta_min))
     k = int(np.argmax(cp))
