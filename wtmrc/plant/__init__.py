@@ -23,7 +23,9 @@ _EXPORTS = {
         "operating_strategy", "strategy_range", "region_boundaries", "strategy_operating_point",
         "strategy_operating_points", "strategy_curve",
     ),
-    "ts": ("DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"),
+    "ts": ("DEFAULT_RULES", "PREMISES", "TSModel", "approximation_error", "approximation_error_peaks",
+           "perturbed_approximation_error"),
+    "region_ts": ("MIN_REGION_RULES", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"),
     "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs", "rule_index"),
     "wind": (
         "REFERENCE_TURBULENCE_INTENSITY", "REFERENCE_WIND_SPEED", "EOG_SHAPE_MAX", "EOG_SHAPE_MIN",

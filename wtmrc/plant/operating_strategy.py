@@ -299,8 +299,13 @@ def strategy_operating_point(aero: Aerodynamics, wind_speed: float,
     lo, hi = strategy_range(aero, strategy)
     v = check_in_range("wind_speed", wind_speed, lo, hi,
                        unit="m/s (cut-in to cut-out, where the rotor-performance table holds the steady state)")
-    v_rated = rated_wind_speed(aero)
-    if v >= v_rated:
+    return _solve(aero, strategy, v)
+
+
+def _solve(aero: Aerodynamics, strategy: OperatingStrategy, v: float) -> OperatingPoint:
+    """The steady state at ``v``, already checked to lie inside :func:`strategy_range`."""
+    p = aero.params
+    if v >= rated_wind_speed(aero):
         return steady_state(aero, v)
     residual = _balance(aero, strategy, v)
     w_lo = strategy.cut_in_speed / p.n_G
@@ -320,7 +325,7 @@ def strategy_operating_points(aero: Aerodynamics, wind_speeds,
     for v in speeds:
         check_in_range("wind_speed", v, lo, hi,
                        unit="m/s (cut-in to cut-out, where the rotor-performance table holds the steady state)")
-    return [strategy_operating_point(aero, float(v), strategy) for v in speeds]
+    return [_solve(aero, strategy, float(v)) for v in speeds]
 
 
 def strategy_curve(aero: Aerodynamics, wind_speeds=None, strategy: OperatingStrategy | None = None) -> PowerCurve:

@@ -1,7 +1,9 @@
-"""Takagi-Sugeno model from local linearisation along the full-load region.
+"""Takagi-Sugeno model from local linearisation along steady operating points.
 
 The nonlinear model is linearised at steady operating points ``c_0,i`` (one per
-rule, premise ``z = v`` the wind speed) and the submodels are blended by
+rule; the paper's premise ``z = v``, the wind speed, along the full-load region;
+other premises of :data:`PREMISES` and any operating points with
+:meth:`TSModel.from_operating_points`) and the submodels are blended by
 triangular membership functions (paper eqs. ``Cont_TS_System`` and
 ``Cont_TS_System_with_affine_terms``)::
 
@@ -14,15 +16,37 @@ operating point (there it is zero, since each ``c_0,i`` is an equilibrium).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
+from itertools import product
 
 import numpy as np
 
-from wtmrc._validation import check_finite, check_increasing
+from wtmrc._validation import check_finite, check_increasing, check_positive
 from wtmrc.plant.memberships import TriangularMemberships, rule_index
 from wtmrc.plant.turbine import OperatingPoint, full_load_operating_points, steady_state
 
-__all__ = ["DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"]
+__all__ = ["DEFAULT_RULES", "PREMISES", "TSModel", "approximation_error", "approximation_error_peaks",
+           "perturbed_approximation_error"]
+
+#: The premise variables a TS model can be scheduled on, name -> what it is. Each is a function of
+#: the state, the inputs and the wind (:meth:`TSModel.premise_value`):
+#:
+#: * ``"wind_speed"``: ``v``, the paper's premise (a controller gets it from an estimator);
+#: * ``"rotor_speed"``: ``omega_r`` (rad/s), measured;
+#: * ``"tip_speed_ratio"``: ``omega_r R / v``, the c_Q surface's own coordinate;
+#: * ``"speed_and_pitch"``: ``omega_r / omega_r,rated + (beta - beta_min) / (1 rad)``, both
+#:   measured: the rotor speed where the pitch rests at fine, the pitch where the speed rests at
+#:   rated, so it grows along a strategy that holds one of them still in each region.
+#:
+#: The rules' premise values must increase strictly along the operating points
+#: (:meth:`TSModel.from_operating_points` refuses otherwise).
+PREMISES = {
+    "wind_speed": "wind speed v (m/s)",
+    "rotor_speed": "rotor speed omega_r (rad/s)",
+    "tip_speed_ratio": "tip-speed ratio omega_r R / v",
+    "speed_and_pitch": "omega_r / omega_r,rated + (beta - beta_min) / rad",
+}
 
 #: Default rule set, the premise values (wind speeds, m/s) of the operating points.
 #: 12 to 25 m/s in 1 m/s steps: the full-load region the paper's scenarios use
@@ -51,6 +75,8 @@ class TSModel:
     operating_points : tuple of OperatingPoint
     model : object
         The nonlinear model the submodels were linearised from.
+    premise : str
+        The premise variable, a key of :data:`PREMISES` (``"wind_speed"`` by default).
     """
 
     rules: np.ndarray
@@ -68,6 +94,7 @@ class TSModel:
     memberships: TriangularMemberships
     operating_points: tuple = field(default=())
     model: object = None
+    premise: str = "wind_speed"
 
     @classmethod
     def from_model(cls, model, rules=DEFAULT_RULES) -> "TSModel":
@@ -87,9 +114,42 @@ class TSModel:
             full-load region.
         """
         centers = check_increasing("rules", rules, min_length=1)
-        ops = full_load_operating_points(model.aero, centers)
-        mats = [model.jacobians(*model.equilibrium(op)) for op in ops]
+        return cls.from_operating_points(model, full_load_operating_points(model.aero, centers))
+
+    @classmethod
+    def from_operating_points(cls, model, operating_points, premise: str = "wind_speed") -> "TSModel":
+        """Linearise ``model`` at the given steady operating points, one rule each.
+
+        Parameters
+        ----------
+        model : OneMassModel, DriveTrainModel or DriveTrainActuatorModel
+        operating_points : sequence of OperatingPoint
+            Steady states (e.g. :func:`wtmrc.plant.operating_strategy.strategy_operating_points`),
+            in the order of their premise values.
+        premise : str
+            A key of :data:`PREMISES`; each rule's centre is its operating point's premise value.
+
+        Raises
+        ------
+        ValueError
+            If ``premise`` is unknown, or the premise values do not increase strictly along the
+            operating points (naming the first two rules that break it): a premise that stays
+            constant over part of the trajectory cannot tell those rules apart.
+        """
+        if premise not in PREMISES:
+            raise ValueError(f"premise must be one of {', '.join(map(repr, PREMISES))}, got {premise!r}")
+        ops = tuple(operating_points)
+        if not ops:
+            raise ValueError("operating_points must hold at least one operating point, got none")
         eq = [model.equilibrium(op) for op in ops]
+        centers = np.array([_premise(premise, model.params, model.input_names, *e) for e in eq])
+        for k in range(centers.size - 1):
+            if not centers[k] < centers[k + 1]:
+                raise ValueError(
+                    f"premise {premise!r} must increase strictly along the operating points, but rule {k} "
+                    f"(v = {ops[k].wind_speed:g} m/s) and rule {k + 1} (v = {ops[k + 1].wind_speed:g} m/s) "
+                    f"have {centers[k]:.6g} and {centers[k + 1]:.6g}")
+        mats = [model.jacobians(*e) for e in eq]
         A = np.stack([m[0] for m in mats])
         B = np.stack([m[1] for m in mats])
         B_d = np.stack([m[2] for m in mats])
@@ -102,7 +162,7 @@ class TSModel:
             rules=centers, A=A, B=B, B_d=B_d, C=C, a=a, x0=x0, u0=u0, v0=v0,
             state_names=tuple(model.state_names), input_names=tuple(model.input_names),
             output_names=tuple(model.output_names), memberships=TriangularMemberships(centers),
-            operating_points=tuple(ops), model=model,
+            operating_points=ops, model=model, premise=premise,
         )
 
     @property
@@ -147,31 +207,100 @@ class TSModel:
         mf = self.memberships if outside is None else self.memberships.with_outside(outside)
         return mf(z)
 
+    def premise_value(self, x, u, v) -> float:
+        """The premise ``z`` of this model at state ``x``, inputs ``u`` (this model's) and wind ``v``."""
+        params = self.model.params if self.model is not None else None
+        return _premise(self.premise, params, self.input_names, x, u, v)
+
     def rhs(self, x, u, v, z=None, *, outside: str | None = None):
-        """``dx/dt`` of the affine TS model; the premise ``z`` defaults to ``v``."""
+        """``dx/dt`` of the affine TS model; the premise ``z`` defaults to :meth:`premise_value`."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         v = check_finite("v", v)
-        h = self.weights(v if z is None else z, outside=outside)
+        h = self.weights(self.premise_value(x, u, v) if z is None else z, outside=outside)
         local = self.A @ x + self.B @ u + self.B_d[:, :, 0] * v + self.a
         return h @ local
 
     def __repr__(self) -> str:
         return (
-            f"TSModel(rules={self.rules.tolist()}, states={self.state_names}, "
+            f"TSModel(rules={self.rules.tolist()}, premise={self.premise!r}, states={self.state_names}, "
             f"inputs={self.input_names}, outputs={self.output_names})"
         )
 
 
-def approximation_error(ts: TSModel, wind_speeds) -> dict:
+def _premise(premise: str, params, input_names, x, u, v) -> float:
+    """The value of ``premise`` (a key of :data:`PREMISES`) at ``(x, u, v)``."""
+    if premise == "wind_speed":
+        return float(v)
+    omega_r = float(np.asarray(x, dtype=float)[0])
+    if premise == "rotor_speed":
+        return omega_r
+    if params is None:
+        raise ValueError(f"premise {premise!r} needs the turbine's parameters: build the TS model with "
+                         "TSModel.from_operating_points")
+    if premise == "tip_speed_ratio":
+        return omega_r * params.R / float(v)
+    if "beta" not in input_names:
+        raise ValueError(f"premise {premise!r} needs the pitch among the inputs, which are {tuple(input_names)}")
+    beta = float(np.asarray(u, dtype=float)[list(input_names).index("beta")])
+    return omega_r / params.omega_r_rated + (beta - params.beta_min)
+
+
+def _points(ts: TSModel, wind_speeds, operating_points):
+    """The wind speeds as an array and the steady state at each (given, or the full-load one)."""
+    speeds = np.atleast_1d(np.asarray(wind_speeds, dtype=float))
+    if operating_points is None:
+        return speeds, [steady_state(ts.model.aero, float(v)) for v in speeds]
+    ops = list(operating_points)
+    if len(ops) != speeds.size or any(op.wind_speed != v for op, v in zip(ops, speeds)):
+        raise ValueError(f"operating_points must be the steady states at wind_speeds, one each: got {len(ops)} "
+                         f"for {speeds.size} wind speeds")
+    return speeds, ops
+
+
+def _held(ts: TSModel, model):
+    """``(keep, dropped, u_0 of the rules, B of the dropped inputs)`` for the inputs left out of ``ts``."""
+    keep = [model.input_names.index(n) for n in ts.input_names]
+    dropped = [k for k in range(len(model.input_names)) if k not in keep]
+    full = [model.equilibrium(o) for o in ts.operating_points]
+    u0_full = np.stack([e[1] for e in full])
+    B_dropped = np.stack([model.jacobians(*e)[1][:, dropped] for e in full])
+    return keep, dropped, u0_full, B_dropped
+
+
+def _ts_rhs(ts: TSModel, model, held, x, u_full, v, *, outside: str | None = None) -> np.ndarray:
+    """``dx/dt`` of ``ts`` at the model's full input ``u_full`` (inputs left out act through ``u - u_0,i``)."""
+    keep, dropped, u0_full, B_dropped = held
+    z = _premise(ts.premise, model.params, model.input_names, x, u_full, v)
+    h = ts.weights(z, outside=outside)
+    extra = h @ np.einsum("nij,nj->ni", B_dropped, u_full[dropped] - u0_full[:, dropped])
+    return ts.rhs(x, u_full[keep], v, z, outside=outside) + extra
+
+
+def _inertia(ts: TSModel, model) -> float:
+    return model.params.J_1DOF if ts.n_states == 1 else model.params.J_r
+
+
+def approximation_error(ts: TSModel, wind_speeds, *, operating_points=None) -> dict:
     """How far the affine TS model is from the nonlinear model along the steady states.
 
     At each wind speed ``v`` the nonlinear model's steady state ``(x_ss, u_ss)``
-    has ``f(x_ss, u_ss, v) = 0``; the TS model gives ``f_TS(x_ss, u_ss, v)``.
+    has ``f(x_ss, u_ss, v) = 0``; the TS model gives ``f_TS(x_ss, u_ss, v)``, its
+    premise taken at that steady state.
     The residual of the rotor-speed equation, times the rotor inertia the model
     uses, is an aerodynamic-torque error in N m. Also compared: the TS model's
     blended pitch sensitivity ``sum h_i B_i[0, 0]`` against the nonlinear
     model's Jacobian at ``v``.
+
+    Parameters
+    ----------
+    ts : TSModel
+    wind_speeds : array_like
+        m/s.
+    operating_points : sequence of OperatingPoint, optional
+        The steady states at ``wind_speeds`` (e.g. along an operating strategy,
+        :func:`wtmrc.plant.operating_strategy.strategy_operating_points`); by default the
+        full-load ones, :func:`wtmrc.plant.turbine.steady_state`.
 
     Returns
     -------
@@ -179,36 +308,106 @@ def approximation_error(ts: TSModel, wind_speeds) -> dict:
         ``wind_speed``, ``torque_error`` (N m), ``torque_error_rel`` (relative
         to rated aerodynamic torque), ``pitch_gain_error_rel`` (relative error
         of ``dT_r/dbeta``).
+
+    Raises
+    ------
+    ValueError
+        If a steady state's premise lies outside the rules' range.
     """
     model = ts.model
     if model is None:
         raise ValueError("ts has no nonlinear model attached (build it with TSModel.from_model)")
-    speeds = np.atleast_1d(np.asarray(wind_speeds, dtype=float))
+    speeds, ops = _points(ts, wind_speeds, operating_points)
     lo, hi = ts.memberships.range
     out = {"wind_speed": speeds, "torque_error": [], "torque_error_rel": [], "pitch_gain_error_rel": []}
-    inertia = model.params.J_1DOF if ts.n_states == 1 else model.params.J_r
-    keep = [model.input_names.index(n) for n in ts.input_names]
-    dropped = [k for k in range(len(model.input_names)) if k not in keep]
-    full = [model.equilibrium(o) for o in ts.operating_points]
-    u0_full = np.stack([e[1] for e in full])
-    B_dropped = np.stack([model.jacobians(*e)[1][:, dropped] for e in full])
+    inertia = _inertia(ts, model)
+    held = _held(ts, model)
     beta_col = ts.input_names.index("beta") if "beta" in ts.input_names else None
-    for v in speeds:
-        if not lo <= v <= hi:
-            raise ValueError(f"wind_speed = {v:g} m/s lies outside the rule range [{lo:g}, {hi:g}]")
-        x_ss, u_ss, _ = model.equilibrium(steady_state(model.aero, float(v)))
-        h = ts.weights(v)
-        # inputs left out of the TS model act through their deviation from u_0,i
-        held = h @ np.einsum("nij,nj->ni", B_dropped, u_ss[dropped] - u0_full[:, dropped])
-        torque_err = float((ts.rhs(x_ss, u_ss[keep], v) + held)[0] * inertia)
+    for op in ops:
+        x_ss, u_ss, v = model.equilibrium(op)
+        z = _premise(ts.premise, model.params, model.input_names, x_ss, u_ss, v)
+        if not lo <= z <= hi:
+            unit = " m/s" if ts.premise == "wind_speed" else ""
+            raise ValueError(f"{'wind_speed' if ts.premise == 'wind_speed' else 'premise ' + ts.premise} = "
+                             f"{z:g}{unit} lies outside the rule range [{lo:g}, {hi:g}]")
+        torque_err = float(_ts_rhs(ts, model, held, x_ss, u_ss, v)[0] * inertia)
         out["torque_error"].append(torque_err)
         out["torque_error_rel"].append(torque_err / model.params.rotor_torque_rated)
         if beta_col is None:
             out["pitch_gain_error_rel"].append(np.nan)
             continue
         B_true = model.jacobians(x_ss, u_ss, v)[1]
-        b_ts = float(h @ ts.B[:, 0, beta_col])
+        b_ts = float(ts.weights(z) @ ts.B[:, 0, beta_col])
         out["pitch_gain_error_rel"].append((b_ts - B_true[0, 0]) / B_true[0, 0])
+    return {k: np.asarray(val) for k, val in out.items()}
+
+
+def perturbed_approximation_error(ts: TSModel, wind_speeds, *, operating_points=None,
+                                  rotor_speed: float = 0.05, pitch: float = math.radians(1.0),
+                                  wind: float = 0.05) -> dict:
+    """How far the TS model is from the nonlinear model next to the steady states.
+
+    At each steady state the rotor speed is moved by ``+/- rotor_speed`` (relative), the
+    pitch by ``+/- pitch`` (rad) and the wind by ``+/- wind`` (relative): the 8 corners
+    of that box. There the nonlinear model's state derivative is no longer zero; the TS
+    model's, with its premise taken at the moved point (outside the rules it holds the end
+    rule), is compared with it, as an aerodynamic-torque error (the rotor-speed equation's
+    difference times the inertia). The nonlinearity sits in the aerodynamic torque only, so
+    the other states are left at the steady state.
+
+    Even the exact linearisation at the steady state itself misses the curvature: its error
+    at the same corners, ``floor_rel``, is what no number of rules can go below.
+
+    Parameters
+    ----------
+    ts : TSModel
+    wind_speeds : array_like
+        m/s.
+    operating_points : sequence of OperatingPoint, optional
+        As for :func:`approximation_error`.
+    rotor_speed, pitch, wind : float
+        Half-widths of the box: relative, rad, relative (default 5 %, 1 deg, 5 %).
+
+    Returns
+    -------
+    dict
+        ``wind_speed``; ``torque_error_rel`` and ``floor_rel``, the largest magnitude over the
+        corners at each wind speed, relative to rated aerodynamic torque; ``corners``, how many
+        of the 8 lie inside the rotor-performance table (the others are left out; NaN where none).
+    """
+    model = ts.model
+    if model is None:
+        raise ValueError("ts has no nonlinear model attached (build it with TSModel.from_model)")
+    for name, value in (("rotor_speed", rotor_speed), ("pitch", pitch), ("wind", wind)):
+        check_positive(name, value)
+    speeds, ops = _points(ts, wind_speeds, operating_points)
+    perf, p = model.aero.performance, model.params
+    (tsr_lo, tsr_hi), (pitch_lo, pitch_hi) = perf.tsr_range, perf.pitch_range
+    inertia, rated = _inertia(ts, model), p.rotor_torque_rated
+    held = _held(ts, model)
+    beta_col = model.input_names.index("beta")
+    out = {"wind_speed": speeds, "torque_error_rel": [], "floor_rel": [], "corners": []}
+    for op in ops:
+        x_ss, u_ss, v_ss = model.equilibrium(op)
+        A, B, B_d = model.jacobians(x_ss, u_ss, v_ss)
+        worst, floor, count = 0.0, 0.0, 0
+        for s_w, s_b, s_v in product((-1.0, 1.0), repeat=3):
+            x = x_ss.copy()
+            x[0] *= 1.0 + s_w * rotor_speed
+            u = u_ss.copy()
+            u[beta_col] += s_b * pitch
+            v = v_ss * (1.0 + s_v * wind)
+            if not (tsr_lo <= x[0] * p.R / v <= tsr_hi and pitch_lo <= u[beta_col] <= pitch_hi):
+                continue
+            count += 1
+            f_true = model.rhs(x, u, v)
+            f_ts = _ts_rhs(ts, model, held, x, u, v, outside="saturate")
+            f_lin = A @ (x - x_ss) + B @ (u - u_ss) + B_d[:, 0] * (v - v_ss)
+            worst = max(worst, abs(f_ts[0] - f_true[0]) * inertia / rated)
+            floor = max(floor, abs(f_lin[0] - f_true[0]) * inertia / rated)
+        out["torque_error_rel"].append(worst if count else np.nan)
+        out["floor_rel"].append(floor if count else np.nan)
+        out["corners"].append(count)
     return {k: np.asarray(val) for k, val in out.items()}
 
 
