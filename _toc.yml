@@ -39,6 +39,8 @@ parts:
       title: On measured signals
     - file: book/rosco
       title: Against NREL's ROSCO
+    - file: book/whole_region
+      title: The TS model from cut-in to cut-out
   - caption: Reference
     chapters:
     - file: book/references

@@ -21,7 +21,14 @@ from wtmrc.plant.operating_strategy import (
     strategy_operating_points,
     strategy_range,
 )
-from wtmrc.plant.turbine import RPM, Aerodynamics, fine_pitch_peak, nrel5mw, rated_wind_speed, steady_state
+from wtmrc.plant.turbine import (
+    RPM,
+    Aerodynamics,
+    fine_pitch_peak,
+    nrel5mw,
+    rated_wind_speed,
+    steady_state,
+)
 
 
 @pytest.fixture(scope="module")

@@ -6,9 +6,18 @@ import numpy as np
 import pytest
 
 from wtmrc.plant.models import DriveTrainActuatorModel
-from wtmrc.plant.operating_strategy import region_boundaries, strategy_operating_points, strategy_range
+from wtmrc.plant.operating_strategy import (
+    region_boundaries,
+    strategy_operating_points,
+    strategy_range,
+)
 from wtmrc.plant.region_ts import region_error_sweep, region_rules, region_ts
-from wtmrc.plant.ts import DEFAULT_RULES, TSModel, approximation_error, perturbed_approximation_error
+from wtmrc.plant.ts import (
+    DEFAULT_RULES,
+    TSModel,
+    approximation_error,
+    perturbed_approximation_error,
+)
 from wtmrc.plant.turbine import Aerodynamics, full_load_operating_points, nrel5mw
 
 
@@ -27,7 +36,7 @@ def test_rules_hold_the_ends_and_the_region_boundaries(model):
         assert rules.size == n and np.all(np.diff(rules) > 0) and set(fixed) <= set(rules.tolist())
     # spaced in pitch above rated: denser just above rated than spaced in wind
     by_pitch, by_wind = region_rules(aero, 16), region_rules(aero, 16, full_load_spacing="wind")
-    first = lambda r: r[r > fixed[3]][0]  # noqa: E731
+    first = lambda r: r[r > fixed[3]][0]
     assert first(by_pitch) < first(by_wind)
 
 

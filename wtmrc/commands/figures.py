@@ -19,6 +19,8 @@ from pathlib import Path
 from wtmrc._io import check_output_dir
 from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC
 from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.operating_strategy import strategy_curve
+from wtmrc.plant.region_ts import SWEEP_RULE_COUNTS, region_error_sweep, region_ts
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.report.figures import GROUPS, check_groups, files, mrc_diagram_model, save
@@ -45,6 +47,7 @@ from wtmrc.report.plots.turbine import (
     plot_pitch_curve,
     plot_ts_error,
 )
+from wtmrc.report.plots.whole_region import plot_operating_strategy, plot_region_ts_error
 from wtmrc.report.rosco_comparison import ESTIMATED_CONTROLLERS, rosco_monte_carlo, rosco_paired_runs
 from wtmrc.report.studies import (
     COMPARISON_SEEDS,
@@ -179,8 +182,19 @@ def _rosco(out):
     return [save(fig, name, out) for name, fig in figs.items()]
 
 
+def _whole_region(out):
+
+    turbine = nrel5mw()
+    model = DriveTrainActuatorModel(turbine, Aerodynamics(turbine))
+    ts = region_ts(model, 24)
+    rows = region_error_sweep(model, SWEEP_RULE_COUNTS)
+    return [save(plot_operating_strategy(strategy_curve(model.aero), ts.operating_points), "whole_region_strategy.png", out),
+            save(plot_region_ts_error(rows), "whole_region_ts_error.png", out)]
+
+
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": comparison_figures,
-              "iea15mw": _iea15mw, "measured": _measured, "frt_electrical": _frt_electrical, "rosco": _rosco}
+              "iea15mw": _iea15mw, "measured": _measured, "frt_electrical": _frt_electrical, "rosco": _rosco,
+              "whole_region": _whole_region}
 
 
 def make(out_dir, groups=None) -> list[Path]:

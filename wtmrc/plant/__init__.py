@@ -25,7 +25,7 @@ _EXPORTS = {
     ),
     "ts": ("DEFAULT_RULES", "PREMISES", "TSModel", "approximation_error", "approximation_error_peaks",
            "perturbed_approximation_error"),
-    "region_ts": ("MIN_REGION_RULES", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"),
+    "region_ts": ("MIN_REGION_RULES", "SWEEP_RULE_COUNTS", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"),
     "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs", "rule_index"),
     "wind": (
         "REFERENCE_TURBULENCE_INTENSITY", "REFERENCE_WIND_SPEED", "EOG_SHAPE_MAX", "EOG_SHAPE_MIN",

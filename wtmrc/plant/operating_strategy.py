@@ -262,7 +262,8 @@ def region_boundaries(aero: Aerodynamics, strategy: OperatingStrategy | None = N
         omega_r = w_g / p.n_G
         target = p.n_G * strategy.generator_torque(p, w_g)
         lo = max(v_lo, omega_r * p.R / perf.tsr_range[1] * (1.0 + 1e-12))
-        out[key] = brent(lambda v: aero.rotor_torque(v, omega_r, p.beta_min) - target, lo, v_rated, xtol=1e-12)
+        out[key] = brent(lambda v, w=omega_r, t=target: aero.rotor_torque(v, w, p.beta_min) - t, lo, v_rated,
+                         xtol=1e-12)
     out["2.5/3"] = v_rated
     return out
 
@@ -295,7 +296,6 @@ def strategy_operating_point(aero: Aerodynamics, wind_speed: float,
         table does not cover), naming the range.
     """
     strategy = _strategy(aero, strategy)
-    p = aero.params
     lo, hi = strategy_range(aero, strategy)
     v = check_in_range("wind_speed", wind_speed, lo, hi,
                        unit="m/s (cut-in to cut-out, where the rotor-performance table holds the steady state)")

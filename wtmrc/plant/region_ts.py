@@ -35,10 +35,13 @@ from wtmrc.plant.roots import brent
 from wtmrc.plant.ts import TSModel, approximation_error, perturbed_approximation_error
 from wtmrc.plant.turbine import steady_state
 
-__all__ = ["MIN_REGION_RULES", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"]
+__all__ = ["MIN_REGION_RULES", "SWEEP_RULE_COUNTS", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"]
 
 #: Fewest rules over the whole region: the two ends and the three region boundaries.
 MIN_REGION_RULES = 5
+
+#: Rule counts of the book's error sweep over the region (:func:`region_error_sweep`).
+SWEEP_RULE_COUNTS = (8, 12, 16, 24, 32, 48)
 
 #: How :func:`region_rules` spreads the full-load rules: in steady-state pitch or in wind speed.
 FULL_LOAD_SPACINGS = ("pitch", "wind")
@@ -123,7 +126,8 @@ def region_error_sweep(model, rule_counts, premises=("wind_speed", "speed_and_pi
         and ``full_load_pct`` (the same below and from the table's rated wind speed),
         ``pitch_gain_error_pct`` (largest error of the blended ``dT_r/dbeta``, %),
         ``perturbed_pct`` (largest error next to the steady states, % of rated torque) and
-        ``floor_pct`` (what the exact local linearisation leaves there).
+        ``floor_pct`` (what the exact local linearisation leaves there); ``torque_error_at``,
+        ``pitch_gain_error_at`` and ``perturbed_at``: the wind speeds (m/s) of those largest errors.
     """
     strategy = operating_strategy(model.aero) if strategy is None else strategy
     lo, hi = strategy_range(model.aero, strategy)
@@ -137,13 +141,17 @@ def region_error_sweep(model, rule_counts, premises=("wind_speed", "speed_and_pi
         err = approximation_error(ts, speeds, operating_points=ops)
         near = perturbed_approximation_error(ts, speeds, operating_points=ops)
         torque = np.abs(err["torque_error_rel"])
+        gain = np.abs(err["pitch_gain_error_rel"])
         rows.append({
             "spacing": spacing, "premise": premise, "n_rules": int(n),
             "torque_error_pct": 100 * float(torque.max()),
             "partial_load_pct": 100 * float(torque[~full].max()),
             "full_load_pct": 100 * float(torque[full].max()),
-            "pitch_gain_error_pct": 100 * float(np.max(np.abs(err["pitch_gain_error_rel"]))),
+            "pitch_gain_error_pct": 100 * float(gain.max()),
             "perturbed_pct": 100 * float(np.nanmax(near["torque_error_rel"])),
             "floor_pct": 100 * float(np.nanmax(near["floor_rel"])),
+            "torque_error_at": float(speeds[np.argmax(torque)]),
+            "pitch_gain_error_at": float(speeds[np.argmax(gain)]),
+            "perturbed_at": float(speeds[np.nanargmax(near["torque_error_rel"])]),
         })
     return rows

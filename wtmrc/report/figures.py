@@ -85,6 +85,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("rosco_turbulent_16.png", "rosco", "rosco"),
     FigureSpec("rosco_montecarlo.png", "rosco", "rosco"),
     FigureSpec("rosco_montecarlo_estimated.png", "rosco", "rosco"),
+    FigureSpec("whole_region_strategy.png", "whole_region", "whole_region"),
+    FigureSpec("whole_region_ts_error.png", "whole_region", "whole_region"),
 )
 
 #: Group names in book order.

@@ -19,6 +19,7 @@ from wtmrc.study.metrics import NOT_APPLICABLE
 from wtmrc.study.runlog import METRIC_DISPLAY
 
 __all__ = [
+    "region_ts_error_table",
     "NOT_APPLICABLE",
     "is_missing",
     "markdown_table",
@@ -895,3 +896,15 @@ def torsion_damping_table(rows: Sequence[Mapping]):
     return markdown_table(rows, {"case": "", "frequency_hz": "torsion mode (Hz)",
                                  "damping_ratio": "damping ratio"},
                                 {"frequency_hz": ".2f", "damping_ratio": ".3f"})
+
+
+def region_ts_error_table(rows: Sequence[Mapping]):
+    """The TS model's error over the whole region (:func:`wtmrc.plant.region_ts.region_error_sweep`)."""
+    return markdown_table(rows, {"spacing": "full-load rules in", "premise": "premise", "n_rules": "rules",
+                                 "torque_error_pct": "torque residual (%)", "full_load_pct": "of it above rated (%)",
+                                 "partial_load_pct": "below rated (%)", "pitch_gain_error_pct": "dT_r/dbeta error (%)",
+                                 "perturbed_pct": "next to it (%)", "floor_pct": "linearisation floor (%)"},
+                          {"torque_error_pct": ".2f", "full_load_pct": ".2f", "partial_load_pct": ".2f",
+                           "pitch_gain_error_pct": ".1f", "perturbed_pct": ".1f", "floor_pct": ".1f"},
+                          note="torque errors in % of rated aerodynamic torque, largest over the trajectory "
+                               "(0.05 m/s grid); next to it: rotor speed +/-5 %, pitch +/-1 deg, wind +/-5 %")

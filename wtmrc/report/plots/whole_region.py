@@ -1,0 +1,87 @@
+"""Figures of the chapter "The TS model from cut-in to cut-out"."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wtmrc.plant.turbine import RPM, PowerCurve
+from wtmrc.report.plots._style import paper_style
+
+__all__ = ["plot_operating_strategy", "plot_region_ts_error"]
+
+_REGION_COLOURS = {1.5: "0.93", 2.0: "0.86", 2.5: "0.93", 3.0: "white"}
+
+
+def plot_operating_strategy(curve: PowerCurve, rules=None):
+    """Rotor speed, pitch, generator torque and electrical power against wind speed.
+
+    Parameters
+    ----------
+    curve : PowerCurve
+        :func:`wtmrc.plant.operating_strategy.strategy_curve` (its ``region`` shades the regions).
+    rules : sequence of OperatingPoint, optional
+        Linearisation points to mark (e.g. a TS model's ``operating_points``).
+    """
+    import matplotlib.pyplot as plt
+
+    panels = (("rotor_speed", 1 / RPM, "rotor speed (rpm)"), ("pitch", 180 / np.pi, "pitch (deg)"),
+              ("generator_torque", 1e-3, "generator torque (kN m)"), ("electrical_power", 1e-6, "power (MW)"))
+    with paper_style():
+        fig, axes = plt.subplots(2, 2, sharex=True, figsize=(9.0, 5.6))
+        for ax, (name, scale, label) in zip(axes.ravel(), panels):
+            for region in np.unique(curve.region):
+                inside = curve.wind_speed[curve.region == region]
+                ax.axvspan(inside[0], inside[-1], color=_REGION_COLOURS.get(float(region), "white"), lw=0, zorder=0)
+            ax.plot(curve.wind_speed, getattr(curve, name) * scale, color="0.15")
+            if rules is not None:
+                ax.plot([op.wind_speed for op in rules], [getattr(op, name) * scale for op in rules], "o",
+                        color="tab:red", ms=3.5, label="linearisation points")
+            ax.set_ylabel(label)
+        for region in np.unique(curve.region):
+            inside = curve.wind_speed[curve.region == region]
+            axes[0, 0].text(0.5 * (inside[0] + inside[-1]), 1.01, f"{float(region):g}", ha="center", va="bottom",
+                            transform=axes[0, 0].get_xaxis_transform(), fontsize=8)
+        if rules is not None:
+            axes[0, 1].legend(loc="upper left")
+        for ax in axes[1]:
+            ax.set_xlabel("wind speed $v$ (m/s)")
+        fig.tight_layout()
+    return fig
+
+
+def plot_region_ts_error(rows: list[dict]):
+    """The TS model's error over the region against the number of rules, one line per premise.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`wtmrc.plant.region_ts.region_error_sweep` (rows of one spacing).
+
+    Left: the torque residual along the trajectory and the pitch-sensitivity error; right: the
+    torque error next to the trajectory, with what the exact local linearisation leaves (dashed).
+    """
+    import matplotlib.pyplot as plt
+
+    premises = list(dict.fromkeys(r["premise"] for r in rows))
+    colours = dict(zip(premises, ("tab:red", "tab:blue", "tab:green")))
+    with paper_style():
+        fig, (left, right) = plt.subplots(1, 2, figsize=(9.0, 3.8), sharex=True)
+        for premise in premises:
+            mine = [r for r in rows if r["premise"] == premise]
+            n = [r["n_rules"] for r in mine]
+            c = colours[premise]
+            left.plot(n, [r["torque_error_pct"] for r in mine], "o-", color=c, label=f"{premise}: torque residual")
+            left.plot(n, [r["pitch_gain_error_pct"] for r in mine], "s:", color=c, ms=4,
+                      label=f"{premise}: $\\partial T_r/\\partial\\beta$")
+            right.plot(n, [r["perturbed_pct"] for r in mine], "o-", color=c, label=premise)
+        floor = [r for r in rows if r["premise"] == premises[0]]
+        right.plot([r["n_rules"] for r in floor], [r["floor_pct"] for r in floor], "--", color="0.4",
+                   label="exact local linearisation")
+        left.set_ylabel("largest error along the trajectory (%)")
+        right.set_ylabel("largest torque error next to it (% of rated)")
+        for ax in (left, right):
+            ax.set_yscale("log")
+            ax.set_xlabel("number of rules")
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+    return fig
