@@ -9,7 +9,7 @@ _EXPORTS = {
     "turbine": (
         "TurbineParameters", "nrel5mw", "turbine_table", "RotorPerformance", "Aerodynamics", "OperatingPoint",
         "steady_state", "operating_point", "full_load_operating_points", "full_load_range",
-        "rated_wind_speed", "PowerCurve", "power_curve", "report_steady_state", "steady_state_comparison",
+        "rated_wind_speed", "fine_pitch_peak", "PowerCurve", "power_curve", "report_steady_state", "steady_state_comparison",
         "pitch_comparison", "RPM", "BETA_MIN_LIMIT",
     ),
     "cq_table": ("bicubic", "PiecewiseBicubic", "cq_table_of"),
@@ -17,7 +17,15 @@ _EXPORTS = {
         "OneMassModel", "DriveTrainModel", "DriveTrainActuatorModel", "plant_coefficients", "plant_rhs",
     ),
     "converter": ("ConverterParameters", "MAX_SUBSTEP", "OUTPUT_NAMES", "simulate_converter"),
-    "ts": ("DEFAULT_RULES", "TSModel", "approximation_error", "approximation_error_peaks"),
+    "operating_strategy": (
+        "SLIP_SPEED_RATIO", "REPORT_CUT_IN_GENERATOR_SPEED", "REPORT_REGION2_GENERATOR_SPEED",
+        "REPORT_OPTIMAL_MODE_CONSTANT", "REGIONS", "optimal_mode_constant", "OperatingStrategy",
+        "operating_strategy", "strategy_range", "region_boundaries", "strategy_operating_point",
+        "strategy_operating_points", "strategy_curve",
+    ),
+    "ts": ("DEFAULT_RULES", "PREMISES", "TSModel", "approximation_error", "approximation_error_peaks",
+           "perturbed_approximation_error"),
+    "region_ts": ("MIN_REGION_RULES", "SWEEP_RULE_COUNTS", "FULL_LOAD_SPACINGS", "region_rules", "region_ts", "region_error_sweep"),
     "memberships": ("TriangularMemberships", "segment", "segment_weights", "neighbour_pairs", "rule_index"),
     "wind": (
         "REFERENCE_TURBULENCE_INTENSITY", "REFERENCE_WIND_SPEED", "EOG_SHAPE_MAX", "EOG_SHAPE_MIN",
