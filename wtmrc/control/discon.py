@@ -59,7 +59,8 @@ from wtmrc.control import discon_step as D
 from wtmrc.exceptions import DisconFailed, DisconInputError
 from wtmrc.plant.turbine import nrel5mw
 
-__all__ = ["DEFAULT_INTERVAL", "FILE_KEYS", "ROSCO_INSTALL", "DisconController", "check_library", "rosco_library"]
+__all__ = ["DEFAULT_INTERVAL", "FILE_KEYS", "LIFECYCLE_LOCK", "ROSCO_INSTALL", "STANDARD_OUTPUT", "DisconController",
+           "SharedRedirect", "check_library", "rosco_library"]
 
 #: Default communication interval, s: 100 Hz, the NREL 5 MW's simulation step.
 DEFAULT_INTERVAL = 0.01

@@ -127,7 +127,7 @@ class MeasuredDiscon:
         runs as Python (a sample period that is no whole multiple of ``dt``, or a subclass of
         DisconController inside).
 
-        After :meth:`initial_state`. The sensor row is :mod:`wtmrc.measure.steps`' layout with the
+        After ``initial_state``. The sensor row is :mod:`wtmrc.measure.steps`' layout with the
         sensors' part only (:meth:`wtmrc.measure.sensors.Sensors.write_kernel_row`): the kernel takes
         sample ``j`` at step ``j k`` (``k`` = period / ``dt``), the steps :func:`sample_due` gives, with
         the same readings (``_est_read``) as ``Sensors.measure``.
