@@ -9,6 +9,8 @@ Standard library only; needs Python 3.11.0 or newer (checked first)::
                                   # ARGS go to pytest (e.g. -k turbine, -x)
     python3 dev.py chapter NAME   # env, then re-execute book/NAME.md alone and regenerate
                                   # its figures in figures/ (e.g. NAME = results_frt)
+    python3 dev.py openfast       # build OpenFAST 5.0.0 and TurbSim once per machine (the
+                                  # optional aeroelastic plant, wtmrc.sim.openfast)
 
 ``env`` creates ``.venv`` in the repository if it is missing, then runs
 ``pip install --no-deps -r environment.txt`` (fully pinned: every package is
@@ -48,6 +50,19 @@ in ``book/`` so that its ``../figures`` is the repository's figures/), writes th
 executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
 the registry (``wtmrc.report``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
+
+``openfast`` builds OpenFAST 5.0.0 and TurbSim from their source release into
+``$XDG_CACHE_HOME/wtmrc/openfast-5.0.0`` (default ``~/.cache/wtmrc/openfast-5.0.0``,
+platformdirs' cache folder of wtmrc on Linux): the tarball is unpacked into ``src/``,
+configured in ``build/`` with exactly :data:`OPENFAST_CMAKE_FLAGS` and built with
+``make -j2 openfast turbsim`` (logs ``cmake.log``, ``make.log``; about 40 minutes on two
+cores), the two executables are copied to ``bin/`` and the stamp ``build.json`` records the
+version, the tarball's sha256 and the flags. With the stamp and ``bin/`` in place it does
+nothing; a finished ``build/`` with the same flags is installed without a rebuild. The
+tarball is ``../shared/openfast/openfast-5.0.0-src-trimmed.tar.gz`` (checked against its
+sha256) or, where that is missing, OpenFAST's published release saved as
+``openfast-5.0.0.tar.gz`` in the cache folder. It needs gfortran, CMake, make and
+LAPACK/OpenBLAS (exit 2 naming the apt-get line when one is missing) and no ``.venv``.
 
 All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1,
 WTMRC_NO_CACHE=1 (no design cache: every controller is synthesised) and the
@@ -349,9 +364,154 @@ def chapter(name: str) -> int:
     return status
 
 
+#: The OpenFAST release ``openfast`` builds, its source tarballs and the build's exact settings.
+OPENFAST_VERSION = "5.0.0"
+OPENFAST_TRIMMED = ROOT.parent / "shared" / "openfast" / f"openfast-{OPENFAST_VERSION}-src-trimmed.tar.gz"
+OPENFAST_TRIMMED_SHA256 = "cbb8e9d9ee36f5b346174d5bcd3085965bb9888f7a5125d3f685f37f1dc1db10"
+OPENFAST_RELEASE_URL = f"https://github.com/OpenFAST/openfast/archive/refs/tags/v{OPENFAST_VERSION}.tar.gz"
+OPENFAST_CMAKE_FLAGS = ("-DCMAKE_BUILD_TYPE=Release", "-DBUILD_SHARED_LIBS=OFF", "-DBLA_VENDOR=OpenBLAS",
+                        f"-DGIT_DESCRIBE=v{OPENFAST_VERSION}", "-DBUILD_TESTING=OFF")
+OPENFAST_TARGETS = ("openfast", "turbsim")
+#: The executables the build makes (paths in build/) and their names in bin/.
+OPENFAST_PRODUCTS = {"openfast": "glue-codes/openfast/openfast", "turbsim": "modules/turbsim/turbsim"}
+OPENFAST_APT = "apt-get install gfortran cmake liblapack-dev libopenblas-dev"
+#: A make.log changed this recently without its closing "build exit N" line: a build is running.
+OPENFAST_BUSY_SECONDS = 600
+
+
+def openfast_cache() -> Path:
+    """``$XDG_CACHE_HOME/wtmrc/openfast-VERSION`` (default ``~/.cache``): platformdirs' user cache of wtmrc."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "wtmrc" / f"openfast-{OPENFAST_VERSION}"
+
+
+def _file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _missing_build_tools() -> list[str]:
+    missing = [tool for tool in ("gfortran", "cmake", "make") if shutil.which(tool) is None]
+    try:
+        listing = subprocess.run(["ldconfig", "-p"], capture_output=True, text=True).stdout
+    except OSError:
+        listing = ""
+    dirs = ("/usr/lib/x86_64-linux-gnu", "/lib/x86_64-linux-gnu", "/usr/lib64", "/usr/lib", "/usr/local/lib")
+    for lib in ("liblapack.so", "libopenblas.so"):
+        if f"{lib} " not in listing and not any(Path(d, lib).exists() for d in dirs):
+            missing.append(lib)
+    return missing
+
+
+def _cmake_cache_flags(build: Path) -> dict:
+    """The settings of :data:`OPENFAST_CMAKE_FLAGS` as ``build/CMakeCache.txt`` holds them."""
+    want = {flag[2:].split("=", 1)[0] for flag in OPENFAST_CMAKE_FLAGS}
+    found = {}
+    cache = build / "CMakeCache.txt"
+    if cache.is_file():
+        for line in cache.read_text(errors="replace").splitlines():
+            key, sep, value = line.partition("=")
+            name = key.split(":", 1)[0]
+            if sep and name in want:
+                found[name] = value
+    return found
+
+
+def _finished_build(build: Path) -> bool:
+    """A build/ whose products exist and whose CMakeCache.txt has exactly :data:`OPENFAST_CMAKE_FLAGS`."""
+    want = dict(flag[2:].split("=", 1) for flag in OPENFAST_CMAKE_FLAGS)
+    return (all((build / rel).is_file() for rel in OPENFAST_PRODUCTS.values())
+            and _cmake_cache_flags(build) == want)
+
+
+def _openfast_tarball(cache: Path) -> tuple[Path, str] | None:
+    """The source tarball and its sha256, or None (after saying what to download)."""
+    if OPENFAST_TRIMMED.is_file():
+        digest = _file_sha256(OPENFAST_TRIMMED)
+        if digest != OPENFAST_TRIMMED_SHA256:
+            _say(f"{OPENFAST_TRIMMED} has sha256 {digest}, not {OPENFAST_TRIMMED_SHA256}: not building from it")
+            return None
+        return OPENFAST_TRIMMED, digest
+    release = cache / f"openfast-{OPENFAST_VERSION}.tar.gz"
+    if release.is_file():
+        return release, _file_sha256(release)
+    _say(f"no OpenFAST source: {OPENFAST_TRIMMED} is missing; download OpenFAST's source release "
+         f"{OPENFAST_RELEASE_URL} and save it as {release}, then run `python3 dev.py openfast` again")
+    return None
+
+
+def openfast() -> int:
+    """Build OpenFAST and TurbSim into :func:`openfast_cache` once; see the module docstring."""
+    cache = openfast_cache()
+    bin_dir, stamp, build = cache / "bin", cache / "build.json", cache / "build"
+    if stamp.is_file() and all((bin_dir / name).is_file() for name in OPENFAST_PRODUCTS):
+        _say(f"OpenFAST {OPENFAST_VERSION} already built: {bin_dir} (stamp {stamp}); nothing to do")
+        return 0
+    make_log = cache / "make.log"
+    if not _finished_build(build) and make_log.is_file():
+        lines = make_log.read_text(errors="replace").splitlines()
+        age = time.time() - make_log.stat().st_mtime
+        if not (lines and lines[-1].startswith("build exit")) and age < OPENFAST_BUSY_SECONDS:
+            _say(f"a build of OpenFAST is running in {build} ({make_log} written {age:.0f} s ago); "
+                 "run `python3 dev.py openfast` again when it ended")
+            return 1
+    source = _openfast_tarball(cache)
+    if source is None:
+        return 2
+    tarball, digest = source
+    start = time.monotonic()
+    if _finished_build(build):
+        _say(f"installing the finished build in {build} (same flags; no rebuild)")
+    else:
+        missing = _missing_build_tools()
+        if missing:
+            _say(f"cannot build OpenFAST: {', '.join(missing)} missing; install them with `{OPENFAST_APT}`")
+            return 2
+        import tarfile
+
+        src = cache / "src"
+        tree = src / f"openfast-{OPENFAST_VERSION}"
+        if not (tree / "CMakeLists.txt").is_file():
+            _say(f"unpacking {tarball} into {src}")
+            shutil.rmtree(src, ignore_errors=True)
+            src.mkdir(parents=True)
+            with tarfile.open(tarball) as tar:
+                tar.extractall(src, filter="data")
+            tops = [p for p in src.iterdir() if p.is_dir()]
+            if len(tops) == 1 and tops[0] != tree:  # a release archive's own top folder name
+                tops[0].rename(tree)
+        build.mkdir(parents=True, exist_ok=True)
+        _say(f"building OpenFAST {OPENFAST_VERSION} and TurbSim in {build} (about 40 minutes on two cores; "
+             f"logs {cache / 'cmake.log'}, {make_log})")
+        for log, cmd in ((cache / "cmake.log", ["cmake", f"../src/openfast-{OPENFAST_VERSION}",
+                                                *OPENFAST_CMAKE_FLAGS]),
+                         (make_log, ["make", "-j2", *OPENFAST_TARGETS])):
+            with open(log, "w") as fh:
+                status = subprocess.call(cmd, cwd=build, stdout=fh, stderr=subprocess.STDOUT)
+                fh.write(f"build exit {status}\n")
+            if status:
+                tail = log.read_text(errors="replace").splitlines()[-6:]
+                _say(f"{cmd[0]} failed (exit {status}); the end of {log}:\n" + "\n".join(tail))
+                return 1
+    bin_dir.mkdir(parents=True, exist_ok=True)
+    for name, rel in OPENFAST_PRODUCTS.items():
+        shutil.copy2(build / rel, bin_dir / name)
+    record = {"version": OPENFAST_VERSION, "tarball": tarball.name, "tarball_sha256": digest,
+              "cmake_flags": list(OPENFAST_CMAKE_FLAGS), "targets": list(OPENFAST_TARGETS),
+              "executables": {name: str(bin_dir / name) for name in OPENFAST_PRODUCTS}}
+    import json
+
+    stamp.write_text(json.dumps(record, indent=2) + "\n")
+    _say(f"OpenFAST {OPENFAST_VERSION} installed in {bin_dir} in {time.monotonic() - start:.0f} s (stamp {stamp})")
+    return 0
+
+
 def main(argv: list[str]) -> int:
-    commands = ("env", "book", "test", "chapter")
-    bad = (not argv or argv[0] not in commands or (argv[0] in ("env", "book") and argv[1:])
+    commands = ("env", "book", "test", "chapter", "openfast")
+    bad = (not argv or argv[0] not in commands or (argv[0] in ("env", "book", "openfast") and argv[1:])
            or (argv[0] == "chapter" and len(argv) != 2))
     if bad:
         usage = __doc__.split("``env`` creates")[0]
@@ -361,6 +521,8 @@ def main(argv: list[str]) -> int:
         print(f"dev.py: {argv[1]!r} is not a chapter of _toc.yml; the chapters are "
               f"{', '.join(_toc_chapters())}", file=sys.stderr)
         return 2
+    if argv[0] == "openfast":  # needs no .venv
+        return openfast()
     status = ensure_env()
     if status or argv[0] == "env":
         return status
