@@ -161,6 +161,6 @@ def test_a_command_imports_only_its_own_module(capsys):
     parser = cli.build_parser(argv=["turbine", "list"])
     commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     assert set(commands.choices) == {"operating-points", "simulate", "figures", "design", "baseline", "montecarlo",
-                                     "export-discon",
+                                     "export-discon", "openfast",
                                      "turbine"}
     assert parser.parse_args(["turbine", "list"])._run is importlib.import_module("wtmrc.commands.turbine").run

@@ -16,10 +16,12 @@ exit  meaning
 0     success
 1     the work failed: a simulation diverged, a synthesis failed
       (:class:`~wtmrc.exceptions.SynthesisError`), a DISCON library failed
-      during a run (:class:`~wtmrc.exceptions.DisconFailed`), a file could not be written
+      during a run (:class:`~wtmrc.exceptions.DisconFailed`), OpenFAST failed
+      (:class:`~wtmrc.exceptions.OpenFASTFailed`), a file could not be written
       (disk full, ...), memory ran out, or an unexpected internal error (set
       ``WTMRC_TRACEBACK=1`` to see its traceback)
-2     bad input: a usage error or a :class:`ValueError` raised by a command
+2     bad input: a usage error or a :class:`ValueError` raised by a command, or no
+      OpenFAST 5 executable (:class:`~wtmrc.exceptions.OpenFASTNotFound`)
       (``wtmrc: error: ...``)
 130   interrupted (Ctrl-C); a Monte Carlo keeps its finished runs (``--resume``)
 ====  ==========================================================================
@@ -45,6 +47,8 @@ from wtmrc._reproducible import apply as apply_reproducible_settings
 from wtmrc.exceptions import (
     ClusterUnavailable,
     DisconFailed,
+    OpenFASTFailed,
+    OpenFASTNotFound,
     SimulationDiverged,
     SynthesisError,
     WorkerDied,
@@ -54,7 +58,7 @@ __all__ = ["COMMAND_MODULES", "build_parser", "main"]
 
 #: Module names (in :mod:`wtmrc.commands`) of the sub-commands, in help order.
 COMMAND_MODULES: tuple[str, ...] = ("operating_points", "simulate", "figures", "design", "baseline", "montecarlo", "turbine",
-                                    "export_discon")
+                                    "export_discon", "openfast")
 
 
 def _load_commands() -> list[ModuleType]:
@@ -151,7 +155,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             status = args._run(args)
     except KeyboardInterrupt as exc:
         return fail(str(exc) or "interrupted", 130)
-    except ValueError as exc:
+    except (ValueError, OpenFASTNotFound) as exc:  # no OpenFAST 5: like a missing compiler, the user's to install
         return fail(f"error: {exc}", 2)
     except BrokenPipeError:  # `wtmrc ... | head`: the reader left; not an error worth a message
         devnull = os.open(os.devnull, os.O_WRONLY)
@@ -165,7 +169,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail("error: out of memory; ask for a smaller run", 1)
     except Exception as exc:  # noqa: BLE001 - the command line never shows a traceback
 
-        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable, DisconFailed)):
+        if isinstance(exc, (SynthesisError, SimulationDiverged, WorkerDied, ClusterUnavailable, DisconFailed,
+                            OpenFASTFailed)):
             return fail(f"error: {exc}", 1)
         if os.environ.get("WTMRC_TRACEBACK"):
             raise

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
            "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError",
-           "DisconFileError", "DisconInputError", "DisconFailed", "ExportError", "WrongTypeError"]
+           "DisconFileError", "DisconInputError", "DisconFailed", "ExportError", "WrongTypeError",
+           "OpenFASTNotFound", "OpenFASTFailed", "OpenFASTCaseError"]
 
 
 class SynthesisError(RuntimeError):
@@ -131,3 +132,28 @@ class WrongTypeError(TypeError, ValueError):
     that reports bad input keeps reporting it (the command line's exit status 2, a turbine file's
     :class:`TurbineFileError`); numpy's ``AxisError(ValueError, IndexError)`` is the same kind of pair.
     """
+
+
+class OpenFASTNotFound(RuntimeError):
+    """No OpenFAST executable: none in ``WTMRC_OPENFAST``, on ``PATH`` or in the cache that
+    ``python3 dev.py openfast`` builds (the message names that command), or one that is not OpenFAST 5."""
+
+
+class OpenFASTFailed(RuntimeError):
+    """An OpenFAST run ended with an error (a non-zero exit, an error of ``FAST_Solution``, no output
+    file); the message holds the last lines of its log.
+
+    Attributes
+    ----------
+    log : pathlib.Path
+        The run's log (OpenFAST's standard output and error).
+    """
+
+    def __init__(self, message: str, *, log):
+        super().__init__(message)
+        self.log = log
+
+
+class OpenFASTCaseError(ValueError):
+    """An OpenFAST case cannot be written or read: a model file without the key to edit, a step that does
+    not divide the controller's interval, a missing controller file, an output file that does not read."""

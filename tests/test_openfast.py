@@ -1,0 +1,257 @@
+"""OpenFAST as an optional plant: the case writer, the binary-output reader, the runs.
+
+The writer and reader tests need no OpenFAST: the reader is checked on ``.outb`` files this test
+writes byte by byte as OpenFAST's ``WrBinFAST`` (modules/nwtc-library/src/NWTC_IO.f90, v5.0.0) does.
+The runs need an OpenFAST 5 executable (``python3 dev.py openfast``) and are skipped without one.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wtmrc.exceptions import OpenFASTCaseError, OpenFASTNotFound
+from wtmrc.plant.wind import WindSeries, constant_wind
+from wtmrc.sim import openfast as of
+from wtmrc.sim.openfast_case import (
+    OUTPUT_CHANNELS,
+    key_value,
+    model_folder,
+    set_keys,
+    set_outlist,
+    uniform_wind_text,
+    write_case,
+)
+from wtmrc.study import openfast_runs as runs
+from wtmrc.study.scenarios import turbulent_run
+
+# ------------------------------------------------------------------------------------------------
+# A writer of FAST's binary output, as WrBinFAST writes it (stream access, little-endian)
+# ------------------------------------------------------------------------------------------------
+
+
+def _pad(text: str, width: int) -> bytes:
+    return text.ljust(width)[:width].encode("latin-1")
+
+
+def write_outb(path: Path, names, units, time, values, file_id: int) -> None:
+    """``values``: (steps, channels) without time; ``names``/``units`` with ``Time`` first."""
+    values = np.asarray(values, dtype=np.float64)
+    n_steps, n_channels = values.shape
+    width = max(max(len(n) for n in names), max(len(u) for u in units)) if file_id == 4 else 10
+    out = [struct.pack("<h", file_id)]
+    if file_id == 4:
+        out.append(struct.pack("<h", width))
+    out.append(struct.pack("<ii", n_channels, n_steps))
+    if file_id == 1:
+        t_min, t_max = float(np.min(time)), float(np.max(time))
+        t_scale = 131071.0 / (t_max - t_min)
+        t_offset = -65536.0 - t_scale * t_min
+        out.append(struct.pack("<dd", t_scale, t_offset))
+    else:
+        out.append(struct.pack("<dd", float(time[0]), float(time[1] - time[0])))
+    if file_id != 3:
+        lo, hi = values.min(axis=0).astype(np.float32), values.max(axis=0).astype(np.float32)
+        scale = (np.float32(65535.0) / (hi - lo)).astype(np.float32)
+        offset = (np.float32(-32768.0) - scale * lo).astype(np.float32)
+        out += [scale.astype("<f4").tobytes(), offset.astype("<f4").tobytes()]
+    desc = "Predictions were generated on a test machine using OpenFAST-v5.0.0"
+    out += [struct.pack("<i", len(desc)), desc.encode()]
+    out += [b"".join(_pad(n, width) for n in names), b"".join(_pad(u, width) for u in units)]
+    if file_id == 1:
+        out.append(np.rint(t_scale * np.asarray(time) + t_offset).astype("<i4").tobytes())
+    if file_id == 3:
+        out.append(values.astype("<f8").tobytes())
+    else:
+        packed = np.clip(np.rint(scale * values.astype(np.float32) + offset), -32768, 32767).astype("<i2")
+        out.append(packed.tobytes())
+    path.write_bytes(b"".join(out))
+
+
+NAMES = ["Time", "RotSpeed", "GenTq"]
+UNITS = ["(s)", "(rpm)", "(kN-m)"]
+TIME = np.arange(0.0, 1.0, 0.01)
+VALUES = np.column_stack([12.1 + 0.1 * np.sin(TIME), 43.09 + np.cos(3 * TIME)])
+
+
+def test_reader_returns_the_unpacked_channels_exactly(tmp_path):
+    path = tmp_path / "x.outb"
+    write_outb(path, NAMES, UNITS, TIME, VALUES, 3)
+    channels, units = of.read_outb(path)
+    assert list(channels) == NAMES and units == dict(zip(NAMES, UNITS))
+    np.testing.assert_array_equal(channels["RotSpeed"], VALUES[:, 0])
+    np.testing.assert_array_equal(channels["GenTq"], VALUES[:, 1])
+    np.testing.assert_allclose(channels["Time"], TIME, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("file_id", [1, 2, 4])
+def test_reader_unpacks_the_int16_formats_to_their_resolution(tmp_path, file_id):
+    path = tmp_path / "x.outb"
+    write_outb(path, NAMES, UNITS, TIME, VALUES, file_id)
+    channels, _ = of.read_outb(path)
+    for k, name in enumerate(NAMES[1:]):
+        step = (VALUES[:, k].max() - VALUES[:, k].min()) / 65535.0  # one count of the packed channel
+        np.testing.assert_allclose(channels[name], VALUES[:, k], rtol=0, atol=step)
+        assert np.max(np.abs(channels[name] - VALUES[:, k])) > 0  # packed: not exact (checks the branch)
+    np.testing.assert_allclose(channels["Time"], TIME, rtol=0, atol=1e-5)
+
+
+def test_reader_refuses_a_truncated_file_and_an_unknown_format(tmp_path):
+    path = tmp_path / "x.outb"
+    write_outb(path, NAMES, UNITS, TIME, VALUES, 3)
+    path.write_bytes(path.read_bytes()[:-8])
+    with pytest.raises(OpenFASTCaseError, match="values expected"):
+        of.read_outb(path)
+    path.write_bytes(struct.pack("<h", 7) + b"\0" * 64)
+    with pytest.raises(OpenFASTCaseError, match="unknown FAST binary format ID 7"):
+        of.read_outb(path)
+
+
+def test_si_columns_convert_rpm_and_kilo_units_and_check_the_unit(tmp_path):
+    names = ["Time"] + [ch for ch, _, _ in list(of.OPENFAST_COLUMNS.values())[1:]]
+    units = ["(s)"] + [u for _, u, _ in list(of.OPENFAST_COLUMNS.values())[1:]]
+    values = np.tile(np.linspace(1.0, 2.0, len(names) - 1), (5, 1))
+    path = tmp_path / "x.outb"
+    write_outb(path, names, units, np.arange(5) * 0.01, values, 3)
+    cols = of._si_columns(*of.read_outb(path), path)
+    assert cols["rotor_speed"][0] == pytest.approx(values[0, names.index("RotSpeed") - 1] * math.pi / 30, rel=1e-15)
+    assert cols["tower_base_fa_moment"][0] == pytest.approx(values[0, names.index("TwrBsMyt") - 1] * 1e3, rel=1e-15)
+    assert cols["electrical_power"][0] == pytest.approx(values[0, names.index("GenPwr") - 1] * 1e3, rel=1e-15)
+    units[names.index("GenTq")] = "(N-m)"
+    write_outb(path, names, units, np.arange(5) * 0.01, values, 3)
+    with pytest.raises(OpenFASTCaseError, match="'GenTq' is in \\(N-m\\), expected \\(kN-m\\)"):
+        of._si_columns(*of.read_outb(path), path)
+
+
+# ------------------------------------------------------------------------------------------------
+# The keyed-line editor and the case writer
+# ------------------------------------------------------------------------------------------------
+
+SAMPLE = ('------- header -------\n'
+          '         60   TMax            - Total run time (s)\n'
+          '"DISCON_LIB_PATH"    DLL_FileName - Name of the library\n'
+          '          0   BlPitch(1)  - Blade 1 initial pitch (degrees)\n'
+          '              OutList      - The next line(s)\n'
+          '"GenPwr"                  - power\n'
+          'END of input file\n')
+
+
+def test_set_keys_replaces_only_the_value_and_keeps_the_comment():
+    text = set_keys(SAMPLE, {"TMax": 20.0, "DLL_FileName": "controller/lib.so", "BlPitch(1)": 11.5})
+    assert "         20   TMax            - Total run time (s)\n" in text
+    assert '"controller/lib.so"    DLL_FileName - Name of the library\n' in text
+    assert key_value(text, "BlPitch(1)") == "11.5" and key_value(text, "DLL_FileName") == "controller/lib.so"
+    assert text.splitlines()[0] == SAMPLE.splitlines()[0]
+    with pytest.raises(OpenFASTCaseError, match="no line 'VALUE  DT - ...'"):
+        set_keys(SAMPLE, {"DT": 0.005})
+
+
+def test_set_outlist_replaces_the_channels_up_to_end():
+    text = set_outlist(SAMPLE, ["GenTq", "GenPwr"])
+    assert text.endswith('OutList      - The next line(s)\n"GenTq"\n"GenPwr"\nEND of input file\n')
+    with pytest.raises(OpenFASTCaseError, match="no OutList"):
+        set_outlist("1 TMax - x\n", ["A"])
+
+
+def test_uniform_wind_file_holds_the_series_and_covers_the_run():
+    wind = WindSeries([0.0, 0.05, 0.1], [15.0, 15.5, 16.25], name="w")
+    rows = [ln.split("\t") for ln in uniform_wind_text(wind, t_end=0.5).splitlines() if not ln.startswith("!")]
+    assert [(float(r[0]), float(r[1])) for r in rows] == [(0.0, 15.0), (0.05, 15.5), (0.1, 16.25), (0.5, 16.25)]
+    assert all(len(r) == 8 and r[2:] == ["0"] * 6 for r in rows)
+
+
+@pytest.fixture(scope="module")
+def written_case(tmp_path_factory):
+    root = tmp_path_factory.mktemp("case")
+    ctl = runs.case_controller("rosco", root / "ctl")
+    wind = constant_wind(16.0, 10.0, 0.05)
+    return write_case(root / "case", wind, ctl, duration=10.0, rotor_speed=1.2671090369478832, pitch=0.2)
+
+
+def test_the_written_case_edits_the_keys_it_needs(written_case):
+    folder = written_case.folder
+    fst = (folder / "wtmrc.fst").read_text()
+    assert [key_value(fst, k) for k in ("TMax", "DT", "DT_Out", "OutFileFmt", "Echo")] == \
+        ["10", "0.005", "0.01", "4", "False"]
+    servo = (folder / "NRELOffshrBsline5MW_Onshore_ServoDyn.dat").read_text()
+    assert key_value(servo, "DLL_FileName") == "controller/libdiscon.so"
+    assert key_value(servo, "DLL_InFile") == "controller/DISCON.IN" and key_value(servo, "DLL_DT") == "0.01"
+    inflow = (folder / "NRELOffshrBsline5MW_InflowWind.dat").read_text()
+    assert key_value(inflow, "WindType") == "2" and key_value(inflow, "Filename_Uni") == "wind.uni"
+    elasto = (folder / "NRELOffshrBsline5MW_Onshore_ElastoDyn.dat").read_text()
+    assert float(key_value(elasto, "RotSpeed")) == pytest.approx(12.1, rel=1e-10)
+    assert float(key_value(elasto, "BlPitch(3)")) == pytest.approx(math.degrees(0.2), rel=1e-10)
+    for name, module in (("NRELOffshrBsline5MW_Onshore_ElastoDyn.dat", "elastodyn"),
+                         ("NRELOffshrBsline5MW_Onshore_AeroDyn15.dat", "aerodyn")):
+        text = (folder / name).read_text()
+        listed = text.split("OutList", 1)[1].splitlines()[1:len(OUTPUT_CHANNELS[module]) + 2]
+        assert listed == [f'"{c}"' for c in OUTPUT_CHANNELS[module]] + [listed[-1]] and listed[-1].startswith("END")
+    disc = (folder / "controller" / "DISCON.IN").read_text(encoding="latin-1")
+    assert "0                   ! LoggingLevel" in disc and (folder / "controller" / "Cp_Ct_Cq.NREL5MW.txt").is_file()
+    # every file the model's .fst and modules name is in the case
+    for name in ("NRELOffshrBsline5MW_Onshore_ElastoDyn_Tower.dat", "NRELOffshrBsline5MW_Blade.dat",
+                 "NRELOffshrBsline5MW_AeroDyn_blade.dat", "Airfoils/DU21_A17.dat"):
+        assert name in written_case.files and (folder / name).is_file()
+
+
+def test_the_case_digest_ignores_what_a_run_leaves_and_sees_every_input(written_case, tmp_path):
+    exe = tmp_path / "openfast"
+    exe.write_bytes(b"not really")
+    key = of.case_digest(written_case, exe, "v5.0.0")
+    (written_case.folder / "wtmrc.outb").write_bytes(b"left by a run")
+    assert of.case_digest(written_case, exe, "v5.0.0") == key
+    assert of.case_digest(written_case, exe, "v5.0.1") != key
+    wind = written_case.folder / "wind.uni"
+    before = wind.read_bytes()
+    wind.write_bytes(before.replace(b"16.0", b"16.5", 1))
+    assert of.case_digest(written_case, exe, "v5.0.0") != key
+    wind.write_bytes(before)
+
+
+def test_a_step_that_does_not_divide_the_controller_interval_is_refused(tmp_path):
+    ctl = runs.case_controller("rosco", tmp_path / "ctl")
+    with pytest.raises(OpenFASTCaseError, match="controller_dt = 0.01 s is not a whole multiple of dt = 0.00625"):
+        write_case(tmp_path / "case", constant_wind(16.0, 5.0), ctl, duration=5.0, rotor_speed=1.2, pitch=0.2,
+                   dt=0.00625)
+
+
+def test_the_turbulent_wind_is_the_series_of_wtmrcs_own_scenario():
+    _, wind, _ = turbulent_run(16.0, seed=3, duration=20.0, controller="pi")
+    assert runs.scenario_wind("turbulent", 16.0, seed=3, duration=20.0) == wind
+
+
+def test_the_model_ships_in_the_rosco_wheel():
+    assert (model_folder() / "NREL-5MW.fst").is_file()
+
+
+def test_find_openfast_names_the_build_command(monkeypatch, tmp_path):
+    monkeypatch.setenv("WTMRC_OPENFAST", str(tmp_path))  # a folder without openfast
+    with pytest.raises(OpenFASTNotFound, match="python3 dev.py openfast"):
+        of.find_openfast()
+    fake = tmp_path / "openfast"
+    fake.write_text("#!/bin/sh\necho 'OpenFAST-v4.2.1'\n")
+    fake.chmod(0o755)
+    with pytest.raises(OpenFASTNotFound, match="is OpenFAST v4.2.1; the NREL 5 MW model needs OpenFAST 5"):
+        of.find_openfast()
+
+
+# ------------------------------------------------------------------------------------------------
+# Runs (need OpenFAST 5)
+# ------------------------------------------------------------------------------------------------
+
+
+def _openfast_or_skip():
+    try:
+        return of.find_openfast()
+    except OpenFASTNotFound as exc:
+        pytest.skip(str(exc))
+
+
+@pytest.fixture()
+def fresh_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("WTMRC_OPENFAST_CACHE_DIR", str(tmp_path / "runs"))
+    return tmp_path / "runs"
