@@ -255,3 +255,36 @@ def _openfast_or_skip():
 def fresh_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("WTMRC_OPENFAST_CACHE_DIR", str(tmp_path / "runs"))
     return tmp_path / "runs"
+
+
+#: ROSCO on OpenFAST's NREL 5 MW holds rated rotor speed (12.1 rpm, Jonkman et al. 2009, NREL/TP-500-38060,
+#: Table 1-1) at 16 m/s; its pitch there lies near wtmrc's steady state of the static c_Q table (11.97 deg),
+#: not on it: a 20 s run of the shipped case ended at 11.2 deg (../shared/openfast/README.md), so the
+#: tolerance is 1 deg, the size of the difference between the aeroelastic model and the table.
+RATED_RPM = 12.1
+
+
+def test_rosco_holds_rated_speed_at_16_ms_and_a_second_run_reads_the_cache(fresh_cache):
+    exe = _openfast_or_skip()
+    result = runs.openfast_run("steady", "rosco", wind_speed=16.0, duration=8.0, executable=exe)
+    assert not result.cached and result.version.startswith("v5.")
+    assert result.time[0] == 0.0 and result.time[-1] == pytest.approx(8.0)
+    last = result.time >= 5.0
+    rpm = np.mean(result.rotor_speed[last]) * 30 / math.pi
+    assert rpm == pytest.approx(RATED_RPM, rel=0.01)
+    _, pitch = runs.initial_state(16.0)
+    assert abs(np.mean(result.pitch_deg[last]) - math.degrees(pitch)) < 1.0
+    assert np.all(result.wind_speed == 16.0)
+    assert 4.5e6 < np.mean(result.electrical_power[last]) < 5.5e6  # about rated power (5 MW)
+    assert np.mean(result.tower_base_fa_moment[last]) > 1e7  # thrust bends the tower downwind: tens of MN m
+    again = runs.openfast_run("steady", "rosco", wind_speed=16.0, duration=8.0, executable=exe)
+    assert again.cached and again.key == result.key
+    for name in result.columns:
+        np.testing.assert_array_equal(again.data[name], result.data[name])
+
+
+def test_the_mrc_library_runs_in_openfast_without_an_error(fresh_cache):
+    exe = _openfast_or_skip()
+    result = runs.openfast_run("steady", "mrc-2dof", wind_speed=16.0, duration=5.0, executable=exe)
+    assert result.time[-1] == pytest.approx(5.0)
+    assert np.all(np.isfinite(result.rotor_speed)) and np.all(result.rotor_speed > 0)

@@ -1,4 +1,4 @@
-"""The simulator: the compiled kernel, simulate and simulate_batch, the reference, grid-fault and grid-voltage inputs."""
+"""The simulator: the compiled kernel, simulate and simulate_batch, the reference, grid-fault and grid-voltage inputs; OpenFAST as an optional plant."""
 
 from __future__ import annotations
 
@@ -11,6 +11,9 @@ _EXPORTS = {
         "COLUMNS", "ELECTRICAL_COLUMNS", "SimulationResult", "PLANT_STATE_NAMES", "plant_derivative", "simulate", "RUN_OPTIONS",
         "simulate_batch",
     ),
+    "openfast": ("OPENFAST_COLUMNS", "OpenFASTResult", "find_openfast", "openfast_version", "read_outb", "run_case",
+                 "case_digest", "openfast_cache_dir"),
+    "openfast_case": ("CaseController", "OpenFASTCase", "write_case", "model_folder"),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)

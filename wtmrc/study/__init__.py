@@ -1,4 +1,4 @@
-"""Studies: the paper's scenarios, metrics, evaluation, Monte Carlo campaigns, the run log, the Dask cluster."""
+"""Studies: the paper's scenarios (also on OpenFAST), metrics, evaluation, Monte Carlo campaigns, the run log, the Dask cluster."""
 
 from __future__ import annotations
 
@@ -34,6 +34,8 @@ _EXPORTS = {
     ),
     "measured_runs": ("with_measurements",),
     "estimates": ("turbulent_estimates",),
+    "openfast_runs": ("OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "openfast_run", "scenario_wind", "initial_state",
+                      "case_controller"),
     "montecarlo": (
         "CampaignOptions", "DEFAULT_CONTROLLERS", "DEFAULT_SEEDS", "SUMMARY_COLUMNS", "seed_list", "run_one",
         "run_batch", "CHUNK", "run_chunk", "MonteCarloResult", "monte_carlo",
