@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wtmrc.exceptions import OpenFASTCaseError, OpenFASTNotFound
+from wtmrc.exceptions import OpenFASTCaseError, OpenFASTFailed, OpenFASTNotFound
 from wtmrc.plant.wind import WindSeries, constant_wind
 from wtmrc.sim import openfast as of
 from wtmrc.sim.openfast_case import (
@@ -288,3 +288,65 @@ def test_the_mrc_library_runs_in_openfast_without_an_error(fresh_cache):
     result = runs.openfast_run("steady", "mrc-2dof", wind_speed=16.0, duration=5.0, executable=exe)
     assert result.time[-1] == pytest.approx(5.0)
     assert np.all(np.isfinite(result.rotor_speed)) and np.all(result.rotor_speed > 0)
+
+
+# ------------------------------------------------------------------------------------------------
+# run_case with a stand-in executable (no OpenFAST needed): the cache, the failure path
+# ------------------------------------------------------------------------------------------------
+
+_FAKE = '''#!{python}
+import sys
+sys.path.insert(0, {root!r})
+if sys.argv[1:] == ["-v"]:
+    print(" OpenFAST-v5.0.0 (stand-in)")
+    sys.exit(0)
+if {fail!r}:
+    print("FAST_Solution:SrvD_UpdateStates:a stand-in failure")
+    print("Aborting OpenFAST.")
+    sys.exit(1)
+import numpy as np
+from tests.test_openfast import write_outb
+from wtmrc.sim.openfast import OPENFAST_COLUMNS
+cols = list(OPENFAST_COLUMNS.values())
+t = np.arange(0.0, 1.0 + 1e-9, 0.01)
+values = np.column_stack([np.full_like(t, k + 1.0) for k in range(len(cols) - 1)])
+write_outb(__import__("pathlib").Path("wtmrc.outb"), [c[0] for c in cols], [c[1] for c in cols], t, values, 3)
+print("OpenFAST terminated normally.")
+'''
+
+
+def _fake_openfast(folder: Path, *, fail: bool = False) -> Path:
+    exe = folder / "openfast"
+    exe.write_text(_FAKE.format(python=__import__("sys").executable, root=str(Path(__file__).parents[1]), fail=fail))
+    exe.chmod(0o755)
+    return exe
+
+
+def _run_fake(exe, tmp_path, **kwargs):
+    ctl = runs.case_controller("rosco", tmp_path / "ctl")
+    return of.run_case(constant_wind(16.0, 1.0), ctl, duration=1.0, rotor_speed=1.2671, pitch=0.2,
+                       executable=exe, **kwargs)
+
+
+def test_run_case_converts_stores_and_then_reads_the_cache(tmp_path, fresh_cache, monkeypatch):
+    exe = _fake_openfast(tmp_path)
+    first = _run_fake(exe, tmp_path)
+    assert not first.cached and first.version == "v5.0.0" and len(list(fresh_cache.glob("*.npz"))) == 1
+    assert first.rotor_speed[0] == pytest.approx(2.0 * math.pi / 30)  # channel 2 (RotSpeed) = 2 rpm
+    assert first.generator_torque[0] == pytest.approx(4.0e3) and first.pitch_deg[0] == 5.0
+    second = _run_fake(exe, tmp_path)
+    assert second.cached and second.key == first.key and second.wall_time == first.wall_time
+    monkeypatch.setenv("WTMRC_OPENFAST_NO_CACHE", "1")
+    assert not _run_fake(exe, tmp_path).cached
+    csv = tmp_path / "r.csv"
+    first.to_csv(csv)
+    assert csv.read_text().splitlines()[0].split(",") == list(of.OPENFAST_COLUMNS)
+
+
+def test_a_failed_run_names_its_log_and_keeps_the_case(tmp_path, fresh_cache):
+    exe = _fake_openfast(tmp_path, fail=True)
+    with pytest.raises(OpenFASTFailed, match="exit 1.*FAST_Solution:SrvD_UpdateStates:a stand-in failure") as info:
+        _run_fake(exe, tmp_path)
+    assert info.value.log.is_file() and (info.value.log.parent / "wtmrc.fst").is_file()
+    __import__("shutil").rmtree(info.value.log.parent)
+    assert not (fresh_cache.exists() and list(fresh_cache.glob("*.npz")))  # nothing cached of a failure

@@ -19,8 +19,8 @@ Results are cached on disk by their inputs: the sha256 of every file of the writ
 (the model files as edited, the wind file, the controller library and its parameter files)
 and of the OpenFAST executable, and OpenFAST's version. A second identical run reads the
 cache (``runs/`` in the OpenFAST cache folder, or ``$WTMRC_OPENFAST_CACHE_DIR``);
-``WTMRC_OPENFAST_NO_CACHE=1`` runs every case afresh (``WTMRC_NO_CACHE`` is about the design
-cache and does not apply here). Deleting the folder is always safe.
+``WTMRC_OPENFAST_NO_CACHE=1`` runs every case afresh and stores its result over the entry
+(``WTMRC_NO_CACHE`` is about the design cache and does not apply here). Deleting the folder is always safe.
 """
 
 from __future__ import annotations
@@ -307,8 +307,6 @@ def _load_cached(key: str, version: str):
 
 
 def _store(result: OpenFASTResult) -> None:
-    if not _cache_enabled():
-        return
     folder = _results_dir()
     folder.mkdir(parents=True, exist_ok=True)
     with atomic_write(folder / f"{result.key}.npz", "wb", encoding=None, newline=None) as fh:
