@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from wtmrc.control.discon import rosco_library
 from wtmrc.exceptions import OpenFASTCaseError, OpenFASTFailed, OpenFASTNotFound
 from wtmrc.plant.wind import WindSeries, constant_wind
 from wtmrc.sim import openfast as of
@@ -178,7 +179,8 @@ def test_the_written_case_edits_the_keys_it_needs(written_case):
     assert [key_value(fst, k) for k in ("TMax", "DT", "DT_Out", "OutFileFmt", "Echo")] == \
         ["10", "0.005", "0.01", "4", "False"]
     servo = (folder / "NRELOffshrBsline5MW_Onshore_ServoDyn.dat").read_text()
-    assert key_value(servo, "DLL_FileName") == "controller/libdiscon.so"
+    assert Path(key_value(servo, "DLL_FileName")) == rosco_library().resolve()  # where its own libraries are
+    assert written_case.external == (rosco_library().resolve(),)
     assert key_value(servo, "DLL_InFile") == "controller/DISCON.IN" and key_value(servo, "DLL_DT") == "0.01"
     inflow = (folder / "NRELOffshrBsline5MW_InflowWind.dat").read_text()
     assert key_value(inflow, "WindType") == "2" and key_value(inflow, "Filename_Uni") == "wind.uni"

@@ -49,6 +49,8 @@ __all__ = ["OPENFAST_VERSION", "BUILD_COMMAND", "OPENFAST_COLUMNS", "openfast_ca
 #: The OpenFAST release ``python3 dev.py openfast`` builds (and the major version :func:`find_openfast` accepts).
 OPENFAST_VERSION = "5.0.0"
 BUILD_COMMAND = "python3 dev.py openfast"
+#: The line OpenFAST ends a run that succeeded with.
+_NORMAL_END = "OpenFAST terminated normally"
 #: Seconds an OpenFAST run may take before it counts as hung.
 RUN_TIMEOUT = 3600.0
 
@@ -275,12 +277,15 @@ def _sha256_file(path: Path) -> str:
 
 
 def case_digest(case: OpenFASTCase, executable, version: str) -> str:
-    """sha256 over the relative paths and bytes of the files of ``case`` (``case.files``), the executable's
-    sha256 and ``version``: the key of a run in the result cache."""
+    """sha256 over the relative paths and bytes of the files of ``case`` (``case.files``), the bytes of the
+    files it loads from outside (``case.external``: ROSCO's library), the executable's sha256 and
+    ``version``: the key of a run in the result cache."""
     digest = hashlib.sha256(f"wtmrc-openfast-result-1\0{version}\0{_sha256_file(Path(executable))}\0".encode())
     for name in case.files:
         digest.update(name.encode() + b"\0")
         digest.update(_sha256_file(case.folder / name).encode() + b"\0")
+    for path in case.external:
+        digest.update(b"external\0" + _sha256_file(Path(path)).encode() + b"\0")
     return digest.hexdigest()
 
 
@@ -345,7 +350,9 @@ def run_case(wind: WindSeries, controller: CaseController, *, duration: float, r
     wtmrc.exceptions.OpenFASTNotFound
         No OpenFAST 5 executable.
     wtmrc.exceptions.OpenFASTFailed
-        OpenFAST exited with an error, or wrote no output: the message has the log's last lines.
+        OpenFAST exited with an error (a non-zero exit, "Aborting OpenFAST", no "OpenFAST terminated
+        normally" line) or wrote no output: the message has the log's last lines (a fatal error of
+        ``FAST_Solution`` among them).
     """
     exe = Path(executable) if executable is not None else find_openfast()
     version = openfast_version(exe)
@@ -374,7 +381,8 @@ def run_case(wind: WindSeries, controller: CaseController, *, duration: float, r
         wall = time.perf_counter() - start
         text = log.read_text(errors="replace")
         outb = case_dir / f"{CASE_NAME}.outb"
-        if status != 0 or "FAST_Solution" in text or "Aborting OpenFAST" in text or not outb.is_file():
+        # "FAST_Solution" alone is no error: OpenFAST also prints warnings under it (the DLL_DT notice)
+        if status != 0 or "Aborting OpenFAST" in text or _NORMAL_END not in text or not outb.is_file():
             keep = True
             raise OpenFASTFailed(f"OpenFAST failed on {case.fst} (exit {status}; log {log}): {_log_tail(log)}",
                                  log=log)

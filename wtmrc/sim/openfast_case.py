@@ -9,7 +9,8 @@ input lines ``VALUE  KEY - comment``, only what a run needs:
 * the ``.fst``: ``TMax``, ``DT``, the binary output (``OutFileFmt = 4``, uncompressed:
   the channels as float64), ``DT_Out``, no echo and no summary files;
 * ServoDyn: the controller as a Bladed-style DISCON library (``DLL_FileName``,
-  ``DLL_InFile``, ``DLL_DT``), copied with its files into ``controller/``;
+  ``DLL_InFile``, ``DLL_DT``), its parameter file (and the library, unless it must stay where
+  it is: :class:`CaseController`) copied into ``controller/``;
 * InflowWind: the wind as a uniform wind file (``WindType = 2``, ``wind.uni``) of a
   :class:`wtmrc.plant.WindSeries` at hub height;
 * ElastoDyn: the initial rotor speed and pitch;
@@ -201,12 +202,17 @@ class CaseController:
     files : tuple of Path
         Further files the parameter file names by a path relative to itself (ROSCO's ``PerfFileName``):
         copied beside the copy of ``infile``.
+    copy_library : bool
+        Copy the library into the case (default). False: ServoDyn loads it where it is, by its absolute
+        path, for a library that finds its own dependencies relative to its location (the ``rosco``
+        wheel's ``libdiscon.so`` loads its bundled libgfortran through ``RPATH $ORIGIN/../../rosco.libs``).
     """
 
     name: str
     library: Path
     infile: Path
     files: tuple = ()
+    copy_library: bool = True
 
     def __post_init__(self):
         for what, path in (("library", self.library), ("infile", self.infile),
@@ -217,8 +223,9 @@ class CaseController:
 
 @dataclass(frozen=True)
 class OpenFASTCase:
-    """A written case: its folder and ``.fst``, the settings it was written with, and the files written
-    (relative paths, sorted: what the case is, without anything a run leaves beside them)."""
+    """A written case: its folder and ``.fst``, the settings it was written with, the files written
+    (relative paths, sorted: what the case is, without anything a run leaves beside them) and the files
+    outside the folder it loads (``external``: a library not copied, by absolute path)."""
 
     folder: Path
     fst: Path
@@ -227,6 +234,7 @@ class OpenFASTCase:
     controller_dt: float
     output_dt: float
     files: tuple = ()
+    external: tuple = ()
 
 
 def _check_steps(duration: float, dt: float, controller_dt: float, output_dt: float) -> None:
@@ -296,8 +304,13 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
     ctl_dir = folder / "controller"
     shutil.rmtree(ctl_dir, ignore_errors=True)
     ctl_dir.mkdir()
-    library = ctl_dir / Path(controller.library).name
-    shutil.copyfile(controller.library, library)
+    if controller.copy_library:
+        library = ctl_dir / Path(controller.library).name
+        shutil.copyfile(controller.library, library)
+        dll_name, external = f"controller/{library.name}", ()
+    else:
+        library = Path(controller.library).resolve()
+        dll_name, external = library, (library,)
     infile = ctl_dir / Path(controller.infile).name
     shutil.copyfile(controller.infile, infile)
     for extra in controller.files:
@@ -313,7 +326,7 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
     edit(MODEL_FST, {"Echo": False, "TMax": duration, "DT": dt, "SumPrint": False, "SttsTime": max(duration, 1.0),
                      "DT_Out": output_dt, "TStart": 0.0, "OutFileFmt": 4})
     (folder / MODEL_FST).rename(folder / f"{CASE_NAME}.fst")
-    edit(_FILES["servodyn"], {"DLL_FileName": f"controller/{library.name}", "DLL_InFile": f"controller/{infile.name}",
+    edit(_FILES["servodyn"], {"DLL_FileName": dll_name, "DLL_InFile": f"controller/{infile.name}",
                               "DLL_DT": controller_dt, "SumPrint": False}, OUTPUT_CHANNELS["servodyn"])
     (folder / "wind.uni").write_text(uniform_wind_text(wind, t_end=duration), encoding="ascii")
     edit(_FILES["inflowwind"], {"WindType": 2, "Filename_Uni": "wind.uni", "RefHt_Uni": 90.0,
@@ -323,11 +336,13 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
                                "BlPitch(2)": pitch_deg, "BlPitch(3)": pitch_deg, "SumPrint": False},
          OUTPUT_CHANNELS["elastodyn"])
     edit(_FILES["aerodyn"], {"SumPrint": False}, OUTPUT_CHANNELS["aerodyn"])
-    written = [f"{CASE_NAME}.fst", "wind.uni", *(f"controller/{p.name}" for p in (library, infile)),
+    written = [f"{CASE_NAME}.fst", "wind.uni", f"controller/{infile.name}",
                *(f"controller/{Path(p).name}" for p in controller.files)]
+    if controller.copy_library:
+        written.append(f"controller/{library.name}")
     for name in _COPIED[1:]:
         path = folder / name
         written += ([p.relative_to(folder).as_posix() for p in path.rglob("*") if p.is_file()] if path.is_dir()
                     else [name])
     return OpenFASTCase(folder, folder / f"{CASE_NAME}.fst", duration, dt, controller_dt, output_dt,
-                        tuple(sorted(set(written))))
+                        tuple(sorted(set(written))), external)

@@ -93,7 +93,7 @@ def _rosco(folder: Path) -> CaseController:
         raise ValueError(f"{turbine.discon}: PerfFileName is not a plain file name beside it")
     copy = folder / performance.group(1)
     copy.write_bytes(table.read_bytes())
-    return CaseController("rosco", rosco_library(), infile, (copy,))
+    return CaseController("rosco", rosco_library(), infile, (copy,), copy_library=False)
 
 
 def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseController:
