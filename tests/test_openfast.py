@@ -352,3 +352,22 @@ def test_a_failed_run_names_its_log_and_keeps_the_case(tmp_path, fresh_cache):
     assert info.value.log.is_file() and (info.value.log.parent / "wtmrc.fst").is_file()
     __import__("shutil").rmtree(info.value.log.parent)
     assert not (fresh_cache.exists() and list(fresh_cache.glob("*.npz")))  # nothing cached of a failure
+
+
+def test_the_mrc_library_starts_at_its_torque_reference_when_no_torque_is_measured(tmp_path):
+    """OpenFAST's ServoDyn sends the previous step's generator torque, 0 at its first call: the library
+    takes that as not measured and starts at its torque reference (rated here), not at zero torque."""
+    from wtmrc.control import avrswap
+    from wtmrc.export.replay import DisconLibrary
+    from wtmrc.plant.turbine import nrel5mw
+
+    ctl = runs.case_controller("mrc-2dof", tmp_path, scenario="steady")
+    params = nrel5mw()
+    omega, pitch = runs.initial_state(16.0)
+    lib = DisconLibrary(ctl.library, ctl.infile)
+    fail, msg = lib.call(0, TIME=0.0, COMMUNICATION_INTERVAL=0.01, GENERATOR_SPEED=omega * params.n_G,
+                         ROTOR_SPEED=omega, GENERATOR_TORQUE=0.0, HUB_WIND_SPEED=16.0, BLADE1_PITCH=pitch,
+                         BLADE2_PITCH=pitch, BLADE3_PITCH=pitch)
+    assert fail == 0, msg
+    assert lib[avrswap.DEMANDED_GENERATOR_TORQUE] == pytest.approx(params.T_g_rated, rel=1e-6)
+    assert lib[avrswap.DEMANDED_PITCH] == pytest.approx(pitch, rel=1e-6)

@@ -27,7 +27,9 @@ generator speed (record 20; rotor speed ``omega_g / n_G``, torsion
 ``T_g / (k_S n_G)``), pitch (record 4), generator torque (record 23) and the
 hub wind speed (record 27, the wind of that steady state: the observer's wind
 state, the premise and the bumpless start; never read again). It takes no
-sample at that call and demands that pitch and torque. ``STATUS`` 1: one sample
+sample at that call and demands that pitch and torque. A torque <= 0 counts
+as not measured (OpenFAST's ServoDyn sends the previous step's torque, 0 at
+its first call): the library then starts at its (derated) torque reference. ``STATUS`` 1: one sample
 of the sensors: generator speed (20), rotor speed (21; used only where the
 design's observer corrects with a rotor-speed reading), pitch (4; 33 and 34 are
 not read) and generator torque (23), as :class:`wtmrc.measure.sensors.Sensors`

@@ -23,7 +23,8 @@
  *   est_sample, rk4, actuate wtmrc.sim.kernel (_est_observe, _est_finish, _rk4, _actuate)
  *
  * Call sequence: STATUS 0 reads the file and initialises in the steady state of that call's records
- * (no sample is taken: its demands are the pitch and torque of the records); every STATUS 1 call is
+ * (no sample is taken: its demands are the pitch and torque of the records; a generator torque <= 0,
+ * OpenFAST's at its first call, is taken as not measured: the torque reference instead); every STATUS 1 call is
  * one sample of the sensors; STATUS -1 frees the state. Standard C99 and libm only; every function
  * but DISCON is static; nothing is written to any file.
  */
@@ -676,6 +677,13 @@ static int initialise(Controller *s, double omega_g, double beta, double T_g, do
     int i, j, k, l = s->l, nb = s->nb, n_p = 4;
     double x0[4], w0, w1, rhs_r[MAX_XC], xr0[MAX_XC], f, a, Kb[2 * (4 + MAX_XC)], xb[4 + MAX_XC], uo[2], dw0, dw1;
     double KI[4], rhs[2], xI[2], big, det, sum;
+    if (!(T_g > 0.0)) {
+        /* no torque measured yet: OpenFAST's ServoDyn sends the previous step's torque, 0 at its first
+           call. The turbine is taken to run at its (derated) torque reference, as the plant of a
+           steady start would. */
+        references_at(s, s->t0, &w0, &w1);
+        T_g = mrc_torque_reference(s, omega_g, w0, w1);
+    }
     x0[0] = omega_g / s->n_G;
     x0[1] = omega_g;
     x0[2] = T_g / (s->k_S * s->n_G);
