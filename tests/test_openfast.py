@@ -371,3 +371,28 @@ def test_the_mrc_library_starts_at_its_torque_reference_when_no_torque_is_measur
     assert fail == 0, msg
     assert lib[avrswap.DEMANDED_GENERATOR_TORQUE] == pytest.approx(params.T_g_rated, rel=1e-6)
     assert lib[avrswap.DEMANDED_PITCH] == pytest.approx(pitch, rel=1e-6)
+
+
+def test_the_command_refuses_bad_input_and_a_missing_openfast_with_exit_2(tmp_path, monkeypatch, capsys):
+    from wtmrc import cli
+
+    out = str(tmp_path / "out")
+    assert cli.main(["openfast", "run", "gust", "--controller", "rosco", "--out", out]) == 2
+    assert "SCENARIO must be one of turbulent, steady" in capsys.readouterr().err
+    assert cli.main(["openfast", "run", "steady", "--controller", "pi", "--out", out]) == 2
+    assert "--controller must be one of rosco, mrc-2dof" in capsys.readouterr().err
+    monkeypatch.setenv("WTMRC_OPENFAST", str(tmp_path))
+    assert cli.main(["openfast", "run", "steady", "--controller", "rosco", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "no OpenFAST executable" in err and "python3 dev.py openfast" in err and err.count("\n") == 1
+
+
+def test_the_command_writes_the_result_csv(tmp_path, fresh_cache, capsys):
+    from wtmrc import cli
+
+    exe = _openfast_or_skip()
+    assert cli.main(["openfast", "run", "steady", "--controller", "rosco", "--duration", "2", "--out",
+                     str(tmp_path)]) == 0
+    lines = (tmp_path / "result.csv").read_text().splitlines()
+    assert lines[0].split(",") == list(of.OPENFAST_COLUMNS) and len(lines) == 1 + 201
+    assert "OpenFAST ran" in capsys.readouterr().err and exe.is_file()
