@@ -396,3 +396,22 @@ def test_the_command_writes_the_result_csv(tmp_path, fresh_cache, capsys):
     lines = (tmp_path / "result.csv").read_text().splitlines()
     assert lines[0].split(",") == list(of.OPENFAST_COLUMNS) and len(lines) == 1 + 201
     assert "OpenFAST ran" in capsys.readouterr().err and exe.is_file()
+
+
+def test_the_turbsim_input_edits_the_wheels_example():
+    from wtmrc.sim.openfast_case import turbsim_input
+
+    text = turbsim_input(14.0, seed=7, duration=60.0, grid_points=11)
+    assert [key_value(text, k) for k in ("RandSeed1", "NumGrid_Z", "NumGrid_Y", "URef", "AnalysisTime",
+                                         "UsableTime", "IECturbc", "TurbModel", "IEC_WindType", "WrADTWR")] == \
+        ["7", "11", "11", "14", "60", "60", "B", "IECKAI", "NTM", "True"]
+
+
+def test_a_full_field_box_runs_and_is_generated_once(fresh_cache):
+    exe = _openfast_or_skip()
+    result = runs.openfast_run("turbulent-full-field", "rosco", wind_speed=16.0, duration=3.0, executable=exe)
+    assert result.time[-1] == pytest.approx(3.0) and np.std(result.wind_speed) > 0.1  # a turbulent hub wind
+    boxes = list((fresh_cache / "boxes").glob("*.bts"))
+    assert len(boxes) == 1
+    mtime = boxes[0].stat().st_mtime_ns
+    assert of.turbsim_box(16.0, seed=1, duration=3.0) == boxes[0] and boxes[0].stat().st_mtime_ns == mtime

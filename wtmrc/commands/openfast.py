@@ -8,7 +8,8 @@ electrical_power (W) as wtmrc simulate names them, and rotor_average_wind_speed 
 tower_base_fa_moment, tower_base_ss_moment, blade_root_flap_moment, blade_root_edge_moment
 (N m). SCENARIO: turbulent (the hub-height series of `wtmrc simulate turbulent` for the same
 --wind and --seed, uniform over the rotor; an MRC library carries its torque-reference steps)
-or steady (a constant wind). NAME: rosco (NREL's ROSCO 2.10.6 with the NREL 5 MW's DISCON.IN)
+steady (a constant wind) or turbulent-full-field (a TurbSim box of the same mean speed, IEC
+class B and seed, 15 x 15 points over 145 m, generated once and cached). NAME: rosco (NREL's ROSCO 2.10.6 with the NREL 5 MW's DISCON.IN)
 or an MRC controller (mrc-2dof, ...: exported as `wtmrc export-discon` does, into a temporary
 folder). OpenFAST is found through WTMRC_OPENFAST, PATH, then the cache that
 `python3 dev.py openfast` builds; results are cached by their inputs
@@ -54,7 +55,7 @@ def run(args) -> int:
     if args.controller not in OPENFAST_CONTROLLERS:
         raise ValueError(f"--controller must be one of {', '.join(OPENFAST_CONTROLLERS)}, got {args.controller!r}")
     if args.scenario == "steady" and args.seed != DEFAULT_SEED:
-        raise ValueError("--seed applies to the turbulent scenario only")
+        raise ValueError("--seed applies to the turbulent scenarios only")
     folder = check_output_dir("--out", args.out)
     result = openfast_run(args.scenario, args.controller, wind_speed=args.wind, seed=args.seed,
                           duration=args.duration)

@@ -41,10 +41,11 @@ import numpy as np
 from wtmrc._io import atomic_write
 from wtmrc.exceptions import OpenFASTCaseError, OpenFASTFailed, OpenFASTNotFound
 from wtmrc.plant.wind import WindSeries
-from wtmrc.sim.openfast_case import CASE_NAME, CaseController, OpenFASTCase, write_case
+from wtmrc.sim.openfast_case import CASE_NAME, CaseController, OpenFASTCase, turbsim_input, write_case
 
 __all__ = ["OPENFAST_VERSION", "BUILD_COMMAND", "OPENFAST_COLUMNS", "openfast_cache_dir",
-           "find_openfast", "openfast_version", "read_outb", "OpenFASTResult", "run_case", "case_digest"]
+           "find_openfast", "openfast_version", "read_outb", "OpenFASTResult", "run_case", "case_digest",
+           "find_turbsim", "turbsim_box"]
 
 #: The OpenFAST release ``python3 dev.py openfast`` builds (and the major version :func:`find_openfast` accepts).
 OPENFAST_VERSION = "5.0.0"
@@ -393,3 +394,58 @@ def run_case(wind: WindSeries, controller: CaseController, *, duration: float, r
     finally:
         if scratch and not keep:
             shutil.rmtree(case_dir, ignore_errors=True)
+
+
+def find_turbsim(openfast=None) -> Path:
+    """TurbSim: beside the OpenFAST executable ``openfast`` (default :func:`find_openfast`), then ``PATH``,
+    then the cache's ``bin/``.
+
+    Raises
+    ------
+    wtmrc.exceptions.OpenFASTNotFound
+        If there is none (the message names ``python3 dev.py openfast``, which builds both).
+    """
+    exe = Path(openfast) if openfast is not None else find_openfast()
+    candidates = [exe.parent / "turbsim", Path(shutil.which("turbsim") or "/nonexistent"),
+                  openfast_cache_dir() / "bin" / "turbsim"]
+    for path in candidates:
+        if path.is_file() and os.access(path, os.X_OK):
+            return path
+    raise OpenFASTNotFound(f"no TurbSim executable (looked at {', '.join(map(str, candidates[::2]))} and PATH); "
+                           f"`{BUILD_COMMAND}` builds it with OpenFAST")
+
+
+def turbsim_box(wind_speed: float, *, seed: int, duration: float, grid_points: int = 15, executable=None,
+                **options) -> Path:
+    """A TurbSim full-field box (``.bts``) of :func:`wtmrc.sim.openfast_case.turbsim_input`, generated once.
+
+    The box is cached by its input file's bytes and TurbSim's sha256 (``boxes/`` beside the result cache;
+    ``WTMRC_OPENFAST_NO_CACHE=1`` generates it again): the path of the cached file is returned.
+
+    Raises
+    ------
+    wtmrc.exceptions.OpenFASTNotFound
+        No TurbSim.
+    wtmrc.exceptions.OpenFASTFailed
+        TurbSim failed (the log's last lines).
+    """
+    exe = Path(executable) if executable is not None else find_turbsim()
+    text = turbsim_input(wind_speed, seed=seed, duration=duration, grid_points=grid_points, **options)
+    key = hashlib.sha256(f"wtmrc-turbsim-box-1\0{_sha256_file(exe)}\0{text}".encode()).hexdigest()
+    boxes = _results_dir() / "boxes"
+    target = boxes / f"{key}.bts"
+    if _cache_enabled() and target.is_file():
+        return target
+    boxes.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix="wtmrc-turbsim-"))
+    log = work / "turbsim.log"
+    (work / "box.inp").write_text(text, encoding="latin-1")
+    with open(log, "w") as fh:
+        status = subprocess.call([str(exe), "box.inp"], cwd=work, stdout=fh, stderr=subprocess.STDOUT,
+                                 timeout=RUN_TIMEOUT)
+    if status != 0 or not (work / "box.bts").is_file():
+        raise OpenFASTFailed(f"TurbSim failed on {work / 'box.inp'} (exit {status}; log {log}): {_log_tail(log)}",
+                             log=log)
+    shutil.move(str(work / "box.bts"), str(target))
+    shutil.rmtree(work, ignore_errors=True)
+    return target

@@ -12,7 +12,8 @@ input lines ``VALUE  KEY - comment``, only what a run needs:
   ``DLL_InFile``, ``DLL_DT``), its parameter file (and the library, unless it must stay where
   it is: :class:`CaseController`) copied into ``controller/``;
 * InflowWind: the wind as a uniform wind file (``WindType = 2``, ``wind.uni``) of a
-  :class:`wtmrc.plant.WindSeries` at hub height;
+  :class:`wtmrc.plant.WindSeries` at hub height, or a TurbSim full-field box (``WindType = 3``,
+  ``wind.bts``; :func:`turbsim_input` writes TurbSim's input from the wheel's example);
 * ElastoDyn: the initial rotor speed and pitch;
 * the ``OutList`` of ElastoDyn, ServoDyn, InflowWind and AeroDyn: :data:`OUTPUT_CHANNELS`.
 
@@ -37,12 +38,14 @@ from wtmrc._validation import check_positive
 from wtmrc.exceptions import OpenFASTCaseError
 from wtmrc.plant.wind import WindSeries
 
-__all__ = ["MODEL_FOLDER", "MODEL_FST", "OUTPUT_CHANNELS", "CASE_NAME", "CaseController", "model_folder",
+__all__ = ["TURBSIM_TEMPLATE", "turbsim_input", "MODEL_FOLDER", "MODEL_FST", "OUTPUT_CHANNELS", "CASE_NAME", "CaseController", "model_folder",
            "set_keys", "key_value", "set_outlist", "uniform_wind_text", "write_case", "OpenFASTCase"]
 
 #: The model's folder inside the ``rosco`` distribution, and its ``.fst``.
 MODEL_FOLDER = "Examples/Test_Cases/NREL-5MW"
 MODEL_FST = "NREL-5MW.fst"
+#: The TurbSim input file of the rosco distribution that :func:`turbsim_input` edits (IEC Kaimal, class B, 90 m hub).
+TURBSIM_TEMPLATE = "Examples/Test_Cases/Wind/90m_12mps_twr.inp"
 #: The root name of a written case (``wtmrc.fst``, its output ``wtmrc.outb``).
 CASE_NAME = "wtmrc"
 #: The model's input files by module (the names the shipped ``.fst`` gives them).
@@ -256,8 +259,10 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
     ----------
     folder : str or os.PathLike
         The case folder.
-    wind : WindSeries
-        The hub-height wind (uniform over the rotor).
+    wind : WindSeries or Path
+        The hub-height wind (uniform over the rotor: InflowWind's uniform wind file), or the path of a
+        TurbSim full-field box (``.bts``, :func:`wtmrc.sim.openfast.turbsim_box`), copied into the case
+        as ``wind.bts`` (``WindType = 3``).
     controller : CaseController
         The DISCON controller: the library, its parameter file and their files are copied into
         ``folder/controller/``, so the case holds everything it runs.
@@ -328,15 +333,25 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
     (folder / MODEL_FST).rename(folder / f"{CASE_NAME}.fst")
     edit(_FILES["servodyn"], {"DLL_FileName": dll_name, "DLL_InFile": f"controller/{infile.name}",
                               "DLL_DT": controller_dt, "SumPrint": False}, OUTPUT_CHANNELS["servodyn"])
-    (folder / "wind.uni").write_text(uniform_wind_text(wind, t_end=duration), encoding="ascii")
-    edit(_FILES["inflowwind"], {"WindType": 2, "Filename_Uni": "wind.uni", "RefHt_Uni": 90.0,
-                                "SumPrint": False}, OUTPUT_CHANNELS["inflowwind"])
+    for stale in ("wind.uni", "wind.bts"):
+        (folder / stale).unlink(missing_ok=True)
+    if isinstance(wind, WindSeries):
+        wind_file = "wind.uni"
+        (folder / wind_file).write_text(uniform_wind_text(wind, t_end=duration), encoding="ascii")
+        inflow = {"WindType": 2, "Filename_Uni": wind_file, "RefHt_Uni": 90.0}
+    else:
+        if not (isinstance(wind, (str, Path)) and str(wind).endswith(".bts") and Path(wind).is_file()):
+            raise OpenFASTCaseError(f"wind must be a WindSeries or the path of a TurbSim .bts file, got {wind!r}")
+        wind_file = "wind.bts"
+        shutil.copyfile(wind, folder / wind_file)
+        inflow = {"WindType": 3, "FileName_BTS": wind_file}
+    edit(_FILES["inflowwind"], {**inflow, "SumPrint": False}, OUTPUT_CHANNELS["inflowwind"])
     pitch_deg = math.degrees(float(pitch))
     edit(_FILES["elastodyn"], {"RotSpeed": float(rotor_speed) * 30.0 / math.pi, "BlPitch(1)": pitch_deg,
                                "BlPitch(2)": pitch_deg, "BlPitch(3)": pitch_deg, "SumPrint": False},
          OUTPUT_CHANNELS["elastodyn"])
     edit(_FILES["aerodyn"], {"SumPrint": False}, OUTPUT_CHANNELS["aerodyn"])
-    written = [f"{CASE_NAME}.fst", "wind.uni", f"controller/{infile.name}",
+    written = [f"{CASE_NAME}.fst", wind_file, f"controller/{infile.name}",
                *(f"controller/{Path(p).name}" for p in controller.files)]
     if controller.copy_library:
         written.append(f"controller/{library.name}")
@@ -346,3 +361,27 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
                     else [name])
     return OpenFASTCase(folder, folder / f"{CASE_NAME}.fst", duration, dt, controller_dt, output_dt,
                         tuple(sorted(set(written))), external)
+
+
+def turbsim_input(wind_speed: float, *, seed: int, duration: float, grid_points: int = 15, grid_size: float = 145.0,
+                  time_step: float = 0.05, turbulence: str = "B") -> str:
+    """TurbSim's input for an IEC normal-turbulence (Kaimal) box at the NREL 5 MW's 90 m hub.
+
+    The ``rosco`` wheel's example (:data:`TURBSIM_TEMPLATE`: IECKAI, NTM, 61400-1 Ed. 3, power-law
+    profile) with the mean speed ``URef``, ``RandSeed1 = seed``, ``AnalysisTime = UsableTime = duration``,
+    a square grid of ``grid_points`` by ``grid_points`` over ``grid_size`` m (default 15 x 15 over 145 m,
+    about 10 m between points, where the example has 31 x 31: a 100 s box at 16 m/s took about 10 s
+    here), ``time_step`` and the IEC turbulence category; the ``.bts`` holds the tower points below the
+    grid too, which AeroDyn's tower nodes need. A TurbSim seed gives another realisation than the same
+    seed of :func:`wtmrc.plant.turbulent_wind`: the two generators differ.
+    """
+    check_positive("wind_speed", wind_speed)
+    check_positive("duration", duration)
+    if int(grid_points) != grid_points or grid_points < 3:
+        raise OpenFASTCaseError(f"grid_points must be an integer >= 3, got {grid_points!r}")
+    text = Path(importlib.metadata.distribution("rosco").locate_file(TURBSIM_TEMPLATE)).read_text(encoding="latin-1")
+    return set_keys(text, {"RandSeed1": int(seed), "WrADTWR": True, "WrADFF": True, "NumGrid_Z": int(grid_points),
+                           "NumGrid_Y": int(grid_points), "TimeStep": float(time_step),
+                           "AnalysisTime": float(duration), "UsableTime": float(duration),
+                           "GridHeight": float(grid_size), "GridWidth": float(grid_size), "URef": float(wind_speed),
+                           "IECturbc": turbulence}, what=TURBSIM_TEMPLATE)

@@ -7,6 +7,9 @@ scenario       what
                Kaimal, 0.05 s samples, the same seed gives the same series), uniform over the rotor; the
                MRC library carries the scenario's torque-reference steps
 ``steady``     a constant wind; constant rated references
+``turbulent-   a TurbSim full-field box of the same mean speed, IEC class B normal turbulence and seed
+full-field``   (another generator: another realisation than ``turbulent``'s), 15 x 15 points over 145 m
+               (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent scenario's references
 =============  ======================================================================================
 
 Controllers (:data:`OPENFAST_CONTROLLERS`), both as Bladed-style DISCON libraries that ServoDyn
@@ -36,7 +39,7 @@ from wtmrc.plant.turbine import default_aerodynamics, nrel5mw, steady_state
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import WindSeries, constant_wind, turbulent_wind
 from wtmrc.sim.inputs import References
-from wtmrc.sim.openfast import OpenFASTResult, find_openfast, run_case
+from wtmrc.sim.openfast import OpenFASTResult, find_openfast, run_case, turbsim_box
 from wtmrc.sim.openfast_case import CaseController
 from wtmrc.study.registry import build, check_controller_name, names
 from wtmrc.study.scenarios import DEFAULT_SEED, TURBULENT_TORQUE_STEPS
@@ -45,7 +48,7 @@ __all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "scenario_wind", "initi
            "openfast_run"]
 
 #: The scenarios :func:`openfast_run` knows.
-OPENFAST_SCENARIOS = ("turbulent", "steady")
+OPENFAST_SCENARIOS = ("turbulent", "steady", "turbulent-full-field")
 #: Wind samples of the scenarios (s): the turbulent scenario's.
 WIND_DT = 0.05
 
@@ -66,8 +69,12 @@ def _check_scenario(scenario: str) -> str:
 def scenario_wind(scenario: str, wind_speed: float = 16.0, *, seed: int = DEFAULT_SEED,
                   duration: float = 100.0) -> WindSeries:
     """The hub-height wind of ``scenario``: for ``turbulent`` the series :func:`wtmrc.study.scenarios.turbulent_run`
-    generates for the NREL 5 MW (class I B, 90 m hub), for ``steady`` a constant ``wind_speed``."""
+    generates for the NREL 5 MW (class I B, 90 m hub), for ``steady`` a constant ``wind_speed``
+    (``turbulent-full-field`` has a box, not a series: :func:`wtmrc.sim.openfast.turbsim_box`)."""
     _check_scenario(scenario)
+    if scenario == "turbulent-full-field":
+        raise ValueError("the turbulent-full-field scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
+                         "not a WindSeries")
     if scenario == "steady":
         return constant_wind(wind_speed, duration, WIND_DT)
     return turbulent_wind(wind_speed, duration, WIND_DT, seed=seed, category="B", hub_height=90.0)
@@ -101,8 +108,8 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
 
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
     performance table. An MRC name: ``wtmrc export-discon``'s library and parameter file, with the torque
-    steps of the turbulent scenario in its references for ``scenario="turbulent"`` (constant rated
-    references otherwise).
+    steps of the turbulent scenario in its references for the two turbulent scenarios (constant rated
+    references for ``steady``).
     """
     _check_scenario(scenario)
     folder = Path(folder)
@@ -112,7 +119,7 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
     check_controller_name(name, "mrc")
     turbine = load_turbine("nrel5mw")
     params, aero = turbine.params, turbine.aero()
-    refs = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS) if scenario == "turbulent" else None
+    refs = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS) if scenario != "steady" else None
     wrapper = EstimatedMeasurements(build(name, turbine), NREL5MW_SENSORS, seed=0, params=params, aero=aero,
                                     record=False)
     files = export_discon(wrapper, folder, references=refs,
@@ -126,7 +133,7 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
 
     Parameters
     ----------
-    scenario : {"turbulent", "steady"}
+    scenario : {"turbulent", "steady", "turbulent-full-field"}
     controller : str
         ``"rosco"`` or an MRC name (``"mrc-2dof"``).
     wind_speed : float
@@ -149,7 +156,10 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
         check_controller_name(controller, "mrc")
     rotor_speed, pitch = initial_state(wind_speed)
     options.setdefault("executable", find_openfast())  # before the controller is built or exported
-    wind = scenario_wind(scenario, wind_speed, seed=seed, duration=duration)
+    if scenario == "turbulent-full-field":
+        wind = turbsim_box(wind_speed, seed=seed, duration=duration)
+    else:
+        wind = scenario_wind(scenario, wind_speed, seed=seed, duration=duration)
     with tempfile.TemporaryDirectory(prefix="wtmrc-openfast-controller-") as tmp:
         ctl = case_controller(controller, tmp, scenario=scenario)
         return run_case(wind, ctl, duration=duration, rotor_speed=rotor_speed, pitch=pitch, folder=folder, **options)
