@@ -290,6 +290,7 @@ def test_the_mrc_library_runs_in_openfast_without_an_error(fresh_cache):
     result = runs.openfast_run("steady", "mrc-2dof", wind_speed=16.0, duration=5.0, executable=exe)
     assert result.time[-1] == pytest.approx(5.0)
     assert np.all(np.isfinite(result.rotor_speed)) and np.all(result.rotor_speed > 0)
+    assert result.generator_torque[0] == pytest.approx(43093.55, rel=1e-6)  # started at rated, not at 0
 
 
 # ------------------------------------------------------------------------------------------------

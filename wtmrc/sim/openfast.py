@@ -41,7 +41,13 @@ import numpy as np
 from wtmrc._io import atomic_write
 from wtmrc.exceptions import OpenFASTCaseError, OpenFASTFailed, OpenFASTNotFound
 from wtmrc.plant.wind import WindSeries
-from wtmrc.sim.openfast_case import CASE_NAME, CaseController, OpenFASTCase, turbsim_input, write_case
+from wtmrc.sim.openfast_case import (
+    CASE_NAME,
+    CaseController,
+    OpenFASTCase,
+    turbsim_input,
+    write_case,
+)
 
 __all__ = ["OPENFAST_VERSION", "BUILD_COMMAND", "OPENFAST_COLUMNS", "openfast_cache_dir",
            "find_openfast", "openfast_version", "read_outb", "OpenFASTResult", "run_case", "case_digest",
