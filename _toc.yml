@@ -41,6 +41,8 @@ parts:
       title: Against NREL's ROSCO
     - file: book/whole_region
       title: The TS model from cut-in to cut-out
+    - file: book/openfast
+      title: Tower and blades
   - caption: Reference
     chapters:
     - file: book/references

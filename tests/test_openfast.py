@@ -379,7 +379,7 @@ def test_the_command_refuses_bad_input_and_a_missing_openfast_with_exit_2(tmp_pa
 
     out = str(tmp_path / "out")
     assert cli.main(["openfast", "run", "gust", "--controller", "rosco", "--out", out]) == 2
-    assert "SCENARIO must be one of turbulent, steady" in capsys.readouterr().err
+    assert "SCENARIO must be one of turbulent, turbulent-rated, steady" in capsys.readouterr().err
     assert cli.main(["openfast", "run", "steady", "--controller", "pi", "--out", out]) == 2
     assert "--controller must be one of rosco, mrc-2dof" in capsys.readouterr().err
     monkeypatch.setenv("WTMRC_OPENFAST", str(tmp_path))

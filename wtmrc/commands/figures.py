@@ -192,9 +192,18 @@ def _whole_region(out):
             save(plot_region_ts_error(rows), "whole_region_ts_error.png", out)]
 
 
+def _openfast(out):
+    # the OpenFAST study stands on the DISCON exporter's chain, a floor above every other study
+    # layers: only this group needs it; at the top it would lengthen the longest import chain
+    from wtmrc.report.openfast_comparison import openfast_campaign, openfast_figures, three_dof_campaign
+
+    figs = openfast_figures(openfast_campaign(), three_dof_campaign())
+    return [save(fig, name, out) for name, fig in figs.items()]
+
+
 _PRODUCERS = {"turbine": _turbine, "mrc": _mrc, "design": _design, "results": _results, "comparison": comparison_figures,
               "iea15mw": _iea15mw, "measured": _measured, "frt_electrical": _frt_electrical, "rosco": _rosco,
-              "whole_region": _whole_region}
+              "whole_region": _whole_region, "openfast": _openfast}
 
 
 def make(out_dir, groups=None) -> list[Path]:

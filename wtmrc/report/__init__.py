@@ -20,12 +20,18 @@ _EXPORTS = {
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
+        "openfast_load_table", "openfast_difference_table", "torque_following_table", "pitch_band_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
         "EXPORT_SEEDS", "NO_SETTLING", "WIND_FIELD_SEEDS",
         "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
         "rosco_wind_field_rows", "exported_library_check",
+    ),
+    "openfast_comparison": (
+        "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "COMPARED", "T_SKIP", "T_AFTER_STEP", "WOHLER_EXPONENTS",
+        "openfast_campaign", "three_dof_campaign", "load_rows", "difference_rows", "torque_following_rows",
+        "PITCH_BANDS", "pitch_band_rows", "openfast_figures",
     ),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",

@@ -52,6 +52,10 @@ __all__ = [
     "rosco_settings_table",
     "rosco_steady_table",
     "rosco_wind_field_table",
+    "openfast_load_table",
+    "openfast_difference_table",
+    "torque_following_table",
+    "pitch_band_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -735,6 +739,47 @@ def frt_damping_table(rows: Sequence[Mapping]):
     return markdown_table(rows, {"controller": "controller", "wind": "v (m/s)", "zero": "0 p.u. dip",
                                  "grid-code": "grid-code profile"},
                           {"wind": ".0f", "zero": ".3f", "grid-code": ".3f"})
+
+
+def openfast_load_table(rows: Sequence[Mapping]):
+    """Speed, pitch, power and loads on OpenFAST and the 3-DOF plant (:func:`~wtmrc.report.openfast_comparison.load_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant",
+                                 "max_overspeed_pct": "max overspeed (%)", "rms_speed_error_pct": "RMS ω_r error (%)",
+                                 "pitch_travel_deg": "pitch travel (deg)", "power_std_pu": "power std (p.u.)",
+                                 "del_tower_base_fa_mnm": "tower FA DEL (MN m)",
+                                 "del_blade_root_flap_mnm": "blade flap DEL (MN m)", "del_shaft_mnm": "shaft DEL (MN m)"},
+                          {"wind_speed": ".0f", "max_overspeed_pct": ".1f", "rms_speed_error_pct": ".2f",
+                           "pitch_travel_deg": ".0f", "power_std_pu": ".3f", "del_tower_base_fa_mnm": ".1f",
+                           "del_blade_root_flap_mnm": ".2f", "del_shaft_mnm": ".2f"},
+                          missing="the 3-DOF plant has no tower and no flexible blades")
+
+
+def openfast_difference_table(rows: Sequence[Mapping]):
+    """RMS differences between the plants (:func:`~wtmrc.report.openfast_comparison.difference_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)",
+                                 "rotor_speed_pct": "rotor speed (% of rated)", "pitch_deg": "pitch (deg)",
+                                 "generator_torque_pu": "generator torque (p.u.)"},
+                          {"wind_speed": ".0f", "rotor_speed_pct": ".2f", "pitch_deg": ".2f",
+                           "generator_torque_pu": ".3f"})
+
+
+def pitch_band_table(rows: Sequence[Mapping], bands=((0.0, 0.1), (0.1, 0.25), (0.25, 0.45), (0.45, 3.0))):
+    """The pitch's variance by frequency band on both plants (:func:`~wtmrc.report.openfast_comparison.pitch_band_rows`)."""
+    columns = {"controller": "controller", "wind_speed": "v (m/s)"}
+    formats = {"wind_speed": ".0f"}
+    for lo, hi in bands:
+        for plant, label in (("openfast", "OpenFAST"), ("three_dof", "3-DOF")):
+            key = f"{plant}_{lo:g}_{hi:g}"
+            columns[key] = f"{lo:g}-{hi:g} Hz, {label} (deg²)"
+            formats[key] = ".2f"
+    return markdown_table(rows, columns, formats)
+
+
+def torque_following_table(rows: Sequence[Mapping]):
+    """The MRC's torque against its reference model (:func:`~wtmrc.report.openfast_comparison.torque_following_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)",
+                                 "openfast_rms_pu": "RMS on OpenFAST (p.u.)", "three_dof_rms_pu": "RMS on the 3-DOF plant (p.u.)"},
+                          {"wind_speed": ".0f", "openfast_rms_pu": ".4f", "three_dof_rms_pu": ".4f"})
 
 
 def frt_sensitivity_table(rows: Sequence[Mapping]):

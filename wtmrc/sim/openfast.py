@@ -150,7 +150,7 @@ def find_openfast() -> Path:
 
 
 def read_outb(path) -> tuple[dict, dict]:
-    """Read FAST's binary output file (``.outb``, every format of :data:`_FORMATS`).
+    """Read FAST's binary output file (``.outb``, every format of ``_FORMATS``).
 
     Returns
     -------
@@ -286,11 +286,17 @@ def _sha256_file(path: Path) -> str:
 def case_digest(case: OpenFASTCase, executable, version: str) -> str:
     """sha256 over the relative paths and bytes of the files of ``case`` (``case.files``), the bytes of the
     files it loads from outside (``case.external``: ROSCO's library), the executable's sha256 and
-    ``version``: the key of a run in the result cache."""
-    digest = hashlib.sha256(f"wtmrc-openfast-result-1\0{version}\0{_sha256_file(Path(executable))}\0".encode())
+    ``version``: the key of a run in the result cache. Inside the case's files the absolute paths of
+    those outside files are replaced by their names before hashing, so that the same case in another
+    folder or clone (another ``.venv``) has the same key."""
+    digest = hashlib.sha256(f"wtmrc-openfast-result-2\0{version}\0{_sha256_file(Path(executable))}\0".encode())
+    outside = [(str(Path(p)).encode(), f"<outside:{Path(p).name}>".encode()) for p in case.external]
     for name in case.files:
         digest.update(name.encode() + b"\0")
-        digest.update(_sha256_file(case.folder / name).encode() + b"\0")
+        data = (case.folder / name).read_bytes()
+        for path, placeholder in outside:
+            data = data.replace(path, placeholder)
+        digest.update(hashlib.sha256(data).hexdigest().encode() + b"\0")
     for path in case.external:
         digest.update(b"external\0" + _sha256_file(Path(path)).encode() + b"\0")
     return digest.hexdigest()

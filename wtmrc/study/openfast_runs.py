@@ -1,16 +1,21 @@
 """The book's scenarios and controllers on OpenFAST's NREL 5 MW (:mod:`wtmrc.sim.openfast`).
 
-=============  ======================================================================================
-scenario       what
-=============  ======================================================================================
-``turbulent``  the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC NTM class I B,
-               Kaimal, 0.05 s samples, the same seed gives the same series), uniform over the rotor; the
-               MRC library carries the scenario's torque-reference steps
-``steady``     a constant wind; constant rated references
-``turbulent-   a TurbSim full-field box of the same mean speed, IEC class B normal turbulence and seed
-full-field``   (another generator: another realisation than ``turbulent``'s), 15 x 15 points over 145 m
-               (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent scenario's references
-=============  ======================================================================================
+============================  ==========================================================================
+scenario                      what
+============================  ==========================================================================
+``turbulent``                 the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC
+                              NTM class I B, Kaimal, 0.05 s samples, the same seed gives the same
+                              series), uniform over the rotor; the MRC library carries the scenario's
+                              torque-reference steps
+``turbulent-rated``           the ``turbulent`` scenario's wind, constant rated references (as ROSCO,
+                              which has no torque-reference input, always runs: the paired comparison)
+``steady``                    a constant wind; constant rated references
+``turbulent-full-field``      a TurbSim full-field box of the same mean speed, IEC class B normal
+                              turbulence and seed (another generator: another realisation than
+                              ``turbulent``'s), 15 x 15 points over 145 m
+                              (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
+                              scenario's references
+============================  ==========================================================================
 
 Controllers (:data:`OPENFAST_CONTROLLERS`), both as Bladed-style DISCON libraries that ServoDyn
 loads every 0.01 s:
@@ -48,7 +53,7 @@ __all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "scenario_wind", "initi
            "openfast_run"]
 
 #: The scenarios :func:`openfast_run` knows.
-OPENFAST_SCENARIOS = ("turbulent", "steady", "turbulent-full-field")
+OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field")
 #: Wind samples of the scenarios (s): the turbulent scenario's.
 WIND_DT = 0.05
 
@@ -57,6 +62,7 @@ def _controllers() -> tuple:
     return ("rosco", *names("mrc"))
 
 
+#: The controllers :func:`openfast_run` knows: ``rosco`` and the registry's MRC names.
 OPENFAST_CONTROLLERS = _controllers()
 
 
@@ -108,8 +114,8 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
 
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
     performance table. An MRC name: ``wtmrc export-discon``'s library and parameter file, with the torque
-    steps of the turbulent scenario in its references for the two turbulent scenarios (constant rated
-    references for ``steady``).
+    steps of the turbulent scenario in its references for ``turbulent`` and ``turbulent-full-field``
+    (constant rated references for ``turbulent-rated`` and ``steady``).
     """
     _check_scenario(scenario)
     folder = Path(folder)
@@ -119,7 +125,8 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
     check_controller_name(name, "mrc")
     turbine = load_turbine("nrel5mw")
     params, aero = turbine.params, turbine.aero()
-    refs = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS) if scenario != "steady" else None
+    stepped = scenario in ("turbulent", "turbulent-full-field")
+    refs = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS) if stepped else None
     wrapper = EstimatedMeasurements(build(name, turbine), NREL5MW_SENSORS, seed=0, params=params, aero=aero,
                                     record=False)
     files = export_discon(wrapper, folder, references=refs,

@@ -1,0 +1,64 @@
+"""The chapter "Tower and blades"'s computations on synthetic runs (no OpenFAST needed)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report import openfast_comparison as oc
+from wtmrc.report import tables
+
+P = nrel5mw()
+
+
+def _run(dt, *, pitch_amp=0.0, pitch_hz=0.3, speed_pu=1.0, torque_pu=1.0, tower_hz=0.32, t_end=100.0):
+    t = np.arange(0.0, t_end + dt / 2, dt)
+    ones = np.ones_like(t)
+    return SimpleNamespace(
+        time=t, rotor_speed=speed_pu * P.omega_r_rated * ones, pitch_deg=10.0 + pitch_amp * np.sin(2 * np.pi * pitch_hz * t),
+        electrical_power=P.P_el_rated * ones, generator_torque=torque_pu * P.T_g_rated * ones,
+        generator_torque_ref_model=P.T_g_rated * ones, shaft_torque=4e6 * ones,
+        tower_base_fa_moment=5e7 * np.sin(2 * np.pi * tower_hz * t), blade_root_flap_moment=1e7 * ones)
+
+
+def test_load_rows_of_a_run_at_rated_and_a_pitch_sinusoid():
+    of = {("mrc-2dof", 16.0): _run(0.01, pitch_amp=2.0)}
+    three = {("mrc-2dof", 16.0): _run(0.02, pitch_amp=1.0)}
+    rows = oc.load_rows(of, three)
+    assert [r["plant"] for r in rows] == ["OpenFAST", "3-DOF"]
+    a, b = rows
+    assert a["max_overspeed_pct"] == pytest.approx(0.0, abs=1e-9) and a["rms_speed_error_pct"] == pytest.approx(0.0, abs=1e-9)
+    # 0.3 Hz x 90 s: 27 periods of 4 * amplitude each
+    assert a["pitch_travel_deg"] == pytest.approx(27 * 8.0, rel=0.01)
+    assert b["pitch_travel_deg"] == pytest.approx(27 * 4.0, rel=0.01)
+    # 0.32 x 90 cycles of range 100 MN m in 90 s, m = 4, 1 Hz: DEL = 100 (0.32)^(1/4) MN m
+    assert a["del_tower_base_fa_mnm"] == pytest.approx(100.0 * 0.32**0.25, rel=0.02)
+    assert np.isnan(b["del_tower_base_fa_mnm"]) and np.isnan(b["del_blade_root_flap_mnm"])
+    text = getattr(tables.openfast_load_table(rows), "data", "")
+    assert "no tower" in text
+
+
+def test_differences_and_bands_find_what_was_put_in():
+    of = {("rosco", 14.0): _run(0.01, pitch_amp=2.0, pitch_hz=0.35, speed_pu=1.02)}
+    three = {("rosco", 14.0): _run(0.02, pitch_amp=1.0, pitch_hz=0.35)}
+    (d,) = oc.difference_rows(of, three)
+    assert d["rotor_speed_pct"] == pytest.approx(2.0, rel=1e-6)
+    assert d["pitch_deg"] == pytest.approx(1.0 / np.sqrt(2.0), rel=0.02)
+    (b,) = oc.pitch_band_rows(of, three)
+    assert 0.27 < b["tower_hz"] < 0.37
+    assert b["openfast_0.25_0.45"] == pytest.approx(2.0, rel=0.1)      # a sinusoid's variance A^2 / 2
+    assert b["three_dof_0.25_0.45"] == pytest.approx(0.5, rel=0.1)
+    assert b["openfast_0_0.1"] < 0.05 and b["openfast_0.45_3"] < 0.05
+
+
+def test_torque_following_leaves_out_the_steps():
+    of = {("mrc-2dof", 16.0): _run(0.01, torque_pu=1.01), ("rosco", 16.0): _run(0.01)}
+    three = {("mrc-2dof", 16.0): _run(0.02), ("reference model", 16.0): _run(0.02)}
+    (row,) = oc.torque_following_rows(of, three)
+    assert row["openfast_rms_pu"] == pytest.approx(0.01, rel=1e-6) and row["three_dof_rms_pu"] == pytest.approx(0.0)
+
+
+def test_three_dof_campaign_refuses_other_scenarios():
+    with pytest.raises(ValueError, match="scenario must be turbulent or turbulent-rated, got 'steady'"):
+        oc.three_dof_campaign(scenario="steady")

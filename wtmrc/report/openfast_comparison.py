@@ -1,0 +1,233 @@
+"""The computations of the chapter "Tower and blades" (``book/openfast.md``).
+
+The book's turbulent scenario on OpenFAST's NREL 5 MW (ElastoDyn's tower and blades, AeroDyn,
+the same hub-height wind, uniform over the rotor: :mod:`wtmrc.study.openfast_runs`) under two DISCON
+libraries, ``mrc-2dof`` as ``wtmrc export-discon`` builds it and NREL's ROSCO, beside wtmrc's own
+3-DOF plant with the same libraries on the same wind:
+
+- :func:`openfast_campaign` runs (or reads from the result cache) every OpenFAST case;
+- :func:`three_dof_campaign` runs the same libraries in wtmrc's simulator;
+- :func:`load_rows` gives the speed, pitch, power and load metrics of both plants;
+- :func:`difference_rows` the RMS differences of rotor speed and pitch between the plants;
+- :func:`torque_following_rows` how closely the MRC's generator torque follows its reference model;
+- :func:`pitch_band_rows` splits the pitch's variance into frequency bands (where the plants differ)
+  and finds the tower's fore-aft frequency in OpenFAST's tower-base moment;
+- :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both).
+
+Every metric skips the first :data:`T_SKIP` s, where the tower and blades of OpenFAST leave the
+rigid model's steady state they start from.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from wtmrc.plant.turbine import nrel5mw
+from wtmrc.report.plots.openfast import plot_openfast_against_3dof, plot_openfast_loads
+from wtmrc.study.metrics import damage_equivalent_load, max_overspeed, pitch_travel, rms_error, std
+from wtmrc.study.openfast_runs import case_controller, openfast_run
+from wtmrc.study.registry import build
+from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent, turbulent_torque_steps
+
+__all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "COMPARED", "T_SKIP", "T_AFTER_STEP", "WOHLER_EXPONENTS",
+           "openfast_campaign", "three_dof_campaign", "load_rows", "difference_rows", "torque_following_rows",
+           "PITCH_BANDS", "pitch_band_rows", "openfast_figures"]
+
+#: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
+OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
+#: The turbulence seed of every run (one realisation per wind speed).
+OPENFAST_SEED = 1
+#: The controllers compared, both as DISCON libraries.
+COMPARED = ("mrc-2dof", "rosco")
+#: Seconds left out at the start of every metric.
+T_SKIP = 10.0
+#: Seconds after each torque-reference step left out of the model-following error.
+T_AFTER_STEP = 3.0
+#: Frequency bands of the pitch's variance, Hz: the wind's slow part, the speed loop, around the tower's
+#: first fore-aft mode (about 0.3 Hz), above it.
+PITCH_BANDS = ((0.0, 0.1), (0.1, 0.25), (0.25, 0.45), (0.45, 3.0))
+#: Wöhler exponents of the damage-equivalent loads: steel tower and shaft 4, composite blades 10.
+WOHLER_EXPONENTS = {"tower_base_fa_moment": 4.0, "blade_root_flap_moment": 10.0, "shaft_torque": 4.0}
+
+
+def _key_list(controllers, wind_speeds):
+    return [(c, float(v)) for c in controllers for v in wind_speeds]
+
+
+def openfast_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *, scenario: str = "turbulent-rated",
+                      seed: int = OPENFAST_SEED, duration: float = 100.0, workers: int = 2) -> dict:
+    """``{(controller, wind speed): OpenFASTResult}``: a turbulent ``scenario`` on OpenFAST.
+
+    ``"turbulent-rated"`` (default): the book's turbulent wind at constant rated references, the
+    paired comparison with ROSCO, which has no torque-reference input; ``"turbulent"``: the MRC
+    with the scenario's torque-reference steps (:mod:`wtmrc.study.openfast_runs`).
+
+    The cases run as ``workers`` OpenFAST processes at once; a case whose inputs were run before is
+    read from the result cache (:func:`wtmrc.sim.openfast.run_case`).
+    """
+    keys = _key_list(controllers, wind_speeds)
+    for c in dict.fromkeys(controllers):  # each controller designed once, before the threads need it
+        if c != "rosco":
+            build(c)
+
+    def one(key):
+        return openfast_run(scenario, key[0], wind_speed=key[1], seed=seed, duration=duration)
+
+    with ThreadPoolExecutor(max(1, int(workers))) as pool:
+        return dict(zip(keys, pool.map(one, keys)))
+
+
+def three_dof_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *, scenario: str = "turbulent-rated",
+                       seed: int = OPENFAST_SEED, duration: float = 100.0) -> dict:
+    """``{(controller, wind speed): SimulationResult}``: the same libraries on wtmrc's 3-DOF plant.
+
+    The same hub-height wind, seed and references as :func:`openfast_campaign`'s ``scenario``; the
+    records of each call are the plant's true values, as OpenFAST's are; the MRC library is
+    exported as the OpenFAST cases export it. Also
+    ``{("reference model", v): ...}``: ``mrc-2dof`` itself, whose ``generator_torque_ref_model``
+    column is its reference model's torque (it sees only the references, the same in every plant).
+    """
+    if scenario not in ("turbulent", "turbulent-rated"):
+        raise ValueError(f"scenario must be turbulent or turbulent-rated, got {scenario!r}")
+    steps = turbulent_torque_steps("steps" if scenario == "turbulent" else "rated")
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="wtmrc-openfast-3dof-") as folder:
+        specs = {}
+        for c in dict.fromkeys(controllers):
+            if c == "rosco":
+                specs[c] = "rosco"
+            else:  # the library and parameter file the OpenFAST cases load
+                ctl = case_controller(c, f"{folder}/{c}", scenario=scenario)
+                specs[c] = f"discon:{ctl.library}:{ctl.infile}"
+        for c, v in _key_list(controllers, wind_speeds):
+            out[(c, v)] = turbulent(v, seed=seed, duration=duration, controller=specs[c], torque_steps=steps)
+    for v in wind_speeds:
+        out[("reference model", float(v))] = turbulent(float(v), seed=seed, duration=duration, controller="mrc-2dof",
+                                                       torque_steps=steps)
+    return out
+
+
+def _window(t):
+    return t >= T_SKIP
+
+
+def load_rows(openfast: dict, three_dof: dict | None = None) -> list[dict]:
+    """Per controller, wind speed and plant: speed regulation, pitch, power and the loads' DELs.
+
+    ``max_overspeed_pct`` and ``rms_speed_error_pct`` (rotor speed against rated, % of rated),
+    ``pitch_travel_deg``, ``power_std_pu`` (electrical power, p.u. of rated), and the
+    damage-equivalent loads (1 Hz, :data:`WOHLER_EXPONENTS`) of the tower-base fore-aft and the
+    blade-root flap moments (OpenFAST only: the 3-DOF plant has neither) and of the low-speed
+    shaft torque, ``del_*_mnm`` in MN m; all after :data:`T_SKIP`.
+    """
+    p = nrel5mw()
+    w_rated, P_rated = p.omega_r_rated, p.P_el_rated
+    plants = [("OpenFAST", openfast)] + ([("3-DOF", three_dof)] if three_dof is not None else [])
+    rows = []
+    for (c, v) in openfast:
+        for plant, runs in plants:
+            r = runs[(c, v)]
+            t = np.asarray(r.time)
+            kw = {"t_start": T_SKIP}
+            row = {"controller": c, "wind_speed": v, "plant": plant,
+                   "max_overspeed_pct": 100.0 * max_overspeed(t, r.rotor_speed, w_rated, **kw).relative,
+                   "rms_speed_error_pct": 100.0 * rms_error(t, r.rotor_speed, w_rated, **kw) / w_rated,
+                   "pitch_travel_deg": pitch_travel(t, r.pitch_deg, **kw),
+                   "power_std_pu": std(t, r.electrical_power, **kw) / P_rated}
+            for name, m in WOHLER_EXPONENTS.items():
+                key = "del_" + name.removesuffix("_moment").removesuffix("_torque") + "_mnm"
+                has = plant == "OpenFAST" or name == "shaft_torque"
+                row[key] = damage_equivalent_load(t, getattr(r, name), m=m, **kw) / 1e6 if has else math.nan
+            rows.append(row)
+    return rows
+
+
+def difference_rows(openfast: dict, three_dof: dict) -> list[dict]:
+    """Per controller and wind speed: the RMS difference between the plants after :data:`T_SKIP`.
+
+    OpenFAST's records interpolated on the 3-DOF run's times: ``rotor_speed_pct`` (% of rated),
+    ``pitch_deg`` and ``generator_torque_pu`` (p.u. of rated torque).
+    """
+    p = nrel5mw()
+    rows = []
+    for (c, v), of in openfast.items():
+        r = three_dof[(c, v)]
+        t = np.asarray(r.time)
+        keep = _window(t)
+
+        def rms(name, scale):
+            a = np.interp(t, of.time, getattr(of, name))
+            return float(np.sqrt(np.mean((a[keep] - np.asarray(getattr(r, name))[keep]) ** 2))) / scale
+
+        rows.append({"controller": c, "wind_speed": v, "rotor_speed_pct": 100.0 * rms("rotor_speed", p.omega_r_rated),
+                     "pitch_deg": rms("pitch_deg", 1.0), "generator_torque_pu": rms("generator_torque", p.T_g_rated)})
+    return rows
+
+
+def torque_following_rows(openfast: dict, three_dof: dict, controller: str = "mrc-2dof") -> list[dict]:
+    """How closely ``controller``'s generator torque follows its reference model, on both plants.
+
+    RMS of ``T_g - T_g,ref model`` in p.u. of rated torque, after :data:`T_SKIP` and without the
+    :data:`T_AFTER_STEP` s after each torque-reference step (at 10, 20, ..., 60 s), on the campaigns of
+    the ``"turbulent"`` scenario (the steps). The reference model's torque is ``mrc-2dof``'s own
+    (``("reference model", v)`` of :func:`three_dof_campaign`).
+    """
+    p = nrel5mw()
+    steps = np.asarray(TURBULENT_TORQUE_STEPS.times)
+    rows = []
+    for (c, v), of in openfast.items():
+        if c != controller:
+            continue
+        ref = three_dof[("reference model", v)]
+        t = np.asarray(ref.time)
+        keep = _window(t) & ~np.any((t[:, None] >= steps) & (t[:, None] < steps + T_AFTER_STEP), axis=1)
+        target = np.asarray(ref.generator_torque_ref_model)
+        row = {"controller": c, "wind_speed": v}
+        for plant, series in (("openfast", np.interp(t, of.time, of.generator_torque)),
+                              ("three_dof", np.asarray(three_dof[(c, v)].generator_torque))):
+            row[f"{plant}_rms_pu"] = float(np.sqrt(np.mean((series[keep] - target[keep]) ** 2))) / p.T_g_rated
+        rows.append(row)
+    return rows
+
+
+def _spectrum(t, y):
+    """Welch's power spectral density of ``y`` after :data:`T_SKIP` (its own sample rate; 20.48 s segments)."""
+    from scipy.signal import welch
+
+    t = np.asarray(t)
+    keep = _window(t)
+    fs = 1.0 / float(t[1] - t[0])
+    return welch(np.asarray(y)[keep], fs=fs, nperseg=int(round(20.48 * fs)))
+
+
+def pitch_band_rows(openfast: dict, three_dof: dict, bands=PITCH_BANDS) -> list[dict]:
+    """Per controller and wind speed: the pitch's variance (deg^2) in each band on both plants.
+
+    ``openfast_<lo>_<hi>`` and ``three_dof_<lo>_<hi>``, from Welch's spectral density of the pitch
+    after :data:`T_SKIP`; ``tower_hz``, the frequency of the largest peak above 0.1 Hz of
+    OpenFAST's tower-base fore-aft moment (its first fore-aft mode).
+    """
+    rows = []
+    for (c, v), of in openfast.items():
+        row = {"controller": c, "wind_speed": v}
+        f_t, p_t = _spectrum(of.time, of.tower_base_fa_moment)
+        above = f_t > 0.1
+        row["tower_hz"] = float(f_t[above][np.argmax(p_t[above])])
+        for plant, run in (("openfast", of), ("three_dof", three_dof[(c, v)])):
+            f, p = _spectrum(run.time, run.pitch_deg)
+            for lo, hi in bands:
+                inside = (f >= lo) & (f < hi)
+                row[f"{plant}_{lo:g}_{hi:g}"] = float(np.sum(p[inside]) * (f[1] - f[0]))
+        rows.append(row)
+    return rows
+
+
+def openfast_figures(openfast: dict, three_dof: dict, *, controller: str = "mrc-2dof", wind_speed: float = 16.0) -> dict:
+    """``{file name: figure}``: ``controller`` at ``wind_speed`` on both plants, and the loads on OpenFAST."""
+    key = (controller, float(wind_speed))
+    return {"openfast_16.png": plot_openfast_against_3dof(openfast[key], three_dof[key]),
+            "openfast_loads.png": plot_openfast_loads(load_rows(openfast))}

@@ -1,0 +1,73 @@
+"""Figures of the chapter "Tower and blades" (OpenFAST's NREL 5 MW against the 3-DOF plant)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wtmrc.plant.turbine import RPM
+from wtmrc.report.plots._style import paper_style
+
+__all__ = ["plot_openfast_against_3dof", "plot_openfast_loads"]
+
+_PLANTS = (("OpenFAST", "tab:blue", "-"), ("3-DOF", "0.35", "--"))
+
+
+def plot_openfast_against_3dof(openfast, three_dof, *, title: str = ""):
+    """One controller on one wind, the two plants: rotor speed, pitch, generator torque, tower-base moment.
+
+    Parameters
+    ----------
+    openfast : OpenFASTResult
+        :func:`wtmrc.report.openfast_comparison.openfast_campaign`'s run.
+    three_dof : SimulationResult
+        The same controller and wind on wtmrc's 3-DOF plant
+        (:func:`wtmrc.report.openfast_comparison.three_dof_campaign`).
+    """
+    import matplotlib.pyplot as plt
+
+    panels = (("rotor_speed", 1 / RPM, "rotor speed (rpm)"), ("pitch_deg", 1.0, "pitch (deg)"),
+              ("generator_torque", 1e-3, "generator torque (kN m)"))
+    with paper_style():
+        fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 7.4))
+        for ax, (name, scale, label) in zip(axes, panels):
+            for (plant, colour, style), run in zip(_PLANTS, (openfast, three_dof)):
+                ax.plot(run.time, np.asarray(getattr(run, name)) * scale, color=colour, ls=style, lw=0.9, label=plant)
+            ax.set_ylabel(label)
+        axes[0].legend(loc="upper right", ncol=2)
+        axes[3].plot(openfast.time, np.asarray(openfast.tower_base_fa_moment) * 1e-6, color="tab:blue", lw=0.9)
+        axes[3].set_ylabel("tower-base fore-aft\nmoment (MN m)")
+        axes[3].set_xlabel("time (s)")
+        if title:
+            axes[0].set_title(title)
+        fig.tight_layout()
+    return fig
+
+
+def plot_openfast_loads(rows: list[dict], controllers=("mrc-2dof", "rosco")):
+    """Damage-equivalent loads on OpenFAST against the mean wind speed, one line per controller.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`wtmrc.report.openfast_comparison.load_rows` (its ``OpenFAST`` rows are drawn).
+    """
+    import matplotlib.pyplot as plt
+
+    panels = (("del_tower_base_fa_mnm", "tower-base fore-aft DEL,\nm = 4 (MN m)"),
+              ("del_blade_root_flap_mnm", "blade-root flap DEL,\nm = 10 (MN m)"),
+              ("del_shaft_mnm", "low-speed shaft DEL,\nm = 4 (MN m)"),
+              ("pitch_travel_deg", "pitch travel (deg)"))
+    colours = {"mrc-2dof": "tab:red", "rosco": "tab:green"}
+    with paper_style():
+        fig, axes = plt.subplots(1, 4, figsize=(11.0, 3.2))
+        for ax, (key, label) in zip(axes, panels):
+            for c in controllers:
+                shown = [r for r in rows if r["controller"] == c and r["plant"] == "OpenFAST"]
+                ax.plot([r["wind_speed"] for r in shown], [r[key] for r in shown], "o-", color=colours.get(c, "0.3"),
+                        ms=4, label=c)
+            ax.set_ylabel(label)
+            ax.set_xlabel("mean wind speed (m/s)")
+            ax.set_ylim(bottom=0.0)
+        axes[0].legend(loc="lower right")
+        fig.tight_layout()
+    return fig
