@@ -57,6 +57,7 @@ def test_torque_following_leaves_out_the_steps():
     three = {("mrc-2dof", 16.0): _run(0.02), ("reference model", 16.0): _run(0.02)}
     (row,) = oc.torque_following_rows(of, three)
     assert row["openfast_rms_pu"] == pytest.approx(0.01, rel=1e-6) and row["three_dof_rms_pu"] == pytest.approx(0.0)
+    assert row["openfast_max_overspeed_pct"] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_three_dof_campaign_refuses_other_scenarios():

@@ -174,7 +174,9 @@ def torque_following_rows(openfast: dict, three_dof: dict, controller: str = "mr
     RMS of ``T_g - T_g,ref model`` in p.u. of rated torque, after :data:`T_SKIP` and without the
     :data:`T_AFTER_STEP` s after each torque-reference step (at 10, 20, ..., 60 s), on the campaigns of
     the ``"turbulent"`` scenario (the steps). The reference model's torque is ``mrc-2dof``'s own
-    (``("reference model", v)`` of :func:`three_dof_campaign`).
+    (``("reference model", v)`` of :func:`three_dof_campaign`). Also ``openfast_max_overspeed_pct`` and
+    ``three_dof_max_overspeed_pct``, the run's largest rotor speed above rated on each plant (% of
+    rated, after :data:`T_SKIP`).
     """
     p = nrel5mw()
     steps = np.asarray(TURBULENT_TORQUE_STEPS.times)
@@ -187,6 +189,9 @@ def torque_following_rows(openfast: dict, three_dof: dict, controller: str = "mr
         keep = _window(t) & ~np.any((t[:, None] >= steps) & (t[:, None] < steps + T_AFTER_STEP), axis=1)
         target = np.asarray(ref.generator_torque_ref_model)
         row = {"controller": c, "wind_speed": v}
+        for plant, run in (("openfast", of), ("three_dof", three_dof[(c, v)])):
+            row[f"{plant}_max_overspeed_pct"] = 100.0 * max_overspeed(np.asarray(run.time), run.rotor_speed,
+                                                                      p.omega_r_rated, t_start=T_SKIP).relative
         for plant, series in (("openfast", np.interp(t, of.time, of.generator_torque)),
                               ("three_dof", np.asarray(three_dof[(c, v)].generator_torque))):
             row[f"{plant}_rms_pu"] = float(np.sqrt(np.mean((series[keep] - target[keep]) ** 2))) / p.T_g_rated

@@ -778,8 +778,11 @@ def pitch_band_table(rows: Sequence[Mapping], bands=((0.0, 0.1), (0.1, 0.25), (0
 def torque_following_table(rows: Sequence[Mapping]):
     """The MRC's torque against its reference model (:func:`~wtmrc.report.openfast_comparison.torque_following_rows`)."""
     return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)",
-                                 "openfast_rms_pu": "RMS on OpenFAST (p.u.)", "three_dof_rms_pu": "RMS on the 3-DOF plant (p.u.)"},
-                          {"wind_speed": ".0f", "openfast_rms_pu": ".4f", "three_dof_rms_pu": ".4f"})
+                                 "openfast_rms_pu": "RMS on OpenFAST (p.u.)", "three_dof_rms_pu": "RMS on the 3-DOF plant (p.u.)",
+                                 "openfast_max_overspeed_pct": "max overspeed, OpenFAST (%)",
+                                 "three_dof_max_overspeed_pct": "max overspeed, 3-DOF (%)"},
+                          {"wind_speed": ".0f", "openfast_rms_pu": ".4f", "three_dof_rms_pu": ".4f",
+                           "openfast_max_overspeed_pct": ".1f", "three_dof_max_overspeed_pct": ".1f"})
 
 
 def frt_sensitivity_table(rows: Sequence[Mapping]):
