@@ -10,7 +10,8 @@ Standard library only; needs Python 3.11.0 or newer (checked first)::
     python3 dev.py chapter NAME   # env, then re-execute book/NAME.md alone and regenerate
                                   # its figures in figures/ (e.g. NAME = results_frt)
     python3 dev.py openfast       # build OpenFAST 5.0.0 and TurbSim once per machine (the
-                                  # optional aeroelastic plant, wtmrc.sim.openfast)
+                                  # aeroelastic plant of wtmrc.sim.openfast; book, test and
+                                  # chapter openfast run this first: a no-op once built)
 
 ``env`` creates ``.venv`` in the repository if it is missing, then runs
 ``pip install --no-deps -r environment.txt`` (fully pinned: every package is
@@ -393,6 +394,11 @@ def _file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
+def _can_apt_get() -> bool:
+    """Whether this process may install Debian packages itself (root, with apt-get)."""
+    return hasattr(os, "geteuid") and os.geteuid() == 0 and shutil.which("apt-get") is not None
+
+
 def _missing_build_tools() -> list[str]:
     missing = [tool for tool in ("gfortran", "cmake", "make") if shutil.which(tool) is None]
     try:
@@ -467,6 +473,14 @@ def openfast() -> int:
         _say(f"installing the finished build in {build} (same flags; no rebuild)")
     else:
         missing = _missing_build_tools()
+        if missing and _can_apt_get():
+            _say(f"{', '.join(missing)} missing: `{OPENFAST_APT}` (running as root)")
+            env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+            apt = ["apt-get", "install", "-y", "-q", *OPENFAST_APT.split()[2:]]
+            if subprocess.call(apt, env=env, stdout=subprocess.DEVNULL):
+                subprocess.call(["apt-get", "update", "-q"], env=env, stdout=subprocess.DEVNULL)
+                subprocess.call(apt, env=env, stdout=subprocess.DEVNULL)
+            missing = _missing_build_tools()
         if missing:
             _say(f"cannot build OpenFAST: {', '.join(missing)} missing; install them with `{OPENFAST_APT}`")
             return 2
@@ -526,6 +540,11 @@ def main(argv: list[str]) -> int:
     status = ensure_env()
     if status or argv[0] == "env":
         return status
+    # the chapter "Tower and blades" runs OpenFAST: built once per machine (a no-op once built)
+    if argv[0] in ("book", "test") or (argv[0] == "chapter" and argv[1] == "openfast"):
+        status = openfast()
+        if status:
+            return status
     if argv[0] == "book":
         return book()
     if argv[0] == "chapter":
