@@ -35,8 +35,9 @@ def test_load_rows_of_a_run_at_rated_and_a_pitch_sinusoid():
     # 0.32 x 90 cycles of range 100 MN m in 90 s, m = 4, 1 Hz: DEL = 100 (0.32)^(1/4) MN m
     assert a["del_tower_base_fa_mnm"] == pytest.approx(100.0 * 0.32**0.25, rel=0.02)
     assert np.isnan(b["del_tower_base_fa_mnm"]) and np.isnan(b["del_blade_root_flap_mnm"])
-    text = getattr(tables.openfast_load_table(rows), "data", "")
+    text = getattr(tables.openfast_del_table(rows), "data", "")
     assert "no tower" in text
+    assert "pitch travel" in getattr(tables.openfast_regulation_table(rows), "data", "")
 
 
 def test_differences_and_bands_find_what_was_put_in():
@@ -50,6 +51,8 @@ def test_differences_and_bands_find_what_was_put_in():
     assert b["openfast_0.25_0.45"] == pytest.approx(2.0, rel=0.1)      # a sinusoid's variance A^2 / 2
     assert b["three_dof_0.25_0.45"] == pytest.approx(0.5, rel=0.1)
     assert b["openfast_0_0.1"] < 0.05 and b["openfast_0.45_3"] < 0.05
+    text = getattr(tables.pitch_band_table([b]), "data", "")
+    assert text.count("| rosco |") == 2 and "0.25-0.45 Hz" in text
 
 
 def test_torque_following_leaves_out_the_steps():

@@ -52,7 +52,8 @@ __all__ = [
     "rosco_settings_table",
     "rosco_steady_table",
     "rosco_wind_field_table",
-    "openfast_load_table",
+    "openfast_regulation_table",
+    "openfast_del_table",
     "openfast_difference_table",
     "torque_following_table",
     "pitch_band_table",
@@ -741,16 +742,23 @@ def frt_damping_table(rows: Sequence[Mapping]):
                           {"wind": ".0f", "zero": ".3f", "grid-code": ".3f"})
 
 
-def openfast_load_table(rows: Sequence[Mapping]):
-    """Speed, pitch, power and loads on OpenFAST and the 3-DOF plant (:func:`~wtmrc.report.openfast_comparison.load_rows`)."""
+def openfast_regulation_table(rows: Sequence[Mapping]):
+    """Speed, pitch and power of each run (:func:`~wtmrc.report.openfast_comparison.load_rows`' rows given)."""
     return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant",
                                  "max_overspeed_pct": "max overspeed (%)", "rms_speed_error_pct": "RMS ω_r error (%)",
-                                 "pitch_travel_deg": "pitch travel (deg)", "power_std_pu": "power std (p.u.)",
-                                 "del_tower_base_fa_mnm": "tower FA DEL (MN m)",
-                                 "del_blade_root_flap_mnm": "blade flap DEL (MN m)", "del_shaft_mnm": "shaft DEL (MN m)"},
+                                 "pitch_travel_deg": "pitch travel (deg)", "power_std_pu": "power std (p.u.)"},
                           {"wind_speed": ".0f", "max_overspeed_pct": ".1f", "rms_speed_error_pct": ".2f",
-                           "pitch_travel_deg": ".0f", "power_std_pu": ".3f", "del_tower_base_fa_mnm": ".1f",
-                           "del_blade_root_flap_mnm": ".2f", "del_shaft_mnm": ".2f"},
+                           "pitch_travel_deg": ".0f", "power_std_pu": ".3f"})
+
+
+def openfast_del_table(rows: Sequence[Mapping]):
+    """The damage-equivalent loads of each run (:func:`~wtmrc.report.openfast_comparison.load_rows`' rows given)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant",
+                                 "del_tower_base_fa_mnm": "tower-base fore-aft, m = 4 (MN m)",
+                                 "del_blade_root_flap_mnm": "blade-root flap, m = 10 (MN m)",
+                                 "del_shaft_mnm": "low-speed shaft, m = 4 (MN m)"},
+                          {"wind_speed": ".0f", "del_tower_base_fa_mnm": ".1f", "del_blade_root_flap_mnm": ".2f",
+                           "del_shaft_mnm": ".2f"},
                           missing="the 3-DOF plant has no tower and no flexible blades")
 
 
@@ -764,15 +772,16 @@ def openfast_difference_table(rows: Sequence[Mapping]):
 
 
 def pitch_band_table(rows: Sequence[Mapping], bands=((0.0, 0.1), (0.1, 0.25), (0.25, 0.45), (0.45, 3.0))):
-    """The pitch's variance by frequency band on both plants (:func:`~wtmrc.report.openfast_comparison.pitch_band_rows`)."""
-    columns = {"controller": "controller", "wind_speed": "v (m/s)"}
-    formats = {"wind_speed": ".0f"}
-    for lo, hi in bands:
+    """The pitch's variance by frequency band, one row per run and plant
+    (:func:`~wtmrc.report.openfast_comparison.pitch_band_rows`)."""
+    shown = []
+    for r in rows:
         for plant, label in (("openfast", "OpenFAST"), ("three_dof", "3-DOF")):
-            key = f"{plant}_{lo:g}_{hi:g}"
-            columns[key] = f"{lo:g}-{hi:g} Hz, {label} (deg²)"
-            formats[key] = ".2f"
-    return markdown_table(rows, columns, formats)
+            shown.append({"controller": r["controller"], "wind_speed": r["wind_speed"], "plant": label,
+                          **{f"b{k}": r[f"{plant}_{lo:g}_{hi:g}"] for k, (lo, hi) in enumerate(bands)}})
+    columns = {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant"}
+    columns.update({f"b{k}": f"{lo:g}-{hi:g} Hz (deg²)" for k, (lo, hi) in enumerate(bands)})
+    return markdown_table(shown, columns, {"wind_speed": ".0f", **{f"b{k}": ".2f" for k in range(len(bands))}})
 
 
 def torque_following_table(rows: Sequence[Mapping]):
