@@ -224,10 +224,6 @@ def _run(cmd: list[str | Path]) -> int:
     return subprocess.call([str(c) for c in cmd], cwd=ROOT)
 
 
-def _sha256(name: str) -> str:
-    return hashlib.sha256((ROOT / name).read_bytes()).hexdigest()
-
-
 def ensure_env() -> int:
     """Create .venv if missing and install the pinned stack plus the package.
 
@@ -236,7 +232,7 @@ def ensure_env() -> int:
     recreated from scratch (so that no unpinned leftovers survive); when only
     pyproject.toml changed, only the package is reinstalled.
     """
-    want = {name: _sha256(name) for name in ("environment.txt", "pyproject.toml")}
+    want = {name: _file_sha256(ROOT / name) for name in ("environment.txt", "pyproject.toml")}
     have = {}
     if PYTHON.exists() and STAMP.exists():
         for line in STAMP.read_text().splitlines():

@@ -87,9 +87,10 @@ def three_dof_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *
 
     The same hub-height wind, seed and references as :func:`openfast_campaign`'s ``scenario``; the
     records of each call are the plant's true values, as OpenFAST's are; the MRC library is
-    exported as the OpenFAST cases export it. Also
-    ``{("reference model", v): ...}``: ``mrc-2dof`` itself, whose ``generator_torque_ref_model``
-    column is its reference model's torque (it sees only the references, the same in every plant).
+    exported as the OpenFAST cases export it. For ``"turbulent"`` (the torque steps, which
+    :func:`torque_following_rows` measures against) also ``{("reference model", v): ...}``:
+    ``mrc-2dof`` itself, whose ``generator_torque_ref_model`` column is its reference model's torque
+    (it sees only the references, the same in every plant).
     """
     if scenario not in ("turbulent", "turbulent-rated"):
         raise ValueError(f"scenario must be turbulent or turbulent-rated, got {scenario!r}")
@@ -105,9 +106,10 @@ def three_dof_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *
                 specs[c] = f"discon:{ctl.library}:{ctl.infile}"
         for c, v in _key_list(controllers, wind_speeds):
             out[(c, v)] = turbulent(v, seed=seed, duration=duration, controller=specs[c], torque_steps=steps)
-    for v in wind_speeds:
-        out[("reference model", float(v))] = turbulent(float(v), seed=seed, duration=duration, controller="mrc-2dof",
-                                                       torque_steps=steps)
+    if scenario == "turbulent":
+        for v in wind_speeds:
+            out[("reference model", float(v))] = turbulent(float(v), seed=seed, duration=duration,
+                                                           controller="mrc-2dof", torque_steps=steps)
     return out
 
 
