@@ -342,3 +342,15 @@ def test_rosco_iea15mw_on_sensors_compiled_equals_the_python_loop(rosco, monkeyp
     assert not compiled.diverged
     for name in ("pitch_deg", "generator_torque", "rotor_speed"):
         np.testing.assert_array_equal(compiled[name], python[name], err_msg=name)
+
+
+@pytest.mark.parametrize("wind, seed, measurements", [(12.0, 4, "ideal"), (18.0, 12, "estimated")])
+def test_rosco_iea15mw_default_command_runs_where_the_point_wind_ended_it(rosco, tmp_path, wind, seed,
+                                                                          measurements):
+    # On the hub-height point series these runs ended early (the tip-speed ratio left the table at
+    # 12 m/s, seed 4; the rotor overspeeded at 18 m/s, seed 12): the IEA 15 MW's file makes the
+    # rotor-effective wind its default, and `--wind-field point` still gives the point series.
+    args = ["simulate", "turbulent", "--controller", "rosco", "--turbine", "iea15mw", "--wind", str(wind),
+            "--seed", str(seed), "--measurements", measurements]
+    assert main([*args, "--out", str(tmp_path / "a.csv")]) == 0
+    assert main([*args, "--wind-field", "point", "--out", str(tmp_path / "b.csv")]) == 1

@@ -17,6 +17,7 @@ from wtmrc.cli import main
 from wtmrc.sim.simulator import COLUMNS
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.plant.turbine import nrel5mw
+from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import WindSeries
 
 P = nrel5mw()
@@ -62,6 +63,20 @@ def test_turbulent_wind_field_feeds_the_rotor_effective_wind(gains):
     with pytest.raises(ValueError, match="wind_field 'rotor-effective' applies to the turbulent scenario only"):
         sc.run("gust", wind_field="rotor-effective", controller=gains)
     assert not sc.run("frt", wind_field="point", controller=gains, duration=2.5).diverged
+
+
+def test_turbulent_wind_field_defaults_to_the_turbines():
+    from wtmrc.plant.wind import rotor_effective_filter, turbulent_wind
+
+    iea = load_turbine("iea15mw")
+    _, wind, _ = sc.turbulent_run(16.0, seed=2, duration=10.0, controller="pi", turbine=iea)
+    point = turbulent_wind(16.0, 10.0, 0.05, seed=2, category="B", hub_height=iea.hub_height)
+    t = np.linspace(0.0, 10.0, 201)
+    np.testing.assert_array_equal(wind(t), rotor_effective_filter(point, iea.params.R)(t))
+    _, given, _ = sc.turbulent_run(16.0, seed=2, duration=10.0, controller="pi", turbine=iea, wind_field="point")
+    np.testing.assert_array_equal(given(t), point(t))
+    _, nrel, _ = sc.turbulent_run(16.0, seed=2, duration=10.0, controller="pi")
+    np.testing.assert_array_equal(nrel(t), turbulent_wind(16.0, 10.0, 0.05, seed=2)(t))
 
 
 def test_gust_family(gains):

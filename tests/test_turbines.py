@@ -89,6 +89,16 @@ def test_round_trip_through_toml(name, tmp_path):
     # ROSCO's NREL5MW.yaml sets VS_ConstPower 1; the turbine file says so and keeps saying it
     assert back.constant_power is (name == "nrel5mw")
     assert ("constant_power = true" in to_toml(t)) is (name == "nrel5mw")
+    assert back.wind_field == t.wind_field and back.sources.get("wind_field") == t.sources.get("wind_field")
+
+
+def test_wind_field_of_the_shipped_turbines():
+    """The NREL 5 MW keeps the paper's hub-height point series; the IEA 15 MW's 242 m rotor sees the
+    rotor-effective wind, and its file says why."""
+    assert load_turbine("nrel5mw").wind_field == "point"
+    assert "wind_field" not in to_toml(load_turbine("nrel5mw"))
+    iea = load_turbine("iea15mw")
+    assert iea.wind_field == "rotor-effective" and "ROSCO" in iea.sources["wind_field"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -174,6 +184,8 @@ def _edit(tmp_path, old, new, name="nrel5mw"):
         ("dt = { value = 0.01", "dt = { value = 0.5", r"dt\.value: must be <= 0\.05 s, got 0\.5"),
         ("constant_power = true", "constant_power = 1",
          r"baseline\.constant_power: must be true or false, got 1"),
+        ("[rules]\n", 'wind_field = "full-field"\n\n[rules]\n',
+         r"wind_field: wind_field must be one of point, rotor-effective, got 'full-field'"),
     ],
 )
 def test_malformed_files_name_key_value_and_what_is_allowed(tmp_path, old, new, match):

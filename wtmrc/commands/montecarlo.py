@@ -72,9 +72,10 @@ def add_arguments(parser):
     parser.add_argument("--measurements", default="ideal", metavar="KIND",
                         help="ideal (default: the exact state) or estimated (sensors with noise and estimators, "
                              "wtmrc.measure; NREL 5 MW only)")
-    parser.add_argument("--wind-field", default="point", metavar="FIELD",
-                        help="what the rotor sees: point (default: the hub-height series) or rotor-effective "
-                             "(the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind)")
+    parser.add_argument("--wind-field", default=None, metavar="FIELD",
+                        help="what the rotor sees: point (the hub-height series) or rotor-effective (the series "
+                             "low-passed with 1.3 R / V, wtmrc.plant.plant_wind); default the turbine file's "
+                             "wind_field: point for nrel5mw, rotor-effective for iea15mw")
     parser.add_argument("--torque-reference", default="steps", metavar="KIND",
                         help="steps (default: the paper's torque-reference steps) or rated (rated torque "
                              "throughout, for a controller without a torque-reference input such as rosco)")
@@ -91,7 +92,8 @@ def run(args) -> int:
         raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r} "
                          "(a DISCON controller, rosco or discon:LIB, runs on any turbine's sensors)")
 
-    check_wind_field(args.wind_field, "--wind-field")
+    if args.wind_field is not None:
+        check_wind_field(args.wind_field, "--wind-field")
     if args.torque_reference not in TORQUE_REFERENCES:
         raise ValueError(f"--torque-reference must be one of {', '.join(TORQUE_REFERENCES)}, "
                          f"got {args.torque_reference!r}")

@@ -85,10 +85,11 @@ def add_arguments(parser):
     parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
-    parser.add_argument("--wind-field", default="point", metavar="FIELD",
-                        help="turbulent only: what the rotor sees, point (default: the hub-height series, the "
-                             "paper's) or rotor-effective (the series low-passed with 1.3 R / V, "
-                             "wtmrc.plant.plant_wind); the CSV's wind_speed is then the rotor-effective wind")
+    parser.add_argument("--wind-field", default=None, metavar="FIELD",
+                        help="turbulent only: what the rotor sees, point (the hub-height series, the paper's) or "
+                             "rotor-effective (the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind; the "
+                             "CSV's wind_speed is then the rotor-effective wind); default the turbine file's "
+                             "wind_field: point for nrel5mw, rotor-effective for iea15mw")
     parser.add_argument("--dt", type=float, default=None,
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")
@@ -135,8 +136,9 @@ def run(args) -> int:
     if args.wind_file and args.wind is not None:
         raise ValueError("--wind and --wind-file exclude each other: the file sets the wind")
 
-    check_wind_field(args.wind_field, "--wind-field")
-    if args.wind_field != "point" and args.scenario != "turbulent":
+    if args.wind_field is not None:
+        check_wind_field(args.wind_field, "--wind-field")
+    if args.wind_field not in (None, "point") and args.scenario != "turbulent":
         raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
                          f"not to {args.scenario!r}")
     if args.grid not in FRT_GRIDS:
@@ -190,7 +192,7 @@ def _simulate(args, name, wrap, wind):
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
         controller=controller, turbine=turbine, **({} if args.dt is None else {"dt": args.dt}),
-        **({} if args.wind_field == "point" else {"wind_field": args.wind_field}),
+        **({} if args.wind_field is None else {"wind_field": args.wind_field}),
         **({} if args.grid == "emulation" else {"grid": args.grid}),
     )
     return result, controller

@@ -15,6 +15,9 @@ turbine, each quantity with its unit and source:
   constant, s), ``dt`` (the simulation step, s);
 * ``[rules]``: the premise wind speeds of the Takagi-Sugeno rules (m/s);
 * ``[iec]``: the IEC 61400-1 class and turbulence category of the scenarios;
+* ``wind_field`` (optional, default ``"point"``) and ``wind_field_source``: what the rotor of a
+  turbulent run sees unless a run says otherwise (:data:`wtmrc.plant.WIND_FIELDS`,
+  :func:`wtmrc.plant.plant_wind`), and why;
 * ``[baseline]``: ROSCO's pitch-loop tuning inputs ``omega_n`` (rad/s), ``zeta``, and
   ``constant_power`` (optional, default ``false``): ROSCO's ``VS_ConstPower`` for this
   turbine, whether its ROSCO controller holds the power constant above rated (ROSCO's
@@ -45,7 +48,7 @@ from pathlib import Path
 from wtmrc._validation import check_finite, check_in_range, check_positive
 from wtmrc.exceptions import TurbineFileError
 from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, TurbineParameters
-from wtmrc.plant.wind import IECClass
+from wtmrc.plant.wind import IECClass, check_wind_field
 
 __all__ = [
     "PACKAGE_DATA",
@@ -82,7 +85,8 @@ _DESIGN_KEYS = {
 }
 
 _TOP_KEYS = ("format", "name", "title", "description", "table", "table_source", "discon", "hub_height",
-             "tau_T_g_act", "dt", "rules", "iec", "baseline", "design", "parameters")
+             "tau_T_g_act", "dt", "rules", "iec", "wind_field", "wind_field_source", "baseline", "design",
+             "parameters")
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +106,10 @@ class Turbine:
     rules : tuple of float
         Premise wind speeds of the TS rules, m/s.
     iec_class, iec_category : str
+    wind_field : {"point", "rotor-effective"}
+        What the rotor of a turbulent run sees when the run does not say (``"point"``, the
+        hub-height series, unless the file sets ``wind_field``); its reason is
+        ``sources["wind_field"]``.
     baseline : dict
         ``omega_n`` (rad/s) and ``zeta`` of ROSCO's pitch-loop tuning.
     constant_power : bool
@@ -134,6 +142,7 @@ class Turbine:
     sources: dict = field(default_factory=dict)
     constant_power: bool = False
     discon: Path | None = None
+    wind_field: str = "point"
 
     @property
     def rotor_diameter(self) -> float:
@@ -372,6 +381,13 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     if "source" in iec:
         sources["iec"] = _string(iec["source"], "iec.source", path)
 
+    try:
+        wind_field = check_wind_field(data.get("wind_field", "point"))
+    except ValueError as exc:
+        raise _err(path, "wind_field", str(exc)) from None
+    if "wind_field_source" in data:
+        sources["wind_field"] = _string(data["wind_field_source"], "wind_field_source", path)
+
     base = _table(data, "baseline", path)
     _check_keys(base, ("omega_n", "zeta", "constant_power", "source"), "baseline", path,
                 required=("omega_n", "zeta"))
@@ -395,7 +411,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
     return Turbine(name=name, title=title, description=description, params=params, table=table,
                    table_source=table_source, rules=rules, iec_class=iec_class, iec_category=iec_category,
                    baseline=baseline, constant_power=constant_power, design=design, sources=sources,
-                   discon=discon, **scalars)
+                   discon=discon, wind_field=wind_field, **scalars)
 
 
 # --------------------------------------------------------------------------------------
@@ -441,6 +457,10 @@ def to_toml(turbine: Turbine) -> str:
         out.append(f"discon = {_s(table_reference(t.discon))}")
     for k, unit in _QUANTITIES.items():
         out.append(f"{k} = {_q(getattr(t, k), unit, src.get(k))}")
+    if t.wind_field != "point":  # written only when set, so that the text of a turbine without it stays as it was
+        out.append(f"wind_field = {_s(t.wind_field)}")
+        if "wind_field" in src:
+            out.append(f"wind_field_source = {_s(src['wind_field'])}")
     out += ["", "[rules]", "wind_speeds = [" + ", ".join(_f(v) for v in t.rules) + "]"]
     if "rules" in src:
         out.append(f"source = {_s(src['rules'])}")

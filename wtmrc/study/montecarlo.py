@@ -178,7 +178,7 @@ def _check_speeds(wind_speeds) -> tuple[float, ...]:
 
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
             t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
-            turbine=None, wind_field: str = "point", torque_reference: str = "steps",
+            turbine=None, wind_field: str | None = None, torque_reference: str = "steps",
             **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
@@ -186,7 +186,7 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
     ``coordinates``) go to :func:`wtmrc.study.turbulent`;
     ``measurements="estimated"`` runs it on the sensors and estimators of
     :func:`wtmrc.study.with_measurements`, the noise seeded from ``seed``; ``wind_field``
-    chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`), ``torque_reference`` the torque
+    chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`; default the turbine's), ``torque_reference`` the torque
     reference (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`: the paper's steps or rated). A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.study.compute_metrics`).
@@ -197,7 +197,7 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
 
 
 def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
-              measurements: str = "ideal", turbine=None, wind_field: str = "point",
+              measurements: str = "ideal", turbine=None, wind_field: str | None = None,
               torque_reference: str = "steps") -> list[RunRecord]:
     """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
 
@@ -710,6 +710,7 @@ class CampaignOptions:
     checks they hold the values the campaign uses: ``seeds``, ``wind_speeds`` and
     ``controllers`` as tuples, ``dt`` and ``params`` the turbine's when a ``turbine`` is given
     (loaded, a :class:`wtmrc.plant.Turbine`), ``params`` the NREL 5 MW's without either,
+    ``wind_field`` the turbine's when not given (``"point"`` without a turbine),
     ``workers`` an int (default ``min(2, os.cpu_count())``).
 
     Raises
@@ -730,13 +731,14 @@ class CampaignOptions:
     turbine: object = None
     measurements: str = "ideal"
     scheduler: str | None = None
-    wind_field: str = "point"
+    wind_field: str | None = None
     torque_reference: str = "steps"
     executor: str | None = None
 
     def __post_init__(self):
         check_measurements(self.measurements)
-        check_wind_field(self.wind_field)
+        if self.wind_field is not None:
+            check_wind_field(self.wind_field)
         turbulent_torque_steps(self.torque_reference)
         names = _check_controllers(self.controllers)
         speeds = _check_speeds(TURBULENT_SPEEDS if self.wind_speeds is None else self.wind_speeds)
@@ -753,6 +755,8 @@ class CampaignOptions:
         self._set(controllers=names, wind_speeds=speeds, seeds=seed_list(seeds),
                   duration=check_positive("duration", self.duration))
         self._check_turbine_and_times()
+        if self.wind_field is None:
+            self._set(wind_field="point" if self.turbine is None else self.turbine.wind_field)
         workers = min(2, os.cpu_count() or 1) if self.workers is None else self.workers
         if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
             raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -818,7 +822,7 @@ def monte_carlo(
     resume: bool = False,
     measurements: str = "ideal",
     scheduler: str | None = None,
-    wind_field: str = "point",
+    wind_field: str | None = None,
     torque_reference: str = "steps",
     executor: str | None = None,
 ) -> MonteCarloResult:
@@ -871,8 +875,9 @@ def monte_carlo(
         and run only the missing ones. Without it an existing log is refused.
     measurements : {"ideal", "estimated"}
         What the controllers get (:data:`wtmrc.measure.MEASUREMENTS`; passed to :func:`run_one`).
-    wind_field : {"point", "rotor-effective"}
-        What the rotor sees (:func:`wtmrc.plant.plant_wind`; passed to :func:`run_one`).
+    wind_field : {"point", "rotor-effective"}, optional
+        What the rotor sees (:func:`wtmrc.plant.plant_wind`; passed to :func:`run_one`); default the
+        turbine's (:attr:`wtmrc.plant.Turbine.wind_field`).
     torque_reference : {"steps", "rated"}
         The torque reference of every run: the paper's steps (default) or rated torque throughout
         (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`), for comparing with a controller that has no

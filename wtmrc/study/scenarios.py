@@ -165,7 +165,8 @@ def _params(options):
 
 
 #: Wind-model site of the scenarios without a turbine: the NREL 5 MW's (class I B, 90 m hub, 126 m rotor).
-_NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_diameter": 126.0, "turbine": None}
+_NREL_SITE = {"wind_class": "I", "category": "B", "hub_height": 90.0, "rotor_diameter": 126.0,
+              "wind_field": "point", "turbine": None}
 
 
 def _with_turbine(options: dict) -> tuple[dict, dict]:
@@ -173,15 +174,15 @@ def _with_turbine(options: dict) -> tuple[dict, dict]:
 
     Returns the options with the turbine's ``params``, ``aero``, ``dt`` and
     ``tau_T_g_act`` filled in (options given explicitly win) and the wind-model
-    site (IEC class, category, hub height, rotor diameter); without a turbine
-    the options unchanged and the NREL 5 MW's site.
+    site (IEC class, category, hub height, rotor diameter, the default wind field);
+    without a turbine the options unchanged and the NREL 5 MW's site.
     """
     turbine = options.pop("turbine", None)
     if turbine is None:
         return options, dict(_NREL_SITE)
 
     t = load_turbine(turbine)
-    return {**t.simulation_options(), **options}, {**t.wind_options(), "turbine": t}
+    return {**t.simulation_options(), **options}, {**t.wind_options(), "wind_field": t.wind_field, "turbine": t}
 
 
 # --------------------------------------------------------------------------------------
@@ -197,7 +198,7 @@ class _Setting:
     wind_speed: float   # m/s: the mean, initial or constant wind speed
     duration: float     # s
     options: dict       # simulation options for simulate(), checked (turbine's filled in)
-    site: dict          # wind-model site (IEC class, category, hub height, rotor diameter, turbine)
+    site: dict          # wind-model site (IEC class, category, hub height, rotor diameter, wind field, turbine)
 
     @classmethod
     def start(cls, wind_speed, duration, options: dict) -> "_Setting":
@@ -238,7 +239,7 @@ def turbulent_run(
     controller=None,
     anti_windup: bool | None = None,
     coordinates: str = "deviation",
-    wind_field: str = "point",
+    wind_field: str | None = None,
     **options,
 ):
     """The turbulent scenario as a run, ``(controller, wind, options)``: an entry of
@@ -262,10 +263,12 @@ def turbulent_run(
         reference stays at 1 p.u.
     controller, anti_windup, coordinates
         See the module docstring.
-    wind_field : {"point", "rotor-effective"}
+    wind_field : {"point", "rotor-effective"}, optional
         What the rotor sees (:func:`wtmrc.plant.plant_wind`): the hub-height series
-        itself (default, the paper's chapters) or its rotor-effective wind, the
-        generated series or ``wind`` low-passed with ``tau = 1.3 R / V_mean``.
+        itself (the paper's chapters) or its rotor-effective wind, the generated
+        series or ``wind`` low-passed with ``tau = 1.3 R / V_mean``. Default: the
+        turbine's (:attr:`wtmrc.plant.Turbine.wind_field`: ``"point"`` for the
+        NREL 5 MW, ``"rotor-effective"`` for the IEA 15 MW).
     **options
         Passed to :func:`wtmrc.sim.simulate` (``dt``, ``output_dt``,
         ``raise_on_divergence``, ...).
@@ -277,15 +280,16 @@ def turbulent_run(
     state), so the first seconds carry a small start-up transient.
     """
 
-    check_wind_field(wind_field)
+    if wind_field is not None:
+        check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
+    site = setting.site
     if wind is None:
-        site = setting.site
         wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
                               hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
-    wind = plant_wind(wind, wind_field, setting.params.R)
+    wind = plant_wind(wind, site["wind_field"] if wind_field is None else wind_field, setting.params.R)
     refs = References.per_unit(setting.params, 1.0, torque_steps)
     return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
                        initial_wind=setting.wind_speed)
@@ -301,7 +305,7 @@ def turbulent(
     controller=None,
     anti_windup: bool | None = None,
     coordinates: str = "deviation",
-    wind_field: str = "point",
+    wind_field: str | None = None,
     **options,
 ):
     """Turbulent wind with torque-reference steps (paper Fig. ``turb_testcase_3``), simulated:
@@ -599,6 +603,8 @@ class ScenarioOptions:
     def _checked_arguments(self) -> dict:
         """The options with ``wind_field``, ``seed``, ``wind`` and ``duration`` checked and merged."""
         name, args = self.name, dict(self.options)
+        if "wind_field" in args and args["wind_field"] is None:  # the turbine's
+            del args["wind_field"]
         if "wind_field" in args:
             if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
                 raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not "
