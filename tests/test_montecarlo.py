@@ -64,11 +64,11 @@ def test_interval_definitions(one_worker):
 
 
 def test_stats_helper_small_samples():
-    s = mc._stats([1.0])
+    s = mc.sample_statistics([1.0])
     assert s["n"] == 1 and s["mean"] == 1.0 and math.isnan(s["ci_low"])
-    s = mc._stats([math.nan, 2.0, 4.0])
+    s = mc.sample_statistics([math.nan, 2.0, 4.0])
     assert s["n"] == 2 and s["mean"] == 3.0
-    assert mc._stats([])["n"] == 0
+    assert mc.sample_statistics([])["n"] == 0
 
 
 def _fake_result(diverged_seed=2):

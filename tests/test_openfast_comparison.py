@@ -16,7 +16,8 @@ def _run(dt, *, pitch_amp=0.0, pitch_hz=0.3, speed_pu=1.0, torque_pu=1.0, tower_
     t = np.arange(0.0, t_end + dt / 2, dt)
     ones = np.ones_like(t)
     return SimpleNamespace(
-        time=t, rotor_speed=speed_pu * P.omega_r_rated * ones, pitch_deg=10.0 + pitch_amp * np.sin(2 * np.pi * pitch_hz * t),
+        time=t, rotor_speed=speed_pu * P.omega_r_rated * ones, generator_speed=speed_pu * P.omega_g_rated * ones,
+        rotor_average_wind_speed=16.0 + np.sin(2 * np.pi * 0.1 * t), pitch_deg=10.0 + pitch_amp * np.sin(2 * np.pi * pitch_hz * t),
         electrical_power=P.P_el_rated * ones, generator_torque=torque_pu * P.T_g_rated * ones,
         generator_torque_ref_model=P.T_g_rated * ones, shaft_torque=4e6 * ones,
         tower_base_fa_moment=5e7 * np.sin(2 * np.pi * tower_hz * t), blade_root_flap_moment=1e7 * ones)
@@ -61,6 +62,48 @@ def test_torque_following_leaves_out_the_steps():
     (row,) = oc.torque_following_rows(of, three)
     assert row["openfast_rms_pu"] == pytest.approx(0.01, rel=1e-6) and row["three_dof_rms_pu"] == pytest.approx(0.0)
     assert row["openfast_max_overspeed_pct"] == pytest.approx(0.0, abs=1e-9)
+    assert row["derated_pct"] == 0.0 and row["openfast_rms_full_load_pu"] == pytest.approx(0.01, rel=1e-6)
+    assert "derating" in getattr(tables.torque_following_table([row]), "data", "")
+
+
+def test_torque_following_separates_the_derating():
+    # the OpenFAST run is slow (0.8 p.u.: inside the derating) from 30 to 50 s, with a torque error there only
+    slow = _run(0.01)
+    inside = (slow.time >= 30.0) & (slow.time < 50.0)
+    slow.generator_speed = np.where(inside, 0.8, 1.0) * P.omega_g_rated
+    slow.generator_torque = np.where(inside, 0.9, 1.0) * P.T_g_rated
+    (row,) = oc.torque_following_rows({("mrc-2dof", 12.0): slow},
+                                      {("mrc-2dof", 12.0): _run(0.02), ("reference model", 12.0): _run(0.02)})
+    kept = 90.0 - 6 * oc.T_AFTER_STEP          # after T_SKIP, the 3 s after each of the six steps left out
+    in_kept = 20.0 - oc.T_AFTER_STEP * 2       # the steps at 30 and 40 s fall inside
+    assert row["derated_pct"] == pytest.approx(100.0 * in_kept / kept, rel=0.01)
+    assert row["openfast_rms_full_load_pu"] == pytest.approx(0.0, abs=1e-12)
+    assert row["openfast_rms_pu"] == pytest.approx(0.1 * np.sqrt(in_kept / kept), rel=0.01)
+
+
+def test_paired_seed_rows_give_the_paired_interval():
+    rows = []
+    for seed, (a, b) in enumerate([(5.0, 7.0), (6.0, 8.5), (5.5, 7.5)], start=1):
+        for c, x in (("mrc-2dof", a), ("rosco", b)):
+            rows.append({"controller": c, "wind_speed": 16.0, "plant": "OpenFAST", "seed": seed,
+                         "max_overspeed_pct": x})
+        rows.append({"controller": "mrc-2dof", "wind_speed": 16.0, "plant": "3-DOF", "seed": seed,
+                     "max_overspeed_pct": 99.0})
+    (r,) = oc.paired_seed_rows(rows, ("max_overspeed_pct",))
+    d = np.array([-2.0, -2.5, -2.0])
+    half = 4.302652729911275 * d.std(ddof=1) / np.sqrt(3)   # t(0.975, 2 degrees of freedom)
+    assert r["n"] == 3 and r["mean_a"] == pytest.approx(5.5) and r["ratio"] == pytest.approx(5.5 / 23.0 * 3)
+    assert r["diff_mean"] == pytest.approx(d.mean()) and r["diff_high"] == pytest.approx(d.mean() + half)
+    assert r["better"] == "mrc-2dof"
+    text = getattr(tables.openfast_seed_table([r]), "data", "")
+    assert "| max overspeed (%) | 16 | 3 | 5.5 | 7.7 |" in text
+
+
+def test_wind_rows_one_per_wind_and_speed():
+    runs = {("mrc-2dof", 16.0): _run(0.01), ("rosco", 16.0): _run(0.01)}
+    (r,) = oc.wind_rows(("full field", runs))
+    assert r["wind"] == "full field" and r["rotor_wind_std"] == pytest.approx(1.0 / np.sqrt(2.0), rel=0.01)
+    assert "rotor-averaged" in getattr(tables.openfast_wind_table([r]), "data", "")
 
 
 def test_three_dof_campaign_refuses_other_scenarios():

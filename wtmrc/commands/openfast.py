@@ -8,8 +8,9 @@ electrical_power (W) as wtmrc simulate names them, and rotor_average_wind_speed 
 tower_base_fa_moment, tower_base_ss_moment, blade_root_flap_moment, blade_root_edge_moment
 (N m). SCENARIO: turbulent (the hub-height series of `wtmrc simulate turbulent` for the same
 --wind and --seed, uniform over the rotor; an MRC library carries its torque-reference steps),
-turbulent-rated (the same wind, constant rated references), steady (a constant wind) or turbulent-full-field (a TurbSim box of the same mean speed, IEC
-class B and seed, 15 x 15 points over 145 m, generated once and cached). NAME: rosco (NREL's ROSCO 2.10.6 with the NREL 5 MW's DISCON.IN)
+turbulent-rated (the same wind, constant rated references), steady (a constant wind), turbulent-full-field (a TurbSim box of the same mean speed, IEC
+class B and seed, 15 x 15 points over 145 m, generated once and cached) or turbulent-full-field-rated (that box at
+constant rated references). NAME: rosco (NREL's ROSCO 2.10.6 with the NREL 5 MW's DISCON.IN)
 or an MRC controller (mrc-2dof, ...: exported as `wtmrc export-discon` does, into a temporary
 folder). OpenFAST is found through WTMRC_OPENFAST, PATH, then the cache that
 `python3 dev.py openfast` builds; results are cached by their inputs

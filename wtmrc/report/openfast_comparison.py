@@ -12,6 +12,10 @@ libraries, ``mrc-2dof`` as ``wtmrc export-discon`` builds it and NREL's ROSCO, b
 - :func:`torque_following_rows` how closely the MRC's generator torque follows its reference model;
 - :func:`pitch_band_rows` splits the pitch's variance into frequency bands (where the plants differ)
   and finds the tower's fore-aft frequency in OpenFAST's tower-base moment;
+- :func:`seed_campaigns` and :func:`three_dof_seed_campaigns` run those campaigns for several seeds,
+  :func:`seed_rows` scores every run and :func:`paired_seed_rows` gives the paired statistics of
+  ``mrc-2dof`` against ROSCO over the seeds (means and 95 % Student-t intervals of the difference);
+- :func:`wind_rows` compares the rotor-averaged wind of the hub-height and the full-field cases;
 - :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both).
 
 Every metric skips the first :data:`T_SKIP` s, where the tower and blades of OpenFAST leave the
@@ -26,21 +30,26 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from wtmrc.control.partial_load import DERATING_BAND
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.report.plots.openfast import plot_openfast_against_3dof, plot_openfast_loads
 from wtmrc.study.metrics import damage_equivalent_load, max_overspeed, pitch_travel, rms_error, std
+from wtmrc.study.montecarlo import sample_statistics
 from wtmrc.study.openfast_runs import case_controller, openfast_run
 from wtmrc.study.registry import build
 from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent, turbulent_torque_steps
 
-__all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "COMPARED", "T_SKIP", "T_AFTER_STEP", "WOHLER_EXPONENTS",
-           "openfast_campaign", "three_dof_campaign", "load_rows", "difference_rows", "torque_following_rows",
-           "PITCH_BANDS", "pitch_band_rows", "openfast_figures"]
+__all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
+           "WOHLER_EXPONENTS", "SEED_METRICS", "openfast_campaign", "three_dof_campaign", "seed_campaigns",
+           "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
+           "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "openfast_figures"]
 
 #: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
 OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
-#: The turbulence seed of every run (one realisation per wind speed).
+#: The turbulence seed of the single-realisation runs (the figures, the plants' differences, the torque steps).
 OPENFAST_SEED = 1
+#: The seeds of the paired comparison with ROSCO (five realisations per wind speed).
+OPENFAST_SEEDS = (1, 2, 3, 4, 5)
 #: The controllers compared, both as DISCON libraries.
 COMPARED = ("mrc-2dof", "rosco")
 #: Seconds left out at the start of every metric.
@@ -52,6 +61,9 @@ T_AFTER_STEP = 3.0
 PITCH_BANDS = ((0.0, 0.1), (0.1, 0.25), (0.25, 0.45), (0.45, 3.0))
 #: Wöhler exponents of the damage-equivalent loads: steel tower and shaft 4, composite blades 10.
 WOHLER_EXPONENTS = {"tower_base_fa_moment": 4.0, "blade_root_flap_moment": 10.0, "shaft_torque": 4.0}
+#: The metrics of :func:`load_rows` that :func:`paired_seed_rows` compares (every one lower-is-better).
+SEED_METRICS = ("max_overspeed_pct", "rms_speed_error_pct", "pitch_travel_deg", "power_std_pu",
+                "del_tower_base_fa_mnm", "del_blade_root_flap_mnm", "del_shaft_mnm")
 
 
 def _key_list(controllers, wind_speeds):
@@ -113,6 +125,16 @@ def three_dof_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *
     return out
 
 
+def seed_campaigns(seeds=OPENFAST_SEEDS, **options) -> dict:
+    """``{seed: openfast_campaign(seed=seed, **options)}`` for each of ``seeds``."""
+    return {int(s): openfast_campaign(seed=int(s), **options) for s in seeds}
+
+
+def three_dof_seed_campaigns(seeds=OPENFAST_SEEDS, **options) -> dict:
+    """``{seed: three_dof_campaign(seed=seed, **options)}`` for each of ``seeds``."""
+    return {int(s): three_dof_campaign(seed=int(s), **options) for s in seeds}
+
+
 def _window(t):
     return t >= T_SKIP
 
@@ -148,6 +170,58 @@ def load_rows(openfast: dict, three_dof: dict | None = None) -> list[dict]:
     return rows
 
 
+def seed_rows(openfast_by_seed: dict, three_dof_by_seed: dict | None = None) -> list[dict]:
+    """:func:`load_rows` of every seed's campaigns (:func:`seed_campaigns`), each row with its ``seed``."""
+    rows = []
+    for seed, runs in openfast_by_seed.items():
+        three_dof = None if three_dof_by_seed is None else three_dof_by_seed[seed]
+        rows += [{**r, "seed": int(seed)} for r in load_rows(runs, three_dof)]
+    return rows
+
+
+def paired_seed_rows(rows, metrics=SEED_METRICS, *, a: str = "mrc-2dof", b: str = "rosco",
+                     plant: str = "OpenFAST") -> list[dict]:
+    """Paired statistics of ``a`` against ``b`` over the seeds, per metric and wind speed.
+
+    ``rows`` as :func:`seed_rows` gives them. Each row: ``metric``, ``wind_speed``, ``n`` (seeds with
+    both runs), ``mean_a`` and ``mean_b``, ``ratio`` (``mean_a / mean_b``), and the per-seed difference
+    ``a - b``: ``diff_mean``, ``diff_low`` and ``diff_high`` (its 95 % Student-t interval,
+    :func:`wtmrc.study.montecarlo.sample_statistics`) and ``better``: ``a`` or ``b`` when the interval
+    lies below or above 0 (every metric is lower-is-better), ``"-"`` when it holds 0.
+    """
+    by = {(r["controller"], r["wind_speed"], r["seed"]): r for r in rows if r["plant"] == plant}
+    winds = sorted({k[1] for k in by})
+    out = []
+    for m in metrics:
+        for v in winds:
+            seeds = sorted(s for (c, w, s) in by if c == a and w == v and (b, v, s) in by)
+            xa = [by[(a, v, s)][m] for s in seeds]
+            xb = [by[(b, v, s)][m] for s in seeds]
+            d = sample_statistics([x - y for x, y in zip(xa, xb)])
+            better = a if d["ci_high"] < 0 else b if d["ci_low"] > 0 else "-"
+            mean_a, mean_b = float(np.mean(xa)), float(np.mean(xb))
+            out.append({"metric": m, "wind_speed": v, "n": len(seeds), "mean_a": mean_a, "mean_b": mean_b,
+                        "ratio": mean_a / mean_b, "diff_mean": d["mean"], "diff_low": d["ci_low"],
+                        "diff_high": d["ci_high"], "better": better})
+    return out
+
+
+def wind_rows(*campaigns) -> list[dict]:
+    """Per wind speed and campaign: the standard deviation of OpenFAST's rotor-averaged wind after
+    :data:`T_SKIP` (m/s), ``rotor_wind_std``, for each ``(label, campaign)`` of ``campaigns`` (one
+    controller's run per wind speed: the first found)."""
+    rows, seen = [], set()
+    for label, runs in campaigns:
+        for (c, v), r in runs.items():
+            if (label, v) in seen:
+                continue
+            seen.add((label, v))
+            t = np.asarray(r.time)
+            rows.append({"wind": label, "wind_speed": v,
+                         "rotor_wind_std": std(t, r.rotor_average_wind_speed, t_start=T_SKIP)})
+    return rows
+
+
 def difference_rows(openfast: dict, three_dof: dict) -> list[dict]:
     """Per controller and wind speed: the RMS difference between the plants after :data:`T_SKIP`.
 
@@ -179,6 +253,13 @@ def torque_following_rows(openfast: dict, three_dof: dict, controller: str = "mr
     (``("reference model", v)`` of :func:`three_dof_campaign`). Also ``openfast_max_overspeed_pct`` and
     ``three_dof_max_overspeed_pct``, the run's largest rotor speed above rated on each plant (% of
     rated, after :data:`T_SKIP`).
+
+    Below ``DERATING_BAND[1]`` of rated generator speed the MRC derates its torque reference by the
+    measured speed (:func:`wtmrc.control.partial_load.derated_torque_reference`) before its reference
+    model: there the reference model's torque depends on the plant's own speed, and the 3-DOF run's is
+    not the one the library ran on OpenFAST. So also ``derated_pct``, the share of the kept samples at
+    which the OpenFAST run or the reference run is below that speed (%), and ``openfast_rms_full_load_pu``
+    and ``three_dof_rms_full_load_pu``, the RMS over the other samples (NaN if none).
     """
     p = nrel5mw()
     steps = np.asarray(TURBULENT_TORQUE_STEPS.times)
@@ -190,13 +271,18 @@ def torque_following_rows(openfast: dict, three_dof: dict, controller: str = "mr
         t = np.asarray(ref.time)
         keep = _window(t) & ~np.any((t[:, None] >= steps) & (t[:, None] < steps + T_AFTER_STEP), axis=1)
         target = np.asarray(ref.generator_torque_ref_model)
-        row = {"controller": c, "wind_speed": v}
+        slow = p.omega_g_rated * DERATING_BAND[1]
+        derated = (np.interp(t, of.time, of.generator_speed) < slow) | (np.asarray(ref.generator_speed) < slow)
+        row = {"controller": c, "wind_speed": v, "derated_pct": 100.0 * float(np.mean(derated[keep]))}
         for plant, run in (("openfast", of), ("three_dof", three_dof[(c, v)])):
             row[f"{plant}_max_overspeed_pct"] = 100.0 * max_overspeed(np.asarray(run.time), run.rotor_speed,
                                                                       p.omega_r_rated, t_start=T_SKIP).relative
         for plant, series in (("openfast", np.interp(t, of.time, of.generator_torque)),
                               ("three_dof", np.asarray(three_dof[(c, v)].generator_torque))):
-            row[f"{plant}_rms_pu"] = float(np.sqrt(np.mean((series[keep] - target[keep]) ** 2))) / p.T_g_rated
+            error = (series - target) / p.T_g_rated
+            row[f"{plant}_rms_pu"] = float(np.sqrt(np.mean(error[keep] ** 2)))
+            full = keep & ~derated
+            row[f"{plant}_rms_full_load_pu"] = float(np.sqrt(np.mean(error[full] ** 2))) if np.any(full) else math.nan
         rows.append(row)
     return rows
 

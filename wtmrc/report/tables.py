@@ -57,6 +57,8 @@ __all__ = [
     "openfast_difference_table",
     "torque_following_table",
     "pitch_band_table",
+    "openfast_seed_table",
+    "openfast_wind_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -786,12 +788,50 @@ def pitch_band_table(rows: Sequence[Mapping], bands=((0.0, 0.1), (0.1, 0.25), (0
 
 def torque_following_table(rows: Sequence[Mapping]):
     """The MRC's torque against its reference model (:func:`~wtmrc.report.openfast_comparison.torque_following_rows`)."""
-    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)",
-                                 "openfast_rms_pu": "RMS on OpenFAST (p.u.)", "three_dof_rms_pu": "RMS on the 3-DOF plant (p.u.)",
+    return markdown_table(rows, {"wind_speed": "v (m/s)", "openfast_rms_pu": "RMS, OpenFAST (p.u.)",
+                                 "three_dof_rms_pu": "RMS, 3-DOF (p.u.)", "derated_pct": "derating (% of time)",
+                                 "openfast_rms_full_load_pu": "RMS, OpenFAST, not derating (p.u.)",
                                  "openfast_max_overspeed_pct": "max overspeed, OpenFAST (%)",
                                  "three_dof_max_overspeed_pct": "max overspeed, 3-DOF (%)"},
                           {"wind_speed": ".0f", "openfast_rms_pu": ".4f", "three_dof_rms_pu": ".4f",
-                           "openfast_max_overspeed_pct": ".1f", "three_dof_max_overspeed_pct": ".1f"})
+                           "derated_pct": ".0f", "openfast_rms_full_load_pu": ".4f",
+                           "openfast_max_overspeed_pct": ".1f", "three_dof_max_overspeed_pct": ".1f"},
+                          missing="never out of the derating")
+
+
+#: Labels of :data:`wtmrc.report.openfast_comparison.SEED_METRICS` (display label, format).
+_SEED_METRIC_LABELS = {"max_overspeed_pct": ("max overspeed (%)", ".1f"),
+                       "rms_speed_error_pct": ("RMS ω_r error (%)", ".2f"),
+                       "pitch_travel_deg": ("pitch travel (deg)", ".0f"),
+                       "power_std_pu": ("power std (p.u.)", ".3f"),
+                       "del_tower_base_fa_mnm": ("tower-base fore-aft DEL (MN m)", ".1f"),
+                       "del_blade_root_flap_mnm": ("blade-root flap DEL (MN m)", ".2f"),
+                       "del_shaft_mnm": ("shaft DEL (MN m)", ".2f")}
+
+
+def openfast_seed_table(rows: Sequence[Mapping], a: str = "mrc-2dof", b: str = "ROSCO"):
+    """``a`` against ``b`` over the seeds (:func:`~wtmrc.report.openfast_comparison.paired_seed_rows`):
+    the means, their ratio and the paired difference with its 95 % interval."""
+    shown = []
+    for r in rows:
+        label, fmt = _SEED_METRIC_LABELS[r["metric"]]
+        shown.append({"metric": label, "wind_speed": r["wind_speed"], "n": r["n"], "a": format(r["mean_a"], fmt),
+                      "b": format(r["mean_b"], fmt), "ratio": r["ratio"],
+                      "difference": f"{r['diff_mean']:{fmt}} [{r['diff_low']:{fmt}}, {r['diff_high']:{fmt}}]",
+                      "better": {"mrc-2dof": a, "rosco": b}.get(r["better"], r["better"])})
+    return markdown_table(shown, {"metric": "metric", "wind_speed": "v (m/s)", "n": "seeds", "a": a, "b": b,
+                                  "ratio": f"{a} / {b}", "difference": "difference [95 % interval]",
+                                  "better": "lower"},
+                          {"wind_speed": ".0f", "ratio": ".2f"},
+                          note="lower: the controller whose value is lower with 95 % confidence (paired "
+                               "t-interval over the seeds), - where the interval holds 0")
+
+
+def openfast_wind_table(rows: Sequence[Mapping]):
+    """OpenFAST's rotor-averaged wind by wind field (:func:`~wtmrc.report.openfast_comparison.wind_rows`)."""
+    return markdown_table(rows, {"wind": "wind", "wind_speed": "v (m/s)",
+                                 "rotor_wind_std": "std of the rotor-averaged relative wind (m/s)"},
+                          {"wind_speed": ".0f", "rotor_wind_std": ".2f"})
 
 
 def frt_sensitivity_table(rows: Sequence[Mapping]):

@@ -409,7 +409,9 @@ def _run_shared(tasks, shared):
     return run_chunk(tasks, specs, options)
 
 
-def _stats(values) -> dict:
+def sample_statistics(values) -> dict:
+    """``n``, ``mean``, the 95 % Student-t interval of the mean (``ci_low``, ``ci_high``; NaN below two
+    values) and the 2.5 and 97.5 percentiles (``p2_5``, ``p97_5``) of the finite ``values``."""
     from scipy.special import stdtrit  # the t quantile scipy.stats.t.ppf computes, without importing scipy.stats
 
     x = np.asarray([v for v in values if math.isfinite(v)], dtype=float)
@@ -532,7 +534,7 @@ class MonteCarloResult:
                 n_div = sum(1 for r in self.runs if r.controller == c and r.wind_speed == v and r.diverged)
                 for m in SUMMARY_METRICS:
                     row = {"controller": c, "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
-                    row.update(_stats(self.values(c, v, m, skip_diverged=True)))
+                    row.update(sample_statistics(self.values(c, v, m, skip_diverged=True)))
                     row["n_diverged"] = n_div
                     rows.append(row)
         return rows
@@ -563,7 +565,7 @@ class MonteCarloResult:
             for m in SUMMARY_METRICS:
                 d = [ra[s].metrics[m] - rb[s].metrics[m] for s in both]
                 row = {"controller": f"{a}-{b}", "wind_speed": v, "metric": m, "unit": METRIC_UNITS[m]}
-                row.update(_stats(d))
+                row.update(sample_statistics(d))
                 row["n_diverged"] = len(self.seeds) - len(both)
                 rows.append(row)
         return rows

@@ -1,21 +1,23 @@
 """The book's scenarios and controllers on OpenFAST's NREL 5 MW (:mod:`wtmrc.sim.openfast`).
 
-============================  ==========================================================================
-scenario                      what
-============================  ==========================================================================
-``turbulent``                 the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC
-                              NTM class I B, Kaimal, 0.05 s samples, the same seed gives the same
-                              series), uniform over the rotor; the MRC library carries the scenario's
-                              torque-reference steps
-``turbulent-rated``           the ``turbulent`` scenario's wind, constant rated references (as ROSCO,
-                              which has no torque-reference input, always runs: the paired comparison)
-``steady``                    a constant wind; constant rated references
-``turbulent-full-field``      a TurbSim full-field box of the same mean speed, IEC class B normal
-                              turbulence and seed (another generator: another realisation than
-                              ``turbulent``'s), 15 x 15 points over 145 m
-                              (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
-                              scenario's references
-============================  ==========================================================================
+==============================  ==========================================================================
+scenario                        what
+==============================  ==========================================================================
+``turbulent``                   the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC
+                                NTM class I B, Kaimal, 0.05 s samples, the same seed gives the same
+                                series), uniform over the rotor; the MRC library carries the scenario's
+                                torque-reference steps
+``turbulent-rated``             the ``turbulent`` scenario's wind, constant rated references (as ROSCO,
+                                which has no torque-reference input, always runs: the paired comparison)
+``steady``                      a constant wind; constant rated references
+``turbulent-full-field``        a TurbSim full-field box of the same mean speed, IEC class B normal
+                                turbulence and seed (another generator: another realisation than
+                                ``turbulent``'s), 15 x 15 points over 145 m
+                                (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
+                                scenario's references
+``turbulent-full-field-rated``  the ``turbulent-full-field`` box at constant rated references (the paired
+                                comparison with ROSCO on the full-field wind)
+==============================  ==========================================================================
 
 Controllers (:data:`OPENFAST_CONTROLLERS`), both as Bladed-style DISCON libraries that ServoDyn
 loads every 0.01 s:
@@ -53,7 +55,9 @@ __all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "scenario_wind", "initi
            "openfast_run"]
 
 #: The scenarios :func:`openfast_run` knows.
-OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field")
+OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field", "turbulent-full-field-rated")
+#: The scenarios whose wind is a TurbSim full-field box.
+_FULL_FIELD = ("turbulent-full-field", "turbulent-full-field-rated")
 #: Wind samples of the scenarios (s): the turbulent scenario's.
 WIND_DT = 0.05
 
@@ -78,8 +82,8 @@ def scenario_wind(scenario: str, wind_speed: float = 16.0, *, seed: int = DEFAUL
     generates for the NREL 5 MW (class I B, 90 m hub), for ``steady`` a constant ``wind_speed``
     (``turbulent-full-field`` has a box, not a series: :func:`wtmrc.sim.openfast.turbsim_box`)."""
     _check_scenario(scenario)
-    if scenario == "turbulent-full-field":
-        raise ValueError("the turbulent-full-field scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
+    if scenario in _FULL_FIELD:
+        raise ValueError(f"the {scenario} scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
                          "not a WindSeries")
     if scenario == "steady":
         return constant_wind(wind_speed, duration, WIND_DT)
@@ -115,7 +119,7 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
     performance table. An MRC name: ``wtmrc export-discon``'s library and parameter file, with the torque
     steps of the turbulent scenario in its references for ``turbulent`` and ``turbulent-full-field``
-    (constant rated references for ``turbulent-rated`` and ``steady``).
+    (constant rated references for ``turbulent-rated``, ``turbulent-full-field-rated`` and ``steady``).
     """
     _check_scenario(scenario)
     folder = Path(folder)
@@ -140,7 +144,8 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
 
     Parameters
     ----------
-    scenario : {"turbulent", "steady", "turbulent-full-field"}
+    scenario : str
+        One of :data:`OPENFAST_SCENARIOS`.
     controller : str
         ``"rosco"`` or an MRC name (``"mrc-2dof"``).
     wind_speed : float
@@ -163,7 +168,7 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
         check_controller_name(controller, "mrc")
     rotor_speed, pitch = initial_state(wind_speed)
     options.setdefault("executable", find_openfast())  # before the controller is built or exported
-    if scenario == "turbulent-full-field":
+    if scenario in _FULL_FIELD:
         wind = turbsim_box(wind_speed, seed=seed, duration=duration)
     else:
         wind = scenario_wind(scenario, wind_speed, seed=seed, duration=duration)
