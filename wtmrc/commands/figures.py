@@ -195,9 +195,9 @@ def _whole_region(out):
 def _openfast(out):
     # the OpenFAST study stands on the DISCON exporter's chain, a floor above every other study
     # layers: only this group needs it; at the top it would lengthen the longest import chain
-    from wtmrc.report.openfast_comparison import openfast_campaign, openfast_figures, three_dof_campaign
+    from wtmrc.report.openfast_comparison import openfast_figures, seed_campaigns, three_dof_seed_campaigns
 
-    figs = openfast_figures(openfast_campaign(), three_dof_campaign())
+    figs = openfast_figures(seed_campaigns(), three_dof_seed_campaigns())
     return [save(fig, name, out) for name, fig in figs.items()]
 
 

@@ -319,8 +319,10 @@ def pitch_band_rows(openfast: dict, three_dof: dict, bands=PITCH_BANDS) -> list[
     return rows
 
 
-def openfast_figures(openfast: dict, three_dof: dict, *, controller: str = "mrc-2dof", wind_speed: float = 16.0) -> dict:
-    """``{file name: figure}``: ``controller`` at ``wind_speed`` on both plants, and the loads on OpenFAST."""
+def openfast_figures(openfast_by_seed: dict, three_dof_by_seed: dict, *, controller: str = "mrc-2dof",
+                     wind_speed: float = 16.0, seed: int = OPENFAST_SEED) -> dict:
+    """``{file name: figure}``: ``controller`` at ``wind_speed`` and ``seed`` on both plants, and the loads
+    on OpenFAST over every seed (:func:`seed_campaigns`, :func:`three_dof_seed_campaigns`)."""
     key = (controller, float(wind_speed))
-    return {"openfast_16.png": plot_openfast_against_3dof(openfast[key], three_dof[key]),
-            "openfast_loads.png": plot_openfast_loads(load_rows(openfast))}
+    return {"openfast_16.png": plot_openfast_against_3dof(openfast_by_seed[seed][key], three_dof_by_seed[seed][key]),
+            "openfast_loads.png": plot_openfast_loads(seed_rows(openfast_by_seed))}

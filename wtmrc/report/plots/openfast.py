@@ -46,10 +46,13 @@ def plot_openfast_against_3dof(openfast, three_dof, *, title: str = ""):
 def plot_openfast_loads(rows: list[dict], controllers=("mrc-2dof", "rosco")):
     """Damage-equivalent loads on OpenFAST against the mean wind speed, one line per controller.
 
+    The line joins the means over the runs at each wind speed (the seeds of
+    :func:`wtmrc.report.openfast_comparison.seed_rows`), the dots are the runs.
+
     Parameters
     ----------
     rows : list of dict
-        :func:`wtmrc.report.openfast_comparison.load_rows` (its ``OpenFAST`` rows are drawn).
+        :func:`wtmrc.report.openfast_comparison.load_rows` or ``seed_rows`` (their ``OpenFAST`` rows are drawn).
     """
     import matplotlib.pyplot as plt
 
@@ -63,8 +66,12 @@ def plot_openfast_loads(rows: list[dict], controllers=("mrc-2dof", "rosco")):
         for ax, (key, label) in zip(axes, panels):
             for c in controllers:
                 shown = [r for r in rows if r["controller"] == c and r["plant"] == "OpenFAST"]
-                ax.plot([r["wind_speed"] for r in shown], [r[key] for r in shown], "o-", color=colours.get(c, "0.3"),
-                        ms=4, label=c)
+                winds = sorted({r["wind_speed"] for r in shown})
+                means = [np.mean([r[key] for r in shown if r["wind_speed"] == v]) for v in winds]
+                colour = colours.get(c, "0.3")
+                ax.plot(winds, means, "-", color=colour, lw=1.2, label=c)
+                ax.plot([r["wind_speed"] for r in shown], [r[key] for r in shown], "o", color=colour, ms=3,
+                        alpha=0.6)
             ax.set_ylabel(label)
             ax.set_xlabel("mean wind speed (m/s)")
             ax.set_ylim(bottom=0.0)
