@@ -21,6 +21,7 @@ from wtmrc.exceptions import ExportError
 from wtmrc.export.library import DISCON_LIBRARY, DISCON_PARAMETERS, compiler, export_discon, header_text
 from wtmrc.export.parameters import (
     PARAMETER_FORMAT_VERSION,
+    FaultInterval,
     exported_controller,
     parameter_text,
     read_parameters,
@@ -34,7 +35,15 @@ from wtmrc.sim.inputs import References
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.metrics import compute_metrics
 from wtmrc.study.registry import build
-from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent
+from wtmrc.study.scenarios import (
+    FRT_FAULT_DURATION,
+    FRT_FAULT_START,
+    FRT_TAU_T_G,
+    TURBULENT_TORQUE_STEPS,
+    frt,
+    frt_references,
+    turbulent,
+)
 
 #: Tolerances of the replay (the task's): pitch in deg, torque in p.u. of rated torque.
 PITCH_TOLERANCE_DEG = 0.01
@@ -304,3 +313,99 @@ def test_command_accepts_a_relative_output_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert cli.main(["export-discon", "--controller", "mrc-2dof", "--out", "out"]) == 0
     assert (tmp_path / "out" / DISCON_LIBRARY).is_file()
+
+
+# --------------------------------------------------------------------------------------
+# The fault ride through: reference schedule, tau_T_g and the fault interval in the file
+# --------------------------------------------------------------------------------------
+
+FAULT = FaultInterval(FRT_FAULT_START, FRT_FAULT_START + FRT_FAULT_DURATION)
+
+
+@pytest.fixture(scope="module")
+def exported_frt(tmp_path_factory, mrc, params):
+    """mrc-2dof exported as the paper's fault ride through needs it (and once without the fault interval)."""
+    folder = tmp_path_factory.mktemp("export-frt")
+    with_fault = export_discon(mrc, folder / "fault", references=frt_references(params), tau_T_g=FRT_TAU_T_G,
+                               fault=FAULT)
+    without = export_discon(mrc, folder / "no-fault", references=frt_references(params), tau_T_g=FRT_TAU_T_G)
+    return with_fault, without
+
+
+def test_the_frt_file_holds_a_150_ms_step_the_25_ms_reference_model_and_the_interval(exported_frt, mrc, params):
+    data = read_parameters(exported_frt[0]["parameters"])
+    schedule = data["references"]["schedule"].reshape(-1, 3)
+    w, T = params.omega_r_rated, params.T_g_rated
+    assert schedule.tolist() == [[0.0, w, T], [2.0, w, 0.0], [2.15, w, T]]   # read back to the same doubles
+    assert schedule[2, 0] == FRT_FAULT_START + FRT_FAULT_DURATION
+    # on the library's sample grid t = k 0.01 s the torque reference is 0 for k = 200 ... 214: 15 samples, 150 ms
+    grid = np.arange(1001) * 0.01
+    zero = (grid >= schedule[1, 0]) & (grid < schedule[2, 0])
+    assert np.flatnonzero(zero).tolist() == list(range(200, 215))
+    fast = mrc.with_reference_time_constants(tau_T_g=FRT_TAU_T_G)
+    np.testing.assert_array_equal(data["mrc"]["A_r"], fast.reference.A_r.ravel())
+    assert not np.array_equal(data["mrc"]["A_r"], mrc.reference.A_r.ravel())
+    assert data["fault"]["lift_torque_limits"].tolist() == [2.0, 2.15] and data["fault"]["clip_demand"].tolist() == [0]
+    assert "[fault]" not in exported_frt[1]["parameters"].read_text()
+
+
+def test_without_the_new_options_the_parameter_file_is_unchanged(mrc, turbulent_refs):
+    """Default: no tau_T_g, no fault: the same text as before the options existed (so the OpenFAST cases of the
+    existing scenarios keep their parameter files)."""
+    plain = parameter_text(mrc, references=turbulent_refs, title="t")
+    assert parameter_text(mrc, references=turbulent_refs, title="t", tau_T_g=None, fault=None) == plain
+    assert "[fault]" not in plain and plain.rstrip().splitlines()[-1].startswith("  ")   # ends inside the schedule
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"fault": (2.0, 2.15)}, TypeError, "fault must be a FaultInterval or None, got tuple"),
+    ({"tau_T_g": 0.0}, ValueError, "tau_T_g must be > 0, got 0"),
+])
+def test_bad_frt_options_are_refused_before_any_work(mrc, tmp_path, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        export_discon(mrc, tmp_path / "out", **kwargs)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_fault_interval_is_checked():
+    with pytest.raises(ValueError, match="FaultInterval end must be finite and after start = 2.0 s, got 1.0"):
+        FaultInterval(2.0, 1.0)
+    with pytest.raises(ValueError, match="FaultInterval start must be >= 0"):
+        FaultInterval(-0.1, 1.0)
+    with pytest.raises(TypeError, match="clip_demand must be True or False, got 1"):
+        FaultInterval(0.0, 1.0, clip_demand=1)
+
+
+@pytest.mark.parametrize("change, expected", [
+    (lambda s: s.replace("clip_demand 1 0", "clip_demand 1 2"), "clip_demand = 2, expected a whole number in [0, 1]"),
+    (lambda s: s.replace("lift_torque_limits 2 2.0 2.15", "lift_torque_limits 2 2.15 2.0"),
+     "lift_torque_limits must be start >= 0 and end > start"),
+    (lambda s: s + "extra 1 2.0\n", "has data after the last entry (clip_demand)"),
+    (lambda s: s.replace("[fault]", "[faults]"), "has data after the last entry (schedule)"),
+])
+def test_a_wrong_fault_section_fails_with_a_message(exported_frt, params, tmp_path, change, expected):
+    path = _broken(exported_frt[0], tmp_path, change)
+    shutil.copyfile(exported_frt[0]["library"], tmp_path / "lib.so")
+    fail, msg = DisconLibrary(tmp_path / "lib.so", path).call(0, **_steady_records(params, (1.2, 0.2, 40000.0), 16.0))
+    assert fail < 0 and expected in msg, msg
+
+
+def test_the_frt_through_the_discon_controller_reproduces_the_python_controller(exported_frt, params):
+    """The paper's emulated fault (scenarios.frt, lift-limits) with the exported library in the simulator, through
+    the DISCON controller on the simulator's sensor readings, against mrc-2dof on the same sensors and seed: the
+    library carries the 150 ms torque-reference step, tau_T_g = 25 ms and the interval in which it lifts its
+    torque-demand limits, as the simulator lifts them for the Python controller. Without the interval (the
+    turbine's limits throughout in the library) it does not: the check can fail."""
+    python = frt(controller=with_measurements("mrc-2dof", "estimated", seed=SEED), output_dt=0.01)
+    runs = [frt(controller=with_measurements(DisconController(f["library"], f["parameters"]), "estimated", seed=SEED),
+                output_dt=0.01) for f in exported_frt]
+    assert not python.diverged and not any(r.diverged for r in runs)
+    (torque, pitch), (torque_no, _) = [
+        (np.max(np.abs(r.generator_torque - python.generator_torque)) / params.T_g_rated,
+         np.max(np.abs(r.pitch_deg - python.pitch_deg))) for r in runs]
+    print(f"\nfrt through the library: max |d torque| = {torque:.3g} p.u., max |d pitch| = {pitch:.3g} deg; "
+          f"without the fault interval {torque_no:.3g} p.u.")
+    assert torque < TORQUE_TOLERANCE_PU and pitch < PITCH_TOLERANCE_DEG, (torque, pitch)
+    demand = np.max(np.abs(runs[0].generator_torque_demand - python.generator_torque_demand)) / params.T_g_rated
+    assert demand < TORQUE_TOLERANCE_PU and np.min(runs[0].generator_torque_demand) < -5 * params.T_g_rated
+    assert torque_no > 0.1   # with the turbine's limits the library cannot follow the 25 ms reference model

@@ -19,7 +19,7 @@ _EXPORTS = {
         "compile_library", "compiler", "export_discon", "header_text",
     ),
     "parameters": (
-        "PARAMETER_FORMAT_VERSION", "PARAMETER_MAGIC", "exported_controller", "parameter_text",
+        "PARAMETER_FORMAT_VERSION", "PARAMETER_MAGIC", "FaultInterval", "exported_controller", "parameter_text",
         "read_parameters", "schedule_rows", "write_parameters",
     ),
     "replay": ("DisconLibrary", "replay", "replay_differences"),

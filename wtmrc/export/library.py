@@ -51,8 +51,15 @@ step equals the sensors' period (the NREL 5 MW's 0.01 s, and the replay of
 ``tests/test_export_discon.py`` agrees with it to float32 rounding); with a
 shorter simulator step (the IEA 15 MW turbine file's 0.002 s) the Python
 wrapper holds the estimates but evaluates the law at every step, so the two
-then differ by that sampling. Grid faults (lifted torque limits) are not seen
-by the library: it always applies the turbine's limits.
+then differ by that sampling.
+
+Grid faults: the library applies the turbine's limits throughout, unless its parameter file
+carries a fault interval (``fault=``, :class:`wtmrc.export.parameters.FaultInterval`): inside it
+the torque demand's rate limit and range are lifted as the simulator lifts them for a
+:class:`wtmrc.sim.GridFault` ``"lift-limits"`` (the demand is the law's command, which may be
+negative; the simulator keeps its own generator torque in ``[0, T_g_max]`` behind the actuator
+lag), or, with ``clip_demand``, the rate limit only (the demand stays in ``[0, T_g_max]``: for
+OpenFAST, whose ServoDyn applies the demand as the generator torque). The pitch limits stay.
 """
 
 from __future__ import annotations
@@ -65,9 +72,14 @@ import tempfile
 from pathlib import Path
 
 from wtmrc._io import check_output_dir, write_text
+from wtmrc._validation import check_positive
 from wtmrc.control.avrswap import RECORDS
 from wtmrc.exceptions import ExportError
-from wtmrc.export.parameters import PARAMETER_FORMAT_VERSION, write_parameters
+from wtmrc.export.parameters import (
+    PARAMETER_FORMAT_VERSION,
+    FaultInterval,
+    write_parameters,
+)
 
 __all__ = ["DISCON_SOURCE", "DISCON_HEADER", "DISCON_LIBRARY", "DISCON_PARAMETERS", "DISCON_COMPILE_FLAGS",
            "header_text", "compiler", "compile_library", "export_discon"]
@@ -108,8 +120,10 @@ def compiler(cc: str | None = None) -> list[str]:
     return words
 
 
-def compile_library(source: Path, output: Path, *, cc: str | None = None) -> Path:
+def compile_library(source: Path, output: Path, *, cc: str | None = None, libraries=("m",)) -> Path:
     """Compile ``source`` (with its header beside it) into the shared library ``output``.
+
+    ``libraries``: linked as ``-lNAME`` after the source (default libm only, the export's).
 
     Raises
     ------
@@ -117,7 +131,7 @@ def compile_library(source: Path, output: Path, *, cc: str | None = None) -> Pat
         No compiler, or the compile failed (its first error line in the message).
     """
     source, output = Path(source).resolve(), Path(output).resolve()  # the compiler runs in the source's folder
-    cmd = compiler(cc) + list(DISCON_COMPILE_FLAGS) + ["-o", str(output), str(source), "-lm"]
+    cmd = compiler(cc) + list(DISCON_COMPILE_FLAGS) + ["-o", str(output), str(source)] + [f"-l{n}" for n in libraries]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=str(Path(source).parent))
     except OSError as exc:
@@ -132,7 +146,7 @@ def compile_library(source: Path, output: Path, *, cc: str | None = None) -> Pat
 
 
 def export_discon(controller, folder, *, references=None, beta_max: float | None = None, title: str = "",
-                  cc: str | None = None) -> dict:
+                  tau_T_g: float | None = None, fault=None, cc: str | None = None) -> dict:
     """Write the source, header, compiled library and parameter file of ``controller`` into ``folder``.
 
     Parameters
@@ -141,8 +155,9 @@ def export_discon(controller, folder, *, references=None, beta_max: float | None
         See :func:`wtmrc.export.parameters.exported_controller`.
     folder : str or os.PathLike
         A writable folder, created if missing (files in it of the same names are replaced).
-    references, beta_max, title
-        See :func:`wtmrc.export.parameters.parameter_text`.
+    references, beta_max, title, tau_T_g, fault
+        See :func:`wtmrc.export.parameters.parameter_text` (default: the design's reference model and no
+        fault interval, the file as without these options).
     cc : str, optional
         The C compiler (default ``$CC``, else ``cc``).
 
@@ -158,8 +173,12 @@ def export_discon(controller, folder, *, references=None, beta_max: float | None
         then left in ``folder``.
     """
     compiler(cc)  # before any work
+    if fault is not None and not isinstance(fault, FaultInterval):
+        raise TypeError(f"fault must be a FaultInterval or None, got {type(fault).__name__}")
+    if tau_T_g is not None:
+        check_positive("tau_T_g", tau_T_g)
     folder = check_output_dir("folder", folder)
-    options = {"references": references, "title": title}
+    options = {"references": references, "title": title, "tau_T_g": tau_T_g, "fault": fault}
     if beta_max is not None:
         options["beta_max"] = beta_max
     tmp = Path(tempfile.mkdtemp(prefix=".wtmrc-export-", dir=folder))

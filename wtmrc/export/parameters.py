@@ -55,16 +55,26 @@ imply, a file that ends early and data after the last entry.
     ``rows`` and ``schedule``: ``(time, omega_r_ref, T_g_ref)`` per row, the
     first in force from the start, each next one from its time on (a DISCON has
     no reference input).
+``[fault]`` (optional, last; written only for a :class:`FaultInterval`)
+    ``lift_torque_limits``: ``start end`` (s), the interval ``start <= t < end``
+    inside which the library lifts the torque demand's rate limit and range, as
+    the simulator does for a :class:`wtmrc.sim.GridFault` ``"lift-limits"``;
+    ``clip_demand``: 1 keeps the demand in ``[0, T_g_max]`` there (only the rate
+    limit lifted), 0 lifts both. A file without the section is the same file as
+    before the section existed, so the library's behaviour and the bytes of every
+    earlier export are unchanged.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from wtmrc._io import write_text
+from wtmrc._validation import check_positive
 from wtmrc._version import __version__
 from wtmrc.control import laws
 from wtmrc.control.mrc_controller import MRCPDCController
@@ -74,8 +84,8 @@ from wtmrc.measure.measured import EstimatedMeasurements
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS
 from wtmrc.plant.cq_table import cq_table_of
 
-__all__ = ["PARAMETER_FORMAT_VERSION", "PARAMETER_MAGIC", "exported_controller", "parameter_text", "write_parameters",
-           "read_parameters", "schedule_rows"]
+__all__ = ["PARAMETER_FORMAT_VERSION", "PARAMETER_MAGIC", "FaultInterval", "exported_controller", "parameter_text",
+           "write_parameters", "read_parameters", "schedule_rows"]
 
 #: Version of the parameter file's format; the C library reads this version only.
 PARAMETER_FORMAT_VERSION = 1
@@ -83,6 +93,46 @@ PARAMETER_FORMAT_VERSION = 1
 PARAMETER_MAGIC = "wtmrc-discon-parameters"
 #: The simulator's default upper pitch limit (:func:`wtmrc.sim.simulate`'s ``beta_max``), rad.
 DEFAULT_BETA_MAX = math.radians(90.0)
+
+
+@dataclass(frozen=True)
+class FaultInterval:
+    """A grid fault's interval as the library emulates it: its torque-demand limits lifted inside.
+
+    Parameters
+    ----------
+    start, end : float
+        ``0 <= start < end``, s: the library lifts the limits for ``start <= t < end``, ``t``
+        on its sample grid (the simulator's :meth:`wtmrc.sim.GridFault.active` at its steps).
+    clip_demand : bool
+        False (default): the demand's rate limit and range are lifted, as the simulator lifts them
+        for a ``"lift-limits"`` fault (the simulator keeps its generator torque, the state behind
+        the actuator lag, in ``[0, T_g_max]``: the demand itself may go negative). True: only the
+        rate limit is lifted, the demand stays in ``[0, T_g_max]``: for a plant that applies the
+        demand as its generator torque (OpenFAST's ServoDyn), where the demand is what the
+        simulator's torque state is.
+
+    Raises
+    ------
+    ValueError
+        For a start below 0 or an end not after the start.
+    TypeError
+        For a ``clip_demand`` that is not a bool.
+    """
+
+    start: float
+    end: float
+    clip_demand: bool = False
+
+    def __post_init__(self):
+        start = check_positive("FaultInterval start", self.start, allow_zero=True)
+        end = float(self.end)
+        if not (math.isfinite(end) and end > start):
+            raise ValueError(f"FaultInterval end must be finite and after start = {start!r} s, got {self.end!r}")
+        if not isinstance(self.clip_demand, bool):
+            raise TypeError(f"FaultInterval clip_demand must be True or False, got {self.clip_demand!r}")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "end", end)
 
 
 def exported_controller(controller, *, sensors=None, params=None, aero=None) -> EstimatedMeasurements:
@@ -214,7 +264,8 @@ def _observer_section(wrapper: EstimatedMeasurements) -> list[str]:
     return lines
 
 
-def parameter_text(controller, *, references=None, beta_max: float = DEFAULT_BETA_MAX, title: str = "") -> str:
+def parameter_text(controller, *, references=None, beta_max: float = DEFAULT_BETA_MAX, title: str = "",
+                   tau_T_g: float | None = None, fault: FaultInterval | None = None) -> str:
     """The parameter file (module docstring) of ``controller`` (see :func:`exported_controller`).
 
     Parameters
@@ -226,8 +277,25 @@ def parameter_text(controller, *, references=None, beta_max: float = DEFAULT_BET
         The simulator's upper pitch limit, rad (its default 90 deg).
     title : str
         A comment line naming the design.
+    tau_T_g : float, optional
+        The reference model's torque time constant, s, in place of the design's (the gains unchanged:
+        ``with_reference_time_constants``, as :func:`wtmrc.study.frt` sets 25 ms); default the design's.
+    fault : FaultInterval, optional
+        The interval inside which the library lifts its torque-demand limits (the ``[fault]``
+        section); default none: the turbine's limits throughout, and no section is written.
+
+    Raises
+    ------
+    ValueError
+        For a ``tau_T_g`` that is not > 0, a bad ``beta_max`` or bad references.
+    TypeError
+        For a ``fault`` that is not a :class:`FaultInterval`.
     """
+    if fault is not None and not isinstance(fault, FaultInterval):
+        raise TypeError(f"fault must be a FaultInterval or None, got {type(fault).__name__}")
     w = exported_controller(controller)
+    if tau_T_g is not None:
+        w = w.with_reference_time_constants(tau_T_g=check_positive("tau_T_g", tau_T_g))
     p = w.params
     cq = cq_table_of(w.aero)
     bx, by, cells = cq.arrays
@@ -254,6 +322,11 @@ def parameter_text(controller, *, references=None, beta_max: float = DEFAULT_BET
     lines += ["", "[references]"]
     lines += _entry("rows", [len(rows)])
     lines += _entry("schedule", [a for r in rows for a in r], 3, note="time (s), omega_r_ref (rad/s), T_g_ref (N m)")
+    if fault is not None:
+        lines += ["", "[fault]"]
+        lines += _entry("lift_torque_limits", [fault.start, fault.end],
+                        note="s: start <= t < end, the torque demand's rate limit lifted")
+        lines += _entry("clip_demand", [int(fault.clip_demand)], note="1: the demand kept in [0, T_g_max] there")
     return "\n".join(lines) + "\n"
 
 

@@ -22,6 +22,16 @@
  *   observer_correct         wtmrc.measure.steps
  *   est_sample, rk4, actuate wtmrc.sim.kernel (_est_observe, _est_finish, _rk4, _actuate)
  *
+ * Grid-fault emulation (optional [fault] section of the parameter file): inside the interval
+ * start <= t < end (t on the sample grid, as the simulator's GridFault.active) the torque demand's rate
+ * limit T_g_rate_max and its range [0, T_g_max] are lifted, as wtmrc's simulator lifts them for a
+ * GridFault "lift-limits" (wtmrc.sim.kernel._actuate): the demand is the law's command. The simulator
+ * still keeps its generator torque, the state behind its actuator lag, in [0, T_g_max]; a plant that
+ * applies the demand as the generator torque itself (OpenFAST's ServoDyn) has no such state, so with
+ * clip_demand 1 the demand keeps the range [0, T_g_max] inside the interval (only the rate limit is
+ * lifted). Outside the interval, and without the section, the turbine's limits apply throughout. The
+ * pitch's limits are never lifted.
+ *
  * Call sequence: STATUS 0 reads the file and initialises in the steady state of that call's records
  * (no sample is taken: its demands are the pitch and torque of the records; a generator torque <= 0,
  * OpenFAST's at its first call, is taken as not measured: the torque reference instead); every STATUS 1 call is
@@ -65,6 +75,9 @@ typedef struct {
     /* reference schedule: rows of (time, omega_r_ref, T_g_ref) */
     int n_refs;
     double *refs;
+    /* grid-fault emulation: the torque demand's limits lifted for fault_start <= t < fault_end */
+    int has_fault, clip_demand;
+    double fault_start, fault_end;
     /* the state */
     double t0, x[NX], z, since, pin, xh[4], xc[MAX_XC], u[2];
     int have_in;
@@ -337,12 +350,15 @@ static void references_at(const Controller *s, double t, double *w0, double *w1)
     *w1 = s->refs[3 * j + 2];
 }
 
-static void actuate(Controller *s, double uc0, double uc1)
+/* the kernel's _actuate: in_fault lifts the torque demand's rate limit and range (clip_demand: the range stays) */
+static void actuate(Controller *s, double uc0, double uc1, int in_fault)
 {
     double b_new = fmin(fmax(uc0, s->u[0] - s->d_beta), s->u[0] + s->d_beta);
     double T_new = fmin(fmax(uc1, s->u[1] - s->d_T), s->u[1] + s->d_T);
     s->u[0] = fmin(fmax(b_new, s->beta_min), s->beta_max);
-    s->u[1] = fmin(fmax(T_new, 0.0), s->T_g_max);
+    if (!in_fault) s->u[1] = fmin(fmax(T_new, 0.0), s->T_g_max);
+    else if (s->clip_demand) s->u[1] = fmin(fmax(uc1, 0.0), s->T_g_max);
+    else s->u[1] = uc1;
 }
 
 static void held_state(const Controller *s, const double *xc, double *st)
@@ -597,7 +613,24 @@ static int read_references(Reader *rd)
     for (i = 0; i < n; i++)
         if ((i > 0 && !(s->refs[3 * i] > s->refs[3 * i - 3])) || !(s->refs[3 * i + 1] > 0.0))
             return fail(rd, "schedule times must increase and omega_r_ref be > 0", "");
-    if (token(rd) != NULL) return fail(rd, "has data after the last entry (schedule)", "");
+    return 0;
+}
+
+/* the optional last section: [fault] lift_torque_limits 2 start end, clip_demand 1 (0 or 1) */
+static int read_fault(Reader *rd)
+{
+    Controller *s = rd->s;
+    double interval[2];
+    char *t = token(rd);
+    if (t == NULL) return 0;
+    if (strcmp(t, "[fault]") != 0) return fail(rd, "has data after the last entry (schedule)", "");
+    if (entry(rd, "lift_torque_limits", 2, interval) || integer(rd, "clip_demand", 0, 1, &s->clip_demand)) return -1;
+    if (!(interval[0] >= 0.0 && interval[1] > interval[0]))
+        return fail(rd, "lift_torque_limits must be start >= 0 and end > start (s)", "");
+    s->has_fault = 1;
+    s->fault_start = interval[0];
+    s->fault_end = interval[1];
+    if (token(rd) != NULL) return fail(rd, "has data after the last entry (clip_demand)", "");
     return 0;
 }
 
@@ -634,7 +667,8 @@ static int read_file(Controller *s, const char *path, char *msg, size_t msg_size
         fail(&rd, detail, "");
         ok = 0;
     }
-    ok = ok && read_plant(&rd) == 0 && read_observer(&rd) == 0 && read_mrc(&rd) == 0 && read_references(&rd) == 0;
+    ok = ok && read_plant(&rd) == 0 && read_observer(&rd) == 0 && read_mrc(&rd) == 0 && read_references(&rd) == 0
+         && read_fault(&rd) == 0;
     free(rd.text);
     return ok ? 0 : -1;
 }
@@ -812,7 +846,7 @@ static int sample(float *avrSWAP, char *msg, size_t msg_size)
         snprintf(msg, msg_size, "wtmrc_discon: non-finite command (%g, %g) at t = %.6g s", uc0, uc1, t);
         return -1;
     }
-    actuate(s, uc0, uc1);
+    actuate(s, uc0, uc1, s->has_fault && s->fault_start <= t && t < s->fault_end);
     rk4(s, w0, w1, uc0, uc1);
     return 0;
 }

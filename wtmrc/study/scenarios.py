@@ -104,9 +104,15 @@ __all__ = [
     "turbulent_run",
     "turbulent_family",
     "gust",
+    "gust_wind",
+    "GUST_T_START",
     "gust_family",
     "frt",
+    "frt_references",
     "FRT_GRIDS",
+    "FRT_FAULT_START",
+    "FRT_FAULT_DURATION",
+    "FRT_TAU_T_G",
     "simultaneous",
     "speed_increase",
     "run",
@@ -118,6 +124,11 @@ __all__ = [
 
 #: The fault ride through's grid treatments (:func:`frt`): the paper's emulation, the converter model.
 FRT_GRIDS = ("emulation", "electrical")
+#: The paper's fault: its start and length (s) and the reference model's torque time constant during the
+#: scenario (s).
+FRT_FAULT_START, FRT_FAULT_DURATION, FRT_TAU_T_G = 2.0, 0.15, 0.025
+#: Onset of the gust scenario's extreme operating gust, s.
+GUST_T_START = 5.0
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
 TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -317,11 +328,24 @@ def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
     return {float(v): turbulent(v, **kwargs) for v in speeds}
 
 
+def gust_wind(wind_speed: float = 16.0, *, duration: float = 30.0, t_start: float = GUST_T_START,
+              site: dict | None = None) -> WindSeries:
+    """The gust scenario's hub-height wind: the IEC 61400-1 extreme operating gust, 0.05 s samples.
+
+    ``site``: the wind model's ``wind_class``, ``category``, ``hub_height`` and ``rotor_diameter``
+    (default the NREL 5 MW's: class I B, 90 m hub, 126 m rotor); :func:`gust` and the OpenFAST gust
+    (:mod:`wtmrc.study.openfast_runs`) both take their wind from here.
+    """
+    site = _NREL_SITE if site is None else site
+    return extreme_operating_gust(wind_speed, t_start=t_start, duration=duration, dt=0.05,
+                                  **{k: site[k] for k in ("wind_class", "category", "hub_height", "rotor_diameter")})
+
+
 def gust(
     wind_speed: float = 16.0,
     *,
     duration: float = 30.0,
-    t_start: float = 5.0,
+    t_start: float = GUST_T_START,
     wind=None,
     controller=None,
     anti_windup: bool | None = None,
@@ -346,9 +370,7 @@ def gust(
 
     setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
-        wind = extreme_operating_gust(setting.wind_speed, t_start=t_start, duration=setting.duration, dt=0.05,
-                                      **{k: setting.site[k] for k in ("wind_class", "category", "hub_height",
-                                                                      "rotor_diameter")})
+        wind = gust_wind(setting.wind_speed, duration=setting.duration, t_start=t_start, site=setting.site)
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
     refs = References.per_unit(setting.params)
@@ -360,13 +382,23 @@ def gust_family(speeds=GUST_SPEEDS, **kwargs) -> dict:
     return {float(v): gust(v, **kwargs) for v in speeds}
 
 
+def frt_references(params, fault_start: float = FRT_FAULT_START,
+                   fault_duration: float = FRT_FAULT_DURATION) -> References:
+    """The emulated fault's references: rated rotor speed, the torque reference 0 p.u. from ``fault_start``
+    for ``fault_duration`` s, rated torque before and after (:func:`frt`, and the exported library of the
+    OpenFAST fault ride through)."""
+    t0 = check_positive("fault_start", fault_start, allow_zero=True)
+    t1 = t0 + check_positive("fault_duration", fault_duration)
+    return References.per_unit(params, 1.0, Steps(1.0, (t0, t1), (0.0, 1.0)))
+
+
 def frt(
     wind_speed: float = 16.0,
     *,
     duration: float = 10.0,
-    fault_start: float = 2.0,
-    fault_duration: float = 0.15,
-    tau_T_g: float = 0.025,
+    fault_start: float = FRT_FAULT_START,
+    fault_duration: float = FRT_FAULT_DURATION,
+    tau_T_g: float = FRT_TAU_T_G,
     fault_mode: str = "lift-limits",
     wind=None,
     controller=None,
@@ -439,7 +471,7 @@ def frt(
         return setting.simulate(controller, wind, References.per_unit(setting.params), anti_windup=anti_windup,
                                 coordinates=coordinates, grid=ElectricalGrid(profile, converter))
     fault = GridFault(t0, t0 + dt_f, mode=fault_mode)
-    refs = References.per_unit(setting.params, 1.0, Steps(1.0, (t0, t0 + dt_f), (0.0, 1.0)))
+    refs = frt_references(setting.params, t0, dt_f)
     return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
                             taus={"tau_T_g": tau_T_g}, grid_faults=(fault,))
 
