@@ -28,7 +28,7 @@ from wtmrc.sim.openfast_case import (
     write_case,
 )
 from wtmrc.study import openfast_runs as runs
-from wtmrc.study.scenarios import turbulent_run
+from wtmrc.study.scenarios import frt, gust, turbulent_run
 
 # ------------------------------------------------------------------------------------------------
 # A writer of FAST's binary output, as WrBinFAST writes it (stream access, little-endian)
@@ -378,8 +378,13 @@ def test_the_command_refuses_bad_input_and_a_missing_openfast_with_exit_2(tmp_pa
     from wtmrc import cli
 
     out = str(tmp_path / "out")
-    assert cli.main(["openfast", "run", "gust", "--controller", "rosco", "--out", out]) == 2
+    assert cli.main(["openfast", "run", "storm", "--controller", "rosco", "--out", out]) == 2
     assert "SCENARIO must be one of turbulent, turbulent-rated, steady" in capsys.readouterr().err
+    assert cli.main(["openfast", "run", "frt", "--controller", "rosco", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "ROSCO has no torque-reference input" in err and "frt-remove-torque" in err and err.count("\n") == 1
+    assert cli.main(["openfast", "run", "gust", "--controller", "mrc-2dof", "--seed", "4", "--out", out]) == 2
+    assert "--seed applies to the turbulent scenarios only" in capsys.readouterr().err
     assert cli.main(["openfast", "run", "steady", "--controller", "pi", "--out", out]) == 2
     assert "--controller must be one of rosco, mrc-2dof" in capsys.readouterr().err
     monkeypatch.setenv("WTMRC_OPENFAST", str(tmp_path))
@@ -416,3 +421,123 @@ def test_a_full_field_box_runs_and_is_generated_once(fresh_cache):
     assert len(boxes) == 1
     mtime = boxes[0].stat().st_mtime_ns
     assert of.turbsim_box(16.0, seed=1, duration=3.0) == boxes[0] and boxes[0].stat().st_mtime_ns == mtime
+
+
+# ------------------------------------------------------------------------------------------------
+# The events: the gust and the fault ride throughs
+# ------------------------------------------------------------------------------------------------
+
+
+def test_the_gust_wind_is_the_series_of_wtmrcs_own_gust_scenario():
+    run = gust(14.0, duration=20.0, controller="pi", output_dt=0.05)
+    wind = runs.scenario_wind("gust", 14.0, duration=20.0)
+    np.testing.assert_array_equal(wind.at(run.time), run.wind_speed)
+    assert wind.wind_speed.min() < 13.0 and wind.wind_speed.max() > 18.0   # the EOG: 12.5 and 18.2 m/s (V_gust 5.7)
+    assert runs.scenario_wind("frt-remove-torque", 16.0).wind_speed.tolist() == [16.0] * 201   # 10 s, 0.05 s
+
+
+def test_the_event_scenarios_take_the_3dof_scenarios_durations_and_refuse_rosco_on_frt(tmp_path):
+    assert (runs.default_duration("gust"), runs.default_duration("frt"), runs.default_duration("steady")) == \
+        (30.0, 10.0, 100.0)
+    assert runs.fault_interval() == (2.0, 2.15)
+    with pytest.raises(ValueError, match="ROSCO has no torque-reference input: run ROSCO on frt-remove-torque"):
+        runs.openfast_run("frt", "rosco", executable=tmp_path / "no-such-openfast")   # before anything runs
+    with pytest.raises(ValueError, match="duration must exceed the fault's end, 2.15 s"):
+        runs.openfast_run("frt", "mrc-2dof", duration=2.0, executable=tmp_path / "no-such-openfast")
+
+
+def test_the_frt_controllers_carry_the_fault(tmp_path):
+    from wtmrc.export.parameters import read_parameters
+
+    mrc = runs.case_controller("mrc-2dof", tmp_path / "frt", scenario="frt")
+    data = read_parameters(mrc.infile)
+    assert data["fault"]["lift_torque_limits"].tolist() == [2.0, 2.15] and data["fault"]["clip_demand"][0] == 1
+    assert data["references"]["schedule"].reshape(-1, 3)[:, 2].tolist()[1] == 0.0
+    shimmed = runs.case_controller("mrc-2dof", tmp_path / "remove", scenario="frt-remove-torque")
+    assert shimmed.library.name == "libwtmrc_torque_shim.so" and shimmed.external == ()
+    assert sorted(p.name for p in shimmed.files) == ["libwtmrc_discon.so", "wtmrc_discon.in"]
+    assert read_parameters(shimmed.files[0])["fault"]["clip_demand"][0] == 0   # the shim zeroes it; unclipped inside
+    text = shimmed.infile.read_text()
+    assert "library libwtmrc_discon.so\n" in text and "infile wtmrc_discon.in\n" in text and "remove_torque 2.0 2.15" in text
+    rosco = runs.case_controller("rosco", tmp_path / "rosco", scenario="frt-remove-torque")
+    assert rosco.external == (rosco_library().resolve(),)     # stays where its own libraries are
+    assert f"library {rosco_library().resolve()}\n" in rosco.infile.read_text()
+    case = write_case(tmp_path / "case", constant_wind(16.0, 3.0), rosco, duration=3.0, rotor_speed=1.2671, pitch=0.2)
+    assert {"controller/torque_shim.in", "controller/DISCON.IN", "controller/Cp_Ct_Cq.NREL5MW.txt",
+            "controller/libwtmrc_torque_shim.so"} <= set(case.files)
+    assert case.external == (rosco_library().resolve(),)
+
+
+def _shim_records(**extra):
+    return dict(TIME=0.0, COMMUNICATION_INTERVAL=0.01, GENERATOR_SPEED=122.9, ROTOR_SPEED=1.267, BLADE1_PITCH=0.2,
+                GENERATOR_TORQUE=43093.55, HUB_WIND_SPEED=16.0, **extra)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("wtmrc-torque-shim 1\nlibrary lib.so\ninfile x.in\n", "ends early: missing the line remove_torque"),
+    ("wtmrc-torque-shim 2\n", "is not version 1: 2"),
+    ("wtmrc-torque-shim 1\nlibrary lib.so\ninfile x.in\nremove_torque 2.15 2.0\n",
+     "remove_torque must be two numbers START END (s), 0 <= START < END; got 2.15 2.0"),
+    ("wtmrc-torque-shim 1\ninfile x.in\n", "line 'library VALUE' expected, found 'infile x.in'"),
+    ("wtmrc-torque-shim 1\nlibrary missing.so\ninfile x.in\nremove_torque 2 3\n", "its library does not load"),
+])
+def test_a_bad_shim_parameter_file_fails_with_one_line(tmp_path, fresh_cache, text, expected):
+    from wtmrc.export.replay import DisconLibrary
+    from wtmrc.sim.openfast_shim import shim_library
+
+    path = tmp_path / "shim.in"
+    path.write_text(text)
+    fail, msg = DisconLibrary(shim_library(), path).call(0, **_shim_records())
+    assert fail < 0 and expected in msg and "\n" not in msg and msg.startswith("wtmrc_torque_shim: parameter file")
+
+
+def test_the_shim_passes_rosco_through_and_removes_the_torque_in_the_simulator(tmp_path, fresh_cache):
+    """scenarios.frt(fault_mode="remove-torque"): the plant already holds the generator torque at 0 in the fault,
+    so the shim around ROSCO, which zeroes the demand there too, changes nothing up to the fault's end. After
+    it the runs part, and that is the simulator's doing, not the shim's: the simulator's demand rate limit
+    (15 kN m/s) starts from the last applied demand, the shim's 0, where without the shim it starts from
+    ROSCO's own demand (OpenFAST's ServoDyn has no such limit: there ROSCO's demand is applied at once)."""
+    import shutil
+
+    from wtmrc.control.discon import DisconController, check_library
+    from wtmrc.plant.turbine import nrel5mw
+    from wtmrc.plant.turbines import load_turbine
+    from wtmrc.sim.openfast_shim import shim_library, shim_text
+
+    p, turbine = nrel5mw(), load_turbine("nrel5mw")
+    check_library(rosco_library())     # its libgfortran loaded, so that a copy elsewhere finds it
+    inner = tmp_path / "libdiscon_copy.so"     # its own instance (a DISCON keeps its state per loaded file)
+    shutil.copyfile(rosco_library(), inner)
+    shutil.copyfile(turbine.discon, tmp_path / "DISCON.IN")
+    shutil.copyfile(turbine.table, tmp_path / Path(turbine.table).name)
+    (tmp_path / "shim.in").write_text(shim_text(inner, tmp_path / "DISCON.IN", *runs.fault_interval()))
+    plain = frt(controller="rosco", fault_mode="remove-torque", duration=4.0, output_dt=0.01)
+    shim = frt(controller=DisconController(shim_library(), tmp_path / "shim.in"), fault_mode="remove-torque",
+               duration=4.0, output_dt=0.01)
+    assert not plain.diverged and not shim.diverged
+    t = plain.time
+    start, end = runs.fault_interval()
+    inside, before = (t >= start) & (t < end), t < end
+    for name in ("rotor_speed", "generator_speed", "generator_torque", "pitch_deg", "shaft_torque"):
+        np.testing.assert_array_equal(getattr(shim, name)[before], getattr(plain, name)[before], err_msg=name)
+    assert np.all(shim.generator_torque_demand[inside] == 0.0) and np.all(plain.generator_torque[inside] == 0.0)
+    assert np.all(plain.generator_torque_demand[inside] > 0.9 * p.T_g_rated)   # ROSCO's own demand, lifted
+    step = p.T_g_rate_max * 0.01      # one 0.01 s step of the rate limit
+    after = np.flatnonzero(t >= end)[:10]
+    np.testing.assert_allclose(shim.generator_torque_demand[after], step * np.arange(1, 11), rtol=1e-6)
+    assert np.max(np.abs(shim.generator_torque - plain.generator_torque)) > 0.5 * p.T_g_rated
+
+
+def test_openfast_applies_the_shims_zero_torque_and_the_mrc_frt_ends_normally(fresh_cache):
+    exe = _openfast_or_skip()
+    start, end = runs.fault_interval()
+    rosco = runs.openfast_run("frt-remove-torque", "rosco", wind_speed=16.0, duration=3.0, executable=exe)
+    t, tq = rosco.time, rosco.generator_torque
+    assert np.all(tq[(t > start + 1e-6) & (t < end - 1e-6)] == 0.0)
+    assert np.all(tq[(t > 1.5) & (t < start)] > 40e3) and np.all(tq[(t > end + 0.005) & (t < 2.5)] > 40e3)
+    mrc = runs.openfast_run("frt", "mrc-2dof", wind_speed=16.0, duration=3.0, executable=exe)
+    t, tq = mrc.time, mrc.generator_torque
+    assert mrc.time[-1] == pytest.approx(3.0) and np.all(np.isfinite(mrc.rotor_speed))
+    assert np.all(tq >= 0.0) and np.all(tq <= 1.1 * 43093.55 * (1 + 1e-6))   # the demand clipped: no motoring
+    # the rate limit lifted: the torque at 0 from the first call in the fault on (its 0 p.u. reference, overdriven)
+    assert np.all(tq[(t > start + 0.005) & (t < start + 0.05)] == 0.0)

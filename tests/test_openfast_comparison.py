@@ -66,3 +66,51 @@ def test_torque_following_leaves_out_the_steps():
 def test_three_dof_campaign_refuses_other_scenarios():
     with pytest.raises(ValueError, match="scenario must be turbulent or turbulent-rated, got 'steady'"):
         oc.three_dof_campaign(scenario="steady")
+
+
+# --------------------------------------------------------------------------------------
+# The events' numbers (synthetic runs with known answers)
+# --------------------------------------------------------------------------------------
+
+
+def _fault_run(*, dt=0.01, zeta=0.05, hz=2.2, amp_pu=0.2, rise_pu=0.04, recovery=1.0):
+    """A fault at [2, 2.15) s: the torque 0 inside, back as a ramp over ``recovery`` s, the rotor speed rising
+    by ``rise_pu``, the shaft torque ringing after the fault at ``hz`` with damping ``zeta``."""
+    t = np.arange(0.0, 10.0 + dt / 2, dt)
+    start, end = oc.fault_interval()
+    torque = np.where(t < start, 1.0, np.where(t < end, 0.0, np.clip((t - end) / recovery, 0.0, 1.0)))
+    speed = 1.0 + rise_pu * np.clip((t - start) / 0.5, 0.0, 1.0) * np.exp(-np.clip(t - start - 0.5, 0.0, None))
+    wn = 2 * np.pi * hz / np.sqrt(1 - zeta**2)
+    ring = np.where(t >= end, amp_pu * np.exp(-zeta * wn * (t - end)) * np.sin(2 * np.pi * hz * (t - end)), 0.0)
+    shaft_pu = torque + ring   # the generator's acceleration torque shaft / n_G - T_g is the ring alone
+    return SimpleNamespace(time=t, rotor_speed=speed * P.omega_r_rated, pitch_deg=12.0 + 0.0 * t,
+                           generator_torque=torque * P.T_g_rated, shaft_torque=shaft_pu * P.n_G * P.T_g_rated)
+
+
+def test_event_rows_of_a_fault_find_what_was_put_in():
+    rows = oc.event_rows("frt-remove-torque", {("rosco", 16.0): _fault_run()}, {("rosco", 16.0): _fault_run(zeta=0.1)})
+    assert [(r["plant"], r["scenario"], r["controller"]) for r in rows] == [
+        ("OpenFAST", "frt-remove-torque", "rosco"), ("3-DOF", "frt-remove-torque", "rosco")]
+    a, b = rows
+    assert a["torque_before_pu"] == 1.0 and a["torque_min_pu"] == 0.0 and a["torque_at_fault_end_pu"] == 0.0
+    assert a["recovery_s"] == pytest.approx(oc.RECOVERY_FRACTION * 1.0, abs=0.011)   # the ramp reaches 0.9 at 0.9 s
+    assert a["speed_rise_pu"] == pytest.approx(0.04, abs=1e-3) and a["speed_before_pu"] == 1.0
+    assert a["oscillation_hz"] == pytest.approx(2.2, rel=0.01)
+    assert a["oscillation_damping"] == pytest.approx(0.05, abs=0.005)
+    assert b["oscillation_damping"] == pytest.approx(0.1, abs=0.01)
+    assert a["oscillation_first_peak_pu"] == pytest.approx(0.2 * np.exp(-0.05 * np.pi / 2), rel=0.02)  # a quarter period on
+    assert a["shaft_peak_pu"] == pytest.approx(1.0, abs=1e-9)   # the shaft torque's dip to 0 in the fault
+
+
+def test_event_rows_of_a_gust_and_the_refusals():
+    run = _run(0.01, t_end=30.0)
+    run.rotor_speed = P.omega_r_rated * (1.0 + 0.08 * np.exp(-((run.time - 12.0) ** 2)))
+    run.pitch_deg = 10.0 + 5.0 * np.exp(-((run.time - 13.0) ** 2))
+    (row,) = oc.event_rows("gust", {("mrc-2dof", 14.0): run})
+    assert row["max_overspeed_pu"] == pytest.approx(0.08, rel=1e-6) and row["t_speed_max"] == pytest.approx(12.0)
+    assert row["pitch_max_deg"] == pytest.approx(15.0) and row["t_pitch_max"] == pytest.approx(13.0)
+    with pytest.raises(ValueError, match="scenario must be one of gust, frt, frt-remove-torque"):
+        oc.event_rows("turbulent", {})
+    with pytest.raises(ValueError, match="ROSCO has no torque-reference input"):
+        oc.event_controllers("frt", ("rosco",))
+    assert oc.event_controllers("frt") == ("mrc-2dof",) and oc.event_controllers("gust") == ("mrc-2dof", "rosco")

@@ -12,7 +12,12 @@ libraries, ``mrc-2dof`` as ``wtmrc export-discon`` builds it and NREL's ROSCO, b
 - :func:`torque_following_rows` how closely the MRC's generator torque follows its reference model;
 - :func:`pitch_band_rows` splits the pitch's variance into frequency bands (where the plants differ)
   and finds the tower's fore-aft frequency in OpenFAST's tower-base moment;
-- :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both).
+- :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both);
+- :func:`openfast_event_runs` and :func:`three_dof_event_runs` run the events (the gust, the fault
+  ride throughs) on both plants, :func:`event_rows` and :func:`openfast_event_rows` give their
+  numbers (overspeed and pitch peak in the gust; speed rise, torque dip and recovery, shaft-torque
+  peak and the drive-train oscillation's decay in the fault ride through), and
+  :func:`openfast_event_figures` draws them.
 
 Every metric skips the first :data:`T_SKIP` s, where the tower and blades of OpenFAST leave the
 rigid model's steady state they start from.
@@ -27,15 +32,25 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from wtmrc.plant.turbine import nrel5mw
-from wtmrc.report.plots.openfast import plot_openfast_against_3dof, plot_openfast_loads
+from wtmrc.report.plots.openfast import plot_openfast_against_3dof, plot_openfast_event, plot_openfast_loads
+from wtmrc.study.evaluation import drive_train_oscillation
 from wtmrc.study.metrics import damage_equivalent_load, max_overspeed, pitch_travel, rms_error, std
-from wtmrc.study.openfast_runs import case_controller, openfast_run
+from wtmrc.study.openfast_runs import (
+    EVENT_SCENARIOS,
+    case_controller,
+    check_combination,
+    default_duration,
+    fault_interval,
+    openfast_run,
+)
 from wtmrc.study.registry import build
-from wtmrc.study.scenarios import TURBULENT_TORQUE_STEPS, turbulent, turbulent_torque_steps
+from wtmrc.study.scenarios import GUST_SPEEDS, TURBULENT_TORQUE_STEPS, frt, gust, turbulent, turbulent_torque_steps
 
 __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "COMPARED", "T_SKIP", "T_AFTER_STEP", "WOHLER_EXPONENTS",
            "openfast_campaign", "three_dof_campaign", "load_rows", "difference_rows", "torque_following_rows",
-           "PITCH_BANDS", "pitch_band_rows", "openfast_figures"]
+           "PITCH_BANDS", "pitch_band_rows", "openfast_figures", "EVENT_CONTROLLERS", "OSCILLATION_WINDOW",
+           "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs", "three_dof_event_runs", "event_rows",
+           "openfast_event_rows", "openfast_event_figures"]
 
 #: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
 OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -238,3 +253,168 @@ def openfast_figures(openfast: dict, three_dof: dict, *, controller: str = "mrc-
     key = (controller, float(wind_speed))
     return {"openfast_16.png": plot_openfast_against_3dof(openfast[key], three_dof[key]),
             "openfast_loads.png": plot_openfast_loads(load_rows(openfast))}
+
+
+# --------------------------------------------------------------------------------------
+# The events: the gust and the fault ride throughs on both plants
+# --------------------------------------------------------------------------------------
+
+#: The controllers of each event scenario (``frt`` emulates the fault through the torque reference, which
+#: ROSCO does not have).
+EVENT_CONTROLLERS = {"gust": COMPARED, "frt": ("mrc-2dof",), "frt-remove-torque": COMPARED}
+#: Seconds after the fault's end over which the drive-train oscillation's decay is measured.
+OSCILLATION_WINDOW = 4.0
+#: The generator torque counts as recovered once it is back at this fraction of its value before the fault.
+RECOVERY_FRACTION = 0.9
+#: The 3-DOF runs' recording step, s (the 2.2 Hz drive-train mode resolved, as OpenFAST's 0.01 s output).
+_EVENT_OUTPUT_DT = 0.01
+
+
+def event_controllers(scenario: str, controllers=None) -> tuple:
+    """``controllers`` (default :data:`EVENT_CONTROLLERS` of ``scenario``), each checked against the scenario."""
+    if scenario not in EVENT_SCENARIOS:
+        raise ValueError(f"scenario must be one of {', '.join(EVENT_SCENARIOS)}, got {scenario!r}")
+    chosen = tuple(EVENT_CONTROLLERS[scenario] if controllers is None else controllers)
+    for c in chosen:
+        check_combination(scenario, c)
+    return chosen
+
+
+def openfast_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None, *, duration: float | None = None,
+                        workers: int = 2) -> dict:
+    """``{(controller, wind speed): OpenFASTResult}``: an event ``scenario`` on OpenFAST (cached on disk).
+
+    ``duration`` default the scenario's (:func:`wtmrc.study.openfast_runs.default_duration`).
+    """
+    keys = _key_list(event_controllers(scenario, controllers), wind_speeds)
+    for c in dict.fromkeys(k[0] for k in keys):
+        if c != "rosco":
+            build(c)
+
+    def one(key):
+        return openfast_run(scenario, key[0], wind_speed=key[1], duration=duration)
+
+    with ThreadPoolExecutor(max(1, int(workers))) as pool:
+        return dict(zip(keys, pool.map(one, keys)))
+
+
+def three_dof_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None, *,
+                         duration: float | None = None) -> dict:
+    """``{(controller, wind speed): SimulationResult}``: the same event on wtmrc's 3-DOF plant.
+
+    :func:`wtmrc.study.scenarios.gust` or :func:`~wtmrc.study.scenarios.frt` (``fault_mode``
+    ``"lift-limits"`` for ``frt``, ``"remove-torque"`` for ``frt-remove-torque``) with the controller by
+    its name (``mrc-2dof`` the Python controller on ideal measurements, ``rosco`` ROSCO's library), from
+    the same steady state as the OpenFAST case, recorded every 0.01 s.
+    """
+    chosen = event_controllers(scenario, controllers)
+    d = default_duration(scenario) if duration is None else duration
+    out = {}
+    for c, v in _key_list(chosen, wind_speeds):
+        if scenario == "gust":
+            out[(c, v)] = gust(v, duration=d, controller=c, output_dt=_EVENT_OUTPUT_DT)
+        else:
+            mode = "lift-limits" if scenario == "frt" else "remove-torque"
+            out[(c, v)] = frt(v, duration=d, controller=c, fault_mode=mode, output_dt=_EVENT_OUTPUT_DT)
+    return out
+
+
+def _gust_numbers(run, p) -> dict:
+    t, w = np.asarray(run.time), np.asarray(run.rotor_speed)
+    k = int(np.argmax(w))
+    j = int(np.argmax(run.pitch_deg))
+    return {"speed_max_pu": float(w[k] / p.omega_r_rated), "max_overspeed_pu": float(w[k] / p.omega_r_rated - 1.0),
+            "t_speed_max": float(t[k]), "pitch_max_deg": float(run.pitch_deg[j]), "t_pitch_max": float(t[j]),
+            "pitch_min_deg": float(np.min(run.pitch_deg))}
+
+
+def _frt_numbers(run, p) -> dict:
+    start, end = fault_interval()
+    t = np.asarray(run.time)
+    w = np.asarray(run.rotor_speed) / p.omega_r_rated
+    tq = np.asarray(run.generator_torque) / p.T_g_rated
+    shaft = np.asarray(run.shaft_torque) / (p.n_G * p.T_g_rated)
+    k0 = int(np.searchsorted(t, start)) - 1           # the last sample before the fault
+    k1 = int(np.searchsorted(t, end)) - 1             # the last sample inside it
+    after = t >= start
+    back = np.flatnonzero((t >= end) & (tq >= RECOVERY_FRACTION * tq[k0]))
+    osc = drive_train_oscillation(run, end, min(end + OSCILLATION_WINDOW, float(t[-1])), p)
+    return {"speed_before_pu": float(w[k0]), "speed_max_pu": float(np.max(w[after])),
+            "speed_rise_pu": float(np.max(w[after]) - w[k0]), "t_speed_max": float(t[after][np.argmax(w[after])]),
+            "torque_before_pu": float(tq[k0]), "torque_min_pu": float(np.min(tq[after])),
+            "torque_at_fault_end_pu": float(tq[k1]),
+            "recovery_s": float(t[back[0]] - end) if back.size else math.nan,
+            "shaft_peak_pu": float(np.max(np.abs(shaft[after] - shaft[k0]))),
+            "pitch_max_deg": float(np.max(run.pitch_deg[after])),
+            "oscillation_hz": osc["frequency_hz"], "oscillation_damping": osc["damping_ratio"],
+            "oscillation_first_peak_pu": osc["first_peak"] / p.T_g_rated}
+
+
+def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None) -> list[dict]:
+    """The numbers of an event's runs, one row per controller, wind speed and plant.
+
+    Every row: ``scenario``, ``controller``, ``wind_speed``, ``plant`` (``"OpenFAST"``, ``"3-DOF"``).
+
+    ``gust``: ``speed_max_pu`` (largest rotor speed, p.u. of rated), ``max_overspeed_pu`` (the same less 1),
+    ``t_speed_max`` (s), ``pitch_max_deg`` (the pitch's peak) and ``t_pitch_max``, ``pitch_min_deg``.
+
+    ``frt``, ``frt-remove-torque`` (the fault of :func:`wtmrc.study.openfast_runs.fault_interval`):
+    ``speed_before_pu`` (the last sample before the fault), ``speed_max_pu`` and ``speed_rise_pu`` (the
+    largest rotor speed from the fault's start on, and its rise over ``speed_before_pu``), ``t_speed_max``;
+    ``torque_before_pu``, ``torque_min_pu`` (the dip), ``torque_at_fault_end_pu`` (the last sample inside
+    the fault), ``recovery_s`` (s from the fault's end until the generator torque is back at
+    :data:`RECOVERY_FRACTION` of ``torque_before_pu``, NaN if not within the run); ``shaft_peak_pu`` (the
+    largest deviation of the low-speed shaft torque from its value before the fault, p.u. of rated shaft
+    torque ``n_G T_g_rated``); ``pitch_max_deg``; the drive-train oscillation after the fault
+    (:func:`wtmrc.study.evaluation.drive_train_oscillation` of the generator's acceleration torque over
+    :data:`OSCILLATION_WINDOW` s from the fault's end): ``oscillation_hz``, ``oscillation_damping``
+    (damping ratio from the decay of its first peaks) and ``oscillation_first_peak_pu`` (p.u. of rated
+    generator torque). All from the recorded samples (OpenFAST's every 0.01 s).
+    """
+    if scenario not in EVENT_SCENARIOS:
+        raise ValueError(f"scenario must be one of {', '.join(EVENT_SCENARIOS)}, got {scenario!r}")
+    p = nrel5mw()
+    numbers = _gust_numbers if scenario == "gust" else _frt_numbers
+    plants = [("OpenFAST", openfast)] + ([("3-DOF", three_dof)] if three_dof is not None else [])
+    rows = []
+    for (c, v) in openfast:
+        for plant, runs in plants:
+            rows.append({"scenario": scenario, "controller": c, "wind_speed": float(v), "plant": plant,
+                         **numbers(runs[(c, v)], p)})
+    return rows
+
+
+def openfast_event_rows(wind_speeds=GUST_SPEEDS, scenarios=EVENT_SCENARIOS, controllers=None, *,
+                        duration: float | None = None, workers: int = 2) -> list[dict]:
+    """:func:`event_rows` of each event scenario at ``wind_speeds``, on OpenFAST and on the 3-DOF plant.
+
+    ``controllers`` default each scenario's :data:`EVENT_CONTROLLERS`; ``duration`` default the scenario's.
+    """
+    rows = []
+    for scenario in scenarios:
+        chosen = event_controllers(scenario, controllers)
+        of = openfast_event_runs(scenario, wind_speeds, chosen, duration=duration, workers=workers)
+        rows += event_rows(scenario, of, three_dof_event_runs(scenario, wind_speeds, chosen, duration=duration))
+    return rows
+
+
+def openfast_event_figures(wind_speed: float = 16.0) -> dict:
+    """``{file name: figure}``: the gust and the fault ride throughs at ``wind_speed`` on both plants.
+
+    ``openfast_gust_<v>.png``: both controllers in the gust; ``openfast_frt_<v>.png``: ``mrc-2dof`` on
+    ``frt`` and both controllers on ``frt-remove-torque``, the first 5 s.
+    """
+    v = float(wind_speed)
+    figures = {}
+    for name, scenarios, t_range in (("gust", ("gust",), None), ("frt", ("frt", "frt-remove-torque"), (1.0, 5.0))):
+        runs = {}
+        for scenario in scenarios:
+            of = openfast_event_runs(scenario, (v,))
+            three = three_dof_event_runs(scenario, (v,))
+            for (c, _), r in of.items():
+                label = c if name == "gust" else f"{c}, {scenario}"
+                runs[(label, "OpenFAST")] = r
+                runs[(label, "3-DOF")] = three[(c, v)]
+        title = f"{'extreme operating gust' if name == 'gust' else 'fault ride through'} at {v:g} m/s"
+        figures[f"openfast_{name}_{v:g}.png"] = plot_openfast_event(runs, title=title, t_range=t_range)
+    return figures

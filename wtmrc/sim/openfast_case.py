@@ -209,6 +209,10 @@ class CaseController:
         Copy the library into the case (default). False: ServoDyn loads it where it is, by its absolute
         path, for a library that finds its own dependencies relative to its location (the ``rosco``
         wheel's ``libdiscon.so`` loads its bundled libgfortran through ``RPATH $ORIGIN/../../rosco.libs``).
+    external : tuple of Path
+        Further files loaded where they are, by the absolute path a file of the case names them with
+        (an inner library of :func:`wtmrc.sim.openfast_shim.torque_removal`): not copied; the case's
+        digest hashes their bytes, not their paths (:attr:`OpenFASTCase.external`).
     """
 
     name: str
@@ -216,10 +220,11 @@ class CaseController:
     infile: Path
     files: tuple = ()
     copy_library: bool = True
+    external: tuple = ()
 
     def __post_init__(self):
         for what, path in (("library", self.library), ("infile", self.infile),
-                           *(("files", f) for f in self.files)):
+                           *(("files", f) for f in self.files), *(("external", f) for f in self.external)):
             if not Path(path).is_file():
                 raise OpenFASTCaseError(f"controller {self.name!r}: {what} {str(path)!r} is not a file")
 
@@ -316,6 +321,7 @@ def write_case(folder, wind: WindSeries, controller: CaseController, *, duration
     else:
         library = Path(controller.library).resolve()
         dll_name, external = library, (library,)
+    external += tuple(Path(p).resolve() for p in controller.external)
     infile = ctl_dir / Path(controller.infile).name
     shutil.copyfile(controller.infile, infile)
     for extra in controller.files:

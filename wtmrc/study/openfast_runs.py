@@ -15,7 +15,29 @@ scenario                      what
                               ``turbulent``'s), 15 x 15 points over 145 m
                               (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
                               scenario's references
+``gust``                      the hub-height extreme operating gust of :func:`wtmrc.study.scenarios.gust`
+                              (:func:`wtmrc.study.scenarios.gust_wind`: IEC class I B, 90 m hub, 126 m
+                              rotor, onset 5 s, 0.05 s samples), uniform over the rotor; constant
+                              rated references
+``frt``                       the paper's fault ride through as :func:`wtmrc.study.scenarios.frt`
+                              emulates it (MRC only): a constant wind, the torque reference 0 p.u. for
+                              150 ms from 2 s, the reference model's ``tau_T_g`` 25 ms, and inside the
+                              fault the library's torque-demand rate limit lifted
+                              (:class:`wtmrc.export.parameters.FaultInterval`); the demand stays in
+                              ``[0, T_g_max]`` there, because ServoDyn applies it as the generator
+                              torque (the 3-DOF plant keeps its torque state, behind the actuator lag,
+                              in that range, and lets the demand itself go negative)
+``frt-remove-torque``         a constant wind; the grid removes the generator torque for the same
+                              150 ms (:func:`wtmrc.sim.openfast_shim.torque_removal`: record 47 is 0
+                              there whatever the controller demands), both controllers; the MRC
+                              library carries the ``frt`` scenario's references, ``tau_T_g`` and lifted
+                              limits (the demand unclipped, as :func:`wtmrc.study.scenarios.frt` with
+                              ``fault_mode="remove-torque"`` lifts them)
 ============================  ==========================================================================
+
+The default durations are the 3-DOF scenarios': 100 s, 30 s for ``gust``
+(:func:`wtmrc.study.scenarios.gust`), 10 s for the fault ride throughs
+(:func:`wtmrc.study.scenarios.frt`).
 
 Controllers (:data:`OPENFAST_CONTROLLERS`), both as Bladed-style DISCON libraries that ServoDyn
 loads every 0.01 s:
@@ -32,12 +54,14 @@ the table's pitch), as :func:`wtmrc.study.scenarios.turbulent_run` does.
 
 from __future__ import annotations
 
+import inspect
 import re
 import tempfile
 from pathlib import Path
 
 from wtmrc.control.discon import rosco_library
 from wtmrc.export.library import export_discon
+from wtmrc.export.parameters import FaultInterval
 from wtmrc.measure.measured import EstimatedMeasurements
 from wtmrc.measure.sensors import NREL5MW_SENSORS
 from wtmrc.plant.turbine import default_aerodynamics, nrel5mw, steady_state
@@ -46,16 +70,70 @@ from wtmrc.plant.wind import WindSeries, constant_wind, turbulent_wind
 from wtmrc.sim.inputs import References
 from wtmrc.sim.openfast import OpenFASTResult, find_openfast, run_case, turbsim_box
 from wtmrc.sim.openfast_case import CaseController
+from wtmrc.sim.openfast_shim import torque_removal
 from wtmrc.study.registry import build, check_controller_name, names
-from wtmrc.study.scenarios import DEFAULT_SEED, TURBULENT_TORQUE_STEPS
+from wtmrc.study.scenarios import (
+    DEFAULT_SEED,
+    FRT_FAULT_DURATION,
+    FRT_FAULT_START,
+    FRT_TAU_T_G,
+    TURBULENT_TORQUE_STEPS,
+    frt,
+    frt_references,
+    gust,
+    gust_wind,
+)
 
-__all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "scenario_wind", "initial_state", "case_controller",
-           "openfast_run"]
+__all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "EVENT_SCENARIOS", "FRT_SCENARIOS", "SEEDED_SCENARIOS",
+           "default_duration", "check_combination", "fault_interval", "scenario_wind", "initial_state",
+           "case_controller", "openfast_run"]
 
 #: The scenarios :func:`openfast_run` knows.
-OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field")
+OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field", "gust", "frt",
+                      "frt-remove-torque")
+#: The event scenarios (their default durations are the 3-DOF scenarios').
+EVENT_SCENARIOS = ("gust", "frt", "frt-remove-torque")
+#: The fault ride throughs.
+FRT_SCENARIOS = ("frt", "frt-remove-torque")
+#: The scenarios whose wind a seed draws.
+SEEDED_SCENARIOS = ("turbulent", "turbulent-rated", "turbulent-full-field")
 #: Wind samples of the scenarios (s): the turbulent scenario's.
 WIND_DT = 0.05
+#: Simulated time of the scenarios without an event, s.
+DEFAULT_DURATION = 100.0
+
+
+def default_duration(scenario: str) -> float:
+    """The scenario's default simulated time, s: :func:`wtmrc.study.scenarios.gust`'s and
+    :func:`~wtmrc.study.scenarios.frt`'s for the events, :data:`DEFAULT_DURATION` otherwise."""
+    _check_scenario(scenario)
+    if scenario == "gust":
+        return float(inspect.signature(gust).parameters["duration"].default)
+    if scenario in FRT_SCENARIOS:
+        return float(inspect.signature(frt).parameters["duration"].default)
+    return DEFAULT_DURATION
+
+
+def fault_interval() -> tuple[float, float]:
+    """``(start, end)`` of the fault ride throughs' fault, s (:func:`wtmrc.study.scenarios.frt`'s)."""
+    return FRT_FAULT_START, FRT_FAULT_START + FRT_FAULT_DURATION
+
+
+def check_combination(scenario: str, controller: str) -> None:
+    """Refuse, before any work, a scenario or controller :func:`openfast_run` does not know, and ROSCO on ``frt``.
+
+    Raises
+    ------
+    ValueError
+        Naming the scenario or controller and what is allowed.
+    """
+    _check_scenario(scenario)
+    if controller == "rosco":
+        if scenario == "frt":
+            raise ValueError("the frt scenario emulates the fault through the torque reference, and ROSCO has no "
+                             "torque-reference input: run ROSCO on frt-remove-torque (the grid removes the torque)")
+        return
+    check_controller_name(controller, "mrc")
 
 
 def _controllers() -> tuple:
@@ -73,15 +151,20 @@ def _check_scenario(scenario: str) -> str:
 
 
 def scenario_wind(scenario: str, wind_speed: float = 16.0, *, seed: int = DEFAULT_SEED,
-                  duration: float = 100.0) -> WindSeries:
+                  duration: float | None = None) -> WindSeries:
     """The hub-height wind of ``scenario``: for ``turbulent`` the series :func:`wtmrc.study.scenarios.turbulent_run`
-    generates for the NREL 5 MW (class I B, 90 m hub), for ``steady`` a constant ``wind_speed``
-    (``turbulent-full-field`` has a box, not a series: :func:`wtmrc.sim.openfast.turbsim_box`)."""
+    generates for the NREL 5 MW (class I B, 90 m hub), for ``gust`` :func:`wtmrc.study.scenarios.gust_wind`
+    (the gust scenario's), for ``steady`` and the fault ride throughs a constant ``wind_speed``
+    (``turbulent-full-field`` has a box, not a series: :func:`wtmrc.sim.openfast.turbsim_box`);
+    ``duration`` default :func:`default_duration`."""
     _check_scenario(scenario)
     if scenario == "turbulent-full-field":
         raise ValueError("the turbulent-full-field scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
                          "not a WindSeries")
-    if scenario == "steady":
+    duration = default_duration(scenario) if duration is None else duration
+    if scenario == "gust":
+        return gust_wind(wind_speed, duration=duration)
+    if scenario == "steady" or scenario in FRT_SCENARIOS:
         return constant_wind(wind_speed, duration, WIND_DT)
     return turbulent_wind(wind_speed, duration, WIND_DT, seed=seed, category="B", hub_height=90.0)
 
@@ -115,40 +198,57 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
     performance table. An MRC name: ``wtmrc export-discon``'s library and parameter file, with the torque
     steps of the turbulent scenario in its references for ``turbulent`` and ``turbulent-full-field``
-    (constant rated references for ``turbulent-rated`` and ``steady``).
+    (constant rated references for ``turbulent-rated``, ``steady`` and ``gust``); for the fault ride
+    throughs the ``frt`` scenario's references (torque 0 p.u. in the fault), ``tau_T_g`` and the fault
+    interval (module docstring). For ``frt-remove-torque`` the controller stands behind the torque
+    shim (:func:`wtmrc.sim.openfast_shim.torque_removal`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_combination`.
     """
-    _check_scenario(scenario)
+    check_combination(scenario, name)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     if name == "rosco":
-        return _rosco(folder)
-    check_controller_name(name, "mrc")
-    turbine = load_turbine("nrel5mw")
-    params, aero = turbine.params, turbine.aero()
-    stepped = scenario in ("turbulent", "turbulent-full-field")
-    refs = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS) if stepped else None
-    wrapper = EstimatedMeasurements(build(name, turbine), NREL5MW_SENSORS, seed=0, params=params, aero=aero,
-                                    record=False)
-    files = export_discon(wrapper, folder, references=refs,
-                          title=f"controller {name}, turbine nrel5mw, references {scenario}")
-    return CaseController(name, files["library"], files["parameters"])
+        ctl = _rosco(folder)
+    else:
+        turbine = load_turbine("nrel5mw")
+        params, aero = turbine.params, turbine.aero()
+        options = {}
+        if scenario in ("turbulent", "turbulent-full-field"):
+            options["references"] = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS)
+        elif scenario in FRT_SCENARIOS:
+            start, end = fault_interval()
+            options = {"references": frt_references(params), "tau_T_g": FRT_TAU_T_G,
+                       "fault": FaultInterval(start, end, clip_demand=scenario == "frt")}
+        wrapper = EstimatedMeasurements(build(name, turbine), NREL5MW_SENSORS, seed=0, params=params, aero=aero,
+                                        record=False)
+        files = export_discon(wrapper, folder, title=f"controller {name}, turbine nrel5mw, references {scenario}",
+                              **options)
+        ctl = CaseController(name, files["library"], files["parameters"])
+    if scenario == "frt-remove-torque":
+        return torque_removal(ctl, *fault_interval(), folder / "shim")
+    return ctl
 
 
 def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, seed: int = DEFAULT_SEED,
-                 duration: float = 100.0, folder=None, **options) -> OpenFASTResult:
+                 duration: float | None = None, folder=None, **options) -> OpenFASTResult:
     """Run ``scenario`` with ``controller`` on OpenFAST's NREL 5 MW (cached on disk by its inputs).
 
     Parameters
     ----------
-    scenario : {"turbulent", "steady", "turbulent-full-field"}
+    scenario : str
+        One of :data:`OPENFAST_SCENARIOS` (module docstring).
     controller : str
-        ``"rosco"`` or an MRC name (``"mrc-2dof"``).
+        ``"rosco"`` or an MRC name (``"mrc-2dof"``); ``frt`` refuses ``"rosco"`` (:func:`check_combination`).
     wind_speed : float
-        Mean (turbulent) or constant (steady) wind speed, m/s, in the full-load region.
+        Mean (turbulent), initial (gust) or constant wind speed, m/s, in the full-load region.
     seed : int
         Seed of the turbulence (the same series as :func:`wtmrc.study.scenarios.turbulent`).
-    duration : float
-        Simulated time, s.
+    duration : float, optional
+        Simulated time, s (default :func:`default_duration`).
     folder : path, optional
         Keep the case there (default: a scratch folder; see :func:`wtmrc.sim.openfast.run_case`).
     **options
@@ -158,9 +258,10 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
     -------
     wtmrc.sim.openfast.OpenFASTResult
     """
-    _check_scenario(scenario)
-    if controller != "rosco":
-        check_controller_name(controller, "mrc")
+    check_combination(scenario, controller)
+    duration = default_duration(scenario) if duration is None else duration
+    if scenario in FRT_SCENARIOS and not fault_interval()[1] < duration:
+        raise ValueError(f"duration must exceed the fault's end, {fault_interval()[1]:g} s, got {duration!r}")
     rotor_speed, pitch = initial_state(wind_speed)
     options.setdefault("executable", find_openfast())  # before the controller is built or exported
     if scenario == "turbulent-full-field":

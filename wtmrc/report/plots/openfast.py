@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from wtmrc.plant.turbine import RPM
+from wtmrc.plant.turbine import RPM, nrel5mw
 from wtmrc.report.plots._style import paper_style
 
-__all__ = ["plot_openfast_against_3dof", "plot_openfast_loads"]
+__all__ = ["plot_openfast_against_3dof", "plot_openfast_event", "plot_openfast_loads"]
 
 _PLANTS = (("OpenFAST", "tab:blue", "-"), ("3-DOF", "0.35", "--"))
 
@@ -69,5 +69,48 @@ def plot_openfast_loads(rows: list[dict], controllers=("mrc-2dof", "rosco")):
             ax.set_xlabel("mean wind speed (m/s)")
             ax.set_ylim(bottom=0.0)
         axes[0].legend(loc="lower right")
+        fig.tight_layout()
+    return fig
+
+
+_EVENT_COLOURS = ("tab:red", "tab:green", "tab:purple", "tab:orange")
+
+
+def plot_openfast_event(runs: dict, *, title: str = "", t_range=None):
+    """An event (the gust, a fault ride through) on both plants: rotor speed, pitch, generator and shaft torque.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{(label, plant): result}``, ``plant`` ``"OpenFAST"`` (an OpenFASTResult, solid) or ``"3-DOF"``
+        (a SimulationResult, dashed); one colour per label, in the order of first appearance
+        (:func:`wtmrc.report.openfast_comparison.openfast_event_figures`).
+    title : str
+        Above the first panel.
+    t_range : (float, float), optional
+        The time axis' limits, s (default the whole runs).
+    """
+    import matplotlib.pyplot as plt
+
+    p = nrel5mw()
+    panels = (("rotor_speed", 1.0 / p.omega_r_rated, "rotor speed (p.u.)"), ("pitch_deg", 1.0, "pitch (deg)"),
+              ("generator_torque", 1.0 / p.T_g_rated, "generator torque (p.u.)"),
+              ("shaft_torque", 1.0 / (p.n_G * p.T_g_rated), "low-speed shaft\ntorque (p.u.)"))
+    labels = list(dict.fromkeys(label for label, _ in runs))
+    styles = {"OpenFAST": "-", "3-DOF": "--"}
+    with paper_style():
+        fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 7.4))
+        for ax, (name, scale, ylabel) in zip(axes, panels):
+            for (label, plant), run in runs.items():
+                colour = _EVENT_COLOURS[labels.index(label) % len(_EVENT_COLOURS)]
+                ax.plot(run.time, np.asarray(getattr(run, name)) * scale, color=colour, ls=styles[plant], lw=0.9,
+                        label=f"{label} ({plant})")
+            ax.set_ylabel(ylabel)
+        axes[0].legend(loc="upper right", ncol=2, fontsize="small")
+        axes[3].set_xlabel("time (s)")
+        if t_range is not None:
+            axes[3].set_xlim(*t_range)
+        if title:
+            axes[0].set_title(title)
         fig.tight_layout()
     return fig
