@@ -385,6 +385,8 @@ def test_the_command_refuses_bad_input_and_a_missing_openfast_with_exit_2(tmp_pa
     assert "ROSCO has no torque-reference input" in err and "frt-remove-torque" in err and err.count("\n") == 1
     assert cli.main(["openfast", "run", "gust", "--controller", "mrc-2dof", "--seed", "4", "--out", out]) == 2
     assert "--seed applies to the turbulent scenarios only" in capsys.readouterr().err
+    assert cli.main(["openfast", "run", "gust", "--controller", "rosco", "--fault-start", "20", "--out", out]) == 2
+    assert "--fault-start applies to frt and frt-remove-torque only" in capsys.readouterr().err
     assert cli.main(["openfast", "run", "steady", "--controller", "pi", "--out", out]) == 2
     assert "--controller must be one of rosco, mrc-2dof" in capsys.readouterr().err
     monkeypatch.setenv("WTMRC_OPENFAST", str(tmp_path))
@@ -439,7 +441,10 @@ def test_the_gust_wind_is_the_series_of_wtmrcs_own_gust_scenario():
 def test_the_event_scenarios_take_the_3dof_scenarios_durations_and_refuse_rosco_on_frt(tmp_path):
     assert (runs.default_duration("gust"), runs.default_duration("frt"), runs.default_duration("steady")) == \
         (30.0, 10.0, 100.0)
-    assert runs.fault_interval() == (2.0, 2.15)
+    assert runs.fault_interval() == (2.0, 2.15) and runs.fault_interval(20.0) == (20.0, 20.15)
+    assert runs.default_duration("frt-remove-torque", 20.0) == 28.0     # as long after the fault as frt's 10 s
+    with pytest.raises(ValueError, match="fault_start applies to frt and frt-remove-torque only, not to 'gust'"):
+        runs.openfast_run("gust", "rosco", fault_start=20.0, executable=tmp_path / "no-such-openfast")
     with pytest.raises(ValueError, match="ROSCO has no torque-reference input: run ROSCO on frt-remove-torque"):
         runs.openfast_run("frt", "rosco", executable=tmp_path / "no-such-openfast")   # before anything runs
     with pytest.raises(ValueError, match="duration must exceed the fault's end, 2.15 s"):

@@ -29,6 +29,7 @@ from wtmrc._io import check_output_dir
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.study.openfast_runs import (
     OPENFAST_CONTROLLERS,
+    FRT_SCENARIOS,
     OPENFAST_SCENARIOS,
     SEEDED_SCENARIOS,
     check_combination,
@@ -51,6 +52,9 @@ def add_arguments(parser):
                         help=f"seed of the turbulence (default {DEFAULT_SEED}; turbulent only)")
     parser.add_argument("--duration", type=float, default=None, metavar="T",
                         help="simulated time in s (default the scenario's: 100, gust 30, frt and frt-remove-torque 10)")
+    parser.add_argument("--fault-start", type=float, default=None, metavar="T",
+                        help="frt and frt-remove-torque: the fault's start in s (default 2, as wtmrc simulate frt; "
+                             "on OpenFAST that lies in the shaft's start-up transient)")
     parser.add_argument("--out", required=True, metavar="DIR", help="the folder to write result.csv into")
     add_cache_argument(parser)
 
@@ -65,9 +69,12 @@ def run(args) -> int:
         raise ValueError(f"--seed applies to the turbulent scenarios only ({', '.join(SEEDED_SCENARIOS)}), "
                          f"not to {args.scenario}")
     check_combination(args.scenario, args.controller)
-    duration = default_duration(args.scenario) if args.duration is None else args.duration
+    if args.fault_start is not None and args.scenario not in FRT_SCENARIOS:
+        raise ValueError(f"--fault-start applies to {' and '.join(FRT_SCENARIOS)} only, not to {args.scenario}")
+    duration = default_duration(args.scenario, args.fault_start) if args.duration is None else args.duration
     folder = check_output_dir("--out", args.out)
-    result = openfast_run(args.scenario, args.controller, wind_speed=args.wind, seed=args.seed, duration=duration)
+    result = openfast_run(args.scenario, args.controller, wind_speed=args.wind, seed=args.seed, duration=duration,
+                          fault_start=args.fault_start)
     path = folder / "result.csv"
     result.to_csv(path)
     print(path)

@@ -281,10 +281,11 @@ def event_controllers(scenario: str, controllers=None) -> tuple:
 
 
 def openfast_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None, *, duration: float | None = None,
-                        workers: int = 2) -> dict:
+                        fault_start: float | None = None, workers: int = 2) -> dict:
     """``{(controller, wind speed): OpenFASTResult}``: an event ``scenario`` on OpenFAST (cached on disk).
 
-    ``duration`` default the scenario's (:func:`wtmrc.study.openfast_runs.default_duration`).
+    ``duration`` default the scenario's (:func:`wtmrc.study.openfast_runs.default_duration`); ``fault_start``
+    (the fault ride throughs) default 2 s.
     """
     keys = _key_list(event_controllers(scenario, controllers), wind_speeds)
     for c in dict.fromkeys(k[0] for k in keys):
@@ -292,14 +293,14 @@ def openfast_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None
             build(c)
 
     def one(key):
-        return openfast_run(scenario, key[0], wind_speed=key[1], duration=duration)
+        return openfast_run(scenario, key[0], wind_speed=key[1], duration=duration, fault_start=fault_start)
 
     with ThreadPoolExecutor(max(1, int(workers))) as pool:
         return dict(zip(keys, pool.map(one, keys)))
 
 
 def three_dof_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None, *,
-                         duration: float | None = None) -> dict:
+                         duration: float | None = None, fault_start: float | None = None) -> dict:
     """``{(controller, wind speed): SimulationResult}``: the same event on wtmrc's 3-DOF plant.
 
     :func:`wtmrc.study.scenarios.gust` or :func:`~wtmrc.study.scenarios.frt` (``fault_mode``
@@ -308,14 +309,16 @@ def three_dof_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=Non
     the same steady state as the OpenFAST case, recorded every 0.01 s.
     """
     chosen = event_controllers(scenario, controllers)
-    d = default_duration(scenario) if duration is None else duration
+    d = default_duration(scenario, fault_start) if duration is None else duration
+    start = fault_interval(fault_start)[0]
     out = {}
     for c, v in _key_list(chosen, wind_speeds):
         if scenario == "gust":
             out[(c, v)] = gust(v, duration=d, controller=c, output_dt=_EVENT_OUTPUT_DT)
         else:
             mode = "lift-limits" if scenario == "frt" else "remove-torque"
-            out[(c, v)] = frt(v, duration=d, controller=c, fault_mode=mode, output_dt=_EVENT_OUTPUT_DT)
+            out[(c, v)] = frt(v, duration=d, fault_start=start, controller=c, fault_mode=mode,
+                              output_dt=_EVENT_OUTPUT_DT)
     return out
 
 
@@ -328,8 +331,8 @@ def _gust_numbers(run, p) -> dict:
             "pitch_min_deg": float(np.min(run.pitch_deg))}
 
 
-def _frt_numbers(run, p) -> dict:
-    start, end = fault_interval()
+def _frt_numbers(run, p, fault_start=None) -> dict:
+    start, end = fault_interval(fault_start)
     t = np.asarray(run.time)
     w = np.asarray(run.rotor_speed) / p.omega_r_rated
     tq = np.asarray(run.generator_torque) / p.T_g_rated
@@ -350,7 +353,8 @@ def _frt_numbers(run, p) -> dict:
             "oscillation_first_peak_pu": osc["first_peak"] / p.T_g_rated}
 
 
-def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None) -> list[dict]:
+def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None, *,
+               fault_start: float | None = None) -> list[dict]:
     """The numbers of an event's runs, one row per controller, wind speed and plant.
 
     Every row: ``scenario``, ``controller``, ``wind_speed``, ``plant`` (``"OpenFAST"``, ``"3-DOF"``).
@@ -358,7 +362,8 @@ def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None) -> 
     ``gust``: ``speed_max_pu`` (largest rotor speed, p.u. of rated), ``max_overspeed_pu`` (the same less 1),
     ``t_speed_max`` (s), ``pitch_max_deg`` (the pitch's peak) and ``t_pitch_max``, ``pitch_min_deg``.
 
-    ``frt``, ``frt-remove-torque`` (the fault of :func:`wtmrc.study.openfast_runs.fault_interval`):
+    ``frt``, ``frt-remove-torque`` (the fault of :func:`wtmrc.study.openfast_runs.fault_interval` from
+    ``fault_start``, default 2 s; the rows then also hold ``fault_start``):
     ``speed_before_pu`` (the last sample before the fault), ``speed_max_pu`` and ``speed_rise_pu`` (the
     largest rotor speed from the fault's start on, and its rise over ``speed_before_pu``), ``t_speed_max``;
     ``torque_before_pu``, ``torque_min_pu`` (the dip), ``torque_at_fault_end_pu`` (the last sample inside
@@ -374,43 +379,53 @@ def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None) -> 
     if scenario not in EVENT_SCENARIOS:
         raise ValueError(f"scenario must be one of {', '.join(EVENT_SCENARIOS)}, got {scenario!r}")
     p = nrel5mw()
-    numbers = _gust_numbers if scenario == "gust" else _frt_numbers
     plants = [("OpenFAST", openfast)] + ([("3-DOF", three_dof)] if three_dof is not None else [])
     rows = []
     for (c, v) in openfast:
         for plant, runs in plants:
-            rows.append({"scenario": scenario, "controller": c, "wind_speed": float(v), "plant": plant,
-                         **numbers(runs[(c, v)], p)})
+            row = {"scenario": scenario, "controller": c, "wind_speed": float(v), "plant": plant}
+            if scenario == "gust":
+                row.update(_gust_numbers(runs[(c, v)], p))
+            else:
+                row.update({"fault_start": fault_interval(fault_start)[0], **_frt_numbers(runs[(c, v)], p, fault_start)})
+            rows.append(row)
     return rows
 
 
 def openfast_event_rows(wind_speeds=GUST_SPEEDS, scenarios=EVENT_SCENARIOS, controllers=None, *,
-                        duration: float | None = None, workers: int = 2) -> list[dict]:
+                        duration: float | None = None, fault_start: float | None = None, workers: int = 2) -> list[dict]:
     """:func:`event_rows` of each event scenario at ``wind_speeds``, on OpenFAST and on the 3-DOF plant.
 
-    ``controllers`` default each scenario's :data:`EVENT_CONTROLLERS`; ``duration`` default the scenario's.
+    ``controllers`` default each scenario's :data:`EVENT_CONTROLLERS`; ``duration`` default the scenario's;
+    ``fault_start`` (the fault ride throughs only) default 2 s.
     """
     rows = []
     for scenario in scenarios:
         chosen = event_controllers(scenario, controllers)
-        of = openfast_event_runs(scenario, wind_speeds, chosen, duration=duration, workers=workers)
-        rows += event_rows(scenario, of, three_dof_event_runs(scenario, wind_speeds, chosen, duration=duration))
+        start = fault_start if scenario != "gust" else None
+        of = openfast_event_runs(scenario, wind_speeds, chosen, duration=duration, fault_start=start, workers=workers)
+        three = three_dof_event_runs(scenario, wind_speeds, chosen, duration=duration, fault_start=start)
+        rows += event_rows(scenario, of, three, fault_start=start)
     return rows
 
 
-def openfast_event_figures(wind_speed: float = 16.0) -> dict:
+def openfast_event_figures(wind_speed: float = 16.0, *, fault_start: float | None = None) -> dict:
     """``{file name: figure}``: the gust and the fault ride throughs at ``wind_speed`` on both plants.
 
     ``openfast_gust_<v>.png``: both controllers in the gust; ``openfast_frt_<v>.png``: ``mrc-2dof`` on
-    ``frt`` and both controllers on ``frt-remove-torque``, the first 5 s.
+    ``frt`` and both controllers on ``frt-remove-torque`` (the fault from ``fault_start``, default 2 s),
+    from 1 s before the fault to 3 s after it.
     """
     v = float(wind_speed)
+    start = fault_interval(fault_start)[0]
     figures = {}
-    for name, scenarios, t_range in (("gust", ("gust",), None), ("frt", ("frt", "frt-remove-torque"), (1.0, 5.0))):
+    for name, scenarios, t_range in (("gust", ("gust",), None),
+                                     ("frt", ("frt", "frt-remove-torque"), (start - 1.0, start + 3.0))):
         runs = {}
         for scenario in scenarios:
-            of = openfast_event_runs(scenario, (v,))
-            three = three_dof_event_runs(scenario, (v,))
+            kw = {} if scenario == "gust" else {"fault_start": fault_start}
+            of = openfast_event_runs(scenario, (v,), **kw)
+            three = three_dof_event_runs(scenario, (v,), **kw)
             for (c, _), r in of.items():
                 label = c if name == "gust" else f"{c}, {scenario}"
                 runs[(label, "OpenFAST")] = r

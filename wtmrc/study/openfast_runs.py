@@ -59,6 +59,7 @@ import re
 import tempfile
 from pathlib import Path
 
+from wtmrc._validation import check_positive
 from wtmrc.control.discon import rosco_library
 from wtmrc.export.library import export_discon
 from wtmrc.export.parameters import FaultInterval
@@ -103,20 +104,24 @@ WIND_DT = 0.05
 DEFAULT_DURATION = 100.0
 
 
-def default_duration(scenario: str) -> float:
+def default_duration(scenario: str, fault_start: float | None = None) -> float:
     """The scenario's default simulated time, s: :func:`wtmrc.study.scenarios.gust`'s and
-    :func:`~wtmrc.study.scenarios.frt`'s for the events, :data:`DEFAULT_DURATION` otherwise."""
+    :func:`~wtmrc.study.scenarios.frt`'s for the events (for a fault later than the default 2 s, as much
+    longer), :data:`DEFAULT_DURATION` otherwise."""
     _check_scenario(scenario)
     if scenario == "gust":
         return float(inspect.signature(gust).parameters["duration"].default)
     if scenario in FRT_SCENARIOS:
-        return float(inspect.signature(frt).parameters["duration"].default)
+        shift = 0.0 if fault_start is None else fault_interval(fault_start)[0] - FRT_FAULT_START
+        return float(inspect.signature(frt).parameters["duration"].default) + shift
     return DEFAULT_DURATION
 
 
-def fault_interval() -> tuple[float, float]:
-    """``(start, end)`` of the fault ride throughs' fault, s (:func:`wtmrc.study.scenarios.frt`'s)."""
-    return FRT_FAULT_START, FRT_FAULT_START + FRT_FAULT_DURATION
+def fault_interval(fault_start: float | None = None) -> tuple[float, float]:
+    """``(start, end)`` of the fault ride throughs' fault, s: :func:`wtmrc.study.scenarios.frt`'s 150 ms from
+    ``fault_start`` (default its 2 s)."""
+    start = FRT_FAULT_START if fault_start is None else check_positive("fault_start", fault_start)
+    return start, start + FRT_FAULT_DURATION
 
 
 def check_combination(scenario: str, controller: str) -> None:
@@ -192,7 +197,8 @@ def _rosco(folder: Path) -> CaseController:
     return CaseController("rosco", rosco_library(), infile, (copy,), copy_library=False)
 
 
-def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseController:
+def case_controller(name: str, folder, *, scenario: str = "turbulent", fault_start: float | None = None
+                    ) -> CaseController:
     """The DISCON controller ``name`` of :data:`OPENFAST_CONTROLLERS`, its files written into ``folder``.
 
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
@@ -200,8 +206,8 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
     steps of the turbulent scenario in its references for ``turbulent`` and ``turbulent-full-field``
     (constant rated references for ``turbulent-rated``, ``steady`` and ``gust``); for the fault ride
     throughs the ``frt`` scenario's references (torque 0 p.u. in the fault), ``tau_T_g`` and the fault
-    interval (module docstring). For ``frt-remove-torque`` the controller stands behind the torque
-    shim (:func:`wtmrc.sim.openfast_shim.torque_removal`).
+    interval (module docstring), the fault from ``fault_start`` (default 2 s). For ``frt-remove-torque``
+    the controller stands behind the torque shim (:func:`wtmrc.sim.openfast_shim.torque_removal`).
 
     Raises
     ------
@@ -209,6 +215,7 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
         As :func:`check_combination`.
     """
     check_combination(scenario, name)
+    start, end = fault_interval(fault_start)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     if name == "rosco":
@@ -220,8 +227,7 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
         if scenario in ("turbulent", "turbulent-full-field"):
             options["references"] = References.per_unit(params, 1.0, TURBULENT_TORQUE_STEPS)
         elif scenario in FRT_SCENARIOS:
-            start, end = fault_interval()
-            options = {"references": frt_references(params), "tau_T_g": FRT_TAU_T_G,
+            options = {"references": frt_references(params, start), "tau_T_g": FRT_TAU_T_G,
                        "fault": FaultInterval(start, end, clip_demand=scenario == "frt")}
         wrapper = EstimatedMeasurements(build(name, turbine), NREL5MW_SENSORS, seed=0, params=params, aero=aero,
                                         record=False)
@@ -229,12 +235,13 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent") -> CaseCo
                               **options)
         ctl = CaseController(name, files["library"], files["parameters"])
     if scenario == "frt-remove-torque":
-        return torque_removal(ctl, *fault_interval(), folder / "shim")
+        return torque_removal(ctl, start, end, folder / "shim")
     return ctl
 
 
 def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, seed: int = DEFAULT_SEED,
-                 duration: float | None = None, folder=None, **options) -> OpenFASTResult:
+                 duration: float | None = None, fault_start: float | None = None, folder=None,
+                 **options) -> OpenFASTResult:
     """Run ``scenario`` with ``controller`` on OpenFAST's NREL 5 MW (cached on disk by its inputs).
 
     Parameters
@@ -249,6 +256,10 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
         Seed of the turbulence (the same series as :func:`wtmrc.study.scenarios.turbulent`).
     duration : float, optional
         Simulated time, s (default :func:`default_duration`).
+    fault_start : float, optional
+        The fault ride throughs only: the fault's start, s (default :func:`wtmrc.study.scenarios.frt`'s 2 s,
+        which on OpenFAST lies inside the start-up transient of the shaft's torsion: ElastoDyn starts the
+        drive train untwisted, at zero shaft torque).
     folder : path, optional
         Keep the case there (default: a scratch folder; see :func:`wtmrc.sim.openfast.run_case`).
     **options
@@ -259,9 +270,12 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
     wtmrc.sim.openfast.OpenFASTResult
     """
     check_combination(scenario, controller)
-    duration = default_duration(scenario) if duration is None else duration
-    if scenario in FRT_SCENARIOS and not fault_interval()[1] < duration:
-        raise ValueError(f"duration must exceed the fault's end, {fault_interval()[1]:g} s, got {duration!r}")
+    if fault_start is not None and scenario not in FRT_SCENARIOS:
+        raise ValueError(f"fault_start applies to {' and '.join(FRT_SCENARIOS)} only, not to {scenario!r}")
+    end = fault_interval(fault_start)[1]
+    duration = default_duration(scenario, fault_start) if duration is None else duration
+    if scenario in FRT_SCENARIOS and not end < duration:
+        raise ValueError(f"duration must exceed the fault's end, {end:g} s, got {duration!r}")
     rotor_speed, pitch = initial_state(wind_speed)
     options.setdefault("executable", find_openfast())  # before the controller is built or exported
     if scenario == "turbulent-full-field":
@@ -269,5 +283,5 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
     else:
         wind = scenario_wind(scenario, wind_speed, seed=seed, duration=duration)
     with tempfile.TemporaryDirectory(prefix="wtmrc-openfast-controller-") as tmp:
-        ctl = case_controller(controller, tmp, scenario=scenario)
+        ctl = case_controller(controller, tmp, scenario=scenario, fault_start=fault_start)
         return run_case(wind, ctl, duration=duration, rotor_speed=rotor_speed, pitch=pitch, folder=folder, **options)
