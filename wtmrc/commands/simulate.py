@@ -2,8 +2,10 @@
 
 Scenarios: turbulent (IEC NTM class I B, torque-reference steps), gust (IEC
 extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneous
-(torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s) and
-speed-increase (rotor-speed reference 0.5 -> 1 p.u.). ``--controller NAME`` chooses the
+(torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s),
+speed-increase (rotor-speed reference 0.5 -> 1 p.u.) and production (the turbulent wind at rated
+references, 600 s, any mean wind from cut-in to cut-out for a controller that runs below rated: the PI
+baselines with the NREL torque law below rated, rosco; an MRC controller only in its full-load rules). ``--controller NAME`` chooses the
 controller: mrc-2dof (the book's default), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error,
 mrc-block-diagonal (the first reproduction), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and
 pi-rosco-exact with ROSCO's generator-speed filter, ROSCO's linear-fit and the exact per-point
@@ -76,17 +78,17 @@ NAME = "simulate"
 
 def add_arguments(parser):
     parser.add_argument("scenario", metavar="NAME",
-                        help="turbulent, gust, frt, simultaneous or speed-increase")
+                        help="turbulent, gust, frt, simultaneous, speed-increase or production")
     parser.add_argument("--wind", type=float, metavar="V",
-                        help="mean (turbulent), initial (gust) or constant wind speed in m/s (default 16)")
+                        help="mean (turbulent, production), initial (gust) or constant wind speed in m/s (default 16)")
     parser.add_argument("--seed", type=int, metavar="S",
-                        help="turbulence seed (turbulent only; default 1); with --measurements estimated also the "
+                        help="turbulence seed (turbulent and production only; default 1); with --measurements estimated also the "
                              "seed of the sensor noise, in any scenario")
     parser.add_argument("--duration", type=float, metavar="T", help="simulated time in s (scenario default)")
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
     parser.add_argument("--wind-field", default=None, metavar="FIELD",
-                        help="turbulent only: what the rotor sees, point (the hub-height series, the paper's) or "
+                        help="turbulent and production only: what the rotor sees, point (the hub-height series, the paper's) or "
                              "rotor-effective (the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind; the "
                              "CSV's wind_speed is then the rotor-effective wind); default the turbine file's "
                              "wind_field: point for nrel5mw, rotor-effective for iea15mw")
@@ -138,7 +140,7 @@ def run(args) -> int:
 
     if args.wind_field is not None:
         check_wind_field(args.wind_field, "--wind-field")
-    if args.wind_field not in (None, "point") and args.scenario != "turbulent":
+    if args.wind_field not in (None, "point") and args.scenario not in ("turbulent", "production"):
         raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
                          f"not to {args.scenario!r}")
     if args.grid not in FRT_GRIDS:
@@ -187,7 +189,7 @@ def _simulate(args, name, wrap, wind):
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
                                        sensors=sensors, wind_estimator=wrap["wind_estimator"], params=turbine.params)
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
-    seed = args.seed if wrap is None or args.scenario == "turbulent" else None
+    seed = args.seed if wrap is None or args.scenario in ("turbulent", "production") else None
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,

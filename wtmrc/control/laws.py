@@ -21,7 +21,7 @@ import math
 from wtmrc.control.partial_load import derated_torque_reference, partial_load_torque
 from wtmrc.design.pdc import FLAT_HEADER, law_command
 from wtmrc.plant.memberships import segment
-from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO
+from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO, torque_law
 
 #: Controller kinds: any Python object (the Python twin only), the MRC PDC controller, the PI baseline,
 #: those two on estimated measurements (:class:`wtmrc.measure.measured.EstimatedMeasurements`
@@ -56,14 +56,21 @@ MRC_SLIP = SLIP_SPEED_RATIO
 # --------------------------------------------------------------------------------------
 # The gain-scheduled PI baseline's row: a head, then the schedule
 # --------------------------------------------------------------------------------------
-#: Offsets in the PI row: ``n_G``, scheduled on pitch, constant power, partial-load law on, its
-#: region-3 pitch, its ``c2``, its slip-speed ratio, ``beta_min``, ``beta_max``, conditional
-#: integration on, speed filter on, its time constant, ``T_g_max``, number of schedule points.
+#: Offsets in the PI row: ``n_G``, scheduled on pitch, constant power, partial-load law (0 off,
+#: :data:`PI_LAW_FALLBACK` or :data:`PI_LAW_NREL`), its region-3 pitch, its ``c2``, its slip-speed
+#: ratio, ``beta_min``, ``beta_max``, conditional integration on, speed filter on, its time constant,
+#: ``T_g_max``, number of schedule points, then the seven arguments of
+#: :func:`wtmrc.plant.operating_strategy.torque_law` after ``omega_g`` (from ``PI_LAW``; zeros unless
+#: the law is :data:`PI_LAW_NREL`).
 (PI_N_G, PI_ON_PITCH, PI_CONSTANT_POWER, PI_PARTIAL_LOAD, PI_REGION3_PITCH, PI_C2, PI_SLIP, PI_BETA_MIN,
- PI_BETA_MAX, PI_CONDITIONAL, PI_FILTERED, PI_FILTER_TAU, PI_T_G_MAX, PI_N_GRID) = range(14)
+ PI_BETA_MAX, PI_CONDITIONAL, PI_FILTERED, PI_FILTER_TAU, PI_T_G_MAX, PI_N_GRID, PI_LAW) = range(15)
+#: The PI's partial-load laws in its row: the fallback relative to the references
+#: (:func:`wtmrc.control.partial_load.partial_load_torque`, regions 2 / 2.5) and the operating
+#: strategy's law (:func:`wtmrc.plant.operating_strategy.torque_law`, regions 1.5 / 2 / 2.5).
+PI_LAW_FALLBACK, PI_LAW_NREL = 1.0, 2.0
 #: Length of the PI row's head; then ``grid (n), kp (n), ki (n)``. Controller state
 #: ``[beta_I(, omega_g_filtered)]``.
-PI_HEAD = 14
+PI_HEAD = PI_LAW + 7
 
 
 # --------------------------------------------------------------------------------------
@@ -202,7 +209,11 @@ def pi_command(cp, s, z, w0, w1):
     else:
         T_d = w1
     if cp[PI_PARTIAL_LOAD] != 0.0 and omega_g < w_ref and beta < cp[PI_REGION3_PITCH]:
-        below = partial_load_torque(omega_g, w_ref, w1, cp[PI_C2], cp[PI_SLIP])
+        if cp[PI_PARTIAL_LOAD] == PI_LAW_NREL:
+            below = torque_law(omega_g, cp[PI_LAW], cp[PI_LAW + 1], cp[PI_LAW + 2], cp[PI_LAW + 3], cp[PI_LAW + 4],
+                               cp[PI_LAW + 5], cp[PI_LAW + 6])
+        else:
+            below = partial_load_torque(omega_g, w_ref, w1, cp[PI_C2], cp[PI_SLIP])
         if below < T_d:
             T_d = below
     return beta, T_d

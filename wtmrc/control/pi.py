@@ -80,7 +80,7 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_finite, check_positive
-from wtmrc.control.laws import KIND_PI, pi_command, pi_derivatives
+from wtmrc.control.laws import KIND_PI, PI_LAW_FALLBACK, PI_LAW_NREL, pi_command, pi_derivatives
 from wtmrc.control.laws import pi_gains as _law_gains
 from wtmrc.control.protocol import FlatLawController
 from wtmrc.control.pi_tuning import (
@@ -89,8 +89,23 @@ from wtmrc.control.pi_tuning import (
     PIGainSchedule,
     tune_pitch_pi,
 )
-from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO, optimal_mode_constant
+from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO, operating_strategy, optimal_mode_constant
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
+
+
+#: The partial-load law of :class:`PIBaseline` that is the operating strategy's (regions 1.5 / 2 / 2.5).
+PARTIAL_LOAD_NREL = "nrel"
+#: Allowed values of ``PIBaseline(partial_load=...)`` and their codes in the kernel's row.
+_LAW_CODES = {False: 0.0, True: PI_LAW_FALLBACK, PARTIAL_LOAD_NREL: PI_LAW_NREL}
+
+
+def _check_partial_load(value):
+    """``value`` as a key of :data:`_LAW_CODES` (a bool or ``"nrel"``), else ``ValueError``."""
+    if isinstance(value, (bool, np.bool_, int, np.integer)) and value in (0, 1):
+        return bool(value)
+    if value == PARTIAL_LOAD_NREL:
+        return PARTIAL_LOAD_NREL
+    raise ValueError(f"partial_load must be True, False or {PARTIAL_LOAD_NREL!r}, got {value!r}")
 
 
 class PIBaseline(FlatLawController):
@@ -144,6 +159,18 @@ class PIBaseline(FlatLawController):
     (``partial_load=False``) the constant torque stalls the rotor in a deep
     lull (the 12 m/s turbulence reaches 5.5 m/s).
 
+    ``partial_load="nrel"``: the same condition, with the operating strategy's law in place of
+    the fallback, ``T_g,d = min(T_g,d, T_g(omega_g))``, ``T_g`` the NREL 5 MW baseline's law of
+    regions 1.5, 2 and 2.5 (:func:`wtmrc.plant.operating_strategy.torque_law`, the law whose steady
+    states :func:`wtmrc.plant.operating_strategy.strategy_operating_point` solves for), in absolute
+    terms (not relative to the references): the whole-region scenario ``production`` runs it, at
+    rated references. The fallback (``True``) differs from it only below 871 rpm, region 1.5, where
+    it keeps the parabola (at rated references; also by rounding, as it is written relative to them).
+
+    A run that starts below rated (the pitch at fine and the speed below its reference, as the
+    strategy's steady state below rated is) starts with the integrator at fine pitch and the command
+    below it, which the simulator's pitch limit holds at fine.
+
     Anti-windup (ROSCO's): ``beta_I`` is held inside ``[beta_min, beta_max]``
     (its derivative is zeroed at a bound when it points outwards); in
     addition, with ``conditional_integration=True`` (default) integration
@@ -166,16 +193,20 @@ class PIBaseline(FlatLawController):
         generator speed; None (default) for none (the MRC's measurement).
     conditional_integration : bool
         See above.
-    partial_load : bool
-        Use the partial-load torque fallback above (default True).
+    partial_load : bool or "nrel"
+        ``True`` (default): the partial-load torque fallback above; ``False``: none; ``"nrel"``: the
+        operating strategy's law (regions 1.5 / 2 / 2.5) instead of the fallback.
     aero : Aerodynamics, optional
-        The table for ``c_P,max`` of the fallback (the shipped NREL 5 MW one by default).
+        The table for ``c_P,max`` of the fallback and of the strategy's law (the shipped NREL 5 MW one
+        by default).
 
     Raises
     ------
     ValueError
-        For an unknown ``torque_mode`` or ``schedule_on``, a schedule or
-        params of the wrong type, or a non-positive filter time constant.
+        For an unknown ``torque_mode``, ``schedule_on`` or ``partial_load``, a schedule or
+        params of the wrong type, a non-positive filter time constant, or ``partial_load="nrel"``
+        for a turbine the strategy's law does not fit
+        (:meth:`wtmrc.plant.operating_strategy.OperatingStrategy.transition_speed`).
     """
 
     def __init__(
@@ -188,7 +219,7 @@ class PIBaseline(FlatLawController):
         beta_max: float = math.radians(90.0),
         speed_filter_tau: float | None = None,
         conditional_integration: bool = True,
-        partial_load: bool = True,
+        partial_load: bool | str = True,
         aero: Aerodynamics | None = None,
     ):
         if not isinstance(schedule, PIGainSchedule):
@@ -217,12 +248,21 @@ class PIBaseline(FlatLawController):
         self._ki = [float(a) for a in schedule.ki]
         self._last = len(self._grid) - 1
         self._constant_power = torque_mode == "constant_power"
-        self.partial_load = bool(partial_load)
+        self.partial_load = _check_partial_load(partial_load)
         self.region3_pitch = self.beta_min + math.radians(1.0)
         self.slip_speed_ratio = SLIP_SPEED_RATIO
+        self._aero = aero
         self.k_optimal = optimal_mode_constant(params, aero)
         self.c2 = self.k_optimal * params.omega_g_rated**2 / params.T_g_rated
+        self._law = self._strategy_law()
         self._sync_kernel_parameters()
+
+    def _strategy_law(self) -> list:
+        """The arguments of the strategy's torque law (zeros unless ``partial_load="nrel"``)."""
+        if self.partial_load != PARTIAL_LOAD_NREL:
+            return [0.0] * 7
+        aero = self._aero if self._aero is not None else Aerodynamics(self.params)
+        return list(operating_strategy(aero).law_parameters(self.params))
 
     def _sync_kernel_parameters(self) -> None:
         """The law's parameters as the simulator's kernel reads them (:func:`wtmrc.control.laws.pi_command`).
@@ -231,10 +271,10 @@ class PIBaseline(FlatLawController):
         """
         filt = self.speed_filter_tau
         self.kernel_parameters = np.array(
-            [self._n, float(self.schedule_on == "pitch"), float(self._constant_power), float(self.partial_load),
+            [self._n, float(self.schedule_on == "pitch"), float(self._constant_power), _LAW_CODES[self.partial_load],
              self.region3_pitch, self.c2, self.slip_speed_ratio, self.beta_min, self.beta_max,
              float(self.conditional_integration), float(filt is not None), 1.0 if filt is None else filt,
-             self.params.T_g_max, float(len(self._grid))] + self._grid + self._kp + self._ki)
+             self.params.T_g_max, float(len(self._grid))] + self._law + self._grid + self._kp + self._ki)
         self._cp = self.kernel_parameters.tolist()
 
     #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
@@ -266,6 +306,16 @@ class PIBaseline(FlatLawController):
         new._sync_kernel_parameters()
         return new
 
+    def with_partial_load(self, partial_load) -> "PIBaseline":
+        """The same controller with the partial-load law ``partial_load`` (``True``, ``False`` or ``"nrel"``)."""
+        import copy
+
+        new = copy.copy(self)
+        new.partial_load = _check_partial_load(partial_load)
+        new._law = new._strategy_law()
+        new._sync_kernel_parameters()
+        return new
+
     # -- helpers ------------------------------------------------------------------------
     def _gains(self, s: float) -> tuple[float, float]:
         return _law_gains(self._cp, float(s))
@@ -283,6 +333,8 @@ class PIBaseline(FlatLawController):
         beta0, T0 = float(u0[0]), float(u0[1])
         z0 = check_finite("z0", z0)
         e0 = self._n * float(refs0[0]) - x[1]
+        if e0 > 0.0 and beta0 <= self.beta_min:
+            return self._start_below_rated(x, beta0, T0, z0, refs0)
         beta_I = beta0
         for _ in range(50):  # beta_I = beta0 - K_P(beta_I) e0 (a fixed point; e0 = 0 in steady state)
             kp, _ = self.gains_at([beta_I], z0)
@@ -296,6 +348,18 @@ class PIBaseline(FlatLawController):
             raise ValueError(
                 f"no bumpless start: the PI baseline commands {u} at t = 0 but the steady state needs "
                 f"{(beta0, T0)} (torque_mode={self.torque_mode!r})"
+            )
+        return xc
+
+    def _start_below_rated(self, x, beta0, T0, z0, refs0):
+        """The state of a start below rated: the integrator at fine pitch, its command at or below fine."""
+        xc = [self.beta_min] if self.speed_filter_tau is None else [self.beta_min, x[1]]
+        u = self.command(0.0, xc, x, z0, refs0)
+        if u[0] > beta0 + 1e-9 or abs(u[1] - T0) > 1e-6 * max(1.0, abs(T0)):
+            raise ValueError(
+                f"no bumpless start below rated: the PI baseline commands {u} at t = 0 but the steady state "
+                f"needs {(beta0, T0)} (pitch at fine; partial_load={self.partial_load!r}: the steady state of "
+                "wtmrc.plant.operating_strategy needs partial_load='nrel')"
             )
         return xc
 

@@ -19,7 +19,7 @@ _EXPORTS = {
     "converter": ("ConverterParameters", "MAX_SUBSTEP", "OUTPUT_NAMES", "simulate_converter"),
     "operating_strategy": (
         "SLIP_SPEED_RATIO", "REPORT_CUT_IN_GENERATOR_SPEED", "REPORT_REGION2_GENERATOR_SPEED",
-        "REPORT_OPTIMAL_MODE_CONSTANT", "REGIONS", "optimal_mode_constant", "OperatingStrategy",
+        "REPORT_OPTIMAL_MODE_CONSTANT", "REGIONS", "optimal_mode_constant", "torque_law", "OperatingStrategy",
         "operating_strategy", "strategy_range", "region_boundaries", "strategy_operating_point",
         "strategy_operating_points", "strategy_curve",
     ),

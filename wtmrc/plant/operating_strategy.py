@@ -53,6 +53,7 @@ __all__ = [
     "REPORT_OPTIMAL_MODE_CONSTANT",
     "REGIONS",
     "optimal_mode_constant",
+    "torque_law",
     "OperatingStrategy",
     "operating_strategy",
     "strategy_range",
@@ -97,6 +98,29 @@ def optimal_mode_constant(params: TurbineParameters, aero: Aerodynamics | None =
     aero = aero if aero is not None else Aerodynamics(params)
     cp, tsr, _ = fine_pitch_peak(aero.performance, params.beta_min)
     return float(params.rho * math.pi * params.R**5 * cp / (2.0 * tsr**3 * params.n_G**3))
+
+
+def torque_law(omega_g, K, cut_in_speed, region2_speed, transition_speed, sync_speed, omega_g_rated, T_g_rated):
+    """The NREL 5 MW baseline's variable-speed torque law at generator speed ``omega_g`` (rad/s), N m.
+
+    ``0`` below ``cut_in_speed``; region 1.5, the line from ``(cut_in_speed, 0)`` to
+    ``(region2_speed, K region2_speed**2)``; region 2, ``K omega_g**2``; from ``transition_speed`` on,
+    region 2.5, the line through ``(sync_speed, 0)`` and ``(omega_g_rated, T_g_rated)``; from
+    ``omega_g_rated`` on, ``T_g_rated`` (Jonkman et al. 2009, NREL/TP-500-38060, section 7.4, with this
+    module's two changes). Scalars only, so that the simulator's kernel compiles it: the one
+    definition of the law, called by :meth:`OperatingStrategy.generator_torque` (the steady states)
+    and by the PI baseline's ``partial_load="nrel"`` (:func:`wtmrc.control.laws.pi_command`); its
+    arguments after ``omega_g`` are :meth:`OperatingStrategy.law_parameters`.
+    """
+    if omega_g < cut_in_speed:
+        return 0.0
+    if omega_g < region2_speed:
+        return K * region2_speed**2 / (region2_speed - cut_in_speed) * (omega_g - cut_in_speed)
+    if omega_g < transition_speed:
+        return K * omega_g * omega_g
+    if omega_g < omega_g_rated:
+        return T_g_rated / (omega_g_rated - sync_speed) * (omega_g - sync_speed)
+    return T_g_rated
 
 
 @dataclass(frozen=True)
@@ -164,22 +188,33 @@ class OperatingStrategy:
                              f"[{self.region2_speed / RPM:.6g}, {params.omega_g_rated / RPM:.6g}] rpm")
         return float(w_t)
 
+    def law_parameters(self, params: TurbineParameters) -> tuple[float, ...]:
+        """The arguments of :func:`torque_law` after ``omega_g`` for ``params``: ``(K, cut-in speed,
+        region-2 speed, transition speed, synchronous speed, rated generator speed, rated torque)``.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`transition_speed`.
+        """
+        return (float(self.optimal_mode_constant), float(self.cut_in_speed), float(self.region2_speed),
+                self.transition_speed(params), float(self.slip_speed_ratio * params.omega_g_rated),
+                float(params.omega_g_rated), float(params.T_g_rated))
+
     def generator_torque(self, params: TurbineParameters, omega_g):
         """The torque law below rated, ``T_g(omega_g)`` in N m (0 below cut-in), vectorised.
 
         Region 1.5 is the line from ``(cut_in_speed, 0)`` to ``(region2_speed, K region2_speed**2)``,
         region 2 the parabola, region 2.5 the line through ``(slip_speed_ratio omega_g,rated, 0)``
-        and ``(omega_g,rated, T_g,rated)``; above rated speed rated torque.
+        and ``(omega_g,rated, T_g,rated)``; above rated speed rated torque. Each value is
+        :func:`torque_law` (the one definition, which the PI baseline's ``partial_load="nrel"`` and
+        the simulator's compiled kernel run too).
         """
+        law = self.law_parameters(params)
         w = np.asarray(omega_g, dtype=float)
-        K, w_ci, w_2 = self.optimal_mode_constant, self.cut_in_speed, self.region2_speed
-        w_sync, w_t = self.slip_speed_ratio * params.omega_g_rated, self.transition_speed(params)
-        slope15 = K * w_2**2 / (w_2 - w_ci)
-        slope25 = params.T_g_rated / (params.omega_g_rated - w_sync)
-        out = np.select([w < w_ci, w < w_2, w < w_t, w < params.omega_g_rated],
-                        [0.0 * w, slope15 * (w - w_ci), K * w * w, slope25 * (w - w_sync)],
-                        default=params.T_g_rated + 0.0 * w)
-        return out if out.ndim else float(out)
+        if not w.ndim:
+            return torque_law(float(w), *law)
+        return np.array([torque_law(float(a), *law) for a in w.ravel()]).reshape(w.shape)
 
     def region_of(self, params: TurbineParameters, omega_g: float) -> float:
         """Region (1.5, 2, 2.5) of a partial-load generator speed, rad/s (1.0 below cut-in)."""

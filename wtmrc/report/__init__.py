@@ -29,6 +29,11 @@ _EXPORTS = {
         "rosco_settings_rows", "rosco_steady_rows", "rosco_schedule_rows", "rosco_paired_runs", "rosco_monte_carlo",
         "rosco_wind_field_rows", "exported_library_check",
     ),
+    "production": (
+        "PRODUCTION_CONTROLLERS", "PRODUCTION_SEEDS", "PRODUCTION_WINDOW", "PRODUCTION_T_START",
+        "PRODUCTION_WIND_FIELD", "ProductionRun", "ProductionStudy", "production_study", "production_rows",
+        "production_curve_rows",
+    ),
     "openfast_comparison": (
         "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
         "WOHLER_EXPONENTS", "SEED_METRICS", "openfast_campaign", "three_dof_campaign", "seed_campaigns",

@@ -16,7 +16,8 @@ The same source runs two ways:
   package's own (:func:`wtmrc.plant.models.plant_rhs`,
   :func:`wtmrc.plant.memberships.segment`, :func:`wtmrc.design.pdc.law_command`,
   :func:`wtmrc.control.partial_load.partial_load_torque`,
-  :func:`wtmrc.control.partial_load.derated_torque_reference`), compiled here;
+  :func:`wtmrc.control.partial_load.derated_torque_reference`,
+  :func:`wtmrc.plant.operating_strategy.torque_law`), compiled here;
   A DISCON library (``KIND_DISCON``: :class:`wtmrc.control.discon.DisconController`,
   ``KIND_DISCON_MEASURED``: :class:`wtmrc.measure.discon_sensors.MeasuredDiscon` around it)
   runs compiled too: its row holds the addresses of the library's entry point and buffers,
@@ -65,6 +66,7 @@ from wtmrc.measure.steps import (
 from wtmrc.plant import converter as _converter
 from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
+from wtmrc.plant.operating_strategy import torque_law as _torque_law_py
 from wtmrc.plant.memberships import segment as _segment_py
 
 try:  # pragma: no cover - numba is a dependency; the fallback keeps the package importable
@@ -107,6 +109,7 @@ plant_rhs = _jit_inline(_plant_rhs_py)
 law_command = _jit(_law_command_py)
 partial_load_torque = _jit_inline(_plt_py)
 derated_torque_reference = _jit_inline(_derate_py)
+torque_law = _jit_inline(_torque_law_py)
 
 
 def _compiled_copies(module, names, jit, **callees) -> dict:
@@ -128,7 +131,8 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
 
 #: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
 COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
-                                 partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference)
+                                 partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference,
+                                 torque_law=torque_law)
 is_estimated = COMPILED_LAWS["is_estimated"]
 mrc_command = COMPILED_LAWS["mrc_command"]
 mrc_output = COMPILED_LAWS["mrc_output"]
@@ -748,7 +752,8 @@ _KERNEL_FUNCTIONS = ("discon_command", "_est_read", "_est_observe", "_est_finish
 def _python_twin() -> types.SimpleNamespace:
     ns = dict(globals())
     ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
-              partial_load_torque=_plt_py, derated_torque_reference=_derate_py, py_command=_py_command, py_derivatives=_py_derivatives,
+              partial_load_torque=_plt_py, derated_torque_reference=_derate_py, torque_law=_torque_law_py,
+              py_command=_py_command, py_derivatives=_py_derivatives,
               py_output=_py_output)
     ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
     ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)

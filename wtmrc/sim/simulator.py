@@ -112,6 +112,7 @@ from wtmrc.plant.cq_table import PiecewiseBicubic, cq_table_of
 from wtmrc.plant.models import plant_coefficients, plant_rhs
 from wtmrc.plant.turbine import (
     Aerodynamics,
+    OperatingPoint,
     default_aerodynamics,
     nrel5mw,
     operating_point,
@@ -307,6 +308,7 @@ def simulate(
     beta_max: float = math.radians(90.0),
     rotor_speed_limit: float = 1.3,
     initial_wind: float | None = None,
+    initial_point: OperatingPoint | None = None,
     raise_on_divergence: bool = False,
 ) -> SimulationResult:
     """Simulate the nonlinear turbine under ``controller``.
@@ -352,6 +354,10 @@ def simulate(
         Divergence threshold on the rotor speed in p.u. of rated (1.3).
     initial_wind : float, optional
         Wind speed of the initial steady state; default ``wind(0)``.
+    initial_point : OperatingPoint, optional
+        The plant's initial steady state instead of the one at ``initial_wind`` and ``w(0)``
+        (e.g. :func:`wtmrc.plant.strategy_operating_point` below rated, where the references ask
+        for more than the wind gives); its wind speed must be ``initial_wind`` (the premise's start).
     raise_on_divergence : bool
         ``False`` (default): a divergence ends the run and is reported in the
         result (``diverged``, ``diverged_at``, ``message``, ``final_state``).
@@ -409,14 +415,14 @@ def simulate(
         [(controller, wind, dict(
             duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults, grid=grid,
             tau_premise=tau_premise, tau_T_g_act=tau_T_g_act, beta_max=beta_max,
-            rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind))],
+            rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind, initial_point=initial_point))],
         dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence,
     )[0]
 
 
 #: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
 RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "grid", "tau_premise", "tau_T_g_act",
-               "beta_max", "rotor_speed_limit", "initial_wind", "dt", "output_dt")
+               "beta_max", "rotor_speed_limit", "initial_wind", "initial_point", "dt", "output_dt")
 
 
 def _check_steps(dt, output_dt) -> tuple[float, float, int]:
@@ -442,9 +448,18 @@ def _check_protocol(controller) -> None:
             raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
 
 
-def _initial_state(controller, aero, p, v0, w0, beta_hi):
-    """``(op, x, u0, xc)``: the steady state at wind ``v0`` and references ``w0``, and the controller's state."""
-    op = operating_point(aero, v0, w0[0], w0[1])
+def _initial_state(controller, aero, p, v0, w0, beta_hi, initial_point=None):
+    """``(op, x, u0, xc)``: the steady state at wind ``v0`` and references ``w0`` (or ``initial_point``),
+    and the controller's state."""
+    if initial_point is None:
+        op = operating_point(aero, v0, w0[0], w0[1])
+    elif not isinstance(initial_point, OperatingPoint):
+        raise TypeError(f"initial_point must be an OperatingPoint, got {type(initial_point).__name__}")
+    elif initial_point.wind_speed != v0:
+        raise ValueError(f"initial_point is the steady state at {initial_point.wind_speed!r} m/s, the run starts "
+                         f"at initial_wind = {v0!r} m/s: they must be the same")
+    else:
+        op = initial_point
     if op.pitch > beta_hi:
         raise ValueError(
             f"beta_max = {beta_hi:.6g} rad ({math.degrees(beta_hi):.4g} deg) lies below the pitch of the initial "
@@ -524,7 +539,7 @@ def _input_rows(run: _Run, wind_at, series, refs, faults, n_steps, dt) -> None:
 
 def _prepare(controller, wind, dt, output_dt, every, *, duration=None, references=None, params=None, aero=None,
              grid_faults=(), grid=None, tau_premise=2.0, tau_T_g_act=None, beta_max=math.radians(90.0),
-             rotor_speed_limit=1.3, initial_wind=None) -> _Run:
+             rotor_speed_limit=1.3, initial_wind=None, initial_point=None) -> _Run:
     """Check one run's arguments (all before any work) and build its initial state and input rows."""
 
     _check_protocol(controller)
@@ -562,7 +577,7 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
         raise ValueError(f"output_dt must not exceed duration = {duration:g} s (one sample only), got {output_dt!r}")
 
     v0 = wind_at(0.0) if initial_wind is None else check_positive("initial_wind", initial_wind)
-    op, x, u0, xc = _initial_state(controller, aero, p, v0, refs.at(0.0), beta_hi)
+    op, x, u0, xc = _initial_state(controller, aero, p, v0, refs.at(0.0), beta_hi, initial_point)
     run = _Run()
     run.controller, run.series, run.params, run.faults, run.op = controller, series, p, faults, op
     run.n_steps, run.limit, run.tau_z, run.tau_a, run.v0 = n_steps, limit, tau_z, tau_a, v0
@@ -603,7 +618,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         ``options`` a dict of :func:`simulate` keywords for this run only
         (:data:`RUN_OPTIONS`: ``duration``, ``references``, ``params``,
         ``aero``, ``grid_faults``, ``grid``, ``tau_premise``, ``tau_T_g_act``,
-        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, and ``dt``,
+        ``beta_max``, ``rotor_speed_limit``, ``initial_wind``, ``initial_point``, and ``dt``,
         ``output_dt`` to override the batch's), e.g. the ``options`` of
         :meth:`wtmrc.plant.Turbine.simulation_options` plus a scenario's.
     dt, output_dt : float

@@ -1,4 +1,4 @@
-"""Studies: the paper's scenarios (also on OpenFAST), metrics, evaluation, Monte Carlo campaigns, the run log, the Dask cluster."""
+"""Studies: the paper's scenarios (also on OpenFAST), metrics, the power curve by bins, evaluation, Monte Carlo campaigns, the run log, the Dask cluster."""
 
 from __future__ import annotations
 
@@ -30,8 +30,10 @@ _EXPORTS = {
     "scenarios": (
         "SCENARIOS", "TURBULENT_TORQUE_STEPS", "TORQUE_REFERENCES", "turbulent_torque_steps", "TURBULENT_SPEEDS", "GUST_SPEEDS", "DEFAULT_SEED", "turbulent",
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
-        "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary",
+        "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary", "PRODUCTION_SPEEDS",
+        "production", "production_run", "production_range", "check_production_speed",
     ),
+    "power_curve": ("IEC_BIN_WIDTH", "BinnedPowerCurve", "window_means", "bin_power_curve", "binned_power_curve"),
     "measured_runs": ("with_measurements",),
     "estimates": ("turbulent_estimates",),
     "openfast_runs": ("OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "openfast_run", "scenario_wind", "initial_state",

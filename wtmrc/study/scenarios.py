@@ -13,6 +13,8 @@ name                 what (paper section)
                      at 50 s (Results, "Simultaneous Reference Change")
 ``speed-increase``   16 m/s, rotor-speed reference 0.5 -> 1 p.u. with tau_omega_r = 10 s,
                      constant torque (Discussion)
+``production``       the turbulent wind of ``turbulent`` from cut-in to cut-out at rated
+                     references (all the power the wind allows), 600 s (not the paper's)
 ===================  ====================================================================
 
 Every function returns a :class:`wtmrc.sim.SimulationResult` and never raises on a
@@ -64,6 +66,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wtmrc._validation import MAX_SIM_STEPS, check_in_range, check_positive, check_size
+from wtmrc.control.pi import PARTIAL_LOAD_NREL, PIBaseline
+from wtmrc.plant.operating_strategy import operating_strategy, strategy_operating_point, strategy_range
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
 from wtmrc.plant.turbines import load_turbine
@@ -79,7 +83,7 @@ from wtmrc.plant.converter import ConverterParameters
 from wtmrc.sim.inputs import ElectricalGrid, GridFault, References, Steps, VoltageProfile
 from wtmrc.sim.simulator import simulate
 from wtmrc.study import evaluation
-from wtmrc.study.registry import gains, resolve
+from wtmrc.study.registry import CONTROLLERS, DEFAULT_CONTROLLER, gains, is_discon, resolve
 
 # the summaries live in wtmrc.study; importable from here as before (chapters, plots, tests)
 from wtmrc.study.evaluation import (
@@ -103,6 +107,11 @@ __all__ = [
     "turbulent",
     "turbulent_run",
     "turbulent_family",
+    "PRODUCTION_SPEEDS",
+    "production",
+    "production_run",
+    "production_range",
+    "check_production_speed",
     "gust",
     "gust_family",
     "frt",
@@ -283,16 +292,21 @@ def turbulent_run(
     if wind_field is not None:
         check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
+    wind = _turbulent_series(setting, seed, wind, wind_field)
+    refs = References.per_unit(setting.params, 1.0, torque_steps)
+    return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
+                       initial_wind=setting.wind_speed)
+
+
+def _turbulent_series(setting: _Setting, seed, wind, wind_field):
+    """The rotor's wind of a turbulent scenario: the IEC series of ``seed`` (or ``wind``) as ``wind_field`` has it."""
     site = setting.site
     if wind is None:
         wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
                               hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
-    wind = plant_wind(wind, site["wind_field"] if wind_field is None else wind_field, setting.params.R)
-    refs = References.per_unit(setting.params, 1.0, torque_steps)
-    return setting.run(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates,
-                       initial_wind=setting.wind_speed)
+    return plant_wind(wind, site["wind_field"] if wind_field is None else wind_field, setting.params.R)
 
 
 def turbulent(
@@ -319,6 +333,178 @@ def turbulent(
 def turbulent_family(speeds=TURBULENT_SPEEDS, **kwargs) -> dict:
     """:func:`turbulent` for each mean wind speed: ``{speed: SimulationResult}``."""
     return {float(v): turbulent(v, **kwargs) for v in speeds}
+
+
+#: Mean wind speeds of the production study (m/s): partial load (regions 1.5, 2, 2.5: 4 to 11.4) and
+#: full load (12 to 22).
+PRODUCTION_SPEEDS = (4.0, 6.0, 8.0, 10.0, 11.4, 12.0, 14.0, 18.0, 22.0)
+
+#: The controller names of :data:`wtmrc.study.registry.CONTROLLERS` that run below rated in ``production``.
+_BELOW_RATED_HINT = "pi, pi-cp, pi-rosco, pi-rosco-exact or rosco"
+
+
+def _runs_below_rated(controller) -> tuple[bool, str]:
+    """``(runs below rated, label)`` of anything a scenario accepts as ``controller``.
+
+    MRC controllers (names, gain objects, a :class:`~wtmrc.control.MRCPDCController`: anything with
+    ``rules``) and a PI baseline without partial-load law (``pi-fl``) do not; the other PI
+    baselines, DISCON libraries (``rosco``, ``discon:LIB``) and any other controller object do.
+    """
+    if controller is None or isinstance(controller, str):
+        name = DEFAULT_CONTROLLER if controller is None else controller
+        if is_discon(name):
+            return True, repr(name)
+        entry = CONTROLLERS[name]
+        if entry.kind == "pi":
+            return entry.options.get("partial_load", True) is not False, repr(name)
+        return False, repr(name)
+    if isinstance(controller, PIBaseline):
+        return controller.partial_load is not False, "PIBaseline(partial_load=False)"
+    inner = getattr(controller, "controller", controller)  # a controller on estimated measurements
+    mrc = getattr(controller, "mrc", None)
+    if getattr(controller, "rules", None) is not None or getattr(mrc, "rules", None) is not None or (
+            inner is not controller and getattr(inner, "rules", None) is not None):
+        return False, type(controller).__name__
+    return True, type(controller).__name__
+
+
+def _strategy_fits(aero) -> str:
+    """``""`` if the NREL 5 MW's torque law below rated (:mod:`wtmrc.plant.operating_strategy`) fits this
+    turbine, else why not."""
+    try:
+        operating_strategy(aero).transition_speed(aero.params)
+    except ValueError as exc:
+        return str(exc)
+    return ""
+
+
+def production_range(controller=None, *, turbine=None, aero=None) -> tuple[float, float]:
+    """The mean wind speeds (m/s) at which ``production`` runs ``controller`` (as a scenario takes it).
+
+    A controller that runs below rated (:data:`PRODUCTION_SPEEDS`' partial load: the PI baselines with
+    a partial-load law, ``rosco``, a DISCON library, a controller object without rules): from the
+    turbine's cut-in to cut-out where the table holds the operating strategy's steady state
+    (:func:`wtmrc.plant.strategy_range`: 3.19 to 25 m/s for the NREL 5 MW, the table ending at
+    tip-speed ratio 14.5 above 3 m/s). An MRC controller (full-load rules) or ``pi-fl``: the
+    full-load region of the table, and of the MRC's rules, as :func:`turbulent` has it. For a turbine
+    the NREL 5 MW's torque law does not fit (the IEA 15 MW), the full-load region for every controller.
+    """
+    t = None if turbine is None else load_turbine(turbine)
+    aero = aero if aero is not None else (t.aero() if t is not None else Aerodynamics(nrel5mw()))
+    below, _ = _runs_below_rated(controller)
+    lo, hi = full_load_range(aero)
+    if below and not _strategy_fits(aero):
+        return strategy_range(aero)
+    rules = getattr(controller, "rules", None)
+    if rules is None and (controller is None or (isinstance(controller, str) and not is_discon(controller)
+                                                 and CONTROLLERS[controller].kind == "mrc")):
+        rules = DEFAULT_RULES if t is None else t.rules
+    if rules is not None and len(rules):
+        lo, hi = max(lo, float(np.min(rules))), min(hi, float(np.max(rules)))
+    return float(lo), float(hi)
+
+
+def check_production_speed(controller, v: float, turbine=None, aero=None) -> None:
+    """``ValueError`` naming the controller, the wind speed and the range if ``production`` cannot run
+    ``controller`` at the mean wind speed ``v`` (m/s; :func:`production_range`)."""
+    lo, hi = production_range(controller, turbine=turbine, aero=aero)
+    if lo <= v <= hi:
+        return
+    below, label = _runs_below_rated(controller)
+    a = aero if aero is not None else (load_turbine(turbine).aero() if turbine is not None else
+                                       Aerodynamics(nrel5mw()))
+    reason = _strategy_fits(a)
+    if not below:
+        what = "the full-load region" if isinstance(controller, PIBaseline) or (
+            isinstance(controller, str) and CONTROLLERS[controller].kind == "pi") else "the full-load region and its rules"
+        raise ValueError(
+            f"controller {label} runs in full load only ({lo:g} .. {hi:g} m/s: {what}); "
+            f"the production scenario at wind_speed = {v:g} m/s needs a controller that runs below rated "
+            f"({_BELOW_RATED_HINT})")
+    if reason:
+        raise ValueError(
+            f"wind_speed = {v:g} m/s: the production scenario runs this turbine in full load only ({lo:g} .. {hi:g} "
+            f"m/s): the NREL 5 MW's torque law below rated does not fit it ({reason})")
+    raise ValueError(f"wind_speed must lie in [{lo:g}, {hi:g}] m/s for controller {label} (cut-in to cut-out, "
+                     f"where the rotor-performance table holds the operating strategy's steady state), got {v!r}")
+
+
+def production_run(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 600.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    wind_field: str | None = None,
+    **options,
+):
+    """The production scenario as a run, ``(controller, wind, options)``: an entry of
+    :func:`wtmrc.sim.simulate_batch` (:func:`production` simulates it).
+
+    The turbulent wind of :func:`turbulent_run` (the same generator, IEC class, category and hub
+    height, ``seed``, ``wind`` and ``wind_field``) with **no reference steps**: rated rotor speed and
+    rated torque throughout, the operator asking for all the power the wind allows. Any mean wind
+    speed of :func:`production_range` (cut-in to cut-out for a controller that runs below rated; the
+    full-load region for an MRC controller or ``pi-fl``, refused before any work otherwise).
+
+    The plant starts in the operating strategy's steady state at the mean wind speed
+    (:func:`wtmrc.plant.strategy_operating_point`: fine pitch and the NREL torque law below rated,
+    the full-load steady state above). A PI baseline with the reference-relative fallback
+    (``partial_load=True``: ``pi``, ``pi-cp``, ``pi-rosco``, ``pi-rosco-exact``) runs here with the
+    strategy's law instead (``partial_load="nrel"``, :meth:`wtmrc.control.PIBaseline.with_partial_load`:
+    regions 1.5, 2 and 2.5 below rated, the pitch at fine, its pitch PI above), so that its steady
+    states are the strategy's; ``rosco`` runs its own torque law.
+
+    Parameters
+    ----------
+    wind_speed : float
+        Mean wind speed in m/s (default 16, where the default controller runs).
+    seed, wind, wind_field, controller, anti_windup, coordinates, **options
+        As for :func:`turbulent_run`.
+    duration : float
+        Simulated time in s (600: the 10-minute period of IEC 61400-12-1's averages).
+
+    Raises
+    ------
+    ValueError
+        For a mean wind speed outside :func:`production_range` (naming the controller, the wind speed
+        and the range), and as :func:`turbulent_run`; before any wind is generated or controller built.
+    """
+    if wind_field is not None:
+        check_wind_field(wind_field)
+    setting = _Setting.start(wind_speed, duration, options)
+    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero)
+    wind = _turbulent_series(setting, seed, wind, wind_field)
+    initial = strategy_operating_point(aero, setting.wind_speed) if not _strategy_fits(aero) else None
+    ctrl, wind, run = setting.run(controller, wind, References.per_unit(setting.params), anti_windup=anti_windup,
+                                  coordinates=coordinates, initial_wind=setting.wind_speed, initial_point=initial)
+    if isinstance(ctrl, PIBaseline) and ctrl.partial_load is True and initial is not None:
+        ctrl = ctrl.with_partial_load(PARTIAL_LOAD_NREL)
+    return ctrl, wind, run
+
+
+def production(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = 600.0,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    wind_field: str | None = None,
+    **options,
+):
+    """The production scenario (turbulent wind from cut-in to cut-out at rated references), simulated:
+    :func:`production_run` (the same parameters) through :func:`wtmrc.sim.simulate`."""
+    controller, wind, options = production_run(
+        wind_speed, seed=seed, duration=duration, wind=wind, controller=controller, anti_windup=anti_windup,
+        coordinates=coordinates, wind_field=wind_field, **options)
+    return simulate(controller, wind, **options)
 
 
 def gust(
@@ -542,10 +728,15 @@ SCENARIOS = {
     "frt": frt,
     "simultaneous": simultaneous,
     "speed-increase": speed_increase,
+    "production": production,
 }
 
 #: Default wind speed of each scenario (m/s).
-_DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0}
+_DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0,
+                 "production": 16.0}
+
+#: The scenarios of turbulent wind: a seed, a wind field, a series' mean as their wind speed.
+_TURBULENT = ("turbulent", "production")
 
 
 @dataclass(frozen=True)
@@ -606,15 +797,17 @@ class ScenarioOptions:
         if "wind_field" in args and args["wind_field"] is None:  # the turbine's
             del args["wind_field"]
         if "wind_field" in args:
-            if check_wind_field(args["wind_field"]) != "point" and name != "turbulent":
-                raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only, not "
+            if check_wind_field(args["wind_field"]) != "point" and name not in _TURBULENT:
+                raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only (and "
+                                 f"to production), not "
                                  f"to {name!r} (the gust is a rotor-wide event, the other scenarios have constant "
                                  "wind)")
-            if name != "turbulent":
+            if name not in _TURBULENT:
                 del args["wind_field"]
         if self.seed is not None:
-            if name != "turbulent":
-                raise ValueError(f"--seed applies to the turbulent scenario only, not to {name!r}")
+            if name not in _TURBULENT:
+                raise ValueError(f"--seed applies to the turbulent scenario only (and to production), not to "
+                                 f"{name!r}")
             if self.wind is not None:
                 raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
                                  "the series replaces it (--seed with --wind-file)")
@@ -637,8 +830,11 @@ class ScenarioOptions:
         v = _DEFAULT_WIND[name] if self.wind_speed is None else self.wind_speed
         if isinstance(v, (str, bytes)) or isinstance(v, bool):
             raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
-        if wind is not None and name in ("turbulent",):
+        if wind is not None and name in _TURBULENT:
             v = wind.mean()
+        if name == "production":
+            check_production_speed(controller, check_positive("wind_speed", v), turbine, aero)
+            return v
         initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
         rules = getattr(controller, "rules", None)
         if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
@@ -660,7 +856,7 @@ def _check_steps(name: str, args: dict, run_duration: float, generated_wind: boo
     dt = check_positive("dt", args.get("dt", inspect.signature(sim.simulate).parameters["dt"].default))
     check_size("simulation steps", math.ceil(run_duration / dt - 1e-9), MAX_SIM_STEPS,
                f"duration / dt = {run_duration:g} s / {dt:g} s")
-    if generated_wind and name in ("turbulent", "gust") and run_duration < 0.05:
+    if generated_wind and name in ("turbulent", "production", "gust") and run_duration < 0.05:
         raise ValueError(f"duration must be at least 0.05 s (the sample step of the generated wind), "
                          f"got {run_duration!r}")
     output_dt = args.get("output_dt")
@@ -696,7 +892,7 @@ def run(name: str, *, wind_speed: float | None = None, seed: int | None = None, 
     wind_speed : float, optional
         Mean (turbulent), initial (gust) or constant wind speed in m/s.
     seed : int, optional
-        Turbulence seed (``turbulent`` only).
+        Turbulence seed (``turbulent`` and ``production`` only).
     duration : float, optional
         Simulated time in s; the scenario's default otherwise.
     wind : WindSeries, optional

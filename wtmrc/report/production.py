@@ -1,0 +1,232 @@
+"""The production study: the PI baseline and NREL's ROSCO from partial to full load, and their power curves.
+
+Both controllers run the ``production`` scenario (:func:`wtmrc.study.production`: turbulent IEC
+wind at rated references, the plant starting in the operating strategy's steady state) at the
+mean wind speeds of :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS` for a few seeds, the same
+wind for both (a paired comparison). Each run is reduced at once to what the tables need: its mean
+electrical power after ``t_start`` and its ``window``-s means of wind speed and power (the power
+curve by bins, :mod:`wtmrc.study.power_curve`; shorter windows than IEC 61400-12-1's 10 minutes).
+
+- :func:`production_study` runs the campaign (two threads: the compiled kernel releases the GIL);
+- :func:`production_rows`: the mean power per wind speed of each controller, the paired difference
+  and the static curve's power (:func:`wtmrc.plant.strategy_curve`) at the same mean wind speed;
+- :func:`production_curve_rows`: the binned power curves against the static curve;
+- the figure is :func:`wtmrc.report.plots.production.plot_power_curves`.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from wtmrc.plant.operating_strategy import strategy_curve
+from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.wind import check_wind_field
+from wtmrc.sim.simulator import simulate_batch
+from wtmrc.study.metrics import time_mean
+from wtmrc.study.montecarlo import sample_statistics, seed_list
+from wtmrc.study.power_curve import BinnedPowerCurve, bin_power_curve, window_means
+from wtmrc.study.registry import campaign_controller, check_controller_name
+from wtmrc.study.scenarios import (
+    PRODUCTION_SPEEDS,
+    check_production_speed,
+    production_run,
+)
+
+__all__ = [
+    "PRODUCTION_CONTROLLERS",
+    "PRODUCTION_SEEDS",
+    "PRODUCTION_WINDOW",
+    "PRODUCTION_T_START",
+    "PRODUCTION_WIND_FIELD",
+    "ProductionRun",
+    "ProductionStudy",
+    "production_study",
+    "production_rows",
+    "production_curve_rows",
+]
+
+#: The controllers of the study: the package's gain-scheduled PI (the NREL torque law below rated) and ROSCO.
+PRODUCTION_CONTROLLERS = ("pi", "rosco")
+#: Seeds per mean wind speed (1 .. 8: about a minute on two cores).
+PRODUCTION_SEEDS = 8
+#: Averaging window of the power curve by bins, s (IEC 61400-12-1: 600 s).
+PRODUCTION_WINDOW = 60.0
+#: Start of the evaluation in every run, s: the first minute (the start-up from the mean wind's steady
+#: state into the series' own wind) is left out.
+PRODUCTION_T_START = 60.0
+#: The wind the rotor sees in the study: the rotor-effective wind (:func:`wtmrc.plant.plant_wind`). On the
+#: NREL 5 MW's default, the hub-height point series, the lulls below about 3.1 m/s take the tip-speed ratio
+#: past the table's 14.5 at the generator's cut-in speed and end the run (measured: every run at 4 and 6 m/s).
+PRODUCTION_WIND_FIELD = "rotor-effective"
+
+
+@dataclass(frozen=True)
+class ProductionRun:
+    """One run of the study, reduced: its mean power and window means (NaN and empty if it diverged)."""
+
+    controller: str
+    wind_speed: float
+    seed: int
+    diverged: bool
+    message: str
+    mean_power: float          # W, time mean over [t_start, duration]
+    window_wind: np.ndarray    # m/s, window means
+    window_power: np.ndarray   # W, window means
+
+
+@dataclass(frozen=True)
+class ProductionStudy:
+    """The runs of :func:`production_study` and its settings."""
+
+    controllers: tuple
+    wind_speeds: tuple
+    seeds: tuple
+    duration: float
+    window: float
+    t_start: float
+    wind_field: str
+    runs: tuple
+
+    def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
+        """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
+        for r in self.runs:
+            if r.controller == controller and r.wind_speed == float(wind_speed) and r.seed == seed:
+                return r
+        raise ValueError(f"no run for controller {controller!r}, wind speed {wind_speed!r}, seed {seed!r}")
+
+    def divergences(self) -> dict:
+        """``{(controller, wind_speed): number of diverged runs}``."""
+        return {(c, v): sum(1 for s in self.seeds if self.run(c, v, s).diverged)
+                for c in self.controllers for v in self.wind_speeds}
+
+    def power_curve(self, controller: str, wind_speeds=None) -> BinnedPowerCurve:
+        """The binned power curve of ``controller`` from its runs that did not diverge (at ``wind_speeds``,
+        default all of the study's)."""
+        speeds = self.wind_speeds if wind_speeds is None else tuple(float(v) for v in wind_speeds)
+        kept = [r for r in self.runs if r.controller == controller and r.wind_speed in speeds and not r.diverged]
+        if not kept:
+            raise ValueError(f"no run of {controller!r} finished at {list(speeds)} m/s")
+        return bin_power_curve(np.concatenate([r.window_wind for r in kept]),
+                               np.concatenate([r.window_power for r in kept]), window=self.window)
+
+
+def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
+    if result.diverged:
+        return ProductionRun(name, v, seed, True, result.message, math.nan, np.zeros(0), np.zeros(0))
+    return ProductionRun(name, v, seed, False, "", time_mean(result.time, result.electrical_power, t_start),
+                         window_means(result.time, result.wind_speed, window, t_start=t_start),
+                         window_means(result.time, result.electrical_power, window, t_start=t_start))
+
+
+def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_SPEEDS, seeds=PRODUCTION_SEEDS, *,
+                     duration: float = 600.0, window: float = PRODUCTION_WINDOW,
+                     t_start: float = PRODUCTION_T_START, wind_field: str = PRODUCTION_WIND_FIELD,
+                     workers: int = 2) -> ProductionStudy:
+    """Run ``production`` for every controller, mean wind speed and seed; keep each run's reduction.
+
+    Parameters
+    ----------
+    controllers : sequence of str
+        Names of :data:`wtmrc.study.registry.CONTROLLERS` that run below rated (``pi``, ``rosco``, ...).
+    wind_speeds : sequence of float
+        Mean wind speeds, m/s (:data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`).
+    seeds : int or sequence of int
+        A count ``N`` (seeds 1 .. N) or the seeds (:func:`wtmrc.study.seed_list`).
+    duration, window, t_start : float
+        Run length, averaging window and start of the evaluation, s; ``t_start + window <= duration``.
+    wind_field : {"point", "rotor-effective"}
+        What the rotor sees (:data:`PRODUCTION_WIND_FIELD`).
+    workers : int
+        Threads.
+
+    Raises
+    ------
+    ValueError
+        For an unknown controller, a wind speed a controller cannot run (:func:`wtmrc.study.production_range`),
+        a window that does not fit ``[t_start, duration]``; before any run.
+    """
+    names = tuple(check_controller_name(c) for c in controllers)
+    seed_tuple = seed_list(seeds)
+    speeds = tuple(float(v) for v in wind_speeds)
+    check_wind_field(wind_field)
+    if not (0.0 <= t_start and t_start + window <= duration):
+        raise ValueError(f"need 0 <= t_start and t_start + window <= duration, got t_start = {t_start!r}, "
+                         f"window = {window!r}, duration = {duration!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    specs = {n: campaign_controller(n) for n in names}
+    groups = [(n, v) for n in names for v in speeds]
+    for n, v in groups:  # every wind speed checked for every controller before any run
+        check_production_speed(n, v, None, None)
+
+    def one_group(group):
+        name, v = group
+        controller, options = specs[name]
+        entries = [production_run(v, seed=s, duration=duration, controller=controller, wind_field=wind_field, **options)
+                   for s in seed_tuple]
+        return [_reduce(name, v, s, r, window, t_start) for s, r in zip(seed_tuple, simulate_batch(entries))]
+
+    with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
+        runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
+    return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
+                           runs)
+
+
+def _static_power(aero, v) -> np.ndarray:
+    """The static curve's electrical power at wind speeds ``v`` (W; NaN outside the strategy's range)."""
+    curve = strategy_curve(aero)
+    v = np.asarray(v, dtype=float)
+    out = np.interp(v, curve.wind_speed, curve.electrical_power)
+    return np.where((v < curve.wind_speed[0]) | (v > curve.wind_speed[-1]), math.nan, out)
+
+
+def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, aero=None) -> list[dict]:
+    """One row per mean wind speed: the mean power of ``a`` and ``b`` and their paired difference.
+
+    Keys: ``wind_speed`` (m/s), ``static_power`` (the static curve at that mean wind speed, W), and for
+    each controller ``c`` of ``(a, b)``: ``{c}_power`` (mean over its finished runs of the run's mean
+    power after ``t_start``, W), ``{c}_low``, ``{c}_high`` (95 % t-interval of that mean), ``{c}_n``
+    (finished runs), ``{c}_diverged``; ``difference``, ``difference_low``, ``difference_high``,
+    ``difference_n``: the per-seed ``a - b`` over the seeds where both finished (W).
+    """
+    for c in (a, b):
+        if c not in study.controllers:
+            raise ValueError(f"controller {c!r} is not in this study ({', '.join(study.controllers)})")
+    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    static = _static_power(aero, study.wind_speeds)
+    rows = []
+    for v, p_static in zip(study.wind_speeds, static):
+        row = {"wind_speed": v, "static_power": float(p_static)}
+        for c in (a, b):
+            runs = [study.run(c, v, s) for s in study.seeds]
+            st = sample_statistics([r.mean_power for r in runs if not r.diverged])
+            row.update({f"{c}_power": st["mean"], f"{c}_low": st["ci_low"], f"{c}_high": st["ci_high"],
+                        f"{c}_n": st["n"], f"{c}_diverged": sum(r.diverged for r in runs)})
+        pairs = [(study.run(a, v, s), study.run(b, v, s)) for s in study.seeds]
+        d = sample_statistics([ra.mean_power - rb.mean_power for ra, rb in pairs if not (ra.diverged or rb.diverged)])
+        row.update({"difference": d["mean"], "difference_low": d["ci_low"], "difference_high": d["ci_high"],
+                    "difference_n": d["n"]})
+        rows.append(row)
+    return rows
+
+
+def production_curve_rows(study: ProductionStudy, *, aero=None) -> list[dict]:
+    """The binned power curve of every controller against the static curve, one row per controller and bin.
+
+    Keys: ``controller``, ``bin_centre``, ``wind_speed`` (mean window wind in the bin, m/s),
+    ``electrical_power`` (W), ``count`` (windows), ``static_power`` (the static curve at the bin's mean
+    wind, W; NaN outside its range) and ``ratio`` (``electrical_power / static_power``).
+    """
+    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    rows = []
+    for c in study.controllers:
+        curve = study.power_curve(c)
+        static = _static_power(aero, curve.wind_speed)
+        for row, p_static in zip(curve.rows(), static):
+            rows.append({"controller": c, **row, "static_power": float(p_static),
+                         "ratio": row["electrical_power"] / p_static if p_static > 0 else math.nan})
+    return rows
