@@ -260,3 +260,26 @@ def test_cli_simulate_production(tmp_path, capsys):
     assert main(["simulate", "production", "--controller", "mrc-2dof", "--wind", "8", "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("wtmrc: error: controller 'mrc-2dof' runs in full load only") and err.count("\n") == 1
+
+
+def test_monte_carlo_of_production(tmp_path, capsys):
+    from wtmrc.study.metrics import std
+    from wtmrc.study.montecarlo import monte_carlo
+
+    result = monte_carlo([1, 2], wind_speeds=(8.0, 14.0), controllers=("pi", "rosco"), duration=30.0,
+                         scenario="production", progress=False, wind_field="rotor-effective")
+    assert not result.diverged_runs and len(result.runs) == 8
+    # the runs are production's: its wind, its start, rated references
+    run = sc.production(8.0, controller="pi", seed=2, duration=30.0, wind_field="rotor-effective")
+    assert result.metrics("pi", 8.0, 2)["electrical_power_std"] == std(run.time, run.electrical_power)
+    with pytest.raises(ValueError, match="controller 'mrc-2dof' runs in full load only"):
+        monte_carlo(1, wind_speeds=(8.0,), controllers=("mrc-2dof",), scenario="production", progress=False)
+    with pytest.raises(ValueError, match="torque_reference applies to the turbulent scenario only"):
+        monte_carlo(1, controllers=("pi",), scenario="production", torque_reference="rated", progress=False)
+    with pytest.raises(ValueError, match="scenario must be one of turbulent, production, got 'gust'"):
+        monte_carlo(1, controllers=("pi",), scenario="gust", progress=False)
+    csv = tmp_path / "mc.csv"
+    assert main(["montecarlo", "--scenario", "production", "--seeds", "1", "--wind", "6", "12",
+                 "--controllers", "pi", "rosco", "--duration", "20", "--wind-field", "rotor-effective", "--no-progress",
+                 "--csv", str(csv)]) == 0
+    assert "no run diverged" in capsys.readouterr().out and csv.read_text().count("\n") == 1 + 2 * 2 * 10

@@ -1,5 +1,9 @@
 """Monte Carlo comparison of the controllers on the turbulent scenario (seeds x wind speeds x controllers).
 
+``--scenario production`` runs the production scenario instead (the same wind at rated references, any
+mean wind speed from cut-in to cut-out for pi, pi-cp, pi-rosco, pi-rosco-exact and rosco; default wind
+speeds 4 6 8 10 11.4 12 14 18 22; ideal measurements only).
+
 Runs the paper's turbulent scenario (100 s, torque-reference steps) for every
 seed, mean wind speed and controller on both cores, with a progress bar on
 stderr, writes the summary table as CSV (``--csv``, default
@@ -39,7 +43,12 @@ from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbin
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
-from wtmrc.study.montecarlo import LOCAL_EXECUTORS, campaign_executor, monte_carlo
+from wtmrc.study.montecarlo import (
+    CAMPAIGN_SCENARIOS,
+    LOCAL_EXECUTORS,
+    campaign_executor,
+    monte_carlo,
+)
 from wtmrc.study.registry import is_discon, names
 from wtmrc.study.runlog import log_path_for
 from wtmrc.study.scenarios import TORQUE_REFERENCES
@@ -50,7 +59,7 @@ NAME = "montecarlo"
 def add_arguments(parser):
     parser.add_argument("--seeds", type=int, default=20, metavar="N", help="number of seeds, 1 .. N (default 20)")
     parser.add_argument("--wind", type=float, nargs="+", metavar="V",
-                        help="mean wind speeds in m/s (default 12 14 16 18)")
+                        help="mean wind speeds in m/s (default 12 14 16 18; production: 4 6 8 10 11.4 12 14 18 22)")
     parser.add_argument("--controllers", nargs="+", default=["mrc-2dof", "pi"], metavar="NAME",
                         help=f"controllers to compare, of {', '.join(names())} (default: mrc-2dof pi)")
     parser.add_argument("--duration", type=float, default=100.0, metavar="T", help="seconds per run (default 100)")
@@ -79,6 +88,9 @@ def add_arguments(parser):
     parser.add_argument("--torque-reference", default="steps", metavar="KIND",
                         help="steps (default: the paper's torque-reference steps) or rated (rated torque "
                              "throughout, for a controller without a torque-reference input such as rosco)")
+    parser.add_argument("--scenario", default="turbulent", metavar="NAME",
+                        help="turbulent (default: the paper's) or production (rated references from cut-in to "
+                             "cut-out, the plant starting in the operating strategy's steady state)")
     add_cache_argument(parser)
     add_turbine_argument(parser)
     parser.add_argument("--resume", action="store_true",
@@ -97,6 +109,8 @@ def run(args) -> int:
     if args.torque_reference not in TORQUE_REFERENCES:
         raise ValueError(f"--torque-reference must be one of {', '.join(TORQUE_REFERENCES)}, "
                          f"got {args.torque_reference!r}")
+    if args.scenario not in CAMPAIGN_SCENARIOS:
+        raise ValueError(f"--scenario must be one of {', '.join(CAMPAIGN_SCENARIOS)}, got {args.scenario!r}")
     if args.scheduler is not None:
 
         check_scheduler_address("--scheduler", args.scheduler)
@@ -109,7 +123,7 @@ def run(args) -> int:
         t_start=args.t_start, workers=args.workers, progress=not args.no_progress, turbine=turbine_of(args),
         log_path=paths["run log"], resume=args.resume, measurements=args.measurements,
         scheduler=args.scheduler, executor=args.executor, wind_field=args.wind_field,
-        torque_reference=args.torque_reference,
+        torque_reference=args.torque_reference, scenario=args.scenario,
     )
     try:
         text = result.summary_text(strict=args.strict)

@@ -51,8 +51,8 @@ __all__ = [
 
 #: The controllers of the study: the package's gain-scheduled PI (the NREL torque law below rated) and ROSCO.
 PRODUCTION_CONTROLLERS = ("pi", "rosco")
-#: Seeds per mean wind speed (1 .. 8: about a minute on two cores).
-PRODUCTION_SEEDS = 8
+#: Seeds per mean wind speed (1 .. 12: 216 runs of 600 s, 45 to 90 s on two shared cores).
+PRODUCTION_SEEDS = 12
 #: Averaging window of the power curve by bins, s (IEC 61400-12-1: 600 s).
 PRODUCTION_WINDOW = 60.0
 #: Start of the evaluation in every run, s: the first minute (the start-up from the mean wind's steady
@@ -66,7 +66,12 @@ PRODUCTION_WIND_FIELD = "rotor-effective"
 
 @dataclass(frozen=True)
 class ProductionRun:
-    """One run of the study, reduced: its mean power and window means (NaN and empty if it diverged)."""
+    """One run of the study, reduced: its mean power and window means (NaN and empty if it did not finish).
+
+    ``ran`` is False when the seed's wind series does not exist (:func:`wtmrc.plant.turbulent_wind`
+    refuses a realisation that reaches 0 m/s; at 4 m/s, sigma 1.2 m/s, some seeds do): the run is
+    then counted apart from the divergences, with the generator's message.
+    """
 
     controller: str
     wind_speed: float
@@ -76,6 +81,12 @@ class ProductionRun:
     mean_power: float          # W, time mean over [t_start, duration]
     window_wind: np.ndarray    # m/s, window means
     window_power: np.ndarray   # W, window means
+    ran: bool = True
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run ran to its end."""
+        return self.ran and not self.diverged
 
 
 @dataclass(frozen=True)
@@ -103,11 +114,16 @@ class ProductionStudy:
         return {(c, v): sum(1 for s in self.seeds if self.run(c, v, s).diverged)
                 for c in self.controllers for v in self.wind_speeds}
 
+    def not_run(self) -> dict:
+        """``{(controller, wind_speed): number of seeds without a wind series}`` (:class:`ProductionRun`)."""
+        return {(c, v): sum(1 for s in self.seeds if not self.run(c, v, s).ran)
+                for c in self.controllers for v in self.wind_speeds}
+
     def power_curve(self, controller: str, wind_speeds=None) -> BinnedPowerCurve:
         """The binned power curve of ``controller`` from its runs that did not diverge (at ``wind_speeds``,
         default all of the study's)."""
         speeds = self.wind_speeds if wind_speeds is None else tuple(float(v) for v in wind_speeds)
-        kept = [r for r in self.runs if r.controller == controller and r.wind_speed in speeds and not r.diverged]
+        kept = [r for r in self.runs if r.controller == controller and r.wind_speed in speeds and r.finished]
         if not kept:
             raise ValueError(f"no run of {controller!r} finished at {list(speeds)} m/s")
         return bin_power_curve(np.concatenate([r.window_wind for r in kept]),
@@ -115,6 +131,8 @@ class ProductionStudy:
 
 
 def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
+    if isinstance(result, str):  # no wind series for this seed
+        return ProductionRun(name, v, seed, False, result, math.nan, np.zeros(0), np.zeros(0), ran=False)
     if result.diverged:
         return ProductionRun(name, v, seed, True, result.message, math.nan, np.zeros(0), np.zeros(0))
     return ProductionRun(name, v, seed, False, "", time_mean(result.time, result.electrical_power, t_start),
@@ -166,9 +184,15 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     def one_group(group):
         name, v = group
         controller, options = specs[name]
-        entries = [production_run(v, seed=s, duration=duration, controller=controller, wind_field=wind_field, **options)
-                   for s in seed_tuple]
-        return [_reduce(name, v, s, r, window, t_start) for s, r in zip(seed_tuple, simulate_batch(entries))]
+        entries, missing = {}, {}
+        for s in seed_tuple:
+            try:
+                entries[s] = production_run(v, seed=s, duration=duration, controller=controller, wind_field=wind_field,
+                                            **options)
+            except ValueError as exc:  # the speed is checked above: only the wind series can be refused here
+                missing[s] = f"not run: {exc}"
+        results = dict(zip(entries, simulate_batch(list(entries.values())))) if entries else {}
+        return [_reduce(name, v, s, missing[s] if s in missing else results[s], window, t_start) for s in seed_tuple]
 
     with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
@@ -190,8 +214,9 @@ def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, 
     Keys: ``wind_speed`` (m/s), ``static_power`` (the static curve at that mean wind speed, W), and for
     each controller ``c`` of ``(a, b)``: ``{c}_power`` (mean over its finished runs of the run's mean
     power after ``t_start``, W), ``{c}_low``, ``{c}_high`` (95 % t-interval of that mean), ``{c}_n``
-    (finished runs), ``{c}_diverged``; ``difference``, ``difference_low``, ``difference_high``,
-    ``difference_n``: the per-seed ``a - b`` over the seeds where both finished (W).
+    (finished runs), ``{c}_diverged``, ``{c}_not_run`` (seeds without a wind series); ``difference``,
+    ``difference_low``, ``difference_high``, ``difference_n``: the per-seed ``a - b`` over the seeds where
+    both finished (W).
     """
     for c in (a, b):
         if c not in study.controllers:
@@ -203,11 +228,12 @@ def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, 
         row = {"wind_speed": v, "static_power": float(p_static)}
         for c in (a, b):
             runs = [study.run(c, v, s) for s in study.seeds]
-            st = sample_statistics([r.mean_power for r in runs if not r.diverged])
+            st = sample_statistics([r.mean_power for r in runs if r.finished])
             row.update({f"{c}_power": st["mean"], f"{c}_low": st["ci_low"], f"{c}_high": st["ci_high"],
-                        f"{c}_n": st["n"], f"{c}_diverged": sum(r.diverged for r in runs)})
+                        f"{c}_n": st["n"], f"{c}_diverged": sum(r.diverged for r in runs),
+                        f"{c}_not_run": sum(not r.ran for r in runs)})
         pairs = [(study.run(a, v, s), study.run(b, v, s)) for s in study.seeds]
-        d = sample_statistics([ra.mean_power - rb.mean_power for ra, rb in pairs if not (ra.diverged or rb.diverged)])
+        d = sample_statistics([ra.mean_power - rb.mean_power for ra, rb in pairs if ra.finished and rb.finished])
         row.update({"difference": d["mean"], "difference_low": d["ci_low"], "difference_high": d["ci_high"],
                     "difference_n": d["n"]})
         rows.append(row)

@@ -40,7 +40,7 @@ _EXPORTS = {
                       "case_controller"),
     "montecarlo": (
         "CampaignOptions", "DEFAULT_CONTROLLERS", "DEFAULT_SEEDS", "SUMMARY_COLUMNS", "seed_list", "run_one",
-        "run_batch", "CHUNK", "run_chunk", "MonteCarloResult", "monte_carlo", "sample_statistics",
+        "run_batch", "CHUNK", "run_chunk", "MonteCarloResult", "monte_carlo", "sample_statistics", "CAMPAIGN_SCENARIOS",
     ),
 }
 

@@ -1,4 +1,4 @@
-"""Monte Carlo comparison: seeds x mean wind speeds x controllers on the turbulent scenario.
+"""Monte Carlo comparison: seeds x mean wind speeds x controllers on the turbulent scenario (or ``production``).
 
 Every run is the paper's turbulent scenario (:func:`wtmrc.study.turbulent`:
 IEC class I B Kaimal turbulence, torque-reference steps 1.0 -> 0.5 -> 0.6 -> 0.5
@@ -7,6 +7,12 @@ one controller; both controllers see the **same** wind series for a given
 seed and wind speed (a paired comparison). The metrics of each run are those of
 :func:`wtmrc.study.compute_metrics` over the whole record (or the window
 ``[t_start, duration]``).
+
+``scenario="production"`` runs :func:`wtmrc.study.production_run` instead: the same wind at rated
+references, the plant starting in the operating strategy's steady state, any mean wind speed a
+controller runs (:func:`wtmrc.study.production_range`: cut-in to cut-out for the PI baselines with a
+partial-load law and ``rosco``). The metrics are the same; below rated the rotor-speed "error" is the
+distance from rated speed, not a tracking error, and there is no torque step to settle.
 
 Statistics
 ----------
@@ -108,10 +114,20 @@ from wtmrc.study.runlog import (
     campaign_settings,
 )
 from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
-from wtmrc.study.scenarios import TURBULENT_SPEEDS, turbulent_run, turbulent_torque_steps
+from wtmrc.study.scenarios import (
+    PRODUCTION_SPEEDS,
+    TURBULENT_SPEEDS,
+    check_production_speed,
+    production_run,
+    turbulent_run,
+    turbulent_torque_steps,
+)
 
 
 DEFAULT_CONTROLLERS = ("mrc-2dof", "pi")
+
+#: The scenarios a campaign runs (:func:`wtmrc.study.turbulent_run`, :func:`wtmrc.study.production_run`).
+CAMPAIGN_SCENARIOS = ("turbulent", "production")
 
 
 #: Default number of seeds (seeds 1 .. 20).
@@ -179,7 +195,7 @@ def _check_speeds(wind_speeds) -> tuple[float, ...]:
 def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: float = 100.0,
             t_start: float | None = None, params=None, dt: float = 0.01, measurements: str = "ideal",
             turbine=None, wind_field: str | None = None, torque_reference: str = "steps",
-            **controller_options) -> RunRecord:
+            scenario: str = "turbulent", **controller_options) -> RunRecord:
     """Simulate the turbulent scenario once and compute its metrics.
 
     ``controller`` and ``controller_options`` (``anti_windup``,
@@ -187,18 +203,19 @@ def run_one(controller, name: str, wind_speed: float, seed: int, *, duration: fl
     ``measurements="estimated"`` runs it on the sensors and estimators of
     :func:`wtmrc.study.with_measurements`, the noise seeded from ``seed``; ``wind_field``
     chooses what the rotor sees (:func:`wtmrc.plant.plant_wind`; default the turbine's), ``torque_reference`` the torque
-    reference (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`: the paper's steps or rated). A diverged run
+    reference (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`: the paper's steps or rated), ``scenario`` the
+    scenario (:data:`CAMPAIGN_SCENARIOS`; ``"production"`` has no torque reference of its own). A diverged run
     is returned with ``diverged=True`` and NaN metrics (the metrics of a
     diverged run are refused by :func:`wtmrc.study.compute_metrics`).
     """
     return run_batch([(controller, name, wind_speed, seed, controller_options)], duration=duration,
                      t_start=t_start, params=params, dt=dt, measurements=measurements, turbine=turbine,
-                     wind_field=wind_field, torque_reference=torque_reference)[0]
+                     wind_field=wind_field, torque_reference=torque_reference, scenario=scenario)[0]
 
 
 def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, params=None, dt: float = 0.01,
               measurements: str = "ideal", turbine=None, wind_field: str | None = None,
-              torque_reference: str = "steps") -> list[RunRecord]:
+              torque_reference: str = "steps", scenario: str = "turbulent") -> list[RunRecord]:
     """:func:`run_one` for several runs, integrated in one :func:`wtmrc.sim.simulate_batch` call.
 
     ``runs`` holds ``(controller, name, wind_speed, seed, controller_options)``; the records
@@ -216,9 +233,13 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
             inner = resolve(controller, params=p, turbine=turbine, **controller_options)
             controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
         where = {} if turbine is None else {"turbine": turbine}
-        entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
-                                     dt=dt, wind_field=wind_field, torque_steps=torque_steps, **where,
-                                     **controller_options))
+        if scenario == "production":
+            entries.append(production_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
+                                          dt=dt, wind_field=wind_field, **where, **controller_options))
+        else:
+            entries.append(turbulent_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
+                                         dt=dt, wind_field=wind_field, torque_steps=torque_steps, **where,
+                                         **controller_options))
         controllers.append(entries[-1][0])
     results = simulate_batch(entries)
     records = []
@@ -736,14 +757,24 @@ class CampaignOptions:
     wind_field: str | None = None
     torque_reference: str = "steps"
     executor: str | None = None
+    scenario: str = "turbulent"
 
     def __post_init__(self):
         check_measurements(self.measurements)
+        if self.scenario not in CAMPAIGN_SCENARIOS:
+            raise ValueError(f"scenario must be one of {', '.join(CAMPAIGN_SCENARIOS)}, got {self.scenario!r}")
+        if self.scenario == "production" and self.torque_reference != "steps":
+            raise ValueError(f"torque_reference applies to the turbulent scenario only: production runs at rated "
+                             f"references, got torque_reference={self.torque_reference!r}")
+        if self.scenario == "production" and self.measurements != "ideal":
+            raise ValueError("measurements='estimated' is not defined for the production scenario (its PI "
+                             "baselines run the strategy's torque law, their estimated twins do not)")
         if self.wind_field is not None:
             check_wind_field(self.wind_field)
         turbulent_torque_steps(self.torque_reference)
         names = _check_controllers(self.controllers)
-        speeds = _check_speeds(TURBULENT_SPEEDS if self.wind_speeds is None else self.wind_speeds)
+        default = PRODUCTION_SPEEDS if self.scenario == "production" else TURBULENT_SPEEDS
+        speeds = _check_speeds(default if self.wind_speeds is None else self.wind_speeds)
         seeds = self.seeds
         if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
             n_seeds = int(seeds)
@@ -797,8 +828,15 @@ class CampaignOptions:
         self._set(dt=dt, t_start=t_start, params=nrel5mw() if self.params is None else self.params)
 
     def _check_speeds_in_range(self):
-        """Every wind speed within the full-load region of the table (and the MRC rules, if an MRC runs)."""
-        lo, hi = full_load_range(Aerodynamics(self.params) if self.turbine is None else self.turbine.aero())
+        """Every wind speed within the full-load region of the table (and the MRC rules, if an MRC runs);
+        for ``production`` within each controller's :func:`wtmrc.study.production_range`."""
+        aero = Aerodynamics(self.params) if self.turbine is None else self.turbine.aero()
+        if self.scenario == "production":
+            for name in self.controllers:
+                for v in self.wind_speeds:
+                    check_production_speed(name, v, self.turbine, aero)
+            return
+        lo, hi = full_load_range(aero)
         where = "m/s (the full-load region of this table)"
         if any(n in CONTROLLERS and CONTROLLERS[n].kind == "mrc" for n in self.controllers):
             rules = DEFAULT_RULES if self.turbine is None else self.turbine.rules
@@ -827,8 +865,9 @@ def monte_carlo(
     wind_field: str | None = None,
     torque_reference: str = "steps",
     executor: str | None = None,
+    scenario: str = "turbulent",
 ) -> MonteCarloResult:
-    """Run the turbulent scenario for every seed, mean wind speed and controller.
+    """Run the turbulent scenario (or ``production``) for every seed, mean wind speed and controller.
 
     Parameters
     ----------
@@ -884,6 +923,10 @@ def monte_carlo(
         The torque reference of every run: the paper's steps (default) or rated torque throughout
         (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`), for comparing with a controller that has no
         torque-reference input (``rosco``).
+    scenario : {"turbulent", "production"}
+        The scenario of every run (:data:`CAMPAIGN_SCENARIOS`; module docstring): ``production`` runs at
+        rated references from cut-in to cut-out (default wind speeds
+        :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`), with ideal measurements only.
 
     Returns
     -------
@@ -909,7 +952,7 @@ def monte_carlo(
     from tqdm import tqdm
 
     c = CampaignOptions(seeds, wind_speeds, controllers, duration, t_start, workers, params, dt, turbine,
-                        measurements, scheduler, wind_field, torque_reference, executor)
+                        measurements, scheduler, wind_field, torque_reference, executor, scenario)
     names, speeds, seed_tuple, duration, t_start, dt = (c.controllers, c.wind_speeds, c.seeds, c.duration,
                                                         c.t_start, c.dt)
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
@@ -925,12 +968,14 @@ def monte_carlo(
             settings["wind_field"] = wind_field
         if c.torque_reference != "steps":  # nor one at rated torque as one with the paper's steps
             settings["torque_reference"] = c.torque_reference
+        if c.scenario != "turbulent":  # nor a production campaign as a turbulent one
+            settings["scenario"] = c.scenario
         log = RunLog(log_path, settings, resume=resume)
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements,
-               "wind_field": wind_field, "torque_reference": c.torque_reference}
+               "wind_field": wind_field, "torque_reference": c.torque_reference, "scenario": c.scenario}
     if turbine is not None:
         options["turbine"] = turbine
     t0 = time.perf_counter()

@@ -31,10 +31,12 @@ def plot_power_curves(static: PowerCurve, curves: dict, *, window: float | None 
         for k, (label, curve) in enumerate(curves.items()):
             ax.plot(curve.wind_speed, curve.electrical_power * 1e-6, markers[k % len(markers)], ms=4, mfc="none",
                     label=f"{label} (bins of {curve.bin_width:g} m/s)")
-        what = "" if window is None else f" ({window:g} s means)"
-        ax.set_xlabel(f"wind speed{what} (m/s)")
+        what = "wind speed" if window is None else f"{window:g} s mean wind speed"
+        ax.set_xlabel(f"{what} (m/s)")
         ax.set_ylabel("electrical power (MW)")
-        ax.set_xlim(static.wind_speed[0], static.wind_speed[-1])
+        lo = min([float(static.wind_speed[0])] + [float(c.wind_speed.min()) for c in curves.values()])
+        hi = max([float(static.wind_speed[-1])] + [float(c.wind_speed.max()) for c in curves.values()])
+        ax.set_xlim(lo - 0.25, hi + 0.25)
         ax.legend(loc="lower right")
         fig.tight_layout()
     return fig
