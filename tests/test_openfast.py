@@ -540,6 +540,14 @@ def test_openfast_applies_the_shims_zero_torque_and_the_mrc_frt_ends_normally(fr
     t, tq = rosco.time, rosco.generator_torque
     assert np.all(tq[(t > start + 1e-6) & (t < end - 1e-6)] == 0.0)
     assert np.all(tq[(t > 1.5) & (t < start)] > 40e3) and np.all(tq[(t > end + 0.005) & (t < 2.5)] > 40e3)
+    # the chapter's numbers of it: ServoDyn applies ROSCO's demand again at once, the 3-DOF plant's actuator lags
+    from wtmrc.report import openfast_comparison as oc
+
+    three = oc.three_dof_event_runs("frt-remove-torque", (16.0,), ("rosco",), duration=3.0)
+    of_row, three_row = oc.event_rows("frt-remove-torque", {("rosco", 16.0): rosco}, three)
+    assert of_row["torque_min_pu"] == 0.0 == three_row["torque_min_pu"]
+    assert of_row["recovery_s"] <= 0.011 < 0.3 < three_row["recovery_s"]
+    assert of_row["speed_rise_pu"] > 0.01 and three_row["speed_rise_pu"] > 0.01
     mrc = runs.openfast_run("frt", "mrc-2dof", wind_speed=16.0, duration=3.0, executable=exe)
     t, tq = mrc.time, mrc.generator_torque
     assert mrc.time[-1] == pytest.approx(3.0) and np.all(np.isfinite(mrc.rotor_speed))

@@ -84,13 +84,17 @@ def openfast_campaign(wind_speeds=OPENFAST_WIND_SPEEDS, controllers=COMPARED, *,
     The cases run as ``workers`` OpenFAST processes at once; a case whose inputs were run before is
     read from the result cache (:func:`wtmrc.sim.openfast.run_case`).
     """
-    keys = _key_list(controllers, wind_speeds)
-    for c in dict.fromkeys(controllers):  # each controller designed once, before the threads need it
+    return _openfast_cases(scenario, _key_list(controllers, wind_speeds), workers, seed=seed, duration=duration)
+
+
+def _openfast_cases(scenario: str, keys, workers: int, **options) -> dict:
+    """``{(controller, wind speed): openfast_run(scenario, ...)}`` on ``workers`` threads (OpenFAST processes)."""
+    for c in dict.fromkeys(k[0] for k in keys):  # each controller designed once, before the threads need it
         if c != "rosco":
             build(c)
 
     def one(key):
-        return openfast_run(scenario, key[0], wind_speed=key[1], seed=seed, duration=duration)
+        return openfast_run(scenario, key[0], wind_speed=key[1], **options)
 
     with ThreadPoolExecutor(max(1, int(workers))) as pool:
         return dict(zip(keys, pool.map(one, keys)))
@@ -288,15 +292,7 @@ def openfast_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None
     (the fault ride throughs) default 2 s.
     """
     keys = _key_list(event_controllers(scenario, controllers), wind_speeds)
-    for c in dict.fromkeys(k[0] for k in keys):
-        if c != "rosco":
-            build(c)
-
-    def one(key):
-        return openfast_run(scenario, key[0], wind_speed=key[1], duration=duration, fault_start=fault_start)
-
-    with ThreadPoolExecutor(max(1, int(workers))) as pool:
-        return dict(zip(keys, pool.map(one, keys)))
+    return _openfast_cases(scenario, keys, workers, duration=duration, fault_start=fault_start)
 
 
 def three_dof_event_runs(scenario: str, wind_speeds=GUST_SPEEDS, controllers=None, *,
