@@ -546,7 +546,7 @@ def test_openfast_applies_the_shims_zero_torque_and_the_mrc_frt_ends_normally(fr
     three = oc.three_dof_event_runs("frt-remove-torque", (16.0,), ("rosco",), duration=3.0)
     of_row, three_row = oc.event_rows("frt-remove-torque", {("rosco", 16.0): rosco}, three)
     assert of_row["torque_min_pu"] == 0.0 == three_row["torque_min_pu"]
-    assert of_row["recovery_s"] <= 0.011 < 0.3 < three_row["recovery_s"]
+    assert of_row["recovery_s"] <= 0.011 and three_row["recovery_s"] > 0.3
     assert of_row["speed_rise_pu"] > 0.01 and three_row["speed_rise_pu"] > 0.01
     mrc = runs.openfast_run("frt", "mrc-2dof", wind_speed=16.0, duration=3.0, executable=exe)
     t, tq = mrc.time, mrc.generator_torque
