@@ -1,39 +1,41 @@
 """The book's scenarios and controllers on OpenFAST's NREL 5 MW (:mod:`wtmrc.sim.openfast`).
 
-============================  ==========================================================================
-scenario                      what
-============================  ==========================================================================
-``turbulent``                 the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC
-                              NTM class I B, Kaimal, 0.05 s samples, the same seed gives the same
-                              series), uniform over the rotor; the MRC library carries the scenario's
-                              torque-reference steps
-``turbulent-rated``           the ``turbulent`` scenario's wind, constant rated references (as ROSCO,
-                              which has no torque-reference input, always runs: the paired comparison)
-``steady``                    a constant wind; constant rated references
-``turbulent-full-field``      a TurbSim full-field box of the same mean speed, IEC class B normal
-                              turbulence and seed (another generator: another realisation than
-                              ``turbulent``'s), 15 x 15 points over 145 m
-                              (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
-                              scenario's references
-``gust``                      the hub-height extreme operating gust of :func:`wtmrc.study.scenarios.gust`
-                              (:func:`wtmrc.study.scenarios.gust_wind`: IEC class I B, 90 m hub, 126 m
-                              rotor, onset 5 s, 0.05 s samples), uniform over the rotor; constant
-                              rated references
-``frt``                       the paper's fault ride through as :func:`wtmrc.study.scenarios.frt`
-                              emulates it (MRC only): a constant wind, the torque reference 0 p.u. for
-                              150 ms from 2 s, the reference model's ``tau_T_g`` 25 ms, and inside the
-                              fault the library's torque-demand rate limit lifted
-                              (:class:`wtmrc.export.parameters.FaultInterval`); the demand stays in
-                              ``[0, T_g_max]`` there, because ServoDyn applies it as the generator
-                              torque (the 3-DOF plant keeps its torque state, behind the actuator lag,
-                              in that range, and lets the demand itself go negative)
-``frt-remove-torque``         a constant wind; the grid removes the generator torque for the same
-                              150 ms (:func:`wtmrc.sim.openfast_shim.torque_removal`: record 47 is 0
-                              there whatever the controller demands), both controllers; the MRC
-                              library carries the ``frt`` scenario's references, ``tau_T_g`` and lifted
-                              limits (the demand unclipped, as :func:`wtmrc.study.scenarios.frt` with
-                              ``fault_mode="remove-torque"`` lifts them)
-============================  ==========================================================================
+==============================  ==========================================================================
+scenario                        what
+==============================  ==========================================================================
+``turbulent``                   the hub-height series of :func:`wtmrc.study.scenarios.turbulent_run` (IEC
+                                NTM class I B, Kaimal, 0.05 s samples, the same seed gives the same
+                                series), uniform over the rotor; the MRC library carries the scenario's
+                                torque-reference steps
+``turbulent-rated``             the ``turbulent`` scenario's wind, constant rated references (as ROSCO,
+                                which has no torque-reference input, always runs: the paired comparison)
+``steady``                      a constant wind; constant rated references
+``turbulent-full-field``        a TurbSim full-field box of the same mean speed, IEC class B normal
+                                turbulence and seed (another generator: another realisation than
+                                ``turbulent``'s), 15 x 15 points over 145 m
+                                (:func:`wtmrc.sim.openfast.turbsim_box`, cached), the turbulent
+                                scenario's references
+``turbulent-full-field-rated``  the ``turbulent-full-field`` box at constant rated references (the paired
+                                comparison with ROSCO on the full-field wind)
+``gust``                        the hub-height extreme operating gust of :func:`wtmrc.study.scenarios.gust`
+                                (:func:`wtmrc.study.scenarios.gust_wind`: IEC class I B, 90 m hub, 126 m
+                                rotor, onset 5 s, 0.05 s samples), uniform over the rotor; constant
+                                rated references
+``frt``                         the paper's fault ride through as :func:`wtmrc.study.scenarios.frt`
+                                emulates it (MRC only): a constant wind, the torque reference 0 p.u. for
+                                150 ms from 2 s, the reference model's ``tau_T_g`` 25 ms, and inside the
+                                fault the library's torque-demand rate limit lifted
+                                (:class:`wtmrc.export.parameters.FaultInterval`); the demand stays in
+                                ``[0, T_g_max]`` there, because ServoDyn applies it as the generator
+                                torque (the 3-DOF plant keeps its torque state, behind the actuator lag,
+                                in that range, and lets the demand itself go negative)
+``frt-remove-torque``           a constant wind; the grid removes the generator torque for the same
+                                150 ms (:func:`wtmrc.sim.openfast_shim.torque_removal`: record 47 is 0
+                                there whatever the controller demands), both controllers; the MRC
+                                library carries the ``frt`` scenario's references, ``tau_T_g`` and lifted
+                                limits (the demand unclipped, as :func:`wtmrc.study.scenarios.frt` with
+                                ``fault_mode="remove-torque"`` lifts them)
+==============================  ==========================================================================
 
 The default durations are the 3-DOF scenarios': 100 s, 30 s for ``gust``
 (:func:`wtmrc.study.scenarios.gust`), 10 s for the fault ride throughs
@@ -90,14 +92,16 @@ __all__ = ["OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "EVENT_SCENARIOS", "FRT
            "case_controller", "openfast_run"]
 
 #: The scenarios :func:`openfast_run` knows.
-OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field", "gust", "frt",
-                      "frt-remove-torque")
+OPENFAST_SCENARIOS = ("turbulent", "turbulent-rated", "steady", "turbulent-full-field", "turbulent-full-field-rated",
+                      "gust", "frt", "frt-remove-torque")
+#: The scenarios whose wind is a TurbSim full-field box.
+_FULL_FIELD = ("turbulent-full-field", "turbulent-full-field-rated")
 #: The event scenarios (their default durations are the 3-DOF scenarios').
 EVENT_SCENARIOS = ("gust", "frt", "frt-remove-torque")
 #: The fault ride throughs.
 FRT_SCENARIOS = ("frt", "frt-remove-torque")
 #: The scenarios whose wind a seed draws.
-SEEDED_SCENARIOS = ("turbulent", "turbulent-rated", "turbulent-full-field")
+SEEDED_SCENARIOS = ("turbulent", "turbulent-rated", "turbulent-full-field", "turbulent-full-field-rated")
 #: Wind samples of the scenarios (s): the turbulent scenario's.
 WIND_DT = 0.05
 #: Simulated time of the scenarios without an event, s.
@@ -163,8 +167,8 @@ def scenario_wind(scenario: str, wind_speed: float = 16.0, *, seed: int = DEFAUL
     (``turbulent-full-field`` has a box, not a series: :func:`wtmrc.sim.openfast.turbsim_box`);
     ``duration`` default :func:`default_duration`."""
     _check_scenario(scenario)
-    if scenario == "turbulent-full-field":
-        raise ValueError("the turbulent-full-field scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
+    if scenario in _FULL_FIELD:
+        raise ValueError(f"the {scenario} scenario's wind is a TurbSim box (wtmrc.sim.openfast.turbsim_box), "
                          "not a WindSeries")
     duration = default_duration(scenario) if duration is None else duration
     if scenario == "gust":
@@ -204,7 +208,8 @@ def case_controller(name: str, folder, *, scenario: str = "turbulent", fault_sta
     ``rosco``: ROSCO's library and a copy of the NREL 5 MW's ``DISCON.IN`` (``LoggingLevel 0``) with its
     performance table. An MRC name: ``wtmrc export-discon``'s library and parameter file, with the torque
     steps of the turbulent scenario in its references for ``turbulent`` and ``turbulent-full-field``
-    (constant rated references for ``turbulent-rated``, ``steady`` and ``gust``); for the fault ride
+    (constant rated references for ``turbulent-rated``, ``turbulent-full-field-rated``, ``steady`` and
+    ``gust``); for the fault ride
     throughs the ``frt`` scenario's references (torque 0 p.u. in the fault), ``tau_T_g`` and the fault
     interval (module docstring), the fault from ``fault_start`` (default 2 s). For ``frt-remove-torque``
     the controller stands behind the torque shim (:func:`wtmrc.sim.openfast_shim.torque_removal`).
@@ -278,7 +283,7 @@ def openfast_run(scenario: str, controller: str, *, wind_speed: float = 16.0, se
         raise ValueError(f"duration must exceed the fault's end, {end:g} s, got {duration!r}")
     rotor_speed, pitch = initial_state(wind_speed)
     options.setdefault("executable", find_openfast())  # before the controller is built or exported
-    if scenario == "turbulent-full-field":
+    if scenario in _FULL_FIELD:
         wind = turbsim_box(wind_speed, seed=seed, duration=duration)
     else:
         wind = scenario_wind(scenario, wind_speed, seed=seed, duration=duration)
