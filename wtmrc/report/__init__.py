@@ -21,7 +21,7 @@ _EXPORTS = {
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
         "openfast_regulation_table", "openfast_del_table", "openfast_difference_table", "torque_following_table", "pitch_band_table",
-        "openfast_seed_table", "openfast_wind_table",
+        "openfast_seed_table", "openfast_wind_table", "production_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
@@ -32,7 +32,7 @@ _EXPORTS = {
     "production": (
         "PRODUCTION_CONTROLLERS", "PRODUCTION_SEEDS", "PRODUCTION_WINDOW", "PRODUCTION_T_START",
         "PRODUCTION_WIND_FIELD", "ProductionRun", "ProductionStudy", "production_study", "production_rows",
-        "production_curve_rows",
+        "production_curve_rows", "production_figure",
     ),
     "openfast_comparison": (
         "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",

@@ -87,6 +87,7 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("rosco_montecarlo_estimated.png", "rosco", "rosco"),
     FigureSpec("whole_region_strategy.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_ts_error.png", "whole_region", "whole_region"),
+    FigureSpec("whole_region_power_curve.png", "whole_region", "whole_region"),
     FigureSpec("openfast_16.png", "openfast", "openfast"),
     FigureSpec("openfast_loads.png", "openfast", "openfast"),
 )

@@ -11,7 +11,8 @@ curve by bins, :mod:`wtmrc.study.power_curve`; shorter windows than IEC 61400-12
 - :func:`production_rows`: the mean power per wind speed of each controller, the paired difference
   and the static curve's power (:func:`wtmrc.plant.strategy_curve`) at the same mean wind speed;
 - :func:`production_curve_rows`: the binned power curves against the static curve;
-- the figure is :func:`wtmrc.report.plots.production.plot_power_curves`.
+- :func:`production_figure` draws them (:func:`wtmrc.report.plots.production.plot_power_curves`), for the
+  chapter and ``wtmrc figures`` alike.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 from wtmrc.plant.operating_strategy import strategy_curve
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.plant.wind import check_wind_field
+from wtmrc.report.plots.production import plot_power_curves
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.metrics import time_mean
 from wtmrc.study.montecarlo import sample_statistics, seed_list
@@ -47,6 +49,7 @@ __all__ = [
     "production_study",
     "production_rows",
     "production_curve_rows",
+    "production_figure",
 ]
 
 #: The controllers of the study: the package's gain-scheduled PI (the NREL torque law below rated) and ROSCO.
@@ -256,3 +259,10 @@ def production_curve_rows(study: ProductionStudy, *, aero=None) -> list[dict]:
             rows.append({"controller": c, **row, "static_power": float(p_static),
                          "ratio": row["electrical_power"] / p_static if p_static > 0 else math.nan})
     return rows
+
+
+def production_figure(study: ProductionStudy, *, aero=None):
+    """The binned power curve of every controller of ``study`` against the static curve (a figure)."""
+    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    return plot_power_curves(strategy_curve(aero), {c: study.power_curve(c) for c in study.controllers},
+                             window=study.window)

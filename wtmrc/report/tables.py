@@ -59,6 +59,7 @@ __all__ = [
     "pitch_band_table",
     "openfast_seed_table",
     "openfast_wind_table",
+    "production_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -1015,3 +1016,26 @@ def region_ts_error_table(rows: Sequence[Mapping]):
                            "pitch_gain_error_pct": ".1f", "perturbed_pct": ".1f", "floor_pct": ".1f"},
                           note="torque errors in % of rated aerodynamic torque, largest over the trajectory "
                                "(0.05 m/s grid); next to it: rotor speed +/-5 %, pitch +/-1 deg, wind +/-5 %")
+
+
+def production_table(rows: Sequence[Mapping], a: str = "pi", b: str = "rosco"):
+    """Mean electrical power of two controllers in the production scenario against the static curve
+    (:func:`~wtmrc.report.production.production_rows`), kW."""
+    shown = []
+    for r in rows:
+        row = {"wind_speed": r["wind_speed"], "static": r["static_power"] / 1e3}
+        for c in (a, b):
+            n, lost = r[f"{c}_n"], r[f"{c}_diverged"]
+            row[c] = (f"{r[f'{c}_power'] / 1e3:.0f} [{r[f'{c}_low'] / 1e3:.0f}, {r[f'{c}_high'] / 1e3:.0f}]"
+                      if n >= 2 else None)
+            notes = [f"{lost} ended early"] * bool(lost) + [f"{r[f'{c}_not_run']} without wind"] * bool(r[f"{c}_not_run"])
+            row[f"{c}_runs"] = f"{n}" + (f" ({', '.join(notes)})" if notes else "")
+        row["difference"] = (f"{r['difference'] / 1e3:.1f} [{r['difference_low'] / 1e3:.1f}, "
+                             f"{r['difference_high'] / 1e3:.1f}]" if r["difference_n"] >= 2 else None)
+        shown.append(row)
+    return markdown_table(shown, {"wind_speed": "v (m/s)", "static": "static curve (kW)", a: f"{a} (kW)",
+                                  f"{a}_runs": f"{a} runs", b: f"{b} (kW)", f"{b}_runs": f"{b} runs",
+                                  "difference": f"{a} - {b}, paired (kW)"},
+                          {"wind_speed": ".1f", "static": ".0f"}, missing="fewer than two runs that finished",
+                          note="runs: those that finished; the means over them, with 95 % t-intervals; without "
+                               "wind: a seed whose series would reach 0 m/s (the generator refuses it)")
