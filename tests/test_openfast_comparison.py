@@ -157,3 +157,20 @@ def test_event_rows_of_a_gust_and_the_refusals():
     with pytest.raises(ValueError, match="ROSCO has no torque-reference input"):
         oc.event_controllers("frt", ("rosco",))
     assert oc.event_controllers("frt") == ("mrc-2dof",) and oc.event_controllers("gust") == ("mrc-2dof", "rosco")
+
+
+def test_drive_train_rows_find_the_mode_and_the_rate_limit():
+    import math
+
+    of, three = _run(0.01), _run(0.01)
+    of.generator_speed = P.omega_g_rated * (1.0 + 0.01 * np.sin(2 * np.pi * 1.7 * of.time))
+    three.generator_speed = P.omega_g_rated * (1.0 + 0.01 * np.sin(2 * np.pi * 2.2 * three.time))
+    # a 1.6 Hz pitch sinusoid whose peak rate is the rate limit: at >= 90 % of it for 2 acos(0.9) / pi of the time
+    amplitude = math.degrees(P.beta_rate_max) / (2 * np.pi * 1.6)
+    of.pitch_deg = 10.0 + amplitude * np.sin(2 * np.pi * 1.6 * of.time)
+    (r,) = oc.drive_train_rows({("mrc-2dof", 16.0): of}, {("mrc-2dof", 16.0): three})
+    assert abs(r["openfast_hz"] - 1.7) <= 0.05 and abs(r["three_dof_hz"] - 2.2) <= 0.05
+    assert r["openfast_pitch_var"] == pytest.approx(amplitude**2 / 2, rel=0.05) and r["three_dof_pitch_var"] < 1e-9
+    assert r["openfast_rate_limited_pct"] == pytest.approx(100 * 2 * math.acos(0.9) / np.pi, abs=2.0)
+    assert r["three_dof_rate_limited_pct"] == 0.0
+    assert "rate limit" in getattr(tables.drive_train_table([r]), "data", "")

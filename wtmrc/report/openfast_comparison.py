@@ -15,6 +15,7 @@ libraries, ``mrc-2dof`` as ``wtmrc export-discon`` builds it and NREL's ROSCO, b
 - :func:`seed_campaigns` and :func:`three_dof_seed_campaigns` run those campaigns for several seeds,
   :func:`seed_rows` scores every run and :func:`paired_seed_rows` gives the paired statistics of
   ``mrc-2dof`` against ROSCO over the seeds (means and 95 % Student-t intervals of the difference);
+- :func:`drive_train_rows` finds the drive-train mode on each plant and how much the pitch moves there;
 - :func:`wind_rows` compares the rotor-averaged wind of the hub-height and the full-field cases;
 - :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both);
 - :func:`openfast_event_runs` and :func:`three_dof_event_runs` run the events (the gust, the fault
@@ -55,7 +56,8 @@ from wtmrc.study.scenarios import GUST_SPEEDS, TURBULENT_TORQUE_STEPS, frt, gust
 __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
            "WOHLER_EXPONENTS", "SEED_METRICS", "openfast_campaign", "three_dof_campaign", "seed_campaigns",
            "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
-           "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "openfast_figures",
+           "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "DRIVE_TRAIN_BAND",
+           "RATE_LIMIT_FRACTION", "drive_train_rows", "openfast_figures",
            "EVENT_CONTROLLERS", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
            "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures"]
 
@@ -334,6 +336,40 @@ def pitch_band_rows(openfast: dict, three_dof: dict, bands=PITCH_BANDS) -> list[
             for lo, hi in bands:
                 inside = (f >= lo) & (f < hi)
                 row[f"{plant}_{lo:g}_{hi:g}"] = float(np.sum(p[inside]) * (f[1] - f[0]))
+        rows.append(row)
+    return rows
+
+
+#: Where the drive-train torsion mode is looked for, Hz (the 3-DOF plant puts it at 2.2 Hz).
+DRIVE_TRAIN_BAND = (1.0, 3.0)
+#: A pitch rate counts as at its limit from this fraction of ``beta_rate_max`` on.
+RATE_LIMIT_FRACTION = 0.9
+
+
+def drive_train_rows(openfast: dict, three_dof: dict, band=DRIVE_TRAIN_BAND) -> list[dict]:
+    """Per controller and wind speed: where each plant's drive-train mode lies and how the pitch answers it.
+
+    After :data:`T_SKIP`, on each plant (``openfast_*``, ``three_dof_*``): ``*_hz``, the largest peak of the
+    generator speed's spectral density in ``band`` (the torsion mode, in 0.05 Hz bins); ``*_pitch_var``,
+    the pitch's variance in ``band`` (deg^2); ``*_rate_limited_pct``, the share of samples at which the
+    pitch moves at :data:`RATE_LIMIT_FRACTION` of its rate limit or faster (%).
+    """
+    p = nrel5mw()
+    limit = RATE_LIMIT_FRACTION * math.degrees(p.beta_rate_max)
+    lo, hi = band
+    rows = []
+    for (c, v), of in openfast.items():
+        row = {"controller": c, "wind_speed": v}
+        for plant, run in (("openfast", of), ("three_dof", three_dof[(c, v)])):
+            f, ps = _spectrum(run.time, run.generator_speed)
+            inside = (f >= lo) & (f < hi)
+            row[f"{plant}_hz"] = float(f[inside][np.argmax(ps[inside])])
+            f, pp = _spectrum(run.time, run.pitch_deg)
+            inside = (f >= lo) & (f < hi)
+            row[f"{plant}_pitch_var"] = float(np.sum(pp[inside]) * (f[1] - f[0]))
+            t, beta = np.asarray(run.time), np.asarray(run.pitch_deg)
+            rate = np.abs(np.diff(beta) / np.diff(t))
+            row[f"{plant}_rate_limited_pct"] = 100.0 * float(np.mean(rate[_window(t[1:])] >= limit))
         rows.append(row)
     return rows
 

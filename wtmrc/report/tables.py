@@ -60,6 +60,7 @@ __all__ = [
     "openfast_seed_table",
     "openfast_wind_table",
     "production_table",
+    "drive_train_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -1039,3 +1040,19 @@ def production_table(rows: Sequence[Mapping], a: str = "pi", b: str = "rosco"):
                           {"wind_speed": ".1f", "static": ".0f"}, missing="fewer than two runs that finished",
                           note="runs: those that finished; the means over them, with 95 % t-intervals; without "
                                "wind: a seed whose series would reach 0 m/s (the generator refuses it)")
+
+
+def drive_train_table(rows: Sequence[Mapping]):
+    """The drive-train mode on both plants and the pitch's answer to it
+    (:func:`~wtmrc.report.openfast_comparison.drive_train_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)",
+                                 "openfast_hz": "mode, OpenFAST (Hz)", "three_dof_hz": "mode, 3-DOF (Hz)",
+                                 "openfast_pitch_var": "pitch 1-3 Hz, OpenFAST (deg²)",
+                                 "three_dof_pitch_var": "pitch 1-3 Hz, 3-DOF (deg²)",
+                                 "openfast_rate_limited_pct": "at the rate limit, OpenFAST (%)",
+                                 "three_dof_rate_limited_pct": "at the rate limit, 3-DOF (%)"},
+                          {"wind_speed": ".0f", "openfast_hz": ".2f", "three_dof_hz": ".2f",
+                           "openfast_pitch_var": ".3f", "three_dof_pitch_var": ".3f",
+                           "openfast_rate_limited_pct": ".1f", "three_dof_rate_limited_pct": ".1f"},
+                          note="mode: the largest peak of the generator speed's spectrum in 1-3 Hz (0.05 Hz bins); "
+                               "at the rate limit: pitch moving at 90 % of its 8 deg/s limit or faster")
