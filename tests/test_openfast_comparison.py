@@ -143,6 +143,15 @@ def test_event_rows_of_a_fault_find_what_was_put_in():
     assert b["oscillation_damping"] == pytest.approx(0.1, abs=0.01)
     assert a["oscillation_first_peak_pu"] == pytest.approx(0.2 * np.exp(-0.05 * np.pi / 2), rel=0.02)  # a quarter period on
     assert a["shaft_peak_pu"] == pytest.approx(1.0, abs=1e-9)   # the shaft torque's dip to 0 in the fault
+    assert a["pitch_std_before_deg"] == 0.0
+    # a pitch oscillating before the fault: its standard deviation over the run before it (shorter than 10 s)
+    wobbly = _fault_run()
+    wobbly.pitch_deg = 12.0 + 0.5 * np.sqrt(2.0) * np.sin(2 * np.pi * 1.5 * wobbly.time)
+    (w,) = oc.event_rows("frt", {("mrc-2dof", 16.0): wobbly})
+    assert w["pitch_std_before_deg"] == pytest.approx(0.5, rel=0.03)
+    text = getattr(tables.openfast_frt_drive_train_table([w]), "data", "")
+    assert "| mrc-2dof, frt | 16 | OpenFAST | 0.5" in text and "damping" in text
+    assert "shaft-torque swing" in getattr(tables.openfast_frt_table(rows), "data", "")
 
 
 def test_event_rows_of_a_gust_and_the_refusals():

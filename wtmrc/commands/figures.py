@@ -197,9 +197,9 @@ def _whole_region(out):
 def _openfast(out):
     # the OpenFAST study stands on the DISCON exporter's chain, a floor above every other study
     # layers: only this group needs it; at the top it would lengthen the longest import chain
-    from wtmrc.report.openfast_comparison import openfast_figures, seed_campaigns, three_dof_seed_campaigns
+    import wtmrc.report.openfast_comparison as oc
 
-    figs = openfast_figures(seed_campaigns(), three_dof_seed_campaigns())
+    figs = {**oc.openfast_figures(oc.seed_campaigns(), oc.three_dof_seed_campaigns()), **oc.openfast_event_figures()}
     return [save(fig, name, out) for name, fig in figs.items()]
 
 

@@ -90,6 +90,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("whole_region_power_curve.png", "whole_region", "whole_region"),
     FigureSpec("openfast_16.png", "openfast", "openfast"),
     FigureSpec("openfast_loads.png", "openfast", "openfast"),
+    FigureSpec("openfast_gust_16.png", "openfast", "openfast"),
+    FigureSpec("openfast_frt_16.png", "openfast", "openfast"),
 )
 
 #: Group names in book order.

@@ -54,11 +54,12 @@ from wtmrc.study.registry import build
 from wtmrc.study.scenarios import GUST_SPEEDS, TURBULENT_TORQUE_STEPS, frt, gust, turbulent, turbulent_torque_steps
 
 __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
-           "WOHLER_EXPONENTS", "SEED_METRICS", "openfast_campaign", "three_dof_campaign", "seed_campaigns",
+           "WOHLER_EXPONENTS", "REGULATION_METRICS", "LOAD_METRICS", "SEED_METRICS", "openfast_campaign",
+           "three_dof_campaign", "seed_campaigns",
            "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
            "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "DRIVE_TRAIN_BAND",
            "RATE_LIMIT_FRACTION", "drive_train_rows", "openfast_figures",
-           "EVENT_CONTROLLERS", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
+           "EVENT_CONTROLLERS", "OPENFAST_FAULT_START", "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
            "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures"]
 
 #: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
@@ -78,9 +79,11 @@ T_AFTER_STEP = 3.0
 PITCH_BANDS = ((0.0, 0.1), (0.1, 0.25), (0.25, 0.45), (0.45, 3.0))
 #: Wöhler exponents of the damage-equivalent loads: steel tower and shaft 4, composite blades 10.
 WOHLER_EXPONENTS = {"tower_base_fa_moment": 4.0, "blade_root_flap_moment": 10.0, "shaft_torque": 4.0}
-#: The metrics of :func:`load_rows` that :func:`paired_seed_rows` compares (every one lower-is-better).
-SEED_METRICS = ("max_overspeed_pct", "rms_speed_error_pct", "pitch_travel_deg", "power_std_pu",
-                "del_tower_base_fa_mnm", "del_blade_root_flap_mnm", "del_shaft_mnm")
+#: The metrics of :func:`load_rows` that :func:`paired_seed_rows` compares (every one lower-is-better):
+#: speed regulation, pitch and power, and the damage-equivalent loads.
+REGULATION_METRICS = ("max_overspeed_pct", "rms_speed_error_pct", "pitch_travel_deg", "power_std_pu")
+LOAD_METRICS = ("del_tower_base_fa_mnm", "del_blade_root_flap_mnm", "del_shaft_mnm")
+SEED_METRICS = REGULATION_METRICS + LOAD_METRICS
 
 
 def _key_list(controllers, wind_speeds):
@@ -391,6 +394,12 @@ def openfast_figures(openfast_by_seed: dict, three_dof_by_seed: dict, *, control
 #: The controllers of each event scenario (``frt`` emulates the fault through the torque reference, which
 #: ROSCO does not have).
 EVENT_CONTROLLERS = {"gust": COMPARED, "frt": ("mrc-2dof",), "frt-remove-torque": COMPARED}
+#: The chapter's fault start on OpenFAST, s: after the start-up transient of the shaft's torsion (ElastoDyn
+#: starts the drive train untwisted, at zero shaft torque, and it rings for 10 s or more), where the 3-DOF
+#: scenario's 2 s would put the fault inside it.
+OPENFAST_FAULT_START = 20.0
+#: Seconds before the fault in which the constant-wind run's pitch is measured (how still it holds).
+STEADY_WINDOW = 10.0
 #: Seconds after the fault's end over which the drive-train oscillation's decay is measured.
 OSCILLATION_WINDOW = 4.0
 #: The generator torque counts as recovered once it is back at this fraction of its value before the fault.
@@ -463,7 +472,9 @@ def _frt_numbers(run, p, fault_start=None) -> dict:
     after = t >= start
     back = np.flatnonzero((t >= end) & (tq >= RECOVERY_FRACTION * tq[k0]))
     osc = drive_train_oscillation(run, end, min(end + OSCILLATION_WINDOW, float(t[-1])), p)
-    return {"speed_before_pu": float(w[k0]), "speed_max_pu": float(np.max(w[after])),
+    before = (t >= start - STEADY_WINDOW) & (t < start)
+    return {"pitch_std_before_deg": float(np.std(np.asarray(run.pitch_deg)[before])),
+            "speed_before_pu": float(w[k0]), "speed_max_pu": float(np.max(w[after])),
             "speed_rise_pu": float(np.max(w[after]) - w[k0]), "t_speed_max": float(t[after][np.argmax(w[after])]),
             "torque_before_pu": float(tq[k0]), "torque_min_pu": float(np.min(tq[after])),
             "torque_at_fault_end_pu": float(tq[k1]),
@@ -484,7 +495,9 @@ def event_rows(scenario: str, openfast: dict, three_dof: dict | None = None, *,
     ``t_speed_max`` (s), ``pitch_max_deg`` (the pitch's peak) and ``t_pitch_max``, ``pitch_min_deg``.
 
     ``frt``, ``frt-remove-torque`` (the fault of :func:`wtmrc.study.openfast_runs.fault_interval` from
-    ``fault_start``, default 2 s; the rows then also hold ``fault_start``):
+    ``fault_start``, default 2 s; the rows then also hold ``fault_start``): ``pitch_std_before_deg`` (the
+    pitch's standard deviation in the constant wind of the :data:`STEADY_WINDOW` s before the fault, or
+    of the whole run before it if shorter);
     ``speed_before_pu`` (the last sample before the fault), ``speed_max_pu`` and ``speed_rise_pu`` (the
     largest rotor speed from the fault's start on, and its rise over ``speed_before_pu``), ``t_speed_max``;
     ``torque_before_pu``, ``torque_min_pu`` (the dip), ``torque_at_fault_end_pu`` (the last sample inside
@@ -530,12 +543,12 @@ def openfast_event_rows(wind_speeds=GUST_SPEEDS, scenarios=EVENT_SCENARIOS, cont
     return rows
 
 
-def openfast_event_figures(wind_speed: float = 16.0, *, fault_start: float | None = None) -> dict:
+def openfast_event_figures(wind_speed: float = 16.0, *, fault_start: float | None = OPENFAST_FAULT_START) -> dict:
     """``{file name: figure}``: the gust and the fault ride throughs at ``wind_speed`` on both plants.
 
     ``openfast_gust_<v>.png``: both controllers in the gust; ``openfast_frt_<v>.png``: ``mrc-2dof`` on
-    ``frt`` and both controllers on ``frt-remove-torque`` (the fault from ``fault_start``, default 2 s),
-    from 1 s before the fault to 3 s after it.
+    ``frt`` and both controllers on ``frt-remove-torque`` (the fault from ``fault_start``, default
+    :data:`OPENFAST_FAULT_START`), from 1 s before the fault to 3 s after it.
     """
     v = float(wind_speed)
     start = fault_interval(fault_start)[0]

@@ -61,6 +61,9 @@ __all__ = [
     "openfast_wind_table",
     "production_table",
     "drive_train_table",
+    "openfast_gust_table",
+    "openfast_frt_table",
+    "openfast_frt_drive_train_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -1056,3 +1059,38 @@ def drive_train_table(rows: Sequence[Mapping]):
                            "openfast_rate_limited_pct": ".1f", "three_dof_rate_limited_pct": ".1f"},
                           note="mode: the largest peak of the generator speed's spectrum in 1-3 Hz (0.05 Hz bins); "
                                "at the rate limit: pitch moving at 90 % of its 8 deg/s limit or faster")
+
+
+def openfast_gust_table(rows: Sequence[Mapping]):
+    """The gust on both plants (:func:`~wtmrc.report.openfast_comparison.openfast_event_rows`' ``gust`` rows)."""
+    shown = [r for r in rows if r["scenario"] == "gust"]
+    return markdown_table(shown, {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant",
+                                  "max_overspeed_pu": "max overspeed (p.u.)", "pitch_max_deg": "pitch peak (deg)",
+                                  "pitch_min_deg": "lowest pitch (deg)"},
+                          {"wind_speed": ".0f", "max_overspeed_pu": ".3f", "pitch_max_deg": ".1f", "pitch_min_deg": ".1f"})
+
+
+def openfast_frt_table(rows: Sequence[Mapping]):
+    """The fault ride throughs on both plants (:func:`~wtmrc.report.openfast_comparison.openfast_event_rows`'
+    ``frt`` and ``frt-remove-torque`` rows)."""
+    shown = [{**r, "case": f"{r['controller']}, {r['scenario']}"} for r in rows if r["scenario"] != "gust"]
+    return markdown_table(shown, {"case": "controller, scenario", "wind_speed": "v (m/s)", "plant": "plant",
+                                  "speed_rise_pu": "speed rise (p.u.)", "torque_at_fault_end_pu": "T_g at fault end (p.u.)",
+                                  "recovery_s": "T_g back to 90 % (s)", "shaft_peak_pu": "shaft-torque swing (p.u.)"},
+                          {"wind_speed": ".0f", "speed_rise_pu": ".3f", "torque_at_fault_end_pu": ".2f",
+                           "recovery_s": ".2f", "shaft_peak_pu": ".2f"},
+                          missing="not back within the run",
+                          note="shaft-torque swing: the largest deviation from its value before the fault")
+
+
+def openfast_frt_drive_train_table(rows: Sequence[Mapping]):
+    """The drive train around the fault ride throughs (:func:`~wtmrc.report.openfast_comparison.openfast_event_rows`'
+    ``frt`` and ``frt-remove-torque`` rows): the pitch before the fault, the oscillation after it."""
+    shown = [{**r, "case": f"{r['controller']}, {r['scenario']}"} for r in rows if r["scenario"] != "gust"]
+    return markdown_table(shown, {"case": "controller, scenario", "wind_speed": "v (m/s)", "plant": "plant",
+                                  "pitch_std_before_deg": "pitch std before the fault (deg)",
+                                  "oscillation_hz": "oscillation after it (Hz)", "oscillation_damping": "its damping ratio"},
+                          {"wind_speed": ".0f", "pitch_std_before_deg": ".3f", "oscillation_hz": ".2f",
+                           "oscillation_damping": ".3f"},
+                          note="before the fault: the 10 s of constant wind before it; after it: the drive-train "
+                               "oscillation of the generator's acceleration torque over the 4 s after the fault")
