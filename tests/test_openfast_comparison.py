@@ -183,3 +183,17 @@ def test_drive_train_rows_find_the_mode_and_the_rate_limit():
     assert r["openfast_rate_limited_pct"] == pytest.approx(100 * 2 * math.acos(0.9) / np.pi, abs=2.0)
     assert r["three_dof_rate_limited_pct"] == 0.0
     assert "rate limit" in getattr(tables.drive_train_table([r]), "data", "")
+
+
+def test_overspeed_rows_find_the_peak_and_the_rate_before_it():
+    import math
+
+    run = _run(0.01)
+    run.rotor_speed = P.omega_r_rated * (1.0 + 0.1 * np.exp(-((run.time - 50.0) ** 2)))
+    run.rotor_speed[100] = 2.0 * P.omega_r_rated      # a spike at 1 s, inside the start-up left out
+    limit = math.degrees(P.beta_rate_max)
+    run.pitch_deg = 10.0 + np.where((run.time > 48.5) & (run.time <= 50.0), limit * (run.time - 48.5), 0.0)
+    (r,) = oc.overspeed_rows(("OpenFAST", {("mrc-2dof", 16.0): run, ("reference model", 16.0): run}))
+    assert r["t_peak"] == pytest.approx(50.0) and r["speed_pu"] == pytest.approx(1.1)
+    assert r["torque_pu"] == pytest.approx(1.0) and r["rate_limited_pct"] == pytest.approx(50.0, abs=1.0)
+    assert "rate limit" in getattr(tables.overspeed_table([r]), "data", "")

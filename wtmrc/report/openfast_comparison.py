@@ -15,6 +15,8 @@ libraries, ``mrc-2dof`` as ``wtmrc export-discon`` builds it and NREL's ROSCO, b
 - :func:`seed_campaigns` and :func:`three_dof_seed_campaigns` run those campaigns for several seeds,
   :func:`seed_rows` scores every run and :func:`paired_seed_rows` gives the paired statistics of
   ``mrc-2dof`` against ROSCO over the seeds (means and 95 % Student-t intervals of the difference);
+- :func:`overspeed_rows` says where each run's largest rotor speed lies and whether the pitch was at its
+  rate limit just before;
 - :func:`drive_train_rows` finds the drive-train mode on each plant and how much the pitch moves there;
 - :func:`wind_rows` compares the rotor-averaged wind of the hub-height and the full-field cases;
 - :func:`openfast_figures` draws the chapter's two figures (the chapter and ``wtmrc figures`` both);
@@ -58,7 +60,8 @@ __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED"
            "three_dof_campaign", "seed_campaigns",
            "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
            "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "DRIVE_TRAIN_BAND",
-           "RATE_LIMIT_FRACTION", "drive_train_rows", "openfast_figures",
+           "RATE_LIMIT_FRACTION", "drive_train_rows", "T_BEFORE_PEAK", "overspeed_rows",
+           "openfast_figures",
            "EVENT_CONTROLLERS", "OPENFAST_FAULT_START", "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
            "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures"]
 
@@ -374,6 +377,38 @@ def drive_train_rows(openfast: dict, three_dof: dict, band=DRIVE_TRAIN_BAND) -> 
             rate = np.abs(np.diff(beta) / np.diff(t))
             row[f"{plant}_rate_limited_pct"] = 100.0 * float(np.mean(rate[_window(t[1:])] >= limit))
         rows.append(row)
+    return rows
+
+
+#: Seconds before a run's largest rotor speed in which :func:`overspeed_rows` looks at the pitch rate.
+T_BEFORE_PEAK = 3.0
+
+
+def overspeed_rows(*campaigns) -> list[dict]:
+    """Where each run's largest rotor speed lies and what the pitch did just before it.
+
+    For each ``(plant label, campaign)`` of ``campaigns`` and each of its runs: ``plant``, ``controller``,
+    ``wind_speed``, ``t_peak`` (s, after :data:`T_SKIP`), ``speed_pu`` (the largest rotor speed, p.u. of
+    rated), ``torque_pu`` (the generator torque then, p.u. of rated) and ``rate_limited_pct``, the share of
+    the :data:`T_BEFORE_PEAK` s before the peak at which the pitch moved at :data:`RATE_LIMIT_FRACTION` of
+    its rate limit or faster (%). The ``("reference model", v)`` entries of a 3-DOF campaign are skipped.
+    """
+    p = nrel5mw()
+    limit = RATE_LIMIT_FRACTION * math.degrees(p.beta_rate_max)
+    rows = []
+    for plant, runs in campaigns:
+        for (c, v), r in runs.items():
+            if c == "reference model":
+                continue
+            t = np.asarray(r.time)
+            w = np.where(_window(t), np.asarray(r.rotor_speed), -np.inf)
+            k = int(np.argmax(w))
+            rate = np.abs(np.diff(np.asarray(r.pitch_deg)) / np.diff(t))
+            before = (t[1:] > t[k] - T_BEFORE_PEAK) & (t[1:] <= t[k])
+            rows.append({"plant": plant, "controller": c, "wind_speed": v, "t_peak": float(t[k]),
+                         "speed_pu": float(w[k] / p.omega_r_rated),
+                         "torque_pu": float(np.asarray(r.generator_torque)[k] / p.T_g_rated),
+                         "rate_limited_pct": 100.0 * float(np.mean(rate[before] >= limit))})
     return rows
 
 

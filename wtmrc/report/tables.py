@@ -64,6 +64,7 @@ __all__ = [
     "openfast_gust_table",
     "openfast_frt_table",
     "openfast_frt_drive_train_table",
+    "overspeed_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -1094,3 +1095,13 @@ def openfast_frt_drive_train_table(rows: Sequence[Mapping]):
                            "oscillation_damping": ".3f"},
                           note="before the fault: the 10 s of constant wind before it; after it: the drive-train "
                                "oscillation of the generator's acceleration torque over the 4 s after the fault")
+
+
+def overspeed_table(rows: Sequence[Mapping]):
+    """Each run's largest rotor speed and the pitch rate before it (:func:`~wtmrc.report.openfast_comparison.overspeed_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)", "plant": "plant",
+                                 "speed_pu": "largest rotor speed (p.u.)", "t_peak": "at (s)",
+                                 "torque_pu": "T_g then (p.u.)", "rate_limited_pct": "pitch at its rate limit before (%)"},
+                          {"wind_speed": ".0f", "speed_pu": ".3f", "t_peak": ".1f", "torque_pu": ".2f",
+                           "rate_limited_pct": ".0f"},
+                          note="before: the 3 s before the largest rotor speed; at its rate limit: within 10 % of 8 deg/s")
