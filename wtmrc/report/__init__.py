@@ -36,7 +36,7 @@ _EXPORTS = {
         "production_curve_rows", "production_figure",
     ),
     "openfast_comparison": (
-        "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
+        "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIELD_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
         "WOHLER_EXPONENTS", "REGULATION_METRICS", "LOAD_METRICS", "SEED_METRICS", "openfast_campaign",
         "three_dof_campaign", "seed_campaigns",
         "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",

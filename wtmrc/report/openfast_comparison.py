@@ -55,7 +55,7 @@ from wtmrc.study.openfast_runs import (
 from wtmrc.study.registry import build
 from wtmrc.study.scenarios import GUST_SPEEDS, TURBULENT_TORQUE_STEPS, frt, gust, turbulent, turbulent_torque_steps
 
-__all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
+__all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIELD_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",
            "WOHLER_EXPONENTS", "REGULATION_METRICS", "LOAD_METRICS", "SEED_METRICS", "openfast_campaign",
            "three_dof_campaign", "seed_campaigns",
            "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
@@ -71,6 +71,8 @@ OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
 OPENFAST_SEED = 1
 #: The seeds of the paired comparison with ROSCO (five realisations per wind speed).
 OPENFAST_SEEDS = (1, 2, 3, 4, 5)
+#: The seeds of the comparison on TurbSim's full-field wind (three boxes per wind speed).
+FULL_FIELD_SEEDS = (1, 2, 3)
 #: The controllers compared, both as DISCON libraries.
 COMPARED = ("mrc-2dof", "rosco")
 #: Seconds left out at the start of every metric.
