@@ -11,7 +11,7 @@ curve by bins, :mod:`wtmrc.study.power_curve`; shorter windows than IEC 61400-12
 - :func:`production_rows`: the mean power per wind speed of each controller, the paired difference
   and the static curve's power (:func:`wtmrc.plant.strategy_curve`) at the same mean wind speed;
 - :func:`production_curve_rows`: the binned power curves against the static curve;
-- :func:`production_figure` draws them (:func:`wtmrc.report.plots.production.plot_power_curves`), for the
+- :func:`production_figure` draws them (``wtmrc.report.plots.production.plot_power_curves``), for the
   chapter and ``wtmrc figures`` alike.
 """
 

@@ -111,7 +111,7 @@ DEFAULT_DURATION = 100.0
 def default_duration(scenario: str, fault_start: float | None = None) -> float:
     """The scenario's default simulated time, s: :func:`wtmrc.study.scenarios.gust`'s and
     :func:`~wtmrc.study.scenarios.frt`'s for the events (for a fault later than the default 2 s, as much
-    longer), :data:`DEFAULT_DURATION` otherwise."""
+    longer), ``DEFAULT_DURATION`` (100 s) otherwise."""
     _check_scenario(scenario)
     if scenario == "gust":
         return float(inspect.signature(gust).parameters["duration"].default)
