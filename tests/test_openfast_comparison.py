@@ -197,3 +197,12 @@ def test_overspeed_rows_find_the_peak_and_the_rate_before_it():
     assert r["t_peak"] == pytest.approx(50.0) and r["speed_pu"] == pytest.approx(1.1)
     assert r["torque_pu"] == pytest.approx(1.0) and r["rate_limited_pct"] == pytest.approx(50.0, abs=1.0)
     assert "rate limit" in getattr(tables.overspeed_table([r]), "data", "")
+
+
+def test_overspeed_summary_counts_the_runs_above_the_limit():
+    rows = [{"plant": "OpenFAST", "controller": "mrc-2dof", "speed_pu": s, "rate_limited_pct": r}
+            for s, r in ((1.05, 10.0), (1.12, 90.0), (1.101, 50.0))]
+    (r,) = oc.overspeed_summary_rows(rows)
+    assert (r["runs"], r["above"], r["largest_pu"]) == (3, 2, 1.12)
+    assert (r["rate_median"], r["rate_min"], r["rate_max"]) == (50.0, 10.0, 90.0)
+    assert "| mrc-2dof | OpenFAST | 3 | 2 | 1.120 | 50 (10 to 90) |" in getattr(tables.overspeed_summary_table([r]), "data", "")

@@ -17,7 +17,10 @@
 The library's only external symbol is ``DISCON``; it has no global
 constructor and writes no file. Everything is built in a temporary folder
 inside the target and moved into place once the compile succeeded, so a
-failure leaves the folder as it was.
+failure leaves the folder as it was. The compiled library depends only on the
+source, the header and the compile command, not on the design, so it is
+compiled once per machine and copied from there (:func:`cached_library`: the
+compile is deterministic, the copy has the same bytes as a fresh compile).
 
 The call contract
 -----------------
@@ -64,6 +67,7 @@ OpenFAST, whose ServoDyn applies the demand as the generator torque). The pitch 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shlex
 import shutil
@@ -74,6 +78,7 @@ from pathlib import Path
 from wtmrc._io import check_output_dir, write_text
 from wtmrc._validation import check_positive
 from wtmrc.control.avrswap import RECORDS
+from wtmrc.design.cache import cache_dir
 from wtmrc.exceptions import ExportError
 from wtmrc.export.parameters import (
     PARAMETER_FORMAT_VERSION,
@@ -82,7 +87,7 @@ from wtmrc.export.parameters import (
 )
 
 __all__ = ["DISCON_SOURCE", "DISCON_HEADER", "DISCON_LIBRARY", "DISCON_PARAMETERS", "DISCON_COMPILE_FLAGS",
-           "header_text", "compiler", "compile_library", "export_discon"]
+           "header_text", "compiler", "compile_library", "cached_library", "export_discon"]
 
 #: File names in the export folder.
 DISCON_SOURCE, DISCON_HEADER = "wtmrc_discon.c", "wtmrc_discon.h"
@@ -145,6 +150,37 @@ def compile_library(source: Path, output: Path, *, cc: str | None = None, librar
     return Path(output)
 
 
+def cached_library(source: bytes, header: str, *, source_name: str = DISCON_SOURCE,
+                   library_name: str = DISCON_LIBRARY, cc: str | None = None, libraries=("m",)) -> Path:
+    """The library compiled from C ``source`` and its ``header`` (:data:`DISCON_HEADER`), compiled once.
+
+    Kept under ``cache_dir() / "discon" / <sha256 of source, header and compile command>``
+    (:func:`wtmrc.design.cache.cache_dir`; deleting it is always safe); a compile that fails leaves nothing
+    there. Callers copy the file (or load it) from the returned path.
+
+    Raises
+    ------
+    wtmrc.exceptions.ExportError
+        No C compiler, or the compile failed.
+    """
+    command = [*compiler(cc), *DISCON_COMPILE_FLAGS, *(f"-l{n}" for n in libraries)]
+    digest = hashlib.sha256(b"wtmrc-c-library-1\0" + source + b"\0" + header.encode() + b"\0"
+                            + "\0".join(command).encode()).hexdigest()
+    target = cache_dir() / "discon" / digest / library_name
+    if target.is_file():
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=".wtmrc-compile-", dir=target.parent))
+    try:
+        (work / source_name).write_bytes(source)
+        write_text(work / DISCON_HEADER, header)
+        compile_library(work / source_name, work / library_name, cc=cc, libraries=libraries)
+        os.replace(work / library_name, target)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return target
+
+
 def export_discon(controller, folder, *, references=None, beta_max: float | None = None, title: str = "",
                   tau_T_g: float | None = None, fault=None, cc: str | None = None) -> dict:
     """Write the source, header, compiled library and parameter file of ``controller`` into ``folder``.
@@ -184,9 +220,10 @@ def export_discon(controller, folder, *, references=None, beta_max: float | None
     tmp = Path(tempfile.mkdtemp(prefix=".wtmrc-export-", dir=folder))
     try:
         write_parameters(tmp / DISCON_PARAMETERS, controller, **options)
-        shutil.copyfile(Path(__file__).with_name(DISCON_SOURCE), tmp / DISCON_SOURCE)
-        write_text(tmp / DISCON_HEADER, header_text())
-        compile_library(tmp / DISCON_SOURCE, tmp / DISCON_LIBRARY, cc=cc)
+        source, header = Path(__file__).with_name(DISCON_SOURCE).read_bytes(), header_text()
+        (tmp / DISCON_SOURCE).write_bytes(source)
+        write_text(tmp / DISCON_HEADER, header)
+        shutil.copyfile(cached_library(source, header, cc=cc), tmp / DISCON_LIBRARY)
         out = {}
         for key, name in (("source", DISCON_SOURCE), ("header", DISCON_HEADER), ("parameters", DISCON_PARAMETERS),
                           ("library", DISCON_LIBRARY)):

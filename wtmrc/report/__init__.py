@@ -22,7 +22,7 @@ _EXPORTS = {
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
         "openfast_regulation_table", "openfast_del_table", "openfast_difference_table", "torque_following_table", "pitch_band_table",
         "openfast_seed_table", "openfast_wind_table", "production_table", "drive_train_table",
-        "openfast_gust_table", "openfast_frt_table", "overspeed_table", "openfast_frt_drive_train_table",
+        "openfast_gust_table", "openfast_frt_table", "overspeed_table", "overspeed_summary_table", "openfast_frt_drive_train_table",
     ),
     "rosco_comparison": (
         "ROSCO_SETTINGS", "ROSCO_STEADY_SPEEDS", "ROSCO_SEEDS", "ROSCO_CONTROLLERS", "ESTIMATED_CONTROLLERS",
@@ -41,7 +41,8 @@ _EXPORTS = {
         "three_dof_campaign", "seed_campaigns",
         "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
         "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "DRIVE_TRAIN_BAND",
-        "RATE_LIMIT_FRACTION", "drive_train_rows", "T_BEFORE_PEAK", "overspeed_rows", "openfast_figures", "EVENT_CONTROLLERS", "OPENFAST_FAULT_START",
+        "RATE_LIMIT_FRACTION", "drive_train_rows", "T_BEFORE_PEAK", "overspeed_rows", "seed_overspeed_rows",
+        "overspeed_summary_rows", "openfast_figures", "EVENT_CONTROLLERS", "OPENFAST_FAULT_START",
         "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs", "three_dof_event_runs",
         "event_rows", "openfast_event_rows", "openfast_event_figures",
     ),

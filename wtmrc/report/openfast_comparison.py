@@ -61,7 +61,7 @@ __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIEL
            "three_dof_seed_campaigns", "load_rows", "seed_rows", "paired_seed_rows", "difference_rows",
            "torque_following_rows", "wind_rows", "PITCH_BANDS", "pitch_band_rows", "DRIVE_TRAIN_BAND",
            "RATE_LIMIT_FRACTION", "drive_train_rows", "T_BEFORE_PEAK", "overspeed_rows",
-           "openfast_figures",
+           "seed_overspeed_rows", "overspeed_summary_rows", "openfast_figures",
            "EVENT_CONTROLLERS", "OPENFAST_FAULT_START", "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
            "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures"]
 
@@ -412,6 +412,31 @@ def overspeed_rows(*campaigns) -> list[dict]:
                          "torque_pu": float(np.asarray(r.generator_torque)[k] / p.T_g_rated),
                          "rate_limited_pct": 100.0 * float(np.mean(rate[before] >= limit))})
     return rows
+
+
+def seed_overspeed_rows(openfast_by_seed: dict, three_dof_by_seed: dict) -> list[dict]:
+    """:func:`overspeed_rows` of every seed's runs on both plants, each row with its ``seed``."""
+    rows = []
+    for seed, runs in openfast_by_seed.items():
+        pairs = (("OpenFAST", runs), ("3-DOF", three_dof_by_seed[seed]))
+        rows += [{**r, "seed": int(seed)} for r in overspeed_rows(*pairs)]
+    return rows
+
+
+def overspeed_summary_rows(rows, *, above_pct: float = 10.0) -> list[dict]:
+    """Per plant and controller, over :func:`seed_overspeed_rows`' rows: ``runs``, ``above`` (the runs whose
+    largest rotor speed exceeds rated by more than ``above_pct`` %), ``largest_pu`` (the largest of all) and
+    the share of the :data:`T_BEFORE_PEAK` s before each run's peak at the pitch rate limit: ``rate_median``,
+    ``rate_min``, ``rate_max`` (%)."""
+    out = []
+    for plant, c in dict.fromkeys((r["plant"], r["controller"]) for r in rows):
+        own = [r for r in rows if r["plant"] == plant and r["controller"] == c]
+        rate = [r["rate_limited_pct"] for r in own]
+        out.append({"plant": plant, "controller": c, "runs": len(own),
+                    "above": sum(r["speed_pu"] > 1.0 + above_pct / 100.0 for r in own),
+                    "largest_pu": max(r["speed_pu"] for r in own), "rate_median": float(np.median(rate)),
+                    "rate_min": min(rate), "rate_max": max(rate)})
+    return out
 
 
 def openfast_figures(openfast_by_seed: dict, three_dof_by_seed: dict, *, controller: str = "mrc-2dof",

@@ -65,6 +65,7 @@ __all__ = [
     "openfast_frt_table",
     "openfast_frt_drive_train_table",
     "overspeed_table",
+    "overspeed_summary_table",
     "schedule_agreement_table",
     "exported_check_table",
     "frt_mechanical_table",
@@ -1105,3 +1106,13 @@ def overspeed_table(rows: Sequence[Mapping]):
                           {"wind_speed": ".0f", "speed_pu": ".3f", "t_peak": ".1f", "torque_pu": ".2f",
                            "rate_limited_pct": ".0f"},
                           note="before: the 3 s before the largest rotor speed; at its rate limit: within 10 % of 8 deg/s")
+
+
+def overspeed_summary_table(rows: Sequence[Mapping], above_pct: float = 10.0):
+    """The runs' largest rotor speeds by plant (:func:`~wtmrc.report.openfast_comparison.overspeed_summary_rows`)."""
+    shown = [{**r, "rate": f"{r['rate_median']:.0f} ({r['rate_min']:.0f} to {r['rate_max']:.0f})"} for r in rows]
+    return markdown_table(shown, {"controller": "controller", "plant": "plant", "runs": "runs",
+                                  "above": f"above {above_pct:g} % of rated", "largest_pu": "largest rotor speed (p.u.)",
+                                  "rate": "pitch at its rate limit before the peak, % (median, range)"},
+                          {"largest_pu": ".3f"},
+                          note="before the peak: the 3 s before each run's largest rotor speed")

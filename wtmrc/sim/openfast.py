@@ -25,6 +25,7 @@ cache (``runs/`` in the OpenFAST cache folder, or ``$WTMRC_OPENFAST_CACHE_DIR``)
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
@@ -275,12 +276,20 @@ class OpenFASTResult:
                 fh.write(",".join(repr(x) for x in row) + "\n")
 
 
-def _sha256_file(path: Path) -> str:
+@functools.lru_cache(maxsize=64)
+def _sha256_of(path: str, size: int, mtime_ns: int) -> str:
+    """The file's sha256, remembered per path, size and modification time (the executable and the
+    libraries that every case key hashes: read once per process, not once per case)."""
     digest = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def _sha256_file(path: Path) -> str:
+    st = os.stat(path)
+    return _sha256_of(str(Path(path).resolve()), st.st_size, st.st_mtime_ns)
 
 
 def case_digest(case: OpenFASTCase, executable, version: str) -> str:

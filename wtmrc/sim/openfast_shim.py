@@ -10,25 +10,20 @@ library, with the controller's own parameter file, and then writes 0 into record
 measured torque at its next call, as on a real grid.
 
 The shim is compiled once with the system's C compiler (as ``wtmrc export-discon`` compiles,
-:func:`wtmrc.export.library.compile_library`, linked with libdl) and cached by the sha256 of its
-source, the generated avrSWAP header and the compile command (``shims/`` beside the OpenFAST result
-cache, :func:`shim_library`). Its parameter file (:func:`shim_text`) names the controller's library,
+linked with libdl) and cached by the sha256 of its source, the generated avrSWAP header and the
+compile command (:func:`wtmrc.export.library.cached_library`, :func:`shim_library`). Its parameter file (:func:`shim_text`) names the controller's library,
 the controller's parameter file and the interval.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 from wtmrc._io import write_text
 from wtmrc._validation import check_positive
 from wtmrc.exceptions import OpenFASTCaseError
-from wtmrc.sim.openfast import _cache_enabled, _results_dir
 from wtmrc.sim.openfast_case import CaseController
 
 __all__ = [
@@ -50,7 +45,8 @@ _LIBRARIES = ("dl", "m")
 
 
 def shim_library(*, cc: str | None = None) -> Path:
-    """The compiled shim, built once and cached by its source, header and compile command.
+    """The compiled shim, built once and cached by its source, header and compile command
+    (:func:`wtmrc.export.library.cached_library`).
 
     Raises
     ------
@@ -61,24 +57,8 @@ def shim_library(*, cc: str | None = None) -> Path:
     # layers: the longest import chain would grow by this module
     from wtmrc.export import library as export
 
-    command = export.compiler(cc)
-    source = Path(__file__).with_name(SHIM_SOURCE).read_bytes()
-    header = export.header_text()
-    digest = hashlib.sha256(b"wtmrc-torque-shim-1\0" + source + b"\0" + header.encode() + b"\0"
-                            + " ".join([*command, *export.DISCON_COMPILE_FLAGS, *_LIBRARIES]).encode()).hexdigest()
-    target = _results_dir() / "shims" / digest / SHIM_LIBRARY
-    if _cache_enabled() and target.is_file():
-        return target
-    target.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=".wtmrc-shim-", dir=target.parent))
-    try:
-        (work / SHIM_SOURCE).write_bytes(source)
-        write_text(work / export.DISCON_HEADER, header)
-        export.compile_library(work / SHIM_SOURCE, work / SHIM_LIBRARY, cc=cc, libraries=_LIBRARIES)
-        os.replace(work / SHIM_LIBRARY, target)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return target
+    return export.cached_library(Path(__file__).with_name(SHIM_SOURCE).read_bytes(), export.header_text(),
+                                 source_name=SHIM_SOURCE, library_name=SHIM_LIBRARY, cc=cc, libraries=_LIBRARIES)
 
 
 def _path_word(path) -> str:
