@@ -61,6 +61,13 @@ def pytest_runtest_teardown(item, nextitem):
     _write(item.parent, state)
 
 
+def _ends_quiet(source: str) -> bool:
+    """Whether the cell's last line of code (comments left out) ends in ``;``, as IPython's display hook checks."""
+    lines = [ln.split("#", 1)[0].rstrip() for ln in source.splitlines()]
+    code = [ln for ln in lines if ln]
+    return bool(code) and code[-1].endswith(";")
+
+
 def _write(file, state) -> None:
     nb = copy.deepcopy(file.nb)
     code = [cell for cell in nb.cells if cell.cell_type == "code"]  # nbval's cell_num counts these
@@ -68,7 +75,12 @@ def _write(file, state) -> None:
         return
     for count, cell in enumerate(code, start=1):
         cell.execution_count = count
-        cell.outputs = copy.deepcopy(state["outputs"][count - 1])
+        outputs = copy.deepcopy(state["outputs"][count - 1])
+        if _ends_quiet(cell.source):
+            # IPython leaves out the value of a cell that ends in ';', but it reads the cell from its
+            # history, which nbval's executions do not enter: leave it out here as the book's run would
+            outputs = [out for out in outputs if out.get("output_type") != "execute_result"]
+        cell.outputs = outputs
         for out in cell.outputs:
             if out.get("output_type") == "execute_result":
                 out["execution_count"] = count
