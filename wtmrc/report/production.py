@@ -94,7 +94,8 @@ class ProductionRun:
 
 @dataclass(frozen=True)
 class ProductionStudy:
-    """The runs of :func:`production_study` and its settings."""
+    """The runs of :func:`production_study`, its settings, and the static curve of the NREL 5 MW's operating
+    strategy (:func:`wtmrc.plant.strategy_curve`) they are measured against, computed once."""
 
     controllers: tuple
     wind_speeds: tuple
@@ -104,6 +105,7 @@ class ProductionStudy:
     t_start: float
     wind_field: str
     runs: tuple
+    static: object             # PowerCurve: the operating strategy's steady states (strategy_curve)
 
     def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
         """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
@@ -115,11 +117,6 @@ class ProductionStudy:
     def divergences(self) -> dict:
         """``{(controller, wind_speed): number of diverged runs}``."""
         return {(c, v): sum(1 for s in self.seeds if self.run(c, v, s).diverged)
-                for c in self.controllers for v in self.wind_speeds}
-
-    def not_run(self) -> dict:
-        """``{(controller, wind_speed): number of seeds without a wind series}`` (:class:`ProductionRun`)."""
-        return {(c, v): sum(1 for s in self.seeds if not self.run(c, v, s).ran)
                 for c in self.controllers for v in self.wind_speeds}
 
     def power_curve(self, controller: str, wind_speeds=None) -> BinnedPowerCurve:
@@ -200,18 +197,17 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
     return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
-                           runs)
+                           runs, strategy_curve(Aerodynamics(nrel5mw())))
 
 
-def _static_power(aero, v) -> np.ndarray:
-    """The static curve's electrical power at wind speeds ``v`` (W; NaN outside the strategy's range)."""
-    curve = strategy_curve(aero)
+def _static_power(curve, v) -> np.ndarray:
+    """The static ``curve``'s electrical power at wind speeds ``v`` (W; NaN outside the strategy's range)."""
     v = np.asarray(v, dtype=float)
     out = np.interp(v, curve.wind_speed, curve.electrical_power)
     return np.where((v < curve.wind_speed[0]) | (v > curve.wind_speed[-1]), math.nan, out)
 
 
-def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, aero=None) -> list[dict]:
+def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco") -> list[dict]:
     """One row per mean wind speed: the mean power of ``a`` and ``b`` and their paired difference.
 
     Keys: ``wind_speed`` (m/s), ``static_power`` (the static curve at that mean wind speed, W), and for
@@ -224,8 +220,7 @@ def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, 
     for c in (a, b):
         if c not in study.controllers:
             raise ValueError(f"controller {c!r} is not in this study ({', '.join(study.controllers)})")
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
-    static = _static_power(aero, study.wind_speeds)
+    static = _static_power(study.static, study.wind_speeds)
     rows = []
     for v, p_static in zip(study.wind_speeds, static):
         row = {"wind_speed": v, "static_power": float(p_static)}
@@ -243,26 +238,24 @@ def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco", *, 
     return rows
 
 
-def production_curve_rows(study: ProductionStudy, *, aero=None) -> list[dict]:
+def production_curve_rows(study: ProductionStudy) -> list[dict]:
     """The binned power curve of every controller against the static curve, one row per controller and bin.
 
     Keys: ``controller``, ``bin_centre``, ``wind_speed`` (mean window wind in the bin, m/s),
     ``electrical_power`` (W), ``count`` (windows), ``static_power`` (the static curve at the bin's mean
     wind, W; NaN outside its range) and ``ratio`` (``electrical_power / static_power``).
     """
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
     rows = []
     for c in study.controllers:
         curve = study.power_curve(c)
-        static = _static_power(aero, curve.wind_speed)
+        static = _static_power(study.static, curve.wind_speed)
         for row, p_static in zip(curve.rows(), static):
             rows.append({"controller": c, **row, "static_power": float(p_static),
                          "ratio": row["electrical_power"] / p_static if p_static > 0 else math.nan})
     return rows
 
 
-def production_figure(study: ProductionStudy, *, aero=None):
+def production_figure(study: ProductionStudy):
     """The binned power curve of every controller of ``study`` against the static curve (a figure)."""
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
-    return plot_power_curves(strategy_curve(aero), {c: study.power_curve(c) for c in study.controllers},
+    return plot_power_curves(study.static, {c: study.power_curve(c) for c in study.controllers},
                              window=study.window)
