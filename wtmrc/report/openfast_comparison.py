@@ -326,6 +326,18 @@ def _spectrum(t, y):
     return welch(np.asarray(y)[keep], fs=fs, nperseg=int(round(20.48 * fs)))
 
 
+def _band_variance(f, psd, lo: float, hi: float) -> float:
+    """The variance of a signal in ``lo <= f < hi`` from its spectral density (``f`` evenly spaced)."""
+    return float(np.sum(psd[(f >= lo) & (f < hi)]) * (f[1] - f[0]))
+
+
+def _at_rate_limit(run, p) -> np.ndarray:
+    """Per step of ``run`` (``len(time) - 1``): whether the pitch moved at :data:`RATE_LIMIT_FRACTION` of its
+    rate limit ``p.beta_rate_max`` or faster."""
+    t, beta = np.asarray(run.time), np.asarray(run.pitch_deg)
+    return np.abs(np.diff(beta) / np.diff(t)) >= RATE_LIMIT_FRACTION * math.degrees(p.beta_rate_max)
+
+
 def pitch_band_rows(openfast: dict, three_dof: dict, bands=PITCH_BANDS) -> list[dict]:
     """Per controller and wind speed: the pitch's variance (deg^2) in each band on both plants.
 
@@ -342,8 +354,7 @@ def pitch_band_rows(openfast: dict, three_dof: dict, bands=PITCH_BANDS) -> list[
         for plant, run in (("openfast", of), ("three_dof", three_dof[(c, v)])):
             f, p = _spectrum(run.time, run.pitch_deg)
             for lo, hi in bands:
-                inside = (f >= lo) & (f < hi)
-                row[f"{plant}_{lo:g}_{hi:g}"] = float(np.sum(p[inside]) * (f[1] - f[0]))
+                row[f"{plant}_{lo:g}_{hi:g}"] = _band_variance(f, p, lo, hi)
         rows.append(row)
     return rows
 
@@ -363,7 +374,6 @@ def drive_train_rows(openfast: dict, three_dof: dict, band=DRIVE_TRAIN_BAND) -> 
     pitch moves at :data:`RATE_LIMIT_FRACTION` of its rate limit or faster (%).
     """
     p = nrel5mw()
-    limit = RATE_LIMIT_FRACTION * math.degrees(p.beta_rate_max)
     lo, hi = band
     rows = []
     for (c, v), of in openfast.items():
@@ -372,12 +382,9 @@ def drive_train_rows(openfast: dict, three_dof: dict, band=DRIVE_TRAIN_BAND) -> 
             f, ps = _spectrum(run.time, run.generator_speed)
             inside = (f >= lo) & (f < hi)
             row[f"{plant}_hz"] = float(f[inside][np.argmax(ps[inside])])
-            f, pp = _spectrum(run.time, run.pitch_deg)
-            inside = (f >= lo) & (f < hi)
-            row[f"{plant}_pitch_var"] = float(np.sum(pp[inside]) * (f[1] - f[0]))
-            t, beta = np.asarray(run.time), np.asarray(run.pitch_deg)
-            rate = np.abs(np.diff(beta) / np.diff(t))
-            row[f"{plant}_rate_limited_pct"] = 100.0 * float(np.mean(rate[_window(t[1:])] >= limit))
+            row[f"{plant}_pitch_var"] = _band_variance(*_spectrum(run.time, run.pitch_deg), lo, hi)
+            limited = _at_rate_limit(run, p)
+            row[f"{plant}_rate_limited_pct"] = 100.0 * float(np.mean(limited[_window(np.asarray(run.time)[1:])]))
         rows.append(row)
     return rows
 
@@ -396,7 +403,6 @@ def overspeed_rows(*campaigns) -> list[dict]:
     its rate limit or faster (%). The ``("reference model", v)`` entries of a 3-DOF campaign are skipped.
     """
     p = nrel5mw()
-    limit = RATE_LIMIT_FRACTION * math.degrees(p.beta_rate_max)
     rows = []
     for plant, runs in campaigns:
         for (c, v), r in runs.items():
@@ -405,12 +411,11 @@ def overspeed_rows(*campaigns) -> list[dict]:
             t = np.asarray(r.time)
             w = np.where(_window(t), np.asarray(r.rotor_speed), -np.inf)
             k = int(np.argmax(w))
-            rate = np.abs(np.diff(np.asarray(r.pitch_deg)) / np.diff(t))
             before = (t[1:] > t[k] - T_BEFORE_PEAK) & (t[1:] <= t[k])
             rows.append({"plant": plant, "controller": c, "wind_speed": v, "t_peak": float(t[k]),
                          "speed_pu": float(w[k] / p.omega_r_rated),
                          "torque_pu": float(np.asarray(r.generator_torque)[k] / p.T_g_rated),
-                         "rate_limited_pct": 100.0 * float(np.mean(rate[before] >= limit))})
+                         "rate_limited_pct": 100.0 * float(np.mean(_at_rate_limit(r, p)[before]))})
     return rows
 
 
