@@ -826,16 +826,14 @@ class ScenarioOptions:
     def _checked_arguments(self) -> dict:
         """The options with ``wind_field``, ``seed``, ``wind`` and ``duration`` checked and merged."""
         name, args = self.name, dict(self.options)
-        if "wind_field" in args and args["wind_field"] is None:  # the turbine's
-            del args["wind_field"]
-        if "wind_field" in args:
-            if check_wind_field(args["wind_field"]) != "point" and name not in _TURBULENT:
-                raise ValueError(f"wind_field {args['wind_field']!r} applies to the turbulent scenario only (and "
-                                 f"to production), not "
-                                 f"to {name!r} (the gust is a rotor-wide event, the other scenarios have constant "
-                                 "wind)")
-            if name not in _TURBULENT:
-                del args["wind_field"]
+        field = args.pop("wind_field", None)  # None: the turbine's
+        if field is not None:
+            if check_wind_field(field) != "point" and name not in _TURBULENT:
+                raise ValueError(f"wind_field {field!r} applies to the turbulent scenario only (and to production), "
+                                 f"not to {name!r} (the gust is a rotor-wide event, the other scenarios have "
+                                 "constant wind)")
+            if name in _TURBULENT:
+                args["wind_field"] = field
         if self.seed is not None:
             if name not in _TURBULENT:
                 raise ValueError(f"--seed applies to the turbulent scenario only (and to production), not to "
