@@ -6,8 +6,8 @@ rule counts, ``--repeat 3`` for the best of several runs).
 For each design it prints the problem set-up time (building the LMI
 coefficient matrices), cvxpy's compile time (``problem.solve`` wall time minus
 the solver's own time), the solver time and the numpy verification time.
-Targets (from the issue): the paper's two designs + combination +
-verification under 3 s wall; 40 rules under 30 s per design.
+Targets: the paper's two designs + combination + verification under 3 s wall; 40 rules
+under 30 s per design; both families of the whole operating region under 10 s.
 """
 
 from __future__ import annotations
@@ -82,6 +82,17 @@ def main(argv=None) -> int:
               f"solve {rotor.gains.solve_seconds:.2f}); torque design {torque.seconds:.2f} s "
               f"(compile {torque.gains.compile_seconds:.2f}, solve {torque.gains.solve_seconds:.2f}); "
               f"combination + analysis {time.perf_counter() - t - rotor.seconds - torque.seconds:.2f} s")
+
+    # the whole operating region: the partial-load family and the full-load one (target: 10 s)
+    from wtmrc.design.envelope import envelope_designs
+
+    times = []
+    for _ in range(args.repeat):
+        env = envelope_designs()
+        times.append(env.seconds)
+    print(f"envelope_designs(): {min(times):.2f} s wall (target <= 10 s); partial load "
+          f"{env.partial_load.seconds:.2f} s, verified={env.partial_load.verification.passed}; "
+          f"full load verified={env.full_load.verified}")
 
     header = (f"{'design':<12} {'rules':>5} {'pairs':>5} {'model':>7} {'setup':>7} {'compile':>8} "
               f"{'solve':>7} {'verify':>7} {'total':>7}  verified")

@@ -98,6 +98,16 @@ def test_with_inputs_keeps_the_model_exact_at_operating_points():
         ts1.with_inputs(["pitch"])
 
 
+def test_with_outputs_keeps_the_rows_of_c_asked_for(ts4):
+    ts = ts4.with_outputs(["T_g", "omega_r"])
+    assert ts.output_names == ("T_g", "omega_r")
+    assert np.array_equal(ts.C[:, 0], ts4.C[:, 1]) and np.array_equal(ts.C[:, 1], ts4.C[:, 0])
+    assert np.array_equal(ts.A, ts4.A)
+    for bad in (["P"], [], ["omega_r", "omega_r"]):
+        with pytest.raises(ValueError, match="outputs must be distinct names from"):
+            ts4.with_outputs(bad)
+
+
 def test_approximation_error_vanishes_at_rules_and_is_small_between(ts4):
     speeds = np.arange(12.0, 25.01, 0.25)
     err = approximation_error(ts4, speeds)

@@ -1,4 +1,4 @@
-"""The design: model-reference augmentation, PDC laws, LMI regions, scaling, solver limits, synthesis, verification, the designed controllers and their cache."""
+"""The design: model-reference augmentation, PDC laws, LMI regions, scaling, solver limits, synthesis, verification, the designed controllers and their cache, the two design families of the whole operating region."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ _EXPORTS = {
         "synthesize",
     ),
     "specs": (
-        "DesignSpec", "ROTOR_SPEED_SPEC", "TORQUE_SPEC", "TRACKING_ERROR_TORQUE_GAMMA", "design_specs", "table_one",
+        "DesignSpec", "OPERATING_REGIONS", "ROTOR_SPEED_SPEC", "TORQUE_SPEC", "TRACKING_ERROR_TORQUE_GAMMA", "design_specs", "table_one",
         "design_specs_for", "design_regions_for",
     ),
     "designs": (
@@ -36,6 +36,10 @@ _EXPORTS = {
     ),
     "controller": ("COMBINED_STATE_NAMES", "MRCController", "mrc_controller", "paper_form"),
     "assembly": ("formulation_designs",),
+    "envelope": (
+        "ENVELOPE_RULES", "EnvelopeDesigns", "envelope_designs", "family_rows", "input_authority",
+        "partial_load_rules", "partial_load_spec", "partial_load_design", "pitch_loop_spec", "pitch_loop_status",
+    ),
     "design_rules": (
         "ROTOR_GAMMA", "TORQUE_GAMMA", "derive_design", "drive_train_mode", "rule_inputs", "rules_table",
     ),

@@ -60,6 +60,7 @@ from wtmrc.design.verification import (
 )
 from wtmrc.exceptions import SynthesisError
 from wtmrc.plant.models import DriveTrainActuatorModel, OneMassModel
+from wtmrc.plant.operating_strategy import operating_strategy, strategy_operating_points
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
@@ -209,9 +210,15 @@ def design_problem(spec: DesignSpec, turbine=None, aero=None):
         model = OneMassModel(turbine, aero)
     else:
         model = DriveTrainActuatorModel(turbine, aero, tau_T_g_act=spec.tau_T_g_act)
-    ts = TSModel.from_model(model, rules=spec.rules)
+    if spec.operating_region == "partial-load":
+        points = strategy_operating_points(aero, spec.rules, operating_strategy(aero))
+        ts = TSModel.from_operating_points(model, points)
+    else:
+        ts = TSModel.from_model(model, rules=spec.rules)
     if tuple(ts.input_names) != spec.inputs:
         ts = ts.with_inputs(list(spec.inputs))
+    if spec.outputs is not None and tuple(ts.output_names) != spec.outputs:
+        ts = ts.with_outputs(spec.outputs)
     aug = augment(ts, spec.reference(), integrator_names=spec.integrator_names)
     scaling = per_unit_scaling(aug, ts, turbine)
     return ts, aug, scaling

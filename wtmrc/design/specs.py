@@ -19,6 +19,7 @@ from wtmrc.plant.ts import DEFAULT_RULES
 
 __all__ = [
     "DesignSpec",
+    "OPERATING_REGIONS",
     "ROTOR_SPEED_SPEC",
     "TORQUE_SPEC",
     "TRACKING_ERROR_TORQUE_GAMMA",
@@ -29,6 +30,9 @@ __all__ = [
 ]
 
 _DEFAULT_RULES = DEFAULT_RULES
+
+#: Where a design's rules may be linearised (:attr:`DesignSpec.operating_region`).
+OPERATING_REGIONS = ("full-load", "partial-load")
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,14 @@ class DesignSpec:
         default is :data:`wtmrc.plant.DEFAULT_RULES`, 12 to 25 m/s).
     margin : float
         Strictness margin of the LMIs.
+    outputs : tuple of str or None
+        Outputs of the TS model used (``None``: all of the model's, ``omega_r`` and ``T_g`` for the
+        3-DOF model).
+    operating_region : str
+        Where the rules are linearised (:data:`OPERATING_REGIONS`): ``"full-load"``, the paper's
+        steady states at rated speed (:meth:`wtmrc.plant.TSModel.from_model`), or
+        ``"partial-load"``, steady states of the operating strategy below rated
+        (:func:`wtmrc.plant.operating_strategy.strategy_operating_points`, pitch at fine).
     """
 
     name: str
@@ -72,10 +84,16 @@ class DesignSpec:
     gamma: float
     rules: tuple[float, ...] = _DEFAULT_RULES
     margin: float = 1e-6
+    outputs: tuple[str, ...] | None = None
+    operating_region: str = "full-load"
 
     def __post_init__(self):
         if self.model not in ("one_mass", "drive_train_actuator"):
             raise ValueError(f"model must be 'one_mass' or 'drive_train_actuator', got {self.model!r}")
+        if self.operating_region not in OPERATING_REGIONS:
+            raise ValueError(f"operating_region must be one of {OPERATING_REGIONS}, got {self.operating_region!r}")
+        if self.outputs is not None:
+            object.__setattr__(self, "outputs", tuple(self.outputs))
         check_positive("tau_omega_r", self.tau_omega_r)
         if self.tau_T_g is not None:
             check_positive("tau_T_g", self.tau_T_g)

@@ -202,6 +202,15 @@ class TSModel:
         a = self.a + np.einsum("nij,nj->ni", self.B[:, :, dropped], self.u0[:, dropped])
         return replace(self, B=self.B[:, :, keep], u0=self.u0[:, keep], a=a, input_names=names)
 
+    def with_outputs(self, names) -> "TSModel":
+        """The same TS model keeping only the outputs ``names`` (rows of ``C``), in that order."""
+        names = tuple(names)
+        unknown = [n for n in names if n not in self.output_names]
+        if unknown or not names or len(set(names)) != len(names):
+            raise ValueError(f"outputs must be distinct names from {self.output_names}, got {names}")
+        keep = [self.output_names.index(n) for n in names]
+        return replace(self, C=self.C[:, keep, :], output_names=names)
+
     def weights(self, z, *, outside: str | None = None):
         """Membership weights at premise ``z`` (see :class:`TriangularMemberships`)."""
         mf = self.memberships if outside is None else self.memberships.with_outside(outside)

@@ -1047,6 +1047,16 @@ def production_table(rows: Sequence[Mapping], a: str = "pi", b: str = "rosco"):
                                "wind: a seed whose series would reach 0 m/s (the generator refuses it)")
 
 
+def envelope_family_table(rows: Sequence[Mapping]):
+    """The two design families of the whole region (:func:`~wtmrc.design.envelope.family_rows`)."""
+    return markdown_table(rows, {"family": "family", "n_rules": "rules", "v_from": "from (m/s)", "v_to": "to (m/s)",
+                                 "inputs": "inputs", "outputs": "outputs", "gamma": "gamma (p.u.)",
+                                 "certified": "certified alone", "slowest_pole": "slowest pole (1/s)"},
+                          {"v_from": ".2f", "v_to": ".2f", "gamma": ".2f", "slowest_pole": ".3f"},
+                          note="certified alone: that family's LMIs re-checked by the numpy verifier and every active "
+                               "pair's eigenvalues in its D-region; no certificate covers the passage between them")
+
+
 def drive_train_table(rows: Sequence[Mapping]):
     """The drive-train mode on both plants and the pitch's answer to it
     (:func:`~wtmrc.report.openfast_comparison.drive_train_rows`)."""

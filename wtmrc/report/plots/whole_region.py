@@ -6,8 +6,9 @@ import numpy as np
 
 from wtmrc.plant.turbine import RPM, PowerCurve
 from wtmrc.report.plots._style import paper_style
+from wtmrc.report.plots.design import draw_region_lines
 
-__all__ = ["plot_operating_strategy", "plot_region_ts_error"]
+__all__ = ["plot_envelope_synthesis", "plot_operating_strategy", "plot_region_ts_error"]
 
 _REGION_COLOURS = {1.5: "0.93", 2.0: "0.86", 2.5: "0.93", 3.0: "white"}
 
@@ -83,5 +84,58 @@ def plot_region_ts_error(rows: list[dict]):
             ax.set_yscale("log")
             ax.set_xlabel("number of rules")
             ax.legend(fontsize=7)
+        fig.tight_layout()
+    return fig
+
+
+def plot_envelope_synthesis(wind_speeds, pitch_authority, rated_wind_speed: float, partial_load):
+    """Why the region needs two families, and the partial-load family's closed loop.
+
+    Parameters
+    ----------
+    wind_speeds, pitch_authority : array_like
+        The whole-region TS model's rules and :func:`wtmrc.design.envelope.input_authority` of the
+        pitch on the rotor speed there ((rad/s^2)/rad).
+    rated_wind_speed : float
+        Where full load begins (m/s), drawn as a line.
+    partial_load : wtmrc.design.Design
+        :func:`wtmrc.design.envelope.partial_load_design`.
+
+    Left: the pitch's authority on the rotor's acceleration against wind speed, on a symmetric
+    log scale (its sign changes below rated). Right: the closed-loop eigenvalues of every active
+    pair of the partial-load family with its D-region's lines.
+    """
+    import matplotlib.pyplot as plt
+
+    v = np.asarray(wind_speeds, dtype=float)
+    b = np.asarray(pitch_authority, dtype=float)
+    with paper_style():
+        fig, (left, right) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+        left.axvspan(v[0], rated_wind_speed, color="0.9", lw=0, zorder=0)
+        left.plot(v, b, "o-", color="0.15", ms=3.5)
+        left.axhline(0.0, color="0.4", lw=0.6)
+        left.axvline(rated_wind_speed, color="tab:red", lw=0.8, ls="--", label="rated wind speed")
+        left.set_yscale("symlog", linthresh=1e-2)
+        left.set_xlabel("wind speed $v$ (m/s)")
+        left.set_ylabel(r"$\partial\dot\omega_r/\partial\beta$ (rad/s$^2$ per rad)")
+        left.text(0.25, 0.92, "partial load", transform=left.transAxes, ha="center", fontsize=8)
+        left.legend(loc="lower left", fontsize=7)
+        eigs = np.concatenate([ev for (_, _, ev) in partial_load.eigenvalues()])
+        region = partial_load.spec.region
+        re_min = 1.15 * min(eigs.real.min(), -region.alpha_max)
+        im_max = 1.1 * max(np.abs(eigs.imag).max(), 1.0)
+        right.plot(eigs.real, eigs.imag, "x", color="tab:blue", ms=4, mew=0.9, ls="none",
+                   label="closed loop, all pairs (i, j)")
+        ref = np.asarray(partial_load.aug.reference.poles, dtype=complex)
+        right.plot(ref.real, ref.imag, "o", mfc="none", color="tab:blue", ms=7, ls="none", label="reference pole")
+        draw_region_lines(right, region, re_min=re_min, im_max=im_max)
+        right.axhline(0, color="0.5", lw=0.5)
+        right.axvline(0, color="0.5", lw=0.5)
+        right.set_xlim(re_min, 0.1 * abs(re_min))
+        right.set_ylim(-im_max, im_max)
+        right.set_xlabel(r"Re $\lambda$ (1/s)")
+        right.set_ylabel(r"Im $\lambda$ (1/s)")
+        right.set_title("partial-load family", fontsize=9)
+        right.legend(loc="upper left", fontsize=7)
         fig.tight_layout()
     return fig
