@@ -54,3 +54,25 @@ def lqr_gains(rules=(12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 24.0), taus=(4.0, 0.3),
         Kb[1, 5] = -feedforward  # T_g_d += feedforward * T_g_ref (reference-model state)
         gains.append(Kb)
     return FakeMRC(np.asarray(rules, dtype=float), np.array(gains), ref, tuple(taus))
+
+
+def scheduled_lqr_controller():
+    """``lqr_gains`` with a rule schedule (:class:`wtmrc.design.RuleSchedule`), as an
+    :class:`~wtmrc.control.MRCPDCController`: the first rule a partial-load one (references 0.8 and
+    0.6 of rated, its torque integrator unused), the others full-load rules at rated references."""
+    import types
+
+    from wtmrc.control.mrc_controller import MRCPDCController
+    from wtmrc.design.controller import RuleSchedule
+
+    g = lqr_gains()
+    p = nrel5mw()
+    n = g.rules.size
+    x0 = np.tile([p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * p.n_G), p.T_g_rated], (n, 1))
+    refs = np.tile([p.omega_r_rated, p.T_g_rated], (n, 1))
+    refs[0] = [0.8 * p.omega_r_rated, 0.6 * p.T_g_rated]
+    integrators = np.ones((n, 2))
+    integrators[0, 1] = 0.0
+    sched = RuleSchedule(x0=x0, u0=np.tile([0.0, p.T_g_rated], (n, 1)), references=refs, integrators=integrators)
+    return MRCPDCController(types.SimpleNamespace(rules=g.rules, K=g.K, reference=g.reference, schedule=sched),
+                            anti_windup=True)

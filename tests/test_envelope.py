@@ -5,6 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wtmrc.control.mrc_controller import MRCPDCController
+from wtmrc.design.controller import RuleSchedule, envelope_controller
 from wtmrc.design.envelope import (
     ENVELOPE_RULES,
     envelope_designs,
@@ -21,6 +23,10 @@ from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.operating_strategy import operating_strategy, region_boundaries, strategy_operating_point, strategy_range
 from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.wind import constant_wind
+from wtmrc.sim.simulator import simulate_batch
+from wtmrc.study.registry import CONTROLLERS, gains
+from wtmrc.study.scenarios import check_production_speed, production_range, production_run
 
 PARAMS = nrel5mw()
 AERO = Aerodynamics(PARAMS)
@@ -33,8 +39,18 @@ def ts24():
 
 
 @pytest.fixture(scope="module")
-def partial():
-    return partial_load_design()
+def env():
+    return envelope_designs()
+
+
+@pytest.fixture(scope="module")
+def partial(env):
+    return env.partial_load
+
+
+@pytest.fixture(scope="module")
+def controller(env):
+    return envelope_controller(env)
 
 
 def test_pitch_authority_changes_sign_below_rated(ts24):
@@ -102,8 +118,7 @@ def test_the_pitch_cannot_be_the_speed_input_below_rated():
     assert pitch_loop_status() == "infeasible"
 
 
-def test_envelope_designs_certify_each_family_alone():
-    env = envelope_designs()
+def test_envelope_designs_certify_each_family_alone(env):
     rows = {r["family"]: r for r in family_rows(env)}
     assert set(rows) == {"partial load", "full load"}
     assert rows["partial load"]["v_to"] == RATED < rows["full load"]["v_from"] == 12.0
@@ -112,3 +127,96 @@ def test_envelope_designs_certify_each_family_alone():
     assert all(r["slowest_pole"] < -0.2 for r in rows.values())
     with pytest.raises(ValueError, match="n_rules"):
         envelope_designs(n_rules=2)
+
+
+def test_envelope_controller_is_the_two_families_in_one_law(env, controller):
+    n_p = env.partial_load.K.shape[0]
+    assert controller.rules.tolist() == env.partial_load.ts.rules.tolist() + env.full_load.rules.tolist()
+    assert np.all(np.diff(controller.rules) > 0) and controller.verified and controller.two_dof
+    # below rated: no pitch row, and neither the torque reference nor its integrator fed back
+    assert np.all(controller.K[:n_p, 0] == 0.0) and np.all(controller.K[:n_p, 1, [5, 7]] == 0.0)
+    assert np.array_equal(controller.K[n_p:], env.full_load.K) and np.array_equal(controller.K_w[n_p:], env.full_load.K_w)
+    sched = controller.schedule
+    assert sched.integrators[:n_p].tolist() == [[1.0, 0.0]] * n_p and np.all(sched.integrators[n_p:] == 1.0)
+    p = nrel5mw()
+    assert np.all(sched.references[n_p:] == [p.omega_r_rated, p.T_g_rated])
+    for i, v in enumerate(env.partial_load.ts.rules):
+        op = strategy_operating_point(AERO, v)
+        assert sched.references[i].tolist() == pytest.approx([op.rotor_speed, op.generator_torque], rel=1e-12)
+        assert sched.u0[i].tolist() == pytest.approx([op.pitch, op.generator_torque], rel=1e-12)
+
+
+def test_rule_schedule_refuses_bad_shapes_and_weights():
+    good = dict(x0=np.zeros((2, 4)), u0=np.zeros((2, 2)), references=np.ones((2, 2)), integrators=np.ones((2, 2)))
+    assert RuleSchedule(**good).n_rules == 2
+    with pytest.raises(ValueError, match=r"u0 must have shape \(N, 2\)"):
+        RuleSchedule(**{**good, "u0": np.zeros((3, 2))})
+    with pytest.raises(ValueError, match="integrators must be 0 or 1"):
+        RuleSchedule(**{**good, "integrators": np.full((2, 2), 0.5)})
+    with pytest.raises(ValueError, match="references must contain only finite numbers"):
+        RuleSchedule(**{**good, "references": np.full((2, 2), np.nan)})
+
+
+def test_a_scheduled_controller_refuses_what_it_cannot_run(controller):
+    with pytest.raises(ValueError, match="coordinates must be 'deviation'"):
+        MRCPDCController(controller, coordinates="absolute")
+    with pytest.raises(ValueError, match=r"partial_load and derate False \(got False, True\)"):
+        MRCPDCController(controller, derate=True)
+    with pytest.raises(ValueError, match="keeps the reference model"):
+        controller.with_reference_time_constants(tau_T_g=0.025)
+
+
+@pytest.mark.parametrize("v", [4.0, 6.0, 9.0, 10.5, 11.7, 13.0, 20.0])
+def test_envelope_holds_the_strategys_steady_state_in_constant_wind(controller, v):
+    run = production_run(v, wind=constant_wind(v, 60.0), controller=MRCPDCController(controller), duration=60.0,
+                         wind_field="point")
+    r = simulate_batch([run])[0]
+    assert r.message == "ok"
+    op = strategy_operating_point(AERO, v)
+    speed = np.asarray(r["rotor_speed"]) / op.rotor_speed - 1.0
+    torque = np.asarray(r["generator_torque"]) / op.generator_torque - 1.0
+    # exact where a rule sits on the strategy's linear part (region 2) or the strategy is rated;
+    # elsewhere below rated within what the rules' linear interpolation of the speed reference leaves
+    exact = v in (9.0, 11.7, 13.0, 20.0)
+    assert np.abs(speed).max() < (1e-9 if exact else 1e-3)
+    assert np.abs(torque).max() < (1e-9 if exact else 0.015)
+    assert np.all(np.asarray(r["pitch_deg"]) >= 0.0)
+    if v < RATED:
+        assert np.all(np.asarray(r["pitch_deg"]) == 0.0)
+
+
+def test_envelope_runs_production_from_cut_in_to_cut_out():
+    assert CONTROLLERS["mrc-envelope"].kind == "mrc"
+    lo, hi = production_range("mrc-envelope")
+    assert (lo, hi) == strategy_range(AERO, operating_strategy(AERO))
+    check_production_speed("mrc-envelope", 5.0)
+    with pytest.raises(ValueError, match=r"controller 'mrc-2dof' runs in full load only .*mrc-envelope"):
+        check_production_speed("mrc-2dof", 5.0)
+    assert gains("mrc-envelope").schedule is not None
+
+
+def test_simulate_production_with_the_envelope_on_the_command_line(tmp_path, capsys):
+    from wtmrc.cli import main
+
+    out = tmp_path / "p.csv"
+    assert main(["simulate", "production", "--controller", "mrc-envelope", "--wind", "7", "--duration", "60",
+                 "--wind-field", "rotor-effective",
+                 "--out", str(out)]) == 0
+    assert "ok" in capsys.readouterr().out and out.stat().st_size > 0
+    assert main(["simulate", "production", "--controller", "mrc-2dof", "--wind", "7", "--out", str(out)]) == 2
+    assert "mrc-envelope" in capsys.readouterr().err
+
+
+def test_the_envelopes_designs_are_cached_and_verified_again(tmp_path, monkeypatch):
+    from wtmrc.design import cache
+
+    monkeypatch.setenv(cache.ENV_DIR, str(tmp_path))
+    monkeypatch.setenv(cache.ENV_OFF, "0")
+    first = cache.envelope_designs()
+    assert sorted(p.name.split("-")[0] for p in tmp_path.glob("*.pickle")) == ["designs", "envelope"]
+    again = cache.envelope_designs()
+    assert again is not first and np.array_equal(again.partial_load.K, first.partial_load.K)
+    # a damaged entry is not trusted: it is solved again
+    for path in tmp_path.glob("envelope-*.pickle"):
+        path.write_bytes(path.read_bytes()[:-10])
+    assert np.array_equal(cache.envelope_designs().partial_load.K, first.partial_load.K)

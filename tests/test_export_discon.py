@@ -13,6 +13,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from _sim_helpers import scheduled_lqr_controller
 
 from wtmrc import cli
 from wtmrc.control import avrswap
@@ -241,6 +242,11 @@ def test_unsupported_estimator_options_are_refused(mrc, options, match):
 def test_a_pi_baseline_is_refused():
     with pytest.raises(ExportError, match="MRC PDC controller"):
         exported_controller(build("pi"))
+
+
+def test_a_law_with_a_rule_schedule_is_refused():
+    with pytest.raises(ExportError, match="rule schedule"):
+        exported_controller(scheduled_lqr_controller())
 
 
 # --------------------------------------------------------------------------------------

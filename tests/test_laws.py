@@ -7,7 +7,7 @@ import pathlib
 
 import numpy as np
 import pytest
-from _sim_helpers import lqr_gains
+from _sim_helpers import lqr_gains, scheduled_lqr_controller
 
 import wtmrc
 from wtmrc.control import laws
@@ -62,6 +62,44 @@ def test_the_compiled_laws_are_the_python_laws(mrc, pi):
     s = next(_states(mrc.n_states, rng, (15.0,)))
     _same(laws.mrc_output(mrc.kernel_parameters.tolist(), s, w0, w1),
           K.COMPILED_LAWS["mrc_output"](mrc.kernel_parameters, np.array(s), w0, w1))
+
+
+@pytest.fixture(scope="module")
+def scheduled():
+    return scheduled_lqr_controller()
+
+
+def test_the_compiled_scheduled_law_is_the_python_law(scheduled):
+    rng = np.random.default_rng(2)
+    p = nrel5mw()
+    cp = scheduled.kernel_parameters
+    assert laws.mrc_schedule_offset(cp.tolist()) > 0
+    for s in _states(scheduled.n_states, rng, (5.0, 12.0, 12.5, 20.0)):
+        z = s[-1]
+        for name in ("mrc_command",):
+            _same(laws.mrc_command(cp.tolist(), s, z, p.omega_r_rated, p.T_g_rated),
+                  K.COMPILED_LAWS[name](cp, np.array(s), z, p.omega_r_rated, p.T_g_rated))
+        out_py, out_c = [0.0] * len(s), np.zeros(len(s))
+        laws.mrc_derivatives(cp.tolist(), s, z, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out_py)
+        K.COMPILED_LAWS["mrc_derivatives"](cp, np.array(s), z, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out_c)
+        _same(out_py, out_c)
+
+
+def test_a_rule_schedule_sets_the_references_and_stills_unused_integrators(scheduled, mrc):
+    p = nrel5mw()
+    cp = scheduled.kernel_parameters.tolist()
+    r0 = float(scheduled.rules[0])
+    # at the first rule its own references, capped by the operator's; without a schedule the operator's
+    assert laws.mrc_references(cp, r0, p.omega_r_rated, p.T_g_rated) == pytest.approx(
+        (0.8 * p.omega_r_rated, 0.6 * p.T_g_rated))
+    assert laws.mrc_references(cp, r0, 0.5 * p.omega_r_rated, p.T_g_rated)[0] == 0.5 * p.omega_r_rated
+    assert laws.mrc_references(mrc.kernel_parameters.tolist(), r0, 1.0, 2.0) == (1.0, 2.0)
+    assert laws.mrc_schedule_offset(mrc.kernel_parameters.tolist()) == -1
+    s = next(_states(scheduled.n_states, np.random.default_rng(3), (r0,)))
+    out = [0.0] * len(s)
+    laws.mrc_derivatives(cp, s, r0, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out)
+    l = scheduled.n_ref
+    assert out[5 + l] == 0.0 and out[4 + l] != 0.0
 
 
 def test_the_classes_run_the_laws(mrc):

@@ -32,14 +32,15 @@ def test_names_order_and_kinds():
     assert registry.names() == registry.names("mrc") + registry.names("pi") + registry.names("discon")
     assert registry.names("discon") == ("rosco",)
     assert registry.names("mrc") == ("mrc-2dof", "mrc-2dof-no-derating", "mrc-2dof-pl", "mrc-tracking-error",
-                                     "mrc-block-diagonal")
+                                     "mrc-block-diagonal", "mrc-envelope")
+    assert [n for n in registry.names() if registry.is_envelope(n)] == ["mrc-envelope"]
     assert registry.names("pi") == ("pi", "pi-cp", "pi-fl", "pi-rosco", "pi-rosco-exact")
 
 
 def test_unknown_names_are_refused():
     with pytest.raises(ValueError, match=r"unknown controller 'lqr'; known controllers: mrc-2dof, "):
         registry.check_controller_name("lqr")
-    with pytest.raises(ValueError, match=r"unknown controller 'pi'; known controllers: mrc-2dof, .*mrc-block-diagonal$"):
+    with pytest.raises(ValueError, match=r"unknown controller 'pi'; known controllers: mrc-2dof, .*mrc-block-diagonal, mrc-envelope$"):
         registry.check_controller_name("pi", "mrc")
     with pytest.raises(ValueError, match=r"unknown baseline 'mrc-2dof'; known baselines: pi, pi-cp"):
         registry.pi("mrc-2dof")

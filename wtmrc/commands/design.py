@@ -15,7 +15,9 @@ listed separately), ``d_region`` (``alpha_min``, ``alpha_max`` in 1/s,
 ``null`` for ``combined``), ``verified`` (bool), ``solver_status`` and
 ``solve_seconds``, and ``formulation``. ``combined`` also reports its ``analysis_lmi`` and its
 ``feedforward`` (per rule ``K_w`` for ``u += sum h_j K_w,j w``; zeros except for the
-tracking-error formulation). The top level also has ``controller`` and ``formulation``.
+tracking-error formulation). The top level also has ``controller`` and ``formulation``. For the
+controller over the whole region (``mrc-envelope``) the object also has ``partial_load``, the
+partial-load family (torque input, rules below rated), in the same form.
 ``--controller NAME`` chooses the controller (default mrc-2dof, the book's).
 A verified result is kept in the design cache (wtmrc.design) and loaded from it,
 verified again, by the next call with the same inputs; ``--no-cache`` solves afresh.
@@ -45,7 +47,8 @@ from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument, turbine_of
 from wtmrc.design.limits import LMI_SOLVERS, SolveBudget, check_lmi_solver
 from wtmrc.exceptions import SynthesisError, VerificationError
-from wtmrc.study.registry import DEFAULT_CONTROLLER, check_controller_name, designs, names
+from wtmrc.design.envelope import partial_load_design
+from wtmrc.study.registry import DEFAULT_CONTROLLER, check_controller_name, designs, is_envelope, names
 
 NAME = "design"
 
@@ -115,12 +118,21 @@ def run(args) -> int:
     except (SynthesisError, VerificationError) as exc:
         print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1
-    seconds = time.perf_counter() - t0
+    keys = ["omega_r", "torque", "combined"]
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
               "controller": args.controller, "formulation": comb.formulation}
-    for key in ("omega_r", "torque", "combined"):
+    if is_envelope(args.controller):  # the whole region: the partial-load family too
+        where = {} if turbine is None else {"turbine": turbine.params, "aero": turbine.aero()}
+        try:
+            report["partial_load"] = partial_load_design(solver=solver, budget=budget, **where).to_json()
+        except (SynthesisError, VerificationError) as exc:
+            print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
+            return 1
+        keys.insert(0, "partial_load")
+    seconds = time.perf_counter() - t0
+    for key in keys:
         print(_summary(key, report[key]["label"], report[key]))
-    ok = all(report[k]["verified"] for k in ("omega_r", "torque", "combined"))
+    ok = all(report[k]["verified"] for k in keys)
     print(f"all verified: {ok} ({seconds:.2f} s)")
     if out is not None:
         write_text(out, json.dumps(report, indent=1) + "\n")

@@ -45,7 +45,9 @@ def is_estimated(kind) -> bool:
 #: pitch, its optimal-mode constant ``c2``, derating on, the derating band (two).
 (MRC_L, MRC_ANTI_WINDUP, MRC_PARTIAL_LOAD, MRC_AW_INDEX, MRC_N_G, MRC_FINE_PITCH, MRC_C2, MRC_DERATE,
  MRC_BAND) = (0, 1, 2, 3, 5, 6, 7, 8, 9)
-#: Length of the MRC row's head; then ``A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2)`` and the PDC law.
+#: Length of the MRC row's head; then ``A_r (l*l), E_r (l*2), C_r (2*l), F_r (2*2)``, the PDC law and,
+#: for a law with a rule schedule (:class:`wtmrc.design.RuleSchedule`), the schedule block
+#: ``[N, w_omega (N), w_T (N), integrator_omega (N), integrator_T (N)]`` at the end of the row.
 MRC_HEAD = 11
 #: Offsets inside the PDC law's block (:meth:`wtmrc.design.pdc.PDCLaw.flat`): number of rules,
 #: length of ``x_bar``; the rules start at ``FLAT_HEADER``.
@@ -84,6 +86,37 @@ def mrc_law_offset(cp):
     return MRC_HEAD + l * l + 4 * l + 4
 
 
+def mrc_schedule_offset(cp):
+    """Offset of the rule schedule's block in the MRC row ``cp`` (after the PDC law), or -1 if it has none."""
+    o = mrc_law_offset(cp)
+    n = int(cp[o + LAW_N])
+    nb = int(cp[o + LAW_NB])
+    end = o + FLAT_HEADER + n * (1 + 2 * nb + 4 + nb + 2) + 2
+    if len(cp) > end:
+        return end
+    return -1
+
+
+def _schedule_blend(cp, q, block, z):
+    """The schedule's ``block``-th per-rule column blended with the memberships at the premise ``z``."""
+    n = int(cp[q])
+    o = mrc_law_offset(cp)
+    k, f = segment(cp[o + FLAT_HEADER:o + FLAT_HEADER + n], z)
+    c = q + 1 + block * n
+    if f == 0.0:
+        return cp[c + k]
+    return (1.0 - f) * cp[c + k] + f * cp[c + k + 1]
+
+
+def mrc_references(cp, z, w0, w1):
+    """The references the law follows: the operator's ``(w0, w1)``, or with a rule schedule the rules'
+    references blended at the premise ``z``, each capped by the operator's."""
+    q = mrc_schedule_offset(cp)
+    if q < 0:
+        return w0, w1
+    return min(_schedule_blend(cp, q, 0, z), w0), min(_schedule_blend(cp, q, 1, z), w1)
+
+
 def _partial_load_limit(cp, beta, omega_g, w0, w1):
     """The region-2 / 2.5 torque if the partial-load fallback is active, else ``inf``.
 
@@ -109,6 +142,7 @@ def mrc_torque_reference(cp, omega_g, w0, w1):
 
 def mrc_command(cp, s, z, w0, w1):
     """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
+    w0, w1 = mrc_references(cp, z, w0, w1)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     o = mrc_law_offset(cp)
     n = int(cp[o + LAW_N])
@@ -134,7 +168,9 @@ def mrc_output(cp, s, w0, w1):
 
 
 def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
-    """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's stops)."""
+    """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's
+    stops; with a rule schedule each integrator weighted by the rules that use it)."""
+    w0, w1 = mrc_references(cp, z, w0, w1)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     l = int(cp[MRC_L])
     oa = MRC_HEAD
@@ -147,6 +183,10 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     y0, y1 = mrc_output(cp, s, w0, w1)
     e0 = y0 - s[0]
     e1 = y1 - s[3]
+    q = mrc_schedule_offset(cp)
+    if q >= 0:
+        e0 = e0 * _schedule_blend(cp, q, 2, z)
+        e1 = e1 * _schedule_blend(cp, q, 3, z)
     if cp[MRC_PARTIAL_LOAD] != 0.0:
         lim = _partial_load_limit(cp, uc0, s[1], w0, w1)
         if uc1 >= lim and e1 > 0.0:
@@ -239,5 +279,6 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 #: The laws the kernel compiles (in this order; each may call the ones before it).
-LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
+LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "_schedule_blend", "mrc_references",
+                 "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                  "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives")

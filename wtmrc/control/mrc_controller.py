@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_finite, check_increasing
-from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_torque_reference
+from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_references, mrc_torque_reference
 from wtmrc.control.partial_load import DERATING_BAND
 from wtmrc.control.protocol import FlatLawController
 from wtmrc.design.mrc import ReferenceModel
@@ -24,6 +24,21 @@ def _as_float_list(name: str, value, length: int) -> list[float]:
     if not all(math.isfinite(a) for a in out):
         raise ValueError(f"{name} must contain only finite numbers, got {out}")
     return out
+
+
+def _scheduled_law(rules, K, K_w, reference, schedule, params) -> PDCLaw:
+    """The PDC law of a rule schedule: each rule's offsets at its own operating point and references.
+
+    ``x_bar_0,i = [x_0,i, x_r,ss(w_i), 0]``; the feedforward acts relative to the rated references
+    ``w_0`` (the law's one ``w0``), so each rule's input offset absorbs ``K_w,i (w_0 - w_i)``: at
+    the rule, ``u = u_0,i + K_w,i (w - w_i) - K_i (x_bar - x_bar_0,i)``.
+    """
+    w_rated = np.array([params.omega_r_rated, params.T_g_rated])
+    W = np.asarray(schedule.references, dtype=float)
+    xr_ss = -np.linalg.solve(reference.A_r, reference.E_r @ W.T).T
+    x_bar0 = np.concatenate([np.asarray(schedule.x0, dtype=float), xr_ss, np.zeros((W.shape[0], 2))], axis=1)
+    u0 = np.asarray(schedule.u0, dtype=float) - np.einsum("nij,nj->ni", K_w, W - w_rated)
+    return PDCLaw(rules, K, K_w=K_w, x_bar0=x_bar0, u0=u0, w0=w_rated)
 
 
 class MRCPDCController(FlatLawController):
@@ -158,7 +173,16 @@ class MRCPDCController(FlatLawController):
         if turbine_aero is None and (coordinates == "deviation" or self.partial_load or self.derate):
 
             turbine_aero = default_aerodynamics(nrel5mw())
-        if coordinates == "deviation":
+        self.schedule = getattr(mrc, "schedule", None)
+        if self.schedule is not None:
+            if coordinates != "deviation" or self.partial_load or self.derate:
+                raise ValueError("a controller with a rule schedule runs in deviation coordinates on its own rules: "
+                                 f"coordinates must be 'deviation' (got {coordinates!r}), partial_load and derate "
+                                 f"False (got {self.partial_load}, {self.derate})")
+            if turbine_aero is None:
+                turbine_aero = default_aerodynamics(nrel5mw())
+            self.law = _scheduled_law(rules, K, K_w, ref, self.schedule, turbine_aero.params)
+        elif coordinates == "deviation":
             ops = rule_operating_points(turbine_aero, rules.tolist())
             self.law = PDCLaw.deviation(rules, K, ref, ops, turbine_aero.params, K_w=K_w)
         else:
@@ -170,13 +194,17 @@ class MRCPDCController(FlatLawController):
             fallback = [p_pl.n_G, p_pl.beta_min + math.radians(1.0),
                         optimal_mode_constant(p_pl, turbine_aero) * p_pl.omega_g_rated**2 / p_pl.T_g_rated]
         # which integrator drives which input (for the anti-windup option)
-        KI = np.abs(K[:, :, self.N_PLANT + l:]).sum(axis=0)
+        # (with a rule schedule, over the rules that use both integrators)
+        both = slice(None) if self.schedule is None else np.all(self.schedule.integrators == 1.0, axis=1)
+        KI = np.abs(K[both, :, self.N_PLANT + l:]).sum(axis=0)
         self._aw_index = [int(np.argmax(KI[k])) for k in range(2)]
 
         head = [float(l), float(self.anti_windup), float(self.partial_load), *map(float, self._aw_index), *fallback,
                 float(self.derate), *map(float, DERATING_BAND)]
-        self.kernel_parameters = np.concatenate(
-            [head, ref.A_r.ravel(), ref.E_r.ravel(), ref.C_r.ravel(), ref.F_r.ravel(), self.law.flat()])
+        blocks = [head, ref.A_r.ravel(), ref.E_r.ravel(), ref.C_r.ravel(), ref.F_r.ravel(), self.law.flat()]
+        if self.schedule is not None:  # laws.MRC_HEAD's schedule block
+            blocks += [[float(rules.size)], self.schedule.references.T.ravel(), self.schedule.integrators.T.ravel()]
+        self.kernel_parameters = np.concatenate(blocks)
         self._cp = self.kernel_parameters.tolist()
 
     #: Kind of compiled kernel that runs this controller (:mod:`wtmrc.sim.kernel`).
@@ -202,8 +230,9 @@ class MRCPDCController(FlatLawController):
         x0 = np.asarray(_as_float_list("x_plant0", x_plant0, 4))
         u0 = np.asarray(_as_float_list("u0", u0, 2))
         w0 = _as_float_list("refs0", refs0, 2)
-        w0 = np.array([w0[0], mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
         z0 = check_finite("z0", z0)
+        w0 = mrc_references(self._cp, z0, w0[0], w0[1])
+        w0 = np.array([w0[0], mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)
         n, l = self.N_PLANT, self.n_ref
@@ -215,12 +244,17 @@ class MRCPDCController(FlatLawController):
         u_off = u_off + np.tensordot(h, law.K_w, axes=1) @ (w0 - law.w0)
         # u0 = u_off - Kb (x_bar - x_bar_off), solved for the integrator part of x_bar
         rhs = (u_off - u0) - Kb[:, :n] @ (x0 - xb_off[:n]) - Kb[:, n:n + l] @ (xr0 - xb_off[n:n + l])
-        if abs(np.linalg.det(KbI)) < 1e-12 * max(1.0, np.abs(KbI).max()) ** 2:
-            raise ValueError(
-                f"the integral gain at z0 = {z0:g} m/s is singular, K_I = {(-KbI).tolist()}: "
-                "no integrator state gives a bumpless start"
-            )
-        xI0 = np.linalg.solve(KbI, rhs) + xb_off[n + l:]
+        if abs(np.linalg.det(KbI)) >= 1e-12 * max(1.0, np.abs(KbI).max()) ** 2:
+            xI = np.linalg.solve(KbI, rhs)
+        else:
+            # an integrator no rule at z0 uses (a rule schedule's partial load) starts at zero
+            xI = np.linalg.lstsq(KbI, rhs, rcond=None)[0] if self.schedule is not None else None
+            if xI is None or np.abs(KbI @ xI - rhs).max() > 1e-9 * max(1.0, np.abs(rhs).max()):
+                raise ValueError(
+                    f"the integral gain at z0 = {z0:g} m/s is singular, K_I = {(-KbI).tolist()}: "
+                    "no integrator state gives a bumpless start"
+                )
+        xI0 = xI + xb_off[n + l:]
         return xr0.tolist() + xI0.tolist()
 
     # command and derivatives (FlatLawController) run the laws of wtmrc.control.laws as Python:

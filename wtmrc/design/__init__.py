@@ -34,7 +34,8 @@ _EXPORTS = {
         "torque_row_design", "design_problem", "per_unit_scaling", "rotor_speed_design", "smallest_gamma",
         "summary_rows", "torque_design", "tracking_eigenvalue_spread",
     ),
-    "controller": ("COMBINED_STATE_NAMES", "MRCController", "mrc_controller", "paper_form"),
+    "controller": ("COMBINED_STATE_NAMES", "MRCController", "RuleSchedule", "envelope_controller", "mrc_controller",
+                   "paper_form"),
     "assembly": ("formulation_designs",),
     "envelope": (
         "ENVELOPE_RULES", "EnvelopeDesigns", "envelope_designs", "family_rows", "input_authority",

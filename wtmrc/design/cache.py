@@ -323,3 +323,32 @@ def controller_designs(formulation: str, *, turbine=None, solver: str = "CLARABE
     return _cached("designs", formulation, formulation, turbine, solver,
                    lambda: assembly.formulation_designs(formulation, turbine=turbine, solver=solver, budget=budget),
                    lambda v: _check_designs(v, designs))
+
+
+def _check_envelope(value, designs, envelope):
+    """``value`` if it is an :class:`~wtmrc.design.envelope.EnvelopeDesigns` whose every check passes again, else ``None``.
+
+    ``designs``, ``envelope``: the modules of the design classes.
+    """
+    if not isinstance(value, envelope.EnvelopeDesigns) or not isinstance(value.partial_load, designs.Design):
+        return None
+    p = value.partial_load
+    if not (p.verification.passed and verify(p.aug, p.gains).passed):
+        return None
+    if _check_designs((value.rotor, value.torque, value.full_load), designs) is None:
+        return None
+    return value
+
+
+def envelope_designs(*, turbine=None, solver: str = "CLARABEL", budget=None):
+    """:func:`wtmrc.design.envelope.envelope_designs` (both families of the whole region), from the cache when it
+    holds them verified; the full-load designs through :func:`controller_designs`."""
+    # layers: the synthesis only for designs; a controller read from the cache needs none of it (start-up)
+    from wtmrc.design import designs, envelope
+
+    def compute():
+        full = controller_designs("tracking-error", turbine=turbine, solver=solver, budget=budget)
+        return envelope.envelope_designs(turbine=turbine, solver=solver, budget=budget, full_load=full)
+
+    return _cached("envelope", "whole-region", "tracking-error", turbine, solver, compute,
+                   lambda v: _check_envelope(v, designs, envelope))

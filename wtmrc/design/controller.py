@@ -25,8 +25,9 @@ from wtmrc.design.mrc import (
 )
 from wtmrc.design.pdc import PDCLaw
 from wtmrc.plant.memberships import rule_index
+from wtmrc.plant.models import rule_operating_points
 
-__all__ = ["COMBINED_STATE_NAMES", "MRCController", "mrc_controller", "paper_form"]
+__all__ = ["COMBINED_STATE_NAMES", "MRCController", "RuleSchedule", "envelope_controller", "mrc_controller", "paper_form"]
 
 #: State order of the combined controller ``K_MT`` (and of :class:`MRCController`).
 COMBINED_STATE_NAMES = (
@@ -58,6 +59,57 @@ def paper_form(aug: AugmentedTS, K_c, formulation: str, K_rotor=None, K_torque=N
     K[:, 0, 4] = K_rotor[:, 0, 1]       # k_xr,omega on omega_r_ref
     K[:, 1, 5] = K_torque[:, 1, 5]      # k_xr,T_g on T_g_ref
     return K, np.zeros((N, 2, 2)), None
+
+
+@dataclass(frozen=True, eq=False)
+class RuleSchedule:
+    """Per-rule operating points, references and integrators of a law over rules of different kinds.
+
+    A controller whose rules are not all full-load rules at rated references (the whole
+    region's: partial-load rules below rated, full-load ones above) carries, per rule ``i``:
+
+    Attributes
+    ----------
+    x0 : (N, 4) ndarray
+        The plant's operating point (``omega_r, omega_g, delta_theta, T_g``, SI).
+    u0 : (N, 2) ndarray
+        The inputs there (``beta, T_g_d``).
+    references : (N, 2) ndarray
+        The references ``w_i = (omega_r, T_g)`` the rule is designed for (the operating point's
+        rotor speed and torque below rated, rated above). The law blends them with the memberships
+        into the reference it follows, capped by the operator's references.
+    integrators : (N, 2) ndarray
+        1 where the rule's gains use the integrator ``x_I_omega`` / ``x_I_T``, else 0. The law
+        blends them too and integrates each tracking error only by that weight, so that an
+        integrator no active rule feeds back stands still instead of drifting.
+
+    Raises
+    ------
+    ValueError
+        On shapes that do not fit, entries that are not finite or integrator weights other than 0 and 1.
+    """
+
+    x0: np.ndarray
+    u0: np.ndarray
+    references: np.ndarray
+    integrators: np.ndarray
+
+    def __post_init__(self):
+        n = np.shape(self.x0)[0] if np.ndim(self.x0) == 2 else -1
+        for name, cols in (("x0", 4), ("u0", 2), ("references", 2), ("integrators", 2)):
+            arr = np.array(getattr(self, name), dtype=float)
+            if arr.shape != (n, cols):
+                raise ValueError(f"{name} must have shape (N, {cols}) with N the rows of x0, got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} must contain only finite numbers")
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        if not np.all((self.integrators == 0.0) | (self.integrators == 1.0)):
+            raise ValueError(f"integrators must be 0 or 1, got {self.integrators.tolist()}")
+
+    @property
+    def n_rules(self) -> int:
+        return int(self.x0.shape[0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,6 +151,9 @@ class MRCController:
     derate : bool
         The simulation default of the partial-load torque-reference derating
         (:func:`wtmrc.control.derated_torque_reference`; on for ``mrc-2dof``).
+    schedule : RuleSchedule or None
+        Per-rule operating points, references and integrators (the whole region's controller);
+        ``None``: every rule a full-load rule at rated references, operating points from ``aero``.
     aero : Aerodynamics or None
         The turbine and table the design linearised (:class:`wtmrc.plant.Aerodynamics`):
         :class:`wtmrc.control.MRCPDCController` takes the rules' operating points and the
@@ -136,6 +191,7 @@ class MRCController:
     partial_load: bool = False
     derate: bool = False
     aero: object = None
+    schedule: RuleSchedule | None = None
 
     def __post_init__(self):
         rules = np.array(self.rules, dtype=float)
@@ -147,6 +203,12 @@ class MRCController:
         K_w = np.zeros((rules.size, 2, 2)) if self.K_w is None else np.array(self.K_w, dtype=float)
         if K_w.shape != (rules.size, 2, 2):
             raise ValueError(f"K_w must have shape ({rules.size}, 2, 2), got {K_w.shape}")
+        if self.schedule is not None:
+            if not isinstance(self.schedule, RuleSchedule) or self.schedule.n_rules != rules.size:
+                raise ValueError(f"schedule must be a RuleSchedule of {rules.size} rules, got {self.schedule!r}")
+            if self.partial_load or self.derate:
+                raise ValueError("a controller with a rule schedule runs below rated by its own rules: "
+                                 "partial_load and derate must be False")
         for arr in (rules, K, K_w):
             arr.flags.writeable = False
         object.__setattr__(self, "rules", rules)
@@ -203,6 +265,9 @@ class MRCController:
         are not part of the controllable part, so the closed-loop stability
         certificate does not depend on them (the H-infinity bound does).
         """
+        if self.schedule is not None:
+            raise ValueError(f"{self.name or 'this controller'}: a controller with a rule schedule keeps the reference "
+                             "model its rules were designed for")
         t_w, t_t = self.time_constants
         t_w = t_w if tau_omega_r is None else check_positive("tau_omega_r", tau_omega_r)
         t_t = t_t if tau_T_g is None else check_positive("tau_T_g", tau_T_g)
@@ -250,3 +315,75 @@ def mrc_controller(designs, *, name: str, two_dof: bool = False, anti_windup: bo
         name=name,
         K_c=comb.K_c, plant=(np.array(ts.A), np.array(ts.B), np.array(ts.C)),
     )
+
+
+def _partial_load_rows(partial):
+    """``(K, K_w)`` of the partial-load family in the combined controller's layout (2 inputs, 8 states).
+
+    The family's gains on ``[omega_r, omega_g, delta_theta, T_g, omega_r_ref, x_I_omega]`` become the
+    torque row; the pitch row, the torque reference and its integrator get zeros (the pitch stays
+    at its operating point, fine pitch).
+    """
+    aug = partial.aug
+    n = aug.n_plant
+    K_c = np.concatenate([partial.K[:, :, :n], partial.K[:, :, n + aug.n_reference:]], axis=2)
+    K_bar, K_w1 = tracking_gains(aug, tracking_solution(aug), K_c)
+    if not np.allclose(K_bar, partial.K, rtol=1e-9, atol=1e-9 * np.abs(partial.K).max()):
+        raise ValueError("the partial-load design's gains are not of the tracking-error form")
+    N = partial.K.shape[0]
+    cols = [COMBINED_STATE_NAMES.index(s) for s in ("omega_r", "omega_g", "delta_theta", "T_g", "omega_r_ref",
+                                                     "x_I_omega")]
+    K = np.zeros((N, 2, len(COMBINED_STATE_NAMES)))
+    K[:, 1, cols] = partial.K[:, 0, :]
+    K_w = np.zeros((N, 2, 2))
+    K_w[:, 1, 0] = K_w1[:, 0, 0]
+    return K, K_w
+
+
+def envelope_controller(designs, *, name: str = "mrc-envelope") -> MRCController:
+    """One controller over the whole region: the two families as one PDC law with a rule schedule.
+
+    The rules are the partial-load family's (cut-in to rated wind) followed by the full-load
+    family's (12 to 25 m/s); between the last of one and the first of the other the memberships
+    blend the two. Each rule carries its operating point and references
+    (:class:`~wtmrc.design.RuleSchedule`): below rated the strategy's steady state, its rotor speed
+    as the speed reference and its torque as the torque reference; above rated the paper's rated
+    references. The law follows the rules' references blended at the premise, capped by the
+    operator's (rated unless a scenario lowers them), with the model-matching feedforward and
+    anti-windup of ``mrc-2dof`` and no derating: below rated the torque moves the rotor speed, the
+    pitch rests at fine and the torque integrator stands still.
+
+    ``designs`` is a :class:`wtmrc.design.envelope.EnvelopeDesigns` (the partial-load design, the
+    full-load rotor-speed and torque designs and their ``K_MT``). ``verified`` says that each family
+    passed its own checks; no certificate covers the blend between them
+    (:mod:`wtmrc.design.envelope`). Like the rest of this module it solves no LMI.
+    """
+    partial, full = designs.partial_load, designs.full_load
+    K_p, K_w_p = _partial_load_rows(partial)
+    aero = designs.torque.ts.model.aero
+    params = aero.params
+    ops_p = partial.ts.operating_points
+    x0_p = np.asarray(partial.ts.x0, dtype=float)
+    u0_p = np.array([[op.pitch, op.generator_torque] for op in ops_p])
+    w_p = np.array([[op.rotor_speed, op.generator_torque] for op in ops_p])
+    ops_f = rule_operating_points(aero, full.rules.tolist())
+    x0_f = np.array([np.asarray(x, dtype=float) for x, _ in ops_f])
+    u0_f = np.array([np.asarray(u, dtype=float) for _, u in ops_f])
+    w_f = np.tile([params.omega_r_rated, params.T_g_rated], (full.rules.size, 1))
+    rules = np.concatenate([partial.ts.rules, full.rules])
+    schedule = RuleSchedule(
+        x0=np.concatenate([x0_p, x0_f]), u0=np.concatenate([u0_p, u0_f]), references=np.concatenate([w_p, w_f]),
+        integrators=np.concatenate([np.tile([1.0, 0.0], (rules.size - full.rules.size, 1)),
+                                    np.ones((full.rules.size, 2))]))
+    verified = bool(partial.verification.passed and designs.rotor.verification.passed
+                    and designs.torque.verification.passed and full.verified)
+    notes = (f"{name}: the partial-load family (torque input, {partial.ts.rules.size} rules from "
+             f"{partial.ts.rules[0]:.2f} to {partial.ts.rules[-1]:.2f} m/s, gamma {partial.gamma:g}) and the "
+             f"full-load K_MT ({full.rules.size} rules, gamma rotor speed {designs.rotor.gamma:g}, torque "
+             f"{designs.torque.gamma:g}) in one PDC law with a rule schedule; each family verified alone, "
+             "the blend between them not certified.")
+    return MRCController(
+        rules=rules, K=np.concatenate([K_p, full.K]), reference=full.aug.reference,
+        K_w=np.concatenate([K_w_p, full.K_w]), formulation="tracking-error", two_dof=True, anti_windup=True,
+        name=name, verified=verified, notes=notes, aero=aero, schedule=schedule,
+        gammas={"partial_load": partial.gamma, "omega_r": designs.rotor.gamma, "torque": designs.torque.gamma})

@@ -21,6 +21,7 @@ Each family is certified by its own Lyapunov matrix over its own rules
 (:func:`wtmrc.design.verify`). No certificate covers the passage between them at rated wind:
 their tracking errors live in different state spaces (one integrator below rated, two above).
 That is the weakest statement that holds, and :func:`family_rows` says it for each family.
+:func:`wtmrc.design.envelope_controller` puts both families into one law (``mrc-envelope``).
 """
 
 from __future__ import annotations
@@ -184,8 +185,11 @@ class EnvelopeDesigns:
 
 
 def envelope_designs(*, turbine=None, n_rules: int = ENVELOPE_RULES, solver: str = "CLARABEL",
-                     budget=None) -> EnvelopeDesigns:
+                     budget=None, full_load=None) -> EnvelopeDesigns:
     """Both families for a turbine (:class:`wtmrc.plant.Turbine`, default the NREL 5 MW and Table I).
+
+    ``full_load``, if given, is the ``(rotor, torque, combined)`` of
+    :func:`wtmrc.design.formulation_designs` (tracking-error) for that turbine, already solved.
 
     Raises
     ------
@@ -196,7 +200,11 @@ def envelope_designs(*, turbine=None, n_rules: int = ENVELOPE_RULES, solver: str
     t0 = time.perf_counter()
     where = {} if turbine is None else {"turbine": turbine.params, "aero": turbine.aero()}
     partial = partial_load_design(n_rules=n, solver=solver, budget=budget, **where)
-    rotor, torque, combined = formulation_designs("tracking-error", turbine=turbine, solver=solver, budget=budget)
+    if full_load is None:
+        full_load = formulation_designs("tracking-error", turbine=turbine, solver=solver, budget=budget)
+    rotor, torque, combined = full_load
+    if combined.formulation != "tracking-error":
+        raise ValueError(f"full_load must be of the tracking-error formulation, got {combined.formulation!r}")
     return EnvelopeDesigns(partial_load=partial, rotor=rotor, torque=torque, full_load=combined,
                            seconds=time.perf_counter() - t0)
 

@@ -147,7 +147,7 @@ def exported_controller(controller, *, sensors=None, params=None, aero=None) -> 
     ------
     wtmrc.exceptions.ExportError
         For anything the C port does not run: another controller (a PI
-        baseline, a subclass that may change the law), another wind estimator
+        baseline, a subclass that may change the law, a law with a rule schedule), another wind estimator
         than the drive-train observer's own wind state, monitors, or a speed filter.
     """
     if isinstance(controller, EstimatedMeasurements):
@@ -162,6 +162,9 @@ def exported_controller(controller, *, sensors=None, params=None, aero=None) -> 
     if type(inner) is not MRCPDCController:
         raise ExportError(f"the DISCON export runs the MRC PDC controller (MRCPDCController) only; the estimated "
                           f"measurements wrap {type(inner).__name__}")
+    if inner.schedule is not None:
+        raise ExportError("the DISCON export runs full-load MRC laws only; this controller has a rule schedule "
+                          "(the whole region's references and integrators per rule), which the C port does not read")
     if not wrapper.joint or wrapper.observer is None:
         raise ExportError("the DISCON export runs the drive-train observer with its own wind state "
                           "(wind_estimator='observer') only")

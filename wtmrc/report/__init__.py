@@ -33,7 +33,7 @@ _EXPORTS = {
     "production": (
         "PRODUCTION_CONTROLLERS", "PRODUCTION_SEEDS", "PRODUCTION_WINDOW", "PRODUCTION_T_START",
         "PRODUCTION_WIND_FIELD", "ProductionRun", "ProductionStudy", "production_study", "production_rows",
-        "production_curve_rows", "production_figure",
+        "production_curve_rows", "production_figure", "REGION_THREE_METRICS", "region_three_rows",
     ),
     "openfast_comparison": (
         "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIELD_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",

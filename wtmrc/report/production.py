@@ -1,9 +1,9 @@
-"""The production study: the PI baseline and NREL's ROSCO from partial to full load, and their power curves.
+"""The production study: the PI baseline, NREL's ROSCO and the whole region's MRC, and their power curves.
 
-Both controllers run the ``production`` scenario (:func:`wtmrc.study.production`: turbulent IEC
+The controllers run the ``production`` scenario (:func:`wtmrc.study.production`: turbulent IEC
 wind at rated references, the plant starting in the operating strategy's steady state) at the
 mean wind speeds of :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS` for a few seeds, the same
-wind for both (a paired comparison). Each run is reduced at once to what the tables need: its mean
+wind for each (a paired comparison). Each run is reduced at once to what the tables need: its mean
 electrical power after ``t_start`` and its ``window``-s means of wind speed and power (the power
 curve by bins, :mod:`wtmrc.study.power_curve`; shorter windows than IEC 61400-12-1's 10 minutes).
 
@@ -50,10 +50,16 @@ __all__ = [
     "production_rows",
     "production_curve_rows",
     "production_figure",
+    "REGION_THREE_METRICS",
+    "region_three_rows",
 ]
 
-#: The controllers of the study: the package's gain-scheduled PI (the NREL torque law below rated) and ROSCO.
-PRODUCTION_CONTROLLERS = ("pi", "rosco")
+#: The controllers of the study: the package's gain-scheduled PI (the NREL torque law below rated), ROSCO and
+#: the TS model-reference controller over the whole region.
+PRODUCTION_CONTROLLERS = ("pi", "rosco", "mrc-envelope")
+#: The metrics of the full-load comparison of the whole region's controller with ``mrc-2dof``
+#: (:func:`region_three_rows`): rotor-speed tracking, torque tracking, power fluctuation.
+REGION_THREE_METRICS = ("rotor_speed_rms_error", "generator_torque_rms_error", "electrical_power_std")
 #: Seeds per mean wind speed (1 .. 12: 216 runs of 600 s, 45 to 90 s on two shared cores).
 PRODUCTION_SEEDS = 12
 #: Averaging window of the power curve by bins, s (IEC 61400-12-1: 600 s).
@@ -259,3 +265,8 @@ def production_figure(study: ProductionStudy):
     """The binned power curve of every controller of ``study`` against the static curve (a figure)."""
     return plot_power_curves(study.static, {c: study.power_curve(c) for c in study.controllers},
                              window=study.window)
+
+
+def region_three_rows(result, a: str = "mrc-envelope", b: str = "mrc-2dof", metrics=REGION_THREE_METRICS) -> list[dict]:
+    """The paired comparison of ``a`` and ``b`` (:meth:`wtmrc.study.MonteCarloResult.comparison`) on ``metrics``."""
+    return [r for r in result.comparison(a, b) if r["key"] in metrics]

@@ -74,7 +74,7 @@ from wtmrc.sim.inputs import References
 from wtmrc.sim.openfast import OpenFASTResult, find_openfast, run_case, turbsim_box
 from wtmrc.sim.openfast_case import CaseController
 from wtmrc.sim.openfast_shim import torque_removal
-from wtmrc.study.registry import build, check_controller_name, names
+from wtmrc.study.registry import build, check_controller_name, is_envelope, names
 from wtmrc.study.scenarios import (
     DEFAULT_SEED,
     FRT_FAULT_DURATION,
@@ -143,10 +143,13 @@ def check_combination(scenario: str, controller: str) -> None:
                              "torque-reference input: run ROSCO on frt-remove-torque (the grid removes the torque)")
         return
     check_controller_name(controller, "mrc")
+    if is_envelope(controller):
+        raise ValueError(f"controller {controller!r} runs on the package's own plant only: the exported DISCON "
+                         "library does not carry its rule schedule")
 
 
 def _controllers() -> tuple:
-    return ("rosco", *names("mrc"))
+    return ("rosco", *(n for n in names("mrc") if not is_envelope(n)))
 
 
 #: The controllers :func:`openfast_run` knows: ``rosco`` and the registry's MRC names.

@@ -49,7 +49,7 @@ from wtmrc.control.pi import PIBaseline
 from wtmrc.control.pi_tuning import tune_pitch_pi
 from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER
 from wtmrc.design import cache
-from wtmrc.design.controller import mrc_controller
+from wtmrc.design.controller import envelope_controller, mrc_controller
 from wtmrc.design.specs import FORMULATIONS
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine, to_toml
@@ -67,6 +67,7 @@ __all__ = [
     "designs",
     "gains",
     "is_discon",
+    "is_envelope",
     "mrc",
     "names",
     "pi",
@@ -99,7 +100,8 @@ class ControllerEntry:
         None for a PI baseline.
     options : dict
         MRC: keywords of :func:`wtmrc.design.mrc_controller` (``two_dof``,
-        ``anti_windup``, ``partial_load``, ``derate``); PI: keywords of
+        ``anti_windup``, ``partial_load``, ``derate``), or ``envelope=True`` for the whole region's
+        controller (:func:`wtmrc.design.envelope.envelope_controller`); PI: keywords of
         :class:`wtmrc.control.PIBaseline`; DISCON: keywords of
         :class:`wtmrc.control.discon.DisconController` (``settings``).
     tuning : dict
@@ -174,6 +176,12 @@ CONTROLLERS = {e.name: e for e in (
         "the first reproduction: X = blkdiag(X_c, X_r), Table I as printed, the paper's law, "
         "no anti-windup",
         "block-diagonal"),
+    ControllerEntry(
+        "mrc-envelope", "mrc",
+        "one TS model-reference controller from cut-in to cut-out: below rated the partial-load family "
+        "(torque input, pitch at fine, the optimal-tip-speed-ratio speed of the premise as reference), "
+        "above rated mrc-2dof's gains, blended at rated; no derating",
+        "tracking-error", {**_TWO_DOF, "envelope": True}),
     ControllerEntry(
         "pi", "pi",
         "gain-scheduled PI (ROSCO's pole placement per point on the constant-torque plant, 0.6 rad/s, "
@@ -284,7 +292,9 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
         The cvxpy solver.
     designs : callable, optional
         Returns the ``(rotor, torque, combined)`` of the name's formulation for this turbine,
-        called only when the controller must be computed; default: solved here.
+        called only when the controller must be computed; default: solved here. The whole
+        region's controller (``mrc-envelope``) takes both its families from the design cache
+        (:func:`wtmrc.design.cache.envelope_designs`) instead.
 
     Raises
     ------
@@ -300,11 +310,14 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
         where = f"cached afterwards in {cache.cache_dir()}" if cache.enabled() else "the design cache is off"
         _LOG.info("designing the controller %s%s (LMI synthesis, a few seconds; %s)", entry.name,
                   "" if t is None else f" for {t.name}", where)
+        options = dict(entry.options)
+        if options.pop("envelope", False):  # both families of the whole region, through their own cache entry
+            return envelope_controller(cache.envelope_designs(turbine=t, solver=solver), name=entry.name)
         solved = _solve(entry.formulation, t, solver) if designs is None else designs()
         if solved[2].formulation != entry.formulation:
             raise ValueError(f"designs are of the {solved[2].formulation!r} formulation; {entry.name!r} needs "
                              f"{entry.formulation!r}")
-        return mrc_controller(solved, name=entry.name, **entry.options)
+        return mrc_controller(solved, name=entry.name, **options)
 
     return cache.controller(entry.name, entry.formulation, compute, turbine=t, solver=solver)
 
@@ -385,6 +398,12 @@ def discon(name: str, *, turbine=None, params=None) -> DisconController:
                          f"which {name!r} needs")
     return DisconController(rosco_library(), t.discon, params=p, interval=interval, performance_table=t.table,
                             name=name, **entry.options)
+
+
+def is_envelope(name: str) -> bool:
+    """Whether the controller name ``name`` (checked) is an MRC controller over the whole operating region."""
+    name = check_controller_name(name)
+    return not name.startswith(DISCON_SPEC) and bool(CONTROLLERS[name].options.get("envelope", False))
 
 
 def is_discon(name: str) -> bool:

@@ -364,7 +364,7 @@ def gust_wind(wind_speed: float = 16.0, *, duration: float = 30.0, t_start: floa
 PRODUCTION_SPEEDS = (4.0, 6.0, 8.0, 10.0, 11.4, 12.0, 14.0, 18.0, 22.0)
 
 #: The controller names of :data:`wtmrc.study.registry.CONTROLLERS` that run below rated in ``production``.
-_BELOW_RATED_HINT = "pi, pi-cp, pi-rosco, pi-rosco-exact or rosco"
+_BELOW_RATED_HINT = "mrc-envelope, pi, pi-cp, pi-rosco, pi-rosco-exact or rosco"
 
 
 def _runs_below_rated(controller) -> tuple[bool, str]:
@@ -381,11 +381,13 @@ def _runs_below_rated(controller) -> tuple[bool, str]:
         entry = CONTROLLERS[name]
         if entry.kind == "pi":
             return entry.options.get("partial_load", True) is not False, repr(name)
-        return False, repr(name)
+        return bool(entry.options.get("envelope", False)), repr(name)
     if isinstance(controller, PIBaseline):
         return controller.partial_load is not False, "PIBaseline(partial_load=False)"
     inner = getattr(controller, "controller", controller)  # a controller on estimated measurements
     mrc = getattr(controller, "mrc", None)
+    if any(getattr(c, "schedule", None) is not None for c in (controller, inner, mrc, getattr(inner, "mrc", None))):
+        return True, type(controller).__name__  # rules over the whole region (a rule schedule)
     if getattr(controller, "rules", None) is not None or getattr(mrc, "rules", None) is not None or (
             inner is not controller and getattr(inner, "rules", None) is not None):
         return False, type(controller).__name__
