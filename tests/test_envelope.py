@@ -220,3 +220,59 @@ def test_the_envelopes_designs_are_cached_and_verified_again(tmp_path, monkeypat
     for path in tmp_path.glob("envelope-*.pickle"):
         path.write_bytes(path.read_bytes()[:-10])
     assert np.array_equal(cache.envelope_designs().partial_load.K, first.partial_load.K)
+
+
+def test_production_campaigns_on_estimated_measurements_refuse_the_pi_baselines_only():
+    from wtmrc.study.montecarlo import CampaignOptions
+
+    with pytest.raises(ValueError, match=r"not defined for the PI baselines in the production scenario \(pi:"):
+        CampaignOptions(seeds=2, controllers=("mrc-envelope", "pi"), scenario="production", measurements="estimated")
+    opts = CampaignOptions(seeds=2, controllers=("mrc-envelope", "rosco"), scenario="production",
+                           measurements="estimated", wind_speeds=(8.0,))
+    assert opts.controllers == ("mrc-envelope", "rosco")
+
+
+def test_ramp_wind_rises_holds_and_falls_back():
+    from wtmrc.plant.wind import ramp_wind
+
+    w = ramp_wind(4.0, 24.0, 890.0, 30.0)
+    assert w(0.0) == w(30.0) == 4.0 and w(430.0) == w(460.0) == 24.0 and w(860.0) == w(890.0) == 4.0
+    assert w(230.0) == pytest.approx(14.0) and w(660.0) == pytest.approx(14.0)
+    with pytest.raises(ValueError, match="high must exceed low = 4 m/s, got 3"):
+        ramp_wind(4.0, 3.0, 890.0, 30.0)
+    with pytest.raises(ValueError, match=r"duration must exceed 3 hold = 90 s .*got 80"):
+        ramp_wind(4.0, 24.0, 80.0, 30.0)
+    with pytest.raises(ValueError, match="hold must be a finite number of seconds >= 0, got -1"):
+        ramp_wind(4.0, 24.0, 890.0, -1.0)
+
+
+def test_ramp_refuses_a_full_load_controller_and_ends_outside_the_range():
+    from wtmrc.study.scenarios import ramp_run, run
+
+    with pytest.raises(ValueError, match=r"controller 'mrc-2dof' runs in full load only .* the ramp scenario at"):
+        run("ramp", controller="mrc-2dof")
+    with pytest.raises(ValueError, match=r"wind_speed must lie in \[3.18\d*, 25\] m/s for controller 'pi'"):
+        ramp_run(4.0, high=26.0, controller="pi")
+    with pytest.raises(ValueError, match=r"wind_speed must lie in \[12, 25\] m/s"):
+        run("gust", wind_speed=8.0, controller="mrc-2dof")
+
+
+def test_the_envelope_crosses_rated_twice_in_the_ramp_within_its_limits():
+    from wtmrc.study.evaluation import ramp_summary
+    from wtmrc.study.scenarios import run
+
+    [row] = ramp_summary({"mrc-envelope": run("ramp", controller="mrc-envelope", duration=490.0)})
+    assert not row["diverged"]
+    assert row["speed_low_limit"] < row["speed_min"] and row["speed_max"] < row["speed_high_limit"]
+    assert row["torque_jump"] < 0.05
+    for key in ("pitch_leaves_fine_at", "pitch_at_fine_below"):
+        assert RATED - 0.5 < row[key] < RATED + 1.0, row
+
+
+def test_a_gust_below_rated_starts_in_the_strategys_steady_state():
+    from wtmrc.study.scenarios import run
+
+    r = run("gust", wind_speed=8.0, controller="mrc-envelope")
+    op = strategy_operating_point(AERO, 8.0)
+    assert r.message == "ok" and r.rotor_speed[0] == pytest.approx(op.rotor_speed, rel=1e-9)
+    assert np.all(r.pitch_deg == 0.0) and r.rotor_speed.max() > 1.05 * op.rotor_speed

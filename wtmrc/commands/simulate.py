@@ -3,11 +3,15 @@
 Scenarios: turbulent (IEC NTM class I B, torque-reference steps), gust (IEC
 extreme operating gust), frt (torque reference to 0 p.u. for 150 ms), simultaneous
 (torque and rotor-speed references -0.1 p.u. at 10 s, back at 50 s),
-speed-increase (rotor-speed reference 0.5 -> 1 p.u.) and production (the turbulent wind at rated
-references, 600 s, any mean wind from cut-in to cut-out for a controller that runs below rated: the PI
-baselines with the NREL torque law below rated, rosco; an MRC controller only in its full-load rules). ``--controller NAME`` chooses the
+speed-increase (rotor-speed reference 0.5 -> 1 p.u.), production (the turbulent wind at rated
+references, 600 s, any mean wind from cut-in to cut-out for a controller that runs below rated:
+mrc-envelope, the PI baselines with the NREL torque law below rated, rosco; another MRC controller only
+in its full-load rules) and ramp (the wind from ``--wind`` (4 m/s) to 24 m/s and back over
+``--duration`` (890 s: 0.05 m/s per s, 30 s held at each end and at the top), for a controller that runs
+below rated). The gust below the full-load region, for such a controller, starts in the operating
+strategy's steady state. ``--controller NAME`` chooses the
 controller: mrc-2dof (the book's default), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error,
-mrc-block-diagonal (the first reproduction), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and
+mrc-block-diagonal (the first reproduction), mrc-envelope (the whole region), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and
 pi-rosco-exact with ROSCO's generator-speed filter, ROSCO's linear-fit and the exact per-point
 schedule), rosco (NREL's compiled ROSCO 2.10.6 with the turbine's DISCON.IN, from the PyPI
 wheel rosco: `pip install --no-deps rosco==2.10.6`; it has no torque-reference input and

@@ -340,13 +340,16 @@ def _check_envelope(value, designs, envelope):
     return value
 
 
-def envelope_designs(*, turbine=None, solver: str = "CLARABEL", budget=None):
+def envelope_designs(*, turbine=None, solver: str = "CLARABEL", budget=None, announce=None):
     """:func:`wtmrc.design.envelope.envelope_designs` (both families of the whole region), from the cache when it
-    holds them verified; the full-load designs through :func:`controller_designs`."""
+    holds them verified; the full-load designs through :func:`controller_designs`. ``announce``, if given,
+    is called (without arguments) when the designs must be solved."""
     # layers: the synthesis only for designs; a controller read from the cache needs none of it (start-up)
     from wtmrc.design import designs, envelope
 
     def compute():
+        if announce is not None:
+            announce()
         full = controller_designs("tracking-error", turbine=turbine, solver=solver, budget=budget)
         return envelope.envelope_designs(turbine=turbine, solver=solver, budget=budget, full_load=full)
 

@@ -66,6 +66,7 @@ __all__ = [
     "reference_wind_speed",
     "rotor_effective_filter",
     "sigma_1",
+    "ramp_wind",
     "step_wind",
     "turbulence_scale",
     "turbulent_wind",
@@ -626,6 +627,35 @@ def constant_wind(speed: float, duration: float, dt: float = 0.05) -> WindSeries
     duration, dt, n = _grid(duration, dt)
     t = dt * np.arange(n + 1)
     return WindSeries(t, np.full(n + 1, speed), name=f"constant {speed:g} m/s")
+
+
+def ramp_wind(low: float, high: float, duration: float, hold: float, dt: float = 0.05) -> WindSeries:
+    """A slow wind ramp from ``low`` up to ``high`` and back, held for ``hold`` s before, between and after.
+
+    ``V = low`` up to ``hold``, a linear rise to ``high`` until the middle of the ramps, ``high`` for
+    ``hold`` s, the same fall back to ``low`` and ``low`` for the last ``hold`` s; each ramp takes
+    ``(duration - 3 hold) / 2`` s.
+
+    Raises
+    ------
+    ValueError
+        Unless ``0 < low < high``, ``hold >= 0`` and ``duration > 3 hold``, or for a bad ``dt``.
+    """
+    low, high = check_positive("low", low), check_positive("high", high)
+    if not high > low:
+        raise ValueError(f"high must exceed low = {low:g} m/s, got {high!r}")
+    if isinstance(hold, bool) or not isinstance(hold, (int, float)) or not math.isfinite(hold) or hold < 0:
+        raise ValueError(f"hold must be a finite number of seconds >= 0, got {hold!r}")
+    duration = check_positive("duration", duration)
+    if not duration > 3.0 * hold:
+        raise ValueError(f"duration must exceed 3 hold = {3.0 * hold:g} s (the holds before, between and after "
+                         f"the ramps), got {duration!r}")
+    duration, dt, n = _grid(duration, dt)
+    ramp = 0.5 * (duration - 3.0 * hold)
+    knots_t = [0.0, hold, hold + ramp, 2.0 * hold + ramp, 2.0 * hold + 2.0 * ramp, duration]
+    knots_v = [low, low, high, high, low, low]
+    t = dt * np.arange(n + 1)
+    return WindSeries(t, np.interp(t, knots_t, knots_v), name=f"ramp {low:g} to {high:g} m/s")
 
 
 def step_wind(levels, step_times, duration: float, dt: float = 0.05) -> WindSeries:

@@ -1057,6 +1057,28 @@ def envelope_family_table(rows: Sequence[Mapping]):
                                "pair's eigenvalues in its D-region; no certificate covers the passage between them")
 
 
+def ramp_table(rows: Sequence[Mapping]):
+    """The wind ramp's band, torque jumps and pitch (rows of :func:`wtmrc.study.evaluation.ramp_summary`)."""
+    return markdown_table(rows, {"controller": "controller", "speed_min": "speed min (rpm)",
+                                 "speed_max": "speed max (rpm)", "torque_jump": "torque jump (p.u.)",
+                                 "pitch_rate_max": "pitch rate max (deg/s)",
+                                 "pitch_leaves_fine_at": "pitch leaves fine at (m/s)",
+                                 "pitch_at_fine_below": "back at fine below (m/s)"},
+                          {"speed_min": ".2f", "speed_max": ".2f", "torque_jump": ".4f", "pitch_rate_max": ".2f",
+                           "pitch_leaves_fine_at": ".2f", "pitch_at_fine_below": ".2f"},
+                          note="torque jump: the largest change of generator torque within 0.1 s; the pitch counts "
+                               "as off fine above 0.1 deg")
+
+
+def region_gust_table(rows: Sequence[Mapping]):
+    """The extreme operating gusts over the region (rows of :func:`wtmrc.report.whole_region.gust_rows`)."""
+    return markdown_table(rows, {"controller": "controller", "wind_speed": "v (m/s)", "wind_max": "gust peak (m/s)",
+                                 "speed_max": "speed max (p.u.)", "speed_min": "speed min (p.u.)",
+                                 "torque_max": "torque max (p.u.)", "diverged": "diverged"},
+                          {"wind_speed": ".1f", "wind_max": ".1f", "speed_max": ".3f", "speed_min": ".3f",
+                           "torque_max": ".3f"})
+
+
 def drive_train_table(rows: Sequence[Mapping]):
     """The drive-train mode on both plants and the pitch's answer to it
     (:func:`~wtmrc.report.openfast_comparison.drive_train_rows`)."""

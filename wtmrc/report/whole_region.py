@@ -1,7 +1,8 @@
-"""The study behind the synthesis figure of the chapter "The TS model from cut-in to cut-out".
+"""The studies behind the figures of the chapter "The TS model from cut-in to cut-out".
 
-:func:`synthesis_figure` is called by the chapter and by ``wtmrc figures`` alike, so both write
-the same file.
+:func:`synthesis_figure` and :func:`ramp_figure` are called by the chapter and by ``wtmrc figures``
+alike, so both write the same files; :func:`ramp_runs` and :func:`gust_runs` run the events over the
+region for the controllers that run below rated.
 """
 
 from __future__ import annotations
@@ -11,9 +12,17 @@ from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.operating_strategy import region_boundaries
 from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
-from wtmrc.report.plots.whole_region import plot_envelope_synthesis
+from wtmrc.report.plots.whole_region import plot_envelope_synthesis, plot_ramp
+from wtmrc.study.evaluation import gust_summary
+from wtmrc.study.scenarios import gust, ramp
 
-__all__ = ["synthesis_figure"]
+__all__ = ["REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
+           "synthesis_figure"]
+
+#: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
+REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
+#: Initial wind speeds of the extreme operating gusts over the region (m/s): partial load and the report's rated.
+REGION_GUST_SPEEDS = (8.0, 11.4)
 
 
 def synthesis_figure(partial_load=None, *, n_rules: int = ENVELOPE_RULES):
@@ -32,3 +41,26 @@ def synthesis_figure(partial_load=None, *, n_rules: int = ENVELOPE_RULES):
     partial_load = partial_load_design(n_rules=n_rules) if partial_load is None else partial_load
     rated = region_boundaries(model.aero)["2.5/3"]
     return plot_envelope_synthesis(ts.v0, input_authority(ts, "beta"), rated, partial_load)
+
+
+def ramp_runs(controllers=REGION_EVENT_CONTROLLERS) -> dict:
+    """:func:`wtmrc.study.ramp` (4 to 24 m/s and back) for each controller: ``{name: SimulationResult}``."""
+    return {c: ramp(controller=c) for c in controllers}
+
+
+def ramp_figure(runs=None):
+    """The wind ramp of each controller (:func:`ramp_runs`, run here if not given)."""
+    return plot_ramp(ramp_runs() if runs is None else runs, nrel5mw())
+
+
+def gust_runs(controllers=REGION_EVENT_CONTROLLERS, speeds=REGION_GUST_SPEEDS) -> dict:
+    """The extreme operating gust at each initial wind speed for each controller: ``{(name, v): SimulationResult}``."""
+    return {(c, float(v)): gust(v, controller=c) for c in controllers for v in speeds}
+
+
+def gust_rows(runs: dict) -> list[dict]:
+    """:func:`wtmrc.study.evaluation.gust_summary` of :func:`gust_runs`, each row with its ``controller``."""
+    rows = []
+    for (c, v), r in runs.items():
+        rows += [{"controller": c, **row} for row in gust_summary({v: r})]
+    return rows

@@ -20,7 +20,8 @@ _EXPORTS = {
     "evaluation": (
         "MODEL_FOLLOWING_TARGETS", "drive_train_oscillation", "frt_summary", "gust_summary",
         "linear_drive_train_mode", "model_following_scores", "simultaneous_summary", "speed_increase_summary",
-        "turbulent_summary", "compare_runs", "torsion_rate_decay",
+        "turbulent_summary", "compare_runs", "torsion_rate_decay", "RAMP_TORQUE_WINDOW", "RAMP_FINE_PITCH_MARGIN",
+        "ramp_summary",
     ),
     "runlog": (
         "LOG_COLUMNS", "RunLog", "campaign_settings", "log_path_for", "RunRecord", "SUMMARY_METRICS",
@@ -31,7 +32,8 @@ _EXPORTS = {
         "SCENARIOS", "TURBULENT_TORQUE_STEPS", "TORQUE_REFERENCES", "turbulent_torque_steps", "TURBULENT_SPEEDS", "GUST_SPEEDS", "DEFAULT_SEED", "turbulent",
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
         "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary", "PRODUCTION_SPEEDS",
-        "production", "production_run", "production_range", "check_production_speed",
+        "production", "production_run", "production_range", "check_production_speed", "RAMP_LOW", "RAMP_HIGH",
+        "RAMP_HOLD", "ramp", "ramp_run",
     ),
     "power_curve": ("IEC_BIN_WIDTH", "BinnedPowerCurve", "window_means", "bin_power_curve", "binned_power_curve"),
     "measured_runs": ("with_measurements",),

@@ -33,7 +33,8 @@ from wtmrc._validation import check_positive
 from wtmrc.design.mrc import augment
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.operating_strategy import REPORT_CUT_IN_GENERATOR_SPEED
+from wtmrc.plant.turbine import RPM, Aerodynamics, nrel5mw
 from wtmrc.study.metrics import compute_metrics, oscillation_decay, rms_error
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
@@ -42,6 +43,9 @@ __all__ = [
     "drive_train_oscillation",
     "frt_summary",
     "gust_summary",
+    "RAMP_TORQUE_WINDOW",
+    "RAMP_FINE_PITCH_MARGIN",
+    "ramp_summary",
     "linear_drive_train_mode",
     "model_following_scores",
     "simultaneous_summary",
@@ -137,6 +141,46 @@ def gust_summary(runs: dict, params=None) -> list[dict]:
             "speed_min": float(pu["rotor_speed"].min()),
             "torque_min": float(pu["generator_torque"].min()),
             "torque_max": float(pu["generator_torque"].max()),
+            "diverged": bool(r.diverged),
+        })
+    return rows
+
+
+#: The window of the ramp's torque-jump measure, s: the largest change of generator torque within it.
+RAMP_TORQUE_WINDOW = 0.1
+#: Pitch above fine by more than this (deg) counts as having left fine pitch in :func:`ramp_summary`.
+RAMP_FINE_PITCH_MARGIN = 0.1
+
+
+def ramp_summary(runs: dict, params=None, *, cut_in_speed: float | None = None) -> list[dict]:
+    """One row per controller's run of :func:`wtmrc.study.ramp`: the speed band, torque jumps, where the pitch moves.
+
+    Keys: ``controller``, ``speed_min``, ``speed_max`` (rotor speed, rpm), ``speed_low_limit``
+    (0.9 of the minimum rotor speed, the generator's ``cut_in_speed`` (rad/s, default the NREL
+    torque law's) over the gear ratio, rpm), ``speed_high_limit`` (1.1 of rated, rpm),
+    ``torque_jump`` (the largest change of generator torque within :data:`RAMP_TORQUE_WINDOW`, p.u.),
+    ``pitch_rate_max`` (deg/s), ``pitch_leaves_fine_at`` (the wind speed on the rise where the pitch
+    first exceeds fine by :data:`RAMP_FINE_PITCH_MARGIN`, m/s), ``pitch_at_fine_below`` (the wind speed on
+    the fall below which it stays within that margin, m/s), ``diverged``.
+    """
+    p = _params(params)
+    omega_cut_in = (REPORT_CUT_IN_GENERATOR_SPEED if cut_in_speed is None else cut_in_speed) / p.n_G
+    rows = []
+    for name, r in runs.items():
+        t = r.time
+        k = max(1, int(round(RAMP_TORQUE_WINDOW / (t[1] - t[0]))))
+        moved = np.flatnonzero(r.pitch_deg > math.degrees(p.beta_min) + RAMP_FINE_PITCH_MARGIN)
+        peak = int(np.argmax(r.wind_speed))
+        rows.append({
+            "controller": name,
+            "speed_min": float(r.rotor_speed.min() / RPM),
+            "speed_max": float(r.rotor_speed.max() / RPM),
+            "speed_low_limit": 0.9 * omega_cut_in / RPM,
+            "speed_high_limit": 1.1 * p.omega_r_rated / RPM,
+            "torque_jump": float(np.abs(r.generator_torque[k:] - r.generator_torque[:-k]).max() / p.T_g_rated),
+            "pitch_rate_max": float(np.abs(np.diff(r.pitch_deg)).max() / (t[1] - t[0])),
+            "pitch_leaves_fine_at": float(r.wind_speed[moved[0]]) if moved.size and moved[0] <= peak else None,
+            "pitch_at_fine_below": float(r.wind_speed[moved[-1]]) if moved.size and moved[-1] >= peak else None,
             "diverged": bool(r.diverged),
         })
     return rows

@@ -113,7 +113,7 @@ from wtmrc.study.runlog import (
     RunRecord,
     campaign_settings,
 )
-from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, resolve
+from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, is_discon, resolve
 from wtmrc.study.scenarios import (
     PRODUCTION_SPEEDS,
     TURBULENT_SPEEDS,
@@ -766,13 +766,15 @@ class CampaignOptions:
         if self.scenario == "production" and self.torque_reference != "steps":
             raise ValueError(f"torque_reference applies to the turbulent scenario only: production runs at rated "
                              f"references, got torque_reference={self.torque_reference!r}")
-        if self.scenario == "production" and self.measurements != "ideal":
-            raise ValueError("measurements='estimated' is not defined for the production scenario (its PI "
-                             "baselines run the strategy's torque law, their estimated twins do not)")
         if self.wind_field is not None:
             check_wind_field(self.wind_field)
         turbulent_torque_steps(self.torque_reference)
         names = _check_controllers(self.controllers)
+        pis = [n for n in names if not is_discon(n) and CONTROLLERS[n].kind == "pi"]
+        if self.scenario == "production" and self.measurements != "ideal" and pis:
+            raise ValueError(f"measurements='estimated' is not defined for the PI baselines in the production scenario "
+                             f"({', '.join(pis)}: they run the strategy's torque law there, their estimated twins "
+                             "do not); mrc-envelope and DISCON libraries run it on estimated measurements")
         default = PRODUCTION_SPEEDS if self.scenario == "production" else TURBULENT_SPEEDS
         speeds = _check_speeds(default if self.wind_speeds is None else self.wind_speeds)
         seeds = self.seeds

@@ -101,7 +101,7 @@ class ControllerEntry:
     options : dict
         MRC: keywords of :func:`wtmrc.design.mrc_controller` (``two_dof``,
         ``anti_windup``, ``partial_load``, ``derate``), or ``envelope=True`` for the whole region's
-        controller (:func:`wtmrc.design.envelope.envelope_controller`); PI: keywords of
+        controller (:func:`wtmrc.design.envelope_controller`); PI: keywords of
         :class:`wtmrc.control.PIBaseline`; DISCON: keywords of
         :class:`wtmrc.control.discon.DisconController` (``settings``).
     tuning : dict
@@ -294,7 +294,7 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
         Returns the ``(rotor, torque, combined)`` of the name's formulation for this turbine,
         called only when the controller must be computed; default: solved here. The whole
         region's controller (``mrc-envelope``) takes both its families from the design cache
-        (:func:`wtmrc.design.cache.envelope_designs`) instead.
+        (``wtmrc.design.cache.envelope_designs``) instead.
 
     Raises
     ------
@@ -306,13 +306,17 @@ def mrc(name: str | None = None, *, turbine=None, solver: str = "CLARABEL", desi
     entry = CONTROLLERS[DEFAULT_CONTROLLER if name is None else check_controller_name(name, "mrc")]
     t = None if turbine is None else load_turbine(turbine)
 
-    def compute():
+    def announce():
         where = f"cached afterwards in {cache.cache_dir()}" if cache.enabled() else "the design cache is off"
         _LOG.info("designing the controller %s%s (LMI synthesis, a few seconds; %s)", entry.name,
                   "" if t is None else f" for {t.name}", where)
-        options = dict(entry.options)
-        if options.pop("envelope", False):  # both families of the whole region, through their own cache entry
-            return envelope_controller(cache.envelope_designs(turbine=t, solver=solver), name=entry.name)
+
+    options = dict(entry.options)
+    if options.pop("envelope", False):  # both families of the whole region, through their own cache entry
+        return envelope_controller(cache.envelope_designs(turbine=t, solver=solver, announce=announce), name=entry.name)
+
+    def compute():
+        announce()
         solved = _solve(entry.formulation, t, solver) if designs is None else designs()
         if solved[2].formulation != entry.formulation:
             raise ValueError(f"designs are of the {solved[2].formulation!r} formulation; {entry.name!r} needs "

@@ -76,6 +76,7 @@ from wtmrc.plant.wind import (
     check_wind_field,
     extreme_operating_gust,
     plant_wind,
+    ramp_wind,
     turbulent_wind,
 )
 from wtmrc.sim import simulator as sim
@@ -112,6 +113,11 @@ __all__ = [
     "production_run",
     "production_range",
     "check_production_speed",
+    "RAMP_LOW",
+    "RAMP_HIGH",
+    "RAMP_HOLD",
+    "ramp",
+    "ramp_run",
     "gust",
     "gust_wind",
     "GUST_T_START",
@@ -138,6 +144,10 @@ FRT_GRIDS = ("emulation", "electrical")
 FRT_FAULT_START, FRT_FAULT_DURATION, FRT_TAU_T_G = 2.0, 0.15, 0.025
 #: Onset of the gust scenario's extreme operating gust, s.
 GUST_T_START = 5.0
+
+#: The wind ramp (:func:`ramp`): from 4 to 24 m/s and back, crossing rated twice, 30 s held before, between
+#: and after; the default duration of 890 s makes each ramp 400 s long (0.05 m/s per s).
+RAMP_LOW, RAMP_HIGH, RAMP_HOLD = 4.0, 24.0, 30.0
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
 TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -430,9 +440,10 @@ def production_range(controller=None, *, turbine=None, aero=None) -> tuple[float
     return float(lo), float(hi)
 
 
-def check_production_speed(controller, v: float, turbine=None, aero=None) -> None:
-    """``ValueError`` naming the controller, the wind speed and the range if ``production`` cannot run
-    ``controller`` at the mean wind speed ``v`` (m/s; :func:`production_range`)."""
+def check_production_speed(controller, v: float, turbine=None, aero=None, *, scenario: str = "production") -> None:
+    """``ValueError`` naming the controller, the wind speed and the range if ``production`` (or another
+    ``scenario`` over the whole region: ``ramp``, a gust below rated) cannot run ``controller`` at the wind
+    speed ``v`` (m/s; :func:`production_range`)."""
     lo, hi = production_range(controller, turbine=turbine, aero=aero)
     if lo <= v <= hi:
         return
@@ -445,11 +456,11 @@ def check_production_speed(controller, v: float, turbine=None, aero=None) -> Non
             isinstance(controller, str) and CONTROLLERS[controller].kind == "pi") else "the full-load region and its rules"
         raise ValueError(
             f"controller {label} runs in full load only ({lo:g} .. {hi:g} m/s: {what}); "
-            f"the production scenario at wind_speed = {v:g} m/s needs a controller that runs below rated "
+            f"the {scenario} scenario at wind_speed = {v:g} m/s needs a controller that runs below rated "
             f"({_BELOW_RATED_HINT})")
     if reason:
         raise ValueError(
-            f"wind_speed = {v:g} m/s: the production scenario runs this turbine in full load only ({lo:g} .. {hi:g} "
+            f"wind_speed = {v:g} m/s: the {scenario} scenario runs this turbine in full load only ({lo:g} .. {hi:g} "
             f"m/s): the NREL 5 MW's torque law below rated does not fit it ({reason})")
     raise ValueError(f"wind_speed must lie in [{lo:g}, {hi:g}] m/s for controller {label} (cut-in to cut-out, "
                      f"where the rotor-performance table holds the operating strategy's steady state), got {v!r}")
@@ -505,12 +516,61 @@ def production_run(
     aero = setting.options.get("aero") or Aerodynamics(setting.params)
     check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero)
     wind = _turbulent_series(setting, seed, wind, wind_field)
-    initial = strategy_operating_point(aero, setting.wind_speed) if not _strategy_fits(aero) else None
+    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates)
+
+
+def _strategy_run(setting: _Setting, aero, controller, wind, anti_windup, coordinates, *, initial_wind=None):
+    """The run of a scenario over the whole region at rated references: the plant in the operating strategy's
+    steady state at ``initial_wind`` (default the setting's wind speed), a PI baseline with the strategy's
+    torque law below rated (see :func:`production_run`)."""
+    v0 = setting.wind_speed if initial_wind is None else initial_wind
+    initial = strategy_operating_point(aero, v0) if not _strategy_fits(aero) else None
     ctrl, wind, run = setting.run(controller, wind, References.per_unit(setting.params), anti_windup=anti_windup,
-                                  coordinates=coordinates, initial_wind=setting.wind_speed, initial_point=initial)
+                                  coordinates=coordinates, initial_wind=v0, initial_point=initial)
     if isinstance(ctrl, PIBaseline) and ctrl.partial_load is True and initial is not None:
         ctrl = ctrl.with_partial_load(PARTIAL_LOAD_NREL)
     return ctrl, wind, run
+
+
+def ramp_run(
+    wind_speed: float = RAMP_LOW,
+    *,
+    duration: float = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05,
+    high: float = RAMP_HIGH,
+    hold: float = RAMP_HOLD,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    **options,
+):
+    """The wind ramp as a run, ``(controller, wind, options)`` (:func:`ramp` simulates it).
+
+    The wind rises linearly from ``wind_speed`` to ``high`` and falls back
+    (:func:`wtmrc.plant.ramp_wind`, held ``hold`` s before, between and after the ramps; with the
+    defaults from 4 to 24 m/s at 0.05 m/s per s, crossing rated twice), at rated references, the
+    plant starting in the operating strategy's steady state at ``wind_speed``. For a controller that
+    runs below rated (:func:`production_range`: ``mrc-envelope``, the PI baselines with their
+    partial-load law, ``rosco``), both ends within its range.
+
+    Raises
+    ------
+    ValueError
+        For ends outside the controller's range (naming both), ``high`` not above ``wind_speed``, a
+        ``duration`` not above ``3 hold``; before any controller is built.
+    """
+    setting = _Setting.start(wind_speed, duration, options)
+    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    wind = ramp_wind(setting.wind_speed, high, setting.duration, hold)
+    for v in (setting.wind_speed, high):
+        check_production_speed(controller, v, setting.site["turbine"], aero, scenario="ramp")
+    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates)
+
+
+def ramp(wind_speed: float = RAMP_LOW, *, duration: float = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05,
+         **kwargs):
+    """The wind ramp (:func:`ramp_run`, the same parameters), simulated."""
+    controller, wind, options = ramp_run(wind_speed, duration=duration, **kwargs)
+    return simulate(controller, wind, **options)
 
 
 def production(
@@ -549,7 +609,9 @@ def gust(
     Parameters
     ----------
     wind_speed : float
-        Hub-height wind speed before the gust, m/s (the paper: 12, 14, 16, 18).
+        Hub-height wind speed before the gust, m/s (the paper: 12, 14, 16, 18). Below the full-load
+        region, for a controller that runs below rated (:func:`production_range`), the plant starts
+        in the operating strategy's steady state and a PI baseline runs the strategy's torque law.
     duration : float
         Simulated time in s (30).
     t_start : float
@@ -565,6 +627,11 @@ def gust(
         wind = gust_wind(setting.wind_speed, duration=setting.duration, t_start=t_start, site=setting.site)
     elif not isinstance(wind, WindSeries):
         raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    v0 = float(wind(0.0))
+    if v0 < full_load_range(aero)[0] and _runs_below_rated(controller)[0]:  # below rated: the strategy's start
+        ctrl, wind, run = _strategy_run(setting, aero, controller, wind, anti_windup, coordinates, initial_wind=v0)
+        return simulate(ctrl, wind, **run)
     refs = References.per_unit(setting.params)
     return setting.simulate(controller, wind, refs, anti_windup=anti_windup, coordinates=coordinates)
 
@@ -763,11 +830,12 @@ SCENARIOS = {
     "simultaneous": simultaneous,
     "speed-increase": speed_increase,
     "production": production,
+    "ramp": ramp,
 }
 
 #: Default wind speed of each scenario (m/s).
 _DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0,
-                 "production": 16.0}
+                 "production": 16.0, "ramp": RAMP_LOW}
 
 #: The scenarios of turbulent wind: a seed, a wind field, a series' mean as their wind speed.
 _TURBULENT = ("turbulent", "production")
@@ -864,10 +932,13 @@ class ScenarioOptions:
             raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
         if wind is not None and name in _TURBULENT:
             v = wind.mean()
-        if name == "production":
-            check_production_speed(controller, check_positive("wind_speed", v), turbine, aero)
+        if name in ("production", "ramp"):
+            check_production_speed(controller, check_positive("wind_speed", v), turbine, aero, scenario=name)
             return v
         initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
+        if name == "gust" and _runs_below_rated(controller)[0] and initial < full_load_range(aero)[0]:
+            check_production_speed(controller, check_positive("wind_speed", initial), turbine, aero, scenario=name)
+            return v
         rules = getattr(controller, "rules", None)
         if rules is None and (controller is None or (isinstance(controller, str) and controller.startswith("mrc"))):
             rules = DEFAULT_RULES if turbine is None else turbine.rules

@@ -8,7 +8,7 @@ from wtmrc.plant.turbine import RPM, PowerCurve
 from wtmrc.report.plots._style import paper_style
 from wtmrc.report.plots.design import draw_region_lines
 
-__all__ = ["plot_envelope_synthesis", "plot_operating_strategy", "plot_region_ts_error"]
+__all__ = ["plot_envelope_synthesis", "plot_operating_strategy", "plot_ramp", "plot_region_ts_error"]
 
 _REGION_COLOURS = {1.5: "0.93", 2.0: "0.86", 2.5: "0.93", 3.0: "white"}
 
@@ -137,5 +137,39 @@ def plot_envelope_synthesis(wind_speeds, pitch_authority, rated_wind_speed: floa
         right.set_ylabel(r"Im $\lambda$ (1/s)")
         right.set_title("partial-load family", fontsize=9)
         right.legend(loc="upper left", fontsize=7)
+        fig.tight_layout()
+    return fig
+
+
+def plot_ramp(runs: dict, params):
+    """The wind ramp of each controller: wind, rotor speed, pitch and generator torque against time.
+
+    Parameters
+    ----------
+    runs : dict
+        ``{controller name: SimulationResult}`` of :func:`wtmrc.study.ramp`.
+    params : TurbineParameters
+        For rated speed and torque (dashed lines) and the per-unit torque.
+    """
+    import matplotlib.pyplot as plt
+
+    colours = ("tab:green", "tab:blue", "tab:orange")
+    with paper_style():
+        fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 7.6))
+        first = next(iter(runs.values()))
+        axes[0].plot(first.time, first.wind_speed, color="0.2")
+        axes[0].set_ylabel("wind (m/s)")
+        for k, (name, r) in enumerate(runs.items()):
+            c = colours[k % len(colours)]
+            axes[1].plot(r.time, r.rotor_speed / RPM, color=c, lw=1.0, label=name)
+            axes[2].plot(r.time, r.pitch_deg, color=c, lw=1.0)
+            axes[3].plot(r.time, r.generator_torque / params.T_g_rated, color=c, lw=1.0)
+        axes[1].axhline(params.omega_r_rated / RPM, color="0.4", lw=0.7, ls="--")
+        axes[3].axhline(1.0, color="0.4", lw=0.7, ls="--")
+        axes[1].set_ylabel("rotor speed (rpm)")
+        axes[2].set_ylabel("pitch (deg)")
+        axes[3].set_ylabel("torque (p.u.)")
+        axes[3].set_xlabel("time (s)")
+        axes[1].legend(loc="lower center", fontsize=8)
         fig.tight_layout()
     return fig
