@@ -64,7 +64,7 @@ import math
 
 import numpy as np
 
-from wtmrc._io import atomic_write
+from wtmrc._io import write_columns
 from wtmrc._validation import check_finite, check_positive
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
@@ -554,9 +554,7 @@ def write_csv(result, wrapper: EstimatedMeasurements, path) -> None:
     names = list(columns) + list(ESTIMATE_COLUMNS)
     cols = [(est["premise"] if k == "premise" else result[k]).tolist() for k in columns]
     cols += [est[k].tolist() for k in ESTIMATE_COLUMNS]
-    with atomic_write(path) as fh:
-        fh.write(",".join(names) + "\n")
-        fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(result)))
+    write_columns(path, names, cols)
 
 
 def divergence_message(result, wrapper=None) -> str:

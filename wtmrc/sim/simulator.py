@@ -93,7 +93,7 @@ from typing import Sequence
 
 import numpy as np
 
-from wtmrc._io import atomic_write
+from wtmrc._io import write_columns
 from wtmrc._validation import (
     MAX_SIM_STEPS,
     as_vector,
@@ -228,13 +228,10 @@ class SimulationResult:
         """Write the columns (:data:`COLUMNS`, then any :data:`ELECTRICAL_COLUMNS`) as CSV (a header row, then one row per sample).
 
         Numbers use Python's shortest round-trip representation. The file is
-        written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
+        written to a temporary file and renamed into place (:func:`wtmrc._io.write_columns`).
         """
 
-        cols = [self._data[k].tolist() for k in self.columns]
-        with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
-            fh.write(",".join(self.columns) + "\n")
-            fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(cols[0])))
+        write_columns(path, self.columns, [self._data[k].tolist() for k in self.columns])
 
     def __repr__(self) -> str:
         t = self._data["time"]
