@@ -103,6 +103,7 @@ from wtmrc._validation import (
     check_size,
 )
 from wtmrc.control.discon import DisconController
+from wtmrc.control.laws import is_estimated
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.exceptions import SimulationDiverged
@@ -779,7 +780,9 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
-    if K.is_estimated(kind):  # the estimators' state and history go back to their wrappers
+    # the Python function, not the kernel's compiled copy: calling that from here would load a second
+    # cached function from numba's cache for one comparison
+    if is_estimated(kind):  # the estimators' state and history go back to their wrappers
         for i, r in enumerate(group):
             r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
