@@ -949,8 +949,6 @@ def monte_carlo(
         If the ``scheduler`` does not answer within a few seconds
         (:data:`wtmrc.study.CONNECT_TIMEOUT`) or has no worker with this wtmrc.
     """
-    from tqdm import tqdm
-
     c = CampaignOptions(seeds, wind_speeds, controllers, duration, t_start, workers, params, dt, turbine,
                         measurements, scheduler, wind_field, torque_reference, executor, scenario)
     names, speeds, seed_tuple, duration, t_start, dt = (c.controllers, c.wind_speeds, c.seeds, c.duration,
@@ -980,14 +978,19 @@ def monte_carlo(
         options["turbine"] = turbine
     t0 = time.perf_counter()
     workers = max(1, min(c.workers, len(pending)))
-    bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, disable=not progress,
-               desc="monte carlo", unit="run")
+    bar = None  # tqdm is imported only for a bar that shows (0.01 s of the command's start-up)
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), initial=len(tasks) - len(pending), file=sys.stderr, desc="monte carlo",
+                   unit="run")
 
     def on_result(i, rec):
         results[i] = rec
         if log is not None:
             log.append(rec)
-        bar.update(1)
+        if bar is not None:
+            bar.update(1)
 
     try:
         if pending:
@@ -1008,7 +1011,8 @@ def monte_carlo(
                              f"{str(log.path)!r}: rerun with --resume (resume=True)") from None
         raise
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
         if log is not None:
             log.close()
     return MonteCarloResult(
