@@ -411,6 +411,12 @@ class RotorPerformance:
     def _eval(self, name, tsr, pitch, dtsr, dpitch):
         check_int_in_range("dtsr", dtsr, 0, 3)
         check_int_in_range("dpitch", dpitch, 0, 3)
+        if isinstance(tsr, float) and isinstance(pitch, float):
+            # one point (the root finders' case), inside the table: no arrays to check or clip (either
+            # policy leaves it as it is); the spline's fast path, as below (a tenth of the time)
+            (lo_t, hi_t), (lo_p, hi_p) = self.tsr_range, self.pitch_range
+            if lo_t <= tsr <= hi_t and lo_p <= pitch <= hi_p:
+                return float(self._spline(name)(float(tsr), float(pitch), dx=dtsr, dy=dpitch))
         tsr_c, pitch_c = self._prepare(tsr, pitch)
         if not (tsr_c.ndim or pitch_c.ndim):  # one point: the spline's fast path on floats
             return float(self._spline(name)(float(tsr_c), float(pitch_c), dx=dtsr, dy=dpitch))
