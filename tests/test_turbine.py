@@ -182,6 +182,23 @@ def test_clamp_policy_uses_the_table_edge():
         RotorPerformance.nrel5mw(outside="extrapolate")
 
 
+@pytest.mark.parametrize("outside", ["refuse", "clamp"])
+def test_one_point_gives_the_numbers_of_an_array_of_points(outside):
+    # a single float pair takes a path of its own (no arrays); it must give the array path's bits,
+    # on the table's edges too, for the coefficients and their derivatives
+    perf = RotorPerformance.nrel5mw(outside=outside)
+    tsr = [2.0, 2.3, 7.5, 9.87654321, 14.5]
+    pitch = [math.radians(-5.0), 0.0, 0.0123, math.radians(17.3), math.radians(30.0)]
+    for evaluate in (perf.power_coefficient, perf.thrust_coefficient, perf.torque_coefficient):
+        for order in ({}, {"dtsr": 1}, {"dpitch": 2}):
+            points = evaluate(np.array(tsr), np.array(pitch), **order)
+            for k, (t, b) in enumerate(zip(tsr, pitch)):
+                one = evaluate(t, b, **order)
+                assert isinstance(one, float)
+                assert one == points[k]
+                assert evaluate(np.float64(t), np.float64(b), **order) == one
+
+
 def test_user_file_is_read(tmp_path):
     src = resources.files("wtmrc").joinpath("data", "Cp_Ct_Cq.NREL5MW.txt").read_text()
     path = tmp_path / "mine.txt"
