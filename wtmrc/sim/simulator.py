@@ -93,7 +93,7 @@ from typing import Sequence
 
 import numpy as np
 
-from wtmrc._io import atomic_write
+from wtmrc._io import write_columns
 from wtmrc._validation import (
     MAX_SIM_STEPS,
     as_vector,
@@ -103,6 +103,7 @@ from wtmrc._validation import (
     check_size,
 )
 from wtmrc.control.discon import DisconController
+from wtmrc.control.laws import is_estimated
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
 from wtmrc.exceptions import SimulationDiverged
@@ -228,13 +229,10 @@ class SimulationResult:
         """Write the columns (:data:`COLUMNS`, then any :data:`ELECTRICAL_COLUMNS`) as CSV (a header row, then one row per sample).
 
         Numbers use Python's shortest round-trip representation. The file is
-        written to a temporary file and renamed into place (:func:`wtmrc._io.atomic_write`).
+        written to a temporary file and renamed into place (:func:`wtmrc._io.write_columns`).
         """
 
-        cols = [self._data[k].tolist() for k in self.columns]
-        with atomic_write(path) as fh:  # a failed write leaves any previous file as it was
-            fh.write(",".join(self.columns) + "\n")
-            fh.writelines(",".join(repr(c[i]) for c in cols) + "\n" for i in range(len(cols[0])))
+        write_columns(path, self.columns, [self._data[k].tolist() for k in self.columns])
 
     def __repr__(self) -> str:
         t = self._data["time"]
@@ -782,7 +780,9 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
     else:
         K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
-    if K.is_estimated(kind):  # the estimators' state and history go back to their wrappers
+    # the Python function, not the kernel's compiled copy: calling that from here would load a second
+    # cached function from numba's cache for one comparison
+    if is_estimated(kind):  # the estimators' state and history go back to their wrappers
         for i, r in enumerate(group):
             r.controller.kernel_finished(EST[i, :r.est.size])
     return [(REC[i, :NREC[i] * K.N_COLUMNS].reshape(-1, K.N_COLUMNS), int(STATUS[i]), float(STOP[i]),
