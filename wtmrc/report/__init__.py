@@ -46,7 +46,7 @@ _EXPORTS = {
         "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs", "three_dof_event_runs",
         "event_rows", "openfast_event_rows", "openfast_event_figures",
     ),
-    "whole_region": ("REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
+    "whole_region": ("REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "cp_surface_figure", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
                      "synthesis_figure"),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",

@@ -86,6 +86,7 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("rosco_montecarlo.png", "rosco", "rosco"),
     FigureSpec("rosco_montecarlo_estimated.png", "rosco", "rosco"),
     FigureSpec("whole_region_strategy.png", "whole_region", "whole_region"),
+    FigureSpec("whole_region_cp_surface.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_ts_error.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_power_curve.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_synthesis.png", "whole_region", "whole_region"),

@@ -9,15 +9,15 @@ from __future__ import annotations
 
 from wtmrc.design.envelope import ENVELOPE_RULES, input_authority, partial_load_design
 from wtmrc.plant.models import DriveTrainActuatorModel
-from wtmrc.plant.operating_strategy import region_boundaries
 from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
-from wtmrc.report.plots.whole_region import plot_envelope_synthesis, plot_ramp
+from wtmrc.plant.operating_strategy import region_boundaries, strategy_curve
+from wtmrc.report.plots.whole_region import plot_cp_surface, plot_envelope_synthesis, plot_ramp
 from wtmrc.study.evaluation import gust_summary
 from wtmrc.study.scenarios import gust, ramp
 
-__all__ = ["REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
-           "synthesis_figure"]
+__all__ = ["REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "cp_surface_figure", "gust_rows", "gust_runs",
+           "ramp_figure", "ramp_runs", "synthesis_figure"]
 
 #: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
 REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
@@ -64,3 +64,11 @@ def gust_rows(runs: dict) -> list[dict]:
     for (c, v), r in runs.items():
         rows += [{"controller": c, **row} for row in gust_summary({v: r})]
     return rows
+
+
+def cp_surface_figure(n_rules: int = ENVELOPE_RULES):
+    """The NREL 5 MW's ``c_P`` table with the operating strategy's trajectory and the ``n_rules`` rules on it."""
+    turbine = nrel5mw()
+    model = DriveTrainActuatorModel(turbine, Aerodynamics(turbine))
+    ts = region_ts(model, n_rules)
+    return plot_cp_surface(model.aero.performance, strategy_curve(model.aero), ts.operating_points)

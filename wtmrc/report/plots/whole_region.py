@@ -8,7 +8,7 @@ from wtmrc.plant.turbine import RPM, PowerCurve
 from wtmrc.report.plots._style import paper_style
 from wtmrc.report.plots.design import draw_region_lines
 
-__all__ = ["plot_envelope_synthesis", "plot_operating_strategy", "plot_ramp", "plot_region_ts_error"]
+__all__ = ["plot_cp_surface", "plot_envelope_synthesis", "plot_operating_strategy", "plot_ramp", "plot_region_ts_error"]
 
 _REGION_COLOURS = {1.5: "0.93", 2.0: "0.86", 2.5: "0.93", 3.0: "white"}
 
@@ -171,5 +171,45 @@ def plot_ramp(runs: dict, params):
         axes[3].set_ylabel("torque (p.u.)")
         axes[3].set_xlabel("time (s)")
         axes[1].legend(loc="lower center", fontsize=8)
+        fig.tight_layout()
+    return fig
+
+
+def plot_cp_surface(performance, curve: PowerCurve, rules=None):
+    """The power coefficient over tip-speed ratio and pitch, with the operating trajectory and the rules.
+
+    Parameters
+    ----------
+    performance : RotorPerformance
+        The rotor-performance table (:attr:`wtmrc.plant.Aerodynamics.performance`): its grid and ``c_P``.
+    curve : PowerCurve
+        :func:`wtmrc.plant.operating_strategy.strategy_curve`: the trajectory ``(tsr, pitch)`` over wind speed,
+        coloured by region.
+    rules : sequence of OperatingPoint, optional
+        Linearisation points to mark (a TS model's ``operating_points``).
+    """
+    import matplotlib.pyplot as plt
+
+    tsr, pitch = np.asarray(performance.tsr), np.degrees(np.asarray(performance.pitch))
+    cp = np.clip(np.asarray(performance.cp), 0.0, None)
+    colours = {1.5: "tab:purple", 2.0: "tab:green", 2.5: "tab:orange", 3.0: "tab:blue"}
+    with paper_style():
+        fig, ax = plt.subplots(figsize=(7.6, 4.8))
+        filled = ax.contourf(tsr, pitch, cp.T, levels=np.arange(0.0, float(cp.max()) + 0.03, 0.03), cmap="Greys")
+        ax.contour(tsr, pitch, cp.T, levels=[0.1, 0.2, 0.3, 0.4, 0.45], colors="0.35", linewidths=0.6)
+        fig.colorbar(filled, ax=ax, label="$c_P$")
+        for region in np.unique(curve.region):
+            inside = curve.region == region
+            x, y = curve.tsr[inside], np.degrees(curve.pitch[inside])
+            style = {"ls": "none", "marker": "D", "ms": 9} if np.ptp(x) < 1e-3 and np.ptp(y) < 1e-3 else {"lw": 2.2}
+            ax.plot(x, y, color=colours.get(float(region), "tab:red"), label=f"region {float(region):g}", **style)
+        if rules is not None:
+            ax.plot([op.tsr for op in rules], [np.degrees(op.pitch) for op in rules], "o", color="tab:red", ms=4,
+                    mfc="white", label="linearisation points")
+        ax.set_xlabel(r"tip-speed ratio $\lambda$")
+        ax.set_ylabel(r"pitch $\beta$ (deg)")
+        ax.set_xlim(tsr[0], tsr[-1])
+        ax.set_ylim(pitch[0], min(pitch[-1], 1.1 * float(np.degrees(curve.pitch.max())) + 2.0))
+        ax.legend(loc="upper right", fontsize=8)
         fig.tight_layout()
     return fig
