@@ -152,7 +152,7 @@ def test_simulate_estimated_seed_seeds_the_sensors_in_any_scenario(tmp_path, cap
     assert np.array_equal(outs[0]["wind_speed"], outs[1]["wind_speed"])
     # with ideal measurements the seed still belongs to the turbulent scenario only
     assert main(["simulate", "frt", "--duration", "2.5", "--seed", "2", "--out", str(tmp_path / "i.csv")]) == 2
-    assert "--seed applies to the turbulent scenario only" in capsys.readouterr().err
+    assert "--seed applies to the turbulent scenarios only (turbulent, production, setpoint)" in capsys.readouterr().err
 
 
 # --- --wind-field point|rotor-effective: what the simulated rotor sees (issue 12's wind-estimate target) ---
@@ -161,7 +161,7 @@ def test_simulate_estimated_seed_seeds_the_sensors_in_any_scenario(tmp_path, cap
 @pytest.mark.parametrize("name, value, match", [
     ("turbulent", "disc", r"--wind-field must be one of point, rotor-effective, got 'disc'"),
     # the gust is a rotor-wide event: the filter is refused outside the turbulent scenario
-    ("gust", "rotor-effective", r"--wind-field rotor-effective applies to the turbulent scenario only, not to 'gust'"),
+    ("gust", "rotor-effective", r"--wind-field rotor-effective applies to the turbulent scenarios only \(turbulent, production, setpoint\), not to 'gust'"),
 ])
 def test_simulate_bad_wind_field_exits_2_naming_the_value(tmp_path, capsys, name, value, match):
     import re

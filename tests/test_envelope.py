@@ -276,3 +276,25 @@ def test_a_gust_below_rated_starts_in_the_strategys_steady_state():
     op = strategy_operating_point(AERO, 8.0)
     assert r.message == "ok" and r.rotor_speed[0] == pytest.approx(op.rotor_speed, rel=1e-9)
     assert np.all(r.pitch_deg == 0.0) and r.rotor_speed.max() > 1.05 * op.rotor_speed
+
+
+def test_setpoint_references_start_in_the_strategys_steady_state():
+    from wtmrc.study.scenarios import SETPOINT_FRACTIONS, available_power, setpoint_references
+
+    refs = setpoint_references(AERO, 8.0)
+    op = strategy_operating_point(AERO, 8.0)
+    assert refs.at(0.0) == pytest.approx((PARAMS.omega_r_rated, op.generator_torque))
+    t = SETPOINT_FRACTIONS.times[0]
+    assert refs.at(t)[1] == pytest.approx(0.6 * op.generator_torque)
+    assert available_power(AERO, 8.0) == pytest.approx(op.electrical_power)
+
+
+def test_setpoint_is_followed_in_full_load_and_its_error_counted_where_the_wind_allows():
+    from wtmrc.study.evaluation import setpoint_summary
+    from wtmrc.study.scenarios import run
+
+    r = run("setpoint", wind_speed=16.0, controller="mrc-envelope", wind_field="rotor-effective", duration=120.0)
+    [row] = setpoint_summary({("mrc-envelope", 16.0): r}, AERO)
+    assert not row["diverged"] and row["error"] < 0.02 and 0.5 < row["counted"] < 1.0
+    with pytest.raises(ValueError, match=r"controller 'mrc-2dof' runs in full load only .* the setpoint scenario"):
+        run("setpoint", wind_speed=8.0, controller="mrc-2dof")

@@ -60,7 +60,7 @@ def test_turbulent_wind_field_feeds_the_rotor_effective_wind(gains):
     np.testing.assert_array_equal(s.rotor_speed, r.rotor_speed)
     with pytest.raises(ValueError, match="wind_field must be one of point, rotor-effective, got 'mean'"):
         sc.turbulent(14.0, controller=gains, duration=1.0, wind_field="mean")
-    with pytest.raises(ValueError, match="wind_field 'rotor-effective' applies to the turbulent scenario only"):
+    with pytest.raises(ValueError, match="wind_field 'rotor-effective' applies to the turbulent scenarios only"):
         sc.run("gust", wind_field="rotor-effective", controller=gains)
     assert not sc.run("frt", wind_field="point", controller=gains, duration=2.5).diverged
 
@@ -116,7 +116,7 @@ def test_run_dispatch_and_errors(gains):
     assert r.time[-1] == pytest.approx(3.0)
     with pytest.raises(ValueError, match="unknown scenario 'storm'"):
         sc.run("storm")
-    with pytest.raises(ValueError, match="turbulent scenario only"):
+    with pytest.raises(ValueError, match="turbulent scenarios only"):
         sc.run("gust", seed=3, controller=gains)
     with pytest.raises(ValueError, match="seed must be a non-negative integer"):
         sc.run("turbulent", seed=-1, controller=gains)
@@ -211,7 +211,7 @@ def _write(path, text):
         (["simulate", "frt", "--duration", "-1"], "duration must be > 0"),
         (["simulate", "gust", "--dt", "-0.01"], "dt must be > 0"),
         (["simulate", "frt", "--output-dt", "0"], "output_dt must be > 0"),
-        (["simulate", "gust", "--seed", "2"], "turbulent scenario only"),
+        (["simulate", "gust", "--seed", "2"], "turbulent scenarios only"),
         (["simulate", "frt", "--coordinates", "polar"], "--coordinates"),
     ],
 )

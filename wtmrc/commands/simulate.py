@@ -8,8 +8,9 @@ references, 600 s, any mean wind from cut-in to cut-out for a controller that ru
 mrc-envelope, the PI baselines with the NREL torque law below rated, rosco; another MRC controller only
 in its full-load rules) and ramp (the wind from ``--wind`` (4 m/s) to 24 m/s and back over
 ``--duration`` (890 s: 0.05 m/s per s, 30 s held at each end and at the top), for a controller that runs
-below rated). The gust below the full-load region, for such a controller, starts in the operating
-strategy's steady state. ``--controller NAME`` chooses the
+below rated) and setpoint (production's wind, 240 s, the operator asking for 1.0, 0.6, 1.0, 0.6 of the
+power the wind allows at ``--wind``, stepping every 60 s). The gust below the full-load region, for
+such a controller, starts in the operating strategy's steady state. ``--controller NAME`` chooses the
 controller: mrc-2dof (the book's default), mrc-2dof-no-derating, mrc-2dof-pl, mrc-tracking-error,
 mrc-block-diagonal (the first reproduction), mrc-envelope (the whole region), or a PI baseline (pi, pi-cp, pi-fl; pi-rosco and
 pi-rosco-exact with ROSCO's generator-speed filter, ROSCO's linear-fit and the exact per-point
@@ -74,7 +75,7 @@ from wtmrc.measure.sensors import turbine_sensors
 from wtmrc.plant.wind import WindSeries, check_wind_field
 from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.registry import DEFAULT_CONTROLLER, build, check_controller_name, is_discon, names
-from wtmrc.study.scenarios import FRT_GRIDS, SCENARIOS
+from wtmrc.study.scenarios import FRT_GRIDS, SCENARIOS, TURBULENT_SCENARIOS
 from wtmrc.study.scenarios import run as run_scenario
 
 NAME = "simulate"
@@ -144,9 +145,9 @@ def run(args) -> int:
 
     if args.wind_field is not None:
         check_wind_field(args.wind_field, "--wind-field")
-    if args.wind_field not in (None, "point") and args.scenario not in ("turbulent", "production"):
-        raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenario only, "
-                         f"not to {args.scenario!r}")
+    if args.wind_field not in (None, "point") and args.scenario not in TURBULENT_SCENARIOS:
+        raise ValueError(f"--wind-field {args.wind_field} applies to the turbulent scenarios only "
+                         f"({', '.join(TURBULENT_SCENARIOS)}), not to {args.scenario!r}")
     if args.grid not in FRT_GRIDS:
         raise ValueError(f"--grid must be one of {', '.join(FRT_GRIDS)}, got {args.grid!r}")
     if args.grid != "emulation" and args.scenario != "frt":
@@ -193,7 +194,7 @@ def _simulate(args, name, wrap, wind):
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
                                        sensors=sensors, wind_estimator=wrap["wind_estimator"], params=turbine.params)
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
-    seed = args.seed if wrap is None or args.scenario in ("turbulent", "production") else None
+    seed = args.seed if wrap is None or args.scenario in TURBULENT_SCENARIOS else None
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,

@@ -1079,6 +1079,18 @@ def region_gust_table(rows: Sequence[Mapping]):
                            "torque_max": ".3f"})
 
 
+def setpoint_table(rows: Sequence[Mapping]):
+    """How closely the power follows the setpoint (rows of :func:`wtmrc.study.evaluation.setpoint_summary`), % of rated."""
+    shown = [{**r, "error": 100 * r["error"], "error_low": 100 * r["error_low"], "error_high": 100 * r["error_high"],
+              "counted": 100 * r["counted"]} for r in rows]
+    return markdown_table(shown, {"controller": "controller", "wind_speed": "v (m/s)", "error": "mean error (%)",
+                                  "error_high": "at 1.0 (%)", "error_low": "at 0.6 (%)", "counted": "counted (%)"},
+                          {"wind_speed": ".0f", "error": ".2f", "error_high": ".2f", "error_low": ".2f", "counted": ".0f"},
+                          note="error: the mean distance of the power from the setpoint, in % of rated power, over the "
+                               "samples 10 s or more after each step where the wind allows the setpoint; counted: their "
+                               "share of the run")
+
+
 def drive_train_table(rows: Sequence[Mapping]):
     """The drive-train mode on both plants and the pitch's answer to it
     (:func:`~wtmrc.report.openfast_comparison.drive_train_rows`)."""

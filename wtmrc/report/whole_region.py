@@ -13,16 +13,18 @@ from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.plant.operating_strategy import region_boundaries, strategy_curve
 from wtmrc.report.plots.whole_region import plot_cp_surface, plot_envelope_synthesis, plot_ramp
-from wtmrc.study.evaluation import gust_summary
-from wtmrc.study.scenarios import gust, ramp
+from wtmrc.study.evaluation import gust_summary, setpoint_summary
+from wtmrc.study.scenarios import gust, ramp, setpoint
 
 __all__ = ["REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "cp_surface_figure", "gust_rows", "gust_runs",
-           "ramp_figure", "ramp_runs", "synthesis_figure"]
+           "ramp_figure", "ramp_runs", "REGION_SETPOINT_SPEEDS", "setpoint_rows", "synthesis_figure"]
 
 #: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
 REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
 #: Initial wind speeds of the extreme operating gusts over the region (m/s): partial load and the report's rated.
 REGION_GUST_SPEEDS = (8.0, 11.4)
+#: Mean wind speeds of the power-setpoint runs over the region (m/s): partial and full load.
+REGION_SETPOINT_SPEEDS = (8.0, 16.0)
 
 
 def synthesis_figure(partial_load=None, *, n_rules: int = ENVELOPE_RULES):
@@ -72,3 +74,13 @@ def cp_surface_figure(n_rules: int = ENVELOPE_RULES):
     model = DriveTrainActuatorModel(turbine, Aerodynamics(turbine))
     ts = region_ts(model, n_rules)
     return plot_cp_surface(model.aero.performance, strategy_curve(model.aero), ts.operating_points)
+
+
+def setpoint_rows(controllers=REGION_EVENT_CONTROLLERS, speeds=REGION_SETPOINT_SPEEDS, *, seed: int = 1,
+                  wind_field: str = "rotor-effective") -> list[dict]:
+    """:func:`wtmrc.study.setpoint` for each controller and mean wind speed (one seed), reduced by
+    :func:`wtmrc.study.evaluation.setpoint_summary`."""
+    runs = {(c, float(v)): setpoint(v, seed=seed, controller=c, wind_field=wind_field)
+            for c in controllers for v in speeds}
+    turbine = nrel5mw()
+    return setpoint_summary(runs, Aerodynamics(turbine))

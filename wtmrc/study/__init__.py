@@ -21,7 +21,7 @@ _EXPORTS = {
         "MODEL_FOLLOWING_TARGETS", "drive_train_oscillation", "frt_summary", "gust_summary",
         "linear_drive_train_mode", "model_following_scores", "simultaneous_summary", "speed_increase_summary",
         "turbulent_summary", "compare_runs", "torsion_rate_decay", "RAMP_TORQUE_WINDOW", "RAMP_FINE_PITCH_MARGIN",
-        "ramp_summary",
+        "ramp_summary", "SETPOINT_SETTLE", "setpoint_summary",
     ),
     "runlog": (
         "LOG_COLUMNS", "RunLog", "campaign_settings", "log_path_for", "RunRecord", "SUMMARY_METRICS",
@@ -33,7 +33,8 @@ _EXPORTS = {
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
         "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary", "PRODUCTION_SPEEDS",
         "production", "production_run", "production_range", "check_production_speed", "RAMP_LOW", "RAMP_HIGH",
-        "RAMP_HOLD", "ramp", "ramp_run",
+        "RAMP_HOLD", "ramp", "ramp_run", "SETPOINT_FRACTIONS", "SETPOINT_DURATION", "available_power", "setpoint",
+        "setpoint_references", "setpoint_run",
     ),
     "power_curve": ("IEC_BIN_WIDTH", "BinnedPowerCurve", "window_means", "bin_power_curve", "binned_power_curve"),
     "measured_runs": ("with_measurements",),

@@ -33,7 +33,7 @@ from wtmrc._validation import check_positive
 from wtmrc.design.mrc import augment
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
-from wtmrc.plant.operating_strategy import REPORT_CUT_IN_GENERATOR_SPEED
+from wtmrc.plant.operating_strategy import REPORT_CUT_IN_GENERATOR_SPEED, strategy_curve
 from wtmrc.plant.turbine import RPM, Aerodynamics, nrel5mw
 from wtmrc.study.metrics import compute_metrics, oscillation_decay, rms_error
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
@@ -46,6 +46,8 @@ __all__ = [
     "RAMP_TORQUE_WINDOW",
     "RAMP_FINE_PITCH_MARGIN",
     "ramp_summary",
+    "SETPOINT_SETTLE",
+    "setpoint_summary",
     "linear_drive_train_mode",
     "model_following_scores",
     "simultaneous_summary",
@@ -183,6 +185,46 @@ def ramp_summary(runs: dict, params=None, *, cut_in_speed: float | None = None) 
             "pitch_at_fine_below": float(r.wind_speed[moved[-1]]) if moved.size and moved[-1] >= peak else None,
             "diverged": bool(r.diverged),
         })
+    return rows
+
+
+#: The transient left out after the start and after each setpoint step, s.
+SETPOINT_SETTLE = 10.0
+
+
+def setpoint_summary(runs: dict, aero, *, settle: float = SETPOINT_SETTLE) -> list[dict]:
+    """One row per run of :func:`wtmrc.study.setpoint`: how closely the power follows the setpoint.
+
+    ``runs`` is ``{(controller, wind_speed): SimulationResult}``. The setpoint is the power the torque
+    reference asks for at the strategy's speed of the mean wind speed (:func:`wtmrc.study.setpoint_references`),
+    ``P_ref = eta_el omega_g* T_g,ref``. Counted are the samples
+    ``settle`` s or more after the start and after each step where the wind allows ``P_ref``: the
+    operating strategy's power at the rotor's wind (:func:`wtmrc.plant.strategy_curve`) at least ``P_ref``.
+    Keys: ``controller``, ``wind_speed``, ``error`` (mean ``|P - P_ref|`` over them, p.u. of rated power),
+    ``counted`` (their share of the run), ``error_low``, ``error_high`` (the same over the samples at the
+    lower and at the higher setpoint), ``diverged``.
+    """
+    p = aero.params
+    rated = p.eta_el * p.omega_g_rated * p.T_g_rated
+    curve = strategy_curve(aero)
+    rows = []
+    for (name, v), r in runs.items():
+        t = r.time
+        p_ref = p.eta_el * p.n_G * float(np.interp(v, curve.wind_speed, curve.rotor_speed)) * r.generator_torque_ref
+        steps = np.flatnonzero(np.diff(r.generator_torque_ref) != 0.0) + 1
+        fresh = t < t[0] + settle
+        for k in steps:
+            fresh |= (t >= t[k]) & (t < t[k] + settle)
+        allows = np.interp(r.wind_speed, curve.wind_speed, curve.electrical_power) >= p_ref
+        mask = ~fresh & allows
+        err = np.abs(r.electrical_power - p_ref) / rated
+        low = p_ref < p_ref.max() - 1e-9 * rated
+
+        def mean(m):
+            return float(err[m].mean()) if np.any(m) else math.nan
+
+        rows.append({"controller": name, "wind_speed": float(v), "error": mean(mask), "counted": float(mask.mean()),
+                     "error_low": mean(mask & low), "error_high": mean(mask & ~low), "diverged": bool(r.diverged)})
     return rows
 
 

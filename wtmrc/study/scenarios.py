@@ -113,6 +113,13 @@ __all__ = [
     "production_run",
     "production_range",
     "check_production_speed",
+    "TURBULENT_SCENARIOS",
+    "SETPOINT_FRACTIONS",
+    "SETPOINT_DURATION",
+    "available_power",
+    "setpoint",
+    "setpoint_references",
+    "setpoint_run",
     "RAMP_LOW",
     "RAMP_HIGH",
     "RAMP_HOLD",
@@ -148,6 +155,11 @@ GUST_T_START = 5.0
 #: The wind ramp (:func:`ramp`): from 4 to 24 m/s and back, crossing rated twice, 30 s held before, between
 #: and after; the default duration of 890 s makes each ramp 400 s long (0.05 m/s per s).
 RAMP_LOW, RAMP_HIGH, RAMP_HOLD = 4.0, 24.0, 30.0
+
+#: The power-setpoint scenario (:func:`setpoint`): the fraction of the available power the operator asks
+#: for, stepping every 60 s, over 240 s.
+SETPOINT_FRACTIONS = Steps(1.0, (60.0, 120.0, 180.0), (0.6, 1.0, 0.6))
+SETPOINT_DURATION = 240.0
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
 TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -519,17 +531,72 @@ def production_run(
     return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates)
 
 
-def _strategy_run(setting: _Setting, aero, controller, wind, anti_windup, coordinates, *, initial_wind=None):
-    """The run of a scenario over the whole region at rated references: the plant in the operating strategy's
-    steady state at ``initial_wind`` (default the setting's wind speed), a PI baseline with the strategy's
-    torque law below rated (see :func:`production_run`)."""
+def _strategy_run(setting: _Setting, aero, controller, wind, anti_windup, coordinates, *, initial_wind=None,
+                  references=None):
+    """The run of a scenario over the whole region (default at rated references): the plant in the operating
+    strategy's steady state at ``initial_wind`` (default the setting's wind speed), a PI baseline with the
+    strategy's torque law below rated (see :func:`production_run`)."""
     v0 = setting.wind_speed if initial_wind is None else initial_wind
     initial = strategy_operating_point(aero, v0) if not _strategy_fits(aero) else None
-    ctrl, wind, run = setting.run(controller, wind, References.per_unit(setting.params), anti_windup=anti_windup,
+    refs = References.per_unit(setting.params) if references is None else references
+    ctrl, wind, run = setting.run(controller, wind, refs, anti_windup=anti_windup,
                                   coordinates=coordinates, initial_wind=v0, initial_point=initial)
     if isinstance(ctrl, PIBaseline) and ctrl.partial_load is True and initial is not None:
         ctrl = ctrl.with_partial_load(PARTIAL_LOAD_NREL)
     return ctrl, wind, run
+
+
+def available_power(aero, wind_speed: float) -> float:
+    """The electrical power the wind allows at ``wind_speed`` (W): the operating strategy's steady state."""
+    return float(strategy_operating_point(aero, wind_speed).electrical_power)
+
+
+def setpoint_references(aero, wind_speed: float, fractions: Steps = SETPOINT_FRACTIONS) -> References:
+    """Rated rotor speed and a power setpoint of ``fractions`` x the power the wind allows at ``wind_speed``.
+
+    The setpoint is given as the torque reference ``fractions x T_g*``, ``T_g*`` the operating strategy's
+    torque at ``wind_speed``: at the strategy's speed there it asks for ``fractions x`` its power
+    (:func:`available_power`), and 1.0 starts the run in the strategy's steady state.
+    """
+    p = aero.params
+    share = strategy_operating_point(aero, wind_speed).generator_torque / p.T_g_rated
+    torque = Steps(fractions.initial * share, fractions.times, tuple(f * share for f in fractions.values))
+    return References.per_unit(p, 1.0, torque)
+
+
+def setpoint_run(
+    wind_speed: float = 16.0,
+    *,
+    seed: int = DEFAULT_SEED,
+    duration: float = SETPOINT_DURATION,
+    wind=None,
+    controller=None,
+    anti_windup: bool | None = None,
+    coordinates: str = "deviation",
+    wind_field: str | None = None,
+    **options,
+):
+    """The power-setpoint scenario as a run, ``(controller, wind, options)`` (:func:`setpoint` simulates it).
+
+    The production scenario's turbulent wind and start (:func:`production_run`), but the operator asks
+    for :data:`SETPOINT_FRACTIONS` of the power the wind allows at the mean wind speed (1.0, from 60 s
+    0.6, from 120 s 1.0, from 180 s 0.6), as a torque reference (:func:`setpoint_references`). Any mean
+    wind speed of :func:`production_range`.
+    """
+    if wind_field is not None:
+        check_wind_field(wind_field)
+    setting = _Setting.start(wind_speed, duration, options)
+    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero, scenario="setpoint")
+    wind = _turbulent_series(setting, seed, wind, wind_field)
+    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates,
+                         references=setpoint_references(aero, setting.wind_speed))
+
+
+def setpoint(wind_speed: float = 16.0, *, duration: float = SETPOINT_DURATION, **kwargs):
+    """The power-setpoint scenario (:func:`setpoint_run`, the same parameters), simulated."""
+    controller, wind, options = setpoint_run(wind_speed, duration=duration, **kwargs)
+    return simulate(controller, wind, **options)
 
 
 def ramp_run(
@@ -831,14 +898,16 @@ SCENARIOS = {
     "speed-increase": speed_increase,
     "production": production,
     "ramp": ramp,
+    "setpoint": setpoint,
 }
 
 #: Default wind speed of each scenario (m/s).
 _DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 16.0, "speed-increase": 16.0,
-                 "production": 16.0, "ramp": RAMP_LOW}
+                 "production": 16.0, "ramp": RAMP_LOW, "setpoint": 16.0}
 
 #: The scenarios of turbulent wind: a seed, a wind field, a series' mean as their wind speed.
-_TURBULENT = ("turbulent", "production")
+TURBULENT_SCENARIOS = ("turbulent", "production", "setpoint")
+_TURBULENT = TURBULENT_SCENARIOS
 
 
 @dataclass(frozen=True)
@@ -899,14 +968,14 @@ class ScenarioOptions:
         field = args.pop("wind_field", None)  # None: the turbine's
         if field is not None:
             if check_wind_field(field) != "point" and name not in _TURBULENT:
-                raise ValueError(f"wind_field {field!r} applies to the turbulent scenario only (and to production), "
+                raise ValueError(f"wind_field {field!r} applies to the turbulent scenarios only ({', '.join(_TURBULENT)}), "
                                  f"not to {name!r} (the gust is a rotor-wide event, the other scenarios have "
                                  "constant wind)")
             if name in _TURBULENT:
                 args["wind_field"] = field
         if self.seed is not None:
             if name not in _TURBULENT:
-                raise ValueError(f"--seed applies to the turbulent scenario only (and to production), not to "
+                raise ValueError(f"--seed applies to the turbulent scenarios only ({', '.join(_TURBULENT)}), not to "
                                  f"{name!r}")
             if self.wind is not None:
                 raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
@@ -932,7 +1001,7 @@ class ScenarioOptions:
             raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
         if wind is not None and name in _TURBULENT:
             v = wind.mean()
-        if name in ("production", "ramp"):
+        if name in ("production", "ramp", "setpoint"):
             check_production_speed(controller, check_positive("wind_speed", v), turbine, aero, scenario=name)
             return v
         initial = float(wind(0.0)) if wind is not None and name != "turbulent" else v
