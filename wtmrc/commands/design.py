@@ -45,9 +45,9 @@ from wtmrc._io import check_output_paths, write_text
 from wtmrc._validation import check_positive
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._turbine_option import add_turbine_argument, turbine_of
+from wtmrc.design import cache
 from wtmrc.design.limits import LMI_SOLVERS, SolveBudget, check_lmi_solver
 from wtmrc.exceptions import SynthesisError, VerificationError
-from wtmrc.design.envelope import partial_load_design
 from wtmrc.study.registry import DEFAULT_CONTROLLER, check_controller_name, designs, is_envelope, names
 
 NAME = "design"
@@ -114,20 +114,20 @@ def run(args) -> int:
     budget = SolveBudget.within(limit, progress=None if args.no_progress else progress, start=start)
     t0 = time.perf_counter()
     try:
-        rotor, torque, comb = designs(args.controller, turbine=turbine, solver=solver, budget=budget)
+        if is_envelope(args.controller):  # the whole region: both families, through their own cache entry
+            env = cache.envelope_designs(turbine=turbine, solver=solver, budget=budget)
+            rotor, torque, comb, partial = env.rotor, env.torque, env.full_load, env.partial_load
+        else:
+            (rotor, torque, comb), partial = designs(args.controller, turbine=turbine, solver=solver,
+                                                     budget=budget), None
     except (SynthesisError, VerificationError) as exc:
         print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
         return 1
     keys = ["omega_r", "torque", "combined"]
     report = {"omega_r": rotor.to_json(), "torque": torque.to_json(), "combined": comb.to_json(),
               "controller": args.controller, "formulation": comb.formulation}
-    if is_envelope(args.controller):  # the whole region: the partial-load family too
-        where = {} if turbine is None else {"turbine": turbine.params, "aero": turbine.aero()}
-        try:
-            report["partial_load"] = partial_load_design(solver=solver, budget=budget, **where).to_json()
-        except (SynthesisError, VerificationError) as exc:
-            print(f"wtmrc design: synthesis with {args.solver} failed: {' '.join(str(exc).split())}", file=sys.stderr)
-            return 1
+    if partial is not None:
+        report["partial_load"] = partial.to_json()
         keys.insert(0, "partial_load")
     seconds = time.perf_counter() - t0
     for key in keys:

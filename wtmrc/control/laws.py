@@ -97,15 +97,26 @@ def mrc_schedule_offset(cp):
     return -1
 
 
-def _schedule_blend(cp, q, block, z):
-    """The schedule's ``block``-th per-rule column blended with the memberships at the premise ``z``."""
-    n = int(cp[q])
+def mrc_segment(cp, z):
+    """``(k, f)`` of :func:`wtmrc.plant.segment` on the rules of the MRC row ``cp``'s PDC law at the premise ``z``."""
     o = mrc_law_offset(cp)
-    k, f = segment(cp[o + FLAT_HEADER:o + FLAT_HEADER + n], z)
-    c = q + 1 + block * n
+    n = int(cp[o + LAW_N])
+    return segment(cp[o + FLAT_HEADER:o + FLAT_HEADER + n], z)
+
+
+def _schedule_blend(cp, q, block, k, f):
+    """The schedule's ``block``-th per-rule column blended with the law's memberships ``(k, f)``."""
+    c = q + 1 + block * int(cp[q])
     if f == 0.0:
         return cp[c + k]
     return (1.0 - f) * cp[c + k] + f * cp[c + k + 1]
+
+
+def _scheduled_references(cp, q, k, f, w0, w1):
+    """:func:`mrc_references` for the schedule offset ``q`` and the memberships ``(k, f)`` already known."""
+    if q < 0:
+        return w0, w1
+    return min(_schedule_blend(cp, q, 0, k, f), w0), min(_schedule_blend(cp, q, 1, k, f), w1)
 
 
 def mrc_references(cp, z, w0, w1):
@@ -114,7 +125,8 @@ def mrc_references(cp, z, w0, w1):
     q = mrc_schedule_offset(cp)
     if q < 0:
         return w0, w1
-    return min(_schedule_blend(cp, q, 0, z), w0), min(_schedule_blend(cp, q, 1, z), w1)
+    k, f = mrc_segment(cp, z)
+    return _scheduled_references(cp, q, k, f, w0, w1)
 
 
 def _partial_load_limit(cp, beta, omega_g, w0, w1):
@@ -142,11 +154,10 @@ def mrc_torque_reference(cp, omega_g, w0, w1):
 
 def mrc_command(cp, s, z, w0, w1):
     """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
-    w0, w1 = mrc_references(cp, z, w0, w1)
-    w1 = mrc_torque_reference(cp, s[1], w0, w1)
     o = mrc_law_offset(cp)
-    n = int(cp[o + LAW_N])
-    k, f = segment(cp[o + FLAT_HEADER:o + FLAT_HEADER + n], z)
+    k, f = mrc_segment(cp, z)
+    w0, w1 = _scheduled_references(cp, mrc_schedule_offset(cp), k, f, w0, w1)
+    w1 = mrc_torque_reference(cp, s[1], w0, w1)
     beta, T_d = law_command(cp, o, k, f, s, 0, w0, w1)
     lim = _partial_load_limit(cp, beta, s[1], w0, w1)
     if T_d <= lim:
@@ -170,7 +181,11 @@ def mrc_output(cp, s, w0, w1):
 def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     """``dxc/dt`` into ``out[4:4 + l + 2]``: reference model, integrators (with the fallback's and the anti-windup's
     stops; with a rule schedule each integrator weighted by the rules that use it)."""
-    w0, w1 = mrc_references(cp, z, w0, w1)
+    q = mrc_schedule_offset(cp)
+    k, f = 0, 0.0
+    if q >= 0 or cp[MRC_ANTI_WINDUP] != 0.0:
+        k, f = mrc_segment(cp, z)
+    w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     l = int(cp[MRC_L])
     oa = MRC_HEAD
@@ -183,10 +198,9 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     y0, y1 = mrc_output(cp, s, w0, w1)
     e0 = y0 - s[0]
     e1 = y1 - s[3]
-    q = mrc_schedule_offset(cp)
     if q >= 0:
-        e0 = e0 * _schedule_blend(cp, q, 2, z)
-        e1 = e1 * _schedule_blend(cp, q, 3, z)
+        e0 = e0 * _schedule_blend(cp, q, 2, k, f)
+        e1 = e1 * _schedule_blend(cp, q, 3, k, f)
     if cp[MRC_PARTIAL_LOAD] != 0.0:
         lim = _partial_load_limit(cp, uc0, s[1], w0, w1)
         if uc1 >= lim and e1 > 0.0:
@@ -195,7 +209,6 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
         o = mrc_law_offset(cp)
         n = int(cp[o + LAW_N])
         nb = int(cp[o + LAW_NB])
-        k, f = segment(cp[o + FLAT_HEADER:o + FLAT_HEADER + n], z)
         a = 1.0 - f
         o_k = o + FLAT_HEADER + n
         for inp in range(2):
@@ -279,6 +292,7 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 
 #: The laws the kernel compiles (in this order; each may call the ones before it).
-LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "_schedule_blend", "mrc_references",
+LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "mrc_segment", "_schedule_blend",
+                 "_scheduled_references", "mrc_references",
                  "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                  "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives")

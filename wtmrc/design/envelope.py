@@ -196,10 +196,9 @@ def envelope_designs(*, turbine=None, n_rules: int = ENVELOPE_RULES, solver: str
     wtmrc.exceptions.SynthesisError
         If either family's LMIs are infeasible or not certified.
     """
-    n = check_int_in_range("n_rules", n_rules, MIN_REGION_RULES, 500)
     t0 = time.perf_counter()
     where = {} if turbine is None else {"turbine": turbine.params, "aero": turbine.aero()}
-    partial = partial_load_design(n_rules=n, solver=solver, budget=budget, **where)
+    partial = partial_load_design(n_rules=n_rules, solver=solver, budget=budget, **where)
     if full_load is None:
         full_load = formulation_designs("tracking-error", turbine=turbine, solver=solver, budget=budget)
     rotor, torque, combined = full_load

@@ -123,6 +123,7 @@ __all__ = [
     "RAMP_LOW",
     "RAMP_HIGH",
     "RAMP_HOLD",
+    "RAMP_DURATION",
     "ramp",
     "ramp_run",
     "gust",
@@ -155,6 +156,7 @@ GUST_T_START = 5.0
 #: The wind ramp (:func:`ramp`): from 4 to 24 m/s and back, crossing rated twice, 30 s held before, between
 #: and after; the default duration of 890 s makes each ramp 400 s long (0.05 m/s per s).
 RAMP_LOW, RAMP_HIGH, RAMP_HOLD = 4.0, 24.0, 30.0
+RAMP_DURATION = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05
 
 #: The power-setpoint scenario (:func:`setpoint`): the fraction of the available power the operator asks
 #: for, stepping every 60 s, over 240 s.
@@ -522,13 +524,23 @@ def production_run(
         For a mean wind speed outside :func:`production_range` (naming the controller, the wind speed
         and the range), and as :func:`turbulent_run`; before any wind is generated or controller built.
     """
+    return _turbulent_strategy_run("production", wind_speed, seed, duration, wind, wind_field, controller,
+                                   anti_windup, coordinates, options)
+
+
+def _turbulent_strategy_run(scenario, wind_speed, seed, duration, wind, wind_field, controller, anti_windup,
+                            coordinates, options, references_of=None):
+    """A turbulent run over the whole region (``production``, ``setpoint``): the checks in the order of
+    :func:`production_run`, the wind of :func:`turbulent_run`, then :func:`_strategy_run` with the references
+    ``references_of(aero, mean wind speed)`` (default rated)."""
     if wind_field is not None:
         check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
     aero = setting.options.get("aero") or Aerodynamics(setting.params)
-    check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero)
+    check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero, scenario=scenario)
     wind = _turbulent_series(setting, seed, wind, wind_field)
-    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates)
+    refs = None if references_of is None else references_of(aero, setting.wind_speed)
+    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates, references=refs)
 
 
 def _strategy_run(setting: _Setting, aero, controller, wind, anti_windup, coordinates, *, initial_wind=None,
@@ -583,14 +595,8 @@ def setpoint_run(
     0.6, from 120 s 1.0, from 180 s 0.6), as a torque reference (:func:`setpoint_references`). Any mean
     wind speed of :func:`production_range`.
     """
-    if wind_field is not None:
-        check_wind_field(wind_field)
-    setting = _Setting.start(wind_speed, duration, options)
-    aero = setting.options.get("aero") or Aerodynamics(setting.params)
-    check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero, scenario="setpoint")
-    wind = _turbulent_series(setting, seed, wind, wind_field)
-    return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates,
-                         references=setpoint_references(aero, setting.wind_speed))
+    return _turbulent_strategy_run("setpoint", wind_speed, seed, duration, wind, wind_field, controller,
+                                   anti_windup, coordinates, options, setpoint_references)
 
 
 def setpoint(wind_speed: float = 16.0, *, duration: float = SETPOINT_DURATION, **kwargs):
@@ -602,7 +608,7 @@ def setpoint(wind_speed: float = 16.0, *, duration: float = SETPOINT_DURATION, *
 def ramp_run(
     wind_speed: float = RAMP_LOW,
     *,
-    duration: float = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05,
+    duration: float = RAMP_DURATION,
     high: float = RAMP_HIGH,
     hold: float = RAMP_HOLD,
     controller=None,
@@ -633,8 +639,7 @@ def ramp_run(
     return _strategy_run(setting, aero, controller, wind, anti_windup, coordinates)
 
 
-def ramp(wind_speed: float = RAMP_LOW, *, duration: float = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05,
-         **kwargs):
+def ramp(wind_speed: float = RAMP_LOW, *, duration: float = RAMP_DURATION, **kwargs):
     """The wind ramp (:func:`ramp_run`, the same parameters), simulated."""
     controller, wind, options = ramp_run(wind_speed, duration=duration, **kwargs)
     return simulate(controller, wind, **options)
@@ -907,7 +912,6 @@ _DEFAULT_WIND = {"turbulent": 16.0, "gust": 16.0, "frt": 16.0, "simultaneous": 1
 
 #: The scenarios of turbulent wind: a seed, a wind field, a series' mean as their wind speed.
 TURBULENT_SCENARIOS = ("turbulent", "production", "setpoint")
-_TURBULENT = TURBULENT_SCENARIOS
 
 
 @dataclass(frozen=True)
@@ -967,16 +971,16 @@ class ScenarioOptions:
         name, args = self.name, dict(self.options)
         field = args.pop("wind_field", None)  # None: the turbine's
         if field is not None:
-            if check_wind_field(field) != "point" and name not in _TURBULENT:
-                raise ValueError(f"wind_field {field!r} applies to the turbulent scenarios only ({', '.join(_TURBULENT)}), "
-                                 f"not to {name!r} (the gust is a rotor-wide event, the other scenarios have "
-                                 "constant wind)")
-            if name in _TURBULENT:
+            if check_wind_field(field) != "point" and name not in TURBULENT_SCENARIOS:
+                raise ValueError(f"wind_field {field!r} applies to the turbulent scenarios only "
+                                 f"({', '.join(TURBULENT_SCENARIOS)}), not to {name!r} (the gust is a rotor-wide "
+                                 "event, the other scenarios have constant wind)")
+            if name in TURBULENT_SCENARIOS:
                 args["wind_field"] = field
         if self.seed is not None:
-            if name not in _TURBULENT:
-                raise ValueError(f"--seed applies to the turbulent scenarios only ({', '.join(_TURBULENT)}), not to "
-                                 f"{name!r}")
+            if name not in TURBULENT_SCENARIOS:
+                raise ValueError(f"--seed applies to the turbulent scenarios only ({', '.join(TURBULENT_SCENARIOS)}), "
+                                 f"not to {name!r}")
             if self.wind is not None:
                 raise ValueError("seed and a wind series exclude each other: the seed draws a turbulent wind, "
                                  "the series replaces it (--seed with --wind-file)")
@@ -999,7 +1003,7 @@ class ScenarioOptions:
         v = _DEFAULT_WIND[name] if self.wind_speed is None else self.wind_speed
         if isinstance(v, (str, bytes)) or isinstance(v, bool):
             raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
-        if wind is not None and name in _TURBULENT:
+        if wind is not None and name in TURBULENT_SCENARIOS:
             v = wind.mean()
         if name in ("production", "ramp", "setpoint"):
             check_production_speed(controller, check_positive("wind_speed", v), turbine, aero, scenario=name)
