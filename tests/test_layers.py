@@ -18,8 +18,7 @@ The rules:
 * inside the package a name is imported from the module that defines it, never through a
   subpackage's ``__init__`` (the ``__init__`` files are the public face, for chapters and users);
 * the longest chain of top-level imports between wtmrc's modules is at most
-  :data:`MAX_CHAIN` modules long (a module stands one floor above everything it imports); the
-  target is :data:`MAX_CHAIN_TARGET`, not yet met.
+  :data:`MAX_CHAIN` modules long (a module stands one floor above everything it imports).
 """
 
 from __future__ import annotations
@@ -46,14 +45,14 @@ LAYERS = (
     ("cli", ("wtmrc.cli", "wtmrc.commands", "wtmrc.__main__")),
 )
 MAX_FUNCTION_LEVEL = 10
-#: The target is 10 modules; the package is one above it (11 today: the figure command, the
-#: chapters' studies or the ROSCO study, the Monte Carlo, the scenarios or the measured runs, the
-#: controller registry, a controller class (PI or MRC) or the design cache, the PI tuning or the
-#: control laws or the verification, the models or the PDC law or the LMI tools, the turbine or the
-#: memberships or the solver limits, the validation and the exceptions it raises).
-#: Until it is, this ceiling only keeps the chain from growing.
-MAX_CHAIN = 11
-MAX_CHAIN_TARGET = 10
+#: At most 10 modules: a module stands one floor above everything it imports, and the floors are
+#: the figure command, the chapters' studies or the OpenFAST runs, the Monte Carlo or the DISCON
+#: library, the scenarios or the measured runs or the parameter export, the controller registry or
+#: the simulator or the measured controllers, a controller class (PI or MRC) or the design cache,
+#: the control laws or the PI tuning or the verification, the operating strategy or the models or the
+#: PDC law, the turbine or the memberships, and the validation (which imports no wtmrc module:
+#: a wrong type is Python's own TypeError).
+MAX_CHAIN = 10
 
 
 def _modules() -> dict[str, Path]:

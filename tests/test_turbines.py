@@ -141,12 +141,17 @@ def test_nrel_rated_wind_speed_unchanged_by_the_edge_fix():
         ({"beta_min": -100.0}, r"beta_min must lie in \[-0\.174533, 0\.174533\] rad .*got -100\.0"),
         ({"omega_r_cut_in": 13 * RPM}, r"omega_r_cut_in must be below omega_r_rated"),
         ({"v_cut_in": 12.0}, r"v_cut_in < v_rated < v_cut_out"),
-        ({"J_r": True}, r"J_r must be a number, got True \(a boolean\)"),
-        ({"k_S": False}, r"k_S must be a number, got False"),
     ],
 )
 def test_turbine_parameters_refuse_inconsistent_values(change, match):
     with pytest.raises(ValueError, match=match):
+        nrel5mw(**change)
+
+
+@pytest.mark.parametrize("change, match", [({"J_r": True}, r"J_r must be a number, got True \(a boolean\)"),
+                                           ({"k_S": False}, r"k_S must be a number, got False")])
+def test_turbine_parameters_refuse_a_bool_as_a_wrong_type(change, match):
+    with pytest.raises(TypeError, match=match):
         nrel5mw(**change)
 
 
@@ -186,6 +191,7 @@ def _edit(tmp_path, old, new, name="nrel5mw"):
          r"baseline\.constant_power: must be true or false, got 1"),
         ("[rules]\n", 'wind_field = "full-field"\n\n[rules]\n',
          r"wind_field: wind_field must be one of point, rotor-effective, got 'full-field'"),
+        ("[rules]\n", 'wind_field = 3\n\n[rules]\n', r"wind_field: wind_field must be one of .*got 3"),
     ],
 )
 def test_malformed_files_name_key_value_and_what_is_allowed(tmp_path, old, new, match):

@@ -121,7 +121,7 @@ def test_series_validation(time, speed, match):
 
 
 def test_series_bad_name_and_bad_t():
-    with pytest.raises(ValueError, match="name must be a string"):
+    with pytest.raises(TypeError, match="name must be a string"):
         WindSeries([0.0, 1.0], [1.0, 1.0], name=3)
     s = WindSeries([0.0, 1.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="t must be a finite number"):
@@ -378,7 +378,6 @@ def test_turbulence_refuses_nonpositive_speed():
         (dict(seed=-1), r"seed must be a non-negative integer"),
         (dict(seed=True), r"seed must be a non-negative integer"),
         (dict(category="D"), r"category must be an IEC 61400-1 turbulence category"),
-        (dict(category=2), r"category must be a string"),
         (dict(hub_height=0.0), r"hub_height must be > 0"),
         (dict(sigma=-1.0), r"sigma must be > 0"),
         (dict(sigma=1.0, category="Z"), r"category must be"),
@@ -389,6 +388,11 @@ def test_turbulence_errors(kwargs, match):
     args = dict(mean_speed=12.0, duration=100.0, dt=0.05, seed=1) | kwargs
     with pytest.raises(ValueError, match=match):
         w.turbulent_wind(**args)
+
+
+def test_a_category_that_is_not_a_string_is_a_type_error():
+    with pytest.raises(TypeError, match=r"category must be a string"):
+        w.turbulent_wind(mean_speed=12.0, duration=100.0, dt=0.05, seed=1, category=2)
 
 
 def test_iec_name_errors():

@@ -2,8 +2,12 @@
 
 Every public function of :mod:`wtmrc` that takes parameters or matrices passes
 them through the converters below, so that bad input is reported the same way
-everywhere: a :class:`ValueError` that names the parameter, the value it got
-and what is allowed, raised before any expensive work starts.
+everywhere: an exception that names the parameter, the value it got and what
+is allowed, raised before any expensive work starts. A value of the right type
+outside what is allowed raises :class:`ValueError`; a value of the wrong type
+(a string, a bool or an object where a number or an array is asked for) raises
+:class:`TypeError`, as Python's convention has it. A reader of user files
+(turbine files, wind files) catches both and names the file.
 """
 
 from __future__ import annotations
@@ -12,8 +16,6 @@ import math
 from typing import Iterable
 
 import numpy as np
-
-from wtmrc.exceptions import WrongTypeError
 
 __all__ = [
     "MAX_SIM_STEPS",
@@ -86,13 +88,13 @@ def check_finite(name: str, value) -> float:
     ``float()`` would take them: they are refused.
     """
     if isinstance(value, (str, bytes)):
-        raise WrongTypeError(f"{name} must be a finite number, got the string {value!r}")
+        raise TypeError(f"{name} must be a finite number, got the string {value!r}")
     if isinstance(value, (bool, np.bool_)):
-        raise WrongTypeError(f"{name} must be a finite number, got the bool {value!r}")
+        raise TypeError(f"{name} must be a finite number, got the bool {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise WrongTypeError(f"{name} must be a finite number, got {_show(value)}") from None
+        raise TypeError(f"{name} must be a finite number, got {_show(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite number, got {_show(value)}")
     return number
@@ -112,7 +114,7 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
 def check_int_in_range(name: str, value, low: int, high: int) -> int:
     """Return ``value`` as an int, or raise unless it is an integer with ``low <= value <= high``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise WrongTypeError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
+        raise TypeError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
     if not low <= value <= high:
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {_show(value)}")
     return int(value)
@@ -150,7 +152,7 @@ def as_vector(name: str, value, *, length: int | None = None) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise WrongTypeError(f"{name} must be a vector of numbers, got {_fmt(value)}") from None
+        raise TypeError(f"{name} must be a vector of numbers, got {_fmt(value)}") from None
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
@@ -172,7 +174,7 @@ def as_matrix(name: str, value, *, shape: tuple[int | None, int | None] | None =
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise WrongTypeError(f"{name} must be a matrix of numbers, got {_fmt(value)}") from None
+        raise TypeError(f"{name} must be a matrix of numbers, got {_fmt(value)}") from None
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     elif arr.ndim == 1:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 __all__ = ["SynthesisError", "VerificationError", "SimulationDiverged", "EstimatorLostTrack", "CampaignInterrupted",
            "WorkerDied", "ClusterUnavailable", "OutputError", "TurbineFileError", "UnknownGroupError",
-           "DisconFileError", "DisconInputError", "DisconFailed", "ExportError", "WrongTypeError",
+           "DisconFileError", "DisconInputError", "DisconFailed", "ExportError",
            "OpenFASTNotFound", "OpenFASTFailed", "OpenFASTCaseError"]
 
 
@@ -123,15 +123,6 @@ class DisconFailed(RuntimeError):
     def __init__(self, message: str, *, time: float):
         super().__init__(message)
         self.time = float(time)
-
-
-class WrongTypeError(TypeError, ValueError):
-    """A parameter of the wrong type: a string, a bool or an object where a number or an array is asked for.
-
-    A :class:`TypeError`, as Python's convention has it, and a :class:`ValueError`, so that every caller
-    that reports bad input keeps reporting it (the command line's exit status 2, a turbine file's
-    :class:`TurbineFileError`); numpy's ``AxisError(ValueError, IndexError)`` is the same kind of pair.
-    """
 
 
 class OpenFASTNotFound(RuntimeError):

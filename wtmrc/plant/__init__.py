@@ -38,7 +38,7 @@ _EXPORTS = {
         "PACKAGE_DATA", "PARAMETER_UNITS", "SHIPPED", "Turbine", "list_turbines", "load_turbine",
         "resolve_table", "table_reference", "to_toml",
     ),
-    "wtmrc.exceptions": ("TurbineFileError", "WrongTypeError"),
+    "wtmrc.exceptions": ("TurbineFileError",),
 }
 
 __all__, __getattr__, __dir__ = public_face(__name__, _EXPORTS)

@@ -139,7 +139,7 @@ class TurbineParameters:
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, bool):
-                raise ValueError(f"{f.name} must be a number, got {value!r} (a boolean)")
+                raise TypeError(f"{f.name} must be a number, got {value!r} (a boolean)")
             if f.name == "beta_min":
                 check_in_range(f.name, value, -BETA_MIN_LIMIT, BETA_MIN_LIMIT,
                                unit="rad (fine pitch within +/-10 deg)")
@@ -370,7 +370,7 @@ class RotorPerformance:
             start = k + tsr.size
         try:
             return cls(np.radians(pitch_deg), tsr, tables["cp"], tables["ct"], tables["cq"], outside=outside, source=source)
-        except ValueError as exc:
+        except (TypeError, ValueError) as exc:
             raise ValueError(f"{source}: {exc}") from None
 
     def with_outside(self, outside: str) -> "RotorPerformance":

@@ -277,7 +277,7 @@ def _number(value, key, path, *, positive=False) -> float:
         raise _err(path, key, f"must be a number, got {value!r}")
     try:
         return check_positive(key, value) if positive else check_finite(key, value)
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:  # a wrong type in the file too
         raise TurbineFileError(f"{path}: {exc}") from None
 
 
@@ -328,7 +328,7 @@ def _design_table(data: dict, path: Path, sources: dict) -> dict:
                                                 f"{d['alpha_min']:g} >= alpha_max = {d['alpha_max']:g}")
         try:
             check_in_range("theta", d["theta"], 0.0, math.pi / 2, low_open=True, unit="rad")
-        except ValueError as exc:
+        except (TypeError, ValueError) as exc:  # a wrong type in the file too
             raise _err(path, f"design.{dname}", str(exc)) from None
     return design
 
@@ -376,14 +376,14 @@ def _from_dict(data: dict, path: Path) -> Turbine:
 
     try:
         IECClass(iec_class, iec_category)
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:  # a wrong type in the file too
         raise _err(path, "iec", str(exc)) from None
     if "source" in iec:
         sources["iec"] = _string(iec["source"], "iec.source", path)
 
     try:
         wind_field = check_wind_field(data.get("wind_field", "point"))
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:  # a wrong type in the file too
         raise _err(path, "wind_field", str(exc)) from None
     if "wind_field_source" in data:
         sources["wind_field"] = _string(data["wind_field_source"], "wind_field_source", path)
@@ -406,7 +406,7 @@ def _from_dict(data: dict, path: Path) -> Turbine:
               for k, unit in PARAMETER_UNITS.items()}
     try:
         params = TurbineParameters(**values, tau_T_g_act=scalars["tau_T_g_act"])  # top-level key of the file
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:  # a wrong type in the file too
         raise _err(path, "parameters", str(exc)) from None
     return Turbine(name=name, title=title, description=description, params=params, table=table,
                    table_source=table_source, rules=rules, iec_class=iec_class, iec_category=iec_category,

@@ -105,7 +105,7 @@ def _lookup(name: str, value, table: Mapping[str, float], what: str) -> tuple[st
     """Return ``(key, table[key])`` for a case-insensitive string key."""
     allowed = ", ".join(repr(k) for k in table)
     if not isinstance(value, str):
-        raise ValueError(f"{name} must be a string naming an IEC 61400-1 {what} ({allowed}), got {value!r}")
+        raise TypeError(f"{name} must be a string naming an IEC 61400-1 {what} ({allowed}), got {value!r}")
     key = value.strip().upper()
     if key not in table:
         raise ValueError(f"{name} must be an IEC 61400-1 {what}, one of {allowed}, got {value!r}")
@@ -356,7 +356,7 @@ class WindSeries:
                 f"wind_speed must be > 0 m/s, got {v[k]!r} at index {k} (time {t[k]:g} s)"
             )
         if self.name is not None and not isinstance(self.name, str):
-            raise ValueError(f"name must be a string or None, got {self.name!r}")
+            raise TypeError(f"name must be a string or None, got {self.name!r}")
         t = t.copy()
         v = v.copy()
         t.flags.writeable = False
@@ -585,7 +585,7 @@ class WindSeries:
             raise ValueError(f"{fname}: no header row found; the file needs the columns 'time' and 'wind_speed'")
         try:
             return cls(np.array(times), np.array(speeds), name=name if name is not None else file_name)
-        except ValueError as exc:
+        except (TypeError, ValueError) as exc:
             raise ValueError(f"{fname}: {exc} (index counts data rows from 0)") from None
 
 
