@@ -2,7 +2,7 @@
 
 :func:`synthesis_figure` and :func:`ramp_figure` are called by the chapter and by ``wtmrc figures``
 alike, so both write the same files; :func:`ramp_runs` and :func:`gust_runs` run the events over the
-region for the controllers that run below rated.
+region for the controllers that run below rated, on ideal or on estimated measurements.
 """
 
 from __future__ import annotations
@@ -14,13 +14,17 @@ from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.plant.operating_strategy import region_boundaries, strategy_curve
 from wtmrc.report.plots.whole_region import plot_cp_surface, plot_envelope_synthesis, plot_ramp
 from wtmrc.study.evaluation import gust_summary, setpoint_summary
+from wtmrc.study.measured_runs import with_measurements
 from wtmrc.study.scenarios import gust, ramp, setpoint
 
-__all__ = ["REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "cp_surface_figure", "gust_rows", "gust_runs",
+__all__ = ["REGION_ESTIMATED_CONTROLLERS", "REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "event_label", "cp_surface_figure", "gust_rows", "gust_runs",
            "ramp_figure", "ramp_runs", "REGION_SETPOINT_SPEEDS", "setpoint_rows", "synthesis_figure"]
 
 #: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
 REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
+#: The controllers of the events on estimated measurements: the whole region's MRC only (the PI's estimated twin
+#: runs its reference-relative fallback below rated, not NREL's torque law, so it is no baseline there).
+REGION_ESTIMATED_CONTROLLERS = ("mrc-envelope",)
 #: Initial wind speeds of the extreme operating gusts over the region (m/s): partial load and the report's rated.
 REGION_GUST_SPEEDS = (8.0, 11.4)
 #: Mean wind speeds of the power-setpoint runs over the region (m/s): partial and full load.
@@ -45,9 +49,20 @@ def synthesis_figure(partial_load=None, *, n_rules: int = ENVELOPE_RULES):
     return plot_envelope_synthesis(ts.v0, input_authority(ts, "beta"), rated, partial_load)
 
 
-def ramp_runs(controllers=REGION_EVENT_CONTROLLERS) -> dict:
-    """:func:`wtmrc.study.ramp` (4 to 24 m/s and back) for each controller: ``{name: SimulationResult}``."""
-    return {c: ramp(controller=c) for c in controllers}
+def event_label(controller: str, measurements: str = "ideal") -> str:
+    """The name of a run in the event tables: the controller's, with ``", estimated"`` on estimated measurements."""
+    return controller if measurements == "ideal" else f"{controller}, {measurements}"
+
+
+def _controller(name: str, measurements: str, seed: int = 1):
+    """The controller ``name`` on ``measurements`` (the sensors' noise seeded by ``seed``)."""
+    return with_measurements(name, measurements, seed=seed)
+
+
+def ramp_runs(controllers=REGION_EVENT_CONTROLLERS, *, measurements: str = "ideal") -> dict:
+    """:func:`wtmrc.study.ramp` (4 to 24 m/s and back) for each controller on ``measurements`` (``"ideal"`` or
+    ``"estimated"``, the sensors seeded by 1): ``{event_label(name, measurements): SimulationResult}``."""
+    return {event_label(c, measurements): ramp(controller=_controller(c, measurements)) for c in controllers}
 
 
 def ramp_figure(runs=None):
@@ -55,9 +70,11 @@ def ramp_figure(runs=None):
     return plot_ramp(ramp_runs() if runs is None else runs, nrel5mw())
 
 
-def gust_runs(controllers=REGION_EVENT_CONTROLLERS, speeds=REGION_GUST_SPEEDS) -> dict:
-    """The extreme operating gust at each initial wind speed for each controller: ``{(name, v): SimulationResult}``."""
-    return {(c, float(v)): gust(v, controller=c) for c in controllers for v in speeds}
+def gust_runs(controllers=REGION_EVENT_CONTROLLERS, speeds=REGION_GUST_SPEEDS, *, measurements: str = "ideal") -> dict:
+    """The extreme operating gust at each initial wind speed for each controller on ``measurements`` (as
+    :func:`ramp_runs`): ``{(event_label(name, measurements), v): SimulationResult}``."""
+    return {(event_label(c, measurements), float(v)): gust(v, controller=_controller(c, measurements))
+            for c in controllers for v in speeds}
 
 
 def gust_rows(runs: dict) -> list[dict]:
@@ -77,10 +94,12 @@ def cp_surface_figure(n_rules: int = ENVELOPE_RULES):
 
 
 def setpoint_rows(controllers=REGION_EVENT_CONTROLLERS, speeds=REGION_SETPOINT_SPEEDS, *, seed: int = 1,
-                  wind_field: str = "rotor-effective") -> list[dict]:
-    """:func:`wtmrc.study.setpoint` for each controller and mean wind speed (one seed), reduced by
-    :func:`wtmrc.study.evaluation.setpoint_summary`."""
-    runs = {(c, float(v)): setpoint(v, seed=seed, controller=c, wind_field=wind_field)
+                  wind_field: str = "rotor-effective", measurements: str = "ideal") -> list[dict]:
+    """:func:`wtmrc.study.setpoint` for each controller and mean wind speed (one seed of the wind and, on
+    estimated measurements, of the sensors), reduced by :func:`wtmrc.study.evaluation.setpoint_summary`;
+    each row's ``controller`` is :func:`event_label`."""
+    runs = {(event_label(c, measurements), float(v)):
+            setpoint(v, seed=seed, controller=_controller(c, measurements, seed), wind_field=wind_field)
             for c in controllers for v in speeds}
     turbine = nrel5mw()
     return setpoint_summary(runs, Aerodynamics(turbine))
