@@ -13,19 +13,51 @@ but only when they belong to the sources being built: ``dev.py`` writes the dige
 sources into ``_build/nbval/sources.sha256`` before the test run and checks it again after
 the run and before the build (see ``dev.py``'s ``source_digest``). With ``pytest-xdist``
 every chapter runs in one worker (``--dist loadfile``), and the worker that ran it writes it.
+
+The plugin also starts nbval's kernels over IPC (Unix sockets named after a fresh id) instead of
+TCP: two workers that start kernels at once over TCP can pick the same free port, and the
+kernel that loses dies before it answers ("Kernel died before replying to kernel_info", a known
+race of jupyter_client's port choice); socket files named by a unique id cannot collide.
 """
 
 from __future__ import annotations
 
 import copy
+import tempfile
+import uuid
 from pathlib import Path
 
 import nbformat
+import nbval.kernel
 import pytest
 from ipykernel.ipkernel import IPythonKernel
+from jupyter_client import KernelManager
 
 #: Where the executed chapters go, below the folder of the converted chapters (``_build/nbval``).
 EXECUTED = "executed"
+
+
+def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python", **kwargs):
+    """nbval's ``start_new_kernel`` (its kernel-spec manager, for ``--nbval-current-env``) over IPC: the
+    kernel's five sockets are files ``/tmp/wtmrc-kernel-ID-N`` (removed when the kernel shuts down),
+    so no two kernels share one."""
+    ip = str(Path(tempfile.gettempdir()) / f"wtmrc-kernel-{uuid.uuid4().hex[:16]}")
+    km = KernelManager(kernel_name=kernel_name, kernel_spec_manager=nbval.kernel.NbvalKernelspecManager(),
+                       transport="ipc", ip=ip)
+    km.start_kernel(**kwargs)
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=startup_timeout)
+    except RuntimeError:
+        kc.stop_channels()
+        km.shutdown_kernel()
+        raise
+    return km, kc
+
+
+def pytest_configure(config):
+    nbval.kernel.start_new_kernel = _start_new_kernel  # RunningKernel calls it by this module-level name
 
 
 def _is_cell(item) -> bool:
