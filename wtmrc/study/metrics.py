@@ -36,6 +36,7 @@ from wtmrc._validation import (
     check_increasing,
     check_positive,
 )
+from wtmrc.study.rainflow import rainflow_damage
 
 __all__ = [
     "DecayEstimate",
@@ -472,24 +473,19 @@ def damage_equivalent_load(t, load, m=4.0, f_eq=1.0, t_start=None, t_end=None) -
         ``DEL = (sum_i n_i S_i^m / (f_eq T))^(1/m)`` in the unit of ``load``,
         with ``T = t_end - t_start`` the record length and ``(S_i, n_i)`` the
         ranges (peak to valley, *not* amplitudes) and counts from rainflow
-        counting of the windowed signal after ASTM E1049-85 §5.4.4 (package
-        ``rainflow``; full cycles count 1, the residual half cycles 0.5, the
-        first and last samples are reversals). No mean-stress correction,
+        counting of the windowed signal after ASTM E1049-85 §5.4.4
+        (:func:`wtmrc.study.rainflow.rainflow_damage`, compiled; full cycles
+        count 1, the residual half cycles 0.5, the first and last samples are
+        reversals). No mean-stress correction,
         no binning. It is the range of the sinusoid at ``f_eq`` that would
         do the same Miner damage in ``T``; a cosine of amplitude ``A`` at
         ``f_eq`` over whole periods gives exactly ``2 A``.
     """
-    import rainflow
-
     exponent = check_positive("m", m)
     freq = check_positive("f_eq", f_eq)
     tw, (lw,) = _prepare(t, t_start, t_end, load=load)
     duration = float(tw[-1] - tw[0])
-    damage = 0.0
-    for rng, _mean, count, _i0, _i1 in rainflow.extract_cycles(lw):
-        if rng > 0.0:
-            damage += count * rng**exponent
-    return (damage / (freq * duration)) ** (1.0 / exponent)
+    return (rainflow_damage(lw, exponent) / (freq * duration)) ** (1.0 / exponent)
 
 
 # --------------------------------------------------------------------------- decay
