@@ -1,6 +1,7 @@
 """Tests of wtmrc.design.envelope: the synthesis over the whole operating region."""
 
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.plant.wind import constant_wind
 from wtmrc.sim.simulator import simulate_batch
+from wtmrc.study.pole_analysis import frozen_trajectory_poles, mrc_closed_loop_poles
 from wtmrc.study.registry import CONTROLLERS, gains
 from wtmrc.study.scenarios import check_production_speed, production_range, production_run
 
@@ -298,3 +300,28 @@ def test_setpoint_is_followed_in_full_load_and_its_error_counted_where_the_wind_
     assert not row["diverged"] and row["error"] < 0.02 and 0.5 < row["counted"] < 1.0
     with pytest.raises(ValueError, match=r"controller 'mrc-2dof' runs in full load only .* the setpoint scenario"):
         run("setpoint", wind_speed=8.0, controller="mrc-2dof")
+
+
+# -- the frozen closed loops along the trajectory -------------------------------------------------
+
+
+def test_frozen_loops_at_full_load_rules_are_the_rules_closed_loops(env, controller):
+    full = env.full_load
+    rules = [13.0, 18.0, 25.0]
+    frozen = frozen_trajectory_poles(controller, rules)
+    at_rules = mrc_closed_loop_poles(SimpleNamespace(rules=full.rules, K=full.K, reference=full.aug.reference), PARAMS)
+    for k, v in enumerate(rules):
+        expected = at_rules[int(np.flatnonzero(full.rules == v)[0])]
+        np.testing.assert_allclose(frozen["poles"][k], expected, rtol=1e-9, atol=1e-12)
+    assert np.all(frozen["torque_weight"] == 1.0)
+
+
+def test_frozen_loops_hold_the_torque_integrator_still_below_rated_and_bring_it_back_across_the_passage(controller):
+    v = np.array([4.0, 8.0, 11.0, 11.5, 11.75, 12.0])
+    frozen = frozen_trajectory_poles(controller, v)
+    below = v < RATED
+    assert np.all(frozen["torque_weight"][below] == 0.0) and np.all(frozen["torque_integrator"][below] == 0.0)
+    # the other modes decay faster than the partial-load family's alpha_min in partial load too
+    assert np.all(frozen["slowest"] < -0.2)
+    assert 0.0 < frozen["torque_weight"][3] < frozen["torque_weight"][4] < frozen["torque_weight"][5] == 1.0
+    assert 0.0 > frozen["torque_integrator"][3] > frozen["torque_integrator"][4] > frozen["torque_integrator"][5]

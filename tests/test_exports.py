@@ -12,7 +12,8 @@ def test_importing_one_module_does_not_import_its_whole_stage():
     code = ("import sys, wtmrc.study.metrics, wtmrc.study; "
             "print(sorted(m for m in sys.modules if m.startswith('wtmrc.study.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert eval(out) == ["wtmrc.study.metrics"]  # noqa: S307 - our own printed list
+    # the metrics and the one module they import (the rainflow count), not the scenarios or the Monte Carlo
+    assert eval(out) == ["wtmrc.study.metrics", "wtmrc.study.rainflow"]  # noqa: S307 - our own printed list
 
 
 def test_a_name_imports_its_module_on_first_use():

@@ -49,7 +49,7 @@ from wtmrc.report.plots.turbine import (
 )
 from wtmrc.report.plots.whole_region import plot_operating_strategy, plot_region_ts_error
 from wtmrc.report.production import production_figure, production_study
-from wtmrc.report.whole_region import cp_surface_figure, ramp_figure, synthesis_figure
+from wtmrc.report.whole_region import cp_surface_figure, frozen_poles_figure, ramp_figure, synthesis_figure
 from wtmrc.report.rosco_comparison import ESTIMATED_CONTROLLERS, rosco_monte_carlo, rosco_paired_runs
 from wtmrc.report.studies import (
     COMPARISON_SEEDS,
@@ -194,6 +194,7 @@ def _whole_region(out):
             save(cp_surface_figure(), "whole_region_cp_surface.png", out),
             save(plot_region_ts_error(rows), "whole_region_ts_error.png", out),
             save(synthesis_figure(), "whole_region_synthesis.png", out),
+            save(frozen_poles_figure(), "whole_region_frozen_poles.png", out),
             save(ramp_figure(), "whole_region_ramp.png", out),
             save(production_figure(production_study()), "whole_region_power_curve.png", out)]
 

@@ -21,7 +21,7 @@ _EXPORTS = {
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
         "openfast_regulation_table", "openfast_del_table", "openfast_difference_table", "torque_following_table", "pitch_band_table",
-        "openfast_seed_table", "openfast_wind_table", "production_table", "envelope_family_table", "ramp_table", "region_gust_table", "setpoint_table", "drive_train_table",
+        "openfast_seed_table", "openfast_wind_table", "production_table", "envelope_family_table", "frozen_poles_table", "ramp_table", "region_gust_table", "setpoint_table", "drive_train_table",
         "openfast_gust_table", "openfast_frt_table", "overspeed_table", "overspeed_summary_table", "openfast_frt_drive_train_table",
     ),
     "rosco_comparison": (
@@ -46,8 +46,10 @@ _EXPORTS = {
         "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs", "three_dof_event_runs",
         "event_rows", "openfast_event_rows", "openfast_event_figures",
     ),
-    "whole_region": ("REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "cp_surface_figure", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
-                     "REGION_SETPOINT_SPEEDS", "setpoint_rows", "synthesis_figure"),
+    "whole_region": ("REGION_EVENT_CONTROLLERS", "REGION_ESTIMATED_CONTROLLERS", "REGION_GUST_SPEEDS", "event_label",
+                     "cp_surface_figure", "gust_rows", "gust_runs", "ramp_figure", "ramp_runs",
+                     "REGION_SETPOINT_SPEEDS", "setpoint_rows", "synthesis_figure", "FROZEN_STEP", "frozen_poles",
+                     "frozen_poles_figure", "frozen_rows"),
     "frt_electrical": (
         "FRT_START", "FRT_DURATION", "VOLTAGE_PROFILES", "CHOPPERS", "electrical_frt_summary", "emulation_summary",
         "PROFILE_LABELS", "CHOPPER_LABELS", "CONTROLLERS",

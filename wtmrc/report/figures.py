@@ -90,6 +90,7 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("whole_region_ts_error.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_power_curve.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_synthesis.png", "whole_region", "whole_region"),
+    FigureSpec("whole_region_frozen_poles.png", "whole_region", "whole_region"),
     FigureSpec("whole_region_ramp.png", "whole_region", "whole_region"),
     FigureSpec("openfast_16.png", "openfast", "openfast"),
     FigureSpec("openfast_loads.png", "openfast", "openfast"),

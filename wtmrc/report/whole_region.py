@@ -7,17 +7,22 @@ region for the controllers that run below rated, on ideal or on estimated measur
 
 from __future__ import annotations
 
-from wtmrc.design.envelope import ENVELOPE_RULES, input_authority, partial_load_design
+import numpy as np
+
+from wtmrc.design.controller import envelope_controller
+from wtmrc.design.envelope import ENVELOPE_RULES, envelope_designs, input_authority, partial_load_design
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.region_ts import region_ts
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
-from wtmrc.plant.operating_strategy import region_boundaries, strategy_curve
-from wtmrc.report.plots.whole_region import plot_cp_surface, plot_envelope_synthesis, plot_ramp
+from wtmrc.plant.operating_strategy import region_boundaries, strategy_curve, strategy_range
+from wtmrc.report.plots.whole_region import plot_cp_surface, plot_envelope_synthesis, plot_frozen_poles, plot_ramp
 from wtmrc.study.evaluation import gust_summary, setpoint_summary
 from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.pole_analysis import frozen_trajectory_poles
 from wtmrc.study.scenarios import gust, ramp, setpoint
 
-__all__ = ["REGION_ESTIMATED_CONTROLLERS", "REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "event_label", "cp_surface_figure", "gust_rows", "gust_runs",
+__all__ = ["FROZEN_STEP", "REGION_ESTIMATED_CONTROLLERS", "REGION_EVENT_CONTROLLERS", "REGION_GUST_SPEEDS", "event_label",
+           "frozen_poles", "frozen_poles_figure", "frozen_rows", "cp_surface_figure", "gust_rows", "gust_runs",
            "ramp_figure", "ramp_runs", "REGION_SETPOINT_SPEEDS", "setpoint_rows", "synthesis_figure"]
 
 #: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
@@ -25,6 +30,8 @@ REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
 #: The controllers of the events on estimated measurements: the whole region's MRC only (the PI's estimated twin
 #: runs its reference-relative fallback below rated, not NREL's torque law, so it is no baseline there).
 REGION_ESTIMATED_CONTROLLERS = ("mrc-envelope",)
+#: Wind-speed step (m/s) of the frozen closed loops along the trajectory.
+FROZEN_STEP = 0.05
 #: Initial wind speeds of the extreme operating gusts over the region (m/s): partial load and the report's rated.
 REGION_GUST_SPEEDS = (8.0, 11.4)
 #: Mean wind speeds of the power-setpoint runs over the region (m/s): partial and full load.
@@ -57,6 +64,39 @@ def event_label(controller: str, measurements: str = "ideal") -> str:
 def _controller(name: str, measurements: str, seed: int = 1):
     """The controller ``name`` on ``measurements`` (the sensors' noise seeded by ``seed``)."""
     return with_measurements(name, measurements, seed=seed)
+
+
+def frozen_poles(designs=None, *, step: float = FROZEN_STEP) -> dict:
+    """:func:`wtmrc.study.pole_analysis.frozen_trajectory_poles` of ``mrc-envelope`` (built from ``designs``,
+    :func:`wtmrc.design.envelope.envelope_designs`, designed here if not given) every ``step`` m/s of the
+    strategy's range, with the rated wind speed and the families' certified decay rates."""
+    designs = envelope_designs() if designs is None else designs
+    controller = envelope_controller(designs)
+    aero = controller.aero
+    lo, hi = strategy_range(aero)
+    speeds = np.round(np.arange(np.ceil(lo / step) * step, hi + step / 2, step), 6)
+    return {"poles": frozen_trajectory_poles(controller, speeds), "rules": np.asarray(controller.rules),
+            "rated": region_boundaries(aero)["2.5/3"],
+            "decay_bounds": {"partial load: alpha_min": designs.partial_load.spec.region.alpha_min,
+                             "full load (K_MT): alpha_min": designs.full_load.region.alpha_min}}
+
+
+def frozen_poles_figure(frozen=None):
+    """The frozen closed loops of ``mrc-envelope`` along the trajectory (:func:`frozen_poles`, run here if not given)."""
+    frozen = frozen_poles() if frozen is None else frozen
+    return plot_frozen_poles(frozen["poles"], frozen["rules"], frozen["rated"], frozen["decay_bounds"])
+
+
+def frozen_rows(frozen: dict, speeds) -> list[dict]:
+    """Rows of :func:`frozen_poles` at the wind speeds ``speeds`` (each the nearest computed one)."""
+    poles = frozen["poles"]
+    rows = []
+    for v in speeds:
+        k = int(np.argmin(np.abs(poles["wind_speed"] - float(v))))
+        rows.append({"wind_speed": float(poles["wind_speed"][k]), "slowest": float(poles["slowest"][k]),
+                     "torque_integrator": float(poles["torque_integrator"][k]),
+                     "torque_weight": float(poles["torque_weight"][k])})
+    return rows
 
 
 def ramp_runs(controllers=REGION_EVENT_CONTROLLERS, *, measurements: str = "ideal") -> dict:

@@ -14,7 +14,7 @@ _EXPORTS = {
         "std", "step_settling_times", "time_mean", "NOT_APPLICABLE",
     ),
     "pole_analysis": (
-        "elastic_closed_loop_poles", "mrc_closed_loop_poles", "drive_train_damping",
+        "elastic_closed_loop_poles", "mrc_closed_loop_poles", "frozen_trajectory_poles", "drive_train_damping",
         "open_loop_drive_train_mode",
     ),
     "evaluation": (

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
-from wtmrc._validation import check_positive
+from wtmrc._validation import as_vector, check_positive
 from wtmrc.control.pi_tuning import PIGainSchedule
 from wtmrc.design.mrc import augment
+from wtmrc.plant.memberships import segment
 from wtmrc.plant.models import DriveTrainActuatorModel
+from wtmrc.plant.operating_strategy import strategy_operating_point, strategy_range
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, steady_state
 
@@ -77,6 +80,81 @@ def mrc_closed_loop_poles(mrc, params: TurbineParameters, aero: Aerodynamics | N
         ev, _ = aug.closed_loop_eigenvalues(mrc.K, i, i)
         out.append(ev[np.lexsort((ev.imag, np.abs(ev)))])
     return np.array(out)
+
+
+def frozen_trajectory_poles(mrc, wind_speeds, *, tau_T_g_act: float | None = None) -> dict[str, np.ndarray]:
+    """The MRC PDC law's frozen closed loops along the operating strategy's trajectory.
+
+    At each wind speed ``v`` the plant (:class:`wtmrc.plant.DriveTrainActuatorModel`, the
+    simulation's 3-DOF drive train and torque actuator) is linearised at the strategy's steady
+    state (:func:`wtmrc.plant.strategy_operating_point`: fine pitch and the torque law below
+    rated, the full-load steady state above), not at a rule: between two rules the loop is the
+    true linearisation under the blended law. The law is the one the simulator runs with the
+    premise held at ``v``: the gains ``sum_j h_j(v) K_j`` and, for a controller with a rule
+    schedule (:class:`wtmrc.design.RuleSchedule`, e.g. ``mrc-envelope``), each tracking error
+    integrated by its blended weight ``sum_j h_j(v) w_j`` (an integrator no active rule uses
+    stands still: its mode is 0). The reference-model poles are left out (not controllable).
+
+    A frozen analysis: each loop is the closed loop for a constant wind. It says nothing of how
+    fast the premise may move (the LMI certificate of a family does), and it is not a certificate.
+
+    Parameters
+    ----------
+    mrc : wtmrc.design.MRCController
+        The law (``rules``, ``K``, ``reference``, ``aero``, ``schedule``).
+    wind_speeds : array_like
+        Wind speeds in m/s, inside the strategy's range (:func:`wtmrc.plant.strategy_range`).
+    tau_T_g_act : float, optional
+        Torque actuator time constant in s (default the turbine's).
+
+    Returns
+    -------
+    dict
+        ``wind_speed`` (N,); ``poles`` (N, 6) the controllable part's eigenvalues (plant and both
+        integrators), sorted by increasing magnitude; ``torque_integrator`` (N,) the real part of
+        the mode in which the torque integrator ``x_I_T`` participates most, and ``slowest`` (N,)
+        the largest real part of the other five; ``torque_weight`` (N,) the weight by which the law
+        integrates the torque's tracking error.
+
+    Raises
+    ------
+    ValueError
+        For no wind speeds or wind speeds outside the strategy's range, before any linearisation.
+    """
+    aero = mrc.aero
+    v = as_vector("wind_speeds", wind_speeds)
+    lo, hi = strategy_range(aero)
+    if v.size == 0:
+        raise ValueError("wind_speeds must hold at least one wind speed")
+    if v.min() < lo or v.max() > hi:
+        raise ValueError(f"wind_speeds must lie in the strategy's range [{lo:.4g}, {hi:.4g}] m/s, got "
+                         f"{v.min():g} to {v.max():g} m/s")
+    model = DriveTrainActuatorModel(aero.params, aero, tau_T_g_act=tau_T_g_act)
+    aug = augment(TSModel.from_operating_points(model, [strategy_operating_point(aero, float(x)) for x in v]),
+                  mrc.reference)
+    rules = [float(r) for r in np.asarray(mrc.rules, dtype=float)]
+    weights_of = (np.ones((len(rules), 2)) if mrc.schedule is None else mrc.schedule.integrators)
+    idx, integrators = aug.controllable_index, aug.integrator_index
+    t_int = int(np.flatnonzero(idx == integrators[1])[0])  # x_I_T's place in the controllable part
+    out = {"wind_speed": v, "poles": [], "torque_integrator": [], "slowest": [], "torque_weight": []}
+    for k, x in enumerate(v):
+        j, f = segment(rules, float(x))
+        h = np.zeros(len(rules))
+        h[j] += 1.0 - f
+        if len(rules) > 1:
+            h[j + 1] += f
+        weight = h @ weights_of
+        A = aug.A_bar[k].copy()
+        A[integrators, :] *= weight[:, None]
+        Acl = (A - aug.B_bar[k] @ mrc.gain(h))[np.ix_(idx, idx)]
+        ev, left, right = scipy.linalg.eig(Acl, left=True, right=True)
+        share = np.abs(left.conj() * right)
+        mode = int(np.argmax(share[t_int] / share.sum(axis=0)))
+        out["poles"].append(ev[np.lexsort((ev.imag, np.abs(ev)))])
+        out["torque_integrator"].append(float(ev[mode].real))
+        out["slowest"].append(float(np.delete(ev, mode).real.max()))
+        out["torque_weight"].append(float(weight[1]))
+    return {key: np.array(val) for key, val in out.items()}
 
 
 def drive_train_damping(poles, band=(10.0, 20.0)) -> np.ndarray:

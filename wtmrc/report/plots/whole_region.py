@@ -8,7 +8,8 @@ from wtmrc.plant.turbine import RPM, PowerCurve
 from wtmrc.report.plots._style import paper_style
 from wtmrc.report.plots.design import draw_region_lines
 
-__all__ = ["plot_cp_surface", "plot_envelope_synthesis", "plot_operating_strategy", "plot_ramp", "plot_region_ts_error"]
+__all__ = ["plot_cp_surface", "plot_envelope_synthesis", "plot_frozen_poles", "plot_operating_strategy", "plot_ramp",
+           "plot_region_ts_error"]
 
 _REGION_COLOURS = {1.5: "0.93", 2.0: "0.86", 2.5: "0.93", 3.0: "white"}
 
@@ -211,5 +212,52 @@ def plot_cp_surface(performance, curve: PowerCurve, rules=None):
         ax.set_xlim(tsr[0], tsr[-1])
         ax.set_ylim(pitch[0], min(pitch[-1], 1.1 * float(np.degrees(curve.pitch.max())) + 2.0))
         ax.legend(loc="upper right", fontsize=8)
+        fig.tight_layout()
+    return fig
+
+
+def plot_frozen_poles(frozen: dict, rules, rated_wind_speed: float, decay_bounds: dict):
+    """The whole-region law's frozen closed loops along the operating trajectory.
+
+    Parameters
+    ----------
+    frozen : dict
+        :func:`wtmrc.study.pole_analysis.frozen_trajectory_poles` (``wind_speed``, ``slowest``,
+        ``torque_integrator``).
+    rules : array_like
+        The law's rules (m/s), marked on the wind-speed axis.
+    rated_wind_speed : float
+        Where full load begins (m/s), drawn as a line.
+    decay_bounds : dict
+        ``{label: alpha_min}``: the families' certified decay rates (1/s), drawn as lines.
+
+    The decay rate ``-Re lambda`` of the slowest mode without the torque integrator, and of the
+    torque integrator's own mode, against wind speed (log scale: the integrator's rate falls to 0
+    below rated, where it stands still).
+    """
+    import matplotlib.pyplot as plt
+
+    v = np.asarray(frozen["wind_speed"], dtype=float)
+    with paper_style():
+        fig, ax = plt.subplots(figsize=(7.0, 3.6))
+        ax.axvspan(v[0], rated_wind_speed, color="0.93", lw=0, zorder=0)
+        ax.plot(v, -np.asarray(frozen["slowest"]), color="tab:blue", lw=1.4,
+                label="slowest mode without the torque integrator")
+        rate = -np.asarray(frozen["torque_integrator"])
+        shown = rate > 0.0
+        ax.plot(v[shown], rate[shown], color="tab:orange", lw=1.4, label="torque integrator's mode")
+        for (label, alpha), ls in zip(decay_bounds.items(), ("--", ":")):
+            ax.axhline(alpha, color="0.35", lw=0.8, ls=ls, label=label)
+        ax.axvline(rated_wind_speed, color="tab:red", lw=0.8, ls="--", label="rated wind speed")
+        r = np.asarray(rules, dtype=float)
+        ax.plot(r, np.full(r.shape, 1.3e-3), "|", color="0.2", ms=8, mew=1.0, label="rules")
+        ax.set_yscale("log")
+        ax.set_ylim(1e-3, 2.0)
+        ax.set_xlim(v[0], v[-1])
+        ax.set_xlabel("wind speed $v$ (m/s)")
+        ax.set_ylabel(r"decay rate $-$Re $\lambda$ (1/s)")
+        ax.text(0.22, 0.93, "partial load: the torque integrator stands still", transform=ax.transAxes,
+                ha="center", fontsize=7)
+        ax.legend(loc="center right", fontsize=7, ncol=2)
         fig.tight_layout()
     return fig
