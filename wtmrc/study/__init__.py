@@ -13,6 +13,7 @@ _EXPORTS = {
         "max_overspeed", "oscillation_decay", "peak_rate", "pitch_travel", "rms_error", "settling_time",
         "std", "step_settling_times", "time_mean", "NOT_APPLICABLE",
     ),
+    "rainflow": ("rainflow_damage",),
     "pole_analysis": (
         "elastic_closed_loop_poles", "mrc_closed_loop_poles", "frozen_trajectory_poles", "drive_train_damping",
         "open_loop_drive_train_mode",
