@@ -1061,7 +1061,7 @@ def frozen_poles_table(rows: Sequence[Mapping]):
     """The frozen closed loops of the whole-region law at chosen wind speeds (:func:`wtmrc.report.whole_region.frozen_rows`)."""
     return markdown_table(rows, {"wind_speed": "v (m/s)", "slowest": "slowest mode without x_I_T (1/s)",
                                  "torque_integrator": "x_I_T's mode (1/s)", "torque_weight": "x_I_T's weight"},
-                          {"wind_speed": ".2f", "slowest": ".3f", "torque_integrator": ".4f", "torque_weight": ".2f"},
+                          {"wind_speed": ".2f", "slowest": ".3f", "torque_integrator": ".3g", "torque_weight": ".2f"},
                           note="real parts of the eigenvalues of the plant linearised at the strategy's steady state under "
                                "the law with the premise held at v; x_I_T: the torque's tracking-error integrator")
 
