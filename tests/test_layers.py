@@ -18,12 +18,16 @@ The rules:
 * inside the package a name is imported from the module that defines it, never through a
   subpackage's ``__init__`` (the ``__init__`` files are the public face, for chapters and users);
 * the longest chain of top-level imports between wtmrc's modules is at most
-  :data:`MAX_CHAIN` modules long (a module stands one floor above everything it imports).
+  :data:`MAX_CHAIN` modules long (a module stands one floor above everything it imports);
+* no function is longer than :data:`MAX_FUNCTION_LINES` lines of code (its signature and body;
+  docstrings, comments and blank lines left out; a nested function counts in its parent too).
 """
 
 from __future__ import annotations
 
 import ast
+import io
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -53,6 +57,8 @@ MAX_FUNCTION_LEVEL = 10
 #: PDC law, the turbine or the memberships, and the validation (which imports no wtmrc module:
 #: a wrong type is Python's own TypeError).
 MAX_CHAIN = 10
+#: Lines of code a function may have (signature and body, without docstring, comments and blank lines).
+MAX_FUNCTION_LINES = 80
 
 
 def _modules() -> dict[str, Path]:
@@ -224,3 +230,32 @@ def test_top_level_names_are_unique_and_resolve():
     assert wtmrc.simulate is importlib.import_module("wtmrc.sim").simulate
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         wtmrc.not_a_name  # noqa: B018
+
+
+def _function_lengths():
+    """``(lines of code, "module:line name")`` of every function of wtmrc (see :data:`MAX_FUNCTION_LINES`)."""
+    rows = []
+    for module, path in MODULES.items():
+        source = path.read_text()
+        code = set()
+        for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+            if tok.type not in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT,
+                                tokenize.ENDMARKER):
+                code.update(range(tok.start[0], tok.end[0] + 1))
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = {n for n in code if node.lineno <= n <= node.end_lineno}
+                first = node.body[0]
+                if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and isinstance(
+                        first.value.value, str):
+                    lines -= set(range(first.lineno, first.end_lineno + 1))
+                rows.append((len(lines), f"{module}:{node.lineno} {node.name}"))
+    return rows
+
+
+def test_no_function_over_80_lines_of_code():
+    lengths = _function_lengths()
+    long = sorted((n, where) for n, where in lengths if n > MAX_FUNCTION_LINES)
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines of code: {long}"
+    # the measure sees code: the longest function is long, not empty
+    assert max(n for n, _ in lengths) > MAX_FUNCTION_LINES // 2

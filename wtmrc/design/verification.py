@@ -264,6 +264,27 @@ def _hinf_lmi(Acl, Acl_c, X, gamma: float, sc, hinf_model, i: int) -> np.ndarray
     ])
 
 
+def _checked_gains(aug: AugmentedTS, gains, X_c):
+    """``(formulation, idx_c, X_c, K)`` of ``gains`` for :func:`verify`, their shapes checked against ``aug``.
+
+    ``idx_c`` are the states the region LMIs constrain: the controllable part, or for the paper's
+    LMIs as printed the whole augmented state (one ``X``)."""
+    formulation = getattr(gains, "formulation", "block-diagonal")
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"gains.formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
+    idx_c = np.arange(aug.n_states) if formulation == "as-printed" else aug.controllable_index
+    nc = idx_c.size
+    Xc = np.asarray((gains.X if formulation == "as-printed" else gains.X_c) if X_c is None else X_c,
+                    dtype=float)
+    if Xc.shape != (nc, nc):
+        raise ValueError(f"X_c must have shape {(nc, nc)}, got {Xc.shape}")
+    K = np.asarray(gains.K, dtype=float)
+    if K.shape != (aug.n_rules, aug.n_inputs, aug.n_states):
+        raise ValueError(
+            f"K must have shape {(aug.n_rules, aug.n_inputs, aug.n_states)}, got {K.shape}")
+    return formulation, idx_c, Xc, K
+
+
 def verify(
     aug: AugmentedTS,
     gains,
@@ -320,22 +341,8 @@ def verify(
     tol = check_positive("tol", tol, allow_zero=True)
     scaling = gains.scaling if scaling is None else scaling
     scaling.check(aug)
-    formulation = getattr(gains, "formulation", "block-diagonal")
-    if formulation not in FORMULATIONS:
-        raise ValueError(f"gains.formulation must be one of {', '.join(FORMULATIONS)}; got {formulation!r}")
-    idx_c, idx_r = aug.controllable_index, aug.reference_index
-    if formulation == "as-printed":
-        # the paper's LMIs literally: the region on the whole augmented state, one X
-        idx_c, idx_r = np.arange(aug.n_states), np.arange(0)
+    formulation, idx_c, Xc, K = _checked_gains(aug, gains, X_c)
     nc = idx_c.size
-    Xc = np.asarray((gains.X if formulation == "as-printed" else gains.X_c) if X_c is None else X_c,
-                    dtype=float)
-    if Xc.shape != (nc, nc):
-        raise ValueError(f"X_c must have shape {(nc, nc)}, got {Xc.shape}")
-    K = np.asarray(gains.K, dtype=float)
-    if K.shape != (aug.n_rules, aug.n_inputs, aug.n_states):
-        raise ValueError(
-            f"K must have shape {(aug.n_rules, aug.n_inputs, aug.n_states)}, got {K.shape}")
     pairs = check_pairs(gains.active_pairs if active_pairs is None else active_pairs, aug.n_rules)
     families = [f for f in fam_given if f in region.families or f == "hinf"]
     if gamma is None:

@@ -848,6 +848,20 @@ class CampaignOptions:
             check_in_range("wind_speeds", v, lo, hi, unit=where)
 
 
+def _run_log(c: "CampaignOptions", log_path, resume: bool) -> RunLog:
+    """The campaign's run log, its settings naming what its runs are, so that a log of other runs is not resumed."""
+    settings = campaign_settings(duration=c.duration, t_start=c.t_start, dt=c.dt, params=c.params)
+    if c.measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
+        settings["measurements"] = c.measurements
+    if c.wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
+        settings["wind_field"] = c.wind_field
+    if c.torque_reference != "steps":  # nor one at rated torque as one with the paper's steps
+        settings["torque_reference"] = c.torque_reference
+    if c.scenario != "turbulent":  # nor a production campaign as a turbulent one
+        settings["scenario"] = c.scenario
+    return RunLog(log_path, settings, resume=resume)
+
+
 def monte_carlo(
     seeds=DEFAULT_SEEDS,
     *,
@@ -958,19 +972,8 @@ def monte_carlo(
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     results: list = [None] * len(tasks)
-    log = None
-    if log_path is not None:
-
-        settings = campaign_settings(duration=duration, t_start=t_start, dt=dt, params=p)
-        if measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
-            settings["measurements"] = measurements
-        if wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
-            settings["wind_field"] = wind_field
-        if c.torque_reference != "steps":  # nor one at rated torque as one with the paper's steps
-            settings["torque_reference"] = c.torque_reference
-        if c.scenario != "turbulent":  # nor a production campaign as a turbulent one
-            settings["scenario"] = c.scenario
-        log = RunLog(log_path, settings, resume=resume)
+    log = None if log_path is None else _run_log(c, log_path, resume)
+    if log is not None:
         for i, task in enumerate(tasks):
             results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
