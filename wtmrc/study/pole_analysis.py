@@ -1,4 +1,10 @@
-"""Pole analysis: from the former ``baseline`` module."""
+"""Frozen closed-loop poles on the elastic model (the 3-DOF drive train with its torque actuator).
+
+The PI at its schedule points and the MRC PDC law at its rules
+(:func:`elastic_closed_loop_poles`, :func:`mrc_closed_loop_poles`), the drive-train mode's
+damping, and a law's frozen loops along the operating strategy's trajectory, between its rules too
+(:func:`frozen_trajectory_poles`).
+"""
 
 from __future__ import annotations
 
