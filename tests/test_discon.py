@@ -5,12 +5,13 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 import pytest
 
 from wtmrc.cli import main
-from wtmrc.control.discon import ROSCO_INSTALL, DisconController, rosco_library
+from wtmrc.control.discon import ROSCO_INSTALL, SCRATCH_PREFIX, DisconController, rosco_library
 from wtmrc.control.discon_step import D_SAMPLE_EVERY
 from wtmrc.exceptions import DisconFailed, DisconInputError
 from wtmrc.measure.discon_sensors import MeasuredDiscon
@@ -354,3 +355,22 @@ def test_rosco_iea15mw_default_command_runs_where_the_point_wind_ended_it(rosco,
             "--seed", str(seed), "--measurements", measurements]
     assert main([*args, "--out", str(tmp_path / "a.csv")]) == 0
     assert main([*args, "--wind-field", "point", "--out", str(tmp_path / "b.csv")]) == 1
+
+
+def test_scratch_directories_live_in_a_folder_per_process_that_a_killed_process_leaves_to_the_next(
+        clib, tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                          check=True)
+    stale = tmp_path / f"{SCRATCH_PREFIX}{int(dead.stdout)}"  # what a killed worker left: a run's directory
+    (stale / "run-x").mkdir(parents=True)
+    (stale / "run-x" / "libdiscon.so").write_bytes(b"\0")
+    living = tmp_path / f"{SCRATCH_PREFIX}1"  # pid 1 runs: left alone
+    living.mkdir()
+    c = DisconController(clib / "libhold.so", _infile_named(tmp_path, "p", None))
+    c.initial_state((1.2, 120.0, 0.0, 4e4), (0.2, 4e4), 16.0, (0, 0))
+    ours = tmp_path / f"{SCRATCH_PREFIX}{os.getpid()}"
+    assert c.scratch_directory.parent == ours and c.scratch_directory.is_dir()
+    assert not stale.exists() and living.is_dir()
+    c.close()
+    assert not ours.exists()  # the last run's close removes the empty folder

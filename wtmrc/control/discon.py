@@ -16,14 +16,18 @@ the same results to the bit (tested).
 Each instance is its own library: a library keeps its state in static (Fortran
 ``SAVE``) variables, and ROSCO refuses a second initialisation, so every run
 (every :meth:`DisconController.initial_state`) loads its own copy of the
-library file from a scratch directory of its own (``tempfile.mkdtemp``),
+library file from a scratch directory of its own (``tempfile.mkdtemp``, inside
+this process's folder :func:`scratch_parent`),
 with its own copy of the parameter file and of the files that file names
 (ROSCO keeps one of them open, and every loaded copy shares one Fortran
 runtime, which refuses a file open twice). Whatever the library writes goes
 there too (``avcOUTNAME`` names a file inside it); the directory is removed at
 the end of the run (:meth:`~DisconController.finish`), by
 :meth:`~DisconController.close` or when the object is garbage collected, so
-nothing is left in the working directory. The library's standard output (ROSCO
+nothing is left in the working directory. A process that is killed (a Monte
+Carlo's worker process at Ctrl-C) cannot remove its directories; the next
+process that starts a library removes the folders of processes that no longer
+run. The library's standard output (ROSCO
 prints a banner, its warnings and a status line every 10 s) goes to a file
 there too: file descriptor 1 is redirected while a library runs (around each
 call in the Python loop, around the whole run in the kernel; runs on several
@@ -59,7 +63,8 @@ from wtmrc.control import discon_step as D
 from wtmrc.exceptions import DisconFailed, DisconInputError
 from wtmrc.plant.turbine import nrel5mw
 
-__all__ = ["DEFAULT_INTERVAL", "FILE_KEYS", "LIFECYCLE_LOCK", "ROSCO_INSTALL", "STANDARD_OUTPUT", "DisconController",
+__all__ = ["DEFAULT_INTERVAL", "FILE_KEYS", "LIFECYCLE_LOCK", "ROSCO_INSTALL", "SCRATCH_PREFIX", "STANDARD_OUTPUT",
+           "scratch_parent", "DisconController",
            "SharedRedirect", "check_library", "rosco_library"]
 
 #: Default communication interval, s: 100 Hz, the NREL 5 MW's simulation step.
@@ -159,11 +164,67 @@ STANDARD_OUTPUT = SharedRedirect()
 LIFECYCLE_LOCK = threading.Lock()
 
 
+#: The name of a process's folder of scratch directories in the temporary folder: ``SCRATCH_PREFIX + PID``.
+SCRATCH_PREFIX = "wtmrc-discon-pid"
+#: Held while a process's scratch folder is created, swept or removed (threads of one process share it).
+_SCRATCH_LOCK = threading.Lock()
+
+
+def _process_runs(pid: int) -> bool:
+    """Whether a process ``pid`` exists (one of another user counts as running)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def scratch_parent() -> Path:
+    """This process's folder of scratch directories, ``SCRATCH_PREFIX + PID`` in the temporary folder.
+
+    Created when a library is first started in a process; then the folders of processes that no
+    longer run are removed (what a killed process left). Closing the last run removes the folder
+    again when it is empty.
+    """
+    root = Path(tempfile.gettempdir())
+    parent = root / f"{SCRATCH_PREFIX}{os.getpid()}"
+    with _SCRATCH_LOCK:
+        if not parent.is_dir():
+            parent.mkdir(mode=0o700, exist_ok=True)
+            for stale in root.glob(f"{SCRATCH_PREFIX}*"):
+                pid = stale.name[len(SCRATCH_PREFIX):]
+                if pid.isdigit() and int(pid) != os.getpid() and not _process_runs(int(pid)):
+                    shutil.rmtree(stale, ignore_errors=True)
+    return parent
+
+
+def _new_scratch_directory() -> Path:
+    """A fresh scratch directory inside :func:`scratch_parent` (created again if a close removed it meanwhile)."""
+    while True:
+        parent = scratch_parent()
+        try:
+            return Path(tempfile.mkdtemp(prefix="run-", dir=parent))
+        except FileNotFoundError:  # the folder emptied and removed by another thread's close: again
+            continue
+
+
+def _remove_scratch_directory(directory: Path) -> None:
+    """Remove a run's scratch directory, and its process's folder when that is empty now."""
+    shutil.rmtree(directory, ignore_errors=True)
+    with _SCRATCH_LOCK:
+        try:
+            directory.parent.rmdir()
+        except OSError:  # other runs' directories are still there, or it is gone
+            pass
+
+
 class _Instance:
     """One run's copy of the library: its scratch directory, handle, swap array and string buffers."""
 
     def __init__(self, library: Path, infile: Path | None, performance_table: Path | None, settings: dict):
-        self.directory = Path(tempfile.mkdtemp(prefix="wtmrc-discon-"))
+        self.directory = _new_scratch_directory()
         self.handle = None
         self.stdout = None
         try:
@@ -216,7 +277,7 @@ class _Instance:
             os.close(self.stdout)
         self.stdout = None
         if self.directory is not None:
-            shutil.rmtree(self.directory, ignore_errors=True)
+            _remove_scratch_directory(self.directory)
             self.directory = None
 
 
