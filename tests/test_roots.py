@@ -69,8 +69,10 @@ def test_bad_brackets_and_tolerances_are_refused():
         brent(lambda x: x, -1.0, 1.0, xtol=-1.0)
     with pytest.raises(ValueError, match=r"rtol must be a finite number >= 4 EPS = 8.88e-16, got 1e-20"):
         brent(lambda x: x, -1.0, 1.0, rtol=1e-20)
-    with pytest.raises(ValueError, match=r"maxiter must be an integer >= 0, got 2.5"):
+    with pytest.raises(TypeError, match=r"maxiter must be an integer >= 0, got 2.5"):
         brent(lambda x: x, -1.0, 1.0, maxiter=2.5)
+    with pytest.raises(ValueError, match=r"maxiter must be an integer >= 0, got -1"):
+        brent(lambda x: x, -1.0, 1.0, maxiter=-1)
 
 
 def test_nan_during_the_search_is_refused():

@@ -156,7 +156,7 @@ def test_run_accepts_numpy_seeds_and_refuses_string_speeds(gains):
     a = sc.run("turbulent", seed=np.int64(3), controller=gains, duration=2.0)
     b = sc.run("turbulent", seed=3, controller=gains, duration=2.0)
     np.testing.assert_array_equal(a.wind_speed, b.wind_speed)
-    with pytest.raises(ValueError, match="wind_speed must be a number in m/s, got '16'"):
+    with pytest.raises(TypeError, match="wind_speed must be a number in m/s, got '16'"):
         sc.run("frt", wind_speed="16", controller=gains, duration=2.0)
     with pytest.raises(TypeError, match="wind_speed must be a finite number, got the string '16'"):
         sc.frt("16", controller=gains, duration=2.0)

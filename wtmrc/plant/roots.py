@@ -60,7 +60,9 @@ def brent(f, a: float, b: float, *, xtol: float = 1e-12, rtol: float = 4 * EPS, 
         raise ValueError(f"xtol must be a finite number >= 0, got {xtol!r}")
     if not (math.isfinite(rtol) and rtol >= 4 * EPS):
         raise ValueError(f"rtol must be a finite number >= 4 EPS = {4 * EPS:.3g}, got {rtol!r}")
-    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 0:
+    if isinstance(maxiter, bool) or not isinstance(maxiter, int):
+        raise TypeError(f"maxiter must be an integer >= 0, got {maxiter!r}")
+    if maxiter < 0:
         raise ValueError(f"maxiter must be an integer >= 0, got {maxiter!r}")
     fa, fb = float(f(a)), float(f(b))
     if fa == 0.0:

@@ -1002,7 +1002,7 @@ class ScenarioOptions:
         wind, name = self.wind, self.name
         v = _DEFAULT_WIND[name] if self.wind_speed is None else self.wind_speed
         if isinstance(v, (str, bytes)) or isinstance(v, bool):
-            raise ValueError(f"wind_speed must be a number in m/s, got {v!r}")
+            raise TypeError(f"wind_speed must be a number in m/s, got {v!r}")
         if wind is not None and name in TURBULENT_SCENARIOS:
             v = wind.mean()
         if name in ("production", "ramp", "setpoint"):
