@@ -14,7 +14,7 @@ import scipy.linalg
 from wtmrc._validation import as_vector, check_positive
 from wtmrc.control.pi_tuning import PIGainSchedule
 from wtmrc.design.mrc import augment
-from wtmrc.plant.memberships import segment
+from wtmrc.design.pdc import PDCLaw
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.operating_strategy import strategy_operating_point, strategy_range
 from wtmrc.plant.ts import TSModel
@@ -138,21 +138,17 @@ def frozen_trajectory_poles(mrc, wind_speeds, *, tau_T_g_act: float | None = Non
     model = DriveTrainActuatorModel(aero.params, aero, tau_T_g_act=tau_T_g_act)
     aug = augment(TSModel.from_operating_points(model, [strategy_operating_point(aero, float(x)) for x in v]),
                   mrc.reference)
-    rules = [float(r) for r in np.asarray(mrc.rules, dtype=float)]
-    weights_of = (np.ones((len(rules), 2)) if mrc.schedule is None else mrc.schedule.integrators)
+    law = PDCLaw(mrc.rules, mrc.K)
+    weights_of = (np.ones((law.rules.size, 2)) if mrc.schedule is None else mrc.schedule.integrators)
     idx, integrators = aug.controllable_index, aug.integrator_index
     t_int = int(np.flatnonzero(idx == integrators[1])[0])  # x_I_T's place in the controllable part
     out = {"wind_speed": v, "poles": [], "torque_integrator": [], "slowest": [], "torque_weight": []}
     for k, x in enumerate(v):
-        j, f = segment(rules, float(x))
-        h = np.zeros(len(rules))
-        h[j] += 1.0 - f
-        if len(rules) > 1:
-            h[j + 1] += f
+        h = law.weights(float(x))
         weight = h @ weights_of
         A = aug.A_bar[k].copy()
         A[integrators, :] *= weight[:, None]
-        Acl = (A - aug.B_bar[k] @ mrc.gain(h))[np.ix_(idx, idx)]
+        Acl = (A - aug.B_bar[k] @ law.gain(h))[np.ix_(idx, idx)]
         ev, left, right = scipy.linalg.eig(Acl, left=True, right=True)
         share = np.abs(left.conj() * right)
         mode = int(np.argmax(share[t_int] / share.sum(axis=0)))
