@@ -127,7 +127,7 @@ def test_tuning_errors(params):
         tune_pitch_pi(params, omega_n=0.0)
     with pytest.raises(ValueError, match="zeta"):
         tune_pitch_pi(params, zeta=-1)
-    with pytest.raises(ValueError, match="params"):
+    with pytest.raises(TypeError, match="params must be a TurbineParameters, got str"):
         tune_pitch_pi("nrel5mw")
     with pytest.raises(ValueError, match="B_beta"):
         pi_gains(-0.1, 0.0, 97.0)
@@ -234,7 +234,7 @@ def test_controller_errors(params, schedule):
         PIBaseline(schedule, params, torque_mode="optimal")
     with pytest.raises(ValueError, match="schedule_on"):
         PIBaseline(schedule, params, schedule_on="rotor_speed")
-    with pytest.raises(ValueError, match="schedule must be"):
+    with pytest.raises(TypeError, match="schedule must be a PIGainSchedule, got dict"):
         PIBaseline({"kp": []}, params)
     with pytest.raises(ValueError, match="speed_filter_tau"):
         PIBaseline(schedule, params, speed_filter_tau=0.0)

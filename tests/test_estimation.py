@@ -211,7 +211,7 @@ def test_ekf_from_sensors_takes_the_sensor_variance():
     assert WindSpeedEKF.from_sensors(fitted, p).r == pytest.approx(0.02**2 + 0.01**2 / 12, rel=1e-12)
     assert WindSpeedEKF.from_sensors(SensorSettings.ideal(), p).r == pytest.approx((1e-6 * p.omega_r_rated) ** 2)
     assert WindSpeedEKF.from_sensors(SensorSettings(sample_rate=50.0), p).dt == pytest.approx(0.02)
-    with pytest.raises(ValueError, match="sensors must be a SensorSettings, got dict"):
+    with pytest.raises(TypeError, match="sensors must be a SensorSettings, got dict"):
         WindSpeedEKF.from_sensors({}, p)
     with pytest.raises(ValueError, match="from_sensors sets r_rotor_speed and dt"):
         WindSpeedEKF.from_sensors(NREL5MW_SENSORS, p, r_rotor_speed=0.02)
@@ -302,19 +302,19 @@ def test_bad_input():
         EstimatedMeasurements(ctrl, seed=1, wind_estimator="kalman")
     with pytest.raises(ValueError, match="on_lost_track must be one of"):
         EstimatedMeasurements(ctrl, seed=1, on_lost_track="ignore")
-    with pytest.raises(ValueError, match="controller must implement the Controller protocol"):
+    with pytest.raises(TypeError, match="controller must implement the Controller protocol"):
         EstimatedMeasurements(object(), seed=1)
-    with pytest.raises(ValueError, match="sensors must be a SensorSettings"):
+    with pytest.raises(TypeError, match="sensors must be a SensorSettings"):
         EstimatedMeasurements(ctrl, {"pitch_noise": 0.1}, seed=1)
     with pytest.raises(ValueError, match="seed must be a non-negative integer"):
         EstimatedMeasurements(ctrl, seed=-3)
     with pytest.raises(ValueError, match="needs state_observer=True"):
         EstimatedMeasurements(ctrl, seed=1, state_observer=False)
-    with pytest.raises(ValueError, match="region must be a DRegion"):
+    with pytest.raises(TypeError, match="region must be a DRegion"):
         design_ts_wind_observer(region=(1.0, 10.0))
     with pytest.raises(ValueError, match="prediction must be 'ts' or 'nonlinear'"):
         TSWindObserver(prediction="exact")
-    with pytest.raises(ValueError, match="sensors must be a SensorSettings"):
+    with pytest.raises(TypeError, match="sensors must be a SensorSettings"):
         DriveTrainObserver(None)
     with pytest.raises(ValueError, match="r_rotor_speed must be > 0, got -1"):
         WindSpeedEKF(r_rotor_speed=-1)

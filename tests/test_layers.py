@@ -259,3 +259,37 @@ def test_no_function_over_80_lines_of_code():
     assert not long, f"functions over {MAX_FUNCTION_LINES} lines of code: {long}"
     # the measure sees code: the longest function is long, not empty
     assert max(n for n, _ in lengths) > MAX_FUNCTION_LINES // 2
+
+
+def _negated_type_check(test) -> bool:
+    """``test`` is ``not isinstance(...)``, alone or joined by ``and``/``or`` with other isinstance checks."""
+    if isinstance(test, ast.BoolOp):
+        return all(_type_check(v) for v in test.values) and any(_negated_type_check(v) for v in test.values)
+    return (isinstance(test, ast.UnaryOp) and isinstance(test.op, ast.Not) and _type_check(test.operand))
+
+
+def _type_check(test) -> bool:
+    if isinstance(test, ast.UnaryOp) and isinstance(test.op, ast.Not):
+        return _type_check(test.operand)
+    if isinstance(test, ast.BoolOp):
+        return all(_type_check(v) for v in test.values)
+    return isinstance(test, ast.Call) and getattr(test.func, "id", None) == "isinstance"
+
+
+def _type_checks_raising(name: str) -> list[str]:
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.If) and _negated_type_check(node.test):
+                for stmt in node.body:
+                    exc = stmt.exc.func if isinstance(stmt, ast.Raise) and isinstance(stmt.exc, ast.Call) else None
+                    if exc is not None and getattr(exc, "id", None) == name:
+                        found.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}")
+    return found
+
+
+def test_a_wrong_type_raises_type_error():
+    # a check of an argument's type alone (`if not isinstance(x, T): raise ...`) raises TypeError, as Python's own
+    # do; a turbine file's wrong value raises TurbineFileError, naming the file (not matched: it raises through _err)
+    assert _type_checks_raising("ValueError") == []
+    assert len(_type_checks_raising("TypeError")) > 30  # the measure sees the checks

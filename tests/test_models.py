@@ -98,7 +98,7 @@ def test_bad_input_is_refused():
         MODELS[1].jacobians([1.0, 2.0], [0.1, 4e4], 16.0)
     with pytest.raises(ValueError, match="v0 must be > 0"):
         MODELS[0].jacobians([1.2], [0.1, 4e4], -3.0)
-    with pytest.raises(ValueError, match="params must be a TurbineParameters"):
+    with pytest.raises(TypeError, match="params must be a TurbineParameters"):
         OneMassModel({"J_r": 1.0})
 
 

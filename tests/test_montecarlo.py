@@ -113,7 +113,6 @@ def test_a_real_divergence_is_reported():
         ({"seeds": []}, "must not be empty"),
         ({"seeds": [1, 1]}, "must not repeat"),
         ({"seeds": [1.5]}, "non-negative integers"),
-        ({"seeds": True}, "count >= 1"),
         ({"controllers": ("mrc-2dof", "lqr")}, "unknown controller 'lqr'"),
         ({"controllers": ()}, "at least one controller"),
         ({"controllers": ("pi", "pi")}, "must not repeat"),
@@ -128,6 +127,11 @@ def test_error_paths(kwargs, match):
     kwargs = {"progress": False, **kwargs}
     with pytest.raises(ValueError, match=match):
         monte_carlo(**kwargs)
+
+
+def test_seeds_of_the_wrong_type():
+    with pytest.raises(TypeError, match="seeds must be a count >= 1 or a sequence of seeds, got True"):
+        monte_carlo(seeds=True, progress=False)
 
 
 def test_campaign_executor_threads_with_numba_processes_when_asked():

@@ -27,8 +27,9 @@ ROOT = Path(__file__).resolve().parent.parent
 #: Every variable the settings or the emulations use: removed from a child's environment first.
 _VARIABLES = (*ENVIRONMENT, *START_ENVIRONMENT, "NPY_DISABLE_CPU_FEATURES", "OMP_NUM_THREADS")
 
-#: A short run that reads OpenBLAS (the c_Q table), numpy's SIMD loops and libm (the turbulent wind): each of
-#: OPENBLAS_CORETYPE, NPY_ENABLE_CPU_FEATURES and glibc's FMA changes its bits, alone and under the other settings.
+#: A short run that reads OpenBLAS (the c_Q table), numpy's SIMD loops and libm (the turbulent wind): on a processor
+#: with AVX-512 each of OPENBLAS_CORETYPE, NPY_ENABLE_CPU_FEATURES and glibc's FMA changes its bits; on one with AVX2
+#: only (an AMD EPYC), glibc's FMA does.
 _RUN = """
 import sys
 import numpy as np
@@ -168,10 +169,12 @@ def test_the_command_line_sets_openblas_and_numpy_before_they_load():
 
 @needs_avx2
 def test_without_the_settings_the_short_run_sees_the_machine(tmp_path):
-    runs = _runs(tmp_path, {"host": _environment(),
-                            "avx2": _environment(OPENBLAS_CORETYPE="Haswell", NPY_ENABLE_CPU_FEATURES="X86_V3")})
-    assert runs["host"].shape == runs["avx2"].shape
-    assert runs["host"].tobytes() != runs["avx2"].tobytes()
+    # the host's own choices against all the settings: different bits on any processor with AVX2 and FMA, with
+    # AVX-512 or without it (on an AMD EPYC without AVX-512 only libm's FMA code changes this run's bits; OpenBLAS's
+    # Haswell kernels and numpy's X86_V3 loops give the Nehalem and X86_V2 bits there)
+    runs = _runs(tmp_path, {"host": _environment(), "settings": _environment(**ENVIRONMENT, **START_ENVIRONMENT)})
+    assert runs["host"].shape == runs["settings"].shape
+    assert runs["host"].tobytes() != runs["settings"].tobytes()
 
 
 @needs_avx2

@@ -96,17 +96,21 @@ def test_scaled_and_ideal():
     ("rotor_speed_quantum", -1.0, "rotor_speed_quantum must be >= 0"),
     ("sample_rate", 0.0, "sample_rate must be > 0"),
     ("generator_torque_delay", 0.5, "generator_torque_delay must be a whole number"),
-    ("rotor_speed_measured", "yes", "rotor_speed_measured must be True or False"),
 ])
 def test_bad_settings(name, value, match):
     with pytest.raises(ValueError, match=match):
         SensorSettings(**{name: value})
 
 
+def test_settings_of_the_wrong_type():
+    with pytest.raises(TypeError, match="rotor_speed_measured must be True or False, got 'yes'"):
+        SensorSettings(rotor_speed_measured="yes")
+
+
 def test_bad_seed_and_settings_type():
     with pytest.raises(ValueError, match="seed must be a non-negative integer, got -1"):
         Sensors(NREL5MW_SENSORS, seed=-1)
-    with pytest.raises(ValueError, match="settings must be a SensorSettings"):
+    with pytest.raises(TypeError, match="settings must be a SensorSettings"):
         Sensors({"generator_speed_noise": 0.1}, seed=1)
     with pytest.raises(ValueError, match="factor must be >= 0"):
         NREL5MW_SENSORS.scaled(-1.0)

@@ -112,7 +112,7 @@ def test_gain_blending_saturates_outside_the_rules(gains):
 def test_adapter_validates_its_input(gains):
     with pytest.raises(ValueError, match="mrc.K must have shape"):
         MRCPDCController(FakeMRC(gains.rules, gains.K[:, :, :7], gains.reference))
-    with pytest.raises(ValueError, match="reference must be a ReferenceModel"):
+    with pytest.raises(TypeError, match="reference must be a ReferenceModel"):
         MRCPDCController(FakeMRC(gains.rules, gains.K, None))
     with pytest.raises(ValueError, match="strictly increasing"):
         MRCPDCController(FakeMRC(gains.rules[::-1], gains.K, gains.reference))
@@ -325,11 +325,11 @@ def test_bad_arguments(controller, kwargs, error, match):
 def test_bad_wind_and_controller(controller):
     with pytest.raises(ValueError, match="too low"):
         simulate(controller, 9.0, duration=1.0)
-    with pytest.raises(ValueError, match="wind must be"):
+    with pytest.raises(TypeError, match="wind must be a WindSeries or a wind speed in m/s"):
         simulate(controller, "16", duration=1.0)
     with pytest.raises(ValueError, match="wind must be > 0"):
         simulate(controller, -3.0, duration=1.0)
-    with pytest.raises(ValueError, match="Controller protocol"):
+    with pytest.raises(TypeError, match="Controller protocol"):
         simulate(object(), 16.0, duration=1.0)
     with pytest.raises(ValueError, match="finite"):
         WindSeries([0.0, 1.0], [16.0, math.nan])

@@ -374,9 +374,7 @@ def test_turbulence_refuses_nonpositive_speed():
         (dict(dt=200.0), r"dt must not exceed duration"),
         (dict(dt=50.0), r"at least 3 sample intervals"),
         (dict(seed=None), r"seed is required"),
-        (dict(seed=1.5), r"seed must be a non-negative integer"),
         (dict(seed=-1), r"seed must be a non-negative integer"),
-        (dict(seed=True), r"seed must be a non-negative integer"),
         (dict(category="D"), r"category must be an IEC 61400-1 turbulence category"),
         (dict(hub_height=0.0), r"hub_height must be > 0"),
         (dict(sigma=-1.0), r"sigma must be > 0"),
@@ -388,6 +386,12 @@ def test_turbulence_errors(kwargs, match):
     args = dict(mean_speed=12.0, duration=100.0, dt=0.05, seed=1) | kwargs
     with pytest.raises(ValueError, match=match):
         w.turbulent_wind(**args)
+
+
+@pytest.mark.parametrize("seed", [1.5, True, "1"])
+def test_turbulence_seed_of_the_wrong_type(seed):
+    with pytest.raises(TypeError, match=f"seed must be a non-negative integer, got {seed!r}"):
+        w.turbulent_wind(12.0, 100.0, 0.05, seed=seed)
 
 
 def test_a_category_that_is_not_a_string_is_a_type_error():
@@ -447,7 +451,7 @@ def test_rotor_filter_reduces_high_frequency():
 
 def test_rotor_filter_errors():
     s = w.constant_wind(10.0, 10.0)
-    with pytest.raises(ValueError, match=r"series must be a WindSeries"):
+    with pytest.raises(TypeError, match=r"series must be a WindSeries"):
         w.rotor_effective_filter([1.0, 2.0])
     with pytest.raises(ValueError, match=r"rotor_radius must be > 0"):
         w.rotor_effective_filter(s, 0.0)

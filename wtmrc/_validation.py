@@ -228,7 +228,7 @@ def check_scheduler_address(name: str, value) -> str:
 
     form = f"an address {' or '.join(p + '://HOST:PORT' for p in SCHEDULER_PROTOCOLS)} (as `dask scheduler` prints it)"
     if not isinstance(value, str):
-        raise ValueError(f"{name} must be {form}, got {value!r}")
+        raise TypeError(f"{name} must be {form}, got {value!r}")
     m = re.fullmatch(r"([a-z]+)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})", value.strip())
     if m is None or m.group(1) not in SCHEDULER_PROTOCOLS or not 1 <= int(m.group(3)) <= 65535:
         raise ValueError(f"{name} must be {form}, got {value!r}")

@@ -124,7 +124,7 @@ class MRCPDCController(FlatLawController):
 
         ref = getattr(mrc, "reference", None)
         if not isinstance(ref, ReferenceModel):
-            raise ValueError(f"mrc.reference must be a ReferenceModel, got {type(ref).__name__}")
+            raise TypeError(f"mrc.reference must be a ReferenceModel, got {type(ref).__name__}")
         if ref.n_inputs != 2 or ref.n_outputs != 2:
             raise ValueError(
                 f"the reference model must have 2 inputs and 2 outputs (omega_r, T_g), got "

@@ -203,10 +203,11 @@ class PIBaseline(FlatLawController):
     Raises
     ------
     ValueError
-        For an unknown ``torque_mode``, ``schedule_on`` or ``partial_load``, a schedule or
-        params of the wrong type, a non-positive filter time constant, or ``partial_load="nrel"``
-        for a turbine the strategy's law does not fit
+        For an unknown ``torque_mode``, ``schedule_on`` or ``partial_load``, a non-positive filter time
+        constant, or ``partial_load="nrel"`` for a turbine the strategy's law does not fit
         (:meth:`wtmrc.plant.operating_strategy.OperatingStrategy.transition_speed`).
+    TypeError
+        For a ``schedule`` or ``params`` of the wrong type.
     """
 
     def __init__(
@@ -223,9 +224,9 @@ class PIBaseline(FlatLawController):
         aero: Aerodynamics | None = None,
     ):
         if not isinstance(schedule, PIGainSchedule):
-            raise ValueError(f"schedule must be a PIGainSchedule, got {type(schedule).__name__}")
+            raise TypeError(f"schedule must be a PIGainSchedule, got {type(schedule).__name__}")
         if not isinstance(params, TurbineParameters):
-            raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")
+            raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
         if torque_mode not in TORQUE_MODES:
             raise ValueError(f"torque_mode must be one of {TORQUE_MODES}, got {torque_mode!r}")
         if schedule_on not in SCHEDULE_VARIABLES:

@@ -387,7 +387,7 @@ def tune_pitch_pi(
         region, non-increasing wind speeds, or a pitch schedule that is not strictly increasing.
     """
     if not isinstance(params, TurbineParameters):
-        raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")
+        raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
     omega_n = check_positive("omega_n", omega_n)
     zeta = check_positive("zeta", zeta)
     fit = _check_rule(schedule, fit, constant_power)

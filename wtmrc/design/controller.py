@@ -198,14 +198,18 @@ class MRCController:
         K = np.array(self.K, dtype=float)
         if K.shape != (rules.size, 2, 8):
             raise ValueError(f"K must have shape ({rules.size}, 2, 8), got {K.shape}")
-        if not isinstance(self.reference, ReferenceModel) or self.reference.n_states != 2:
-            raise ValueError("reference must be a ReferenceModel with 2 states")
+        if not isinstance(self.reference, ReferenceModel):
+            raise TypeError(f"reference must be a ReferenceModel, got {type(self.reference).__name__}")
+        if self.reference.n_states != 2:
+            raise ValueError(f"reference must have 2 states, got {self.reference.n_states}")
         K_w = np.zeros((rules.size, 2, 2)) if self.K_w is None else np.array(self.K_w, dtype=float)
         if K_w.shape != (rules.size, 2, 2):
             raise ValueError(f"K_w must have shape ({rules.size}, 2, 2), got {K_w.shape}")
         if self.schedule is not None:
-            if not isinstance(self.schedule, RuleSchedule) or self.schedule.n_rules != rules.size:
-                raise ValueError(f"schedule must be a RuleSchedule of {rules.size} rules, got {self.schedule!r}")
+            if not isinstance(self.schedule, RuleSchedule):
+                raise TypeError(f"schedule must be a RuleSchedule, got {type(self.schedule).__name__}")
+            if self.schedule.n_rules != rules.size:
+                raise ValueError(f"schedule must hold {rules.size} rules, got {self.schedule.n_rules}")
             if self.partial_load or self.derate:
                 raise ValueError("a controller with a rule schedule runs below rated by its own rules: "
                                  "partial_load and derate must be False")

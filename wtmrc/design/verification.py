@@ -492,7 +492,7 @@ def analyse(
     bounds the solve as for :func:`wtmrc.design.synthesize`.
     """
     if not isinstance(region, DRegion):
-        raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
+        raise TypeError(f"region must be a DRegion, got {type(region).__name__}")
     margin = check_positive("margin", margin)
     families = tuple(families)
     for f in families:

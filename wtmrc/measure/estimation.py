@@ -309,7 +309,7 @@ class WindSpeedEKF:
         """
 
         if not isinstance(sensors, SensorSettings):
-            raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
+            raise TypeError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
         p = nrel5mw() if params is None else params
         if sensors.rotor_speed_measured:
             r = sensors.rotor_speed_noise**2 + sensors.rotor_speed_quantum**2 / 12.0
@@ -561,7 +561,7 @@ def design_ts_wind_observer(model: WindObserverModel | None = None, region: DReg
 
     model = wind_observer_model() if model is None else model
     if not isinstance(region, DRegion):
-        raise ValueError(f"region must be a DRegion, got {type(region).__name__}")
+        raise TypeError(f"region must be a DRegion, got {type(region).__name__}")
     margin = check_positive("margin", margin)
     Tm = _scaling(model)
     Ti = np.linalg.inv(Tm)
@@ -687,7 +687,7 @@ class TSWindObserver:
         self.aero = Aerodynamics(p) if aero is None else aero
         self.design = default_wind_observer_design(p, self.aero) if design is None else design
         if not isinstance(self.design, TSWindObserverDesign):
-            raise ValueError(f"design must be a TSWindObserverDesign, got {type(self.design).__name__}")
+            raise TypeError(f"design must be a TSWindObserverDesign, got {type(self.design).__name__}")
         self.dt = check_positive("dt", dt)
         self.prediction = prediction
         m = self.design.model
@@ -827,7 +827,7 @@ class DriveTrainObserver:
 
 
         if not isinstance(sensors, SensorSettings):
-            raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
+            raise TypeError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
         p = nrel5mw() if params is None else params
         self.params = p
         self.aero = Aerodynamics(p) if aero is None else aero

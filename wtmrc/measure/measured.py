@@ -184,13 +184,13 @@ class EstimatedMeasurements:
 
         for name in ("initial_state", "command", "derivatives", "reference_output"):
             if not callable(getattr(controller, name, None)):
-                raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+                raise TypeError(f"controller must implement the Controller protocol; it has no method {name!r}")
         if not isinstance(sensors, SensorSettings):
-            raise ValueError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
+            raise TypeError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
         if on_lost_track not in LOST_TRACK_MODES:
             raise ValueError(f"on_lost_track must be one of {LOST_TRACK_MODES}, got {on_lost_track!r}")
         if speed_filter is not None and not isinstance(speed_filter, LowPassFilter):
-            raise ValueError(f"speed_filter must be a LowPassFilter or None, got {type(speed_filter).__name__}")
+            raise TypeError(f"speed_filter must be a LowPassFilter or None, got {type(speed_filter).__name__}")
         if speed_filter is not None and getattr(controller, "speed_filter_tau", None) is not None:
             raise ValueError(
                 "the controller filters the generator speed itself (speed_filter_tau = "

@@ -123,7 +123,7 @@ class SensorSettings:
     def __post_init__(self):
         object.__setattr__(self, "sample_rate", check_positive("sample_rate", self.sample_rate))
         if not isinstance(self.rotor_speed_measured, (bool, np.bool_)):
-            raise ValueError(f"rotor_speed_measured must be True or False, got {self.rotor_speed_measured!r}")
+            raise TypeError(f"rotor_speed_measured must be True or False, got {self.rotor_speed_measured!r}")
         object.__setattr__(self, "rotor_speed_measured", bool(self.rotor_speed_measured))
         for sig in SIGNALS:
             for kind in ("noise", "quantum"):
@@ -237,7 +237,7 @@ class Sensors:
 
     def __init__(self, settings: SensorSettings = NREL5MW_SENSORS, *, seed: int):
         if not isinstance(settings, SensorSettings):
-            raise ValueError(f"settings must be a SensorSettings, got {type(settings).__name__}")
+            raise TypeError(f"settings must be a SensorSettings, got {type(settings).__name__}")
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         self.settings = settings

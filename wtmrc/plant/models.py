@@ -90,7 +90,7 @@ class _DriveTrainBase:
 
     def __init__(self, params: TurbineParameters, aero: Aerodynamics | None = None):
         if not isinstance(params, TurbineParameters):
-            raise ValueError(f"params must be a TurbineParameters, got {type(params).__name__}")
+            raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
         self.params = params
         self.aero = aero if aero is not None else Aerodynamics(params)
 

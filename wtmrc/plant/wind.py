@@ -715,7 +715,7 @@ def _check_seed(seed) -> int:
     if seed is None:
         raise ValueError("seed is required: pass a non-negative integer so that the series is reproducible")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        raise TypeError(f"seed must be a non-negative integer, got {seed!r}")
     if seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     return int(seed)
@@ -885,7 +885,7 @@ def rotor_effective_filter(
         positive inputs).
     """
     if not isinstance(series, WindSeries):
-        raise ValueError(f"series must be a WindSeries, got {type(series).__name__}")
+        raise TypeError(f"series must be a WindSeries, got {type(series).__name__}")
     r = check_positive("rotor_radius", rotor_radius)
     g = check_positive("gamma", gamma)
     vm = series.mean() if mean_speed is None else check_positive("mean_speed", mean_speed)

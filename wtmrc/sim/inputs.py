@@ -74,7 +74,7 @@ class References:
     def __post_init__(self):
         for name in ("rotor_speed", "generator_torque"):
             if not isinstance(getattr(self, name), Steps):
-                raise ValueError(f"References.{name} must be a Steps, got {type(getattr(self, name)).__name__}")
+                raise TypeError(f"References.{name} must be a Steps, got {type(getattr(self, name)).__name__}")
         if self.rotor_speed.initial <= 0 or any(v <= 0 for v in self.rotor_speed.values):
             raise ValueError("the rotor-speed reference must stay > 0 rad/s")
 

@@ -177,7 +177,7 @@ def uniform_wind_text(wind: WindSeries, *, t_end: float | None = None) -> str:
     line too; written out so that the file covers the run).
     """
     if not isinstance(wind, WindSeries):
-        raise OpenFASTCaseError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
     t, v = np.asarray(wind.time, dtype=float), np.asarray(wind.wind_speed, dtype=float)
     if t_end is not None and t[-1] < t_end:
         t, v = np.append(t, t_end), np.append(v, v[-1])

@@ -104,7 +104,7 @@ def torque_removal(controller: CaseController, start: float, end: float, folder,
         shim) or one is named ``torque_shim.in``.
     """
     if not isinstance(controller, CaseController):
-        raise OpenFASTCaseError(f"controller must be a CaseController, got {type(controller).__name__}")
+        raise TypeError(f"controller must be a CaseController, got {type(controller).__name__}")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     beside = [Path(controller.infile), *map(Path, controller.files)]

@@ -250,7 +250,7 @@ def _wind_function(wind):
     if isinstance(wind, (int, float)) and not isinstance(wind, bool):
         v = check_positive("wind", wind)
         return (lambda t: v), None
-    raise ValueError(f"wind must be a WindSeries or a wind speed in m/s (> 0), got {type(wind).__name__}")
+    raise TypeError(f"wind must be a WindSeries or a wind speed in m/s (> 0), got {type(wind).__name__}")
 
 
 def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np.ndarray:
@@ -443,7 +443,7 @@ def _check_protocol(controller) -> None:
     """``ValueError`` unless ``controller`` has the methods of the Controller protocol."""
     for name in ("initial_state", "command", "derivatives", "reference_output"):
         if not callable(getattr(controller, name, None)):
-            raise ValueError(f"controller must implement the Controller protocol; it has no method {name!r}")
+            raise TypeError(f"controller must implement the Controller protocol; it has no method {name!r}")
 
 
 def _initial_state(controller, aero, p, v0, w0, beta_hi, initial_point=None):

@@ -151,7 +151,7 @@ def seed_list(seeds) -> tuple[int, ...]:
         For a count below 1, a negative or non-integer seed, or repeated seeds.
     """
     if isinstance(seeds, bool):
-        raise ValueError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}")
+        raise TypeError(f"seeds must be a count >= 1 or a sequence of seeds, got {seeds!r}")
     if isinstance(seeds, (int, np.integer)):
         if seeds < 1:
             raise ValueError(f"the number of seeds must be at least 1, got {int(seeds)}")

@@ -340,7 +340,7 @@ def _turbulent_series(setting: _Setting, seed, wind, wind_field):
         wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
                               hub_height=site["hub_height"])
     elif not isinstance(wind, WindSeries):
-        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
     return plant_wind(wind, site["wind_field"] if wind_field is None else wind_field, setting.params.R)
 
 
@@ -698,7 +698,7 @@ def gust(
     if wind is None:
         wind = gust_wind(setting.wind_speed, duration=setting.duration, t_start=t_start, site=setting.site)
     elif not isinstance(wind, WindSeries):
-        raise ValueError(f"wind must be a WindSeries, got {type(wind).__name__}")
+        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
     aero = setting.options.get("aero") or Aerodynamics(setting.params)
     v0 = float(wind(0.0))
     if v0 < full_load_range(aero)[0] and _runs_below_rated(controller)[0]:  # below rated: the strategy's start
@@ -989,7 +989,7 @@ class ScenarioOptions:
             args["seed"] = int(self.seed)
         if self.wind is not None:
             if not isinstance(self.wind, WindSeries):
-                raise ValueError(f"wind must be a WindSeries, got {type(self.wind).__name__}")
+                raise TypeError(f"wind must be a WindSeries, got {type(self.wind).__name__}")
             if self.wind_speed is not None:
                 raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
                                  "(--wind with --wind-file)")
