@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, as_vector, check_finite, check_positive, check_size
+from wtmrc._validation import MAX_RUNS, MAX_SIM_STEPS, as_stack, as_vector, check_finite, check_positive, check_size
 from wtmrc.plant.turbine import TurbineParameters
 
 
@@ -40,3 +40,19 @@ def test_a_wrong_type_is_a_type_error(value, what):
     assert not isinstance(info.value, ValueError)
     with pytest.raises(TypeError, match="v must be a vector of numbers"):
         as_vector("v", ["a", "b"])
+
+
+def test_a_stack_of_matrices():
+    one = as_stack("A", [[1.0, 2.0], [3.0, 4.0]], n_rules=None, shape=(2, 2))
+    assert one.shape == (1, 2, 2) and one.dtype == float
+    assert as_stack("B", np.zeros((3, 2, 1)), n_rules=3, shape=(2, None)).shape == (3, 2, 1)
+    with pytest.raises(TypeError, match="A must be an array of numbers, got 'x'"):
+        as_stack("A", "x", n_rules=None, shape=(2, 2))
+    with pytest.raises(ValueError, match=r"A must be a stack of matrices with shape \(N, 2, 2\), got shape \(2,\)"):
+        as_stack("A", [1.0, 2.0], n_rules=None, shape=(2, 2))
+    with pytest.raises(ValueError, match=r"B must have shape \('N', 2, 'any'\), got shape \(3, 1, 1\)"):
+        as_stack("B", np.zeros((3, 1, 1)), n_rules=3, shape=(2, None))
+    with pytest.raises(ValueError, match="B must hold 3 submodels, got 2"):
+        as_stack("B", np.zeros((2, 2, 1)), n_rules=3, shape=(2, None))
+    with pytest.raises(ValueError, match="C must contain only finite numbers"):
+        as_stack("C", [[np.nan]], n_rules=1, shape=(1, 1))

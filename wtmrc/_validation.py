@@ -23,6 +23,7 @@ __all__ = [
     "MAX_WIND_SAMPLES",
     "check_size",
     "as_matrix",
+    "as_stack",
     "as_vector",
     "check_finite",
     "check_in_range",
@@ -191,6 +192,32 @@ def as_matrix(name: str, value, *, shape: tuple[int | None, int | None] | None =
             if want is not None and arr.shape[axis] != want:
                 expected = tuple("any" if s is None else s for s in shape)
                 raise ValueError(f"{name} must have shape {expected}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must contain only finite numbers")
+    return arr
+
+
+def as_stack(name: str, value, *, n_rules: int | None, shape: tuple[int | None, int | None]) -> np.ndarray:
+    """Return ``value`` as a finite (N, *shape) float array, a stack of N matrices (one per rule).
+
+    A single matrix becomes a stack of one. ``None`` in ``shape`` means any size along that axis;
+    ``n_rules``, if given, is the N the stack must hold.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of numbers, got {_fmt(value)}") from None
+    if arr.ndim == 2:
+        arr = arr[None]
+    if arr.ndim != 3:
+        raise ValueError(f"{name} must be a stack of matrices with shape (N, {shape[0]}, {shape[1]}), "
+                         f"got shape {arr.shape}")
+    for axis, want in enumerate(shape):
+        if want is not None and arr.shape[axis + 1] != want:
+            shown = ("N",) + tuple("any" if t is None else t for t in shape)
+            raise ValueError(f"{name} must have shape {shown}, got shape {arr.shape}")
+    if n_rules is not None and arr.shape[0] != n_rules:
+        raise ValueError(f"{name} must hold {n_rules} submodels, got {arr.shape[0]}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must contain only finite numbers")
     return arr

@@ -85,8 +85,22 @@ __all__ = [
 # =============================================================================
 # One design
 # =============================================================================
+class _OnAugmentedTS:
+    """The rule positions and state names of a design, those of its augmented TS model ``aug``."""
+
+    @property
+    def rules(self) -> np.ndarray:
+        """Premise values of the rules, as the augmented TS model holds them."""
+        return self.aug.rules
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the augmented state."""
+        return self.aug.state_names
+
+
 @dataclass(frozen=True, eq=False)
-class Design:
+class Design(_OnAugmentedTS):
     """A solved and verified design.
 
     Attributes
@@ -118,14 +132,6 @@ class Design:
     def K(self) -> np.ndarray:
         """Gains ``K_bar_j`` (N, m, nb), SI."""
         return self.gains.K
-
-    @property
-    def rules(self) -> np.ndarray:
-        return self.aug.rules
-
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        return self.aug.state_names
 
     def eigenvalues(self) -> list[tuple[int, int, np.ndarray]]:
         """``(i, j, eigenvalues of the controllable part)`` for every active pair."""
@@ -387,7 +393,7 @@ def summary_rows(*designs) -> list[dict]:
 # Combination
 # =============================================================================
 @dataclass(frozen=True, eq=False)
-class CombinedDesign:
+class CombinedDesign(_OnAugmentedTS):
     """The combined controller ``K_MT`` of eq. ``Full_MRC_K`` and its checks.
 
     Attributes
@@ -433,14 +439,6 @@ class CombinedDesign:
     K_w: np.ndarray | None = None
     K_c: np.ndarray | None = None
     regulator: object = None
-
-    @property
-    def rules(self) -> np.ndarray:
-        return self.aug.rules
-
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        return self.aug.state_names
 
     @property
     def active_pairs(self):

@@ -40,7 +40,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from wtmrc._validation import as_matrix, as_vector, check_positive
+from wtmrc._validation import as_matrix, as_stack, as_vector, check_positive
 
 __all__ = [
     "AugmentedTS",
@@ -189,30 +189,6 @@ def first_order_reference(tau_omega_r, tau_T_g=None) -> ReferenceModel:
     return ReferenceModel(
         A_r=np.diag(-inv), E_r=np.diag(inv), C_r=np.eye(len(taus)), state_names=tuple(names)
     )
-
-
-def _stack(name: str, value, *, n_rules: int | None, shape: tuple) -> np.ndarray:
-    """Return ``value`` as an (N, *shape) array (a single matrix becomes N = 1)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers") from None
-    if arr.ndim == 2:
-        arr = arr[None]
-    if arr.ndim != 3:
-        raise ValueError(
-            f"{name} must be a stack of matrices with shape (N, {shape[0]}, {shape[1]}), "
-            f"got shape {arr.shape}"
-        )
-    for axis, want in enumerate(shape):
-        if want is not None and arr.shape[axis + 1] != want:
-            shown = ("N",) + tuple("any" if t is None else t for t in shape)
-            raise ValueError(f"{name} must have shape {shown}, got shape {arr.shape}")
-    if n_rules is not None and arr.shape[0] != n_rules:
-        raise ValueError(f"{name} must hold {n_rules} submodels, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must contain only finite numbers")
-    return arr
 
 
 def _plant_arrays(plant) -> dict[str, Any]:
@@ -415,12 +391,12 @@ def augment(
     if not isinstance(reference, ReferenceModel):
         raise TypeError(f"reference must be a ReferenceModel, got {type(reference).__name__}")
     data = _plant_arrays(plant)
-    A = _stack("A", data["A"], n_rules=None, shape=(None, None))
+    A = as_stack("A", data["A"], n_rules=None, shape=(None, None))
     N, n = A.shape[0], A.shape[1]
     if A.shape[2] != n:
         raise ValueError(f"A must hold square matrices, got shape {A.shape}")
-    B = _stack("B", data["B"], n_rules=N, shape=(n, None))
-    C = _stack("C", data["C"], n_rules=N, shape=(None, n))
+    B = as_stack("B", data["B"], n_rules=N, shape=(n, None))
+    C = as_stack("C", data["C"], n_rules=N, shape=(None, n))
     m, q = B.shape[2], C.shape[1]
     l, p = reference.n_states, reference.n_inputs
     if reference.n_outputs != q:
@@ -430,8 +406,8 @@ def augment(
         )
     E = data["E"] if E is None else E
     F = data["F"] if F is None else F
-    E = np.zeros((N, n, p)) if E is None else _stack("E", E, n_rules=N, shape=(n, p))
-    F = np.zeros((N, q, p)) if F is None else _stack("F", F, n_rules=N, shape=(q, p))
+    E = np.zeros((N, n, p)) if E is None else as_stack("E", E, n_rules=N, shape=(n, p))
+    F = np.zeros((N, q, p)) if F is None else as_stack("F", F, n_rules=N, shape=(q, p))
 
     rules = data["rules"] if rules is None else rules
     rules = np.arange(N, dtype=float) if rules is None else as_vector("rules", rules, length=N)
