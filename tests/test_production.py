@@ -20,6 +20,8 @@ from wtmrc.plant.operating_strategy import (
 )
 from wtmrc.plant.turbine import RPM, Aerodynamics, nrel5mw
 from wtmrc.plant.wind import WindSeries
+from wtmrc.report import production as pr
+from wtmrc.report import tables
 from wtmrc.sim import kernel
 from wtmrc.sim.simulator import simulate
 from wtmrc.study import registry
@@ -283,3 +285,23 @@ def test_monte_carlo_of_production(tmp_path, capsys):
                  "--controllers", "pi", "rosco", "--duration", "20", "--wind-field", "rotor-effective", "--no-progress",
                  "--csv", str(csv)]) == 0
     assert "no run diverged" in capsys.readouterr().out and csv.read_text().count("\n") == 1 + 2 * 2 * 10
+
+
+# -- the study on two rotor tables -------------------------------------------------------------
+
+
+def test_a_lull_past_the_shipped_tables_edge_runs_on_the_ccblade_table():
+    # seed 8 at 6 m/s: the rotor-effective wind starts in a lull where the tip-speed ratio passes 14.5
+    short = dict(duration=600.0, window=60.0, t_start=60.0)
+    shipped = pr.production_study(("pi",), (6.0,), (8,), **short)
+    wide = pr.production_study(("pi",), (6.0,), (8,), turbine="nrel5mw-ccblade", **short)
+    assert (shipped.turbine, wide.turbine) == ("nrel5mw", "nrel5mw-ccblade")
+    ended, ran = pr.table_edge_rows(shipped, wide)
+    assert (ended["table_tsr_max"], ended["diverged"], ended["diverged_seeds"]) == (14.5, 1, (8,))
+    assert "tip-speed ratio" in shipped.run("pi", 6.0, 8).message and ended["tsr_max"] > 14.5
+    assert (ran["table_tsr_max"], ran["diverged"], ran["diverged_seeds"]) == (24.5, 0, ())
+    assert 14.5 < ran["tsr_max"] < 24.5 and wide.run("pi", 6.0, 8).mean_power > 0.0
+    shown = tables.table_edge_table([ended, ran])
+    assert "| nrel5mw | pi | 6.0 | 14.5 | 1 | 1 | 8 |" in shown.data
+    with pytest.raises(ValueError, match="turbine 'vestas' is neither a shipped turbine"):
+        pr.production_study(("pi",), (6.0,), (8,), turbine="vestas", **short)

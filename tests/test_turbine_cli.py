@@ -13,14 +13,14 @@ def _out(capsys, argv):
     return status, out, err
 
 
-def test_turbine_list_names_both_shipped_turbines(capsys):
+def test_turbine_list_names_the_shipped_turbines(capsys):
     status, out, _ = _out(capsys, ["turbine", "list"])
     assert status == 0
     names = [line.split()[0] for line in out.splitlines()]
-    assert names == ["nrel5mw", "iea15mw"]
+    assert names == ["nrel5mw", "iea15mw", "nrel5mw-ccblade"]
 
 
-@pytest.mark.parametrize("name", ["nrel5mw", "iea15mw"])
+@pytest.mark.parametrize("name", ["nrel5mw", "iea15mw", "nrel5mw-ccblade"])
 def test_show_prints_a_file_that_turbine_accepts_unchanged(capsys, tmp_path, monkeypatch, name):
     status, text, _ = _out(capsys, ["turbine", "show", name])
     assert status == 0 and text.startswith("# wtmrc turbine file")

@@ -5,8 +5,10 @@ import math
 from dataclasses import fields
 from importlib import resources
 
+import numpy as np
 import pytest
 
+from wtmrc.plant.operating_strategy import strategy_operating_point, strategy_range
 from wtmrc.plant.turbine import (
     RPM,
     Aerodynamics,
@@ -59,7 +61,7 @@ def test_nrel_table_from_the_file_is_the_shipped_table():
 
 def test_list_names_the_shipped_turbines():
     rows = list_turbines()
-    assert [r["name"] for r in rows] == list(SHIPPED) == ["nrel5mw", "iea15mw"]
+    assert [r["name"] for r in rows] == list(SHIPPED) == ["nrel5mw", "iea15mw", "nrel5mw-ccblade"]
     assert all(r["title"] for r in rows)
 
 
@@ -87,8 +89,8 @@ def test_round_trip_through_toml(name, tmp_path):
     assert back == t
     assert to_toml(back) == to_toml(t)
     # ROSCO's NREL5MW.yaml sets VS_ConstPower 1; the turbine file says so and keeps saying it
-    assert back.constant_power is (name == "nrel5mw")
-    assert ("constant_power = true" in to_toml(t)) is (name == "nrel5mw")
+    assert back.constant_power is name.startswith("nrel5mw")
+    assert ("constant_power = true" in to_toml(t)) is name.startswith("nrel5mw")
     assert back.wind_field == t.wind_field and back.sources.get("wind_field") == t.sources.get("wind_field")
 
 
@@ -214,7 +216,7 @@ def test_not_toml_missing_table_and_unknown_name(tmp_path):
     path = _edit(tmp_path, 'table = "', 'table = "nowhere/')
     with pytest.raises(TurbineFileError, match=r"table: no file .*nowhere"):
         load_turbine(path)
-    with pytest.raises(ValueError, match=r"turbine 'vestas' is neither a shipped turbine \(nrel5mw, iea15mw\) nor a file"):
+    with pytest.raises(ValueError, match=r"turbine 'vestas' is neither a shipped turbine \(nrel5mw, iea15mw, nrel5mw-ccblade\) nor a file"):
         load_turbine("vestas")
 
 
@@ -261,3 +263,43 @@ def test_shipped_turbines_name_their_discon_file_and_it_round_trips(tmp_path):
     bad.write_text(to_toml(load_turbine("nrel5mw")).replace("wtmrc:rosco/NREL5MW_DISCON.IN", "nothing.IN"))
     with pytest.raises(TurbineFileError, match="discon: no file"):
         load_turbine(bad)
+
+
+# -- the NREL 5 MW with the CCBlade table ------------------------------------------------------
+
+#: sha256 of wtmrc/data/Cp_Ct_Cq.NREL5MW.CCBlade.txt as tools/ccblade_table.py writes it (two runs, the same bytes)
+CCBLADE_SHA256 = "785ae4ceb4fc87e6b1ee7d673812124a2cca0d1aede484211bca320b1ade1c14"
+
+
+def test_the_ccblade_table_is_the_file_the_tool_wrote():
+    data = resources.files("wtmrc").joinpath("data", "Cp_Ct_Cq.NREL5MW.CCBlade.txt").read_bytes()
+    assert hashlib.sha256(data).hexdigest() == CCBLADE_SHA256
+
+
+def test_the_ccblade_table_is_the_shipped_rotor_where_the_nrel5mw_runs():
+    shipped, wide = (load_turbine(n).aero().performance for n in ("nrel5mw", "nrel5mw-ccblade"))
+    assert (wide.tsr[0], wide.tsr[-1], wide.tsr.size) == (0.5, 24.5, 49)
+    assert np.array_equal(wide.pitch, shipped.pitch)
+    rows = [int(np.flatnonzero(np.isclose(wide.tsr, x))[0]) for x in shipped.tsr]
+    diff = wide.cp[rows] - shipped.cp
+    # region 2 and the passage to rated (tip-speed ratio 6 to 10, pitch -1 to 3 deg): within 0.004
+    near = np.ix_((shipped.tsr >= 6) & (shipped.tsr <= 10), np.abs(np.degrees(shipped.pitch) - 1) <= 2)
+    assert np.abs(diff[near]).max() < 0.004
+    assert wide.cp.max() == pytest.approx(shipped.cp.max(), abs=5e-4)
+    # not a copy: the two BEM runs part at high pitch and high tip-speed ratio (0.066 at 14.5 and 12 deg)
+    assert 0.05 < np.abs(diff).max() < 0.07
+    # beyond the shipped table the rotor at fine pitch brakes: c_P turns negative past a tip-speed ratio of 18
+    fine = wide.cp[:, int(np.flatnonzero(wide.pitch == 0.0)[0])]
+    assert fine[wide.tsr == 18.0][0] > 0.0 > fine[wide.tsr == 18.5][0]
+
+
+def test_the_ccblade_table_holds_the_strategy_down_to_cut_in():
+    shipped, wide = (load_turbine(n) for n in ("nrel5mw", "nrel5mw-ccblade"))
+    assert strategy_range(wide.aero()) == (3.0, 25.0) == (wide.params.v_cut_in, wide.params.v_cut_out)
+    with pytest.raises(ValueError, match=r"wind_speed must lie in \[3.18707, 25\] m/s"):
+        strategy_operating_point(shipped.aero(), 3.0)
+    op = strategy_operating_point(wide.aero(), 3.0)
+    assert op.tsr == pytest.approx(15.34, abs=0.01) and op.electrical_power > 0.0
+    # the same rated wind speed and the same rules as the shipped turbine
+    assert full_load_range(wide.aero())[0] == pytest.approx(full_load_range(shipped.aero())[0], abs=0.01)
+    assert wide.rules == shipped.rules

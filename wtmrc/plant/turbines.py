@@ -63,7 +63,7 @@ __all__ = [
 ]
 
 #: Names of the shipped turbine files (``wtmrc/data/<name>.toml``).
-SHIPPED = ("nrel5mw", "iea15mw")
+SHIPPED = ("nrel5mw", "iea15mw", "nrel5mw-ccblade")
 
 #: The SI unit each TurbineParameters field must be given in ("-" = dimensionless).
 PARAMETER_UNITS = {

@@ -25,6 +25,7 @@ import numpy as np
 
 from wtmrc.plant.operating_strategy import strategy_curve
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.report.plots.production import plot_power_curves
 from wtmrc.sim.simulator import simulate_batch
@@ -49,6 +50,7 @@ __all__ = [
     "production_study",
     "production_rows",
     "production_curve_rows",
+    "table_edge_rows",
     "production_figure",
     "REGION_THREE_METRICS",
     "region_three_rows",
@@ -79,7 +81,8 @@ class ProductionRun:
 
     ``ran`` is False when the seed's wind series does not exist (:func:`wtmrc.plant.turbulent_wind`
     refuses a realisation that reaches 0 m/s; at 4 m/s, sigma 1.2 m/s, some seeds do): the run is
-    then counted apart from the divergences, with the generator's message.
+    then counted apart from the divergences, with the generator's message. ``tsr_max``: the largest
+    tip-speed ratio the run reached, the sample where it left the table included.
     """
 
     controller: str
@@ -91,6 +94,7 @@ class ProductionRun:
     window_wind: np.ndarray    # m/s, window means
     window_power: np.ndarray   # W, window means
     ran: bool = True
+    tsr_max: float = math.nan  # largest tip-speed ratio of the run (up to where it ended); NaN if it did not run
 
     @property
     def finished(self) -> bool:
@@ -100,7 +104,7 @@ class ProductionRun:
 
 @dataclass(frozen=True)
 class ProductionStudy:
-    """The runs of :func:`production_study`, its settings, and the static curve of the NREL 5 MW's operating
+    """The runs of :func:`production_study`, its settings, and the static curve of the turbine's operating
     strategy (:func:`wtmrc.plant.strategy_curve`) they are measured against, computed once."""
 
     controllers: tuple
@@ -112,6 +116,7 @@ class ProductionStudy:
     wind_field: str
     runs: tuple
     static: object             # PowerCurve: the operating strategy's steady states (strategy_curve)
+    turbine: str = "nrel5mw"   # the turbine's name (wtmrc.plant.load_turbine)
 
     def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
         """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
@@ -139,17 +144,20 @@ class ProductionStudy:
 def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
     if isinstance(result, str):  # no wind series for this seed
         return ProductionRun(name, v, seed, False, result, math.nan, np.zeros(0), np.zeros(0), ran=False)
+    tsr_max = float(np.max(result.tip_speed_ratio))
     if result.diverged:
-        return ProductionRun(name, v, seed, True, result.message, math.nan, np.zeros(0), np.zeros(0))
+        return ProductionRun(name, v, seed, True, result.message, math.nan, np.zeros(0), np.zeros(0),
+                             tsr_max=tsr_max)
     return ProductionRun(name, v, seed, False, "", time_mean(result.time, result.electrical_power, t_start),
                          window_means(result.time, result.wind_speed, window, t_start=t_start),
-                         window_means(result.time, result.electrical_power, window, t_start=t_start))
+                         window_means(result.time, result.electrical_power, window, t_start=t_start),
+                         tsr_max=tsr_max)
 
 
 def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_SPEEDS, seeds=PRODUCTION_SEEDS, *,
                      duration: float = 600.0, window: float = PRODUCTION_WINDOW,
                      t_start: float = PRODUCTION_T_START, wind_field: str = PRODUCTION_WIND_FIELD,
-                     workers: int = 2) -> ProductionStudy:
+                     workers: int = 2, turbine=None) -> ProductionStudy:
     """Run ``production`` for every controller, mean wind speed and seed; keep each run's reduction.
 
     Parameters
@@ -166,6 +174,9 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         What the rotor sees (:data:`PRODUCTION_WIND_FIELD`).
     workers : int
         Threads.
+    turbine : str or wtmrc.plant.Turbine, optional
+        Another turbine (a shipped name, :data:`wtmrc.plant.SHIPPED`, or a turbine file): its plant, its
+        controllers and its operating strategy; default the paper's NREL 5 MW.
 
     Raises
     ------
@@ -182,10 +193,13 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
                          f"window = {window!r}, duration = {duration!r}")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    specs = {n: campaign_controller(n) for n in names}
+    plant = None if turbine is None else load_turbine(turbine)
+    aero = Aerodynamics(nrel5mw()) if plant is None else plant.aero()
+    where = {} if plant is None else {"turbine": plant, "params": plant.params, "dt": plant.dt}
+    specs = {n: campaign_controller(n, where.get("params"), plant) for n in names}
     groups = [(n, v) for n in names for v in speeds]
     for n, v in groups:  # every wind speed checked for every controller before any run
-        check_production_speed(n, v, None, None)
+        check_production_speed(n, v, None, aero)
 
     def one_group(group):
         name, v = group
@@ -194,7 +208,7 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         for s in seed_tuple:
             try:
                 entries[s] = production_run(v, seed=s, duration=duration, controller=controller, wind_field=wind_field,
-                                            **options)
+                                            **where, **options)
             except ValueError as exc:  # the speed is checked above: only the wind series can be refused here
                 missing[s] = f"not run: {exc}"
         results = dict(zip(entries, simulate_batch(list(entries.values())))) if entries else {}
@@ -203,7 +217,7 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
     return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
-                           runs, strategy_curve(Aerodynamics(nrel5mw())))
+                           runs, strategy_curve(aero), "nrel5mw" if plant is None else plant.name)
 
 
 def _static_power(curve, v) -> np.ndarray:
@@ -241,6 +255,24 @@ def production_rows(study: ProductionStudy, a: str = "pi", b: str = "rosco") -> 
         row.update({"difference": d["mean"], "difference_low": d["ci_low"], "difference_high": d["ci_high"],
                     "difference_n": d["n"]})
         rows.append(row)
+    return rows
+
+
+def table_edge_rows(*studies: ProductionStudy) -> list[dict]:
+    """Where the runs of each study end: per turbine, controller and mean wind speed the runs, the runs that
+    ended early, their seeds, and the largest tip-speed ratio any run reached against the top of the turbine's
+    rotor-performance table (the same campaign on turbines whose tables differ in range)."""
+    rows = []
+    for study in studies:
+        top = float(load_turbine(study.turbine).aero().performance.tsr[-1])
+        for c in study.controllers:
+            for v in study.wind_speeds:
+                runs = [study.run(c, v, s) for s in study.seeds]
+                ran = [r for r in runs if r.ran]
+                rows.append({"turbine": study.turbine, "controller": c, "wind_speed": v, "table_tsr_max": top,
+                             "n": len(ran), "diverged": sum(r.diverged for r in ran),
+                             "diverged_seeds": tuple(r.seed for r in ran if r.diverged),
+                             "tsr_max": max((r.tsr_max for r in ran), default=math.nan)})
     return rows
 
 

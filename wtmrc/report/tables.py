@@ -60,6 +60,7 @@ __all__ = [
     "openfast_seed_table",
     "openfast_wind_table",
     "production_table",
+    "table_edge_table",
     "drive_train_table",
     "openfast_gust_table",
     "openfast_frt_table",
@@ -1045,6 +1046,16 @@ def production_table(rows: Sequence[Mapping], a: str = "pi", b: str = "rosco"):
                           {"wind_speed": ".1f", "static": ".0f"}, missing="fewer than two runs that finished",
                           note="runs: those that finished; the means over them, with 95 % t-intervals; without "
                                "wind: a seed whose series would reach 0 m/s (the generator refuses it)")
+
+
+def table_edge_table(rows: Sequence[Mapping]):
+    """Where the production runs end on each rotor-performance table (:func:`~wtmrc.report.production.table_edge_rows`)."""
+    shown = [dict(r, diverged_seeds=", ".join(str(s) for s in r["diverged_seeds"]) or "none") for r in rows]
+    return markdown_table(shown, {"turbine": "turbine", "controller": "controller", "wind_speed": "v (m/s)",
+                                  "table_tsr_max": "table ends at TSR", "n": "runs", "diverged": "ended early",
+                                  "diverged_seeds": "seeds ended", "tsr_max": "largest TSR reached"},
+                          {"wind_speed": ".1f", "table_tsr_max": ".1f", "tsr_max": ".2f"},
+                          note="largest TSR reached: over every run, up to the sample where a run left the table")
 
 
 def envelope_family_table(rows: Sequence[Mapping]):
