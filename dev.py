@@ -52,6 +52,12 @@ executed notebook to ``_build/chapters/NAME.ipynb`` and lists the figures of
 the registry (``wtmrc.report``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
+Before ``test``, before ``book`` when it executes the chapters, and before ``chapter openfast``,
+:func:`openfast_cases` runs ``wtmrc.report.openfast_comparison.chapter_runs()`` in its own process: every
+OpenFAST case of the chapter "Tower and blades", read from OpenFAST's result cache or, the first time on a
+machine, run and stored there (about 45 to 60 minutes on two cores), so that no chapter cell waits for
+OpenFAST beyond its timeout (:data:`CELL_TIMEOUT`, the book's 600 s).
+
 ``openfast`` builds OpenFAST 5.0.0 and TurbSim from their source release into
 ``$XDG_CACHE_HOME/wtmrc/openfast-5.0.0`` (default ``~/.cache/wtmrc/openfast-5.0.0``,
 platformdirs' cache folder of wtmrc on Linux): the tarball is unpacked into ``src/``,
@@ -283,6 +289,22 @@ def _export_env() -> None:
     os.environ["PATH"] = str(BIN) + os.pathsep + os.environ.get("PATH", "")
 
 
+#: Runs inside .venv: every OpenFAST case of the chapter "Tower and blades", read from its result cache or
+#: run once and stored there (wtmrc.report.openfast_comparison.chapter_runs).
+_OPENFAST_CASES = "from wtmrc.report.openfast_comparison import chapter_runs; chapter_runs()"
+
+
+def openfast_cases() -> int:
+    """Fill the OpenFAST result cache with the chapter's cases before any chapter runs (outside a cell timeout:
+    a first run on a machine takes 45 to 60 minutes on two cores; later ones read the cache in seconds)."""
+    start = time.monotonic()
+    _say("the OpenFAST cases of the chapter 'Tower and blades' (read from ~/.cache/wtmrc/openfast-5.0.0/runs; "
+         "the first time on a machine they run: about 45 to 60 minutes on two cores)")
+    status = _run([PYTHON, "-c", _OPENFAST_CASES])
+    _say(f"OpenFAST cases took {time.monotonic() - start:.1f} s (exit {status})")
+    return status
+
+
 def book() -> int:
     """Build the HTML book, executing every chapter that the last test run did not execute on these sources."""
     _export_env()
@@ -296,6 +318,9 @@ def book() -> int:
         config = ["--config", CACHED_CONFIG]
     else:
         _say("executing every chapter (no test run on these sources to build from)")
+        status = openfast_cases()
+        if status:
+            return status
     status = _run([BIN / "jupyter-book", "build", ".", "--all", "-W", "-n", "--keep-going", *config])
     index = ROOT / "_build" / "html" / "index.html"
     _say(f"book build took {time.monotonic() - start:.1f} s (exit {status})")
@@ -312,7 +337,7 @@ def test(pytest_args: list[str]) -> int:
     start = time.monotonic()
     shutil.rmtree(NBVAL_DIR, ignore_errors=True)
     _say(f"converting the chapters of _toc.yml into {NBVAL_DIR.relative_to(ROOT)}")
-    status = _run([PYTHON, "-c", _CONVERT, ROOT, NBVAL_DIR])
+    status = _run([PYTHON, "-c", _CONVERT, ROOT, NBVAL_DIR]) or openfast_cases()
     if status:
         return status
     digest = source_digest()
@@ -350,6 +375,8 @@ def chapter(name: str) -> int:
                f"print(' '.join(f.file for f in FIGURES if f.chapter == {name!r}))")
     names = subprocess.run([str(PYTHON), "-c", listing], cwd=ROOT, capture_output=True, text=True).stdout.split()
     before = {n: (ROOT / "figures" / n).read_bytes() if (ROOT / "figures" / n).exists() else None for n in names}
+    if name == "openfast" and openfast_cases():
+        return 1
     start = time.monotonic()
     status = _run([PYTHON, "-c", _EXECUTE, src, out, ROOT / "book"])
     _say(f"chapter {name} took {time.monotonic() - start:.1f} s (exit {status}); executed notebook: "

@@ -82,3 +82,21 @@ def test_openfast_without_the_build_tools_names_the_apt_packages(tmp_path):
     assert proc.returncode == 2
     assert "apt-get install gfortran cmake liblapack-dev libopenblas-dev" in proc.stdout
     assert proc.stdout.count("\n") == 1
+
+
+def test_the_openfast_cases_run_before_the_chapters_in_a_process_of_their_own(monkeypatch):
+    dev = _dev_module()
+    calls = []
+    monkeypatch.setattr(dev, "_run", lambda cmd: calls.append([str(c) for c in cmd]) or 0)
+    monkeypatch.setattr(dev, "_export_env", lambda: None)
+    monkeypatch.setattr(dev.shutil, "rmtree", lambda *a, **k: None)
+    monkeypatch.setattr(dev, "DIGEST_FILE", Path("/nonexistent/sources.sha256"))  # never written: source_digest moves
+    monkeypatch.setattr(dev, "source_digest", iter(["a", "b"]).__next__)
+    assert dev.test(["-k", "nothing"]) == 0
+    converted, cases, pytest_run = calls
+    assert cases == [str(dev.PYTHON), "-c", dev._OPENFAST_CASES] and "chapter_runs()" in dev._OPENFAST_CASES
+    assert "pytest" in pytest_run and pytest_run[-2:] == ["-k", "nothing"]
+    # a failing OpenFAST step stops the tests before pytest runs
+    calls.clear()
+    monkeypatch.setattr(dev, "_run", lambda cmd: calls.append(cmd) or (3 if dev._OPENFAST_CASES in cmd else 0))
+    assert dev.test([]) == 3 and len(calls) == 2

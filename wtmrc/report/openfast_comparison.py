@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -63,7 +64,8 @@ __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIEL
            "RATE_LIMIT_FRACTION", "drive_train_rows", "T_BEFORE_PEAK", "overspeed_rows",
            "seed_overspeed_rows", "overspeed_summary_rows", "openfast_figures",
            "EVENT_CONTROLLERS", "OPENFAST_FAULT_START", "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
-           "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures"]
+           "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures",
+           "FAULT_SPEEDS", "FAULT_SCENARIOS", "ChapterRuns", "chapter_runs"]
 
 #: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
 OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -634,3 +636,50 @@ def openfast_event_figures(wind_speed: float = 16.0, *, fault_start: float | Non
         title = f"{'extreme operating gust' if name == 'gust' else 'fault ride through'} at {v:g} m/s"
         figures[f"openfast_{name}_{v:g}.png"] = plot_openfast_event(runs, title=title, t_range=t_range)
     return figures
+
+
+#: Mean wind speeds of the chapter's fault ride throughs on OpenFAST, m/s.
+FAULT_SPEEDS = (12.0, 16.0)
+#: The chapter's fault ride throughs: the paper's (the torque reference to 0 p.u.) and the one that removes
+#: the demanded torque.
+FAULT_SCENARIOS = ("frt", "frt-remove-torque")
+
+
+@dataclass(frozen=True)
+class ChapterRuns:
+    """The runs of the chapter "Tower and blades" (:func:`chapter_runs`), on OpenFAST and on the 3-DOF plant.
+
+    ``by_seed``, ``three_by_seed``: :func:`seed_campaigns` and :func:`three_dof_seed_campaigns` (constant
+    rated references); ``stepped``, ``stepped_3dof``: ``mrc-2dof`` with the torque steps; ``field_by_seed``:
+    the TurbSim full field over :data:`FULL_FIELD_SEEDS`; ``gust_rows``, ``fault_rows``:
+    :func:`openfast_event_rows` of the gusts at :data:`OPENFAST_WIND_SPEEDS` and the fault ride throughs
+    (:data:`FAULT_SCENARIOS` at :data:`FAULT_SPEEDS`, the fault at :data:`OPENFAST_FAULT_START`).
+    """
+
+    by_seed: dict
+    three_by_seed: dict
+    stepped: dict
+    stepped_3dof: dict
+    field_by_seed: dict
+    gust_rows: list
+    fault_rows: list
+
+
+def chapter_runs(workers: int = 2) -> ChapterRuns:
+    """Every OpenFAST case of the chapter "Tower and blades" and its 3-DOF twins, in one call.
+
+    A first call on a machine runs the OpenFAST cases (about 45 to 60 minutes on two cores) and fills the
+    result cache (:func:`wtmrc.sim.openfast.run_case`); later calls read them back in seconds.
+    ``python3 dev.py test``, ``book`` and ``chapter openfast`` make this call before the chapter runs, so
+    that no cell of it waits for OpenFAST longer than the cell timeout.
+    """
+    return ChapterRuns(
+        by_seed=seed_campaigns(workers=workers),
+        three_by_seed=three_dof_seed_campaigns(),
+        stepped=openfast_campaign(controllers=("mrc-2dof",), scenario="turbulent", workers=workers),
+        stepped_3dof=three_dof_campaign(controllers=("mrc-2dof",), scenario="turbulent"),
+        field_by_seed=seed_campaigns(FULL_FIELD_SEEDS, scenario="turbulent-full-field-rated", workers=workers),
+        gust_rows=openfast_event_rows(OPENFAST_WIND_SPEEDS, ("gust",), workers=workers),
+        fault_rows=openfast_event_rows(FAULT_SPEEDS, FAULT_SCENARIOS, fault_start=OPENFAST_FAULT_START,
+                                       workers=workers),
+    )
