@@ -19,6 +19,7 @@ from wtmrc.plant.operating_strategy import (
     torque_law,
 )
 from wtmrc.plant.turbine import RPM, Aerodynamics, nrel5mw
+from wtmrc.plant.turbines import load_turbine, to_toml
 from wtmrc.plant.wind import WindSeries
 from wtmrc.report import production as pr
 from wtmrc.report import tables
@@ -305,3 +306,13 @@ def test_a_lull_past_the_shipped_tables_edge_runs_on_the_ccblade_table():
     assert "| nrel5mw | pi | 6.0 | 14.5 | 1 | 1 | 8 |" in shown.data
     with pytest.raises(ValueError, match="turbine 'vestas' is neither a shipped turbine"):
         pr.production_study(("pi",), (6.0,), (8,), turbine="vestas", **short)
+
+
+def test_the_table_edge_of_a_turbine_file_by_another_name(tmp_path):
+    # the study keeps its table's top: a turbine file whose name is no shipped turbine's reports it too
+    text = to_toml(load_turbine("nrel5mw-ccblade")).replace('name = "nrel5mw-ccblade"', 'name = "my-rotor"')
+    (tmp_path / "t.toml").write_text(text, encoding="utf-8")
+    study = pr.production_study(("pi",), (6.0,), (8,), duration=600.0, window=60.0, t_start=60.0,
+                                turbine=tmp_path / "t.toml")
+    (row,) = pr.table_edge_rows(study)
+    assert (row["turbine"], row["table_tsr_max"], row["diverged"]) == ("my-rotor", 24.5, 0)

@@ -116,7 +116,8 @@ class ProductionStudy:
     wind_field: str
     runs: tuple
     static: object             # PowerCurve: the operating strategy's steady states (strategy_curve)
-    turbine: str = "nrel5mw"   # the turbine's name (wtmrc.plant.load_turbine)
+    turbine: str = "nrel5mw"   # the turbine's name, as its file gives it
+    table_tsr_max: float = math.nan  # the top of the turbine's rotor-performance table (tip-speed ratio)
 
     def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
         """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
@@ -217,7 +218,8 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
     return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
-                           runs, strategy_curve(aero), "nrel5mw" if plant is None else plant.name)
+                           runs, strategy_curve(aero), "nrel5mw" if plant is None else plant.name,
+                           float(aero.performance.tsr[-1]))
 
 
 def _static_power(curve, v) -> np.ndarray:
@@ -264,12 +266,12 @@ def table_edge_rows(*studies: ProductionStudy) -> list[dict]:
     rotor-performance table (the same campaign on turbines whose tables differ in range)."""
     rows = []
     for study in studies:
-        top = float(load_turbine(study.turbine).aero().performance.tsr[-1])
         for c in study.controllers:
             for v in study.wind_speeds:
                 runs = [study.run(c, v, s) for s in study.seeds]
                 ran = [r for r in runs if r.ran]
-                rows.append({"turbine": study.turbine, "controller": c, "wind_speed": v, "table_tsr_max": top,
+                rows.append({"turbine": study.turbine, "controller": c, "wind_speed": v,
+                             "table_tsr_max": study.table_tsr_max,
                              "n": len(ran), "diverged": sum(r.diverged for r in ran),
                              "diverged_seeds": tuple(r.seed for r in ran if r.diverged),
                              "tsr_max": max((r.tsr_max for r in ran), default=math.nan)})
