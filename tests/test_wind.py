@@ -563,3 +563,12 @@ def test_plant_wind_is_the_series_or_its_rotor_effective_wind():
         w.plant_wind(s, "Point")
     with pytest.raises(ValueError, match=r"wind_field must be one of point, rotor-effective, got None"):
         w.check_wind_field(None)
+
+
+def test_check_wind_series_passes_a_series_and_names_a_wrong_type():
+    s = w.constant_wind(10.0, 10.0)
+    assert w.check_wind_series(s) is s
+    with pytest.raises(TypeError, match=r"^wind must be a WindSeries, got float$"):
+        w.check_wind_series(12.0)
+    with pytest.raises(TypeError, match=r"^series must be a WindSeries, got list$"):
+        w.check_wind_series([1.0], "series")

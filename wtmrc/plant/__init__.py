@@ -31,7 +31,7 @@ _EXPORTS = {
         "REFERENCE_TURBULENCE_INTENSITY", "REFERENCE_WIND_SPEED", "EOG_SHAPE_MAX", "EOG_SHAPE_MIN",
         "IECClass", "WindSeries", "constant_wind", "eog_amplitude", "extreme_operating_gust",
         "kaimal_spectrum", "reference_turbulence_intensity", "reference_wind_speed", "rotor_effective_filter",
-        "sigma_1", "ramp_wind", "step_wind", "turbulence_scale", "turbulent_wind", "WIND_FIELDS", "check_wind_field",
+        "sigma_1", "ramp_wind", "step_wind", "turbulence_scale", "turbulent_wind", "WIND_FIELDS", "check_wind_field", "check_wind_series",
         "plant_wind",
     ),
     "turbines": (

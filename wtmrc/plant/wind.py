@@ -72,6 +72,7 @@ __all__ = [
     "turbulent_wind",
     "WIND_FIELDS",
     "check_wind_field",
+    "check_wind_series",
     "plant_wind",
 ]
 
@@ -884,8 +885,7 @@ def rotor_effective_filter(
         wind by about ``tau``. Speeds stay > 0 (a convex combination of
         positive inputs).
     """
-    if not isinstance(series, WindSeries):
-        raise TypeError(f"series must be a WindSeries, got {type(series).__name__}")
+    check_wind_series(series, "series")
     r = check_positive("rotor_radius", rotor_radius)
     g = check_positive("gamma", gamma)
     vm = series.mean() if mean_speed is None else check_positive("mean_speed", mean_speed)
@@ -1038,6 +1038,13 @@ def check_wind_field(value, name: str = "wind_field") -> str:
     """``value`` if it is one of :data:`WIND_FIELDS`, else ``ValueError`` naming ``name``, the value and the allowed ones."""
     if not isinstance(value, str) or value not in WIND_FIELDS:
         raise ValueError(f"{name} must be one of {', '.join(WIND_FIELDS)}, got {value!r}")
+    return value
+
+
+def check_wind_series(value, name: str = "wind") -> WindSeries:
+    """``value`` if it is a :class:`WindSeries`, else ``TypeError`` naming ``name`` and the type it got."""
+    if not isinstance(value, WindSeries):
+        raise TypeError(f"{name} must be a WindSeries, got {type(value).__name__}")
     return value
 
 

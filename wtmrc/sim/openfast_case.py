@@ -36,7 +36,7 @@ import numpy as np
 
 from wtmrc._validation import check_positive
 from wtmrc.exceptions import OpenFASTCaseError
-from wtmrc.plant.wind import WindSeries
+from wtmrc.plant.wind import WindSeries, check_wind_series
 
 __all__ = ["TURBSIM_TEMPLATE", "turbsim_input", "MODEL_FOLDER", "MODEL_FST", "OUTPUT_CHANNELS", "CASE_NAME", "CaseController", "model_folder",
            "set_keys", "key_value", "set_outlist", "uniform_wind_text", "write_case", "OpenFASTCase"]
@@ -176,8 +176,7 @@ def uniform_wind_text(wind: WindSeries, *, t_end: float | None = None) -> str:
     ``t_end``: where the series ends before it, its last speed is held there (InflowWind holds the last
     line too; written out so that the file covers the run).
     """
-    if not isinstance(wind, WindSeries):
-        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    check_wind_series(wind)
     t, v = np.asarray(wind.time, dtype=float), np.asarray(wind.wind_speed, dtype=float)
     if t_end is not None and t[-1] < t_end:
         t, v = np.append(t, t_end), np.append(v, v[-1])

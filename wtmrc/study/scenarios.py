@@ -74,6 +74,7 @@ from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import (
     WindSeries,
     check_wind_field,
+    check_wind_series,
     extreme_operating_gust,
     plant_wind,
     ramp_wind,
@@ -339,8 +340,8 @@ def _turbulent_series(setting: _Setting, seed, wind, wind_field):
     if wind is None:
         wind = turbulent_wind(setting.wind_speed, setting.duration, 0.05, seed=seed, category=site["category"],
                               hub_height=site["hub_height"])
-    elif not isinstance(wind, WindSeries):
-        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    else:
+        check_wind_series(wind)
     return plant_wind(wind, site["wind_field"] if wind_field is None else wind_field, setting.params.R)
 
 
@@ -697,8 +698,8 @@ def gust(
     setting = _Setting.start(wind_speed, duration, options)
     if wind is None:
         wind = gust_wind(setting.wind_speed, duration=setting.duration, t_start=t_start, site=setting.site)
-    elif not isinstance(wind, WindSeries):
-        raise TypeError(f"wind must be a WindSeries, got {type(wind).__name__}")
+    else:
+        check_wind_series(wind)
     aero = setting.options.get("aero") or Aerodynamics(setting.params)
     v0 = float(wind(0.0))
     if v0 < full_load_range(aero)[0] and _runs_below_rated(controller)[0]:  # below rated: the strategy's start
@@ -988,8 +989,7 @@ class ScenarioOptions:
                 raise ValueError(f"seed must be a non-negative integer (numpy integers too), got {self.seed!r}")
             args["seed"] = int(self.seed)
         if self.wind is not None:
-            if not isinstance(self.wind, WindSeries):
-                raise TypeError(f"wind must be a WindSeries, got {type(self.wind).__name__}")
+            check_wind_series(self.wind)
             if self.wind_speed is not None:
                 raise ValueError("wind_speed and a wind series exclude each other: the series sets the wind "
                                  "(--wind with --wind-file)")
