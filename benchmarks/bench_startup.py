@@ -9,15 +9,18 @@ the median and the best (:func:`_timing.timed`) and the target beside it:
 * ``wtmrc simulate turbulent --duration 100 --out F``, warm: the compiled kernel and the
   controller's design are in their caches (``NUMBA_CACHE_DIR``, ``WTMRC_CACHE_DIR``, both
   temporary directories of this benchmark, filled by one untimed call first);
-* the same, cold: both caches empty (new temporary directories for every call), so numba
-  compiles the kernel and the controller is designed;
+* the same, cold: both caches empty (new temporary directories for every call), so the
+  kernel's library is built (:mod:`wtmrc.sim.aot`, in a process of its own beside the design)
+  and the controller is designed;
 * ``wtmrc montecarlo --seeds 20 --no-progress --csv F``: 160 runs of 100 s (20 seeds x 4 wind
   speeds x 2 controllers) with warm caches;
 * one 100 s run inside a process that has already run one (``wtmrc.study.scenarios.run("turbulent")``, the run
   ``simulate turbulent`` makes): what a simulation itself costs, the unit of the last column,
   which gives each row as a multiple of it (the Monte Carlo's 160 runs are 160 of them).
 
-The processes get ``PYTHONPATH`` from this one: ``PYTHONPATH=$PWD`` measures a worktree.
+The processes get ``PYTHONPATH`` from this one: ``PYTHONPATH=$PWD`` measures a worktree. They
+do not get ``PYTHONDONTWRITEBYTECODE``: a user's Python keeps each module's compiled bytecode
+(an install by pip compiles it), and without it every start-up compiles the package's source again.
 """
 
 from __future__ import annotations
@@ -83,6 +86,7 @@ def main(argv=None) -> None:
     with tempfile.TemporaryDirectory(prefix="wtmrc-bench-startup-") as tmp:
         tmp = Path(tmp)
         base = {**os.environ, "MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": ""}
+        base.pop("PYTHONDONTWRITEBYTECODE", None)  # a user's shell: Python keeps the modules' bytecode, as pip does
         warm = {**base, "NUMBA_CACHE_DIR": str(tmp / "numba"), "WTMRC_CACHE_DIR": str(tmp / "design")}
         simulate = [*wtmrc, "simulate", "turbulent", "--duration", "100", "--out", str(tmp / "t.csv")]
         campaign = [*wtmrc, "montecarlo", "--seeds", "20", "--no-progress", "--csv", str(tmp / "mc.csv")]

@@ -51,17 +51,17 @@ def test_the_compiled_laws_are_the_python_laws(mrc, pi):
         # at rules (f == 0), between them, and beyond both ends of the schedule
         for s in _states(ctrl.n_states, rng, (5.0, 12.0, 13.3, 16.0, 21.7, 24.0, 30.0)):
             z = s[-1]
-            _same(getattr(laws, cmd)(cp.tolist(), s, z, w0, w1), K.COMPILED_LAWS[cmd](cp, np.array(s), z, w0, w1))
+            _same(getattr(laws, cmd)(cp.tolist(), s, z, w0, w1), getattr(K.compiled(), cmd)(cp, np.array(s), z, w0, w1))
             u = getattr(laws, cmd)(cp.tolist(), s, z, w0, w1)
             ua = (u[0] - 0.01, u[1] + 100.0)  # a saturated actuator: the anti-windup stops are exercised
             out_py = [0.0] * len(s)
             out_c = np.zeros(len(s))
             getattr(laws, der)(cp.tolist(), s, z, w0, w1, u[0], u[1], ua[0], ua[1], out_py)
-            K.COMPILED_LAWS[der](cp, np.array(s), z, w0, w1, u[0], u[1], ua[0], ua[1], out_c)
+            getattr(K.compiled(), der)(cp, np.array(s), z, w0, w1, u[0], u[1], ua[0], ua[1], out_c)
             _same(out_py, out_c)
     s = next(_states(mrc.n_states, rng, (15.0,)))
     _same(laws.mrc_output(mrc.kernel_parameters.tolist(), s, w0, w1),
-          K.COMPILED_LAWS["mrc_output"](mrc.kernel_parameters, np.array(s), w0, w1))
+          K.compiled().mrc_output(mrc.kernel_parameters, np.array(s), w0, w1))
 
 
 @pytest.fixture(scope="module")
@@ -78,10 +78,10 @@ def test_the_compiled_scheduled_law_is_the_python_law(scheduled):
         z = s[-1]
         for name in ("mrc_command",):
             _same(laws.mrc_command(cp.tolist(), s, z, p.omega_r_rated, p.T_g_rated),
-                  K.COMPILED_LAWS[name](cp, np.array(s), z, p.omega_r_rated, p.T_g_rated))
+                  getattr(K.compiled(), name)(cp, np.array(s), z, p.omega_r_rated, p.T_g_rated))
         out_py, out_c = [0.0] * len(s), np.zeros(len(s))
         laws.mrc_derivatives(cp.tolist(), s, z, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out_py)
-        K.COMPILED_LAWS["mrc_derivatives"](cp, np.array(s), z, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out_c)
+        K.compiled().mrc_derivatives(cp, np.array(s), z, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out_c)
         _same(out_py, out_c)
 
 
@@ -117,7 +117,7 @@ def test_the_compiled_estimator_steps_are_the_python_steps():
     from wtmrc.measure import steps
 
     for args in ((1.2, 0.01, -0.7, 0.0), (0.1234, 0.0, 0.3, 3.8e-4), (5.0, 2.0, 0.25, 1.0)):
-        _same(steps.sensor_reading(*args), K.sensor_reading(*args))
+        _same(steps.sensor_reading(*args), K.compiled().sensor_reading(*args))
     nan = float("nan")
     table = (2.0, 18.0, -0.1, 1.6, 63.0)  # tip-speed range, pitch range, R
     for t, v, w, beta, since in ((1.0, 11.0, 1.2, 0.1, nan),     # inside
@@ -126,20 +126,20 @@ def test_the_compiled_estimator_steps_are_the_python_steps():
                                  (1.0, 11.0, 1.2, 2.0, nan),     # pitch outside the table
                                  (1.0, nan, 1.2, 0.1, nan), (1.0, 11.0, -1.0, 0.1, 0.5)):
         py = steps.table_guard(t, v, w, beta, *table, since, 1.0)
-        _same(py, K.table_guard(t, v, w, beta, *table, since, 1.0))
+        _same(py, K.compiled().table_guard(t, v, w, beta, *table, since, 1.0))
     c = np.linspace(0.5, 4.5, 9)
     _same(steps.observer_predict(c, 0.03, 0.01, 4e6, 1.2, 1e2, 1e-3, 4e4, 4.1e4),
-          K.observer_predict(c, 0.03, 0.01, 4e6, 1.2, 1e2, 1e-3, 4e4, 4.1e4))
+          K.compiled().observer_predict(c, 0.03, 0.01, 4e6, 1.2, 1e2, 1e-3, 4e4, 4.1e4))
     rng = np.random.default_rng(2)
     gains = rng.standard_normal(3 * 5 * 2)
     for hb in (0.0, 0.37):
         x_py, x_c = [1.0, 2.0, 3.0, 4.0, 5.0], np.array([1.0, 2.0, 3.0, 4.0, 5.0])
         steps.observer_correct(x_py, 0, gains.tolist(), 0, 5, 2, 1, 1.0 - hb, hb, [0.3, -0.2], 0)
-        K.observer_correct(x_c, 0, gains, 0, 5, 2, 1, 1.0 - hb, hb, np.array([0.3, -0.2]), 0)
+        K.compiled().observer_correct(x_c, 0, gains, 0, 5, 2, 1, 1.0 - hb, hb, np.array([0.3, -0.2]), 0)
         _same(x_py, x_c)
     b, a = [0.1, 0.2, 0.05], [0.5, 0.15]
     u_py, y_py, u_c, y_c = [1.0, 2.0], [3.0, 4.0], np.array([1.0, 2.0]), np.array([3.0, 4.0])
-    _same(lowpass_step(b, a, u_py, y_py, 1.5), K.lowpass_step(np.array(b), np.array(a), u_c, y_c, 1.5))
+    _same(lowpass_step(b, a, u_py, y_py, 1.5), K.compiled().lowpass_step(np.array(b), np.array(a), u_c, y_c, 1.5))
     _same(u_py + y_py, np.concatenate([u_c, y_c]))
 
 

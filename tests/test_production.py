@@ -60,7 +60,7 @@ def _pi_torque(controller, omega_g, law):
     return law(controller.kernel_parameters, s, 8.0, P.omega_r_rated, P.T_g_rated)[1]
 
 
-@pytest.mark.parametrize("law", [lambda: registry.pi("pi").law_command, lambda: kernel.pi_command],
+@pytest.mark.parametrize("law", [lambda: registry.pi("pi").law_command, lambda: kernel.compiled().pi_command],
                          ids=["python", "compiled"])
 def test_the_pis_nrel_law_is_the_strategys_in_python_and_in_the_kernel(law):
     c = registry.pi("pi").with_partial_load("nrel")

@@ -144,8 +144,7 @@ def test_the_kernel_is_compiled_without_fastmath():
 
     if not kernel.HAVE_NUMBA:
         pytest.skip("numba is not installed (or WTMRC_NO_JIT is set)")
-    found = [v for v in vars(kernel).values() if hasattr(v, "targetoptions")]
-    found += [f for table in (kernel.COMPILED_LAWS, kernel.STEPS, kernel.CONVERTER) for f in table.values()]
+    found = [v for v in vars(kernel.compiled()).values() if hasattr(v, "targetoptions")]
     assert len(found) > 20 and "run_batch" in {f.py_func.__name__ for f in found}
     assert [f.py_func.__name__ for f in found if f.targetoptions.get("fastmath")] == []
 

@@ -511,7 +511,7 @@ def test_python_threads_integrate_at_once_with_the_same_results(gains):
     from wtmrc.sim.simulator import simulate_batch
 
     if K.HAVE_NUMBA:
-        assert K.run_batch.targetoptions["nogil"] is True
+        assert K.compiled().run_batch.targetoptions["nogil"] is True  # the JIT's; the library's: tests/test_aot.py
     runs = [(MRCPDCController(gains), _turbulence(v, s, duration=5.0)) for v, s in ((14.0, 5), (18.0, 6), (22.0, 7))]
     alone = [simulate_batch([run])[0] for run in runs]
     with ThreadPoolExecutor(3) as pool:

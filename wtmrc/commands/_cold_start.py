@@ -1,9 +1,12 @@
 """One line on stderr for each slow first step of a command: compiling the kernel, designing a controller.
 
 A first ``wtmrc simulate`` after an install or an upgrade compiles the simulation
-kernel with numba (cached afterwards, :mod:`wtmrc.sim.kernel`) and, with an empty design
-cache, designs its controller (:mod:`wtmrc.design`); both take seconds, and
-:func:`announce_cold_start` says so while they happen. A warm start prints nothing.
+kernel (into a library, :mod:`wtmrc.sim.aot`; with numba's JIT for a threaded Monte
+Carlo, :mod:`wtmrc.sim.kernel`; both cached afterwards) and, with an empty design cache,
+designs its controller (:mod:`wtmrc.design`); both take seconds, and
+:func:`announce_cold_start` says so while they happen (the modules' loggers, shown on
+stderr within the block). The library's build starts at once, in a process of its own,
+so that it runs beside the design on a second core. A warm start prints nothing.
 """
 
 from __future__ import annotations
@@ -12,48 +15,49 @@ import contextlib
 import logging
 import sys
 
+from wtmrc.sim.kernel import start_library_build
+
 #: The logger that says when a controller is designed (:mod:`wtmrc.study.registry`).
 DESIGN_LOGGER = "wtmrc.study.registry"
+#: The logger that says when the simulation kernel is compiled (:mod:`wtmrc.sim.kernel`, :mod:`wtmrc.sim.aot`).
+KERNEL_LOGGER = "wtmrc.sim.kernel"
+
+
+class _Once(logging.Filter):
+    """Lets the first record through, none after it (one line for the many functions numba compiles)."""
+
+    def __init__(self):
+        super().__init__()
+        self.said = False
+
+    def filter(self, record):
+        said, self.said = self.said, True
+        return not said
 
 
 @contextlib.contextmanager
-def announce_cold_start(prog: str):
-    """Within the block, ``PROG: compiling ...`` (once) and ``PROG: designing ...`` lines on stderr."""
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter(f"{prog}: %(message)s"))
-    logger = logging.getLogger(DESIGN_LOGGER)
-    level = logger.level
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
+def announce_cold_start(prog: str, *, build_kernel: bool = True):
+    """Within the block, ``PROG: compiling ...`` (once) and ``PROG: designing ...`` lines on stderr.
+
+    ``build_kernel``: first start building the kernel's library in the background if it is
+    missing (:func:`wtmrc.sim.kernel.start_library_build`), so that on a fresh install it compiles while the
+    command designs its controller.
+    """
+    formatter = logging.Formatter(f"{prog}: %(message)s")
+    design, kernel = logging.StreamHandler(sys.stderr), logging.StreamHandler(sys.stderr)
+    kernel.addFilter(_Once())
+    saved = []
+    for name, handler in ((DESIGN_LOGGER, design), (KERNEL_LOGGER, kernel)):
+        handler.setFormatter(formatter)
+        logger = logging.getLogger(name)
+        saved.append((logger, handler, logger.level))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
     try:
-        with _compile_note(prog):
-            yield
+        if build_kernel:
+            start_library_build()
+        yield
     finally:
-        logger.removeHandler(handler)
-        logger.setLevel(level)
-
-
-@contextlib.contextmanager
-def _compile_note(prog: str):
-    """numba's compile events (a cache miss): one line at the first."""
-    try:
-        from numba.core import event
-    except ImportError:  # pragma: no cover - numba is a dependency; without it nothing is compiled
-        yield
-        return
-
-    class Note(event.Listener):
-        said = False
-
-        def on_start(self, ev):
-            if not self.said:
-                self.said = True
-                where = getattr(getattr(ev.data.get("dispatcher"), "stats", None), "cache_path", None)
-                print(f"{prog}: compiling the simulation kernel with numba (once after an install or a change; "
-                      f"cached afterwards{f' in {where}' if where else ''})", file=sys.stderr, flush=True)
-
-        def on_end(self, ev):
-            pass
-
-    with event.install_listener("numba:compile", Note()):
-        yield
+        for logger, handler, level in saved:
+            logger.removeHandler(handler)
+            logger.setLevel(level)

@@ -6,9 +6,10 @@ the sampled-and-held input, the actuator limits and the grid-fault treatments
 that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 (:mod:`wtmrc.sim` prepares them); the kernel allocates nothing.
 
-The same source runs two ways:
+The same source runs three ways:
 
-* compiled with numba (``njit(cache=True)``), for the built-in controller kinds
+* compiled with numba (:func:`compiled`, built at its first call, so that importing this
+  module imports no numba; ``njit(cache=True)``), for the built-in controller kinds
   (``KIND_MRC``: :class:`wtmrc.control.mrc_controller.MRCPDCController`,
   ``KIND_PI``: :class:`wtmrc.control.pi.PIBaseline`). The control laws are
   :mod:`wtmrc.control.laws`' (compiled copies of its functions, built here
@@ -23,6 +24,10 @@ The same source runs two ways:
   runs compiled too: its row holds the addresses of the library's entry point and buffers,
   and the kernel fills the records, calls the entry point through its address and reads
   the demands (:func:`discon_command`, with :mod:`wtmrc.control.discon_step`'s steps);
+* the same compiled :func:`run_batch` ahead of time, as an extension module
+  (:func:`library_run_batch`, :mod:`wtmrc.sim.aot`): a batch on one thread runs it, and a
+  process that loads it imports no numba (the JIT's threaded loop, ``run_batch_threads``,
+  stays with :func:`compiled`);
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions and the laws uncompiled), for
   any other :class:`wtmrc.control.protocol.Controller` (``KIND_PYTHON``):
@@ -37,8 +42,13 @@ Python path; results are the same to rounding.
 from __future__ import annotations
 
 import ctypes
+import functools
+import hashlib
+import importlib.util
+import logging
 import math
 import os
+import sys
 import types
 
 import numpy as np
@@ -68,31 +78,39 @@ from wtmrc.plant import cq_table as _cq_table
 from wtmrc.plant.models import plant_rhs as _plant_rhs_py
 from wtmrc.plant.operating_strategy import torque_law as _torque_law_py
 from wtmrc.plant.memberships import segment as _segment_py
+from wtmrc.sim import aot as _aot
 
-try:  # pragma: no cover - numba is a dependency; the fallback keeps the package importable
-    if os.environ.get("WTMRC_NO_JIT", "") not in ("", "0"):
-        raise ImportError("WTMRC_NO_JIT is set")
-    from llvmlite import ir as _ir
-    from numba import carray as _carray
-    from numba import njit as _njit
-    from numba import types as _nbtypes
-    from numba.core import cgutils as _cgutils
-    from numba.extending import intrinsic as _intrinsic
+#: Whether the kernel runs compiled: numba is installed and ``WTMRC_NO_JIT`` is not set. Found without
+#: importing numba (its import is most of a command's start-up); :func:`compiled` imports it.
+HAVE_NUMBA = (os.environ.get("WTMRC_NO_JIT", "") in ("", "0")
+              and importlib.util.find_spec("numba") is not None)
 
-    HAVE_NUMBA = True
+#: The compile options of a small leaf function: inlined where it is called (no call overhead).
+_INLINE = {"inline": "always"}
 
-    def _jit(f):
-        return _njit(cache=True)(f)
 
-    def _jit_inline(f):  # small leaf functions: inlined where called (no call overhead)
-        return _njit(cache=True, inline="always")(f)
-except ImportError:  # pragma: no cover
-    HAVE_NUMBA = False
+def _jit(f):
+    """Mark ``f`` for compilation by :func:`compiled` (``njit(cache=True)``); ``f`` itself stays Python."""
+    f.numba_options = {}
+    return f
 
-    def _jit(f):
-        return f
 
-    _jit_inline = _jit
+def _jit_inline(f):
+    """:func:`_jit`, inlined where it is called (small leaf functions: no call overhead)."""
+    f.numba_options = _INLINE
+    return f
+
+
+def _jit_released(f):
+    """:func:`_jit`, and the compiled function releases the GIL while it runs.
+
+    Python threads that each call it then integrate at once (a Monte Carlo on
+    threads, :mod:`wtmrc.study`); numba code holds no Python object, so this
+    changes no number.
+    """
+    f.numba_options = {"nogil": True}
+    return f
+
 
 #: Run status codes (``status`` of :func:`run_batch`).
 RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 4
@@ -104,12 +122,10 @@ RUNNING, OK, BAD_COMMAND, OUTSIDE_TABLE, BAD_STATE, BAD_SPEED = -1, 0, 1, 2, 3, 
 #: Number of recorded columns (:data:`wtmrc.sim.COLUMNS`, same order).
 N_COLUMNS = 18
 
-segment = _jit_inline(_segment_py)
-plant_rhs = _jit_inline(_plant_rhs_py)
-law_command = _jit(_law_command_py)
-partial_load_torque = _jit_inline(_plt_py)
-derated_torque_reference = _jit_inline(_derate_py)
-torque_law = _jit_inline(_torque_law_py)
+#: The leaf functions of other modules that the kernel calls, with their compile options.
+_LEAVES = {"segment": (_segment_py, _INLINE), "plant_rhs": (_plant_rhs_py, _INLINE),
+           "law_command": (_law_command_py, {}), "partial_load_torque": (_plt_py, _INLINE),
+           "derated_torque_reference": (_derate_py, _INLINE), "torque_law": (_torque_law_py, _INLINE)}
 
 
 def _compiled_copies(module, names, jit, **callees) -> dict:
@@ -129,23 +145,20 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
     return out
 
 
-#: The compiled copies of :mod:`wtmrc.control.laws`' functions, by name.
-COMPILED_LAWS = _compiled_copies(_laws, _laws.LAW_FUNCTIONS, _jit, segment=segment, law_command=law_command,
-                                 partial_load_torque=partial_load_torque, derated_torque_reference=derated_torque_reference,
-                                 torque_law=torque_law)
-is_estimated = COMPILED_LAWS["is_estimated"]
-mrc_command = COMPILED_LAWS["mrc_command"]
-mrc_output = COMPILED_LAWS["mrc_output"]
-mrc_derivatives = COMPILED_LAWS["mrc_derivatives"]
-pi_command = COMPILED_LAWS["pi_command"]
-pi_derivatives = COMPILED_LAWS["pi_derivatives"]
-
-
-# --------------------------------------------------------------------------------------
-# c_Q lookup (wtmrc.plant.cq_table.PiecewiseBicubic's cells)
-# --------------------------------------------------------------------------------------
-
-bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment)["bicubic"]
+#: The functions of other modules compiled into the kernel (:func:`compiled`): their module, their
+#: names, their compile options and the leaf functions (:data:`_LEAVES`) they call. The control laws of
+#: :mod:`wtmrc.control.laws`, the c_Q lookup (:class:`wtmrc.plant.cq_table.PiecewiseBicubic`'s cells),
+#: the converter of the electrical grid treatment, the estimators' steps, the speed filter and the DISCON
+#: call's steps.
+_MODULE_FUNCTIONS = (
+    (_laws, _laws.LAW_FUNCTIONS, {}, ("segment", "law_command", "partial_load_torque", "derated_torque_reference",
+                                      "torque_law")),
+    (_cq_table, ("bicubic",), _INLINE, ("segment",)),
+    (_converter, _converter.CONVERTER_FUNCTIONS, _INLINE, ()),
+    (_steps, _steps.STEP_FUNCTIONS, _INLINE, ("segment",)),
+    (_speed_filter, ("lowpass_step",), _INLINE, ()),
+    (_discon_step, _discon_step.DISCON_FUNCTIONS, _INLINE, ()),
+)
 
 
 # --------------------------------------------------------------------------------------
@@ -156,24 +169,12 @@ bicubic = _compiled_copies(_cq_table, ("bicubic",), _jit_inline, segment=segment
 #: the grid voltage, the torque set point and the energies ``e_gen``, ``e_ch``, ``e_grid``).
 N_EL_COLUMNS = 11
 
-CONVERTER = _compiled_copies(_converter, _converter.CONVERTER_FUNCTIONS, _jit_inline)
-converter_step = CONVERTER["converter_step"]
-converter_outputs = CONVERTER["converter_outputs"]
-
 
 # --------------------------------------------------------------------------------------
 # A controller on estimated measurements (wtmrc.measure.EstimatedMeasurements, compiled case:
 # the default drive-train observer with the wind as its fifth state, no monitors)
 # --------------------------------------------------------------------------------------
 # The row's layout: wtmrc.measure.steps (EstimatedMeasurements.kernel_estimator writes it).
-
-
-STEPS = _compiled_copies(_steps, _steps.STEP_FUNCTIONS, _jit_inline, segment=segment)
-sensor_reading = STEPS["sensor_reading"]
-table_guard = STEPS["table_guard"]
-observer_predict = STEPS["observer_predict"]
-observer_correct = STEPS["observer_correct"]
-lowpass_step = _compiled_copies(_speed_filter, ("lowpass_step",), _jit_inline)["lowpass_step"]
 
 
 @_jit_inline
@@ -289,10 +290,6 @@ def est_state(e, s, out):
 # Compiled, two intrinsics turn an address into a pointer and call the entry point through it
 # (the C signature void(float*, int*, char*, char*, char*)); the Python twin does the same with ctypes.
 
-DISCON_STEPS = _compiled_copies(_discon_step, _discon_step.DISCON_FUNCTIONS, _jit_inline)
-discon_due = DISCON_STEPS["discon_due"]
-discon_records = DISCON_STEPS["discon_records"]
-discon_answer = DISCON_STEPS["discon_answer"]
 SWAP_SIZE = _avrswap.SWAP_SIZE
 MESSAGE_SIZE = _avrswap.MESSAGE_SIZE
 _DISCON_PY_SIGNATURE = ctypes.CFUNCTYPE(None, *(ctypes.c_void_p,) * 5)
@@ -318,37 +315,45 @@ def _u8_view_py(address, n):
     return _view_py(address, n, ctypes.c_uint8)
 
 
-if HAVE_NUMBA:
-    @_intrinsic
-    def _voidptr(typingctx, address):
+def _discon_pointers(numba) -> dict:
+    """The compiled ``_discon_call``, ``_f32_view``, ``_i32_view`` and ``_u8_view`` (numba is the module)."""
+    from llvmlite import ir
+    from numba.core import cgutils
+
+    @numba.extending.intrinsic
+    def voidptr(typingctx, address):
         """The address (an int64) as a ``void *``."""
         def codegen(context, builder, signature, args):
-            return builder.inttoptr(args[0], _cgutils.voidptr_t)
-        return _nbtypes.voidptr(_nbtypes.int64), codegen
+            return builder.inttoptr(args[0], cgutils.voidptr_t)
+        return numba.types.voidptr(numba.types.int64), codegen
 
-    @_intrinsic
-    def _discon_call(typingctx, fn, sw, fail, infile, outname, message):
+    @numba.extending.intrinsic
+    def discon_call(typingctx, fn, sw, fail, infile, outname, message):
         """``DISCON(avrSWAP, aviFAIL, accINFILE, avcOUTNAME, avcMSG)``, every argument an address (int64)."""
         def codegen(context, builder, signature, args):
-            pointer = _cgutils.voidptr_t
-            entry = builder.inttoptr(args[0], _ir.FunctionType(_ir.VoidType(), [pointer] * 5).as_pointer())
+            pointer = cgutils.voidptr_t
+            entry = builder.inttoptr(args[0], ir.FunctionType(ir.VoidType(), [pointer] * 5).as_pointer())
             builder.call(entry, [builder.inttoptr(a, pointer) for a in args[1:]])
             return context.get_dummy_value()
-        return _nbtypes.void(*(_nbtypes.int64,) * 6), codegen
+        return numba.types.void(*(numba.types.int64,) * 6), codegen
 
-    @_jit_inline
-    def _f32_view(address, n):
-        return _carray(_voidptr(address), (n,), np.float32)
+    ns = dict(globals(), _carray=numba.carray, _voidptr=voidptr)
+    out = {"_discon_call": discon_call}
+    for name, f in (("_f32_view", _f32_view_nb), ("_i32_view", _i32_view_nb), ("_u8_view", _u8_view_nb)):
+        out[name] = numba.njit(cache=True, **_INLINE)(types.FunctionType(f.__code__, ns, name))
+    return out
 
-    @_jit_inline
-    def _i32_view(address, n):
-        return _carray(_voidptr(address), (n,), np.int32)
 
-    @_jit_inline
-    def _u8_view(address, n):
-        return _carray(_voidptr(address), (n,), np.uint8)
-else:  # pragma: no cover
-    _discon_call, _f32_view, _i32_view, _u8_view = _discon_call_py, _f32_view_py, _i32_view_py, _u8_view_py
+def _f32_view_nb(address, n):
+    return _carray(_voidptr(address), (n,), np.float32)  # noqa: F821 - names of _discon_pointers' namespace
+
+
+def _i32_view_nb(address, n):
+    return _carray(_voidptr(address), (n,), np.int32)  # noqa: F821
+
+
+def _u8_view_nb(address, n):
+    return _carray(_voidptr(address), (n,), np.uint8)  # noqa: F821
 
 
 @_jit_inline
@@ -632,19 +637,6 @@ def _state_status(s, p):
     return RUNNING
 
 
-def _jit_released(f):
-    """``_jit(f)``, and the compiled function releases the GIL while it runs.
-
-    Python threads that each call it then integrate at once (a Monte Carlo on
-    threads, :mod:`wtmrc.study`); numba code holds no Python object, so this
-    changes no number. The compile options are ``_jit``'s, with ``nogil`` added.
-    """
-    if not HAVE_NUMBA:
-        return _jit(f)
-    options = {k: v for k, v in getattr(_jit(f), "targetoptions", {}).items() if k != "nopython"}
-    return _njit(cache=True, **{**options, "nogil": True})(f)
-
-
 @_jit_released
 def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
               REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL):
@@ -741,28 +733,52 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 
 
 # --------------------------------------------------------------------------------------
+# Several threads: the same loop, one run per task
+# --------------------------------------------------------------------------------------
+
+
+def _jit_parallel(f):
+    """:func:`_jit`, with numba's ``parallel=True`` (its ``prange`` spreads a loop over threads)."""
+    f.numba_options = {"parallel": True}
+    return f
+
+
+_prange = range  # numba's prange in the compiled namespace (:func:`compiled`)
+
+
+@_jit_parallel
+def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                      REC, NREC, STATUS, STOP, INFO, WORK, EST, CE, XE, VOLT, REC_EL):
+    """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run).
+
+    Nothing is reduced across runs: each run's numbers are those of a batch of one, whatever
+    the number of threads and the order in which they take the runs."""
+    dummy = CP[0, :1]
+    for r in _prange(len(S)):
+        run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
+                  S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
+                  STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1], CE[r:r + 1], XE[r:r + 1],
+                  VOLT[r:r + 1], REC_EL[r:r + 1])
+
+
+# --------------------------------------------------------------------------------------
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
-_KERNEL_FUNCTIONS = ("discon_command", "_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command", "reference_output",
-                     "stage", "record", "_controller_command", "_actuate", "_rk4", "_record_converter", "_state_status",
-                     "run_batch")
+_KERNEL_FUNCTIONS = ("discon_command", "_est_read", "_est_observe", "_est_finish", "est_sample", "est_state", "command",
+                     "reference_output", "stage", "record", "_controller_command", "_actuate", "_rk4",
+                     "_record_converter", "_state_status", "run_batch")
 
 
 def _python_twin() -> types.SimpleNamespace:
     ns = dict(globals())
-    ns.update(segment=_segment_py, plant_rhs=_plant_rhs_py, law_command=_law_command_py,
-              partial_load_torque=_plt_py, derated_torque_reference=_derate_py, torque_law=_torque_law_py,
-              py_command=_py_command, py_derivatives=_py_derivatives,
-              py_output=_py_output)
-    ns.update({name: getattr(_laws, name) for name in _laws.LAW_FUNCTIONS}, bicubic=_cq_table.bicubic)
-    ns.update({name: getattr(_steps, name) for name in _steps.STEP_FUNCTIONS}, lowpass_step=_speed_filter.lowpass_step)
-    ns.update({name: getattr(_converter, name) for name in _converter.CONVERTER_FUNCTIONS})
-    ns.update({name: getattr(_discon_step, name) for name in _discon_step.DISCON_FUNCTIONS})
+    ns.update({name: f for name, (f, _) in _LEAVES.items()})
+    ns.update(py_command=_py_command, py_derivatives=_py_derivatives, py_output=_py_output)
+    for module, names, _, _ in _MODULE_FUNCTIONS:
+        ns.update({name: getattr(module, name) for name in names})
     ns.update(_discon_call=_discon_call_py, _f32_view=_f32_view_py, _i32_view=_i32_view_py, _u8_view=_u8_view_py)
     for name in _KERNEL_FUNCTIONS:
         f = globals()[name]
-        f = getattr(f, "py_func", f)
         ns[name] = types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__)
     return types.SimpleNamespace(**{name: ns[name] for name in _KERNEL_FUNCTIONS + _laws.LAW_FUNCTIONS + ("bicubic", "segment")})
 
@@ -772,77 +788,169 @@ PY = _python_twin()
 
 
 # --------------------------------------------------------------------------------------
-# Several threads: the same loop, one run per task
+# The compiled twin: the same code objects through numba, built when first asked for
 # --------------------------------------------------------------------------------------
 
-if HAVE_NUMBA:
-    from numba import prange as _prange
+#: The kernel's own functions that are compiled (:func:`compiled`): the Python twin's, the stubs of
+#: the Python controllers' calls and the threaded loop.
+COMPILED_FUNCTIONS = _KERNEL_FUNCTIONS + ("py_command", "py_derivatives", "py_output", "run_batch_threads")
 
-    @_njit(cache=True, parallel=True)
-    def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                          REC, NREC, STATUS, STOP, INFO, WORK, EST, CE, XE, VOLT, REC_EL):
-        """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run).
+#: The logger that says when numba compiles (a cache miss); :mod:`wtmrc.commands._cold_start` shows it.
+LOGGER = "wtmrc.sim.kernel"
 
-        Nothing is reduced across runs: each run's numbers are those of a batch of one, whatever
-        the number of threads and the order in which they take the runs."""
-        dummy = CP[0, :1]
-        for r in _prange(len(S)):
-            run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
-                      S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
-                      STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1], CE[r:r + 1], XE[r:r + 1],
-                      VOLT[r:r + 1], REC_EL[r:r + 1])
+
+@functools.lru_cache(maxsize=None)
+def compiled() -> types.SimpleNamespace:
+    """The kernel compiled with numba: every function of :data:`COMPILED_FUNCTIONS`, of
+    :data:`_MODULE_FUNCTIONS` and of the leaves, by name (``compiled().run_batch``, ``compiled().mrc_command``).
+
+    Built at the first call (numba's import is most of a command's start-up, so nothing imports it
+    before); each function compiles at its first call, or loads from numba's cache next to its source
+    (``njit(cache=True)``, without ``fastmath``). A compile says so on the logger :data:`LOGGER`.
+
+    Raises
+    ------
+    RuntimeError
+        If numba is not installed or ``WTMRC_NO_JIT`` is set (:data:`HAVE_NUMBA` is False).
+    """
+    if not HAVE_NUMBA:
+        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    import numba
+    from numba.core import event
+
+    def jit(f, options):
+        return numba.njit(cache=True, **options)(f)
+
+    leaves = {name: jit(f, options) for name, (f, options) in _LEAVES.items()}
+    ns = dict(globals(), **leaves)
+    for module, names, options, callees in _MODULE_FUNCTIONS:
+        ns.update(_compiled_copies(module, names, lambda f, o=options: jit(f, o), **{c: leaves[c] for c in callees}))
+    ns.update(_discon_pointers(numba), _prange=numba.prange)
+    for name in COMPILED_FUNCTIONS:
+        f = globals()[name]
+        ns[name] = jit(types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__), f.numba_options)
+    names = COMPILED_FUNCTIONS + tuple(leaves) + tuple(n for _, names, _, _ in _MODULE_FUNCTIONS for n in names)
+    twin = types.SimpleNamespace(**{name: ns[name] for name in names})
+    _refresh_cache(twin)
+
+    class CompileNote(event.Listener):
+        """Each compile's start as an INFO record on :data:`LOGGER`."""
+
+        def on_start(self, ev):
+            logging.getLogger(LOGGER).info(
+                "compiling the simulation kernel with numba (once after an install or a change; cached afterwards "
+                "next to the package's source)")
+
+        def on_end(self, ev):
+            pass
+
+    event.register("numba:compile", CompileNote())
+    return twin
 
 
 # --------------------------------------------------------------------------------------
-# Cache housekeeping: numba checks only this file's time stamp, not the leaf functions'
+# The library: run_batch compiled ahead of time (wtmrc.sim.aot), loaded without numba
 # --------------------------------------------------------------------------------------
 
 
-def _dependency_stamp() -> str:
-    """A hash of the source of the leaf functions compiled into the kernel (from other modules)."""
-    import hashlib
-    import inspect
+def _run_batch_signature(types):
+    """:func:`run_batch`'s argument types, as :func:`wtmrc.sim.simulator.simulate_batch` passes them."""
+    f1, f2 = types.Array(types.float64, 1, "C"), types.Array(types.float64, 2, "C")
+    i1, i2 = types.Array(types.int64, 1, "C"), types.Array(types.int64, 2, "C")
+    return types.void(types.int64, f2, f1, f2, types.UniTuple(f1, 3), types.int64, f2, f2, i2, f2, f2, types.int64,
+                      types.float64, types.int64, f2, i1, i1, f1, f2, f2, f2, f2, f2, f2, f2)
 
+
+def _library_exports() -> dict:
+    from numba import types
+
+    return {"run_batch": (compiled().run_batch.py_func, _run_batch_signature(types))}
+
+
+def library_folder():
+    """Where the library of this kernel's source is kept (:func:`wtmrc.sim.aot.library_folder`; ``None``: nowhere)."""
+    return _aot.library_folder(source_stamp(), os.path.dirname(__file__))
+
+
+def build_library(folder=None):
+    """Build the library of :func:`run_batch` into ``folder`` (default :func:`library_folder`); return its file.
+
+    Raises
+    ------
+    RuntimeError
+        If numba is not available, or the build fails (:func:`wtmrc.sim.aot.build`).
+    """
+    if not HAVE_NUMBA:
+        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    folder = folder or library_folder()
+    if folder is None:
+        raise RuntimeError(f"no folder for the kernel's library: {os.path.dirname(__file__)} is read-only and "
+                           "NUMBA_CACHE_DIR is not set")
+    return _aot.build(folder, _library_exports, LOGGER)
+
+
+def start_library_build() -> bool:
+    """Start building the library in a process of its own if it is missing (:func:`wtmrc.sim.aot.start_build`)."""
+    folder = library_folder() if HAVE_NUMBA else None
+    return folder is not None and _aot.start_build(folder, __name__, "build_library", LOGGER)
+
+
+@functools.lru_cache(maxsize=None)
+def library_run_batch():
+    """:func:`run_batch` compiled: the library's (built at the first call after an install or a change),
+    or numba's JIT where the library cannot be built. Both give the same bits.
+
+    Raises
+    ------
+    RuntimeError
+        If numba is not available (:data:`HAVE_NUMBA` is False).
+    """
+    if not HAVE_NUMBA:
+        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    folder = library_folder()
+    module = _aot.loaded(folder, _library_exports, LOGGER) if folder is not None else None
+    return module.run_batch if module is not None else compiled().run_batch
+
+
+# --------------------------------------------------------------------------------------
+# Cache housekeeping: numba checks only a function's own file's time stamp, not its callees'
+# --------------------------------------------------------------------------------------
+
+
+def source_stamp() -> str:
+    """A hash of the source compiled into the kernel: this module and every module it compiles from."""
+    modules = [sys.modules[__name__], *(m for m, _, _, _ in _MODULE_FUNCTIONS),
+               *(sys.modules[f.__module__] for f, _ in _LEAVES.values()), _avrswap]
     h = hashlib.sha256()
-    for module in (_laws, _steps, _converter, _discon_step, _avrswap):  # whole modules: the compiled code reads their layout constants
-        h.update(inspect.getsource(module).encode())
-    for f in (_segment_py, _plant_rhs_py, _law_command_py, _plt_py, _derate_py, _cq_table.bicubic,
-              _speed_filter.lowpass_step):
-        h.update(inspect.getsource(f).encode())
+    for path in sorted({m.__file__ for m in modules}):
+        with open(path, "rb") as fh:
+            h.update(os.path.basename(path).encode() + b"\0" + fh.read())
     return h.hexdigest()
 
 
-def _refresh_cache() -> None:
-    """Drop the kernel's cached machine code when a leaf function changed since it was compiled.
+def _refresh_cache(twin) -> None:
+    """Drop the kernel's cached machine code when a compiled module changed since it was compiled.
 
     numba invalidates a cached function when its own source file changes; the
-    kernel also inlines :func:`wtmrc.plant.segment`, :func:`wtmrc.plant.plant_rhs`,
-    :func:`wtmrc.design.law_command`, :func:`wtmrc.control.partial_load_torque` and
-    :func:`wtmrc.control.derated_torque_reference`
-    from other files, so a stamp of their source is kept next to the cache and
+    kernel also compiles functions of other files (:data:`_LEAVES`, :data:`_MODULE_FUNCTIONS`)
+    into its own, so a stamp of their source (:func:`source_stamp`) is kept next to the cache and
     the cache is flushed when it differs. Never fails: housekeeping only.
     """
     try:
-        cache = run_batch._cache
+        cache = twin.run_batch._cache
         path = os.path.join(cache._cache_path, "wtmrc_kernel.dependencies")
-        stamp = _dependency_stamp()
+        stamp = source_stamp()
         try:
             with open(path, encoding="ascii") as fh:
                 if fh.read() == stamp:
                     return
         except OSError:
             pass
-        compiled = [globals().get(name) for name in _KERNEL_FUNCTIONS + ("run_batch_threads",)]
-        for d in (compiled + list(COMPILED_LAWS.values()) + list(STEPS.values()) + list(CONVERTER.values())
-                  + list(DISCON_STEPS.values()) + [bicubic, lowpass_step]):
-            if d is not None and hasattr(d, "_cache"):
+        for d in vars(twin).values():
+            if hasattr(d, "_cache"):
                 d._cache.flush()
         os.makedirs(cache._cache_path, exist_ok=True)
         with open(path, "w", encoding="ascii") as fh:
             fh.write(stamp)
     except Exception:  # pragma: no cover - a read-only or unusual cache location
         pass
-
-
-if HAVE_NUMBA:
-    _refresh_cache()

@@ -32,9 +32,11 @@ Kernel and batches
 :func:`simulate_batch` integrates several runs in lockstep and :func:`simulate`
 is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
 built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.control.PIBaseline`)
-are one kernel source, :mod:`wtmrc.sim.kernel`, compiled with numba (cached on disk;
-the first call in a fresh environment compiles for about 10 s). Any other
-controller runs through the Python twin of the same loop, calling its methods.
+are one kernel source, :mod:`wtmrc.sim.kernel`, compiled with numba: a batch on one
+thread runs the library that numba's ahead-of-time compiler builds from it
+(:mod:`wtmrc.sim.aot`: about 15 s after an install, then loaded without numba), a
+batch on several threads the JIT (cached on disk). Any other controller runs through
+the Python twin of the same loop, calling its methods.
 
 References
 ----------
@@ -663,7 +665,8 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
 
     steps = _check_steps(dt, output_dt)
 
-    threads = check_int_in_range("threads", threads, 1, _max_threads())
+    # numba's thread count only when more than one is asked for: one thread needs no numba import
+    threads = check_int_in_range("threads", threads, 1, 1 if threads == 1 else _max_threads())
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
@@ -773,12 +776,12 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
         before = numba.get_num_threads()
         numba.set_num_threads(min(threads, N))
         try:
-            K.run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+            K.compiled().run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                                 REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST, CE, XE, VOLT, REC_EL)
         finally:
             numba.set_num_threads(before)
     else:
-        K.run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+        K.library_run_batch()(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
     # the Python function, not the kernel's compiled copy: calling that from here would load a second
     # cached function from numba's cache for one comparison
@@ -797,7 +800,7 @@ def _integrate_discon(K, group, args, CP, STATUS, STOP, t_end) -> None:
     then each run's answer (a warning, a failure) and its last call."""
     try:
         with group[0].controller.kernel_output():
-            K.run_batch(group[0].kind, *args)
+            K.library_run_batch()(group[0].kind, *args)
         for i, r in enumerate(group):
             r.controller.kernel_finished(CP[i])
     except BaseException:
