@@ -22,7 +22,7 @@ with the JIT (:func:`wtmrc.sim.kernel.compiled`): ``prange`` needs numba's threa
 
 Building takes about 25 s on one core with numba's cache empty (15 s with it filled),
 once after an install or a change, and says so on stderr (the commands' cold-start line,
-:mod:`wtmrc.commands._cold_start`, which starts it in a process of its own at once so that
+``wtmrc.commands._cold_start``, which starts it in a process of its own at once so that
 it runs beside the design of the command's controller). It needs a C compiler and
 setuptools, which ``numba.pycc`` uses to link the module. Where they are missing the
 build's error is kept in the folder (:data:`FAILED`, so that it is not tried again by every

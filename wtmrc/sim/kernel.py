@@ -146,7 +146,7 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
 
 
 #: The functions of other modules compiled into the kernel (:func:`compiled`): their module, their
-#: names, their compile options and the leaf functions (:data:`_LEAVES`) they call. The control laws of
+#: names, their compile options and the leaf functions (``_LEAVES``) they call. The control laws of
 #: :mod:`wtmrc.control.laws`, the c_Q lookup (:class:`wtmrc.plant.cq_table.PiecewiseBicubic`'s cells),
 #: the converter of the electrical grid treatment, the estimators' steps, the speed filter and the DISCON
 #: call's steps.
@@ -795,14 +795,14 @@ PY = _python_twin()
 #: the Python controllers' calls and the threaded loop.
 COMPILED_FUNCTIONS = _KERNEL_FUNCTIONS + ("py_command", "py_derivatives", "py_output", "run_batch_threads")
 
-#: The logger that says when numba compiles (a cache miss); :mod:`wtmrc.commands._cold_start` shows it.
+#: The logger that says when numba compiles (a cache miss); ``wtmrc.commands._cold_start`` shows it.
 LOGGER = "wtmrc.sim.kernel"
 
 
 @functools.lru_cache(maxsize=None)
 def compiled() -> types.SimpleNamespace:
     """The kernel compiled with numba: every function of :data:`COMPILED_FUNCTIONS`, of
-    :data:`_MODULE_FUNCTIONS` and of the leaves, by name (``compiled().run_batch``, ``compiled().mrc_command``).
+    ``_MODULE_FUNCTIONS`` and of the leaves, by name (``compiled().run_batch``, ``compiled().mrc_command``).
 
     Built at the first call (numba's import is most of a command's start-up, so nothing imports it
     before); each function compiles at its first call, or loads from numba's cache next to its source
@@ -932,7 +932,7 @@ def _refresh_cache(twin) -> None:
     """Drop the kernel's cached machine code when a compiled module changed since it was compiled.
 
     numba invalidates a cached function when its own source file changes; the
-    kernel also compiles functions of other files (:data:`_LEAVES`, :data:`_MODULE_FUNCTIONS`)
+    kernel also compiles functions of other files (``_LEAVES``, ``_MODULE_FUNCTIONS``)
     into its own, so a stamp of their source (:func:`source_stamp`) is kept next to the cache and
     the cache is flushed when it differs. Never fails: housekeeping only.
     """
