@@ -44,6 +44,7 @@ import shutil
 import sys
 import tempfile
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +52,7 @@ import numpy as np
 
 __all__ = ["MODULE_NAME", "FAILED", "library_folder", "load", "build", "start_build", "loaded"]
 
-#: The extension module's name (its file: this name and the interpreter's extension suffix).
+#: The extension module's name; its file is this name with the interpreter's extension suffix.
 MODULE_NAME = "wtmrc_kernel"
 #: What a failed build leaves in its folder (the error), so that later processes go straight to the JIT.
 FAILED = "failed.txt"
@@ -158,9 +159,23 @@ def _compile(target: Path, exports: dict) -> None:
                 super().__init__(*args, **kwargs)
                 self.release_gil = True
 
+        class OverlappedCC(CC):
+            """numba.pycc's module builder, with its C helpers compiled by gcc in a thread of their own while numba
+            and LLVM compile the Python (the helpers do not depend on it: 4.8 s of gcc that a second core absorbs)."""
+
+            def _compile_object_files(self, build_dir):
+                with ThreadPoolExecutor(1) as pool:
+                    helpers = pool.submit(CC._compile_mixins, self, tempfile.mkdtemp(dir=build_dir))
+                    objects, exports = super()._compile_object_files(build_dir)
+                    self._helper_objects = helpers.result()
+                return objects, exports
+
+            def _compile_mixins(self, build_dir):
+                return self._helper_objects
+
         work = Path(tempfile.mkdtemp(prefix="build-", dir=target.parent))
         try:
-            cc = CC(MODULE_NAME)
+            cc = OverlappedCC(MODULE_NAME)
             cc.output_dir = str(work)
             cc.target_cpu = "generic"
             for name, (function, signature) in exports.items():

@@ -918,9 +918,10 @@ def library_run_batch():
 
 
 def source_stamp() -> str:
-    """A hash of the source compiled into the kernel: this module and every module it compiles from."""
+    """A hash of the source compiled into the kernel: this module, every module it compiles from, and the library's
+    build (:mod:`wtmrc.sim.aot`)."""
     modules = [sys.modules[__name__], *(m for m, _, _, _ in _MODULE_FUNCTIONS),
-               *(sys.modules[f.__module__] for f, _ in _LEAVES.values()), _avrswap]
+               *(sys.modules[f.__module__] for f, _ in _LEAVES.values()), _avrswap, _aot]
     h = hashlib.sha256()
     for path in sorted({m.__file__ for m in modules}):
         with open(path, "rb") as fh:
