@@ -49,6 +49,11 @@ def not_a_knot_knots(grid: np.ndarray) -> np.ndarray:
     return np.concatenate([np.full(_ORDER, grid[0]), grid[2:-2], np.full(_ORDER, grid[-1])])
 
 
+def _distinct(knots: np.ndarray) -> np.ndarray:
+    """The distinct values of the nondecreasing ``knots``: ``np.unique``'s result, without its import of numpy.ma."""
+    return knots[np.concatenate(([True], knots[1:] != knots[:-1]))]
+
+
 def _intervals(knots: np.ndarray, n: int, u: np.ndarray) -> np.ndarray:
     """Index ``l`` with ``knots[l] <= u < knots[l + 1]`` (``DEGREE <= l < n``; the last one includes the end)."""
     return np.clip(np.searchsorted(knots, u, side="right") - 1, DEGREE, n - 1)
@@ -270,7 +275,7 @@ class BicubicSpline:
         return bx.copy(), by.copy(), cells.copy()
 
     def _taylor(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        bx, by = np.unique(self.tx), np.unique(self.ty)
+        bx, by = _distinct(self.tx), _distinct(self.ty)
         x0, y0 = bx[:-1], by[:-1]
         ix = _intervals(self.tx, self.x.size, x0)
         iy = _intervals(self.ty, self.y.size, y0)

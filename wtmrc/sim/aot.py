@@ -39,7 +39,6 @@ import importlib.machinery
 import importlib.util
 import logging
 import os
-import platform
 import shutil
 import sys
 import tempfile
@@ -88,7 +87,7 @@ def library_folder(source_stamp: str, source_folder) -> Path | None:
             return None
     h = hashlib.sha256(source_stamp.encode())
     for part in (_package_stamp("numba"), _package_stamp("llvmlite"), np.__version__.encode(), sys.version.encode(),
-                 sys.implementation.cache_tag.encode(), platform.machine().encode()):
+                 sys.implementation.cache_tag.encode(), os.uname().machine.encode()):
         h.update(b"\0" + part)
     return base / f"{MODULE_NAME}-{h.hexdigest()[:24]}"
 
