@@ -253,6 +253,15 @@ def test_production_study_rows_and_figure():
     assert len(fig.axes[0].lines) == 3
     with pytest.raises(ValueError, match="controller 'mrc-2dof' runs in full load only"):
         production_study(("mrc-2dof",), (8.0,), 1)
+    # a study restricted to one of its wind speeds is that wind speed's study (the runs do not depend on each other)
+    alone = production_study(("pi", "rosco"), (14.0,), (1, 2), duration=120.0, window=30.0, t_start=30.0)
+    part = study.at((14.0,))
+    assert part.wind_speeds == (14.0,) and len(part.runs) == len(alone.runs) == 4
+    for a, b in zip(part.runs, alone.runs):
+        assert (a.controller, a.seed, a.mean_power, a.tsr_max) == (b.controller, b.seed, b.mean_power, b.tsr_max)
+        assert np.array_equal(a.window_power, b.window_power)
+    with pytest.raises(ValueError, match=r"wind_speeds: \[10.0\] m/s not in the study's \[8.0, 14.0\]"):
+        study.at((10.0,))
 
 
 def test_cli_simulate_production(tmp_path, capsys):

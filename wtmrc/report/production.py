@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -125,6 +125,21 @@ class ProductionStudy:
             if r.controller == controller and r.wind_speed == float(wind_speed) and r.seed == seed:
                 return r
         raise ValueError(f"no run for controller {controller!r}, wind speed {wind_speed!r}, seed {seed!r}")
+
+    def at(self, wind_speeds) -> "ProductionStudy":
+        """The study restricted to ``wind_speeds`` (each one of its own): the runs are those of a study at
+        these speeds alone, since a run does not depend on the others of its campaign.
+
+        Raises
+        ------
+        ValueError
+            If a wind speed is not one of the study's.
+        """
+        speeds = tuple(float(v) for v in wind_speeds)
+        missing = [v for v in speeds if v not in self.wind_speeds]
+        if missing:
+            raise ValueError(f"wind_speeds: {missing} m/s not in the study's {list(self.wind_speeds)}")
+        return replace(self, wind_speeds=speeds, runs=tuple(r for r in self.runs if r.wind_speed in speeds))
 
     def divergences(self) -> dict:
         """``{(controller, wind_speed): number of diverged runs}``."""
