@@ -491,15 +491,17 @@ def test_actuator_time_constant_comes_from_the_turbine(controller):
 
 
 def test_threads_give_the_same_results(gains):
-    from numba import config
-
-    from wtmrc.sim.simulator import simulate_batch
+    from wtmrc.sim.simulator import _max_threads, simulate_batch
 
     runs = [(MRCPDCController(gains), _turbulence(v, s, duration=5.0)) for v, s in ((14.0, 5), (18.0, 6), (22.0, 7))]
-    for a, b in zip(simulate_batch(runs), simulate_batch(runs, threads=min(2, config.NUMBA_NUM_THREADS))):
-        _assert_same(a, b, tol=0.0)
+    alone = simulate_batch(runs)
+    for threads in sorted({min(2, _max_threads()), min(3, _max_threads())}):  # blocks of one and of two runs
+        for a, b in zip(alone, simulate_batch(runs, threads=threads)):
+            _assert_same(a, b, tol=0.0)
     with pytest.raises(ValueError, match=r"threads must be an integer in \[1, "):
         simulate_batch(runs, threads=0)
+    with pytest.raises(ValueError, match=r"threads must be an integer in \[1, "):
+        simulate_batch(runs, threads=_max_threads() + 1)
 
 
 def test_python_threads_integrate_at_once_with_the_same_results(gains):

@@ -17,8 +17,8 @@ It is the same source as the numba kernel, lowered by the same LLVM, for the gen
 x86-64 processor and without ``fastmath`` (as the JIT: see :mod:`wtmrc._reproducible`),
 and gives the JIT's results bit for bit (``tests/test_aot.py`` compares both on the
 built-in controller kinds). Like the JIT's loop it releases the GIL while it runs, so the
-threads of a Monte Carlo integrate at once. The loop over several numba threads stays
-with the JIT (:func:`wtmrc.sim.kernel.compiled`): ``prange`` needs numba's threading layer.
+threads of a Monte Carlo, or of :func:`wtmrc.sim.simulate_batch` with ``threads > 1``,
+integrate at once.
 
 Building takes about 25 s on one core with numba's cache empty (15 s with it filled),
 once after an install or a change, and says so on stderr (the commands' cold-start line,

@@ -25,9 +25,9 @@ The same source runs three ways:
   and the kernel fills the records, calls the entry point through its address and reads
   the demands (:func:`discon_command`, with :mod:`wtmrc.control.discon_step`'s steps);
 * the same compiled :func:`run_batch` ahead of time, as an extension module
-  (:func:`library_run_batch`, :mod:`wtmrc.sim.aot`): a batch on one thread runs it, and a
-  process that loads it imports no numba (the JIT's threaded loop, ``run_batch_threads``,
-  stays with :func:`compiled`);
+  (:func:`library_run_batch`, :mod:`wtmrc.sim.aot`): every compiled batch runs it (on one
+  thread, or on Python threads over blocks of its runs), and a process that loads it imports
+  no numba;
 * as plain Python (:data:`PY`, a twin of every function of this module built
   from the same code objects, the leaf functions and the laws uncompiled), for
   any other :class:`wtmrc.control.protocol.Controller` (``KIND_PYTHON``):
@@ -733,35 +733,6 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 
 
 # --------------------------------------------------------------------------------------
-# Several threads: the same loop, one run per task
-# --------------------------------------------------------------------------------------
-
-
-def _jit_parallel(f):
-    """:func:`_jit`, with numba's ``parallel=True`` (its ``prange`` spreads a loop over threads)."""
-    f.numba_options = {"parallel": True}
-    return f
-
-
-_prange = range  # numba's prange in the compiled namespace (:func:`compiled`)
-
-
-@_jit_parallel
-def run_batch_threads(kind, CP, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                      REC, NREC, STATUS, STOP, INFO, WORK, EST, CE, XE, VOLT, REC_EL):
-    """:func:`run_batch` on each run separately, the runs spread over numba's threads (``WORK[r]`` per run).
-
-    Nothing is reduced across runs: each run's numbers are those of a batch of one, whatever
-    the number of threads and the order in which they take the runs."""
-    dummy = CP[0, :1]
-    for r in _prange(len(S)):
-        run_batch(kind, CP[r:r + 1], dummy, P[r:r + 1], cq, ny, WIND[r:r + 1], REFS[r:r + 1], FAULT[r:r + 1],
-                  S[r:r + 1], U[r:r + 1], n_steps, dt, every, REC[r:r + 1], NREC[r:r + 1], STATUS[r:r + 1],
-                  STOP[r:r + 1], INFO[r:r + 1], WORK[r], EST[r:r + 1], CE[r:r + 1], XE[r:r + 1],
-                  VOLT[r:r + 1], REC_EL[r:r + 1])
-
-
-# --------------------------------------------------------------------------------------
 # The Python twin: the same code objects, the leaf functions uncompiled
 # --------------------------------------------------------------------------------------
 
@@ -791,9 +762,9 @@ PY = _python_twin()
 # The compiled twin: the same code objects through numba, built when first asked for
 # --------------------------------------------------------------------------------------
 
-#: The kernel's own functions that are compiled (:func:`compiled`): the Python twin's, the stubs of
-#: the Python controllers' calls and the threaded loop.
-COMPILED_FUNCTIONS = _KERNEL_FUNCTIONS + ("py_command", "py_derivatives", "py_output", "run_batch_threads")
+#: The kernel's own functions that are compiled (:func:`compiled`): the Python twin's and the stubs of
+#: the Python controllers' calls.
+COMPILED_FUNCTIONS = _KERNEL_FUNCTIONS + ("py_command", "py_derivatives", "py_output")
 
 #: The logger that says when numba compiles (a cache miss); ``wtmrc.commands._cold_start`` shows it.
 LOGGER = "wtmrc.sim.kernel"
@@ -825,7 +796,7 @@ def compiled() -> types.SimpleNamespace:
     ns = dict(globals(), **leaves)
     for module, names, options, callees in _MODULE_FUNCTIONS:
         ns.update(_compiled_copies(module, names, lambda f, o=options: jit(f, o), **{c: leaves[c] for c in callees}))
-    ns.update(_discon_pointers(numba), _prange=numba.prange)
+    ns.update(_discon_pointers(numba))
     for name in COMPILED_FUNCTIONS:
         f = globals()[name]
         ns[name] = jit(types.FunctionType(f.__code__, ns, name, f.__defaults__, f.__closure__), f.numba_options)

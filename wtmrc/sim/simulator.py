@@ -33,10 +33,10 @@ Kernel and batches
 is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
 built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.control.PIBaseline`)
 are one kernel source, :mod:`wtmrc.sim.kernel`, compiled with numba: a batch on one
-thread runs the library that numba's ahead-of-time compiler builds from it
-(:mod:`wtmrc.sim.aot`: about 15 s after an install, then loaded without numba), a
-batch on several threads the JIT (cached on disk). Any other controller runs through
-the Python twin of the same loop, calling its methods.
+thread, or on several Python threads, runs the library that numba's ahead-of-time
+compiler builds from it (:mod:`wtmrc.sim.aot`: about 25 s once after an install, then
+loaded without numba). Any other controller runs through the Python twin of the same
+loop, calling its methods.
 
 References
 ----------
@@ -91,6 +91,8 @@ then has the columns :data:`ELECTRICAL_COLUMNS` besides :data:`COLUMNS`, and its
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence
 
 import numpy as np
@@ -632,13 +634,11 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     threads : int
         Number of threads over which the runs of a compiled group are spread
         (default 1: one thread, the lockstep loop; a Monte Carlo that already
-        runs one thread or process per core keeps it). At most the number of
-        threads numba has (``numba.config.NUMBA_NUM_THREADS``, the cores).
-        With numba's default (workqueue) threading layer, do not call with
-        ``threads > 1`` from several Python threads at once; with ``threads=1``
-        several Python threads may call at once and integrate in parallel (the
-        compiled kernel releases the GIL), as a Monte Carlo on threads does. The
-        results do not depend on ``threads``.
+        runs one thread or process per core keeps it): Python threads, each
+        running the compiled loop over a block of the runs. At most the cores
+        this process may run on. Several Python threads may also call at once
+        and integrate in parallel (the compiled kernel releases the GIL), as a
+        Monte Carlo on threads does. The results do not depend on ``threads``.
 
     Returns
     -------
@@ -665,8 +665,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
 
     steps = _check_steps(dt, output_dt)
 
-    # numba's thread count only when more than one is asked for: one thread needs no numba import
-    threads = check_int_in_range("threads", threads, 1, 1 if threads == 1 else _max_threads())
+    threads = check_int_in_range("threads", threads, 1, _max_threads())
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
@@ -708,12 +707,8 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
 
 
 def _max_threads() -> int:
-    try:
-        from numba import config
-
-        return max(1, int(config.NUMBA_NUM_THREADS))
-    except ImportError:  # pragma: no cover
-        return 1
+    """The cores this process may run on."""
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
 def _padded(rows) -> np.ndarray:
@@ -771,15 +766,8 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
                 STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
         _integrate_discon(K, group, args, CP, STATUS, STOP, n_steps * dt)
     elif threads > 1 and N > 1:
-        import numba
-
-        before = numba.get_num_threads()
-        numba.set_num_threads(min(threads, N))
-        try:
-            K.compiled().run_batch_threads(kind, CP, P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
-                                REC, NREC, STATUS, STOP, INFO, np.zeros((N, 6, ns)), EST, CE, XE, VOLT, REC_EL)
-        finally:
-            numba.set_num_threads(before)
+        _on_threads(K.library_run_batch(), min(threads, N), kind, cq, n_steps, dt, every, ns,
+                    (CP, P, WIND, REFS, FAULT, S, U, REC, NREC, STATUS, STOP, INFO, EST, CE, XE, VOLT, REC_EL))
     else:
         K.library_run_batch()(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
                     REC, NREC, STATUS, STOP, INFO, work, EST, CE, XE, VOLT, REC_EL)
@@ -792,6 +780,24 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
              INFO[i].tolist(), S[i].tolist(), U[i].tolist(),
              REC_EL[i, :NREC[i] * K.N_EL_COLUMNS].reshape(-1, K.N_EL_COLUMNS) if r.grid is not None else None)
             for i, r in enumerate(group)]
+
+
+def _on_threads(run_batch, threads, kind, cq, n_steps, dt, every, ns, rows) -> None:
+    """``run_batch`` on ``threads`` Python threads, each over a contiguous block of the runs with scratch rows of
+    its own. ``rows``: the per-run arrays in :func:`~wtmrc.sim.kernel.run_batch`'s order (without ``objs``, the
+    table and ``work``). The compiled loop releases the GIL, and the runs share nothing but the read-only table,
+    so each run's numbers are those of a batch of one."""
+    CP, P, WIND, REFS, FAULT, S, U, REC, NREC, STATUS, STOP, INFO, EST, CE, XE, VOLT, REC_EL = rows
+    bounds = np.linspace(0, len(S), threads + 1).astype(int)
+
+    def block(lo, hi):
+        b = [a[lo:hi] for a in rows]
+        run_batch(kind, b[0], np.zeros(1), b[1], cq.arrays, cq.ny, *b[2:7], n_steps, dt, every, *b[7:12],
+                  np.zeros((6, ns)), *b[12:])
+
+    with ThreadPoolExecutor(threads, thread_name_prefix="wtmrc-simulate") as pool:
+        for done in [pool.submit(block, lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]:
+            done.result()
 
 
 def _integrate_discon(K, group, args, CP, STATUS, STOP, t_end) -> None:
