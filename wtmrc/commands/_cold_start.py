@@ -1,8 +1,8 @@
 """One line on stderr for each slow first step of a command: compiling the kernel, designing a controller.
 
 A first ``wtmrc simulate`` after an install or an upgrade compiles the simulation
-kernel (into a library, :mod:`wtmrc.sim.aot`; with numba's JIT for a threaded Monte
-Carlo, :mod:`wtmrc.sim.kernel`; both cached afterwards) and, with an empty design cache,
+kernel into a library (:mod:`wtmrc.sim.aot`; kept afterwards, its compile logged on
+:data:`wtmrc.sim.kernel.LOGGER`) and, with an empty design cache,
 designs its controller (:mod:`wtmrc.design`); both take seconds, and
 :func:`announce_cold_start` says so while they happen (the modules' loggers, shown on
 stderr within the block). The library's build starts at once, in a process of its own,
@@ -15,12 +15,11 @@ import contextlib
 import logging
 import sys
 
+from wtmrc.sim.kernel import LOGGER as KERNEL_LOGGER
 from wtmrc.sim.kernel import start_library_build
 
 #: The logger that says when a controller is designed (:mod:`wtmrc.study.registry`).
 DESIGN_LOGGER = "wtmrc.study.registry"
-#: The logger that says when the simulation kernel is compiled (:mod:`wtmrc.sim.kernel`, :mod:`wtmrc.sim.aot`).
-KERNEL_LOGGER = "wtmrc.sim.kernel"
 
 
 class _Once(logging.Filter):

@@ -770,6 +770,12 @@ COMPILED_FUNCTIONS = _KERNEL_FUNCTIONS + ("py_command", "py_derivatives", "py_ou
 LOGGER = "wtmrc.sim.kernel"
 
 
+def _require_numba() -> None:
+    """``RuntimeError`` unless :data:`HAVE_NUMBA`."""
+    if not HAVE_NUMBA:
+        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+
+
 @functools.lru_cache(maxsize=None)
 def compiled() -> types.SimpleNamespace:
     """The kernel compiled with numba: every function of :data:`COMPILED_FUNCTIONS`, of
@@ -784,8 +790,7 @@ def compiled() -> types.SimpleNamespace:
     RuntimeError
         If numba is not installed or ``WTMRC_NO_JIT`` is set (:data:`HAVE_NUMBA` is False).
     """
-    if not HAVE_NUMBA:
-        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    _require_numba()
     import numba
     from numba.core import event
 
@@ -851,8 +856,7 @@ def build_library(folder=None):
     RuntimeError
         If numba is not available, or the build fails (:func:`wtmrc.sim.aot.build`).
     """
-    if not HAVE_NUMBA:
-        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    _require_numba()
     folder = folder or library_folder()
     if folder is None:
         raise RuntimeError(f"no folder for the kernel's library: {os.path.dirname(__file__)} is read-only and "
@@ -876,8 +880,7 @@ def library_run_batch():
     RuntimeError
         If numba is not available (:data:`HAVE_NUMBA` is False).
     """
-    if not HAVE_NUMBA:
-        raise RuntimeError("the compiled kernel needs numba: it is not installed, or WTMRC_NO_JIT is set")
+    _require_numba()
     folder = library_folder()
     module = _aot.loaded(folder, _library_exports, LOGGER) if folder is not None else None
     return module.run_batch if module is not None else compiled().run_batch
@@ -888,9 +891,10 @@ def library_run_batch():
 # --------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=None)
 def source_stamp() -> str:
     """A hash of the source compiled into the kernel: this module, every module it compiles from, and the library's
-    build (:mod:`wtmrc.sim.aot`)."""
+    build (:mod:`wtmrc.sim.aot`). Read once per process (the cold start, the library and numba's cache ask for it)."""
     modules = [sys.modules[__name__], *(m for m, _, _, _ in _MODULE_FUNCTIONS),
                *(sys.modules[f.__module__] for f, _ in _LEAVES.values()), _avrswap, _aot]
     h = hashlib.sha256()

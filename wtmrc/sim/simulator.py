@@ -784,16 +784,16 @@ def _integrate(K, group, kind, n_steps, ns, dt, every, threads=1):
 
 def _on_threads(run_batch, threads, kind, cq, n_steps, dt, every, ns, rows) -> None:
     """``run_batch`` on ``threads`` Python threads, each over a contiguous block of the runs with scratch rows of
-    its own. ``rows``: the per-run arrays in :func:`~wtmrc.sim.kernel.run_batch`'s order (without ``objs``, the
-    table and ``work``). The compiled loop releases the GIL, and the runs share nothing but the read-only table,
-    so each run's numbers are those of a batch of one."""
-    CP, P, WIND, REFS, FAULT, S, U, REC, NREC, STATUS, STOP, INFO, EST, CE, XE, VOLT, REC_EL = rows
-    bounds = np.linspace(0, len(S), threads + 1).astype(int)
+    its own. ``rows``: the per-run arrays, in :func:`~wtmrc.sim.kernel.run_batch`'s order. The compiled loop
+    releases the GIL, and the runs share nothing but the read-only table, so each run's numbers are those of a
+    batch of one."""
+    bounds = np.linspace(0, len(rows[0]), threads + 1).astype(int)
 
     def block(lo, hi):
-        b = [a[lo:hi] for a in rows]
-        run_batch(kind, b[0], np.zeros(1), b[1], cq.arrays, cq.ny, *b[2:7], n_steps, dt, every, *b[7:12],
-                  np.zeros((6, ns)), *b[12:])
+        (CP, P, WIND, REFS, FAULT, S, U, REC, NREC, STATUS, STOP, INFO, EST, CE, XE, VOLT,
+         REC_EL) = (a[lo:hi] for a in rows)
+        run_batch(kind, CP, np.zeros(1), P, cq.arrays, cq.ny, WIND, REFS, FAULT, S, U, n_steps, dt, every,
+                  REC, NREC, STATUS, STOP, INFO, np.zeros((6, ns)), EST, CE, XE, VOLT, REC_EL)
 
     with ThreadPoolExecutor(threads, thread_name_prefix="wtmrc-simulate") as pool:
         for done in [pool.submit(block, lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]:
