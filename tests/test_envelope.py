@@ -10,6 +10,8 @@ from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.design.controller import RuleSchedule, envelope_controller
 from wtmrc.design.envelope import (
     ENVELOPE_RULES,
+    derated_check,
+    derated_rows,
     envelope_designs,
     family_rows,
     input_authority,
@@ -280,26 +282,70 @@ def test_a_gust_below_rated_starts_in_the_strategys_steady_state():
     assert np.all(r.pitch_deg == 0.0) and r.rotor_speed.max() > 1.05 * op.rotor_speed
 
 
-def test_setpoint_references_start_in_the_strategys_steady_state():
+def test_setpoint_references_ask_for_a_share_of_the_available_power_at_rated_speed():
     from wtmrc.study.scenarios import SETPOINT_FRACTIONS, available_power, setpoint_references
 
     refs = setpoint_references(AERO, 8.0)
     op = strategy_operating_point(AERO, 8.0)
-    assert refs.at(0.0) == pytest.approx((PARAMS.omega_r_rated, op.generator_torque))
     t = SETPOINT_FRACTIONS.times[0]
-    assert refs.at(t)[1] == pytest.approx(0.6 * op.generator_torque)
+    for when, share in ((0.0, 1.0), (t, 0.6)):
+        w0, w1 = refs.at(when)
+        assert w0 == pytest.approx(PARAMS.omega_r_rated)
+        # the power of the two references, as in full load: eta_el n_G omega_r,ref T_g,ref
+        assert PARAMS.eta_el * PARAMS.n_G * w0 * w1 == pytest.approx(share * op.electrical_power, rel=1e-12)
     assert available_power(AERO, 8.0) == pytest.approx(op.electrical_power)
+    # above rated it is the share of rated torque
+    assert setpoint_references(AERO, 16.0).at(t) == pytest.approx((PARAMS.omega_r_rated, 0.6 * PARAMS.T_g_rated))
 
 
-def test_setpoint_is_followed_in_full_load_and_its_error_counted_where_the_wind_allows():
+@pytest.mark.parametrize("v", [8.0, 16.0])
+def test_setpoint_is_followed_where_the_wind_allows(v):
     from wtmrc.study.evaluation import setpoint_summary
     from wtmrc.study.scenarios import run
 
-    r = run("setpoint", wind_speed=16.0, controller="mrc-envelope", wind_field="rotor-effective", duration=120.0)
-    [row] = setpoint_summary({("mrc-envelope", 16.0): r}, AERO)
-    assert not row["diverged"] and row["error"] < 0.02 and 0.5 < row["counted"] < 1.0
+    r = run("setpoint", wind_speed=v, controller="mrc-envelope", wind_field="rotor-effective")
+    [row] = setpoint_summary({("mrc-envelope", v): r}, AERO)
+    assert not row["diverged"] and row["error"] < 0.02 and 0.3 < row["counted"] < 1.0
+
+
+def test_setpoint_below_rated_takes_the_full_load_gains_and_the_pitch():
+    from wtmrc.study.scenarios import run
+
+    r = run("setpoint", wind_speed=8.0, controller="mrc-envelope", wind_field="rotor-effective", duration=120.0)
+    low = (r.time > 70.0) & (r.time < 120.0)   # the operator asks for 0.6 of the available power
+    assert r.pitch_deg[low].max() > 2.0 and r.pitch_deg[r.time < 55.0].min() >= 0.0
+    assert np.all(r.rotor_speed[low] < PARAMS.omega_r_rated)
+
+
+def test_the_setpoint_needs_a_controller_over_the_region():
+    from wtmrc.study.scenarios import run
+
     with pytest.raises(ValueError, match=r"controller 'mrc-2dof' runs in full load only .* the setpoint scenario"):
         run("setpoint", wind_speed=8.0, controller="mrc-2dof")
+
+
+# -- the derated operating points --------------------------------------------------------------
+
+
+def test_derated_check_certifies_the_full_load_gains_above_a_wind_speed(env):
+    rows = {r["fraction"]: r for r in derated_rows(env, (0.6, 0.9))}
+    for f, row in rows.items():
+        assert row["gain_rule"] == env.full_load.rules[0] and row["slowest_pole"] < 0.0
+        assert env.partial_load.ts.v0[0] < row["certified_from"] < RATED
+        assert 0.0 < row["pitch_deg_min"] < row["pitch_deg_max"]
+    # a smaller share pitches further and is certified from a lower wind speed
+    assert rows[0.6]["pitch_deg_max"] > rows[0.9]["pitch_deg_max"]
+    assert rows[0.6]["certified_from"] <= rows[0.9]["certified_from"]
+    # from cut-in no one Lyapunov matrix covers the points, and the check says so instead of raising
+    check = derated_check(env, (0.6,))
+    assert not check.certified and check.analysis.status == "infeasible"
+    assert check.pitch.shape == check.slowest_pole.shape == (1, env.partial_load.ts.v0.size)
+
+
+@pytest.mark.parametrize("fractions", [(1.0,), (0.0,), (0.5, 1.2)])
+def test_derated_check_refuses_a_share_outside_0_1(env, fractions):
+    with pytest.raises(ValueError, match=r"fractions must lie in \(0, 1\)"):
+        derated_check(env, fractions)
 
 
 # -- the frozen closed loops along the trajectory -------------------------------------------------

@@ -13,6 +13,7 @@ import wtmrc
 from wtmrc.control import laws
 from wtmrc.control.mrc_controller import MRCPDCController
 from wtmrc.control.pi import PIBaseline
+from wtmrc.design.pdc import law_command
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.sim import kernel as K
 
@@ -100,6 +101,58 @@ def test_a_rule_schedule_sets_the_references_and_stills_unused_integrators(sched
     laws.mrc_derivatives(cp, s, r0, p.omega_r_rated, p.T_g_rated, 0.0, 1.0, 0.0, 1.0, out)
     l = scheduled.n_ref
     assert out[5 + l] == 0.0 and out[4 + l] != 0.0
+
+
+def test_a_power_below_the_rules_moves_the_gains_to_the_first_full_load_rule(scheduled, mrc):
+    p = nrel5mw()
+    cp = scheduled.kernel_parameters.tolist()
+    r0, r1 = (float(r) for r in scheduled.rules[:2])
+    q = laws.mrc_schedule_offset(cp)
+    k, f = laws.mrc_segment(cp, r0)
+    w, T = p.omega_r_rated, p.T_g_rated
+    available = 0.8 * 0.6   # the first rule's references, in rated speed x rated torque
+    band = laws.SETPOINT_BAND
+    # the operator asks for rated power, or exactly what the rule allows: the wind's premise
+    assert laws._derated_premise(cp, q, k, f, r0, w, T) == r0
+    assert laws._derated_premise(cp, q, k, f, r0, w, available * T) == r0
+    # half the band below: half-way to the first full-load rule; a whole band or more: that rule
+    assert laws._derated_premise(cp, q, k, f, r0, w, available * (1 - band / 2) * T) == pytest.approx(
+        0.5 * (r0 + r1))
+    assert laws._derated_premise(cp, q, k, f, r0, w, available * (1 - band) * T) == pytest.approx(r1)
+    assert laws._derated_premise(cp, q, k, f, r0, w, 0.1 * T) == r1
+    # the same premise for the controller's start (mrc_gain_premise); a law without a schedule keeps z
+    assert laws.mrc_gain_premise(cp, r0, w, 0.1 * T) == r1 and laws.mrc_gain_premise(cp, r0, w, T) == r0
+    # at a full-load rule the premise stays where it is
+    k1, f1 = laws.mrc_segment(cp, r1)
+    assert laws._derated_premise(cp, q, k1, f1, r1, w, 0.1 * T) == r1
+    # the torque reference is the operator's power at the rule's speed, not the operator's torque
+    assert laws.mrc_references(cp, r0, w, 0.3 * T) == pytest.approx((0.8 * w, 0.3 / 0.8 * T))
+    assert laws.mrc_references(cp, r1, w, 0.3 * T) == pytest.approx((w, 0.3 * T))
+    assert laws.mrc_gain_premise(mrc.kernel_parameters.tolist(), r0, w, 0.1 * T) == r0
+
+
+def test_the_compiled_derated_law_is_the_python_law(scheduled):
+    rng = np.random.default_rng(4)
+    p = nrel5mw()
+    cp = scheduled.kernel_parameters
+    r0, r1 = (float(r) for r in scheduled.rules[:2])
+    for s in _states(scheduled.n_states, rng, (r0, 0.5 * (r0 + r1), r1)):
+        z = s[-1]
+        for share in (0.47, 0.465, 0.2):
+            w0, w1 = p.omega_r_rated, share * p.T_g_rated
+            _same(laws.mrc_command(cp.tolist(), s, z, w0, w1), K.compiled().mrc_command(cp, np.array(s), z, w0, w1))
+            out_py, out_c = [0.0] * len(s), np.zeros(len(s))
+            laws.mrc_derivatives(cp.tolist(), s, z, w0, w1, 0.0, 1.0, 0.1, 1.0, out_py)
+            K.compiled().mrc_derivatives(cp, np.array(s), z, w0, w1, 0.0, 1.0, 0.1, 1.0, out_c)
+            _same(out_py, out_c)
+    # derated at the partial-load rule, the law is the first full-load rule's (same state, same references)
+    s = next(_states(scheduled.n_states, rng, (r0,)))
+    w0, w1 = p.omega_r_rated, 0.2 * p.T_g_rated
+    o = laws.mrc_law_offset(cp.tolist())
+    wa, wb = laws.mrc_references(cp.tolist(), r0, w0, w1)
+    k1, f1 = laws.mrc_segment(cp.tolist(), r1)
+    assert laws.mrc_command(cp.tolist(), s, r0, w0, w1) == pytest.approx(
+        law_command(cp.tolist(), o, k1, f1, s, 0, wa, wb))
 
 
 def test_the_classes_run_the_laws(mrc):

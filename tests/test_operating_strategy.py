@@ -13,6 +13,7 @@ from wtmrc.plant.operating_strategy import (
     REPORT_OPTIMAL_MODE_CONSTANT,
     REPORT_REGION2_GENERATOR_SPEED,
     OperatingStrategy,
+    derated_operating_points,
     operating_strategy,
     optimal_mode_constant,
     region_boundaries,
@@ -72,6 +73,27 @@ def test_every_point_is_a_steady_state(aero):
             f = model.rhs(*model.equilibrium(op))
             assert np.max(np.abs(f[:1])) * aero.params.J_r < 1e-6 * aero.params.rotor_torque_rated, op
             assert np.max(np.abs(f)) < 1e-9
+
+
+def test_derated_points_deliver_the_share_at_the_strategys_speed_with_the_pitch_off_fine(aero):
+    speeds = (4.0, 8.0, 11.0)
+    model = DriveTrainActuatorModel(aero.params, aero)
+    for f in (0.5, 0.9):
+        for op, ref in zip(derated_operating_points(aero, speeds, f), strategy_operating_points(aero, speeds)):
+            assert op.rotor_speed == ref.rotor_speed and op.generator_torque == pytest.approx(f * ref.generator_torque)
+            assert op.electrical_power == pytest.approx(f * ref.electrical_power)
+            assert op.pitch > ref.pitch + math.radians(1.0) and op.dTr_dpitch < 0.0  # feathering side
+            assert np.max(np.abs(model.rhs(*model.equilibrium(op)))) < 1e-9
+
+
+@pytest.mark.parametrize("fraction, match", [(0.0, r"fraction must lie in \(0, 1\)"),
+                                             (1.0, r"fraction must lie in \(0, 1\)"),
+                                             (math.nan, "fraction must be a finite number")])
+def test_derated_points_refuse_a_share_outside_0_1(aero, fraction, match):
+    with pytest.raises(ValueError, match=match):
+        derated_operating_points(aero, (8.0,), fraction)
+    with pytest.raises(ValueError, match=r"wind_speed must lie in"):
+        derated_operating_points(aero, (8.0, 40.0), 0.5)
 
 
 def test_region2_runs_at_the_tables_optimal_tsr_and_fine_pitch(aero, curve):

@@ -71,6 +71,21 @@ def test_the_pis_nrel_law_is_the_strategys_in_python_and_in_the_kernel(law):
     assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("law", [lambda: registry.pi("pi").law_command, lambda: kernel.compiled().pi_command],
+                         ids=["python", "compiled"])
+def test_the_pis_nrel_law_is_capped_at_the_references_power(law):
+    c = registry.pi("pi").with_partial_load("nrel")
+    f = law()
+    share = 0.3   # a power setpoint of 0.3 p.u.: the torque reference at rated speed
+    for rpm in (700.0, 900.0, 1100.0):
+        w = rpm * RPM
+        s = np.array([w / P.n_G, w, 0.0, 0.0, P.beta_min, 8.0])
+        T = f(c.kernel_parameters, s, 8.0, P.omega_r_rated, share * P.T_g_rated)[1]
+        want = min(float(STRATEGY.generator_torque(P, w)), share * P.T_g_rated * P.omega_g_rated / w)
+        assert T == pytest.approx(want, rel=1e-12), rpm
+    assert T * w == pytest.approx(share * P.T_g_rated * P.omega_g_rated)  # 1100 rpm: the power, not the torque
+
+
 def test_the_fallback_differs_from_the_strategys_law_only_in_region_1_5():
     old, new = registry.pi("pi"), registry.pi("pi").with_partial_load("nrel")
     assert old.partial_load is True and new.partial_load == "nrel" and old.kernel_parameters[3] == 1.0

@@ -54,6 +54,9 @@ MRC_HEAD = 11
 LAW_N, LAW_NB = 0, 1
 #: The slip-speed ratio of the MRC controller's partial-load fallback.
 MRC_SLIP = SLIP_SPEED_RATIO
+#: Share of the available power over which a law with a rule schedule moves its gains' premise from the
+#: wind to the first full-load rule when the operator asks for less power than the rules allow (:func:`mrc_command`).
+SETPOINT_BAND = 0.05
 
 # --------------------------------------------------------------------------------------
 # The gain-scheduled PI baseline's row: a head, then the schedule
@@ -116,17 +119,63 @@ def _scheduled_references(cp, q, k, f, w0, w1):
     """:func:`mrc_references` for the schedule offset ``q`` and the memberships ``(k, f)`` already known."""
     if q < 0:
         return w0, w1
-    return min(_schedule_blend(cp, q, 0, k, f), w0), min(_schedule_blend(cp, q, 1, k, f), w1)
+    omega = min(_schedule_blend(cp, q, 0, k, f), w0)
+    torque = _schedule_blend(cp, q, 1, k, f)
+    if omega > 0.0:
+        return omega, min(torque, w0 * w1 / omega)
+    return omega, min(torque, w1)
+
+
+def _derated_premise(cp, q, k, f, z, w0, w1):
+    """The premise of the law's gains with a rule schedule (offset ``q``, memberships ``(k, f)`` at ``z``).
+
+    ``z`` where the operator's power ``w0 w1`` is at least the rules' references' power at ``z`` (their
+    speed times their torque); where it is less, moved from ``z`` towards the first full-load rule (the
+    first whose torque integrator is on), linearly over :data:`SETPOINT_BAND` of that power and all the
+    way below it. There the pitch holds the rotor speed and the torque follows the operator's power:
+    a setpoint below what the wind allows. At or above the first full-load rule, ``z``.
+    """
+    available = _schedule_blend(cp, q, 0, k, f) * _schedule_blend(cp, q, 1, k, f)
+    asked = w0 * w1
+    if asked >= available:
+        return z
+    d = (available - asked) / (SETPOINT_BAND * available)
+    if d > 1.0:
+        d = 1.0
+    n = int(cp[q])
+    c = q + 1 + 3 * n
+    o = mrc_law_offset(cp) + FLAT_HEADER
+    z_full = z
+    for i in range(n):
+        if cp[c + i] != 0.0:
+            z_full = cp[o + i]
+            break
+    if z_full <= z:
+        return z
+    return z + d * (z_full - z)
 
 
 def mrc_references(cp, z, w0, w1):
     """The references the law follows: the operator's ``(w0, w1)``, or with a rule schedule the rules'
-    references blended at the premise ``z``, each capped by the operator's."""
+    references blended at the premise ``z``, the speed capped by the operator's speed and the torque by
+    the operator's power ``w0 w1`` at that speed (above rated, where the rules' speed is rated, the
+    operator's torque)."""
     q = mrc_schedule_offset(cp)
     if q < 0:
         return w0, w1
     k, f = mrc_segment(cp, z)
     return _scheduled_references(cp, q, k, f, w0, w1)
+
+
+def mrc_gain_premise(cp, z, w0, w1):
+    """The premise at which the law takes its gains for the operator's references ``(w0, w1)``: ``z``, or
+    with a rule schedule where the operator asks for less power than the rules allow, the premise moved
+    towards the first full-load rule (:func:`mrc_command`)."""
+    q = mrc_schedule_offset(cp)
+    if q < 0:
+        return z
+    k, f = mrc_segment(cp, z)
+    return _derated_premise(cp, q, k, f, z, w0, w1)
 
 
 def _partial_load_limit(cp, beta, omega_g, w0, w1):
@@ -155,8 +204,13 @@ def mrc_torque_reference(cp, omega_g, w0, w1):
 def mrc_command(cp, s, z, w0, w1):
     """``(beta_cmd, T_g_d)`` for the state vector ``s = [x_plant (4), x_r, x_I, z]`` (``x_bar = s[:-1]``)."""
     o = mrc_law_offset(cp)
+    q = mrc_schedule_offset(cp)
     k, f = mrc_segment(cp, z)
-    w0, w1 = _scheduled_references(cp, mrc_schedule_offset(cp), k, f, w0, w1)
+    if q >= 0:
+        zl = _derated_premise(cp, q, k, f, z, w0, w1)
+        w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
+        if zl != z:
+            k, f = mrc_segment(cp, zl)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     beta, T_d = law_command(cp, o, k, f, s, 0, w0, w1)
     lim = _partial_load_limit(cp, beta, s[1], w0, w1)
@@ -185,7 +239,11 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     k, f = 0, 0.0
     if q >= 0 or cp[MRC_ANTI_WINDUP] != 0.0:
         k, f = mrc_segment(cp, z)
-    w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
+    if q >= 0:
+        zl = _derated_premise(cp, q, k, f, z, w0, w1)
+        w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
+        if zl != z:
+            k, f = mrc_segment(cp, zl)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     l = int(cp[MRC_L])
     oa = MRC_HEAD
@@ -265,6 +323,8 @@ def pi_command(cp, s, z, w0, w1):
         if cp[PI_PARTIAL_LOAD] == PI_LAW_NREL:
             below = torque_law(omega_g, cp[PI_LAW], cp[PI_LAW + 1], cp[PI_LAW + 2], cp[PI_LAW + 3], cp[PI_LAW + 4],
                                cp[PI_LAW + 5], cp[PI_LAW + 6])
+            if omega_g > 0.0:
+                T_d = w1 * w_ref / omega_g  # the strategy's law capped at the references' power, not their torque
         else:
             below = partial_load_torque(omega_g, w_ref, w1, cp[PI_C2], cp[PI_SLIP])
         if below < T_d:
@@ -293,6 +353,6 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 #: The laws the kernel compiles (in this order; each may call the ones before it).
 LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "mrc_segment", "_schedule_blend",
-                 "_scheduled_references", "mrc_references",
+                 "_scheduled_references", "_derated_premise", "mrc_references", "mrc_gain_premise",
                  "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                  "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives")

@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 from wtmrc._validation import check_finite, check_increasing
-from wtmrc.control.laws import KIND_MRC, mrc_command, mrc_derivatives, mrc_output, mrc_references, mrc_torque_reference
+from wtmrc.control.laws import (KIND_MRC, mrc_command, mrc_derivatives, mrc_gain_premise, mrc_output, mrc_references,
+                                mrc_torque_reference)
 from wtmrc.control.partial_load import DERATING_BAND
 from wtmrc.control.protocol import FlatLawController
 from wtmrc.design.mrc import ReferenceModel
@@ -231,15 +232,16 @@ class MRCPDCController(FlatLawController):
         u0 = np.asarray(_as_float_list("u0", u0, 2))
         w0 = _as_float_list("refs0", refs0, 2)
         z0 = check_finite("z0", z0)
+        z_gain = mrc_gain_premise(self._cp, z0, w0[0], w0[1])
         w0 = mrc_references(self._cp, z0, w0[0], w0[1])
         w0 = np.array([w0[0], mrc_torque_reference(self._cp, x0[1], w0[0], w0[1])])
         ref = self.reference
         xr0 = -np.linalg.solve(ref.A_r, ref.E_r @ w0)
         n, l = self.N_PLANT, self.n_ref
         law = self.law
-        h = law.weights(z0)
+        h = law.weights(z_gain)
         Kb = law.gain(h)
-        xb_off, u_off = law.offsets(z0)
+        xb_off, u_off = law.offsets(z_gain)
         KbI = Kb[:, n + l:]
         u_off = u_off + np.tensordot(h, law.K_w, axes=1) @ (w0 - law.w0)
         # u0 = u_off - Kb (x_bar - x_bar_off), solved for the integrator part of x_bar

@@ -353,9 +353,13 @@ def envelope_controller(designs, *, name: str = "mrc-envelope") -> MRCController
     (:class:`~wtmrc.design.RuleSchedule`): below rated the strategy's steady state, its rotor speed
     as the speed reference and its torque as the torque reference; above rated the paper's rated
     references. The law follows the rules' references blended at the premise, capped by the
-    operator's (rated unless a scenario lowers them), with the model-matching feedforward and
-    anti-windup of ``mrc-2dof`` and no derating: below rated the torque moves the rotor speed, the
-    pitch rests at fine and the torque integrator stands still.
+    operator's (rated unless a scenario lowers them; the torque by the operator's power at the rules'
+    speed, :func:`wtmrc.control.laws.mrc_references`), with the model-matching feedforward and
+    anti-windup of ``mrc-2dof`` and no static derating: below rated the torque moves the rotor speed,
+    the pitch rests at fine and the torque integrator stands still. Where the operator asks for less
+    power than the rules allow, the gains are taken at a premise moved to the first full-load rule
+    (pitch on the speed, torque on the power; :func:`wtmrc.design.envelope.derated_check` says where
+    that is certified).
 
     ``designs`` is a :class:`wtmrc.design.envelope.EnvelopeDesigns` (the partial-load design, the
     full-load rotor-speed and torque designs and their ``K_MT``). ``verified`` says that each family

@@ -22,10 +22,17 @@ Each family is certified by its own Lyapunov matrix over its own rules
 their tracking errors live in different state spaces (one integrator below rated, two above).
 That is the weakest statement that holds, and :func:`family_rows` says it for each family.
 :func:`wtmrc.design.envelope_controller` puts both families into one law (``mrc-envelope``).
+
+Where the operator asks for less power than the wind allows below rated, the law takes the gains
+of the first full-load rule (pitch on the rotor speed, torque on the power; the premise shift of
+:mod:`wtmrc.control.laws`). :func:`derated_check` certifies those gains at the operating points
+of such setpoints (:func:`wtmrc.plant.derated_operating_points`): one Lyapunov matrix for all of
+them, the analysis LMI with the gains fixed; the passage into and out of that mode is not covered.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 
@@ -34,15 +41,24 @@ import numpy as np
 from wtmrc._validation import check_int_in_range
 from wtmrc.design.assembly import formulation_designs
 from wtmrc.design.designs import INPUT_BALL, CombinedDesign, Design, design
+from wtmrc.design.mrc import augment
+from wtmrc.design.region import DRegion
 from wtmrc.design.specs import DesignSpec, design_specs
+from wtmrc.design.verification import AnalysisResult, analyse
 from wtmrc.exceptions import SynthesisError
-from wtmrc.plant.operating_strategy import OperatingStrategy, operating_strategy, region_boundaries
+from wtmrc.plant.operating_strategy import (OperatingStrategy, derated_operating_points, operating_strategy,
+                                            region_boundaries)
 from wtmrc.plant.region_ts import MIN_REGION_RULES, region_rules
+from wtmrc.plant.ts import TSModel
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 
 __all__ = [
+    "DERATED_FRACTIONS",
+    "DeratedCheck",
     "ENVELOPE_RULES",
     "EnvelopeDesigns",
+    "derated_check",
+    "derated_rows",
     "envelope_designs",
     "family_rows",
     "input_authority",
@@ -56,6 +72,9 @@ __all__ = [
 #: Rules of the whole-region TS model the partial-load family takes its rules from (the TS
 #: chapter's choice for the whole region: 24 rules, 11 of them from cut-in to rated wind).
 ENVELOPE_RULES = 24
+#: Shares of the available power at which :func:`derated_check` linearises the derated operating points:
+#: from the book's lower setpoint (0.6) down to half and up to 0.9 (near 1 the pitch rests at fine again).
+DERATED_FRACTIONS = (0.5, 0.6, 0.7, 0.8, 0.9)
 
 
 def input_authority(ts, input_name: str, state_name: str = "omega_r") -> np.ndarray:
@@ -230,4 +249,110 @@ def family_rows(designs: EnvelopeDesigns) -> list[dict]:
             "inputs": ", ".join(inputs), "outputs": ", ".join(outputs), "gamma": float(gamma),
             "certified": bool(certified), "slowest_pole": slowest,
         })
+    return rows
+
+
+@dataclass(frozen=True, eq=False)
+class DeratedCheck:
+    """The full-load gains the law runs at a setpoint below what the wind allows, checked there.
+
+    Attributes
+    ----------
+    fractions : tuple of float
+        Shares of the available power.
+    wind_speeds : ndarray
+        The wind speeds (m/s) at which each share is linearised.
+    pitch : ndarray
+        ``(fractions, wind_speeds)`` steady pitch of the derated points, rad.
+    gain_rule : float
+        The premise (m/s) whose gains the law takes there: the first full-load rule.
+    analysis : AnalysisResult
+        One ``X_c`` for the closed loops ``A_i - B_i K`` of every derated point ``i`` with those
+        gains, in the full-load family's D-region (decay and cone). With one gain for all points it
+        holds for any time-varying blend of them.
+    slowest_pole : ndarray
+        ``(fractions, wind_speeds)`` largest real part of each point's closed-loop eigenvalues, 1/s.
+    """
+
+    fractions: tuple
+    wind_speeds: np.ndarray
+    pitch: np.ndarray
+    gain_rule: float
+    analysis: AnalysisResult
+    slowest_pole: np.ndarray
+
+    @property
+    def certified(self) -> bool:
+        return bool(self.analysis.feasible)
+
+
+def derated_check(designs: EnvelopeDesigns, fractions=DERATED_FRACTIONS, wind_speeds=None,
+                  **settings) -> DeratedCheck:
+    """Check the first full-load rule's ``K_MT`` at derated operating points below rated wind.
+
+    The points are :func:`wtmrc.plant.derated_operating_points` of each share in ``fractions`` at
+    ``wind_speeds`` (default the partial-load family's rules): the strategy's rotor speed, the share of
+    its torque, the pitch off fine. They are linearised with the torque design's plant (3-DOF drive
+    train and actuator), augmented with the combined reference model, and checked with
+    :func:`wtmrc.design.analyse` (one Lyapunov matrix, the full-load family's D-region). ``settings``
+    go to :func:`~wtmrc.design.analyse` (``solver``, ``budget``). An infeasible analysis is reported in
+    the result, not raised.
+
+    Raises
+    ------
+    ValueError
+        If a share is not in (0, 1), or a wind speed lies outside the operating strategy's range.
+    """
+    shares = tuple(float(f) for f in fractions)
+    for f in shares:
+        if not 0.0 < f < 1.0:
+            raise ValueError(f"fractions must lie in (0, 1) (shares of the power the wind allows), got {f!r}")
+    full, torque = designs.full_load, designs.torque
+    model = torque.ts.model
+    winds = np.asarray(designs.partial_load.ts.v0 if wind_speeds is None else wind_speeds, dtype=float)
+    families = [TSModel.from_operating_points(model, derated_operating_points(model.aero, winds, f)) for f in shares]
+    plant = {"A": np.concatenate([t.A for t in families]), "B": np.concatenate([t.B for t in families]),
+             "C": np.concatenate([t.C for t in families]), "rules": np.concatenate([t.rules for t in families]),
+             "state_names": torque.ts.state_names, "input_names": torque.ts.input_names,
+             "output_names": torque.ts.output_names}
+    aug = augment(plant, full.aug.reference, integrator_names=full.aug.state_names[-2:])
+    K = np.repeat(full.K[:1], aug.n_rules, axis=0)
+    analysis = analyse(aug, K, full.region, families=("alpha_min", "cone"), relaxation="pairs",
+                       active_pairs=[(i, i) for i in range(aug.n_rules)], scaling=full.scaling, **settings)
+    poles = [np.max(np.linalg.eigvals(aug.A_bar[i] - aug.B_bar[i] @ K[i]).real) for i in range(aug.n_rules)]
+    pitch = np.array([[op.pitch for op in t.operating_points] for t in families])
+    return DeratedCheck(fractions=shares, wind_speeds=winds, pitch=pitch, gain_rule=float(full.rules[0]),
+                        analysis=analysis, slowest_pole=np.reshape(poles, pitch.shape))
+
+
+def derated_rows(designs: EnvelopeDesigns, fractions=DERATED_FRACTIONS, **settings) -> list[dict]:
+    """One row per share of the available power: where :func:`derated_check` certifies it.
+
+    For each share, the points at the partial-load family's rules from a lowest one up to rated wind
+    are checked together; ``certified_from`` is the lowest rule (m/s) from which one Lyapunov matrix
+    certifies them (found by bisection over the rules; NaN if not even the rule at rated wind alone),
+    ``slowest_pole`` the largest real part over every rule's frozen closed loop (1/s), ``pitch_deg``
+    the pitch range of the points (deg), ``gain_rule`` the premise of the gains (m/s).
+    """
+    winds = np.asarray(designs.partial_load.ts.v0, dtype=float)
+    rows = []
+    for f in fractions:
+        every = derated_check(designs, (f,), **settings)
+        if every.certified:
+            first = 0
+        else:
+            lo, hi = 0, winds.size  # points from winds[hi] up are certified, from winds[lo] not
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if derated_check(designs, (f,), winds[mid:], **settings).certified:
+                    hi = mid
+                else:
+                    lo = mid
+            first = hi
+            if first == winds.size - 1 and not derated_check(designs, (f,), winds[-1:], **settings).certified:
+                first = winds.size
+        rows.append({"fraction": float(f), "certified_from": float(winds[first]) if first < winds.size else math.nan,
+                     "v_to": float(winds[-1]), "slowest_pole": float(every.slowest_pole.max()),
+                     "pitch_deg_min": float(np.degrees(every.pitch.min())),
+                     "pitch_deg_max": float(np.degrees(every.pitch.max())), "gain_rule": every.gain_rule})
     return rows

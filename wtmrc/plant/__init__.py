@@ -21,7 +21,7 @@ _EXPORTS = {
         "SLIP_SPEED_RATIO", "REPORT_CUT_IN_GENERATOR_SPEED", "REPORT_REGION2_GENERATOR_SPEED",
         "REPORT_OPTIMAL_MODE_CONSTANT", "REGIONS", "optimal_mode_constant", "torque_law", "OperatingStrategy",
         "operating_strategy", "strategy_range", "region_boundaries", "strategy_operating_point",
-        "strategy_operating_points", "strategy_curve",
+        "strategy_operating_points", "derated_operating_points", "strategy_curve",
     ),
     "ts": ("DEFAULT_RULES", "PREMISES", "TSModel", "approximation_error", "approximation_error_peaks",
            "perturbed_approximation_error"),

@@ -42,6 +42,7 @@ from wtmrc.plant.turbine import (
     PowerCurve,
     TurbineParameters,
     fine_pitch_peak,
+    operating_point,
     rated_wind_speed,
     steady_state,
 )
@@ -60,6 +61,7 @@ __all__ = [
     "region_boundaries",
     "strategy_operating_point",
     "strategy_operating_points",
+    "derated_operating_points",
     "strategy_curve",
 ]
 
@@ -361,6 +363,26 @@ def strategy_operating_points(aero: Aerodynamics, wind_speeds,
         check_in_range("wind_speed", v, lo, hi,
                        unit="m/s (cut-in to cut-out, where the rotor-performance table holds the steady state)")
     return [_solve(aero, strategy, float(v)) for v in speeds]
+
+
+def derated_operating_points(aero: Aerodynamics, wind_speeds, fraction: float,
+                             strategy: OperatingStrategy | None = None) -> list[OperatingPoint]:
+    """Steady states that deliver ``fraction`` of the strategy's power at its rotor speed: pitch off fine.
+
+    At each wind speed the rotor turns at the strategy's speed :func:`strategy_operating_point`,
+    the generator torque is ``fraction`` of the strategy's, and the pitch balances the two on the
+    feathering side (:func:`wtmrc.plant.turbine.operating_point`). These are the operating points of a
+    power setpoint below what the wind allows.
+
+    Raises
+    ------
+    ValueError
+        If ``fraction`` is not in (0, 1), or a wind speed lies outside :func:`strategy_range`
+        (all checked before any point is solved), or the table cannot hold a point.
+    """
+    f = check_in_range("fraction", fraction, 0.0, 1.0, low_open=True, high_open=True, unit="(share of the power the wind allows)")
+    points = strategy_operating_points(aero, wind_speeds, strategy)
+    return [operating_point(aero, op.wind_speed, op.rotor_speed, f * op.generator_torque) for op in points]
 
 
 def strategy_curve(aero: Aerodynamics, wind_speeds=None, strategy: OperatingStrategy | None = None) -> PowerCurve:

@@ -21,7 +21,7 @@ _EXPORTS = {
         "speed_increase_controllers_table", "speed_increase_quantities_table", "SPEED_INCREASE_QUANTITIES",
         "drive_train_mode_table", "results_turbulent_table", "results_gust_table", "results_simultaneous_table", "results_frt_table", "torsion_damping_table",
         "openfast_regulation_table", "openfast_del_table", "openfast_difference_table", "torque_following_table", "pitch_band_table",
-        "openfast_seed_table", "openfast_wind_table", "production_table", "table_edge_table", "envelope_family_table", "frozen_poles_table", "ramp_table", "region_gust_table", "setpoint_table", "drive_train_table",
+        "openfast_seed_table", "openfast_wind_table", "production_table", "table_edge_table", "envelope_family_table", "derated_table", "frozen_poles_table", "ramp_table", "region_gust_table", "setpoint_table", "drive_train_table",
         "openfast_gust_table", "openfast_frt_table", "overspeed_table", "overspeed_summary_table", "openfast_frt_drive_train_table",
     ),
     "rosco_comparison": (

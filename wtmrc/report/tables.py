@@ -1068,6 +1068,18 @@ def envelope_family_table(rows: Sequence[Mapping]):
                                "pair's eigenvalues in its D-region; no certificate covers the passage between them")
 
 
+def derated_table(rows: Sequence[Mapping]):
+    """Where the first full-load rule's gains are certified at derated points (:func:`~wtmrc.design.envelope.derated_rows`)."""
+    return markdown_table(rows, {"fraction": "share of the available power", "certified_from": "certified from (m/s)",
+                                 "v_to": "to (m/s)", "pitch_deg_min": "pitch min (deg)", "pitch_deg_max": "pitch max (deg)",
+                                 "slowest_pole": "slowest frozen pole (1/s)"},
+                          {"fraction": ".2f", "certified_from": ".2f", "v_to": ".2f", "pitch_deg_min": ".2f",
+                           "pitch_deg_max": ".2f", "slowest_pole": ".3f"},
+                          note="certified: one Lyapunov matrix for the closed loops of the derated points at that share, "
+                               "from the wind speed given up to rated, in the full-load family's D-region; slowest frozen "
+                               "pole: over every partial-load rule from cut-in")
+
+
 def frozen_poles_table(rows: Sequence[Mapping]):
     """The frozen closed loops of the whole-region law at chosen wind speeds (:func:`wtmrc.report.whole_region.frozen_rows`)."""
     return markdown_table(rows, {"wind_speed": "v (m/s)", "slowest": "slowest mode without x_I_T (1/s)",

@@ -195,9 +195,8 @@ SETPOINT_SETTLE = 10.0
 def setpoint_summary(runs: dict, aero, *, settle: float = SETPOINT_SETTLE) -> list[dict]:
     """One row per run of :func:`wtmrc.study.setpoint`: how closely the power follows the setpoint.
 
-    ``runs`` is ``{(controller, wind_speed): SimulationResult}``. The setpoint is the power the torque
-    reference asks for at the strategy's speed of the mean wind speed (:func:`wtmrc.study.setpoint_references`),
-    ``P_ref = eta_el omega_g* T_g,ref``. Counted are the samples
+    ``runs`` is ``{(controller, wind_speed): SimulationResult}``. The setpoint is the power of the two
+    references (:func:`wtmrc.study.setpoint_references`), ``P_ref = eta_el n_G omega_r,ref T_g,ref``. Counted are the samples
     ``settle`` s or more after the start and after each step where the wind allows ``P_ref``: the
     operating strategy's power at the rotor's wind (:func:`wtmrc.plant.strategy_curve`) at least ``P_ref``.
     Keys: ``controller``, ``wind_speed``, ``error`` (mean ``|P - P_ref|`` over them, p.u. of rated power),
@@ -210,7 +209,7 @@ def setpoint_summary(runs: dict, aero, *, settle: float = SETPOINT_SETTLE) -> li
     rows = []
     for (name, v), r in runs.items():
         t = r.time
-        p_ref = p.eta_el * p.n_G * float(np.interp(v, curve.wind_speed, curve.rotor_speed)) * r.generator_torque_ref
+        p_ref = p.eta_el * p.n_G * r.rotor_speed_ref * r.generator_torque_ref
         steps = np.flatnonzero(np.diff(r.generator_torque_ref) != 0.0) + 1
         fresh = t < t[0] + settle
         for k in steps:

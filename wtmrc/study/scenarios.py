@@ -567,12 +567,14 @@ def available_power(aero, wind_speed: float) -> float:
 def setpoint_references(aero, wind_speed: float, fractions: Steps = SETPOINT_FRACTIONS) -> References:
     """Rated rotor speed and a power setpoint of ``fractions`` x the power the wind allows at ``wind_speed``.
 
-    The setpoint is given as the torque reference ``fractions x T_g*``, ``T_g*`` the operating strategy's
-    torque at ``wind_speed``: at the strategy's speed there it asks for ``fractions x`` its power
-    (:func:`available_power`), and 1.0 starts the run in the strategy's steady state.
+    The setpoint is the power of the two references, ``P_ref = eta_el n_G omega_r,ref T_g,ref``, as in
+    full load: rated rotor speed and the torque reference ``fractions x P* / (eta_el omega_g,rated)``,
+    ``P*`` the power the wind allows at ``wind_speed`` (:func:`available_power`). Above rated that is
+    ``fractions x`` rated torque; below rated it is less than the strategy's torque there, because the
+    strategy's speed is below rated.
     """
     p = aero.params
-    share = strategy_operating_point(aero, wind_speed).generator_torque / p.T_g_rated
+    share = available_power(aero, wind_speed) / (p.eta_el * p.omega_g_rated * p.T_g_rated)
     torque = Steps(fractions.initial * share, fractions.times, tuple(f * share for f in fractions.values))
     return References.per_unit(p, 1.0, torque)
 
