@@ -178,6 +178,17 @@ def mrc_gain_premise(cp, z, w0, w1):
     return _derated_premise(cp, q, k, f, z, w0, w1)
 
 
+def _scheduled_point(cp, q, k, f, z, w0, w1):
+    """``(k, f, w0, w1)`` of a law with a rule schedule (offset ``q``, memberships ``(k, f)`` at ``z``): the
+    memberships at the gains' premise (:func:`_derated_premise`) and the references at ``z``
+    (:func:`mrc_references`)."""
+    zl = _derated_premise(cp, q, k, f, z, w0, w1)
+    w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
+    if zl != z:
+        k, f = mrc_segment(cp, zl)
+    return k, f, w0, w1
+
+
 def _partial_load_limit(cp, beta, omega_g, w0, w1):
     """The region-2 / 2.5 torque if the partial-load fallback is active, else ``inf``.
 
@@ -207,10 +218,7 @@ def mrc_command(cp, s, z, w0, w1):
     q = mrc_schedule_offset(cp)
     k, f = mrc_segment(cp, z)
     if q >= 0:
-        zl = _derated_premise(cp, q, k, f, z, w0, w1)
-        w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
-        if zl != z:
-            k, f = mrc_segment(cp, zl)
+        k, f, w0, w1 = _scheduled_point(cp, q, k, f, z, w0, w1)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     beta, T_d = law_command(cp, o, k, f, s, 0, w0, w1)
     lim = _partial_load_limit(cp, beta, s[1], w0, w1)
@@ -240,10 +248,7 @@ def mrc_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
     if q >= 0 or cp[MRC_ANTI_WINDUP] != 0.0:
         k, f = mrc_segment(cp, z)
     if q >= 0:
-        zl = _derated_premise(cp, q, k, f, z, w0, w1)
-        w0, w1 = _scheduled_references(cp, q, k, f, w0, w1)
-        if zl != z:
-            k, f = mrc_segment(cp, zl)
+        k, f, w0, w1 = _scheduled_point(cp, q, k, f, z, w0, w1)
     w1 = mrc_torque_reference(cp, s[1], w0, w1)
     l = int(cp[MRC_L])
     oa = MRC_HEAD
@@ -353,6 +358,6 @@ def pi_derivatives(cp, s, z, w0, w1, uc0, uc1, ua0, ua1, out):
 
 #: The laws the kernel compiles (in this order; each may call the ones before it).
 LAW_FUNCTIONS = ("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "mrc_segment", "_schedule_blend",
-                 "_scheduled_references", "_derated_premise", "mrc_references", "mrc_gain_premise",
+                 "_scheduled_references", "_derated_premise", "mrc_references", "mrc_gain_premise", "_scheduled_point",
                  "_partial_load_limit", "mrc_torque_reference", "mrc_command", "mrc_output",
                  "mrc_derivatives", "pi_gains", "pi_command", "pi_derivatives")

@@ -348,9 +348,7 @@ def derated_rows(designs: EnvelopeDesigns, fractions=DERATED_FRACTIONS, **settin
                     hi = mid
                 else:
                     lo = mid
-            first = hi
-            if first == winds.size - 1 and not derated_check(designs, (f,), winds[-1:], **settings).certified:
-                first = winds.size
+            first = hi  # winds.size if no tested set of rules was certified
         rows.append({"fraction": float(f), "certified_from": float(winds[first]) if first < winds.size else math.nan,
                      "v_to": float(winds[-1]), "slowest_pole": float(every.slowest_pole.max()),
                      "pitch_deg_min": float(np.degrees(every.pitch.min())),
