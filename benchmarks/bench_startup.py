@@ -10,8 +10,10 @@ the median and the best (:func:`_timing.timed`) and the target beside it:
   controller's design are in their caches (``NUMBA_CACHE_DIR``, ``WTMRC_CACHE_DIR``, both
   temporary directories of this benchmark, filled by one untimed call first);
 * the same, cold: both caches empty (new temporary directories for every call), so the
-  kernel's library is built (:mod:`wtmrc.sim.aot`, in a process of its own beside the design)
-  and the controller is designed;
+  kernel's library is built (:mod:`wtmrc.sim.aot`, in a process of its own beside the design),
+  the controller is designed and the run, shorter than the build, runs as Python meanwhile
+  (:data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`); the build the call leaves running
+  is waited for before the next call (untimed), so that it does not load the other rows;
 * ``wtmrc montecarlo --seeds 20 --no-progress --csv F``: 160 runs of 100 s (20 seeds x 4 wind
   speeds x 2 controllers) with warm caches;
 * one 100 s run inside a process that has already run one (``wtmrc.study.scenarios.run("turbulent")``, the run
@@ -28,9 +30,11 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from _timing import timed
@@ -70,6 +74,17 @@ def _seconds(t: float) -> str:
     return f"{t:7.3f}s" if t < 1.0 else f"{t:7.2f}s"
 
 
+def _wait_for_builds(numba_cache: Path, timeout: float = 300.0) -> None:
+    """Wait until no library in ``numba_cache`` is being built (:func:`wtmrc.sim.aot.building`)."""
+    from wtmrc.sim import aot
+
+    deadline = time.monotonic() + timeout
+    while any(aot.building(f) for f in numba_cache.glob(f"{aot.MODULE_NAME}-*")):
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the kernel's library in {numba_cache} was still building after {timeout:g} s")
+        time.sleep(0.2)
+
+
 def _run(args, env) -> None:
     subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -92,19 +107,24 @@ def main(argv=None) -> None:
         campaign = [*wtmrc, "montecarlo", "--seeds", "20", "--no-progress", "--csv", str(tmp / "mc.csv")]
         _run(simulate, warm)  # fill the caches
         _run([*wtmrc, "montecarlo", "--seeds", "1", "--wind", "14", "--no-progress", "--csv", str(tmp / "w.csv")], warm)
+        _wait_for_builds(tmp / "numba")  # a short first simulate leaves the library building in the background
 
         def cold():
+            """One cold call, timed alone; then (untimed) the library's build it left running in the background,
+            so that it does not load the next rows."""
             folder = Path(tempfile.mkdtemp(prefix="cold-", dir=tmp))
-            try:
-                _run(simulate, {**base, "NUMBA_CACHE_DIR": str(folder / "numba"),
-                                "WTMRC_CACHE_DIR": str(folder / "design")})
-            finally:
-                shutil.rmtree(folder, ignore_errors=True)
+            start = time.perf_counter()
+            _run(simulate, {**base, "NUMBA_CACHE_DIR": str(folder / "numba"), "WTMRC_CACHE_DIR": str(folder / "design")})
+            seconds = time.perf_counter() - start
+            _wait_for_builds(folder / "numba")
+            shutil.rmtree(folder, ignore_errors=True)
+            return seconds
 
+        colds = [cold() for _ in range(args.repeat)]
         rows = {
             "wtmrc --help": timed(lambda: _run([*wtmrc, "--help"], warm), args.repeat),
             "simulate turbulent, warm": timed(lambda: _run(simulate, warm), args.repeat),
-            "simulate turbulent, cold": timed(cold, args.repeat),
+            "simulate turbulent, cold": (statistics.median(colds), min(colds), None),
             "montecarlo --seeds 20 (160 runs)": timed(lambda: _run(campaign, warm), args.repeat),
         }
         code = IN_PROCESS.format(bench=str(Path(__file__).resolve().parent), repeat=args.repeat)

@@ -152,3 +152,35 @@ def test_a_failed_build_is_said_kept_and_not_tried_again(tmp_path, caplog):
 
 def test_start_build_does_nothing_where_the_library_is(library):
     assert K.start_library_build() is False
+
+
+def test_building_is_true_while_the_lock_is_held_or_the_started_process_runs(tmp_path):
+    import fcntl
+
+    assert not aot.building(tmp_path)
+    with open(tmp_path / "lock", "a+b") as fh:  # another open file's lock: a build under way
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        assert aot.building(tmp_path)
+        (tmp_path / aot.FAILED).write_text("no compiler here\n")
+        assert not aot.building(tmp_path)  # a failed build is over
+        (tmp_path / aot.FAILED).unlink()
+        library = aot._library_file(tmp_path)
+        library.write_bytes(b"")
+        assert not aot.building(tmp_path)  # the library is there
+        library.unlink()
+    assert not aot.building(tmp_path)
+    # the process start_build started, before it takes the lock: its PID in BUILDER
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        (tmp_path / aot.BUILDER).write_text(f"{child.pid}\n")
+        assert aot.building(tmp_path)
+    finally:
+        child.kill()
+        child.wait()
+    assert not aot.building(tmp_path)
+    (tmp_path / aot.BUILDER).write_text("not a pid\n")
+    assert not aot.building(tmp_path)
+
+
+def test_library_pending_is_false_once_the_library_is_there(library):
+    assert not K.library_pending()

@@ -24,6 +24,15 @@ def test_a_compile_is_announced_once_and_only_inside_the_block(capsys):
     assert logger.handlers == [] and logger.level == logging.NOTSET  # the block restores the logger
 
 
+def test_each_kernel_message_is_said_once(capsys):
+    logger = logging.getLogger(KERNEL_LOGGER)
+    with announce_cold_start("wtmrc test", build_kernel=False):
+        for _ in range(2):
+            logger.info("compiling %s", "a")
+            logger.info("running %d steps as Python", 10)
+    assert capsys.readouterr().err.splitlines() == ["wtmrc test: compiling a", "wtmrc test: running 10 steps as Python"]
+
+
 def test_nothing_compiled_nothing_said(capsys):
     with announce_cold_start("wtmrc test", build_kernel=False):
         pass

@@ -522,6 +522,38 @@ def test_python_threads_integrate_at_once_with_the_same_results(gains):
         _assert_same(a, b, tol=0.0)
 
 
+def test_a_short_batch_runs_as_python_while_the_library_is_built(gains, monkeypatch, caplog):
+    # a first wtmrc simulate after an install: the library builds in another process, and a short run does not
+    # wait for it: it runs as Python, with the compiled run's numbers bit for bit (ideal and estimated measurements)
+    import logging
+
+    from wtmrc.control.pi import PIBaseline
+    from wtmrc.sim import kernel as K
+    from wtmrc.sim.simulator import simulate_batch
+    from wtmrc.study.measured_runs import with_measurements
+
+    if not K.HAVE_NUMBA:
+        pytest.skip("without numba every run is Python")
+    runs = [(MRCPDCController(gains, partial_load=True, anti_windup=True), _turbulence(13.0, 4)),
+            (PIBaseline.tuned(P), _turbulence(17.0, 5)),
+            (with_measurements(MRCPDCController(gains), "estimated", seed=3), _turbulence(15.0, 6))]
+    compiled = [simulate_batch([run])[0] for run in runs]
+    calls = []
+    python_loop = K.PY.run_batch
+    monkeypatch.setattr(K.PY, "run_batch", lambda *a: calls.append(a[0]) or python_loop(*a))
+    monkeypatch.setattr(K, "library_pending", lambda: True)
+    with caplog.at_level(logging.INFO, logger=K.LOGGER):
+        meanwhile = [simulate_batch([run])[0] for run in runs]
+    assert calls == [K.KIND_PYTHON] * 3
+    assert caplog.text.count("still being built in another process: these 2000 steps run as Python") == 3
+    for a, b in zip(compiled, meanwhile):
+        _assert_same(a, b, tol=0.0)
+    # a batch longer than the bound waits for the library (here: runs compiled)
+    monkeypatch.setattr(K, "PYTHON_WHILE_BUILDING_STEPS", 1999)
+    _assert_same(simulate_batch([runs[0]])[0], compiled[0], tol=0.0)
+    assert calls == [K.KIND_PYTHON] * 3
+
+
 # ------------------------------------------------------------------ partial-load derating
 @pytest.fixture(scope="module")
 def two_dof_gains():

@@ -35,6 +35,18 @@ __all__ = ["check_output_paths", "check_output_dir", "check_input_file", "atomic
            "write_text", "write_columns", "describe_os_error"]
 
 
+def process_runs(pid: int) -> bool:
+    """Whether a process ``pid`` exists (one of another user counts as running): for the files a process
+    leaves behind it (scratch folders, a build's marker), whether their owner is still there."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def describe_os_error(exc: OSError) -> str:
     """The short reason of an :class:`OSError` (``strerror`` when there is one)."""
     return exc.strerror or str(exc) or type(exc).__name__

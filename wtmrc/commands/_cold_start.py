@@ -6,7 +6,9 @@ kernel into a library (:mod:`wtmrc.sim.aot`; kept afterwards, its compile logged
 designs its controller (:mod:`wtmrc.design`); both take seconds, and
 :func:`announce_cold_start` says so while they happen (the modules' loggers, shown on
 stderr within the block). The library's build starts at once, in a process of its own,
-so that it runs beside the design on a second core. A warm start prints nothing.
+so that it runs beside the design on a second core; a short simulation that comes before
+the build is done runs as Python meanwhile (:data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`,
+said on the same logger), and the build goes on after the command ends. A warm start prints nothing.
 """
 
 from __future__ import annotations
@@ -23,14 +25,15 @@ DESIGN_LOGGER = "wtmrc.study.registry"
 
 
 class _Once(logging.Filter):
-    """Lets the first record through, none after it (one line for the many functions numba compiles)."""
+    """Lets each message through once (one line for the many functions numba compiles)."""
 
     def __init__(self):
         super().__init__()
-        self.said = False
+        self.said = set()
 
     def filter(self, record):
-        said, self.said = self.said, True
+        said = record.msg in self.said
+        self.said.add(record.msg)
         return not said
 
 

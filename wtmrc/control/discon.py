@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wtmrc._io import process_runs
 from wtmrc._validation import check_positive
 from wtmrc.control import avrswap as R
 from wtmrc.control import discon_step as D
@@ -170,17 +171,6 @@ SCRATCH_PREFIX = "wtmrc-discon-pid"
 _SCRATCH_LOCK = threading.Lock()
 
 
-def _process_runs(pid: int) -> bool:
-    """Whether a process ``pid`` exists (one of another user counts as running)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def scratch_parent() -> Path:
     """This process's folder of scratch directories, ``SCRATCH_PREFIX + PID`` in the temporary folder.
 
@@ -195,7 +185,7 @@ def scratch_parent() -> Path:
             parent.mkdir(mode=0o700, exist_ok=True)
             for stale in root.glob(f"{SCRATCH_PREFIX}*"):
                 pid = stale.name[len(SCRATCH_PREFIX):]
-                if pid.isdigit() and int(pid) != os.getpid() and not _process_runs(int(pid)):
+                if pid.isdigit() and int(pid) != os.getpid() and not process_runs(int(pid)):
                     shutil.rmtree(stale, ignore_errors=True)
     return parent
 

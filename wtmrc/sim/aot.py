@@ -23,7 +23,9 @@ integrate at once.
 Building takes about 25 s on one core with numba's cache empty (15 s with it filled),
 once after an install or a change, and says so on stderr (the commands' cold-start line,
 ``wtmrc.commands._cold_start``, which starts it in a process of its own at once so that
-it runs beside the design of the command's controller). It needs a C compiler and
+it runs beside the design of the command's controller; :func:`building` tells a process that
+the build is under way, and :func:`wtmrc.sim.simulate_batch` then runs a short batch as Python
+instead of waiting for it). It needs a C compiler and
 setuptools, which ``numba.pycc`` uses to link the module. Where they are missing the
 build's error is kept in the folder (:data:`FAILED`, so that it is not tried again by every
 process) and the kernel runs through numba's JIT, with the same results; delete the folder
@@ -48,13 +50,17 @@ from pathlib import Path
 
 import numpy as np
 
+from wtmrc._io import process_runs
 
-__all__ = ["MODULE_NAME", "FAILED", "library_folder", "load", "build", "start_build", "loaded"]
+
+__all__ = ["MODULE_NAME", "FAILED", "BUILDER", "library_folder", "load", "build", "start_build", "building", "loaded"]
 
 #: The extension module's name; its file is this name with the interpreter's extension suffix.
 MODULE_NAME = "wtmrc_kernel"
 #: What a failed build leaves in its folder (the error), so that later processes go straight to the JIT.
 FAILED = "failed.txt"
+#: Where :func:`start_build` notes the process it started (its PID), until that process has taken the build's lock.
+BUILDER = "builder.pid"
 
 
 def _package_stamp(name: str) -> bytes:
@@ -237,10 +243,51 @@ def start_build(folder: Path, module: str, function: str, logger: str) -> bool:
         # a process of its own session, its output to /dev/null, nobody waiting for it (posix_spawn: no Popen
         # object left to warn that it still runs; a command that ends first leaves it to finish)
         quiet = [(os.POSIX_SPAWN_OPEN, fd, os.devnull, os.O_RDWR, 0) for fd in (0, 1, 2)]
-        os.posix_spawn(sys.executable, [sys.executable, "-P", "-c", code, str(folder)], os.environ,
-                       file_actions=quiet, setsid=True)
+        pid = os.posix_spawn(sys.executable, [sys.executable, "-P", "-c", code, str(folder)], os.environ,
+                             file_actions=quiet, setsid=True)
+        (folder / BUILDER).write_text(f"{pid}\n", encoding="ascii")
         return True
     return False
+
+
+def building(folder: Path) -> bool:
+    """Whether the library of ``folder`` is being built right now, by another process or thread.
+
+    True while ``folder`` holds neither the library nor a failure and either the build's lock is
+    held (:func:`build`) or the process :func:`start_build` started still runs (it takes the lock
+    a moment after it starts). A process that asks the library then waits for that build.
+    """
+    folder = Path(folder)
+    if _library_file(folder).is_file() or (folder / FAILED).is_file():
+        return False
+    return _lock_held(folder / "lock") or _builder_runs(folder / BUILDER)
+
+
+def _lock_held(path: Path) -> bool:
+    """Whether another open file holds the exclusive lock on ``path`` (False where there is no ``fcntl``)."""
+    try:
+        import fcntl
+        with open(path, "rb") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return True
+            fcntl.flock(fh, fcntl.LOCK_UN)
+    except (ImportError, OSError):  # no lock file yet, or no fcntl
+        pass
+    return False
+
+
+def _builder_runs(path: Path) -> bool:
+    """Whether the process whose PID ``path`` holds still runs (a child of this process that has ended is reaped)."""
+    try:
+        pid = int(path.read_text(encoding="ascii"))
+    except (OSError, ValueError):
+        return False
+    try:
+        return os.waitpid(pid, os.WNOHANG) == (0, 0)
+    except ChildProcessError:  # not this process's child: started by another command
+        return process_runs(pid)
 
 
 def loaded(folder: Path, exports, logger: str):

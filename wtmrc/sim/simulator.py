@@ -90,6 +90,8 @@ then has the columns :data:`ELECTRICAL_COLUMNS` besides :data:`COLUMNS`, and its
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
@@ -480,25 +482,27 @@ def _initial_state(controller, aero, p, v0, w0, beta_hi, initial_point=None):
     return op, x, u0, xc
 
 
-def _kernel_law(run: _Run, controller, p, aero, dt, n_steps) -> None:
-    """Set ``run.kind``, ``run.cp`` and ``run.est``: which law the kernel runs, with which parameters."""
+def _kernel_law(run: _Run, compiled: bool) -> None:
+    """Set ``run.kind``, ``run.cp`` and ``run.est``: which law the kernel runs, with which parameters
+    (``compiled`` False: every controller as Python, as without numba)."""
+    controller, p, aero, dt, n_steps = run.controller, run.params, run.aero, run.dt, run.n_steps
     # the built-in controllers (not subclasses, which may override the law) run compiled, and so do
     # they on estimated measurements where the wrapper's estimators have a compiled form
-    compiled = K.HAVE_NUMBA and type(controller) in (MRCPDCController, PIBaseline)
-    run.kind = controller.kernel_kind if compiled else K.KIND_PYTHON
-    run.cp = controller.kernel_parameters if compiled else np.zeros(1)
+    builtin = compiled and type(controller) in (MRCPDCController, PIBaseline)
+    run.kind = controller.kernel_kind if builtin else K.KIND_PYTHON
+    run.cp = controller.kernel_parameters if builtin else np.zeros(1)
     run.est = np.zeros(1)
-    if K.HAVE_NUMBA and type(controller) is DisconController:  # the kernel calls the library itself
+    if compiled and type(controller) is DisconController:  # the kernel calls the library itself
         run.kind = K.KIND_DISCON
         run.cp = controller.kernel_row(dt)
         return
-    if K.HAVE_NUMBA and type(controller) is MeasuredDiscon:
+    if compiled and type(controller) is MeasuredDiscon:
         rows = controller.kernel_rows(dt, n_steps)
         if rows is not None:
             run.kind = K.KIND_DISCON_MEASURED
             run.cp, run.est = rows
         return
-    if K.HAVE_NUMBA and not compiled and callable(getattr(controller, "kernel_estimator", None)):
+    if compiled and not builtin and callable(getattr(controller, "kernel_estimator", None)):
         est = controller.kernel_estimator(p, aero, dt, n_steps)
         if est is not None:
             run.kind = controller.controller.kernel_kind + K.ESTIMATED
@@ -588,7 +592,7 @@ def _prepare(controller, wind, dt, output_dt, every, *, duration=None, reference
     run.cq = cq_table_of(aero)
     run.state0 = x + xc + [float(v0)]  # the kernel's order: x_bar = [x, x_c] first, the premise last
     run.u0 = u0
-    _kernel_law(run, controller, p, aero, dt, n_steps)
+    run.aero = aero
     run.plant = _plant_row(p, tau_a, dt, beta_hi, limit, tau_z)
     _input_rows(run, wind_at, series, refs, faults, n_steps, dt)
     _converter_rows(run, grid, p, x, dt, n_steps)
@@ -660,7 +664,10 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     compiled with numba for :class:`MRCPDCController`; any other controller
     runs through the same loop as Python and its own methods). Runs that differ
     there are integrated in separate groups; a run that diverges stops while
-    the others go on.
+    the others go on. While the kernel's library is being built in another
+    process (the first command after an install), a batch of the built-in laws
+    of at most :data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS` steps runs
+    as Python instead of waiting for the build, with the same results.
     """
 
     steps = _check_steps(dt, output_dt)
@@ -677,15 +684,15 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         unknown = sorted(set(options) - set(RUN_OPTIONS))
         if unknown:
             raise ValueError(f"runs[{i}]: unknown option {unknown[0]!r}; allowed are {', '.join(RUN_OPTIONS)}")
-        try:
+        with _run_index(i, len(runs)):
             own = steps
             if "dt" in options or "output_dt" in options:
                 own = _check_steps(options.pop("dt", steps[0]), options.pop("output_dt", steps[1]))
             prepared.append(_prepare(entry[0], entry[1], *own, **options))
-        except (TypeError, ValueError) as exc:  # the run's index in front of the message, type kept
-            if len(runs) == 1:
-                raise
-            raise type(exc)(f"runs[{i}]: {exc}") from None
+    compiled = K.HAVE_NUMBA and not _python_while_building(prepared)
+    for i, run in enumerate(prepared):
+        with _run_index(i, len(runs)):
+            _kernel_law(run, compiled)
 
     groups: dict = {}
     for i, run in enumerate(prepared):
@@ -704,6 +711,34 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
                 exc.result = r
                 raise exc
     return results
+
+
+@contextlib.contextmanager
+def _run_index(i: int, n: int):
+    """A ``TypeError`` or ``ValueError`` of run ``i`` of ``n`` (``n > 1``) with ``runs[i]: `` in front, type kept."""
+    try:
+        yield
+    except (TypeError, ValueError) as exc:
+        if n == 1:
+            raise
+        raise type(exc)(f"runs[{i}]: {exc}") from None
+
+
+def _python_while_building(prepared) -> bool:
+    """Whether this batch runs as Python because the kernel's library is being built in another process
+    (:func:`wtmrc.sim.kernel.library_pending`) and the batch is short enough not to wait for it
+    (:data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`; DISCON libraries always wait: their records of the
+    reference model differ between the two paths). Says so on :data:`wtmrc.sim.kernel.LOGGER`."""
+    steps = sum(r.n_steps for r in prepared)
+    if steps > K.PYTHON_WHILE_BUILDING_STEPS or any(
+            isinstance(r.controller, (DisconController, MeasuredDiscon)) for r in prepared):
+        return False
+    if not K.library_pending():
+        return False
+    logging.getLogger(K.LOGGER).info(
+        "the simulation kernel's library is still being built in another process: these %d steps run as Python "
+        "meanwhile (the same results, a few seconds)", steps)
+    return True
 
 
 def _max_threads() -> int:
