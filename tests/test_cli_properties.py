@@ -31,8 +31,9 @@ from wtmrc.study import scenarios as sc
 from wtmrc.cli import main
 from wtmrc.plant.wind import WindSeries
 
-# the fixture only installs fakes that hold for every example: not resetting it between examples is intended
-SETTINGS = settings(max_examples=60, deadline=None,
+# the fixture only installs fakes that hold for every example: not resetting it between examples is intended.
+# derandomize, no database: every run tries the same examples (a CI run does not depend on an earlier one's luck)
+SETTINGS = settings(max_examples=60, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 
@@ -124,7 +125,7 @@ def test_table_commands_never_show_a_traceback(command, options):
 
 
 # ------------------------------------------------------------------ valid input: never refused
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=12, deadline=None, derandomize=True, database=None)
 @given(scenario=st.sampled_from(["turbulent", "frt"]),
        wind=st.floats(12.0, 25.0),
        duration=st.floats(2.3, 4.0),
@@ -142,7 +143,7 @@ def test_valid_simulate_arguments_are_accepted(scenario, wind, duration, dt, eve
         assert Path(d, "o.csv").exists()
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=10, deadline=None, derandomize=True, database=None)
 @given(seeds=st.integers(1, 2),
        winds=st.lists(st.floats(12.0, 25.0), min_size=1, max_size=2, unique=True),
        controllers=st.lists(st.sampled_from(["pi", "pi-cp", "pi-fl"]), min_size=1, max_size=2, unique=True),

@@ -19,6 +19,7 @@ from wtmrc.commands import baseline as cmd
 from wtmrc.control.discon_schedule import read_discon_gain_schedule, schedule_agreement, shipped_discon
 from wtmrc.control.pi_tuning import (
     ROSCO_GAIN_SCHEDULE_POINTS,
+    pi_gains,
     rosco_constant_power_term,
     rosco_operating_torque,
     rosco_schedule_wind_speeds,
@@ -26,6 +27,7 @@ from wtmrc.control.pi_tuning import (
     tune_pitch_pi,
 )
 from wtmrc.exceptions import DisconFileError
+from wtmrc.plant.turbine import nrel5mw
 from wtmrc.plant.turbines import load_turbine
 
 #: Agreement of ``schedule="rosco"`` with ROSCO's shipped DISCON.IN, as measured (see
@@ -175,3 +177,16 @@ def test_discon_without_the_gain_schedule_is_refused(tmp_path):
     with pytest.raises(ValueError, match=r"name must be one of \('nrel5mw', 'iea15mw'\), got 'nrel'"):
         shipped_discon("nrel")
     assert isinstance(DisconFileError("x"), ValueError)
+
+
+@pytest.mark.parametrize("omega_n, zeta, match", [
+    (1.3407807929942597e154, 0.7, r"omega_n must lie in \(0, 100\] rad/s, got 1.34"),   # omega_n**2 overflows
+    (0.0, 0.7, r"omega_n must lie in \(0, 100\] rad/s, got 0"),
+    (0.6, 1e300, r"zeta must lie in \(0, 100\], got 1e\+300"),
+    (0.6, float("nan"), "zeta must be a finite number, got nan"),
+])
+def test_pole_placement_outside_its_range_is_refused(omega_n, zeta, match):
+    with pytest.raises(ValueError, match=match):
+        pi_gains(-0.1, -1.0, 97.0, omega_n, zeta)
+    with pytest.raises(ValueError, match=match):
+        tune_pitch_pi(nrel5mw(), omega_n=omega_n, zeta=zeta)

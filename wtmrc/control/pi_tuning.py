@@ -45,6 +45,12 @@ OMEGA_N = 0.6
 #: Closed-loop damping ratio of ROSCO's NREL 5 MW pitch loop.
 ZETA = 0.7
 
+#: The largest ``omega_n`` (rad/s) and ``zeta`` the tuning accepts: a pitch loop of 100 rad/s (16 Hz) is far
+#: beyond any pitch actuator and the drive train's first mode (about 2 Hz), and beyond these the gains' squares
+#: and products leave floating point.
+OMEGA_N_MAX = 100.0
+ZETA_MAX = 100.0
+
 
 #: How :func:`tune_pitch_pi` computes the gains: exactly at each point, or ROSCO's straight-line fit in wind speed.
 SCHEDULE_FITS = ("exact", "linear")
@@ -63,6 +69,12 @@ ROSCO_GAIN_SCHEDULE_POINTS = 30
 #: 12 to 25 m/s in 0.5 m/s steps. ROSCO starts 0.5 m/s above rated; 12 m/s is
 #: 0.55 m/s above this table's rated wind speed (11.45 m/s).
 DEFAULT_SCHEDULE_WIND_SPEEDS = tuple(12.0 + 0.5 * k for k in range(27))
+
+
+def _check_poles(omega_n, zeta) -> tuple[float, float]:
+    """``(omega_n, zeta)`` as floats in ``(0, OMEGA_N_MAX]`` and ``(0, ZETA_MAX]``, else ``ValueError``."""
+    return (check_in_range("omega_n", omega_n, 0.0, OMEGA_N_MAX, low_open=True, unit="rad/s"),
+            check_in_range("zeta", zeta, 0.0, ZETA_MAX, low_open=True))
 
 
 def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA, *, allow_positive_kp: bool = False):
@@ -97,8 +109,7 @@ def pi_gains(A, B_beta, n_G, omega_n: float = OMEGA_N, zeta: float = ZETA, *, al
         ``K_P > 0`` on this table from about 22 m/s, and the poles are still
         placed where asked).
     """
-    omega_n = check_positive("omega_n", omega_n)
-    zeta = check_positive("zeta", zeta)
+    omega_n, zeta = _check_poles(omega_n, zeta)
     n_G = check_positive("n_G", n_G)
     A = np.asarray(A, dtype=float)
     B = np.asarray(B_beta, dtype=float)
@@ -388,8 +399,7 @@ def tune_pitch_pi(
     """
     if not isinstance(params, TurbineParameters):
         raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
-    omega_n = check_positive("omega_n", omega_n)
-    zeta = check_positive("zeta", zeta)
+    omega_n, zeta = _check_poles(omega_n, zeta)
     fit = _check_rule(schedule, fit, constant_power)
     aero = aero if aero is not None else Aerodynamics(params)
     rosco = schedule == "rosco"
