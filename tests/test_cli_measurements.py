@@ -37,7 +37,7 @@ def _simulate(tmp_path, *extra, name="turbulent"):
     (["--sensor-noise", "2"], r"--sensor-noise applies to --measurements estimated only"),
     (["--wind-estimator", "ekf"], r"--wind-estimator applies to --measurements estimated only"),
     (["--measurements", "estimated", "--wind-estimator", "kalman"], r"--wind-estimator must be one of .* got 'kalman'"),
-    (["--measurements", "estimated", "--turbine", "iea15mw"], r"NREL 5 MW only.*'iea15mw'"),
+    (["--measurements", "estimated", "--turbine", "iea15mw"], r"NREL 5 MW's parameters only.*'iea15mw'"),
 ])
 def test_simulate_bad_measurement_options_exit_2_naming_the_value(tmp_path, capsys, extra, match):
     import re
@@ -104,7 +104,7 @@ def test_montecarlo_measurements(tmp_path, capsys):
     assert main(base + ["--measurements", "sampled"]) == 2
     assert "--measurements must be one of ideal, estimated, got 'sampled'" in capsys.readouterr().err
     assert main(base + ["--measurements", "estimated", "--turbine", "iea15mw"]) == 2
-    assert "NREL 5 MW only" in capsys.readouterr().err
+    assert "NREL 5 MW's parameters only" in capsys.readouterr().err
     values = {}
     for kind in ("ideal", "estimated"):
         runs = tmp_path / f"{kind}.csv"
@@ -218,8 +218,33 @@ def test_a_discon_controller_runs_on_another_turbines_sensors(tmp_path, capsys):
             "--measurements", "estimated", "--out", str(out)]
     assert main(base + ["--controller", "rosco"]) == 0
     assert main(base + ["--controller", "mrc-2dof"]) == 2
-    assert "NREL 5 MW only" in capsys.readouterr().err
+    assert "NREL 5 MW's parameters only" in capsys.readouterr().err
     mc = ["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "10", "--turbine", "iea15mw", "--workers", "1",
           "--no-progress", "--measurements", "estimated", "--csv", str(tmp_path / "mc.csv")]
     assert main(mc + ["--controllers", "rosco"]) == 0
     assert "no run diverged" in capsys.readouterr().out
+
+
+def test_estimated_measurements_run_on_the_nrel5mw_with_another_table(tmp_path, capsys, monkeypatch):
+    # nrel5mw-ccblade is the NREL 5 MW with CCBlade's wider table: its sensors are the NREL 5 MW's, and its
+    # estimators take its own table (a lull past the shipped table's tip-speed ratio 14.5 is inside it)
+    import wtmrc.study.montecarlo as M
+    from wtmrc.plant.turbines import load_turbine
+
+    out = tmp_path / "p.csv"
+    assert main(["simulate", "production", "--controller", "mrc-envelope", "--wind", "6", "--seed", "8",
+                 "--duration", "20", "--turbine", "nrel5mw-ccblade", "--measurements", "estimated",
+                 "--out", str(out)]) == 0
+    assert "ok, 1001 samples" in capsys.readouterr().out
+    mc = ["montecarlo", "--scenario", "production", "--controllers", "mrc-envelope", "--seeds", "1", "--wind", "6",
+          "--duration", "10", "--turbine", "nrel5mw-ccblade", "--workers", "1", "--no-progress",
+          "--measurements", "estimated", "--csv", str(tmp_path / "mc.csv")]
+    assert main(mc) == 0
+    assert "no run diverged" in capsys.readouterr().out
+    turbine = load_turbine("nrel5mw-ccblade")
+    captured = []
+    real = M.with_measurements
+    monkeypatch.setattr(M, "with_measurements", lambda *a, **k: captured.append(k) or real(*a, **k))
+    (record,) = M.run_batch([("mrc-envelope", "mrc-envelope", 6.0, 1, {})], duration=5.0, params=turbine.params,
+                            measurements="estimated", turbine=turbine, scenario="production")
+    assert not record.diverged and captured[0]["aero"] is turbine.aero()

@@ -535,3 +535,19 @@ def test_torque_reference_rated_holds_rated_torque_and_is_checked():
     assert steps.metrics["generator_torque_rms_error"] != rated.metrics["generator_torque_rms_error"]
     with pytest.raises(ValueError, match="torque_reference must be one of steps, rated, got 'ramp'"):
         monte_carlo(1, controllers=("pi",), torque_reference="ramp", progress=False)
+
+
+def test_ended_early_rows_count_the_runs_that_ended_by_reason():
+    from wtmrc.study.montecarlo import MonteCarloResult
+    from wtmrc.study.runlog import RunRecord
+
+    messages = {1: "", 2: "the operating point left the rotor-performance table at t = 3 s: tip-speed ratio 14.6",
+                3: "rotor speed 1.31 p.u. above the limit 1.3 at t = 9 s", 4: "the drive-train observer lost track"}
+    runs = tuple(RunRecord(c, v, s, bool(m), m) for c in ("a", "b") for v in (6.0, 8.0) for s, m in messages.items()
+                 if c == "a" or v == 8.0 or not m)
+    mc = MonteCarloResult(runs, ("a", "b"), (6.0, 8.0), tuple(messages), 10.0, None, 1, 0.0)
+    rows = {(r["controller"], r["wind_speed"]): r for r in mc.ended_early_rows()}
+    assert rows["a", 6.0] == {"controller": "a", "wind_speed": 6.0, "runs": 4, "ended_early": 3, "left_table": 1,
+                              "overspeed": 1, "other": 1, "seeds_ended": [2, 3, 4]}
+    assert rows["b", 6.0]["runs"] == 1 and rows["b", 6.0]["ended_early"] == 0 and rows["b", 6.0]["seeds_ended"] == []
+    assert rows["b", 8.0]["ended_early"] == 3

@@ -340,3 +340,16 @@ def test_the_table_edge_of_a_turbine_file_by_another_name(tmp_path):
                                 turbine=tmp_path / "t.toml")
     (row,) = pr.table_edge_rows(study)
     assert (row["turbine"], row["table_tsr_max"], row["diverged"]) == ("my-rotor", 24.5, 0)
+
+
+def test_region_campaigns_run_both_measurement_kinds_and_count_the_ended_runs():
+    campaigns = pr.region_campaigns(speeds=(12.0,), seeds=2)
+    assert list(campaigns) == list(pr.REGION_CAMPAIGN_MEASUREMENTS) == ["ideal", "estimated"]
+    for mc in campaigns.values():
+        assert mc.duration == pr.PRODUCTION_DURATION and mc.t_start == pr.PRODUCTION_T_START
+        assert mc.controllers == ("mrc-envelope",) and mc.seeds == (1, 2)
+    ideal, estimated = campaigns["ideal"].runs[0], campaigns["estimated"].runs[0]
+    assert ideal.metrics != estimated.metrics   # the sensors' noise and the estimators change the run
+    rows = pr.region_campaign_rows(campaigns)
+    assert [(r["measurements"], r["wind_speed"], r["runs"], r["ended_early"]) for r in rows] == [
+        ("ideal", 12.0, 2, 0), ("estimated", 12.0, 2, 0)]

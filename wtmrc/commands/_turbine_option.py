@@ -8,7 +8,7 @@ aerodynamics. Light at import time (the CLI imports every command module).
 from __future__ import annotations
 
 from wtmrc._io import check_input_file
-from wtmrc.plant.turbine import Aerodynamics, RotorPerformance
+from wtmrc.plant.turbine import Aerodynamics, RotorPerformance, nrel5mw
 from wtmrc.plant.turbines import load_turbine
 
 DEFAULT = "nrel5mw"
@@ -30,6 +30,18 @@ def turbine_of(args):
         return load_turbine(getattr(args, "turbine", None) or DEFAULT)
     except OSError as exc:
         raise ValueError(f"cannot read the turbine file {args.turbine!r}: {exc.strerror or exc}") from None
+
+
+#: Why ``--measurements estimated`` needs the NREL 5 MW's parameters (the commands' error message).
+ESTIMATED_TURBINES = ("--measurements estimated is defined for turbines with the NREL 5 MW's parameters only (its "
+                      "sensor levels and estimator models; any rotor-performance table, e.g. nrel5mw-ccblade: the "
+                      "estimators take the turbine's own)")
+
+
+def estimated_measurements_defined(args) -> bool:
+    """Whether the built-in controllers' estimated measurements are defined on ``args.turbine``: a turbine with the
+    NREL 5 MW's parameters (:data:`ESTIMATED_TURBINES`)."""
+    return turbine_of(args).params == nrel5mw()
 
 
 def aero_of(args, turbine):

@@ -1,8 +1,9 @@
 """Monte Carlo comparison of the controllers on the turbulent scenario (seeds x wind speeds x controllers).
 
 ``--scenario production`` runs the production scenario instead (the same wind at rated references, any
-mean wind speed from cut-in to cut-out for pi, pi-cp, pi-rosco, pi-rosco-exact and rosco; default wind
-speeds 4 6 8 10 11.4 12 14 18 22; ideal measurements only).
+mean wind speed from cut-in to cut-out for mrc-envelope, pi, pi-cp, pi-rosco, pi-rosco-exact and rosco;
+default wind speeds 4 6 8 10 11.4 12 14 18 22; on estimated measurements for every controller but the
+PI baselines, whose estimated twins do not run NREL's torque law).
 
 Runs the paper's turbulent scenario (100 s, torque-reference steps) for every
 seed, mean wind speed and controller on both cores, with a progress bar on
@@ -39,7 +40,9 @@ from __future__ import annotations
 from wtmrc._io import check_output_paths, write_text
 from wtmrc._validation import check_scheduler_address
 from wtmrc.commands._cache_option import add_cache_argument
-from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
+from wtmrc.commands._turbine_option import (
+    ESTIMATED_TURBINES, add_turbine_argument, estimated_measurements_defined, turbine_of,
+)
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
@@ -80,7 +83,7 @@ def add_arguments(parser):
     parser.add_argument("--strict", action="store_true", help="a diverged run is an error (exit status 2)")
     parser.add_argument("--measurements", default="ideal", metavar="KIND",
                         help="ideal (default: the exact state) or estimated (sensors with noise and estimators, "
-                             "wtmrc.measure; NREL 5 MW only)")
+                             "wtmrc.measure; turbines with the NREL 5 MW's parameters)")
     parser.add_argument("--wind-field", default=None, metavar="FIELD",
                         help="what the rotor sees: point (the hub-height series) or rotor-effective (the series "
                              "low-passed with 1.3 R / V, wtmrc.plant.plant_wind); default the turbine file's "
@@ -100,9 +103,10 @@ def add_arguments(parser):
 def run(args) -> int:
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
-    if args.measurements == "estimated" and args.turbine != DEFAULT and not all(map(is_discon, args.controllers)):
-        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only, got --turbine {args.turbine!r} "
-                         "(a DISCON controller, rosco or discon:LIB, runs on any turbine's sensors)")
+    if (args.measurements == "estimated" and not all(map(is_discon, args.controllers))
+            and not estimated_measurements_defined(args)):
+        raise ValueError(f"{ESTIMATED_TURBINES}, got --turbine {args.turbine!r} (a DISCON controller, rosco or "
+                         "discon:LIB, runs on any turbine's sensors)")
 
     if args.wind_field is not None:
         check_wind_field(args.wind_field, "--wind-field")

@@ -61,7 +61,9 @@ from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._cold_start import announce_cold_start
-from wtmrc.commands._turbine_option import DEFAULT, add_turbine_argument, turbine_of
+from wtmrc.commands._turbine_option import (
+    ESTIMATED_TURBINES, add_turbine_argument, estimated_measurements_defined, turbine_of,
+)
 from wtmrc.control.discon import DisconController
 from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.measured import (
@@ -192,7 +194,8 @@ def _simulate(args, name, wrap, wind):
         # the NREL 5 MW's sensors, scaled to the turbine's ratings (the same for the NREL 5 MW itself)
         sensors = sensors_scaled(wrap["noise_scale"], turbine_sensors(turbine.params), name="--sensor-noise")
         controller = with_measurements(inner, "estimated", seed=1 if args.seed is None else args.seed,
-                                       sensors=sensors, wind_estimator=wrap["wind_estimator"], params=turbine.params)
+                                       sensors=sensors, wind_estimator=wrap["wind_estimator"], params=turbine.params,
+                                       aero=turbine.aero())
     # with estimated measurements the seed also seeds the sensors, so it is no error outside the turbulent scenario
     seed = args.seed if wrap is None or args.scenario in TURBULENT_SCENARIOS else None
     result = run_scenario(
@@ -215,9 +218,8 @@ def _measurement_options(args):
             if value is not None:
                 raise ValueError(f"{option} applies to --measurements estimated only")
         return None
-    if args.turbine != DEFAULT and not is_discon(args.controller or DEFAULT_CONTROLLER):
-        raise ValueError(f"--measurements estimated is defined for the NREL 5 MW only (its sensor levels and "
-                         f"estimator models), got --turbine {args.turbine!r}; a DISCON controller (rosco, "
+    if not is_discon(args.controller or DEFAULT_CONTROLLER) and not estimated_measurements_defined(args):
+        raise ValueError(f"{ESTIMATED_TURBINES}, got --turbine {args.turbine!r}; a DISCON controller (rosco, "
                          "discon:LIB) runs on any turbine's sensors (wtmrc.measure.turbine_sensors)")
     estimator = "observer" if args.wind_estimator is None else args.wind_estimator
     if estimator not in WIND_ESTIMATORS:

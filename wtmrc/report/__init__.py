@@ -14,7 +14,7 @@ _EXPORTS = {
         "monte_carlo_table", "turbine_parameter_table", "pitch_comparison_table", "rule_inputs_table",
         "design_rules_table", "scenario_rows_table", "measured_scenario_table", "measured_estimator_table",
         "measured_diagnostic_table", "measured_pi_table", "noise_sweep_table", "rosco_settings_table",
-        "rosco_steady_table", "rosco_wind_field_table", "schedule_agreement_table", "exported_check_table",
+        "rosco_steady_table", "rosco_wind_field_table", "ended_early_table", "schedule_agreement_table", "exported_check_table",
         "frt_mechanical_table",
         "frt_electrical_table", "frt_damping_table", "frt_sensitivity_table", "turbine_parameters_table",
         "steady_state_comparison_table", "formulation_table", "verification_table", "speed_increase_sweep_table",
@@ -31,9 +31,11 @@ _EXPORTS = {
         "rosco_wind_field_rows", "exported_library_check",
     ),
     "production": (
-        "PRODUCTION_CONTROLLERS", "PRODUCTION_SEEDS", "PRODUCTION_WINDOW", "PRODUCTION_T_START",
+        "PRODUCTION_CONTROLLERS", "PRODUCTION_SEEDS", "PRODUCTION_DURATION", "PRODUCTION_WINDOW", "PRODUCTION_T_START",
         "PRODUCTION_WIND_FIELD", "ProductionRun", "ProductionStudy", "production_study", "production_rows",
         "production_curve_rows", "table_edge_rows", "production_figure", "REGION_THREE_METRICS", "region_three_rows",
+        "REGION_CAMPAIGN_SPEEDS", "REGION_CAMPAIGN_SEEDS", "REGION_CAMPAIGN_MEASUREMENTS", "region_campaigns",
+        "region_campaign_rows",
     ),
     "openfast_comparison": (
         "OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIELD_SEEDS", "COMPARED", "T_SKIP", "T_AFTER_STEP",

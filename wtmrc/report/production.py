@@ -12,7 +12,9 @@ curve by bins, :mod:`wtmrc.study.power_curve`; shorter windows than IEC 61400-12
   and the static curve's power (:func:`wtmrc.plant.strategy_curve`) at the same mean wind speed;
 - :func:`production_curve_rows`: the binned power curves against the static curve;
 - :func:`production_figure` draws them (``wtmrc.report.plots.production.plot_power_curves``), for the
-  chapter and ``wtmrc figures`` alike.
+  chapter and ``wtmrc figures`` alike;
+- :func:`region_campaigns` runs one controller over the region on both kinds of measurements, and
+  :func:`region_campaign_rows` counts the runs that ended early, and why.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from wtmrc.plant.wind import check_wind_field
 from wtmrc.report.plots.production import plot_power_curves
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.metrics import time_mean
-from wtmrc.study.montecarlo import sample_statistics, seed_list
+from wtmrc.study.montecarlo import monte_carlo, sample_statistics, seed_list
 from wtmrc.study.power_curve import BinnedPowerCurve, bin_power_curve, window_means
 from wtmrc.study.registry import campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
@@ -41,7 +43,13 @@ from wtmrc.study.scenarios import (
 
 __all__ = [
     "PRODUCTION_CONTROLLERS",
+    "REGION_CAMPAIGN_MEASUREMENTS",
+    "REGION_CAMPAIGN_SEEDS",
+    "REGION_CAMPAIGN_SPEEDS",
+    "region_campaign_rows",
+    "region_campaigns",
     "PRODUCTION_SEEDS",
+    "PRODUCTION_DURATION",
     "PRODUCTION_WINDOW",
     "PRODUCTION_T_START",
     "PRODUCTION_WIND_FIELD",
@@ -64,6 +72,8 @@ PRODUCTION_CONTROLLERS = ("pi", "rosco", "mrc-envelope")
 REGION_THREE_METRICS = ("rotor_speed_rms_error", "generator_torque_rms_error", "electrical_power_std")
 #: Seeds per mean wind speed (1 .. 12: 216 runs of 600 s, 45 to 90 s on two shared cores).
 PRODUCTION_SEEDS = 12
+#: Length of every run of the study, s (IEC 61400-12-1's 10-minute means).
+PRODUCTION_DURATION = 600.0
 #: Averaging window of the power curve by bins, s (IEC 61400-12-1: 600 s).
 PRODUCTION_WINDOW = 60.0
 #: Start of the evaluation in every run, s: the first minute (the start-up from the mean wind's steady
@@ -73,6 +83,12 @@ PRODUCTION_T_START = 60.0
 #: NREL 5 MW's default, the hub-height point series, the lulls below about 3.1 m/s take the tip-speed ratio
 #: past the table's 14.5 at the generator's cut-in speed and end the run (measured: every run at 4 and 6 m/s).
 PRODUCTION_WIND_FIELD = "rotor-effective"
+#: Mean wind speeds of the campaigns over the region (m/s): partial load, around rated, full load.
+REGION_CAMPAIGN_SPEEDS = (6.0, 8.0, 10.0, 11.4, 12.0, 14.0, 18.0, 22.0)
+#: Turbulence seeds per mean wind speed of those campaigns.
+REGION_CAMPAIGN_SEEDS = 50
+#: Measurement kinds of those campaigns.
+REGION_CAMPAIGN_MEASUREMENTS = ("ideal", "estimated")
 
 
 @dataclass(frozen=True)
@@ -171,7 +187,7 @@ def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
 
 
 def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_SPEEDS, seeds=PRODUCTION_SEEDS, *,
-                     duration: float = 600.0, window: float = PRODUCTION_WINDOW,
+                     duration: float = PRODUCTION_DURATION, window: float = PRODUCTION_WINDOW,
                      t_start: float = PRODUCTION_T_START, wind_field: str = PRODUCTION_WIND_FIELD,
                      workers: int = 2, turbine=None) -> ProductionStudy:
     """Run ``production`` for every controller, mean wind speed and seed; keep each run's reduction.
@@ -319,3 +335,25 @@ def production_figure(study: ProductionStudy):
 def region_three_rows(result, a: str = "mrc-envelope", b: str = "mrc-2dof", metrics=REGION_THREE_METRICS) -> list[dict]:
     """The paired comparison of ``a`` and ``b`` (:meth:`wtmrc.study.MonteCarloResult.comparison`) on ``metrics``."""
     return [r for r in result.comparison(a, b) if r["key"] in metrics]
+
+
+def region_campaigns(controller: str = "mrc-envelope", speeds=REGION_CAMPAIGN_SPEEDS, seeds=REGION_CAMPAIGN_SEEDS,
+                     *, measurements=REGION_CAMPAIGN_MEASUREMENTS, turbine=None) -> dict:
+    """``controller`` in the production scenario over the region, on each kind of measurements.
+
+    One :func:`wtmrc.study.monte_carlo` per kind, ``{kind: MonteCarloResult}``: seeds 1 to ``seeds`` at
+    each mean wind speed, with the energy study's runs (:data:`PRODUCTION_DURATION`, the metrics from
+    :data:`PRODUCTION_T_START`, :data:`PRODUCTION_WIND_FIELD`); ``turbine`` another table's turbine (e.g.
+    ``"nrel5mw-ccblade"``; its estimators take that table).
+    """
+    return {kind: monte_carlo(seeds, wind_speeds=speeds, controllers=(controller,), duration=PRODUCTION_DURATION,
+                              t_start=PRODUCTION_T_START, measurements=kind, wind_field=PRODUCTION_WIND_FIELD,
+                              scenario="production", turbine=turbine, progress=False)
+            for kind in measurements}
+
+
+def region_campaign_rows(campaigns: dict) -> list[dict]:
+    """The runs of :func:`region_campaigns` that ended early, and why: one row per kind and mean wind speed,
+    ``measurements`` and the keys of :meth:`wtmrc.study.MonteCarloResult.ended_early_rows` but ``controller``."""
+    return [{"measurements": kind, **{k: x for k, x in r.items() if k != "controller"}}
+            for kind, mc in campaigns.items() for r in mc.ended_early_rows()]

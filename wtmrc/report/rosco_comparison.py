@@ -148,21 +148,13 @@ def rosco_wind_field_rows(turbine="iea15mw", seeds=WIND_FIELD_SEEDS, *, wind_fie
 
     One campaign per field (:func:`rosco_monte_carlo`'s settings, ``rosco`` only, seeds 1 to
     ``seeds`` at each of the campaign's wind speeds). Returns one row per field and mean wind
-    speed: ``wind_field``, ``wind_speed`` (m/s), ``runs``, ``ended_early``, and the reasons:
-    ``left_table`` (the operating point left the rotor-performance table), ``overspeed`` (the
-    rotor speed passed the simulator's limit), ``other``; ``seeds_ended`` the seeds that did.
+    speed: ``wind_field`` and the keys of
+    :meth:`wtmrc.study.MonteCarloResult.ended_early_rows` but ``controller``.
     """
     rows = []
     for field in wind_fields:
         mc = rosco_monte_carlo(seeds, controllers=("rosco",), turbine=turbine, wind_field=field, **options)
-        for v in mc.wind_speeds:
-            runs = [r for r in mc.runs if r.wind_speed == v]
-            ended = [r for r in runs if r.diverged]
-            table = sum("rotor-performance table" in r.message for r in ended)
-            speed = sum("rotor speed" in r.message for r in ended)
-            rows.append({"wind_field": field, "wind_speed": float(v), "runs": len(runs), "ended_early": len(ended),
-                         "left_table": table, "overspeed": speed, "other": len(ended) - table - speed,
-                         "seeds_ended": [r.seed for r in ended]})
+        rows += [{"wind_field": field, **{k: x for k, x in r.items() if k != "controller"}} for r in mc.ended_early_rows()]
     return rows
 
 

@@ -52,6 +52,7 @@ __all__ = [
     "rosco_settings_table",
     "rosco_steady_table",
     "rosco_wind_field_table",
+    "ended_early_table",
     "openfast_regulation_table",
     "openfast_del_table",
     "openfast_difference_table",
@@ -694,13 +695,19 @@ def rosco_steady_table(rows: Sequence[Mapping]):
                            "power_mw": ".4f", "pitch_deg": ".4f", "pitch_op_deg": ".4f", "pitch_error_deg": ".1e"})
 
 
+def ended_early_table(rows: Sequence[Mapping], label: str, heading: str, *, wind_format: str = ".0f"):
+    """Runs that end early and why (:meth:`wtmrc.study.MonteCarloResult.ended_early_rows`), the rows told apart
+    by their ``label`` key (shown as ``heading``)."""
+    shown = [{**r, "seeds": ", ".join(str(s) for s in r["seeds_ended"]) or "none"} for r in rows]
+    return markdown_table(shown, {label: heading, "wind_speed": "v (m/s)", "runs": "runs",
+                                  "ended_early": "ended early", "left_table": "left the table",
+                                  "overspeed": "rotor speed > 1.3 p.u.", "other": "other", "seeds": "seeds"},
+                          {"wind_speed": wind_format})
+
+
 def rosco_wind_field_table(rows: Sequence[Mapping]):
     """ROSCO's runs that end early, by wind field (:func:`~wtmrc.report.rosco_comparison.rosco_wind_field_rows`)."""
-    shown = [{**r, "seeds": ", ".join(str(s) for s in r["seeds_ended"]) or "none"} for r in rows]
-    return markdown_table(shown, {"wind_field": "wind field", "wind_speed": "v (m/s)", "runs": "runs",
-                                  "ended_early": "ended early", "left_table": "left the table",
-                                  "overspeed": "rotor speed > 1.3 p.u.", "seeds": "seeds"},
-                          {"wind_speed": ".0f"})
+    return ended_early_table(rows, "wind_field", "wind field")
 
 
 def schedule_agreement_table(rows: Sequence[Mapping]):

@@ -231,7 +231,9 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
         if measurements != "ideal":  # the controller on estimates (wtmrc.measure)
 
             inner = resolve(controller, params=p, turbine=turbine, **controller_options)
-            controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p), {}
+            aero = None if turbine is None else turbine.aero()  # the estimators' model: the turbine's own table
+            controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p,
+                                                               aero=aero), {}
         where = {} if turbine is None else {"turbine": turbine}
         if scenario == "production":
             entries.append(production_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
@@ -558,6 +560,26 @@ class MonteCarloResult:
                     row.update(sample_statistics(self.values(c, v, m, skip_diverged=True)))
                     row["n_diverged"] = n_div
                     rows.append(row)
+        return rows
+
+    def ended_early_rows(self) -> list[dict]:
+        """The runs that ended early, and why: one row per controller and mean wind speed.
+
+        Keys: ``controller``, ``wind_speed`` (m/s), ``runs``, ``ended_early``, and the reasons:
+        ``left_table`` (the operating point left the rotor-performance table), ``overspeed`` (the
+        rotor speed passed the simulator's limit), ``other`` (e.g. an estimator that lost track);
+        ``seeds_ended``, the seeds of the runs that ended.
+        """
+        rows = []
+        for c in self.controllers:
+            for v in self.wind_speeds:
+                runs = [r for r in self.runs if r.controller == c and r.wind_speed == v]
+                ended = [r for r in runs if r.diverged]
+                table = sum("rotor-performance table" in r.message for r in ended)
+                speed = sum("rotor speed" in r.message for r in ended)
+                rows.append({"controller": c, "wind_speed": float(v), "runs": len(runs), "ended_early": len(ended),
+                             "left_table": table, "overspeed": speed, "other": len(ended) - table - speed,
+                             "seeds_ended": [r.seed for r in ended]})
         return rows
 
     def divergence_counts(self) -> dict:
@@ -942,7 +964,8 @@ def monte_carlo(
     scenario : {"turbulent", "production"}
         The scenario of every run (:data:`CAMPAIGN_SCENARIOS`; module docstring): ``production`` runs at
         rated references from cut-in to cut-out (default wind speeds
-        :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`), with ideal measurements only.
+        :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`); on estimated measurements for every controller but
+        the PI baselines (their estimated twins do not run NREL's torque law).
 
     Returns
     -------
