@@ -50,3 +50,24 @@ def test_designing_a_controller_is_announced(capsys):
     assert "the design cache is off" in err and err.count("\n") == 1
     logger = logging.getLogger(DESIGN_LOGGER)
     assert logger.handlers == [] and logger.level == logging.NOTSET  # the block restores the logger
+
+
+def test_a_first_simulate_runs_as_python_while_the_library_builds(tmp_path, capsys, monkeypatch):
+    # the kernel's library building in another process (here: pretended): wtmrc simulate's short run does not
+    # wait for it, a Monte Carlo's does
+    from wtmrc.cli import main
+    from wtmrc.sim import kernel
+
+    if not kernel.HAVE_NUMBA:
+        pytest.skip("without numba every run is Python")
+    calls = []
+    python_loop = kernel.PY.run_batch
+    monkeypatch.setattr(kernel.PY, "run_batch", lambda *a: calls.append(a[0]) or python_loop(*a))
+    monkeypatch.setattr(kernel, "library_pending", lambda: True)
+    assert main(["simulate", "turbulent", "--duration", "5", "--out", str(tmp_path / "t.csv")]) == 0
+    err = capsys.readouterr().err
+    assert calls == [kernel.KIND_PYTHON]
+    assert "still being built in another process: these 500 steps run as Python meanwhile" in err
+    assert main(["montecarlo", "--seeds", "1", "--wind", "16", "--duration", "5", "--controllers", "mrc-2dof",
+                 "--workers", "1", "--no-progress", "--csv", str(tmp_path / "mc.csv")]) == 0
+    assert calls == [kernel.KIND_PYTHON]

@@ -522,9 +522,10 @@ def test_python_threads_integrate_at_once_with_the_same_results(gains):
         _assert_same(a, b, tol=0.0)
 
 
-def test_a_short_batch_runs_as_python_while_the_library_is_built(gains, monkeypatch, caplog):
-    # a first wtmrc simulate after an install: the library builds in another process, and a short run does not
-    # wait for it: it runs as Python, with the compiled run's numbers bit for bit (ideal and estimated measurements)
+def test_a_short_batch_runs_as_python_while_the_library_is_built_if_asked(gains, monkeypatch, caplog):
+    # a first wtmrc simulate after an install: the library builds in another process, and a short run asked to
+    # (while_building="python") does not wait for it: it runs as Python, with the compiled run's numbers bit for
+    # bit (ideal and estimated measurements). A batch longer than the bound, or one not asked to, waits.
     import logging
 
     from wtmrc.control.pi import PIBaseline
@@ -543,15 +544,18 @@ def test_a_short_batch_runs_as_python_while_the_library_is_built(gains, monkeypa
     monkeypatch.setattr(K.PY, "run_batch", lambda *a: calls.append(a[0]) or python_loop(*a))
     monkeypatch.setattr(K, "library_pending", lambda: True)
     with caplog.at_level(logging.INFO, logger=K.LOGGER):
-        meanwhile = [simulate_batch([run])[0] for run in runs]
+        meanwhile = [simulate_batch([run], while_building="python")[0] for run in runs]
     assert calls == [K.KIND_PYTHON] * 3
     assert caplog.text.count("still being built in another process: these 2000 steps run as Python") == 3
     for a, b in zip(compiled, meanwhile):
         _assert_same(a, b, tol=0.0)
-    # a batch longer than the bound waits for the library (here: runs compiled)
+    # not asked (the default, a Monte Carlo's chunks), or longer than the bound: compiled, as it waits
+    _assert_same(simulate(*runs[0]), compiled[0], tol=0.0)
     monkeypatch.setattr(K, "PYTHON_WHILE_BUILDING_STEPS", 1999)
-    _assert_same(simulate_batch([runs[0]])[0], compiled[0], tol=0.0)
+    _assert_same(simulate(*runs[0], while_building="python"), compiled[0], tol=0.0)
     assert calls == [K.KIND_PYTHON] * 3
+    with pytest.raises(ValueError, match="while_building must be one of wait, python, got 'later'"):
+        simulate(*runs[0], while_building="later")
 
 
 # ------------------------------------------------------------------ partial-load derating

@@ -201,7 +201,8 @@ def _simulate(args, name, wrap, wind):
     result = run_scenario(
         args.scenario, wind_speed=args.wind, seed=seed, duration=args.duration, wind=wind,
         output_dt=args.output_dt, anti_windup=args.anti_windup, coordinates=args.coordinates,
-        controller=controller, turbine=turbine, **({} if args.dt is None else {"dt": args.dt}),
+        controller=controller, turbine=turbine, while_building="python",  # a first run does not wait for the build
+        **({} if args.dt is None else {"dt": args.dt}),
         **({} if args.wind_field is None else {"wind_field": args.wind_field}),
         **({} if args.grid == "emulation" else {"grid": args.grid}),
     )

@@ -24,8 +24,8 @@ Building takes about 25 s on one core with numba's cache empty (15 s with it fil
 once after an install or a change, and says so on stderr (the commands' cold-start line,
 ``wtmrc.commands._cold_start``, which starts it in a process of its own at once so that
 it runs beside the design of the command's controller; :func:`building` tells a process that
-the build is under way, and :func:`wtmrc.sim.simulate_batch` then runs a short batch as Python
-instead of waiting for it). It needs a C compiler and
+the build is under way, and ``wtmrc simulate`` then runs its short batch as Python instead of
+waiting for it: :func:`wtmrc.sim.simulate_batch`'s ``while_building="python"``). It needs a C compiler and
 setuptools, which ``numba.pycc`` uses to link the module. Where they are missing the
 build's error is kept in the folder (:data:`FAILED`, so that it is not tried again by every
 process) and the kernel runs through numba's JIT, with the same results; delete the folder

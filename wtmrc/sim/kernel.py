@@ -36,8 +36,9 @@ The same source runs three ways:
   :class:`~wtmrc.control.pi.PIBaseline` call :mod:`wtmrc.control.laws` directly.
 
 Without numba installed (or with ``WTMRC_NO_JIT=1``) every run takes the
-Python path; results are the same to rounding. So does a short batch of the built-in
-laws while the library is being built in another process (:func:`library_pending`,
+Python path; results are the same to rounding. So does, if asked
+(``simulate(..., while_building="python")``, as ``wtmrc simulate`` asks), a short batch of the
+built-in laws while the library is being built in another process (:func:`library_pending`,
 :data:`PYTHON_WHILE_BUILDING_STEPS`): the first ``wtmrc simulate`` after an install then
 answers in seconds instead of waiting for the build.
 """
@@ -873,11 +874,11 @@ def start_library_build() -> bool:
     return folder is not None and _aot.start_build(folder, __name__, "build_library", LOGGER)
 
 
-#: The most simulation steps (summed over a batch's runs) that :func:`wtmrc.sim.simulate_batch` integrates as
-#: Python while the library is being built in another process, instead of waiting for it. The Python path
-#: costs 50 to 130 us a step (the built-in laws, ideal or estimated measurements, on the 2-core machine;
-#: ``benchmarks/bench_startup.py``), so 60,000 steps (one 600 s run at 0.01 s) take about 3 to 8 s, below
-#: the 15 to 25 s the build takes.
+#: The most simulation steps (summed over a batch's runs) that :func:`wtmrc.sim.simulate_batch` with
+#: ``while_building="python"`` integrates as Python while the library is being built in another process,
+#: instead of waiting for it. The Python path costs 50 to 130 us a step (the built-in laws on ideal or
+#: estimated measurements, 100 s scenario runs with ``WTMRC_NO_JIT=1`` on the 2-core machine), so 60,000
+#: steps (one 600 s run at 0.01 s) take about 3 to 8 s, below the 15 to 25 s the build takes.
 PYTHON_WHILE_BUILDING_STEPS = 60_000
 
 

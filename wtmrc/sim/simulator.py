@@ -314,6 +314,7 @@ def simulate(
     initial_wind: float | None = None,
     initial_point: OperatingPoint | None = None,
     raise_on_divergence: bool = False,
+    while_building: str = "wait",
 ) -> SimulationResult:
     """Simulate the nonlinear turbine under ``controller``.
 
@@ -367,6 +368,12 @@ def simulate(
         result (``diverged``, ``diverged_at``, ``message``, ``final_state``).
         ``True``: raise :class:`wtmrc.exceptions.SimulationDiverged` (its
         ``result`` attribute holds the partial result).
+    while_building : {"wait", "python"}
+        What the run does while the kernel's library is being built in another
+        process (:func:`wtmrc.sim.kernel.library_pending`): ``"wait"`` for it
+        (default), or ``"python"``: run the built-in laws as Python meanwhile
+        if the run has at most :data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`
+        steps, with the same results (what ``wtmrc simulate`` does).
 
     Returns
     -------
@@ -420,9 +427,13 @@ def simulate(
             duration=duration, references=references, params=params, aero=aero, grid_faults=grid_faults, grid=grid,
             tau_premise=tau_premise, tau_T_g_act=tau_T_g_act, beta_max=beta_max,
             rotor_speed_limit=rotor_speed_limit, initial_wind=initial_wind, initial_point=initial_point))],
-        dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence,
+        dt=dt, output_dt=output_dt, raise_on_divergence=raise_on_divergence, while_building=while_building,
     )[0]
 
+
+#: What :func:`simulate_batch` does while the kernel's library is being built in another process: wait for it,
+#: or run a short batch of the built-in laws as Python meanwhile.
+WHILE_BUILDING = ("wait", "python")
 
 #: Keywords of :func:`simulate` that a run of :func:`simulate_batch` may set for itself.
 RUN_OPTIONS = ("duration", "references", "params", "aero", "grid_faults", "grid", "tau_premise", "tau_T_g_act",
@@ -614,7 +625,8 @@ def _converter_rows(run: _Run, grid, p, x, dt, n_steps) -> None:
 
 
 def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
-                   raise_on_divergence: bool = False, threads: int = 1) -> list[SimulationResult]:
+                   raise_on_divergence: bool = False, threads: int = 1,
+                   while_building: str = "wait") -> list[SimulationResult]:
     """Simulate several runs in lockstep: one time loop, each run with its own divergence flag.
 
     Parameters
@@ -643,6 +655,10 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         this process may run on. Several Python threads may also call at once
         and integrate in parallel (the compiled kernel releases the GIL), as a
         Monte Carlo on threads does. The results do not depend on ``threads``.
+    while_building : {"wait", "python"}
+        As for :func:`simulate`, for the whole batch (``"python"``: if the
+        batch has at most :data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`
+        steps over all its runs).
 
     Returns
     -------
@@ -664,15 +680,14 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     compiled with numba for :class:`MRCPDCController`; any other controller
     runs through the same loop as Python and its own methods). Runs that differ
     there are integrated in separate groups; a run that diverges stops while
-    the others go on. While the kernel's library is being built in another
-    process (the first command after an install), a batch of the built-in laws
-    of at most :data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS` steps runs
-    as Python instead of waiting for the build, with the same results.
+    the others go on.
     """
 
     steps = _check_steps(dt, output_dt)
 
     threads = check_int_in_range("threads", threads, 1, _max_threads())
+    if while_building not in WHILE_BUILDING:
+        raise ValueError(f"while_building must be one of {', '.join(WHILE_BUILDING)}, got {while_building!r}")
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one (controller, wind[, options]) entry")
@@ -689,7 +704,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
             if "dt" in options or "output_dt" in options:
                 own = _check_steps(options.pop("dt", steps[0]), options.pop("output_dt", steps[1]))
             prepared.append(_prepare(entry[0], entry[1], *own, **options))
-    compiled = K.HAVE_NUMBA and not _python_while_building(prepared)
+    compiled = K.HAVE_NUMBA and not (while_building == "python" and _python_while_building(prepared))
     for i, run in enumerate(prepared):
         with _run_index(i, len(runs)):
             _kernel_law(run, compiled)
@@ -725,7 +740,8 @@ def _run_index(i: int, n: int):
 
 
 def _python_while_building(prepared) -> bool:
-    """Whether this batch runs as Python because the kernel's library is being built in another process
+    """With ``while_building="python"``: whether this batch runs as Python because the kernel's library is being
+    built in another process
     (:func:`wtmrc.sim.kernel.library_pending`) and the batch is short enough not to wait for it
     (:data:`wtmrc.sim.kernel.PYTHON_WHILE_BUILDING_STEPS`; DISCON libraries always wait: their records of the
     reference model differ between the two paths). Says so on :data:`wtmrc.sim.kernel.LOGGER`."""

@@ -193,7 +193,7 @@ def turbulent_torque_steps(torque_reference: str) -> Steps:
 def _sim_kwargs(options: dict) -> dict:
     allowed = {
         "params", "aero", "dt", "output_dt", "tau_premise", "tau_T_g_act", "beta_max",
-        "rotor_speed_limit", "raise_on_divergence",
+        "rotor_speed_limit", "raise_on_divergence", "while_building",
     }
     unknown = sorted(set(options) - allowed)
     if unknown:
