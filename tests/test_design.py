@@ -23,7 +23,7 @@ from wtmrc.design.designs import (
     tracking_eigenvalue_spread,
 )
 from wtmrc.design.specs import ROTOR_SPEED_SPEC, TORQUE_SPEC, DesignSpec, table_one
-from wtmrc.design import DRegion
+from wtmrc.design import DRegion, limits
 from wtmrc.study import registry
 
 
@@ -218,8 +218,12 @@ def test_cli_design_with_scs_ends_within_its_time_limit(tmp_path):
     # the bound: the deadline, plus the interpreter's start-up and the compilation of the last solve
     run = subprocess.run(argv, capture_output=True, text=True, env=dict(os.environ), timeout=limit + 45.0)
     lines = run.stderr.splitlines()
-    starts = [float(m.group(1)) for m in (re.match(r"wtmrc design \[\s*([0-9.]+) s\]: ", x) for x in lines) if m]
-    assert starts and max(starts) < limit             # no solve starts after the deadline
+    # the solves that started (a stage the deadline left no time for says "not started", at any time)
+    starts = [float(m.group(1)) for m in (re.match(r"wtmrc design \[\s*([0-9.]+) s\]: .*\(SCS, ", x) for x in lines)
+              if m]
+    assert starts and max(starts) < limit - limits.MIN_SOLVE_SECONDS   # no solve starts after the deadline
+    assert all("(SCS, " in x or "not started, the time allowed is used up" in x
+               for x in lines if x.startswith("wtmrc design ["))
     assert any("rotor-speed design: LMI synthesis (SCS, at most 5000 iterations" in x for x in lines)
     if run.returncode == 0:                           # SCS did succeed: then the verifier passed
         assert "all verified: True" in run.stdout
