@@ -228,6 +228,7 @@ def test_a_discon_controller_runs_on_another_turbines_sensors(tmp_path, capsys):
 def test_estimated_measurements_run_on_the_nrel5mw_with_another_table(tmp_path, capsys, monkeypatch):
     # nrel5mw-ccblade is the NREL 5 MW with CCBlade's wider table: its sensors are the NREL 5 MW's, and its
     # estimators take its own table (a lull past the shipped table's tip-speed ratio 14.5 is inside it)
+    import wtmrc.study.measured_runs as R
     import wtmrc.study.montecarlo as M
     from wtmrc.plant.turbines import load_turbine
 
@@ -243,8 +244,8 @@ def test_estimated_measurements_run_on_the_nrel5mw_with_another_table(tmp_path, 
     assert "no run diverged" in capsys.readouterr().out
     turbine = load_turbine("nrel5mw-ccblade")
     captured = []
-    real = M.with_measurements
-    monkeypatch.setattr(M, "with_measurements", lambda *a, **k: captured.append(k) or real(*a, **k))
+    real = R.with_measurements
+    monkeypatch.setattr(R, "with_measurements", lambda *a, **k: captured.append(k) or real(*a, **k))
     (record,) = M.run_batch([("mrc-envelope", "mrc-envelope", 6.0, 1, {})], duration=5.0, params=turbine.params,
                             measurements="estimated", turbine=turbine, scenario="production")
     assert not record.diverged and captured[0]["aero"] is turbine.aero()

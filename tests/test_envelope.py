@@ -226,14 +226,25 @@ def test_the_envelopes_designs_are_cached_and_verified_again(tmp_path, monkeypat
     assert np.array_equal(cache.envelope_designs().partial_load.K, first.partial_load.K)
 
 
-def test_production_campaigns_on_estimated_measurements_refuse_the_pi_baselines_only():
+def test_the_pi_runs_nrels_torque_law_below_rated_on_estimated_measurements_too():
+    # in the production scenario the PI baseline's fallback is swapped for the strategy's law, also inside its
+    # estimated-measurements wrapper: the same sensors and seed around the PI with partial_load="nrel"
+    from wtmrc.control.pi import PARTIAL_LOAD_NREL
+    from wtmrc.measure.measured import EstimatedMeasurements
+    from wtmrc.study.measured_runs import with_measurements
     from wtmrc.study.montecarlo import CampaignOptions
+    from wtmrc.study.scenarios import production_run
 
-    with pytest.raises(ValueError, match=r"not defined for the PI baselines in the production scenario \(pi:"):
-        CampaignOptions(seeds=2, controllers=("mrc-envelope", "pi"), scenario="production", measurements="estimated")
-    opts = CampaignOptions(seeds=2, controllers=("mrc-envelope", "rosco"), scenario="production",
+    wrapped = with_measurements("pi", "estimated", seed=4)
+    ctrl, _, _ = production_run(8.0, seed=4, duration=20.0, controller=wrapped)
+    assert isinstance(ctrl, EstimatedMeasurements) and ctrl.seed == wrapped.seed == 4
+    assert ctrl.controller.partial_load == PARTIAL_LOAD_NREL and wrapped.controller.partial_load is True
+    assert ctrl.sensor_settings == wrapped.sensor_settings and ctrl._spec == wrapped._spec
+    ideal, _, _ = production_run(8.0, seed=4, duration=20.0, controller="pi")
+    assert ideal.partial_load == PARTIAL_LOAD_NREL
+    opts = CampaignOptions(seeds=2, controllers=("mrc-envelope", "pi", "rosco"), scenario="production",
                            measurements="estimated", wind_speeds=(8.0,))
-    assert opts.controllers == ("mrc-envelope", "rosco")
+    assert opts.controllers == ("mrc-envelope", "pi", "rosco")
 
 
 def test_ramp_wind_rises_holds_and_falls_back():

@@ -353,3 +353,21 @@ def test_region_campaigns_run_both_measurement_kinds_and_count_the_ended_runs():
     rows = pr.region_campaign_rows(campaigns)
     assert [(r["measurements"], r["wind_speed"], r["runs"], r["ended_early"]) for r in rows] == [
         ("ideal", 12.0, 2, 0), ("estimated", 12.0, 2, 0)]
+
+
+def test_production_study_on_estimated_measurements():
+    ideal = pr.production_study(("mrc-envelope", "pi"), (8.0,), 2)
+    estimated = pr.production_study(("mrc-envelope", "pi"), (8.0,), 2, measurements="estimated")
+    assert ideal.measurements == "ideal" and estimated.measurements == "estimated"
+    for c in ("mrc-envelope", "pi"):
+        for s in (1, 2):
+            a, b = ideal.run(c, 8.0, s), estimated.run(c, 8.0, s)
+            assert not a.diverged and not b.diverged
+            # the sensors' noise changes the power a little, not the operating point
+            assert a.mean_power != b.mean_power and abs(b.mean_power / a.mean_power - 1.0) < 0.02, (c, s)
+    with pytest.raises(ValueError, match="measurements must be one of"):
+        pr.production_study(("pi",), (8.0,), 1, measurements="noisy")
+    # the ended runs of a production study, alone or beside a Monte Carlo's, for one controller
+    rows = pr.region_campaign_rows({"estimated": estimated, "both": (ideal, estimated)}, controller="pi")
+    assert [(r["measurements"], r["wind_speed"], r["runs"], r["ended_early"]) for r in rows] == [
+        ("estimated", 8.0, 2, 0), ("both", 8.0, 2, 0), ("both", 8.0, 2, 0)]

@@ -2,8 +2,8 @@
 
 ``--scenario production`` runs the production scenario instead (the same wind at rated references, any
 mean wind speed from cut-in to cut-out for mrc-envelope, pi, pi-cp, pi-rosco, pi-rosco-exact and rosco;
-default wind speeds 4 6 8 10 11.4 12 14 18 22; on estimated measurements for every controller but the
-PI baselines, whose estimated twins do not run NREL's torque law).
+default wind speeds 4 6 8 10 11.4 12 14 18 22; the PI baselines run NREL's torque law below rated, on
+either kind of measurements).
 
 Runs the paper's turbulent scenario (100 s, torque-reference steps) for every
 seed, mean wind speed and controller on both cores, with a progress bar on

@@ -436,11 +436,15 @@ class EstimatedMeasurements:
                                              since=float(e[layout.E_LOST_SINCE]))
 
     # ------------------------------------------------------------------ helpers
+    def with_controller(self, controller) -> "EstimatedMeasurements":
+        """The same wrapper (sensors, seed, estimators, options) around another ``controller``."""
+        return EstimatedMeasurements(controller, self.sensor_settings, seed=self.seed, params=self.params,
+                                     aero=self.aero, **self._spec)
+
     def with_reference_time_constants(self, tau_omega_r=None, tau_T_g=None) -> "EstimatedMeasurements":
         """The same wrapper around ``controller.with_reference_time_constants(...)`` (for the scenarios)."""
-        inner = self.controller.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g)
-        return EstimatedMeasurements(inner, self.sensor_settings, seed=self.seed, params=self.params,
-                                     aero=self.aero, **self._spec)
+        return self.with_controller(
+            self.controller.with_reference_time_constants(tau_omega_r=tau_omega_r, tau_T_g=tau_T_g))
 
     def history(self) -> dict:
         """Estimates of every sample since ``initial_state``: a dict of arrays.

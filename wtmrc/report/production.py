@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from wtmrc.measure.measured import check_measurements
 from wtmrc.plant.operating_strategy import strategy_curve
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw
 from wtmrc.plant.turbines import load_turbine
@@ -32,7 +33,8 @@ from wtmrc.plant.wind import check_wind_field
 from wtmrc.report.plots.production import plot_power_curves
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.metrics import time_mean
-from wtmrc.study.montecarlo import monte_carlo, sample_statistics, seed_list
+from wtmrc.study.measured_runs import campaign_measurements
+from wtmrc.study.montecarlo import ended_early_rows, monte_carlo, sample_statistics, seed_list
 from wtmrc.study.power_curve import BinnedPowerCurve, bin_power_curve, window_means
 from wtmrc.study.registry import campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
@@ -134,6 +136,7 @@ class ProductionStudy:
     static: object             # PowerCurve: the operating strategy's steady states (strategy_curve)
     turbine: str = "nrel5mw"   # the turbine's name, as its file gives it
     table_tsr_max: float = math.nan  # the top of the turbine's rotor-performance table (tip-speed ratio)
+    measurements: str = "ideal"      # what the controllers see (wtmrc.study.with_measurements)
 
     def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
         """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
@@ -156,6 +159,10 @@ class ProductionStudy:
         if missing:
             raise ValueError(f"wind_speeds: {missing} m/s not in the study's {list(self.wind_speeds)}")
         return replace(self, wind_speeds=speeds, runs=tuple(r for r in self.runs if r.wind_speed in speeds))
+
+    def ended_early_rows(self) -> list[dict]:
+        """The runs that ended early, and why (:func:`wtmrc.study.montecarlo.ended_early_rows`)."""
+        return ended_early_rows(self.runs, self.controllers, self.wind_speeds)
 
     def divergences(self) -> dict:
         """``{(controller, wind_speed): number of diverged runs}``."""
@@ -189,7 +196,7 @@ def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
 def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_SPEEDS, seeds=PRODUCTION_SEEDS, *,
                      duration: float = PRODUCTION_DURATION, window: float = PRODUCTION_WINDOW,
                      t_start: float = PRODUCTION_T_START, wind_field: str = PRODUCTION_WIND_FIELD,
-                     workers: int = 2, turbine=None) -> ProductionStudy:
+                     workers: int = 2, turbine=None, measurements: str = "ideal") -> ProductionStudy:
     """Run ``production`` for every controller, mean wind speed and seed; keep each run's reduction.
 
     Parameters
@@ -209,6 +216,9 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     turbine : str or wtmrc.plant.Turbine, optional
         Another turbine (a shipped name, :data:`wtmrc.plant.SHIPPED`, or a turbine file): its plant, its
         controllers and its operating strategy; default the paper's NREL 5 MW.
+    measurements : {"ideal", "estimated"}
+        What the controllers see (:func:`wtmrc.study.with_measurements`, the sensors' noise seeded by the
+        run's seed, the estimators on the turbine's table): the exact state, or what the turbine measures.
 
     Raises
     ------
@@ -217,6 +227,7 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         a window that does not fit ``[t_start, duration]``; before any run.
     """
     names = tuple(check_controller_name(c) for c in controllers)
+    check_measurements(measurements)
     seed_tuple = seed_list(seeds)
     speeds = tuple(float(v) for v in wind_speeds)
     check_wind_field(wind_field)
@@ -238,9 +249,11 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         controller, options = specs[name]
         entries, missing = {}, {}
         for s in seed_tuple:
+            seen, own = campaign_measurements(controller, options, measurements, seed=s, params=where.get("params"),
+                                              turbine=plant)
             try:
-                entries[s] = production_run(v, seed=s, duration=duration, controller=controller, wind_field=wind_field,
-                                            **where, **options)
+                entries[s] = production_run(v, seed=s, duration=duration, controller=seen, wind_field=wind_field,
+                                            **where, **own)
             except ValueError as exc:  # the speed is checked above: only the wind series can be refused here
                 missing[s] = f"not run: {exc}"
         results = dict(zip(entries, simulate_batch(list(entries.values())))) if entries else {}
@@ -250,7 +263,7 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
     return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
                            runs, strategy_curve(aero), "nrel5mw" if plant is None else plant.name,
-                           float(aero.performance.tsr[-1]))
+                           float(aero.performance.tsr[-1]), measurements)
 
 
 def _static_power(curve, v) -> np.ndarray:
@@ -352,8 +365,18 @@ def region_campaigns(controller: str = "mrc-envelope", speeds=REGION_CAMPAIGN_SP
             for kind in measurements}
 
 
-def region_campaign_rows(campaigns: dict) -> list[dict]:
-    """The runs of :func:`region_campaigns` that ended early, and why: one row per kind and mean wind speed,
-    ``measurements`` and the keys of :meth:`wtmrc.study.MonteCarloResult.ended_early_rows` but ``controller``."""
-    return [{"measurements": kind, **{k: x for k, x in r.items() if k != "controller"}}
-            for kind, mc in campaigns.items() for r in mc.ended_early_rows()]
+def region_campaign_rows(campaigns: dict, controller: str = "mrc-envelope") -> list[dict]:
+    """The runs of ``controller`` that ended early, and why, in each campaign of ``campaigns``.
+
+    ``campaigns``: ``{label: study or sequence of studies}``, the studies
+    :class:`~wtmrc.study.MonteCarloResult` (:func:`region_campaigns`) or :class:`ProductionStudy` (the energy
+    campaigns). One row per label and mean wind speed, in increasing wind speed: ``measurements`` (the label)
+    and the keys of :func:`wtmrc.study.montecarlo.ended_early_rows` but ``controller``.
+    """
+    rows = []
+    for label, studies in campaigns.items():
+        studies = tuple(studies) if isinstance(studies, (tuple, list)) else (studies,)
+        found = [r for study in studies for r in study.ended_early_rows() if r["controller"] == controller]
+        rows += [{"measurements": label, **{k: x for k, x in r.items() if k != "controller"}}
+                 for r in sorted(found, key=lambda r: r["wind_speed"])]
+    return rows

@@ -27,8 +27,8 @@ __all__ = ["FROZEN_STEP", "REGION_ESTIMATED_CONTROLLERS", "REGION_EVENT_CONTROLL
 
 #: The controllers of the events over the region: the whole region's MRC and the PI with NREL's torque law.
 REGION_EVENT_CONTROLLERS = ("mrc-envelope", "pi")
-#: The controllers of the events on estimated measurements: the whole region's MRC only (the PI's estimated twin
-#: runs its reference-relative fallback below rated, not NREL's torque law, so it is no baseline there).
+#: The controllers of the events on estimated measurements: the whole region's MRC only (the PI runs them on
+#: ideal measurements; the energy campaign compares both on estimated ones).
 REGION_ESTIMATED_CONTROLLERS = ("mrc-envelope",)
 #: Wind-speed step (m/s) of the frozen closed loops along the trajectory.
 FROZEN_STEP = 0.05

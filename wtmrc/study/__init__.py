@@ -38,13 +38,14 @@ _EXPORTS = {
         "setpoint_references", "setpoint_run",
     ),
     "power_curve": ("IEC_BIN_WIDTH", "BinnedPowerCurve", "window_means", "bin_power_curve", "binned_power_curve"),
-    "measured_runs": ("with_measurements",),
+    "measured_runs": ("with_measurements", "campaign_measurements"),
     "estimates": ("turbulent_estimates",),
     "openfast_runs": ("OPENFAST_SCENARIOS", "OPENFAST_CONTROLLERS", "openfast_run", "scenario_wind", "initial_state",
                       "case_controller"),
     "montecarlo": (
         "CampaignOptions", "DEFAULT_CONTROLLERS", "DEFAULT_SEEDS", "SUMMARY_COLUMNS", "seed_list", "run_one",
         "run_batch", "CHUNK", "run_chunk", "MonteCarloResult", "monte_carlo", "sample_statistics", "CAMPAIGN_SCENARIOS",
+        "ended_early_rows",
     ),
 }
 

@@ -14,7 +14,7 @@ from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings, turbine_senso
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.study.registry import resolve
 
-__all__ = ["with_measurements"]
+__all__ = ["with_measurements", "campaign_measurements"]
 
 
 def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1, sensors: SensorSettings | None = None,
@@ -55,3 +55,16 @@ def with_measurements(controller, measurements: str = "ideal", *, seed: int = 1,
         inner = inner.with_speed_filter_tau(None)
         options["speed_filter"] = LowPassFilter(1.0 / tau, sensors.sample_period)
     return EstimatedMeasurements(inner, sensors, seed=seed, params=params, aero=aero, **options)
+
+
+def campaign_measurements(controller, options: dict, measurements: str, *, seed: int, params=None, turbine=None):
+    """A campaign's controller spec ``(controller, options)`` (:func:`wtmrc.study.registry.campaign_controller`)
+    on ``measurements`` for the run of ``seed``: unchanged for ``"ideal"``, else resolved (with ``options``) and
+    wrapped by :func:`with_measurements`, the estimators on ``turbine``'s table (:class:`wtmrc.plant.Turbine`;
+    default the shipped NREL 5 MW's), and no options left."""
+    check_measurements(measurements)
+    if measurements == "ideal":
+        return controller, options
+    inner = resolve(controller, params=params, turbine=turbine, **options)
+    aero = None if turbine is None else turbine.aero()
+    return with_measurements(inner, measurements, seed=seed, params=params, aero=aero), {}

@@ -104,7 +104,7 @@ from wtmrc.plant.wind import check_wind_field
 from wtmrc.sim.kernel import HAVE_NUMBA
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.cluster import open_cluster
-from wtmrc.study.measured_runs import with_measurements
+from wtmrc.study.measured_runs import campaign_measurements
 from wtmrc.study.metrics import METRIC_UNITS, NOT_APPLICABLE, compute_metrics
 from wtmrc.study.runlog import (
     METRIC_DISPLAY,
@@ -113,7 +113,7 @@ from wtmrc.study.runlog import (
     RunRecord,
     campaign_settings,
 )
-from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name, is_discon, resolve
+from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
     PRODUCTION_SPEEDS,
     TURBULENT_SPEEDS,
@@ -229,11 +229,8 @@ def run_batch(runs, *, duration: float = 100.0, t_start: float | None = None, pa
     entries, controllers = [], []
     for controller, name, wind_speed, seed, controller_options in runs:
         if measurements != "ideal":  # the controller on estimates (wtmrc.measure)
-
-            inner = resolve(controller, params=p, turbine=turbine, **controller_options)
-            aero = None if turbine is None else turbine.aero()  # the estimators' model: the turbine's own table
-            controller, controller_options = with_measurements(inner, measurements, seed=seed, params=p,
-                                                               aero=aero), {}
+            controller, controller_options = campaign_measurements(controller, controller_options, measurements,
+                                                                   seed=seed, params=p, turbine=turbine)
         where = {} if turbine is None else {"turbine": turbine}
         if scenario == "production":
             entries.append(production_run(wind_speed, seed=seed, duration=duration, controller=controller, params=p,
@@ -563,24 +560,8 @@ class MonteCarloResult:
         return rows
 
     def ended_early_rows(self) -> list[dict]:
-        """The runs that ended early, and why: one row per controller and mean wind speed.
-
-        Keys: ``controller``, ``wind_speed`` (m/s), ``runs``, ``ended_early``, and the reasons:
-        ``left_table`` (the operating point left the rotor-performance table), ``overspeed`` (the
-        rotor speed passed the simulator's limit), ``other`` (e.g. an estimator that lost track);
-        ``seeds_ended``, the seeds of the runs that ended.
-        """
-        rows = []
-        for c in self.controllers:
-            for v in self.wind_speeds:
-                runs = [r for r in self.runs if r.controller == c and r.wind_speed == v]
-                ended = [r for r in runs if r.diverged]
-                table = sum("rotor-performance table" in r.message for r in ended)
-                speed = sum("rotor speed" in r.message for r in ended)
-                rows.append({"controller": c, "wind_speed": float(v), "runs": len(runs), "ended_early": len(ended),
-                             "left_table": table, "overspeed": speed, "other": len(ended) - table - speed,
-                             "seeds_ended": [r.seed for r in ended]})
-        return rows
+        """The runs that ended early, and why (:func:`ended_early_rows`)."""
+        return ended_early_rows(self.runs, self.controllers, self.wind_speeds)
 
     def divergence_counts(self) -> dict:
         """``{(controller, wind_speed): number of diverged runs}`` over the whole grid."""
@@ -711,6 +692,28 @@ class MonteCarloResult:
         return "\n".join(lines)
 
 
+def ended_early_rows(runs, controllers, wind_speeds) -> list[dict]:
+    """The runs that ended early, and why: one row per controller and mean wind speed.
+
+    ``runs``: records with ``controller``, ``wind_speed``, ``seed``, ``diverged`` and ``message``
+    (:class:`RunRecord`, :class:`wtmrc.report.production.ProductionRun`). Keys: ``controller``,
+    ``wind_speed`` (m/s), ``runs``, ``ended_early``, and the reasons: ``left_table`` (the operating
+    point left the rotor-performance table), ``overspeed`` (the rotor speed passed the simulator's
+    limit), ``other`` (e.g. an estimator that lost track); ``seeds_ended``, the seeds of the runs that ended.
+    """
+    rows = []
+    for c in controllers:
+        for v in wind_speeds:
+            group = [r for r in runs if r.controller == c and r.wind_speed == v]
+            ended = [r for r in group if r.diverged]
+            table = sum("rotor-performance table" in r.message for r in ended)
+            speed = sum("rotor speed" in r.message for r in ended)
+            rows.append({"controller": c, "wind_speed": float(v), "runs": len(group), "ended_early": len(ended),
+                         "left_table": table, "overspeed": speed, "other": len(ended) - table - speed,
+                         "seeds_ended": [r.seed for r in ended]})
+    return rows
+
+
 def _interval_text(row: dict, scale: float) -> str:
     """``mean [ci_low, ci_high]`` in 4 significant digits; rounding noise below 1e-9 prints as 0."""
     def num(x):
@@ -792,11 +795,6 @@ class CampaignOptions:
             check_wind_field(self.wind_field)
         turbulent_torque_steps(self.torque_reference)
         names = _check_controllers(self.controllers)
-        pis = [n for n in names if not is_discon(n) and CONTROLLERS[n].kind == "pi"]
-        if self.scenario == "production" and self.measurements != "ideal" and pis:
-            raise ValueError(f"measurements='estimated' is not defined for the PI baselines in the production scenario "
-                             f"({', '.join(pis)}: they run the strategy's torque law there, their estimated twins "
-                             "do not); mrc-envelope and DISCON libraries run it on estimated measurements")
         default = PRODUCTION_SPEEDS if self.scenario == "production" else TURBULENT_SPEEDS
         speeds = _check_speeds(default if self.wind_speeds is None else self.wind_speeds)
         seeds = self.seeds
@@ -964,8 +962,7 @@ def monte_carlo(
     scenario : {"turbulent", "production"}
         The scenario of every run (:data:`CAMPAIGN_SCENARIOS`; module docstring): ``production`` runs at
         rated references from cut-in to cut-out (default wind speeds
-        :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`); on estimated measurements for every controller but
-        the PI baselines (their estimated twins do not run NREL's torque law).
+        :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`), on either kind of measurements.
 
     Returns
     -------

@@ -67,6 +67,7 @@ import numpy as np
 
 from wtmrc._validation import MAX_SIM_STEPS, check_in_range, check_positive, check_size
 from wtmrc.control.pi import PARTIAL_LOAD_NREL, PIBaseline
+from wtmrc.measure.measured import EstimatedMeasurements
 from wtmrc.plant.operating_strategy import operating_strategy, strategy_operating_point, strategy_range
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
@@ -508,7 +509,9 @@ def production_run(
     (``partial_load=True``: ``pi``, ``pi-cp``, ``pi-rosco``, ``pi-rosco-exact``) runs here with the
     strategy's law instead (``partial_load="nrel"``, :meth:`wtmrc.control.PIBaseline.with_partial_load`:
     regions 1.5, 2 and 2.5 below rated, the pitch at fine, its pitch PI above), so that its steady
-    states are the strategy's; ``rosco`` runs its own torque law.
+    states are the strategy's, also on estimated measurements (inside its
+    :class:`wtmrc.measure.EstimatedMeasurements`, the law on the measured generator speed); ``rosco`` runs
+    its own torque law.
 
     Parameters
     ----------
@@ -554,8 +557,10 @@ def _strategy_run(setting: _Setting, aero, controller, wind, anti_windup, coordi
     refs = References.per_unit(setting.params) if references is None else references
     ctrl, wind, run = setting.run(controller, wind, refs, anti_windup=anti_windup,
                                   coordinates=coordinates, initial_wind=v0, initial_point=initial)
-    if isinstance(ctrl, PIBaseline) and ctrl.partial_load is True and initial is not None:
-        ctrl = ctrl.with_partial_load(PARTIAL_LOAD_NREL)
+    inner = ctrl.controller if isinstance(ctrl, EstimatedMeasurements) else ctrl  # on estimated measurements too
+    if isinstance(inner, PIBaseline) and inner.partial_load is True and initial is not None:
+        nrel = inner.with_partial_load(PARTIAL_LOAD_NREL)
+        ctrl = nrel if inner is ctrl else ctrl.with_controller(nrel)
     return ctrl, wind, run
 
 
