@@ -150,6 +150,21 @@ def test_production_starts_in_the_strategys_steady_state_at_rated_references():
     assert np.array_equal(wind_t.wind_speed, wind_p.wind_speed) and np.array_equal(wind_t.time, wind_p.time)
 
 
+def test_the_scenarios_over_the_region_default_to_the_rotor_effective_wind():
+    # production and setpoint: the rotor-effective wind on every turbine; turbulent: the turbine's (point here)
+    def wind(run, **kw):
+        return run(8.0, seed=3, duration=30.0, controller="pi", **kw)[1].wind_speed
+
+    effective = wind(sc.production_run, wind_field="rotor-effective")
+    assert sc.STRATEGY_WIND_FIELD == "rotor-effective"
+    assert np.array_equal(wind(sc.production_run), effective) and np.array_equal(wind(sc.setpoint_run), effective)
+    assert not np.array_equal(wind(sc.production_run, wind_field="point"), effective)
+    assert np.array_equal(wind(sc.turbulent_run), wind(sc.turbulent_run, wind_field="point"))
+    from wtmrc.study.montecarlo import CampaignOptions
+    assert CampaignOptions(seeds=1, controllers=("pi",), scenario="production").wind_field == "rotor-effective"
+    assert CampaignOptions(seeds=1, controllers=("pi",)).wind_field == "point"
+
+
 def test_production_runs_the_pi_with_the_strategys_law_and_leaves_turbulent_alone():
     ctrl, _, options = sc.production_run(8.0, controller="pi", duration=10.0)
     assert isinstance(ctrl, PIBaseline) and ctrl.partial_load == "nrel"
@@ -281,6 +296,14 @@ def test_production_study_rows_and_figure():
 
 def test_cli_simulate_production(tmp_path, capsys):
     out = tmp_path / "p.csv"
+    # seed 1 at 8 m/s: on the point series a lull takes the tip-speed ratio past the table's 14.5 at 82 s;
+    # the scenario's default, the rotor-effective wind, runs through
+    assert main(["simulate", "production", "--controller", "mrc-envelope", "--wind", "8", "--duration", "100",
+                 "--out", str(out)]) == 0
+    assert "wtmrc simulate production: ok" in capsys.readouterr().out
+    assert main(["simulate", "production", "--controller", "mrc-envelope", "--wind", "8", "--duration", "100",
+                 "--wind-field", "point", "--out", str(out)]) == 1
+    assert "tip-speed ratio 14.6" in capsys.readouterr().err
     assert main(["simulate", "production", "--controller", "pi", "--wind", "8", "--seed", "2", "--duration", "30",
                  "--out", str(out)]) == 0
     assert "wtmrc simulate production: ok" in capsys.readouterr().out

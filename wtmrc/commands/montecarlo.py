@@ -86,8 +86,9 @@ def add_arguments(parser):
                              "wtmrc.measure; turbines with the NREL 5 MW's parameters)")
     parser.add_argument("--wind-field", default=None, metavar="FIELD",
                         help="what the rotor sees: point (the hub-height series) or rotor-effective (the series "
-                             "low-passed with 1.3 R / V, wtmrc.plant.plant_wind); default the turbine file's "
-                             "wind_field: point for nrel5mw, rotor-effective for iea15mw")
+                             "low-passed with 1.3 R / V, wtmrc.plant.plant_wind); default for turbulent the turbine "
+                             "file's wind_field (point for nrel5mw, rotor-effective for iea15mw), for production "
+                             "rotor-effective on every turbine")
     parser.add_argument("--torque-reference", default="steps", metavar="KIND",
                         help="steps (default: the paper's torque-reference steps) or rated (rated torque "
                              "throughout, for a controller without a torque-reference input such as rosco)")

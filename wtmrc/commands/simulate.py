@@ -95,10 +95,11 @@ def add_arguments(parser):
     parser.add_argument("--wind-file", metavar="CSV",
                         help="use this wind series (CSV with columns time, wind_speed) instead of the scenario's")
     parser.add_argument("--wind-field", default=None, metavar="FIELD",
-                        help="turbulent and production only: what the rotor sees, point (the hub-height series, the paper's) or "
-                             "rotor-effective (the series low-passed with 1.3 R / V, wtmrc.plant.plant_wind; the "
-                             "CSV's wind_speed is then the rotor-effective wind); default the turbine file's "
-                             "wind_field: point for nrel5mw, rotor-effective for iea15mw")
+                        help="turbulent, production and setpoint only: what the rotor sees, point (the hub-height series, "
+                             "the paper's) or rotor-effective (the series low-passed with 1.3 R / V, "
+                             "wtmrc.plant.plant_wind; the CSV's wind_speed is then the rotor-effective wind); "
+                             "default for turbulent the turbine file's wind_field (point for nrel5mw, "
+                             "rotor-effective for iea15mw), for production and setpoint rotor-effective")
     parser.add_argument("--dt", type=float, default=None,
                         help="integration step in s (default: the turbine's, 0.01 for the NREL 5 MW)")
     parser.add_argument("--output-dt", type=float, default=0.02, help="recording interval in s (default 0.02)")

@@ -39,6 +39,7 @@ from wtmrc.study.power_curve import BinnedPowerCurve, bin_power_curve, window_me
 from wtmrc.study.registry import campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
     PRODUCTION_SPEEDS,
+    STRATEGY_WIND_FIELD,
     check_production_speed,
     production_run,
 )
@@ -81,10 +82,11 @@ PRODUCTION_WINDOW = 60.0
 #: Start of the evaluation in every run, s: the first minute (the start-up from the mean wind's steady
 #: state into the series' own wind) is left out.
 PRODUCTION_T_START = 60.0
-#: The wind the rotor sees in the study: the rotor-effective wind (:func:`wtmrc.plant.plant_wind`). On the
-#: NREL 5 MW's default, the hub-height point series, the lulls below about 3.1 m/s take the tip-speed ratio
-#: past the table's 14.5 at the generator's cut-in speed and end the run (measured: every run at 4 and 6 m/s).
-PRODUCTION_WIND_FIELD = "rotor-effective"
+#: The wind the rotor sees in the study: the production scenario's own default, the rotor-effective wind
+#: (:data:`wtmrc.study.scenarios.STRATEGY_WIND_FIELD`). On the hub-height point series, the lulls below
+#: about 3.1 m/s take the tip-speed ratio past the table's 14.5 at the generator's cut-in speed and end the
+#: run (measured: every run at 4 and 6 m/s).
+PRODUCTION_WIND_FIELD = STRATEGY_WIND_FIELD
 #: Mean wind speeds of the campaigns over the region (m/s): partial load, around rated, full load.
 REGION_CAMPAIGN_SPEEDS = (6.0, 8.0, 10.0, 11.4, 12.0, 14.0, 18.0, 22.0)
 #: Turbulence seeds per mean wind speed of those campaigns.

@@ -34,7 +34,7 @@ _EXPORTS = {
         "turbulent_run", "turbulent_family", "gust", "gust_family", "frt", "simultaneous", "speed_increase",
         "run", "ScenarioOptions", "speed_increase_sweep", "model_following_summary", "PRODUCTION_SPEEDS",
         "production", "production_run", "production_range", "check_production_speed", "RAMP_LOW", "RAMP_HIGH",
-        "RAMP_HOLD", "RAMP_DURATION", "ramp", "ramp_run", "SETPOINT_FRACTIONS", "SETPOINT_DURATION", "available_power", "setpoint",
+        "RAMP_HOLD", "RAMP_DURATION", "ramp", "ramp_run", "SETPOINT_FRACTIONS", "SETPOINT_DURATION", "STRATEGY_WIND_FIELD", "available_power", "setpoint",
         "setpoint_references", "setpoint_run",
     ),
     "power_curve": ("IEC_BIN_WIDTH", "BinnedPowerCurve", "window_means", "bin_power_curve", "binned_power_curve"),

@@ -116,6 +116,7 @@ from wtmrc.study.runlog import (
 from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
     PRODUCTION_SPEEDS,
+    STRATEGY_WIND_FIELD,
     TURBULENT_SPEEDS,
     check_production_speed,
     production_run,
@@ -758,7 +759,8 @@ class CampaignOptions:
     checks they hold the values the campaign uses: ``seeds``, ``wind_speeds`` and
     ``controllers`` as tuples, ``dt`` and ``params`` the turbine's when a ``turbine`` is given
     (loaded, a :class:`wtmrc.plant.Turbine`), ``params`` the NREL 5 MW's without either,
-    ``wind_field`` the turbine's when not given (``"point"`` without a turbine),
+    ``wind_field`` when not given the turbine's (``"point"`` without a turbine), for the production
+    scenario :data:`wtmrc.study.scenarios.STRATEGY_WIND_FIELD` (the rotor-effective wind),
     ``workers`` an int (default ``min(2, os.cpu_count())``).
 
     Raises
@@ -811,7 +813,8 @@ class CampaignOptions:
                   duration=check_positive("duration", self.duration))
         self._check_turbine_and_times()
         if self.wind_field is None:
-            self._set(wind_field="point" if self.turbine is None else self.turbine.wind_field)
+            own = "point" if self.turbine is None else self.turbine.wind_field
+            self._set(wind_field=STRATEGY_WIND_FIELD if self.scenario == "production" else own)
         workers = min(2, os.cpu_count() or 1) if self.workers is None else self.workers
         if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
             raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -954,7 +957,8 @@ def monte_carlo(
         What the controllers get (:data:`wtmrc.measure.MEASUREMENTS`; passed to :func:`run_one`).
     wind_field : {"point", "rotor-effective"}, optional
         What the rotor sees (:func:`wtmrc.plant.plant_wind`; passed to :func:`run_one`); default the
-        turbine's (:attr:`wtmrc.plant.Turbine.wind_field`).
+        turbine's (:attr:`wtmrc.plant.Turbine.wind_field`) for the turbulent scenario, the rotor-effective
+        wind for the production scenario (:data:`wtmrc.study.scenarios.STRATEGY_WIND_FIELD`).
     torque_reference : {"steps", "rated"}
         The torque reference of every run: the paper's steps (default) or rated torque throughout
         (:data:`wtmrc.study.scenarios.TORQUE_REFERENCES`), for comparing with a controller that has no

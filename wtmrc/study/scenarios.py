@@ -118,6 +118,7 @@ __all__ = [
     "TURBULENT_SCENARIOS",
     "SETPOINT_FRACTIONS",
     "SETPOINT_DURATION",
+    "STRATEGY_WIND_FIELD",
     "available_power",
     "setpoint",
     "setpoint_references",
@@ -164,6 +165,11 @@ RAMP_DURATION = 3.0 * RAMP_HOLD + 2.0 * (RAMP_HIGH - RAMP_LOW) / 0.05
 #: for, stepping every 60 s, over 240 s.
 SETPOINT_FRACTIONS = Steps(1.0, (60.0, 120.0, 180.0), (0.6, 1.0, 0.6))
 SETPOINT_DURATION = 240.0
+
+#: The wind the rotor sees in the scenarios over the whole region (production, setpoint) unless a call
+#: says otherwise, on every turbine: the rotor-effective wind (:func:`wtmrc.plant.plant_wind`). The
+#: turbulent scenario keeps the turbine's own (the NREL 5 MW's hub-height point series, the paper's).
+STRATEGY_WIND_FIELD = "rotor-effective"
 
 #: Mean wind speeds of the paper's turbulence and gust figures (m/s).
 TURBULENT_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -517,8 +523,13 @@ def production_run(
     ----------
     wind_speed : float
         Mean wind speed in m/s (default 16, where the default controller runs).
-    seed, wind, wind_field, controller, anti_windup, coordinates, **options
+    seed, wind, controller, anti_windup, coordinates, **options
         As for :func:`turbulent_run`.
+    wind_field : {"point", "rotor-effective"}, optional
+        As for :func:`turbulent_run`, but the default is :data:`STRATEGY_WIND_FIELD` (the rotor-effective
+        wind) on every turbine: on the NREL 5 MW's hub-height point series a lull takes the tip-speed ratio
+        past the rotor table's 14.5 and ends most runs at 4 to 8 m/s (measured: seed 1 at 8 m/s ends at
+        82 s), a limit of the point series over a 126 m rotor, not of the controllers.
     duration : float
         Simulated time in s (600: the 10-minute period of IEC 61400-12-1's averages).
 
@@ -537,8 +548,7 @@ def _turbulent_strategy_run(scenario, wind_speed, seed, duration, wind, wind_fie
     """A turbulent run over the whole region (``production``, ``setpoint``): the checks in the order of
     :func:`production_run`, the wind of :func:`turbulent_run`, then :func:`_strategy_run` with the references
     ``references_of(aero, mean wind speed)`` (default rated)."""
-    if wind_field is not None:
-        check_wind_field(wind_field)
+    wind_field = STRATEGY_WIND_FIELD if wind_field is None else check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
     aero = setting.options.get("aero") or Aerodynamics(setting.params)
     check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero, scenario=scenario)
@@ -601,7 +611,8 @@ def setpoint_run(
     The production scenario's turbulent wind and start (:func:`production_run`), but the operator asks
     for :data:`SETPOINT_FRACTIONS` of the power the wind allows at the mean wind speed (1.0, from 60 s
     0.6, from 120 s 1.0, from 180 s 0.6), as a torque reference (:func:`setpoint_references`). Any mean
-    wind speed of :func:`production_range`.
+    wind speed of :func:`production_range`; the rotor-effective wind unless ``wind_field`` says otherwise
+    (:data:`STRATEGY_WIND_FIELD`, as for the production scenario).
     """
     return _turbulent_strategy_run("setpoint", wind_speed, seed, duration, wind, wind_field, controller,
                                    anti_windup, coordinates, options, setpoint_references)
