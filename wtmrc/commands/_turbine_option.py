@@ -32,16 +32,17 @@ def turbine_of(args):
         raise ValueError(f"cannot read the turbine file {args.turbine!r}: {exc.strerror or exc}") from None
 
 
-#: Why ``--measurements estimated`` needs the NREL 5 MW's parameters (the commands' error message).
-ESTIMATED_TURBINES = ("--measurements estimated is defined for turbines with the NREL 5 MW's parameters only (its "
-                      "sensor levels and estimator models; any rotor-performance table, e.g. nrel5mw-ccblade: the "
-                      "estimators take the turbine's own)")
-
-
-def estimated_measurements_defined(args) -> bool:
-    """Whether the built-in controllers' estimated measurements are defined on ``args.turbine``: a turbine with the
-    NREL 5 MW's parameters (:data:`ESTIMATED_TURBINES`)."""
-    return turbine_of(args).params == nrel5mw()
+def check_estimated_measurements(args, discon_only: bool) -> None:
+    """Refuse ``--measurements estimated`` for a built-in controller on ``args.turbine`` unless the turbine has
+    the NREL 5 MW's parameters (the sensor levels and estimator models are theirs; any rotor-performance table,
+    whose estimators then take it); ``discon_only``: every controller is a DISCON library, which runs on any
+    turbine's sensors."""
+    if discon_only or turbine_of(args).params == nrel5mw():
+        return
+    raise ValueError("--measurements estimated is defined for turbines with the NREL 5 MW's parameters only (its "
+                     "sensor levels and estimator models; any rotor-performance table, e.g. nrel5mw-ccblade: the "
+                     f"estimators take the turbine's own), got --turbine {args.turbine!r}; a DISCON controller "
+                     "(rosco, discon:LIB) runs on any turbine's sensors (wtmrc.measure.turbine_sensors)")
 
 
 def aero_of(args, turbine):

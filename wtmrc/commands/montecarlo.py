@@ -40,9 +40,7 @@ from __future__ import annotations
 from wtmrc._io import check_output_paths, write_text
 from wtmrc._validation import check_scheduler_address
 from wtmrc.commands._cache_option import add_cache_argument
-from wtmrc.commands._turbine_option import (
-    ESTIMATED_TURBINES, add_turbine_argument, estimated_measurements_defined, turbine_of,
-)
+from wtmrc.commands._turbine_option import add_turbine_argument, check_estimated_measurements, turbine_of
 from wtmrc.measure.measured import MEASUREMENTS
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.study.cluster import silence_logs
@@ -104,10 +102,8 @@ def add_arguments(parser):
 def run(args) -> int:
     if args.measurements not in MEASUREMENTS:
         raise ValueError(f"--measurements must be one of {', '.join(MEASUREMENTS)}, got {args.measurements!r}")
-    if (args.measurements == "estimated" and not all(map(is_discon, args.controllers))
-            and not estimated_measurements_defined(args)):
-        raise ValueError(f"{ESTIMATED_TURBINES}, got --turbine {args.turbine!r} (a DISCON controller, rosco or "
-                         "discon:LIB, runs on any turbine's sensors)")
+    if args.measurements == "estimated":
+        check_estimated_measurements(args, all(map(is_discon, args.controllers)))
 
     if args.wind_field is not None:
         check_wind_field(args.wind_field, "--wind-field")

@@ -61,9 +61,7 @@ from wtmrc._io import check_input_file, check_output_paths
 from wtmrc._validation import check_finite
 from wtmrc.commands._cache_option import add_cache_argument
 from wtmrc.commands._cold_start import announce_cold_start
-from wtmrc.commands._turbine_option import (
-    ESTIMATED_TURBINES, add_turbine_argument, estimated_measurements_defined, turbine_of,
-)
+from wtmrc.commands._turbine_option import add_turbine_argument, check_estimated_measurements, turbine_of
 from wtmrc.control.discon import DisconController
 from wtmrc.measure.discon_sensors import MeasuredDiscon
 from wtmrc.measure.measured import (
@@ -220,9 +218,7 @@ def _measurement_options(args):
             if value is not None:
                 raise ValueError(f"{option} applies to --measurements estimated only")
         return None
-    if not is_discon(args.controller or DEFAULT_CONTROLLER) and not estimated_measurements_defined(args):
-        raise ValueError(f"{ESTIMATED_TURBINES}, got --turbine {args.turbine!r}; a DISCON controller (rosco, "
-                         "discon:LIB) runs on any turbine's sensors (wtmrc.measure.turbine_sensors)")
+    check_estimated_measurements(args, is_discon(args.controller or DEFAULT_CONTROLLER))
     estimator = "observer" if args.wind_estimator is None else args.wind_estimator
     if estimator not in WIND_ESTIMATORS:
         raise ValueError(f"--wind-estimator must be one of {', '.join(WIND_ESTIMATORS)}, got {estimator!r}")
