@@ -30,6 +30,7 @@ from wtmrc.measure.measured import EstimatedMeasurements, wind_estimate_errors
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SensorSettings
 from wtmrc.control.speed_filter import ROSCO_NREL5MW_CORNER, LowPassFilter, rosco_pi_baseline
 from wtmrc.plant.turbine import Aerodynamics, nrel5mw, steady_state
+from wtmrc.plant.turbines import load_turbine
 
 
 @pytest.fixture(scope="module")
@@ -338,3 +339,25 @@ def test_bad_input():
     assert sensors_scaled(2.0).pitch_noise == pytest.approx(2 * NREL5MW_SENSORS.pitch_noise)
     with pytest.raises(ValueError, match="speed_filter.dt"):
         EstimatedMeasurements(ctrl, seed=1, speed_filter=LowPassFilter(dt=0.02))
+
+
+def test_observers_of_the_same_settings_share_their_gains_and_others_get_their_own():
+    # the Kalman gains depend on the turbine, its table and the settings only: solved once per process
+    from dataclasses import replace
+
+    first = DriveTrainObserver(NREL5MW_SENSORS, wind_state=True)
+    again = DriveTrainObserver(NREL5MW_SENSORS, nrel5mw(), Aerodynamics(nrel5mw()), wind_state=True)
+    assert again.K is first.K and not first.K.flags.writeable
+    noisier = DriveTrainObserver(replace(NREL5MW_SENSORS, generator_speed_noise=4 * NREL5MW_SENSORS.generator_speed_noise),
+                                 wind_state=True)
+    slower = DriveTrainObserver(NREL5MW_SENSORS, wind_state=True, wind_noise=1.0)
+    other_table = DriveTrainObserver(NREL5MW_SENSORS, wind_state=True,
+                                     aero=load_turbine("nrel5mw-ccblade").aero())
+    for other in (noisier, slower, other_table):
+        assert other.K is not first.K and not np.array_equal(other.K, first.K)
+    # solved afresh, the gains are the kept ones to the last bit
+    from wtmrc.measure import estimation
+
+    kept = first.K
+    estimation._OBSERVER_GAINS.clear()
+    assert np.array_equal(DriveTrainObserver(NREL5MW_SENSORS, wind_state=True).K, kept)

@@ -99,12 +99,13 @@ from wtmrc.measure.steps import (
     observer_predict,
     table_guard,
 )
-from wtmrc.plant.cq_table import PiecewiseBicubic
+from wtmrc.plant.cq_table import cq_table_of, table_digest
 from wtmrc.plant.memberships import segment_weights
 from wtmrc.plant.models import plant_coefficients
 from wtmrc.plant.turbine import (
     Aerodynamics,
     TurbineParameters,
+    default_aerodynamics,
     full_load_range,
     nrel5mw,
     steady_state,
@@ -148,8 +149,7 @@ class TorqueCoefficient:
     """
 
     def __init__(self, aero: Aerodynamics):
-        perf = aero.performance
-        self._pb = PiecewiseBicubic(perf.tsr, perf.pitch, perf.cq)
+        self._pb = cq_table_of(aero)
         self.tsr_range = self._pb.x_range
         self.pitch_range = self._pb.y_range
         p = aero.params
@@ -278,7 +278,7 @@ class WindSpeedEKF:
                  lost_after: float = 1.0):
         p = nrel5mw() if params is None else params
         self.params = p
-        self.aero = Aerodynamics(p) if aero is None else aero
+        self.aero = default_aerodynamics(p) if aero is None else aero
         self.dt = check_positive("dt", dt)
         self.Ti = check_positive("turbulence_intensity", turbulence_intensity)
         self.L = 6.0 * p.R if length_scale is None else check_positive("length_scale", length_scale)
@@ -457,7 +457,7 @@ def wind_observer_model(params: TurbineParameters | None = None, aero: Aerodynam
     there (torque enters linearly, so the model stays exact in it).
     """
     p = nrel5mw() if params is None else params
-    aero = Aerodynamics(p) if aero is None else aero
+    aero = default_aerodynamics(p) if aero is None else aero
     centers = check_increasing("rules", rules, min_length=2)
     offsets = check_increasing("pitch_offsets", pitch_offsets, min_length=1)
     lo_pitch, hi_pitch = float(aero.performance.pitch[0]), float(aero.performance.pitch[-1])
@@ -608,7 +608,7 @@ def default_wind_observer_design(params: TurbineParameters | None = None,
     parameters and the rotor-performance table object.
     """
     p = nrel5mw() if params is None else params
-    aero = Aerodynamics(p) if aero is None else aero
+    aero = default_aerodynamics(p) if aero is None else aero
     key = (p, id(aero.performance))
     if key not in _DEFAULT_DESIGNS:
         _DEFAULT_DESIGNS[key] = (design_ts_wind_observer(wind_observer_model(p, aero)), aero.performance)
@@ -684,7 +684,7 @@ class TSWindObserver:
             raise ValueError(f"prediction must be 'ts' or 'nonlinear', got {prediction!r}")
         p = nrel5mw() if params is None else params
         self.params = p
-        self.aero = Aerodynamics(p) if aero is None else aero
+        self.aero = default_aerodynamics(p) if aero is None else aero
         self.design = default_wind_observer_design(p, self.aero) if design is None else design
         if not isinstance(self.design, TSWindObserverDesign):
             raise TypeError(f"design must be a TSWindObserverDesign, got {type(self.design).__name__}")
@@ -759,6 +759,9 @@ class TSWindObserver:
 # ======================================================================================
 
 
+_OBSERVER_GAINS: dict = {}  # the observer's settings, turbine and table digest -> its gains (a few per process)
+
+
 class DriveTrainObserver:
     """Kalman filter for ``[omega_r, omega_g, delta_theta, T_g]`` (and optionally ``v``) from measured speeds and torque.
 
@@ -823,14 +826,11 @@ class DriveTrainObserver:
                  rules=DEFAULT_OBSERVER_RULES, wind_state: bool = False, wind_error: float | None = None,
                  wind_noise: float = 4.0, tau_T_g_act: float | None = None, q_other: float = 1e-3,
                  lost_after: float = 1.0):
-        from scipy.linalg import solve_discrete_are
-
-
         if not isinstance(sensors, SensorSettings):
             raise TypeError(f"sensors must be a SensorSettings, got {type(sensors).__name__}")
         p = nrel5mw() if params is None else params
         self.params = p
-        self.aero = Aerodynamics(p) if aero is None else aero
+        self.aero = default_aerodynamics(p) if aero is None else aero
         self.sensors = sensors
         self.dt = sensors.sample_period
         self.tau = p.tau_T_g_act if tau_T_g_act is None else check_positive("tau_T_g_act", tau_T_g_act)
@@ -861,8 +861,28 @@ class DriveTrainObserver:
         quant = {0: sensors.rotor_speed_quantum, 1: sensors.generator_speed_quantum, 3: sensors.generator_torque_quantum}
         scale = {0: p.omega_r_rated, 1: p.omega_g_rated, 3: p.T_g_rated}
         Rm = np.diag([var[k] + quant[k] ** 2 / 12.0 + (1e-6 * scale[k]) ** 2 for k in rows])
+        key = (p, self.aero.params, table_digest(self.aero), sensors, tuple(centers.tolist()), self.wind_state,
+               wind_error, wind_noise, self.tau, q_other)
+        K = _OBSERVER_GAINS.get(key)
+        if K is None:
+            K = self._steady_state_gains(C, Rm, wind_error, wind_noise, q_other)
+            K.flags.writeable = False
+            if len(_OBSERVER_GAINS) >= 64:
+                _OBSERVER_GAINS.clear()
+            K = _OBSERVER_GAINS.setdefault(key, K)
+        self.K = K
+        self._K_flat = self.K.ravel().tolist()  # rule, state, reading (observer_correct's layout)
+        self._weights = segment_weights(centers.tolist())
+        x_init = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * n), p.T_g_rated]
+        self.reset(x_init + ([16.0] if self.wind_state else []))
+
+    def _steady_state_gains(self, C, Rm, wind_error, wind_noise, q_other) -> np.ndarray:
+        """The steady-state Kalman gain at each rule (class docstring): ``(rules, states, readings)``."""
+        from scipy.linalg import solve_discrete_are
+
+        p, n, nx = self.params, self.params.n_G, self.n_states
         gains = []
-        for v in centers.tolist():
+        for v in self.rules.tolist():
             w, b, Tg = _linearisation_point(self.aero, v)
             x0 = [w, w * n, Tg / (p.k_S * n), Tg] + ([v] if self.wind_state else [])
             Ad = self._jacobian(x0, b, Tg, v)
@@ -878,11 +898,7 @@ class DriveTrainObserver:
             if np.max(np.abs(err)) >= 1.0:
                 raise VerificationError(f"drive-train observer at {v:g} m/s is not stable: |eig| = {np.abs(err).max():.6f}")
             gains.append(K)
-        self.K = np.stack(gains)
-        self._K_flat = self.K.ravel().tolist()  # rule, state, reading (observer_correct's layout)
-        self._weights = segment_weights(centers.tolist())
-        x_init = [p.omega_r_rated, p.omega_g_rated, p.T_g_rated / (p.k_S * n), p.T_g_rated]
-        self.reset(x_init + ([16.0] if self.wind_state else []))
+        return np.stack(gains)
 
     def _step(self, x, beta, T_d, v):
         """The prediction map (class docstring) on Python floats; returns the new state."""

@@ -78,7 +78,7 @@ from wtmrc.measure.estimation import (
 )
 from wtmrc.measure.sensors import NREL5MW_SENSORS, SIGNALS, Sensors, SensorSettings, sample_due
 from wtmrc.plant.cq_table import cq_table_of
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.turbine import Aerodynamics, default_aerodynamics, nrel5mw
 
 #: Names accepted for ``wind_estimator`` (``"observer"``: the drive-train observer's own wind state) and
 #: ``monitors`` (``"ekf"``: ROSCO's EKF with ROSCO's noise settings; ``"ekf-sensors"``: the same EKF
@@ -199,7 +199,7 @@ class EstimatedMeasurements:
         self.controller = controller
         self.sensor_settings = sensors
         self.params = nrel5mw() if params is None else params
-        self.aero = Aerodynamics(self.params) if aero is None else aero
+        self.aero = default_aerodynamics(self.params) if aero is None else aero
         self.sensors = Sensors(sensors, seed=seed)
         self.seed = self.sensors.seed
         dt = sensors.sample_period

@@ -120,13 +120,24 @@ class PiecewiseBicubic:
 _CQ_CACHE: dict = {}  # content hash of a c_Q table -> its PiecewiseBicubic (a few tables per process)
 
 
+def table_digest(aero) -> str:
+    """A digest of ``aero``'s rotor-performance table: its grids and its three coefficients.
+
+    Equal tables give equal digests, whichever objects hold them: the key of what is derived
+    from a table and kept per process (:func:`cq_table_of`, the estimators' gains).
+    """
+    perf = aero.performance
+    h = hashlib.sha1()
+    for arr in (perf.tsr, perf.pitch, perf.cq, perf.cp, perf.ct):
+        h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+    h.update(str(perf.outside).encode())
+    return h.hexdigest()
+
+
 def cq_table_of(aero) -> PiecewiseBicubic:
     """The :class:`PiecewiseBicubic` of ``aero``'s c_Q table, built once per table content."""
     perf = aero.performance
-    h = hashlib.sha1()
-    for arr in (perf.tsr, perf.pitch, perf.cq):
-        h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
-    key = h.hexdigest()
+    key = table_digest(aero)
     cq = _CQ_CACHE.get(key)
     if cq is None:
         if len(_CQ_CACHE) >= 16:
