@@ -72,7 +72,10 @@ sha256) or, where that is missing, OpenFAST's published release saved as
 LAPACK/OpenBLAS (exit 2 naming the apt-get line when one is missing) and no ``.venv``.
 
 All export MPLBACKEND=Agg, PYTHONHASHSEED=0, OMP_NUM_THREADS=1,
-WTMRC_NO_CACHE=1 (no design cache: every controller is synthesised) and the
+WTMRC_CACHE_DIR=_build/design_cache (a design cache of the run's own, emptied
+when ``test``, ``book`` or ``chapter`` starts: every controller is synthesised
+afresh, once per run, and then shared by the chapters, the tests and the
+commands they start, each verified again when it is loaded) and the
 settings that make the floating point the same on every x86-64 processor
 (OPENBLAS_CORETYPE=Nehalem, OPENBLAS_NUM_THREADS=1, NPY_ENABLE_CPU_FEATURES=X86_V2,
 GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-FMA4; why: wtmrc/_reproducible.py) to every
@@ -106,11 +109,15 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PYTHON = BIN / ("python.exe" if os.name == "nt" else "python")
 STAMP = VENV / "wtmrc-install.sha256"
 NBVAL_DIR = ROOT / "_build" / "nbval"
-# WTMRC_NO_CACHE: the book and the tests synthesise every controller afresh (no design cache, wtmrc/cache.py).
+# WTMRC_CACHE_DIR: the book and the tests synthesise every controller afresh, into a design cache of their
+# own that _fresh_design_cache() empties when they start (wtmrc/design/cache.py; the tests' conftest.py uses
+# the cache only when it is this folder).
 # OPENBLAS_*, NPY_ENABLE_CPU_FEATURES, GLIBC_TUNABLES: the same floating-point code on every x86-64 machine,
 # so figures/ has the same bytes wherever the book is built (wtmrc/_reproducible.py says why; a test keeps
 # the two lists equal).
-ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1", "WTMRC_NO_CACHE": "1",
+DESIGN_CACHE_DIR = ROOT / "_build" / "design_cache"
+ENV_VARS = {"MPLBACKEND": "Agg", "PYTHONHASHSEED": "0", "OMP_NUM_THREADS": "1",
+            "WTMRC_NO_CACHE": "0", "WTMRC_CACHE_DIR": str(DESIGN_CACHE_DIR),
             "OPENBLAS_CORETYPE": "Nehalem", "OPENBLAS_NUM_THREADS": "1", "NPY_ENABLE_CPU_FEATURES": "X86_V2",
             "GLIBC_TUNABLES": "glibc.cpu.hwcaps=-FMA,-FMA4"}
 PIP = ["-m", "pip", "--disable-pip-version-check", "--no-input"]
@@ -285,6 +292,7 @@ def source_digest() -> str:
 
 def _export_env() -> None:
     os.environ.update(ENV_VARS)
+    shutil.rmtree(DESIGN_CACHE_DIR, ignore_errors=True)  # every run synthesises its controllers afresh
     os.environ["VIRTUAL_ENV"] = str(VENV)
     os.environ["PATH"] = str(BIN) + os.pathsep + os.environ.get("PATH", "")
 

@@ -172,14 +172,15 @@ def test_combine_refuses_mismatched_designs(designs):
         combine(rotor, rotor)
 
 
-def test_cli_writes_the_documented_json(tmp_path, capsys):
+def test_cli_writes_the_documented_json(tmp_path, capsys, monkeypatch):
     from wtmrc import cli
 
+    monkeypatch.setenv("WTMRC_NO_CACHE", "1")  # every design is solved, whatever the run's design cache holds
     path = tmp_path / "design.json"
     assert cli.main(["design", "--json", str(path)]) == 0
     out, err = capsys.readouterr()
     assert "all verified: True" in out and "wtmrc design [" not in out
-    # stderr: one line as each solve starts (the suite runs with the cache off: every design is solved)
+    # stderr: one line as each solve starts
     stages = [line.split("]: ", 1)[1] for line in err.splitlines()]
     assert [s.split(" (")[0] for s in stages] == [
         "rotor-speed design: LMI synthesis", "torque design: stage 1 of 2, the least input bound",
@@ -336,7 +337,8 @@ def test_formulation_study_on_two_workers_gives_the_same_rows():
         formulation_study(**kwargs, workers=0)
 
 
-def test_controllers_of_one_formulation_share_their_designs():
+def test_controllers_of_one_formulation_share_their_designs(monkeypatch):
+    monkeypatch.setenv("WTMRC_NO_CACHE", "1")  # the controllers are computed from the designs, not loaded
     designs = registry.designs("mrc-2dof")
     for name in ("mrc-2dof-no-derating", "mrc-tracking-error"):
         shared, own = registry.mrc(name, designs=lambda: designs), registry.mrc(name)
