@@ -22,7 +22,7 @@ from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.operating_strategy import strategy_curve
 from wtmrc.plant.region_ts import SWEEP_RULE_COUNTS, region_error_sweep, region_ts
 from wtmrc.plant.ts import DEFAULT_RULES, TSModel
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.turbine import Aerodynamics, default_aerodynamics, nrel5mw
 from wtmrc.report.figures import GROUPS, check_groups, files, mrc_diagram_model, save
 from wtmrc.report.frt_electrical import frt_electrical_runs
 from wtmrc.report.plots import comparison as comparison_plots
@@ -126,7 +126,7 @@ def _results(out):
     written.append(save(plot_frt_limits(frt, window=FRT_WINDOW), "results_frt_modes.png", out))
     written.append(save(plot_frt(frt["remove-torque"], window=FRT_WINDOW), "results_frt_removed.png", out))
     written.append(save(plot_simultaneous(sc.simultaneous(controller=default)), "results_simultaneous.png", out))
-    written.append(save(plot_speed_increase(sc.speed_increase(controller=first), Aerodynamics(nrel5mw())),
+    written.append(save(plot_speed_increase(sc.speed_increase(controller=first), default_aerodynamics(nrel5mw())),
                         "discussion_speed_increase.png", out))
     return written
 

@@ -90,7 +90,7 @@ from wtmrc.control.pi_tuning import (
     tune_pitch_pi,
 )
 from wtmrc.plant.operating_strategy import SLIP_SPEED_RATIO, operating_strategy, optimal_mode_constant
-from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, nrel5mw
+from wtmrc.plant.turbine import Aerodynamics, TurbineParameters, default_aerodynamics, nrel5mw
 
 
 #: The partial-load law of :class:`PIBaseline` that is the operating strategy's (regions 1.5 / 2 / 2.5).
@@ -262,7 +262,7 @@ class PIBaseline(FlatLawController):
         """The arguments of the strategy's torque law (zeros unless ``partial_load="nrel"``)."""
         if self.partial_load != PARTIAL_LOAD_NREL:
             return [0.0] * 7
-        aero = self._aero if self._aero is not None else Aerodynamics(self.params)
+        aero = self._aero if self._aero is not None else default_aerodynamics(self.params)
         return list(operating_strategy(aero).law_parameters(self.params))
 
     def _sync_kernel_parameters(self) -> None:

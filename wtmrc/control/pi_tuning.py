@@ -32,6 +32,7 @@ from wtmrc._validation import check_in_range, check_increasing, check_positive
 from wtmrc.plant.models import OneMassModel
 from wtmrc.plant.turbine import (
     Aerodynamics,
+    default_aerodynamics,
     TurbineParameters,
     full_load_range,
     operating_point,
@@ -401,7 +402,7 @@ def tune_pitch_pi(
         raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
     omega_n, zeta = _check_poles(omega_n, zeta)
     fit = _check_rule(schedule, fit, constant_power)
-    aero = aero if aero is not None else Aerodynamics(params)
+    aero = aero if aero is not None else default_aerodynamics(params)
     rosco = schedule == "rosco"
     default = rosco_schedule_wind_speeds(params) if rosco else DEFAULT_SCHEDULE_WIND_SPEEDS
     speeds = check_increasing("wind_speeds", default if wind_speeds is None else wind_speeds, min_length=1)

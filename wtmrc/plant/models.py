@@ -38,6 +38,7 @@ import numpy as np
 from wtmrc._validation import as_vector, check_positive
 from wtmrc.plant.turbine import (
     Aerodynamics,
+    default_aerodynamics,
     OperatingPoint,
     TurbineParameters,
     steady_state,
@@ -92,7 +93,7 @@ class _DriveTrainBase:
         if not isinstance(params, TurbineParameters):
             raise TypeError(f"params must be a TurbineParameters, got {type(params).__name__}")
         self.params = params
-        self.aero = aero if aero is not None else Aerodynamics(params)
+        self.aero = aero if aero is not None else default_aerodynamics(params)
 
     @property
     def n_states(self) -> int:

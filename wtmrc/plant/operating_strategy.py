@@ -38,6 +38,7 @@ from wtmrc.plant.roots import brent
 from wtmrc.plant.turbine import (
     RPM,
     Aerodynamics,
+    default_aerodynamics,
     OperatingPoint,
     PowerCurve,
     TurbineParameters,
@@ -97,7 +98,7 @@ def optimal_mode_constant(params: TurbineParameters, aero: Aerodynamics | None =
     points), against the report's 0.0255764 N m/rpm^2 = 2.332 N m s^2
     (:data:`REPORT_OPTIMAL_MODE_CONSTANT`, with its c_P,max = 0.482 at 7.55).
     """
-    aero = aero if aero is not None else Aerodynamics(params)
+    aero = aero if aero is not None else default_aerodynamics(params)
     cp, tsr, _ = fine_pitch_peak(aero.performance, params.beta_min)
     return float(params.rho * math.pi * params.R**5 * cp / (2.0 * tsr**3 * params.n_G**3))
 

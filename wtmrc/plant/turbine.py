@@ -270,6 +270,7 @@ class RotorPerformance:
         self.outside = outside
         self.source = str(source)
         self._splines: dict = {}  # "cp", "ct", "cq" -> its spline, built when first evaluated
+        self._peaks: dict = {}  # beta_min -> fine_pitch_peak's result, kept: a campaign asks in every run
 
     def _spline(self, name: str):
         spline = self._splines.get(name)
@@ -284,6 +285,7 @@ class RotorPerformance:
         """What a pickle holds: the tables and the policy, not the splines (rebuilt from the tables)."""
         state = self.__dict__.copy()
         state.pop("_splines", None)
+        state.pop("_peaks", None)
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -291,6 +293,7 @@ class RotorPerformance:
         state.pop("_splines", None)  # pickles of earlier versions held splines of another implementation
         self.__dict__.update(state)
         self._splines = {}
+        self._peaks = {}
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -794,10 +797,14 @@ def fine_pitch_peak(perf: RotorPerformance, beta_min: float) -> tuple[float, flo
     partial-load laws (:func:`power_curve`, the optimal-mode constant of
     :func:`wtmrc.plant.operating_strategy.optimal_mode_constant`) run at this peak.
     """
-    grid = np.linspace(*perf.tsr_range, 2001)
-    cp = perf.power_coefficient(grid, np.full_like(grid, beta_min))
-    k = int(np.argmax(cp))
-    return float(cp[k]), float(grid[k]), float(beta_min)
+    key = float(beta_min)
+    peak = perf._peaks.get(key)
+    if peak is None:
+        grid = np.linspace(*perf.tsr_range, 2001)
+        cp = perf.power_coefficient(grid, np.full_like(grid, beta_min))
+        k = int(np.argmax(cp))
+        peak = perf._peaks[key] = (float(cp[k]), float(grid[k]), float(beta_min))
+    return peak
 
 
 def report_steady_state() -> list[dict]:

@@ -27,7 +27,7 @@ import numpy as np
 
 from wtmrc.measure.measured import check_measurements
 from wtmrc.plant.operating_strategy import strategy_curve
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.turbine import default_aerodynamics, nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.report.plots.production import plot_power_curves
@@ -239,7 +239,7 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     plant = None if turbine is None else load_turbine(turbine)
-    aero = Aerodynamics(nrel5mw()) if plant is None else plant.aero()
+    aero = default_aerodynamics(nrel5mw()) if plant is None else plant.aero()
     where = {} if plant is None else {"turbine": plant, "params": plant.params, "dt": plant.dt}
     specs = {n: campaign_controller(n, where.get("params"), plant) for n in names}
     groups = [(n, v) for n in names for v in speeds]

@@ -268,7 +268,7 @@ def plant_derivative(x, u, v, *, params=None, aero=None, tau_T_g_act=None) -> np
     """
 
     p = nrel5mw() if params is None else params
-    aero = Aerodynamics(p) if aero is None else aero
+    aero = default_aerodynamics(p) if aero is None else aero
     x = as_vector("x", x, length=4)
     u = as_vector("u", u, length=2)
     v = check_positive("v", v)

@@ -34,7 +34,7 @@ from wtmrc.design.mrc import augment
 from wtmrc.plant.models import DriveTrainActuatorModel
 from wtmrc.plant.ts import TSModel
 from wtmrc.plant.operating_strategy import REPORT_CUT_IN_GENERATOR_SPEED, strategy_curve
-from wtmrc.plant.turbine import RPM, Aerodynamics, nrel5mw
+from wtmrc.plant.turbine import RPM, default_aerodynamics, nrel5mw
 from wtmrc.study.metrics import compute_metrics, oscillation_decay, rms_error
 from wtmrc.study.runlog import METRIC_DISPLAY, SUMMARY_METRICS
 
@@ -323,7 +323,7 @@ def speed_increase_summary(result, aero=None) -> dict:
     the lower pitch bound, s, or None), ``pitch_command_min_deg``.
     """
 
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    aero = default_aerodynamics(nrel5mw()) if aero is None else aero
     p = aero.params
     pu = result.per_unit(p)
     t = result.time

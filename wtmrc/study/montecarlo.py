@@ -98,7 +98,7 @@ from wtmrc._validation import (
 from wtmrc.exceptions import CampaignInterrupted, WorkerDied
 from wtmrc.measure.measured import check_measurements, divergence_message
 from wtmrc.plant.ts import DEFAULT_RULES
-from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+from wtmrc.plant.turbine import default_aerodynamics, full_load_range, nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.sim.kernel import HAVE_NUMBA
@@ -855,7 +855,7 @@ class CampaignOptions:
     def _check_speeds_in_range(self):
         """Every wind speed within the full-load region of the table (and the MRC rules, if an MRC runs);
         for ``production`` within each controller's :func:`wtmrc.study.production_range`."""
-        aero = Aerodynamics(self.params) if self.turbine is None else self.turbine.aero()
+        aero = default_aerodynamics(self.params) if self.turbine is None else self.turbine.aero()
         if self.scenario == "production":
             for name in self.controllers:
                 for v in self.wind_speeds:

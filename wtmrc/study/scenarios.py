@@ -70,7 +70,7 @@ from wtmrc.control.pi import PARTIAL_LOAD_NREL, PIBaseline
 from wtmrc.measure.measured import EstimatedMeasurements
 from wtmrc.plant.operating_strategy import operating_strategy, strategy_operating_point, strategy_range
 from wtmrc.plant.ts import DEFAULT_RULES
-from wtmrc.plant.turbine import Aerodynamics, full_load_range, nrel5mw
+from wtmrc.plant.turbine import default_aerodynamics, full_load_range, nrel5mw
 from wtmrc.plant.turbines import load_turbine
 from wtmrc.plant.wind import (
     WindSeries,
@@ -448,7 +448,7 @@ def production_range(controller=None, *, turbine=None, aero=None) -> tuple[float
     the NREL 5 MW's torque law does not fit (the IEA 15 MW), the full-load region for every controller.
     """
     t = None if turbine is None else load_turbine(turbine)
-    aero = aero if aero is not None else (t.aero() if t is not None else Aerodynamics(nrel5mw()))
+    aero = aero if aero is not None else (t.aero() if t is not None else default_aerodynamics(nrel5mw()))
     below, _ = _runs_below_rated(controller)
     lo, hi = full_load_range(aero)
     if below and not _strategy_fits(aero):
@@ -471,7 +471,7 @@ def check_production_speed(controller, v: float, turbine=None, aero=None, *, sce
         return
     below, label = _runs_below_rated(controller)
     a = aero if aero is not None else (load_turbine(turbine).aero() if turbine is not None else
-                                       Aerodynamics(nrel5mw()))
+                                       default_aerodynamics(nrel5mw()))
     reason = _strategy_fits(a)
     if not below:
         what = "the full-load region" if isinstance(controller, PIBaseline) or (
@@ -550,7 +550,7 @@ def _turbulent_strategy_run(scenario, wind_speed, seed, duration, wind, wind_fie
     ``references_of(aero, mean wind speed)`` (default rated)."""
     wind_field = STRATEGY_WIND_FIELD if wind_field is None else check_wind_field(wind_field)
     setting = _Setting.start(wind_speed, duration, options)
-    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    aero = setting.options.get("aero") or default_aerodynamics(setting.params)
     check_production_speed(controller, setting.wind_speed, setting.site["turbine"], aero, scenario=scenario)
     wind = _turbulent_series(setting, seed, wind, wind_field)
     refs = None if references_of is None else references_of(aero, setting.wind_speed)
@@ -651,7 +651,7 @@ def ramp_run(
         ``duration`` not above ``3 hold``; before any controller is built.
     """
     setting = _Setting.start(wind_speed, duration, options)
-    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    aero = setting.options.get("aero") or default_aerodynamics(setting.params)
     wind = ramp_wind(setting.wind_speed, high, setting.duration, hold)
     for v in (setting.wind_speed, high):
         check_production_speed(controller, v, setting.site["turbine"], aero, scenario="ramp")
@@ -718,7 +718,7 @@ def gust(
         wind = gust_wind(setting.wind_speed, duration=setting.duration, t_start=t_start, site=setting.site)
     else:
         check_wind_series(wind)
-    aero = setting.options.get("aero") or Aerodynamics(setting.params)
+    aero = setting.options.get("aero") or default_aerodynamics(setting.params)
     v0 = float(wind(0.0))
     if v0 < full_load_range(aero)[0] and _runs_below_rated(controller)[0]:  # below rated: the strategy's start
         ctrl, wind, run = _strategy_run(setting, aero, controller, wind, anti_windup, coordinates, initial_wind=v0)
@@ -978,7 +978,7 @@ class ScenarioOptions:
         _check_steps(self.name, args, run_duration, self.wind is None)
         turbine = None if args.get("turbine") is None else load_turbine(args["turbine"])
         params = turbine.params if turbine is not None and args.get("params") is None else _params(args)
-        aero = args.get("aero") or (turbine.aero() if turbine is not None else Aerodynamics(params))
+        aero = args.get("aero") or (turbine.aero() if turbine is not None else default_aerodynamics(params))
         if self.wind is not None:
             _check_series(self.wind, run_duration, params)
             args["wind"] = self.wind

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wtmrc.plant.turbine import Aerodynamics, nrel5mw
+from wtmrc.plant.turbine import default_aerodynamics, nrel5mw
 from wtmrc.report.plots._style import paper_style
 
 __all__ = [
@@ -296,7 +296,7 @@ def plot_speed_increase(result, aero=None):
     import matplotlib.pyplot as plt
 
 
-    aero = Aerodynamics(nrel5mw()) if aero is None else aero
+    aero = default_aerodynamics(nrel5mw()) if aero is None else aero
     p = aero.params
     perf = aero.performance
     r = result
