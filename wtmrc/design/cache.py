@@ -53,10 +53,12 @@ Where, and how to turn it off
 -----------------------------
 The folder is ``platformdirs.user_cache_dir("wtmrc")`` (Linux:
 ``~/.cache/wtmrc``), or ``$WTMRC_CACHE_DIR`` when that is set. The
-environment variable ``WTMRC_NO_CACHE=1`` turns the cache off (``python3 dev.py
-book`` and ``dev.py test`` set it), as does ``--no-cache`` on the commands that
-design (``design``, ``simulate``, ``montecarlo``) and the :func:`disabled`
-context. Deleting the folder is always safe.
+environment variable ``WTMRC_NO_CACHE=1`` turns the cache off, as does
+``--no-cache`` on the commands that design (``design``, ``simulate``,
+``montecarlo``) and the :func:`disabled` context. Deleting the folder is always
+safe. ``python3 dev.py book``, ``test`` and ``chapter`` point ``WTMRC_CACHE_DIR``
+at a folder of their own, ``_build/design_cache``, which they empty when they
+start: every controller of the build is synthesised afresh, once.
 """
 
 from __future__ import annotations
