@@ -110,7 +110,7 @@ PYTHON = BIN / ("python.exe" if os.name == "nt" else "python")
 STAMP = VENV / "wtmrc-install.sha256"
 NBVAL_DIR = ROOT / "_build" / "nbval"
 # WTMRC_CACHE_DIR: the book and the tests synthesise every controller afresh, into a design cache of their
-# own that _fresh_design_cache() empties when they start (wtmrc/design/cache.py; the tests' conftest.py uses
+# own that _export_env() empties when they start (wtmrc/design/cache.py; the tests' conftest.py uses
 # the cache only when it is this folder).
 # OPENBLAS_*, NPY_ENABLE_CPU_FEATURES, GLIBC_TUNABLES: the same floating-point code on every x86-64 machine,
 # so figures/ has the same bytes wherever the book is built (wtmrc/_reproducible.py says why; a test keeps
