@@ -122,3 +122,16 @@ def test_approximation_error_peaks_are_the_largest_magnitudes_in_per_cent():
     assert approximation_error_peaks(error) == pytest.approx({"torque_error_pct": 1.4, "pitch_gain_error_pct": 2.0})
     no_pitch = approximation_error_peaks({"torque_error_rel": np.zeros(2), "pitch_gain_error_rel": np.full(2, np.nan)})
     assert no_pitch["torque_error_pct"] == 0.0 and np.isnan(no_pitch["pitch_gain_error_pct"])
+
+
+def test_memberships_with_another_policy_are_built_once_and_keep_their_own():
+    mf = TriangularMemberships([12.0, 16.0, 20.0])
+    assert mf.with_outside("refuse") is mf
+    sat = mf.with_outside("saturate")
+    assert sat is mf.with_outside("saturate") and sat.outside == "saturate" and mf.outside == "refuse"
+    np.testing.assert_array_equal(sat(14.5), mf(14.5))
+    np.testing.assert_array_equal(sat(30.0), [0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="lies outside the rule range"):
+        mf(30.0)
+    with pytest.raises(ValueError, match="outside must be one of"):
+        mf.with_outside("clip")

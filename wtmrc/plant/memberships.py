@@ -115,8 +115,18 @@ class TriangularMemberships:
         return float(self.centers[0]), float(self.centers[-1])
 
     def with_outside(self, outside: str) -> "TriangularMemberships":
-        """The same functions with another policy outside the range."""
-        return TriangularMemberships(self.centers, outside=outside)
+        """The same functions with another policy outside the range (``self`` for its own policy).
+
+        Built once per policy and kept: a sweep of the TS model's error asks for it at every
+        evaluation of the model.
+        """
+        if outside == self.outside:
+            return self
+        kept = self.__dict__.setdefault("_with_outside", {})
+        other = kept.get(outside)
+        if other is None:
+            other = kept[outside] = TriangularMemberships(self.centers, outside=outside)
+        return other
 
     def __call__(self, z):
         """Weights ``h(z)``: shape ``(N,)`` for a scalar premise, ``(K, N)`` for ``K`` premises."""
