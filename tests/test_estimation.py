@@ -6,6 +6,7 @@ margin (report of issue 12) and fail if an estimator stops tracking.
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ import pytest
 from wtmrc.study import registry
 from wtmrc.study import scenarios
 from wtmrc.exceptions import EstimatorLostTrack
+from wtmrc.measure import estimation
 from wtmrc.measure.estimation import (
     DEFAULT_OBSERVER_REGION,
     DriveTrainObserver,
@@ -341,10 +343,8 @@ def test_bad_input():
         EstimatedMeasurements(ctrl, seed=1, speed_filter=LowPassFilter(dt=0.02))
 
 
-def test_observers_of_the_same_settings_share_their_gains_and_others_get_their_own():
+def test_observers_of_the_same_settings_share_their_gains_and_others_get_their_own(monkeypatch):
     # the Kalman gains depend on the turbine, its table and the settings only: solved once per process
-    from dataclasses import replace
-
     first = DriveTrainObserver(NREL5MW_SENSORS, wind_state=True)
     again = DriveTrainObserver(NREL5MW_SENSORS, nrel5mw(), Aerodynamics(nrel5mw()), wind_state=True)
     assert again.K is first.K and not first.K.flags.writeable
@@ -356,8 +356,6 @@ def test_observers_of_the_same_settings_share_their_gains_and_others_get_their_o
     for other in (noisier, slower, other_table):
         assert other.K is not first.K and not np.array_equal(other.K, first.K)
     # solved afresh, the gains are the kept ones to the last bit
-    from wtmrc.measure import estimation
-
     kept = first.K
-    estimation._OBSERVER_GAINS.clear()
+    monkeypatch.setattr(estimation, "_OBSERVER_GAINS", {})
     assert np.array_equal(DriveTrainObserver(NREL5MW_SENSORS, wind_state=True).K, kept)

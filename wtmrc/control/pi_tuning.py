@@ -32,8 +32,8 @@ from wtmrc._validation import check_in_range, check_increasing, check_positive
 from wtmrc.plant.models import OneMassModel
 from wtmrc.plant.turbine import (
     Aerodynamics,
-    default_aerodynamics,
     TurbineParameters,
+    default_aerodynamics,
     full_load_range,
     operating_point,
     steady_state,

@@ -105,6 +105,7 @@ class TriangularMemberships:
         if outside not in _OUTSIDE:
             raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
         self.outside = outside
+        self._others: dict = {}  # with_outside's memberships, by policy
 
     @property
     def n_rules(self) -> int:
@@ -122,10 +123,9 @@ class TriangularMemberships:
         """
         if outside == self.outside:
             return self
-        kept = self.__dict__.setdefault("_with_outside", {})
-        other = kept.get(outside)
+        other = self._others.get(outside)
         if other is None:
-            other = kept[outside] = TriangularMemberships(self.centers, outside=outside)
+            other = self._others[outside] = TriangularMemberships(self.centers, outside=outside)
         return other
 
     def __call__(self, z):

@@ -38,9 +38,9 @@ import numpy as np
 from wtmrc._validation import as_vector, check_positive
 from wtmrc.plant.turbine import (
     Aerodynamics,
-    default_aerodynamics,
     OperatingPoint,
     TurbineParameters,
+    default_aerodynamics,
     steady_state,
 )
 

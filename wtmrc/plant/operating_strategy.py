@@ -38,10 +38,10 @@ from wtmrc.plant.roots import brent
 from wtmrc.plant.turbine import (
     RPM,
     Aerodynamics,
-    default_aerodynamics,
     OperatingPoint,
     PowerCurve,
     TurbineParameters,
+    default_aerodynamics,
     fine_pitch_peak,
     operating_point,
     rated_wind_speed,
