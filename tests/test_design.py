@@ -232,8 +232,15 @@ def test_cli_design_with_scs_ends_within_its_time_limit(tmp_path):
     else:
         assert run.returncode == 1, run.stderr
         assert run.stdout == "" and not path.exists()  # no gains
-        assert re.fullmatch(r"wtmrc design: synthesis with SCS failed: (rotor-speed|torque) design: LMI synthesis "
-                            r"did not succeed: solver status '\w+' \(.*(limit|deadline|used up).*", lines[-1])
+        last = re.fullmatch(r"wtmrc design: synthesis with SCS failed: (rotor-speed|torque) design: LMI synthesis "
+                            r"did not succeed: solver status '(\w+)'(.*)", lines[-1])
+        assert last, lines[-1]
+        status, rest = last.group(2), last.group(3)
+        if status in ("infeasible", "infeasible_inaccurate") and not rest.startswith(" ("):
+            # a verdict before any limit (a fast machine): the culprit search names a family, or ran out of time
+            assert re.fullmatch(r"(; feasible without: [\w,]+)?(; culprit search stopped at the time limit)?", rest), rest
+        else:                                         # stopped at a limit on its way: which one is said
+            assert re.match(r" \(.*(limit|deadline|used up)", rest), rest
 
 
 def test_cli_refuses_a_solver_or_time_limit_before_any_work(capsys, monkeypatch):
