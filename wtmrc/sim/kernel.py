@@ -100,7 +100,13 @@ def _jit(f):
 
 
 def _jit_inline(f):
-    """:func:`_jit`, inlined where it is called (small leaf functions: no call overhead)."""
+    """:func:`_jit`, inlined where it is called: the leaf functions, and the functions of one step
+    (:func:`stage`, :func:`record`, the command, the estimators' sample), whose calls cost a sixth of a
+    run (the energy campaign, ``benchmarks/bench_campaign.py``, side by side: 29.0 ms an ideal 600 s run
+    with them called, 24.6 ms inlined; 41.7 and 35.9 ms on estimated measurements). The numbers are
+    the same to the bit: inlining changes no arithmetic. :func:`stage` is called from one place
+    (:func:`_rk4` loops over its four stages), so that the library's build time stays that of the calls (15 s; 27 s
+    with four copies of :func:`stage`)."""
     f.numba_options = _INLINE
     return f
 
@@ -149,14 +155,27 @@ def _compiled_copies(module, names, jit, **callees) -> dict:
     return out
 
 
+#: The control laws' small helpers, inlined where they are called. The laws themselves compile as functions
+#: of their own: inlining them too saved another 2 % of a run but made the library's build ten times longer
+#: (5 minutes instead of 30 s on the 2-core machine).
+_LAW_INLINE = frozenset(("is_estimated", "mrc_law_offset", "mrc_schedule_offset", "mrc_segment", "_schedule_blend",
+                         "mrc_output", "pi_gains"))
+
+
+def _law_options(name: str) -> dict:
+    """The compile options of the control law ``name`` (:data:`_LAW_INLINE`)."""
+    return _INLINE if name in _LAW_INLINE else {}
+
+
 #: The functions of other modules compiled into the kernel (:func:`compiled`): their module, their
-#: names, their compile options and the leaf functions (``_LEAVES``) they call. The control laws of
+#: names, their compile options (one dict for all, or a function of the name) and the leaf functions
+#: (``_LEAVES``) they call. The control laws of
 #: :mod:`wtmrc.control.laws`, the c_Q lookup (:class:`wtmrc.plant.cq_table.PiecewiseBicubic`'s cells),
 #: the converter of the electrical grid treatment, the estimators' steps, the speed filter and the DISCON
 #: call's steps.
 _MODULE_FUNCTIONS = (
-    (_laws, _laws.LAW_FUNCTIONS, {}, ("segment", "law_command", "partial_load_torque", "derated_torque_reference",
-                                      "torque_law")),
+    (_laws, _laws.LAW_FUNCTIONS, _law_options, ("segment", "law_command", "partial_load_torque",
+                                                "derated_torque_reference", "torque_law")),
     (_cq_table, ("bicubic",), _INLINE, ("segment",)),
     (_converter, _converter.CONVERTER_FUNCTIONS, _INLINE, ()),
     (_steps, _steps.STEP_FUNCTIONS, _INLINE, ("segment",)),
@@ -245,7 +264,7 @@ def _est_finish(e, t, j):
     e[E_NS] = j + 1
 
 
-@_jit
+@_jit_inline
 def est_sample(e, t, s, u, p, cq, ny):
     """One sample: sensors, then the drive-train Kalman filter with its wind state, then the premise filter.
 
@@ -276,7 +295,7 @@ def est_sample(e, t, s, u, p, cq, ny):
     return True
 
 
-@_jit
+@_jit_inline
 def est_state(e, s, out):
     """The state the inner controller sees: the held plant estimates, its own states of ``s``, the estimated premise."""
     n = len(s)
@@ -440,7 +459,7 @@ def _py_output(objs, r, t, s, w0, w1):
 # --------------------------------------------------------------------------------------
 
 
-@_jit
+@_jit_inline
 def command(kind, cp, objs, r, t, s, w0, w1):
     if kind == KIND_MRC:
         return mrc_command(cp, s, s[len(s) - 1], w0, w1)
@@ -449,7 +468,7 @@ def command(kind, cp, objs, r, t, s, w0, w1):
     return py_command(objs, r, t, s, w0, w1)
 
 
-@_jit
+@_jit_inline
 def reference_output(kind, cp, objs, r, t, s, w0, w1):
     if is_estimated(kind):  # the reference model does not see the measurements
         kind -= ESTIMATED
@@ -460,7 +479,7 @@ def reference_output(kind, cp, objs, r, t, s, w0, w1):
     return py_output(objs, r, t, s, w0, w1)
 
 
-@_jit
+@_jit_inline
 def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, hold_T, out, e, sh, el, T_e):
     """``ds/dt`` into ``out``; returns ``lam`` and whether ``(lam, beta)`` lies inside the table.
 
@@ -502,7 +521,7 @@ def stage(kind, cp, objs, r, p, cq, ny, v, ts, s, beta, T_d, w0, w1, uc0, uc1, h
     return lam, True
 
 
-@_jit
+@_jit_inline
 def record(kind, cp, objs, r, p, cq, ny, rec, j, t, v, s, beta, T_d, w0, w1, uc0):
     bx, by, cells = cq
     w_r = s[0]
@@ -581,29 +600,28 @@ def _rk4(kind, cp, objs, r, p, cq, ny, v, vm, ve, t, dt, s, beta, T_d, w0, w1, u
     ns = len(s)
     h2 = dt / 2.0
     h6 = dt / 6.0
+    s2 = work[4]
+    ts = t
+    lam = 0.0
+    for m in range(4):  # one call of stage (inlined once): k_m = work[m] at (ts, x, wind)
+        x = s
+        wind = v
+        if m > 0:
+            c = dt if m == 3 else h2
+            k = work[m - 1]
+            for i in range(ns):
+                s2[i] = s[i] + c * k[i]
+            x = s2
+            ts = t + c
+            wind = ve if m == 3 else vm
+        lam, ok = stage(kind, cp, objs, r, p, cq, ny, wind, ts, x, beta, T_d, w0, w1, uc0, uc1, hold_T, work[m], e,
+                        sh, el, T_e)
+        if not ok:
+            return False, ts, lam
     k1 = work[0]
     k2 = work[1]
     k3 = work[2]
     k4 = work[3]
-    s2 = work[4]
-    lam, ok = stage(kind, cp, objs, r, p, cq, ny, v, t, s, beta, T_d, w0, w1, uc0, uc1, hold_T, k1, e, sh, el, T_e)
-    ts = t
-    if ok:
-        for i in range(ns):
-            s2[i] = s[i] + h2 * k1[i]
-        ts = t + h2
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k2, e, sh, el, T_e)
-    if ok:
-        for i in range(ns):
-            s2[i] = s[i] + h2 * k2[i]
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, vm, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k3, e, sh, el, T_e)
-    if ok:
-        for i in range(ns):
-            s2[i] = s[i] + dt * k3[i]
-        ts = t + dt
-        lam, ok = stage(kind, cp, objs, r, p, cq, ny, ve, ts, s2, beta, T_d, w0, w1, uc0, uc1, hold_T, k4, e, sh, el, T_e)
-    if not ok:
-        return False, ts, lam
     for i in range(ns):
         s[i] = s[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
     return True, ts, lam
@@ -804,7 +822,9 @@ def compiled() -> types.SimpleNamespace:
     leaves = {name: jit(f, options) for name, (f, options) in _LEAVES.items()}
     ns = dict(globals(), **leaves)
     for module, names, options, callees in _MODULE_FUNCTIONS:
-        ns.update(_compiled_copies(module, names, lambda f, o=options: jit(f, o), **{c: leaves[c] for c in callees}))
+        options_of = options if callable(options) else (lambda name, o=options: o)
+        ns.update(_compiled_copies(module, names, lambda f, of=options_of: jit(f, of(f.__name__)),
+                                   **{c: leaves[c] for c in callees}))
     ns.update(_discon_pointers(numba))
     for name in COMPILED_FUNCTIONS:
         f = globals()[name]
