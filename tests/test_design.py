@@ -212,7 +212,7 @@ def test_cli_writes_the_documented_json(tmp_path, capsys, monkeypatch):
 
 def test_cli_design_with_scs_ends_within_its_time_limit(tmp_path):
     """SCS on the tracking-error designs: the command ends by its deadline, with the status, or verified."""
-    limit = 15.0
+    limit = 8.0
     path = tmp_path / "d.json"
     argv = [sys.executable, "-m", "wtmrc", "design", "--solver", "SCS", "--no-cache", "--time-limit", str(limit),
             "--json", str(path)]
