@@ -42,6 +42,7 @@ import numpy as np
 from wtmrc.control.partial_load import DERATING_BAND
 from wtmrc.plant.turbine import nrel5mw
 from wtmrc.report.plots.openfast import plot_openfast_against_3dof, plot_openfast_event, plot_openfast_loads
+from wtmrc.sim.kernel import start_library_build
 from wtmrc.study.evaluation import drive_train_oscillation
 from wtmrc.study.metrics import damage_equivalent_load, max_overspeed, pitch_travel, rms_error, std
 from wtmrc.study.montecarlo import sample_statistics
@@ -671,8 +672,11 @@ def chapter_runs(workers: int = 2) -> ChapterRuns:
     A first call on a machine runs the OpenFAST cases (about 45 to 60 minutes on two cores) and fills the
     result cache (:func:`wtmrc.sim.openfast.run_case`); later calls read them back in seconds.
     ``python3 dev.py test``, ``book`` and ``chapter openfast`` make this call before the chapter runs, so
-    that no cell of it waits for OpenFAST longer than the cell timeout.
+    that no cell of it waits for OpenFAST longer than the cell timeout. On a fresh install the kernel's
+    library builds in a process of its own meanwhile (:func:`wtmrc.sim.kernel.start_library_build`), beside
+    the designs of the exported controllers, instead of after them.
     """
+    start_library_build()
     return ChapterRuns(
         by_seed=seed_campaigns(workers=workers),
         three_by_seed=three_dof_seed_campaigns(),
