@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import threading
+import time
+
 import pytest
 
 from wtmrc.control.discon import DisconController
@@ -87,3 +90,23 @@ def test_entries_and_scenario_options_check_their_types():
         ScenarioOptions("frt", options=[])
     with pytest.raises(ValueError, match="unknown scenario 'storm'; choose one of turbulent, gust"):
         ScenarioOptions("storm")
+
+
+def test_two_threads_asking_for_a_turbines_controller_design_it_once(monkeypatch):
+    """The second thread waits for the first's design instead of solving the same one beside it."""
+    calls = []
+
+    def slow_mrc(name, *, turbine=None):
+        calls.append(name)
+        time.sleep(0.2)   # long enough for the other thread to ask meanwhile
+        return object()
+
+    monkeypatch.setattr(registry, "mrc", slow_mrc)
+    monkeypatch.setattr(registry, "_TURBINE_GAINS", {})
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(registry.gains("mrc-2dof", "nrel5mw"))) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert calls == ["mrc-2dof"] and len(got) == 2 and got[0] is got[1]

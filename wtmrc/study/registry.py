@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -345,6 +346,9 @@ def _nrel_gains(name: str):
 
 
 _TURBINE_GAINS: dict = {}
+#: Held while a turbine's controller is looked up or designed: a second thread asking for the same one
+#: waits for the first's instead of solving it again beside it (the OpenFAST cases export it from two).
+_TURBINE_GAINS_LOCK = threading.Lock()
 
 
 def gains(name: str | None = None, turbine=None):
@@ -360,9 +364,10 @@ def gains(name: str | None = None, turbine=None):
         return _nrel_gains(name)
     t = load_turbine(turbine)
     key = (to_toml(t), name)
-    if key not in _TURBINE_GAINS:
-        _TURBINE_GAINS[key] = mrc(name, turbine=t)
-    return _TURBINE_GAINS[key]
+    with _TURBINE_GAINS_LOCK:
+        if key not in _TURBINE_GAINS:
+            _TURBINE_GAINS[key] = mrc(name, turbine=t)
+        return _TURBINE_GAINS[key]
 
 
 # --------------------------------------------------------------------------------------
