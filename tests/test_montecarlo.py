@@ -551,3 +551,40 @@ def test_ended_early_rows_count_the_runs_that_ended_by_reason():
                               "overspeed": 1, "other": 1, "seeds_ended": [2, 3, 4]}
     assert rows["b", 6.0]["runs"] == 1 and rows["b", 6.0]["ended_early"] == 0 and rows["b", 6.0]["seeds_ended"] == []
     assert rows["b", 8.0]["ended_early"] == 3
+
+
+def test_a_campaign_reuses_the_runs_of_an_earlier_one_of_the_same_settings(monkeypatch):
+    """The lent runs are not run again, and the result is the campaign's without them."""
+    settings = {"controllers": ("pi",), "duration": 5.0, "progress": False, "workers": 1}
+    first = monte_carlo(2, wind_speeds=(16.0,), **settings)
+    plain = monte_carlo(3, wind_speeds=(16.0, 18.0), **settings)
+    ran = []
+    execute = mc._execute
+
+    def counting(pending, *args, **kwargs):
+        ran.extend(task for _, task in pending)
+        return execute(pending, *args, **kwargs)
+
+    monkeypatch.setattr(mc, "_execute", counting)
+    again = monte_carlo(3, wind_speeds=(16.0, 18.0), reuse=first, **settings)
+    assert ran == [("pi", 16.0, 3), ("pi", 18.0, 1), ("pi", 18.0, 2), ("pi", 18.0, 3)]
+    assert again.runs_csv() == plain.runs_csv() and again.summary_csv() == plain.summary_csv()
+    assert again.settings == plain.settings == first.settings
+
+
+def test_reuse_refuses_a_campaign_of_other_settings_before_any_run(monkeypatch):
+    first = monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1)
+    other_table = monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
+                              turbine="nrel5mw-ccblade")   # the NREL 5 MW's parameters, another table
+    monkeypatch.setattr(mc, "_execute", lambda *a, **k: pytest.fail("a run started"))
+    with pytest.raises(ValueError, match=r"reuse\[0\] is a campaign of other settings .*'duration': \(5\.0, 6\.0\)"):
+        monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=6.0, progress=False, workers=1, reuse=first)
+    with pytest.raises(ValueError, match=r"'measurements': \(None, 'estimated'\)"):
+        monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
+                    measurements="estimated", reuse=[first])
+    with pytest.raises(ValueError, match=r"'turbine': \('[0-9a-f]{16}', None\)"):
+        monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
+                    reuse=other_table)
+    with pytest.raises(TypeError, match=r"reuse\[1\] must be a MonteCarloResult, got dict"):
+        monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
+                    reuse=[first, {}])

@@ -353,17 +353,20 @@ def region_three_rows(result, a: str = "mrc-envelope", b: str = "mrc-2dof", metr
 
 
 def region_campaigns(controller: str = "mrc-envelope", speeds=REGION_CAMPAIGN_SPEEDS, seeds=REGION_CAMPAIGN_SEEDS,
-                     *, measurements=REGION_CAMPAIGN_MEASUREMENTS, turbine=None) -> dict:
+                     *, measurements=REGION_CAMPAIGN_MEASUREMENTS, turbine=None, reuse=None) -> dict:
     """``controller`` in the production scenario over the region, on each kind of measurements.
 
     One :func:`wtmrc.study.monte_carlo` per kind, ``{kind: MonteCarloResult}``: seeds 1 to ``seeds`` at
     each mean wind speed, with the energy study's runs (:data:`PRODUCTION_DURATION`, the metrics from
     :data:`PRODUCTION_T_START`, :data:`PRODUCTION_WIND_FIELD`); ``turbine`` another table's turbine (e.g.
-    ``"nrel5mw-ccblade"``; its estimators take that table).
+    ``"nrel5mw-ccblade"``; its estimators take that table). ``reuse``: ``{kind: campaigns}``, earlier
+    campaigns of these settings on that kind whose runs are taken instead of run again (the region-3
+    comparison's, :func:`wtmrc.study.monte_carlo`'s ``reuse``).
     """
+    reuse = {} if reuse is None else dict(reuse)
     return {kind: monte_carlo(seeds, wind_speeds=speeds, controllers=(controller,), duration=PRODUCTION_DURATION,
                               t_start=PRODUCTION_T_START, measurements=kind, wind_field=PRODUCTION_WIND_FIELD,
-                              scenario="production", turbine=turbine, progress=False)
+                              scenario="production", turbine=turbine, progress=False, reuse=reuse.get(kind, ()))
             for kind in measurements}
 
 

@@ -75,6 +75,7 @@ that of an uninterrupted campaign (tested).
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import itertools
 import math
@@ -83,7 +84,7 @@ import queue
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -99,7 +100,7 @@ from wtmrc.exceptions import CampaignInterrupted, WorkerDied
 from wtmrc.measure.measured import check_measurements, divergence_message
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import default_aerodynamics, full_load_range, nrel5mw
-from wtmrc.plant.turbines import load_turbine
+from wtmrc.plant.turbines import load_turbine, to_toml
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.sim.kernel import HAVE_NUMBA
 from wtmrc.sim.simulator import simulate_batch
@@ -475,6 +476,11 @@ class MonteCarloResult:
         Threads or processes used (1: this thread; see :func:`campaign_executor`).
     elapsed : float
         Wall time of the whole computation, s (not part of any table).
+    settings : dict or None
+        What a run's result depends on besides its controller, wind speed and seed (the settings of
+        its run log: duration, evaluation start, step, the turbine's parameters, measurements, wind
+        field, torque reference, scenario; and the turbine file); another campaign of the same
+        settings may reuse its runs (:func:`monte_carlo`'s ``reuse``). ``None`` for a result built by hand.
     """
 
     runs: tuple
@@ -485,6 +491,7 @@ class MonteCarloResult:
     t_start: float | None
     workers: int
     elapsed: float
+    settings: dict | None = field(default=None, compare=False)
 
     # -- access -------------------------------------------------------------------------
     @property
@@ -871,8 +878,9 @@ class CampaignOptions:
             check_in_range("wind_speeds", v, lo, hi, unit=where)
 
 
-def _run_log(c: "CampaignOptions", log_path, resume: bool) -> RunLog:
-    """The campaign's run log, its settings naming what its runs are, so that a log of other runs is not resumed."""
+def _settings(c: "CampaignOptions") -> dict:
+    """What the campaign's runs are besides their controller, wind speed and seed: the settings of its run log,
+    so that a log of other runs is not resumed."""
     settings = campaign_settings(duration=c.duration, t_start=c.t_start, dt=c.dt, params=c.params)
     if c.measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
         settings["measurements"] = c.measurements
@@ -882,7 +890,43 @@ def _run_log(c: "CampaignOptions", log_path, resume: bool) -> RunLog:
         settings["torque_reference"] = c.torque_reference
     if c.scenario != "turbulent":  # nor a production campaign as a turbulent one
         settings["scenario"] = c.scenario
-    return RunLog(log_path, settings, resume=resume)
+    return settings
+
+
+def _result_settings(c: "CampaignOptions") -> dict:
+    """The settings of the campaign's result (:attr:`MonteCarloResult.settings`): its log's and the turbine
+    (``None``, or a hash of its turbine file: two tables may share their parameters, as ``nrel5mw-ccblade``
+    and the NREL 5 MW's), so that a result of other runs is not reused."""
+    turbine = None if c.turbine is None else hashlib.sha256(to_toml(c.turbine).encode("utf-8")).hexdigest()[:16]
+    return {**_settings(c), "turbine": turbine}
+
+
+def _reused_runs(reuse, settings: dict) -> dict:
+    """``{(controller, wind_speed, seed): RunRecord}`` of the campaigns ``reuse``, each of ``settings``.
+
+    Raises
+    ------
+    TypeError
+        For something that is not a :class:`MonteCarloResult`.
+    ValueError
+        For a campaign of other settings (naming them).
+    """
+    done = {}
+    for i, result in enumerate((reuse,) if isinstance(reuse, MonteCarloResult) else tuple(reuse)):
+        if not isinstance(result, MonteCarloResult):
+            raise TypeError(f"reuse[{i}] must be a MonteCarloResult, got {type(result).__name__}")
+        if result.settings != settings:
+            theirs = result.settings or {}
+            diff = {k: (theirs.get(k), settings.get(k)) for k in sorted(set(theirs) | set(settings))
+                    if theirs.get(k) != settings.get(k)}
+            raise ValueError(f"reuse[{i}] is a campaign of other settings (theirs, this one's): {diff}")
+        done.update({(r.controller, float(r.wind_speed), int(r.seed)): r for r in result.runs})
+    return done
+
+
+def _run_log(c: "CampaignOptions", log_path, resume: bool) -> RunLog:
+    """The campaign's run log, its settings naming what its runs are (:func:`_settings`)."""
+    return RunLog(log_path, _settings(c), resume=resume)
 
 
 def monte_carlo(
@@ -905,6 +949,7 @@ def monte_carlo(
     torque_reference: str = "steps",
     executor: str | None = None,
     scenario: str = "turbulent",
+    reuse=(),
 ) -> MonteCarloResult:
     """Run the turbulent scenario (or ``production``) for every seed, mean wind speed and controller.
 
@@ -967,6 +1012,11 @@ def monte_carlo(
         The scenario of every run (:data:`CAMPAIGN_SCENARIOS`; module docstring): ``production`` runs at
         rated references from cut-in to cut-out (default wind speeds
         :data:`wtmrc.study.scenarios.PRODUCTION_SPEEDS`), on either kind of measurements.
+    reuse : MonteCarloResult or sequence of them
+        Earlier campaigns of the same settings (:attr:`MonteCarloResult.settings`): a run of this
+        campaign that one of them holds (same controller, wind speed and seed) is taken from it
+        instead of run again. A run is a pure function of those and the settings, so the result is
+        the same as without.
 
     Returns
     -------
@@ -978,8 +1028,10 @@ def monte_carlo(
         For fewer than 1 seed, more than :data:`wtmrc._validation.MAX_RUNS`
         runs or :data:`wtmrc._validation.MAX_SIM_STEPS` steps per run, an
         unknown controller name, wind speeds outside the full-load region (and
-        the MRC rules), bad durations or worker counts, or an unusable log; all
-        checked before any run starts.
+        the MRC rules), bad durations or worker counts, an unusable log, or a
+        campaign in ``reuse`` of other settings; all checked before any run starts.
+    TypeError
+        For an entry of ``reuse`` that is not a :class:`MonteCarloResult`.
     wtmrc.exceptions.CampaignInterrupted
         On Ctrl-C (a :class:`KeyboardInterrupt`): the workers are stopped at
         once; the finished runs are in the log, if there is one.
@@ -996,10 +1048,12 @@ def monte_carlo(
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     results: list = [None] * len(tasks)
+    settings = _result_settings(c)
+    lent = _reused_runs(reuse, settings)
     log = None if log_path is None else _run_log(c, log_path, resume)
-    if log is not None:
-        for i, task in enumerate(tasks):
-            results[i] = log.done.get((task[0], float(task[1]), int(task[2])))
+    done = {**lent, **log.done} if log is not None else lent
+    for i, task in enumerate(tasks):
+        results[i] = done.get((task[0], float(task[1]), int(task[2])))
     pending = [(i, task) for i, task in enumerate(tasks) if results[i] is None]
     options = {"duration": duration, "t_start": t_start, "params": p, "dt": dt, "measurements": measurements,
                "wind_field": wind_field, "torque_reference": c.torque_reference, "scenario": c.scenario}
@@ -1046,6 +1100,6 @@ def monte_carlo(
             log.close()
     return MonteCarloResult(
         runs=tuple(results), controllers=names, wind_speeds=speeds, seeds=seed_tuple, duration=duration,
-        t_start=t_start, workers=workers, elapsed=time.perf_counter() - t0,
+        t_start=t_start, workers=workers, elapsed=time.perf_counter() - t0, settings=settings,
     )
 
