@@ -577,7 +577,7 @@ def test_reuse_refuses_a_campaign_of_other_settings_before_any_run(monkeypatch):
     other_table = monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
                               turbine="nrel5mw-ccblade")   # the NREL 5 MW's parameters, another table
     monkeypatch.setattr(mc, "_execute", lambda *a, **k: pytest.fail("a run started"))
-    with pytest.raises(ValueError, match=r"reuse\[0\] is a campaign of other settings .*'duration': \(5\.0, 6\.0\)"):
+    with pytest.raises(ValueError, match=r"reuse\[0\] has other settings .*'duration': \(5\.0, 6\.0\)"):
         monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=6.0, progress=False, workers=1, reuse=first)
     with pytest.raises(ValueError, match=r"'measurements': \(None, 'estimated'\)"):
         monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,

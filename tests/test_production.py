@@ -394,3 +394,33 @@ def test_production_study_on_estimated_measurements():
     rows = pr.region_campaign_rows({"estimated": estimated, "both": (ideal, estimated)}, controller="pi")
     assert [(r["measurements"], r["wind_speed"], r["runs"], r["ended_early"]) for r in rows] == [
         ("estimated", 8.0, 2, 0), ("both", 8.0, 2, 0), ("both", 8.0, 2, 0)]
+
+
+def test_a_study_reuses_the_runs_of_an_earlier_one_of_the_same_settings(monkeypatch):
+    """The lent runs are not run again, and the study equals the one without them."""
+    short = {"duration": 90.0, "window": 30.0, "t_start": 30.0}
+    first = pr.production_study(("pi",), (8.0,), (1, 2), **short)
+    plain = pr.production_study(("pi",), (8.0, 14.0), (1, 2, 3), **short)
+    ran = []
+    batch = pr.simulate_batch
+
+    def counting(runs):
+        ran.append(len(runs))
+        return batch(runs)
+
+    monkeypatch.setattr(pr, "simulate_batch", counting)
+    again = pr.production_study(("pi",), (8.0, 14.0), (1, 2, 3), reuse=first, **short)
+    assert sorted(ran) == [1, 3]   # seed 3 at 8 m/s, all three at 14 m/s
+    for a, b in zip(again.runs, plain.runs):
+        assert (a.controller, a.wind_speed, a.seed, a.mean_power) == (b.controller, b.wind_speed, b.seed, b.mean_power)
+        assert np.array_equal(a.window_power, b.window_power)
+    with pytest.raises(ValueError, match=r"reuse\[0\] has other settings .*'window': \(30\.0, 60\.0\)"):
+        pr.production_study(("pi",), (8.0,), (1,), duration=90.0, window=60.0, t_start=30.0, reuse=first)
+    with pytest.raises(TypeError, match=r"reuse\[0\] must be a ProductionStudy, got MonteCarloResult"):
+        pr.production_study(("pi",), (8.0,), (1,), reuse=[_campaign()], **short)
+
+
+def _campaign():
+    from wtmrc.study.montecarlo import monte_carlo
+
+    return monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=1.0, progress=False, workers=1)

@@ -38,6 +38,7 @@ for the shipped turbines, read on any machine). Shipped: ``nrel5mw`` (the paper'
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import tomllib
@@ -60,6 +61,7 @@ __all__ = [
     "resolve_table",
     "table_reference",
     "to_toml",
+    "turbine_digest",
 ]
 
 #: Names of the shipped turbine files (``wtmrc/data/<name>.toml``).
@@ -432,6 +434,16 @@ def _q(value, unit, source) -> str:
     if source:
         items.append(f"source = {_s(source)}")
     return "{ " + ", ".join(items) + " }"
+
+
+def turbine_digest(turbine) -> str:
+    """A short hash (16 hex digits) of what a run on ``turbine`` depends on: its file (:func:`to_toml`) and
+    the bytes of its rotor-performance table, so that two turbines of the same parameters but other
+    tables (``nrel5mw`` and ``nrel5mw-ccblade``) differ."""
+    t = load_turbine(turbine)
+    h = hashlib.sha256(to_toml(t).encode("utf-8"))
+    h.update(b"\0" + Path(t.table).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def to_toml(turbine: Turbine) -> str:

@@ -21,20 +21,20 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from wtmrc.measure.measured import check_measurements
 from wtmrc.plant.operating_strategy import strategy_curve
 from wtmrc.plant.turbine import default_aerodynamics, nrel5mw
-from wtmrc.plant.turbines import load_turbine
+from wtmrc.plant.turbines import load_turbine, turbine_digest
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.report.plots.production import plot_power_curves
 from wtmrc.sim.simulator import simulate_batch
 from wtmrc.study.metrics import time_mean
 from wtmrc.study.measured_runs import campaign_measurements
-from wtmrc.study.montecarlo import ended_early_rows, monte_carlo, sample_statistics, seed_list
+from wtmrc.study.montecarlo import ended_early_rows, monte_carlo, reusable_runs, sample_statistics, seed_list
 from wtmrc.study.power_curve import BinnedPowerCurve, bin_power_curve, window_means
 from wtmrc.study.registry import campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
@@ -139,6 +139,8 @@ class ProductionStudy:
     turbine: str = "nrel5mw"   # the turbine's name, as its file gives it
     table_tsr_max: float = math.nan  # the top of the turbine's rotor-performance table (tip-speed ratio)
     measurements: str = "ideal"      # what the controllers see (wtmrc.study.with_measurements)
+    # what a run depends on besides its controller, wind speed and seed (production_study's reuse)
+    settings: dict | None = field(default=None, compare=False)
 
     def run(self, controller: str, wind_speed: float, seed: int) -> ProductionRun:
         """The run of one controller, mean wind speed and seed (``ValueError`` if it is not in the study)."""
@@ -198,7 +200,7 @@ def _reduce(name, v, seed, result, window, t_start) -> ProductionRun:
 def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_SPEEDS, seeds=PRODUCTION_SEEDS, *,
                      duration: float = PRODUCTION_DURATION, window: float = PRODUCTION_WINDOW,
                      t_start: float = PRODUCTION_T_START, wind_field: str = PRODUCTION_WIND_FIELD,
-                     workers: int = 2, turbine=None, measurements: str = "ideal") -> ProductionStudy:
+                     workers: int = 2, turbine=None, measurements: str = "ideal", reuse=()) -> ProductionStudy:
     """Run ``production`` for every controller, mean wind speed and seed; keep each run's reduction.
 
     Parameters
@@ -221,12 +223,18 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     measurements : {"ideal", "estimated"}
         What the controllers see (:func:`wtmrc.study.with_measurements`, the sensors' noise seeded by the
         run's seed, the estimators on the turbine's table): the exact state, or what the turbine measures.
+    reuse : ProductionStudy or sequence of them
+        Earlier studies of the same settings (duration, window, evaluation start, wind field, turbine,
+        measurements): a run one of them holds (same controller, wind speed and seed) is taken from it
+        instead of run again; the result is the same as without.
 
     Raises
     ------
     ValueError
         For an unknown controller, a wind speed a controller cannot run (:func:`wtmrc.study.production_range`),
-        a window that does not fit ``[t_start, duration]``; before any run.
+        a window that does not fit ``[t_start, duration]``, a study in ``reuse`` of other settings; before any run.
+    TypeError
+        For an entry of ``reuse`` that is not a :class:`ProductionStudy`.
     """
     names = tuple(check_controller_name(c) for c in controllers)
     check_measurements(measurements)
@@ -241,6 +249,10 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
     plant = None if turbine is None else load_turbine(turbine)
     aero = default_aerodynamics(nrel5mw()) if plant is None else plant.aero()
     where = {} if plant is None else {"turbine": plant, "params": plant.params, "dt": plant.dt}
+    settings = {"duration": float(duration), "window": float(window), "t_start": float(t_start),
+                "wind_field": wind_field, "measurements": measurements,
+                "turbine": None if plant is None else turbine_digest(plant)}
+    lent = reusable_runs(reuse, settings, ProductionStudy)
     specs = {n: campaign_controller(n, where.get("params"), plant) for n in names}
     groups = [(n, v) for n in names for v in speeds]
     for n, v in groups:  # every wind speed checked for every controller before any run
@@ -251,6 +263,8 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
         controller, options = specs[name]
         entries, missing = {}, {}
         for s in seed_tuple:
+            if (name, v, s) in lent:
+                continue
             seen, own = campaign_measurements(controller, options, measurements, seed=s, params=where.get("params"),
                                               turbine=plant)
             try:
@@ -259,13 +273,16 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
             except ValueError as exc:  # the speed is checked above: only the wind series can be refused here
                 missing[s] = f"not run: {exc}"
         results = dict(zip(entries, simulate_batch(list(entries.values())))) if entries else {}
-        return [_reduce(name, v, s, missing[s] if s in missing else results[s], window, t_start) for s in seed_tuple]
+        return [lent[name, v, s] if (name, v, s) in lent
+                else _reduce(name, v, s, missing[s] if s in missing else results[s], window, t_start)
+                for s in seed_tuple]
 
     with ThreadPoolExecutor(workers, thread_name_prefix="wtmrc-production") as pool:
         runs = tuple(r for chunk in pool.map(one_group, groups) for r in chunk)
     return ProductionStudy(names, speeds, seed_tuple, float(duration), float(window), float(t_start), wind_field,
                            runs, strategy_curve(aero), "nrel5mw" if plant is None else plant.name,
-                           float(aero.performance.tsr[-1]), measurements)
+                           float(aero.performance.tsr[-1]), measurements, settings)
+
 
 
 def _static_power(curve, v) -> np.ndarray:

@@ -75,7 +75,6 @@ that of an uninterrupted campaign (tested).
 from __future__ import annotations
 
 import csv
-import hashlib
 import io
 import itertools
 import math
@@ -100,7 +99,7 @@ from wtmrc.exceptions import CampaignInterrupted, WorkerDied
 from wtmrc.measure.measured import check_measurements, divergence_message
 from wtmrc.plant.ts import DEFAULT_RULES
 from wtmrc.plant.turbine import default_aerodynamics, full_load_range, nrel5mw
-from wtmrc.plant.turbines import load_turbine, to_toml
+from wtmrc.plant.turbines import load_turbine, turbine_digest
 from wtmrc.plant.wind import check_wind_field
 from wtmrc.sim.kernel import HAVE_NUMBA
 from wtmrc.sim.simulator import simulate_batch
@@ -895,31 +894,35 @@ def _settings(c: "CampaignOptions") -> dict:
 
 def _result_settings(c: "CampaignOptions") -> dict:
     """The settings of the campaign's result (:attr:`MonteCarloResult.settings`): its log's and the turbine
-    (``None``, or a hash of its turbine file: two tables may share their parameters, as ``nrel5mw-ccblade``
+    (``None``, or :func:`wtmrc.plant.turbines.turbine_digest`: two tables may share their parameters, as ``nrel5mw-ccblade``
     and the NREL 5 MW's), so that a result of other runs is not reused."""
-    turbine = None if c.turbine is None else hashlib.sha256(to_toml(c.turbine).encode("utf-8")).hexdigest()[:16]
-    return {**_settings(c), "turbine": turbine}
+    return {**_settings(c), "turbine": None if c.turbine is None else turbine_digest(c.turbine)}
 
 
-def _reused_runs(reuse, settings: dict) -> dict:
-    """``{(controller, wind_speed, seed): RunRecord}`` of the campaigns ``reuse``, each of ``settings``.
+def reusable_runs(reuse, settings: dict, kind=None) -> dict:
+    """``{(controller, wind_speed, seed): run}`` of the campaigns ``reuse``, each of ``settings``.
+
+    ``reuse``: one ``kind`` or a sequence of them (default :class:`MonteCarloResult`; any class with
+    ``settings`` and ``runs`` whose runs have ``controller``, ``wind_speed`` and ``seed``, as
+    :class:`wtmrc.report.production.ProductionStudy`).
 
     Raises
     ------
     TypeError
-        For something that is not a :class:`MonteCarloResult`.
+        For something that is not a ``kind``.
     ValueError
         For a campaign of other settings (naming them).
     """
+    kind = MonteCarloResult if kind is None else kind
     done = {}
-    for i, result in enumerate((reuse,) if isinstance(reuse, MonteCarloResult) else tuple(reuse)):
-        if not isinstance(result, MonteCarloResult):
-            raise TypeError(f"reuse[{i}] must be a MonteCarloResult, got {type(result).__name__}")
+    for i, result in enumerate((reuse,) if isinstance(reuse, kind) else tuple(reuse)):
+        if not isinstance(result, kind):
+            raise TypeError(f"reuse[{i}] must be a {kind.__name__}, got {type(result).__name__}")
         if result.settings != settings:
             theirs = result.settings or {}
             diff = {k: (theirs.get(k), settings.get(k)) for k in sorted(set(theirs) | set(settings))
                     if theirs.get(k) != settings.get(k)}
-            raise ValueError(f"reuse[{i}] is a campaign of other settings (theirs, this one's): {diff}")
+            raise ValueError(f"reuse[{i}] has other settings (theirs, this one's): {diff}")
         done.update({(r.controller, float(r.wind_speed), int(r.seed)): r for r in result.runs})
     return done
 
@@ -1049,7 +1052,7 @@ def monte_carlo(
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     results: list = [None] * len(tasks)
     settings = _result_settings(c)
-    lent = _reused_runs(reuse, settings)
+    lent = reusable_runs(reuse, settings)
     log = None if log_path is None else _run_log(c, log_path, resume)
     done = {**lent, **log.done} if log is not None else lent
     for i, task in enumerate(tasks):
