@@ -53,8 +53,8 @@ the registry (``wtmrc.report``) that the chapter wrote, saying which
 changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
 Before ``test``, before ``book`` when it executes the chapters, and before ``chapter openfast``,
-:func:`openfast_cases` runs ``wtmrc.report.openfast_comparison.chapter_runs()`` in its own process: every
-OpenFAST case of the chapter "Tower and blades", read from OpenFAST's result cache or, the first time on a
+:func:`openfast_cases` runs ``wtmrc.report.openfast_comparison.openfast_cases()`` in its own process: every
+OpenFAST case of the chapter "Tower and blades" (without their 3-DOF twins, which the chapter computes), read from OpenFAST's result cache or, the first time on a
 machine, run and stored there (about 45 to 60 minutes on two cores), so that no chapter cell waits for
 OpenFAST beyond its timeout (:data:`CELL_TIMEOUT`, the book's 600 s).
 
@@ -298,8 +298,8 @@ def _export_env() -> None:
 
 
 #: Runs inside .venv: every OpenFAST case of the chapter "Tower and blades", read from its result cache or
-#: run once and stored there (wtmrc.report.openfast_comparison.chapter_runs).
-_OPENFAST_CASES = "from wtmrc.report.openfast_comparison import chapter_runs; chapter_runs()"
+#: run once and stored there (wtmrc.report.openfast_comparison.openfast_cases).
+_OPENFAST_CASES = "from wtmrc.report.openfast_comparison import openfast_cases; openfast_cases()"
 
 
 def openfast_cases() -> int:

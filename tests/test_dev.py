@@ -94,7 +94,7 @@ def test_the_openfast_cases_run_before_the_chapters_in_a_process_of_their_own(mo
     monkeypatch.setattr(dev, "source_digest", iter(["a", "b"]).__next__)
     assert dev.test(["-k", "nothing"]) == 0
     converted, cases, pytest_run = calls
-    assert cases == [str(dev.PYTHON), "-c", dev._OPENFAST_CASES] and "chapter_runs()" in dev._OPENFAST_CASES
+    assert cases == [str(dev.PYTHON), "-c", dev._OPENFAST_CASES] and "openfast_cases()" in dev._OPENFAST_CASES
     assert "pytest" in pytest_run and pytest_run[-2:] == ["-k", "nothing"]
     # a failing OpenFAST step stops the tests before pytest runs
     calls.clear()

@@ -66,7 +66,7 @@ __all__ = ["OPENFAST_WIND_SPEEDS", "OPENFAST_SEED", "OPENFAST_SEEDS", "FULL_FIEL
            "seed_overspeed_rows", "overspeed_summary_rows", "openfast_figures",
            "EVENT_CONTROLLERS", "OPENFAST_FAULT_START", "STEADY_WINDOW", "OSCILLATION_WINDOW", "RECOVERY_FRACTION", "event_controllers", "openfast_event_runs",
            "three_dof_event_runs", "event_rows", "openfast_event_rows", "openfast_event_figures",
-           "FAULT_SPEEDS", "FAULT_SCENARIOS", "ChapterRuns", "chapter_runs"]
+           "FAULT_SPEEDS", "FAULT_SCENARIOS", "ChapterRuns", "chapter_runs", "openfast_cases"]
 
 #: Mean wind speeds of the chapter's turbulent runs, m/s (the paper's).
 OPENFAST_WIND_SPEEDS = (12.0, 14.0, 16.0, 18.0)
@@ -666,15 +666,31 @@ class ChapterRuns:
     fault_rows: list
 
 
+def openfast_cases(workers: int = 2) -> None:
+    """Run (or read back) every OpenFAST case of :func:`chapter_runs`, without their 3-DOF twins.
+
+    A first call on a machine runs them (about 45 to 60 minutes on two cores) and fills the result
+    cache (:func:`wtmrc.sim.openfast.run_case`); later calls read them back in seconds.
+    ``python3 dev.py test``, ``book`` and ``chapter openfast`` make this call before the chapter runs, so
+    that no cell of it waits for OpenFAST longer than the cell timeout. The twins are simulations of
+    wtmrc's own plant: the chapter computes them, and this call leaves them out so that it does not wait
+    for the kernel's library, which builds meanwhile in a process of its own on a fresh install
+    (:func:`wtmrc.sim.kernel.start_library_build`) and is ready, or nearly, when the tests need it.
+    """
+    start_library_build()
+    seed_campaigns(workers=workers)
+    openfast_campaign(controllers=("mrc-2dof",), scenario="turbulent", workers=workers)
+    seed_campaigns(FULL_FIELD_SEEDS, scenario="turbulent-full-field-rated", workers=workers)
+    openfast_event_runs("gust", OPENFAST_WIND_SPEEDS, workers=workers)
+    for scenario in FAULT_SCENARIOS:
+        openfast_event_runs(scenario, FAULT_SPEEDS, fault_start=OPENFAST_FAULT_START, workers=workers)
+
+
 def chapter_runs(workers: int = 2) -> ChapterRuns:
     """Every OpenFAST case of the chapter "Tower and blades" and its 3-DOF twins, in one call.
 
-    A first call on a machine runs the OpenFAST cases (about 45 to 60 minutes on two cores) and fills the
-    result cache (:func:`wtmrc.sim.openfast.run_case`); later calls read them back in seconds.
-    ``python3 dev.py test``, ``book`` and ``chapter openfast`` make this call before the chapter runs, so
-    that no cell of it waits for OpenFAST longer than the cell timeout. On a fresh install the kernel's
-    library builds in a process of its own meanwhile (:func:`wtmrc.sim.kernel.start_library_build`), beside
-    the designs of the exported controllers, instead of after them.
+    The OpenFAST cases are read from the result cache where :func:`openfast_cases` (or an earlier call)
+    left them, else run (about 45 to 60 minutes on two cores the first time on a machine).
     """
     start_library_build()
     return ChapterRuns(
