@@ -54,9 +54,10 @@ changed. Exits 2 for a name that is not a chapter of _toc.yml.
 
 Before ``test``, before ``book`` when it executes the chapters, and before ``chapter openfast``,
 :func:`openfast_cases` runs ``wtmrc.report.openfast_comparison.openfast_cases()`` in its own process: every
-OpenFAST case of the chapter "Tower and blades" (without their 3-DOF twins, which the chapter computes), read from OpenFAST's result cache or, the first time on a
-machine, run and stored there (about 45 to 60 minutes on two cores), so that no chapter cell waits for
-OpenFAST beyond its timeout (:data:`CELL_TIMEOUT`, the book's 600 s).
+OpenFAST case of the chapter "Tower and blades" (without their 3-DOF twins, which the chapter computes),
+read from OpenFAST's result cache or, the first time on a machine, run and stored there (about 45 to 60
+minutes on two cores), so that no chapter cell waits for OpenFAST beyond its timeout (:data:`CELL_TIMEOUT`,
+the book's 600 s).
 
 ``openfast`` builds OpenFAST 5.0.0 and TurbSim from their source release into
 ``$XDG_CACHE_HOME/wtmrc/openfast-5.0.0`` (default ``~/.cache/wtmrc/openfast-5.0.0``,

@@ -238,7 +238,8 @@ def test_cli_design_with_scs_ends_within_its_time_limit(tmp_path):
         status, rest = last.group(2), last.group(3)
         if status in ("infeasible", "infeasible_inaccurate") and not rest.startswith(" ("):
             # a verdict before any limit (a fast machine): the culprit search names a family, or ran out of time
-            assert re.fullmatch(r"(; feasible without: [\w,]+)?(; culprit search stopped at the time limit)?", rest), rest
+            assert re.fullmatch(r"(; feasible without: [\w,]+)?(; culprit search stopped at the time limit)?",
+                                rest), rest
         else:                                         # stopped at a limit on its way: which one is said
             assert re.match(r" \(.*(limit|deadline|used up)", rest), rest
 

@@ -105,8 +105,8 @@ def _jit_inline(f):
     run (the energy campaign, ``benchmarks/bench_campaign.py``, side by side: 29.0 ms an ideal 600 s run
     with them called, 24.6 ms inlined; 41.7 and 35.9 ms on estimated measurements). The numbers are
     the same to the bit: inlining changes no arithmetic. :func:`stage` is called from one place
-    (:func:`_rk4` loops over its four stages), so that the library's build time stays that of the calls (15 s; 27 s
-    with four copies of :func:`stage`)."""
+    (:func:`_rk4` loops over its four stages), so that the library's build time stays that of the calls
+    (15 s; 27 s with four copies of :func:`stage`)."""
     f.numba_options = _INLINE
     return f
 

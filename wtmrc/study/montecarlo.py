@@ -894,8 +894,8 @@ def _settings(c: "CampaignOptions") -> dict:
 
 def _result_settings(c: "CampaignOptions") -> dict:
     """The settings of the campaign's result (:attr:`MonteCarloResult.settings`): its log's and the turbine
-    (``None``, or :func:`wtmrc.plant.turbines.turbine_digest`: two tables may share their parameters, as ``nrel5mw-ccblade``
-    and the NREL 5 MW's), so that a result of other runs is not reused."""
+    (``None``, or :func:`wtmrc.plant.turbines.turbine_digest`: two tables may share their parameters, as
+    ``nrel5mw-ccblade`` and the NREL 5 MW's), so that a result of other runs is not reused."""
     return {**_settings(c), "turbine": None if c.turbine is None else turbine_digest(c.turbine)}
 
 
