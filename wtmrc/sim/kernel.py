@@ -1,7 +1,7 @@
 """The simulator's integration loop and the built-in controllers as one kernel source.
 
-:func:`run_batch` integrates ``N`` runs in lockstep (one time loop, the runs
-inside it, each with its own divergence flag) with the fixed-step RK4 scheme,
+:func:`run_batch` integrates ``N`` runs, one after another (each its own time
+loop and divergence flag), with the fixed-step RK4 scheme,
 the sampled-and-held input, the actuator limits and the grid-fault treatments
 that :func:`wtmrc.sim.simulate` documents. Everything is fed with arrays
 (:mod:`wtmrc.sim` prepares them); the kernel allocates nothing.
@@ -682,30 +682,41 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
 
     The runs share nothing but the read-only table ``cq`` and the scratch rows ``work``, which
     every step writes before it reads them: a run's numbers do not depend on the other runs of
-    the batch, nor on their order. Compiled, it releases the GIL while it runs.
+    the batch, nor on their order. They go one after another, each through its whole time loop,
+    its rows taken once (``S[r]``, ``P[r]``, ...): stepping all of them in lockstep took a view of
+    each row at every step (``benchmarks/bench_campaign.py``, a 600 s run: 24.9 -> 23.9 ms ideal,
+    35.9 -> 31.7 ms on estimated measurements; the same bits). Compiled, it releases the GIL while
+    it runs.
     """
     n_runs = len(S)
     n1 = n_steps + 1
     sh = work[5]
+    bx, by, _ = cq
     for r in range(n_runs):
         STATUS[r] = RUNNING
         NREC[r] = 0
-    for k in range(n1):
-        t = k * dt
-        for r in range(n_runs):
-            if STATUS[r] != RUNNING:
-                continue
-            s = S[r]
-            p = P[r]
-            cp = CP[r]
-            wr = WIND[r]
-            u = U[r]
-            w0 = REFS[r][2 * k]
-            w1 = REFS[r][2 * k + 1]
-            e = EST[r]
+        s = S[r]
+        p = P[r]
+        cp = CP[r]
+        wr = WIND[r]
+        u = U[r]
+        refs = REFS[r]
+        faults = FAULT[r]
+        e = EST[r]
+        ce = CE[r]
+        xe = XE[r]
+        volt = VOLT[r]
+        rec = REC[r]
+        rec_el = REC_EL[r]
+        info = INFO[r]
+        el = ce[0] != 0.0
+        for k in range(n1):
+            t = k * dt
+            w0 = refs[2 * k]
+            w1 = refs[2 * k + 1]
             v = wr[k]
             uc0, uc1 = _controller_command(kind, cp, objs, r, t, s, u, v, p, cq, ny, w0, w1, e, sh)
-            fault = FAULT[r][k]
+            fault = faults[k]
             hold_T = fault == 2
             if hold_T:
                 s[3] = 0.0
@@ -713,45 +724,43 @@ def run_batch(kind, CP, objs, P, cq, ny, WIND, REFS, FAULT, S, U, n_steps, dt, e
             if not (math.isfinite(beta) and math.isfinite(T_d)):
                 STATUS[r] = BAD_COMMAND
                 STOP[r] = t
-                INFO[r][0] = uc0
-                INFO[r][1] = uc1
-                continue
-            bx, by, _ = cq
+                info[0] = uc0
+                info[1] = uc1
+                break
             lam_t = s[0] * p[P_R] / v
             outside = not (bx[0] <= lam_t <= bx[len(bx) - 1] and by[0] <= beta <= by[len(by) - 1])
-            ce = CE[r]
-            el = ce[0] != 0.0
             if k % every == 0 or outside:
-                record(kind, cp, objs, r, p, cq, ny, REC[r], NREC[r], t, v, s, beta, T_d, w0, w1, uc0)
+                record(kind, cp, objs, r, p, cq, ny, rec, NREC[r], t, v, s, beta, T_d, w0, w1, uc0)
                 if el:
-                    _record_converter(ce, XE[r], VOLT[r][k * int(ce[_converter.C_N_SUB])], s, REC_EL[r], NREC[r])
+                    _record_converter(ce, xe, volt[k * int(ce[_converter.C_N_SUB])], s, rec_el, NREC[r])
                 NREC[r] += 1
             if outside:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = t
-                INFO[r][0] = lam_t
-                INFO[r][1] = beta
-                continue
+                info[0] = lam_t
+                info[1] = beta
+                break
             if k == n_steps:
                 STATUS[r] = OK
-                continue
+                break
             T_e = s[3]
             if el:
-                T_e = converter_step(ce, XE[r], VOLT[r], k * int(ce[_converter.C_N_SUB]), s[1], s[3])
+                T_e = converter_step(ce, xe, volt, k * int(ce[_converter.C_N_SUB]), s[1], s[3])
             ok, ts, lam = _rk4(kind, cp, objs, r, p, cq, ny, v, wr[n1 + k], wr[2 * n1 + k], t, dt, s, beta, T_d,
                                w0, w1, uc0, uc1, hold_T, work, e, sh, el, T_e)
             if not ok:
                 STATUS[r] = OUTSIDE_TABLE
                 STOP[r] = ts
-                INFO[r][0] = lam
-                INFO[r][1] = beta
-                continue
+                info[0] = lam
+                info[1] = beta
+                break
             status = _state_status(s, p)
             if status != RUNNING:
                 STATUS[r] = status
                 STOP[r] = t + dt
                 if status == BAD_SPEED:
-                    INFO[r][0] = s[0]
+                    info[0] = s[0]
+                break
 
 
 # --------------------------------------------------------------------------------------

@@ -29,8 +29,8 @@ or a user's own.
 
 Kernel and batches
 ------------------
-:func:`simulate_batch` integrates several runs in lockstep and :func:`simulate`
-is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
+:func:`simulate_batch` integrates several runs in one call of the kernel and
+:func:`simulate` is a batch of one. The loop, RK4, the c_Q lookup, the limits and faults and the
 built-in controllers (:class:`MRCPDCController`, :class:`wtmrc.control.PIBaseline`)
 are one kernel source, :mod:`wtmrc.sim.kernel`, compiled with numba: a batch on one
 thread, or on several Python threads, runs the library that numba's ahead-of-time
@@ -627,7 +627,7 @@ def _converter_rows(run: _Run, grid, p, x, dt, n_steps) -> None:
 def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
                    raise_on_divergence: bool = False, threads: int = 1,
                    while_building: str = "wait") -> list[SimulationResult]:
-    """Simulate several runs in lockstep: one time loop, each run with its own divergence flag.
+    """Simulate several runs in one call of the kernel, each with its own divergence flag.
 
     Parameters
     ----------
@@ -649,7 +649,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
         partial result).
     threads : int
         Number of threads over which the runs of a compiled group are spread
-        (default 1: one thread, the lockstep loop; a Monte Carlo that already
+        (default 1: one thread, the runs one after another; a Monte Carlo that already
         runs one thread or process per core keeps it): Python threads, each
         running the compiled loop over a block of the runs. At most the cores
         this process may run on. Several Python threads may also call at once
@@ -675,7 +675,7 @@ def simulate_batch(runs, *, dt: float = 0.01, output_dt: float = 0.02,
     Notes
     -----
     Runs whose step, recording interval, number of steps, controller kind and
-    rotor-performance table agree are integrated in lockstep by one call of the
+    rotor-performance table agree are integrated by one call of the
     kernel (:func:`wtmrc.sim.kernel.run_batch`,
     compiled with numba for :class:`MRCPDCController`; any other controller
     runs through the same loop as Python and its own methods). Runs that differ
