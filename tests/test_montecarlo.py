@@ -588,3 +588,13 @@ def test_reuse_refuses_a_campaign_of_other_settings_before_any_run(monkeypatch):
     with pytest.raises(TypeError, match=r"reuse\[1\] must be a MonteCarloResult, got dict"):
         monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=5.0, progress=False, workers=1,
                     reuse=[first, {}])
+
+
+def test_a_log_of_another_table_is_not_resumed(tmp_path):
+    """nrel5mw-ccblade has the NREL 5 MW's parameters and another table: its log names the table."""
+    log = tmp_path / "mc.partial"
+    settings = {"wind_speeds": (16.0,), "controllers": ("pi",), "duration": 2.0, "progress": False, "workers": 1}
+    monte_carlo(1, log_path=log, turbine="nrel5mw-ccblade", **settings)
+    with pytest.raises(ValueError, match="other settings.*turbine"):
+        monte_carlo(1, log_path=log, resume=True, turbine="nrel5mw", **settings)
+    assert monte_carlo(1, log_path=log, resume=True, turbine="nrel5mw-ccblade", **settings).runs

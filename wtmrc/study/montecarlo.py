@@ -477,9 +477,10 @@ class MonteCarloResult:
         Wall time of the whole computation, s (not part of any table).
     settings : dict or None
         What a run's result depends on besides its controller, wind speed and seed (the settings of
-        its run log: duration, evaluation start, step, the turbine's parameters, measurements, wind
-        field, torque reference, scenario; and the turbine file); another campaign of the same
-        settings may reuse its runs (:func:`monte_carlo`'s ``reuse``). ``None`` for a result built by hand.
+        its run log: duration, evaluation start, step, the turbine's parameters and, for a campaign
+        given a turbine, its file (:func:`wtmrc.plant.turbines.turbine_digest`), measurements, wind
+        field, torque reference, scenario); another campaign of the same settings may reuse its runs
+        (:func:`monte_carlo`'s ``reuse``). ``None`` for a result built by hand.
     """
 
     runs: tuple
@@ -878,9 +879,11 @@ class CampaignOptions:
 
 
 def _settings(c: "CampaignOptions") -> dict:
-    """What the campaign's runs are besides their controller, wind speed and seed: the settings of its run log,
-    so that a log of other runs is not resumed."""
+    """What the campaign's runs are besides their controller, wind speed and seed: the settings of its run log
+    and of its result, so that a log of other runs is not resumed, nor a result of other runs reused."""
     settings = campaign_settings(duration=c.duration, t_start=c.t_start, dt=c.dt, params=c.params)
+    if c.turbine is not None:  # nor the runs of another table of the same parameters (nrel5mw-ccblade)
+        settings["turbine"] = turbine_digest(c.turbine)
     if c.measurements != "ideal":  # a log of estimated runs is not resumed as an ideal campaign, nor the reverse
         settings["measurements"] = c.measurements
     if c.wind_field != "point":  # nor a rotor-effective campaign as a point-wind one
@@ -890,13 +893,6 @@ def _settings(c: "CampaignOptions") -> dict:
     if c.scenario != "turbulent":  # nor a production campaign as a turbulent one
         settings["scenario"] = c.scenario
     return settings
-
-
-def _result_settings(c: "CampaignOptions") -> dict:
-    """The settings of the campaign's result (:attr:`MonteCarloResult.settings`): its log's and the turbine
-    (``None``, or :func:`wtmrc.plant.turbines.turbine_digest`: two tables may share their parameters, as
-    ``nrel5mw-ccblade`` and the NREL 5 MW's), so that a result of other runs is not reused."""
-    return {**_settings(c), "turbine": None if c.turbine is None else turbine_digest(c.turbine)}
 
 
 def reusable_runs(reuse, settings: dict, kind=None) -> dict:
@@ -1051,7 +1047,7 @@ def monte_carlo(
     measurements, wind_field, turbine, p = c.measurements, c.wind_field, c.turbine, c.params
     tasks = [(name, v, s) for name in names for v in speeds for s in seed_tuple]
     results: list = [None] * len(tasks)
-    settings = _result_settings(c)
+    settings = _settings(c)
     lent = reusable_runs(reuse, settings)
     log = None if log_path is None else _run_log(c, log_path, resume)
     done = {**lent, **log.done} if log is not None else lent

@@ -13,7 +13,8 @@ File format
 -----------
 Line 1 is ``# wtmrc montecarlo run log <json>`` with the campaign settings
 that change a run's result (``duration``, ``t_start``, ``dt``, a hash of the
-turbine parameters): resuming with other settings is refused. Line 2 is the
+turbine parameters and, for a campaign given a turbine, of its file and table):
+resuming with other settings is refused. Line 2 is the
 header :data:`LOG_COLUMNS`, then one row per finished run in the order they
 finished; numbers in Python's shortest round-trip form (``repr``), so the
 metrics read back are bit-identical. A last line cut short by a crash is
