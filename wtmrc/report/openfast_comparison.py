@@ -608,9 +608,14 @@ def openfast_event_rows(wind_speeds=GUST_SPEEDS, scenarios=EVENT_SCENARIOS, cont
         chosen = event_controllers(scenario, controllers)
         start = fault_start if scenario != "gust" else None
         of = openfast_event_runs(scenario, wind_speeds, chosen, duration=duration, fault_start=start, workers=workers)
-        three = three_dof_event_runs(scenario, wind_speeds, chosen, duration=duration, fault_start=start)
-        rows += event_rows(scenario, of, three, fault_start=start)
+        rows += _rows_with_twins(scenario, of, wind_speeds, chosen, duration=duration, fault_start=start)
     return rows
+
+
+def _rows_with_twins(scenario: str, openfast: dict, wind_speeds, controllers, *, duration=None, fault_start=None):
+    """:func:`event_rows` of an event's OpenFAST runs ``openfast`` and of their 3-DOF twins, run here."""
+    three = three_dof_event_runs(scenario, wind_speeds, controllers, duration=duration, fault_start=fault_start)
+    return event_rows(scenario, openfast, three, fault_start=fault_start)
 
 
 def openfast_event_figures(wind_speed: float = 16.0, *, fault_start: float | None = OPENFAST_FAULT_START) -> dict:
@@ -666,9 +671,12 @@ class ChapterRuns:
     fault_rows: list
 
 
-def openfast_cases(workers: int = 2) -> None:
+def openfast_cases(workers: int = 2) -> dict:
     """Run (or read back) every OpenFAST case of :func:`chapter_runs`, without their 3-DOF twins.
 
+    The one list of the chapter's OpenFAST cases: ``{"by_seed": seed_campaigns, "stepped": mrc-2dof
+    with the torque steps, "field_by_seed": the TurbSim full field, scenario: openfast_event_runs}`` for
+    the gust at :data:`OPENFAST_WIND_SPEEDS` and each of :data:`FAULT_SCENARIOS` at :data:`FAULT_SPEEDS`.
     A first call on a machine runs them (about 45 to 60 minutes on two cores) and fills the result
     cache (:func:`wtmrc.sim.openfast.run_case`); later calls read them back in seconds.
     ``python3 dev.py test``, ``book`` and ``chapter openfast`` make this call before the chapter runs, so
@@ -678,28 +686,34 @@ def openfast_cases(workers: int = 2) -> None:
     (:func:`wtmrc.sim.kernel.start_library_build`) and is ready, or nearly, when the tests need it.
     """
     start_library_build()
-    seed_campaigns(workers=workers)
-    openfast_campaign(controllers=("mrc-2dof",), scenario="turbulent", workers=workers)
-    seed_campaigns(FULL_FIELD_SEEDS, scenario="turbulent-full-field-rated", workers=workers)
-    openfast_event_runs("gust", OPENFAST_WIND_SPEEDS, workers=workers)
+    cases = {
+        "by_seed": seed_campaigns(workers=workers),
+        "stepped": openfast_campaign(controllers=("mrc-2dof",), scenario="turbulent", workers=workers),
+        "field_by_seed": seed_campaigns(FULL_FIELD_SEEDS, scenario="turbulent-full-field-rated", workers=workers),
+        "gust": openfast_event_runs("gust", OPENFAST_WIND_SPEEDS, workers=workers),
+    }
     for scenario in FAULT_SCENARIOS:
-        openfast_event_runs(scenario, FAULT_SPEEDS, fault_start=OPENFAST_FAULT_START, workers=workers)
+        cases[scenario] = openfast_event_runs(scenario, FAULT_SPEEDS, fault_start=OPENFAST_FAULT_START,
+                                              workers=workers)
+    return cases
 
 
 def chapter_runs(workers: int = 2) -> ChapterRuns:
-    """Every OpenFAST case of the chapter "Tower and blades" and its 3-DOF twins, in one call.
+    """Every OpenFAST case of the chapter "Tower and blades" (:func:`openfast_cases`) and its 3-DOF twins.
 
     The OpenFAST cases are read from the result cache where :func:`openfast_cases` (or an earlier call)
     left them, else run (about 45 to 60 minutes on two cores the first time on a machine).
     """
-    start_library_build()
+    cases = openfast_cases(workers)
+    faults = [row for scenario in FAULT_SCENARIOS
+              for row in _rows_with_twins(scenario, cases[scenario], FAULT_SPEEDS, None,
+                                          fault_start=OPENFAST_FAULT_START)]
     return ChapterRuns(
-        by_seed=seed_campaigns(workers=workers),
+        by_seed=cases["by_seed"],
         three_by_seed=three_dof_seed_campaigns(),
-        stepped=openfast_campaign(controllers=("mrc-2dof",), scenario="turbulent", workers=workers),
+        stepped=cases["stepped"],
         stepped_3dof=three_dof_campaign(controllers=("mrc-2dof",), scenario="turbulent"),
-        field_by_seed=seed_campaigns(FULL_FIELD_SEEDS, scenario="turbulent-full-field-rated", workers=workers),
-        gust_rows=openfast_event_rows(OPENFAST_WIND_SPEEDS, ("gust",), workers=workers),
-        fault_rows=openfast_event_rows(FAULT_SPEEDS, FAULT_SCENARIOS, fault_start=OPENFAST_FAULT_START,
-                                       workers=workers),
+        field_by_seed=cases["field_by_seed"],
+        gust_rows=_rows_with_twins("gust", cases["gust"], OPENFAST_WIND_SPEEDS, None),
+        fault_rows=faults,
     )
