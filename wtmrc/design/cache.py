@@ -81,7 +81,7 @@ from wtmrc.design.specs import design_specs, design_specs_for
 from wtmrc.design.verification import verify
 from wtmrc.plant.memberships import neighbour_pairs
 from wtmrc.plant.turbine import nrel5mw
-from wtmrc.plant.turbines import to_toml
+from wtmrc.plant.turbines import turbine_identity
 
 __all__ = ["cache_dir", "enabled", "disabled", "controller", "controller_designs", "ENV_DIR", "ENV_OFF"]
 
@@ -146,7 +146,7 @@ def _turbine_key(turbine) -> dict:
 
         return {"turbine": "default", "params": repr(nrel5mw())}
 
-    return {"turbine": to_toml(turbine), "table_sha256": hashlib.sha256(Path(turbine.table).read_bytes()).hexdigest()}
+    return turbine_identity(turbine)
 
 
 def _key(kind: str, name: str, formulation: str, turbine, solver: str) -> dict:

@@ -62,6 +62,7 @@ __all__ = [
     "table_reference",
     "to_toml",
     "turbine_digest",
+    "turbine_identity",
 ]
 
 #: Names of the shipped turbine files (``wtmrc/data/<name>.toml``).
@@ -436,14 +437,18 @@ def _q(value, unit, source) -> str:
     return "{ " + ", ".join(items) + " }"
 
 
-def turbine_digest(turbine) -> str:
-    """A short hash (16 hex digits) of what a run on ``turbine`` depends on: its file (:func:`to_toml`) and
-    the bytes of its rotor-performance table, so that two turbines of the same parameters but other
-    tables (``nrel5mw`` and ``nrel5mw-ccblade``) differ."""
+def turbine_identity(turbine) -> dict:
+    """What a result on ``turbine`` depends on: its file (:func:`to_toml`) and the sha256 of its
+    rotor-performance table's bytes, so that two turbines of the same parameters but other tables
+    (``nrel5mw`` and ``nrel5mw-ccblade``) differ. The design cache's key holds it."""
     t = load_turbine(turbine)
-    h = hashlib.sha256(to_toml(t).encode("utf-8"))
-    h.update(b"\0" + Path(t.table).read_bytes())
-    return h.hexdigest()[:16]
+    return {"turbine": to_toml(t), "table_sha256": hashlib.sha256(Path(t.table).read_bytes()).hexdigest()}
+
+
+def turbine_digest(turbine) -> str:
+    """:func:`turbine_identity` as a short hash (16 hex digits), for the settings of a campaign."""
+    text = json.dumps(turbine_identity(turbine), sort_keys=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
 def to_toml(turbine: Turbine) -> str:
