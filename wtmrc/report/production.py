@@ -284,7 +284,6 @@ def production_study(controllers=PRODUCTION_CONTROLLERS, wind_speeds=PRODUCTION_
                            float(aero.performance.tsr[-1]), measurements, settings)
 
 
-
 def _static_power(curve, v) -> np.ndarray:
     """The static ``curve``'s electrical power at wind speeds ``v`` (W; NaN outside the strategy's range)."""
     v = np.asarray(v, dtype=float)

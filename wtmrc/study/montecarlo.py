@@ -112,6 +112,7 @@ from wtmrc.study.runlog import (
     RunLog,
     RunRecord,
     campaign_settings,
+    settings_difference,
 )
 from wtmrc.study.registry import CONTROLLERS, campaign_controller, check_controller_name
 from wtmrc.study.scenarios import (
@@ -915,9 +916,7 @@ def reusable_runs(reuse, settings: dict, kind=None) -> dict:
         if not isinstance(result, kind):
             raise TypeError(f"reuse[{i}] must be a {kind.__name__}, got {type(result).__name__}")
         if result.settings != settings:
-            theirs = result.settings or {}
-            diff = {k: (theirs.get(k), settings.get(k)) for k in sorted(set(theirs) | set(settings))
-                    if theirs.get(k) != settings.get(k)}
+            diff = settings_difference(result.settings or {}, settings)
             raise ValueError(f"reuse[{i}] has other settings (theirs, this one's): {diff}")
         done.update({(r.controller, float(r.wind_speed), int(r.seed)): r for r in result.runs})
     return done

@@ -40,6 +40,7 @@ __all__ = [
     "LOG_COLUMNS",
     "RunLog",
     "campaign_settings",
+    "settings_difference",
     "log_path_for",
     "RunRecord",
     "SUMMARY_METRICS",
@@ -69,6 +70,12 @@ def campaign_settings(*, duration: float, t_start, dt: float, params) -> dict:
     digest = hashlib.sha256(repr(params).encode("utf-8")).hexdigest()[:16]
     return {"duration": float(duration), "t_start": None if t_start is None else float(t_start),
             "dt": float(dt), "params": digest}
+
+
+def settings_difference(theirs: dict, ours: dict) -> dict:
+    """``{key: (theirs, ours)}`` for every key whose value differs between two campaigns' settings (``None``
+    where one has no such key), in the order of the keys: what a refusal to resume or to reuse names."""
+    return {k: (theirs.get(k), ours.get(k)) for k in sorted(set(theirs) | set(ours)) if theirs.get(k) != ours.get(k)}
 
 
 def _num(x) -> str:
@@ -134,8 +141,7 @@ class RunLog:
         except json.JSONDecodeError:
             raise ValueError(f"{name!r}: the settings line of the run log is damaged") from None
         if settings != self.settings:
-            diff = {k: (settings.get(k), self.settings.get(k)) for k in set(settings) | set(self.settings)
-                    if settings.get(k) != self.settings.get(k)}
+            diff = settings_difference(settings, self.settings)
             raise ValueError(
                 f"{name!r} was written by a campaign with other settings (logged, now): {diff}; "
                 "resume with the same settings, or delete the file"
