@@ -14,6 +14,7 @@ import pytest
 
 from wtmrc.cli import main
 from wtmrc.measure.measured import ESTIMATE_COLUMNS
+from wtmrc.plant.turbines import turbine_digest
 from wtmrc.sim.simulator import COLUMNS
 
 
@@ -132,7 +133,6 @@ def test_montecarlo_log_of_estimated_runs_is_not_resumed_as_ideal(tmp_path, caps
     log = tmp_path / "mc.csv.partial"  # where an interrupted campaign leaves its log: one of estimated runs
     from wtmrc.study.runlog import RunLog, campaign_settings
     from wtmrc.plant.turbine import nrel5mw
-    from wtmrc.plant.turbines import turbine_digest
 
     settings = campaign_settings(duration=2.0, t_start=None, dt=0.01, params=nrel5mw())
     settings["turbine"] = turbine_digest("nrel5mw")  # the command's campaigns run on its turbine file

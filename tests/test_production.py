@@ -27,6 +27,7 @@ from wtmrc.sim import kernel
 from wtmrc.sim.simulator import simulate
 from wtmrc.study import registry
 from wtmrc.study import scenarios as sc
+from wtmrc.study.montecarlo import monte_carlo
 from wtmrc.study.power_curve import bin_power_curve, binned_power_curve, window_means
 
 P = nrel5mw()
@@ -421,6 +422,4 @@ def test_a_study_reuses_the_runs_of_an_earlier_one_of_the_same_settings(monkeypa
 
 
 def _campaign():
-    from wtmrc.study.montecarlo import monte_carlo
-
     return monte_carlo(1, wind_speeds=(16.0,), controllers=("pi",), duration=1.0, progress=False, workers=1)
